@@ -1,0 +1,97 @@
+cmake_minimum_required(VERSION 3.22)
+project(ulna VERSION 0.1.0 DESCRIPTION "Teleoperation for dual-arm robots with five-finger hands" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+option(ULNA_BUILD_APPS "Build the ulna command-line tool" ON)
+option(ULNA_BUILD_TESTS "Build the test suite" ON)
+option(ULNA_BUILD_BENCH "Build the Google Benchmark suite" ON)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# ---------------------------------------------------------------------------------------
+# ulna::ulna — the core: kinematics, retargeting, hand mapping, geometry, control.
+# No I/O, no middleware, no simulator. Depends on Eigen only.
+# ---------------------------------------------------------------------------------------
+add_library(ulna
+  src/kinematics/arm_kinematics.cpp
+)
+add_library(ulna::ulna ALIAS ulna)
+target_include_directories(ulna PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(ulna PUBLIC Eigen3::Eigen)
+target_compile_options(ulna PRIVATE -Wall -Wextra -Wpedantic)
+set_target_properties(ulna PROPERTIES EXPORT_NAME ulna)
+
+# ---------------------------------------------------------------------------------------
+# Adapters at the edge: JSON I/O (session files, CLI formats).
+# ---------------------------------------------------------------------------------------
+if(ULNA_BUILD_APPS OR ULNA_BUILD_TESTS)
+  find_package(nlohmann_json 3.10 REQUIRED)
+  add_library(ulna_io STATIC
+    src/io/pose_json.cpp
+  )
+  target_include_directories(ulna_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(ulna_io PUBLIC ulna nlohmann_json::nlohmann_json)
+  target_compile_options(ulna_io PRIVATE -Wall -Wextra)
+endif()
+
+find_package(orocos_kdl QUIET)
+if(orocos_kdl_FOUND)
+  message(STATUS "ulna: KDL found, peer benchmarks enabled")
+  add_library(ulna_peers STATIC bench/peers/kdl_arm.cpp)
+  target_include_directories(ulna_peers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bench ${orocos_kdl_INCLUDE_DIRS})
+  target_link_libraries(ulna_peers PUBLIC ulna ${orocos_kdl_LIBRARIES})
+else()
+  message(WARNING "ulna: orocos KDL not found (apt-get install liborocos-kdl-dev); peer benchmarks disabled")
+endif()
+
+if(ULNA_BUILD_APPS)
+  add_subdirectory(apps/ulna)
+endif()
+
+if(ULNA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(ULNA_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(WARNING "ulna: Google Benchmark not found (apt-get install libbenchmark-dev); bench/ skipped")
+  endif()
+endif()
+
+# ---------------------------------------------------------------------------------------
+# Install: headers, the core library and an exported ulna::ulna CMake package.
+# ---------------------------------------------------------------------------------------
+install(TARGETS ulna EXPORT ulnaTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/ulna DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT ulnaTargets NAMESPACE ulna:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ulna)
+configure_package_config_file(cmake/ulnaConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/ulnaConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ulna)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/ulnaConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ulnaConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/ulnaConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ulna)

@@ -1,0 +1,15 @@
+find_package(CLI11 REQUIRED)
+
+add_executable(ulna_cli
+  main.cpp
+  cmd_kinematics.cpp
+  cmd_bench.cpp
+)
+set_target_properties(ulna_cli PROPERTIES OUTPUT_NAME ulna RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(ulna_cli PRIVATE ulna ulna_io CLI11::CLI11)
+target_compile_options(ulna_cli PRIVATE -Wall -Wextra)
+if(TARGET ulna_peers)
+  target_link_libraries(ulna_cli PRIVATE ulna_peers)
+  target_compile_definitions(ulna_cli PRIVATE ULNA_HAVE_KDL=1)
+endif()
+install(TARGETS ulna_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,179 @@
+// `ulna ik` and `ulna fk`: the seed's arm kinematics over JSON Lines (docs/formats.md).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <string>
+
+#include "commands.hpp"
+#include "io/pose_json.hpp"
+#include "ulna/arm_kinematics.hpp"
+
+namespace ulna::cli {
+namespace {
+
+using nlohmann::json;
+
+struct ArmOptions {
+  double upper_arm = 0.30;
+  double forearm = 0.25;
+  std::string side = "right";
+  std::string limits = "branch";
+};
+
+void add_arm_options(CLI::App* cmd, ArmOptions& o) {
+  cmd->add_option("--upper-arm", o.upper_arm, "upper-arm length e1, shoulder to elbow centre [m]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--forearm", o.forearm, "forearm length e2, elbow centre to tracker origin [m]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--side", o.side, "which arm: right or left")
+      ->check(CLI::IsMember({"right", "left"}))
+      ->capture_default_str();
+  cmd->add_option("--limits", o.limits,
+                  "joint limits: 'branch' (the unique branch of SPEC §3, clamps nothing) or 'human'")
+      ->check(CLI::IsMember({"branch", "human"}))
+      ->capture_default_str();
+}
+
+ArmParams make_arm(const ArmOptions& o) {
+  ArmParams a;
+  a.upper_arm = o.upper_arm;
+  a.forearm = o.forearm;
+  a.side = *io::parse_side(o.side);
+  a.limits = o.limits == "human" ? JointLimits::human() : JointLimits::branch();
+  return a;
+}
+
+json error_line(long line, const std::string& why) {
+  return json{{"line", line}, {"status", "error"}, {"error", why}};
+}
+
+int run_ik(const ArmOptions& o, bool summary) {
+  const ArmParams arm = make_arm(o);
+  ArmIkSolver solver(arm);
+  std::string text;
+  long line = 0, failed = 0;
+  std::map<std::string, long> counts;
+  double max_abs_residual = 0.0, solve_ns = 0.0;
+  std::ios::sync_with_stdio(false);
+  while (std::getline(std::cin, text)) {
+    ++line;
+    if (std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isspace(c); })) continue;
+    const json j = json::parse(text, nullptr, /*allow_exceptions=*/false);
+    if (j.is_discarded()) {
+      std::cout << error_line(line, "malformed JSON") << '\n';
+      ++failed;
+      ++counts["error"];
+      continue;
+    }
+    io::PoseSample s;
+    if (auto why = io::parse_pose_sample(j, s); !why.empty()) {
+      std::cout << error_line(line, why) << '\n';
+      ++failed;
+      ++counts["error"];
+      continue;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const IkResult r = solver.solve(s.X);
+    solve_ns += std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+    if (!r.ok()) {  // validated above; kept for safety
+      std::cout << error_line(line, "invalid input") << '\n';
+      ++failed;
+      ++counts["error"];
+      continue;
+    }
+    json out;
+    if (s.t) out["t"] = *s.t;
+    out["q"] = json::array({r.q[0], r.q[1], r.q[2], r.q[3], r.q[4]});
+    out["elbow"] = io::to_json(r.p_SE_S);
+    out["status"] = std::string(to_string(r.status));
+    out["residual"] = r.residual;
+    if (r.clamped_mask) {
+      json clamped = json::array();
+      for (int i = 0; i < kTrackedDof; ++i) {
+        if (r.clamped_mask & (1u << i)) clamped.push_back(o.side + "_" + std::string(kArmJointSuffix[i]));
+      }
+      out["clamped"] = clamped;
+    }
+    if (r.flags & (kFlagSingularElbow | kFlagSingularShoulder)) {
+      json sing = json::array();
+      if (r.flags & kFlagSingularElbow) sing.push_back("elbow_straight");
+      if (r.flags & kFlagSingularShoulder) sing.push_back("upper_arm_along_y");
+      out["singular"] = sing;
+    }
+    std::cout << out << '\n';
+    ++counts[std::string(to_string(r.status))];
+    max_abs_residual = std::max(max_abs_residual, std::abs(r.residual));
+  }
+  std::cout.flush();
+  if (summary) {
+    const long solved = line - failed;
+    std::cerr << "ulna ik: " << line << " lines, " << solved << " solved, " << failed << " failed ("
+              << o.side << " arm, e1 = " << o.upper_arm << " m, e2 = " << o.forearm << " m)\n";
+    for (const auto& [k, v] : counts) std::cerr << "  " << k << ": " << v << "\n";
+    std::cerr << "  max |residual|: " << max_abs_residual << " m\n";
+    if (solved > 0) std::cerr << "  mean solve time (incl. clock): " << solve_ns / solved << " ns\n";
+  }
+  return failed > 0 ? 1 : 0;
+}
+
+int run_fk(const ArmOptions& o) {
+  const ArmParams arm = make_arm(o);
+  std::string text;
+  long line = 0, failed = 0;
+  while (std::getline(std::cin, text)) {
+    ++line;
+    if (std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isspace(c); })) continue;
+    const json j = json::parse(text, nullptr, false);
+    ArmAngles q{};
+    std::string why = j.is_discarded() ? "malformed JSON" : io::parse_arm_angles(j, q);
+    if (!why.empty()) {
+      std::cout << error_line(line, why) << '\n';
+      ++failed;
+      continue;
+    }
+    const ArmFrames f = forward_kinematics(arm, q);
+    json out{{"p", io::to_json(f.tracker.p)}, {"R", io::to_json(f.tracker.R)}, {"elbow", io::to_json(f.elbow.p)}};
+    if (j.is_object() && j.contains("t")) out["t"] = j["t"];
+    std::cout << out << '\n';
+  }
+  return failed > 0 ? 1 : 0;
+}
+
+}  // namespace
+
+void register_kinematics(CLI::App& app) {
+  static ArmOptions ik_opts, fk_opts;
+  static bool summary = false;
+
+  auto* ik = app.add_subcommand("ik", "elbow-first inverse kinematics: tracker poses in, joint angles out");
+  ik->footer(
+      "Reads JSON Lines on stdin, one tracker pose per line, in the shoulder frame (X forward,\n"
+      "Y toward the left shoulder, Z up); R is row-major and its columns are the tracker's axes:\n"
+      "  {\"t\": 0.0, \"p\": [x, y, z], \"R\": [[r00, r01, r02], [r10, r11, r12], [r20, r21, r22]]}\n"
+      "  {\"p\": [x, y, z], \"quat\": [w, x, y, z]}\n"
+      "Writes one line per input line:\n"
+      "  {\"t\": 0.0, \"q\": [q1..q5], \"elbow\": [x, y, z], \"status\": \"ok\", \"residual\": r}\n"
+      "status is ok, singular, clamped or inconsistent (|elbow| != e1; residual says by how much);\n"
+      "a bad line gives {\"line\": n, \"status\": \"error\", \"error\": \"why\"} and the exit status is 1.\n\n"
+      "Example:\n"
+      "  echo '{\"p\": [0.25, 0, -0.3], \"R\": [[0,0,-1],[0,1,0],[1,0,0]]}' | ulna ik --upper-arm 0.3 --forearm 0.25");
+  add_arm_options(ik, ik_opts);
+  ik->add_flag("--summary", summary, "print a summary (counts by status, residuals, time) on stderr");
+  ik->callback([] { exit_code() = run_ik(ik_opts, summary); });
+
+  auto* fk = app.add_subcommand("fk", "forward kinematics: joint angles in, tracker pose and elbow out");
+  fk->footer(
+      "Reads {\"q\": [q1, ..., q5]} (or 6 angles; q6 does not move the tracker) per line and writes\n"
+      "  {\"p\": [x, y, z], \"R\": [[...], [...], [...]], \"elbow\": [x, y, z]}\n"
+      "which `ulna ik` reads back.\n\n"
+      "Example:\n"
+      "  echo '{\"q\": [-0.5, 0.1, 0.2, -1.2, 0.3]}' | ulna fk --side left");
+  add_arm_options(fk, fk_opts);
+  fk->callback([] { exit_code() = run_fk(fk_opts); });
+}
+
+}  // namespace ulna::cli

@@ -1,0 +1,14 @@
+// Sub-command registration for the `ulna` CLI. Each command is a thin shell over the library.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace ulna::cli {
+
+void register_kinematics(CLI::App& app);  // ik, fk
+void register_bench(CLI::App& app);       // bench ik
+
+/// Exit code a command asks main() to return (set by the command's callback).
+int& exit_code();
+
+}  // namespace ulna::cli

@@ -1,0 +1,34 @@
+// ulna — command-line entry point. `ulna --help` lists the commands.
+#include <iostream>
+
+#include "commands.hpp"
+
+namespace ulna::cli {
+int& exit_code() {
+  static int code = 0;
+  return code;
+}
+}  // namespace ulna::cli
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "ulna: teleoperation for dual-arm robots with five-finger hands.\n"
+      "From one forearm tracker per arm, ulna computes the robot's elbow first, then every\n"
+      "arm joint angle in closed form. Angles in radians, lengths in metres, time in seconds.\n\n"
+      "Example:\n"
+      "  echo '{\"q\": [-0.5, 0.1, 0.2, -1.2, 0.3]}' | ulna fk | ulna ik\n",
+      "ulna"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "ulna 0.1.0");
+  ulna::cli::register_kinematics(app);
+  ulna::cli::register_bench(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "ulna: error: " << e.what() << "\n";
+    return 2;
+  }
+  return ulna::cli::exit_code();
+}

@@ -1,0 +1,6 @@
+add_executable(ulna_bench bench_ik.cpp)
+target_link_libraries(ulna_bench PRIVATE ulna benchmark::benchmark_main)
+if(TARGET ulna_peers)
+  target_link_libraries(ulna_bench PRIVATE ulna_peers)
+  target_compile_definitions(ulna_bench PRIVATE ULNA_HAVE_KDL=1)
+endif()

@@ -1,0 +1,257 @@
+// The seed's arm: forward kinematics and the elbow-first closed-form inverse.
+// Derivation and the seed's errata: docs/kinematics.md.
+#include "ulna/arm_kinematics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace ulna {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+
+// M X M for M = diag(1, -1, 1): flips the sign of the four entries that mix y with x or z.
+inline void mirror_in_place(Eigen::Matrix3d& R) noexcept {
+  R(0, 1) = -R(0, 1);
+  R(1, 0) = -R(1, 0);
+  R(1, 2) = -R(1, 2);
+  R(2, 1) = -R(2, 1);
+}
+
+inline void mirror_in_place(Pose& X) noexcept {
+  mirror_in_place(X.R);
+  X.p.y() = -X.p.y();
+}
+
+// For a periodic joint: the representative q + 2 pi k inside [lo, hi] nearest to `prev`;
+// if none lies inside, the one nearest to the interval (it will then be clamped).
+inline double wrap_into(double q, double lo, double hi, double prev) noexcept {
+  double best = q;
+  double best_score = 1e300;
+  bool best_inside = false;
+  for (int k = -2; k <= 2; ++k) {
+    const double c = q + kTwoPi * k;
+    const bool inside = c >= lo && c <= hi;
+    const double score = inside ? std::abs(c - prev) : std::max(lo - c, c - hi);
+    if ((inside && !best_inside) || (inside == best_inside && score < best_score)) {
+      best = c;
+      best_score = score;
+      best_inside = inside;
+    }
+  }
+  return best;
+}
+
+inline bool is_periodic(int joint) noexcept {
+  return joint == kShoulderPitch || joint == kShoulderYaw || joint == kForearmRoll;
+}
+
+}  // namespace
+
+JointLimits JointLimits::branch() noexcept {
+  return {{-kPi, -kPi / 2, -kPi, -kPi, -kPi, -kPi}, {kPi, kPi / 2, kPi, 0.0, kPi, kPi}};
+}
+
+JointLimits JointLimits::human() noexcept {
+  // flexion 175 deg / extension 50 deg; abduction 90 deg / adduction 46 deg;
+  // shoulder yaw +-90 deg; elbow 0..150 deg; pronation/supination +-90 deg; wrist +-70 deg.
+  return {{-3.05, -kPi / 2, -kPi / 2, -2.62, -kPi / 2, -1.22}, {0.87, 0.80, kPi / 2, 0.0, kPi / 2, 1.22}};
+}
+
+std::string_view to_string(IkStatus s) noexcept {
+  switch (s) {
+    case IkStatus::kOk: return "ok";
+    case IkStatus::kSingular: return "singular";
+    case IkStatus::kClamped: return "clamped";
+    case IkStatus::kInconsistent: return "inconsistent";
+    case IkStatus::kInvalidInput: return "invalid";
+  }
+  return "unknown";
+}
+
+Eigen::Matrix3d rot_x(double a) noexcept {
+  const double c = std::cos(a), s = std::sin(a);
+  Eigen::Matrix3d R;
+  R << 1, 0, 0, 0, c, -s, 0, s, c;
+  return R;
+}
+
+Eigen::Matrix3d rot_y(double a) noexcept {
+  const double c = std::cos(a), s = std::sin(a);
+  Eigen::Matrix3d R;
+  R << c, 0, s, 0, 1, 0, -s, 0, c;
+  return R;
+}
+
+Eigen::Matrix3d rot_z(double a) noexcept {
+  const double c = std::cos(a), s = std::sin(a);
+  Eigen::Matrix3d R;
+  R << c, -s, 0, s, c, 0, 0, 0, 1;
+  return R;
+}
+
+const char* validate_pose(const Pose& X, double orthonormal_tol) noexcept {
+  if (!X.p.allFinite()) return "position is not finite";
+  if (!X.R.allFinite()) return "rotation is not finite";
+  const double err = (X.R.transpose() * X.R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (!(err <= orthonormal_tol)) return "rotation is not orthonormal";
+  if (!(X.R.determinant() > 0.0)) return "rotation is a reflection (det < 0)";
+  return nullptr;
+}
+
+double rotation_distance(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b) noexcept {
+  const Eigen::Matrix3d D = R_a.transpose() * R_b;
+  const Eigen::Vector3d w(D(2, 1) - D(1, 2), D(0, 2) - D(2, 0), D(1, 0) - D(0, 1));
+  return std::atan2(0.5 * w.norm(), 0.5 * (D.trace() - 1.0));
+}
+
+ArmFrames forward_kinematics(const ArmParams& arm, const ArmAngles& q) noexcept {
+  ArmFrames f;
+  const Eigen::Vector3d down(0.0, 0.0, -1.0);
+  f.shoulder_pitch.R = rot_y(q[kShoulderPitch]);
+  f.shoulder_roll.R = f.shoulder_pitch.R * rot_x(q[kShoulderRoll]);
+  f.upper_arm.R = f.shoulder_roll.R * rot_z(q[kShoulderYaw]);
+  f.elbow.R = f.upper_arm.R * rot_y(q[kElbow]);
+  f.elbow.p = arm.upper_arm * (f.shoulder_roll.R * down);
+  f.forearm.R = f.elbow.R * rot_z(q[kForearmRoll]);
+  f.forearm.p = f.elbow.p;
+  f.tracker.R = f.forearm.R;
+  f.tracker.p = f.elbow.p + arm.forearm * (f.elbow.R * down);
+  f.hand.R = f.forearm.R * rot_y(q[kWristPitch]);
+  f.hand.p = f.tracker.p;
+  if (arm.side == Side::kLeft) {
+    for (Pose* X : {&f.shoulder_pitch, &f.shoulder_roll, &f.upper_arm, &f.elbow, &f.forearm, &f.tracker,
+                    &f.hand}) {
+      mirror_in_place(*X);
+    }
+  }
+  return f;
+}
+
+Pose tracker_pose(const ArmParams& arm, const ArmAngles& q) noexcept { return forward_kinematics(arm, q).tracker; }
+
+Eigen::Vector3d elbow_position(const ArmParams& arm, const ArmAngles& q) noexcept {
+  const double s1 = std::sin(q[kShoulderPitch]), c1 = std::cos(q[kShoulderPitch]);
+  const double s2 = std::sin(q[kShoulderRoll]), c2 = std::cos(q[kShoulderRoll]);
+  const double y = arm.upper_arm * s2;
+  return {-arm.upper_arm * s1 * c2, arm.side == Side::kRight ? y : -y, -arm.upper_arm * c1 * c2};
+}
+
+IkResult solve_ik(const ArmParams& arm, const Pose& X_ST, const ArmAngles& previous) noexcept {
+  IkResult r;
+  r.q = previous;
+  if (validate_pose(X_ST) != nullptr || !(arm.upper_arm > 0.0) || !(arm.forearm > 0.0)) {
+    r.status = IkStatus::kInvalidInput;
+    r.flags = kFlagInvalid;
+    return r;
+  }
+  const double e1 = arm.upper_arm;
+  const double eps = arm.singular_tolerance;
+
+  // Work in the right arm's coordinates: IK_left(p, R) = IK_right(M p, M R M).
+  Pose X = X_ST;
+  if (arm.side == Side::kLeft) mirror_in_place(X);
+
+  // 1. The elbow first (seed eq. 3): from the tracker origin back along its z axis.
+  const Eigen::Vector3d elbow = X.p + arm.forearm * X.R.col(2);
+  const double n = elbow.norm();
+  r.residual = n - e1;
+  if (std::abs(r.residual) > arm.length_tolerance) r.flags |= kFlagInconsistent;
+
+  // 2. Shoulder pitch and roll from the elbow direction u = (-S1 C2, S2, -C1 C2).
+  double q1, q2, s1, c1, s2, c2;
+  const bool have_direction = n > 1e-12;
+  const Eigen::Vector3d u = have_direction ? Eigen::Vector3d(elbow / n) : Eigen::Vector3d::Zero();
+  const double horiz = std::hypot(u.x(), u.z());
+  if (!have_direction || horiz < eps) {
+    // Elbow along +-Y (or no direction at all): q1 is free; keep the previous one.
+    r.flags |= kFlagSingularShoulder;
+    q1 = previous[kShoulderPitch];
+    q2 = have_direction ? std::atan2(u.y(), horiz) : previous[kShoulderRoll];
+    s1 = std::sin(q1);
+    c1 = std::cos(q1);
+    s2 = std::sin(q2);
+    c2 = std::cos(q2);
+  } else {
+    s1 = -u.x() / horiz;
+    c1 = -u.z() / horiz;
+    s2 = u.y();
+    c2 = horiz;
+    q1 = std::atan2(s1, c1);
+    q2 = std::atan2(s2, c2);
+  }
+  r.cos_shoulder = c2;
+
+  // 3. Rrel = (Ry(q1) Rx(q2))^T R = Rz(q3) Ry(q4) Rz(q5), with
+  //    Ry(q1) Rx(q2) = [[c1, s1 s2, s1 c2], [0, c2, -s2], [-s1, c1 s2, c1 c2]].
+  Eigen::Matrix3d A;
+  A << c1, s1 * s2, s1 * c2, 0.0, c2, -s2, -s1, c1 * s2, c1 * c2;
+  const Eigen::Matrix3d Rrel = A.transpose() * X.R;
+
+  // 4. Z-Y-Z decomposition on the branch q4 in [-pi, 0] (sin q4 <= 0):
+  //    Rrel = [[. , . , c3 s4], [. , . , s3 s4], [-s4 c5, s4 s5, c4]].
+  //    q3 comes from the third column; q4 and q5 then from Rz(-q3) Rrel = Ry(q4) Rz(q5),
+  //    so that near the straight elbow any error in q3 is taken up by q5 and the product
+  //    stays exact.
+  double q3, c3, s3;
+  const double s = std::hypot(Rrel(0, 2), Rrel(1, 2));  // |sin q4|
+  r.sin_elbow = s;
+  if (s >= eps) {
+    c3 = -Rrel(0, 2) / s;
+    s3 = -Rrel(1, 2) / s;
+    q3 = std::atan2(s3, c3);
+  } else {
+    // Straight (or fully folded) elbow: only q3 + q5 (or q5 - q3) is defined. Keep q3
+    // from the previous solve and put the rest into q4, q5.
+    r.flags |= kFlagSingularElbow;
+    q3 = previous[kShoulderYaw];
+    c3 = std::cos(q3);
+    s3 = std::sin(q3);
+  }
+  const double b02 = c3 * Rrel(0, 2) + s3 * Rrel(1, 2);    // sin q4 (= -s off the singularity)
+  const double b10 = -s3 * Rrel(0, 0) + c3 * Rrel(1, 0);   // sin q5
+  const double b11 = -s3 * Rrel(0, 1) + c3 * Rrel(1, 1);   // cos q5
+  const double q4 = -std::abs(std::atan2(b02, Rrel(2, 2)));
+  const double q5 = std::atan2(b10, b11);
+
+  // 5. Representatives and joint limits.
+  ArmAngles q = previous;
+  q[kShoulderPitch] = q1;
+  q[kShoulderRoll] = q2;
+  q[kShoulderYaw] = q3;
+  q[kElbow] = q4;
+  q[kForearmRoll] = q5;
+  for (int i = 0; i < kTrackedDof; ++i) {
+    const double lo = arm.limits.lower[i], hi = arm.limits.upper[i];
+    if (is_periodic(i)) q[i] = wrap_into(q[i], lo, hi, previous[i]);
+    if (q[i] < lo || q[i] > hi) {
+      q[i] = std::clamp(q[i], lo, hi);
+      r.clamped_mask |= static_cast<std::uint8_t>(1u << i);
+    }
+  }
+  if (r.clamped_mask != 0) r.flags |= kFlagClamped;
+  r.q = q;
+
+  // The elbow the returned angles put the arm's elbow at.
+  if ((r.clamped_mask & 0b11u) != 0 || !have_direction) {
+    r.p_SE_S = elbow_position(ArmParams{e1, arm.forearm, Side::kRight}, q);
+  } else {
+    r.p_SE_S = e1 * u;
+  }
+  if (arm.side == Side::kLeft) r.p_SE_S.y() = -r.p_SE_S.y();
+
+  if (r.flags & kFlagInconsistent) {
+    r.status = IkStatus::kInconsistent;
+  } else if (r.flags & kFlagClamped) {
+    r.status = IkStatus::kClamped;
+  } else if (r.flags & (kFlagSingularElbow | kFlagSingularShoulder)) {
+    r.status = IkStatus::kSingular;
+  } else {
+    r.status = IkStatus::kOk;
+  }
+  return r;
+}
+
+}  // namespace ulna

@@ -1,0 +1,34 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+function(ulna_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+ulna_test(test_arm_kinematics SOURCES kinematics/test_arm_kinematics.cpp kinematics/test_seed_errata.cpp LIBS ulna)
+ulna_test(test_realtime_ik SOURCES kinematics/test_realtime_ik.cpp LIBS ulna)
+target_compile_definitions(test_realtime_ik PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+ulna_test(test_pose_json SOURCES io/test_pose_json.cpp LIBS ulna_io)
+if(TARGET ulna_peers)
+  ulna_test(test_kdl_peer SOURCES kinematics/test_kdl_peer.cpp LIBS ulna_peers)
+endif()
+
+if(TARGET ulna_cli)
+  ulna_test(test_cli SOURCES cli/test_cli.cpp LIBS nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_cli PRIVATE ULNA_CLI="$<TARGET_FILE:ulna_cli>"
+                                              ULNA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(test_cli ulna_cli)
+endif()
+
+# The installed package: install to a scratch prefix, build examples/ against it, run it.
+add_test(NAME install_and_build_example
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -P ${PROJECT_SOURCE_DIR}/cmake/test_install.cmake)
+set_tests_properties(install_and_build_example PROPERTIES TIMEOUT 600)

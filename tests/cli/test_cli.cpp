@@ -1,0 +1,117 @@
+// The `ulna` command line, run as a user would: JSON Lines through `ulna fk | ulna ik`.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using nlohmann::json;
+
+struct CliRun {
+  int status;
+  std::vector<json> lines;
+};
+
+CliRun run(const std::string& args, const std::string& input) {
+  static int counter = 0;
+  const std::string in_path =
+      testing::TempDir() + "ulna_cli_in_" + std::to_string(getpid()) + "_" + std::to_string(counter++) + ".jsonl";
+  std::ofstream(in_path) << input;
+  const std::string cmd = std::string(ULNA_CLI) + " " + args + " < " + in_path + " 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  CliRun r{};
+  std::string text;
+  char buf[4096];
+  while (fgets(buf, sizeof buf, p)) text += buf;
+  r.status = pclose(p);
+  std::remove(in_path.c_str());
+  std::istringstream ss(text);
+  for (std::string line; std::getline(ss, line);) r.lines.push_back(json::parse(line));
+  return r;
+}
+
+TEST(Cli, FkThenIkRoundTrips) {
+  const std::vector<double> q{-0.6, 0.25, -0.4, -1.3, 0.7};
+  for (const char* side : {"right", "left"}) {
+    const std::string arm = std::string("--upper-arm 0.32 --forearm 0.24 --side ") + side;
+    const CliRun fk = run("fk " + arm, json{{"q", q}}.dump() + "\n");
+    ASSERT_EQ(fk.status, 0);
+    ASSERT_EQ(fk.lines.size(), 1u);
+    const CliRun ik = run("ik " + arm, fk.lines[0].dump() + "\n");
+    ASSERT_EQ(ik.status, 0);
+    ASSERT_EQ(ik.lines.size(), 1u);
+    EXPECT_EQ(ik.lines[0]["status"], "ok");
+    for (int i = 0; i < 5; ++i) EXPECT_NEAR(ik.lines[0]["q"][i].get<double>(), q[i], 1e-12);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(ik.lines[0]["elbow"][i].get<double>(), fk.lines[0]["elbow"][i].get<double>(), 1e-12);
+    }
+    EXPECT_LE(std::abs(ik.lines[0]["residual"].get<double>()), 1e-12);
+  }
+}
+
+TEST(Cli, BadLinesAreReportedAndProcessingContinues) {
+  const std::string input =
+      "{\"t\": 0.0, \"p\": [0.25, 0, -0.3], \"R\": [[0,0,-1],[0,1,0],[1,0,0]]}\n"
+      "not json\n"
+      "{\"p\": [0, 0, -0.55], \"quat\": [0, 0, 0, 0]}\n"
+      "{\"t\": 0.2, \"p\": [0, 0, -0.55], \"quat\": [1, 0, 0, 0]}\n";
+  const CliRun r = run("ik", input);
+  EXPECT_NE(r.status, 0);
+  ASSERT_EQ(r.lines.size(), 4u);
+  EXPECT_EQ(r.lines[0]["status"], "ok");
+  EXPECT_DOUBLE_EQ(r.lines[0]["t"].get<double>(), 0.0);
+  EXPECT_EQ(r.lines[1]["line"], 2);
+  EXPECT_EQ(r.lines[1]["status"], "error");
+  EXPECT_EQ(r.lines[1]["error"], "malformed JSON");
+  EXPECT_EQ(r.lines[2]["error"], "\"quat\" is the zero quaternion");
+  EXPECT_EQ(r.lines[3]["status"], "singular");  // straight arm hanging down
+  EXPECT_DOUBLE_EQ(r.lines[3]["t"].get<double>(), 0.2);
+}
+
+TEST(Cli, InconsistentInputReportsTheResidual) {
+  // A straight arm 5 cm too long.
+  const CliRun r = run("ik", "{\"p\": [0, 0, -0.60], \"quat\": [1, 0, 0, 0]}\n");
+  EXPECT_EQ(r.status, 0);
+  ASSERT_EQ(r.lines.size(), 1u);
+  EXPECT_EQ(r.lines[0]["status"], "inconsistent");
+  EXPECT_NEAR(r.lines[0]["residual"].get<double>(), 0.05, 1e-12);
+}
+
+TEST(Cli, HumanLimitsClampAndNameTheJoint) {
+  const CliRun fk = run("fk", R"({"q": [-0.5, 0.2, 0.3, -3.0, 0.1]})" "\n");
+  const CliRun ik = run("ik --limits human", fk.lines.at(0).dump() + "\n");
+  ASSERT_EQ(ik.lines.size(), 1u);
+  EXPECT_EQ(ik.lines[0]["status"], "clamped");
+  EXPECT_EQ(ik.lines[0]["clamped"][0], "right_elbow");
+}
+
+TEST(Cli, BenchIkJsonHasTheDocumentedKeys) {
+  const CliRun r = run("bench ik --json --solves 20000 --kdl-solves 20", "");
+  ASSERT_EQ(r.status, 0);
+  ASSERT_EQ(r.lines.size(), 1u);
+  for (const char* k : {"ulna_ns_median", "ulna_ns_p99", "kdl_lma_ns_median", "kdl_lma_success",
+                        "kdl_nrjl_ns_median", "kdl_nrjl_success", "ratio_lma"}) {
+    EXPECT_TRUE(r.lines[0].contains(k)) << k;
+  }
+  EXPECT_EQ(r.lines[0]["ulna_success"].get<double>(), 1.0);
+}
+
+TEST(Cli, BundledSamplePosesSolve) {
+  std::ifstream f(std::string(ULNA_SOURCE_DIR) + "/data/samples/reach_right.jsonl");
+  ASSERT_TRUE(f.good());
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const CliRun r = run("ik", ss.str());
+  EXPECT_EQ(r.status, 0);
+  EXPECT_GT(r.lines.size(), 100u);
+  for (const auto& l : r.lines) EXPECT_NE(l["status"], "error");
+}
+
+}  // namespace

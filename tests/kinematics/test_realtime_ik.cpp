@@ -1,0 +1,72 @@
+// The kinematics are real-time safe: no allocation (global operator new counted, Eigen's
+// runtime malloc check on) and no exceptions (noexcept checked at compile time).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <random>
+
+#include "arm_test_util.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace ulna::test {
+namespace {
+
+static_assert(noexcept(solve_ik(std::declval<const ArmParams&>(), std::declval<const Pose&>(),
+                                std::declval<const ArmAngles&>())));
+static_assert(noexcept(forward_kinematics(std::declval<const ArmParams&>(), std::declval<const ArmAngles&>())));
+static_assert(noexcept(std::declval<ArmIkSolver&>().solve(std::declval<const Pose&>())));
+
+TEST(RealTime, IkAndFkAllocateNothing) {
+  std::mt19937_64 rng(7);
+  std::vector<Pose> poses;
+  for (int n = 0; n < 4000; ++n) {
+    ArmAngles q = random_branch_angles(rng, 0.0);
+    if (n % 10 == 0) q[kElbow] = 0.0;  // singular branches too
+    if (n % 15 == 0) q[kShoulderRoll] = kPi / 2;
+    Pose X = tracker_pose(ArmParams{}, q);
+    if (n % 7 == 0) X.p *= 1.1;  // inconsistent
+    if (n % 13 == 0) X.p.x() = std::numeric_limits<double>::quiet_NaN();  // invalid
+    poses.push_back(X);
+  }
+  ArmParams right, left;
+  left.side = Side::kLeft;
+  left.limits = JointLimits::human();
+  ArmIkSolver sr(right), sl(left);
+  double sink = 0;
+  Eigen::internal::set_is_malloc_allowed(false);
+  const long before = g_allocations.load();
+  for (const Pose& X : poses) {
+    sink += sr.solve(X).q[0] + sl.solve(X).q[1];
+    sink += forward_kinematics(left, sr.previous()).hand.p.x();
+  }
+  const long after = g_allocations.load();
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_EQ(after - before, 0);
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+TEST(RealTime, TheAllocationCounterWorks) {
+  const long before = g_allocations.load();
+  auto* v = new std::vector<int>(100);
+  delete v;
+  EXPECT_GE(g_allocations.load() - before, 2);
+}
+
+}  // namespace
+}  // namespace ulna::test

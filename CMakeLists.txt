@@ -35,6 +35,7 @@ add_library(ulna::ulna ALIAS ulna)
 target_include_directories(ulna PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(ulna PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ulna PUBLIC Eigen3::Eigen)
 target_compile_options(ulna PRIVATE -Wall -Wextra -Wpedantic)
 set_target_properties(ulna PROPERTIES EXPORT_NAME ulna)

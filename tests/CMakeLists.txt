@@ -11,6 +11,8 @@ function(ulna_test name)
 endfunction()
 
 ulna_test(test_arm_kinematics SOURCES kinematics/test_arm_kinematics.cpp kinematics/test_seed_errata.cpp LIBS ulna)
+ulna_test(test_fast_atan2 SOURCES kinematics/test_fast_atan2.cpp LIBS ulna)
+target_include_directories(test_fast_atan2 PRIVATE ${PROJECT_SOURCE_DIR}/src)
 ulna_test(test_realtime_ik SOURCES kinematics/test_realtime_ik.cpp LIBS ulna)
 target_compile_definitions(test_realtime_ik PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 ulna_test(test_pose_json SOURCES io/test_pose_json.cpp LIBS ulna_io)

@@ -2,6 +2,8 @@
 // Derivation and the seed's errata: docs/kinematics.md.
 #include "ulna/arm_kinematics.hpp"
 
+#include "kinematics/fast_atan2.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -28,6 +30,7 @@ inline void mirror_in_place(Pose& X) noexcept {
 // For a periodic joint: the representative q + 2 pi k inside [lo, hi] nearest to `prev`;
 // if none lies inside, the one nearest to the interval (it will then be clamped).
 inline double wrap_into(double q, double lo, double hi, double prev) noexcept {
+  if (q >= lo && q <= hi && hi - lo <= kTwoPi) return q;  // the only representative inside
   double best = q;
   double best_score = 1e300;
   bool best_inside = false;
@@ -95,9 +98,13 @@ Eigen::Matrix3d rot_z(double a) noexcept {
 const char* validate_pose(const Pose& X, double orthonormal_tol) noexcept {
   if (!X.p.allFinite()) return "position is not finite";
   if (!X.R.allFinite()) return "rotation is not finite";
-  const double err = (X.R.transpose() * X.R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  // R^T R = I entry by entry (upper triangle), then det = c0 . (c1 x c2) > 0.
+  const auto c0 = X.R.col(0), c1 = X.R.col(1), c2 = X.R.col(2);
+  const double err = std::max({std::abs(c0.squaredNorm() - 1.0), std::abs(c1.squaredNorm() - 1.0),
+                               std::abs(c2.squaredNorm() - 1.0), std::abs(c0.dot(c1)), std::abs(c0.dot(c2)),
+                               std::abs(c1.dot(c2))});
   if (!(err <= orthonormal_tol)) return "rotation is not orthonormal";
-  if (!(X.R.determinant() > 0.0)) return "rotation is a reflection (det < 0)";
+  if (!(c0.dot(c1.cross(c2)) > 0.0)) return "rotation is a reflection (det < 0)";
   return nullptr;
 }
 
@@ -160,35 +167,40 @@ IkResult solve_ik(const ArmParams& arm, const Pose& X_ST, const ArmAngles& previ
   r.residual = n - e1;
   if (std::abs(r.residual) > arm.length_tolerance) r.flags |= kFlagInconsistent;
 
-  // 2. Shoulder pitch and roll from the elbow direction u = (-S1 C2, S2, -C1 C2).
+  // 2. Shoulder pitch and roll from the elbow direction u = elbow / |elbow| =
+  //    (-S1 C2, S2, -C1 C2). The two square roots are independent (short dependency chain).
   double q1, q2, s1, c1, s2, c2;
   const bool have_direction = n > 1e-12;
-  const Eigen::Vector3d u = have_direction ? Eigen::Vector3d(elbow / n) : Eigen::Vector3d::Zero();
-  const double horiz = std::hypot(u.x(), u.z());
+  const double hxz = std::sqrt(elbow.x() * elbow.x() + elbow.z() * elbow.z());  // |elbow| cos q2
+  const double horiz = have_direction ? hxz / n : 0.0;                             // cos q2
   if (!have_direction || horiz < eps) {
     // Elbow along +-Y (or no direction at all): q1 is free; keep the previous one.
     r.flags |= kFlagSingularShoulder;
     q1 = previous[kShoulderPitch];
-    q2 = have_direction ? std::atan2(u.y(), horiz) : previous[kShoulderRoll];
+    q2 = have_direction ? detail::atan2_fast(elbow.y(), hxz) : previous[kShoulderRoll];
     s1 = std::sin(q1);
     c1 = std::cos(q1);
     s2 = std::sin(q2);
     c2 = std::cos(q2);
   } else {
-    s1 = -u.x() / horiz;
-    c1 = -u.z() / horiz;
-    s2 = u.y();
+    const double inv_h = 1.0 / hxz, inv_n = 1.0 / n;
+    s1 = -elbow.x() * inv_h;
+    c1 = -elbow.z() * inv_h;
+    s2 = elbow.y() * inv_n;
     c2 = horiz;
-    q1 = std::atan2(s1, c1);
-    q2 = std::atan2(s2, c2);
+    q1 = detail::atan2_fast(s1, c1);
+    q2 = detail::atan2_fast(elbow.y(), hxz);
   }
   r.cos_shoulder = c2;
 
-  // 3. Rrel = (Ry(q1) Rx(q2))^T R = Rz(q3) Ry(q4) Rz(q5), with
-  //    Ry(q1) Rx(q2) = [[c1, s1 s2, s1 c2], [0, c2, -s2], [-s1, c1 s2, c1 c2]].
-  Eigen::Matrix3d A;
-  A << c1, s1 * s2, s1 * c2, 0.0, c2, -s2, -s1, c1 * s2, c1 * c2;
-  const Eigen::Matrix3d Rrel = A.transpose() * X.R;
+  // 3. Rrel = (Ry(q1) Rx(q2))^T R = Rz(q3) Ry(q4) Rz(q5), with the columns of
+  //    Ry(q1) Rx(q2): a0 = (c1, 0, -s1), a1 = (s1 s2, c2, c1 s2), a2 = (s1 c2, -s2, c1 c2).
+  //    Rrel(i, j) = a_i . R.col(j); only the seven entries used below are formed.
+  const Eigen::Vector3d a0(c1, 0.0, -s1), a1(s1 * s2, c2, c1 * s2), a2(s1 * c2, -s2, c1 * c2);
+  const auto R0 = X.R.col(0), R1 = X.R.col(1), R2 = X.R.col(2);
+  const double r00 = a0.dot(R0), r01 = a0.dot(R1), r02 = a0.dot(R2);
+  const double r10 = a1.dot(R0), r11 = a1.dot(R1), r12 = a1.dot(R2);
+  const double r22 = a2.dot(R2);
 
   // 4. Z-Y-Z decomposition on the branch q4 in [-pi, 0] (sin q4 <= 0):
   //    Rrel = [[. , . , c3 s4], [. , . , s3 s4], [-s4 c5, s4 s5, c4]].
@@ -196,12 +208,13 @@ IkResult solve_ik(const ArmParams& arm, const Pose& X_ST, const ArmAngles& previ
   //    so that near the straight elbow any error in q3 is taken up by q5 and the product
   //    stays exact.
   double q3, c3, s3;
-  const double s = std::hypot(Rrel(0, 2), Rrel(1, 2));  // |sin q4|
+  const double s = std::sqrt(r02 * r02 + r12 * r12);  // |sin q4|
   r.sin_elbow = s;
   if (s >= eps) {
-    c3 = -Rrel(0, 2) / s;
-    s3 = -Rrel(1, 2) / s;
-    q3 = std::atan2(s3, c3);
+    const double inv_s = 1.0 / s;
+    c3 = -r02 * inv_s;
+    s3 = -r12 * inv_s;
+    q3 = detail::atan2_fast(-r12, -r02);
   } else {
     // Straight (or fully folded) elbow: only q3 + q5 (or q5 - q3) is defined. Keep q3
     // from the previous solve and put the rest into q4, q5.
@@ -210,11 +223,11 @@ IkResult solve_ik(const ArmParams& arm, const Pose& X_ST, const ArmAngles& previ
     c3 = std::cos(q3);
     s3 = std::sin(q3);
   }
-  const double b02 = c3 * Rrel(0, 2) + s3 * Rrel(1, 2);    // sin q4 (= -s off the singularity)
-  const double b10 = -s3 * Rrel(0, 0) + c3 * Rrel(1, 0);   // sin q5
-  const double b11 = -s3 * Rrel(0, 1) + c3 * Rrel(1, 1);   // cos q5
-  const double q4 = -std::abs(std::atan2(b02, Rrel(2, 2)));
-  const double q5 = std::atan2(b10, b11);
+  const double b02 = c3 * r02 + s3 * r12;    // sin q4 (= -s off the singularity)
+  const double b10 = -s3 * r00 + c3 * r10;   // sin q5
+  const double b11 = -s3 * r01 + c3 * r11;   // cos q5
+  const double q4 = -std::abs(detail::atan2_fast(b02, r22));
+  const double q5 = detail::atan2_fast(b10, b11);
 
   // 5. Representatives and joint limits.
   ArmAngles q = previous;
@@ -238,7 +251,7 @@ IkResult solve_ik(const ArmParams& arm, const Pose& X_ST, const ArmAngles& previ
   if ((r.clamped_mask & 0b11u) != 0 || !have_direction) {
     r.p_SE_S = elbow_position(ArmParams{e1, arm.forearm, Side::kRight}, q);
   } else {
-    r.p_SE_S = e1 * u;
+    r.p_SE_S = (e1 / n) * elbow;
   }
   if (arm.side == Side::kLeft) r.p_SE_S.y() = -r.p_SE_S.y();
 

@@ -37,7 +37,7 @@ target_include_directories(ulna PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(ulna PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ulna PUBLIC Eigen3::Eigen)
-target_compile_options(ulna PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_options(ulna PRIVATE -Wall -Wextra -Wpedantic -fno-math-errno)
 set_target_properties(ulna PROPERTIES EXPORT_NAME ulna)
 
 # ---------------------------------------------------------------------------------------

@@ -64,3 +64,13 @@ BENCHMARK(BM_KdlIk)->Arg(0)->Arg(1)->ArgName("nrjl")->Unit(benchmark::kMicroseco
 #endif
 
 }  // namespace
+
+namespace {
+void BM_ValidatePose(benchmark::State& state) {
+  ulna::ArmParams arm;
+  const auto poses = random_poses(arm, 4096);
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(ulna::validate_pose(poses[i++ & 4095]));
+}
+BENCHMARK(BM_ValidatePose);
+}  // namespace

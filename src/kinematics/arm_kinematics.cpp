@@ -207,14 +207,16 @@ IkResult solve_ik(const ArmParams& arm, const Pose& X_ST, const ArmAngles& previ
   //    q3 comes from the third column; q4 and q5 then from Rz(-q3) Rrel = Ry(q4) Rz(q5),
   //    so that near the straight elbow any error in q3 is taken up by q5 and the product
   //    stays exact.
-  double q3, c3, s3;
+  //    q5 = atan2(b10, b11) is invariant to a common positive scale of (c3, s3), so off the
+  //    singularity (c3, s3) = -(r02, r12) = (c3, s3) |sin q4| needs no division.
+  double q3, q4, c3, s3;
   const double s = std::sqrt(r02 * r02 + r12 * r12);  // |sin q4|
   r.sin_elbow = s;
   if (s >= eps) {
-    const double inv_s = 1.0 / s;
-    c3 = -r02 * inv_s;
-    s3 = -r12 * inv_s;
-    q3 = detail::atan2_fast(-r12, -r02);
+    c3 = -r02;
+    s3 = -r12;
+    q3 = detail::atan2_fast(s3, c3);
+    q4 = detail::atan2_fast(-s, r22);
   } else {
     // Straight (or fully folded) elbow: only q3 + q5 (or q5 - q3) is defined. Keep q3
     // from the previous solve and put the rest into q4, q5.
@@ -222,12 +224,10 @@ IkResult solve_ik(const ArmParams& arm, const Pose& X_ST, const ArmAngles& previ
     q3 = previous[kShoulderYaw];
     c3 = std::cos(q3);
     s3 = std::sin(q3);
+    q4 = -std::abs(detail::atan2_fast(c3 * r02 + s3 * r12, r22));  // sin q4 = (Rz(-q3) Rrel)(0, 2)
   }
-  const double b02 = c3 * r02 + s3 * r12;    // sin q4 (= -s off the singularity)
-  const double b10 = -s3 * r00 + c3 * r10;   // sin q5
-  const double b11 = -s3 * r01 + c3 * r11;   // cos q5
-  const double q4 = -std::abs(detail::atan2_fast(b02, r22));
-  const double q5 = detail::atan2_fast(b10, b11);
+  const double q5 = detail::atan2_fast(-s3 * r00 + c3 * r10,   // sin q5 (times |sin q4|)
+                                       -s3 * r01 + c3 * r11);  // cos q5 (times |sin q4|)
 
   // 5. Representatives and joint limits.
   ArmAngles q = previous;

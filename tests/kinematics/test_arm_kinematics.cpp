@@ -130,8 +130,8 @@ TEST_P(BothSides, AnglesRoundTripExactlyAndAgreeWithTheSeedReference) {
     ASSERT_LE(std::abs(r.q[kShoulderRoll]), kPi / 2);
     ASSERT_LE((r.p_SE_S - elbow_position(a, q)).norm(), 1e-13);
   }
-  RecordProperty("worst_angle_error_rad", std::to_string(worst));
-  RecordProperty("worst_reference_difference_rad", std::to_string(worst_ref));
+  RecordProperty("worst_angle_error_rad", testing::PrintToString(worst));
+  RecordProperty("worst_reference_difference_rad", testing::PrintToString(worst_ref));
 }
 
 TEST_P(BothSides, PosesRoundTripTo1e12) {

@@ -23,7 +23,7 @@ TEST(FastAtan2, MatchesStdAtan2ToAFewUlp) {
     worst = std::max(worst, std::abs(atan2_fast(y, x) - ref));
     ASSERT_LE(std::abs(atan2_fast(y, x) - ref), 1e-15) << "y = " << y << ", x = " << x;
   }
-  RecordProperty("worst_abs_error", std::to_string(worst));
+  RecordProperty("worst_abs_error", testing::PrintToString(worst));
 }
 
 TEST(FastAtan2, RangeBoundariesAndEdges) {

@@ -30,6 +30,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # ---------------------------------------------------------------------------------------
 add_library(ulna
   src/kinematics/arm_kinematics.cpp
+  src/robot_info.cpp
+  src/robot_poses.cpp
 )
 add_library(ulna::ulna ALIAS ulna)
 target_include_directories(ulna PUBLIC
@@ -45,12 +47,40 @@ set_target_properties(ulna PROPERTIES EXPORT_NAME ulna)
 # ---------------------------------------------------------------------------------------
 if(ULNA_BUILD_APPS OR ULNA_BUILD_TESTS)
   find_package(nlohmann_json 3.10 REQUIRED)
+  find_package(PNG REQUIRED)
   add_library(ulna_io STATIC
     src/io/pose_json.cpp
+    src/io/png.cpp
+    src/io/joint_json.cpp
   )
   target_include_directories(ulna_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  target_link_libraries(ulna_io PUBLIC ulna nlohmann_json::nlohmann_json)
+  target_link_libraries(ulna_io PUBLIC ulna nlohmann_json::nlohmann_json PNG::PNG)
   target_compile_options(ulna_io PRIVATE -Wall -Wextra)
+endif()
+
+# ---------------------------------------------------------------------------------------
+# ulna::sim — the robot simulated in MuJoCo, headless stereo rendering (EGL).
+# ---------------------------------------------------------------------------------------
+find_package(mujoco QUIET)
+find_package(OpenGL QUIET COMPONENTS EGL)
+if(mujoco_FOUND AND TARGET OpenGL::EGL)
+  add_library(ulna_sim
+    src/sim/mujoco_model.cpp
+    src/sim/sim_robot.cpp
+    src/sim/offscreen_renderer.cpp
+  )
+  add_library(ulna::sim ALIAS ulna_sim)
+  target_link_libraries(ulna_sim PUBLIC ulna mujoco::mujoco PRIVATE OpenGL::EGL)
+  target_compile_options(ulna_sim PRIVATE -Wall -Wextra)
+  target_compile_definitions(ulna_sim PRIVATE
+    ULNA_SOURCE_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models"
+    ULNA_INSTALLED_MODEL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/ulna/models")
+  set(ULNA_HAVE_SIM ON)
+  install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ulna/models)
+else()
+  message(WARNING "ulna: MuJoCo or EGL not found (apt-get install libmujoco-dev libqhull-dev libegl-dev); "
+                  "the simulated robot is not built")
+  set(ULNA_HAVE_SIM OFF)
 endif()
 
 find_package(orocos_kdl QUIET)

@@ -34,3 +34,8 @@ add_test(NAME install_and_build_example
     -DGENERATOR=${CMAKE_GENERATOR}
     -P ${PROJECT_SOURCE_DIR}/cmake/test_install.cmake)
 set_tests_properties(install_and_build_example PROPERTIES TIMEOUT 600)
+
+if(TARGET ulna_sim)
+  ulna_test(test_sim_robot SOURCES sim/test_sim_robot.cpp LIBS ulna_sim)
+  target_compile_definitions(test_sim_robot PRIVATE ULNA_MODEL_DIR="${PROJECT_SOURCE_DIR}/models")
+endif()

@@ -1,0 +1,246 @@
+// `ulna sim`, `ulna snapshot`, `ulna bench sim`: the robot simulated in MuJoCo.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "bench_util.hpp"
+#include "commands.hpp"
+#include "io/joint_json.hpp"
+#include "io/png.hpp"
+#include "ulna/robot_poses.hpp"
+#include "ulna/sim/offscreen_renderer.hpp"
+#include "ulna/sim/sim_robot.hpp"
+
+namespace ulna::cli {
+namespace {
+
+using nlohmann::json;
+
+/// --joints takes inline JSON ({"right_elbow": -1.0}) or a file holding it; --pose a name.
+std::vector<double> start_pose(const sim::SimRobot& robot, const std::string& pose, const std::string& joints) {
+  if (!joints.empty()) {
+    std::string text = joints;
+    if (std::filesystem::exists(joints)) {
+      std::ifstream f(joints);
+      text.assign(std::istreambuf_iterator<char>(f), {});
+    }
+    const json j = json::parse(text, nullptr, false);
+    if (j.is_discarded()) throw std::runtime_error("--joints: not valid JSON: " + joints);
+    std::vector<double> q;
+    const json& obj = j.contains("joints") ? j["joints"] : j;
+    if (auto e = io::parse_named_joints(obj, robot.info(), q); !e.empty()) throw std::runtime_error("--joints: " + e);
+    return q;
+  }
+  auto q = named_pose(robot.info(), pose);
+  if (q.empty()) throw std::runtime_error("unknown pose \"" + pose + "\" (zero, ready)");
+  return q;
+}
+
+struct SimOptions {
+  std::string model;
+  double duration = 5.0;
+  std::string pose = "ready";
+  std::string joints;
+  bool realtime = false;
+};
+
+int run_sim(const SimOptions& o) {
+  sim::SimRobotOptions ro;
+  ro.model_path = o.model;
+  sim::SimRobot robot(ro);
+  const auto q0 = start_pose(robot, o.pose, o.joints);
+  robot.set_joint_positions(q0);
+  robot.command_positions(q0);
+  const long steps = std::lround(o.duration / robot.info().control_period);
+  std::fprintf(stderr, "ulna sim: %s, %zu joints, holding pose \"%s\" for %.2f s at %.0f Hz%s\n",
+               robot.model_path().c_str(), robot.info().joints.size(), o.joints.empty() ? o.pose.c_str() : "--joints",
+               o.duration, 1.0 / robot.info().control_period, o.realtime ? " (real time)" : "");
+  double max_dev = 0.0;
+  std::string worst;
+  long self_contact_steps = 0;
+  const auto t0 = Clock::now();
+  for (long k = 0; k < steps; ++k) {
+    robot.step();
+    if (robot.self_contact_count() > 0) ++self_contact_steps;
+    const auto q = robot.joint_positions();
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      if (std::abs(q[i] - q0[i]) > max_dev) {
+        max_dev = std::abs(q[i] - q0[i]);
+        worst = robot.info().joints[i].name;
+      }
+    }
+    if (o.realtime) {
+      std::this_thread::sleep_until(t0 + std::chrono::duration<double>((k + 1) * robot.info().control_period));
+    }
+    if (steps >= 10000 && (k + 1) % (steps / 10) == 0) {
+      std::fprintf(stderr, "  %3ld%%  t = %.2f s\n", 100 * (k + 1) / steps, robot.time());
+    }
+  }
+  const double wall = ns_between(t0, Clock::now()) * 1e-9;
+  json out{{"model", robot.model_path()},
+           {"duration_s", robot.time()},
+           {"wall_s", wall},
+           {"realtime_factor", robot.time() / wall},
+           {"max_joint_deviation_rad", max_dev},
+           {"worst_joint", worst},
+           {"self_contact_steps", self_contact_steps}};
+  std::cout << out.dump() << std::endl;
+  std::fprintf(stderr, "ulna sim: %.2f s simulated in %.2f s wall: real-time factor %.1f; max joint deviation %.2e rad (%s)\n",
+               robot.time(), wall, robot.time() / wall, max_dev, worst.c_str());
+  return 0;
+}
+
+struct SnapshotOptions {
+  std::string model;
+  std::string pose = "ready";
+  std::string joints;
+  std::string out;
+  int width = 640, height = 480;
+};
+
+int run_snapshot(const SnapshotOptions& o) {
+  sim::SimRobotOptions ro;
+  ro.model_path = o.model;
+  ro.image_width = o.width;
+  ro.image_height = o.height;
+  sim::SimRobot robot(ro);
+  robot.set_joint_positions(start_pose(robot, o.pose, o.joints));
+  std::filesystem::create_directories(o.out);
+  Image pair, left, right, ana, overview;
+  std::string err;
+  if (!robot.render_stereo(pair, &err)) throw std::runtime_error("cannot render: " + err);
+  sim::split_pair(pair, left, right);
+  sim::anaglyph(left, right, ana);
+  const std::filesystem::path dir(o.out);
+  std::vector<std::pair<std::string, const Image*>> files = {
+      {"left.png", &left}, {"right.png", &right}, {"stereo.png", &pair}, {"anaglyph.png", &ana}};
+  if (robot.render("overview", overview, nullptr)) files.emplace_back("overview.png", &overview);
+  for (const auto& [name, img] : files) {
+    if (auto e = io::write_png((dir / name).string(), *img); !e.empty()) throw std::runtime_error(e);
+    std::fprintf(stderr, "ulna snapshot: wrote %s (%d x %d)\n", (dir / name).c_str(), img->width, img->height);
+  }
+  return 0;
+}
+
+struct SimBenchOptions {
+  std::string model;
+  double duration = 5.0;
+  int frames = 120;
+  bool json = false;
+};
+
+int run_bench_sim(const SimBenchOptions& o) {
+  sim::SimRobotOptions ro;
+  ro.model_path = o.model;
+  sim::SimRobot robot(ro);
+  const auto q0 = named_pose(robot.info(), "ready");
+  robot.set_joint_positions(q0);
+  robot.command_positions(q0);
+  auto say = [&](const char* s) {
+    if (!o.json) std::fprintf(stderr, "ulna bench sim: %s\n", s);
+  };
+  say("physics (1 kHz, robot + scene, gravity-compensated hold)...");
+  const long steps = std::lround(o.duration / robot.info().control_period);
+  std::vector<double> step_us;
+  step_us.reserve(static_cast<std::size_t>(steps));
+  const auto t0 = Clock::now();
+  for (long k = 0; k < steps; ++k) {
+    const auto a = Clock::now();
+    robot.step();
+    step_us.push_back(ns_between(a, Clock::now()) * 1e-3);
+  }
+  const double wall = ns_between(t0, Clock::now()) * 1e-9;
+  const double rtf = robot.time() / wall;
+
+  say("stereo rendering (2 x 640 x 480, EGL)...");
+  Image pair;
+  std::string err;
+  json out{{"realtime_factor", rtf},
+           {"physics_hz", 1.0 / robot.model()->opt.timestep},
+           {"sim_seconds", robot.time()},
+           {"nv", robot.model()->nv},
+           {"step_us_median", quantile(step_us, 0.5)},
+           {"step_us_p99", quantile(step_us, 0.99)}};
+  if (robot.render_stereo(pair, &err)) {  // the first frame builds the context
+    std::vector<double> frame_ms;
+    const auto r0 = Clock::now();
+    for (int i = 0; i < o.frames; ++i) {
+      robot.step();
+      const auto a = Clock::now();
+      robot.render_stereo(pair);
+      frame_ms.push_back(ns_between(a, Clock::now()) * 1e-6);
+    }
+    const double render_wall = ns_between(r0, Clock::now()) * 1e-9;
+    out["stereo_fps"] = o.frames / render_wall;
+    out["stereo_frame_ms_median"] = quantile(frame_ms, 0.5);
+    out["stereo_frame_ms_p99"] = quantile(frame_ms, 0.99);
+    out["image"] = json::array({pair.width / 2, pair.height});
+    out["gl"] = robot.renderer()->gl_description();
+  } else {
+    out["stereo_fps"] = 0.0;
+    out["render_error"] = err;
+  }
+  if (o.json) {
+    std::cout << out.dump() << std::endl;
+  } else {
+    std::printf("MuJoCo %s, %s (nv = %d)\n", mj_versionString(), robot.model_path().c_str(), robot.model()->nv);
+    std::printf("  physics at 1 kHz: real-time factor %.1f (step median %.1f us, p99 %.1f us)\n", rtf,
+                out["step_us_median"].get<double>(), out["step_us_p99"].get<double>());
+    if (out.contains("render_error")) {
+      std::printf("  stereo rendering unavailable: %s\n", err.c_str());
+    } else {
+      std::printf("  stereo 2 x 640 x 480: %.1f frames/s (frame median %.1f ms, p99 %.1f ms) on %s\n",
+                  out["stereo_fps"].get<double>(), out["stereo_frame_ms_median"].get<double>(),
+                  out["stereo_frame_ms_p99"].get<double>(), out["gl"].get<std::string>().c_str());
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+void register_sim(CLI::App& app) {
+  static SimOptions sim;
+  auto* cmd = app.add_subcommand("sim", "simulate the robot holding a pose under gravity compensation");
+  cmd->footer(
+      "Loads the MJCF scene, puts the robot in a pose and holds it with the joint servo\n"
+      "(PD plus gravity compensation) for the given time; prints the real-time factor and how\n"
+      "far any joint drifted.\n\nExample:\n  ulna sim --model models/scene.xml --duration 5");
+  cmd->add_option("--model", sim.model, "MJCF scene (default: models/scene.xml)");
+  cmd->add_option("--duration", sim.duration, "simulated time [s]")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--pose", sim.pose, "start pose: zero or ready")->capture_default_str();
+  cmd->add_option("--joints", sim.joints, "start pose as JSON {\"right_elbow\": -1.0, ...} or a file holding it");
+  cmd->add_flag("--realtime", sim.realtime, "pace the simulation by the wall clock");
+  cmd->callback([] { exit_code() = run_sim(sim); });
+
+  static SnapshotOptions snap;
+  auto* s = app.add_subcommand("snapshot", "render the head's stereo cameras to PNG files, headless");
+  s->footer(
+      "Writes left.png, right.png, stereo.png (side by side), anaglyph.png (red-cyan) and, when\n"
+      "the scene has an \"overview\" camera, overview.png. Rendering is EGL offscreen (Mesa on the\n"
+      "CPU when there is no GPU; EGL_PLATFORM=surfaceless is used unless set).\n\n"
+      "Example:\n  ulna snapshot --joints '{\"right_elbow\": -1.5}' --out snap/");
+  s->add_option("--model", snap.model, "MJCF scene (default: models/scene.xml)");
+  s->add_option("--pose", snap.pose, "pose: zero or ready")->capture_default_str();
+  s->add_option("--joints", snap.joints, "pose as JSON {\"right_elbow\": -1.0, ...} (others 0) or a file");
+  s->add_option("--out", snap.out, "output directory")->required();
+  s->add_option("--width", snap.width, "image width [px]")->capture_default_str();
+  s->add_option("--height", snap.height, "image height [px]")->capture_default_str();
+  s->callback([] { exit_code() = run_snapshot(snap); });
+
+  static SimBenchOptions bench;
+  CLI::App* b = app.get_subcommand("bench");
+  auto* bs = b->add_subcommand("sim", "simulation real-time factor at 1 kHz and stereo frames per second");
+  bs->footer("Example:\n  ulna bench sim --json");
+  bs->add_option("--model", bench.model, "MJCF scene (default: models/scene.xml)");
+  bs->add_option("--duration", bench.duration, "simulated time for the physics run [s]")->capture_default_str();
+  bs->add_option("--frames", bench.frames, "stereo frames to render")->capture_default_str();
+  bs->add_flag("--json", bench.json, "print one JSON object");
+  bs->callback([] { exit_code() = run_bench_sim(bench); });
+}
+
+}  // namespace ulna::cli

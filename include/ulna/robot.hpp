@@ -1,0 +1,77 @@
+// ulna — the robot as the rest of ulna sees it: the seed's arm-hand unit (01).
+//
+// The interface a simulated robot (SimRobot, on MuJoCo) and a real one implement alike.
+// The core does not depend on any implementation.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace ulna {
+
+/// One actuated joint of the robot.
+struct JointInfo {
+  std::string name;            ///< e.g. "right_elbow", "left_index_pip"
+  double lower = 0.0;          ///< position limit [rad]
+  double upper = 0.0;          ///< position limit [rad]
+  double effort_limit = 0.0;   ///< |torque| limit [N m]
+};
+
+/// What a robot has: joints in command order, touch sensors, cameras.
+struct RobotInfo {
+  std::vector<JointInfo> joints;
+  std::vector<std::string> touch_sensors;  ///< e.g. "right_index_touch", in reading order
+  std::vector<std::string> cameras;        ///< e.g. "head_left", "head_right"
+  double control_period = 0.001;           ///< one step() [s]
+
+  /// Index of a joint by name, or -1.
+  int joint_index(std::string_view name) const noexcept;
+  /// Index of a touch sensor by name, or -1.
+  int touch_index(std::string_view name) const noexcept;
+};
+
+/// An RGB image, 8 bits per channel, row 0 at the top (rgb.size() = 3 * width * height).
+struct Image {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> rgb;
+};
+
+/// The robot: state in, commands out, one control period per step().
+///
+/// State and command methods are real-time safe (no allocation, no exceptions, no locks);
+/// rendering is not.
+class Robot {
+ public:
+  virtual ~Robot() = default;
+
+  virtual const RobotInfo& info() const noexcept = 0;
+
+  /// Robot time [s].
+  virtual double time() const noexcept = 0;
+  /// Joint positions [rad] (info().joints.size()).
+  virtual std::span<const double> joint_positions() const noexcept = 0;
+  /// Joint velocities [rad/s] (info().joints.size()).
+  virtual std::span<const double> joint_velocities() const noexcept = 0;
+  /// Touch sensor readings: normal force on each sensor's pad [N] (info().touch_sensors.size()).
+  virtual std::span<const double> touch() const noexcept = 0;
+
+  /// Joint torques [N m] (info().joints.size()), clamped to each effort limit; they act
+  /// from the next step() until replaced.
+  virtual void command_torques(std::span<const double> tau) noexcept = 0;
+  /// Position targets [rad] for the robot's own joint servo (PD plus its own gravity
+  /// compensation), clamped to the joint limits; replaces any torque command.
+  virtual void command_positions(std::span<const double> q) noexcept = 0;
+
+  /// Advances one control period.
+  virtual void step() noexcept = 0;
+
+  /// Renders a named camera into `out` (resized as needed). Returns false with a reason in
+  /// `error` when the robot has no such camera or cannot render.
+  virtual bool render(std::string_view camera, Image& out, std::string* error = nullptr) = 0;
+};
+
+}  // namespace ulna

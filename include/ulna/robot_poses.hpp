@@ -1,0 +1,19 @@
+// ulna — named whole-robot poses by joint name (for start-up, snapshots, tests).
+#pragma once
+
+#include <string_view>
+#include <vector>
+
+#include "ulna/robot.hpp"
+
+namespace ulna {
+
+/// Joint positions [rad] (info.joints.size()) for a named pose:
+///   "zero"   everything 0 (arms hanging straight down, hands open);
+///   "ready"  both upper arms slightly forward, elbows bent, forearms forward, palms down,
+///            hands above the table in view of the head cameras.
+/// Joints the pose does not name are 0; values are clamped to the joint limits.
+/// Returns an empty vector for an unknown name.
+std::vector<double> named_pose(const RobotInfo& info, std::string_view name);
+
+}  // namespace ulna

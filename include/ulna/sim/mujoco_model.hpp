@@ -1,0 +1,60 @@
+// ulna — loading the robot description (MJCF) and reading the seed's arm out of it.
+//
+// One description feeds everything: the simulator, the geometric simulator, the arm
+// parameters of the IK and the viewer. Nothing is copied from it by hand.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ulna/arm_kinematics.hpp"
+
+namespace ulna::sim {
+
+struct MjModelDeleter {
+  void operator()(mjModel* m) const noexcept { mj_deleteModel(m); }
+};
+struct MjDataDeleter {
+  void operator()(mjData* d) const noexcept { mj_deleteData(d); }
+};
+using ModelPtr = std::unique_ptr<mjModel, MjModelDeleter>;
+using DataPtr = std::unique_ptr<mjData, MjDataDeleter>;
+
+/// Loads an MJCF file. Throws std::runtime_error with MuJoCo's message on failure; compiler
+/// warnings (which MuJoCo reports and continues) are appended to `warnings` if given.
+ModelPtr load_model(const std::string& path, std::vector<std::string>* warnings = nullptr);
+
+/// The default scene: $ULNA_MODEL_DIR/scene.xml, else ./models/scene.xml, else the
+/// installed share/ulna/models/scene.xml, else the source tree's models/scene.xml.
+std::string default_model_path();
+
+/// Id of a named MuJoCo object, or throws std::runtime_error naming what is missing.
+int require_id(const mjModel* m, mjtObj type, const std::string& name);
+
+/// The seed's arm of one side as the model describes it (SPEC §3, §5).
+struct ArmModel {
+  Side side = Side::kRight;
+  ArmParams params;                     ///< e1, e2 and joint limits, from the model
+  Eigen::Vector3d p_BS_B;               ///< shoulder centre in the robot base frame [m]
+  std::array<int, kArmDof> joint_ids;   ///< MuJoCo joint ids of q1..q6
+  int wrist_yaw_id = -1;                ///< the optional wrist yaw joint, or -1
+  int upper_arm_body = -1, forearm_body = -1, hand_body = -1;
+};
+
+/// Reads the arm of `side` from the model: joint names `{side}_shoulder_pitch` ... and bodies
+/// `{side}_upper_arm`, `{side}_forearm`, `{side}_hand`. Throws std::runtime_error if the
+/// model's arm does not have the seed's structure (joint axes, link offsets along -z, the
+/// shoulder frame aligned with the base).
+ArmModel arm_model(const mjModel* m, Side side);
+
+/// The robot base body ("torso"); every robot body descends from it.
+int robot_root_body(const mjModel* m);
+
+/// True when body b belongs to the robot (descends from the torso).
+bool is_robot_body(const mjModel* m, int b) noexcept;
+
+}  // namespace ulna::sim

@@ -1,0 +1,153 @@
+#include "ulna/sim/mujoco_model.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <mutex>
+#include <stdexcept>
+
+namespace ulna::sim {
+namespace {
+
+std::mutex g_warning_mutex;
+std::vector<std::string>* g_warnings = nullptr;
+
+void collect_warning(const char* msg) {
+  if (g_warnings) g_warnings->emplace_back(msg);
+}
+
+std::string side_name(Side s) { return std::string(to_string(s)); }
+
+}  // namespace
+
+ModelPtr load_model(const std::string& path, std::vector<std::string>* warnings) {
+  if (!std::filesystem::exists(path)) throw std::runtime_error("model file not found: " + path);
+  std::vector<std::string> local;
+  char error[1024] = "";
+  mjModel* m = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(g_warning_mutex);
+    auto* previous = mju_user_warning;
+    g_warnings = &local;
+    mju_user_warning = collect_warning;
+    m = mj_loadXML(path.c_str(), nullptr, error, sizeof error);
+    mju_user_warning = previous;
+    g_warnings = nullptr;
+  }
+  if (!m) throw std::runtime_error("cannot load model " + path + ": " + error);
+  if (error[0] != '\0') local.emplace_back(error);  // MuJoCo puts compiler warnings here
+  if (warnings) warnings->insert(warnings->end(), local.begin(), local.end());
+  return ModelPtr(m);
+}
+
+std::string default_model_path() {
+  namespace fs = std::filesystem;
+  if (const char* dir = std::getenv("ULNA_MODEL_DIR")) return (fs::path(dir) / "scene.xml").string();
+  if (fs::exists("models/scene.xml")) return "models/scene.xml";
+#ifdef ULNA_INSTALLED_MODEL_DIR
+  if (fs::exists(fs::path(ULNA_INSTALLED_MODEL_DIR) / "scene.xml")) {
+    return (fs::path(ULNA_INSTALLED_MODEL_DIR) / "scene.xml").string();
+  }
+#endif
+#ifdef ULNA_SOURCE_MODEL_DIR
+  return (fs::path(ULNA_SOURCE_MODEL_DIR) / "scene.xml").string();
+#else
+  return "models/scene.xml";
+#endif
+}
+
+int require_id(const mjModel* m, mjtObj type, const std::string& name) {
+  const int id = mj_name2id(m, type, name.c_str());
+  if (id < 0) {
+    const char* kind = type == mjOBJ_JOINT ? "joint" : type == mjOBJ_BODY ? "body" : type == mjOBJ_GEOM ? "geom"
+                       : type == mjOBJ_SITE ? "site" : type == mjOBJ_CAMERA ? "camera" : type == mjOBJ_SENSOR ? "sensor"
+                                                                                                                : "object";
+    throw std::runtime_error(std::string("the model has no ") + kind + " named \"" + name + "\"");
+  }
+  return id;
+}
+
+int robot_root_body(const mjModel* m) { return require_id(m, mjOBJ_BODY, "torso"); }
+
+bool is_robot_body(const mjModel* m, int b) noexcept {
+  static thread_local const mjModel* cached_model = nullptr;
+  static thread_local int torso = -1;
+  if (cached_model != m) {
+    torso = mj_name2id(m, mjOBJ_BODY, "torso");
+    cached_model = m;
+  }
+  while (b > 0) {
+    if (b == torso) return true;
+    b = m->body_parentid[b];
+  }
+  return false;
+}
+
+ArmModel arm_model(const mjModel* m, Side side) {
+  const std::string s = side_name(side);
+  ArmModel a;
+  a.side = side;
+  a.params.side = side;
+  a.upper_arm_body = require_id(m, mjOBJ_BODY, s + "_upper_arm");
+  a.forearm_body = require_id(m, mjOBJ_BODY, s + "_forearm");
+  a.hand_body = require_id(m, mjOBJ_BODY, s + "_hand");
+  for (int i = 0; i < kArmDof; ++i) {
+    a.joint_ids[i] = require_id(m, mjOBJ_JOINT, s + "_" + std::string(kArmJointSuffix[i]));
+  }
+  a.wrist_yaw_id = mj_name2id(m, mjOBJ_JOINT, (s + "_wrist_yaw").c_str());
+
+  auto fail = [&](const std::string& why) {
+    throw std::runtime_error("the model's " + s + " arm is not the seed's arm: " + why);
+  };
+  // Shoulder: the upper-arm body frame is the shoulder frame (base axes, no rotation).
+  mjData* d = mj_makeData(m);
+  mj_resetData(m, d);
+  mj_kinematics(m, d);
+  const double* xq = d->xquat + 4 * a.upper_arm_body;
+  const bool aligned = std::abs(std::abs(xq[0]) - 1.0) < 1e-12;
+  a.p_BS_B = Eigen::Vector3d(d->xpos[3 * a.upper_arm_body], d->xpos[3 * a.upper_arm_body + 1],
+                             d->xpos[3 * a.upper_arm_body + 2]);
+  const int root = robot_root_body(m);
+  a.p_BS_B -= Eigen::Vector3d(d->xpos[3 * root], d->xpos[3 * root + 1], d->xpos[3 * root + 2]);
+  mj_deleteData(d);
+  if (!aligned) fail(s + "_upper_arm is rotated at q = 0; its frame must have the base axes");
+
+  // Links along -z: the elbow e1 below the shoulder, the wrist e2 below the elbow.
+  auto offset_along_minus_z = [&](int body, const char* what) {
+    const double* p = m->body_pos + 3 * body;
+    const double* q = m->body_quat + 4 * body;
+    if (std::abs(p[0]) > 1e-12 || std::abs(p[1]) > 1e-12 || !(p[2] < 0) || std::abs(q[0] - 1.0) > 1e-12) {
+      fail(std::string(what) + " must sit on the parent's -z axis with no rotation");
+    }
+    return -p[2];
+  };
+  a.params.upper_arm = offset_along_minus_z(a.forearm_body, "the elbow (forearm body)");
+  a.params.forearm = offset_along_minus_z(a.hand_body, "the wrist (hand body)");
+
+  // Joint order, bodies, axes (mirrored on the left: -M a), hinge type, anchors at the body origin.
+  const double m_sign = side == Side::kRight ? 1.0 : -1.0;
+  const std::array<std::array<double, 3>, kArmDof> axes = {{{0, 1, 0}, {m_sign, 0, 0}, {0, 0, m_sign},
+                                                            {0, 1, 0}, {0, 0, m_sign}, {0, 1, 0}}};
+  const std::array<int, kArmDof> bodies = {a.upper_arm_body, a.upper_arm_body, a.upper_arm_body,
+                                           a.forearm_body,   a.forearm_body,   a.hand_body};
+  int previous_qpos = -1;
+  for (int i = 0; i < kArmDof; ++i) {
+    const int j = a.joint_ids[i];
+    const std::string jn = s + "_" + std::string(kArmJointSuffix[i]);
+    if (m->jnt_type[j] != mjJNT_HINGE) fail(jn + " is not a hinge");
+    if (m->jnt_bodyid[j] != bodies[i]) fail(jn + " is not in the expected body");
+    if (m->jnt_qposadr[j] <= previous_qpos) fail(jn + " is out of order");
+    previous_qpos = m->jnt_qposadr[j];
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(m->jnt_axis[3 * j + k] - axes[i][k]) > 1e-12) fail(jn + " has the wrong axis");
+      if (std::abs(m->jnt_pos[3 * j + k]) > 1e-12) fail(jn + " is not at its body's origin");
+    }
+    if (m->jnt_limited[j]) {
+      a.params.limits.lower[i] = m->jnt_range[2 * j];
+      a.params.limits.upper[i] = m->jnt_range[2 * j + 1];
+    }
+  }
+  return a;
+}
+
+}  // namespace ulna::sim

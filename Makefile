@@ -27,13 +27,17 @@ bench: build  ## run the benchmarks against peer libraries
 	$(ULNA) bench ik
 	$(BUILD)/bench/ulna_bench
 
-demo: build  ## solve the bundled sample of tracker poses and print a summary
+demo: build  ## IK on the bundled tracker poses, the simulated robot holding a pose, a stereo snapshot
 	@echo "== ulna demo: elbow-first IK on data/samples/reach_right.jsonl (401 tracker poses) =="
 	$(ULNA) ik --upper-arm 0.30 --forearm 0.25 --side right --summary \
 	    < data/samples/reach_right.jsonl > $(BUILD)/demo_ik.jsonl
 	@echo "first and middle solutions (full output in $(BUILD)/demo_ik.jsonl):"
 	@sed -n '1p;200p' $(BUILD)/demo_ik.jsonl
 	$(ULNA) bench ik --solves 200000 --kdl-solves 500
+	@echo "== the simulated robot (MuJoCo, models/scene.xml): hold the ready pose for 3 s =="
+	$(ULNA) sim --model models/scene.xml --duration 3
+	$(ULNA) snapshot --model models/scene.xml --out $(BUILD)/demo_snapshot
+	@echo "stereo camera images in $(BUILD)/demo_snapshot/ (left, right, stereo, anaglyph, overview)"
 
 install: build
 	cmake --install $(BUILD)

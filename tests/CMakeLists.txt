@@ -25,6 +25,9 @@ if(TARGET ulna_cli)
   target_compile_definitions(test_cli PRIVATE ULNA_CLI="$<TARGET_FILE:ulna_cli>"
                                               ULNA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(test_cli ulna_cli)
+  if(TARGET ulna_sim)
+    target_compile_definitions(test_cli PRIVATE ULNA_HAVE_SIM=1)
+  endif()
 endif()
 
 # The installed package: install to a scratch prefix, build examples/ against it, run it.

@@ -70,12 +70,7 @@ int require_id(const mjModel* m, mjtObj type, const std::string& name) {
 int robot_root_body(const mjModel* m) { return require_id(m, mjOBJ_BODY, "torso"); }
 
 bool is_robot_body(const mjModel* m, int b) noexcept {
-  static thread_local const mjModel* cached_model = nullptr;
-  static thread_local int torso = -1;
-  if (cached_model != m) {
-    torso = mj_name2id(m, mjOBJ_BODY, "torso");
-    cached_model = m;
-  }
+  const int torso = mj_name2id(m, mjOBJ_BODY, "torso");
   while (b > 0) {
     if (b == torso) return true;
     b = m->body_parentid[b];

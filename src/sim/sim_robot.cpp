@@ -21,11 +21,13 @@ SimRobot::SimRobot(const SimRobotOptions& options) : options_(options) {
   }
   info_.control_period = substeps_ * m->opt.timestep;
 
+  robot_body_.resize(m->nbody);
+  for (int b = 0; b < m->nbody; ++b) robot_body_[b] = is_robot_body(m, b) ? 1 : 0;
   // Robot joints: hinge joints with a motor, in actuator order.
   for (int a = 0; a < m->nu; ++a) {
     if (m->actuator_trntype[a] != mjTRN_JOINT) continue;
     const int j = m->actuator_trnid[2 * a];
-    if (m->jnt_type[j] != mjJNT_HINGE || !is_robot_body(m, m->jnt_bodyid[j])) continue;
+    if (m->jnt_type[j] != mjJNT_HINGE || !robot_body_[m->jnt_bodyid[j]]) continue;
     JointInfo ji;
     ji.name = mj_id2name(m, mjOBJ_JOINT, j);
     ji.lower = m->jnt_limited[j] ? m->jnt_range[2 * j] : -1e10;
@@ -134,7 +136,7 @@ int SimRobot::self_contact_count() const noexcept {
   int count = 0;
   for (int c = 0; c < d->ncon; ++c) {
     const int b1 = m->geom_bodyid[d->contact[c].geom1], b2 = m->geom_bodyid[d->contact[c].geom2];
-    if (!is_robot_body(m, b1) || !is_robot_body(m, b2)) continue;
+    if (!robot_body_[b1] || !robot_body_[b2]) continue;
     if (m->body_parentid[b1] == b2 || m->body_parentid[b2] == b1) continue;
     ++count;
   }

@@ -115,3 +115,40 @@ TEST(Cli, BundledSamplePosesSolve) {
 }
 
 }  // namespace
+
+#ifdef ULNA_HAVE_SIM
+namespace {
+
+TEST(CliSim, SimHoldsAndReportsTheRealTimeFactor) {
+  const CliRun r = run("sim --model " + std::string(ULNA_SOURCE_DIR) + "/models/scene.xml --duration 0.5", "");
+  ASSERT_EQ(r.status, 0);
+  ASSERT_EQ(r.lines.size(), 1u);
+  EXPECT_GT(r.lines[0]["realtime_factor"].get<double>(), 0.0);
+  EXPECT_NEAR(r.lines[0]["duration_s"].get<double>(), 0.5, 1e-9);
+  EXPECT_LE(r.lines[0]["max_joint_deviation_rad"].get<double>(), 1e-3);
+}
+
+TEST(CliSim, SnapshotWritesTheStereoImages) {
+  const std::string dir = testing::TempDir() + "ulna_snapshot_" + std::to_string(getpid());
+  const CliRun r = run("snapshot --joints '{\"right_elbow\": -1.5, \"left_elbow\": -1.0}' --out " + dir, "");
+  ASSERT_EQ(r.status, 0);
+  for (const char* f : {"left.png", "right.png", "stereo.png", "anaglyph.png"}) {
+    std::ifstream png(dir + "/" + f, std::ios::binary);
+    ASSERT_TRUE(png.good()) << f;
+    char sig[8];
+    png.read(sig, 8);
+    EXPECT_EQ(std::string(sig + 1, 3), "PNG") << f;
+  }
+  EXPECT_NE(run("snapshot --joints '{\"no_such_joint\": 1}' --out " + dir, "").status, 0);
+}
+
+TEST(CliSim, BenchSimJsonHasTheDocumentedKeys) {
+  const CliRun r = run("bench sim --json --duration 0.5 --frames 5", "");
+  ASSERT_EQ(r.status, 0);
+  ASSERT_EQ(r.lines.size(), 1u);
+  EXPECT_GT(r.lines[0]["realtime_factor"].get<double>(), 0.0);
+  EXPECT_GT(r.lines[0]["stereo_fps"].get<double>(), 0.0);
+}
+
+}  // namespace
+#endif

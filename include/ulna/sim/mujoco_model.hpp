@@ -54,7 +54,8 @@ ArmModel arm_model(const mjModel* m, Side side);
 /// The robot base body ("torso"); every robot body descends from it.
 int robot_root_body(const mjModel* m);
 
-/// True when body b belongs to the robot (descends from the torso).
+/// True when body b belongs to the robot (descends from the torso). Looks the torso up by
+/// name: for set-up, not for loops.
 bool is_robot_body(const mjModel* m, int b) noexcept;
 
 }  // namespace ulna::sim

@@ -74,6 +74,7 @@ class SimRobot final : public Robot {
   RobotInfo info_;
   int substeps_ = 1;
   std::vector<int> jnt_, qadr_, vadr_, act_, touch_adr_, cam_;
+  std::vector<char> robot_body_;  // (nbody) 1 where the body belongs to the robot
   std::vector<double> q_, qd_, touch_, tau_, q_target_, kp_, kd_;
   bool position_mode_ = false;
   std::unique_ptr<OffscreenRenderer> renderer_;

@@ -32,6 +32,8 @@ add_library(ulna
   src/kinematics/arm_kinematics.cpp
   src/robot_info.cpp
   src/robot_poses.cpp
+  src/geometry/distance.cpp
+  src/geometry/geometry_sim.cpp
 )
 add_library(ulna::ulna ALIAS ulna)
 target_include_directories(ulna PUBLIC
@@ -68,6 +70,7 @@ if(mujoco_FOUND AND TARGET OpenGL::EGL)
     src/sim/mujoco_model.cpp
     src/sim/sim_robot.cpp
     src/sim/offscreen_renderer.cpp
+    src/sim/geometry_from_mujoco.cpp
   )
   add_library(ulna::sim ALIAS ulna_sim)
   target_link_libraries(ulna_sim PUBLIC ulna mujoco::mujoco PRIVATE OpenGL::EGL)
@@ -81,6 +84,15 @@ else()
   message(WARNING "ulna: MuJoCo or EGL not found (apt-get install libmujoco-dev libqhull-dev libegl-dev); "
                   "the simulated robot is not built")
   set(ULNA_HAVE_SIM OFF)
+endif()
+
+find_package(fcl 0.7 QUIET)
+if(fcl_FOUND)
+  add_library(ulna_fcl_peer STATIC bench/peers/fcl_pairs.cpp)
+  target_include_directories(ulna_fcl_peer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bench)
+  target_link_libraries(ulna_fcl_peer PUBLIC ulna fcl)
+else()
+  message(WARNING "ulna: FCL 0.7 not found (apt-get install libfcl-dev); FCL cross-checks disabled")
 endif()
 
 find_package(orocos_kdl QUIET)

@@ -42,3 +42,7 @@ if(TARGET ulna_sim)
   ulna_test(test_sim_robot SOURCES sim/test_sim_robot.cpp LIBS ulna_sim)
   target_compile_definitions(test_sim_robot PRIVATE ULNA_MODEL_DIR="${PROJECT_SOURCE_DIR}/models")
 endif()
+
+if(TARGET ulna_fcl_peer)
+  ulna_test(test_distance SOURCES geometry/test_distance.cpp LIBS ulna_fcl_peer)
+endif()

@@ -1,0 +1,166 @@
+#include "ulna/sim/geometry_from_mujoco.hpp"
+
+#include <map>
+#include <stdexcept>
+#include <string>
+
+#include "ulna/sim/mujoco_model.hpp"
+
+namespace ulna::sim {
+namespace {
+
+Eigen::Matrix3d quat_matrix(const double* q) {
+  double R[9];
+  mju_quat2Mat(R, q);
+  Eigen::Matrix3d M;
+  M << R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8];
+  return M;
+}
+
+}  // namespace
+
+std::vector<double> default_configuration(const mjModel* m) { return std::vector<double>(m->qpos0, m->qpos0 + m->nq); }
+
+geometry::GeometryModel geometry_model_from_mujoco(const mjModel* m, int always_touching_samples) {
+  using geometry::GeometryModel;
+  using geometry::Part;
+  GeometryModel g;
+  g.nq = m->nq;
+  g.gravity = Eigen::Vector3d(m->opt.gravity[0], m->opt.gravity[1], m->opt.gravity[2]);
+  const int torso = robot_root_body(m);
+
+  // Bodies: the torso's subtree, in MuJoCo's (depth-first) order.
+  std::map<int, int> index;  // MuJoCo body id -> ours
+  for (int b = torso; b < m->nbody; ++b) {
+    if (b != torso && !index.count(m->body_parentid[b])) continue;
+    GeometryModel::Body body;
+    body.name = mj_id2name(m, mjOBJ_BODY, b);
+    body.parent = b == torso ? -1 : index.at(m->body_parentid[b]);
+    if (b == torso && m->body_parentid[b] != 0) throw std::runtime_error("the torso must be a child of the world body");
+    body.pos = Eigen::Vector3d(m->body_pos[3 * b], m->body_pos[3 * b + 1], m->body_pos[3 * b + 2]);
+    body.R = quat_matrix(m->body_quat + 4 * b);
+    body.mass = m->body_mass[b];
+    body.com = Eigen::Vector3d(m->body_ipos[3 * b], m->body_ipos[3 * b + 1], m->body_ipos[3 * b + 2]);
+    const Eigen::Matrix3d Ri = quat_matrix(m->body_iquat + 4 * b);
+    body.inertia = Ri * Eigen::Vector3d(m->body_inertia[3 * b], m->body_inertia[3 * b + 1], m->body_inertia[3 * b + 2])
+                            .asDiagonal() * Ri.transpose();
+    body.first_joint = static_cast<int>(g.joints.size());
+    for (int k = 0; k < m->body_jntnum[b]; ++k) {
+      const int j = m->body_jntadr[b] + k;
+      if (m->jnt_type[j] != mjJNT_HINGE) {
+        throw std::runtime_error(std::string("robot joint ") + mj_id2name(m, mjOBJ_JOINT, j) + " is not a hinge");
+      }
+      GeometryModel::Joint joint;
+      joint.name = mj_id2name(m, mjOBJ_JOINT, j);
+      joint.body = static_cast<int>(g.bodies.size());
+      joint.axis = Eigen::Vector3d(m->jnt_axis[3 * j], m->jnt_axis[3 * j + 1], m->jnt_axis[3 * j + 2]).normalized();
+      joint.anchor = Eigen::Vector3d(m->jnt_pos[3 * j], m->jnt_pos[3 * j + 1], m->jnt_pos[3 * j + 2]);
+      joint.qpos = m->jnt_qposadr[j];
+      g.joints.push_back(joint);
+    }
+    body.joint_count = m->body_jntnum[b];
+    // Part and side, from the names of the body and its ancestors.
+    for (int a = b; a > 0 && a != torso; a = m->body_parentid[a]) {
+      const std::string an = mj_id2name(m, mjOBJ_BODY, a);
+      for (int side = 0; side < 2; ++side) {
+        const std::string s = side == 0 ? "right_" : "left_";
+        if (an == s + "hand") body.part = Part::kHand, body.side = side;
+        if ((an == s + "upper_arm" || an == s + "forearm") && body.part != Part::kHand && body.side < 0) {
+          body.part = Part::kArm, body.side = side;
+        }
+      }
+      if (body.part == Part::kHand) break;
+    }
+    index[b] = static_cast<int>(g.bodies.size());
+    g.bodies.push_back(body);
+  }
+
+  // Geoms of the robot bodies.
+  std::map<int, int> geom_index;  // MuJoCo geom id -> ours
+  for (int gi = 0; gi < m->ngeom; ++gi) {
+    auto it = index.find(m->geom_bodyid[gi]);
+    if (it == index.end()) continue;
+    GeometryModel::Geom geom;
+    const char* name = mj_id2name(m, mjOBJ_GEOM, gi);
+    geom.name = name ? name : "geom" + std::to_string(gi);
+    geom.body = it->second;
+    switch (m->geom_type[gi]) {
+      case mjGEOM_SPHERE: geom.shape.type = geometry::ShapeType::kSphere; break;
+      case mjGEOM_CAPSULE: geom.shape.type = geometry::ShapeType::kCapsule; break;
+      case mjGEOM_BOX: geom.shape.type = geometry::ShapeType::kBox; break;
+      default:
+        throw std::runtime_error("robot geom " + geom.name + ": the geometric simulator takes spheres, capsules and boxes");
+    }
+    geom.shape.size = Eigen::Vector3d(m->geom_size[3 * gi], m->geom_size[3 * gi + 1], m->geom_size[3 * gi + 2]);
+    geom.shape.p = Eigen::Vector3d(m->geom_pos[3 * gi], m->geom_pos[3 * gi + 1], m->geom_pos[3 * gi + 2]);
+    geom.shape.R = quat_matrix(m->geom_quat + 4 * gi);
+    geom.bounding_radius = geometry::bounding_radius(geom.shape);
+    geom_index[gi] = static_cast<int>(g.geoms.size());
+    g.geoms.push_back(geom);
+  }
+
+  // Pairs MuJoCo would collide, by the seed's categories.
+  auto excluded = [&](int b1, int b2) {
+    const int sig1 = (b1 << 16) + b2, sig2 = (b2 << 16) + b1;
+    for (int e = 0; e < m->nexclude; ++e) {
+      if (m->exclude_signature[e] == sig1 || m->exclude_signature[e] == sig2) return true;
+    }
+    return false;
+  };
+  for (const auto& [ga, ia] : geom_index) {
+    for (const auto& [gb, ib] : geom_index) {
+      if (gb <= ga) continue;
+      const int b1 = m->geom_bodyid[ga], b2 = m->geom_bodyid[gb];
+      if (b1 == b2 || m->body_weldid[b1] == m->body_weldid[b2]) continue;
+      const bool parent_child = m->body_parentid[b1] == b2 || m->body_parentid[b2] == b1;
+      const int parent = m->body_parentid[b1] == b2 ? b2 : b1;
+      if (parent_child && m->body_weldid[parent] != 0) continue;  // MuJoCo's filterparent
+      if (!((m->geom_contype[ga] & m->geom_conaffinity[gb]) || (m->geom_contype[gb] & m->geom_conaffinity[ga]))) continue;
+      if (excluded(b1, b2)) continue;
+      const auto& A = g.bodies[g.geoms[ia].body];
+      const auto& B = g.bodies[g.geoms[ib].body];
+      geometry::Category c;
+      if (A.part == Part::kBody || B.part == Part::kBody) {
+        if (A.part == Part::kBody && B.part == Part::kBody) continue;
+        c = geometry::Category::kBody;
+      } else if (A.part == Part::kArm && B.part == Part::kArm) {
+        if (A.side == B.side) continue;
+        c = geometry::Category::kArmArm;
+      } else if (A.part == Part::kHand && B.part == Part::kHand) {
+        if (A.side == B.side) continue;
+        c = geometry::Category::kHandHand;
+      } else {
+        c = geometry::Category::kArmHand;
+      }
+      g.pairs.push_back({ia, ib, c});
+    }
+  }
+
+  // The arms.
+  for (int side = 0; side < 2; ++side) {
+    const ArmModel am = arm_model(m, side == 0 ? Side::kRight : Side::kLeft);
+    auto& arm = g.arms[side];
+    for (int k = 0; k < kArmDof; ++k) {
+      arm.joints[k] = g.joint_index(mj_id2name(m, mjOBJ_JOINT, am.joint_ids[k]));
+    }
+    arm.upper_arm = index.at(am.upper_arm_body);
+    arm.forearm = index.at(am.forearm_body);
+    arm.hand = index.at(am.hand_body);
+  }
+  g.finalize();
+
+  if (always_touching_samples > 0) {
+    std::vector<double> lo = default_configuration(m), hi = lo;
+    for (const auto& j : g.joints) {
+      const int mj = mj_name2id(m, mjOBJ_JOINT, j.name.c_str());
+      if (m->jnt_limited[mj]) {
+        lo[j.qpos] = m->jnt_range[2 * mj];
+        hi[j.qpos] = m->jnt_range[2 * mj + 1];
+      }
+    }
+    geometry::exclude_always_touching(g, lo, hi, always_touching_samples);
+  }
+  return g;
+}
+
+}  // namespace ulna::sim

@@ -55,7 +55,7 @@ FINGER_JOINTS = [  # (suffix, axis, range, max torque); the first two act at the
 # Thumb: CMC on the palm's radial edge near the wrist, pointing down, radially and to the
 # palm side; its flexion axis is local y, so flexion swings the tip toward local -x, set
 # toward the middle of the palm (opposition).
-THUMB_BASE = (-0.012, 0.030, -0.025)
+THUMB_BASE = (-0.012, 0.030, -0.032)
 THUMB_DIR = (-0.30, 0.55, -0.78)       # local -z
 THUMB_OPPOSE = (-0.75, -0.55, -0.10)   # local -x (before orthogonalisation)
 THUMB_LENGTHS = (0.040, 0.032, 0.027)
@@ -182,7 +182,7 @@ def arm(side):
     emit(i + 1, f'<body name="{side}_forearm" pos="0 0 {-UPPER_ARM:.6g}">')
     for jn, axis, rng, _, _, _ in ARM_JOINTS["forearm"]:
         joint(i + 2, side, jn, axis, rng, jn)
-    emit(i + 2, f'<geom name="{side}_forearm" class="robot" type="capsule" fromto="0 0 -0.025 0 0 -0.225" '
+    emit(i + 2, f'<geom name="{side}_forearm" class="robot" type="capsule" fromto="0 0 -0.025 0 0 -0.20" '
                 f'size="0.036" mass="1.2"/>')
     emit(i + 2, f'<site name="{side}_tracker" pos="0 0 {-FOREARM:.6g}" size="0.012" rgba="0.2 0.8 0.2 0.5"/>')
     emit(i + 2, f'<body name="{side}_hand" pos="0 0 {-FOREARM:.6g}">')
@@ -236,8 +236,15 @@ def main():
     arm("left")
     emit(1, '</body>')
     emit(1, '</worldbody>')
-    # Parent-child pairs are filtered by MuJoCo itself; no other pair touches in every
-    # configuration, so nothing else is excluded.
+    # Adjacent links MuJoCo does not drop by itself: the upper arm and the torso (MuJoCo keeps
+    # parent-child pairs against world-fixed bodies), and the forearm and the thumb's
+    # metacarpal, which lies in the palm next to the wrist (the palm, the forearm's child,
+    # would meet the forearm first).
+    emit(1, '<contact>')
+    for side in ("right", "left"):
+        emit(2, f'<exclude body1="torso" body2="{side}_upper_arm"/>')
+        emit(2, f'<exclude body1="{side}_forearm" body2="{side}_thumb_proximal"/>')
+    emit(1, '</contact>')
     emit(1, '<actuator>')
     for side in ("right", "left"):
         for part in ARM_JOINTS.values():

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   ulna::cli::register_bench(app);
 #ifdef ULNA_HAVE_SIM
   ulna::cli::register_sim(app);
+  ulna::cli::register_geometry(app);
 #endif
   try {
     app.parse(argc, argv);

@@ -5,6 +5,7 @@
 #include <kdl/chainiksolverpos_lma.hpp>
 #include <kdl/chainiksolverpos_nr_jl.hpp>
 #include <kdl/chainiksolvervel_pinv.hpp>
+#include <kdl/chaindynparam.hpp>
 
 namespace ulna::peers {
 
@@ -71,6 +72,105 @@ int KdlArm::ik(Solver solver, const Pose& X_ST, const ArmAngles& q_init, ArmAngl
   q_out = q_init;
   for (int i = 0; i < kTrackedDof; ++i) q_out[i] = impl_->q_out(i);
   return rc;
+}
+
+struct KdlArmDynamics::Impl {
+  KDL::Chain chain;
+  std::unique_ptr<KDL::ChainDynParam> dyn;
+  KDL::JntArray q{kArmDof}, qd{kArmDof}, out{kArmDof};
+  KDL::JntSpaceInertiaMatrix M{kArmDof};
+  void set(const ArmAngles& a) {
+    for (int i = 0; i < kArmDof; ++i) q(i) = a[i];
+  }
+};
+
+namespace {
+KDL::RigidBodyInertia kdl_inertia(const LinkInertia& l) {
+  const Eigen::Matrix3d& I = l.inertia;
+  return KDL::RigidBodyInertia(l.mass, KDL::Vector(l.com.x(), l.com.y(), l.com.z()),
+                               KDL::RotationalInertia(I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2)));
+}
+}  // namespace
+
+KdlArmDynamics::KdlArmDynamics(const ArmParams& arm, const std::array<LinkInertia, 3>& links,
+                               const Eigen::Vector3d& gravity)
+    : impl_(std::make_unique<Impl>()) {
+  using KDL::Frame;
+  using KDL::Joint;
+  using KDL::RigidBodyInertia;
+  using KDL::Segment;
+  using KDL::Vector;
+  const double m = arm.side == Side::kRight ? 1.0 : -1.0;
+  auto axis = [](double x, double y, double z) { return Joint(Vector(0, 0, 0), Vector(x, y, z), Joint::RotAxis); };
+  KDL::Chain& c = impl_->chain;
+  // KDL expresses a segment's inertia in its tip frame: the upper arm's and the forearm's
+  // segments end at the elbow and the wrist, so their centres of mass move up by e1, e2.
+  auto at_tip = [](LinkInertia l, double length) {
+    l.com.z() += length;
+    return l;
+  };
+  c.addSegment(Segment(axis(0, 1, 0), Frame::Identity()));
+  c.addSegment(Segment(axis(m, 0, 0), Frame::Identity()));
+  c.addSegment(Segment(axis(0, 0, m), Frame(Vector(0, 0, -arm.upper_arm)), kdl_inertia(at_tip(links[0], arm.upper_arm))));
+  c.addSegment(Segment(axis(0, 1, 0), Frame::Identity()));
+  c.addSegment(Segment(axis(0, 0, m), Frame(Vector(0, 0, -arm.forearm)), kdl_inertia(at_tip(links[1], arm.forearm))));
+  c.addSegment(Segment(axis(0, 1, 0), Frame::Identity(), kdl_inertia(links[2])));
+  impl_->dyn = std::make_unique<KDL::ChainDynParam>(c, Vector(gravity.x(), gravity.y(), gravity.z()));
+}
+
+KdlArmDynamics::~KdlArmDynamics() = default;
+
+std::unique_ptr<KdlArmDynamics> KdlArmDynamics::from_geometry(const geometry::GeometryModel& model,
+                                                              const geometry::GeometryData& data, Side side) {
+  const auto& arm = model.arms[side == Side::kRight ? 0 : 1];
+  std::array<LinkInertia, 3> links;
+  for (int k = 0; k < 2; ++k) {
+    const auto& b = model.bodies[k == 0 ? arm.upper_arm : arm.forearm];
+    links[k] = {b.mass, b.com, b.inertia};
+  }
+  // The hand subtree, expressed in the hand body's frame.
+  const Eigen::Matrix3d Rh = data.R_B[arm.hand];
+  const Eigen::Vector3d ph = data.p_B[arm.hand];
+  double mass = 0;
+  Eigen::Vector3d h = Eigen::Vector3d::Zero();
+  for (int b = arm.hand; b < model.bodies[arm.hand].subtree_end; ++b) {
+    const Eigen::Vector3d c = Rh.transpose() * (data.p_B[b] + data.R_B[b] * model.bodies[b].com - ph);
+    mass += model.bodies[b].mass;
+    h += model.bodies[b].mass * c;
+  }
+  const Eigen::Vector3d com = h / mass;
+  Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
+  for (int b = arm.hand; b < model.bodies[arm.hand].subtree_end; ++b) {
+    const Eigen::Matrix3d R = Rh.transpose() * data.R_B[b];
+    const Eigen::Vector3d d = Rh.transpose() * (data.p_B[b] + data.R_B[b] * model.bodies[b].com - ph) - com;
+    I += R * model.bodies[b].inertia * R.transpose() +
+         model.bodies[b].mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+  }
+  links[2] = {mass, com, I};
+  ArmParams params;
+  params.side = side;
+  params.upper_arm = model.bodies[arm.forearm].pos.norm();
+  params.forearm = model.bodies[arm.hand].pos.norm();
+  return std::make_unique<KdlArmDynamics>(params, links, model.gravity);
+}
+
+Eigen::Matrix<double, 6, 6> KdlArmDynamics::mass(const ArmAngles& q) {
+  impl_->set(q);
+  impl_->dyn->JntToMass(impl_->q, impl_->M);
+  return impl_->M.data;
+}
+
+Eigen::Matrix<double, 6, 1> KdlArmDynamics::gravity(const ArmAngles& q) {
+  impl_->set(q);
+  impl_->dyn->JntToGravity(impl_->q, impl_->out);
+  return impl_->out.data;
+}
+
+Eigen::Matrix<double, 6, 1> KdlArmDynamics::coriolis(const ArmAngles& q, const Eigen::Matrix<double, 6, 1>& qd) {
+  impl_->set(q);
+  for (int i = 0; i < kArmDof; ++i) impl_->qd(i) = qd[i];
+  impl_->dyn->JntToCoriolis(impl_->q, impl_->qd, impl_->out);
+  return impl_->out.data;
 }
 
 }  // namespace ulna::peers

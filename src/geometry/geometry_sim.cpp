@@ -227,6 +227,7 @@ ArmMassProperties arm_mass_properties(const GeometryModel& model, const Geometry
       const double Mij = ax[i].dot(Iaj) + a.beyond[C].m * ax[i].cross(cc[C] - an[i]).dot(vj);
       out.M(i, j) = out.M(j, i) = Mij;
     }
+    out.M(j, j) += model.joints[arm.joints[j]].armature;
     out.gravity[j] = -a.beyond[C].m * model.gravity.dot(vj);
   }
   return out;
@@ -276,7 +277,7 @@ Vec6 arm_inverse_dynamics(const GeometryModel& model, const GeometryData& data, 
   for (int k = 0; k < kArmDof; ++k) {
     Vector3d total = Vector3d::Zero();
     for (int b = kJointBody[k]; b < 3; ++b) total += n[b] + (c[b] - an[k]).cross(f[b]);
-    tau[k] = ax[k].dot(total);
+    tau[k] = ax[k].dot(total) + model.joints[arm.joints[k]].armature * qdd[k];
   }
   return tau;
 }

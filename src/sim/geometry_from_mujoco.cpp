@@ -56,6 +56,7 @@ geometry::GeometryModel geometry_model_from_mujoco(const mjModel* m, int always_
       joint.axis = Eigen::Vector3d(m->jnt_axis[3 * j], m->jnt_axis[3 * j + 1], m->jnt_axis[3 * j + 2]).normalized();
       joint.anchor = Eigen::Vector3d(m->jnt_pos[3 * j], m->jnt_pos[3 * j + 1], m->jnt_pos[3 * j + 2]);
       joint.qpos = m->jnt_qposadr[j];
+      joint.armature = m->dof_armature[m->jnt_dofadr[j]];
       g.joints.push_back(joint);
     }
     body.joint_count = m->body_jntnum[b];
@@ -101,7 +102,8 @@ geometry::GeometryModel geometry_model_from_mujoco(const mjModel* m, int always_
 
   // Pairs MuJoCo would collide, by the seed's categories.
   auto excluded = [&](int b1, int b2) {
-    const int sig1 = (b1 << 16) + b2, sig2 = (b2 << 16) + b1;
+    // MuJoCo: exclude_signature = (body1 + 1) << 16 + body2 + 1
+    const int sig1 = ((b1 + 1) << 16) + b2 + 1, sig2 = ((b2 + 1) << 16) + b1 + 1;
     for (int e = 0; e < m->nexclude; ++e) {
       if (m->exclude_signature[e] == sig1 || m->exclude_signature[e] == sig2) return true;
     }

@@ -2,27 +2,10 @@
 // runtime malloc check on) and no exceptions (noexcept checked at compile time).
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <random>
 
 #include "arm_test_util.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "support/allocation_counter.hpp"
 
 namespace ulna::test {
 namespace {
@@ -50,22 +33,22 @@ TEST(RealTime, IkAndFkAllocateNothing) {
   ArmIkSolver sr(right), sl(left);
   double sink = 0;
   Eigen::internal::set_is_malloc_allowed(false);
-  const long before = g_allocations.load();
+  AllocationScope scope;
   for (const Pose& X : poses) {
     sink += sr.solve(X).q[0] + sl.solve(X).q[1];
     sink += forward_kinematics(left, sr.previous()).hand.p.x();
   }
-  const long after = g_allocations.load();
+  const long allocated = scope.count();
   Eigen::internal::set_is_malloc_allowed(true);
-  EXPECT_EQ(after - before, 0);
+  EXPECT_EQ(allocated, 0);
   EXPECT_TRUE(std::isfinite(sink));
 }
 
 TEST(RealTime, TheAllocationCounterWorks) {
-  const long before = g_allocations.load();
-  auto* v = new std::vector<int>(100);
-  delete v;
-  EXPECT_GE(g_allocations.load() - before, 2);
+  AllocationScope scope;
+  std::vector<int> v(100);
+  asm volatile("" : : "r"(v.data()) : "memory");  // keep the allocation
+  EXPECT_GE(scope.count(), 1);
 }
 
 }  // namespace

@@ -55,6 +55,7 @@ struct GeometryModel {
     Eigen::Vector3d axis;         ///< unit, in the body frame
     Eigen::Vector3d anchor;       ///< in the body frame [m]
     int qpos = -1;                ///< index into the configuration vector
+    double armature = 0.0;        ///< rotor inertia reflected to the joint [kg m^2]
   };
   struct Geom {
     std::string name;
@@ -97,7 +98,8 @@ struct ArmMassProperties {
   Eigen::Vector3d com = Eigen::Vector3d::Zero();              ///< in B [m]
   Eigen::Matrix3d inertia_shoulder = Eigen::Matrix3d::Zero(); ///< about the shoulder centre, axes of B [kg m^2]
   Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();      ///< about the centre of mass, axes of B [kg m^2]
-  Eigen::Matrix<double, 6, 6> M = Eigen::Matrix<double, 6, 6>::Zero();  ///< joint-space inertia over q1..q6 [kg m^2]
+  /// Joint-space inertia over q1..q6, rigid bodies plus each joint's armature [kg m^2].
+  Eigen::Matrix<double, 6, 6> M = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix<double, 6, 1> gravity = Eigen::Matrix<double, 6, 1>::Zero();  ///< g(q): torques that hold the arm [N m]
 };
 
@@ -136,7 +138,8 @@ void forward_kinematics(const GeometryModel& model, GeometryData& data, std::spa
 ArmMassProperties arm_mass_properties(const GeometryModel& model, const GeometryData& data, Side side) noexcept;
 
 /// Inverse dynamics of one arm over q1..q6 with every other joint locked (the hand moves
-/// rigidly with the wrist): tau = M(q) qdd + h(q, qd) [+ g(q) if with_gravity] [N m].
+/// rigidly with the wrist): tau = M(q) qdd + h(q, qd) [+ g(q) if with_gravity] [N m],
+/// armature included.
 Eigen::Matrix<double, 6, 1> arm_inverse_dynamics(const GeometryModel& model, const GeometryData& data, Side side,
                                                  const Eigen::Matrix<double, 6, 1>& qd,
                                                  const Eigen::Matrix<double, 6, 1>& qdd, bool with_gravity) noexcept;

@@ -1,0 +1,320 @@
+// `ulna mass`, `ulna check`, `ulna bench geometry`: the geometric simulator (seed 31).
+#include <cstdio>
+#include <iostream>
+#include <random>
+
+#include <nlohmann/json.hpp>
+
+#include "bench_util.hpp"
+#include "commands.hpp"
+#include "io/pose_json.hpp"
+#include "ulna/geometry/geometry_sim.hpp"
+#include "ulna/sim/geometry_from_mujoco.hpp"
+#include "ulna/sim/mujoco_model.hpp"
+#ifdef ULNA_HAVE_FCL
+#include "peers/fcl_pairs.hpp"
+#endif
+#ifdef ULNA_HAVE_KDL
+#include "peers/kdl_arm.hpp"
+#endif
+
+namespace ulna::cli {
+namespace {
+
+using nlohmann::json;
+namespace geo = ulna::geometry;
+
+json matrix_json(const Eigen::MatrixXd& M) {
+  json rows = json::array();
+  for (int r = 0; r < M.rows(); ++r) {
+    json row = json::array();
+    for (int c = 0; c < M.cols(); ++c) row.push_back(M(r, c));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+json vector_json(const Eigen::VectorXd& v) {
+  json a = json::array();
+  for (int i = 0; i < v.size(); ++i) a.push_back(v[i]);
+  return a;
+}
+
+/// The loaded model, its geometric model and a configuration parser.
+struct Loaded {
+  sim::ModelPtr mj;
+  geo::GeometryModel model;
+  std::vector<double> qpos0;
+
+  explicit Loaded(const std::string& path) : mj(sim::load_model(path.empty() ? sim::default_model_path() : path)) {
+    model = sim::geometry_model_from_mujoco(mj.get());
+    qpos0 = sim::default_configuration(mj.get());
+  }
+
+  /// {"qpos": [nq numbers]} or {"joints": {"right_elbow": -1.0, ...}} (robot joints not
+  /// named are 0; objects stay where the model puts them).
+  std::string parse(const json& j, std::vector<double>& q) const {
+    if (!j.is_object()) return "expected a JSON object with \"qpos\" or \"joints\"";
+    if (auto it = j.find("qpos"); it != j.end()) {
+      q.assign(static_cast<std::size_t>(model.nq), 0.0);
+      return io::read_vector(*it, "qpos", q.data(), q.size());
+    }
+    if (auto it = j.find("joints"); it != j.end()) {
+      if (!it->is_object()) return "\"joints\" must be an object {\"right_elbow\": -1.0, ...}";
+      q = qpos0;
+      for (const auto& jt : model.joints) q[jt.qpos] = 0.0;
+      for (const auto& [name, value] : it->items()) {
+        const int k = model.joint_index(name);
+        if (k < 0) return "unknown robot joint \"" + name + "\"";
+        if (!value.is_number()) return "joint \"" + name + "\" is not a number";
+        q[model.joints[k].qpos] = value.get<double>();
+      }
+      return {};
+    }
+    return "missing \"qpos\" (the model's qpos order) or \"joints\" (by name)";
+  }
+};
+
+template <class Fn>
+int for_each_line(const Loaded& L, Fn&& fn) {
+  std::string text;
+  long line = 0, failed = 0;
+  std::vector<double> q;
+  while (std::getline(std::cin, text)) {
+    ++line;
+    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const json j = json::parse(text, nullptr, false);
+    const std::string why = j.is_discarded() ? "malformed JSON" : L.parse(j, q);
+    if (!why.empty()) {
+      std::cout << json{{"line", line}, {"status", "error"}, {"error", why}} << '\n';
+      ++failed;
+      continue;
+    }
+    std::cout << fn(q) << '\n';
+  }
+  return failed > 0 ? 1 : 0;
+}
+
+int run_mass(const std::string& model_path) {
+  const Loaded L(model_path);
+  geo::GeometryData data = geo::make_data(L.model);
+  return for_each_line(L, [&](const std::vector<double>& q) {
+    geo::forward_kinematics(L.model, data, q);
+    json out;
+    for (Side side : {Side::kRight, Side::kLeft}) {
+      const geo::ArmMassProperties mp = geo::arm_mass_properties(L.model, data, side);
+      json names = json::array();
+      for (int k = 0; k < kArmDof; ++k) names.push_back(L.model.joints[L.model.arms[side == Side::kRight ? 0 : 1].joints[k]].name);
+      out[std::string(to_string(side))] = json{{"mass", mp.mass},
+                                               {"com", io::to_json(mp.com)},
+                                               {"inertia_shoulder", io::to_json(mp.inertia_shoulder)},
+                                               {"inertia_com", io::to_json(mp.inertia_com)},
+                                               {"joints", names},
+                                               {"M", matrix_json(mp.M)},
+                                               {"gravity", vector_json(mp.gravity)}};
+    }
+    return out;
+  });
+}
+
+int run_check(const std::string& model_path, double margin) {
+  const Loaded L(model_path);
+  geo::GeometryData data = geo::make_data(L.model);
+  const geo::InterferenceOptions opt{margin};
+  return for_each_line(L, [&](const std::vector<double>& q) {
+    geo::forward_kinematics(L.model, data, q);
+    geo::check_interference(L.model, data, opt);
+    json mins, pairs = json::array();
+    for (int c = 0; c < geo::kCategories; ++c) {
+      const double d = data.min_distance[c];
+      mins[std::string(geo::to_string(static_cast<geo::Category>(c)))] = std::isfinite(d) ? json(d) : json(nullptr);
+    }
+    bool colliding = false;
+    for (std::size_t i = 0; i < L.model.pairs.size(); ++i) {
+      const auto& r = data.pairs[i];
+      if (!r.exact || r.distance >= margin) continue;
+      const auto& p = L.model.pairs[i];
+      colliding = colliding || r.distance < 0;
+      pairs.push_back(json{{"a", L.model.geoms[p.a].name},
+                           {"b", L.model.geoms[p.b].name},
+                           {"category", std::string(geo::to_string(p.category))},
+                           {"distance", r.distance},
+                           {"p_a", io::to_json(r.p_a)},
+                           {"p_b", io::to_json(r.p_b)}});
+    }
+    return json{{"min", mins}, {"pairs", pairs}, {"colliding", colliding}};
+  });
+}
+
+struct GeometryBenchOptions {
+  std::string model;
+  int queries = 20000;
+  bool json = false;
+};
+
+int run_bench_geometry(const GeometryBenchOptions& o) {
+  const Loaded L(o.model);
+  const mjModel* m = L.mj.get();
+  geo::GeometryData data = geo::make_data(L.model);
+  auto say = [&](const char* s) {
+    if (!o.json) std::fprintf(stderr, "ulna bench geometry: %s\n", s);
+  };
+  // Configurations: half uniform within the joint limits, half near the "ready" posture.
+  std::mt19937_64 rng(11);
+  const int nconf = 512;
+  std::vector<std::vector<double>> confs(nconf, L.qpos0);
+  for (int c = 0; c < nconf; ++c) {
+    for (const auto& jt : L.model.joints) {
+      const int mj = mj_name2id(m, mjOBJ_JOINT, jt.name.c_str());
+      const double lo = m->jnt_range[2 * mj], hi = m->jnt_range[2 * mj + 1];
+      std::uniform_real_distribution<double> u(lo, hi);
+      confs[c][jt.qpos] = (c % 2 == 0) ? u(rng) : std::clamp(0.5 * (lo + hi) + 0.15 * (u(rng) - 0.5 * (lo + hi)), lo, hi);
+    }
+  }
+  const geo::InterferenceOptions opt;
+  say("ulna: pose + interference (all pairs, exact minima) + mass properties of both arms...");
+  std::vector<double> query, inter, mass;
+  long evaluations = 0;
+  double sink = 0;
+  for (int i = 0; i < o.queries; ++i) {
+    const auto& q = confs[i % nconf];
+    const auto t0 = Clock::now();
+    geo::forward_kinematics(L.model, data, q);
+    const auto t1 = Clock::now();
+    geo::check_interference(L.model, data, opt);
+    const auto t2 = Clock::now();
+    const auto r = geo::arm_mass_properties(L.model, data, Side::kRight);
+    const auto l = geo::arm_mass_properties(L.model, data, Side::kLeft);
+    const auto t3 = Clock::now();
+    do_not_optimize(r.M(0, 0) + l.M(0, 0));
+    sink += data.min_distance[0];
+    evaluations += data.exact_evaluations;
+    query.push_back(ns_between(t0, t3) * 1e-3);
+    inter.push_back(ns_between(t1, t2) * 1e-3);
+    mass.push_back(ns_between(t2, t3) * 1e-3);
+  }
+  json out{{"query_us_median", quantile(query, 0.5)},
+           {"query_us_p99", quantile(query, 0.99)},
+           {"query_us_max", quantile(query, 1.0)},
+           {"interference_us_median", quantile(inter, 0.5)},
+           {"mass_both_arms_us_median", quantile(mass, 0.5)},
+           {"pairs_checked", L.model.pairs.size()},
+           {"exact_evaluations_mean", static_cast<double>(evaluations) / o.queries},
+           {"queries", o.queries}};
+
+#ifdef ULNA_HAVE_FCL
+  say("FCL: pose + every pair, brute force...");
+  peers::FclPairs fcl(L.model);
+  std::vector<geo::DistanceResult> fres;
+  std::vector<double> fcl_us;
+  const int fq = std::max(200, o.queries / 20);
+  for (int i = 0; i < fq; ++i) {
+    const auto& q = confs[i % nconf];
+    const auto t0 = Clock::now();
+    geo::forward_kinematics(L.model, data, q);
+    sink += fcl.all_pairs(data, fres);
+    fcl_us.push_back(ns_between(t0, Clock::now()) * 1e-3);
+  }
+  out["fcl_bruteforce_us_median"] = quantile(fcl_us, 0.5);
+  out["ratio_fcl"] = out["fcl_bruteforce_us_median"].get<double>() / out["query_us_median"].get<double>();
+#endif
+
+  say("MuJoCo: mj_kinematics + mj_comPos + mj_crb on a private mjData...");
+  sim::DataPtr d(mj_makeData(m));
+  std::vector<double> mj_us;
+  for (int i = 0; i < o.queries / 4; ++i) {
+    const auto& q = confs[i % nconf];
+    std::copy(q.begin(), q.end(), d->qpos);
+    const auto t0 = Clock::now();
+    mj_kinematics(m, d.get());
+    mj_comPos(m, d.get());
+    mj_crb(m, d.get());
+    mj_us.push_back(ns_between(t0, Clock::now()) * 1e-3);
+    sink += d->qM[0];
+  }
+  out["mujoco_crb_us_median"] = quantile(mj_us, 0.5);
+
+#ifdef ULNA_HAVE_KDL
+  say("KDL: ChainDynParam::JntToMass on the arm chain...");
+  {
+    geo::forward_kinematics(L.model, data, L.qpos0);
+    const auto dyn = peers::KdlArmDynamics::from_geometry(L.model, data, Side::kRight);
+    std::vector<double> kdl_us;
+    for (int i = 0; i < o.queries / 4; ++i) {
+      const auto& q = confs[i % nconf];
+      ArmAngles a{};
+      for (int k = 0; k < kArmDof; ++k) a[k] = q[L.model.joints[L.model.arms[0].joints[k]].qpos];
+      const auto t0 = Clock::now();
+      const auto M = dyn->mass(a);
+      kdl_us.push_back(ns_between(t0, Clock::now()) * 1e-3);
+      sink += M(0, 0);
+    }
+    out["kdl_jnttomass_us_median"] = quantile(kdl_us, 0.5);
+  }
+#endif
+  do_not_optimize(sink);
+
+  if (o.json) {
+    std::cout << out.dump() << std::endl;
+  } else {
+    std::printf("Geometric simulator, %s: %zu geoms, %zu pairs\n", L.model.bodies.front().name.c_str(),
+                L.model.geoms.size(), L.model.pairs.size());
+    std::printf("  full query (pose + interference + mass properties of both arms): median %.2f us, p99 %.2f us\n",
+                out["query_us_median"].get<double>(), out["query_us_p99"].get<double>());
+    std::printf("    interference %.2f us (%.1f exact pair distances per query), mass properties %.2f us\n",
+                out["interference_us_median"].get<double>(), out["exact_evaluations_mean"].get<double>(),
+                out["mass_both_arms_us_median"].get<double>());
+    if (out.contains("fcl_bruteforce_us_median")) {
+      std::printf("  FCL brute force, pose + all %zu pairs: median %.1f us  (ratio %.1fx)\n", L.model.pairs.size(),
+                  out["fcl_bruteforce_us_median"].get<double>(), out["ratio_fcl"].get<double>());
+    }
+    std::printf("  MuJoCo mj_kinematics + mj_comPos + mj_crb (whole model, nv = %d): median %.2f us\n", m->nv,
+                out["mujoco_crb_us_median"].get<double>());
+    if (out.contains("kdl_jnttomass_us_median")) {
+      std::printf("  KDL ChainDynParam::JntToMass, one arm: median %.2f us\n",
+                  out["kdl_jnttomass_us_median"].get<double>());
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+void register_geometry(CLI::App& app) {
+  static std::string mass_model, check_model;
+  static double margin = 0.05;
+  const char* config_help =
+      "Reads JSON Lines on stdin, one robot configuration per line:\n"
+      "  {\"qpos\": [...]}                      the model's qpos order (all of it), or\n"
+      "  {\"joints\": {\"right_elbow\": -1.0}}    by name; robot joints not named are 0\n";
+  auto* mass = app.add_subcommand("mass", "mass properties of each arm (the geometric simulator)");
+  mass->footer(std::string(config_help) +
+               "Writes per line, for \"right\" and \"left\": mass [kg], com [m], inertia_shoulder and\n"
+               "inertia_com [kg m^2] (base frame), joints (q1..q6), M (6x6 joint-space inertia, armature\n"
+               "included) and gravity (6 holding torques [N m]).\n\n"
+               "Example:\n  echo '{\"joints\": {\"right_elbow\": -1.2}}' | ulna mass --model models/scene.xml");
+  mass->add_option("--model", mass_model, "MJCF scene (default: models/scene.xml)");
+  mass->callback([] { exit_code() = run_mass(mass_model); });
+
+  auto* check = app.add_subcommand("check", "interference between the arms, hands and body");
+  check->footer(std::string(config_help) +
+                "Writes per line {\"min\": {\"arm_arm\": d, \"arm_hand\": d, \"hand_hand\": d, \"body\": d},\n"
+                "\"pairs\": [{\"a\", \"b\", \"category\", \"distance\", \"p_a\", \"p_b\"}], \"colliding\": bool}:\n"
+                "signed distances [m] (negative = penetration), witness points in the base frame, every\n"
+                "pair closer than the margin.\n\n"
+                "Example:\n  echo '{\"joints\": {\"right_shoulder_roll\": 0.8}}' | ulna check --margin 0.1");
+  check->add_option("--model", check_model, "MJCF scene (default: models/scene.xml)");
+  check->add_option("--margin", margin, "list pairs closer than this [m]")->capture_default_str();
+  check->callback([] { exit_code() = run_check(check_model, margin); });
+
+  static GeometryBenchOptions bench;
+  auto* b = app.get_subcommand("bench")->add_subcommand(
+      "geometry", "geometric simulator query vs brute-force FCL, KDL JntToMass and MuJoCo mj_crb");
+  b->footer("Example:\n  ulna bench geometry --json");
+  b->add_option("--model", bench.model, "MJCF scene (default: models/scene.xml)");
+  b->add_option("--queries", bench.queries, "queries to time")->capture_default_str();
+  b->add_flag("--json", bench.json, "print one JSON object");
+  b->callback([] { exit_code() = run_bench_geometry(bench); });
+}
+
+}  // namespace ulna::cli

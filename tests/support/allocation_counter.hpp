@@ -1,0 +1,20 @@
+// Counts every global operator new in a test binary that links allocation_counter.cpp, so a
+// test can prove that a real-time call allocates nothing.
+#pragma once
+
+namespace ulna::test {
+
+/// Number of global operator new / new[] calls since the program started.
+long allocations() noexcept;
+
+/// Counts allocations in a scope: `AllocationScope s; call(); EXPECT_EQ(s.count(), 0);`
+class AllocationScope {
+ public:
+  AllocationScope() noexcept : start_(allocations()) {}
+  long count() const noexcept { return allocations() - start_; }
+
+ private:
+  long start_;
+};
+
+}  // namespace ulna::test

@@ -152,3 +152,55 @@ TEST(CliSim, BenchSimJsonHasTheDocumentedKeys) {
 
 }  // namespace
 #endif
+
+#ifdef ULNA_HAVE_SIM
+namespace {
+
+TEST(CliGeometry, MassHasTheDocumentedShape) {
+  const CliRun r = run("mass --model " + std::string(ULNA_SOURCE_DIR) + "/models/scene.xml",
+                       "{\"joints\": {\"right_elbow\": -1.2}}\nnot json\n");
+  EXPECT_NE(r.status, 0);  // the second line fails
+  ASSERT_EQ(r.lines.size(), 2u);
+  for (const char* side : {"right", "left"}) {
+    const auto& a = r.lines[0][side];
+    EXPECT_NEAR(a["mass"].get<double>(), 3.7, 0.02) << side;  // 2.0 + 1.2 + 0.5 kg
+    EXPECT_EQ(a["M"].size(), 6u);
+    EXPECT_EQ(a["M"][0].size(), 6u);
+    EXPECT_EQ(a["gravity"].size(), 6u);
+    EXPECT_EQ(a["inertia_com"].size(), 3u);
+    EXPECT_EQ(a["joints"][3], std::string(side) + "_elbow");
+  }
+  EXPECT_EQ(r.lines[1]["status"], "error");
+}
+
+TEST(CliGeometry, CheckFindsCrossedForearms) {
+  const std::string crossed =
+      "{\"joints\": {\"right_shoulder_pitch\": -0.6, \"right_shoulder_roll\": 0.15, \"right_shoulder_yaw\": 1.4, "
+      "\"right_elbow\": -1.57, \"left_shoulder_pitch\": -0.6, \"left_shoulder_roll\": 0.15, "
+      "\"left_shoulder_yaw\": 1.4, \"left_elbow\": -1.57}}\n";
+  const CliRun r = run("check --margin 0.02", "{\"joints\": {}}\n" + crossed + "{\"joints\": {\"nope\": 1}}\n");
+  ASSERT_EQ(r.lines.size(), 3u);
+  EXPECT_FALSE(r.lines[0]["colliding"].get<bool>());
+  EXPECT_GT(r.lines[0]["min"]["arm_arm"].get<double>(), 0.05);
+  EXPECT_TRUE(r.lines[1]["colliding"].get<bool>());
+  EXPECT_LT(r.lines[1]["min"]["arm_arm"].get<double>(), 0.0);
+  bool forearms = false;
+  for (const auto& p : r.lines[1]["pairs"]) {
+    EXPECT_LT(p["distance"].get<double>(), 0.02);
+    forearms = forearms || (p["a"] == "right_forearm" && p["b"] == "left_forearm" && p["category"] == "arm_arm");
+  }
+  EXPECT_TRUE(forearms);
+  EXPECT_EQ(r.lines[2]["error"], "unknown robot joint \"nope\"");
+}
+
+TEST(CliGeometry, BenchGeometryJsonHasTheDocumentedKeys) {
+  const CliRun r = run("bench geometry --json --queries 400", "");
+  ASSERT_EQ(r.status, 0);
+  ASSERT_EQ(r.lines.size(), 1u);
+  for (const char* k : {"query_us_median", "query_us_p99", "fcl_bruteforce_us_median", "ratio_fcl", "pairs_checked"}) {
+    EXPECT_TRUE(r.lines[0].contains(k)) << k;
+  }
+}
+
+}  // namespace
+#endif

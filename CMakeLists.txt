@@ -34,6 +34,8 @@ add_library(ulna
   src/robot_poses.cpp
   src/geometry/distance.cpp
   src/geometry/geometry_sim.cpp
+  src/control/controller.cpp
+  src/scenarios.cpp
 )
 add_library(ulna::ulna ALIAS ulna)
 target_include_directories(ulna PUBLIC
@@ -54,6 +56,7 @@ if(ULNA_BUILD_APPS OR ULNA_BUILD_TESTS)
     src/io/pose_json.cpp
     src/io/png.cpp
     src/io/joint_json.cpp
+    src/io/session_json.cpp
   )
   target_include_directories(ulna_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(ulna_io PUBLIC ulna nlohmann_json::nlohmann_json PNG::PNG)
@@ -79,6 +82,9 @@ if(mujoco_FOUND AND TARGET OpenGL::EGL)
     ULNA_SOURCE_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models"
     ULNA_INSTALLED_MODEL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/ulna/models")
   set(ULNA_HAVE_SIM ON)
+  add_library(ulna_teleop STATIC src/teleop/teleop.cpp)
+  target_link_libraries(ulna_teleop PUBLIC ulna_sim ulna_io)
+  target_compile_options(ulna_teleop PRIVATE -Wall -Wextra)
   install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ulna/models)
 else()
   message(WARNING "ulna: MuJoCo or EGL not found (apt-get install libmujoco-dev libqhull-dev libegl-dev); "

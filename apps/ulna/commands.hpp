@@ -9,6 +9,7 @@ void register_kinematics(CLI::App& app);  // ik, fk
 void register_bench(CLI::App& app);       // bench ik
 void register_sim(CLI::App& app);         // sim, snapshot, bench sim (needs MuJoCo)
 void register_geometry(CLI::App& app);    // mass, check, bench geometry (needs MuJoCo)
+void register_run(CLI::App& app);         // run, record (needs MuJoCo)
 
 /// Exit code a command asks main() to return (set by the command's callback).
 int& exit_code();

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
 #ifdef ULNA_HAVE_SIM
   ulna::cli::register_sim(app);
   ulna::cli::register_geometry(app);
+  ulna::cli::register_run(app);
 #endif
   try {
     app.parse(argc, argv);

@@ -1,0 +1,53 @@
+// ulna — scripted operators: named scenarios generated in code, and the session type that
+// session files (docs/formats.md) and scenarios share.
+#pragma once
+
+#include <array>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "ulna/operator_input.hpp"
+
+namespace ulna {
+
+/// One sample from the operator unit.
+struct OperatorEvent {
+  enum class Type : std::uint8_t { kTracker, kGlove };
+  double t = 0.0;  ///< when it arrives [s]
+  Type type = Type::kTracker;
+  int side = 0;    ///< 0 right, 1 left
+  TrackerSample tracker;
+  GloveSample glove;
+};
+
+/// A recorded or scripted operator: events in time order.
+struct Session {
+  std::string name;
+  std::string description;
+  double duration = 0.0;  ///< [s]
+  std::vector<OperatorEvent> events;
+};
+
+struct ScenarioOptions {
+  double tracker_rate = 100.0;   ///< [Hz]
+  double glove_rate = 100.0;     ///< [Hz]
+  double position_noise = 0.0;   ///< tracker noise, standard deviation per axis [m]
+  double rotation_noise = 0.0;   ///< tracker noise, standard deviation of the angle [rad]
+  unsigned seed = 1;
+};
+
+/// The scenarios: reach, wave, cross-arms, clap, fast-reach, grasp, glitch.
+std::vector<std::string> scenario_names();
+/// A one-line description of a scenario.
+std::string scenario_description(std::string_view name);
+
+/// Generates a scenario for an operator whose arms are `arms` (robot-sized: the tracker
+/// poses are the forward kinematics of the operator's joint motion, plus noise). Throws
+/// std::invalid_argument for an unknown name.
+Session make_scenario(std::string_view name, const std::array<ArmParams, 2>& arms, const ScenarioOptions& options = {});
+
+/// The glove's hand joint angles for a hand closure c in [0, 1] (0 open, 1 fist).
+std::array<double, kHandJoints> hand_closure(double c) noexcept;
+
+}  // namespace ulna

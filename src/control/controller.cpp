@@ -1,0 +1,453 @@
+// The control cycle (include/ulna/control/controller.hpp).
+#include "ulna/control/controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+namespace ulna::control {
+namespace {
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Follows a moving target (position x_t, velocity v_t) with a critically damped
+/// second-order response of natural frequency w, within velocity and acceleration limits:
+/// a = w^2 (x_t - q) + 2 w (v_t - v). Continuous velocity, bounded acceleration, no overshoot
+/// for a step, and no lag for a target moving at constant velocity.
+inline void shape_joint(double x_t, double v_t, double& q, double& v, double& a, double w, double vmax, double amax,
+                        double dt) noexcept {
+  a = std::clamp(w * w * (x_t - q) + 2.0 * w * (v_t - v), -amax, amax);
+  const double v_new = std::clamp(v + a * dt, -vmax, vmax);
+  a = (v_new - v) / dt;
+  q += v_new * dt;
+  v = v_new;
+}
+
+}  // namespace
+
+ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& geometry,
+                        const std::array<ArmParams, 2>& arms, std::span<const double> config0) {
+  ControlSetup s;
+  s.arms = arms;
+  s.joint_info = robot.joints;
+  s.geometry = &geometry;
+  s.config0.assign(config0.begin(), config0.end());
+  auto need = [&](const std::string& name) {
+    const int i = robot.joint_index(name);
+    if (i < 0) throw std::invalid_argument("the robot has no joint \"" + name + "\"");
+    return i;
+  };
+  for (int side = 0; side < 2; ++side) {
+    const std::string p = side == 0 ? "right_" : "left_";
+    auto& j = s.joints[side];
+    for (int k = 0; k < kArmDof; ++k) j[k] = need(p + std::string(kArmJointSuffix[k]));
+    j[kArmDof] = need(p + "wrist_yaw");
+    int k = kArmDof + 1;
+    for (int f = 0; f < 5; ++f) {
+      for (int n = 0; n < 4; ++n) {
+        j[k++] = need(p + kFingerNames[f] + "_" + (f == 0 ? kThumbJointNames[n] : kFingerJointNames[n]));
+      }
+    }
+  }
+  s.robot_to_config.resize(robot.joints.size());
+  for (std::size_t i = 0; i < robot.joints.size(); ++i) {
+    const int gj = geometry.joint_index(robot.joints[i].name);
+    if (gj < 0) throw std::invalid_argument("the geometric model has no joint \"" + robot.joints[i].name + "\"");
+    s.robot_to_config[i] = geometry.joints[gj].qpos;
+  }
+  return s;
+}
+
+Controller::Controller(const ControlConfig& config, ControlSetup setup) : config_(config), setup_(std::move(setup)) {
+  if (!setup_.geometry) throw std::invalid_argument("the controller needs a geometric model");
+  const std::size_t n = setup_.joint_info.size();
+  if (setup_.robot_to_config.size() != n) throw std::invalid_argument("robot_to_config does not match the joints");
+  if (!(config_.period > 0) || !(config_.d_slow > config_.d_stop)) throw std::invalid_argument("bad control config");
+  for (auto* v : {&target_, &tvel_, &q_cmd_, &v_cmd_, &a_cmd_, &q_prev_, &v_prev_, &tau_prev_}) v->assign(n, 0.0);
+  shaping_w_ = 2.0 * std::numbers::pi * config_.shaping_hz;
+  config_buf_ = setup_.config0;
+  geo_next_ = geometry::make_data(*setup_.geometry);
+  geo_meas_ = geometry::make_data(*setup_.geometry);
+  prev_distance_.assign(setup_.geometry->pairs.size(), kInf);
+  prev_exact_.assign(setup_.geometry->pairs.size(), 0);
+  for (int s = 0; s < 2; ++s) side_[s].ik = ArmIkSolver(setup_.arms[s]);
+
+  const double w = 2.0 * std::numbers::pi * config_.bandwidth_hz;
+  kp_ = w * w;
+  kd_ = 2.0 * config_.damping_ratio * w;
+  // Fixed-gain baseline, tuned for the same worst-case stability: at the configuration of
+  // smallest inertia it has exactly the scheduled loop's dynamics (stiffness = w^2 M_ii),
+  // so everywhere else it is softer. The minimum is over 400 configurations within limits.
+  std::mt19937 rng(3);
+  std::array<Vec6, 2> m_min;
+  m_min.fill(Vec6::Constant(kInf));
+  std::vector<double> q(n);
+  for (int sample = 0; sample < 400; ++sample) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto& ji = setup_.joint_info[i];
+      q[i] = std::uniform_real_distribution<double>(ji.lower, ji.upper)(rng);
+    }
+    write_config(q, config_buf_);
+    geometry::forward_kinematics(*setup_.geometry, geo_meas_, config_buf_);
+    for (int s = 0; s < 2; ++s) {
+      const auto mp = geometry::arm_mass_properties(*setup_.geometry, geo_meas_, s == 0 ? Side::kRight : Side::kLeft);
+      m_min[s] = m_min[s].cwiseMin(mp.M.diagonal());
+    }
+  }
+  for (int s = 0; s < 2; ++s) {
+    for (int k = 0; k < kArmDof; ++k) {
+      fixed_kp_[s][k] = kp_ * m_min[s][k];
+      fixed_kd_[s][k] = kd_ * m_min[s][k];
+    }
+  }
+  predicted_min_.fill(kInf);
+}
+
+void Controller::write_config(std::span<const double> robot_q, std::vector<double>& config) const noexcept {
+  for (std::size_t i = 0; i < robot_q.size() && i < setup_.robot_to_config.size(); ++i) {
+    config[setup_.robot_to_config[i]] = robot_q[i];
+  }
+}
+
+void Controller::reset(std::span<const double> q, double t) noexcept {
+  const std::size_t n = std::min(q.size(), q_cmd_.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    q_cmd_[i] = target_[i] = q_prev_[i] = q[i];
+    tvel_[i] = v_cmd_[i] = a_cmd_[i] = v_prev_[i] = tau_prev_[i] = 0.0;
+  }
+  for (int s = 0; s < 2; ++s) {
+    SideState& sd = side_[s];
+    sd.mode = SideMode::kWaiting;
+    sd.have_good = sd.have_glove = sd.glove_stale = false;
+    sd.t_good = sd.t_seen = sd.t_glove = sd.t_glove_stamp = -1e9;
+    sd.arm_velocity.fill(0.0);
+    sd.glove_velocity.fill(0.0);
+    for (int k = 0; k < 2 + kHandJoints; ++k) {
+      const int joint = k == 0 ? kWristPitch : kArmDof + k - 1;
+      sd.glove_target[k] = q[setup_.joints[s][joint]];
+    }
+    sd.t_resume_start = -1;
+    sd.jump_count = 0;
+    sd.scale = 1.0;
+    sd.stopped = false;
+    sd.filter.reset();
+    ArmAngles a{};
+    for (int k = 0; k < kArmDof; ++k) a[k] = q[setup_.joints[s][k]];
+    sd.ik.reset(a);
+    for (int k = 0; k < kArmDof; ++k) sd.arm_target[k] = a[k];
+  }
+  counters_ = ControlCounters{};
+  t_engage_ = t_last_ = t;
+  std::fill(prev_distance_.begin(), prev_distance_.end(), kInf);
+  std::fill(prev_exact_.begin(), prev_exact_.end(), 0);
+}
+
+bool Controller::accept_tracker(int s, const TrackerSample& sample, double t) noexcept {
+  SideState& sd = side_[s];
+  const ArmParams& arm = setup_.arms[s];
+  ++counters_.samples;
+  if (validate_pose(sample.X_ST) != nullptr || !std::isfinite(sample.t)) {
+    ++counters_.invalid;
+    ++counters_.rejected;
+    return false;
+  }
+  if (sd.have_good && sample.t <= sd.t_good) {  // nothing new: the tracker is stalled
+    ++counters_.frozen;
+    return false;
+  }
+  const Eigen::Vector3d elbow = sample.X_ST.p + arm.forearm * sample.X_ST.R.col(2);
+  if (sample.X_ST.p.norm() > arm.upper_arm + arm.forearm + config_.workspace_margin ||
+      std::abs(elbow.norm() - arm.upper_arm) > config_.max_residual) {
+    ++counters_.outside;
+    ++counters_.rejected;
+    return false;
+  }
+  if (sd.have_good) {
+    const double dt = std::max(0.0, sample.t - sd.t_good);
+    const double dp = (sample.X_ST.p - sd.last_accepted.p).norm();
+    const double da = rotation_distance(sample.X_ST.R, sd.last_accepted.R);
+    const bool jump = dp > config_.jump_distance + config_.operator_speed * dt ||
+                      da > config_.jump_angle + config_.operator_turn_rate * dt;
+    if (jump) {
+      // A lone spike is rejected; a jump that the next samples confirm (the tracker really
+      // is there now) re-anchors the track, and the command limits make the catch-up smooth.
+      const bool consistent = sd.jump_count > 0 && (sample.X_ST.p - sd.jump_candidate.p).norm() <
+                                                       config_.jump_distance && rotation_distance(sample.X_ST.R, sd.jump_candidate.R) < config_.jump_angle;
+      sd.jump_count = consistent ? sd.jump_count + 1 : 1;
+      sd.jump_candidate = sample.X_ST;
+      ++counters_.jumps;
+      ++counters_.rejected;
+      if (sd.jump_count < config_.jump_confirm) return false;
+      ++counters_.reanchors;
+      sd.filter.reset();
+    }
+  }
+  sd.jump_count = 0;
+  const double dt = sd.have_good ? sample.t - sd.t_good : 0.0;
+  sd.last_accepted = sample.X_ST;
+  sd.filtered = config_.filter ? sd.filter.filter(sample.X_ST, dt, config_.filter_params) : sample.X_ST;
+  sd.have_good = true;
+  sd.t_good = sample.t;
+  sd.t_seen = t;
+  const IkResult r = sd.ik.solve(sd.filtered);
+  if (r.ok()) {
+    // the target's velocity between consecutive samples predicts it until the next one
+    const bool fresh = sd.mode == SideMode::kTracking && dt > 0 && dt < 0.1;
+    for (int k = 0; k < kTrackedDof; ++k) {
+      sd.arm_velocity[k] = fresh ? (r.q[k] - sd.arm_target[k]) / dt : 0.0;
+      sd.arm_target[k] = r.q[k];
+    }
+  }
+  return true;
+}
+
+void Controller::step(double t, std::span<const double> q, std::span<const double> qd, const OperatorSlots& slots,
+                      std::span<double> tau) noexcept {
+  ++counters_.cycles;
+  const double ramp = std::clamp((t - t_engage_) / std::max(config_.ramp_time, 1e-9), 0.0, 1.0);
+  for (int s = 0; s < 2; ++s) {
+    SideState& sd = side_[s];
+    const auto& J = setup_.joints[s];
+    // --- tracker ---
+    TrackerSample ts;
+    std::uint64_t version = 0;
+    bool good_now = false;
+    if (slots.tracker[s].read(ts, version) && version != sd.tracker_version) {
+      sd.tracker_version = version;
+      good_now = accept_tracker(s, ts, t);
+    }
+    const double age = sd.have_good ? t - sd.t_seen : kInf;
+    const SideMode before = sd.mode;
+    switch (sd.mode) {
+      case SideMode::kWaiting:
+        if (good_now) sd.mode = SideMode::kTracking;
+        break;
+      case SideMode::kTracking:
+      case SideMode::kHolding:
+        if (age > config_.stale_stop) {
+          sd.mode = SideMode::kSafeStop;
+        } else if (age > config_.stale_hold) {
+          sd.mode = SideMode::kHolding;
+        } else {
+          sd.mode = SideMode::kTracking;
+        }
+        break;
+      case SideMode::kSafeStop:
+        if (age <= config_.stale_hold) {
+          if (sd.t_resume_start < 0) sd.t_resume_start = t;
+          if (t - sd.t_resume_start >= config_.resume_after) {
+            sd.mode = SideMode::kTracking;
+            sd.t_resume_start = -1;
+          }
+        } else {
+          sd.t_resume_start = -1;
+        }
+        break;
+    }
+    if (sd.mode == SideMode::kHolding && before == SideMode::kTracking) ++counters_.stale_holds;
+    if (sd.mode == SideMode::kSafeStop && before != SideMode::kSafeStop) ++counters_.safe_stops;
+    // --- glove ---
+    GloveSample gs;
+    std::uint64_t gversion = 0;
+    if (slots.glove[s].read(gs, gversion) && gversion != sd.glove_version) {
+      sd.glove_version = gversion;
+      bool ok = std::isfinite(gs.t) && std::isfinite(gs.wrist_pitch) && std::isfinite(gs.wrist_yaw);
+      for (double v : gs.hand) ok = ok && std::isfinite(v);
+      if (ok) {
+        const double gdt = gs.t - sd.t_glove_stamp;
+        const bool fresh = sd.have_glove && gdt > 0 && gdt < 0.1;
+        auto set = [&](int k, double value) {
+          sd.glove_velocity[k] = fresh ? (value - sd.glove_target[k]) / gdt : 0.0;
+          sd.glove_target[k] = value;
+        };
+        set(0, gs.wrist_pitch);
+        set(1, gs.wrist_yaw);
+        for (int k = 0; k < kHandJoints; ++k) set(2 + k, gs.hand[k]);
+        sd.have_glove = true;
+        sd.t_glove = t;
+        sd.t_glove_stamp = gs.t;
+      } else {
+        ++counters_.glove_rejected;
+      }
+    }
+    const bool glove_stale = sd.have_glove && t - sd.t_glove > config_.stale_stop;
+    if (glove_stale && !sd.glove_stale) ++counters_.glove_dropouts;
+    sd.glove_stale = glove_stale;
+    // --- targets: the latest sample, predicted forward by its velocity (at most 50 ms) ---
+    const double ahead = std::min(std::max(t - sd.t_seen, 0.0), 0.05);
+    if (sd.mode == SideMode::kTracking) {
+      for (int k = 0; k < kTrackedDof; ++k) {
+        target_[J[k]] = sd.arm_target[k] + sd.arm_velocity[k] * ahead;
+        tvel_[J[k]] = sd.arm_velocity[k];
+      }
+    } else {
+      // waiting, holding (stale input) or safe stop: come to rest where the command is
+      for (int k = 0; k < kTrackedDof; ++k) {
+        target_[J[k]] = q_cmd_[J[k]];
+        tvel_[J[k]] = 0.0;
+      }
+      if (sd.mode == SideMode::kSafeStop) {
+        ArmAngles held{};
+        for (int k = 0; k < kArmDof; ++k) held[k] = q_cmd_[J[k]];
+        sd.ik.reset(held);
+      }
+    }
+    if (sd.have_glove && !glove_stale) {
+      const double gahead = std::min(std::max(t - sd.t_glove, 0.0), 0.05);
+      auto put = [&](int joint, int k) {
+        target_[J[joint]] = sd.glove_target[k] + sd.glove_velocity[k] * gahead;
+        tvel_[J[joint]] = sd.glove_velocity[k];
+      };
+      put(kWristPitch, 0);
+      put(kArmDof, 1);
+      for (int k = 0; k < kHandJoints; ++k) put(kArmDof + 1 + k, 2 + k);
+    } else {
+      // no glove yet, or a glove dropout: the wrist and the hand hold (never let go)
+      for (int k = kWristPitch; k < kSideJoints; ++k) {
+        target_[J[k]] = q_cmd_[J[k]];
+        tvel_[J[k]] = 0.0;
+      }
+    }
+    for (int k = 0; k < kSideJoints; ++k) {
+      const auto& ji = setup_.joint_info[J[k]];
+      const double m = std::min(config_.limit_margin, 0.25 * (ji.upper - ji.lower));
+      target_[J[k]] = std::clamp(target_[J[k]], ji.lower + m, ji.upper - m);
+    }
+    shape(s, ramp);
+  }
+  if (config_.avoidance) avoid();
+  torques(q, qd, tau);
+  t_last_ = t;
+}
+
+void Controller::shape(int s, double ramp) noexcept {
+  const auto& J = setup_.joints[s];
+  for (int k = 0; k < kSideJoints; ++k) {
+    const int i = J[k];
+    q_prev_[i] = q_cmd_[i];
+    v_prev_[i] = v_cmd_[i];
+    const bool arm = k < kArmDof;
+    const double vmax = ramp * (arm ? config_.arm_max_velocity : config_.hand_max_velocity);
+    const double amax = arm ? config_.arm_max_acceleration : config_.hand_max_acceleration;
+    shape_joint(target_[i], tvel_[i], q_cmd_[i], v_cmd_[i], a_cmd_[i], shaping_w_, std::max(vmax, 1e-6), amax,
+                config_.period);
+  }
+}
+
+void Controller::avoid() noexcept {
+  const auto& G = *setup_.geometry;
+  const geometry::InterferenceOptions opt{config_.d_slow + 0.01};
+  write_config(q_cmd_, config_buf_);
+  geometry::forward_kinematics(G, geo_next_, config_buf_);
+  geometry::check_interference(G, geo_next_, opt);
+  std::array<double, 2> scale = {1.0, 1.0};
+  for (std::size_t p = 0; p < G.pairs.size(); ++p) {
+    const auto& r = geo_next_.pairs[p];
+    if (!r.exact || r.distance >= config_.d_slow) continue;
+    const double before = prev_exact_[p] ? prev_distance_[p] : kInf;
+    if (r.distance >= before) continue;  // moving away (or still): always allowed
+    double s = std::clamp((r.distance - config_.d_stop) / (config_.d_slow - config_.d_stop), 0.0, 1.0);
+    if (s < 0.02) s = 0.0;  // within 0.8 mm of d_stop: stop
+    for (int g : {G.pairs[p].a, G.pairs[p].b}) {
+      const int side = G.bodies[G.geoms[g].body].side;
+      if (side >= 0) scale[side] = std::min(scale[side], s);
+    }
+  }
+  bool rescaled = false;
+  for (int s = 0; s < 2; ++s) {
+    SideState& sd = side_[s];
+    // slow down at once, speed up again gradually (no stop-go chatter at the boundary)
+    scale[s] = std::min(scale[s], sd.scale + config_.period / std::max(config_.release_time, 1e-9));
+    sd.scale = scale[s];
+    if (scale[s] < 1.0) {
+      rescaled = true;
+      const double dt = config_.period;
+      for (int i : setup_.joints[s]) {
+        // the scaled velocity, reached within the acceleration limit (a stop from speed
+        // takes v^2 / 2 a_max: about 0.3 degrees from 1 rad/s, well inside d_stop)
+        const double amax = config_.arm_max_acceleration;
+        const double v_prop = (q_cmd_[i] - q_prev_[i]) / dt;
+        double v_new = std::clamp(scale[s] * v_prop, v_prev_[i] - amax * dt, v_prev_[i] + amax * dt);
+        if (std::abs(v_new) > std::abs(v_prop)) v_new = v_prop;
+        q_cmd_[i] = q_prev_[i] + v_new * dt;
+        a_cmd_[i] = (v_new - v_prev_[i]) / dt;
+        v_cmd_[i] = v_new;
+      }
+      if (scale[s] <= 0.0) {
+        ++counters_.stopped_cycles;
+      } else {
+        ++counters_.slowed_cycles;
+      }
+    }
+    const bool stopped = scale[s] <= 0.0;
+    if (stopped && !sd.stopped) ++counters_.avoidance_stops;
+    sd.stopped = stopped;
+  }
+  if (rescaled) {  // the distances of what is actually commanded, for the next cycle
+    write_config(q_cmd_, config_buf_);
+    geometry::forward_kinematics(G, geo_next_, config_buf_);
+    geometry::check_interference(G, geo_next_, opt);
+  }
+  for (std::size_t p = 0; p < G.pairs.size(); ++p) {
+    prev_distance_[p] = geo_next_.pairs[p].distance;
+    prev_exact_[p] = geo_next_.pairs[p].exact ? 1 : 0;
+  }
+  predicted_min_ = geo_next_.min_distance;
+}
+
+void Controller::torques(std::span<const double> q, std::span<const double> qd, std::span<double> tau) noexcept {
+  const auto& G = *setup_.geometry;
+  const std::size_t n = std::min({tau.size(), q.size(), qd.size(), q_cmd_.size()});
+  write_config(q, config_buf_);
+  geometry::forward_kinematics(G, geo_meas_, config_buf_);
+  for (int s = 0; s < 2; ++s) {
+    const auto& J = setup_.joints[s];
+    const Side side = s == 0 ? Side::kRight : Side::kLeft;
+    const geometry::ArmMassProperties mp = geometry::arm_mass_properties(G, geo_meas_, side);
+    Vec6 e, ed, acc, vel;
+    for (int k = 0; k < kArmDof; ++k) {
+      e[k] = q_cmd_[J[k]] - q[J[k]];
+      ed[k] = v_cmd_[J[k]] - qd[J[k]];
+      acc[k] = a_cmd_[J[k]];
+      vel[k] = qd[J[k]];
+    }
+    Vec6 t_arm;
+    if (config_.gains == Gains::kScheduled) {
+      // computed torque: the mass properties set the gains (the seed's claim 2)
+      const Vec6 h = geometry::arm_coriolis(G, geo_meas_, side, vel);
+      t_arm = mp.M * (config_.acceleration_feedforward * acc + kp_ * e + kd_ * ed) + h + mp.gravity;
+    } else {
+      for (int k = 0; k < kArmDof; ++k) t_arm[k] = fixed_kp_[s][k] * e[k] + fixed_kd_[s][k] * ed[k];
+      t_arm += mp.gravity;
+    }
+    for (int k = 0; k < kArmDof; ++k) tau[J[k]] = t_arm[k];
+    const int yaw = J[kArmDof];
+    tau[yaw] = config_.wrist_yaw_kp * (q_cmd_[yaw] - q[yaw]) + config_.wrist_yaw_kd * (v_cmd_[yaw] - qd[yaw]);
+    for (int k = kArmDof + 1; k < kSideJoints; ++k) {
+      const int i = J[k];
+      tau[i] = config_.finger_kp * (q_cmd_[i] - q[i]) + config_.finger_kd * (v_cmd_[i] - qd[i]);
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    double t = tau[i];
+    if (!std::isfinite(t)) {
+      ++counters_.nan_commands;
+      t = 0.0;
+    }
+    const double lim = setup_.joint_info[i].effort_limit;
+    t = std::clamp(t, -lim, lim);
+    tau[i] = t;
+    if (counters_.cycles > 1) {  // the first cycle engages from no command at all
+      counters_.max_step_nm = std::max(counters_.max_step_nm, std::abs(t - tau_prev_[i]));
+    }
+    counters_.max_step_rad = std::max(counters_.max_step_rad, std::abs(q_cmd_[i] - q_prev_[i]));
+    tau_prev_[i] = t;
+  }
+}
+
+}  // namespace ulna::control

@@ -1,0 +1,230 @@
+// Scripted operators (include/ulna/scenarios.hpp). Each scenario is keyframes of the
+// operator's joint angles per arm, joined by minimum-jerk segments; the tracker samples are
+// the forward kinematics of that motion, the glove samples its wrist and hand closure.
+#include "ulna/scenarios.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+
+namespace ulna {
+namespace {
+
+/// Operator joint angles for one arm: q1..q6, wrist yaw; and the hand closure.
+struct Key {
+  double t;
+  std::array<double, 7> q;
+  double closure;
+};
+
+using Track = std::vector<Key>;
+
+// The operator starts and ends in the robot's "ready" posture (forearms forward over the
+// table), where the robot starts too.
+constexpr std::array<double, 7> kReady = {-0.35, 0.06, 0.0, -1.25, 0.0, 0.15, 0.0};
+
+double min_jerk(double s) noexcept {
+  s = std::clamp(s, 0.0, 1.0);
+  return s * s * s * (10.0 + s * (-15.0 + 6.0 * s));
+}
+
+Key sample(const Track& track, double t) {
+  if (t <= track.front().t) return track.front();
+  if (t >= track.back().t) return track.back();
+  auto it = std::upper_bound(track.begin(), track.end(), t, [](double x, const Key& k) { return x < k.t; });
+  const Key& b = *it;
+  const Key& a = *(it - 1);
+  const double s = min_jerk((t - a.t) / (b.t - a.t));
+  Key k{t, {}, a.closure + s * (b.closure - a.closure)};
+  for (int i = 0; i < 7; ++i) k.q[i] = a.q[i] + s * (b.q[i] - a.q[i]);
+  return k;
+}
+
+std::array<double, 7> pose(double q1, double q2, double q3, double q4, double q5 = 0.0, double q6 = 0.0) {
+  return {q1, q2, q3, q4, q5, q6, 0.0};
+}
+
+struct Script {
+  std::array<Track, 2> tracks;
+  double duration;
+};
+
+Script script(std::string_view name) {
+  Script s;
+  auto& R = s.tracks[0];
+  auto& L = s.tracks[1];
+  if (name == "reach") {
+    // both arms reach down and forward to points on the table, then come back
+    R = {{0.0, kReady, 0}, {1.0, kReady, 0}, {2.5, pose(-0.95, 0.10, 0.10, -0.75, 0.0, 0.35), 0.1},
+         {3.5, pose(-0.80, -0.15, 0.35, -1.05, 0.3, 0.2), 0.1}, {4.8, kReady, 0}, {6.0, kReady, 0}};
+    L = {{0.0, kReady, 0}, {1.2, kReady, 0}, {2.7, pose(-0.85, -0.05, -0.20, -0.90, -0.2, 0.3), 0.1},
+         {3.7, pose(-1.00, 0.15, 0.10, -0.65, 0.0, 0.4), 0.1}, {5.0, kReady, 0}, {6.0, kReady, 0}};
+    s.duration = 6.5;
+  } else if (name == "wave") {
+    R = {{0.0, kReady, 0}, {1.2, pose(-0.30, -1.20, 0.0, -1.55, 0.0, 0.0), 0}};
+    for (int k = 0; k < 6; ++k) {
+      R.push_back({1.7 + 0.5 * k, pose(-0.30, -1.20, 0.0, k % 2 ? -1.95 : -1.15, 0.0, 0.0), 0});
+    }
+    R.push_back({5.5, pose(-0.30, -1.20, 0.0, -1.55, 0.0, 0.0), 0});
+    R.push_back({6.5, kReady, 0});
+    L = {{0.0, kReady, 0}, {6.5, kReady, 0}};
+    s.duration = 7.0;
+  } else if (name == "cross-arms") {
+    // the operator crosses the forearms in front of the chest: the robot's would collide
+    const auto crossed = pose(-0.60, 0.15, 1.40, -1.57);
+    R = {{0.0, kReady, 0}, {1.2, kReady, 0}, {2.8, crossed, 0}, {3.8, crossed, 0}, {5.2, kReady, 0}, {6.2, kReady, 0}};
+    L = R;
+    s.duration = 6.5;
+  } else if (name == "clap") {
+    // the hands meet in front of the body, twice
+    const auto open = pose(-0.90, 0.10, 0.0, -1.40);
+    const auto meet = pose(-0.90, 0.60, 0.0, -1.40);
+    R = {{0.0, kReady, 0}, {1.2, open, 0}, {2.0, meet, 0}, {2.6, open, 0}, {3.4, meet, 0}, {4.0, open, 0}, {5.2, kReady, 0}};
+    L = R;
+    s.duration = 5.5;
+  } else if (name == "fast-reach") {
+    // quick, large motions (0.5 s each) for judging control; the left arm half a move behind
+    const std::array<std::array<double, 7>, 5> seq = {pose(-1.60, 0.10, 0.0, -0.40), pose(-0.30, -1.20, 0.5, -1.00),
+                                                      pose(-0.80, 0.25, -0.4, -1.80), pose(-1.20, -0.50, 0.3, -0.60),
+                                                      kReady};
+    R = {{0.0, kReady, 0}, {1.0, kReady, 0}};
+    L = {{0.0, kReady, 0}, {1.25, kReady, 0}};
+    for (int rep = 0; rep < 2; ++rep) {
+      for (std::size_t k = 0; k < seq.size(); ++k) {
+        const double t = 1.0 + 0.5 * (rep * seq.size() + k + 1);
+        R.push_back({t, seq[k], 0});
+        L.push_back({t + 0.25, seq[k], 0});
+      }
+    }
+    R.push_back({R.back().t + 0.8, kReady, 0});
+    L.push_back({L.back().t + 0.8, kReady, 0});
+    s.duration = L.back().t + 0.5;
+  } else if (name == "grasp") {
+    // the right hand reaches for the cube, closes, lifts it 10 cm, holds, puts it back
+    const auto above = pose(-0.92, 0.02, 0.0, -0.80, 0.0, 0.45);
+    const auto at = pose(-0.98, 0.02, 0.0, -0.55, 0.0, 0.55);
+    const auto lift = pose(-1.18, 0.02, 0.0, -0.70, 0.0, 0.45);
+    R = {{0.0, kReady, 0}, {1.5, kReady, 0}, {2.8, above, 0}, {3.8, at, 0}, {4.8, at, 0.85}, {6.0, lift, 0.85},
+         {8.0, lift, 0.85}, {9.2, at, 0.85}, {10.0, at, 0}, {11.0, above, 0}, {12.0, kReady, 0}};
+    L = {{0.0, kReady, 0}, {12.0, kReady, 0}};
+    s.duration = 12.5;
+  } else if (name == "glitch") {
+    // a slow reach; the faults are injected by make_scenario
+    R = {{0.0, kReady, 0}, {1.5, kReady, 0}, {3.5, pose(-0.80, 0.05, 0.2, -1.0, 0.2, 0.2), 0.3},
+         {5.5, kReady, 0}, {7.0, kReady, 0}};
+    L = {{0.0, kReady, 0}, {1.5, kReady, 0}, {4.0, pose(-0.70, 0.0, -0.2, -1.1, 0.0, 0.2), 0.3},
+         {5.5, kReady, 0.2}, {7.0, kReady, 0}};
+    s.duration = 7.5;
+  } else {
+    throw std::invalid_argument("unknown scenario \"" + std::string(name) + "\" (reach, wave, cross-arms, clap, "
+                                "fast-reach, grasp, glitch)");
+  }
+  return s;
+}
+
+}  // namespace
+
+std::vector<std::string> scenario_names() {
+  return {"reach", "wave", "cross-arms", "clap", "fast-reach", "grasp", "glitch"};
+}
+
+std::string scenario_description(std::string_view name) {
+  if (name == "reach") return "both arms reach to points on the table and come back";
+  if (name == "wave") return "the right arm raised to the side, the forearm waving";
+  if (name == "cross-arms") return "the operator crosses the forearms in front of the chest (the robot would collide)";
+  if (name == "clap") return "the hands meet in front of the body, twice (the robot's hands would collide)";
+  if (name == "fast-reach") return "quick, large motions of both arms (0.5 s each) for judging control";
+  if (name == "grasp") return "the right hand reaches for the cube, closes, lifts it 10 cm, holds 2 s, puts it back";
+  if (name == "glitch") return "a slow reach with tracker dropouts, NaN samples, 20 cm jumps, frozen samples and a glove unplugged";
+  return {};
+}
+
+std::array<double, kHandJoints> hand_closure(double c) noexcept {
+  c = std::clamp(c, 0.0, 1.0);
+  std::array<double, kHandJoints> h{};
+  // thumb: cmc_abduction, cmc_flexion, mcp, ip
+  h[0] = 0.25 + 0.45 * c;
+  h[1] = 0.70 * c;
+  h[2] = 0.55 * c;
+  h[3] = 0.70 * c;
+  for (int f = 1; f < 5; ++f) {  // mcp_abduction, mcp_flexion, pip, dip
+    h[4 * f + 0] = 0.0;
+    h[4 * f + 1] = 1.20 * c;
+    h[4 * f + 2] = 1.40 * c;
+    h[4 * f + 3] = 0.95 * c;
+  }
+  return h;
+}
+
+Session make_scenario(std::string_view name, const std::array<ArmParams, 2>& arms, const ScenarioOptions& o) {
+  const Script sc = script(name);
+  Session session;
+  session.name = std::string(name);
+  session.description = scenario_description(name);
+  session.duration = sc.duration;
+  std::mt19937_64 rng(o.seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const bool glitch = name == "glitch";
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (int side = 0; side < 2; ++side) {
+    const int n_tracker = static_cast<int>(std::floor(sc.duration * o.tracker_rate)) + 1;
+    TrackerSample frozen;
+    for (int k = 0; k < n_tracker; ++k) {
+      const double t = k / o.tracker_rate;
+      const Key key = sample(sc.tracks[side], t);
+      ArmAngles q{};
+      for (int i = 0; i < kArmDof; ++i) q[i] = key.q[i];
+      OperatorEvent e;
+      e.t = t;
+      e.type = OperatorEvent::Type::kTracker;
+      e.side = side;
+      e.tracker.t = t;
+      e.tracker.X_ST = tracker_pose(arms[side], q);
+      if (o.position_noise > 0) {
+        for (int i = 0; i < 3; ++i) e.tracker.X_ST.p[i] += o.position_noise * normal(rng);
+      }
+      if (o.rotation_noise > 0) {
+        const Eigen::Vector3d axis = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+        e.tracker.X_ST.R = Eigen::AngleAxisd(o.rotation_noise * normal(rng), axis).toRotationMatrix() * e.tracker.X_ST.R;
+      }
+      if (glitch && side == 0) {
+        // right tracker faults: NaN at 1.0 s, a 20 cm spike at 1.5 s, a 100 ms dropout at
+        // 2.0 s (hold), 200 ms of frozen samples at 2.5 s (hold), an 800 ms dropout at 3.2 s
+        // (safe stop), a non-rotation at 4.5 s, a 20 cm jump for 3 samples at 5.0 s.
+        if (std::abs(t - 1.0) < 1e-9) e.tracker.X_ST.p.x() = nan;
+        if (std::abs(t - 1.5) < 1e-9) e.tracker.X_ST.p.z() += 0.20;
+        if (t > 2.0 - 1e-9 && t < 2.1 - 1e-9) continue;
+        if (std::abs(t - 2.5) < 1e-9) frozen = e.tracker;
+        if (t > 2.5 - 1e-9 && t < 2.7 - 1e-9) e.tracker = frozen;
+        if (t > 3.2 - 1e-9 && t < 4.0 - 1e-9) continue;
+        if (std::abs(t - 4.5) < 1e-9) e.tracker.X_ST.R *= 1.3;
+        if (t > 5.0 - 1e-9 && t < 5.03 - 1e-9) e.tracker.X_ST.p.y() += 0.20;
+      }
+      session.events.push_back(e);
+    }
+    const int n_glove = static_cast<int>(std::floor(sc.duration * o.glove_rate)) + 1;
+    for (int k = 0; k < n_glove; ++k) {
+      const double t = k / o.glove_rate;
+      if (glitch && side == 1 && t > 4.2) break;  // the left glove is unplugged at 4.2 s
+      const Key key = sample(sc.tracks[side], t);
+      OperatorEvent e;
+      e.t = t;
+      e.type = OperatorEvent::Type::kGlove;
+      e.side = side;
+      e.glove.t = t;
+      e.glove.wrist_pitch = key.q[kWristPitch];
+      e.glove.wrist_yaw = key.q[6];
+      e.glove.hand = hand_closure(key.closure);
+      if (glitch && side == 1 && std::abs(t - 3.0) < 1e-9) e.glove.hand[5] = nan;
+      session.events.push_back(e);
+    }
+  }
+  std::stable_sort(session.events.begin(), session.events.end(),
+                   [](const OperatorEvent& a, const OperatorEvent& b) { return a.t < b.t; });
+  return session;
+}
+
+}  // namespace ulna

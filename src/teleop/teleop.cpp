@@ -1,0 +1,207 @@
+#include "teleop/teleop.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <thread>
+
+#include "io/session_json.hpp"
+#include "ulna/robot_poses.hpp"
+#include "ulna/sim/geometry_from_mujoco.hpp"
+#include "ulna/sim/sim_robot.hpp"
+
+namespace ulna::teleop {
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(std::round(q * static_cast<double>(v.size() - 1)))];
+}
+
+struct Rms {
+  double sum = 0;
+  long n = 0;
+  void add(double e) {
+    sum += e * e;
+    ++n;
+  }
+  double value() const { return n ? std::sqrt(sum / n) : 0.0; }
+};
+
+}  // namespace
+
+Session load_session(const RunOptions& o, const std::array<ArmParams, 2>& arms) {
+  if (!o.session_path.empty()) {
+    std::vector<std::string> errors;
+    Session s = io::read_session(o.session_path, &errors);
+    for (const auto& e : errors) std::fprintf(stderr, "ulna: %s: %s (skipped)\n", o.session_path.c_str(), e.c_str());
+    if (s.events.empty()) throw std::runtime_error("session " + o.session_path + " has no samples");
+    return s;
+  }
+  return make_scenario(o.scenario, arms, o.scenario_options);
+}
+
+json run(const RunOptions& o, const std::function<void(const CycleView&)>& observer) {
+  sim::SimRobotOptions ro;
+  ro.model_path = o.model;
+  ro.control_period = o.control.period;
+  sim::SimRobot robot(ro);
+  const mjModel* m = robot.model();
+  const geometry::GeometryModel geo = sim::geometry_model_from_mujoco(m);
+  std::array<sim::ArmModel, 2> arm_models = {sim::arm_model(m, Side::kRight), sim::arm_model(m, Side::kLeft)};
+  const std::array<ArmParams, 2> arms = {arm_models[0].params, arm_models[1].params};
+  const Session session = load_session(o, arms);
+  const double duration = o.duration > 0 ? o.duration : session.duration;
+
+  control::Controller ctl(o.control, control::make_setup(robot.info(), geo, arms, sim::default_configuration(m)));
+  const auto q0 = named_pose(robot.info(), o.start_pose);
+  if (q0.empty()) throw std::invalid_argument("unknown start pose " + o.start_pose);
+  robot.set_joint_positions(q0);
+  ctl.reset(robot.joint_positions(), robot.time());
+
+  std::ofstream record;
+  if (!o.record_path.empty()) {
+    record.open(o.record_path);
+    if (!record) throw std::runtime_error("cannot write " + o.record_path);
+  }
+  const std::size_t n = robot.info().joints.size();
+  std::vector<double> tau(n, 0.0);
+  OperatorSlots slots;
+  std::size_t next = 0;
+  const long cycles = std::lround(duration / o.control.period);
+  std::vector<double> cycle_us;
+  cycle_us.reserve(static_cast<std::size_t>(cycles));
+  long self_contact_steps = 0, deadline_misses = 0;
+  Rms joint_rms, joint_rms_free, wrist_rms, command_rms;
+  std::array<double, geometry::kCategories> min_dist;
+  min_dist.fill(std::numeric_limits<double>::infinity());
+  geometry::GeometryData geo_actual = geometry::make_data(geo);
+  std::vector<double> config = sim::default_configuration(m);
+  std::vector<int> robot_to_config(n);
+  for (std::size_t i = 0; i < n; ++i) robot_to_config[i] = geo.joints[geo.joint_index(robot.info().joints[i].name)].qpos;
+  std::array<Eigen::Vector3d, 2> operator_wrist;
+  std::array<bool, 2> have_wrist = {false, false};
+  const std::array<int, 2> wrist_site = {sim::require_id(m, mjOBJ_SITE, "right_tracker"),
+                                         sim::require_id(m, mjOBJ_SITE, "left_tracker")};
+  std::array<std::array<int, kArmDof>, 2> arm_index;
+  for (int s = 0; s < 2; ++s) {
+    for (int kj = 0; kj < kArmDof; ++kj) {
+      arm_index[s][kj] = robot.info().joint_index(std::string(s == 0 ? "right_" : "left_") + std::string(kArmJointSuffix[kj]));
+    }
+  }
+  const auto wall0 = Clock::now();
+  int progress_step = 0;
+
+  for (long k = 0; k < cycles; ++k) {
+    const double t = robot.time();
+    // the operator unit: every sample due by now, into its slot (the latest one wins)
+    while (next < session.events.size() && session.events[next].t <= t + 1e-12) {
+      const OperatorEvent& e = session.events[next++];
+      if (e.type == OperatorEvent::Type::kTracker) {
+        slots.tracker[e.side].write(e.tracker);
+        if (e.tracker.X_ST.p.allFinite()) {
+          operator_wrist[e.side] = arm_models[e.side].p_BS_B + e.tracker.X_ST.p;
+          have_wrist[e.side] = true;
+        }
+      } else {
+        slots.glove[e.side].write(e.glove);
+      }
+      if (record.is_open()) record << io::event_line(e) << '\n';
+    }
+    const auto c0 = Clock::now();
+    ctl.step(t, robot.joint_positions(), robot.joint_velocities(), slots, tau);
+    cycle_us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - c0).count());
+    robot.command_torques(tau);
+    robot.step();
+
+    // --- measurements (outside the cycle's timing) ---
+    if (robot.self_contact_count() > 0) ++self_contact_steps;
+    const auto q = robot.joint_positions();
+    for (std::size_t i = 0; i < n; ++i) config[robot_to_config[i]] = q[i];
+    geometry::forward_kinematics(geo, geo_actual, config);
+    geometry::check_interference(geo, geo_actual, geometry::InterferenceOptions{0.0});
+    for (int c = 0; c < geometry::kCategories; ++c) min_dist[c] = std::min(min_dist[c], geo_actual.min_distance[c]);
+    const auto targets = ctl.targets();
+    const auto commands = ctl.commands();
+    for (int s = 0; s < 2; ++s) {
+      if (ctl.mode(s) != control::SideMode::kTracking) continue;
+      for (int kj = 0; kj < kArmDof; ++kj) {
+        const int i = arm_index[s][kj];
+        joint_rms.add(q[i] - targets[i]);
+        command_rms.add(q[i] - commands[i]);
+        if (ctl.avoidance_scale(0) >= 1.0 && ctl.avoidance_scale(1) >= 1.0) joint_rms_free.add(q[i] - targets[i]);
+      }
+      if (have_wrist[s]) {
+        const double* p = robot.data()->site_xpos + 3 * wrist_site[s];
+        wrist_rms.add((Eigen::Vector3d(p[0], p[1], p[2]) - operator_wrist[s]).norm());
+      }
+    }
+    if (observer) observer(CycleView{robot.time(), ctl, &robot});
+    if (!o.headless) {
+      const auto deadline = wall0 + std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>((k + 1) * o.control.period));
+      if (Clock::now() > deadline) {
+        ++deadline_misses;
+      } else {
+        std::this_thread::sleep_until(deadline);
+      }
+    }
+    if (o.progress && cycles >= 2000) {
+      const int pct = static_cast<int>(100 * (k + 1) / cycles);
+      if (pct / 20 > progress_step) {
+        progress_step = pct / 20;
+        std::fprintf(stderr, "  %3d%%  t = %5.2f s  modes %d/%d  self contacts %ld\n", pct, robot.time(),
+                     static_cast<int>(ctl.mode(0)), static_cast<int>(ctl.mode(1)), self_contact_steps);
+      }
+    }
+  }
+  const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
+  const auto& c = ctl.counters();
+  json mins;
+  for (int k = 0; k < geometry::kCategories; ++k) {
+    mins[std::string(geometry::to_string(static_cast<geometry::Category>(k)))] = min_dist[k];
+  }
+  json report{
+      {"scenario", o.session_path.empty() ? o.scenario : o.session_path},
+      {"model", robot.model_path()},
+      {"mode", o.headless ? "headless" : "realtime"},
+      {"gains", o.control.gains == control::Gains::kScheduled ? "scheduled" : "fixed"},
+      {"avoidance_enabled", o.control.avoidance},
+      {"duration_s", robot.time()},
+      {"wall_s", wall},
+      {"cycles", c.cycles},
+      {"cycle_us", {{"median", quantile(cycle_us, 0.5)}, {"p99", quantile(cycle_us, 0.99)}, {"max", quantile(cycle_us, 1.0)}}},
+      {"tracking",
+       {{"joint_rms_rad", joint_rms.value()},
+        {"joint_rms_free_rad", joint_rms_free.value()},
+        {"command_rms_rad", command_rms.value()},
+        {"wrist_pos_rms_m", wrist_rms.value()}}},
+      {"self_contacts", self_contact_steps},
+      {"min_distance", mins},
+      {"avoidance", {{"stops", c.avoidance_stops}, {"slowed_cycles", c.slowed_cycles}, {"stopped_cycles", c.stopped_cycles}}},
+      {"input",
+       {{"samples", c.samples},
+        {"rejected", c.rejected},
+        {"invalid", c.invalid},
+        {"outside_workspace", c.outside},
+        {"jumps", c.jumps},
+        {"reanchors", c.reanchors},
+        {"frozen", c.frozen},
+        {"stale_holds", c.stale_holds},
+        {"glove_rejected", c.glove_rejected},
+        {"glove_dropouts", c.glove_dropouts}}},
+      {"safe_stops", c.safe_stops},
+      {"max_command_step", {{"rad", c.max_step_rad}, {"nm", c.max_step_nm}}},
+      {"nan_commands", c.nan_commands},
+  };
+  if (!o.headless) report["deadline_misses"] = deadline_misses;
+  return report;
+}
+
+}  // namespace ulna::teleop

@@ -1,0 +1,43 @@
+// ulna run: the teleoperation loop end to end, in one process — operator samples (a
+// scenario or a session file) -> the control cycle -> the simulated robot — with a report.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "ulna/control/controller.hpp"
+#include "ulna/scenarios.hpp"
+
+namespace ulna::teleop {
+
+struct RunOptions {
+  std::string model;                 ///< MJCF scene; empty = the default scene
+  std::string scenario = "reach";    ///< a named scenario, unless session_path is set
+  std::string session_path;          ///< a session file (docs/formats.md)
+  bool headless = true;              ///< simulated time as fast as possible; else paced in real time
+  double duration = -1.0;            ///< [s]; < 0: the session's duration
+  control::ControlConfig control;
+  ScenarioOptions scenario_options;
+  std::string record_path;           ///< write every sample received, as a session file
+  bool progress = false;             ///< progress lines on stderr
+  std::string start_pose = "ready";  ///< the robot's pose before engaging
+};
+
+/// What a run is called with every cycle (after the cycle, outside its timing): the viewer
+/// and recorder hook in here.
+struct CycleView {
+  double t;
+  const control::Controller& controller;
+  const void* robot;  ///< the ulna::sim::SimRobot
+};
+
+/// Runs one session; returns the run report (keys in docs/teleoperation.md). Throws
+/// std::runtime_error / std::invalid_argument on set-up errors (model, scenario, file).
+nlohmann::json run(const RunOptions& options, const std::function<void(const CycleView&)>& observer = {});
+
+/// The session a run would use (scenario or file), for `ulna record`.
+Session load_session(const RunOptions& options, const std::array<ArmParams, 2>& arms);
+
+}  // namespace ulna::teleop

@@ -1,0 +1,111 @@
+// The control cycle is real-time: no allocation, no locks, no I/O, no exceptions — over
+// every scenario, with avoidance and faults. Allocation is counted by a global operator
+// new; locks and writes by interposing pthread_mutex_lock and write in this binary.
+#include <gtest/gtest.h>
+
+#include <dlfcn.h>
+#include <pthread.h>
+#include <unistd.h>
+
+#include <atomic>
+
+#include "support/allocation_counter.hpp"
+#include "ulna/control/controller.hpp"
+#include "ulna/robot_poses.hpp"
+#include "ulna/scenarios.hpp"
+#include "ulna/sim/geometry_from_mujoco.hpp"
+#include "ulna/sim/sim_robot.hpp"
+
+namespace {
+std::atomic<bool> g_watch{false};
+std::atomic<long> g_locks{0}, g_writes{0};
+}  // namespace
+
+extern "C" int pthread_mutex_lock(pthread_mutex_t* m) {
+  using Fn = int (*)(pthread_mutex_t*);
+  static Fn real = reinterpret_cast<Fn>(dlsym(RTLD_NEXT, "pthread_mutex_lock"));
+  if (g_watch.load(std::memory_order_relaxed)) g_locks.fetch_add(1);
+  return real(m);
+}
+
+extern "C" ssize_t write(int fd, const void* buf, size_t n) {
+  using Fn = ssize_t (*)(int, const void*, size_t);
+  static Fn real = reinterpret_cast<Fn>(dlsym(RTLD_NEXT, "write"));
+  if (g_watch.load(std::memory_order_relaxed)) g_writes.fetch_add(1);
+  return real(fd, buf, n);
+}
+
+namespace ulna {
+namespace {
+
+static_assert(noexcept(std::declval<control::Controller&>().step(
+    0.0, std::declval<std::span<const double>>(), std::declval<std::span<const double>>(),
+    std::declval<const OperatorSlots&>(), std::declval<std::span<double>>())));
+
+TEST(RealTime, TheControlCycleAllocatesLocksAndWritesNothing) {
+  sim::SimRobotOptions ro;
+  ro.model_path = std::string(ULNA_MODEL_DIR) + "/scene.xml";
+  sim::SimRobot robot(ro);
+  const auto geo = sim::geometry_model_from_mujoco(robot.model());
+  const std::array<ArmParams, 2> arms = {sim::arm_model(robot.model(), Side::kRight).params,
+                                         sim::arm_model(robot.model(), Side::kLeft).params};
+  long cycles = 0, allocations = 0;
+  for (const char* name : {"cross-arms", "glitch", "fast-reach"}) {
+    control::Controller ctl(control::ControlConfig{},
+                            control::make_setup(robot.info(), geo, arms, sim::default_configuration(robot.model())));
+    robot.set_joint_positions(named_pose(robot.info(), "ready"));
+    ctl.reset(robot.joint_positions(), robot.time());
+    const Session s = make_scenario(name, arms);
+    OperatorSlots slots;
+    std::vector<double> tau(robot.info().joints.size());
+    std::size_t next = 0;
+    const double t0 = robot.time();
+    for (int k = 0; k < 5000; ++k) {
+      const double t = robot.time();
+      while (next < s.events.size() && s.events[next].t + t0 <= t + 1e-12) {
+        const auto& e = s.events[next++];
+        if (e.type == OperatorEvent::Type::kTracker) {
+          TrackerSample ts = e.tracker;
+          ts.t += t0;
+          slots.tracker[e.side].write(ts);
+        } else {
+          GloveSample gs = e.glove;
+          gs.t += t0;
+          slots.glove[e.side].write(gs);
+        }
+      }
+      Eigen::internal::set_is_malloc_allowed(false);
+      test::AllocationScope scope;
+      g_watch = true;
+      ctl.step(t, robot.joint_positions(), robot.joint_velocities(), slots, tau);
+      g_watch = false;
+      allocations += scope.count();
+      Eigen::internal::set_is_malloc_allowed(true);
+      robot.command_torques(tau);
+      robot.step();
+      ++cycles;
+    }
+    EXPECT_GT(ctl.counters().slowed_cycles + ctl.counters().rejected, 0) << name << ": the cycle's hard paths ran";
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(g_locks.load(), 0);
+  EXPECT_EQ(g_writes.load(), 0);
+  EXPECT_EQ(cycles, 15000);
+}
+
+TEST(RealTime, TheInterposersWork) {
+  pthread_mutex_t m = PTHREAD_MUTEX_INITIALIZER;
+  g_watch = true;
+  pthread_mutex_lock(&m);
+  const ssize_t w = ::write(-1, "", 0);
+  g_watch = false;
+  pthread_mutex_unlock(&m);
+  (void)w;
+  EXPECT_GE(g_locks.load(), 1);
+  EXPECT_GE(g_writes.load(), 1);
+  g_locks = 0;
+  g_writes = 0;
+}
+
+}  // namespace
+}  // namespace ulna

@@ -25,19 +25,19 @@ test: build  ## build and run the whole test suite
 
 bench: build  ## run the benchmarks against peer libraries
 	$(ULNA) bench ik
+	$(ULNA) bench sim
+	$(ULNA) bench geometry
+	$(ULNA) bench cycle
 	$(BUILD)/bench/ulna_bench
 
-demo: build  ## IK on the bundled tracker poses, the simulated robot holding a pose, a stereo snapshot
-	@echo "== ulna demo: elbow-first IK on data/samples/reach_right.jsonl (401 tracker poses) =="
-	$(ULNA) ik --upper-arm 0.30 --forearm 0.25 --side right --summary \
-	    < data/samples/reach_right.jsonl > $(BUILD)/demo_ik.jsonl
-	@echo "first and middle solutions (full output in $(BUILD)/demo_ik.jsonl):"
-	@sed -n '1p;200p' $(BUILD)/demo_ik.jsonl
-	$(ULNA) bench ik --solves 200000 --kdl-solves 500
-	@echo "== the simulated robot (MuJoCo, models/scene.xml): hold the ready pose for 3 s =="
-	$(ULNA) sim --model models/scene.xml --duration 3
+demo: build  ## teleoperate the simulated robot in real time from the recorded operator
+	@echo "== ulna demo: the simulated robot (models/scene.xml) follows a recorded operator in real time =="
+	@echo "   (data/sessions/reach_noisy.jsonl: both arms reach over the table; tracker noise 1 mm, 0.5 deg)"
+	$(ULNA) run --session data/sessions/reach_noisy.jsonl --report $(BUILD)/demo_report.json
+	@echo "== the same loop, headless: the operator crosses the forearms; avoidance keeps the robot apart =="
+	$(ULNA) run --headless --scenario cross-arms --report $(BUILD)/demo_cross_arms.json
 	$(ULNA) snapshot --model models/scene.xml --out $(BUILD)/demo_snapshot
-	@echo "stereo camera images in $(BUILD)/demo_snapshot/ (left, right, stereo, anaglyph, overview)"
+	@echo "reports: $(BUILD)/demo_report.json, $(BUILD)/demo_cross_arms.json; stereo camera images: $(BUILD)/demo_snapshot/"
 
 install: build
 	cmake --install $(BUILD)

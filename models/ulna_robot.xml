@@ -17,8 +17,8 @@
       <default class="wrist_pitch"><joint damping="0.05" armature="0.002"/></default>
       <default class="wrist_yaw"><joint damping="0.05" armature="0.002"/></default>
       <default class="finger"><joint damping="0.005" armature="0.0005"/></default>
-      <default class="right_hand"><geom contype="2" conaffinity="13" friction="1.2 0.02 0.001" condim="4" rgba="0.95 0.80 0.70 1"/></default>
-      <default class="left_hand"><geom contype="4" conaffinity="11" friction="1.2 0.02 0.001" condim="4" rgba="0.95 0.80 0.70 1"/></default>
+      <default class="right_hand"><geom contype="2" conaffinity="13" friction="1.6 0.02 0.001" condim="4" rgba="0.95 0.80 0.70 1"/></default>
+      <default class="left_hand"><geom contype="4" conaffinity="11" friction="1.6 0.02 0.001" condim="4" rgba="0.95 0.80 0.70 1"/></default>
       <default class="robot"><geom contype="8" conaffinity="15"/></default>
     </default>
   </default>
@@ -38,17 +38,17 @@
       <geom name="right_upper_arm" class="robot" type="capsule" fromto="0 0 -0.02 0 0 -0.27" size="0.045" mass="2.0"/>
       <body name="right_forearm" pos="0 0 -0.3">
         <joint name="right_elbow" class="elbow" axis="0 1 0" range="-2.62 0"/>
-        <joint name="right_forearm_roll" class="forearm_roll" axis="0 0 1" range="-1.5708 1.5708"/>
-        <geom name="right_forearm" class="robot" type="capsule" fromto="0 0 -0.025 0 0 -0.20" size="0.036" mass="1.2"/>
+        <joint name="right_forearm_roll" class="forearm_roll" axis="0 0 1" range="-2.8 1.2"/>
+        <geom name="right_forearm" class="robot" type="capsule" fromto="0 0 -0.025 0 0 -0.18" size="0.036" mass="1.2"/>
         <site name="right_tracker" pos="0 0 -0.25" size="0.012" rgba="0.2 0.8 0.2 0.5"/>
         <body name="right_hand" pos="0 0 -0.25">
           <joint name="right_wrist_pitch" class="wrist_pitch" axis="0 1 0" range="-1.22 1.22"/>
           <joint name="right_wrist_yaw" class="wrist_yaw" axis="1 0 0" range="-0.35 0.52"/>
           <geom name="right_hand" class="right_hand" type="box" pos="0 0.002 -0.052" size="0.014 0.042 0.045" mass="0.36"/>
           <site name="right_palm_touch" type="box" pos="-0.014 0.002 -0.055" size="0.006 0.04 0.04" rgba="1 0.3 0.3 0.3"/>
-          <body name="right_thumb_proximal" pos="-0.012 0.03 -0.032" quat="0.890832 0.32746 0.0542687 0.310231">
+          <body name="right_thumb_proximal" pos="-0.012 0.006 -0.015" quat="0.703509 0.707107 -0.000179881 0.0712423">
             <joint name="right_thumb_cmc_abduction" class="finger" axis="1 0 0" range="-0.3 1"/>
-            <joint name="right_thumb_cmc_flexion" class="finger" axis="0 1 0" range="-0.3 1.2"/>
+            <joint name="right_thumb_cmc_flexion" class="finger" axis="0 1 0" range="-0.3 1.55"/>
             <geom name="right_thumb_proximal" class="right_hand" type="capsule" fromto="0 0 0 0 0 -0.04" size="0.0095" mass="0.018"/>
             <body name="right_thumb_middle" pos="0 0 -0.04">
               <joint name="right_thumb_mcp" class="finger" axis="0 1 0" range="0 1"/>
@@ -127,17 +127,17 @@
       <geom name="left_upper_arm" class="robot" type="capsule" fromto="0 0 -0.02 0 0 -0.27" size="0.045" mass="2.0"/>
       <body name="left_forearm" pos="0 0 -0.3">
         <joint name="left_elbow" class="elbow" axis="0 1 0" range="-2.62 0"/>
-        <joint name="left_forearm_roll" class="forearm_roll" axis="0 0 -1" range="-1.5708 1.5708"/>
-        <geom name="left_forearm" class="robot" type="capsule" fromto="0 0 -0.025 0 0 -0.20" size="0.036" mass="1.2"/>
+        <joint name="left_forearm_roll" class="forearm_roll" axis="0 0 -1" range="-2.8 1.2"/>
+        <geom name="left_forearm" class="robot" type="capsule" fromto="0 0 -0.025 0 0 -0.18" size="0.036" mass="1.2"/>
         <site name="left_tracker" pos="0 0 -0.25" size="0.012" rgba="0.2 0.8 0.2 0.5"/>
         <body name="left_hand" pos="0 0 -0.25">
           <joint name="left_wrist_pitch" class="wrist_pitch" axis="0 1 0" range="-1.22 1.22"/>
           <joint name="left_wrist_yaw" class="wrist_yaw" axis="-1 0 0" range="-0.35 0.52"/>
           <geom name="left_hand" class="left_hand" type="box" pos="0 -0.002 -0.052" size="0.014 0.042 0.045" mass="0.36"/>
           <site name="left_palm_touch" type="box" pos="-0.014 -0.002 -0.055" size="0.006 0.04 0.04" rgba="1 0.3 0.3 0.3"/>
-          <body name="left_thumb_proximal" pos="-0.012 -0.03 -0.032" quat="0.890832 -0.32746 0.0542687 -0.310231">
+          <body name="left_thumb_proximal" pos="-0.012 -0.006 -0.015" quat="0.703509 -0.707107 -0.000179881 -0.0712423">
             <joint name="left_thumb_cmc_abduction" class="finger" axis="-1 0 0" range="-0.3 1"/>
-            <joint name="left_thumb_cmc_flexion" class="finger" axis="0 1 0" range="-0.3 1.2"/>
+            <joint name="left_thumb_cmc_flexion" class="finger" axis="0 1 0" range="-0.3 1.55"/>
             <geom name="left_thumb_proximal" class="left_hand" type="capsule" fromto="0 0 0 0 0 -0.04" size="0.0095" mass="0.018"/>
             <body name="left_thumb_middle" pos="0 0 -0.04">
               <joint name="left_thumb_mcp" class="finger" axis="0 1 0" range="0 1"/>

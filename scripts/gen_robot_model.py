@@ -29,7 +29,7 @@ ARM_JOINTS = {
     ],
     "forearm": [
         ("elbow", (0, 1, 0), (-2.62, 0.0), 25.0, 0.3, 0.01),
-        ("forearm_roll", (0, 0, 1), (-1.5708, 1.5708), 6.0, 0.05, 0.002),
+        ("forearm_roll", (0, 0, 1), (-2.8, 1.2), 6.0, 0.05, 0.002),  # 0 = palm down with the forearm forward; supination < 0
     ],
     "hand": [
         ("wrist_pitch", (0, 1, 0), (-1.22, 1.22), 5.0, 0.05, 0.002),
@@ -52,18 +52,20 @@ FINGER_JOINTS = [  # (suffix, axis, range, max torque); the first two act at the
     ("pip", (0, 1, 0), (0.0, 1.75), 0.6),
     ("dip", (0, 1, 0), (0.0, 1.40), 0.4),
 ]
-# Thumb: CMC on the palm's radial edge near the wrist, pointing down, radially and to the
-# palm side; its flexion axis is local y, so flexion swings the tip toward local -x, set
-# toward the middle of the palm (opposition).
-THUMB_BASE = (-0.012, 0.030, -0.032)
-THUMB_DIR = (-0.30, 0.55, -0.78)       # local -z
-THUMB_OPPOSE = (-0.75, -0.55, -0.10)   # local -x (before orthogonalisation)
+# Thumb: CMC at the back of the palm near the wrist. Open, it points out to the side (+y) and
+# a little forward; its flexion axis is local y, so flexion swings the tip toward local -x,
+# set toward the palm side: fully flexed (about 80 deg) it points down from the palm's back
+# edge, opposing the fingers, which curl down in front: a 5 cm object under the palm is held
+# between them.
+THUMB_BASE = (-0.012, 0.006, -0.015)
+THUMB_DIR = (-0.10, 0.99, 0.0)         # local -z, open
+THUMB_OPPOSE = (-0.99, 0.0, -0.10)     # local -x (before orthogonalisation): where flexion goes
 THUMB_LENGTHS = (0.040, 0.032, 0.027)
 THUMB_RADIUS = 0.0095
 THUMB_MASSES = (0.018, 0.010, 0.008)
 THUMB_JOINTS = [
     ("cmc_abduction", (1, 0, 0), (-0.30, 1.00), 0.8),
-    ("cmc_flexion", (0, 1, 0), (-0.30, 1.20), 0.8),
+    ("cmc_flexion", (0, 1, 0), (-0.30, 1.55), 0.8),
     ("mcp", (0, 1, 0), (0.0, 1.00), 0.6),
     ("ip", (0, 1, 0), (0.0, 1.30), 0.4),
 ]
@@ -182,7 +184,7 @@ def arm(side):
     emit(i + 1, f'<body name="{side}_forearm" pos="0 0 {-UPPER_ARM:.6g}">')
     for jn, axis, rng, _, _, _ in ARM_JOINTS["forearm"]:
         joint(i + 2, side, jn, axis, rng, jn)
-    emit(i + 2, f'<geom name="{side}_forearm" class="robot" type="capsule" fromto="0 0 -0.025 0 0 -0.20" '
+    emit(i + 2, f'<geom name="{side}_forearm" class="robot" type="capsule" fromto="0 0 -0.025 0 0 -0.18" '
                 f'size="0.036" mass="1.2"/>')
     emit(i + 2, f'<site name="{side}_tracker" pos="0 0 {-FOREARM:.6g}" size="0.012" rgba="0.2 0.8 0.2 0.5"/>')
     emit(i + 2, f'<body name="{side}_hand" pos="0 0 {-FOREARM:.6g}">')
@@ -218,7 +220,7 @@ def main():
             emit(3, f'<default class="{jn}"><joint damping="{damping:.6g}" armature="{armature:.6g}"/></default>')
     emit(3, f'<default class="finger"><joint damping="{FINGER_DAMPING:.6g}" armature="{FINGER_ARMATURE:.6g}"/></default>')
     for cls, (ct, ca) in CONTACT.items():
-        extra = ' friction="1.2 0.02 0.001" condim="4" rgba="0.95 0.80 0.70 1"' if "hand" in cls else ""
+        extra = ' friction="1.6 0.02 0.001" condim="4" rgba="0.95 0.80 0.70 1"' if "hand" in cls else ""
         emit(3, f'<default class="{cls}"><geom contype="{ct}" conaffinity="{ca}"{extra}/></default>')
     emit(2, '</default>')
     emit(1, '</default>')

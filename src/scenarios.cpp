@@ -47,12 +47,58 @@ std::array<double, 7> pose(double q1, double q2, double q3, double q4, double q5
   return {q1, q2, q3, q4, q5, q6, 0.0};
 }
 
+/// The operator's right-arm posture for a grasp from above: the palm down, the fingers
+/// forward, the hand's grasp point (`kGraspPoint`, in the hand frame: under the palm, between
+/// the thumb's base and the fingers' bases) at p_S (in the right shoulder frame). Closing
+/// curls the fingers down in front of the object and swings the thumb down behind it. The wrist pitch q6 is the one
+/// for which the forearm reaches the wrist exactly (|elbow| = e1); then the elbow-first IK
+/// gives q1..q5. Throws std::logic_error when no posture reaches p_S.
+const Eigen::Vector3d kGraspPoint(-0.040, 0.004, -0.060);
+
+std::array<double, 7> grasp_posture(const ArmParams& arm, const Eigen::Vector3d& p_S) {
+  Eigen::Matrix3d R_hand;  // columns: the hand's x (palm normal, reversed) up, y left, z backward
+  R_hand << 0, 0, -1, 0, 1, 0, 1, 0, 0;
+  const Eigen::Vector3d wrist = p_S - R_hand * kGraspPoint;
+  // R_hand = R_forearm Ry(q6) Rx(q7): for each wrist yaw q7, the wrist pitch q6 for which the
+  // forearm reaches the wrist exactly (|elbow| = e1); of those, the posture whose elbow is
+  // furthest out from the body (as a person keeps the arm clear of the torso).
+  std::array<double, 7> best{};
+  double best_out = -1e9;
+  for (double q7 = 0.50; q7 >= -0.30; q7 -= 0.05) {
+    auto forearm = [&](double q6) { return Eigen::Matrix3d(R_hand * rot_x(-q7) * rot_y(-q6)); };
+    auto residual = [&](double q6) { return (wrist + arm.forearm * forearm(q6).col(2)).norm() - arm.upper_arm; };
+    for (double a = -1.0; a < 1.0; a += 0.01) {
+      if (residual(a) * residual(a + 0.01) > 0) continue;
+      double lo = a, hi = a + 0.01;
+      for (int i = 0; i < 60; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (residual(lo) * residual(mid) <= 0 ? hi : lo) = mid;
+      }
+      const double q6 = 0.5 * (lo + hi);
+      Pose X;
+      X.R = forearm(q6);
+      X.p = wrist;
+      ArmParams limited = arm;
+      limited.limits = JointLimits::human();
+      const IkResult r = solve_ik(limited, X, ArmAngles{-0.5, 0.0, 0.0, -1.0, 0.0, 0.0});
+      if (r.status != IkStatus::kOk) continue;  // outside a person's joint limits
+      const double out = -r.p_SE_S.y();          // the right elbow, away from the body
+      if (out > best_out) {
+        best_out = out;
+        best = {r.q[0], r.q[1], r.q[2], r.q[3], r.q[4], q6, q7};
+      }
+    }
+  }
+  if (best_out > -1e9) return best;
+  throw std::logic_error("the grasp point is out of the operator's reach");
+}
+
 struct Script {
   std::array<Track, 2> tracks;
   double duration;
 };
 
-Script script(std::string_view name) {
+Script script(std::string_view name, const std::array<ArmParams, 2>& arms) {
   Script s;
   auto& R = s.tracks[0];
   auto& L = s.tracks[1];
@@ -103,14 +149,16 @@ Script script(std::string_view name) {
     L.push_back({L.back().t + 0.8, kReady, 0});
     s.duration = L.back().t + 0.5;
   } else if (name == "grasp") {
-    // the right hand reaches for the cube, closes, lifts it 10 cm, holds, puts it back
-    const auto above = pose(-0.92, 0.02, 0.0, -0.80, 0.0, 0.45);
-    const auto at = pose(-0.98, 0.02, 0.0, -0.55, 0.0, 0.55);
-    const auto lift = pose(-1.18, 0.02, 0.0, -0.70, 0.0, 0.45);
-    R = {{0.0, kReady, 0}, {1.5, kReady, 0}, {2.8, above, 0}, {3.8, at, 0}, {4.8, at, 0.85}, {6.0, lift, 0.85},
-         {8.0, lift, 0.85}, {9.2, at, 0.85}, {10.0, at, 0}, {11.0, above, 0}, {12.0, kReady, 0}};
-    L = {{0.0, kReady, 0}, {12.0, kReady, 0}};
-    s.duration = 12.5;
+    // The right hand reaches for the cube (default scene: its centre at (0.38, -0.04, -0.375)
+    // in the right shoulder frame), closes, lifts it 12 cm, holds it 2 s, puts it back.
+    const Eigen::Vector3d cube(0.38, -0.04, -0.375);
+    const auto above = grasp_posture(arms[0], cube + Eigen::Vector3d(0.0, 0.0, 0.07));
+    const auto at = grasp_posture(arms[0], cube);
+    const auto lift = grasp_posture(arms[0], cube + Eigen::Vector3d(0.0, 0.0, 0.12));
+    R = {{0.0, kReady, 0}, {1.0, kReady, 0}, {2.5, above, 0}, {3.5, at, 0}, {5.0, at, 1.0}, {5.5, at, 1.0},
+         {7.5, lift, 1.0}, {10.0, lift, 1.0}, {11.5, at, 1.0}, {12.3, at, 0}, {13.0, above, 0}, {14.0, kReady, 0}};
+    L = {{0.0, kReady, 0}, {14.0, kReady, 0}};
+    s.duration = 14.5;
   } else if (name == "glitch") {
     // a slow reach; the faults are injected by make_scenario
     R = {{0.0, kReady, 0}, {1.5, kReady, 0}, {3.5, pose(-0.80, 0.05, 0.2, -1.0, 0.2, 0.2), 0.3},
@@ -145,22 +193,23 @@ std::string scenario_description(std::string_view name) {
 std::array<double, kHandJoints> hand_closure(double c) noexcept {
   c = std::clamp(c, 0.0, 1.0);
   std::array<double, kHandJoints> h{};
-  // thumb: cmc_abduction, cmc_flexion, mcp, ip
-  h[0] = 0.25 + 0.45 * c;
-  h[1] = 0.70 * c;
-  h[2] = 0.55 * c;
-  h[3] = 0.70 * c;
-  for (int f = 1; f < 5; ++f) {  // mcp_abduction, mcp_flexion, pip, dip
+  // thumb: cmc_abduction, cmc_flexion, mcp, ip (flexion swings it down behind an object
+  // under the palm)
+  h[0] = 0.0;
+  h[1] = 1.50 * c;
+  h[2] = 0.30 * c;
+  h[3] = 0.30 * c;
+  for (int f = 1; f < 5; ++f) {  // mcp_abduction, mcp_flexion, pip, dip: curl down in front
     h[4 * f + 0] = 0.0;
-    h[4 * f + 1] = 1.20 * c;
-    h[4 * f + 2] = 1.40 * c;
-    h[4 * f + 3] = 0.95 * c;
+    h[4 * f + 1] = 1.50 * c;
+    h[4 * f + 2] = 1.30 * c;
+    h[4 * f + 3] = 0.90 * c;
   }
   return h;
 }
 
 Session make_scenario(std::string_view name, const std::array<ArmParams, 2>& arms, const ScenarioOptions& o) {
-  const Script sc = script(name);
+  const Script sc = script(name, arms);
   Session session;
   session.name = std::string(name);
   session.description = scenario_description(name);

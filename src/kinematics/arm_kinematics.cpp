@@ -59,8 +59,10 @@ JointLimits JointLimits::branch() noexcept {
 
 JointLimits JointLimits::human() noexcept {
   // flexion 175 deg / extension 50 deg; abduction 90 deg / adduction 46 deg;
-  // shoulder yaw +-90 deg; elbow 0..150 deg; pronation/supination +-90 deg; wrist +-70 deg.
-  return {{-3.05, -kPi / 2, -kPi / 2, -2.62, -kPi / 2, -1.22}, {0.87, 0.80, kPi / 2, 0.0, kPi / 2, 1.22}};
+  // shoulder yaw +-90 deg; elbow 0..150 deg; forearm roll from 160 deg of supination to
+  // 29 deg of pronation beyond palm-down (q5 = 0 is palm down with the forearm forward);
+  // wrist +-70 deg.
+  return {{-3.05, -kPi / 2, -kPi / 2, -2.62, -2.80, -1.22}, {0.87, 0.80, kPi / 2, 0.0, 0.50, 1.22}};
 }
 
 std::string_view to_string(IkStatus s) noexcept {

@@ -77,7 +77,10 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
   const long cycles = std::lround(duration / o.control.period);
   std::vector<double> cycle_us;
   cycle_us.reserve(static_cast<std::size_t>(cycles));
-  long self_contact_steps = 0, deadline_misses = 0;
+  long self_contact_steps = 0, deadline_misses = 0, table_contact_steps = 0;
+  std::vector<char> robot_body(static_cast<std::size_t>(m->nbody));
+  for (int b = 0; b < m->nbody; ++b) robot_body[b] = sim::is_robot_body(m, b) ? 1 : 0;
+  const int table_body = mj_name2id(m, mjOBJ_BODY, "table");
   Rms joint_rms, joint_rms_free, wrist_rms, command_rms;
   std::array<double, geometry::kCategories> min_dist;
   min_dist.fill(std::numeric_limits<double>::infinity());
@@ -122,6 +125,14 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
 
     // --- measurements (outside the cycle's timing) ---
     if (robot.self_contact_count() > 0) ++self_contact_steps;
+    for (int c = 0; c < robot.data()->ncon; ++c) {  // the robot touching the table (not the objects)
+      const int g1 = robot.data()->contact[c].geom1, g2 = robot.data()->contact[c].geom2;
+      const bool r1 = robot_body[m->geom_bodyid[g1]], r2 = robot_body[m->geom_bodyid[g2]];
+      if (r1 != r2 && (m->geom_bodyid[r1 ? g2 : g1] == table_body)) {
+        ++table_contact_steps;
+        break;
+      }
+    }
     const auto q = robot.joint_positions();
     for (std::size_t i = 0; i < n; ++i) config[robot_to_config[i]] = q[i];
     geometry::forward_kinematics(geo, geo_actual, config);
@@ -183,6 +194,7 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
         {"command_rms_rad", command_rms.value()},
         {"wrist_pos_rms_m", wrist_rms.value()}}},
       {"self_contacts", self_contact_steps},
+      {"table_contacts", table_contact_steps},
       {"min_distance", mins},
       {"avoidance", {{"stops", c.avoidance_stops}, {"slowed_cycles", c.slowed_cycles}, {"stopped_cycles", c.stopped_cycles}}},
       {"input",

@@ -62,7 +62,7 @@ struct ControlConfig {
   double acceleration_feedforward = 0.0; ///< scheduled mode: weight of M(q) times the commanded acceleration
   double damping_ratio = 1.0;
   double wrist_yaw_kp = 20.0, wrist_yaw_kd = 0.6;  ///< [N m/rad], [N m s/rad]
-  double finger_kp = 1.5, finger_kd = 0.02;
+  double finger_kp = 3.0, finger_kd = 0.04;
 };
 
 enum class SideMode : std::uint8_t { kWaiting, kTracking, kHolding, kSafeStop };

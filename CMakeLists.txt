@@ -36,6 +36,8 @@ add_library(ulna
   src/geometry/geometry_sim.cpp
   src/control/controller.cpp
   src/scenarios.cpp
+  src/hand/glove.cpp
+  src/hand/force_feedback.cpp
 )
 add_library(ulna::ulna ALIAS ulna)
 target_include_directories(ulna PUBLIC

@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "ulna/arm_kinematics.hpp"
+#include "ulna/hand/force_feedback.hpp"
 
 namespace ulna {
 
@@ -70,10 +71,11 @@ class LatestValue {
   T value_{};
 };
 
-/// The operator unit's slots: one tracker and one glove per arm.
+/// The operator unit's slots: one tracker and one glove per arm in, force feedback out.
 struct OperatorSlots {
   std::array<LatestValue<TrackerSample>, 2> tracker;  ///< [0] right, [1] left
   std::array<LatestValue<GloveSample>, 2> glove;
+  std::array<LatestValue<hand::FeedbackCommand>, 2> feedback;  ///< written by the control cycle
 };
 
 }  // namespace ulna

@@ -54,6 +54,11 @@ ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& g
       }
     }
   }
+  for (int side = 0; side < 2; ++side) {
+    const std::string p = side == 0 ? "right_" : "left_";
+    for (int f = 0; f < hand::kFingers; ++f) s.touch[side][f] = robot.touch_index(p + kFingerNames[f] + "_touch");
+    s.touch[side][hand::kFingers] = robot.touch_index(p + "palm_touch");
+  }
   s.robot_to_config.resize(robot.joints.size());
   for (std::size_t i = 0; i < robot.joints.size(); ++i) {
     const int gj = geometry.joint_index(robot.joints[i].name);
@@ -142,6 +147,7 @@ void Controller::reset(std::span<const double> q, double t) noexcept {
     for (int k = 0; k < kArmDof; ++k) sd.arm_target[k] = a[k];
   }
   counters_ = ControlCounters{};
+  for (auto& f : feedback_) f.reset();
   t_engage_ = t_last_ = t;
   std::fill(prev_distance_.begin(), prev_distance_.end(), kInf);
   std::fill(prev_exact_.begin(), prev_exact_.end(), 0);
@@ -206,8 +212,8 @@ bool Controller::accept_tracker(int s, const TrackerSample& sample, double t) no
   return true;
 }
 
-void Controller::step(double t, std::span<const double> q, std::span<const double> qd, const OperatorSlots& slots,
-                      std::span<double> tau) noexcept {
+void Controller::step(double t, std::span<const double> q, std::span<const double> qd, std::span<const double> touch,
+                      OperatorSlots& slots, std::span<double> tau) noexcept {
   ++counters_.cycles;
   const double ramp = std::clamp((t - t_engage_) / std::max(config_.ramp_time, 1e-9), 0.0, 1.0);
   for (int s = 0; s < 2; ++s) {
@@ -297,7 +303,18 @@ void Controller::step(double t, std::span<const double> q, std::span<const doubl
         sd.ik.reset(held);
       }
     }
-    if (sd.have_glove && !glove_stale) {
+    if (glove_stale && sd.mode == SideMode::kSafeStop) {
+      // the glove is lost and the arm has stopped safely: only now open the hand, slowly
+      const double step = config_.hand_open_rate * config_.period;
+      for (int k = kArmDof + 1; k < kSideJoints; ++k) {
+        const double qc = q_cmd_[J[k]];
+        target_[J[k]] = qc - std::clamp(qc, -step, step);
+        tvel_[J[k]] = 0.0;
+      }
+      target_[J[kWristPitch]] = q_cmd_[J[kWristPitch]];
+      target_[J[kArmDof]] = q_cmd_[J[kArmDof]];
+      tvel_[J[kWristPitch]] = tvel_[J[kArmDof]] = 0.0;
+    } else if (sd.have_glove && !glove_stale) {
       const double gahead = std::min(std::max(t - sd.t_glove, 0.0), 0.05);
       auto put = [&](int joint, int k) {
         target_[J[joint]] = sd.glove_target[k] + sd.glove_velocity[k] * gahead;
@@ -322,6 +339,15 @@ void Controller::step(double t, std::span<const double> q, std::span<const doubl
   }
   if (config_.avoidance) avoid();
   torques(q, qd, tau);
+  // force feedback from the fingertips, back to the operator's glove every cycle
+  for (int s = 0; s < 2; ++s) {
+    std::array<double, hand::kFingers> f{};
+    const auto& idx = setup_.touch[s];
+    for (int k = 0; k < hand::kFingers; ++k) f[k] = idx[k] >= 0 && idx[k] < static_cast<int>(touch.size()) ? touch[idx[k]] : 0.0;
+    const int pi = idx[hand::kFingers];
+    const double palm = pi >= 0 && pi < static_cast<int>(touch.size()) ? touch[pi] : 0.0;
+    slots.feedback[s].write(feedback_[s].update(t, config_.period, f, palm, config_.feedback));
+  }
   t_last_ = t;
 }
 

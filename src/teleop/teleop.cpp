@@ -98,6 +98,19 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
       arm_index[s][kj] = robot.info().joint_index(std::string(s == 0 ? "right_" : "left_") + std::string(kArmJointSuffix[kj]));
     }
   }
+  // objects: every free body of the scene (the cube, the cylinder)
+  struct Object {
+    std::string name;
+    int body;
+    double z0, max_lift = 0.0, held_s = 0.0;
+  };
+  std::vector<Object> objects;
+  for (int j = 0; j < m->njnt; ++j) {
+    if (m->jnt_type[j] != mjJNT_FREE) continue;
+    const int b = m->jnt_bodyid[j];
+    objects.push_back({mj_id2name(m, mjOBJ_BODY, b), b, robot.data()->xpos[3 * b + 2]});
+  }
+  std::array<std::array<double, hand::kFingers>, 2> feedback_max{};
   const auto wall0 = Clock::now();
   int progress_step = 0;
 
@@ -118,7 +131,7 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
       if (record.is_open()) record << io::event_line(e) << '\n';
     }
     const auto c0 = Clock::now();
-    ctl.step(t, robot.joint_positions(), robot.joint_velocities(), slots, tau);
+    ctl.step(t, robot.joint_positions(), robot.joint_velocities(), robot.touch(), slots, tau);
     cycle_us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - c0).count());
     robot.command_torques(tau);
     robot.step();
@@ -152,6 +165,19 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
         const double* p = robot.data()->site_xpos + 3 * wrist_site[s];
         wrist_rms.add((Eigen::Vector3d(p[0], p[1], p[2]) - operator_wrist[s]).norm());
       }
+    }
+    for (auto& obj : objects) {
+      const double lift = robot.data()->xpos[3 * obj.body + 2] - obj.z0;
+      obj.max_lift = std::max(obj.max_lift, lift);
+      bool touched = false;
+      for (int c = 0; c < robot.data()->ncon && !touched; ++c) {
+        const int b1 = m->geom_bodyid[robot.data()->contact[c].geom1], b2 = m->geom_bodyid[robot.data()->contact[c].geom2];
+        touched = (b1 == obj.body && robot_body[b2]) || (b2 == obj.body && robot_body[b1]);
+      }
+      if (lift > 0.02 && touched) obj.held_s += o.control.period;  // off the table, in the hand
+    }
+    for (int s = 0; s < 2; ++s) {
+      for (int f = 0; f < hand::kFingers; ++f) feedback_max[s][f] = std::max(feedback_max[s][f], ctl.feedback(s).force[f]);
     }
     if (observer) observer(CycleView{robot.time(), ctl, &robot});
     if (!o.headless) {
@@ -213,6 +239,12 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
       {"nan_commands", c.nan_commands},
   };
   if (!o.headless) report["deadline_misses"] = deadline_misses;
+  for (const auto& obj : objects) report["objects"][obj.name] = {{"max_lift_m", obj.max_lift}, {"held_s", obj.held_s}};
+  for (int s = 0; s < 2; ++s) {
+    json f;
+    for (int k = 0; k < hand::kFingers; ++k) f[kFingerNames[k]] = feedback_max[s][k];
+    report["feedback"][s == 0 ? "right" : "left"] = f;
+  }
   return report;
 }
 

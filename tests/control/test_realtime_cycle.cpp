@@ -1,5 +1,5 @@
 // The control cycle is real-time: no allocation, no locks, no I/O, no exceptions — over
-// every scenario, with avoidance and faults. Allocation is counted by a global operator
+// four scenarios, with avoidance, faults and grasping contacts. Allocation is counted by a global operator
 // new; locks and writes by interposing pthread_mutex_lock and write in this binary.
 #include <gtest/gtest.h>
 
@@ -40,7 +40,7 @@ namespace {
 
 static_assert(noexcept(std::declval<control::Controller&>().step(
     0.0, std::declval<std::span<const double>>(), std::declval<std::span<const double>>(),
-    std::declval<const OperatorSlots&>(), std::declval<std::span<double>>())));
+    std::declval<std::span<const double>>(), std::declval<OperatorSlots&>(), std::declval<std::span<double>>())));
 
 TEST(RealTime, TheControlCycleAllocatesLocksAndWritesNothing) {
   sim::SimRobotOptions ro;
@@ -50,7 +50,7 @@ TEST(RealTime, TheControlCycleAllocatesLocksAndWritesNothing) {
   const std::array<ArmParams, 2> arms = {sim::arm_model(robot.model(), Side::kRight).params,
                                          sim::arm_model(robot.model(), Side::kLeft).params};
   long cycles = 0, allocations = 0;
-  for (const char* name : {"cross-arms", "glitch", "fast-reach"}) {
+  for (const char* name : {"cross-arms", "glitch", "fast-reach", "grasp"}) {
     control::Controller ctl(control::ControlConfig{},
                             control::make_setup(robot.info(), geo, arms, sim::default_configuration(robot.model())));
     robot.set_joint_positions(named_pose(robot.info(), "ready"));
@@ -77,7 +77,7 @@ TEST(RealTime, TheControlCycleAllocatesLocksAndWritesNothing) {
       Eigen::internal::set_is_malloc_allowed(false);
       test::AllocationScope scope;
       g_watch = true;
-      ctl.step(t, robot.joint_positions(), robot.joint_velocities(), slots, tau);
+      ctl.step(t, robot.joint_positions(), robot.joint_velocities(), robot.touch(), slots, tau);
       g_watch = false;
       allocations += scope.count();
       Eigen::internal::set_is_malloc_allowed(true);
@@ -85,12 +85,14 @@ TEST(RealTime, TheControlCycleAllocatesLocksAndWritesNothing) {
       robot.step();
       ++cycles;
     }
-    EXPECT_GT(ctl.counters().slowed_cycles + ctl.counters().rejected, 0) << name << ": the cycle's hard paths ran";
+    if (std::string(name) != "grasp") {
+      EXPECT_GT(ctl.counters().slowed_cycles + ctl.counters().rejected, 0) << name << ": the cycle's hard paths ran";
+    }
   }
   EXPECT_EQ(allocations, 0);
   EXPECT_EQ(g_locks.load(), 0);
   EXPECT_EQ(g_writes.load(), 0);
-  EXPECT_EQ(cycles, 15000);
+  EXPECT_EQ(cycles, 20000);
 }
 
 TEST(RealTime, TheInterposersWork) {

@@ -63,6 +63,9 @@ struct ControlConfig {
   double damping_ratio = 1.0;
   double wrist_yaw_kp = 20.0, wrist_yaw_kd = 0.6;  ///< [N m/rad], [N m s/rad]
   double finger_kp = 3.0, finger_kd = 0.04;
+  // --- hands ---
+  hand::FeedbackConfig feedback;         ///< touch -> glove force feedback
+  double hand_open_rate = 0.2;           ///< after a safe stop with the glove lost, the hand opens this slowly [rad/s]
 };
 
 enum class SideMode : std::uint8_t { kWaiting, kTracking, kHolding, kSafeStop };
@@ -97,6 +100,8 @@ struct ControlSetup {
   const geometry::GeometryModel* geometry = nullptr;     ///< outlives the controller
   std::vector<int> robot_to_config;                      ///< robot joint -> geometry configuration index
   std::vector<double> config0;                           ///< the configuration of everything else
+  /// Robot touch-sensor index per side: thumb, index, middle, ring, little, palm (-1: none).
+  std::array<std::array<int, hand::kFingers + 1>, 2> touch{};
 };
 
 class Controller {
@@ -108,9 +113,10 @@ class Controller {
   /// Engages from the robot's current joint positions q (robot order): commands start there.
   void reset(std::span<const double> q, double t) noexcept;
 
-  /// One control cycle at time t: reads the slots, writes torques (robot order, [N m]).
-  void step(double t, std::span<const double> q, std::span<const double> qd, const OperatorSlots& slots,
-            std::span<double> tau) noexcept;
+  /// One control cycle at time t: reads the operator slots and the robot's state and touch
+  /// sensors [N], writes torques (robot order, [N m]) and the force feedback slots.
+  void step(double t, std::span<const double> q, std::span<const double> qd, std::span<const double> touch,
+            OperatorSlots& slots, std::span<double> tau) noexcept;
 
   const ControlCounters& counters() const noexcept { return counters_; }
   const ControlConfig& config() const noexcept { return config_; }
@@ -128,6 +134,8 @@ class Controller {
   /// Whether a sample was accepted for side this cycle, and the last accepted (filtered) pose.
   const Pose& tracker_pose(int side) const noexcept { return side_[side].filtered; }
   bool has_tracker(int side) const noexcept { return side_[side].have_good; }
+  /// The force feedback sent to side's glove this cycle.
+  const hand::FeedbackCommand& feedback(int side) const noexcept { return feedback_[side].command(); }
 
  private:
   struct SideState {
@@ -170,6 +178,7 @@ class Controller {
   std::array<double, geometry::kCategories> predicted_min_{};
   std::array<std::array<double, kArmDof>, 2> fixed_kp_{}, fixed_kd_{};
   double kp_ = 0, kd_ = 0;
+  std::array<hand::ForceFeedback, 2> feedback_;
 };
 
 /// The setup for a robot and its geometric model, by joint names ("{side}_shoulder_pitch", ...).

@@ -59,6 +59,7 @@ if(ULNA_BUILD_APPS OR ULNA_BUILD_TESTS)
     src/io/png.cpp
     src/io/joint_json.cpp
     src/io/session_json.cpp
+    src/io/glove_json.cpp
   )
   target_include_directories(ulna_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(ulna_io PUBLIC ulna nlohmann_json::nlohmann_json PNG::PNG)

@@ -63,3 +63,5 @@ if(TARGET ulna_teleop)
   ulna_test(test_realtime_cycle SOURCES control/test_realtime_cycle.cpp LIBS ulna_sim ulna_allocation_counter ${CMAKE_DL_LIBS})
   target_compile_definitions(test_realtime_cycle PRIVATE ULNA_MODEL_DIR="${PROJECT_SOURCE_DIR}/models" EIGEN_RUNTIME_NO_MALLOC)
 endif()
+
+ulna_test(test_hand SOURCES hand/test_hand.cpp LIBS ulna_io)

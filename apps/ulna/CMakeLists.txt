@@ -4,6 +4,7 @@ add_executable(ulna_cli
   main.cpp
   cmd_kinematics.cpp
   cmd_bench.cpp
+  cmd_glove.cpp
 )
 set_target_properties(ulna_cli PROPERTIES OUTPUT_NAME ulna RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_link_libraries(ulna_cli PRIVATE ulna ulna_io CLI11::CLI11)

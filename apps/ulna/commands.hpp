@@ -7,6 +7,7 @@ namespace ulna::cli {
 
 void register_kinematics(CLI::App& app);  // ik, fk
 void register_bench(CLI::App& app);       // bench ik
+void register_glove(CLI::App& app);       // glove layouts|synth|calibrate|map
 void register_sim(CLI::App& app);         // sim, snapshot, bench sim (needs MuJoCo)
 void register_geometry(CLI::App& app);    // mass, check, bench geometry (needs MuJoCo)
 void register_run(CLI::App& app);         // run, record (needs MuJoCo)

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "ulna 0.1.0");
   ulna::cli::register_kinematics(app);
   ulna::cli::register_bench(app);
+  ulna::cli::register_glove(app);
 #ifdef ULNA_HAVE_SIM
   ulna::cli::register_sim(app);
   ulna::cli::register_geometry(app);

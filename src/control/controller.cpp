@@ -140,6 +140,7 @@ void Controller::reset(std::span<const double> q, double t) noexcept {
     sd.jump_count = 0;
     sd.scale = 1.0;
     sd.stopped = false;
+    sd.opening = false;
     sd.filter.reset();
     ArmAngles a{};
     for (int k = 0; k < kArmDof; ++k) a[k] = q[setup_.joints[s][k]];
@@ -306,15 +307,22 @@ void Controller::step(double t, std::span<const double> q, std::span<const doubl
     if (glove_stale && sd.mode == SideMode::kSafeStop) {
       // the glove is lost and the arm has stopped safely: only now open the hand, slowly
       const double step = config_.hand_open_rate * config_.period;
-      for (int k = kArmDof + 1; k < kSideJoints; ++k) {
-        const double qc = q_cmd_[J[k]];
-        target_[J[k]] = qc - std::clamp(qc, -step, step);
-        tvel_[J[k]] = 0.0;
+      if (!sd.opening) {  // start from where the hand is commanded now
+        for (int k = 0; k < kHandJoints; ++k) sd.glove_target[2 + k] = q_cmd_[J[kArmDof + 1 + k]];
+        sd.opening = true;
+      }
+      for (int k = 0; k < kHandJoints; ++k) {
+        double& g = sd.glove_target[2 + k];  // the last glove target walks to open (0)
+        const double d = std::clamp(g, -step, step);
+        g -= d;
+        target_[J[kArmDof + 1 + k]] = g;
+        tvel_[J[kArmDof + 1 + k]] = -d / config_.period;
       }
       target_[J[kWristPitch]] = q_cmd_[J[kWristPitch]];
       target_[J[kArmDof]] = q_cmd_[J[kArmDof]];
       tvel_[J[kWristPitch]] = tvel_[J[kArmDof]] = 0.0;
     } else if (sd.have_glove && !glove_stale) {
+      sd.opening = false;
       const double gahead = std::min(std::max(t - sd.t_glove, 0.0), 0.05);
       auto put = [&](int joint, int k) {
         target_[J[joint]] = sd.glove_target[k] + sd.glove_velocity[k] * gahead;

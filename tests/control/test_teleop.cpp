@@ -108,3 +108,76 @@ TEST(Teleop, SessionFilesDriveTheRobotLikeTheScenario) {
 
 }  // namespace
 }  // namespace ulna::teleop
+
+namespace ulna::teleop {
+namespace {
+
+TEST(Teleop, GraspLiftsTheCubeAndFeelsIt) {
+  const nlohmann::json r = run_scenario("grasp");
+  expect_safe(r, "grasp");
+  EXPECT_GE(r["objects"]["cube"]["max_lift_m"].get<double>(), 0.08);
+  EXPECT_GE(r["objects"]["cube"]["held_s"].get<double>(), 2.0);
+  EXPECT_EQ(r["self_contacts"], 0);
+  // the fingers that hold the cube feel it; the other hand feels nothing
+  EXPECT_GT(r["feedback"]["right"]["thumb"].get<double>(), 0.0);
+  EXPECT_GT(r["feedback"]["right"]["middle"].get<double>(), 0.0);
+  for (const auto& [finger, f] : r["feedback"]["left"].items()) EXPECT_EQ(f.get<double>(), 0.0) << finger;
+  RecordProperty("max_lift_m", testing::PrintToString(r["objects"]["cube"]["max_lift_m"].get<double>()));
+}
+
+}  // namespace
+}  // namespace ulna::teleop
+
+#include <fstream>
+
+#include "io/session_json.hpp"
+#include "ulna/sim/sim_robot.hpp"
+
+namespace ulna::teleop {
+namespace {
+
+TEST(Teleop, ALostGloveHoldsTheObjectAndOpensOnlyAfterASafeStop) {
+  // The grasp scenario, but the right glove goes silent at 7.5 s (the cube held up) and the
+  // right tracker at 9.0 s: hold, hold, then a safe stop at 9.5 s, and only then does the
+  // hand open, slowly.
+  std::array<ArmParams, 2> arms;
+  arms[1].side = Side::kLeft;
+  Session s = make_scenario("grasp", arms);
+  std::erase_if(s.events, [](const OperatorEvent& e) {
+    return e.side == 0 && ((e.type == OperatorEvent::Type::kGlove && e.t > 7.5) ||
+                           (e.type == OperatorEvent::Type::kTracker && e.t > 9.0));
+  });
+  const std::string path = testing::TempDir() + "ulna_glove_lost.jsonl";
+  {
+    std::ofstream f(path);
+    io::write_session(f, s);
+  }
+  RunOptions o;
+  o.model = std::string(ULNA_MODEL_DIR) + "/scene.xml";
+  o.session_path = path;
+  o.duration = 14.0;
+  int pip = -1;
+  double at_loss = 0, before_stop = 0, max_rate = 0, last = 0, last_t = 0, final_value = 0;
+  const nlohmann::json r = run(o, [&](const CycleView& v) {
+    const auto* robot = static_cast<const sim::SimRobot*>(v.robot);
+    if (pip < 0) pip = robot->info().joint_index("right_middle_pip");
+    const double c = v.controller.commands()[pip];
+    if (std::abs(v.t - 7.6) < 5e-4) at_loss = c;
+    if (std::abs(v.t - 9.4) < 5e-4) before_stop = c;
+    if (v.t > 9.4 && last_t > 0) max_rate = std::max(max_rate, std::abs(c - last) / (v.t - last_t));
+    last = c;
+    last_t = v.t;
+    final_value = c;
+  });
+  EXPECT_NEAR(before_stop, at_loss, 1e-9) << "the hand holds while the glove is lost";
+  EXPECT_EQ(r["safe_stops"], 1);
+  EXPECT_EQ(r["input"]["glove_dropouts"], 1);
+  // it opens slowly: the target opens at 0.2 rad/s; the command's critically damped catch-up
+  // exceeds a ramp's rate by about e^-2 (13.5%; 13.8% measured with the 1 ms steps)
+  EXPECT_LE(max_rate, 0.2 * 1.15) << "it opens slowly";
+  EXPECT_LT(final_value, before_stop - 0.3) << "and it does open";
+  EXPECT_GE(r["objects"]["cube"]["held_s"].get<double>(), 2.0) << "the cube is not dropped at the glove loss";
+}
+
+}  // namespace
+}  // namespace ulna::teleop

@@ -156,6 +156,7 @@ class Controller {
     std::array<double, kArmDof> arm_target{}, arm_velocity{};      ///< IK target and its rate
     std::array<double, 2 + kHandJoints> glove_target{}, glove_velocity{};  ///< wrist pitch, yaw, hand
     double t_glove_stamp = -1e9;
+    bool opening = false;  ///< the hand is opening after a safe stop with the glove lost
   };
 
   bool accept_tracker(int s, const TrackerSample& sample, double t) noexcept;

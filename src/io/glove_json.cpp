@@ -1,0 +1,111 @@
+#include "io/glove_json.hpp"
+
+#include <fstream>
+#include <limits>
+#include <stdexcept>
+
+namespace ulna::io {
+
+using nlohmann::json;
+
+json to_json(const hand::GloveLayout& g) {
+  json map = json::array();
+  for (int h = 0; h < hand::kHumanJoints; ++h) {
+    for (std::size_t s = 0; s < g.sensors.size(); ++s) {
+      const double w = g.sensor_to_human(h, static_cast<Eigen::Index>(s));
+      if (w != 0.0) map.push_back({{"human", hand::human_joint_names()[h]}, {"sensor", g.sensors[s]}, {"weight", w}});
+    }
+  }
+  json poses = json::object();
+  for (const auto& [name, angles] : g.poses) {
+    json p = json::object();
+    for (std::size_t s = 0; s < angles.size(); ++s) {
+      if (!std::isnan(angles[s])) p[g.sensors[s]] = angles[s];
+    }
+    poses[name] = p;
+  }
+  return json{{"name", g.name}, {"sensors", g.sensors}, {"gain", g.gain}, {"offset", g.offset}, {"map", map},
+              {"poses", poses}};
+}
+
+GloveConfig glove_config_from_json(const json& j) {
+  auto fail = [](const std::string& why) { throw std::runtime_error("glove configuration: " + why); };
+  if (!j.is_object()) fail("expected a JSON object");
+  GloveConfig c;
+  if (j.contains("layout")) {
+    c.layout = hand::builtin_layout(j["layout"].get<std::string>());
+  } else if (j.contains("sensors")) {
+    c.layout.name = j.value("name", "custom");
+  } else {
+    fail("give \"layout\" (a built-in: cyberglove-22, cyberglove-18, joint-angles) or \"sensors\"");
+  }
+  if (j.contains("name")) c.layout.name = j["name"].get<std::string>();
+  if (j.contains("sensors")) {
+    c.layout.sensors = j["sensors"].get<std::vector<std::string>>();
+    const std::size_t n = c.layout.sensors.size();
+    if (c.layout.gain.size() != n) c.layout.gain.assign(n, 1.0);
+    if (c.layout.offset.size() != n) c.layout.offset.assign(n, 0.0);
+    if (c.layout.sensor_to_human.cols() != static_cast<Eigen::Index>(n)) {
+      c.layout.sensor_to_human = Eigen::MatrixXd::Zero(hand::kHumanJoints, static_cast<Eigen::Index>(n));
+    }
+  }
+  const std::size_t n = c.layout.sensors.size();
+  if (j.contains("map")) {
+    c.layout.sensor_to_human = Eigen::MatrixXd::Zero(hand::kHumanJoints, static_cast<Eigen::Index>(n));
+    for (const auto& e : j["map"]) {
+      const int h = hand::human_joint_index(e.value("human", ""));
+      const int s = c.layout.sensor_index(e.value("sensor", ""));
+      if (h < 0) fail("map: unknown human joint \"" + e.value("human", "") + "\"");
+      if (s < 0) fail("map: unknown sensor \"" + e.value("sensor", "") + "\"");
+      c.layout.sensor_to_human(h, s) += e.value("weight", 1.0);
+    }
+  }
+  if (j.contains("poses")) {
+    c.layout.poses.clear();
+    for (const auto& [name, p] : j["poses"].items()) {
+      std::vector<double> v(n, std::numeric_limits<double>::quiet_NaN());
+      for (const auto& [sensor, a] : p.items()) {
+        const int s = c.layout.sensor_index(sensor);
+        if (s < 0) fail("pose " + name + ": unknown sensor \"" + sensor + "\"");
+        v[s] = a.get<double>();
+      }
+      c.layout.poses.emplace_back(name, v);
+    }
+  }
+  for (const char* k : {"gain", "offset"}) {
+    if (!j.contains(k)) continue;
+    auto v = j[k].get<std::vector<double>>();
+    if (v.size() != n) fail(std::string("\"") + k + "\" must have one value per sensor (" + std::to_string(n) + ")");
+    (std::string(k) == "gain" ? c.layout.gain : c.layout.offset) = v;
+  }
+  if (j.contains("robot_hand")) {
+    const json& r = j["robot_hand"];
+    hand::RobotHandMap map;
+    map.joints = r.at("joints").get<std::vector<std::string>>();
+    const auto m = static_cast<Eigen::Index>(map.joints.size());
+    map.human_to_robot = Eigen::MatrixXd::Zero(m, hand::kHumanJoints);
+    map.offset = Eigen::VectorXd::Zero(m);
+    map.lower.assign(map.joints.size(), -1e9);
+    map.upper.assign(map.joints.size(), 1e9);
+    for (const auto& e : r.at("map")) {
+      const auto it = std::find(map.joints.begin(), map.joints.end(), e.value("robot", ""));
+      const int h = hand::human_joint_index(e.value("human", ""));
+      if (it == map.joints.end()) fail("robot_hand.map: unknown robot joint \"" + e.value("robot", "") + "\"");
+      if (h < 0) fail("robot_hand.map: unknown human joint \"" + e.value("human", "") + "\"");
+      map.human_to_robot(it - map.joints.begin(), h) += e.value("weight", 1.0);
+    }
+    c.robot = map;
+  }
+  if (j.contains("calibration")) c.calibration = j["calibration"];
+  return c;
+}
+
+GloveConfig read_glove_config(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error("cannot open glove configuration " + path);
+  const json j = json::parse(f, nullptr, false);
+  if (j.is_discarded()) throw std::runtime_error(path + " is not valid JSON");
+  return glove_config_from_json(j);
+}
+
+}  // namespace ulna::io

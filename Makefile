@@ -36,6 +36,9 @@ demo: build  ## teleoperate the simulated robot in real time from the recorded o
 	$(ULNA) run --session data/sessions/reach_noisy.jsonl --report $(BUILD)/demo_report.json
 	@echo "== the same loop, headless: the operator crosses the forearms; avoidance keeps the robot apart =="
 	$(ULNA) run --headless --scenario cross-arms --report $(BUILD)/demo_cross_arms.json
+	@echo "== and the right hand grasps the cube, lifts it and puts it back =="
+	$(ULNA) run --headless --quiet --scenario grasp --report $(BUILD)/demo_grasp.json
+	@python3 -c "import json; r = json.load(open('$(BUILD)/demo_grasp.json')); print('   cube lifted %.3f m, held %.1f s; feedback right thumb %.1f N, middle %.1f N' % (r['objects']['cube']['max_lift_m'], r['objects']['cube']['held_s'], r['feedback']['right']['thumb'], r['feedback']['right']['middle']))" 2>/dev/null || true
 	$(ULNA) snapshot --model models/scene.xml --out $(BUILD)/demo_snapshot
 	@echo "reports: $(BUILD)/demo_report.json, $(BUILD)/demo_cross_arms.json; stereo camera images: $(BUILD)/demo_snapshot/"
 

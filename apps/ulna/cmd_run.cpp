@@ -192,7 +192,8 @@ void register_run(CLI::App& app) {
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
   cmd->add_option("--report", r.report, "write the JSON report here");
-  cmd->add_option("--record", r.o.record_path, "write every operator sample received to this session file");
+  cmd->add_option("--record", r.o.record_path, "write every operator sample received (and the force feedback sent) to this file");
+  cmd->add_option("--glove", r.o.glove_config, "glove configuration for raw glove values in the session (ulna glove calibrate)");
   cmd->add_flag("--quiet", r.quiet, "no progress or summary on stderr");
   cmd->callback([] { exit_code() = run_cli(r); });
 

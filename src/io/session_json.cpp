@@ -31,7 +31,7 @@ std::string numbers(const json& j, const char* name, double* out, std::size_t n)
   return {};
 }
 
-std::string parse_event(const json& j, OperatorEvent& e) {
+std::string parse_event(const json& j, OperatorEvent& e, const hand::GloveMapper* glove) {
   if (!j.is_object()) return "expected an object";
   if (!j.contains("t") || !j["t"].is_number()) return "missing \"t\" [s]";
   e.t = j["t"].get<double>();
@@ -71,12 +71,26 @@ std::string parse_event(const json& j, OperatorEvent& e) {
     if (auto err = numbers(g.value("hand", json()), "hand", e.glove.hand.data(), kHandJoints); !err.empty()) return err;
     return {};
   }
-  return "a line needs \"tracker\" or \"glove\"";
+  if (auto it = j.find("glove_raw"); it != j.end()) {
+    if (!glove) return "raw glove values need a glove configuration (ulna run --glove FILE)";
+    if (!it->is_array()) return "\"glove_raw\" must be an array";
+    std::vector<double> raw;
+    for (const auto& v : *it) raw.push_back(v.is_number() ? v.get<double>() : kNaN);
+    if (raw.size() != glove->layout().sensors.size()) {
+      return "\"glove_raw\" has " + std::to_string(raw.size()) + " values; the " + glove->layout().name + " has " +
+             std::to_string(glove->layout().sensors.size()) + " sensors";
+    }
+    e.type = OperatorEvent::Type::kGlove;
+    e.glove = glove->map(e.t, raw);
+    return {};
+  }
+  if (j.contains("feedback")) return "skip";  // force feedback logged by a run: output, not input
+  return "a line needs \"tracker\", \"glove\" or \"glove_raw\"";
 }
 
 }  // namespace
 
-Session read_session(std::istream& in, std::vector<std::string>* errors) {
+Session read_session(std::istream& in, std::vector<std::string>* errors, const hand::GloveMapper* glove) {
   Session s;
   std::string text;
   long line = 0;
@@ -85,7 +99,8 @@ Session read_session(std::istream& in, std::vector<std::string>* errors) {
     if (text.find_first_not_of(" \t\r") == std::string::npos || text[0] == '#') continue;
     const json j = json::parse(text, nullptr, false);
     OperatorEvent e;
-    const std::string why = j.is_discarded() ? "malformed JSON" : parse_event(j, e);
+    const std::string why = j.is_discarded() ? "malformed JSON" : parse_event(j, e, glove);
+    if (why == "skip") continue;
     if (!why.empty()) {
       if (errors) errors->push_back("line " + std::to_string(line) + ": " + why);
       continue;
@@ -97,10 +112,10 @@ Session read_session(std::istream& in, std::vector<std::string>* errors) {
   return s;
 }
 
-Session read_session(const std::string& path, std::vector<std::string>* errors) {
+Session read_session(const std::string& path, std::vector<std::string>* errors, const hand::GloveMapper* glove) {
   std::ifstream f(path);
   if (!f) throw std::runtime_error("cannot open session file " + path);
-  Session s = read_session(f, errors);
+  Session s = read_session(f, errors, glove);
   s.name = path;
   return s;
 }

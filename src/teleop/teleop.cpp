@@ -7,6 +7,7 @@
 #include <fstream>
 #include <thread>
 
+#include "io/glove_json.hpp"
 #include "io/session_json.hpp"
 #include "ulna/robot_poses.hpp"
 #include "ulna/sim/geometry_from_mujoco.hpp"
@@ -39,7 +40,12 @@ struct Rms {
 Session load_session(const RunOptions& o, const std::array<ArmParams, 2>& arms) {
   if (!o.session_path.empty()) {
     std::vector<std::string> errors;
-    Session s = io::read_session(o.session_path, &errors);
+    std::unique_ptr<hand::GloveMapper> glove;
+    if (!o.glove_config.empty()) {
+      const io::GloveConfig c = io::read_glove_config(o.glove_config);
+      glove = std::make_unique<hand::GloveMapper>(c.layout, c.robot);
+    }
+    Session s = io::read_session(o.session_path, &errors, glove.get());
     for (const auto& e : errors) std::fprintf(stderr, "ulna: %s: %s (skipped)\n", o.session_path.c_str(), e.c_str());
     if (s.events.empty()) throw std::runtime_error("session " + o.session_path + " has no samples");
     return s;
@@ -178,6 +184,13 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
     }
     for (int s = 0; s < 2; ++s) {
       for (int f = 0; f < hand::kFingers; ++f) feedback_max[s][f] = std::max(feedback_max[s][f], ctl.feedback(s).force[f]);
+    }
+    if (record.is_open() && k % 10 == 0) {  // force feedback sent back, logged at 100 Hz
+      for (int s = 0; s < 2; ++s) {
+        const auto& fb = ctl.feedback(s);
+        record << json{{"t", robot.time()}, {"side", s == 0 ? "right" : "left"}, {"feedback", fb.force},
+                       {"vibration", fb.vibration}}.dump() << '\n';
+      }
     }
     if (observer) observer(CycleView{robot.time(), ctl, &robot});
     if (!o.headless) {

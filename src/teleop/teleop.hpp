@@ -23,6 +23,7 @@ struct RunOptions {
   std::string record_path;           ///< write every sample received, as a session file
   bool progress = false;             ///< progress lines on stderr
   std::string start_pose = "ready";  ///< the robot's pose before engaging
+  std::string glove_config;          ///< maps raw glove values in the session (ulna glove calibrate)
 };
 
 /// What a run is called with every cycle (after the cycle, outside its timing): the viewer

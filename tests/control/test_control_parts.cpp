@@ -180,6 +180,18 @@ TEST(SessionFiles, BadLinesAreReportedAndSkipped) {
   EXPECT_EQ(errors[0], "line 2: malformed JSON");
   EXPECT_EQ(errors[1], "line 3: \"side\" must be \"right\" or \"left\"");
   EXPECT_EQ(errors[2], "line 5: \"hand\" must have 20 numbers");
+  // raw glove values need a glove configuration, and the right number of sensors
+  std::stringstream raw("{\"t\": 0.0, \"side\": \"right\", \"glove_raw\": [1, 2, 3]}\n");
+  errors.clear();
+  io::read_session(raw, &errors);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0], "line 1: raw glove values need a glove configuration (ulna run --glove FILE)");
+  const hand::GloveMapper mapper(hand::builtin_layout("cyberglove-22"), hand::ulna_hand_map());
+  std::stringstream raw2("{\"t\": 0.0, \"side\": \"right\", \"glove_raw\": [1, 2, 3]}\n");
+  errors.clear();
+  io::read_session(raw2, &errors, &mapper);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0], "line 1: \"glove_raw\" has 3 values; the cyberglove-22 has 22 sensors");
 }
 
 }  // namespace

@@ -37,6 +37,7 @@ add_library(ulna
   src/control/controller.cpp
   src/scenarios.cpp
   src/hand/glove.cpp
+  src/operator.cpp
   src/hand/force_feedback.cpp
 )
 add_library(ulna::ulna ALIAS ulna)

@@ -65,3 +65,5 @@ if(TARGET ulna_teleop)
 endif()
 
 ulna_test(test_hand SOURCES hand/test_hand.cpp LIBS ulna_io)
+
+ulna_test(test_operator SOURCES operator/test_operator.cpp LIBS ulna)

@@ -1,0 +1,209 @@
+// Operator calibration and retargeting (include/ulna/operator.hpp).
+#include "ulna/operator.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+
+namespace ulna::op {
+namespace {
+
+/// The tracker pose in C.
+inline Pose in_C(const Pose& X_WT, const std::optional<Pose>& X_WC) noexcept {
+  if (!X_WC) return X_WT;
+  Pose X;
+  X.R = X_WC->R.transpose() * X_WT.R;
+  X.p = X_WC->R.transpose() * (X_WT.p - X_WC->p);
+  return X;
+}
+
+inline Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& n) noexcept {
+  const Eigen::Vector3d t = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  return n.cross(t).normalized();
+}
+
+}  // namespace
+
+Eigen::Matrix3d OperatorArm::R_TF() const noexcept {
+  const Eigen::Vector3d z = axis_T.normalized();
+  Eigen::Vector3d x = x_T - x_T.dot(z) * z;
+  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitY() - z.y() * z;
+  x.normalize();
+  Eigen::Matrix3d R;
+  R.col(0) = x;
+  R.col(1) = z.cross(x);
+  R.col(2) = z;
+  return R;
+}
+
+Eigen::Vector3d operator_elbow_C(const OperatorArm& arm, const Pose& X_WT, const std::optional<Pose>& X_WC) noexcept {
+  const Pose X = in_C(X_WT, X_WC);
+  return X.p + X.R * arm.p_TE;
+}
+
+ArmCalibration calibrate_arm(const std::vector<CalibrationSample>& samples) {
+  ArmCalibration out;
+  out.samples = static_cast<int>(samples.size());
+  std::vector<Pose> X;
+  X.reserve(samples.size());
+  for (const auto& s : samples) {
+    if (validate_pose(s.X_WT) == nullptr && (!s.X_WC || validate_pose(*s.X_WC) == nullptr)) X.push_back(in_C(s.X_WT, s.X_WC));
+  }
+  if (X.size() < 20) {
+    out.problems.push_back("too few valid samples (" + std::to_string(X.size()) + "; at least 20)");
+    return out;
+  }
+  const int n = static_cast<int>(X.size());
+  // Start: the elbow 25 cm up the tracker's z; an algebraic sphere fit for the shoulder.
+  Eigen::Vector3d c(0, 0, 0.25), s;
+  double L;
+  {
+    Eigen::MatrixXd A(n, 4);
+    Eigen::VectorXd b(n);
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d x = X[i].p + X[i].R * c;
+      A.row(i) << 2 * x.x(), 2 * x.y(), 2 * x.z(), 1.0;
+      b[i] = x.squaredNorm();
+    }
+    const Eigen::Vector4d sol = A.colPivHouseholderQr().solve(b);
+    s = sol.head<3>();
+    L = std::sqrt(std::max(sol[3] + s.squaredNorm(), 1e-6));
+  }
+  // Levenberg-Marquardt on (c, s, L): r_i = |p_i + R_i c - s| - L.
+  Eigen::Matrix<double, 7, 1> th;
+  th << c, s, L;
+  double lambda = 1e-3;
+  auto cost = [&](const Eigen::Matrix<double, 7, 1>& t) {
+    double e = 0;
+    for (int i = 0; i < n; ++i) {
+      const double r = (X[i].p + X[i].R * t.head<3>() - t.segment<3>(3)).norm() - t[6];
+      e += r * r;
+    }
+    return e;
+  };
+  Eigen::Matrix<double, 7, 7> JtJ;
+  for (int it = 0; it < 100; ++it) {
+    JtJ.setZero();
+    Eigen::Matrix<double, 7, 1> Jtr = Eigen::Matrix<double, 7, 1>::Zero();
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d d = X[i].p + X[i].R * th.head<3>() - th.segment<3>(3);
+      const double dn = std::max(d.norm(), 1e-9);
+      const Eigen::Vector3d u = d / dn;
+      Eigen::Matrix<double, 1, 7> J;
+      J << u.transpose() * X[i].R, -u.transpose(), -1.0;
+      JtJ += J.transpose() * J;
+      Jtr += J.transpose() * (dn - th[6]);
+    }
+    const double c0 = cost(th);
+    Eigen::Matrix<double, 7, 7> H = JtJ;
+    H.diagonal() += lambda * JtJ.diagonal().cwiseMax(1e-12);
+    const Eigen::Matrix<double, 7, 1> step = H.ldlt().solve(-Jtr);
+    if (cost(th + step) < c0) {
+      th += step;
+      lambda = std::max(lambda / 3, 1e-12);
+      if (step.norm() < 1e-12) break;
+    } else {
+      lambda *= 4;
+    }
+  }
+  c = th.head<3>();
+  s = th.segment<3>(3);
+  L = th[6];
+  out.rms_m = std::sqrt(cost(th) / n);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 7, 7>> eig(JtJ);
+  out.conditioning = eig.eigenvalues().maxCoeff() / std::max(eig.eigenvalues().minCoeff(), 1e-300);
+  // Forearm axis from twists: relative rotations with the elbow still whose axis runs along
+  // the forearm (about the tracker-to-elbow line), averaged; else the axis through the tracker.
+  Eigen::Vector3d axis_sum = Eigen::Vector3d::Zero();
+  double twist = 0;
+  const Eigen::Vector3d cdir = c.normalized();
+  constexpr int kGap = 10;  // samples apart: the rotation then stands well above the tracker's noise
+  for (int i = 0; i + kGap < n; ++i) {
+    const Eigen::Vector3d e0 = X[i].p + X[i].R * c, e1 = X[i + kGap].p + X[i + kGap].R * c;
+    if ((e1 - e0).norm() > 0.004) continue;
+    const Eigen::AngleAxisd aa(X[i].R.transpose() * X[i + kGap].R);
+    if (aa.angle() < 0.05 || aa.angle() > 0.8) continue;
+    Eigen::Vector3d a = aa.axis();
+    if (a.dot(cdir) < 0) a = -a;
+    if (a.dot(cdir) < std::cos(0.5)) continue;  // an elbow bend, not a twist
+    axis_sum += aa.angle() * a;
+    twist += aa.angle();
+  }
+  out.arm.p_TE = c;
+  out.arm.upper_arm = L;
+  out.arm.p_CS = s;
+  out.axis_from_twists = twist > 3.5;  // forearm twists seen (summed over overlapping pairs)
+  out.arm.axis_T = out.axis_from_twists ? Eigen::Vector3d(axis_sum.normalized()) : cdir;
+  // The roll zero: the sequence starts with the arm hanging, palm facing backward (the
+  // robot's q = 0), where the forearm's x points forward (C's x).
+  Eigen::Vector3d fwd = Eigen::Vector3d::Zero();
+  for (int i = 0; i < std::min(n, 20); ++i) fwd += X[i].R.transpose() * Eigen::Vector3d::UnitX();
+  out.arm.x_T = fwd.normalized();
+  if (out.rms_m > 0.005) {
+    out.problems.push_back("the elbow does not stay on a sphere about the shoulder (RMS " +
+                           std::to_string(out.rms_m * 1000) + " mm): the tracker slipped, or the shoulder moved");
+  }
+  if (!(out.conditioning < 1e10)) {
+    out.problems.push_back("the sequence does not determine the shoulder and the elbow: include elbow bends and "
+                           "upper-arm motions forward and sideways");
+  }
+  if (L < 0.15 || L > 0.45 || c.norm() < 0.1 || c.norm() > 0.45) {
+    out.problems.push_back("implausible lengths: upper arm " + std::to_string(L) + " m, tracker to elbow " +
+                           std::to_string(c.norm()) + " m");
+  }
+  if (!out.axis_from_twists) {
+    out.problems.push_back("no forearm twists seen: the forearm axis is taken through the tracker");
+  }
+  out.ok = out.problems.empty() || (out.problems.size() == 1 && !out.axis_from_twists);
+  return out;
+}
+
+RetargetResult retarget(const OperatorModel& op, int side, const ArmParams& robot, const Pose& X_WT,
+                        const std::optional<Pose>& X_WC, const RetargetOptions& options) noexcept {
+  const OperatorArm& arm = op.arms[side];
+  const Pose X = in_C(X_WT, op.torso_reference ? X_WC : std::nullopt);
+  const Eigen::Vector3d elbow = X.p + X.R * arm.p_TE;
+  Eigen::Vector3d u = elbow - arm.p_CS;
+  u = u.norm() > 1e-9 ? Eigen::Vector3d(u.normalized()) : Eigen::Vector3d(0, 0, -1);
+  const Eigen::Matrix3d R_CF = X.R * arm.R_TF();
+  const double e1 = robot.upper_arm, e2 = robot.forearm;
+  RetargetResult r;
+  if (options.mode == RetargetMode::kPosture) {
+    r.p_SE_S = e1 * u;
+    r.X_ST.R = R_CF;
+    r.X_ST.p = r.p_SE_S - e2 * R_CF.col(2);
+    return r;
+  }
+  // position: the operator's wrist point, scaled, then the elbow on its swivel circle
+  const Eigen::Vector3d w_op = elbow - arm.forearm_axial() * R_CF.col(2) - arm.p_CS;
+  const double k = options.scale > 0 ? options.scale : (e1 + e2) / (arm.upper_arm + arm.forearm_axial());
+  Eigen::Vector3d t = k * w_op;
+  const double rmax = e1 + e2 - 1e-6, rmin = std::abs(e1 - e2) + 1e-6;
+  double d = t.norm();
+  if (d > rmax) {
+    t *= rmax / d;
+    r.clamped = true;
+  } else if (d < rmin) {
+    t = (d > 1e-12 ? Eigen::Vector3d(t / d) : Eigen::Vector3d(0, 0, -1)) * rmin;
+    r.clamped = true;
+  }
+  d = t.norm();
+  const Eigen::Vector3d nrm = t / d;
+  const double a = (e1 * e1 - e2 * e2 + d * d) / (2 * d);
+  const Eigen::Vector3d centre = a * nrm;
+  const double rad = std::sqrt(std::max(e1 * e1 - a * a, 0.0));
+  Eigen::Vector3d v = e1 * u - centre;
+  v -= v.dot(nrm) * nrm;
+  v = v.norm() > 1e-9 ? Eigen::Vector3d(v.normalized()) : any_perpendicular(nrm);
+  r.p_SE_S = centre + rad * v;
+  const Eigen::Vector3d z = (r.p_SE_S - t).normalized();
+  Eigen::Vector3d x = R_CF.col(0) - R_CF.col(0).dot(z) * z;
+  if (x.norm() < 1e-6) x = R_CF.col(1) - R_CF.col(1).dot(z) * z;
+  x.normalize();
+  r.X_ST.R.col(0) = x;
+  r.X_ST.R.col(1) = z.cross(x);
+  r.X_ST.R.col(2) = z;
+  r.X_ST.p = t;
+  return r;
+}
+
+}  // namespace ulna::op

@@ -61,6 +61,8 @@ if(ULNA_BUILD_APPS OR ULNA_BUILD_TESTS)
     src/io/joint_json.cpp
     src/io/session_json.cpp
     src/io/glove_json.cpp
+    src/io/operator_json.cpp
+    src/io/bvh.cpp
   )
   target_include_directories(ulna_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(ulna_io PUBLIC ulna nlohmann_json::nlohmann_json PNG::PNG)

@@ -67,3 +67,5 @@ endif()
 ulna_test(test_hand SOURCES hand/test_hand.cpp LIBS ulna_io)
 
 ulna_test(test_operator SOURCES operator/test_operator.cpp LIBS ulna)
+ulna_test(test_bvh SOURCES operator/test_bvh.cpp LIBS ulna_io)
+target_compile_definitions(test_bvh PRIVATE ULNA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -10,7 +10,7 @@ set_target_properties(ulna_cli PROPERTIES OUTPUT_NAME ulna RUNTIME_OUTPUT_DIRECT
 target_link_libraries(ulna_cli PRIVATE ulna ulna_io CLI11::CLI11)
 target_compile_options(ulna_cli PRIVATE -Wall -Wextra)
 if(TARGET ulna_sim)
-  target_sources(ulna_cli PRIVATE cmd_sim.cpp cmd_geometry.cpp cmd_run.cpp)
+  target_sources(ulna_cli PRIVATE cmd_sim.cpp cmd_geometry.cpp cmd_run.cpp cmd_operator.cpp)
   target_link_libraries(ulna_cli PRIVATE ulna_sim ulna_teleop)
   target_compile_definitions(ulna_cli PRIVATE ULNA_HAVE_SIM=1)
 endif()

@@ -194,6 +194,11 @@ void register_run(CLI::App& app) {
   cmd->add_option("--report", r.report, "write the JSON report here");
   cmd->add_option("--record", r.o.record_path, "write every operator sample received (and the force feedback sent) to this file");
   cmd->add_option("--glove", r.o.glove_config, "glove configuration for raw glove values in the session (ulna glove calibrate)");
+  cmd->add_option("--operator", r.o.operator_path, "operator calibration for world-frame tracker samples (ulna calibrate)");
+  cmd->add_option("--retarget", r.o.retarget, "posture (the robot takes the operator's arm posture) or position (the wrist goes to the scaled wrist)")
+      ->check(CLI::IsMember({"posture", "position"}))
+      ->capture_default_str();
+  cmd->add_option("--scale", r.o.retarget_scale, "position retargeting: operator-to-robot scale (default: the arm-length ratio)");
   cmd->add_flag("--quiet", r.quiet, "no progress or summary on stderr");
   cmd->callback([] { exit_code() = run_cli(r); });
 

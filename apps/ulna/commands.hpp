@@ -11,6 +11,7 @@ void register_glove(CLI::App& app);       // glove layouts|synth|calibrate|map
 void register_sim(CLI::App& app);         // sim, snapshot, bench sim (needs MuJoCo)
 void register_geometry(CLI::App& app);    // mass, check, bench geometry (needs MuJoCo)
 void register_run(CLI::App& app);         // run, record (needs MuJoCo)
+void register_operator(CLI::App& app);    // calibrate, retarget, import-bvh (needs MuJoCo)
 
 /// Exit code a command asks main() to return (set by the command's callback).
 int& exit_code();

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   ulna::cli::register_sim(app);
   ulna::cli::register_geometry(app);
   ulna::cli::register_run(app);
+  ulna::cli::register_operator(app);
 #endif
   try {
     app.parse(argc, argv);

@@ -13,12 +13,16 @@ namespace ulna {
 
 /// One sample from the operator unit.
 struct OperatorEvent {
-  enum class Type : std::uint8_t { kTracker, kGlove };
+  enum class Type : std::uint8_t { kTracker, kGlove, kTorso };
   double t = 0.0;  ///< when it arrives [s]
   Type type = Type::kTracker;
   int side = 0;    ///< 0 right, 1 left
   TrackerSample tracker;
   GloveSample glove;
+  /// The tracker pose is in the tracker system's world frame W (an operator calibration
+  /// retargets it), not in the robot's shoulder frame.
+  bool world = false;
+  Pose torso;  ///< kTorso: the chest reference X_WC
 };
 
 /// A recorded or scripted operator: events in time order.

@@ -35,12 +35,27 @@ std::string parse_event(const json& j, OperatorEvent& e, const hand::GloveMapper
   if (!j.is_object()) return "expected an object";
   if (!j.contains("t") || !j["t"].is_number()) return "missing \"t\" [s]";
   e.t = j["t"].get<double>();
+  if (auto it = j.find("torso"); it != j.end()) {  // the chest reference, for both arms
+    e.type = OperatorEvent::Type::kTorso;
+    double p[3];
+    if (auto err = numbers(it->value("p", json()), "p", p, 3); !err.empty()) return err;
+    e.torso.p = Eigen::Vector3d(p[0], p[1], p[2]);
+    const json& R = (*it)["R"];
+    if (!R.is_array() || R.size() != 3) return "\"torso.R\" must be 3 rows of 3 numbers";
+    for (int r = 0; r < 3; ++r) {
+      double row[3];
+      if (auto err = numbers(R[r], "R row", row, 3); !err.empty()) return err;
+      for (int c = 0; c < 3; ++c) e.torso.R(r, c) = row[c];
+    }
+    return {};
+  }
   const std::string side = j.value("side", "");
-  if (side != "right" && side != "left") return "\"side\" must be \"right\" or \"left\"";
-  e.side = side == "right" ? 0 : 1;
+  if (side != "right" && side != "left" && !j.contains("torso")) return "\"side\" must be \"right\" or \"left\"";
+  e.side = side == "left" ? 1 : 0;
   if (auto it = j.find("tracker"); it != j.end()) {
     e.type = OperatorEvent::Type::kTracker;
     e.tracker.t = e.t;
+    e.world = j.value("frame", "shoulder") == "world";
     double p[3];
     if (auto err = numbers(it->value("p", json()), "p", p, 3); !err.empty()) return err;
     e.tracker.X_ST.p = Eigen::Vector3d(p[0], p[1], p[2]);
@@ -122,6 +137,12 @@ Session read_session(const std::string& path, std::vector<std::string>* errors, 
 
 std::string event_line(const OperatorEvent& e) {
   json j{{"t", e.t}, {"side", e.side == 0 ? "right" : "left"}};
+  if (e.type == OperatorEvent::Type::kTorso) {
+    json R = json::array();
+    for (int r = 0; r < 3; ++r) R.push_back(json::array({num(e.torso.R(r, 0)), num(e.torso.R(r, 1)), num(e.torso.R(r, 2))}));
+    return json{{"t", e.t}, {"torso", {{"p", json::array({num(e.torso.p.x()), num(e.torso.p.y()), num(e.torso.p.z())})}, {"R", R}}}}.dump();
+  }
+  if (e.type == OperatorEvent::Type::kTracker && e.world) j["frame"] = "world";
   if (e.type == OperatorEvent::Type::kTracker) {
     const auto& X = e.tracker.X_ST;
     json R = json::array();

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "io/glove_json.hpp"
+#include "io/operator_json.hpp"
 #include "io/session_json.hpp"
 #include "ulna/robot_poses.hpp"
 #include "ulna/sim/geometry_from_mujoco.hpp"
@@ -37,6 +38,44 @@ struct Rms {
 
 }  // namespace
 
+long retarget_session(Session& session, const std::string& operator_path, const std::string& mode, double scale,
+                      const std::array<ArmParams, 2>& arms) {
+  const bool any_world = std::any_of(session.events.begin(), session.events.end(), [](const OperatorEvent& e) {
+    return e.type == OperatorEvent::Type::kTracker && e.world;
+  });
+  if (!any_world) return 0;
+  if (operator_path.empty()) {
+    throw std::invalid_argument("the session's tracker samples are in the tracker's world frame: give the operator "
+                                "calibration (--operator operator.json, from ulna calibrate or ulna import-bvh)");
+  }
+  if (mode != "posture" && mode != "position") throw std::invalid_argument("--retarget must be posture or position");
+  const op::OperatorModel model = io::read_operator(operator_path);
+  op::RetargetOptions opt;
+  opt.mode = mode == "position" ? op::RetargetMode::kPosition : op::RetargetMode::kPosture;
+  opt.scale = scale;
+  std::optional<Pose> torso;
+  long dropped = 0;
+  std::vector<OperatorEvent> out;
+  out.reserve(session.events.size());
+  for (OperatorEvent e : session.events) {
+    if (e.type == OperatorEvent::Type::kTorso) {
+      torso = e.torso;
+      continue;
+    }
+    if (e.type == OperatorEvent::Type::kTracker && e.world) {
+      if (model.torso_reference && !torso) {
+        ++dropped;
+        continue;
+      }
+      e.tracker.X_ST = op::retarget(model, e.side, arms[e.side], e.tracker.X_ST, torso, opt).X_ST;
+      e.world = false;
+    }
+    out.push_back(e);
+  }
+  session.events = std::move(out);
+  return dropped;
+}
+
 Session load_session(const RunOptions& o, const std::array<ArmParams, 2>& arms) {
   if (!o.session_path.empty()) {
     std::vector<std::string> errors;
@@ -48,6 +87,9 @@ Session load_session(const RunOptions& o, const std::array<ArmParams, 2>& arms) 
     Session s = io::read_session(o.session_path, &errors, glove.get());
     for (const auto& e : errors) std::fprintf(stderr, "ulna: %s: %s (skipped)\n", o.session_path.c_str(), e.c_str());
     if (s.events.empty()) throw std::runtime_error("session " + o.session_path + " has no samples");
+    if (const long dropped = retarget_session(s, o.operator_path, o.retarget, o.retarget_scale, arms)) {
+      std::fprintf(stderr, "ulna: %ld tracker samples before the first torso sample were skipped\n", dropped);
+    }
     return s;
   }
   return make_scenario(o.scenario, arms, o.scenario_options);
@@ -131,7 +173,7 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
           operator_wrist[e.side] = arm_models[e.side].p_BS_B + e.tracker.X_ST.p;
           have_wrist[e.side] = true;
         }
-      } else {
+      } else if (e.type == OperatorEvent::Type::kGlove) {
         slots.glove[e.side].write(e.glove);
       }
       if (record.is_open()) record << io::event_line(e) << '\n';

@@ -24,6 +24,9 @@ struct RunOptions {
   bool progress = false;             ///< progress lines on stderr
   std::string start_pose = "ready";  ///< the robot's pose before engaging
   std::string glove_config;          ///< maps raw glove values in the session (ulna glove calibrate)
+  std::string operator_path;         ///< operator calibration: retargets world-frame tracker samples
+  std::string retarget = "posture";  ///< posture or position
+  double retarget_scale = 0.0;       ///< position mode; 0 = the arm-length ratio
 };
 
 /// What a run is called with every cycle (after the cycle, outside its timing): the viewer
@@ -38,7 +41,13 @@ struct CycleView {
 /// std::runtime_error / std::invalid_argument on set-up errors (model, scenario, file).
 nlohmann::json run(const RunOptions& options, const std::function<void(const CycleView&)>& observer = {});
 
-/// The session a run would use (scenario or file), for `ulna record`.
+/// The session a run would use (scenario or file), for `ulna record`; tracker samples in the
+/// tracker's world frame are retargeted onto the robot arms with the operator calibration.
 Session load_session(const RunOptions& options, const std::array<ArmParams, 2>& arms);
+
+/// Retargets a session's world-frame tracker samples in place (the latest torso sample is the
+/// chest reference); returns how many were dropped for want of a torso sample.
+long retarget_session(Session& session, const std::string& operator_path, const std::string& mode, double scale,
+                      const std::array<ArmParams, 2>& arms);
 
 }  // namespace ulna::teleop

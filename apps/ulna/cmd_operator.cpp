@@ -1,0 +1,182 @@
+// `ulna calibrate`, `ulna retarget`, `ulna import-bvh`: real operators.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "io/bvh.hpp"
+#include "io/operator_json.hpp"
+#include "io/session_json.hpp"
+#include "teleop/teleop.hpp"
+#include "ulna/operator.hpp"
+#include "ulna/sim/mujoco_model.hpp"
+
+namespace ulna::cli {
+namespace {
+
+using nlohmann::json;
+
+std::array<ArmParams, 2> robot_arms(const std::string& model) {
+  sim::ModelPtr m = sim::load_model(model.empty() ? sim::default_model_path() : model);
+  return {sim::arm_model(m.get(), Side::kRight).params, sim::arm_model(m.get(), Side::kLeft).params};
+}
+
+int run_calibrate(const std::string& session_path, const std::string& out_path) {
+  std::vector<std::string> errors;
+  const Session s = io::read_session(session_path, &errors);
+  for (const auto& e : errors) std::fprintf(stderr, "ulna calibrate: %s (skipped)\n", e.c_str());
+  std::array<std::vector<op::CalibrationSample>, 2> samples;
+  std::optional<Pose> torso;
+  bool any_torso = false;
+  for (const auto& e : s.events) {
+    if (e.type == OperatorEvent::Type::kTorso) {
+      torso = e.torso;
+      any_torso = true;
+    } else if (e.type == OperatorEvent::Type::kTracker) {
+      if (!e.world) throw std::runtime_error("calibration needs tracker samples in the tracker's world frame (\"frame\": \"world\")");
+      if (any_torso && !torso) continue;
+      samples[e.side].push_back({e.tracker.X_ST, torso});
+    }
+  }
+  op::OperatorModel model;
+  model.torso_reference = any_torso;
+  json report = json::object();
+  bool ok = true;
+  for (int side = 0; side < 2; ++side) {
+    const char* name = side == 0 ? "right" : "left";
+    if (samples[side].empty()) {
+      std::fprintf(stderr, "ulna calibrate: no %s-arm samples; that arm keeps the defaults\n", name);
+      continue;
+    }
+    const op::ArmCalibration c = op::calibrate_arm(samples[side]);
+    model.arms[side] = c.arm;
+    ok = ok && c.ok;
+    report[name] = {{"samples", c.samples}, {"rms_m", c.rms_m}, {"conditioning", c.conditioning},
+                    {"axis_from_twists", c.axis_from_twists}, {"ok", c.ok}, {"problems", c.problems}};
+    std::fprintf(stderr,
+                 "ulna calibrate: %s arm, %d samples: shoulder (%.3f, %.3f, %.3f) m, upper arm %.3f m, tracker to "
+                 "elbow %.3f m, tracker %.1f mm off the forearm axis; RMS %.2f mm; %s\n",
+                 name, c.samples, c.arm.p_CS.x(), c.arm.p_CS.y(), c.arm.p_CS.z(), c.arm.upper_arm, c.arm.forearm(),
+                 1000 * c.arm.mounting_offset(), 1000 * c.rms_m, c.ok ? "OK" : "NOT good enough:");
+    for (const auto& p : c.problems) std::fprintf(stderr, "    %s\n", p.c_str());
+  }
+  json out = io::to_json(model);
+  out["calibration"] = report;
+  std::ofstream f(out_path);
+  if (!f) throw std::runtime_error("cannot write " + out_path);
+  f << out.dump(2) << '\n';
+  return ok ? 0 : 1;
+}
+
+int run_retarget(const std::string& model, const std::string& operator_path, const std::string& mode, double scale) {
+  const auto arms = robot_arms(model);
+  std::vector<std::string> errors;
+  Session s = io::read_session(std::cin, &errors);
+  for (const auto& e : errors) std::fprintf(stderr, "ulna retarget: %s (skipped)\n", e.c_str());
+  teleop::retarget_session(s, operator_path, mode, scale, arms);
+  std::array<ArmIkSolver, 2> ik = {ArmIkSolver(arms[0]), ArmIkSolver(arms[1])};
+  std::array<double, 2> wrist = {0.0, 0.0};
+  json line;
+  double line_t = -1e300;
+  auto flush = [&] {
+    if (!line.is_null()) std::cout << line.dump() << '\n';
+    line = json();
+  };
+  for (const auto& e : s.events) {
+    if (e.type == OperatorEvent::Type::kGlove) {
+      wrist[e.side] = e.glove.wrist_pitch;
+      continue;
+    }
+    if (e.type != OperatorEvent::Type::kTracker) continue;
+    if (e.t != line_t) {
+      flush();
+      line_t = e.t;
+      line = json{{"t", e.t}};
+    }
+    const IkResult r = ik[e.side].solve(e.tracker.X_ST);
+    json q = json::array();
+    for (int k = 0; k < kTrackedDof; ++k) q.push_back(r.q[k]);
+    q.push_back(wrist[e.side]);
+    line[e.side == 0 ? "right" : "left"] = {{"q", q}, {"status", std::string(to_string(r.status))}};
+  }
+  flush();
+  return 0;
+}
+
+int run_import_bvh(const std::string& path, const std::string& out, const std::string& op_out,
+                   const io::BvhImportOptions& o) {
+  const io::Bvh bvh = io::read_bvh(path);
+  const io::BvhImport imp = io::import_bvh(bvh, o);
+  std::ofstream f(out);
+  if (!f) throw std::runtime_error("cannot write " + out);
+  io::write_session(f, imp.session);
+  std::fprintf(stderr, "ulna import-bvh: %zu joints, %zu frames at %.1f Hz -> %zu samples in %s\n", bvh.joints.size(),
+               bvh.frames.size(), bvh.frame_time > 0 ? 1.0 / bvh.frame_time : 0.0, imp.session.events.size(), out.c_str());
+  if (!op_out.empty()) {
+    std::ofstream g(op_out);
+    if (!g) throw std::runtime_error("cannot write " + op_out);
+    g << io::to_json(imp.op).dump(2) << '\n';
+    std::fprintf(stderr, "  operator calibration from the skeleton: upper arm %.3f / %.3f m, forearm %.3f / %.3f m -> %s\n",
+                 imp.op.arms[0].upper_arm, imp.op.arms[1].upper_arm, imp.op.arms[0].forearm(), imp.op.arms[1].forearm(),
+                 op_out.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void register_operator(CLI::App& app) {
+  static std::string cal_session, cal_out;
+  auto* cal = app.add_subcommand("calibrate", "calibrate the operator: shoulder centres, tracker mounting, arm lengths");
+  cal->footer(
+      "Reads a session of tracker samples in the tracker's world frame (\"frame\": \"world\"; ulna's\n"
+      "axes: X forward, Y left, Z up), with torso samples if a chest tracker is worn, recorded while\n"
+      "the operator: starts with the arm hanging straight, palm facing backward; raises it forward\n"
+      "and sideways; bends the elbow; twists the forearm. Writes operator.json; exits 1 with the\n"
+      "reasons when the sequence is not good enough.\n\nExample:\n  ulna calibrate --session calib.jsonl --out operator.json");
+  cal->add_option("--session", cal_session, "calibration session")->required();
+  cal->add_option("--out", cal_out, "operator calibration to write")->required();
+  cal->callback([] { exit_code() = run_calibrate(cal_session, cal_out); });
+
+  static std::string rt_model, rt_operator, rt_mode = "posture";
+  static double rt_scale = 0.0;
+  auto* rt = app.add_subcommand("retarget", "robot joint targets for a session, without simulating");
+  rt->footer(
+      "Reads a session on stdin; writes one line per tracker time stamp:\n"
+      "  {\"t\": t, \"right\": {\"q\": [q1, ..., q6], \"status\": s}, \"left\": {...}}\n"
+      "(a side without a sample at that time is omitted; q6 is the glove's wrist pitch).\n\n"
+      "Example:\n  ulna retarget --operator operator.json --retarget position < session.jsonl");
+  rt->add_option("--model", rt_model, "MJCF scene (default: models/scene.xml)");
+  rt->add_option("--operator", rt_operator, "operator calibration (for world-frame samples)");
+  rt->add_option("--retarget", rt_mode, "posture or position")->check(CLI::IsMember({"posture", "position"}))->capture_default_str();
+  rt->add_option("--scale", rt_scale, "position mode scale (default: the arm-length ratio)");
+  rt->callback([] { exit_code() = run_retarget(rt_model, rt_operator, rt_mode, rt_scale); });
+
+  static std::string bvh_path, bvh_out, bvh_op;
+  static io::BvhImportOptions bo;
+  auto* bvh = app.add_subcommand("import-bvh", "motion capture (BVH) to a session and the skeleton's calibration");
+  bvh->footer(
+      "Turns the skeleton's forearm bones into tracker samples on the wrists (world frame), the\n"
+      "chest bone into torso samples, and with --operator-out writes the calibration the skeleton\n"
+      "implies. Defaults fit the CMU motion-capture skeleton (Spine1, RightArm, RightForeArm,\n"
+      "RightHand, Left...; units scaled by 0.056444).\n\n"
+      "Example:\n  ulna import-bvh data/bvh/reach.bvh --out reach.jsonl --operator-out operator.json\n"
+      "  ulna run --session reach.jsonl --operator operator.json");
+  bvh->add_option("file", bvh_path, "BVH file")->required();
+  bvh->add_option("--out", bvh_out, "session file to write")->required();
+  bvh->add_option("--operator-out", bvh_op, "write the skeleton's operator calibration here");
+  bvh->add_option("--scale", bo.scale, "file units to metres")->capture_default_str();
+  bvh->add_option("--chest", bo.chest, "chest bone")->capture_default_str();
+  bvh->add_option("--right-arm", bo.right_arm, "right upper-arm bone")->capture_default_str();
+  bvh->add_option("--right-forearm", bo.right_forearm, "right forearm bone")->capture_default_str();
+  bvh->add_option("--right-hand", bo.right_hand, "right hand bone")->capture_default_str();
+  bvh->add_option("--left-arm", bo.left_arm, "left upper-arm bone")->capture_default_str();
+  bvh->add_option("--left-forearm", bo.left_forearm, "left forearm bone")->capture_default_str();
+  bvh->add_option("--left-hand", bo.left_hand, "left hand bone")->capture_default_str();
+  bvh->callback([] { exit_code() = run_import_bvh(bvh_path, bvh_out, bvh_op, bo); });
+}
+
+}  // namespace ulna::cli

@@ -3,6 +3,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 
 namespace ulna::op {
 namespace {
@@ -53,10 +54,27 @@ ArmCalibration calibrate_arm(const std::vector<CalibrationSample>& samples) {
     return out;
   }
   const int n = static_cast<int>(X.size());
-  // Start: the elbow 25 cm up the tracker's z; an algebraic sphere fit for the shoulder.
-  Eigen::Vector3d c(0, 0, 0.25), s;
-  double L;
-  {
+  // Starts: the elbow 25 cm along each of the tracker's six axis directions (a tracker is
+  // usually worn with z toward the elbow, but need not be), an algebraic sphere fit for the
+  // shoulder; Levenberg-Marquardt from each; the best fit wins.
+  auto cost = [&](const Eigen::Matrix<double, 7, 1>& t) {
+    double e = 0;
+    for (int i = 0; i < n; ++i) {
+      const double r = (X[i].p + X[i].R * t.head<3>() - t.segment<3>(3)).norm() - t[6];
+      e += r * r;
+    }
+    return e;
+  };
+  Eigen::Matrix<double, 7, 1> th;
+  Eigen::Matrix<double, 7, 7> JtJ;
+  double best_cost = std::numeric_limits<double>::infinity();
+  Eigen::Matrix<double, 7, 1> best_th;
+  Eigen::Matrix<double, 7, 7> best_JtJ;
+  for (int start = 0; start < 6; ++start) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    c[(start + 2) % 3] = start < 3 ? 0.25 : -0.25;  // +z first
+    Eigen::Vector3d s;
+    double L;
     Eigen::MatrixXd A(n, 4);
     Eigen::VectorXd b(n);
     for (int i = 0; i < n; ++i) {
@@ -67,44 +85,44 @@ ArmCalibration calibrate_arm(const std::vector<CalibrationSample>& samples) {
     const Eigen::Vector4d sol = A.colPivHouseholderQr().solve(b);
     s = sol.head<3>();
     L = std::sqrt(std::max(sol[3] + s.squaredNorm(), 1e-6));
-  }
-  // Levenberg-Marquardt on (c, s, L): r_i = |p_i + R_i c - s| - L.
-  Eigen::Matrix<double, 7, 1> th;
-  th << c, s, L;
-  double lambda = 1e-3;
-  auto cost = [&](const Eigen::Matrix<double, 7, 1>& t) {
-    double e = 0;
-    for (int i = 0; i < n; ++i) {
-      const double r = (X[i].p + X[i].R * t.head<3>() - t.segment<3>(3)).norm() - t[6];
-      e += r * r;
+    th << c, s, L;
+    double lambda = 1e-3;
+    for (int it = 0; it < 100; ++it) {
+      JtJ.setZero();
+      Eigen::Matrix<double, 7, 1> Jtr = Eigen::Matrix<double, 7, 1>::Zero();
+      for (int i = 0; i < n; ++i) {
+        const Eigen::Vector3d d = X[i].p + X[i].R * th.head<3>() - th.segment<3>(3);
+        const double dn = std::max(d.norm(), 1e-9);
+        const Eigen::Vector3d u = d / dn;
+        Eigen::Matrix<double, 1, 7> J;
+        J << u.transpose() * X[i].R, -u.transpose(), -1.0;
+        JtJ += J.transpose() * J;
+        Jtr += J.transpose() * (dn - th[6]);
+      }
+      const double c0 = cost(th);
+      Eigen::Matrix<double, 7, 7> H = JtJ;
+      H.diagonal() += lambda * JtJ.diagonal().cwiseMax(1e-12);
+      const Eigen::Matrix<double, 7, 1> step = H.ldlt().solve(-Jtr);
+      if (cost(th + step) < c0) {
+        th += step;
+        lambda = std::max(lambda / 3, 1e-12);
+        if (step.norm() < 1e-12) break;
+      } else {
+        lambda *= 4;
+      }
     }
-    return e;
-  };
-  Eigen::Matrix<double, 7, 7> JtJ;
-  for (int it = 0; it < 100; ++it) {
-    JtJ.setZero();
-    Eigen::Matrix<double, 7, 1> Jtr = Eigen::Matrix<double, 7, 1>::Zero();
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d d = X[i].p + X[i].R * th.head<3>() - th.segment<3>(3);
-      const double dn = std::max(d.norm(), 1e-9);
-      const Eigen::Vector3d u = d / dn;
-      Eigen::Matrix<double, 1, 7> J;
-      J << u.transpose() * X[i].R, -u.transpose(), -1.0;
-      JtJ += J.transpose() * J;
-      Jtr += J.transpose() * (dn - th[6]);
-    }
-    const double c0 = cost(th);
-    Eigen::Matrix<double, 7, 7> H = JtJ;
-    H.diagonal() += lambda * JtJ.diagonal().cwiseMax(1e-12);
-    const Eigen::Matrix<double, 7, 1> step = H.ldlt().solve(-Jtr);
-    if (cost(th + step) < c0) {
-      th += step;
-      lambda = std::max(lambda / 3, 1e-12);
-      if (step.norm() < 1e-12) break;
-    } else {
-      lambda *= 4;
+    const double c_final = cost(th);
+    if (c_final < best_cost && th[6] > 0.05) {
+      best_cost = c_final;
+      best_th = th;
+      best_JtJ = JtJ;
     }
   }
+  th = best_th;
+  JtJ = best_JtJ;
+  Eigen::Vector3d c;
+  Eigen::Vector3d s;
+  double L;
   c = th.head<3>();
   s = th.segment<3>(3);
   L = th[6];

@@ -137,6 +137,27 @@ Eigen::Matrix3d bvh_to_ulna() noexcept {
   return P;
 }
 
+Eigen::Matrix3d bvh_to_ulna(const Bvh& b, const std::string& right_arm, const std::string& left_arm) {
+  const int r = b.joint_index(right_arm), l = b.joint_index(left_arm);
+  if (r < 0 || l < 0) return bvh_to_ulna();
+  auto rest = [&](int j) {  // the rest pose: offsets only
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    for (; j >= 0; j = b.joints[j].parent) p += b.joints[j].offset;
+    return p;
+  };
+  const Eigen::Vector3d up(0, 1, 0);
+  Eigen::Vector3d left = rest(l) - rest(r);
+  left -= left.dot(up) * up;
+  if (left.norm() < 1e-9) return bvh_to_ulna();
+  left.normalize();
+  const Eigen::Vector3d forward = left.cross(up);
+  Eigen::Matrix3d P;
+  P.row(0) = forward.transpose();
+  P.row(1) = left.transpose();
+  P.row(2) = up.transpose();
+  return P;
+}
+
 BvhImport import_bvh(const Bvh& b, const BvhImportOptions& o) {
   auto need = [&](const std::string& name) {
     const int i = b.joint_index(name);
@@ -146,7 +167,7 @@ BvhImport import_bvh(const Bvh& b, const BvhImportOptions& o) {
   const int chest = need(o.chest);
   const std::array<std::array<int, 3>, 2> arm = {{{need(o.right_arm), need(o.right_forearm), need(o.right_hand)},
                                                   {need(o.left_arm), need(o.left_forearm), need(o.left_hand)}}};
-  const Eigen::Matrix3d P = bvh_to_ulna();
+  const Eigen::Matrix3d P = bvh_to_ulna(b, o.right_arm, o.left_arm);
   BvhImport out;
   out.op.torso_reference = true;
   std::vector<Eigen::Matrix3d> R;

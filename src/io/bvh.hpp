@@ -47,6 +47,10 @@ struct BvhImport {
 /// BVH axes (Y up, the character facing +Z) to ulna's (X forward, Y left, Z up).
 Eigen::Matrix3d bvh_to_ulna() noexcept;
 
+/// The same for this skeleton: Y up, the character's left from its right to its left
+/// shoulder in the rest pose, forward = left x up (a skeleton facing -Z works too).
+Eigen::Matrix3d bvh_to_ulna(const Bvh& bvh, const std::string& right_arm, const std::string& left_arm);
+
 /// The skeleton's forearm bones as trackers on the wrist (z toward the elbow), the chest bone
 /// as the torso reference, and the operator calibration of this skeleton.
 BvhImport import_bvh(const Bvh& bvh, const BvhImportOptions& options = {});

@@ -204,3 +204,47 @@ TEST(CliGeometry, BenchGeometryJsonHasTheDocumentedKeys) {
 
 }  // namespace
 #endif
+
+#ifdef ULNA_HAVE_SIM
+namespace {
+
+TEST(CliOperator, ImportBvhRetargetAndCalibrate) {
+  const std::string dir = testing::TempDir() + "ulna_bvh_" + std::to_string(getpid());
+  const std::string session = dir + "_session.jsonl", op = dir + "_operator.json", cal = dir + "_calibrated.json";
+  CliRun r = run("import-bvh " + std::string(ULNA_SOURCE_DIR) + "/data/bvh/test_arms.bvh --out " + session +
+                     " --operator-out " + op,
+                 "");
+  ASSERT_EQ(r.status, 0);
+  std::ifstream in(session);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  r = run("retarget --operator " + op, ss.str());
+  ASSERT_EQ(r.status, 0);
+  ASSERT_EQ(r.lines.size(), 360u);  // one line per frame, both arms
+  for (const auto& l : r.lines) {
+    ASSERT_TRUE(l.contains("right") && l.contains("left"));
+    EXPECT_EQ(l["right"]["q"].size(), 6u);
+    EXPECT_NE(l["right"]["status"], "invalid");
+  }
+  // this short motion bends the elbows about a nearly fixed axis: calibrating from it finds
+  // the shoulders but says the lengths are not determined (and exits 1)
+  r = run("calibrate --session " + session + " --out " + cal, "");
+  EXPECT_NE(r.status, 0);
+  std::ifstream c(cal);
+  const json j = json::parse(c);
+  std::ifstream o(op);
+  const json skeleton = json::parse(o);
+  for (const char* side : {"right", "left"}) {
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(j[side]["shoulder"][k].get<double>(), skeleton[side]["shoulder"][k].get<double>(), 0.005) << side;
+    }
+    EXPECT_FALSE(j["calibration"][side]["ok"].get<bool>());
+  }
+  EXPECT_TRUE(j["torso_reference"].get<bool>());
+  // a world-frame session without a calibration is a clear error
+  const CliRun bad = run("run --headless --quiet --session " + session, "");
+  EXPECT_NE(bad.status, 0);
+}
+
+}  // namespace
+#endif

@@ -60,6 +60,7 @@ TEST(Bvh, ImportAgreesWithIndependentForwardKinematics) {
   BvhImportOptions o;
   const BvhImport imp = import_bvh(b, o);
   const Eigen::Matrix3d P = bvh_to_ulna();
+  EXPECT_LE((bvh_to_ulna(b, "RightArm", "LeftArm") - P).cwiseAbs().maxCoeff(), 1e-12) << "this skeleton faces +Z";
   std::size_t frame = 0;
   int checked = 0;
   for (const auto& e : imp.session.events) {

@@ -38,7 +38,7 @@
       <geom name="cube" type="box" size="0.025 0.025 0.025" mass="0.10" rgba="0.85 0.25 0.20 1"
             friction="1.0 0.02 0.001" condim="4" contype="1" conaffinity="15"/>
     </body>
-    <body name="cylinder" pos="0.38 0.16 0.95">
+    <body name="cylinder" pos="0.50 0.30 0.95">
       <freejoint name="cylinder"/>
       <geom name="cylinder" type="cylinder" size="0.03 0.05" mass="0.15" rgba="0.20 0.45 0.85 1"
             friction="1.0 0.02 0.001" condim="4" contype="1" conaffinity="15"/>

@@ -13,7 +13,7 @@ std::vector<double> named_pose(const RobotInfo& info, std::string_view name) {
     for (const char* side : {"right", "left"}) {
       const std::string s(side);
       values.emplace_back(s + "_shoulder_pitch", -0.35);
-      values.emplace_back(s + "_shoulder_roll", 0.06);
+      values.emplace_back(s + "_shoulder_roll", -0.05);
       values.emplace_back(s + "_elbow", -1.25);
       values.emplace_back(s + "_wrist_pitch", 0.15);
       for (const char* f : {"index", "middle", "ring", "little"}) {

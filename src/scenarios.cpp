@@ -24,7 +24,7 @@ using Track = std::vector<Key>;
 
 // The operator starts and ends in the robot's "ready" posture (forearms forward over the
 // table), where the robot starts too.
-constexpr std::array<double, 7> kReady = {-0.35, 0.06, 0.0, -1.25, 0.0, 0.15, 0.0};
+constexpr std::array<double, 7> kReady = {-0.35, -0.05, 0.0, -1.25, 0.0, 0.15, 0.0};
 
 double min_jerk(double s) noexcept {
   s = std::clamp(s, 0.0, 1.0);

@@ -7,6 +7,7 @@
 #include "bench_util.hpp"
 #include "commands.hpp"
 #include "io/session_json.hpp"
+#include "teleop/report_html.hpp"
 #include "teleop/teleop.hpp"
 #include "ulna/sim/geometry_from_mujoco.hpp"
 #include "ulna/sim/mujoco_model.hpp"
@@ -201,6 +202,27 @@ void register_run(CLI::App& app) {
   cmd->add_option("--scale", r.o.retarget_scale, "position retargeting: operator-to-robot scale (default: the arm-length ratio)");
   cmd->add_flag("--quiet", r.quiet, "no progress or summary on stderr");
   cmd->callback([] { exit_code() = run_cli(r); });
+
+  static std::string rep_in, rep_html;
+  auto* rep = app.add_subcommand("report", "a run report as an HTML page with plots");
+  rep->footer(
+      "Plots of the minimum distances per category (with d_stop and d_slow), the avoidance\n"
+      "scale of each arm, the tracking error and the cycle time, avoidance episodes shaded; and\n"
+      "the whole report as a table. Self-contained (no scripts, no network).\n\n"
+      "Example:\n  ulna run --headless --scenario cross-arms --report r.json && ulna report r.json --html r.html");
+  rep->add_option("report", rep_in, "a report from ulna run --report")->required();
+  rep->add_option("--html", rep_html, "the page to write")->required();
+  rep->callback([] {
+    std::ifstream f(rep_in);
+    if (!f) throw std::runtime_error("cannot open " + rep_in);
+    const nlohmann::json r = nlohmann::json::parse(f, nullptr, false);
+    if (r.is_discarded()) throw std::runtime_error(rep_in + " is not valid JSON");
+    std::ofstream o(rep_html);
+    if (!o) throw std::runtime_error("cannot write " + rep_html);
+    o << teleop::report_html(r);
+    std::fprintf(stderr, "ulna report: %zu avoidance episodes; wrote %s\n", teleop::avoidance_episodes(r).size(),
+                 rep_html.c_str());
+  });
 
   static CycleBench cb;
   auto* bc = app.get_subcommand("bench")->add_subcommand("cycle", "the full control cycle vs the same cycle built from peers");

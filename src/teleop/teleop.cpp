@@ -159,6 +159,16 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
     objects.push_back({mj_id2name(m, mjOBJ_BODY, b), b, robot.data()->xpos[3 * b + 2]});
   }
   std::array<std::array<double, hand::kFingers>, 2> feedback_max{};
+  // time series for plots (ulna report --html), every 20 cycles (50 Hz at 1 kHz)
+  json series{{"t", json::array()}, {"joint_error_rad", json::array()}, {"cycle_us", json::array()},
+              {"scale_right", json::array()}, {"scale_left", json::array()}};
+  for (int c = 0; c < geometry::kCategories; ++c) {
+    series[std::string("min_") + std::string(geometry::to_string(static_cast<geometry::Category>(c)))] = json::array();
+  }
+  double window_err2 = 0, window_cycle = 0, window_scale[2] = {1, 1};
+  long window_n = 0, window_err_n = 0;
+  std::array<double, geometry::kCategories> window_min;
+  window_min.fill(std::numeric_limits<double>::infinity());
   const auto wall0 = Clock::now();
   int progress_step = 0;
 
@@ -234,6 +244,39 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
                        {"vibration", fb.vibration}}.dump() << '\n';
       }
     }
+    {
+      double e2 = 0;
+      int ne = 0;
+      for (int s = 0; s < 2; ++s) {
+        if (ctl.mode(s) != control::SideMode::kTracking) continue;
+        for (int kj = 0; kj < kArmDof; ++kj) {
+          const double e = q[arm_index[s][kj]] - targets[arm_index[s][kj]];
+          e2 += e * e;
+          ++ne;
+        }
+        window_scale[s] = std::min(window_scale[s], ctl.avoidance_scale(s));
+      }
+      window_err2 += e2;
+      window_err_n += ne;
+      window_cycle = std::max(window_cycle, cycle_us.back());
+      for (int c = 0; c < geometry::kCategories; ++c) window_min[c] = std::min(window_min[c], geo_actual.min_distance[c]);
+      if (++window_n == 20) {
+        series["t"].push_back(robot.time());
+        series["joint_error_rad"].push_back(window_err_n ? std::sqrt(window_err2 / window_err_n) : 0.0);
+        series["cycle_us"].push_back(window_cycle);
+        series["scale_right"].push_back(window_scale[0]);
+        series["scale_left"].push_back(window_scale[1]);
+        for (int c = 0; c < geometry::kCategories; ++c) {
+          const double d = window_min[c];
+          series[std::string("min_") + std::string(geometry::to_string(static_cast<geometry::Category>(c)))].push_back(
+              std::isfinite(d) ? json(d) : json(nullptr));
+        }
+        window_err2 = window_cycle = 0;
+        window_n = window_err_n = 0;
+        window_scale[0] = window_scale[1] = 1;
+        window_min.fill(std::numeric_limits<double>::infinity());
+      }
+    }
     if (observer) observer(CycleView{robot.time(), ctl, &robot});
     if (!o.headless) {
       const auto deadline = wall0 + std::chrono::duration_cast<Clock::duration>(
@@ -294,6 +337,8 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
       {"nan_commands", c.nan_commands},
   };
   if (!o.headless) report["deadline_misses"] = deadline_misses;
+  report["series"] = series;
+  report["thresholds"] = {{"d_stop", o.control.d_stop}, {"d_slow", o.control.d_slow}};
   for (const auto& obj : objects) report["objects"][obj.name] = {{"max_lift_m", obj.max_lift}, {"held_s", obj.held_s}};
   for (int s = 0; s < 2; ++s) {
     json f;

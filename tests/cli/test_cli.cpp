@@ -248,3 +248,26 @@ TEST(CliOperator, ImportBvhRetargetAndCalibrate) {
 
 }  // namespace
 #endif
+
+#ifdef ULNA_HAVE_SIM
+namespace {
+
+TEST(CliReport, AnHtmlReportOfCrossArmsShowsTheAvoidanceEpisodes) {
+  const std::string base = testing::TempDir() + "ulna_report_" + std::to_string(getpid());
+  CliRun r = run("run --headless --quiet --scenario cross-arms --report " + base + ".json", "");
+  ASSERT_EQ(r.status, 0);
+  r = run("report " + base + ".json --html " + base + ".html", "");
+  ASSERT_EQ(r.status, 0);
+  std::ifstream f(base + ".html");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string html = ss.str();
+  EXPECT_NE(html.find("<svg"), std::string::npos);
+  EXPECT_NE(html.find("Minimum distance per category"), std::string::npos);
+  EXPECT_NE(html.find("class='episode'"), std::string::npos) << "avoidance episodes are shaded";
+  EXPECT_NE(html.find("d_stop"), std::string::npos);
+  EXPECT_EQ(html.find("<script"), std::string::npos) << "self-contained, no scripts";
+}
+
+}  // namespace
+#endif

@@ -45,6 +45,7 @@ TEST(Teleop, HeadlessRunsRepeatBitForBit) {
   for (json* r : {&a, &b}) {
     r->erase("cycle_us");
     r->erase("wall_s");
+    (*r)["series"].erase("cycle_us");
   }
   EXPECT_EQ(a, b);
 }

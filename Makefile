@@ -33,14 +33,16 @@ bench: build  ## run the benchmarks against peer libraries
 demo: build  ## teleoperate the simulated robot in real time from the recorded operator
 	@echo "== ulna demo: the simulated robot (models/scene.xml) follows a recorded operator in real time =="
 	@echo "   (data/sessions/reach_noisy.jsonl: both arms reach over the table; tracker noise 1 mm, 0.5 deg)"
-	$(ULNA) run --session data/sessions/reach_noisy.jsonl --report $(BUILD)/demo_report.json
+	@echo "   open the live viewer at the URL printed below while it runs"
+	$(ULNA) run --session data/sessions/reach_noisy.jsonl --report $(BUILD)/demo_report.json --serve 127.0.0.1:8080
 	@echo "== the same loop, headless: the operator crosses the forearms; avoidance keeps the robot apart =="
 	$(ULNA) run --headless --scenario cross-arms --report $(BUILD)/demo_cross_arms.json
+	$(ULNA) report $(BUILD)/demo_cross_arms.json --html $(BUILD)/demo_cross_arms.html
 	@echo "== and the right hand grasps the cube, lifts it and puts it back =="
 	$(ULNA) run --headless --quiet --scenario grasp --report $(BUILD)/demo_grasp.json
 	@python3 -c "import json; r = json.load(open('$(BUILD)/demo_grasp.json')); print('   cube lifted %.3f m, held %.1f s; feedback right thumb %.1f N, middle %.1f N' % (r['objects']['cube']['max_lift_m'], r['objects']['cube']['held_s'], r['feedback']['right']['thumb'], r['feedback']['right']['middle']))" 2>/dev/null || true
 	$(ULNA) snapshot --model models/scene.xml --out $(BUILD)/demo_snapshot
-	@echo "reports: $(BUILD)/demo_report.json, $(BUILD)/demo_cross_arms.json; stereo camera images: $(BUILD)/demo_snapshot/"
+	@echo "reports: $(BUILD)/demo_report.json, $(BUILD)/demo_cross_arms.html; stereo camera images: $(BUILD)/demo_snapshot/"
 
 install: build
 	cmake --install $(BUILD)

@@ -12,6 +12,8 @@ packages=(
   libmujoco-dev libqhull-dev
   libegl-dev libgl-dev libegl1-mesa libgl1-mesa-dri libglx-mesa0 libpng-dev
   libfcl-dev libccd-dev
+  libboost-dev libjpeg-dev
+  chromium
 )
 
 missing=()
@@ -21,8 +23,23 @@ for p in "${packages[@]}"; do
   fi
 done
 
+web_deps() {  # three.js for the viewer, from npm (no CDN at run time)
+  if ! command -v npm >/dev/null; then
+    echo "setup: no npm; installing Debian's (for three.js)"
+    ${sudo:-} apt-get install -y -q --no-install-recommends npm >/dev/null 2>&1 || echo "setup: could not install npm" >&2
+  fi
+  if [[ ! -f web/node_modules/three/build/three.module.js ]] && command -v npm >/dev/null; then
+    echo "setup: npm install (web/)"
+    (cd web && npm install --no-audit --no-fund --loglevel=error) || echo "setup: npm install failed; the viewer page will not draw" >&2
+  fi
+}
+
+sudo=""
+if [[ $(id -u) -ne 0 ]] && command -v sudo >/dev/null; then sudo="sudo"; fi
+
 if [[ ${#missing[@]} -eq 0 ]]; then
   echo "setup: all ${#packages[@]} packages present"
+  web_deps
   exit 0
 fi
 if [[ "${1:-}" == "--check" ]]; then
@@ -41,4 +58,5 @@ fi
 export DEBIAN_FRONTEND=noninteractive
 $sudo apt-get update -q
 $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
+web_deps
 echo "setup: done"

@@ -69,3 +69,13 @@ ulna_test(test_hand SOURCES hand/test_hand.cpp LIBS ulna_io)
 ulna_test(test_operator SOURCES operator/test_operator.cpp LIBS ulna)
 ulna_test(test_bvh SOURCES operator/test_bvh.cpp LIBS ulna_io)
 target_compile_definitions(test_bvh PRIVATE ULNA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The viewer in a real browser (Debian's Chromium, playwright-core from web/node_modules).
+find_program(NODE_PROGRAM node)
+if(TARGET ulna_cli AND TARGET ulna_viewer AND NODE_PROGRAM AND EXISTS ${PROJECT_SOURCE_DIR}/web/node_modules/playwright-core)
+  add_test(NAME viewer_browser
+    COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/web/test/viewer.test.mjs $<TARGET_FILE:ulna_cli>
+            ${PROJECT_SOURCE_DIR}/models ${PROJECT_BINARY_DIR}/test-artifacts
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web)
+  set_tests_properties(viewer_browser PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+endif()

@@ -193,6 +193,8 @@ void register_run(CLI::App& app) {
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
   cmd->add_option("--report", r.report, "write the JSON report here");
+  cmd->add_option("--serve", r.o.serve, "serve the live viewer at ADDR:PORT (e.g. 127.0.0.1:8080)")->expected(0, 1)->default_str("127.0.0.1:8080");
+  cmd->add_flag("--allow-control", r.o.allow_control, "let the viewer pause and e-stop (needs the token printed at start-up)");
   cmd->add_option("--record", r.o.record_path, "write every operator sample received (and the force feedback sent) to this file");
   cmd->add_option("--glove", r.o.glove_config, "glove configuration for raw glove values in the session (ulna glove calibrate)");
   cmd->add_option("--operator", r.o.operator_path, "operator calibration for world-frame tracker samples (ulna calibrate)");

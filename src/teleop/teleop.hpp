@@ -27,6 +27,9 @@ struct RunOptions {
   std::string operator_path;         ///< operator calibration: retargets world-frame tracker samples
   std::string retarget = "posture";  ///< posture or position
   double retarget_scale = 0.0;       ///< position mode; 0 = the arm-length ratio
+  std::string serve;                 ///< "ADDR:PORT" for the live viewer; empty = none
+  bool allow_control = false;        ///< the viewer may pause and e-stop (with the printed token)
+  std::function<void(const std::string& url)> on_serving;  ///< called once the viewer listens
 };
 
 /// What a run is called with every cycle (after the cycle, outside its timing): the viewer

@@ -1,0 +1,156 @@
+// ulna's live view: the robot drawn from the model's own geoms (/model.json), its state
+// streamed over /ws (JSON with the simulation time t, about 30 Hz), stereo frames as JPEG.
+import * as THREE from 'three';
+
+const status = document.getElementById('status');
+const container = document.getElementById('scene');
+const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+renderer.setPixelRatio(window.devicePixelRatio);
+container.appendChild(renderer.domElement);
+const scene = new THREE.Scene();
+scene.background = new THREE.Color(0x30343c);
+const camera = new THREE.PerspectiveCamera(45, 1, 0.01, 20);
+camera.up.set(0, 0, 1);  // ulna's frames: Z up
+camera.position.set(1.8, -1.2, 1.8);
+camera.lookAt(0.25, 0, 1.0);
+scene.add(new THREE.HemisphereLight(0xffffff, 0x444444, 1.2));
+const sun = new THREE.DirectionalLight(0xffffff, 1.0);
+sun.position.set(2, -1, 3);
+scene.add(sun);
+
+function resize() {
+  const w = container.clientWidth, h = container.clientHeight;
+  renderer.setSize(w, h, false);
+  camera.aspect = w / h;
+  camera.updateProjectionMatrix();
+}
+window.addEventListener('resize', resize);
+
+const bodies = [];       // THREE.Group per MuJoCo body
+const pairMaterials = {};
+window.ulna = { messages: 0, frames: 0, lastT: -1, drawn: 0 };
+
+function geomMesh(g) {
+  const color = new THREE.Color(g.rgba[0], g.rgba[1], g.rgba[2]);
+  const mat = new THREE.MeshStandardMaterial({ color, transparent: g.rgba[3] < 1, opacity: g.rgba[3] });
+  let geo;
+  if (g.type === 'box') geo = new THREE.BoxGeometry(2 * g.size[0], 2 * g.size[1], 2 * g.size[2]);
+  else if (g.type === 'sphere') geo = new THREE.SphereGeometry(g.size[0], 20, 14);
+  else if (g.type === 'capsule') { geo = new THREE.CapsuleGeometry(g.size[0], 2 * g.size[1], 6, 14); geo.rotateX(Math.PI / 2); }
+  else if (g.type === 'cylinder') { geo = new THREE.CylinderGeometry(g.size[0], g.size[0], 2 * g.size[1], 24); geo.rotateX(Math.PI / 2); }
+  else if (g.type === 'plane') geo = new THREE.PlaneGeometry(2 * g.size[0], 2 * g.size[1]);
+  else return null;
+  const mesh = new THREE.Mesh(geo, mat);
+  mesh.position.set(...g.pos);
+  mesh.quaternion.set(g.quat[1], g.quat[2], g.quat[3], g.quat[0]);
+  mesh.name = g.name;
+  return mesh;
+}
+
+const ghosts = {};
+function ghost(name, color) {
+  const m = new THREE.Mesh(new THREE.SphereGeometry(0.02, 12, 8),
+                           new THREE.MeshBasicMaterial({ color, transparent: true, opacity: 0.6 }));
+  scene.add(m);
+  ghosts[name] = m;
+  return m;
+}
+const ghostLines = {};
+function ghostLine(name, color) {
+  const geo = new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(), new THREE.Vector3()]);
+  const line = new THREE.Line(geo, new THREE.LineBasicMaterial({ color, transparent: true, opacity: 0.7 }));
+  scene.add(line);
+  ghostLines[name] = line;
+}
+for (const s of ['right', 'left']) {
+  ghost(s + '_tracker', 0x66ff66); ghost(s + '_elbow', 0x66ccff); ghostLine(s + '_forearm', 0x66ff66);
+}
+const witness = new THREE.LineSegments(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ vertexColors: true }));
+scene.add(witness);
+
+const history = { t: [], d: [[], [], [], []], target: [], actual: [], cycle: [] };
+function plot(canvas, series, colors, lo, hi, lines = []) {
+  const c = canvas.getContext('2d'), w = canvas.width, h = canvas.height;
+  c.fillStyle = '#15171c'; c.fillRect(0, 0, w, h);
+  const y = v => h - 4 - (Math.min(Math.max(v, lo), hi) - lo) / (hi - lo) * (h - 8);
+  for (const [v, col] of lines) { c.strokeStyle = col; c.setLineDash([4, 3]); c.beginPath(); c.moveTo(0, y(v)); c.lineTo(w, y(v)); c.stroke(); }
+  c.setLineDash([]);
+  series.forEach((s, k) => {
+    c.strokeStyle = colors[k]; c.beginPath();
+    s.forEach((v, i) => { const x = i / Math.max(1, s.length - 1) * w; if (i) c.lineTo(x, y(v)); else c.moveTo(x, y(v)); });
+    c.stroke();
+  });
+}
+
+function onState(s) {
+  window.ulna.messages++;
+  window.ulna.lastT = s.t;
+  s.bodies.forEach((b, i) => {
+    if (!bodies[i]) return;
+    bodies[i].position.set(b[0], b[1], b[2]);
+    bodies[i].quaternion.set(b[4], b[5], b[6], b[3]);
+  });
+  for (const side of ['right', 'left']) {
+    const g = s.ghosts && s.ghosts[side];
+    if (!g) continue;
+    ghosts[side + '_tracker'].position.set(...g.tracker);
+    ghosts[side + '_elbow'].position.set(...g.elbow);
+    ghostLines[side + '_forearm'].geometry.setFromPoints([new THREE.Vector3(...g.tracker), new THREE.Vector3(...g.elbow)]);
+  }
+  // close pairs: witness lines coloured by distance (red at contact, yellow at d_slow)
+  const pts = [], cols = [];
+  for (const p of s.pairs || []) {
+    pts.push(...p.p_a, ...p.p_b);
+    const k = Math.min(1, Math.max(0, p.distance / 0.05));
+    cols.push(1, k, 0, 1, k, 0);
+  }
+  witness.geometry.setAttribute('position', new THREE.Float32BufferAttribute(pts, 3));
+  witness.geometry.setAttribute('color', new THREE.Float32BufferAttribute(cols, 3));
+  document.getElementById('avoid').innerHTML = ['right', 'left'].map((side, i) => {
+    const a = s.avoidance[i];
+    const cls = a >= 1 ? 'free' : a <= 0 ? 'stopped' : 'slowed';
+    return `<span class="badge ${cls}">${side}: ${cls}</span>`;
+  }).join('');
+  history.t.push(s.t);
+  ['arm_arm', 'arm_hand', 'hand_hand', 'body'].forEach((k, i) => history.d[i].push(s.min[k] ?? 0.3));
+  history.target.push(s.joint.target); history.actual.push(s.joint.actual); history.cycle.push(s.cycle_us);
+  for (const a of [history.t, history.target, history.actual, history.cycle, ...history.d]) if (a.length > 300) a.shift();
+  plot(document.getElementById('dist'), history.d, ['#42a5f5', '#66bb6a', '#ef5350', '#ab47bc'], 0, 0.3,
+       [[0.01, '#c62828'], [0.05, '#f9a825']]);
+  plot(document.getElementById('joint'), [history.target, history.actual], ['#ffee58', '#42a5f5'], -2.8, 0.5);
+  plot(document.getElementById('cycle'), [history.cycle], ['#8d6e63'], 0, 120, [[100, '#c62828']]);
+  const fb = s.feedback.right.concat(s.feedback.left);
+  document.getElementById('feedback').innerHTML = fb.map(f => `<div style="width:${Math.min(100, f / 12 * 100)}%"></div>`).join('');
+  status.textContent = `t = ${s.t.toFixed(2)} s   modes ${s.modes.join('/')}   cycle ${s.cycle_us.toFixed(1)} µs`;
+}
+
+const anaglyph = document.getElementById('anaglyph');
+function onFrame(blob) {
+  window.ulna.frames++;
+  const url = URL.createObjectURL(blob);
+  const img = document.getElementById('stereo');
+  img.onload = () => {
+    const c = anaglyph.getContext('2d'), w = img.naturalWidth / 2, h = img.naturalHeight;
+    const tmp = document.createElement('canvas'); tmp.width = 2 * w; tmp.height = h;
+    const t = tmp.getContext('2d'); t.drawImage(img, 0, 0);
+    const L = t.getImageData(0, 0, w, h), R = t.getImageData(w, 0, w, h);
+    for (let i = 0; i < L.data.length; i += 4) { L.data[i + 1] = R.data[i + 1]; L.data[i + 2] = R.data[i + 2]; }
+    t.putImageData(L, 0, 0);
+    c.drawImage(tmp, 0, 0, w, h, 0, 0, anaglyph.width, anaglyph.height);
+    URL.revokeObjectURL(url);
+  };
+  img.src = url;
+}
+
+async function main() {
+  resize();
+  const model = await (await fetch('/model.json')).json();
+  for (const b of model.bodies) { const g = new THREE.Group(); g.name = b; scene.add(g); bodies.push(g); }
+  for (const g of model.geoms) { const m = geomMesh(g); if (m) { bodies[g.body].add(m); window.ulna.drawn++; } }
+  const ws = new WebSocket(`ws://${location.host}/ws`);
+  ws.binaryType = 'blob';
+  ws.onmessage = e => (typeof e.data === 'string' ? onState(JSON.parse(e.data)) : onFrame(e.data));
+  ws.onclose = () => { status.textContent = 'disconnected'; };
+  (function loop() { renderer.render(scene, camera); requestAnimationFrame(loop); })();
+}
+main().catch(e => { status.textContent = 'error: ' + e; console.error(e); });

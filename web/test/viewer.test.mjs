@@ -1,0 +1,66 @@
+// A real browser against `ulna run --serve`: Debian's Chromium, headless, driven by
+// playwright-core. Checks: no console errors, the robot is drawn, the WebSocket delivers
+// state at 30 Hz or more, stereo frames at 15 fps or more; saves screenshots.
+// Usage: node viewer.test.mjs ULNA_BINARY MODEL_DIR ARTIFACT_DIR
+// Exit 77 (skipped) when Chromium is not installed.
+import { spawn } from 'node:child_process';
+import { existsSync, mkdirSync } from 'node:fs';
+import { chromium } from 'playwright-core';
+
+const [ulna, modelDir, artifacts] = process.argv.slice(2);
+const browserPath = process.env.CHROMIUM || '/usr/bin/chromium';
+if (!existsSync(browserPath)) {
+  console.log(`viewer test skipped: no Chromium at ${browserPath}`);
+  process.exit(77);
+}
+mkdirSync(artifacts, { recursive: true });
+const port = 18000 + Math.floor(Math.random() * 1000);
+const run = spawn(ulna, ['run', '--model', `${modelDir}/scene.xml`, '--scenario', 'cross-arms', '--duration', '20',
+                         '--quiet', '--serve', `127.0.0.1:${port}`], { stdio: ['ignore', 'ignore', 'pipe'] });
+const url = await new Promise((resolve, reject) => {
+  let err = '';
+  run.stderr.on('data', d => {
+    err += d;
+    const m = err.match(/viewer at (\S+)/);
+    if (m) resolve(m[1]);
+  });
+  run.on('exit', c => reject(new Error(`ulna run exited (${c}): ${err}`)));
+  setTimeout(() => reject(new Error('ulna run did not start the viewer')), 20000);
+});
+
+const results = [];
+const check = (name, ok, detail) => { results.push({ name, ok }); console.log(`${ok ? 'ok  ' : 'FAIL'} ${name}: ${detail}`); };
+const browser = await chromium.launch({
+  executablePath: browserPath,
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+         '--disable-background-networking', '--disable-component-update', '--disable-sync',
+         '--disable-dev-shm-usage', '--use-gl=swiftshader', '--enable-unsafe-swiftshader'],
+});
+try {
+  const page = await browser.newPage({ viewport: { width: 1400, height: 800 } });
+  const errors = [];
+  page.on('console', m => { if (m.type() === 'error') errors.push(m.text()); });
+  page.on('pageerror', e => errors.push(String(e)));
+  await page.goto(url);
+  await page.waitForFunction(() => window.ulna && window.ulna.drawn > 40 && window.ulna.messages > 5 && window.ulna.frames > 0,
+                             null, { timeout: 20000 });
+  const a = await page.evaluate(() => ({ m: window.ulna.messages, f: window.ulna.frames, t: window.ulna.lastT, now: performance.now() }));
+  await page.waitForTimeout(3000);
+  const b = await page.evaluate(() => ({ m: window.ulna.messages, f: window.ulna.frames, t: window.ulna.lastT, now: performance.now(), drawn: window.ulna.drawn }));
+  const seconds = (b.now - a.now) / 1000;
+  const stateHz = (b.m - a.m) / seconds, fps = (b.f - a.f) / seconds;
+  check('robot drawn from the model', b.drawn > 40, `${b.drawn} geoms`);
+  check('state over the WebSocket at >= 30 Hz', stateHz >= 30, `${stateHz.toFixed(1)} Hz (t ${a.t.toFixed(2)} -> ${b.t.toFixed(2)} s)`);
+  check('stereo frames at >= 15 fps', fps >= 15, `${fps.toFixed(1)} fps`);
+  await page.screenshot({ path: `${artifacts}/viewer.png` });
+  // read-only: control without --allow-control and its token is refused
+  const control = await page.evaluate(async () => (await fetch('/control?cmd=estop&token=guess')).status);
+  check('control refused without --allow-control', control === 403, `HTTP ${control}`);
+  check('no console errors', errors.length === 0, errors.length ? errors.join(' | ') : 'none');
+} finally {
+  await browser.close();
+  run.kill('SIGTERM');
+}
+const failed = results.filter(r => !r.ok).length;
+console.log(`${results.length - failed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);

@@ -53,10 +53,11 @@ try {
   check('state over the WebSocket at >= 30 Hz', stateHz >= 30, `${stateHz.toFixed(1)} Hz (t ${a.t.toFixed(2)} -> ${b.t.toFixed(2)} s)`);
   check('stereo frames at >= 15 fps', fps >= 15, `${fps.toFixed(1)} fps`);
   await page.screenshot({ path: `${artifacts}/viewer.png` });
+  check('no console errors', errors.length === 0, errors.length ? errors.join(' | ') : 'none');
   // read-only: control without --allow-control and its token is refused
   const control = await page.evaluate(async () => (await fetch('/control?cmd=estop&token=guess')).status);
   check('control refused without --allow-control', control === 403, `HTTP ${control}`);
-  check('no console errors', errors.length === 0, errors.length ? errors.join(' | ') : 'none');
+
 } finally {
   await browser.close();
   run.kill('SIGTERM');

@@ -79,3 +79,7 @@ if(TARGET ulna_cli AND TARGET ulna_viewer AND NODE_PROGRAM AND EXISTS ${PROJECT_
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web)
   set_tests_properties(viewer_browser PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endif()
+
+if(TARGET ulna_viewer)
+  ulna_test(test_viewer_server SOURCES viewer/test_viewer_server.cpp LIBS ulna_viewer)
+endif()

@@ -228,6 +228,9 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
                  o.allow_control ? vo.token.c_str() : "");
     if (o.on_serving) o.on_serving(server->url());
     render_running = true;
+    // llvmpipe renders with every core unless told otherwise; one keeps the control loop's
+    // core free. Frames are rendered only while a client is connected.
+    setenv("LP_NUM_THREADS", "1", /*overwrite=*/0);
     render_thread = std::thread([&] {
       try {
         sim::DataPtr rd(mj_makeData(m));
@@ -236,6 +239,10 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
         Image pair;
         while (render_running) {
           const auto t0 = Clock::now();
+          if (server->clients() == 0) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+            continue;
+          }
           {
             std::lock_guard<std::mutex> lock(snapshot_mutex);
             std::copy(snapshot.begin(), snapshot.end(), rd->qpos);

@@ -50,6 +50,7 @@ struct ViewerServer::Impl {
   std::unique_ptr<tcp::acceptor> acceptor;
   std::thread accept_thread;
   std::atomic<bool> running{false};
+  unsigned short bound_port = 0;
   std::atomic<long> clients{0}, sent{0};
   std::mutex m;
   std::string state = "{}";
@@ -174,6 +175,7 @@ void ViewerServer::start() {
   if (!ec) s.acceptor->bind(ep, ec);
   if (!ec) s.acceptor->listen(asio::socket_base::max_listen_connections, ec);
   if (ec) throw std::runtime_error("--serve: cannot listen on " + s.o.address + ":" + std::to_string(s.o.port) + ": " + ec.message());
+  s.bound_port = s.acceptor->local_endpoint(ec).port();
   s.running = true;
   s.accept_thread = std::thread([this] {
     Impl& s = *impl_;
@@ -192,22 +194,18 @@ void ViewerServer::stop() noexcept {
   if (!s.running.exchange(false)) return;
   beast::error_code ec;
   if (s.acceptor) {
+    // wake the blocked accept with a connection of our own, then close
+    const auto addr = asio::ip::make_address(s.o.address == "0.0.0.0" ? "127.0.0.1" : s.o.address, ec);
+    tcp::socket poke(s.io);
+    poke.connect(tcp::endpoint(addr, s.bound_port), ec);
     s.acceptor->cancel(ec);
     s.acceptor->close(ec);
-    // wake a blocked accept
-    tcp::socket poke(s.io);
-    poke.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port()), ec);
   }
   if (s.accept_thread.joinable()) s.accept_thread.join();
   for (int i = 0; i < 100 && s.clients > 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
 }
 
-unsigned short ViewerServer::port() const noexcept {
-  beast::error_code ec;
-  if (!impl_->acceptor) return impl_->o.port;
-  const auto ep = impl_->acceptor->local_endpoint(ec);
-  return ec ? impl_->o.port : ep.port();
-}
+unsigned short ViewerServer::port() const noexcept { return impl_->bound_port ? impl_->bound_port : impl_->o.port; }
 
 std::string ViewerServer::url() const { return "http://" + impl_->o.address + ":" + std::to_string(port()) + "/"; }
 

@@ -14,8 +14,11 @@ int main(int argc, char** argv) {
   CLI::App app{
       "ulna: teleoperation for dual-arm robots with five-finger hands.\n"
       "From one forearm tracker per arm, ulna computes the robot's elbow first, then every\n"
-      "arm joint angle in closed form. Angles in radians, lengths in metres, time in seconds.\n\n"
-      "Example:\n"
+      "arm joint angle in closed form; a geometric simulator checks interference and sets the\n"
+      "control gains from the mass properties. Angles in radians, lengths in metres, time in s.\n\n"
+      "Examples:\n"
+      "  ulna run --headless --scenario cross-arms --report r.json   # the main job\n"
+      "  ulna run --session data/sessions/reach_noisy.jsonl --serve   # real time, live viewer\n"
       "  echo '{\"q\": [-0.5, 0.1, 0.2, -1.2, 0.3]}' | ulna fk | ulna ik\n",
       "ulna"};
   app.require_subcommand(1);

@@ -13,6 +13,7 @@ packages=(
   libegl-dev libgl-dev libegl1-mesa libgl1-mesa-dri libglx-mesa0 libpng-dev
   libfcl-dev libccd-dev
   libboost-dev libjpeg-dev
+  libfastrtps-dev fastddsgen libssl-dev iproute2
   chromium
 )
 

@@ -83,3 +83,8 @@ endif()
 if(TARGET ulna_viewer)
   ulna_test(test_viewer_server SOURCES viewer/test_viewer_server.cpp LIBS ulna_viewer)
 endif()
+
+if(TARGET ulna_dds)
+  ulna_test(test_command_auth SOURCES dds/test_command_auth.cpp LIBS ulna_dds)
+  ulna_test(test_dds_loopback SOURCES dds/test_dds_loopback.cpp LIBS ulna_dds)
+endif()

@@ -1,0 +1,34 @@
+#include "dds/endpoint.hpp"
+
+#include <cstdlib>
+
+namespace ulna::dds {
+
+int default_domain() {
+  if (const char* d = std::getenv("ULNA_DDS_DOMAIN")) {
+    char* end = nullptr;
+    const long v = std::strtol(d, &end, 10);
+    if (end != d && *end == '\0' && v >= 0 && v <= 232) return static_cast<int>(v);
+    throw std::runtime_error(std::string("ULNA_DDS_DOMAIN must be an integer in [0, 232], got '") + d + "'");
+  }
+  return 0;
+}
+
+Participant::Participant(int domain, const std::string& node_name) : name_(node_name) {
+  fd::DomainParticipantQos qos = fd::PARTICIPANT_QOS_DEFAULT;
+  qos.name("ulna_" + node_name);
+  participant_ = fd::DomainParticipantFactory::get_instance()->create_participant(domain, qos);
+  if (participant_ == nullptr)
+    throw std::runtime_error("dds: cannot create participant on domain " + std::to_string(domain));
+  publisher_ = participant_->create_publisher(fd::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fd::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) throw std::runtime_error("dds: cannot create publisher/subscriber");
+}
+
+Participant::~Participant() {
+  if (participant_ == nullptr) return;
+  participant_->delete_contained_entities();
+  fd::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+}  // namespace ulna::dds

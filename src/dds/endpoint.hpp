@@ -1,0 +1,143 @@
+// ulna — thin RAII wrappers over Fast DDS 2.9: one participant per node, typed writers and
+// readers. The reader never blocks: take_latest() hands over the newest sample if there is
+// one. Its listener counts missed deadlines and liveliness changes — what the watchdogs of
+// the nodes read (a lost writer shows up as alive_writers() == 0).
+#pragma once
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace ulna::dds {
+
+namespace fd = eprosima::fastdds::dds;
+
+/// One DDS participant of a node, on `domain` (ULNA_DDS_DOMAIN or 0 by default).
+/// Topics are created once per name and shared by the node's writers and readers.
+class Participant {
+ public:
+  Participant(int domain, const std::string& node_name);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  template <class PubSubType>
+  fd::Topic* topic(const std::string& name) {
+    auto it = topics_.find(name);
+    if (it != topics_.end()) return it->second;
+    fd::TypeSupport type(new PubSubType());
+    type.register_type(participant_);  // idempotent for the same type
+    fd::Topic* t = participant_->create_topic(name, type.get_type_name(), fd::TOPIC_QOS_DEFAULT);
+    if (t == nullptr) throw std::runtime_error("dds: cannot create topic " + name);
+    topics_[name] = t;
+    return t;
+  }
+  fd::Publisher* publisher() { return publisher_; }
+  fd::Subscriber* subscriber() { return subscriber_; }
+  const std::string& name() const { return name_; }
+
+ private:
+  std::string name_;
+  fd::DomainParticipant* participant_ = nullptr;
+  fd::Publisher* publisher_ = nullptr;
+  fd::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, fd::Topic*> topics_;
+};
+
+/// The domain id nodes use unless told otherwise: $ULNA_DDS_DOMAIN, else 0.
+int default_domain();
+
+template <class PubSubType>
+class Writer {
+ public:
+  using Msg = typename PubSubType::type;
+  Writer(Participant& p, const std::string& topic, const fd::DataWriterQos& qos) : p_(p) {
+    writer_ = p.publisher()->create_datawriter(p.topic<PubSubType>(topic), qos);
+    if (writer_ == nullptr) throw std::runtime_error("dds: cannot create writer on " + topic);
+  }
+  ~Writer() { p_.publisher()->delete_datawriter(writer_); }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+  bool write(Msg& m) { return writer_->write(&m); }
+  /// Readers currently matched.
+  int matched() const {
+    fd::PublicationMatchedStatus s;
+    writer_->get_publication_matched_status(s);
+    return s.current_count;
+  }
+
+ private:
+  Participant& p_;
+  fd::DataWriter* writer_ = nullptr;
+};
+
+template <class PubSubType>
+class Reader {
+ public:
+  using Msg = typename PubSubType::type;
+  Reader(Participant& p, const std::string& topic, const fd::DataReaderQos& qos) : p_(p) {
+    reader_ = p.subscriber()->create_datareader(p.topic<PubSubType>(topic), qos, &listener_,
+                                                fd::StatusMask::all());
+    if (reader_ == nullptr) throw std::runtime_error("dds: cannot create reader on " + topic);
+  }
+  ~Reader() { p_.subscriber()->delete_datareader(reader_); }
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  /// Takes every sample waiting and leaves the newest valid one in `out`; false if none.
+  bool take_latest(Msg& out) {
+    bool got = false;
+    fd::SampleInfo info;
+    while (reader_->take_next_sample(&scratch_, &info) == ReturnCode_OK()) {
+      if (!info.valid_data) continue;
+      out = scratch_;
+      got = true;
+      received_.fetch_add(1, std::memory_order_relaxed);
+    }
+    return got;
+  }
+  std::uint64_t received() const { return received_.load(std::memory_order_relaxed); }
+  std::uint64_t deadlines_missed() const { return listener_.deadline_missed.load(std::memory_order_relaxed); }
+  int alive_writers() const { return listener_.alive.load(std::memory_order_relaxed); }
+  int matched_writers() const { return listener_.matched.load(std::memory_order_relaxed); }
+
+ private:
+  static eprosima::fastrtps::types::ReturnCode_t ReturnCode_OK() {
+    return eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
+  struct Listener : fd::DataReaderListener {
+    std::atomic<std::uint64_t> deadline_missed{0};
+    std::atomic<int> alive{0};
+    std::atomic<int> matched{0};
+    void on_requested_deadline_missed(fd::DataReader*, const fd::RequestedDeadlineMissedStatus& s) override {
+      deadline_missed.store(static_cast<std::uint64_t>(s.total_count), std::memory_order_relaxed);
+    }
+    void on_liveliness_changed(fd::DataReader*, const fd::LivelinessChangedStatus& s) override {
+      alive.store(s.alive_count, std::memory_order_relaxed);
+    }
+    void on_subscription_matched(fd::DataReader*, const fd::SubscriptionMatchedStatus& s) override {
+      matched.store(s.current_count, std::memory_order_relaxed);
+    }
+  };
+  Participant& p_;
+  Listener listener_;
+  fd::DataReader* reader_ = nullptr;
+  Msg scratch_;
+  std::atomic<std::uint64_t> received_{0};
+};
+
+}  // namespace ulna::dds

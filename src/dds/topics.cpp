@@ -1,0 +1,57 @@
+#include "dds/topics.hpp"
+
+#include <cmath>
+
+namespace ulna::dds {
+namespace fd = eprosima::fastdds::dds;
+namespace {
+
+eprosima::fastrtps::Duration_t duration(double s) {
+  const auto sec = static_cast<std::int32_t>(std::floor(s));
+  return {sec, static_cast<std::uint32_t>(std::lround((s - sec) * 1e9))};
+}
+
+template <class Qos>
+void stream(Qos& q, double period_s, double lease_s) {
+  q.reliability().kind = fd::BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind = fd::VOLATILE_DURABILITY_QOS;
+  q.history().kind = fd::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 1;
+  q.deadline().period = duration(period_s);
+  q.liveliness().kind = fd::AUTOMATIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = duration(lease_s);
+}
+
+template <class Qos>
+void reliable(Qos& q, int depth) {
+  q.reliability().kind = fd::RELIABLE_RELIABILITY_QOS;
+  q.durability().kind = fd::TRANSIENT_LOCAL_DURABILITY_QOS;
+  q.history().kind = fd::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = depth;
+}
+
+}  // namespace
+
+fd::DataWriterQos stream_writer_qos(double period_s, double lease_s) {
+  fd::DataWriterQos q = fd::DATAWRITER_QOS_DEFAULT;
+  stream(q, period_s, lease_s);
+  q.liveliness().announcement_period = duration(lease_s / 3.0);
+  return q;
+}
+fd::DataReaderQos stream_reader_qos(double period_s, double lease_s) {
+  fd::DataReaderQos q = fd::DATAREADER_QOS_DEFAULT;
+  stream(q, period_s, lease_s);
+  return q;
+}
+fd::DataWriterQos reliable_writer_qos(int depth) {
+  fd::DataWriterQos q = fd::DATAWRITER_QOS_DEFAULT;
+  reliable(q, depth);
+  return q;
+}
+fd::DataReaderQos reliable_reader_qos(int depth) {
+  fd::DataReaderQos q = fd::DATAREADER_QOS_DEFAULT;
+  reliable(q, depth);
+  return q;
+}
+
+}  // namespace ulna::dds

@@ -29,6 +29,7 @@ bench: build  ## run the benchmarks against peer libraries
 	$(ULNA) bench geometry
 	$(ULNA) bench cycle
 	$(BUILD)/bench/ulna_bench
+	@if [ -x $(BUILD)/bench/ulna_bench_dds ]; then $(BUILD)/bench/ulna_bench_dds 5000; fi
 
 demo: build  ## teleoperate the simulated robot in real time from the recorded operator
 	@echo "== ulna demo: the simulated robot (models/scene.xml) follows a recorded operator in real time =="

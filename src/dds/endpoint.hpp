@@ -110,6 +110,13 @@ class Reader {
     }
     return got;
   }
+  /// Blocks until a sample is waiting or `timeout_s` passed (nodes' receive threads, not
+  /// the control cycle). True if a sample is waiting.
+  bool wait(double timeout_s) {
+    const auto sec = static_cast<std::int32_t>(timeout_s);
+    return reader_->wait_for_unread_message(
+        {sec, static_cast<std::uint32_t>((timeout_s - sec) * 1e9)});
+  }
   std::uint64_t received() const { return received_.load(std::memory_order_relaxed); }
   std::uint64_t deadlines_missed() const { return listener_.deadline_missed.load(std::memory_order_relaxed); }
   int alive_writers() const { return listener_.alive.load(std::memory_order_relaxed); }

@@ -40,7 +40,7 @@ TEST(DdsLoopback, TrackerSamplesArriveIntact) {
   {
     ud::Writer<ulna::msg::TrackerSamplePubSubType> w(op, ud::kTopicTracker, ud::stream_writer_qos(0.1, 1.0));
     ud::Reader<ulna::msg::TrackerSamplePubSubType> r(ctl, ud::kTopicTracker, ud::stream_reader_qos(0.1, 1.0));
-    ASSERT_TRUE(wait_for([&] { return w.matched() == 1; })) << "no discovery on loopback";
+    ASSERT_TRUE(wait_for([&] { return w.matched() == 1 && r.matched_writers() == 1; })) << "no discovery on loopback";
 
     std::mt19937_64 rng(42);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -68,7 +68,8 @@ TEST(DdsLoopback, StreamsKeepOnlyTheNewestSample) {
   ud::Participant op(test_domain(), "operator"), ctl(test_domain(), "control");
   ud::Writer<ulna::msg::GloveSamplePubSubType> w(op, ud::kTopicGlove, ud::stream_writer_qos(0.1, 1.0));
   ud::Reader<ulna::msg::GloveSamplePubSubType> r(ctl, ud::kTopicGlove, ud::stream_reader_qos(0.1, 1.0));
-  ASSERT_TRUE(wait_for([&] { return w.matched() == 1; }));
+  // best effort: a sample is delivered only once both sides have matched each other
+  ASSERT_TRUE(wait_for([&] { return w.matched() == 1 && r.matched_writers() == 1; }));
   ulna::GloveSample g;
   for (int i = 0; i < ulna::kHandJoints; ++i) g.hand[i] = 0.05 * i;
   for (std::uint64_t i = 1; i <= 50; ++i) {
@@ -92,7 +93,7 @@ TEST(DdsLoopback, ALostWriterIsSeenByLivelinessAndDeadline) {
   auto geo = std::make_unique<ud::Participant>(test_domain(), "geometry");
   auto w = std::make_unique<ud::Writer<ulna::msg::GeometryResultPubSubType>>(*geo, ud::kTopicGeometry,
                                                                                ud::stream_writer_qos(0.02, 0.2));
-  ASSERT_TRUE(wait_for([&] { return r.alive_writers() == 1 || r.matched_writers() == 1; }));
+  ASSERT_TRUE(wait_for([&] { return w->matched() == 1 && r.matched_writers() == 1; }));
   ulna::msg::GeometryResult m;
   m.mass_kg(42.0);
   for (std::uint64_t i = 1; i <= 10; ++i) {

@@ -12,6 +12,7 @@ void register_sim(CLI::App& app);         // sim, snapshot, bench sim (needs MuJ
 void register_geometry(CLI::App& app);    // mass, check, bench geometry (needs MuJoCo)
 void register_run(CLI::App& app);         // run, record (needs MuJoCo)
 void register_operator(CLI::App& app);    // calibrate, retarget, import-bvh (needs MuJoCo)
+void register_node(CLI::App& app);        // node keygen|robot (needs Fast DDS and MuJoCo)
 
 /// Exit code a command asks main() to return (set by the command's callback).
 int& exit_code();

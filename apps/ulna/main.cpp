@@ -32,6 +32,9 @@ int main(int argc, char** argv) {
   ulna::cli::register_run(app);
   ulna::cli::register_operator(app);
 #endif
+#if defined(ULNA_HAVE_SIM) && defined(ULNA_HAVE_DDS)
+  ulna::cli::register_node(app);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

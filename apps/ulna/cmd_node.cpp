@@ -1,0 +1,160 @@
+// ulna node — processes on Fast DDS. Built so far: `node keygen` (the shared command key)
+// and `node robot` (the simulated robot behind a command gate). See docs/distributed.md.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "dds/command_auth.hpp"
+#include "dds/endpoint.hpp"
+#include "dds/topics.hpp"
+#include "ulna/robot_poses.hpp"
+#include "ulna/sim/sim_robot.hpp"
+#include "ulna_msgsPubSubTypes.h"
+
+namespace ulna::cli {
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+struct RobotNodeOptions {
+  std::string key;
+  std::string model;
+  double duration = 0.0;   // [s] simulated; 0 = until SIGINT/SIGTERM
+  double stale = 0.05;     // [s] without an accepted command -> hold
+  double state_rate = 100; // [Hz]
+  int domain = -1;
+};
+
+// The robot node: accepts joint commands only when signed with the shared key and newer
+// than the last accepted one; holds the measured position when commands go stale; publishes
+// the robot state. The simulated robot is paced in real time.
+int run_robot_node(const RobotNodeOptions& o) {
+  dds::CommandVerifier gate(dds::load_key(o.key));
+  sim::SimRobotOptions ro;
+  ro.model_path = o.model;
+  sim::SimRobot robot(ro);
+  const std::size_t n = robot.info().joints.size();
+  std::vector<double> target = named_pose(robot.info(), "ready");
+  robot.set_joint_positions(target);
+  robot.command_positions(target);
+
+  const int domain = o.domain >= 0 ? o.domain : dds::default_domain();
+  dds::Participant p(domain, "robot");
+  const double dt = robot.info().control_period;
+  dds::Reader<msg::JointCommandPubSubType> commands(p, dds::kTopicCommand, dds::stream_reader_qos(0.1, 1.0));
+  dds::Writer<msg::RobotStatePubSubType> state_out(p, dds::kTopicState,
+                                                   dds::stream_writer_qos(2.0 / o.state_rate, 1.0));
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::fprintf(stderr, "ulna node robot: domain %d, %zu joints, key %s, hold after %.0f ms without a command%s\n",
+               domain, n, o.key.c_str(), o.stale * 1e3, o.duration > 0 ? "" : " (Ctrl-C stops)");
+
+  msg::JointCommand cmd;
+  msg::RobotState st;
+  std::uint64_t malformed = 0, holds = 0, state_seq = 0;
+  bool holding = true;  // until the first accepted command: hold the ready pose
+  double last_accept_t = -1e9;
+  const long state_every = std::max(1L, std::lround(1.0 / (o.state_rate * dt)));
+  const auto t0 = Clock::now();
+  for (long k = 0; !g_stop && (o.duration <= 0 || robot.time() < o.duration); ++k) {
+    while (commands.take_latest(cmd)) {  // one per pass; loop drains any that queued
+      if (cmd.q().size() != n || cmd.kp().size() > n) {
+        ++malformed;
+        continue;
+      }
+      dds::HmacTag tag;
+      std::copy(cmd.hmac().begin(), cmd.hmac().end(), tag.begin());
+      const dds::CommandView v{cmd.seq(), cmd.t_s(), cmd.stamp_ns(), cmd.q().data(),
+                               static_cast<std::uint32_t>(cmd.q().size()), cmd.kp().data(),
+                               static_cast<std::uint32_t>(cmd.kp().size())};
+      if (gate.verify(v, tag) != dds::Verdict::kAccepted) continue;
+      bool finite = true;
+      for (double q : cmd.q()) finite = finite && std::isfinite(q);
+      if (!finite) {
+        ++malformed;
+        continue;
+      }
+      target.assign(cmd.q().begin(), cmd.q().end());
+      robot.command_positions(target);
+      last_accept_t = robot.time();
+      holding = false;
+    }
+    if (!holding && robot.time() - last_accept_t > o.stale) {  // commands stopped: hold here
+      const auto q = robot.joint_positions();
+      target.assign(q.begin(), q.end());
+      robot.command_positions(target);
+      holding = true;
+      ++holds;
+    }
+    robot.step();
+    if (k % state_every == 0) {
+      st.seq(++state_seq);
+      st.t_s(robot.time());
+      const auto q = robot.joint_positions(), qd = robot.joint_velocities(), f = robot.touch();
+      st.q().assign(q.begin(), q.end());
+      st.qd().assign(qd.begin(), qd.end());
+      st.touch().assign(f.begin(), f.begin() + std::min<std::size_t>(f.size(), 16));
+      state_out.write(st);
+    }
+    std::this_thread::sleep_until(t0 + std::chrono::duration<double>((k + 1) * dt));
+  }
+  const json out{{"node", "robot"},
+                 {"duration_s", robot.time()},
+                 {"commands",
+                  {{"accepted", gate.accepted()},
+                   {"rejected_unsigned", gate.unsigned_count()},
+                   {"rejected_bad_signature", gate.bad_signature()},
+                   {"rejected_replayed", gate.replayed()},
+                   {"rejected_malformed", malformed},
+                   {"last_seq", gate.last_seq()}}},
+                 {"holds", holds},
+                 {"state_published", state_seq},
+                 {"self_contact", robot.self_contact_count()}};
+  std::cout << out.dump() << std::endl;
+  std::fprintf(stderr, "ulna node robot: %.2f s; commands accepted %llu, rejected unsigned %llu, bad signature %llu, "
+               "replayed %llu, malformed %llu; holds %llu\n",
+               robot.time(), static_cast<unsigned long long>(gate.accepted()),
+               static_cast<unsigned long long>(gate.unsigned_count()),
+               static_cast<unsigned long long>(gate.bad_signature()), static_cast<unsigned long long>(gate.replayed()),
+               static_cast<unsigned long long>(malformed), static_cast<unsigned long long>(holds));
+  return 0;
+}
+
+}  // namespace
+
+void register_node(CLI::App& app) {
+  auto* node = app.add_subcommand("node", "run one part of ulna as a Fast DDS node (docs/distributed.md)");
+  node->require_subcommand(1);
+
+  static std::string key_out;
+  auto* kg = node->add_subcommand("keygen", "write a fresh shared command key (32 random bytes, hex, mode 0600)");
+  kg->add_option("file", key_out, "key file to write")->required();
+  kg->callback([] {
+    dds::generate_key(key_out);
+    std::fprintf(stderr, "ulna node keygen: wrote %s\n", key_out.c_str());
+  });
+
+  static RobotNodeOptions ro;
+  auto* r = node->add_subcommand("robot", "the simulated robot: signed commands in, robot state out");
+  r->add_option("--key", ro.key, "shared command key file (ulna node keygen)")->required()->check(CLI::ExistingFile);
+  r->add_option("--model", ro.model, "MJCF scene (default: the bundled scene)");
+  r->add_option("--duration", ro.duration, "simulated seconds, paced in real time; 0 = until Ctrl-C")
+      ->check(CLI::NonNegativeNumber);
+  r->add_option("--stale", ro.stale, "hold the measured position after this long without an accepted command [s]")
+      ->check(CLI::PositiveNumber);
+  r->add_option("--domain", ro.domain, "DDS domain id (default $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  r->callback([] { exit_code() = run_robot_node(ro); });
+}
+
+}  // namespace ulna::cli

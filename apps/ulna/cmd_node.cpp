@@ -1,11 +1,13 @@
-// ulna node — processes on Fast DDS. Built so far: `node keygen` (the shared command key)
-// and `node robot` (the simulated robot behind a command gate). See docs/distributed.md.
+// ulna node — processes on Fast DDS. Built so far: `node keygen` (the shared command key),
+// `node robot` (the simulated robot behind a command gate) and `node geometry` (the
+// geometric simulator answering robot states). See docs/distributed.md.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -14,7 +16,10 @@
 #include "dds/command_auth.hpp"
 #include "dds/endpoint.hpp"
 #include "dds/topics.hpp"
+#include "ulna/geometry/geometry_sim.hpp"
 #include "ulna/robot_poses.hpp"
+#include "ulna/sim/geometry_from_mujoco.hpp"
+#include "ulna/sim/mujoco_model.hpp"
 #include "ulna/sim/sim_robot.hpp"
 #include "ulna_msgsPubSubTypes.h"
 
@@ -131,6 +136,90 @@ int run_robot_node(const RobotNodeOptions& o) {
   return 0;
 }
 
+struct GeometryNodeOptions {
+  std::string model;
+  double duration = 0.0;  // [s] wall; 0 = until SIGINT/SIGTERM
+  double stop = 0.01;     // [m] interference below this distance (the controller's d_stop)
+  int domain = -1;
+};
+
+// The geometric simulator as a node: for every robot state it poses the geometric model,
+// checks interference between the arms and hands and computes both arms' mass properties,
+// and publishes one GeometryResult carrying the state's sequence number.
+int run_geometry_node(const GeometryNodeOptions& o) {
+  namespace geo = ulna::geometry;
+  const std::string path = o.model.empty() ? sim::default_model_path() : o.model;
+  const sim::ModelPtr mj = sim::load_model(path);
+  const geo::GeometryModel model = sim::geometry_model_from_mujoco(mj.get());
+  const std::vector<double> qpos0 = sim::default_configuration(mj.get());
+  sim::SimRobotOptions ro;
+  ro.model_path = path;
+  const sim::SimRobot robot(ro);  // only for the robot's joint order
+  std::vector<int> robot_to_config;
+  for (const auto& j : robot.info().joints) {
+    const int gj = model.joint_index(j.name);
+    if (gj < 0) throw std::runtime_error("geometry node: robot joint " + j.name + " not in the geometric model");
+    robot_to_config.push_back(model.joints[gj].qpos);
+  }
+  geo::GeometryData data = geo::make_data(model);
+  geo::InterferenceOptions opt;
+
+  const int domain = o.domain >= 0 ? o.domain : dds::default_domain();
+  dds::Participant p(domain, "geometry");
+  dds::Reader<msg::RobotStatePubSubType> states(p, dds::kTopicState, dds::stream_reader_qos(0.1, 1.0));
+  dds::Writer<msg::GeometryResultPubSubType> out(p, dds::kTopicGeometry, dds::stream_writer_qos(0.1, 1.0));
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::fprintf(stderr, "ulna node geometry: domain %d, %zu geoms, %zu pairs, interference below %.3f m%s\n", domain,
+               model.geoms.size(), model.pairs.size(), o.stop, o.duration > 0 ? "" : " (Ctrl-C stops)");
+
+  std::vector<double> q = qpos0;
+  msg::RobotState st;
+  msg::GeometryResult r;
+  std::uint64_t answered = 0, malformed = 0, interference = 0;
+  const auto t0 = Clock::now();
+  while (!g_stop && (o.duration <= 0 || Clock::now() - t0 < std::chrono::duration<double>(o.duration))) {
+    if (!states.wait(0.05) || !states.take_latest(st)) continue;
+    if (st.q().size() != robot_to_config.size()) {
+      ++malformed;
+      continue;
+    }
+    for (std::size_t i = 0; i < robot_to_config.size(); ++i) q[robot_to_config[i]] = st.q()[i];
+    geo::forward_kinematics(model, data, q);
+    geo::check_interference(model, data, opt);
+    double mass = 0.0;
+    Eigen::Vector3d com = Eigen::Vector3d::Zero();
+    r.arm_inertia().clear();
+    for (Side side : {Side::kRight, Side::kLeft}) {
+      const geo::ArmMassProperties mp = geo::arm_mass_properties(model, data, side);
+      mass += mp.mass;
+      com += mp.mass * mp.com;
+      for (int k = 0; k < mp.M.rows(); ++k) r.arm_inertia().push_back(mp.M(k, k));
+    }
+    double dmin = std::numeric_limits<double>::infinity();
+    for (double d : data.min_distance) dmin = std::min(dmin, d);
+    r.seq(st.seq());
+    r.t_s(st.t_s());
+    r.mass_kg(mass);
+    if (mass > 0) com /= mass;
+    r.com_m({com.x(), com.y(), com.z()});
+    r.min_distance_m(dmin);
+    r.interference(dmin < o.stop);
+    if (r.interference()) ++interference;
+    out.write(r);
+    ++answered;
+  }
+  const json report{{"node", "geometry"},
+                    {"answered", answered},
+                    {"malformed", malformed},
+                    {"interference", interference}};
+  std::cout << report.dump() << std::endl;
+  std::fprintf(stderr, "ulna node geometry: answered %llu states (%llu with interference), %llu malformed\n",
+               static_cast<unsigned long long>(answered), static_cast<unsigned long long>(interference),
+               static_cast<unsigned long long>(malformed));
+  return 0;
+}
+
 }  // namespace
 
 void register_node(CLI::App& app) {
@@ -155,6 +244,15 @@ void register_node(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   r->add_option("--domain", ro.domain, "DDS domain id (default $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
   r->callback([] { exit_code() = run_robot_node(ro); });
+
+  static GeometryNodeOptions go;
+  auto* g = node->add_subcommand("geometry", "the geometric simulator: robot states in, mass properties and interference out");
+  g->add_option("--model", go.model, "MJCF scene (default: the bundled scene)");
+  g->add_option("--duration", go.duration, "wall seconds; 0 = until Ctrl-C")->check(CLI::NonNegativeNumber);
+  g->add_option("--stop-distance", go.stop, "report interference below this distance [m] (the controller's d_stop)")
+      ->check(CLI::NonNegativeNumber);
+  g->add_option("--domain", go.domain, "DDS domain id (default $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  g->callback([] { exit_code() = run_geometry_node(go); });
 }
 
 }  // namespace ulna::cli

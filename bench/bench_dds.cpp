@@ -58,7 +58,7 @@ static int echo_node(int domain, const ud::CommandKey& key, int samples) {
 
 int main(int argc, char** argv) {
   const int samples = argc > 1 ? std::atoi(argv[1]) : 2000;
-  const int domain = 150 + static_cast<int>(::getpid() % 50);
+  const int domain = 140 + static_cast<int>(::getpid() % 20);  // away from the tests' domains
   ud::CommandKey key;
   key.bytes.assign(32, 0x5a);
   const pid_t child = ::fork();

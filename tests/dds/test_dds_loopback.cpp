@@ -21,7 +21,9 @@ using namespace std::chrono_literals;
 
 namespace {
 
-int test_domain() { return 100 + static_cast<int>(::getpid() % 100); }  // ctest may run tests in parallel
+// ctest runs tests in parallel: each DDS test binary has its own domain range (loopback
+// 100-139, bench 140-159, robot node 160-189, geometry node 190-229)
+int test_domain() { return 100 + static_cast<int>(::getpid() % 40); }
 
 template <class Pred>
 bool wait_for(Pred p, std::chrono::milliseconds timeout = 5000ms) {

@@ -26,7 +26,7 @@ namespace geo = ulna::geometry;
 using namespace std::chrono_literals;
 
 TEST(GeometryNode, AnswersRobotStatesLikeTheInProcessSimulator) {
-  const int domain = 230 - static_cast<int>(::getpid() % 20);
+  const int domain = 190 + static_cast<int>(::getpid() % 40);
   const std::string cmdline = std::string(ULNA_CLI) + " node geometry --duration 6 --domain " + std::to_string(domain) +
                               " 2>/dev/null";
   FILE* node = ::popen(cmdline.c_str(), "r");

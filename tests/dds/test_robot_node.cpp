@@ -43,7 +43,7 @@ void sign_into(const ud::CommandKey& key, ulna::msg::JointCommand& c) {
 }  // namespace
 
 TEST(RobotNode, RejectsAndCountsEveryBadCommandAndHoldsWhenCommandsStop) {
-  const int domain = 200 + static_cast<int>(::getpid() % 30);
+  const int domain = 160 + static_cast<int>(::getpid() % 30);
   const auto dir = std::filesystem::temp_directory_path();
   const auto key_file = dir / ("ulna_robot_node_" + std::to_string(::getpid()) + ".key");
   const auto wrong_file = dir / ("ulna_robot_node_wrong_" + std::to_string(::getpid()) + ".key");

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "dds/command_auth.hpp"
+#include "dds/convert.hpp"
 #include "dds/endpoint.hpp"
 #include "dds/topics.hpp"
 #include "ulna_msgsPubSubTypes.h"
@@ -45,9 +46,7 @@ static int echo_node(int domain, const ud::CommandKey& key, int samples) {
       last = t.seq();
       c.seq(t.seq());
       c.stamp_ns(t.stamp_ns());
-      const ud::CommandView v{c.seq(), c.t_s(), c.stamp_ns(), c.q().data(), 54, c.kp().data(), 54};
-      const ud::HmacTag tag = ud::sign(key, v);
-      std::copy(tag.begin(), tag.end(), c.hmac().begin());
+      ud::sign(key, c);
       out.write(c);
       if (static_cast<int>(last) >= samples) break;
     }

@@ -14,12 +14,12 @@
 
 #include "commands.hpp"
 #include "dds/command_auth.hpp"
+#include "dds/convert.hpp"
 #include "dds/endpoint.hpp"
 #include "dds/topics.hpp"
 #include "ulna/geometry/geometry_sim.hpp"
 #include "ulna/robot_poses.hpp"
 #include "ulna/sim/geometry_from_mujoco.hpp"
-#include "ulna/sim/mujoco_model.hpp"
 #include "ulna/sim/sim_robot.hpp"
 #include "ulna_msgsPubSubTypes.h"
 
@@ -73,27 +73,20 @@ int run_robot_node(const RobotNodeOptions& o) {
   const long state_every = std::max(1L, std::lround(1.0 / (o.state_rate * dt)));
   const auto t0 = Clock::now();
   for (long k = 0; !g_stop && (o.duration <= 0 || robot.time() < o.duration); ++k) {
-    while (commands.take_latest(cmd)) {  // one per pass; loop drains any that queued
-      if (cmd.q().size() != n || cmd.kp().size() > n) {
+    if (commands.take_latest(cmd)) {  // keep-last-1: the newest command, if one came
+      const bool sized = cmd.q().size() == n && cmd.kp().size() <= n;
+      if (!sized) {
         ++malformed;
-        continue;
+      } else if (dds::verify(gate, cmd) == dds::Verdict::kAccepted) {
+        if (!std::all_of(cmd.q().begin(), cmd.q().end(), [](double q) { return std::isfinite(q); })) {
+          ++malformed;
+        } else {
+          target.assign(cmd.q().begin(), cmd.q().end());
+          robot.command_positions(target);
+          last_accept_t = robot.time();
+          holding = false;
+        }
       }
-      dds::HmacTag tag;
-      std::copy(cmd.hmac().begin(), cmd.hmac().end(), tag.begin());
-      const dds::CommandView v{cmd.seq(), cmd.t_s(), cmd.stamp_ns(), cmd.q().data(),
-                               static_cast<std::uint32_t>(cmd.q().size()), cmd.kp().data(),
-                               static_cast<std::uint32_t>(cmd.kp().size())};
-      if (gate.verify(v, tag) != dds::Verdict::kAccepted) continue;
-      bool finite = true;
-      for (double q : cmd.q()) finite = finite && std::isfinite(q);
-      if (!finite) {
-        ++malformed;
-        continue;
-      }
-      target.assign(cmd.q().begin(), cmd.q().end());
-      robot.command_positions(target);
-      last_accept_t = robot.time();
-      holding = false;
     }
     if (!holding && robot.time() - last_accept_t > o.stale) {  // commands stopped: hold here
       const auto q = robot.joint_positions();
@@ -148,19 +141,11 @@ struct GeometryNodeOptions {
 // and publishes one GeometryResult carrying the state's sequence number.
 int run_geometry_node(const GeometryNodeOptions& o) {
   namespace geo = ulna::geometry;
-  const std::string path = o.model.empty() ? sim::default_model_path() : o.model;
-  const sim::ModelPtr mj = sim::load_model(path);
-  const geo::GeometryModel model = sim::geometry_model_from_mujoco(mj.get());
-  const std::vector<double> qpos0 = sim::default_configuration(mj.get());
   sim::SimRobotOptions ro;
-  ro.model_path = path;
-  const sim::SimRobot robot(ro);  // only for the robot's joint order
-  std::vector<int> robot_to_config;
-  for (const auto& j : robot.info().joints) {
-    const int gj = model.joint_index(j.name);
-    if (gj < 0) throw std::runtime_error("geometry node: robot joint " + j.name + " not in the geometric model");
-    robot_to_config.push_back(model.joints[gj].qpos);
-  }
+  ro.model_path = o.model;
+  const sim::SimRobot robot(ro);  // never stepped: its model, and its joints' order on the wire
+  const geo::GeometryModel model = sim::geometry_model_from_mujoco(robot.model());
+  const std::vector<int> robot_to_config = model.config_indices(robot.info().joints);
   geo::GeometryData data = geo::make_data(model);
   geo::InterferenceOptions opt;
 
@@ -173,7 +158,7 @@ int run_geometry_node(const GeometryNodeOptions& o) {
   std::fprintf(stderr, "ulna node geometry: domain %d, %zu geoms, %zu pairs, interference below %.3f m%s\n", domain,
                model.geoms.size(), model.pairs.size(), o.stop, o.duration > 0 ? "" : " (Ctrl-C stops)");
 
-  std::vector<double> q = qpos0;
+  std::vector<double> q = sim::default_configuration(robot.model());  // robot joints overwritten per state
   msg::RobotState st;
   msg::GeometryResult r;
   std::uint64_t answered = 0, malformed = 0, interference = 0;

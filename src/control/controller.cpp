@@ -59,12 +59,7 @@ ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& g
     for (int f = 0; f < hand::kFingers; ++f) s.touch[side][f] = robot.touch_index(p + kFingerNames[f] + "_touch");
     s.touch[side][hand::kFingers] = robot.touch_index(p + "palm_touch");
   }
-  s.robot_to_config.resize(robot.joints.size());
-  for (std::size_t i = 0; i < robot.joints.size(); ++i) {
-    const int gj = geometry.joint_index(robot.joints[i].name);
-    if (gj < 0) throw std::invalid_argument("the geometric model has no joint \"" + robot.joints[i].name + "\"");
-    s.robot_to_config[i] = geometry.joints[gj].qpos;
-  }
+  s.robot_to_config = geometry.config_indices(robot.joints);
   return s;
 }
 

@@ -2,6 +2,8 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
+
 namespace ulna::dds {
 
 msg::Pose to_msg(const Pose& X) {
@@ -58,6 +60,27 @@ GloveSample from_msg(const msg::GloveSample& m) {
   s.wrist_yaw = m.wrist_yaw();
   for (int i = 0; i < kHandJoints; ++i) s.hand[i] = m.hand()[i];
   return s;
+}
+
+CommandView command_view(const msg::JointCommand& m) {
+  return {m.seq(),
+          m.t_s(),
+          m.stamp_ns(),
+          m.q().data(),
+          static_cast<std::uint32_t>(m.q().size()),
+          m.kp().data(),
+          static_cast<std::uint32_t>(m.kp().size())};
+}
+
+void sign(const CommandKey& key, msg::JointCommand& m) {
+  const HmacTag tag = sign(key, command_view(m));
+  std::copy(tag.begin(), tag.end(), m.hmac().begin());
+}
+
+Verdict verify(CommandVerifier& gate, const msg::JointCommand& m) {
+  HmacTag tag;
+  std::copy(m.hmac().begin(), m.hmac().end(), tag.begin());
+  return gate.verify(command_view(m), tag);
 }
 
 }  // namespace ulna::dds

@@ -114,6 +114,12 @@ int GeometryModel::joint_index(std::string_view name) const noexcept {
   return -1;
 }
 
+int GeometryModel::config_index(std::string_view joint_name) const {
+  const int j = joint_index(joint_name);
+  if (j < 0) throw std::invalid_argument("the geometric model has no joint \"" + std::string(joint_name) + "\"");
+  return joints[j].qpos;
+}
+
 void GeometryModel::finalize() {
   const int nb = static_cast<int>(bodies.size());
   for (int b = 0; b < nb; ++b) {

@@ -172,8 +172,7 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
   min_dist.fill(std::numeric_limits<double>::infinity());
   geometry::GeometryData geo_actual = geometry::make_data(geo);
   std::vector<double> config = sim::default_configuration(m);
-  std::vector<int> robot_to_config(n);
-  for (std::size_t i = 0; i < n; ++i) robot_to_config[i] = geo.joints[geo.joint_index(robot.info().joints[i].name)].qpos;
+  const std::vector<int> robot_to_config = geo.config_indices(robot.info().joints);
   std::array<Eigen::Vector3d, 2> operator_wrist;
   std::array<bool, 2> have_wrist = {false, false};
   const std::array<int, 2> wrist_site = {sim::require_id(m, mjOBJ_SITE, "right_tracker"),

@@ -12,28 +12,20 @@
 #include <Eigen/Geometry>
 
 #include "dds/convert.hpp"
+#include "dds/wait_for.hpp"
 #include "dds/endpoint.hpp"
 #include "dds/topics.hpp"
 #include "ulna_msgsPubSubTypes.h"
 
 namespace ud = ulna::dds;
 using namespace std::chrono_literals;
+using ulna::test::wait_for;
 
 namespace {
 
 // ctest runs tests in parallel: each DDS test binary has its own domain range (loopback
 // 100-139, bench 140-159, robot node 160-189, geometry node 190-229)
 int test_domain() { return 100 + static_cast<int>(::getpid() % 40); }
-
-template <class Pred>
-bool wait_for(Pred p, std::chrono::milliseconds timeout = 5000ms) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (p()) return true;
-    std::this_thread::sleep_for(2ms);
-  }
-  return p();
-}
 
 }  // namespace
 

@@ -13,17 +13,18 @@
 #include <nlohmann/json.hpp>
 
 #include "dds/endpoint.hpp"
+#include "dds/wait_for.hpp"
 #include "dds/topics.hpp"
 #include "ulna/geometry/geometry_sim.hpp"
 #include "ulna/robot_poses.hpp"
 #include "ulna/sim/geometry_from_mujoco.hpp"
-#include "ulna/sim/mujoco_model.hpp"
 #include "ulna/sim/sim_robot.hpp"
 #include "ulna_msgsPubSubTypes.h"
 
 namespace ud = ulna::dds;
 namespace geo = ulna::geometry;
 using namespace std::chrono_literals;
+using ulna::test::wait_for;
 
 TEST(GeometryNode, AnswersRobotStatesLikeTheInProcessSimulator) {
   const int domain = 190 + static_cast<int>(::getpid() % 40);
@@ -34,8 +35,8 @@ TEST(GeometryNode, AnswersRobotStatesLikeTheInProcessSimulator) {
 
   // the in-process reference
   const ulna::sim::SimRobot robot;
-  const auto mj = ulna::sim::load_model(ulna::sim::default_model_path());
-  const geo::GeometryModel model = ulna::sim::geometry_model_from_mujoco(mj.get());
+  const geo::GeometryModel model = ulna::sim::geometry_model_from_mujoco(robot.model());
+  const std::vector<int> robot_to_config = model.config_indices(robot.info().joints);
   geo::GeometryData data = geo::make_data(model);
   const std::size_t n = robot.info().joints.size();
 
@@ -43,10 +44,8 @@ TEST(GeometryNode, AnswersRobotStatesLikeTheInProcessSimulator) {
     ud::Participant p(domain, "robot");
     ud::Writer<ulna::msg::RobotStatePubSubType> w(p, ud::kTopicState, ud::stream_writer_qos(0.1, 1.0));
     ud::Reader<ulna::msg::GeometryResultPubSubType> r(p, ud::kTopicGeometry, ud::stream_reader_qos(0.1, 1.0));
-    const auto up_by = std::chrono::steady_clock::now() + 20s;
-    while (!(w.matched() == 1 && r.matched_writers() == 1) && std::chrono::steady_clock::now() < up_by)
-      std::this_thread::sleep_for(5ms);
-    ASSERT_TRUE(w.matched() == 1 && r.matched_writers() == 1) << "the geometry node did not come up";
+    ASSERT_TRUE(wait_for([&] { return w.matched() == 1 && r.matched_writers() == 1; }, 20000ms))
+        << "the geometry node did not come up";
     std::this_thread::sleep_for(100ms);
 
     std::mt19937_64 rng(99);
@@ -79,8 +78,8 @@ TEST(GeometryNode, AnswersRobotStatesLikeTheInProcessSimulator) {
       ASSERT_TRUE(got) << "no answer to state " << seq;
       rtt_us.push_back(1e-3 * std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - sent).count());
 
-      std::vector<double> config = ulna::sim::default_configuration(mj.get());
-      for (std::size_t i = 0; i < n; ++i) config[model.joints[model.joint_index(robot.info().joints[i].name)].qpos] = q[i];
+      std::vector<double> config = ulna::sim::default_configuration(robot.model());
+      for (std::size_t i = 0; i < n; ++i) config[robot_to_config[i]] = q[i];
       geo::forward_kinematics(model, data, config);
       geo::check_interference(model, data, {});
       double mass = 0.0, dmin = 1e9;

@@ -14,33 +14,15 @@
 #include <nlohmann/json.hpp>
 
 #include "dds/command_auth.hpp"
+#include "dds/convert.hpp"
+#include "dds/wait_for.hpp"
 #include "dds/endpoint.hpp"
 #include "dds/topics.hpp"
 #include "ulna_msgsPubSubTypes.h"
 
 namespace ud = ulna::dds;
 using namespace std::chrono_literals;
-
-namespace {
-
-template <class Pred>
-bool wait_for(Pred p, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (p()) return true;
-    std::this_thread::sleep_for(2ms);
-  }
-  return p();
-}
-
-void sign_into(const ud::CommandKey& key, ulna::msg::JointCommand& c) {
-  const ud::CommandView v{c.seq(), c.t_s(), c.stamp_ns(), c.q().data(), static_cast<std::uint32_t>(c.q().size()),
-                          c.kp().data(), static_cast<std::uint32_t>(c.kp().size())};
-  const ud::HmacTag tag = ud::sign(key, v);
-  std::copy(tag.begin(), tag.end(), c.hmac().begin());
-}
-
-}  // namespace
+using ulna::test::wait_for;
 
 TEST(RobotNode, RejectsAndCountsEveryBadCommandAndHoldsWhenCommandsStop) {
   const int domain = 160 + static_cast<int>(::getpid() % 30);
@@ -87,12 +69,12 @@ TEST(RobotNode, RejectsAndCountsEveryBadCommandAndHoldsWhenCommandsStop) {
     }
     for (int i = 0; i < 4; ++i, ++expect_bad) {
       c.seq(++seq);
-      sign_into(wrong, c);
+      ud::sign(wrong, c);
       send(c);
     }
     for (int i = 0; i < 3; ++i, ++expect_bad) {
       c.seq(++seq);
-      sign_into(key, c);
+      ud::sign(key, c);
       c.q()[kJoint] += 0.5;  // a man in the middle moves the target
       send(c);
       c.q()[kJoint] -= 0.5;
@@ -105,7 +87,7 @@ TEST(RobotNode, RejectsAndCountsEveryBadCommandAndHoldsWhenCommandsStop) {
     ulna::msg::JointCommand early;
     for (int i = 0; i < 30; ++i, ++expect_ok) {
       c.seq(++seq);
-      sign_into(key, c);
+      ud::sign(key, c);
       if (i == 5) early = c;
       send(c);
       if (i == 15) {
@@ -118,7 +100,7 @@ TEST(RobotNode, RejectsAndCountsEveryBadCommandAndHoldsWhenCommandsStop) {
       ulna::msg::JointCommand bad = c;
       bad.q().resize(10);
       bad.seq(++seq);
-      sign_into(key, bad);
+      ud::sign(key, bad);
       send(bad);
       ++expect_malformed;
     }

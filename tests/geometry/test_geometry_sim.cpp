@@ -39,7 +39,7 @@ class GeometrySimTest : public ::testing::Test {
   std::vector<double> named(std::initializer_list<std::pair<const char*, double>> both_arms) const {
     std::vector<double> q = sim::default_configuration(mj.get());
     for (const auto& [suffix, v] : both_arms) {
-      for (const char* side : {"right_", "left_"}) q[model.joints[model.joint_index(std::string(side) + suffix)].qpos] = v;
+      for (const char* side : {"right_", "left_"}) q[model.config_index(std::string(side) + suffix)] = v;
     }
     return q;
   }
@@ -175,7 +175,7 @@ TEST_F(GeometrySimTest, MassPropertiesEqualKdlChainDynParam) {
   std::mt19937_64 rng(5);
   for (int n = 0; n < 200; ++n) {
     auto q = random_configuration(rng);
-    for (const char* yaw : {"right_wrist_yaw", "left_wrist_yaw"}) q[model.joints[model.joint_index(yaw)].qpos] = 0.0;
+    for (const char* yaw : {"right_wrist_yaw", "left_wrist_yaw"}) q[model.config_index(yaw)] = 0.0;
     forward_kinematics(model, data, q);
     for (Side side : {Side::kRight, Side::kLeft}) {
       auto kdl = peers::KdlArmDynamics::from_geometry(model, data, side);

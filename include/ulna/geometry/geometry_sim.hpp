@@ -90,6 +90,15 @@ struct GeometryModel {
 
   int geom_index(std::string_view name) const noexcept;
   int joint_index(std::string_view name) const noexcept;
+  /// For each named joint (e.g. a robot's joints in command order), its index into the
+  /// configuration vector. Throws std::invalid_argument naming a joint the model lacks.
+  template <class Joints>  // a range of objects with a std::string `name`
+  std::vector<int> config_indices(const Joints& named) const {
+    std::vector<int> out;
+    for (const auto& j : named) out.push_back(config_index(j.name));
+    return out;
+  }
+  int config_index(std::string_view joint_name) const;
 };
 
 /// Mass properties of one arm: the subtree from the shoulder (arm plus the hand it carries).

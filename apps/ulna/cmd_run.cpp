@@ -6,6 +6,7 @@
 
 #include "bench_util.hpp"
 #include "commands.hpp"
+#include "io/pose_json.hpp"
 #include "io/session_json.hpp"
 #include "teleop/report_html.hpp"
 #include "teleop/teleop.hpp"
@@ -215,10 +216,7 @@ void register_run(CLI::App& app) {
   rep->add_option("report", rep_in, "a report from ulna run --report")->required();
   rep->add_option("--html", rep_html, "the page to write")->required();
   rep->callback([] {
-    std::ifstream f(rep_in);
-    if (!f) throw std::runtime_error("cannot open " + rep_in);
-    const nlohmann::json r = nlohmann::json::parse(f, nullptr, false);
-    if (r.is_discarded()) throw std::runtime_error(rep_in + " is not valid JSON");
+    const nlohmann::json r = io::read_json_file(rep_in, "report");
     std::ofstream o(rep_html);
     if (!o) throw std::runtime_error("cannot write " + rep_html);
     o << teleop::report_html(r);

@@ -1,6 +1,6 @@
 #include "io/glove_json.hpp"
+#include "io/pose_json.hpp"
 
-#include <fstream>
 #include <limits>
 #include <stdexcept>
 
@@ -101,11 +101,7 @@ GloveConfig glove_config_from_json(const json& j) {
 }
 
 GloveConfig read_glove_config(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error("cannot open glove configuration " + path);
-  const json j = json::parse(f, nullptr, false);
-  if (j.is_discarded()) throw std::runtime_error(path + " is not valid JSON");
-  return glove_config_from_json(j);
+  return glove_config_from_json(read_json_file(path, "glove configuration"));
 }
 
 }  // namespace ulna::io

@@ -1,6 +1,6 @@
 #include "io/operator_json.hpp"
+#include "io/pose_json.hpp"
 
-#include <fstream>
 #include <stdexcept>
 
 namespace ulna::io {
@@ -46,11 +46,7 @@ op::OperatorModel operator_from_json(const json& j) {
 }
 
 op::OperatorModel read_operator(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error("cannot open operator calibration " + path);
-  const json j = json::parse(f, nullptr, false);
-  if (j.is_discarded()) throw std::runtime_error(path + " is not valid JSON");
-  return operator_from_json(j);
+  return operator_from_json(read_json_file(path, "operator calibration"));
 }
 
 }  // namespace ulna::io

@@ -1,6 +1,8 @@
 #include "io/pose_json.hpp"
 
 #include <cmath>
+#include <fstream>
+#include <stdexcept>
 
 namespace ulna::io {
 
@@ -82,6 +84,14 @@ std::optional<Side> parse_side(const std::string& s) {
   if (s == "right") return Side::kRight;
   if (s == "left") return Side::kLeft;
   return std::nullopt;
+}
+
+nlohmann::json read_json_file(const std::string& path, const std::string& what) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error("cannot open " + what + " " + path);
+  nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
+  if (j.is_discarded()) throw std::runtime_error(path + " is not valid JSON");
+  return j;
 }
 
 }  // namespace ulna::io

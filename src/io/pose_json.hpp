@@ -34,4 +34,8 @@ nlohmann::json to_json(const Eigen::Matrix3d& R);  ///< row-major [[r00, r01, r0
 /// Parses a side name ("right" / "left").
 std::optional<Side> parse_side(const std::string& s);
 
+/// Reads a whole JSON file. Throws std::runtime_error "cannot open {what} {path}" or
+/// "{path} is not valid JSON".
+nlohmann::json read_json_file(const std::string& path, const std::string& what);
+
 }  // namespace ulna::io

@@ -88,7 +88,7 @@ if(mujoco_FOUND AND TARGET OpenGL::EGL)
     ULNA_SOURCE_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models"
     ULNA_INSTALLED_MODEL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/ulna/models")
   set(ULNA_HAVE_SIM ON)
-  add_library(ulna_teleop STATIC src/teleop/teleop.cpp src/teleop/report_html.cpp)
+  add_library(ulna_teleop STATIC src/teleop/teleop.cpp src/teleop/run_metrics.cpp src/teleop/report_html.cpp)
   target_link_libraries(ulna_teleop PUBLIC ulna_sim ulna_io)
   target_compile_options(ulna_teleop PRIVATE -Wall -Wextra)
   install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ulna/models)

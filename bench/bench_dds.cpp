@@ -37,7 +37,8 @@ static int echo_node(int domain, const ud::CommandKey& key, int samples) {
   ulna::msg::TrackerSample t;
   ulna::msg::JointCommand c;
   c.q().assign(54, 0.1);
-  c.kp().assign(54, 80.0);
+  c.mode(1);
+  c.tau().assign(54, 0.5);
   std::uint64_t last = 0;
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (std::chrono::steady_clock::now() < end) {

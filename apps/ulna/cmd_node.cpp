@@ -35,24 +35,31 @@ void on_signal(int) { g_stop = 1; }
 struct RobotNodeOptions {
   std::string key;
   std::string model;
-  double duration = 0.0;   // [s] simulated; 0 = until SIGINT/SIGTERM
-  double stale = 0.05;     // [s] without an accepted command -> hold
-  double state_rate = 100; // [Hz]
+  double duration = 0.0;         // [s] simulated; 0 = until SIGINT/SIGTERM
+  double stale = 0.05;           // [s] without an accepted position command -> hold
+  double torque_timeout = 0.01;  // [s] without an accepted torque command -> hold
+  double state_rate = 1000;      // [Hz]
+  std::string start_pose = "ready";
   int domain = -1;
 };
 
 // The robot node: accepts joint commands only when signed with the shared key and newer
-// than the last accepted one; holds the measured position when commands go stale; publishes
-// the robot state. The simulated robot is paced in real time.
+// than the last accepted one; applies torque commands (mode 1) or position targets for its
+// own servo (mode 0); holds the measured position when commands stop (a torque computed
+// from an old state must not act for long: 10 ms by default); publishes the robot state
+// after every step. The simulated robot is paced in real time.
 int run_robot_node(const RobotNodeOptions& o) {
   dds::CommandVerifier gate(dds::load_key(o.key));
   sim::SimRobotOptions ro;
   ro.model_path = o.model;
   sim::SimRobot robot(ro);
+  const mjModel* m = robot.model();
   const std::size_t n = robot.info().joints.size();
-  std::vector<double> target = named_pose(robot.info(), "ready");
+  std::vector<double> target = named_pose(robot.info(), o.start_pose);
+  if (target.empty()) throw std::invalid_argument("unknown start pose " + o.start_pose);
   robot.set_joint_positions(target);
   robot.command_positions(target);
+  const int table_body = mj_name2id(m, mjOBJ_BODY, "table");
 
   const int domain = o.domain >= 0 ? o.domain : dds::default_domain();
   dds::Participant p(domain, "robot");
@@ -62,40 +69,54 @@ int run_robot_node(const RobotNodeOptions& o) {
                                                    dds::stream_writer_qos(2.0 / o.state_rate, 1.0));
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  std::fprintf(stderr, "ulna node robot: domain %d, %zu joints, key %s, hold after %.0f ms without a command%s\n",
-               domain, n, o.key.c_str(), o.stale * 1e3, o.duration > 0 ? "" : " (Ctrl-C stops)");
+  std::fprintf(stderr, "ulna node robot: domain %d, %zu joints, key %s, state at %.0f Hz, hold after %.0f ms "
+               "without a torque command (%.0f ms position)%s\n",
+               domain, n, o.key.c_str(), o.state_rate, o.torque_timeout * 1e3, o.stale * 1e3,
+               o.duration > 0 ? "" : " (Ctrl-C stops)");
 
   msg::JointCommand cmd;
   msg::RobotState st;
-  std::uint64_t malformed = 0, holds = 0, state_seq = 0;
-  bool holding = true;  // until the first accepted command: hold the ready pose
+  std::uint64_t malformed = 0, holds = 0, state_seq = 0, torque_steps = 0, late = 0;
+  std::uint64_t self_steps = 0, table_steps = 0;
+  bool holding = true, torque_mode = false;  // until the first accepted command: hold the start pose
   double last_accept_t = -1e9;
   const long state_every = std::max(1L, std::lround(1.0 / (o.state_rate * dt)));
+  auto finite = [](const auto& v) { return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); }); };
   const auto t0 = Clock::now();
   for (long k = 0; !g_stop && (o.duration <= 0 || robot.time() < o.duration); ++k) {
     if (commands.take_latest(cmd)) {  // keep-last-1: the newest command, if one came
-      const bool sized = cmd.q().size() == n && cmd.kp().size() <= n;
+      const bool torque = cmd.mode() == 1;
+      const bool sized = cmd.mode() <= 1 && cmd.q().size() == n && cmd.tau().size() == (torque ? n : 0);
       if (!sized) {
         ++malformed;
       } else if (dds::verify(gate, cmd) == dds::Verdict::kAccepted) {
-        if (!std::all_of(cmd.q().begin(), cmd.q().end(), [](double q) { return std::isfinite(q); })) {
+        if (!finite(cmd.q()) || !finite(cmd.tau())) {
           ++malformed;
         } else {
-          target.assign(cmd.q().begin(), cmd.q().end());
-          robot.command_positions(target);
+          if (torque) {
+            robot.command_torques(cmd.tau());
+            if (cmd.state_seq() != state_seq) ++late;  // computed from an older state than the newest
+          } else {
+            target.assign(cmd.q().begin(), cmd.q().end());
+            robot.command_positions(target);
+          }
+          torque_mode = torque;
           last_accept_t = robot.time();
           holding = false;
         }
       }
     }
-    if (!holding && robot.time() - last_accept_t > o.stale) {  // commands stopped: hold here
-      const auto q = robot.joint_positions();
+    if (!holding && robot.time() - last_accept_t > (torque_mode ? o.torque_timeout : o.stale)) {
+      const auto q = robot.joint_positions();  // commands stopped: hold here
       target.assign(q.begin(), q.end());
       robot.command_positions(target);
       holding = true;
       ++holds;
     }
+    if (!holding && torque_mode) ++torque_steps;
     robot.step();
+    if (robot.self_contact_count() > 0) ++self_steps;
+    if (table_body >= 0 && robot.touches_body(table_body)) ++table_steps;
     if (k % state_every == 0) {
       st.seq(++state_seq);
       st.t_s(robot.time());
@@ -103,6 +124,8 @@ int run_robot_node(const RobotNodeOptions& o) {
       st.q().assign(q.begin(), q.end());
       st.qd().assign(qd.begin(), qd.end());
       st.touch().assign(f.begin(), f.begin() + std::min<std::size_t>(f.size(), 16));
+      st.self_contact_steps(self_steps);
+      st.table_contact_steps(table_steps);
       state_out.write(st);
     }
     std::this_thread::sleep_until(t0 + std::chrono::duration<double>((k + 1) * dt));
@@ -115,17 +138,21 @@ int run_robot_node(const RobotNodeOptions& o) {
                    {"rejected_bad_signature", gate.bad_signature()},
                    {"rejected_replayed", gate.replayed()},
                    {"rejected_malformed", malformed},
+                   {"late", late},
                    {"last_seq", gate.last_seq()}}},
                  {"holds", holds},
+                 {"torque_steps", torque_steps},
                  {"state_published", state_seq},
-                 {"self_contact", robot.self_contact_count()}};
+                 {"self_contact_steps", self_steps},
+                 {"table_contact_steps", table_steps}};
   std::cout << out.dump() << std::endl;
-  std::fprintf(stderr, "ulna node robot: %.2f s; commands accepted %llu, rejected unsigned %llu, bad signature %llu, "
-               "replayed %llu, malformed %llu; holds %llu\n",
-               robot.time(), static_cast<unsigned long long>(gate.accepted()),
+  std::fprintf(stderr, "ulna node robot: %.2f s; commands accepted %llu (%llu late), rejected unsigned %llu, bad "
+               "signature %llu, replayed %llu, malformed %llu; holds %llu; self-contact steps %llu\n",
+               robot.time(), static_cast<unsigned long long>(gate.accepted()), static_cast<unsigned long long>(late),
                static_cast<unsigned long long>(gate.unsigned_count()),
                static_cast<unsigned long long>(gate.bad_signature()), static_cast<unsigned long long>(gate.replayed()),
-               static_cast<unsigned long long>(malformed), static_cast<unsigned long long>(holds));
+               static_cast<unsigned long long>(malformed), static_cast<unsigned long long>(holds),
+               static_cast<unsigned long long>(self_steps));
   return 0;
 }
 
@@ -227,6 +254,10 @@ void register_node(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   r->add_option("--stale", ro.stale, "hold the measured position after this long without an accepted command [s]")
       ->check(CLI::PositiveNumber);
+  r->add_option("--torque-timeout", ro.torque_timeout, "hold the measured position after this long without an accepted torque command [s]")
+      ->check(CLI::PositiveNumber);
+  r->add_option("--state-rate", ro.state_rate, "robot state messages per second [Hz]")->check(CLI::Range(1.0, 1000.0));
+  r->add_option("--start-pose", ro.start_pose, "named pose the robot starts in");
   r->add_option("--domain", ro.domain, "DDS domain id (default $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
   r->callback([] { exit_code() = run_robot_node(ro); });
 

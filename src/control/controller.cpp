@@ -240,7 +240,7 @@ void Controller::step(double t, std::span<const double> q, std::span<const doubl
         }
         break;
       case SideMode::kSafeStop:
-        if (age <= config_.stale_hold) {
+        if (!interlock_ && age <= config_.stale_hold) {
           if (sd.t_resume_start < 0) sd.t_resume_start = t;
           if (t - sd.t_resume_start >= config_.resume_after) {
             sd.mode = SideMode::kTracking;
@@ -251,6 +251,7 @@ void Controller::step(double t, std::span<const double> q, std::span<const doubl
         }
         break;
     }
+    if (interlock_) sd.mode = SideMode::kSafeStop;  // a supervisor cannot vouch for the robot: stop
     if (sd.mode == SideMode::kHolding && before == SideMode::kTracking) ++counters_.stale_holds;
     if (sd.mode == SideMode::kSafeStop && before != SideMode::kSafeStop) ++counters_.safe_stops;
     // --- glove ---
@@ -333,13 +334,21 @@ void Controller::step(double t, std::span<const double> q, std::span<const doubl
         tvel_[J[k]] = 0.0;
       }
     }
+    if (interlock_) {  // the whole side, hand included, comes to rest where it is commanded
+      for (int k = 0; k < kSideJoints; ++k) {
+        target_[J[k]] = q_cmd_[J[k]];
+        tvel_[J[k]] = 0.0;
+      }
+    }
     for (int k = 0; k < kSideJoints; ++k) {
       const auto& ji = setup_.joint_info[J[k]];
       const double m = std::min(config_.limit_margin, 0.25 * (ji.upper - ji.lower));
       target_[J[k]] = std::clamp(target_[J[k]], ji.lower + m, ji.upper - m);
     }
     shape(s, ramp);
+    if (interlock_) brake(s);
   }
+  if (interlock_) ++counters_.interlock_cycles;
   if (config_.avoidance) avoid();
   torques(q, qd, tau);
   // force feedback from the fingertips, back to the operator's glove every cycle
@@ -365,6 +374,22 @@ void Controller::shape(int s, double ramp) noexcept {
     const double amax = arm ? config_.arm_max_acceleration : config_.hand_max_acceleration;
     shape_joint(target_[i], tvel_[i], q_cmd_[i], v_cmd_[i], a_cmd_[i], shaping_w_, std::max(vmax, 1e-6), amax,
                 config_.period);
+  }
+}
+
+void Controller::set_interlock(bool engaged) noexcept {
+  if (engaged && !interlock_) ++counters_.interlocks;
+  interlock_ = engaged;
+}
+
+void Controller::brake(int s) noexcept {
+  // the commanded velocity goes to zero at the interlock deceleration, from where it was
+  const double dv = config_.interlock_deceleration * config_.period;
+  for (int i : setup_.joints[s]) {
+    const double v = std::clamp(0.0, v_prev_[i] - dv, v_prev_[i] + dv);
+    q_cmd_[i] = q_prev_[i] + v * config_.period;
+    a_cmd_[i] = (v - v_prev_[i]) / config_.period;
+    v_cmd_[i] = v;
   }
 }
 

@@ -102,8 +102,10 @@ HmacTag sign(const CommandKey& key, const CommandView& cmd) {
   mac.add(cmd.seq);
   mac.add(cmd.t_s);
   mac.add(cmd.stamp_ns);
+  mac.add(cmd.mode);
+  mac.add(cmd.state_seq);
   mac.add(cmd.q, cmd.n_q);
-  mac.add(cmd.kp, cmd.n_kp);
+  mac.add(cmd.tau, cmd.n_tau);
   return mac.finish();
 }
 

@@ -15,16 +15,18 @@ namespace ulna::dds {
 using HmacTag = std::array<std::uint8_t, 32>;  // HMAC-SHA256 output, 32 bytes
 
 /// What a signed command covers. The byte layout (little-endian, in this order): seq (8),
-/// t_s (8), stamp_ns (8), n_q (4), q (8 n), n_kp (4), kp (8 n). Everything the robot acts
-/// on is covered, so a tag cannot be moved onto other targets.
+/// t_s (8), stamp_ns (8), mode (1), state_seq (8), n_q (4), q (8 n), n_tau (4), tau (8 n).
+/// Everything the robot acts on is covered, so a tag cannot be moved onto other targets.
 struct CommandView {
   std::uint64_t seq = 0;
   double t_s = 0.0;
   std::int64_t stamp_ns = 0;
+  std::uint8_t mode = 0;        ///< 0 position targets, 1 torques
+  std::uint64_t state_seq = 0;  ///< the robot state the torques were computed from
   const double* q = nullptr;
   std::uint32_t n_q = 0;
-  const double* kp = nullptr;
-  std::uint32_t n_kp = 0;
+  const double* tau = nullptr;
+  std::uint32_t n_tau = 0;
 };
 
 /// The shared key: 32 random bytes or more. Key files hold the key as hex (64+ hex digits,

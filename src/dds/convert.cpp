@@ -66,10 +66,12 @@ CommandView command_view(const msg::JointCommand& m) {
   return {m.seq(),
           m.t_s(),
           m.stamp_ns(),
+          m.mode(),
+          m.state_seq(),
           m.q().data(),
           static_cast<std::uint32_t>(m.q().size()),
-          m.kp().data(),
-          static_cast<std::uint32_t>(m.kp().size())};
+          m.tau().data(),
+          static_cast<std::uint32_t>(m.tau().size())};
 }
 
 void sign(const CommandKey& key, msg::JointCommand& m) {

@@ -1,6 +1,10 @@
 #include "dds/endpoint.hpp"
 
 #include <cstdlib>
+#include <memory>
+
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 namespace ulna::dds {
 
@@ -14,9 +18,28 @@ int default_domain() {
   return 0;
 }
 
+Transport default_transport() {
+  const char* t = std::getenv("ULNA_DDS_TRANSPORT");
+  if (t == nullptr || std::string(t).empty() || std::string(t) == "default") return Transport::kDefault;
+  if (std::string(t) == "udp") return Transport::kUdp;
+  if (std::string(t) == "shm") return Transport::kShm;
+  throw std::runtime_error(std::string("ULNA_DDS_TRANSPORT must be udp, shm or default, got '") + t + "'");
+}
+
 Participant::Participant(int domain, const std::string& node_name) : name_(node_name) {
   fd::DomainParticipantQos qos = fd::PARTICIPANT_QOS_DEFAULT;
   qos.name("ulna_" + node_name);
+  switch (default_transport()) {
+    case Transport::kDefault: break;
+    case Transport::kUdp:
+      qos.transport().use_builtin_transports = false;
+      qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+      break;
+    case Transport::kShm:
+      qos.transport().use_builtin_transports = false;
+      qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+      break;
+  }
   participant_ = fd::DomainParticipantFactory::get_instance()->create_participant(domain, qos);
   if (participant_ == nullptr)
     throw std::runtime_error("dds: cannot create participant on domain " + std::to_string(domain));

@@ -61,6 +61,13 @@ class Participant {
 /// The domain id nodes use unless told otherwise: $ULNA_DDS_DOMAIN, else 0.
 int default_domain();
 
+/// The transports a participant uses: $ULNA_DDS_TRANSPORT = "udp" (UDPv4 only: what
+/// crosses a network namespace or a real network; shared memory would bypass both),
+/// "shm" (shared memory only), unset or "default" (Fast DDS's built-ins: shared memory
+/// between processes of one host, UDPv4 otherwise). Throws on anything else.
+enum class Transport { kDefault, kUdp, kShm };
+Transport default_transport();
+
 template <class PubSubType>
 class Writer {
  public:
@@ -109,6 +116,21 @@ class Reader {
       received_.fetch_add(1, std::memory_order_relaxed);
     }
     return got;
+  }
+  /// Takes every sample waiting and calls fn(sample) on each valid one, oldest first (for
+  /// streams with several instances in one topic, e.g. both arms' trackers, and the
+  /// recorder); returns how many.
+  template <class Fn>
+  int take_each(Fn&& fn) {
+    int n = 0;
+    fd::SampleInfo info;
+    while (reader_->take_next_sample(&scratch_, &info) == ReturnCode_OK()) {
+      if (!info.valid_data) continue;
+      received_.fetch_add(1, std::memory_order_relaxed);
+      fn(static_cast<const Msg&>(scratch_));
+      ++n;
+    }
+    return n;
   }
   /// Blocks until a sample is waiting or `timeout_s` passed (nodes' receive threads, not
   /// the control cycle). True if a sample is waiting.

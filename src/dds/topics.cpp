@@ -38,9 +38,10 @@ fd::DataWriterQos stream_writer_qos(double period_s, double lease_s) {
   q.liveliness().announcement_period = duration(lease_s / 3.0);
   return q;
 }
-fd::DataReaderQos stream_reader_qos(double period_s, double lease_s) {
+fd::DataReaderQos stream_reader_qos(double period_s, double lease_s, int depth) {
   fd::DataReaderQos q = fd::DATAREADER_QOS_DEFAULT;
   stream(q, period_s, lease_s);
+  q.history().depth = depth;
   return q;
 }
 fd::DataWriterQos reliable_writer_qos(int depth) {

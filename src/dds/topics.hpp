@@ -20,7 +20,9 @@ inline constexpr const char* kTopicEvents = "rt/ulna/events";              // Ev
 /// `period_s` so a missing publisher is noticed by the DDS layer, automatic liveliness with
 /// a lease of `lease_s`.
 eprosima::fastdds::dds::DataWriterQos stream_writer_qos(double period_s, double lease_s);
-eprosima::fastdds::dds::DataReaderQos stream_reader_qos(double period_s, double lease_s);
+/// `depth` > 1 for a reader that takes several instances per wake-up (both arms on one
+/// topic) or must not drop samples that did arrive (the recorder).
+eprosima::fastdds::dds::DataReaderQos stream_reader_qos(double period_s, double lease_s, int depth = 1);
 
 /// Events and configuration: reliable, transient-local, keep last `depth`.
 eprosima::fastdds::dds::DataWriterQos reliable_writer_qos(int depth = 64);

@@ -130,6 +130,16 @@ void SimRobot::set_joint_positions(std::span<const double> q) {
   read_state();
 }
 
+bool SimRobot::touches_body(int body) const noexcept {
+  const mjModel* m = model_.get();
+  const mjData* d = data_.get();
+  for (int c = 0; c < d->ncon; ++c) {
+    const int b1 = m->geom_bodyid[d->contact[c].geom1], b2 = m->geom_bodyid[d->contact[c].geom2];
+    if ((b1 == body && robot_body_[b2]) || (b2 == body && robot_body_[b1])) return true;
+  }
+  return false;
+}
+
 int SimRobot::self_contact_count() const noexcept {
   const mjModel* m = model_.get();
   const mjData* d = data_.get();

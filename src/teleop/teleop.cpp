@@ -10,6 +10,7 @@
 #include "io/glove_json.hpp"
 #include "io/operator_json.hpp"
 #include "io/session_json.hpp"
+#include "teleop/run_metrics.hpp"
 #include "ulna/sim/offscreen_renderer.hpp"
 #ifdef ULNA_HAVE_VIEWER
 #include "viewer/viewer_server.hpp"
@@ -25,22 +26,6 @@ namespace {
 
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(std::round(q * static_cast<double>(v.size() - 1)))];
-}
-
-struct Rms {
-  double sum = 0;
-  long n = 0;
-  void add(double e) {
-    sum += e * e;
-    ++n;
-  }
-  double value() const { return n ? std::sqrt(sum / n) : 0.0; }
-};
 
 #ifdef ULNA_HAVE_VIEWER
 /// The model's visible geoms for the viewer: body, type, size, pose in the body, colour.
@@ -161,22 +146,9 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
   OperatorSlots slots;
   std::size_t next = 0;
   const long cycles = std::lround(duration / o.control.period);
-  std::vector<double> cycle_us;
-  cycle_us.reserve(static_cast<std::size_t>(cycles));
-  long self_contact_steps = 0, deadline_misses = 0, table_contact_steps = 0;
-  std::vector<char> robot_body(static_cast<std::size_t>(m->nbody));
-  for (int b = 0; b < m->nbody; ++b) robot_body[b] = sim::is_robot_body(m, b) ? 1 : 0;
+  long deadline_misses = 0;
+  RunMetrics metrics(geo, sim::default_configuration(m), robot.info(), arms);
   const int table_body = mj_name2id(m, mjOBJ_BODY, "table");
-  Rms joint_rms, joint_rms_free, wrist_rms, command_rms;
-  std::array<double, geometry::kCategories> min_dist;
-  min_dist.fill(std::numeric_limits<double>::infinity());
-  geometry::GeometryData geo_actual = geometry::make_data(geo);
-  std::vector<double> config = sim::default_configuration(m);
-  const std::vector<int> robot_to_config = geo.config_indices(robot.info().joints);
-  std::array<Eigen::Vector3d, 2> operator_wrist;
-  std::array<bool, 2> have_wrist = {false, false};
-  const std::array<int, 2> wrist_site = {sim::require_id(m, mjOBJ_SITE, "right_tracker"),
-                                         sim::require_id(m, mjOBJ_SITE, "left_tracker")};
   std::array<std::array<int, kArmDof>, 2> arm_index;
   for (int s = 0; s < 2; ++s) {
     for (int kj = 0; kj < kArmDof; ++kj) {
@@ -195,17 +167,6 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
     const int b = m->jnt_bodyid[j];
     objects.push_back({mj_id2name(m, mjOBJ_BODY, b), b, robot.data()->xpos[3 * b + 2]});
   }
-  std::array<std::array<double, hand::kFingers>, 2> feedback_max{};
-  // time series for plots (ulna report --html), every 20 cycles (50 Hz at 1 kHz)
-  json series{{"t", json::array()}, {"joint_error_rad", json::array()}, {"cycle_us", json::array()},
-              {"scale_right", json::array()}, {"scale_left", json::array()}};
-  for (int c = 0; c < geometry::kCategories; ++c) {
-    series[std::string("min_") + std::string(geometry::to_string(static_cast<geometry::Category>(c)))] = json::array();
-  }
-  double window_err2 = 0, window_cycle = 0, window_scale[2] = {1, 1};
-  long window_n = 0, window_err_n = 0;
-  std::array<double, geometry::kCategories> window_min;
-  window_min.fill(std::numeric_limits<double>::infinity());
 #ifdef ULNA_HAVE_VIEWER
   // --- the live viewer: state at ~30 Hz of simulated time, stereo JPEGs from a render thread
   std::unique_ptr<viewer::ViewerServer> server;
@@ -273,10 +234,7 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
       const OperatorEvent& e = session.events[next++];
       if (e.type == OperatorEvent::Type::kTracker) {
         slots.tracker[e.side].write(e.tracker);
-        if (e.tracker.X_ST.p.allFinite()) {
-          operator_wrist[e.side] = arm_models[e.side].p_BS_B + e.tracker.X_ST.p;
-          have_wrist[e.side] = true;
-        }
+        metrics.operator_sample(e.side, e.tracker);
       } else if (e.type == OperatorEvent::Type::kGlove) {
         slots.glove[e.side].write(e.glove);
       }
@@ -284,91 +242,27 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
     }
     const auto c0 = Clock::now();
     ctl.step(t, robot.joint_positions(), robot.joint_velocities(), robot.touch(), slots, tau);
-    cycle_us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - c0).count());
+    const double cycle_us = std::chrono::duration<double, std::micro>(Clock::now() - c0).count();
     robot.command_torques(tau);
     robot.step();
 
     // --- measurements (outside the cycle's timing) ---
-    if (robot.self_contact_count() > 0) ++self_contact_steps;
-    for (int c = 0; c < robot.data()->ncon; ++c) {  // the robot touching the table (not the objects)
-      const int g1 = robot.data()->contact[c].geom1, g2 = robot.data()->contact[c].geom2;
-      const bool r1 = robot_body[m->geom_bodyid[g1]], r2 = robot_body[m->geom_bodyid[g2]];
-      if (r1 != r2 && (m->geom_bodyid[r1 ? g2 : g1] == table_body)) {
-        ++table_contact_steps;
-        break;
-      }
-    }
     const auto q = robot.joint_positions();
-    for (std::size_t i = 0; i < n; ++i) config[robot_to_config[i]] = q[i];
-    geometry::forward_kinematics(geo, geo_actual, config);
-    geometry::check_interference(geo, geo_actual, geometry::InterferenceOptions{0.0});
-    for (int c = 0; c < geometry::kCategories; ++c) min_dist[c] = std::min(min_dist[c], geo_actual.min_distance[c]);
+    metrics.add({robot.time(), q, robot.self_contact_count() > 0, table_body >= 0 && robot.touches_body(table_body),
+                 cycle_us},
+                ctl);
+    const geometry::GeometryData& geo_actual = metrics.actual();
     const auto targets = ctl.targets();
-    const auto commands = ctl.commands();
-    for (int s = 0; s < 2; ++s) {
-      if (ctl.mode(s) != control::SideMode::kTracking) continue;
-      for (int kj = 0; kj < kArmDof; ++kj) {
-        const int i = arm_index[s][kj];
-        joint_rms.add(q[i] - targets[i]);
-        command_rms.add(q[i] - commands[i]);
-        if (ctl.avoidance_scale(0) >= 1.0 && ctl.avoidance_scale(1) >= 1.0) joint_rms_free.add(q[i] - targets[i]);
-      }
-      if (have_wrist[s]) {
-        const double* p = robot.data()->site_xpos + 3 * wrist_site[s];
-        wrist_rms.add((Eigen::Vector3d(p[0], p[1], p[2]) - operator_wrist[s]).norm());
-      }
-    }
     for (auto& obj : objects) {
       const double lift = robot.data()->xpos[3 * obj.body + 2] - obj.z0;
       obj.max_lift = std::max(obj.max_lift, lift);
-      bool touched = false;
-      for (int c = 0; c < robot.data()->ncon && !touched; ++c) {
-        const int b1 = m->geom_bodyid[robot.data()->contact[c].geom1], b2 = m->geom_bodyid[robot.data()->contact[c].geom2];
-        touched = (b1 == obj.body && robot_body[b2]) || (b2 == obj.body && robot_body[b1]);
-      }
-      if (lift > 0.02 && touched) obj.held_s += o.control.period;  // off the table, in the hand
-    }
-    for (int s = 0; s < 2; ++s) {
-      for (int f = 0; f < hand::kFingers; ++f) feedback_max[s][f] = std::max(feedback_max[s][f], ctl.feedback(s).force[f]);
+      if (lift > 0.02 && robot.touches_body(obj.body)) obj.held_s += o.control.period;  // off the table, in the hand
     }
     if (record.is_open() && k % 10 == 0) {  // force feedback sent back, logged at 100 Hz
       for (int s = 0; s < 2; ++s) {
         const auto& fb = ctl.feedback(s);
         record << json{{"t", robot.time()}, {"side", s == 0 ? "right" : "left"}, {"feedback", fb.force},
                        {"vibration", fb.vibration}}.dump() << '\n';
-      }
-    }
-    {
-      double e2 = 0;
-      int ne = 0;
-      for (int s = 0; s < 2; ++s) {
-        if (ctl.mode(s) != control::SideMode::kTracking) continue;
-        for (int kj = 0; kj < kArmDof; ++kj) {
-          const double e = q[arm_index[s][kj]] - targets[arm_index[s][kj]];
-          e2 += e * e;
-          ++ne;
-        }
-        window_scale[s] = std::min(window_scale[s], ctl.avoidance_scale(s));
-      }
-      window_err2 += e2;
-      window_err_n += ne;
-      window_cycle = std::max(window_cycle, cycle_us.back());
-      for (int c = 0; c < geometry::kCategories; ++c) window_min[c] = std::min(window_min[c], geo_actual.min_distance[c]);
-      if (++window_n == 20) {
-        series["t"].push_back(robot.time());
-        series["joint_error_rad"].push_back(window_err_n ? std::sqrt(window_err2 / window_err_n) : 0.0);
-        series["cycle_us"].push_back(window_cycle);
-        series["scale_right"].push_back(window_scale[0]);
-        series["scale_left"].push_back(window_scale[1]);
-        for (int c = 0; c < geometry::kCategories; ++c) {
-          const double d = window_min[c];
-          series[std::string("min_") + std::string(geometry::to_string(static_cast<geometry::Category>(c)))].push_back(
-              std::isfinite(d) ? json(d) : json(nullptr));
-        }
-        window_err2 = window_cycle = 0;
-        window_n = window_err_n = 0;
-        window_scale[0] = window_scale[1] = 1;
-        window_min.fill(std::numeric_limits<double>::infinity());
       }
     }
 #ifdef ULNA_HAVE_VIEWER
@@ -401,7 +295,7 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
       server->publish_state(json{{"t", robot.time()}, {"bodies", bodies}, {"ghosts", ghosts}, {"pairs", pairs}, {"min", mins},
                                  {"avoidance", {ctl.avoidance_scale(0), ctl.avoidance_scale(1)}},
                                  {"modes", {static_cast<int>(ctl.mode(0)), static_cast<int>(ctl.mode(1))}},
-                                 {"cycle_us", cycle_us.back()}, {"joint", {{"target", targets[el]}, {"actual", q[el]}}},
+                                 {"cycle_us", cycle_us}, {"joint", {{"target", targets[el]}, {"actual", q[el]}}},
                                  {"feedback", {{"right", fb.value("right", json::array({0, 0, 0, 0, 0}))},
                                                {"left", fb.value("left", json::array({0, 0, 0, 0, 0}))}}}}
                                 .dump());
@@ -424,7 +318,7 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
       if (pct / 20 > progress_step) {
         progress_step = pct / 20;
         std::fprintf(stderr, "  %3d%%  t = %5.2f s  modes %d/%d  self contacts %ld\n", pct, robot.time(),
-                     static_cast<int>(ctl.mode(0)), static_cast<int>(ctl.mode(1)), self_contact_steps);
+                     static_cast<int>(ctl.mode(0)), static_cast<int>(ctl.mode(1)), metrics.self_contact_steps());
       }
     }
   }
@@ -436,54 +330,13 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
     server->stop();
   }
 #endif
-  const auto& c = ctl.counters();
-  json mins;
-  for (int k = 0; k < geometry::kCategories; ++k) {
-    mins[std::string(geometry::to_string(static_cast<geometry::Category>(k)))] = min_dist[k];
-  }
-  json report{
-      {"scenario", o.session_path.empty() ? o.scenario : o.session_path},
-      {"model", robot.model_path()},
-      {"mode", o.headless ? "headless" : "realtime"},
-      {"gains", o.control.gains == control::Gains::kScheduled ? "scheduled" : "fixed"},
-      {"avoidance_enabled", o.control.avoidance},
-      {"duration_s", robot.time()},
-      {"wall_s", wall},
-      {"cycles", c.cycles},
-      {"cycle_us", {{"median", quantile(cycle_us, 0.5)}, {"p99", quantile(cycle_us, 0.99)}, {"max", quantile(cycle_us, 1.0)}}},
-      {"tracking",
-       {{"joint_rms_rad", joint_rms.value()},
-        {"joint_rms_free_rad", joint_rms_free.value()},
-        {"command_rms_rad", command_rms.value()},
-        {"wrist_pos_rms_m", wrist_rms.value()}}},
-      {"self_contacts", self_contact_steps},
-      {"table_contacts", table_contact_steps},
-      {"min_distance", mins},
-      {"avoidance", {{"stops", c.avoidance_stops}, {"slowed_cycles", c.slowed_cycles}, {"stopped_cycles", c.stopped_cycles}}},
-      {"input",
-       {{"samples", c.samples},
-        {"rejected", c.rejected},
-        {"invalid", c.invalid},
-        {"outside_workspace", c.outside},
-        {"jumps", c.jumps},
-        {"reanchors", c.reanchors},
-        {"frozen", c.frozen},
-        {"stale_holds", c.stale_holds},
-        {"glove_rejected", c.glove_rejected},
-        {"glove_dropouts", c.glove_dropouts}}},
-      {"safe_stops", c.safe_stops},
-      {"max_command_step", {{"rad", c.max_step_rad}, {"nm", c.max_step_nm}}},
-      {"nan_commands", c.nan_commands},
-  };
+  json report{{"scenario", o.session_path.empty() ? o.scenario : o.session_path},
+               {"model", robot.model_path()},
+               {"mode", o.headless ? "headless" : "realtime"},
+               {"wall_s", wall}};
+  report.update(metrics.report(ctl));
   if (!o.headless) report["deadline_misses"] = deadline_misses;
-  report["series"] = series;
-  report["thresholds"] = {{"d_stop", o.control.d_stop}, {"d_slow", o.control.d_slow}};
   for (const auto& obj : objects) report["objects"][obj.name] = {{"max_lift_m", obj.max_lift}, {"held_s", obj.held_s}};
-  for (int s = 0; s < 2; ++s) {
-    json f;
-    for (int k = 0; k < hand::kFingers; ++k) f[kFingerNames[k]] = feedback_max[s][k];
-    report["feedback"][s == 0 ? "right" : "left"] = f;
-  }
   return report;
 }
 

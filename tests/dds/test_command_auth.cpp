@@ -17,10 +17,12 @@ struct Cmd {
   std::uint64_t seq;
   double t_s;
   std::int64_t stamp_ns;
-  std::vector<double> q, kp;
+  std::vector<double> q, tau;
+  std::uint8_t mode = 1;
+  std::uint64_t state_seq = 0;
   ud::CommandView view() const {
-    return {seq, t_s, stamp_ns, q.data(), static_cast<std::uint32_t>(q.size()), kp.data(),
-            static_cast<std::uint32_t>(kp.size())};
+    return {seq, t_s, stamp_ns, mode, state_seq, q.data(), static_cast<std::uint32_t>(q.size()), tau.data(),
+            static_cast<std::uint32_t>(tau.size())};
   }
 };
 
@@ -28,7 +30,8 @@ Cmd random_cmd(std::mt19937_64& rng, std::uint64_t seq) {
   std::uniform_real_distribution<double> u(-3.0, 3.0);
   Cmd c{seq, 0.002 * static_cast<double>(seq), static_cast<std::int64_t>(rng() >> 8), {}, {}};
   for (int i = 0; i < 54; ++i) c.q.push_back(u(rng));
-  for (int i = 0; i < 54; ++i) c.kp.push_back(50.0 + u(rng));
+  for (int i = 0; i < 54; ++i) c.tau.push_back(10.0 * u(rng));
+  c.state_seq = seq + 7;
   return c;
 }
 
@@ -89,8 +92,14 @@ TEST(CommandAuth, AcceptsSignedRejectsUnsignedForgedAndReplayed) {
         break;
       }
       case 2: {  // a valid tag moved onto tampered targets: one joint changed by 1e-9 rad
+        // (rotating over the covered fields: a position, a torque, the mode, the state seq)
         Cmd t = c;
-        t.q[rng() % t.q.size()] += 1e-9;
+        switch ((i / 6) % 4) {
+          case 0: t.q[rng() % t.q.size()] += 1e-9; break;
+          case 1: t.tau[rng() % t.tau.size()] += 1e-9; break;
+          case 2: t.mode = 0; break;
+          default: t.state_seq += 1;
+        }
         EXPECT_EQ(robot.verify(t.view(), tag), ud::Verdict::kBadSignature);
         ++expect_bad;
         break;

@@ -54,7 +54,7 @@ TEST(RobotNode, RejectsAndCountsEveryBadCommandAndHoldsWhenCommandsStop) {
     ulna::msg::JointCommand c;
     c.q().assign(s0.q().begin(), s0.q().end());
     c.q()[kJoint] += kStep;
-    c.kp().assign(54, 100.0);
+    c.mode(0);  // position targets for the robot's own servo
     auto send = [&](ulna::msg::JointCommand& m) {
       w.write(m);
       std::this_thread::sleep_for(20ms);
@@ -120,7 +120,7 @@ TEST(RobotNode, RejectsAndCountsEveryBadCommandAndHoldsWhenCommandsStop) {
     EXPECT_EQ(cmds["rejected_replayed"], expect_replay);
     EXPECT_EQ(cmds["rejected_malformed"], expect_malformed);
     EXPECT_EQ(report["holds"], 1) << "commands stopped once: the robot should have held once";
-    EXPECT_EQ(report["self_contact"], 0);
+    EXPECT_EQ(report["self_contact_steps"], 0);
   }
   std::filesystem::remove(key_file);
   std::filesystem::remove(wrong_file);

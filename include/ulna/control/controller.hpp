@@ -56,6 +56,8 @@ struct ControlConfig {
   double d_stop = 0.01;                  ///< approaching motion stops below this distance [m]
   double d_slow = 0.05;                  ///< ... is scaled down smoothly below this [m]
   double release_time = 0.05;            ///< the scale returns from 0 to 1 over at least this [s]
+  // --- interlock (an external supervisor, e.g. a lost geometry node: set_interlock) ---
+  double interlock_deceleration = 200.0; ///< commanded joint velocities go to 0 at this [rad/s^2]
   // --- control law ---
   Gains gains = Gains::kScheduled;
   double bandwidth_hz = 6.0;             ///< closed-loop natural frequency of the arm joints [Hz]
@@ -88,6 +90,8 @@ struct ControlCounters {
   long slowed_cycles = 0;    ///< cycles with an approaching motion scaled down
   long stopped_cycles = 0;   ///< cycles with an approaching motion stopped
   long nan_commands = 0;     ///< non-finite torques replaced (should stay 0)
+  long interlocks = 0;       ///< episodes of the external interlock (set_interlock)
+  long interlock_cycles = 0; ///< cycles under the interlock
   double max_step_rad = 0;   ///< largest change of a joint command in one cycle [rad]
   double max_step_nm = 0;    ///< largest change of a joint torque in one cycle [N m]
 };
@@ -117,6 +121,14 @@ class Controller {
   /// sensors [N], writes torques (robot order, [N m]) and the force feedback slots.
   void step(double t, std::span<const double> q, std::span<const double> qd, std::span<const double> touch,
             OperatorSlots& slots, std::span<double> tau) noexcept;
+
+  /// An external supervisor's stop: while engaged, both sides safe-stop — every joint's
+  /// commanded velocity goes to 0 at `interlock_deceleration` and stays there — whatever
+  /// the operator does; after release, a side resumes like after any safe stop (good input
+  /// for `resume_after`). Used by the control node when the geometry node, which checks the
+  /// measured configuration for interference, is lost or reports interference.
+  void set_interlock(bool engaged) noexcept;
+  bool interlock() const noexcept { return interlock_; }
 
   const ControlCounters& counters() const noexcept { return counters_; }
   const ControlConfig& config() const noexcept { return config_; }
@@ -162,6 +174,7 @@ class Controller {
   bool accept_tracker(int s, const TrackerSample& sample, double t) noexcept;
   void shape(int s, double ramp) noexcept;
   void avoid() noexcept;
+  void brake(int s) noexcept;
   void torques(std::span<const double> q, std::span<const double> qd, std::span<double> tau) noexcept;
   void write_config(std::span<const double> robot_q, std::vector<double>& config) const noexcept;
 
@@ -170,6 +183,7 @@ class Controller {
   std::array<SideState, 2> side_;
   ControlCounters counters_;
   double t_engage_ = 0.0, t_last_ = 0.0;
+  bool interlock_ = false;
   std::vector<double> target_, tvel_, q_cmd_, v_cmd_, a_cmd_, q_prev_, v_prev_, tau_prev_;
   double shaping_w_ = 0.0;
   std::vector<double> config_buf_;

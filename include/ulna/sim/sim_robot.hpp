@@ -49,6 +49,8 @@ class SimRobot final : public Robot {
   /// Contacts in the current state between two robot bodies that are not parent and
   /// child (self-collisions).
   int self_contact_count() const noexcept;
+  /// Whether any robot body is in contact with MuJoCo body `body` (the table, an object).
+  bool touches_body(int body) const noexcept;
 
   /// The torques that hold the robot still against gravity (and velocity terms) in the
   /// current state: MuJoCo's qfrc_bias at the robot's joints [N m].

@@ -1,0 +1,155 @@
+#include "teleop/run_metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace ulna::teleop {
+namespace {
+
+using nlohmann::json;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string category_name(int c) {
+  return std::string(geometry::to_string(static_cast<geometry::Category>(c)));
+}
+
+}  // namespace
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(std::round(q * static_cast<double>(v.size() - 1)))];
+}
+
+double RunMetrics::Rms::value() const { return n ? std::sqrt(sum / static_cast<double>(n)) : 0.0; }
+
+RunMetrics::RunMetrics(const geometry::GeometryModel& geometry, std::vector<double> config0, const RobotInfo& robot,
+                       const std::array<ArmParams, 2>& arms)
+    : geo_(geometry),
+      arms_(arms),
+      robot_to_config_(geometry.config_indices(robot.joints)),
+      config_(std::move(config0)),
+      geo_actual_(geometry::make_data(geometry)) {
+  for (int s = 0; s < 2; ++s) {
+    for (int kj = 0; kj < kArmDof; ++kj) {
+      arm_index_[s][kj] = robot.joint_index(std::string(s == 0 ? "right_" : "left_") + std::string(kArmJointSuffix[kj]));
+    }
+  }
+  min_dist_.fill(kInf);
+  window_min_.fill(kInf);
+  series_ = json{{"t", json::array()}, {"joint_error_rad", json::array()}, {"cycle_us", json::array()},
+                 {"scale_right", json::array()}, {"scale_left", json::array()}};
+  for (int c = 0; c < geometry::kCategories; ++c) series_["min_" + category_name(c)] = json::array();
+}
+
+void RunMetrics::operator_sample(int side, const TrackerSample& sample) {
+  if (!sample.X_ST.p.allFinite()) return;
+  operator_wrist_S_[side] = sample.X_ST.p;
+  have_wrist_[side] = true;
+}
+
+void RunMetrics::add(const CycleObservation& obs, const control::Controller& ctl) {
+  t_ = obs.t;
+  cycle_us_.push_back(obs.cycle_us);
+  if (obs.self_contact) ++self_contact_steps_;
+  if (obs.table_contact) ++table_contact_steps_;
+  const auto q = obs.q;
+  for (std::size_t i = 0; i < robot_to_config_.size() && i < q.size(); ++i) config_[robot_to_config_[i]] = q[i];
+  geometry::forward_kinematics(geo_, geo_actual_, config_);
+  geometry::check_interference(geo_, geo_actual_, geometry::InterferenceOptions{0.0});
+  for (int c = 0; c < geometry::kCategories; ++c) min_dist_[c] = std::min(min_dist_[c], geo_actual_.min_distance[c]);
+  const auto targets = ctl.targets();
+  const auto commands = ctl.commands();
+  const bool free = ctl.avoidance_scale(0) >= 1.0 && ctl.avoidance_scale(1) >= 1.0;
+  double e2 = 0;
+  int ne = 0;
+  for (int s = 0; s < 2; ++s) {
+    if (ctl.mode(s) != control::SideMode::kTracking) continue;
+    ArmAngles qa{};
+    for (int kj = 0; kj < kArmDof; ++kj) {
+      const int i = arm_index_[s][kj];
+      const double e = q[i] - targets[i];
+      joint_rms_.add(e);
+      command_rms_.add(q[i] - commands[i]);
+      if (free) joint_rms_free_.add(e);
+      e2 += e * e;
+      ++ne;
+      qa[kj] = q[i];
+    }
+    if (have_wrist_[s]) wrist_rms_.add((tracker_pose(arms_[s], qa).p - operator_wrist_S_[s]).norm());
+    window_scale_[s] = std::min(window_scale_[s], ctl.avoidance_scale(s));
+  }
+  for (int s = 0; s < 2; ++s) {
+    for (int f = 0; f < hand::kFingers; ++f) feedback_max_[s][f] = std::max(feedback_max_[s][f], ctl.feedback(s).force[f]);
+  }
+  // time series for plots (ulna report --html): every 20 cycles (50 Hz at 1 kHz)
+  window_err2_ += e2;
+  window_err_n_ += ne;
+  window_cycle_ = std::max(window_cycle_, obs.cycle_us);
+  for (int c = 0; c < geometry::kCategories; ++c) window_min_[c] = std::min(window_min_[c], geo_actual_.min_distance[c]);
+  if (++window_n_ == 20) {
+    series_["t"].push_back(obs.t);
+    series_["joint_error_rad"].push_back(window_err_n_ ? std::sqrt(window_err2_ / static_cast<double>(window_err_n_)) : 0.0);
+    series_["cycle_us"].push_back(window_cycle_);
+    series_["scale_right"].push_back(window_scale_[0]);
+    series_["scale_left"].push_back(window_scale_[1]);
+    for (int c = 0; c < geometry::kCategories; ++c) {
+      const double d = window_min_[c];
+      series_["min_" + category_name(c)].push_back(std::isfinite(d) ? json(d) : json(nullptr));
+    }
+    window_err2_ = window_cycle_ = 0;
+    window_n_ = window_err_n_ = 0;
+    window_scale_ = {1, 1};
+    window_min_.fill(kInf);
+  }
+}
+
+json RunMetrics::report(const control::Controller& ctl) const {
+  const auto& c = ctl.counters();
+  const auto& cfg = ctl.config();
+  json mins;
+  for (int k = 0; k < geometry::kCategories; ++k) mins[category_name(k)] = min_dist_[k];
+  json report{
+      {"gains", cfg.gains == control::Gains::kScheduled ? "scheduled" : "fixed"},
+      {"avoidance_enabled", cfg.avoidance},
+      {"duration_s", t_},
+      {"cycles", c.cycles},
+      {"cycle_us", {{"median", quantile(cycle_us_, 0.5)}, {"p99", quantile(cycle_us_, 0.99)}, {"max", quantile(cycle_us_, 1.0)}}},
+      {"tracking",
+       {{"joint_rms_rad", joint_rms_.value()},
+        {"joint_rms_free_rad", joint_rms_free_.value()},
+        {"command_rms_rad", command_rms_.value()},
+        {"wrist_pos_rms_m", wrist_rms_.value()}}},
+      {"self_contacts", self_contact_steps_},
+      {"table_contacts", table_contact_steps_},
+      {"min_distance", mins},
+      {"avoidance", {{"stops", c.avoidance_stops}, {"slowed_cycles", c.slowed_cycles}, {"stopped_cycles", c.stopped_cycles}}},
+      {"input",
+       {{"samples", c.samples},
+        {"rejected", c.rejected},
+        {"invalid", c.invalid},
+        {"outside_workspace", c.outside},
+        {"jumps", c.jumps},
+        {"reanchors", c.reanchors},
+        {"frozen", c.frozen},
+        {"stale_holds", c.stale_holds},
+        {"glove_rejected", c.glove_rejected},
+        {"glove_dropouts", c.glove_dropouts}}},
+      {"safe_stops", c.safe_stops},
+      {"interlocks", c.interlocks},
+      {"max_command_step", {{"rad", c.max_step_rad}, {"nm", c.max_step_nm}}},
+      {"nan_commands", c.nan_commands},
+  };
+  report["series"] = series_;
+  report["thresholds"] = {{"d_stop", cfg.d_stop}, {"d_slow", cfg.d_slow}};
+  for (int s = 0; s < 2; ++s) {
+    json f;
+    for (int k = 0; k < hand::kFingers; ++k) f[kFingerNames[k]] = feedback_max_[s][k];
+    report["feedback"][s == 0 ? "right" : "left"] = f;
+  }
+  return report;
+}
+
+}  // namespace ulna::teleop

@@ -1,0 +1,81 @@
+// ulna — what a teleoperation run measured, the same in one process (`ulna run`) and across
+// nodes (`ulna node control`): tracking error against the operator's targets, distances of
+// the measured configuration, contacts, the controller's counters, plot series. Fed once per
+// control cycle, outside the cycle's timing; report() gives the run report's common keys
+// (docs/teleoperation.md).
+#pragma once
+
+#include <array>
+#include <span>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "ulna/control/controller.hpp"
+#include "ulna/geometry/geometry_sim.hpp"
+#include "ulna/robot.hpp"
+
+namespace ulna::teleop {
+
+/// One cycle as the robot saw it.
+struct CycleObservation {
+  double t = 0.0;                 ///< robot time after the cycle's step [s]
+  std::span<const double> q;      ///< measured joint positions, robot order [rad]
+  bool self_contact = false;      ///< a self-contact during this step
+  bool table_contact = false;     ///< the robot touching the table during this step
+  double cycle_us = 0.0;          ///< the control cycle's compute time [us]
+};
+
+class RunMetrics {
+ public:
+  /// `geometry` outlives the metrics; `config0` is its configuration of everything but the
+  /// robot's joints (sim::default_configuration).
+  RunMetrics(const geometry::GeometryModel& geometry, std::vector<double> config0, const RobotInfo& robot,
+             const std::array<ArmParams, 2>& arms);
+
+  /// A tracker sample the operator sent for side (its pose is the wrist the robot should reach).
+  void operator_sample(int side, const TrackerSample& sample);
+  /// After each control cycle.
+  void add(const CycleObservation& obs, const control::Controller& ctl);
+
+  /// The report's common keys: duration_s, cycles, cycle_us, tracking, self_contacts,
+  /// table_contacts, min_distance, avoidance, input, safe_stops, interlocks,
+  /// max_command_step, nan_commands, series, thresholds, feedback.
+  nlohmann::json report(const control::Controller& ctl) const;
+
+  /// The measured configuration's geometry of the latest cycle (the viewer draws it).
+  const geometry::GeometryData& actual() const noexcept { return geo_actual_; }
+  long self_contact_steps() const noexcept { return self_contact_steps_; }
+
+ private:
+  struct Rms {
+    double sum = 0;
+    long n = 0;
+    void add(double e) { sum += e * e, ++n; }
+    double value() const;
+  };
+  const geometry::GeometryModel& geo_;
+  std::array<ArmParams, 2> arms_;
+  std::vector<int> robot_to_config_;
+  std::vector<double> config_;
+  geometry::GeometryData geo_actual_;
+  std::array<std::array<int, kArmDof>, 2> arm_index_{};
+  std::array<Eigen::Vector3d, 2> operator_wrist_S_{};  ///< the operator's tracker in each shoulder frame [m]
+  std::array<bool, 2> have_wrist_{false, false};
+  std::vector<double> cycle_us_;
+  long self_contact_steps_ = 0, table_contact_steps_ = 0;
+  double t_ = 0.0;
+  Rms joint_rms_, joint_rms_free_, wrist_rms_, command_rms_;
+  std::array<double, geometry::kCategories> min_dist_{};
+  std::array<std::array<double, hand::kFingers>, 2> feedback_max_{};
+  nlohmann::json series_;
+  double window_err2_ = 0, window_cycle_ = 0;
+  std::array<double, 2> window_scale_{1, 1};
+  long window_n_ = 0, window_err_n_ = 0;
+  std::array<double, geometry::kCategories> window_min_{};
+};
+
+/// The q-quantile (0..1) of v, nearest rank; 0 for an empty v.
+double quantile(std::vector<double> v, double q);
+
+}  // namespace ulna::teleop

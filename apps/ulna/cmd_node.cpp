@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "node_common.hpp"
 #include "dds/command_auth.hpp"
 #include "dds/convert.hpp"
 #include "dds/endpoint.hpp"
@@ -29,8 +30,7 @@ namespace {
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
+void on_signal(int) { g_node_stop = 1; }
 
 struct RobotNodeOptions {
   std::string key;
@@ -67,8 +67,7 @@ int run_robot_node(const RobotNodeOptions& o) {
   dds::Reader<msg::JointCommandPubSubType> commands(p, dds::kTopicCommand, dds::stream_reader_qos(0.1, 1.0));
   dds::Writer<msg::RobotStatePubSubType> state_out(p, dds::kTopicState,
                                                    dds::stream_writer_qos(2.0 / o.state_rate, 1.0));
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  install_stop_handlers();
   std::fprintf(stderr, "ulna node robot: domain %d, %zu joints, key %s, state at %.0f Hz, hold after %.0f ms "
                "without a torque command (%.0f ms position)%s\n",
                domain, n, o.key.c_str(), o.state_rate, o.torque_timeout * 1e3, o.stale * 1e3,
@@ -83,7 +82,7 @@ int run_robot_node(const RobotNodeOptions& o) {
   const long state_every = std::max(1L, std::lround(1.0 / (o.state_rate * dt)));
   auto finite = [](const auto& v) { return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); }); };
   const auto t0 = Clock::now();
-  for (long k = 0; !g_stop && (o.duration <= 0 || robot.time() < o.duration); ++k) {
+  for (long k = 0; !g_node_stop && (o.duration <= 0 || robot.time() < o.duration); ++k) {
     if (commands.take_latest(cmd)) {  // keep-last-1: the newest command, if one came
       const bool torque = cmd.mode() == 1;
       const bool sized = cmd.mode() <= 1 && cmd.q().size() == n && cmd.tau().size() == (torque ? n : 0);
@@ -180,8 +179,7 @@ int run_geometry_node(const GeometryNodeOptions& o) {
   dds::Participant p(domain, "geometry");
   dds::Reader<msg::RobotStatePubSubType> states(p, dds::kTopicState, dds::stream_reader_qos(0.1, 1.0));
   dds::Writer<msg::GeometryResultPubSubType> out(p, dds::kTopicGeometry, dds::stream_writer_qos(0.1, 1.0));
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  install_stop_handlers();
   std::fprintf(stderr, "ulna node geometry: domain %d, %zu geoms, %zu pairs, interference below %.3f m%s\n", domain,
                model.geoms.size(), model.pairs.size(), o.stop, o.duration > 0 ? "" : " (Ctrl-C stops)");
 
@@ -190,7 +188,7 @@ int run_geometry_node(const GeometryNodeOptions& o) {
   msg::GeometryResult r;
   std::uint64_t answered = 0, malformed = 0, interference = 0;
   const auto t0 = Clock::now();
-  while (!g_stop && (o.duration <= 0 || Clock::now() - t0 < std::chrono::duration<double>(o.duration))) {
+  while (!g_node_stop && (o.duration <= 0 || Clock::now() - t0 < std::chrono::duration<double>(o.duration))) {
     if (!states.wait(0.05) || !states.take_latest(st)) continue;
     if (st.q().size() != robot_to_config.size()) {
       ++malformed;
@@ -234,6 +232,12 @@ int run_geometry_node(const GeometryNodeOptions& o) {
 
 }  // namespace
 
+volatile std::sig_atomic_t g_node_stop = 0;
+void install_stop_handlers() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+}
+
 void register_node(CLI::App& app) {
   auto* node = app.add_subcommand("node", "run one part of ulna as a Fast DDS node (docs/distributed.md)");
   node->require_subcommand(1);
@@ -269,6 +273,8 @@ void register_node(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   g->add_option("--domain", go.domain, "DDS domain id (default $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
   g->callback([] { exit_code() = run_geometry_node(go); });
+
+  register_node_teleop(*node);
 }
 
 }  // namespace ulna::cli

@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "io/pose_json.hpp"
 #include "io/session_json.hpp"
+#include "teleop/report_compare.hpp"
 #include "teleop/report_html.hpp"
 #include "teleop/teleop.hpp"
 #include "ulna/sim/geometry_from_mujoco.hpp"
@@ -206,22 +207,41 @@ void register_run(CLI::App& app) {
   cmd->add_flag("--quiet", r.quiet, "no progress or summary on stderr");
   cmd->callback([] { exit_code() = run_cli(r); });
 
-  static std::string rep_in, rep_html;
-  auto* rep = app.add_subcommand("report", "a run report as an HTML page with plots");
+  static std::string rep_in, rep_html, rep_cmp;
+  auto* rep = app.add_subcommand("report", "a run report as an HTML page with plots, or compared with another");
   rep->footer(
-      "Plots of the minimum distances per category (with d_stop and d_slow), the avoidance\n"
+      "--html: plots of the minimum distances per category (with d_stop and d_slow), the avoidance\n"
       "scale of each arm, the tracking error and the cycle time, avoidance episodes shaded; and\n"
-      "the whole report as a table. Self-contained (no scripts, no network).\n\n"
-      "Example:\n  ulna run --headless --scenario cross-arms --report r.json && ulna report r.json --html r.html");
-  rep->add_option("report", rep_in, "a report from ulna run --report")->required();
-  rep->add_option("--html", rep_html, "the page to write")->required();
+      "the whole report as a table. Self-contained (no scripts, no network).\n"
+      "--compare: whether RUN reproduces this report within the tolerances of docs/distributed.md;\n"
+      "exit code 1 if not.\n\n"
+      "Examples:\n  ulna run --headless --scenario cross-arms --report r.json && ulna report r.json --html r.html\n"
+      "  ulna report inprocess.json --compare four_nodes.json");
+  rep->add_option("report", rep_in, "a report from ulna run --report (or ulna node control --report)")->required();
+  rep->add_option("--html", rep_html, "the page to write");
+  rep->add_option("--compare", rep_cmp, "another report to check against this one")->check(CLI::ExistingFile);
   rep->callback([] {
     const nlohmann::json r = io::read_json_file(rep_in, "report");
-    std::ofstream o(rep_html);
-    if (!o) throw std::runtime_error("cannot write " + rep_html);
-    o << teleop::report_html(r);
-    std::fprintf(stderr, "ulna report: %zu avoidance episodes; wrote %s\n", teleop::avoidance_episodes(r).size(),
-                 rep_html.c_str());
+    if (rep_html.empty() && rep_cmp.empty()) throw CLI::RequiredError("--html or --compare");
+    if (!rep_html.empty()) {
+      std::ofstream o(rep_html);
+      if (!o) throw std::runtime_error("cannot write " + rep_html);
+      o << teleop::report_html(r);
+      std::fprintf(stderr, "ulna report: %zu avoidance episodes; wrote %s\n", teleop::avoidance_episodes(r).size(),
+                   rep_html.c_str());
+    }
+    if (!rep_cmp.empty()) {
+      const auto checks = teleop::compare_reports(r, io::read_json_file(rep_cmp, "report"));
+      int failed = 0;
+      std::printf("%-36s %14s %14s %12s\n", "key", "reference", "run", "tolerance");
+      for (const auto& c : checks) {
+        std::printf("%-36s %14.6g %14.6g %12.3g  %s\n", c.key.c_str(), c.reference, c.value, c.tolerance,
+                    c.ok ? "ok" : "OUTSIDE");
+        failed += c.ok ? 0 : 1;
+      }
+      std::printf("%zu checks, %d outside the tolerances\n", checks.size(), failed);
+      if (failed) exit_code() = 1;
+    }
   });
 
   static CycleBench cb;

@@ -80,6 +80,9 @@ Controller::Controller(const ControlConfig& config, ControlSetup setup) : config
   const double w = 2.0 * std::numbers::pi * config_.bandwidth_hz;
   kp_ = w * w;
   kd_ = 2.0 * config_.damping_ratio * w;
+  const double wb = 2.0 * M_PI * config_.interlock_bandwidth_hz;
+  kp_brake_ = wb * wb;
+  kd_brake_ = 2.0 * wb;  // critically damped
   // Fixed-gain baseline, tuned for the same worst-case stability: at the configuration of
   // smallest inertia it has exactly the scheduled loop's dynamics (stiffness = w^2 M_ii),
   // so everywhere else it is softer. The minimum is over 400 configurations within limits.
@@ -471,7 +474,12 @@ void Controller::torques(std::span<const double> q, std::span<const double> qd, 
       vel[k] = qd[J[k]];
     }
     Vec6 t_arm;
-    if (config_.gains == Gains::kScheduled) {
+    if (interlock_) {
+      // stopping: a stiffer, critically damped computed-torque law holds the braking command
+      // (the effort limits bound the deceleration)
+      const Vec6 h = geometry::arm_coriolis(G, geo_meas_, side, vel);
+      t_arm = mp.M * (acc + kp_brake_ * e + kd_brake_ * ed) + h + mp.gravity;
+    } else if (config_.gains == Gains::kScheduled) {
       // computed torque: the mass properties set the gains (the seed's claim 2)
       const Vec6 h = geometry::arm_coriolis(G, geo_meas_, side, vel);
       t_arm = mp.M * (config_.acceleration_feedforward * acc + kp_ * e + kd_ * ed) + h + mp.gravity;

@@ -1,5 +1,6 @@
 #include "dds/endpoint.hpp"
 
+#include <chrono>
 #include <cstdlib>
 #include <memory>
 
@@ -7,6 +8,10 @@
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 namespace ulna::dds {
+
+std::int64_t wall_clock_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
 
 int default_domain() {
   if (const char* d = std::getenv("ULNA_DDS_DOMAIN")) {
@@ -31,10 +36,17 @@ Participant::Participant(int domain, const std::string& node_name) : name_(node_
   qos.name("ulna_" + node_name);
   switch (default_transport()) {
     case Transport::kDefault: break;
-    case Transport::kUdp:
+    case Transport::kUdp: {
       qos.transport().use_builtin_transports = false;
-      qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+      auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+      // $ULNA_DDS_INTERFACE: the one address to use (a namespace's veth), so that no peer is
+      // told about loopback addresses it cannot reach
+      if (const char* ip = std::getenv("ULNA_DDS_INTERFACE"); ip != nullptr && *ip != '\0') {
+        udp->interfaceWhiteList.emplace_back(ip);
+      }
+      qos.transport().user_transports.push_back(udp);
       break;
+    }
     case Transport::kShm:
       qos.transport().use_builtin_transports = false;
       qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());

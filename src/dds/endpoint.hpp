@@ -58,6 +58,10 @@ class Participant {
   std::map<std::string, fd::Topic*> topics_;
 };
 
+/// The system clock in ns since the Unix epoch: what senders stamp samples with (stamp_ns)
+/// and what Fast DDS stamps their reception with.
+std::int64_t wall_clock_ns();
+
 /// The domain id nodes use unless told otherwise: $ULNA_DDS_DOMAIN, else 0.
 int default_domain();
 
@@ -128,6 +132,21 @@ class Reader {
       if (!info.valid_data) continue;
       received_.fetch_add(1, std::memory_order_relaxed);
       fn(static_cast<const Msg&>(scratch_));
+      ++n;
+    }
+    return n;
+  }
+  /// As take_each, with the time Fast DDS received each sample (system clock, ns since the
+  /// Unix epoch): fn(sample, reception_ns). Senders stamp with wall_clock_ns(), so on one
+  /// machine (or PTP-synchronised hosts) the difference is the transport latency.
+  template <class Fn>
+  int take_each_timed(Fn&& fn) {
+    int n = 0;
+    fd::SampleInfo info;
+    while (reader_->take_next_sample(&scratch_, &info) == ReturnCode_OK()) {
+      if (!info.valid_data) continue;
+      received_.fetch_add(1, std::memory_order_relaxed);
+      fn(static_cast<const Msg&>(scratch_), static_cast<std::int64_t>(info.reception_timestamp.to_ns()));
       ++n;
     }
     return n;

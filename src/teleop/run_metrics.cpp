@@ -53,8 +53,8 @@ void RunMetrics::operator_sample(int side, const TrackerSample& sample) {
 void RunMetrics::add(const CycleObservation& obs, const control::Controller& ctl) {
   t_ = obs.t;
   cycle_us_.push_back(obs.cycle_us);
-  if (obs.self_contact) ++self_contact_steps_;
-  if (obs.table_contact) ++table_contact_steps_;
+  self_contact_steps_ += obs.self_contact_steps;
+  table_contact_steps_ += obs.table_contact_steps;
   const auto q = obs.q;
   for (std::size_t i = 0; i < robot_to_config_.size() && i < q.size(); ++i) config_[robot_to_config_[i]] = q[i];
   geometry::forward_kinematics(geo_, geo_actual_, config_);

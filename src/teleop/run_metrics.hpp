@@ -21,8 +21,8 @@ namespace ulna::teleop {
 struct CycleObservation {
   double t = 0.0;                 ///< robot time after the cycle's step [s]
   std::span<const double> q;      ///< measured joint positions, robot order [rad]
-  bool self_contact = false;      ///< a self-contact during this step
-  bool table_contact = false;     ///< the robot touching the table during this step
+  long self_contact_steps = 0;    ///< steps with a self-contact since the previous observation
+  long table_contact_steps = 0;   ///< steps with the robot touching the table since then
   double cycle_us = 0.0;          ///< the control cycle's compute time [us]
 };
 

@@ -248,8 +248,8 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
 
     // --- measurements (outside the cycle's timing) ---
     const auto q = robot.joint_positions();
-    metrics.add({robot.time(), q, robot.self_contact_count() > 0, table_body >= 0 && robot.touches_body(table_body),
-                 cycle_us},
+    metrics.add({robot.time(), q, robot.self_contact_count() > 0 ? 1 : 0,
+                 table_body >= 0 && robot.touches_body(table_body) ? 1 : 0, cycle_us},
                 ctl);
     const geometry::GeometryData& geo_actual = metrics.actual();
     const auto targets = ctl.targets();

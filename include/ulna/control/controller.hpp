@@ -57,7 +57,8 @@ struct ControlConfig {
   double d_slow = 0.05;                  ///< ... is scaled down smoothly below this [m]
   double release_time = 0.05;            ///< the scale returns from 0 to 1 over at least this [s]
   // --- interlock (an external supervisor, e.g. a lost geometry node: set_interlock) ---
-  double interlock_deceleration = 200.0; ///< commanded joint velocities go to 0 at this [rad/s^2]
+  double interlock_deceleration = 400.0; ///< commanded joint velocities go to 0 at this [rad/s^2]
+  double interlock_bandwidth_hz = 20.0;  ///< arm servo bandwidth while stopping (effort limits bound it) [Hz]
   // --- control law ---
   Gains gains = Gains::kScheduled;
   double bandwidth_hz = 6.0;             ///< closed-loop natural frequency of the arm joints [Hz]
@@ -192,7 +193,7 @@ class Controller {
   std::vector<char> prev_exact_;
   std::array<double, geometry::kCategories> predicted_min_{};
   std::array<std::array<double, kArmDof>, 2> fixed_kp_{}, fixed_kd_{};
-  double kp_ = 0, kd_ = 0;
+  double kp_ = 0, kd_ = 0, kp_brake_ = 0, kd_brake_ = 0;
   std::array<hand::ForceFeedback, 2> feedback_;
 };
 

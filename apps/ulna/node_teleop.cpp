@@ -1,0 +1,553 @@
+// ulna node operator | control | recorder — the teleoperation loop across processes.
+//
+//   operator --tracker/glove--> control --signed JointCommand--> robot
+//                                  ^  <------- RobotState ---------'  |
+//                                  '---- GeometryResult <-- geometry <-'
+//
+// The control node wraps the same Controller and RunMetrics as `ulna run`; the transport
+// is the adapter at the edge. Failure semantics (docs/distributed.md):
+//   geometry lost (no result for --geometry-timeout) or interference -> interlock: both
+//     arms brake to rest (Controller::set_interlock); released when results return.
+//   operator lost -> the Controller's stale-input handling: hold, then safe stop.
+//   robot lost (no state for --robot-timeout) -> alarm event, no more commands; when states
+//     return the controller re-engages from the measured position (rejoin).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "dds/command_auth.hpp"
+#include "dds/convert.hpp"
+#include "dds/endpoint.hpp"
+#include "dds/topics.hpp"
+#include "io/session_json.hpp"
+#include "node_common.hpp"
+#include "teleop/run_metrics.hpp"
+#include "teleop/teleop.hpp"
+#include "ulna/robot_poses.hpp"
+#include "ulna/sim/geometry_from_mujoco.hpp"
+#include "ulna/sim/sim_robot.hpp"
+#include "ulna_msgsPubSubTypes.h"
+
+namespace ulna::cli {
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+std::int64_t now_ns() { return dds::wall_clock_ns(); }
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+msg::Event make_event(std::uint64_t seq, double t, const char* node, const std::string& kind, const std::string& text) {
+  msg::Event e;
+  e.seq(seq);
+  e.t_s(t);
+  e.node(node);
+  e.kind(kind.substr(0, 32));
+  e.text(text.substr(0, 256));
+  return e;
+}
+
+json percentiles_us(const std::vector<double>& v_us) {
+  return {{"median", teleop::quantile(v_us, 0.5)}, {"p99", teleop::quantile(v_us, 0.99)},
+          {"max", teleop::quantile(v_us, 1.0)}, {"samples", v_us.size()}};
+}
+
+// ------------------------------------------------------------------------------------------
+// operator
+
+struct OperatorNodeOptions {
+  teleop::RunOptions run;  // scenario / session / operator calibration / glove config / model
+  double wait = 30.0;      // [s] for the control node to engage
+  double linger = 1.0;     // [s] after the end event, for reliable delivery
+  int domain = -1;
+};
+
+// The operator station: streams a session's tracker and glove samples in real time (each at
+// its time stamp after the control node engaged), then announces the end.
+int run_operator_node(const OperatorNodeOptions& o) {
+  sim::SimRobotOptions ro;
+  ro.model_path = o.run.model;
+  const sim::SimRobot robot(ro);  // never stepped: the arms' geometry for retargeting
+  const std::array<ArmParams, 2> arms = {sim::arm_model(robot.model(), Side::kRight).params,
+                                         sim::arm_model(robot.model(), Side::kLeft).params};
+  const Session session = teleop::load_session(o.run, arms);
+  const double duration = o.run.duration > 0 ? o.run.duration : session.duration;
+
+  const int domain = o.domain >= 0 ? o.domain : dds::default_domain();
+  dds::Participant p(domain, "operator");
+  dds::Writer<msg::TrackerSamplePubSubType> trackers(p, dds::kTopicTracker, dds::stream_writer_qos(0.1, 1.0));
+  dds::Writer<msg::GloveSamplePubSubType> gloves(p, dds::kTopicGlove, dds::stream_writer_qos(0.1, 1.0));
+  dds::Reader<msg::ForceFeedbackPubSubType> feedback(p, dds::kTopicFeedback, dds::stream_reader_qos(1.0, 5.0, 8));
+  dds::Writer<msg::EventPubSubType> events_out(p, dds::kTopicEvents, dds::reliable_writer_qos());
+  dds::Reader<msg::EventPubSubType> events_in(p, dds::kTopicEvents, dds::reliable_reader_qos());
+  install_stop_handlers();
+  const std::string name = o.run.session_path.empty() ? o.run.scenario : o.run.session_path;
+  std::fprintf(stderr, "ulna node operator: domain %d, %s (%.1f s, %zu samples); waiting for the control node\n", domain,
+               name.c_str(), duration, session.events.size());
+
+  // wait for the control node to engage (it publishes a reliable, transient-local event)
+  const auto w0 = Clock::now();
+  bool engaged = false;
+  msg::Event ev;
+  while (!engaged && !g_node_stop && seconds_since(w0) < o.wait) {
+    events_in.wait(0.1);
+    events_in.take_each([&](const msg::Event& e) { engaged = engaged || (e.node() == "control" && e.kind() == "engaged"); });
+  }
+  if (!engaged) {
+    std::fprintf(stderr, "ulna node operator: no control node engaged on domain %d within %.0f s\n", domain, o.wait);
+    return 2;
+  }
+  std::uint64_t event_seq = 0;
+  auto start_ev = make_event(++event_seq, 0.0, "operator", "start", name);
+  events_out.write(start_ev);
+
+  std::uint64_t tracker_seq = 0, glove_seq = 0;
+  std::array<double, hand::kFingers> fb_max{};
+  long fb_received = 0;
+  const auto t0 = Clock::now();
+  for (const OperatorEvent& e : session.events) {
+    if (g_node_stop || e.t > duration) break;
+    std::this_thread::sleep_until(t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(e.t)));
+    if (e.type == OperatorEvent::Type::kTracker) {
+      msg::TrackerSample m = dds::to_msg(e.tracker, e.side, ++tracker_seq, now_ns());
+      trackers.write(m);
+    } else if (e.type == OperatorEvent::Type::kGlove) {
+      msg::GloveSample m = dds::to_msg(e.glove, e.side, ++glove_seq, now_ns());
+      gloves.write(m);
+    }
+    fb_received += feedback.take_each([&](const msg::ForceFeedback& f) {
+      for (int k = 0; k < hand::kFingers; ++k) fb_max[k] = std::max(fb_max[k], f.finger_force_n()[k]);
+    });
+  }
+  auto end_ev = make_event(++event_seq, seconds_since(t0), "operator", "end", name);
+  events_out.write(end_ev);
+  std::this_thread::sleep_for(std::chrono::duration<double>(o.linger));
+  const json out{{"node", "operator"}, {"scenario", name}, {"tracker_samples", tracker_seq},
+                 {"glove_samples", glove_seq}, {"feedback_received", fb_received}, {"feedback_max_n", fb_max}};
+  std::cout << out.dump() << std::endl;
+  std::fprintf(stderr, "ulna node operator: sent %llu tracker and %llu glove samples; %ld feedback messages back\n",
+               static_cast<unsigned long long>(tracker_seq), static_cast<unsigned long long>(glove_seq), fb_received);
+  return 0;
+}
+
+// ------------------------------------------------------------------------------------------
+// control
+
+struct ControlNodeOptions {
+  std::string key;
+  std::string model;
+  std::string report_path;         // the run report (JSON); empty = stdout
+  double duration = 0.0;           // [s] robot time after engaging; 0 = until the operator's end event
+  double geometry_timeout = 0.005; // [s] without a geometry result -> interlock
+  double robot_timeout = 0.05;     // [s] without a robot state -> alarm, stop commanding
+  double wait = 30.0;              // [s] for the robot and the geometry node at start-up
+  bool require_geometry = true;
+  control::ControlConfig control;
+  int domain = -1;
+};
+
+int run_control_node(const ControlNodeOptions& o) {
+  const dds::CommandKey key = dds::load_key(o.key);
+  sim::SimRobotOptions ro;
+  ro.model_path = o.model;
+  const sim::SimRobot robot(ro);  // never stepped: the model, the joints' order on the wire
+  const mjModel* m = robot.model();
+  const geometry::GeometryModel geo = sim::geometry_model_from_mujoco(m);
+  const std::array<ArmParams, 2> arms = {sim::arm_model(m, Side::kRight).params, sim::arm_model(m, Side::kLeft).params};
+  control::ControlConfig cc = o.control;
+  cc.period = robot.info().control_period;
+  control::Controller ctl(cc, control::make_setup(robot.info(), geo, arms, sim::default_configuration(m)));
+  teleop::RunMetrics metrics(geo, sim::default_configuration(m), robot.info(), arms);
+  const std::size_t n = robot.info().joints.size();
+
+  const int domain = o.domain >= 0 ? o.domain : dds::default_domain();
+  dds::Participant p(domain, "control");
+  dds::Reader<msg::RobotStatePubSubType> states(p, dds::kTopicState, dds::stream_reader_qos(0.1, 1.0));
+  dds::Reader<msg::TrackerSamplePubSubType> trackers(p, dds::kTopicTracker, dds::stream_reader_qos(0.1, 1.0, 8));
+  dds::Reader<msg::GloveSamplePubSubType> gloves(p, dds::kTopicGlove, dds::stream_reader_qos(0.1, 1.0, 8));
+  dds::Reader<msg::GeometryResultPubSubType> results(p, dds::kTopicGeometry, dds::stream_reader_qos(0.1, 1.0, 4));
+  dds::Reader<msg::EventPubSubType> events_in(p, dds::kTopicEvents, dds::reliable_reader_qos());
+  dds::Writer<msg::JointCommandPubSubType> commands(p, dds::kTopicCommand, dds::stream_writer_qos(0.1, 1.0));
+  dds::Writer<msg::ForceFeedbackPubSubType> feedback_out(p, dds::kTopicFeedback, dds::stream_writer_qos(0.1, 1.0));
+  dds::Writer<msg::EventPubSubType> events_out(p, dds::kTopicEvents, dds::reliable_writer_qos());
+  install_stop_handlers();
+  std::fprintf(stderr, "ulna node control: domain %d, key %s; interlock after %.0f ms without geometry, alarm after %.0f ms "
+               "without the robot\n", domain, o.key.c_str(), o.geometry_timeout * 1e3, o.robot_timeout * 1e3);
+
+  std::uint64_t event_seq = 0;
+  auto event = [&](double t, const std::string& kind, const std::string& text) {
+    auto e = make_event(++event_seq, t, "control", kind, text);
+    events_out.write(e);
+    std::fprintf(stderr, "ulna node control: t = %.3f s  %s: %s\n", t, kind.c_str(), text.c_str());
+  };
+
+  // --- start-up: the robot's state and (unless --no-geometry) the geometry node's results
+  msg::RobotState st;
+  msg::GeometryResult gr;
+  const auto w0 = Clock::now();
+  bool have_state = false, have_geometry = !o.require_geometry;
+  while (!(have_state && have_geometry) && !g_node_stop && seconds_since(w0) < o.wait) {
+    states.wait(0.05);
+    have_state = states.take_latest(st) || have_state;
+    have_geometry = results.take_latest(gr) || have_geometry;
+  }
+  if (!have_state || !have_geometry) {
+    std::fprintf(stderr, "ulna node control: no %s on domain %d within %.0f s\n",
+                 !have_state ? "robot state (is `ulna node robot` running?)" : "geometry result (is `ulna node geometry` running?)",
+                 domain, o.wait);
+    return 2;
+  }
+
+  OperatorSlots slots;
+  std::vector<double> tau(n, 0.0), q_cmd_prev(n, 0.0);
+  msg::JointCommand cmd;
+  msg::ForceFeedback fb;
+  std::vector<double> latency_us, transport_us;
+  latency_us.reserve(1 << 16);
+  transport_us.reserve(1 << 16);
+  std::int64_t newest_stamp = 0, answered_stamp = 0;
+  std::uint64_t cmd_seq = 0, state_malformed = 0, geometry_results = 0, geometry_interference = 0, robot_lost = 0;
+  std::uint64_t last_state_seq = 0, states_missed = 0, self0 = 0, table0 = 0, self_prev = 0, table_prev = 0;
+  bool engaged = false, robot_alarm = false, interference = false, end_seen = false;
+  std::string scenario = "(operator)";
+  auto last_state = Clock::now(), last_geometry = Clock::now();
+  double t_engage = 0.0, t_end = std::numeric_limits<double>::infinity();
+  // geometry loss: when the last result came, when the interlock engaged, when every commanded
+  // joint stopped, when the measured arm joints came to rest (< 0.05 rad/s)
+  struct Loss {
+    double t_last_result = -1, t_interlock = -1, t_commands_stopped = -1, t_at_rest = -1, speed_at_interlock = 0;
+  };
+  std::vector<Loss> losses;
+  const auto wall0 = Clock::now();
+  std::array<std::array<int, kArmDof>, 2> arm_idx{};
+  for (int s = 0; s < 2; ++s)
+    for (int k = 0; k < kArmDof; ++k)
+      arm_idx[s][k] = robot.info().joint_index(std::string(s == 0 ? "right_" : "left_") + std::string(kArmJointSuffix[k]));
+  auto arm_speed = [&](const auto& qd) {  // the fastest measured arm joint [rad/s]
+    double v = 0;
+    for (const auto& side : arm_idx)
+      for (int i : side) v = std::max(v, std::abs(qd[i]));
+    return v;
+  };
+
+  while (!g_node_stop) {
+    // --- the robot's state drives the cycle
+    if (!states.wait(0.002) || !states.take_latest(st)) {
+      if (engaged && !robot_alarm && seconds_since(last_state) > o.robot_timeout) {
+        robot_alarm = true;
+        ++robot_lost;
+        event(st.t_s(), "alarm", "robot lost: no state for " + std::to_string(std::lround(o.robot_timeout * 1e3)) +
+                                     " ms; commands stopped");
+      }
+      events_in.take_each([&](const msg::Event& e) { end_seen = end_seen || (e.node() == "operator" && e.kind() == "end"); });
+      if (robot_alarm && end_seen) break;  // the session is over and the robot is gone
+      continue;
+    }
+    last_state = Clock::now();
+    // --- everything that arrived by this state: operator samples, geometry results, events
+    trackers.take_each_timed([&](const msg::TrackerSample& mt, std::int64_t received_ns) {
+      if (mt.side() > 1) return;
+      const TrackerSample s = dds::from_msg(mt);
+      slots.tracker[mt.side()].write(s);
+      metrics.operator_sample(mt.side(), s);
+      newest_stamp = std::max(newest_stamp, static_cast<std::int64_t>(mt.stamp_ns()));
+      transport_us.push_back(1e-3 * static_cast<double>(received_ns - mt.stamp_ns()));
+    });
+    gloves.take_each([&](const msg::GloveSample& mg) {
+      if (mg.side() <= 1) slots.glove[mg.side()].write(dds::from_msg(mg));
+    });
+    results.take_each([&](const msg::GeometryResult& r) {
+      ++geometry_results;
+      last_geometry = Clock::now();
+      interference = r.interference();
+      if (interference) ++geometry_interference;
+    });
+    events_in.take_each([&](const msg::Event& e) {
+      if (e.node() == "operator" && e.kind() == "start") scenario = e.text();
+      if (e.node() == "operator" && e.kind() == "end") end_seen = true;
+    });
+
+    if (st.q().size() != n || st.qd().size() != n) {
+      ++state_malformed;
+      continue;
+    }
+    const double t = st.t_s();
+    if (!engaged || robot_alarm) {  // engage (or rejoin) from where the robot is
+      ctl.reset(st.q(), t);
+      if (!engaged) {
+        t_engage = t;
+        self0 = self_prev = st.self_contact_steps();
+        table0 = table_prev = st.table_contact_steps();
+        event(t, "engaged", "control engaged at the robot's measured position");
+      } else {
+        event(t, "rejoin", "robot state back; re-engaged from the measured position");
+      }
+      engaged = true;
+      robot_alarm = false;
+      std::copy(st.q().begin(), st.q().end(), q_cmd_prev.begin());
+    } else if (st.seq() > last_state_seq + 1) {
+      states_missed += st.seq() - last_state_seq - 1;
+    }
+    last_state_seq = st.seq();
+    if (end_seen && !std::isfinite(t_end)) t_end = t;
+    if ((o.duration > 0 && t - t_engage >= o.duration) || t >= t_end) break;
+
+    // --- the geometry node's verdict on the measured configuration
+    const bool geometry_lost = o.require_geometry && seconds_since(last_geometry) > o.geometry_timeout;
+    const bool lock = geometry_lost || interference;
+    if (lock && !ctl.interlock()) {
+      Loss l;
+      l.t_last_result = t - seconds_since(last_geometry);
+      l.t_interlock = t;
+      l.speed_at_interlock = arm_speed(st.qd());
+      losses.push_back(l);
+      event(t, "interlock", geometry_lost ? "geometry node lost: arms stopping" : "interference reported: arms stopping");
+    } else if (!lock && ctl.interlock()) {
+      event(t, "interlock_released", "geometry results back and clear");
+    }
+    ctl.set_interlock(lock);
+
+    // --- one control cycle
+    const auto c0 = Clock::now();
+    ctl.step(t, st.q(), st.qd(), st.touch(), slots, tau);
+    const double cycle_us = std::chrono::duration<double, std::micro>(Clock::now() - c0).count();
+    const auto qc = ctl.commands();
+    cmd.seq(++cmd_seq);
+    cmd.t_s(t);
+    cmd.stamp_ns(newest_stamp);
+    cmd.mode(1);
+    cmd.state_seq(st.seq());
+    cmd.q().assign(qc.begin(), qc.end());
+    cmd.tau().assign(tau.begin(), tau.end());
+    dds::sign(key, cmd);
+    commands.write(cmd);
+    if (newest_stamp != answered_stamp) {  // the first command that used this tracker sample
+      latency_us.push_back(1e-3 * static_cast<double>(now_ns() - newest_stamp));
+      answered_stamp = newest_stamp;
+    }
+    if (cmd_seq % 10 == 0) {  // force feedback to the gloves at 100 Hz
+      for (int s = 0; s < 2; ++s) {
+        fb.seq(cmd_seq);
+        fb.t_s(t);
+        fb.side(static_cast<std::uint8_t>(s));
+        for (int k = 0; k < hand::kFingers; ++k) fb.finger_force_n()[k] = ctl.feedback(s).force[k];
+        feedback_out.write(fb);
+      }
+    }
+    // --- measurements (outside the cycle's timing)
+    metrics.add({t, st.q(), static_cast<long>(st.self_contact_steps() - self_prev),
+                 static_cast<long>(st.table_contact_steps() - table_prev), cycle_us},
+                ctl);
+    self_prev = st.self_contact_steps();
+    table_prev = st.table_contact_steps();
+    if (!losses.empty()) {
+      Loss& l = losses.back();
+      double vmax_cmd = 0;
+      for (int s = 0; s < 2; ++s)
+        for (int k = 0; k < kArmDof; ++k) {
+          const int i = arm_idx[s][k];
+          vmax_cmd = std::max(vmax_cmd, std::abs(qc[i] - q_cmd_prev[i]) / cc.period);
+        }
+      if (ctl.interlock() && l.t_commands_stopped < 0 && vmax_cmd < 1e-9) l.t_commands_stopped = t;
+      if (ctl.interlock() && l.t_at_rest < 0 && arm_speed(st.qd()) < 0.05) l.t_at_rest = t;
+    }
+    std::copy(qc.begin(), qc.end(), q_cmd_prev.begin());
+  }
+  const double wall = seconds_since(wall0);
+
+  json report{{"scenario", scenario}, {"model", robot.model_path()}, {"mode", "distributed"}, {"wall_s", wall}};
+  report.update(metrics.report(ctl));
+  report["latency_us"] = percentiles_us(latency_us);
+  report["transport_latency_us"] = percentiles_us(transport_us);
+  json jl = json::array();
+  for (const Loss& l : losses) {
+    auto ms = [&](double x) { return x < 0 ? json(nullptr) : json(1e3 * (x - l.t_last_result)); };
+    jl.push_back({{"after_last_result_ms",
+                   {{"interlock", ms(l.t_interlock)}, {"commands_stopped", ms(l.t_commands_stopped)},
+                    {"arms_at_rest", ms(l.t_at_rest)}}},
+                  {"arm_speed_at_interlock_rad_s", l.speed_at_interlock}});
+  }
+  report["nodes"] = {{"commands_sent", cmd_seq},
+                     {"robot", {{"states_missed", states_missed}, {"malformed", state_malformed}, {"lost", robot_lost},
+                                {"self_contact_steps_total", st.self_contact_steps() - self0},
+                                {"table_contact_steps_total", st.table_contact_steps() - table0}}},
+                     {"geometry", {{"results", geometry_results}, {"interference", geometry_interference},
+                                   {"interlocks", jl}}}};
+  const std::string text = report.dump(2);
+  if (o.report_path.empty()) {
+    std::cout << text << std::endl;
+  } else {
+    std::ofstream f(o.report_path);
+    if (!f) throw std::runtime_error("cannot write " + o.report_path);
+    f << text << '\n';
+  }
+  std::fprintf(stderr, "ulna node control: %.2f s, %ld cycles; self contacts %ld; safe stops %ld, interlocks %ld; "
+               "latency tracker->command median %.0f us, p99 %.0f us\n",
+               report["duration_s"].get<double>(), ctl.counters().cycles, report["self_contacts"].get<long>(),
+               ctl.counters().safe_stops, ctl.counters().interlocks, teleop::quantile(latency_us, 0.5),
+               teleop::quantile(latency_us, 0.99));
+  return 0;
+}
+
+// ------------------------------------------------------------------------------------------
+// recorder
+
+struct RecorderNodeOptions {
+  std::string session_out;  // operator samples as a session file (replays with ulna run --session)
+  std::string log_out;      // everything else, one JSON line per message
+  double duration = 0.0;    // [s] wall; 0 = until the operator's end event or Ctrl-C
+  int domain = -1;
+};
+
+int run_recorder_node(const RecorderNodeOptions& o) {
+  std::ofstream session(o.session_out), log;
+  if (!session) throw std::runtime_error("cannot write " + o.session_out);
+  if (!o.log_out.empty()) {
+    log.open(o.log_out);
+    if (!log) throw std::runtime_error("cannot write " + o.log_out);
+  }
+  const int domain = o.domain >= 0 ? o.domain : dds::default_domain();
+  dds::Participant p(domain, "recorder");
+  // depth 256: a recorder keeps everything that arrives between two wake-ups
+  dds::Reader<msg::TrackerSamplePubSubType> trackers(p, dds::kTopicTracker, dds::stream_reader_qos(1.0, 5.0, 256));
+  dds::Reader<msg::GloveSamplePubSubType> gloves(p, dds::kTopicGlove, dds::stream_reader_qos(1.0, 5.0, 256));
+  dds::Reader<msg::JointCommandPubSubType> commands(p, dds::kTopicCommand, dds::stream_reader_qos(1.0, 5.0, 256));
+  dds::Reader<msg::RobotStatePubSubType> states(p, dds::kTopicState, dds::stream_reader_qos(1.0, 5.0, 256));
+  dds::Reader<msg::GeometryResultPubSubType> results(p, dds::kTopicGeometry, dds::stream_reader_qos(1.0, 5.0, 256));
+  dds::Reader<msg::ForceFeedbackPubSubType> feedback(p, dds::kTopicFeedback, dds::stream_reader_qos(1.0, 5.0, 256));
+  dds::Reader<msg::EventPubSubType> events(p, dds::kTopicEvents, dds::reliable_reader_qos());
+  install_stop_handlers();
+  std::fprintf(stderr, "ulna node recorder: domain %d, operator samples -> %s%s%s\n", domain, o.session_out.c_str(),
+               o.log_out.empty() ? "" : ", the rest -> ", o.log_out.c_str());
+  std::map<std::string, std::uint64_t> counts;
+  std::map<std::string, std::uint64_t> gaps;  // sequence numbers skipped per stream (lost in transit)
+  std::map<std::string, std::uint64_t> last_seq;
+  auto seen = [&](const std::string& topic, std::uint64_t seq) {
+    ++counts[topic];
+    auto& last = last_seq[topic];
+    if (last != 0 && seq > last + 1) gaps[topic] += seq - last - 1;
+    last = std::max(last, seq);
+  };
+  bool end_seen = false;
+  const auto t0 = Clock::now();
+  auto end_at = Clock::time_point::max();
+  while (!g_node_stop && Clock::now() < end_at && (o.duration <= 0 || seconds_since(t0) < o.duration)) {
+    states.wait(0.01);
+    trackers.take_each([&](const msg::TrackerSample& m) {
+      seen(m.side() == 0 ? "tracker_right" : "tracker_left", m.seq());
+      OperatorEvent e;
+      e.type = OperatorEvent::Type::kTracker;
+      e.side = m.side();
+      e.t = m.t_s();
+      e.tracker = dds::from_msg(m);
+      session << io::event_line(e) << '\n';
+    });
+    gloves.take_each([&](const msg::GloveSample& m) {
+      seen(m.side() == 0 ? "glove_right" : "glove_left", m.seq());
+      OperatorEvent e;
+      e.type = OperatorEvent::Type::kGlove;
+      e.side = m.side();
+      e.t = m.t_s();
+      e.glove = dds::from_msg(m);
+      session << io::event_line(e) << '\n';
+    });
+    states.take_each([&](const msg::RobotState& m) {
+      seen("state", m.seq());
+      if (log.is_open())
+        log << json{{"topic", "state"}, {"seq", m.seq()}, {"t", m.t_s()}, {"q", m.q()}, {"qd", m.qd()}, {"touch", m.touch()}}.dump()
+            << '\n';
+    });
+    commands.take_each([&](const msg::JointCommand& m) {
+      seen("command", m.seq());
+      if (log.is_open())
+        log << json{{"topic", "command"}, {"seq", m.seq()}, {"t", m.t_s()}, {"mode", m.mode()}, {"state_seq", m.state_seq()},
+                    {"q", m.q()}, {"tau", m.tau()}}.dump()
+            << '\n';
+    });
+    results.take_each([&](const msg::GeometryResult& m) {
+      ++counts["geometry"];
+      if (log.is_open())
+        log << json{{"topic", "geometry"}, {"seq", m.seq()}, {"t", m.t_s()}, {"mass_kg", m.mass_kg()},
+                    {"min_distance_m", m.min_distance_m()}, {"interference", m.interference()}}.dump()
+            << '\n';
+    });
+    feedback.take_each([&](const msg::ForceFeedback& m) {
+      ++counts["feedback"];
+      if (log.is_open())
+        log << json{{"topic", "feedback"}, {"t", m.t_s()}, {"side", m.side() == 0 ? "right" : "left"},
+                    {"force", m.finger_force_n()}}.dump()
+            << '\n';
+    });
+    events.take_each([&](const msg::Event& m) {
+      ++counts["events"];
+      if (log.is_open())
+        log << json{{"topic", "event"}, {"t", m.t_s()}, {"node", m.node()}, {"kind", m.kind()}, {"text", m.text()}}.dump()
+            << '\n';
+      if (m.node() == "operator" && m.kind() == "end" && !end_seen) {
+        end_seen = true;
+        end_at = Clock::now() + std::chrono::milliseconds(500);  // the last messages in flight
+      }
+    });
+  }
+  session.flush();
+  log.flush();
+  const json out{{"node", "recorder"}, {"received", counts}, {"sequence_gaps", gaps}};
+  std::cout << out.dump() << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+void register_node_teleop(CLI::App& node) {
+  static OperatorNodeOptions oo;
+  auto* op = node.add_subcommand("operator", "the operator station: a scenario or session streamed in real time");
+  op->add_option("--scenario", oo.run.scenario, "named scenario (ulna run --help lists them)");
+  op->add_option("--session", oo.run.session_path, "session file instead of a scenario")->check(CLI::ExistingFile);
+  op->add_option("--operator", oo.run.operator_path, "operator calibration for world-frame tracker samples");
+  op->add_option("--retarget", oo.run.retarget, "posture or position");
+  op->add_option("--glove-config", oo.run.glove_config, "maps raw glove values in the session");
+  op->add_option("--model", oo.run.model, "MJCF scene (default: the bundled scene)");
+  op->add_option("--duration", oo.run.duration, "stream only this long [s]");
+  op->add_option("--wait", oo.wait, "wait this long for the control node to engage [s]")->check(CLI::PositiveNumber);
+  op->add_option("--domain", oo.domain, "DDS domain id (default $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  op->callback([] { exit_code() = run_operator_node(oo); });
+
+  static ControlNodeOptions co;
+  auto* c = node.add_subcommand("control", "the control device: operator samples and robot state in, signed torques out");
+  c->add_option("--key", co.key, "shared command key file (ulna node keygen)")->required()->check(CLI::ExistingFile);
+  c->add_option("--model", co.model, "MJCF scene (default: the bundled scene)");
+  c->add_option("--report", co.report_path, "write the run report here (default: stdout)");
+  c->add_option("--duration", co.duration, "robot seconds after engaging; 0 = until the operator's end event")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--geometry-timeout", co.geometry_timeout, "interlock after this long without a geometry result [s]")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--robot-timeout", co.robot_timeout, "alarm and stop commanding after this long without robot state [s]")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--wait", co.wait, "wait this long for the robot and geometry nodes at start-up [s]")
+      ->check(CLI::PositiveNumber);
+  c->add_flag("!--no-geometry", co.require_geometry, "run without a geometry node (no interlock; not safe)");
+  c->add_flag("!--no-avoidance", co.control.avoidance, "disable interference avoidance");
+  c->add_option("--domain", co.domain, "DDS domain id (default $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  c->callback([] { exit_code() = run_control_node(co); });
+
+  static RecorderNodeOptions rc;
+  auto* r = node.add_subcommand("recorder", "records every topic: operator samples as a session file, the rest as JSON lines");
+  r->add_option("session", rc.session_out, "session file to write (replays with ulna run --session)")->required();
+  r->add_option("--log", rc.log_out, "also write robot state, commands, geometry, feedback and events here");
+  r->add_option("--duration", rc.duration, "wall seconds; 0 = until the operator's end event or Ctrl-C")
+      ->check(CLI::NonNegativeNumber);
+  r->add_option("--domain", rc.domain, "DDS domain id (default $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  r->callback([] { exit_code() = run_recorder_node(rc); });
+}
+
+}  // namespace ulna::cli

@@ -1,0 +1,173 @@
+#!/usr/bin/env bash
+# Runs one teleoperation scenario as four ulna nodes (operator, control, geometry, robot),
+# each in its own network namespace ("host"), joined by a bridge in a fifth (the switch),
+# and writes the control node's run report.
+#
+#   scripts/netns-run.sh --scenario NAME --report FILE [--delay MS] [--loss PCT]
+#                        [--kill NODE@SECONDS] [--build DIR] [--keep DIR] [--local]
+#
+#   --delay/--loss  impair the operator's link (both directions): with tc netem where the
+#                   kernel has it (sch_netem), otherwise with build/bin/ulna_linkem, a user-
+#                   space link emulator joining two TAP devices
+#   --kill          SIGKILL that node (operator|control|geometry|robot) SECONDS after the
+#                   operator starts streaming
+#   --keep DIR      keep every node's output there (default: a temporary directory)
+#   --local         no namespaces: the four nodes as plain processes on this host (Fast
+#                   DDS's default transports); needs no root
+#
+# Needs root (ip netns). Exits 77 with a message saying why when it cannot run. Traffic
+# stays inside the namespaces: the nodes use UDP over their veth addresses only
+# (ULNA_DDS_TRANSPORT=udp, ULNA_DDS_INTERFACE), no shared memory, no loopback.
+set -euo pipefail
+
+scenario="" report="" delay="" loss="" kill_spec="" build="" keep="" local=0
+here="$(cd "$(dirname "$0")/.." && pwd)"
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --scenario) scenario="$2"; shift 2 ;;
+    --report) report="$2"; shift 2 ;;
+    --delay) delay="$2"; shift 2 ;;
+    --loss) loss="$2"; shift 2 ;;
+    --kill) kill_spec="$2"; shift 2 ;;
+    --build) build="$2"; shift 2 ;;
+    --keep) keep="$2"; shift 2 ;;
+    --local) local=1; shift ;;
+    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    *) echo "netns-run: unknown option $1 (--help)" >&2; exit 2 ;;
+  esac
+done
+[[ -n "$scenario" && -n "$report" ]] || { echo "netns-run: --scenario and --report are required (--help)" >&2; exit 2; }
+build="${build:-$here/build}"
+ulna="$build/bin/ulna"
+linkem="$build/bin/ulna_linkem"
+[[ -x "$ulna" ]] || { echo "netns-run: $ulna not built (make build)" >&2; exit 2; }
+
+skip() { echo "netns-run: SKIPPED: $*" >&2; exit 77; }
+if [[ $local -eq 1 && -n "$delay$loss" ]]; then echo "netns-run: --delay/--loss need namespaces (not --local)" >&2; exit 2; fi
+if [[ $local -eq 0 ]]; then
+  [[ $(id -u) -eq 0 ]] || skip "needs root for ip netns (run as root, or in CI as root)"
+  command -v ip >/dev/null || skip "ip (iproute2) not installed"
+fi
+
+tag="u$$"                       # keeps names unique per run (and within 15 characters)
+ns_hub="$tag-hub"
+nodes=(operator control geometry robot)
+declare -A ns ip pid
+i=1
+for n in "${nodes[@]}"; do ns[$n]="$tag-$n"; ip[$n]="10.77.0.$i"; i=$((i + 1)); done
+work="${keep:-$(mktemp -d /tmp/ulna-netns.XXXXXX)}"
+mkdir -p "$work"
+linkem_pid=""
+
+cleanup() {
+  set +e
+  for n in "${nodes[@]}"; do [[ -n "${pid[$n]:-}" ]] && kill -TERM "${pid[$n]}" 2>/dev/null; done
+  sleep 0.3
+  for n in "${nodes[@]}"; do [[ -n "${pid[$n]:-}" ]] && kill -KILL "${pid[$n]}" 2>/dev/null; done
+  [[ -n "$linkem_pid" ]] && kill -TERM "$linkem_pid" 2>/dev/null && wait "$linkem_pid" 2>/dev/null
+  if [[ $local -eq 0 ]]; then
+    for n in "${nodes[@]}"; do ip netns del "${ns[$n]}" 2>/dev/null; done
+    ip netns del "$ns_hub" 2>/dev/null
+  fi
+  [[ -z "$keep" ]] && rm -rf "$work"
+}
+trap cleanup EXIT
+
+if [[ $local -eq 0 ]]; then
+ip netns add "$ns_hub" 2>/dev/null || skip "ip netns add failed (no CAP_SYS_ADMIN / network namespaces here)"
+ip -n "$ns_hub" link add br0 type bridge mcast_snooping 0
+ip -n "$ns_hub" link set br0 up
+ip -n "$ns_hub" link set lo up
+
+impaired=0
+[[ -n "$delay$loss" ]] && impaired=1
+use_netem=0
+if [[ $impaired -eq 1 ]]; then
+  # does this kernel have netem? (a throw-away dummy qdisc in the hub)
+  ip -n "$ns_hub" link add probe0 type dummy 2>/dev/null || true
+  if ip netns exec "$ns_hub" tc qdisc add dev probe0 root netem delay 1ms 2>/dev/null; then use_netem=1; fi
+  ip -n "$ns_hub" link del probe0 2>/dev/null || true
+fi
+
+for n in "${nodes[@]}"; do
+  ip netns add "${ns[$n]}"
+  ip -n "${ns[$n]}" link set lo up
+  dev="eth0"
+  if [[ $n == operator && $impaired -eq 1 && $use_netem -eq 0 ]]; then
+    [[ -x "$linkem" ]] || { echo "netns-run: $linkem not built" >&2; exit 2; }
+    "$linkem" --a "${tag}op" --b "${tag}oh" --delay-ms "${delay:-0}" --loss "${loss:-0}" --seed 1 \
+      >"$work/linkem.out" 2>"$work/linkem.err" &
+    linkem_pid=$!
+    for _ in $(seq 50); do grep -q ready "$work/linkem.out" 2>/dev/null && break; sleep 0.1; done
+    grep -q ready "$work/linkem.out" || { cat "$work/linkem.err" >&2; exit 2; }
+    ip link set "${tag}op" netns "${ns[$n]}"
+    ip -n "${ns[$n]}" link set "${tag}op" name eth0
+    ip link set "${tag}oh" netns "$ns_hub"
+    ip -n "$ns_hub" link set "${tag}oh" master br0 up
+  else
+    ip link add "${tag}${n:0:2}a" type veth peer name "${tag}${n:0:2}b"
+    ip link set "${tag}${n:0:2}a" netns "${ns[$n]}"
+    ip -n "${ns[$n]}" link set "${tag}${n:0:2}a" name eth0
+    ip link set "${tag}${n:0:2}b" netns "$ns_hub"
+    ip -n "$ns_hub" link set "${tag}${n:0:2}b" master br0 up
+    if [[ $n == operator && $use_netem -eq 1 ]]; then
+      spec="delay ${delay:-0}ms loss ${loss:-0}%"
+      ip netns exec "${ns[$n]}" tc qdisc add dev eth0 root netem $spec
+      ip netns exec "$ns_hub" tc qdisc add dev "${tag}${n:0:2}b" root netem $spec
+    fi
+  fi
+  ip -n "${ns[$n]}" addr add "${ip[$n]}/24" dev "$dev"
+  ip -n "${ns[$n]}" link set "$dev" up
+  ip -n "${ns[$n]}" route add 224.0.0.0/4 dev "$dev"   # DDS discovery multicast
+done
+if [[ $impaired -eq 1 ]]; then
+  how=$([[ $use_netem -eq 1 ]] && echo "tc netem" || echo "ulna_linkem (this kernel has no sch_netem)")
+  echo "netns-run: operator link: delay ${delay:-0} ms, loss ${loss:-0} % each way, by $how" >&2
+fi
+
+fi
+
+domain="${ULNA_DDS_DOMAIN:-$(( ($$ % 100) + 1 ))}"
+"$ulna" node keygen "$work/key" 2>/dev/null
+start() {  # start NODE ARGS...: the node in its namespace, UDP on its address only
+  local n="$1"; shift
+  if [[ $local -eq 1 ]]; then
+    ULNA_DDS_DOMAIN="$domain" "$ulna" node "$n" "$@" >"$work/$n.json" 2>"$work/$n.err" &
+  else
+    ip netns exec "${ns[$n]}" env ULNA_DDS_TRANSPORT=udp ULNA_DDS_INTERFACE="${ip[$n]}" ULNA_DDS_DOMAIN="$domain" \
+      "$ulna" node "$n" "$@" >"$work/$n.json" 2>"$work/$n.err" &
+  fi
+  pid[$n]=$!
+}
+start robot --key "$work/key"
+start geometry
+start control --key "$work/key" --report "$work/report.json"
+start operator --scenario "$scenario"
+echo "netns-run: $scenario on $([[ $local -eq 1 ]] && echo "4 local processes" || echo "4 namespaces") (domain $domain), outputs in $work" >&2
+
+if [[ -n "$kill_spec" ]]; then
+  victim="${kill_spec%@*}" after="${kill_spec#*@}"
+  [[ -n "${pid[$victim]:-}" ]] || { echo "netns-run: --kill: no node $victim" >&2; exit 2; }
+  for _ in $(seq 300); do grep -q "waiting for the control" "$work/operator.err" 2>/dev/null && break; sleep 0.1; done
+  # the operator starts streaming once the control node engaged
+  for _ in $(seq 300); do grep -q "engaged" "$work/control.err" 2>/dev/null && break; sleep 0.05; done
+  sleep "$after"
+  kill -KILL "${pid[$victim]}" 2>/dev/null || true
+  echo "netns-run: killed $victim ${after} s after the control node engaged" >&2
+fi
+
+status=0
+wait "${pid[control]}" || status=$?
+pid[control]=""
+if [[ $status -ne 0 || ! -s "$work/report.json" ]]; then
+  echo "netns-run: the control node failed (exit $status):" >&2
+  tail -n 20 "$work/control.err" >&2
+  exit 1
+fi
+wait "${pid[operator]}" 2>/dev/null || true
+pid[operator]=""
+cp "$work/report.json" "$report"
+for n in robot geometry; do [[ -n "${pid[$n]:-}" ]] && kill -TERM "${pid[$n]}" 2>/dev/null; done
+sleep 0.5
+tail -n 1 "$work/control.err" >&2
+echo "netns-run: report -> $report" >&2

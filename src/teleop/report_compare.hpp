@@ -1,0 +1,27 @@
+// ulna — does one run report reproduce another? (`ulna report A --compare B`; the four-node
+// run against the in-process run, docs/distributed.md). Each rule names a key, the reference
+// value, the value and the tolerance.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace ulna::teleop {
+
+struct ReportCheck {
+  std::string key;        ///< "tracking.joint_rms_rad"
+  double reference = 0.0;
+  double value = 0.0;
+  double tolerance = 0.0; ///< allowed |value - reference|
+  bool ok = false;
+};
+
+/// The rules: safety counts equal (self_contacts, safe_stops, nan_commands, input faults);
+/// input samples within 1%; tracking RMS within 5% + 1 mm (1 mrad); minimum distances per
+/// category within 2 mm; avoidance stops within 20% + 2; maximum fingertip feedback within
+/// 1 N; object lifts within 1 cm (when both have objects). Keys missing in either are skipped.
+std::vector<ReportCheck> compare_reports(const nlohmann::json& reference, const nlohmann::json& run);
+
+}  // namespace ulna::teleop

@@ -94,5 +94,14 @@ if(TARGET ulna_dds)
     ulna_test(test_geometry_node SOURCES dds/test_geometry_node.cpp LIBS ulna_dds ulna_sim nlohmann_json::nlohmann_json)
     target_compile_definitions(test_geometry_node PRIVATE ULNA_CLI="$<TARGET_FILE:ulna_cli>")
     add_dependencies(test_geometry_node ulna_cli)
+    # four real-time nodes per run: serial, so that they do not share the 2 cores with other tests
+    add_executable(test_four_nodes dds/test_four_nodes.cpp)
+    target_link_libraries(test_four_nodes PRIVATE ulna_teleop ulna_io GTest::gtest GTest::gtest_main)
+    target_include_directories(test_four_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
+    target_compile_definitions(test_four_nodes PRIVATE ULNA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                       ULNA_BUILD_DIR="${PROJECT_BINARY_DIR}")
+    add_dependencies(test_four_nodes ulna_cli ulna_linkem)
+    gtest_discover_tests(test_four_nodes DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
   endif()
 endif()

@@ -19,6 +19,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -68,7 +69,7 @@ json percentiles_us(const std::vector<double>& v_us) {
 struct OperatorNodeOptions {
   teleop::RunOptions run;  // scenario / session / operator calibration / glove config / model
   double wait = 30.0;      // [s] for the control node to engage
-  double linger = 1.0;     // [s] after the end event, for reliable delivery
+  double linger = 5.0;     // [s] at most, for the end event to be acknowledged
   int domain = -1;
 };
 
@@ -131,7 +132,9 @@ int run_operator_node(const OperatorNodeOptions& o) {
   }
   auto end_ev = make_event(++event_seq, seconds_since(t0), "operator", "end", name);
   events_out.write(end_ev);
-  std::this_thread::sleep_for(std::chrono::duration<double>(o.linger));
+  if (!events_out.wait_acknowledged(o.linger)) {
+    std::fprintf(stderr, "ulna node operator: the end of the session was not acknowledged within %.0f s\n", o.linger);
+  }
   const json out{{"node", "operator"}, {"scenario", name}, {"tracker_samples", tracker_seq},
                  {"glove_samples", glove_seq}, {"feedback_received", fb_received}, {"feedback_max_n", fb_max}};
   std::cout << out.dump() << std::endl;
@@ -148,9 +151,10 @@ struct ControlNodeOptions {
   std::string model;
   std::string report_path;         // the run report (JSON); empty = stdout
   double duration = 0.0;           // [s] robot time after engaging; 0 = until the operator's end event
-  double geometry_timeout = 0.005; // [s] without a geometry result -> interlock
+  double geometry_timeout = 0.01;  // [s] without a geometry result -> interlock
   double robot_timeout = 0.05;     // [s] without a robot state -> alarm, stop commanding
   double wait = 30.0;              // [s] for the robot and the geometry node at start-up
+  double operator_gone = 3.0;      // [s] without any operator sample (after the first): the run ends
   bool require_geometry = true;
   control::ControlConfig control;
   int domain = -1;
@@ -221,6 +225,7 @@ int run_control_node(const ControlNodeOptions& o) {
   bool engaged = false, robot_alarm = false, interference = false, end_seen = false;
   std::string scenario = "(operator)";
   auto last_state = Clock::now(), last_geometry = Clock::now();
+  std::optional<Clock::time_point> last_sample_wall;
   double t_engage = 0.0, t_end = std::numeric_limits<double>::infinity();
   // geometry loss: when the last result came, when the interlock engaged, when every commanded
   // joint stopped, when the measured arm joints came to rest (< 0.05 rad/s)
@@ -261,6 +266,7 @@ int run_control_node(const ControlNodeOptions& o) {
       slots.tracker[mt.side()].write(s);
       metrics.operator_sample(mt.side(), s);
       newest_stamp = std::max(newest_stamp, static_cast<std::int64_t>(mt.stamp_ns()));
+      last_sample_wall = Clock::now();
       transport_us.push_back(1e-3 * static_cast<double>(received_ns - mt.stamp_ns()));
     });
     gloves.take_each([&](const msg::GloveSample& mg) {
@@ -299,6 +305,10 @@ int run_control_node(const ControlNodeOptions& o) {
       states_missed += st.seq() - last_state_seq - 1;
     }
     last_state_seq = st.seq();
+    if (last_sample_wall && seconds_since(*last_sample_wall) > o.operator_gone && !end_seen) {
+      end_seen = true;  // no end event came (lost with the operator): end the run all the same
+      event(t, "operator_gone", "no operator sample for " + std::to_string(std::lround(o.operator_gone)) + " s: run ended");
+    }
     if (end_seen && !std::isfinite(t_end)) t_end = t;
     if ((o.duration > 0 && t - t_engage >= o.duration) || t >= t_end) break;
 

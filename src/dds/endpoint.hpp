@@ -84,6 +84,13 @@ class Writer {
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
   bool write(Msg& m) { return writer_->write(&m); }
+  /// Reliable writers: blocks until every matched reader acknowledged what was written, or
+  /// `timeout_s` passed; true if acknowledged.
+  bool wait_acknowledged(double timeout_s) {
+    const auto sec = static_cast<std::int32_t>(timeout_s);
+    return writer_->wait_for_acknowledgments({sec, static_cast<std::uint32_t>((timeout_s - sec) * 1e9)}) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
   /// Readers currently matched.
   int matched() const {
     fd::PublicationMatchedStatus s;

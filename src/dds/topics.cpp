@@ -47,6 +47,8 @@ fd::DataReaderQos stream_reader_qos(double period_s, double lease_s, int depth) 
 fd::DataWriterQos reliable_writer_qos(int depth) {
   fd::DataWriterQos q = fd::DATAWRITER_QOS_DEFAULT;
   reliable(q, depth);
+  // a lost event is repaired after a heartbeat: 100 ms, not Fast DDS's default 3 s
+  q.reliable_writer_qos().times.heartbeatPeriod = duration(0.1);
   return q;
 }
 fd::DataReaderQos reliable_reader_qos(int depth) {

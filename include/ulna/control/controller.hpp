@@ -57,7 +57,7 @@ struct ControlConfig {
   double d_slow = 0.05;                  ///< ... is scaled down smoothly below this [m]
   double release_time = 0.05;            ///< the scale returns from 0 to 1 over at least this [s]
   // --- interlock (an external supervisor, e.g. a lost geometry node: set_interlock) ---
-  double interlock_deceleration = 400.0; ///< commanded joint velocities go to 0 at this [rad/s^2]
+  double interlock_deceleration = 1000.0; ///< commanded joint velocities go to 0 at this [rad/s^2]
   double interlock_bandwidth_hz = 20.0;  ///< arm servo bandwidth while stopping (effort limits bound it) [Hz]
   // --- control law ---
   Gains gains = Gains::kScheduled;

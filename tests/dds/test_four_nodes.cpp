@@ -1,0 +1,120 @@
+// The teleoperation loop as four nodes (operator, control, geometry, robot), driven by
+// scripts/netns-run.sh: as local processes (always), and in four network namespaces with an
+// impaired operator link (when run as root; skipped with a message otherwise).
+//  - the four-node run reproduces the in-process run's report (ulna report --compare rules);
+//  - killing the geometry node engages the interlock and the commanded arm motion stops;
+//  - 20% loss and 30 ms delay on the operator link: no self contact, no unsafe command.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "io/pose_json.hpp"
+#include "teleop/report_compare.hpp"
+#include "teleop/teleop.hpp"
+
+namespace {
+
+using nlohmann::json;
+
+std::string tmp(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("ulna_four_" + std::to_string(::getpid()) + "_" + name)).string();
+}
+
+/// Runs scripts/netns-run.sh with `args`; returns its exit code (77: skipped).
+int netns_run(const std::string& args, const std::string& domain) {
+  const std::string cmd = "ULNA_DDS_DOMAIN=" + domain + " " ULNA_SOURCE_DIR "/scripts/netns-run.sh --build " ULNA_BUILD_DIR
+                          " " + args;
+  std::fprintf(stderr, "+ %s\n", cmd.c_str());
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+json in_process(const std::string& scenario) {
+  ulna::teleop::RunOptions o;
+  o.model = ULNA_SOURCE_DIR "/models/scene.xml";
+  o.scenario = scenario;
+  return ulna::teleop::run(o);
+}
+
+void expect_reproduces(const json& reference, const json& run) {
+  const auto checks = ulna::teleop::compare_reports(reference, run);
+  EXPECT_GT(checks.size(), 20u);
+  for (const auto& c : checks) {
+    EXPECT_TRUE(c.ok) << c.key << ": in-process " << c.reference << ", four nodes " << c.value << " (tolerance "
+                      << c.tolerance << ")";
+  }
+}
+
+void expect_safe(const json& r) {
+  EXPECT_EQ(r["self_contacts"], 0);
+  EXPECT_EQ(r["nan_commands"], 0);
+  EXPECT_LT(r["max_command_step"]["rad"].get<double>(), 0.01);
+}
+
+void print_latency(const char* what, const json& r) {
+  std::fprintf(stderr, "%s: tracker -> command median %.0f us p99 %.0f us; transport median %.0f us p99 %.0f us\n", what,
+               r["latency_us"]["median"].get<double>(), r["latency_us"]["p99"].get<double>(),
+               r["transport_latency_us"]["median"].get<double>(), r["transport_latency_us"]["p99"].get<double>());
+}
+
+// Killing the geometry node mid-motion: the interlock engages and the arm commands stop.
+void expect_interlock_stop(const json& r) {
+  // the kill's is the last one (a result arriving late under load can trip a short one before)
+  const auto& all = r["nodes"]["geometry"]["interlocks"];
+  ASSERT_GE(all.size(), 1u) << r["nodes"].dump();
+  const json locks = json::array({all.back()});
+  const auto& ms = locks[0]["after_last_result_ms"];
+  ASSERT_FALSE(ms["commands_stopped"].is_null()) << "the commanded arm motion never stopped";
+  EXPECT_GE(r["safe_stops"].get<long>(), 1);  // both sides safe-stopped and never resumed
+  EXPECT_EQ(r["self_contacts"], 0);
+  std::fprintf(stderr, "geometry killed at %.2f rad/s: interlock after %.1f ms, commands stopped after %.1f ms, arms "
+               "at rest (< 0.05 rad/s) after %s ms (from the last result)\n",
+               locks[0]["arm_speed_at_interlock_rad_s"].get<double>(), ms["interlock"].get<double>(),
+               ms["commands_stopped"].get<double>(), ms["arms_at_rest"].dump().c_str());
+}
+
+TEST(FourNodes, LocalProcessesReproduceTheInProcessRun) {
+  const std::string out = tmp("local.json");
+  ASSERT_EQ(netns_run("--local --scenario cross-arms --report " + out, "230"), 0);
+  const json r = ulna::io::read_json_file(out, "report");
+  expect_reproduces(in_process("cross-arms"), r);
+  expect_safe(r);
+  print_latency("local", r);
+  std::filesystem::remove(out);
+}
+
+TEST(FourNodes, LosingTheGeometryNodeStopsTheArms) {
+  const std::string out = tmp("kill.json");
+  ASSERT_EQ(netns_run("--local --scenario fast-reach --kill geometry@1.2 --report " + out, "231"), 0);
+  expect_interlock_stop(ulna::io::read_json_file(out, "report"));
+  std::filesystem::remove(out);
+}
+
+TEST(FourNodes, InFourNamespaces) {
+  const std::string out = tmp("netns.json");
+  const int rc = netns_run("--scenario cross-arms --report " + out, "232");
+  if (rc == 77) GTEST_SKIP() << "network namespaces need root: the four-namespace runs were not done";
+  ASSERT_EQ(rc, 0);
+  const json plain = ulna::io::read_json_file(out, "report");
+  expect_reproduces(in_process("cross-arms"), plain);
+  expect_safe(plain);
+  print_latency("namespaces", plain);
+
+  ASSERT_EQ(netns_run("--scenario cross-arms --delay 30 --loss 20 --report " + out, "232"), 0);
+  const json lossy = ulna::io::read_json_file(out, "report");
+  expect_safe(lossy);
+  EXPECT_LT(lossy["max_command_step"]["nm"].get<double>(), 12.0);
+  EXPECT_EQ(lossy["safe_stops"], 0);
+  EXPECT_LT(lossy["input"]["samples"].get<long>(), plain["input"]["samples"].get<long>());  // the loss happened
+  print_latency("namespaces, 30 ms + 20% loss", lossy);
+
+  ASSERT_EQ(netns_run("--scenario fast-reach --kill geometry@1.2 --report " + out, "232"), 0);
+  expect_interlock_stop(ulna::io::read_json_file(out, "report"));
+  std::filesystem::remove(out);
+}
+
+}  // namespace

@@ -49,6 +49,10 @@ if [[ $local -eq 0 ]]; then
   command -v ip >/dev/null || skip "ip (iproute2) not installed"
 fi
 
+# the real-time nodes (robot, geometry, control) and the link emulator get SCHED_FIFO where allowed, as on a real
+# controller: on 2 shared cores a descheduled geometry node otherwise trips the interlock
+rt=()
+if chrt -f 20 true 2>/dev/null; then rt=(chrt -f 20); else echo "netns-run: no SCHED_FIFO here; nodes run at normal priority" >&2; fi
 tag="u$$"                       # keeps names unique per run (and within 15 characters)
 ns_hub="$tag-hub"
 nodes=(operator control geometry robot)
@@ -95,7 +99,7 @@ for n in "${nodes[@]}"; do
   dev="eth0"
   if [[ $n == operator && $impaired -eq 1 && $use_netem -eq 0 ]]; then
     [[ -x "$linkem" ]] || { echo "netns-run: $linkem not built" >&2; exit 2; }
-    "$linkem" --a "${tag}op" --b "${tag}oh" --delay-ms "${delay:-0}" --loss "${loss:-0}" --seed 1 \
+    "${rt[@]}" "$linkem" --a "${tag}op" --b "${tag}oh" --delay-ms "${delay:-0}" --loss "${loss:-0}" --seed 1 \
       >"$work/linkem.out" 2>"$work/linkem.err" &
     linkem_pid=$!
     for _ in $(seq 50); do grep -q ready "$work/linkem.out" 2>/dev/null && break; sleep 0.1; done
@@ -131,11 +135,13 @@ domain="${ULNA_DDS_DOMAIN:-$(( ($$ % 100) + 1 ))}"
 "$ulna" node keygen "$work/key" 2>/dev/null
 start() {  # start NODE ARGS...: the node in its namespace, UDP on its address only
   local n="$1"; shift
+  local prio=()
+  [[ $n != operator ]] && prio=("${rt[@]}")
   if [[ $local -eq 1 ]]; then
-    ULNA_DDS_DOMAIN="$domain" "$ulna" node "$n" "$@" >"$work/$n.json" 2>"$work/$n.err" &
+    ULNA_DDS_DOMAIN="$domain" "${prio[@]}" "$ulna" node "$n" "$@" >"$work/$n.json" 2>"$work/$n.err" &
   else
     ip netns exec "${ns[$n]}" env ULNA_DDS_TRANSPORT=udp ULNA_DDS_INTERFACE="${ip[$n]}" ULNA_DDS_DOMAIN="$domain" \
-      "$ulna" node "$n" "$@" >"$work/$n.json" 2>"$work/$n.err" &
+      "${prio[@]}" "$ulna" node "$n" "$@" >"$work/$n.json" 2>"$work/$n.err" &
   fi
   pid[$n]=$!
 }
@@ -167,7 +173,7 @@ fi
 wait "${pid[operator]}" 2>/dev/null || true
 pid[operator]=""
 cp "$work/report.json" "$report"
-for n in robot geometry; do [[ -n "${pid[$n]:-}" ]] && kill -TERM "${pid[$n]}" 2>/dev/null; done
+for n in robot geometry; do [[ -n "${pid[$n]:-}" ]] && { kill -TERM "${pid[$n]}" 2>/dev/null || true; }; done
 sleep 0.5
 tail -n 1 "$work/control.err" >&2
 echo "netns-run: report -> $report" >&2

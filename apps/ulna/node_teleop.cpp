@@ -199,11 +199,16 @@ int run_control_node(const ControlNodeOptions& o) {
   msg::RobotState st;
   msg::GeometryResult gr;
   const auto w0 = Clock::now();
+  auto last_geometry = w0;
+  double geometry_max_gap_s = 0.0, state_max_gap_s = 0.0;  // the largest silences seen while engaged
   bool have_state = false, have_geometry = !o.require_geometry;
   while (!(have_state && have_geometry) && !g_node_stop && seconds_since(w0) < o.wait) {
     states.wait(0.05);
     have_state = states.take_latest(st) || have_state;
-    have_geometry = results.take_latest(gr) || have_geometry;
+    if (results.take_latest(gr)) {
+      have_geometry = true;
+      last_geometry = Clock::now();  // the watchdog starts from the newest result
+    }
   }
   if (!have_state || !have_geometry) {
     std::fprintf(stderr, "ulna node control: no %s on domain %d within %.0f s\n",
@@ -224,7 +229,7 @@ int run_control_node(const ControlNodeOptions& o) {
   std::uint64_t last_state_seq = 0, states_missed = 0, self0 = 0, table0 = 0, self_prev = 0, table_prev = 0;
   bool engaged = false, robot_alarm = false, interference = false, end_seen = false;
   std::string scenario = "(operator)";
-  auto last_state = Clock::now(), last_geometry = Clock::now();
+  auto last_state = Clock::now();
   std::optional<Clock::time_point> last_sample_wall;
   double t_engage = 0.0, t_end = std::numeric_limits<double>::infinity();
   // geometry loss: when the last result came, when the interlock engaged, when every commanded
@@ -258,6 +263,7 @@ int run_control_node(const ControlNodeOptions& o) {
       if (robot_alarm && end_seen) break;  // the session is over and the robot is gone
       continue;
     }
+    if (engaged && !robot_alarm) state_max_gap_s = std::max(state_max_gap_s, seconds_since(last_state));
     last_state = Clock::now();
     // --- everything that arrived by this state: operator samples, geometry results, events
     trackers.take_each_timed([&](const msg::TrackerSample& mt, std::int64_t received_ns) {
@@ -274,6 +280,7 @@ int run_control_node(const ControlNodeOptions& o) {
     });
     results.take_each([&](const msg::GeometryResult& r) {
       ++geometry_results;
+      if (engaged) geometry_max_gap_s = std::max(geometry_max_gap_s, seconds_since(last_geometry));
       last_geometry = Clock::now();
       interference = r.interference();
       if (interference) ++geometry_interference;
@@ -388,10 +395,11 @@ int run_control_node(const ControlNodeOptions& o) {
                   {"arm_speed_at_interlock_rad_s", l.speed_at_interlock}});
   }
   report["nodes"] = {{"commands_sent", cmd_seq},
-                     {"robot", {{"states_missed", states_missed}, {"malformed", state_malformed}, {"lost", robot_lost},
+                     {"robot", {{"states_missed", states_missed}, {"max_gap_ms", 1e3 * state_max_gap_s}, {"malformed", state_malformed}, {"lost", robot_lost},
                                 {"self_contact_steps_total", st.self_contact_steps() - self0},
                                 {"table_contact_steps_total", st.table_contact_steps() - table0}}},
                      {"geometry", {{"results", geometry_results}, {"interference", geometry_interference},
+                                   {"max_gap_ms", 1e3 * geometry_max_gap_s},
                                    {"interlocks", jl}}}};
   const std::string text = report.dump(2);
   if (o.report_path.empty()) {

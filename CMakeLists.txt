@@ -127,8 +127,10 @@ else()
 endif()
 
 if(TARGET ulna_viewer AND TARGET ulna_teleop)
+  target_sources(ulna_teleop PRIVATE src/teleop/viewer_feed.cpp)
   target_link_libraries(ulna_teleop PUBLIC ulna_viewer)
   target_compile_definitions(ulna_teleop PRIVATE ULNA_HAVE_VIEWER=1 ULNA_BUILD_WEB_DIR="${ULNA_WEB_DIR}")
+  target_compile_definitions(ulna_teleop INTERFACE ULNA_HAVE_VIEWER=1)
 endif()
 
 # ---------------------------------------------------------------------------------------

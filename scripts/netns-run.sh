@@ -4,13 +4,16 @@
 # and writes the control node's run report.
 #
 #   scripts/netns-run.sh --scenario NAME --report FILE [--delay MS] [--loss PCT]
-#                        [--kill NODE@SECONDS] [--build DIR] [--keep DIR] [--local]
+#                        [--kill NODE@SECONDS [--restart-after SECONDS]] [--build DIR]
+#                        [--keep DIR] [--local]
 #
 #   --delay/--loss  impair the operator's link (both directions): with tc netem where the
 #                   kernel has it (sch_netem), otherwise with build/bin/ulna_linkem, a user-
 #                   space link emulator joining two TAP devices
 #   --kill          SIGKILL that node (operator|control|geometry|robot) SECONDS after the
 #                   operator starts streaming
+#   --restart-after start the killed node again that many SECONDS after the kill (it has to
+#                   rejoin without restarting the others)
 #   --keep DIR      keep every node's output there (default: a temporary directory)
 #   --local         no namespaces: the four nodes as plain processes on this host (Fast
 #                   DDS's default transports); needs no root
@@ -20,7 +23,7 @@
 # (ULNA_DDS_TRANSPORT=udp, ULNA_DDS_INTERFACE), no shared memory, no loopback.
 set -euo pipefail
 
-scenario="" report="" delay="" loss="" kill_spec="" build="" keep="" local=0
+scenario="" report="" delay="" loss="" kill_spec="" restart_after="" build="" keep="" local=0
 here="$(cd "$(dirname "$0")/.." && pwd)"
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -29,6 +32,7 @@ while [[ $# -gt 0 ]]; do
     --delay) delay="$2"; shift 2 ;;
     --loss) loss="$2"; shift 2 ;;
     --kill) kill_spec="$2"; shift 2 ;;
+    --restart-after) restart_after="$2"; shift 2 ;;
     --build) build="$2"; shift 2 ;;
     --keep) keep="$2"; shift 2 ;;
     --local) local=1; shift ;;
@@ -133,18 +137,21 @@ fi
 
 domain="${ULNA_DDS_DOMAIN:-$(( ($$ % 100) + 1 ))}"
 "$ulna" node keygen "$work/key" 2>/dev/null
-start() {  # start NODE ARGS...: the node in its namespace, UDP on its address only
+declare -A node_args
+start() {  # start NODE ARGS...: the node in its namespace, UDP on its address only (outputs appended)
   local n="$1"; shift
+  node_args[$n]="$*"
   local prio=()
   [[ $n != operator ]] && prio=("${rt[@]}")
   if [[ $local -eq 1 ]]; then
-    ULNA_DDS_DOMAIN="$domain" "${prio[@]}" "$ulna" node "$n" "$@" >"$work/$n.json" 2>"$work/$n.err" &
+    ULNA_DDS_DOMAIN="$domain" "${prio[@]}" "$ulna" node "$n" "$@" >>"$work/$n.json" 2>>"$work/$n.err" &
   else
     ip netns exec "${ns[$n]}" env ULNA_DDS_TRANSPORT=udp ULNA_DDS_INTERFACE="${ip[$n]}" ULNA_DDS_DOMAIN="$domain" \
-      "${prio[@]}" "$ulna" node "$n" "$@" >"$work/$n.json" 2>"$work/$n.err" &
+      "${prio[@]}" "$ulna" node "$n" "$@" >>"$work/$n.json" 2>>"$work/$n.err" &
   fi
   pid[$n]=$!
 }
+for n in "${nodes[@]}"; do : >"$work/$n.json"; : >"$work/$n.err"; done
 start robot --key "$work/key"
 start geometry
 start control --key "$work/key" --report "$work/report.json"
@@ -160,6 +167,12 @@ if [[ -n "$kill_spec" ]]; then
   sleep "$after"
   kill -KILL "${pid[$victim]}" 2>/dev/null || true
   echo "netns-run: killed $victim ${after} s after the control node engaged" >&2
+  if [[ -n "$restart_after" ]]; then
+    sleep "$restart_after"
+    # shellcheck disable=SC2086  # the node's own arguments, as first given (no spaces in them)
+    start "$victim" ${node_args[$victim]}
+    echo "netns-run: restarted $victim ${restart_after} s after the kill" >&2
+  fi
 fi
 
 status=0

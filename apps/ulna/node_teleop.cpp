@@ -1,4 +1,4 @@
-// ulna node operator | control | recorder — the teleoperation loop across processes.
+// ulna node operator | control | recorder | viewer — the teleoperation loop across processes.
 //
 //   operator --tracker/glove--> control --signed JointCommand--> robot
 //                                  ^  <------- RobotState ---------'  |
@@ -33,6 +33,9 @@
 #include "node_common.hpp"
 #include "teleop/run_metrics.hpp"
 #include "teleop/teleop.hpp"
+#ifdef ULNA_HAVE_VIEWER
+#include "teleop/viewer_feed.hpp"
+#endif
 #include "ulna/robot_poses.hpp"
 #include "ulna/sim/geometry_from_mujoco.hpp"
 #include "ulna/sim/sim_robot.hpp"
@@ -116,14 +119,21 @@ int run_operator_node(const OperatorNodeOptions& o) {
   std::array<double, hand::kFingers> fb_max{};
   long fb_received = 0;
   const auto t0 = Clock::now();
+  const double t_base = std::chrono::duration<double>(t0.time_since_epoch()).count();
   for (const OperatorEvent& e : session.events) {
     if (g_node_stop || e.t > duration) break;
     std::this_thread::sleep_until(t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(e.t)));
+    // sample times on this host's monotonic clock: a restarted operator continues them, so
+    // the controller does not take its samples for a stalled tracker
     if (e.type == OperatorEvent::Type::kTracker) {
-      msg::TrackerSample m = dds::to_msg(e.tracker, e.side, ++tracker_seq, now_ns());
+      TrackerSample ts = e.tracker;
+      ts.t += t_base;
+      msg::TrackerSample m = dds::to_msg(ts, e.side, ++tracker_seq, now_ns());
       trackers.write(m);
     } else if (e.type == OperatorEvent::Type::kGlove) {
-      msg::GloveSample m = dds::to_msg(e.glove, e.side, ++glove_seq, now_ns());
+      GloveSample gs = e.glove;
+      gs.t += t_base;
+      msg::GloveSample m = dds::to_msg(gs, e.side, ++glove_seq, now_ns());
       gloves.write(m);
     }
     fb_received += feedback.take_each([&](const msg::ForceFeedback& f) {
@@ -524,6 +534,97 @@ int run_recorder_node(const RecorderNodeOptions& o) {
   return 0;
 }
 
+// ------------------------------------------------------------------------------------------
+// viewer
+
+#ifdef ULNA_HAVE_VIEWER
+struct ViewerNodeOptions {
+  std::string model;
+  std::string serve = "127.0.0.1:8080";
+  double duration = 0.0;  // [s] wall; 0 = until Ctrl-C
+  int domain = -1;
+};
+
+// The operator's view as a node: the robot as its state says (a never-stepped copy of the
+// model posed at the measured joints), the operator's trackers as ghosts, witness lines from
+// its own geometric check of the measured configuration, force feedback, the stereo stream
+// rendered from the same pose, and the nodes' events (interlock, alarm) as the mode. Read-only.
+int run_viewer_node(const ViewerNodeOptions& o) {
+  sim::SimRobotOptions ro;
+  ro.model_path = o.model;
+  sim::SimRobot robot(ro);  // never stepped: posed at the measured joints for drawing
+  const mjModel* m = robot.model();
+  const geometry::GeometryModel geo = sim::geometry_model_from_mujoco(m);
+  geometry::GeometryData gd = geometry::make_data(geo);
+  std::vector<double> config = sim::default_configuration(m);
+  const std::vector<int> robot_to_config = geo.config_indices(robot.info().joints);
+  const std::array<sim::ArmModel, 2> arm_models = {sim::arm_model(m, Side::kRight), sim::arm_model(m, Side::kLeft)};
+  const int elbow = robot.info().joint_index("right_elbow");
+  const std::size_t n = robot.info().joints.size();
+
+  const int domain = o.domain >= 0 ? o.domain : dds::default_domain();
+  dds::Participant p(domain, "viewer");
+  dds::Reader<msg::RobotStatePubSubType> states(p, dds::kTopicState, dds::stream_reader_qos(1.0, 5.0));
+  dds::Reader<msg::JointCommandPubSubType> commands(p, dds::kTopicCommand, dds::stream_reader_qos(1.0, 5.0));
+  dds::Reader<msg::TrackerSamplePubSubType> trackers(p, dds::kTopicTracker, dds::stream_reader_qos(1.0, 5.0, 8));
+  dds::Reader<msg::ForceFeedbackPubSubType> feedback(p, dds::kTopicFeedback, dds::stream_reader_qos(1.0, 5.0, 8));
+  dds::Reader<msg::EventPubSubType> events(p, dds::kTopicEvents, dds::reliable_reader_qos());
+  auto server = teleop::start_viewer(o.serve, false, m, "ulna node viewer");
+  teleop::StereoFeed stereo(m, *server);
+  install_stop_handlers();
+  std::fprintf(stderr, "ulna node viewer: domain %d, read-only%s\n", domain, o.duration > 0 ? "" : " (Ctrl-C stops)");
+
+  msg::RobotState st;
+  msg::JointCommand cmd;
+  bool have_state = false, have_cmd = false;
+  json ghosts = json::object();
+  std::array<std::array<double, hand::kFingers>, 2> fb{};
+  std::string mode = "waiting";
+  std::uint64_t states_drawn = 0;
+  const auto t0 = Clock::now();
+  while (!g_node_stop && (o.duration <= 0 || seconds_since(t0) < o.duration)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));  // 40 Hz
+    if (states.take_latest(st) && st.q().size() == n) have_state = true;
+    if (commands.take_latest(cmd) && cmd.q().size() == n) have_cmd = true;
+    trackers.take_each([&](const msg::TrackerSample& mt) {
+      if (mt.side() > 1) return;
+      const Pose X = dds::from_msg(mt.X_ST());
+      if (!X.p.allFinite()) return;
+      const int s = mt.side();
+      const Eigen::Vector3d tr = arm_models[s].p_BS_B + X.p, el = tr + arm_models[s].params.forearm * X.R.col(2);
+      ghosts[s == 0 ? "right" : "left"] = {{"tracker", {tr.x(), tr.y(), tr.z()}}, {"elbow", {el.x(), el.y(), el.z()}}};
+    });
+    feedback.take_each([&](const msg::ForceFeedback& f) {
+      if (f.side() <= 1)
+        for (int k = 0; k < hand::kFingers; ++k) fb[f.side()][k] = f.finger_force_n()[k];
+    });
+    events.take_each([&](const msg::Event& e) {
+      if (e.kind() == "engaged" || e.kind() == "rejoin" || e.kind() == "interlock_released") mode = "tracking";
+      if (e.kind() == "interlock") mode = "interlock";
+      if (e.kind() == "alarm") mode = "robot lost";
+      if (e.node() == "operator" && e.kind() == "end") mode = "session ended";
+    });
+    if (!have_state) continue;
+    robot.set_joint_positions(st.q());
+    for (std::size_t i = 0; i < n; ++i) config[robot_to_config[i]] = st.q()[i];
+    geometry::forward_kinematics(geo, gd, config);
+    geometry::check_interference(geo, gd, geometry::InterferenceOptions{0.06});
+    json state = teleop::scene_json(m, robot.data(), geo, gd);
+    state.update(json{{"t", st.t_s()}, {"ghosts", ghosts}, {"avoidance", {1.0, 1.0}}, {"modes", {mode, mode}},
+                      {"cycle_us", 0.0},
+                      {"joint", {{"target", have_cmd ? cmd.q()[elbow] : st.q()[elbow]}, {"actual", st.q()[elbow]}}},
+                      {"feedback", {{"right", fb[0]}, {"left", fb[1]}}}});
+    server->publish_state(state.dump());
+    stereo.post(robot.data()->qpos);
+    ++states_drawn;
+  }
+  server->stop();
+  std::cout << json{{"node", "viewer"}, {"states_drawn", states_drawn}, {"messages_sent", server->messages_sent()}}.dump()
+            << std::endl;
+  return 0;
+}
+#endif
+
 }  // namespace
 
 void register_node_teleop(CLI::App& node) {
@@ -566,6 +667,16 @@ void register_node_teleop(CLI::App& node) {
       ->check(CLI::NonNegativeNumber);
   r->add_option("--domain", rc.domain, "DDS domain id (default $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
   r->callback([] { exit_code() = run_recorder_node(rc); });
+
+#ifdef ULNA_HAVE_VIEWER
+  static ViewerNodeOptions vo;
+  auto* v = node.add_subcommand("viewer", "the operator's view in a browser, from the robot state and the operator's samples");
+  v->add_option("--model", vo.model, "MJCF scene (default: the bundled scene)");
+  v->add_option("--serve", vo.serve, "ADDR:PORT to serve on (loopback by default)")->capture_default_str();
+  v->add_option("--duration", vo.duration, "wall seconds; 0 = until Ctrl-C")->check(CLI::NonNegativeNumber);
+  v->add_option("--domain", vo.domain, "DDS domain id (default $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  v->callback([] { exit_code() = run_viewer_node(vo); });
+#endif
 }
 
 }  // namespace ulna::cli

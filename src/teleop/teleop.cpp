@@ -13,7 +13,7 @@
 #include "teleop/run_metrics.hpp"
 #include "ulna/sim/offscreen_renderer.hpp"
 #ifdef ULNA_HAVE_VIEWER
-#include "viewer/viewer_server.hpp"
+#include "teleop/viewer_feed.hpp"
 #endif
 #include <mutex>
 #include <atomic>
@@ -26,38 +26,6 @@ namespace {
 
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
-
-#ifdef ULNA_HAVE_VIEWER
-/// The model's visible geoms for the viewer: body, type, size, pose in the body, colour.
-json model_json(const mjModel* m) {
-  json bodies = json::array(), geoms = json::array();
-  for (int b = 0; b < m->nbody; ++b) bodies.push_back(mj_id2name(m, mjOBJ_BODY, b) ? mj_id2name(m, mjOBJ_BODY, b) : "world");
-  for (int g = 0; g < m->ngeom; ++g) {
-    if (m->geom_group[g] > 2) continue;
-    const char* type = m->geom_type[g] == mjGEOM_BOX ? "box" : m->geom_type[g] == mjGEOM_SPHERE ? "sphere"
-                       : m->geom_type[g] == mjGEOM_CAPSULE ? "capsule" : m->geom_type[g] == mjGEOM_CYLINDER ? "cylinder"
-                       : m->geom_type[g] == mjGEOM_PLANE ? "plane" : nullptr;
-    if (!type) continue;
-    const float* rgba = m->geom_matid[g] >= 0 ? m->mat_rgba + 4 * m->geom_matid[g] : m->geom_rgba + 4 * g;
-    const char* name = mj_id2name(m, mjOBJ_GEOM, g);
-    geoms.push_back({{"name", name ? name : ""}, {"body", m->geom_bodyid[g]}, {"type", type},
-                     {"size", {m->geom_size[3 * g], m->geom_size[3 * g + 1], m->geom_size[3 * g + 2]}},
-                     {"pos", {m->geom_pos[3 * g], m->geom_pos[3 * g + 1], m->geom_pos[3 * g + 2]}},
-                     {"quat", {m->geom_quat[4 * g], m->geom_quat[4 * g + 1], m->geom_quat[4 * g + 2], m->geom_quat[4 * g + 3]}},
-                     {"rgba", {rgba[0], rgba[1], rgba[2], rgba[3]}}});
-  }
-  return json{{"bodies", bodies}, {"geoms", geoms}};
-}
-
-std::string web_dir() {
-  if (const char* d = std::getenv("ULNA_WEB_DIR")) return d;
-#ifdef ULNA_BUILD_WEB_DIR
-  return ULNA_BUILD_WEB_DIR;
-#else
-  return "web";
-#endif
-}
-#endif
 
 }  // namespace
 
@@ -168,55 +136,13 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
     objects.push_back({mj_id2name(m, mjOBJ_BODY, b), b, robot.data()->xpos[3 * b + 2]});
   }
 #ifdef ULNA_HAVE_VIEWER
-  // --- the live viewer: state at ~30 Hz of simulated time, stereo JPEGs from a render thread
+  // --- the live viewer: state at ~40 Hz of simulated time, stereo JPEGs from a render thread
   std::unique_ptr<viewer::ViewerServer> server;
-  std::mutex snapshot_mutex;
-  std::vector<double> snapshot(robot.data()->qpos, robot.data()->qpos + m->nq);
-  std::atomic<bool> render_running{false};
-  std::thread render_thread;
+  std::unique_ptr<StereoFeed> stereo;
   if (!o.serve.empty()) {
-    viewer::ViewerServer::Options vo;
-    const auto colon = o.serve.rfind(':');
-    vo.address = colon == std::string::npos ? o.serve : o.serve.substr(0, colon);
-    vo.port = colon == std::string::npos ? 8080 : static_cast<unsigned short>(std::stoi(o.serve.substr(colon + 1)));
-    vo.web_dir = web_dir();
-    vo.allow_control = o.allow_control;
-    if (o.allow_control) vo.token = viewer::make_token();
-    server = std::make_unique<viewer::ViewerServer>(vo, model_json(m).dump());
-    server->start();
-    std::fprintf(stderr, "ulna run: viewer at %s%s%s\n", server->url().c_str(), o.allow_control ? "  control token: " : "",
-                 o.allow_control ? vo.token.c_str() : "");
+    server = start_viewer(o.serve, o.allow_control, m, "ulna run");
     if (o.on_serving) o.on_serving(server->url());
-    render_running = true;
-    // llvmpipe renders with every core unless told otherwise; one keeps the control loop's
-    // core free. Frames are rendered only while a client is connected.
-    setenv("LP_NUM_THREADS", "1", /*overwrite=*/0);
-    render_thread = std::thread([&] {
-      try {
-        sim::DataPtr rd(mj_makeData(m));
-        sim::OffscreenRenderer ren(m, 640, 480);
-        const int l = mj_name2id(m, mjOBJ_CAMERA, "head_left"), r = mj_name2id(m, mjOBJ_CAMERA, "head_right");
-        Image pair;
-        while (render_running) {
-          const auto t0 = Clock::now();
-          if (server->clients() == 0) {
-            std::this_thread::sleep_for(std::chrono::milliseconds(50));
-            continue;
-          }
-          {
-            std::lock_guard<std::mutex> lock(snapshot_mutex);
-            std::copy(snapshot.begin(), snapshot.end(), rd->qpos);
-          }
-          mj_kinematics(m, rd.get());
-          mj_camlight(m, rd.get());
-          ren.render_pair(rd.get(), l, r, pair);
-          server->publish_frame(viewer::encode_jpeg(pair.rgb.data(), pair.width, pair.height, 75));
-          std::this_thread::sleep_until(t0 + std::chrono::milliseconds(50));  // up to 20 frames/s
-        }
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "ulna run: stereo stream stopped: %s\n", e.what());
-      }
-    });
+    stereo = std::make_unique<StereoFeed>(m, *server);
   }
 #endif
   const auto wall0 = Clock::now();
@@ -268,12 +194,7 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
 #ifdef ULNA_HAVE_VIEWER
     if (server && k % 25 == 0) {  // 40 Hz of simulated time
       const mjData* d = robot.data();
-      json bodies = json::array();
-      for (int b = 0; b < m->nbody; ++b) {
-        bodies.push_back({d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2], d->xquat[4 * b], d->xquat[4 * b + 1],
-                          d->xquat[4 * b + 2], d->xquat[4 * b + 3]});
-      }
-      json ghosts, pairs = json::array(), mins, fb;
+      json ghosts, fb;
       for (int s = 0; s < 2; ++s) {
         if (!ctl.has_tracker(s)) continue;
         const Pose& X = ctl.tracker_pose(s);
@@ -281,26 +202,16 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
         ghosts[s == 0 ? "right" : "left"] = {{"tracker", {tr.x(), tr.y(), tr.z()}}, {"elbow", {el.x(), el.y(), el.z()}}};
         fb[s == 0 ? "right" : "left"] = ctl.feedback(s).force;
       }
-      for (std::size_t i = 0; i < geo.pairs.size(); ++i) {
-        const auto& pr = geo_actual.pairs[i];
-        if (!pr.exact || pr.distance > 0.05) continue;
-        pairs.push_back({{"a", geo.geoms[geo.pairs[i].a].name}, {"b", geo.geoms[geo.pairs[i].b].name}, {"distance", pr.distance},
-                         {"p_a", {pr.p_a.x(), pr.p_a.y(), pr.p_a.z()}}, {"p_b", {pr.p_b.x(), pr.p_b.y(), pr.p_b.z()}}});
-      }
-      for (int c = 0; c < geometry::kCategories; ++c) {
-        const double dv = geo_actual.min_distance[c];
-        mins[std::string(geometry::to_string(static_cast<geometry::Category>(c)))] = std::isfinite(dv) ? json(dv) : json(nullptr);
-      }
+      json state = scene_json(m, d, geo, geo_actual);
       const int el = arm_index[0][kElbow];
-      server->publish_state(json{{"t", robot.time()}, {"bodies", bodies}, {"ghosts", ghosts}, {"pairs", pairs}, {"min", mins},
-                                 {"avoidance", {ctl.avoidance_scale(0), ctl.avoidance_scale(1)}},
-                                 {"modes", {static_cast<int>(ctl.mode(0)), static_cast<int>(ctl.mode(1))}},
-                                 {"cycle_us", cycle_us}, {"joint", {{"target", targets[el]}, {"actual", q[el]}}},
-                                 {"feedback", {{"right", fb.value("right", json::array({0, 0, 0, 0, 0}))},
-                                               {"left", fb.value("left", json::array({0, 0, 0, 0, 0}))}}}}
-                                .dump());
-      std::lock_guard<std::mutex> lock(snapshot_mutex);
-      std::copy(d->qpos, d->qpos + m->nq, snapshot.begin());
+      state.update(json{{"t", robot.time()}, {"ghosts", ghosts},
+                        {"avoidance", {ctl.avoidance_scale(0), ctl.avoidance_scale(1)}},
+                        {"modes", {static_cast<int>(ctl.mode(0)), static_cast<int>(ctl.mode(1))}},
+                        {"cycle_us", cycle_us}, {"joint", {{"target", targets[el]}, {"actual", q[el]}}},
+                        {"feedback", {{"right", fb.value("right", json::array({0, 0, 0, 0, 0}))},
+                                      {"left", fb.value("left", json::array({0, 0, 0, 0, 0}))}}}});
+      server->publish_state(state.dump());
+      stereo->post(d->qpos);
     }
 #endif
     if (observer) observer(CycleView{robot.time(), ctl, &robot});
@@ -324,11 +235,8 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
   }
   const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
 #ifdef ULNA_HAVE_VIEWER
-  if (server) {
-    render_running = false;
-    if (render_thread.joinable()) render_thread.join();
-    server->stop();
-  }
+  stereo.reset();
+  if (server) server->stop();
 #endif
   json report{{"scenario", o.session_path.empty() ? o.scenario : o.session_path},
                {"model", robot.model_path()},

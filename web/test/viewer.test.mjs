@@ -1,13 +1,16 @@
-// A real browser against `ulna run --serve`: Debian's Chromium, headless, driven by
+// A real browser against `ulna run --serve` or, with MODE "node", against `ulna node viewer`
+// fed by a `ulna node robot` over Fast DDS: Debian's Chromium, headless, driven by
 // playwright-core. Checks: no console errors, the robot is drawn, the WebSocket delivers
-// state at 30 Hz or more, stereo frames at 15 fps or more; saves screenshots.
-// Usage: node viewer.test.mjs ULNA_BINARY MODEL_DIR ARTIFACT_DIR
+// state at 30 Hz or more with advancing time, stereo frames at 15 fps or more; screenshots.
+// Usage: node viewer.test.mjs ULNA_BINARY MODEL_DIR ARTIFACT_DIR [run|node]
 // Exit 77 (skipped) when Chromium is not installed.
-import { spawn } from 'node:child_process';
-import { existsSync, mkdirSync } from 'node:fs';
+import { spawn, execFileSync } from 'node:child_process';
+import { existsSync, mkdirSync, mkdtempSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
 import { chromium } from 'playwright-core';
 
-const [ulna, modelDir, artifacts] = process.argv.slice(2);
+const [ulna, modelDir, artifacts, mode = 'run'] = process.argv.slice(2);
 const browserPath = process.env.CHROMIUM || '/usr/bin/chromium';
 if (!existsSync(browserPath)) {
   console.log(`viewer test skipped: no Chromium at ${browserPath}`);
@@ -15,17 +18,30 @@ if (!existsSync(browserPath)) {
 }
 mkdirSync(artifacts, { recursive: true });
 const port = 18000 + Math.floor(Math.random() * 1000);
-const run = spawn(ulna, ['run', '--model', `${modelDir}/scene.xml`, '--scenario', 'cross-arms', '--duration', '20',
-                         '--quiet', '--serve', `127.0.0.1:${port}`], { stdio: ['ignore', 'ignore', 'pipe'] });
+const procs = [];
+let viewerProc;
+if (mode === 'node') {
+  const dir = mkdtempSync(join(tmpdir(), 'ulna-viewer-node-'));
+  execFileSync(ulna, ['node', 'keygen', join(dir, 'key')], { stdio: 'ignore' });
+  const domain = String(220 + Math.floor(Math.random() * 10));  // inside the geometry-node test's range, never at once (serial)
+  procs.push(spawn(ulna, ['node', 'robot', '--key', join(dir, 'key'), '--model', `${modelDir}/scene.xml`, '--duration', '25',
+                          '--domain', domain], { stdio: ['ignore', 'ignore', 'ignore'] }));
+  viewerProc = spawn(ulna, ['node', 'viewer', '--model', `${modelDir}/scene.xml`, '--duration', '25', '--domain', domain,
+                            '--serve', `127.0.0.1:${port}`], { stdio: ['ignore', 'ignore', 'pipe'] });
+} else {
+  viewerProc = spawn(ulna, ['run', '--model', `${modelDir}/scene.xml`, '--scenario', 'cross-arms', '--duration', '20',
+                            '--quiet', '--serve', `127.0.0.1:${port}`], { stdio: ['ignore', 'ignore', 'pipe'] });
+}
+procs.push(viewerProc);
 const url = await new Promise((resolve, reject) => {
   let err = '';
-  run.stderr.on('data', d => {
+  viewerProc.stderr.on('data', d => {
     err += d;
     const m = err.match(/viewer at (\S+)/);
     if (m) resolve(m[1]);
   });
-  run.on('exit', c => reject(new Error(`ulna run exited (${c}): ${err}`)));
-  setTimeout(() => reject(new Error('ulna run did not start the viewer')), 20000);
+  viewerProc.on('exit', c => reject(new Error(`ulna exited (${c}): ${err}`)));
+  setTimeout(() => reject(new Error('ulna did not start the viewer')), 20000);
 });
 
 const results = [];
@@ -50,9 +66,9 @@ try {
   const seconds = (b.now - a.now) / 1000;
   const stateHz = (b.m - a.m) / seconds, fps = (b.f - a.f) / seconds;
   check('robot drawn from the model', b.drawn > 40, `${b.drawn} geoms`);
-  check('state over the WebSocket at >= 30 Hz', stateHz >= 30, `${stateHz.toFixed(1)} Hz (t ${a.t.toFixed(2)} -> ${b.t.toFixed(2)} s)`);
+  check('state over the WebSocket at >= 30 Hz, time advancing', stateHz >= 30 && b.t > a.t, `${stateHz.toFixed(1)} Hz (t ${a.t.toFixed(2)} -> ${b.t.toFixed(2)} s)`);
   check('stereo frames at >= 15 fps', fps >= 15, `${fps.toFixed(1)} fps`);
-  await page.screenshot({ path: `${artifacts}/viewer.png` });
+  await page.screenshot({ path: `${artifacts}/${mode === 'node' ? 'viewer_node' : 'viewer'}.png` });
   check('no console errors', errors.length === 0, errors.length ? errors.join(' | ') : 'none');
   // read-only: control without --allow-control and its token is refused
   const control = await page.evaluate(async () => (await fetch('/control?cmd=estop&token=guess')).status);
@@ -60,7 +76,7 @@ try {
 
 } finally {
   await browser.close();
-  run.kill('SIGTERM');
+  for (const p of procs) p.kill('SIGTERM');
 }
 const failed = results.filter(r => !r.ok).length;
 console.log(`${results.length - failed} passed, ${failed} failed`);

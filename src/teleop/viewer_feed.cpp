@@ -1,0 +1,124 @@
+#include "teleop/viewer_feed.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "ulna/sim/mujoco_model.hpp"
+#include "ulna/sim/offscreen_renderer.hpp"
+
+namespace ulna::teleop {
+namespace {
+
+using nlohmann::json;
+
+/// The model's visible geoms for the viewer: body, type, size, pose in the body, colour.
+json model_json(const mjModel* m) {
+  json bodies = json::array(), geoms = json::array();
+  for (int b = 0; b < m->nbody; ++b) bodies.push_back(mj_id2name(m, mjOBJ_BODY, b) ? mj_id2name(m, mjOBJ_BODY, b) : "world");
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_group[g] > 2) continue;
+    const char* type = m->geom_type[g] == mjGEOM_BOX ? "box" : m->geom_type[g] == mjGEOM_SPHERE ? "sphere"
+                       : m->geom_type[g] == mjGEOM_CAPSULE ? "capsule" : m->geom_type[g] == mjGEOM_CYLINDER ? "cylinder"
+                       : m->geom_type[g] == mjGEOM_PLANE ? "plane" : nullptr;
+    if (!type) continue;
+    const float* rgba = m->geom_matid[g] >= 0 ? m->mat_rgba + 4 * m->geom_matid[g] : m->geom_rgba + 4 * g;
+    const char* name = mj_id2name(m, mjOBJ_GEOM, g);
+    geoms.push_back({{"name", name ? name : ""}, {"body", m->geom_bodyid[g]}, {"type", type},
+                     {"size", {m->geom_size[3 * g], m->geom_size[3 * g + 1], m->geom_size[3 * g + 2]}},
+                     {"pos", {m->geom_pos[3 * g], m->geom_pos[3 * g + 1], m->geom_pos[3 * g + 2]}},
+                     {"quat", {m->geom_quat[4 * g], m->geom_quat[4 * g + 1], m->geom_quat[4 * g + 2], m->geom_quat[4 * g + 3]}},
+                     {"rgba", {rgba[0], rgba[1], rgba[2], rgba[3]}}});
+  }
+  return json{{"bodies", bodies}, {"geoms", geoms}};
+}
+
+std::string web_dir() {
+  if (const char* d = std::getenv("ULNA_WEB_DIR")) return d;
+#ifdef ULNA_BUILD_WEB_DIR
+  return ULNA_BUILD_WEB_DIR;
+#else
+  return "web";
+#endif
+}
+
+}  // namespace
+
+std::unique_ptr<viewer::ViewerServer> start_viewer(const std::string& serve, bool allow_control, const mjModel* m,
+                                                   const char* who) {
+  viewer::ViewerServer::Options vo;
+  const auto colon = serve.rfind(':');
+  vo.address = colon == std::string::npos ? serve : serve.substr(0, colon);
+  vo.port = colon == std::string::npos ? 8080 : static_cast<unsigned short>(std::stoi(serve.substr(colon + 1)));
+  vo.web_dir = web_dir();
+  vo.allow_control = allow_control;
+  if (allow_control) vo.token = viewer::make_token();
+  auto server = std::make_unique<viewer::ViewerServer>(vo, model_json(m).dump());
+  server->start();
+  std::fprintf(stderr, "%s: viewer at %s%s%s\n", who, server->url().c_str(), allow_control ? "  control token: " : "",
+               allow_control ? vo.token.c_str() : "");
+  return server;
+}
+
+json scene_json(const mjModel* m, const mjData* d, const geometry::GeometryModel& geo, const geometry::GeometryData& g) {
+  json bodies = json::array(), pairs = json::array(), mins;
+  for (int b = 0; b < m->nbody; ++b) {
+    bodies.push_back({d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2], d->xquat[4 * b], d->xquat[4 * b + 1],
+                      d->xquat[4 * b + 2], d->xquat[4 * b + 3]});
+  }
+  for (std::size_t i = 0; i < geo.pairs.size(); ++i) {
+    const auto& pr = g.pairs[i];
+    if (!pr.exact || pr.distance > 0.05) continue;
+    pairs.push_back({{"a", geo.geoms[geo.pairs[i].a].name}, {"b", geo.geoms[geo.pairs[i].b].name}, {"distance", pr.distance},
+                     {"p_a", {pr.p_a.x(), pr.p_a.y(), pr.p_a.z()}}, {"p_b", {pr.p_b.x(), pr.p_b.y(), pr.p_b.z()}}});
+  }
+  for (int c = 0; c < geometry::kCategories; ++c) {
+    const double dv = g.min_distance[c];
+    mins[std::string(geometry::to_string(static_cast<geometry::Category>(c)))] = std::isfinite(dv) ? json(dv) : json(nullptr);
+  }
+  return json{{"bodies", bodies}, {"pairs", pairs}, {"min", mins}};
+}
+
+StereoFeed::StereoFeed(const mjModel* m, viewer::ViewerServer& server)
+    : m_(m), server_(server), qpos_(m->qpos0, m->qpos0 + m->nq) {
+  setenv("LP_NUM_THREADS", "1", /*overwrite=*/0);
+  thread_ = std::thread([this] {
+    try {
+      sim::DataPtr rd(mj_makeData(m_));
+      sim::OffscreenRenderer ren(m_, 640, 480);
+      const int l = mj_name2id(m_, mjOBJ_CAMERA, "head_left"), r = mj_name2id(m_, mjOBJ_CAMERA, "head_right");
+      Image pair;
+      while (running_) {
+        const auto t0 = std::chrono::steady_clock::now();
+        if (server_.clients() == 0) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(50));
+          continue;
+        }
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          std::copy(qpos_.begin(), qpos_.end(), rd->qpos);
+        }
+        mj_kinematics(m_, rd.get());
+        mj_camlight(m_, rd.get());
+        ren.render_pair(rd.get(), l, r, pair);
+        server_.publish_frame(viewer::encode_jpeg(pair.rgb.data(), pair.width, pair.height, 75));
+        std::this_thread::sleep_until(t0 + std::chrono::milliseconds(50));  // up to 20 frames/s
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "ulna: stereo stream stopped: %s\n", e.what());
+    }
+  });
+}
+
+StereoFeed::~StereoFeed() {
+  running_ = false;
+  if (thread_.joinable()) thread_.join();
+}
+
+void StereoFeed::post(const double* qpos) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::copy(qpos, qpos + m_->nq, qpos_.begin());
+}
+
+}  // namespace ulna::teleop

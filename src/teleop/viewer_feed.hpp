@@ -1,0 +1,52 @@
+// ulna — what feeds the live viewer (src/viewer) from a MuJoCo model: the model's geoms, the
+// scene's state (body poses, witness lines, per-category minima) and the stereo stream from
+// the head cameras on its own render thread. Used by `ulna run --serve` and `ulna node viewer`.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <mujoco/mujoco.h>
+#include <nlohmann/json.hpp>
+
+#include "ulna/geometry/geometry_sim.hpp"
+#include "viewer/viewer_server.hpp"
+
+namespace ulna::teleop {
+
+/// Starts a viewer on "ADDR[:PORT]" (port 8080 if none) for model m; prints its URL (and the
+/// control token when allow_control) on stderr, prefixed with `who`. Throws on bind errors.
+std::unique_ptr<viewer::ViewerServer> start_viewer(const std::string& serve, bool allow_control, const mjModel* m,
+                                                   const char* who);
+
+/// Body poses of d, witness lines of the pairs closer than 5 cm and the minimum distance per
+/// category of g (the geometric model posed at d's configuration): the state message's
+/// "bodies", "pairs" and "min".
+nlohmann::json scene_json(const mjModel* m, const mjData* d, const geometry::GeometryModel& geo,
+                          const geometry::GeometryData& g);
+
+/// The stereo pair of the head cameras, rendered on its own thread from the latest posted
+/// configuration (qpos), at most 20 frames/s and only while a client is connected, JPEG to the
+/// server. llvmpipe gets one thread so that the control loop keeps its core.
+class StereoFeed {
+ public:
+  StereoFeed(const mjModel* m, viewer::ViewerServer& server);
+  ~StereoFeed();
+  StereoFeed(const StereoFeed&) = delete;
+  StereoFeed& operator=(const StereoFeed&) = delete;
+  void post(const double* qpos);  ///< m->nq values
+
+ private:
+  const mjModel* m_;
+  viewer::ViewerServer& server_;
+  std::mutex mutex_;
+  std::vector<double> qpos_;
+  std::atomic<bool> running_{true};
+  std::thread thread_;
+};
+
+}  // namespace ulna::teleop

@@ -158,7 +158,7 @@ int run_robot_node(const RobotNodeOptions& o) {
 struct GeometryNodeOptions {
   std::string model;
   double duration = 0.0;  // [s] wall; 0 = until SIGINT/SIGTERM
-  double stop = 0.01;     // [m] interference below this distance (the controller's d_stop)
+  double stop = 0.0;      // [m] interference at or below this distance: touching (avoidance keeps d_stop = 0.01 m on the command)
   int domain = -1;
 };
 
@@ -214,7 +214,7 @@ int run_geometry_node(const GeometryNodeOptions& o) {
     if (mass > 0) com /= mass;
     r.com_m({com.x(), com.y(), com.z()});
     r.min_distance_m(dmin);
-    r.interference(dmin < o.stop);
+    r.interference(dmin <= o.stop);
     if (r.interference()) ++interference;
     out.write(r);
     ++answered;
@@ -269,7 +269,7 @@ void register_node(CLI::App& app) {
   auto* g = node->add_subcommand("geometry", "the geometric simulator: robot states in, mass properties and interference out");
   g->add_option("--model", go.model, "MJCF scene (default: the bundled scene)");
   g->add_option("--duration", go.duration, "wall seconds; 0 = until Ctrl-C")->check(CLI::NonNegativeNumber);
-  g->add_option("--stop-distance", go.stop, "report interference below this distance [m] (the controller's d_stop)")
+  g->add_option("--stop-distance", go.stop, "report interference at or below this distance [m] (0: touching; the controller's avoidance keeps 0.01 m on its commands)")
       ->check(CLI::NonNegativeNumber);
   g->add_option("--domain", go.domain, "DDS domain id (default $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
   g->callback([] { exit_code() = run_geometry_node(go); });

@@ -164,7 +164,7 @@ struct ControlNodeOptions {
   double geometry_timeout = 0.01;  // [s] without a geometry result -> interlock
   double robot_timeout = 0.05;     // [s] without a robot state -> alarm, stop commanding
   double wait = 30.0;              // [s] for the robot and the geometry node at start-up
-  double operator_gone = 3.0;      // [s] without any operator sample (after the first): the run ends
+  double operator_gone = 10.0;     // [s] without any operator sample (after the first): the run ends
   bool require_geometry = true;
   control::ControlConfig control;
   int domain = -1;
@@ -235,13 +235,14 @@ int run_control_node(const ControlNodeOptions& o) {
   latency_us.reserve(1 << 16);
   transport_us.reserve(1 << 16);
   std::int64_t newest_stamp = 0, answered_stamp = 0;
-  std::uint64_t cmd_seq = 0, state_malformed = 0, geometry_results = 0, geometry_interference = 0, robot_lost = 0;
-  std::uint64_t last_state_seq = 0, states_missed = 0, self0 = 0, table0 = 0, self_prev = 0, table_prev = 0;
+  std::uint64_t cmd_seq = 0, state_malformed = 0, geometry_results = 0, geometry_interference = 0, robot_lost = 0,
+                robot_rejoins = 0, interlock_releases = 0;
+  std::uint64_t last_state_seq = 0, states_missed = 0, self_prev = 0, table_prev = 0;
   bool engaged = false, robot_alarm = false, interference = false, end_seen = false;
   std::string scenario = "(operator)";
   auto last_state = Clock::now();
   std::optional<Clock::time_point> last_sample_wall;
-  double t_engage = 0.0, t_end = std::numeric_limits<double>::infinity();
+  double t_engage = 0.0, t_end = std::numeric_limits<double>::infinity(), t_offset = 0.0, t_prev = 0.0;
   // geometry loss: when the last result came, when the interlock engaged, when every commanded
   // joint stopped, when the measured arm joints came to rest (< 0.05 rad/s)
   struct Loss {
@@ -266,7 +267,7 @@ int run_control_node(const ControlNodeOptions& o) {
       if (engaged && !robot_alarm && seconds_since(last_state) > o.robot_timeout) {
         robot_alarm = true;
         ++robot_lost;
-        event(st.t_s(), "alarm", "robot lost: no state for " + std::to_string(std::lround(o.robot_timeout * 1e3)) +
+        event(t_prev, "alarm", "robot lost: no state for " + std::to_string(std::lround(o.robot_timeout * 1e3)) +
                                      " ms; commands stopped");
       }
       events_in.take_each([&](const msg::Event& e) { end_seen = end_seen || (e.node() == "operator" && e.kind() == "end"); });
@@ -304,15 +305,26 @@ int run_control_node(const ControlNodeOptions& o) {
       ++state_malformed;
       continue;
     }
-    const double t = st.t_s();
+    // the control clock: the robot's time, continued across a robot restart (its clock starts
+    // again at 0) so that the controller and the report never see time run backwards
+    if (robot_alarm) t_offset = t_prev + cc.period - st.t_s();
+    const double t = st.t_s() + t_offset;
+    t_prev = t;
     if (!engaged || robot_alarm) {  // engage (or rejoin) from where the robot is
-      ctl.reset(st.q(), t);
+      if (!engaged) {
+        ctl.reset(st.q(), t);
+      } else {
+        ctl.reengage(st.q(), t);
+        self_prev = st.self_contact_steps();  // a new robot counts from 0
+        table_prev = st.table_contact_steps();
+      }
       if (!engaged) {
         t_engage = t;
-        self0 = self_prev = st.self_contact_steps();
-        table0 = table_prev = st.table_contact_steps();
+        self_prev = st.self_contact_steps();
+        table_prev = st.table_contact_steps();
         event(t, "engaged", "control engaged at the robot's measured position");
       } else {
+        ++robot_rejoins;
         event(t, "rejoin", "robot state back; re-engaged from the measured position");
       }
       engaged = true;
@@ -340,6 +352,7 @@ int run_control_node(const ControlNodeOptions& o) {
       losses.push_back(l);
       event(t, "interlock", geometry_lost ? "geometry node lost: arms stopping" : "interference reported: arms stopping");
     } else if (!lock && ctl.interlock()) {
+      ++interlock_releases;
       event(t, "interlock_released", "geometry results back and clear");
     }
     ctl.set_interlock(lock);
@@ -406,10 +419,9 @@ int run_control_node(const ControlNodeOptions& o) {
   }
   report["nodes"] = {{"commands_sent", cmd_seq},
                      {"robot", {{"states_missed", states_missed}, {"max_gap_ms", 1e3 * state_max_gap_s}, {"malformed", state_malformed}, {"lost", robot_lost},
-                                {"self_contact_steps_total", st.self_contact_steps() - self0},
-                                {"table_contact_steps_total", st.table_contact_steps() - table0}}},
+                                {"rejoins", robot_rejoins}}},
                      {"geometry", {{"results", geometry_results}, {"interference", geometry_interference},
-                                   {"max_gap_ms", 1e3 * geometry_max_gap_s},
+                                   {"max_gap_ms", 1e3 * geometry_max_gap_s}, {"releases", interlock_releases},
                                    {"interlocks", jl}}}};
   const std::string text = report.dump(2);
   if (o.report_path.empty()) {

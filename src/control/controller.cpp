@@ -118,6 +118,11 @@ void Controller::write_config(std::span<const double> robot_q, std::vector<doubl
 }
 
 void Controller::reset(std::span<const double> q, double t) noexcept {
+  reengage(q, t);
+  counters_ = ControlCounters{};
+}
+
+void Controller::reengage(std::span<const double> q, double t) noexcept {
   const std::size_t n = std::min(q.size(), q_cmd_.size());
   for (std::size_t i = 0; i < n; ++i) {
     q_cmd_[i] = target_[i] = q_prev_[i] = q[i];
@@ -135,6 +140,7 @@ void Controller::reset(std::span<const double> q, double t) noexcept {
       sd.glove_target[k] = q[setup_.joints[s][joint]];
     }
     sd.t_resume_start = -1;
+    sd.t_ramp = -1e9;
     sd.jump_count = 0;
     sd.scale = 1.0;
     sd.stopped = false;
@@ -145,7 +151,6 @@ void Controller::reset(std::span<const double> q, double t) noexcept {
     sd.ik.reset(a);
     for (int k = 0; k < kArmDof; ++k) sd.arm_target[k] = a[k];
   }
-  counters_ = ControlCounters{};
   for (auto& f : feedback_) f.reset();
   t_engage_ = t_last_ = t;
   std::fill(prev_distance_.begin(), prev_distance_.end(), kInf);
@@ -214,7 +219,6 @@ bool Controller::accept_tracker(int s, const TrackerSample& sample, double t) no
 void Controller::step(double t, std::span<const double> q, std::span<const double> qd, std::span<const double> touch,
                       OperatorSlots& slots, std::span<double> tau) noexcept {
   ++counters_.cycles;
-  const double ramp = std::clamp((t - t_engage_) / std::max(config_.ramp_time, 1e-9), 0.0, 1.0);
   for (int s = 0; s < 2; ++s) {
     SideState& sd = side_[s];
     const auto& J = setup_.joints[s];
@@ -248,6 +252,7 @@ void Controller::step(double t, std::span<const double> q, std::span<const doubl
           if (t - sd.t_resume_start >= config_.resume_after) {
             sd.mode = SideMode::kTracking;
             sd.t_resume_start = -1;
+            sd.t_ramp = t;  // the operator may be far from where the arm stopped: catch up gently
           }
         } else {
           sd.t_resume_start = -1;
@@ -348,6 +353,8 @@ void Controller::step(double t, std::span<const double> q, std::span<const doubl
       const double m = std::min(config_.limit_margin, 0.25 * (ji.upper - ji.lower));
       target_[J[k]] = std::clamp(target_[J[k]], ji.lower + m, ji.upper - m);
     }
+    // start-up, and again after a safe stop: the velocity limit ramps up from 0
+    const double ramp = std::clamp((t - std::max(t_engage_, sd.t_ramp)) / std::max(config_.ramp_time, 1e-9), 0.0, 1.0);
     shape(s, ramp);
     if (interlock_) brake(s);
   }

@@ -74,9 +74,12 @@ TEST(RealTime, TheControlCycleAllocatesLocksAndWritesNothing) {
           slots.glove[e.side].write(gs);
         }
       }
+      // an external interlock (a lost geometry node) for 0.5 s mid-run: the braking path too
+      const bool lock = std::string(name) == "fast-reach" && k >= 1500 && k < 2000;
       Eigen::internal::set_is_malloc_allowed(false);
       test::AllocationScope scope;
       g_watch = true;
+      ctl.set_interlock(lock);
       ctl.step(t, robot.joint_positions(), robot.joint_velocities(), robot.touch(), slots, tau);
       g_watch = false;
       allocations += scope.count();
@@ -84,6 +87,9 @@ TEST(RealTime, TheControlCycleAllocatesLocksAndWritesNothing) {
       robot.command_torques(tau);
       robot.step();
       ++cycles;
+    }
+    if (std::string(name) == "fast-reach") {
+      EXPECT_EQ(ctl.counters().interlock_cycles, 500);
     }
     if (std::string(name) != "grasp") {
       EXPECT_GT(ctl.counters().slowed_cycles + ctl.counters().rejected, 0) << name << ": the cycle's hard paths ran";

@@ -94,6 +94,38 @@ TEST(FourNodes, LosingTheGeometryNodeStopsTheArms) {
   std::filesystem::remove(out);
 }
 
+// Any node restarted rejoins without restarting the others (and a lost robot raises the alarm).
+TEST(FourNodes, RestartedNodesRejoin) {
+  const std::string out = tmp("rejoin.json");
+  // geometry: the interlock stops the arms, releases when results return, the arms resume
+  ASSERT_EQ(netns_run("--local --scenario cross-arms --kill geometry@1.5 --restart-after 0.5 --report " + out, "229"), 0);
+  json r = ulna::io::read_json_file(out, "report");
+  EXPECT_GE(r["nodes"]["geometry"]["interlocks"].size(), 1u);
+  EXPECT_EQ(r["nodes"]["geometry"]["releases"], r["nodes"]["geometry"]["interlocks"].size());
+  EXPECT_EQ(r["safe_stops"], 2);  // each side once, and each resumed (else the run ends in a stop)
+  expect_safe(r);
+  // robot: alarm, then re-engaged from the new robot's measured position
+  ASSERT_EQ(netns_run("--local --scenario cross-arms --kill robot@2 --restart-after 1 --report " + out, "229"), 0);
+  r = ulna::io::read_json_file(out, "report");
+  EXPECT_EQ(r["nodes"]["robot"]["lost"], 1);
+  EXPECT_EQ(r["nodes"]["robot"]["rejoins"], 1);
+  expect_safe(r);
+  // operator: hold, safe stop, then the restarted operator's samples are taken up again
+  ASSERT_EQ(netns_run("--local --scenario cross-arms --kill operator@2 --restart-after 1 --report " + out, "229"), 0);
+  r = ulna::io::read_json_file(out, "report");
+  EXPECT_EQ(r["input"]["stale_holds"], 2);
+  EXPECT_EQ(r["safe_stops"], 2);
+  EXPECT_GT(r["input"]["samples"].get<long>(), 1300);  // the first operator's and all of the second's
+  EXPECT_EQ(r["input"]["frozen"], 0);                   // its clock went on: not taken for a stalled tracker
+  expect_safe(r);
+  // robot lost for good: the alarm, no rejoin, and the run still ends with the session
+  ASSERT_EQ(netns_run("--local --scenario cross-arms --kill robot@2 --report " + out, "229"), 0);
+  r = ulna::io::read_json_file(out, "report");
+  EXPECT_EQ(r["nodes"]["robot"]["lost"], 1);
+  EXPECT_EQ(r["nodes"]["robot"]["rejoins"], 0);
+  std::filesystem::remove(out);
+}
+
 TEST(FourNodes, InFourNamespaces) {
   const std::string out = tmp("netns.json");
   const int rc = netns_run("--scenario cross-arms --report " + out, "232");

@@ -92,7 +92,7 @@ TEST(GeometryNode, AnswersRobotStatesLikeTheInProcessSimulator) {
       for (double d : data.min_distance) dmin = std::min(dmin, d);
       EXPECT_DOUBLE_EQ(g.mass_kg(), mass);
       EXPECT_DOUBLE_EQ(g.min_distance_m(), dmin) << "state " << seq;
-      EXPECT_EQ(g.interference(), dmin < 0.01);  // the node's default --stop-distance
+      EXPECT_EQ(g.interference(), dmin <= 0.0);  // the node's default --stop-distance: touching
       ASSERT_EQ(g.arm_inertia().size(), inertia.size());
       for (std::size_t k = 0; k < inertia.size(); ++k) EXPECT_DOUBLE_EQ(g.arm_inertia()[k], inertia[k]);
       ++compared;

@@ -48,7 +48,7 @@ struct ControlConfig {
   double arm_max_acceleration = 60.0;    ///< [rad/s^2]
   double hand_max_velocity = 6.0;        ///< [rad/s]
   double hand_max_acceleration = 80.0;   ///< [rad/s^2]
-  double ramp_time = 1.0;                ///< start-up: the velocity limit ramps from 0 [s]
+  double ramp_time = 1.0;                ///< start-up and after a safe stop: the velocity limit ramps from 0 [s]
   double shaping_hz = 8.0;               ///< the command follows the target critically damped at this [Hz]
   double limit_margin = 0.01;            ///< targets stay this far inside the joint limits [rad]
   // --- avoidance ---
@@ -117,6 +117,8 @@ class Controller {
 
   /// Engages from the robot's current joint positions q (robot order): commands start there.
   void reset(std::span<const double> q, double t) noexcept;
+  /// As reset(), keeping the counters: a robot that came back (rejoin) after being lost.
+  void reengage(std::span<const double> q, double t) noexcept;
 
   /// One control cycle at time t: reads the operator slots and the robot's state and touch
   /// sensors [N], writes torques (robot order, [N m]) and the force feedback slots.
@@ -160,6 +162,7 @@ class Controller {
     double t_good = -1e9;          ///< time of the last accepted tracker sample (stamp)
     double t_seen = -1e9;          ///< controller time the last accepted sample arrived
     double t_resume_start = -1;    ///< first good sample after a safe stop
+    double t_ramp = -1e9;          ///< when the side left its last safe stop (the velocity ramp restarts)
     double t_glove = -1e9;
     Pose last_accepted, filtered;
     Pose jump_candidate;

@@ -30,6 +30,7 @@ bench: build  ## run the benchmarks against peer libraries
 	$(ULNA) bench cycle
 	$(BUILD)/bench/ulna_bench
 	@if [ -x $(BUILD)/bench/ulna_bench_dds ]; then $(BUILD)/bench/ulna_bench_dds 5000; fi
+	@if [ -x $(BUILD)/bin/ulna_linkem ]; then scripts/bench-nodes.sh $(BUILD); fi
 
 demo: build  ## teleoperate the simulated robot in real time from the recorded operator
 	@echo "== ulna demo: the simulated robot (models/scene.xml) follows a recorded operator in real time =="

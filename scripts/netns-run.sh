@@ -53,7 +53,7 @@ if [[ $local -eq 0 ]]; then
   command -v ip >/dev/null || skip "ip (iproute2) not installed"
 fi
 
-# the real-time nodes (robot, geometry, control) and the link emulator get SCHED_FIFO where allowed, as on a real
+# the four nodes and the link emulator get SCHED_FIFO where allowed, as on a real
 # controller: on 2 shared cores a descheduled geometry node otherwise trips the interlock
 rt=()
 if chrt -f 20 true 2>/dev/null; then rt=(chrt -f 20); else echo "netns-run: no SCHED_FIFO here; nodes run at normal priority" >&2; fi
@@ -141,8 +141,7 @@ declare -A node_args
 start() {  # start NODE ARGS...: the node in its namespace, UDP on its address only (outputs appended)
   local n="$1"; shift
   node_args[$n]="$*"
-  local prio=()
-  [[ $n != operator ]] && prio=("${rt[@]}")
+  local prio=("${rt[@]}")  # all four: the operator station streams in real time too
   if [[ $local -eq 1 ]]; then
     ULNA_DDS_DOMAIN="$domain" "${prio[@]}" "$ulna" node "$n" "$@" >>"$work/$n.json" 2>>"$work/$n.err" &
   else

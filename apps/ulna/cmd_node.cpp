@@ -21,6 +21,7 @@
 #include "ulna/geometry/geometry_sim.hpp"
 #include "ulna/robot_poses.hpp"
 #include "ulna/sim/geometry_from_mujoco.hpp"
+#include "ulna/sim/mujoco_model.hpp"
 #include "ulna/sim/sim_robot.hpp"
 #include "ulna_msgsPubSubTypes.h"
 
@@ -77,11 +78,14 @@ int run_robot_node(const RobotNodeOptions& o) {
   msg::RobotState st;
   std::uint64_t malformed = 0, holds = 0, state_seq = 0, torque_steps = 0, late = 0;
   std::uint64_t self_steps = 0, table_steps = 0;
+  json first_contact = nullptr;
   bool holding = true, torque_mode = false;  // until the first accepted command: hold the start pose
   double last_accept_t = -1e9;
   const long state_every = std::max(1L, std::lround(1.0 / (o.state_rate * dt)));
+  const auto step_period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt));
+  std::uint64_t overruns = 0;
   auto finite = [](const auto& v) { return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); }); };
-  const auto t0 = Clock::now();
+  auto next_step = Clock::now();
   for (long k = 0; !g_node_stop && (o.duration <= 0 || robot.time() < o.duration); ++k) {
     if (commands.take_latest(cmd)) {  // keep-last-1: the newest command, if one came
       const bool torque = cmd.mode() == 1;
@@ -114,7 +118,21 @@ int run_robot_node(const RobotNodeOptions& o) {
     }
     if (!holding && torque_mode) ++torque_steps;
     robot.step();
-    if (robot.self_contact_count() > 0) ++self_steps;
+    if (robot.self_contact_count() > 0) {
+      if (self_steps++ == 0) {  // the first one: which geoms, when, how deep (for the report)
+        const mjData* d = robot.data();
+        for (int c = 0; c < d->ncon; ++c) {
+          const int b1 = m->geom_bodyid[d->contact[c].geom1], b2 = m->geom_bodyid[d->contact[c].geom2];
+          if (!sim::is_robot_body(m, b1) || !sim::is_robot_body(m, b2) || m->body_parentid[b1] == b2 ||
+              m->body_parentid[b2] == b1)
+            continue;
+          const char* n1 = mj_id2name(m, mjOBJ_GEOM, d->contact[c].geom1);
+          const char* n2 = mj_id2name(m, mjOBJ_GEOM, d->contact[c].geom2);
+          first_contact = {{"t", robot.time()}, {"geoms", {n1 ? n1 : "?", n2 ? n2 : "?"}}, {"distance_m", d->contact[c].dist}};
+          break;
+        }
+      }
+    }
     if (table_body >= 0 && robot.touches_body(table_body)) ++table_steps;
     if (k % state_every == 0) {
       st.seq(++state_seq);
@@ -127,7 +145,17 @@ int run_robot_node(const RobotNodeOptions& o) {
       st.table_contact_steps(table_steps);
       state_out.write(st);
     }
-    std::this_thread::sleep_until(t0 + std::chrono::duration<double>((k + 1) * dt));
+    // paced in real time; after a stall (the host did not run us) the schedule slips instead
+    // of stepping the backlog back to back: a burst would apply one torque command, computed
+    // before the stall, for many steps without feedback
+    next_step += step_period;
+    const auto now = Clock::now();
+    if (now > next_step + step_period) {
+      ++overruns;
+      next_step = now;
+    } else {
+      std::this_thread::sleep_until(next_step);
+    }
   }
   const json out{{"node", "robot"},
                  {"duration_s", robot.time()},
@@ -140,9 +168,11 @@ int run_robot_node(const RobotNodeOptions& o) {
                    {"late", late},
                    {"last_seq", gate.last_seq()}}},
                  {"holds", holds},
+                 {"overruns", overruns},
                  {"torque_steps", torque_steps},
                  {"state_published", state_seq},
                  {"self_contact_steps", self_steps},
+                 {"first_self_contact", first_contact},
                  {"table_contact_steps", table_steps}};
   std::cout << out.dump() << std::endl;
   std::fprintf(stderr, "ulna node robot: %.2f s; commands accepted %llu (%llu late), rejected unsigned %llu, bad "
@@ -186,10 +216,17 @@ int run_geometry_node(const GeometryNodeOptions& o) {
   std::vector<double> q = sim::default_configuration(robot.model());  // robot joints overwritten per state
   msg::RobotState st;
   msg::GeometryResult r;
-  std::uint64_t answered = 0, malformed = 0, interference = 0;
+  std::uint64_t answered = 0, malformed = 0, interference = 0, skipped = 0, prev_seq = 0;
+  double max_gap_s = 0.0, max_query_s = 0.0;
+  auto t_prev_in = Clock::now();
   const auto t0 = Clock::now();
   while (!g_node_stop && (o.duration <= 0 || Clock::now() - t0 < std::chrono::duration<double>(o.duration))) {
     if (!states.wait(0.05) || !states.take_latest(st)) continue;
+    const auto t_in = Clock::now();
+    if (answered > 0) max_gap_s = std::max(max_gap_s, std::chrono::duration<double>(t_in - t_prev_in).count());
+    if (answered > 0 && st.seq() > prev_seq + 1) skipped += st.seq() - prev_seq - 1;
+    t_prev_in = t_in;
+    prev_seq = st.seq();
     if (st.q().size() != robot_to_config.size()) {
       ++malformed;
       continue;
@@ -218,11 +255,15 @@ int run_geometry_node(const GeometryNodeOptions& o) {
     if (r.interference()) ++interference;
     out.write(r);
     ++answered;
+    max_query_s = std::max(max_query_s, std::chrono::duration<double>(Clock::now() - t_in).count());
   }
   const json report{{"node", "geometry"},
                     {"answered", answered},
                     {"malformed", malformed},
-                    {"interference", interference}};
+                    {"interference", interference},
+                    {"states_skipped", skipped},
+                    {"max_gap_ms", 1e3 * max_gap_s},
+                    {"max_answer_us", 1e6 * max_query_s}};
   std::cout << report.dump() << std::endl;
   std::fprintf(stderr, "ulna node geometry: answered %llu states (%llu with interference), %llu malformed\n",
                static_cast<unsigned long long>(answered), static_cast<unsigned long long>(interference),

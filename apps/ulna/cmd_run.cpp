@@ -207,7 +207,7 @@ void register_run(CLI::App& app) {
   cmd->add_flag("--quiet", r.quiet, "no progress or summary on stderr");
   cmd->callback([] { exit_code() = run_cli(r); });
 
-  static std::string rep_in, rep_html, rep_cmp;
+  static std::string rep_in, rep_html, rep_cmp, rep_row;
   auto* rep = app.add_subcommand("report", "a run report as an HTML page with plots, or compared with another");
   rep->footer(
       "--html: plots of the minimum distances per category (with d_stop and d_slow), the avoidance\n"
@@ -220,9 +220,17 @@ void register_run(CLI::App& app) {
   rep->add_option("report", rep_in, "a report from ulna run --report (or ulna node control --report)")->required();
   rep->add_option("--html", rep_html, "the page to write");
   rep->add_option("--compare", rep_cmp, "another report to check against this one")->check(CLI::ExistingFile);
+  rep->add_option("--latency-row", rep_row, "print one table row NAME: a node report's latency (scripts/bench-nodes.sh)");
   rep->callback([] {
     const nlohmann::json r = io::read_json_file(rep_in, "report");
-    if (rep_html.empty() && rep_cmp.empty()) throw CLI::RequiredError("--html or --compare");
+    if (rep_html.empty() && rep_cmp.empty() && rep_row.empty()) throw CLI::RequiredError("--html, --compare or --latency-row");
+    if (!rep_row.empty()) {
+      if (!r.contains("latency_us") || !r.contains("transport_latency_us"))
+        throw std::runtime_error(rep_in + " has no latency (not a report of ulna node control)");
+      std::printf("%-34s %14.0f %14.0f %14.0f %14.0f\n", rep_row.c_str(), r["latency_us"]["median"].get<double>(),
+                  r["latency_us"]["p99"].get<double>(), r["transport_latency_us"]["median"].get<double>(),
+                  r["transport_latency_us"]["p99"].get<double>());
+    }
     if (!rep_html.empty()) {
       std::ofstream o(rep_html);
       if (!o) throw std::runtime_error("cannot write " + rep_html);

@@ -22,6 +22,8 @@
 #include <optional>
 #include <thread>
 
+#include <unistd.h>
+
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
@@ -111,7 +113,28 @@ int run_operator_node(const OperatorNodeOptions& o) {
     std::fprintf(stderr, "ulna node operator: no control node engaged on domain %d within %.0f s\n", domain, o.wait);
     return 2;
   }
+  // the control node's readers must be matched too, or the first samples go nowhere (over a
+  // lossy link discovery can take seconds)
+  while (!g_node_stop && (trackers.matched() == 0 || gloves.matched() == 0) && seconds_since(w0) < o.wait) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  // ... and it must know our writers (over a lossy link the two sides of discovery can be
+  // seconds apart): hello with a fresh id, streaming starts when the control node answers it
   std::uint64_t event_seq = 0;
+  const std::string hello_id = std::to_string(::getpid()) + "-" + std::to_string(dds::wall_clock_ns());
+  auto hello = make_event(++event_seq, 0.0, "operator", "hello", hello_id);
+  events_out.write(hello);
+  bool ready = false;
+  while (!ready && !g_node_stop && seconds_since(w0) < o.wait) {
+    events_in.wait(0.1);
+    events_in.take_each([&](const msg::Event& e) {
+      ready = ready || (e.node() == "control" && e.kind() == "operator_ready" && e.text() == hello_id);
+    });
+  }
+  if (!ready) {
+    std::fprintf(stderr, "ulna node operator: the control node engaged but does not read the samples within %.0f s\n", o.wait);
+    return 2;
+  }
   auto start_ev = make_event(++event_seq, 0.0, "operator", "start", name);
   events_out.write(start_ev);
 
@@ -210,6 +233,7 @@ int run_control_node(const ControlNodeOptions& o) {
   msg::GeometryResult gr;
   const auto w0 = Clock::now();
   auto last_geometry = w0;
+  std::uint64_t result_seq = 0;  // the newest robot state the geometry node has checked
   double geometry_max_gap_s = 0.0, state_max_gap_s = 0.0;  // the largest silences seen while engaged
   bool have_state = false, have_geometry = !o.require_geometry;
   while (!(have_state && have_geometry) && !g_node_stop && seconds_since(w0) < o.wait) {
@@ -218,6 +242,7 @@ int run_control_node(const ControlNodeOptions& o) {
     if (results.take_latest(gr)) {
       have_geometry = true;
       last_geometry = Clock::now();  // the watchdog starts from the newest result
+      result_seq = gr.seq();
     }
   }
   if (!have_state || !have_geometry) {
@@ -242,6 +267,7 @@ int run_control_node(const ControlNodeOptions& o) {
   std::string scenario = "(operator)";
   auto last_state = Clock::now();
   std::optional<Clock::time_point> last_sample_wall;
+  std::string operator_hello;  // the id of an operator waiting for our answer
   double t_engage = 0.0, t_end = std::numeric_limits<double>::infinity(), t_offset = 0.0, t_prev = 0.0;
   // geometry loss: when the last result came, when the interlock engaged, when every commanded
   // joint stopped, when the measured arm joints came to rest (< 0.05 rad/s)
@@ -293,13 +319,21 @@ int run_control_node(const ControlNodeOptions& o) {
       ++geometry_results;
       if (engaged) geometry_max_gap_s = std::max(geometry_max_gap_s, seconds_since(last_geometry));
       last_geometry = Clock::now();
+      result_seq = std::max(result_seq, static_cast<std::uint64_t>(r.seq()));
       interference = r.interference();
       if (interference) ++geometry_interference;
     });
     events_in.take_each([&](const msg::Event& e) {
       if (e.node() == "operator" && e.kind() == "start") scenario = e.text();
       if (e.node() == "operator" && e.kind() == "end") end_seen = true;
+      if (e.node() == "operator" && e.kind() == "hello") operator_hello = e.text();
     });
+    // an operator said hello: answer once its sample writers are alive here (matched and
+    // heard from), so that its first samples are not lost to discovery
+    if (!operator_hello.empty() && trackers.alive_writers() > 0 && gloves.alive_writers() > 0) {
+      event(t_prev, "operator_ready", operator_hello);
+      operator_hello.clear();
+    }
 
     if (st.q().size() != n || st.qd().size() != n) {
       ++state_malformed;
@@ -315,6 +349,7 @@ int run_control_node(const ControlNodeOptions& o) {
         ctl.reset(st.q(), t);
       } else {
         ctl.reengage(st.q(), t);
+        result_seq = 0;  // the new robot counts its states from 1 again
         self_prev = st.self_contact_steps();  // a new robot counts from 0
         table_prev = st.table_contact_steps();
       }
@@ -342,7 +377,12 @@ int run_control_node(const ControlNodeOptions& o) {
     if ((o.duration > 0 && t - t_engage >= o.duration) || t >= t_end) break;
 
     // --- the geometry node's verdict on the measured configuration
-    const bool geometry_lost = o.require_geometry && seconds_since(last_geometry) > o.geometry_timeout;
+    // the geometry node is lost when it has not checked the robot's states of the last
+    // --geometry-timeout (counted in states, so a stall of the robot or of this node is not
+    // taken for a lost geometry node)
+    const auto lag_limit = static_cast<std::int64_t>(std::lround(o.geometry_timeout / cc.period));
+    const bool geometry_lost =
+        o.require_geometry && static_cast<std::int64_t>(st.seq()) - static_cast<std::int64_t>(result_seq) > lag_limit;
     const bool lock = geometry_lost || interference;
     if (lock && !ctl.interlock()) {
       Loss l;
@@ -660,7 +700,7 @@ void register_node_teleop(CLI::App& node) {
   c->add_option("--report", co.report_path, "write the run report here (default: stdout)");
   c->add_option("--duration", co.duration, "robot seconds after engaging; 0 = until the operator's end event")
       ->check(CLI::NonNegativeNumber);
-  c->add_option("--geometry-timeout", co.geometry_timeout, "interlock after this long without a geometry result [s]")
+  c->add_option("--geometry-timeout", co.geometry_timeout, "interlock when the geometry node has not checked the robot states of this long [s] (counted in states)")
       ->check(CLI::PositiveNumber);
   c->add_option("--robot-timeout", co.robot_timeout, "alarm and stop commanding after this long without robot state [s]")
       ->check(CLI::PositiveNumber);

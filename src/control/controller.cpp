@@ -234,7 +234,10 @@ void Controller::step(double t, std::span<const double> q, std::span<const doubl
     const SideMode before = sd.mode;
     switch (sd.mode) {
       case SideMode::kWaiting:
-        if (good_now) sd.mode = SideMode::kTracking;
+        if (good_now) {
+          sd.mode = SideMode::kTracking;
+          sd.t_ramp = t;  // the first sample may be far from the robot: ramp from here
+        }
         break;
       case SideMode::kTracking:
       case SideMode::kHolding:
@@ -259,9 +262,11 @@ void Controller::step(double t, std::span<const double> q, std::span<const doubl
         }
         break;
     }
-    if (interlock_) sd.mode = SideMode::kSafeStop;  // a supervisor cannot vouch for the robot: stop
     if (sd.mode == SideMode::kHolding && before == SideMode::kTracking) ++counters_.stale_holds;
     if (sd.mode == SideMode::kSafeStop && before != SideMode::kSafeStop) ++counters_.safe_stops;
+    // a supervisor cannot vouch for the robot: a side that moves stops (counted as an
+    // interlock, not as a safe stop for lost input); a side still waiting stays waiting
+    if (interlock_ && sd.mode != SideMode::kWaiting) sd.mode = SideMode::kSafeStop;
     // --- glove ---
     GloveSample gs;
     std::uint64_t gversion = 0;

@@ -142,6 +142,16 @@ json RunMetrics::report(const control::Controller& ctl) const {
       {"max_command_step", {{"rad", c.max_step_rad}, {"nm", c.max_step_nm}}},
       {"nan_commands", c.nan_commands},
   };
+  auto mode_name = [](control::SideMode m) {
+    switch (m) {
+      case control::SideMode::kWaiting: return "waiting";
+      case control::SideMode::kTracking: return "tracking";
+      case control::SideMode::kHolding: return "holding";
+      case control::SideMode::kSafeStop: return "safe_stop";
+    }
+    return "?";
+  };
+  report["modes_at_end"] = {{"right", mode_name(ctl.mode(0))}, {"left", mode_name(ctl.mode(1))}};
   report["series"] = series_;
   report["thresholds"] = {{"d_stop", cfg.d_stop}, {"d_slow", cfg.d_slow}};
   for (int s = 0; s < 2; ++s) {

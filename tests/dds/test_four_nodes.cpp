@@ -69,7 +69,7 @@ void expect_interlock_stop(const json& r) {
   const json locks = json::array({all.back()});
   const auto& ms = locks[0]["after_last_result_ms"];
   ASSERT_FALSE(ms["commands_stopped"].is_null()) << "the commanded arm motion never stopped";
-  EXPECT_GE(r["safe_stops"].get<long>(), 1);  // both sides safe-stopped and never resumed
+  EXPECT_GE(r["interlocks"].get<long>(), 1);
   EXPECT_EQ(r["self_contacts"], 0);
   std::fprintf(stderr, "geometry killed at %.2f rad/s: interlock after %.1f ms, commands stopped after %.1f ms, arms "
                "at rest (< 0.05 rad/s) after %s ms (from the last result)\n",
@@ -102,7 +102,8 @@ TEST(FourNodes, RestartedNodesRejoin) {
   json r = ulna::io::read_json_file(out, "report");
   EXPECT_GE(r["nodes"]["geometry"]["interlocks"].size(), 1u);
   EXPECT_EQ(r["nodes"]["geometry"]["releases"], r["nodes"]["geometry"]["interlocks"].size());
-  EXPECT_EQ(r["safe_stops"], 2);  // each side once, and each resumed (else the run ends in a stop)
+  EXPECT_EQ(r["safe_stops"], 0);  // interlock stops are not input safe stops
+  EXPECT_EQ(r["modes_at_end"], (json{{"right", "tracking"}, {"left", "tracking"}}));  // both resumed
   expect_safe(r);
   // robot: alarm, then re-engaged from the new robot's measured position
   ASSERT_EQ(netns_run("--local --scenario cross-arms --kill robot@2 --restart-after 1 --report " + out, "229"), 0);
@@ -116,6 +117,7 @@ TEST(FourNodes, RestartedNodesRejoin) {
   EXPECT_EQ(r["input"]["stale_holds"], 2);
   EXPECT_EQ(r["safe_stops"], 2);
   EXPECT_GT(r["input"]["samples"].get<long>(), 1300);  // the first operator's and all of the second's
+  EXPECT_EQ(r["modes_at_end"], (json{{"right", "tracking"}, {"left", "tracking"}}));
   EXPECT_EQ(r["input"]["frozen"], 0);                   // its clock went on: not taken for a stalled tracker
   expect_safe(r);
   // robot lost for good: the alarm, no rejoin, and the run still ends with the session

@@ -48,7 +48,7 @@ struct ControlConfig {
   double arm_max_acceleration = 60.0;    ///< [rad/s^2]
   double hand_max_velocity = 6.0;        ///< [rad/s]
   double hand_max_acceleration = 80.0;   ///< [rad/s^2]
-  double ramp_time = 1.0;                ///< start-up and after a safe stop: the velocity limit ramps from 0 [s]
+  double ramp_time = 1.0;                ///< from a side's first sample and after a safe stop: the velocity limit ramps from 0 [s]
   double shaping_hz = 8.0;               ///< the command follows the target critically damped at this [Hz]
   double limit_margin = 0.01;            ///< targets stay this far inside the joint limits [rad]
   // --- avoidance ---
@@ -125,10 +125,11 @@ class Controller {
   void step(double t, std::span<const double> q, std::span<const double> qd, std::span<const double> touch,
             OperatorSlots& slots, std::span<double> tau) noexcept;
 
-  /// An external supervisor's stop: while engaged, both sides safe-stop — every joint's
-  /// commanded velocity goes to 0 at `interlock_deceleration` and stays there — whatever
-  /// the operator does; after release, a side resumes like after any safe stop (good input
-  /// for `resume_after`). Used by the control node when the geometry node, which checks the
+  /// An external supervisor's stop: while engaged, every joint's commanded velocity goes to 0
+  /// at `interlock_deceleration` and stays there, whatever the operator does; a tracking or
+  /// holding side goes to safe stop (counted in `interlocks`, not in `safe_stops`), a side
+  /// still waiting for its first sample stays waiting; after release, a stopped side resumes
+  /// like after any safe stop (good input for `resume_after`, then the velocity ramp). Used by the control node when the geometry node, which checks the
   /// measured configuration for interference, is lost or reports interference.
   void set_interlock(bool engaged) noexcept;
   bool interlock() const noexcept { return interlock_; }
@@ -162,7 +163,7 @@ class Controller {
     double t_good = -1e9;          ///< time of the last accepted tracker sample (stamp)
     double t_seen = -1e9;          ///< controller time the last accepted sample arrived
     double t_resume_start = -1;    ///< first good sample after a safe stop
-    double t_ramp = -1e9;          ///< when the side left its last safe stop (the velocity ramp restarts)
+    double t_ramp = -1e9;          ///< when the side started tracking or left its last safe stop (the velocity ramp restarts)
     double t_glove = -1e9;
     Pose last_accepted, filtered;
     Pose jump_candidate;

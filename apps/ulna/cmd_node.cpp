@@ -216,7 +216,7 @@ int run_geometry_node(const GeometryNodeOptions& o) {
   std::vector<double> q = sim::default_configuration(robot.model());  // robot joints overwritten per state
   msg::RobotState st;
   msg::GeometryResult r;
-  std::uint64_t answered = 0, malformed = 0, interference = 0, skipped = 0, prev_seq = 0;
+  std::uint64_t answered = 0, malformed = 0, interference = 0, skipped = 0, prev_seq = 0, stalls = 0;
   double max_gap_s = 0.0, max_query_s = 0.0;
   auto t_prev_in = Clock::now();
   const auto t0 = Clock::now();
@@ -224,6 +224,7 @@ int run_geometry_node(const GeometryNodeOptions& o) {
     if (!states.wait(0.05) || !states.take_latest(st)) continue;
     const auto t_in = Clock::now();
     if (answered > 0) max_gap_s = std::max(max_gap_s, std::chrono::duration<double>(t_in - t_prev_in).count());
+    if (answered > 0 && t_in - t_prev_in > std::chrono::milliseconds(10)) ++stalls;  // longer than the control's watchdog
     if (answered > 0 && st.seq() > prev_seq + 1) skipped += st.seq() - prev_seq - 1;
     t_prev_in = t_in;
     prev_seq = st.seq();
@@ -262,6 +263,7 @@ int run_geometry_node(const GeometryNodeOptions& o) {
                     {"malformed", malformed},
                     {"interference", interference},
                     {"states_skipped", skipped},
+                    {"gaps_over_10ms", stalls},
                     {"max_gap_ms", 1e3 * max_gap_s},
                     {"max_answer_us", 1e6 * max_query_s}};
   std::cout << report.dump() << std::endl;

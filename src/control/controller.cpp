@@ -250,7 +250,7 @@ void Controller::step(double t, std::span<const double> q, std::span<const doubl
         }
         break;
       case SideMode::kSafeStop:
-        if (!interlock_ && age <= config_.stale_hold) {
+        if (age <= config_.stale_hold) {
           if (sd.t_resume_start < 0) sd.t_resume_start = t;
           if (t - sd.t_resume_start >= config_.resume_after) {
             sd.mode = SideMode::kTracking;
@@ -264,9 +264,7 @@ void Controller::step(double t, std::span<const double> q, std::span<const doubl
     }
     if (sd.mode == SideMode::kHolding && before == SideMode::kTracking) ++counters_.stale_holds;
     if (sd.mode == SideMode::kSafeStop && before != SideMode::kSafeStop) ++counters_.safe_stops;
-    // a supervisor cannot vouch for the robot: a side that moves stops (counted as an
-    // interlock, not as a safe stop for lost input); a side still waiting stays waiting
-    if (interlock_ && sd.mode != SideMode::kWaiting) sd.mode = SideMode::kSafeStop;
+
     // --- glove ---
     GloveSample gs;
     std::uint64_t gversion = 0;
@@ -347,7 +345,9 @@ void Controller::step(double t, std::span<const double> q, std::span<const doubl
         tvel_[J[k]] = 0.0;
       }
     }
-    if (interlock_) {  // the whole side, hand included, comes to rest where it is commanded
+    // the interlock overlays the modes (they go on following the input, so the counts stay
+    // those of the input): the whole side, hand included, comes to rest where it is commanded
+    if (interlock_) {
       for (int k = 0; k < kSideJoints; ++k) {
         target_[J[k]] = q_cmd_[J[k]];
         tvel_[J[k]] = 0.0;
@@ -393,7 +393,14 @@ void Controller::shape(int s, double ramp) noexcept {
 }
 
 void Controller::set_interlock(bool engaged) noexcept {
-  if (engaged && !interlock_) ++counters_.interlocks;
+  if (engaged && !interlock_) {
+    ++counters_.interlocks;
+    interlock_since_ = t_last_;
+  }
+  if (!engaged && interlock_ && t_last_ - interlock_since_ > config_.interlock_short) {
+    // stopped for long: the operator may be far from where the arms stopped, catch up gently
+    for (auto& sd : side_) sd.t_ramp = t_last_;
+  }
   interlock_ = engaged;
 }
 

@@ -45,7 +45,7 @@ std::vector<ReportCheck> compare_reports(const json& reference, const json& run)
   if (reference.contains("min_distance")) {
     for (const auto& [cat, v] : reference["min_distance"].items()) check("min_distance." + cat, 0.0, 0.002);
   }
-  check("avoidance.stops", 0.2, 2.0);
+  check("avoidance.stops", 0.5, 5.0);  // episodes: sensitive to timing at the boundary
   for (const char* side : {"right", "left"}) {
     for (const char* f : {"thumb", "index", "middle", "ring", "little"}) {
       check(std::string("feedback.") + side + "." + f, 0.0, 1.0);

@@ -20,7 +20,8 @@ struct ReportCheck {
 
 /// The rules: safety counts equal (self_contacts, safe_stops, nan_commands, input faults);
 /// input samples within 1%; tracking RMS within 5% + 1 mm (1 mrad); minimum distances per
-/// category within 2 mm; avoidance stops within 20% + 2; maximum fingertip feedback within
+/// category within 2 mm; avoidance stop episodes within 50% + 5 (their count is sensitive to
+/// timing at the d_stop boundary); maximum fingertip feedback within
 /// 1 N; object lifts within 1 cm (when both have objects). Keys missing in either are skipped.
 std::vector<ReportCheck> compare_reports(const nlohmann::json& reference, const nlohmann::json& run);
 

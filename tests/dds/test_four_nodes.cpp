@@ -102,7 +102,7 @@ TEST(FourNodes, RestartedNodesRejoin) {
   json r = ulna::io::read_json_file(out, "report");
   EXPECT_GE(r["nodes"]["geometry"]["interlocks"].size(), 1u);
   EXPECT_EQ(r["nodes"]["geometry"]["releases"], r["nodes"]["geometry"]["interlocks"].size());
-  EXPECT_EQ(r["safe_stops"], 0);  // interlock stops are not input safe stops
+  EXPECT_EQ(r["safe_stops"], 0);  // an interlock is not a safe stop for lost input
   EXPECT_EQ(r["modes_at_end"], (json{{"right", "tracking"}, {"left", "tracking"}}));  // both resumed
   expect_safe(r);
   // robot: alarm, then re-engaged from the new robot's measured position

@@ -59,6 +59,7 @@ struct ControlConfig {
   // --- interlock (an external supervisor, e.g. a lost geometry node: set_interlock) ---
   double interlock_deceleration = 1000.0; ///< commanded joint velocities go to 0 at this [rad/s^2]
   double interlock_bandwidth_hz = 20.0;  ///< arm servo bandwidth while stopping (effort limits bound it) [Hz]
+  double interlock_short = 0.25;         ///< released sooner, tracking resumes at once; later, after a new velocity ramp [s]
   // --- control law ---
   Gains gains = Gains::kScheduled;
   double bandwidth_hz = 6.0;             ///< closed-loop natural frequency of the arm joints [Hz]
@@ -126,10 +127,10 @@ class Controller {
             OperatorSlots& slots, std::span<double> tau) noexcept;
 
   /// An external supervisor's stop: while engaged, every joint's commanded velocity goes to 0
-  /// at `interlock_deceleration` and stays there, whatever the operator does; a tracking or
-  /// holding side goes to safe stop (counted in `interlocks`, not in `safe_stops`), a side
-  /// still waiting for its first sample stays waiting; after release, a stopped side resumes
-  /// like after any safe stop (good input for `resume_after`, then the velocity ramp). Used by the control node when the geometry node, which checks the
+  /// at `interlock_deceleration` and stays there, whatever the operator does (counted in
+  /// `interlocks`). The sides' modes go on following the input underneath; on release
+  /// tracking resumes at once, after a new velocity ramp if the interlock lasted longer than
+  /// `interlock_short` (the operator may have moved far meanwhile). Used by the control node when the geometry node, which checks the
   /// measured configuration for interference, is lost or reports interference.
   void set_interlock(bool engaged) noexcept;
   bool interlock() const noexcept { return interlock_; }
@@ -189,6 +190,7 @@ class Controller {
   ControlCounters counters_;
   double t_engage_ = 0.0, t_last_ = 0.0;
   bool interlock_ = false;
+  double interlock_since_ = 0.0;
   std::vector<double> target_, tvel_, q_cmd_, v_cmd_, a_cmd_, q_prev_, v_prev_, tau_prev_;
   double shaping_w_ = 0.0;
   std::vector<double> config_buf_;

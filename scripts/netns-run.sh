@@ -67,6 +67,7 @@ work="${keep:-$(mktemp -d /tmp/ulna-netns.XXXXXX)}"
 mkdir -p "$work"
 linkem_pid=""
 
+shm_before="$(ls /dev/shm 2>/dev/null | sort)"
 cleanup() {
   set +e
   for n in "${nodes[@]}"; do [[ -n "${pid[$n]:-}" ]] && kill -TERM "${pid[$n]}" 2>/dev/null; done
@@ -78,6 +79,9 @@ cleanup() {
     ip netns del "$ns_hub" 2>/dev/null
   fi
   [[ -z "$keep" ]] && rm -rf "$work"
+  # Fast DDS's shared-memory files of this run's nodes (SIGKILL leaves them behind)
+  comm -13 <(echo "$shm_before") <(ls /dev/shm 2>/dev/null | sort) | grep '^fast' | sed 's|^|/dev/shm/|' | xargs -r rm -f
+  true
 }
 trap cleanup EXIT
 
@@ -160,12 +164,12 @@ echo "netns-run: $scenario on $([[ $local -eq 1 ]] && echo "4 local processes" |
 if [[ -n "$kill_spec" ]]; then
   victim="${kill_spec%@*}" after="${kill_spec#*@}"
   [[ -n "${pid[$victim]:-}" ]] || { echo "netns-run: --kill: no node $victim" >&2; exit 2; }
-  for _ in $(seq 300); do grep -q "waiting for the control" "$work/operator.err" 2>/dev/null && break; sleep 0.1; done
-  # the operator starts streaming once the control node engaged
-  for _ in $(seq 300); do grep -q "engaged" "$work/control.err" 2>/dev/null && break; sleep 0.05; done
+  # the clock starts when the operator starts streaming (after the control node engaged and
+  # answered its hello)
+  for _ in $(seq 600); do grep -q "streaming" "$work/operator.err" 2>/dev/null && break; sleep 0.05; done
   sleep "$after"
   kill -KILL "${pid[$victim]}" 2>/dev/null || true
-  echo "netns-run: killed $victim ${after} s after the control node engaged" >&2
+  echo "netns-run: killed $victim ${after} s after the operator started streaming" >&2
   if [[ -n "$restart_after" ]]; then
     sleep "$restart_after"
     # shellcheck disable=SC2086  # the node's own arguments, as first given (no spaces in them)
@@ -174,7 +178,23 @@ if [[ -n "$kill_spec" ]]; then
   fi
 fi
 
+# the control node ends the run (the operator's end event); an operator that gave up (it
+# could not reach the control node) ends it too
 status=0
+while kill -0 "${pid[control]}" 2>/dev/null; do
+  if ! kill -0 "${pid[operator]}" 2>/dev/null; then
+    op_status=0
+    wait "${pid[operator]}" || op_status=$?
+    if [[ $op_status -ne 0 ]]; then
+      echo "netns-run: the operator node failed (exit $op_status):" >&2
+      tail -n 5 "$work/operator.err" >&2
+      exit 1
+    fi
+    pid[operator]=""
+    break
+  fi
+  sleep 0.2
+done
 wait "${pid[control]}" || status=$?
 pid[control]=""
 if [[ $status -ne 0 || ! -s "$work/report.json" ]]; then
@@ -182,7 +202,7 @@ if [[ $status -ne 0 || ! -s "$work/report.json" ]]; then
   tail -n 20 "$work/control.err" >&2
   exit 1
 fi
-wait "${pid[operator]}" 2>/dev/null || true
+[[ -n "${pid[operator]}" ]] && { wait "${pid[operator]}" 2>/dev/null || true; }
 pid[operator]=""
 cp "$work/report.json" "$report"
 for n in robot geometry; do [[ -n "${pid[$n]:-}" ]] && { kill -TERM "${pid[$n]}" 2>/dev/null || true; }; done

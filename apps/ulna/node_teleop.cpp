@@ -135,6 +135,7 @@ int run_operator_node(const OperatorNodeOptions& o) {
     std::fprintf(stderr, "ulna node operator: the control node engaged but does not read the samples within %.0f s\n", o.wait);
     return 2;
   }
+  std::fprintf(stderr, "ulna node operator: streaming\n");
   auto start_ev = make_event(++event_seq, 0.0, "operator", "start", name);
   events_out.write(start_ev);
 
@@ -326,11 +327,14 @@ int run_control_node(const ControlNodeOptions& o) {
     events_in.take_each([&](const msg::Event& e) {
       if (e.node() == "operator" && e.kind() == "start") scenario = e.text();
       if (e.node() == "operator" && e.kind() == "end") end_seen = true;
-      if (e.node() == "operator" && e.kind() == "hello") operator_hello = e.text();
+      if (e.node() == "operator" && e.kind() == "hello") {
+        operator_hello = e.text();
+        if (!last_sample_wall) last_sample_wall = Clock::now();  // an operator that never streams ends the run too
+      }
     });
-    // an operator said hello: answer once its sample writers are alive here (matched and
-    // heard from), so that its first samples are not lost to discovery
-    if (!operator_hello.empty() && trackers.alive_writers() > 0 && gloves.alive_writers() > 0) {
+    // an operator said hello: answer once its sample writers are matched here, so that its
+    // first samples are not lost to discovery
+    if (!operator_hello.empty() && trackers.matched_writers() > 0 && gloves.matched_writers() > 0) {
       event(t_prev, "operator_ready", operator_hello);
       operator_hello.clear();
     }

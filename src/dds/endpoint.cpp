@@ -37,6 +37,7 @@ Participant::Participant(int domain, const std::string& node_name) : name_(node_
   switch (default_transport()) {
     case Transport::kDefault: break;
     case Transport::kUdp: {
+      network_only_ = true;
       qos.transport().use_builtin_transports = false;
       auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
       // $ULNA_DDS_INTERFACE: the one address to use (a namespace's veth), so that no peer is

@@ -49,9 +49,13 @@ class Participant {
   fd::Publisher* publisher() { return publisher_; }
   fd::Subscriber* subscriber() { return subscriber_; }
   const std::string& name() const { return name_; }
+  /// UDP only ($ULNA_DDS_TRANSPORT=udp): endpoints also turn Fast DDS's data sharing off,
+  /// which would otherwise hand samples over in shared memory between processes of one host.
+  bool network_only() const { return network_only_; }
 
  private:
   std::string name_;
+  bool network_only_ = false;
   fd::DomainParticipant* participant_ = nullptr;
   fd::Publisher* publisher_ = nullptr;
   fd::Subscriber* subscriber_ = nullptr;
@@ -76,7 +80,8 @@ template <class PubSubType>
 class Writer {
  public:
   using Msg = typename PubSubType::type;
-  Writer(Participant& p, const std::string& topic, const fd::DataWriterQos& qos) : p_(p) {
+  Writer(Participant& p, const std::string& topic, fd::DataWriterQos qos) : p_(p) {
+    if (p.network_only()) qos.data_sharing().off();
     writer_ = p.publisher()->create_datawriter(p.topic<PubSubType>(topic), qos);
     if (writer_ == nullptr) throw std::runtime_error("dds: cannot create writer on " + topic);
   }
@@ -107,7 +112,8 @@ template <class PubSubType>
 class Reader {
  public:
   using Msg = typename PubSubType::type;
-  Reader(Participant& p, const std::string& topic, const fd::DataReaderQos& qos) : p_(p) {
+  Reader(Participant& p, const std::string& topic, fd::DataReaderQos qos) : p_(p) {
+    if (p.network_only()) qos.data_sharing().off();
     reader_ = p.subscriber()->create_datareader(p.topic<PubSubType>(topic), qos, &listener_,
                                                 fd::StatusMask::all());
     if (reader_ == nullptr) throw std::runtime_error("dds: cannot create reader on " + topic);

@@ -98,7 +98,8 @@ TEST(FourNodes, LosingTheGeometryNodeStopsTheArms) {
 TEST(FourNodes, RestartedNodesRejoin) {
   const std::string out = tmp("rejoin.json");
   // geometry: the interlock stops the arms, releases when results return, the arms resume
-  ASSERT_EQ(netns_run("--local --scenario cross-arms --kill geometry@1.5 --restart-after 0.5 --report " + out, "229"), 0);
+  // (a fresh domain per run: a node killed with SIGKILL leaves Fast DDS's shared-memory ports behind)
+  ASSERT_EQ(netns_run("--local --scenario cross-arms --kill geometry@1.5 --restart-after 0.5 --report " + out, "226"), 0);
   json r = ulna::io::read_json_file(out, "report");
   EXPECT_GE(r["nodes"]["geometry"]["interlocks"].size(), 1u);
   EXPECT_EQ(r["nodes"]["geometry"]["releases"], r["nodes"]["geometry"]["interlocks"].size());
@@ -106,13 +107,13 @@ TEST(FourNodes, RestartedNodesRejoin) {
   EXPECT_EQ(r["modes_at_end"], (json{{"right", "tracking"}, {"left", "tracking"}}));  // both resumed
   expect_safe(r);
   // robot: alarm, then re-engaged from the new robot's measured position
-  ASSERT_EQ(netns_run("--local --scenario cross-arms --kill robot@2 --restart-after 1 --report " + out, "229"), 0);
+  ASSERT_EQ(netns_run("--local --scenario cross-arms --kill robot@2 --restart-after 1 --report " + out, "227"), 0);
   r = ulna::io::read_json_file(out, "report");
   EXPECT_EQ(r["nodes"]["robot"]["lost"], 1);
   EXPECT_EQ(r["nodes"]["robot"]["rejoins"], 1);
   expect_safe(r);
   // operator: hold, safe stop, then the restarted operator's samples are taken up again
-  ASSERT_EQ(netns_run("--local --scenario cross-arms --kill operator@2 --restart-after 1 --report " + out, "229"), 0);
+  ASSERT_EQ(netns_run("--local --scenario cross-arms --kill operator@2 --restart-after 1 --report " + out, "228"), 0);
   r = ulna::io::read_json_file(out, "report");
   EXPECT_EQ(r["input"]["stale_holds"], 2);
   EXPECT_EQ(r["safe_stops"], 2);

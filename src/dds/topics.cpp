@@ -24,6 +24,9 @@ void stream(Qos& q, double period_s, double lease_s) {
 
 template <class Qos>
 void reliable(Qos& q, int depth) {
+  // no data sharing: with it, a late-joining reader of this transient-local history sometimes
+  // never got it (an operator waiting 30 s for the control node's "engaged", 2 runs in 6)
+  q.data_sharing().off();
   q.reliability().kind = fd::RELIABLE_RELIABILITY_QOS;
   q.durability().kind = fd::TRANSIENT_LOCAL_DURABILITY_QOS;
   q.history().kind = fd::KEEP_LAST_HISTORY_QOS;

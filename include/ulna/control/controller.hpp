@@ -58,7 +58,7 @@ struct ControlConfig {
   double release_time = 0.05;            ///< the scale returns from 0 to 1 over at least this [s]
   // --- interlock (an external supervisor, e.g. a lost geometry node: set_interlock) ---
   double interlock_deceleration = 1000.0; ///< commanded joint velocities go to 0 at this [rad/s^2]
-  double interlock_bandwidth_hz = 20.0;  ///< arm servo bandwidth while stopping (effort limits bound it) [Hz]
+  double interlock_bandwidth_hz = 40.0;  ///< arm servo bandwidth while stopping (effort limits bound it) [Hz]
   double interlock_short = 0.25;         ///< released sooner, tracking resumes at once; later, after a new velocity ramp [s]
   // --- control law ---
   Gains gains = Gains::kScheduled;

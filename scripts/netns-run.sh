@@ -5,7 +5,7 @@
 #
 #   scripts/netns-run.sh --scenario NAME --report FILE [--delay MS] [--loss PCT]
 #                        [--kill NODE@SECONDS [--restart-after SECONDS]] [--build DIR]
-#                        [--keep DIR] [--local]
+#                        [--keep DIR] [--local] [--record DIR]
 #
 #   --delay/--loss  impair the operator's link (both directions): with tc netem where the
 #                   kernel has it (sch_netem), otherwise with build/bin/ulna_linkem, a user-
@@ -15,6 +15,8 @@
 #   --restart-after start the killed node again that many SECONDS after the kill (it has to
 #                   rejoin without restarting the others)
 #   --keep DIR      keep every node's output there (default: a temporary directory)
+#   --record DIR    also run the recorder (on the control node's host): DIR/session.jsonl (the
+#                   operator samples, replayable) and DIR/log.jsonl (everything else)
 #   --local         no namespaces: the four nodes as plain processes on this host (Fast
 #                   DDS's default transports); needs no root
 #
@@ -23,7 +25,7 @@
 # (ULNA_DDS_TRANSPORT=udp, ULNA_DDS_INTERFACE), no shared memory, no loopback.
 set -euo pipefail
 
-scenario="" report="" delay="" loss="" kill_spec="" restart_after="" build="" keep="" local=0
+scenario="" report="" delay="" loss="" kill_spec="" restart_after="" build="" keep="" local=0 record=""
 here="$(cd "$(dirname "$0")/.." && pwd)"
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -36,6 +38,7 @@ while [[ $# -gt 0 ]]; do
     --build) build="$2"; shift 2 ;;
     --keep) keep="$2"; shift 2 ;;
     --local) local=1; shift ;;
+    --record) record="$2"; shift 2 ;;
     -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
     *) echo "netns-run: unknown option $1 (--help)" >&2; exit 2 ;;
   esac
@@ -158,7 +161,21 @@ for n in "${nodes[@]}"; do : >"$work/$n.json"; : >"$work/$n.err"; done
 start robot --key "$work/key"
 start geometry
 start control --key "$work/key" --report "$work/report.json"
-start operator --scenario "$scenario"
+rec_pid=""
+if [[ -n "$record" ]]; then  # on the control node's host
+  mkdir -p "$record"
+  if [[ $local -eq 1 ]]; then
+    ULNA_DDS_DOMAIN="$domain" "${rt[@]}" "$ulna" node recorder "$record/session.jsonl" --log "$record/log.jsonl" \
+      >"$record/recorder.json" 2>"$record/recorder.err" &
+  else
+    ip netns exec "${ns[control]}" env ULNA_DDS_TRANSPORT=udp ULNA_DDS_INTERFACE="${ip[control]}" ULNA_DDS_DOMAIN="$domain" \
+      "${rt[@]}" "$ulna" node recorder "$record/session.jsonl" --log "$record/log.jsonl" >"$record/recorder.json" 2>"$record/recorder.err" &
+  fi
+  rec_pid=$!
+fi
+# with a recorder, the operator waits for both readers of its samples
+start operator --scenario "$scenario" $([[ -n "$record" ]] && echo "--readers 2")
+
 echo "netns-run: $scenario on $([[ $local -eq 1 ]] && echo "4 local processes" || echo "4 namespaces") (domain $domain), outputs in $work" >&2
 
 if [[ -n "$kill_spec" ]]; then
@@ -205,6 +222,12 @@ fi
 [[ -n "${pid[operator]}" ]] && { wait "${pid[operator]}" 2>/dev/null || true; }
 pid[operator]=""
 cp "$work/report.json" "$report"
+if [[ -n "$rec_pid" ]]; then  # it ends half a second after the operator's end event
+  for _ in $(seq 100); do kill -0 "$rec_pid" 2>/dev/null || break; sleep 0.1; done
+  kill -TERM "$rec_pid" 2>/dev/null || true
+  wait "$rec_pid" 2>/dev/null || true
+  echo "netns-run: recorded -> $record" >&2
+fi
 for n in robot geometry; do [[ -n "${pid[$n]:-}" ]] && { kill -TERM "${pid[$n]}" 2>/dev/null || true; }; done
 sleep 0.5
 tail -n 1 "$work/control.err" >&2

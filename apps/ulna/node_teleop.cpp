@@ -75,6 +75,7 @@ struct OperatorNodeOptions {
   teleop::RunOptions run;  // scenario / session / operator calibration / glove config / model
   double wait = 30.0;      // [s] for the control node to engage
   double linger = 5.0;     // [s] at most, for the end event to be acknowledged
+  int readers = 1;         // sample readers to wait for (the control node; 2 with a recorder)
   int domain = -1;
 };
 
@@ -115,7 +116,7 @@ int run_operator_node(const OperatorNodeOptions& o) {
   }
   // the control node's readers must be matched too, or the first samples go nowhere (over a
   // lossy link discovery can take seconds)
-  while (!g_node_stop && (trackers.matched() == 0 || gloves.matched() == 0) && seconds_since(w0) < o.wait) {
+  while (!g_node_stop && (trackers.matched() < o.readers || gloves.matched() < o.readers) && seconds_since(w0) < o.wait) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   // ... and it must know our writers (over a lossy link the two sides of discovery can be
@@ -514,45 +515,52 @@ int run_recorder_node(const RecorderNodeOptions& o) {
   std::fprintf(stderr, "ulna node recorder: domain %d, operator samples -> %s%s%s\n", domain, o.session_out.c_str(),
                o.log_out.empty() ? "" : ", the rest -> ", o.log_out.c_str());
   std::map<std::string, std::uint64_t> counts;
-  std::map<std::string, std::uint64_t> gaps;  // sequence numbers skipped per stream (lost in transit)
+  std::map<std::string, std::uint64_t> gaps;  // sequence numbers skipped per topic (lost in transit)
   std::map<std::string, std::uint64_t> last_seq;
-  auto seen = [&](const std::string& topic, std::uint64_t seq) {
-    ++counts[topic];
+  // counts per stream (both arms' samples apart), gaps per topic (one sequence for both arms)
+  auto seen = [&](const std::string& stream, const std::string& topic, std::uint64_t seq) {
+    ++counts[stream];
     auto& last = last_seq[topic];
     if (last != 0 && seq > last + 1) gaps[topic] += seq - last - 1;
     last = std::max(last, seq);
   };
   bool end_seen = false;
+  // session times from the first operator sample (the operator stamps its host's clock)
+  std::optional<double> t_first;
+  auto rel = [&](double t) {
+    if (!t_first) t_first = t;
+    return t - *t_first;
+  };
   const auto t0 = Clock::now();
   auto end_at = Clock::time_point::max();
   while (!g_node_stop && Clock::now() < end_at && (o.duration <= 0 || seconds_since(t0) < o.duration)) {
     states.wait(0.01);
     trackers.take_each([&](const msg::TrackerSample& m) {
-      seen(m.side() == 0 ? "tracker_right" : "tracker_left", m.seq());
+      seen(m.side() == 0 ? "tracker_right" : "tracker_left", "tracker", m.seq());
       OperatorEvent e;
       e.type = OperatorEvent::Type::kTracker;
       e.side = m.side();
-      e.t = m.t_s();
       e.tracker = dds::from_msg(m);
+      e.t = e.tracker.t = rel(m.t_s());
       session << io::event_line(e) << '\n';
     });
     gloves.take_each([&](const msg::GloveSample& m) {
-      seen(m.side() == 0 ? "glove_right" : "glove_left", m.seq());
+      seen(m.side() == 0 ? "glove_right" : "glove_left", "glove", m.seq());
       OperatorEvent e;
       e.type = OperatorEvent::Type::kGlove;
       e.side = m.side();
-      e.t = m.t_s();
       e.glove = dds::from_msg(m);
+      e.t = e.glove.t = rel(m.t_s());
       session << io::event_line(e) << '\n';
     });
     states.take_each([&](const msg::RobotState& m) {
-      seen("state", m.seq());
+      seen("state", "state", m.seq());
       if (log.is_open())
         log << json{{"topic", "state"}, {"seq", m.seq()}, {"t", m.t_s()}, {"q", m.q()}, {"qd", m.qd()}, {"touch", m.touch()}}.dump()
             << '\n';
     });
     commands.take_each([&](const msg::JointCommand& m) {
-      seen("command", m.seq());
+      seen("command", "command", m.seq());
       if (log.is_open())
         log << json{{"topic", "command"}, {"seq", m.seq()}, {"t", m.t_s()}, {"mode", m.mode()}, {"state_seq", m.state_seq()},
                     {"q", m.q()}, {"tau", m.tau()}}.dump()
@@ -694,6 +702,8 @@ void register_node_teleop(CLI::App& node) {
   op->add_option("--model", oo.run.model, "MJCF scene (default: the bundled scene)");
   op->add_option("--duration", oo.run.duration, "stream only this long [s]");
   op->add_option("--wait", oo.wait, "wait this long for the control node to engage [s]")->check(CLI::PositiveNumber);
+  op->add_option("--readers", oo.readers, "start streaming once this many nodes read the samples (2 with a recorder)")
+      ->check(CLI::PositiveNumber);
   op->add_option("--domain", oo.domain, "DDS domain id (default $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
   op->callback([] { exit_code() = run_operator_node(oo); });
 

@@ -124,30 +124,14 @@ class Reader {
 
   /// Takes every sample waiting and leaves the newest valid one in `out`; false if none.
   bool take_latest(Msg& out) {
-    bool got = false;
-    fd::SampleInfo info;
-    while (reader_->take_next_sample(&scratch_, &info) == ReturnCode_OK()) {
-      if (!info.valid_data) continue;
-      out = scratch_;
-      got = true;
-      received_.fetch_add(1, std::memory_order_relaxed);
-    }
-    return got;
+    return take_each([&](const Msg& m) { out = m; }) > 0;
   }
   /// Takes every sample waiting and calls fn(sample) on each valid one, oldest first (for
   /// streams with several instances in one topic, e.g. both arms' trackers, and the
   /// recorder); returns how many.
   template <class Fn>
   int take_each(Fn&& fn) {
-    int n = 0;
-    fd::SampleInfo info;
-    while (reader_->take_next_sample(&scratch_, &info) == ReturnCode_OK()) {
-      if (!info.valid_data) continue;
-      received_.fetch_add(1, std::memory_order_relaxed);
-      fn(static_cast<const Msg&>(scratch_));
-      ++n;
-    }
-    return n;
+    return take_each_timed([&](const Msg& m, std::int64_t) { fn(m); });
   }
   /// As take_each, with the time Fast DDS received each sample (system clock, ns since the
   /// Unix epoch): fn(sample, reception_ns). Senders stamp with wall_clock_ns(), so on one

@@ -78,13 +78,37 @@ void expect_interlock_stop(const json& r) {
 }
 
 TEST(FourNodes, LocalProcessesReproduceTheInProcessRun) {
-  const std::string out = tmp("local.json");
-  ASSERT_EQ(netns_run("--local --scenario cross-arms --report " + out, "230"), 0);
+  const std::string out = tmp("local.json"), rec = tmp("record");
+  ASSERT_EQ(netns_run("--local --scenario cross-arms --record " + rec + " --report " + out, "230"), 0);
   const json r = ulna::io::read_json_file(out, "report");
-  expect_reproduces(in_process("cross-arms"), r);
+  const json reference = in_process("cross-arms");
+  expect_reproduces(reference, r);
   expect_safe(r);
   print_latency("local", r);
+
+  // the recorder node kept every operator sample (no sequence gap), and its session replays
+  const json counts = ulna::io::read_json_file(rec + "/recorder.json", "recorder output");
+  for (const char* stream : {"tracker_right", "tracker_left", "glove_right", "glove_left"}) {
+    EXPECT_EQ(counts["received"][stream], 651) << stream;  // the scenario's samples, 0 to 6.5 s at 100 Hz
+  }
+  EXPECT_FALSE(counts["sequence_gaps"].contains("tracker"));
+  EXPECT_FALSE(counts["sequence_gaps"].contains("glove"));
+  // the 1 kHz best-effort streams: (almost) all of them, and what was missed is counted
+  const long states = counts["received"]["state"].get<long>();
+  EXPECT_GT(states, 6000);
+  std::fprintf(stderr, "recorder: %ld states, %s missed\n", states,
+               counts["sequence_gaps"].value("state", json(0)).dump().c_str());
+  ulna::teleop::RunOptions o;
+  o.model = ULNA_SOURCE_DIR "/models/scene.xml";
+  o.session_path = rec + "/session.jsonl";
+  const json replay = ulna::teleop::run(o);
+  EXPECT_EQ(replay["input"]["samples"], 1300);
+  EXPECT_EQ(replay["input"]["rejected"], 0);
+  EXPECT_EQ(replay["self_contacts"], 0);
+  EXPECT_NEAR(replay["tracking"]["joint_rms_rad"].get<double>(), reference["tracking"]["joint_rms_rad"].get<double>(),
+              0.05 * reference["tracking"]["joint_rms_rad"].get<double>());
   std::filesystem::remove(out);
+  std::filesystem::remove_all(rec);
 }
 
 TEST(FourNodes, LosingTheGeometryNodeStopsTheArms) {

@@ -1,6 +1,7 @@
-// ulna node — processes on Fast DDS. Built so far: `node keygen` (the shared command key),
-// `node robot` (the simulated robot behind a command gate) and `node geometry` (the
-// geometric simulator answering robot states). See docs/distributed.md.
+// ulna node — processes on Fast DDS: `node keygen` (the shared command key), `node robot`
+// (the simulated robot behind a command gate) and `node geometry` (the geometric simulator
+// answering robot states); operator, control, recorder and viewer are in node_teleop.cpp.
+// See docs/distributed.md.
 #include <algorithm>
 #include <chrono>
 #include <cmath>

@@ -35,4 +35,14 @@ std::vector<double> named_pose(const RobotInfo& info, std::string_view name) {
   return q;
 }
 
+std::array<std::array<int, kArmDof>, 2> arm_joint_indices(const RobotInfo& info) {
+  std::array<std::array<int, kArmDof>, 2> idx{};
+  for (int s = 0; s < 2; ++s) {
+    for (int k = 0; k < kArmDof; ++k) {
+      idx[s][k] = info.joint_index(std::string(s == 0 ? "right_" : "left_") + std::string(kArmJointSuffix[k]));
+    }
+  }
+  return idx;
+}
+
 }  // namespace ulna

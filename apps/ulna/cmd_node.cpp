@@ -22,7 +22,6 @@
 #include "ulna/geometry/geometry_sim.hpp"
 #include "ulna/robot_poses.hpp"
 #include "ulna/sim/geometry_from_mujoco.hpp"
-#include "ulna/sim/mujoco_model.hpp"
 #include "ulna/sim/sim_robot.hpp"
 #include "ulna_msgsPubSubTypes.h"
 
@@ -63,7 +62,7 @@ int run_robot_node(const RobotNodeOptions& o) {
   robot.command_positions(target);
   const int table_body = mj_name2id(m, mjOBJ_BODY, "table");
 
-  const int domain = o.domain >= 0 ? o.domain : dds::default_domain();
+  const int domain = node_domain(o.domain);
   dds::Participant p(domain, "robot");
   const double dt = robot.info().control_period;
   dds::Reader<msg::JointCommandPubSubType> commands(p, dds::kTopicCommand, dds::stream_reader_qos(0.1, 1.0));
@@ -123,10 +122,7 @@ int run_robot_node(const RobotNodeOptions& o) {
       if (self_steps++ == 0) {  // the first one: which geoms, when, how deep (for the report)
         const mjData* d = robot.data();
         for (int c = 0; c < d->ncon; ++c) {
-          const int b1 = m->geom_bodyid[d->contact[c].geom1], b2 = m->geom_bodyid[d->contact[c].geom2];
-          if (!sim::is_robot_body(m, b1) || !sim::is_robot_body(m, b2) || m->body_parentid[b1] == b2 ||
-              m->body_parentid[b2] == b1)
-            continue;
+          if (!robot.is_self_contact(c)) continue;
           const char* n1 = mj_id2name(m, mjOBJ_GEOM, d->contact[c].geom1);
           const char* n2 = mj_id2name(m, mjOBJ_GEOM, d->contact[c].geom2);
           first_contact = {{"t", robot.time()}, {"geoms", {n1 ? n1 : "?", n2 ? n2 : "?"}}, {"distance_m", d->contact[c].dist}};
@@ -206,7 +202,7 @@ int run_geometry_node(const GeometryNodeOptions& o) {
   geo::GeometryData data = geo::make_data(model);
   geo::InterferenceOptions opt;
 
-  const int domain = o.domain >= 0 ? o.domain : dds::default_domain();
+  const int domain = node_domain(o.domain);
   dds::Participant p(domain, "geometry");
   dds::Reader<msg::RobotStatePubSubType> states(p, dds::kTopicState, dds::stream_reader_qos(0.1, 1.0));
   dds::Writer<msg::GeometryResultPubSubType> out(p, dds::kTopicGeometry, dds::stream_writer_qos(0.1, 1.0));
@@ -277,6 +273,12 @@ int run_geometry_node(const GeometryNodeOptions& o) {
 }  // namespace
 
 volatile std::sig_atomic_t g_node_stop = 0;
+void add_domain_option(CLI::App& cmd, int& domain) {
+  cmd.add_option("--domain", domain, "DDS domain id (default $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
+}
+
+int node_domain(int option) { return option >= 0 ? option : dds::default_domain(); }
+
 void install_stop_handlers() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -306,7 +308,7 @@ void register_node(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   r->add_option("--state-rate", ro.state_rate, "robot state messages per second [Hz]")->check(CLI::Range(1.0, 1000.0));
   r->add_option("--start-pose", ro.start_pose, "named pose the robot starts in");
-  r->add_option("--domain", ro.domain, "DDS domain id (default $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  add_domain_option(*r, ro.domain);
   r->callback([] { exit_code() = run_robot_node(ro); });
 
   static GeometryNodeOptions go;
@@ -315,7 +317,7 @@ void register_node(CLI::App& app) {
   g->add_option("--duration", go.duration, "wall seconds; 0 = until Ctrl-C")->check(CLI::NonNegativeNumber);
   g->add_option("--stop-distance", go.stop, "report interference at or below this distance [m] (0: touching; the controller's avoidance keeps 0.01 m on its commands)")
       ->check(CLI::NonNegativeNumber);
-  g->add_option("--domain", go.domain, "DDS domain id (default $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  add_domain_option(*g, go.domain);
   g->callback([] { exit_code() = run_geometry_node(go); });
 
   register_node_teleop(*node);

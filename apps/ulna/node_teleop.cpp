@@ -64,8 +64,9 @@ msg::Event make_event(std::uint64_t seq, double t, const char* node, const std::
 }
 
 json percentiles_us(const std::vector<double>& v_us) {
-  return {{"median", teleop::quantile(v_us, 0.5)}, {"p99", teleop::quantile(v_us, 0.99)},
-          {"max", teleop::quantile(v_us, 1.0)}, {"samples", v_us.size()}};
+  json p = teleop::percentiles(v_us);
+  p["samples"] = v_us.size();
+  return p;
 }
 
 // ------------------------------------------------------------------------------------------
@@ -90,7 +91,7 @@ int run_operator_node(const OperatorNodeOptions& o) {
   const Session session = teleop::load_session(o.run, arms);
   const double duration = o.run.duration > 0 ? o.run.duration : session.duration;
 
-  const int domain = o.domain >= 0 ? o.domain : dds::default_domain();
+  const int domain = node_domain(o.domain);
   dds::Participant p(domain, "operator");
   dds::Writer<msg::TrackerSamplePubSubType> trackers(p, dds::kTopicTracker, dds::stream_writer_qos(0.1, 1.0));
   dds::Writer<msg::GloveSamplePubSubType> gloves(p, dds::kTopicGlove, dds::stream_writer_qos(0.1, 1.0));
@@ -186,7 +187,7 @@ struct ControlNodeOptions {
   std::string model;
   std::string report_path;         // the run report (JSON); empty = stdout
   double duration = 0.0;           // [s] robot time after engaging; 0 = until the operator's end event
-  double geometry_timeout = 0.01;  // [s] without a geometry result -> interlock
+  double geometry_timeout = 0.01;  // [s] of robot states the geometry node has not checked -> interlock
   double robot_timeout = 0.05;     // [s] without a robot state -> alarm, stop commanding
   double wait = 30.0;              // [s] for the robot and the geometry node at start-up
   double operator_gone = 10.0;     // [s] without any operator sample (after the first): the run ends
@@ -209,7 +210,7 @@ int run_control_node(const ControlNodeOptions& o) {
   teleop::RunMetrics metrics(geo, sim::default_configuration(m), robot.info(), arms);
   const std::size_t n = robot.info().joints.size();
 
-  const int domain = o.domain >= 0 ? o.domain : dds::default_domain();
+  const int domain = node_domain(o.domain);
   dds::Participant p(domain, "control");
   dds::Reader<msg::RobotStatePubSubType> states(p, dds::kTopicState, dds::stream_reader_qos(0.1, 1.0));
   dds::Reader<msg::TrackerSamplePubSubType> trackers(p, dds::kTopicTracker, dds::stream_reader_qos(0.1, 1.0, 8));
@@ -278,16 +279,18 @@ int run_control_node(const ControlNodeOptions& o) {
   };
   std::vector<Loss> losses;
   const auto wall0 = Clock::now();
-  std::array<std::array<int, kArmDof>, 2> arm_idx{};
-  for (int s = 0; s < 2; ++s)
-    for (int k = 0; k < kArmDof; ++k)
-      arm_idx[s][k] = robot.info().joint_index(std::string(s == 0 ? "right_" : "left_") + std::string(kArmJointSuffix[k]));
+  const auto arm_idx = arm_joint_indices(robot.info());
   auto arm_speed = [&](const auto& qd) {  // the fastest measured arm joint [rad/s]
     double v = 0;
     for (const auto& side : arm_idx)
       for (int i : side) v = std::max(v, std::abs(qd[i]));
     return v;
   };
+
+  // the geometry node is lost when it has not checked the robot's states of the last
+  // --geometry-timeout (counted in states, so a stall of the robot or of this node is not
+  // taken for a lost geometry node)
+  const auto lag_limit = static_cast<std::int64_t>(std::lround(o.geometry_timeout / cc.period));
 
   while (!g_node_stop) {
     // --- the robot's state drives the cycle
@@ -352,21 +355,16 @@ int run_control_node(const ControlNodeOptions& o) {
     if (!engaged || robot_alarm) {  // engage (or rejoin) from where the robot is
       if (!engaged) {
         ctl.reset(st.q(), t);
+        t_engage = t;
+        event(t, "engaged", "control engaged at the robot's measured position");
       } else {
         ctl.reengage(st.q(), t);
         result_seq = 0;  // the new robot counts its states from 1 again
-        self_prev = st.self_contact_steps();  // a new robot counts from 0
-        table_prev = st.table_contact_steps();
-      }
-      if (!engaged) {
-        t_engage = t;
-        self_prev = st.self_contact_steps();
-        table_prev = st.table_contact_steps();
-        event(t, "engaged", "control engaged at the robot's measured position");
-      } else {
         ++robot_rejoins;
         event(t, "rejoin", "robot state back; re-engaged from the measured position");
       }
+      self_prev = st.self_contact_steps();  // contacts count from here (a new robot counts from 0)
+      table_prev = st.table_contact_steps();
       engaged = true;
       robot_alarm = false;
       std::copy(st.q().begin(), st.q().end(), q_cmd_prev.begin());
@@ -382,10 +380,6 @@ int run_control_node(const ControlNodeOptions& o) {
     if ((o.duration > 0 && t - t_engage >= o.duration) || t >= t_end) break;
 
     // --- the geometry node's verdict on the measured configuration
-    // the geometry node is lost when it has not checked the robot's states of the last
-    // --geometry-timeout (counted in states, so a stall of the robot or of this node is not
-    // taken for a lost geometry node)
-    const auto lag_limit = static_cast<std::int64_t>(std::lround(o.geometry_timeout / cc.period));
     const bool geometry_lost =
         o.require_geometry && static_cast<std::int64_t>(st.seq()) - static_cast<std::int64_t>(result_seq) > lag_limit;
     const bool lock = geometry_lost || interference;
@@ -501,7 +495,7 @@ int run_recorder_node(const RecorderNodeOptions& o) {
     log.open(o.log_out);
     if (!log) throw std::runtime_error("cannot write " + o.log_out);
   }
-  const int domain = o.domain >= 0 ? o.domain : dds::default_domain();
+  const int domain = node_domain(o.domain);
   dds::Participant p(domain, "recorder");
   // depth 256: a recorder keeps everything that arrives between two wake-ups
   dds::Reader<msg::TrackerSamplePubSubType> trackers(p, dds::kTopicTracker, dds::stream_reader_qos(1.0, 5.0, 256));
@@ -626,7 +620,7 @@ int run_viewer_node(const ViewerNodeOptions& o) {
   const int elbow = robot.info().joint_index("right_elbow");
   const std::size_t n = robot.info().joints.size();
 
-  const int domain = o.domain >= 0 ? o.domain : dds::default_domain();
+  const int domain = node_domain(o.domain);
   dds::Participant p(domain, "viewer");
   dds::Reader<msg::RobotStatePubSubType> states(p, dds::kTopicState, dds::stream_reader_qos(1.0, 5.0));
   dds::Reader<msg::JointCommandPubSubType> commands(p, dds::kTopicCommand, dds::stream_reader_qos(1.0, 5.0));
@@ -704,7 +698,7 @@ void register_node_teleop(CLI::App& node) {
   op->add_option("--wait", oo.wait, "wait this long for the control node to engage [s]")->check(CLI::PositiveNumber);
   op->add_option("--readers", oo.readers, "start streaming once this many nodes read the samples (2 with a recorder)")
       ->check(CLI::PositiveNumber);
-  op->add_option("--domain", oo.domain, "DDS domain id (default $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  add_domain_option(*op, oo.domain);
   op->callback([] { exit_code() = run_operator_node(oo); });
 
   static ControlNodeOptions co;
@@ -722,7 +716,7 @@ void register_node_teleop(CLI::App& node) {
       ->check(CLI::PositiveNumber);
   c->add_flag("!--no-geometry", co.require_geometry, "run without a geometry node (no interlock; not safe)");
   c->add_flag("!--no-avoidance", co.control.avoidance, "disable interference avoidance");
-  c->add_option("--domain", co.domain, "DDS domain id (default $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  add_domain_option(*c, co.domain);
   c->callback([] { exit_code() = run_control_node(co); });
 
   static RecorderNodeOptions rc;
@@ -731,7 +725,7 @@ void register_node_teleop(CLI::App& node) {
   r->add_option("--log", rc.log_out, "also write robot state, commands, geometry, feedback and events here");
   r->add_option("--duration", rc.duration, "wall seconds; 0 = until the operator's end event or Ctrl-C")
       ->check(CLI::NonNegativeNumber);
-  r->add_option("--domain", rc.domain, "DDS domain id (default $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  add_domain_option(*r, rc.domain);
   r->callback([] { exit_code() = run_recorder_node(rc); });
 
 #ifdef ULNA_HAVE_VIEWER
@@ -740,7 +734,7 @@ void register_node_teleop(CLI::App& node) {
   v->add_option("--model", vo.model, "MJCF scene (default: the bundled scene)");
   v->add_option("--serve", vo.serve, "ADDR:PORT to serve on (loopback by default)")->capture_default_str();
   v->add_option("--duration", vo.duration, "wall seconds; 0 = until Ctrl-C")->check(CLI::NonNegativeNumber);
-  v->add_option("--domain", vo.domain, "DDS domain id (default $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  add_domain_option(*v, vo.domain);
   v->callback([] { exit_code() = run_viewer_node(vo); });
 #endif
 }

@@ -22,6 +22,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "dds/topics.hpp"
+
 namespace ulna::dds {
 
 namespace fd = eprosima::fastdds::dds;
@@ -92,8 +94,7 @@ class Writer {
   /// Reliable writers: blocks until every matched reader acknowledged what was written, or
   /// `timeout_s` passed; true if acknowledged.
   bool wait_acknowledged(double timeout_s) {
-    const auto sec = static_cast<std::int32_t>(timeout_s);
-    return writer_->wait_for_acknowledgments({sec, static_cast<std::uint32_t>((timeout_s - sec) * 1e9)}) ==
+    return writer_->wait_for_acknowledgments(to_duration(timeout_s)) ==
            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
   }
   /// Readers currently matched.
@@ -150,11 +151,7 @@ class Reader {
   }
   /// Blocks until a sample is waiting or `timeout_s` passed (nodes' receive threads, not
   /// the control cycle). True if a sample is waiting.
-  bool wait(double timeout_s) {
-    const auto sec = static_cast<std::int32_t>(timeout_s);
-    return reader_->wait_for_unread_message(
-        {sec, static_cast<std::uint32_t>((timeout_s - sec) * 1e9)});
-  }
+  bool wait(double timeout_s) { return reader_->wait_for_unread_message(to_duration(timeout_s)); }
   std::uint64_t received() const { return received_.load(std::memory_order_relaxed); }
   std::uint64_t deadlines_missed() const { return listener_.deadline_missed.load(std::memory_order_relaxed); }
   int alive_writers() const { return listener_.alive.load(std::memory_order_relaxed); }

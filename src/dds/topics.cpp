@@ -6,20 +6,15 @@ namespace ulna::dds {
 namespace fd = eprosima::fastdds::dds;
 namespace {
 
-eprosima::fastrtps::Duration_t duration(double s) {
-  const auto sec = static_cast<std::int32_t>(std::floor(s));
-  return {sec, static_cast<std::uint32_t>(std::lround((s - sec) * 1e9))};
-}
-
 template <class Qos>
 void stream(Qos& q, double period_s, double lease_s) {
   q.reliability().kind = fd::BEST_EFFORT_RELIABILITY_QOS;
   q.durability().kind = fd::VOLATILE_DURABILITY_QOS;
   q.history().kind = fd::KEEP_LAST_HISTORY_QOS;
   q.history().depth = 1;
-  q.deadline().period = duration(period_s);
+  q.deadline().period = to_duration(period_s);
   q.liveliness().kind = fd::AUTOMATIC_LIVELINESS_QOS;
-  q.liveliness().lease_duration = duration(lease_s);
+  q.liveliness().lease_duration = to_duration(lease_s);
 }
 
 template <class Qos>
@@ -35,10 +30,15 @@ void reliable(Qos& q, int depth) {
 
 }  // namespace
 
+eprosima::fastrtps::Duration_t to_duration(double s) {
+  const auto sec = static_cast<std::int32_t>(std::floor(s));
+  return {sec, static_cast<std::uint32_t>(std::lround((s - sec) * 1e9))};
+}
+
 fd::DataWriterQos stream_writer_qos(double period_s, double lease_s) {
   fd::DataWriterQos q = fd::DATAWRITER_QOS_DEFAULT;
   stream(q, period_s, lease_s);
-  q.liveliness().announcement_period = duration(lease_s / 3.0);
+  q.liveliness().announcement_period = to_duration(lease_s / 3.0);
   return q;
 }
 fd::DataReaderQos stream_reader_qos(double period_s, double lease_s, int depth) {
@@ -51,7 +51,7 @@ fd::DataWriterQos reliable_writer_qos(int depth) {
   fd::DataWriterQos q = fd::DATAWRITER_QOS_DEFAULT;
   reliable(q, depth);
   // a lost event is repaired after a heartbeat: 100 ms, not Fast DDS's default 3 s
-  q.reliable_writer_qos().times.heartbeatPeriod = duration(0.1);
+  q.reliable_writer_qos().times.heartbeatPeriod = to_duration(0.1);
   return q;
 }
 fd::DataReaderQos reliable_reader_qos(int depth) {

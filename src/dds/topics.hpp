@@ -16,6 +16,9 @@ inline constexpr const char* kTopicGeometry = "rt/ulna/geometry/result";   // Ge
 inline constexpr const char* kTopicFeedback = "rt/ulna/control/feedback";  // ForceFeedback
 inline constexpr const char* kTopicEvents = "rt/ulna/events";              // Event
 
+/// Seconds as a Fast DDS duration (QoS periods, wait timeouts).
+eprosima::fastrtps::Duration_t to_duration(double seconds);
+
 /// Streams: best effort, keep last 1 (a late sample is worth nothing), a deadline of
 /// `period_s` so a missing publisher is noticed by the DDS layer, automatic liveliness with
 /// a lease of `lease_s`.

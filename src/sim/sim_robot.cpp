@@ -140,16 +140,16 @@ bool SimRobot::touches_body(int body) const noexcept {
   return false;
 }
 
-int SimRobot::self_contact_count() const noexcept {
+bool SimRobot::is_self_contact(int c) const noexcept {
   const mjModel* m = model_.get();
   const mjData* d = data_.get();
+  const int b1 = m->geom_bodyid[d->contact[c].geom1], b2 = m->geom_bodyid[d->contact[c].geom2];
+  return robot_body_[b1] && robot_body_[b2] && m->body_parentid[b1] != b2 && m->body_parentid[b2] != b1;
+}
+
+int SimRobot::self_contact_count() const noexcept {
   int count = 0;
-  for (int c = 0; c < d->ncon; ++c) {
-    const int b1 = m->geom_bodyid[d->contact[c].geom1], b2 = m->geom_bodyid[d->contact[c].geom2];
-    if (!robot_body_[b1] || !robot_body_[b2]) continue;
-    if (m->body_parentid[b1] == b2 || m->body_parentid[b2] == b1) continue;
-    ++count;
-  }
+  for (int c = 0; c < data_->ncon; ++c) count += is_self_contact(c) ? 1 : 0;
   return count;
 }
 

@@ -5,6 +5,8 @@
 #include <limits>
 #include <string>
 
+#include "ulna/robot_poses.hpp"
+
 namespace ulna::teleop {
 namespace {
 
@@ -23,6 +25,10 @@ double quantile(std::vector<double> v, double q) {
   return v[static_cast<std::size_t>(std::round(q * static_cast<double>(v.size() - 1)))];
 }
 
+json percentiles(const std::vector<double>& v) {
+  return {{"median", quantile(v, 0.5)}, {"p99", quantile(v, 0.99)}, {"max", quantile(v, 1.0)}};
+}
+
 double RunMetrics::Rms::value() const { return n ? std::sqrt(sum / static_cast<double>(n)) : 0.0; }
 
 RunMetrics::RunMetrics(const geometry::GeometryModel& geometry, std::vector<double> config0, const RobotInfo& robot,
@@ -31,12 +37,8 @@ RunMetrics::RunMetrics(const geometry::GeometryModel& geometry, std::vector<doub
       arms_(arms),
       robot_to_config_(geometry.config_indices(robot.joints)),
       config_(std::move(config0)),
-      geo_actual_(geometry::make_data(geometry)) {
-  for (int s = 0; s < 2; ++s) {
-    for (int kj = 0; kj < kArmDof; ++kj) {
-      arm_index_[s][kj] = robot.joint_index(std::string(s == 0 ? "right_" : "left_") + std::string(kArmJointSuffix[kj]));
-    }
-  }
+      geo_actual_(geometry::make_data(geometry)),
+      arm_index_(arm_joint_indices(robot)) {
   min_dist_.fill(kInf);
   window_min_.fill(kInf);
   series_ = json{{"t", json::array()}, {"joint_error_rad", json::array()}, {"cycle_us", json::array()},
@@ -116,7 +118,7 @@ json RunMetrics::report(const control::Controller& ctl) const {
       {"avoidance_enabled", cfg.avoidance},
       {"duration_s", t_},
       {"cycles", c.cycles},
-      {"cycle_us", {{"median", quantile(cycle_us_, 0.5)}, {"p99", quantile(cycle_us_, 0.99)}, {"max", quantile(cycle_us_, 1.0)}}},
+      {"cycle_us", percentiles(cycle_us_)},
       {"tracking",
        {{"joint_rms_rad", joint_rms_.value()},
         {"joint_rms_free_rad", joint_rms_free_.value()},

@@ -77,5 +77,7 @@ class RunMetrics {
 
 /// The q-quantile (0..1) of v, nearest rank; 0 for an empty v.
 double quantile(std::vector<double> v, double q);
+/// {"median", "p99", "max"} of v (the report's timing and latency blocks).
+nlohmann::json percentiles(const std::vector<double>& v);
 
 }  // namespace ulna::teleop

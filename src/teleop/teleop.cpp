@@ -11,12 +11,9 @@
 #include "io/operator_json.hpp"
 #include "io/session_json.hpp"
 #include "teleop/run_metrics.hpp"
-#include "ulna/sim/offscreen_renderer.hpp"
 #ifdef ULNA_HAVE_VIEWER
 #include "teleop/viewer_feed.hpp"
 #endif
-#include <mutex>
-#include <atomic>
 #include "ulna/robot_poses.hpp"
 #include "ulna/sim/geometry_from_mujoco.hpp"
 #include "ulna/sim/sim_robot.hpp"
@@ -117,12 +114,7 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
   long deadline_misses = 0;
   RunMetrics metrics(geo, sim::default_configuration(m), robot.info(), arms);
   const int table_body = mj_name2id(m, mjOBJ_BODY, "table");
-  std::array<std::array<int, kArmDof>, 2> arm_index;
-  for (int s = 0; s < 2; ++s) {
-    for (int kj = 0; kj < kArmDof; ++kj) {
-      arm_index[s][kj] = robot.info().joint_index(std::string(s == 0 ? "right_" : "left_") + std::string(kArmJointSuffix[kj]));
-    }
-  }
+  const auto arm_index = arm_joint_indices(robot.info());
   // objects: every free body of the scene (the cube, the cylinder)
   struct Object {
     std::string name;

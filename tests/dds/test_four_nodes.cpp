@@ -66,14 +66,14 @@ void expect_interlock_stop(const json& r) {
   // the kill's is the last one (a result arriving late under load can trip a short one before)
   const auto& all = r["nodes"]["geometry"]["interlocks"];
   ASSERT_GE(all.size(), 1u) << r["nodes"].dump();
-  const json locks = json::array({all.back()});
-  const auto& ms = locks[0]["after_last_result_ms"];
+  const json& lock = all.back();
+  const auto& ms = lock["after_last_result_ms"];
   ASSERT_FALSE(ms["commands_stopped"].is_null()) << "the commanded arm motion never stopped";
   EXPECT_GE(r["interlocks"].get<long>(), 1);
   EXPECT_EQ(r["self_contacts"], 0);
   std::fprintf(stderr, "geometry killed at %.2f rad/s: interlock after %.1f ms, commands stopped after %.1f ms, arms "
                "at rest (< 0.05 rad/s) after %s ms (from the last result)\n",
-               locks[0]["arm_speed_at_interlock_rad_s"].get<double>(), ms["interlock"].get<double>(),
+               lock["arm_speed_at_interlock_rad_s"].get<double>(), ms["interlock"].get<double>(),
                ms["commands_stopped"].get<double>(), ms["arms_at_rest"].dump().c_str());
 }
 

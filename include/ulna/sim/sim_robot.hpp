@@ -49,6 +49,8 @@ class SimRobot final : public Robot {
   /// Contacts in the current state between two robot bodies that are not parent and
   /// child (self-collisions).
   int self_contact_count() const noexcept;
+  /// Whether MuJoCo contact c (index into data()->contact) is such a self-collision.
+  bool is_self_contact(int c) const noexcept;
   /// Whether any robot body is in contact with MuJoCo body `body` (the table, an object).
   bool touches_body(int body) const noexcept;
 

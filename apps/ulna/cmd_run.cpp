@@ -195,6 +195,10 @@ void register_run(CLI::App& app) {
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
   cmd->add_option("--report", r.report, "write the JSON report here");
+  cmd->add_option("--interlock-at", r.o.interlock_at,
+                  "engage the interlock at this time [s], as the control node does when the geometry node is lost "
+                  "(the report's interlock_stops say how fast the arms stopped)");
+  cmd->add_option("--interlock-for", r.o.interlock_for, "... for this long [s]")->capture_default_str();
   cmd->add_option("--serve", r.o.serve, "serve the live viewer at ADDR:PORT (e.g. 127.0.0.1:8080)")->expected(0, 1)->default_str("127.0.0.1:8080");
   cmd->add_flag("--allow-control", r.o.allow_control, "let the viewer pause and e-stop (needs the token printed at start-up)");
   cmd->add_option("--record", r.o.record_path, "write every operator sample received (and the force feedback sent) to this file");

@@ -187,7 +187,7 @@ struct ControlNodeOptions {
   std::string model;
   std::string report_path;         // the run report (JSON); empty = stdout
   double duration = 0.0;           // [s] robot time after engaging; 0 = until the operator's end event
-  double geometry_timeout = 0.01;  // [s] of robot states the geometry node has not checked -> interlock
+  double geometry_timeout = 0.005; // [s] of robot states the geometry node has not checked -> interlock
   double robot_timeout = 0.05;     // [s] without a robot state -> alarm, stop commanding
   double wait = 30.0;              // [s] for the robot and the geometry node at start-up
   double operator_gone = 10.0;     // [s] without any operator sample (after the first): the run ends
@@ -256,7 +256,7 @@ int run_control_node(const ControlNodeOptions& o) {
   }
 
   OperatorSlots slots;
-  std::vector<double> tau(n, 0.0), q_cmd_prev(n, 0.0);
+  std::vector<double> tau(n, 0.0);
   msg::JointCommand cmd;
   msg::ForceFeedback fb;
   std::vector<double> latency_us, transport_us;
@@ -272,20 +272,10 @@ int run_control_node(const ControlNodeOptions& o) {
   std::optional<Clock::time_point> last_sample_wall;
   std::string operator_hello;  // the id of an operator waiting for our answer
   double t_engage = 0.0, t_end = std::numeric_limits<double>::infinity(), t_offset = 0.0, t_prev = 0.0;
-  // geometry loss: when the last result came, when the interlock engaged, when every commanded
-  // joint stopped, when the measured arm joints came to rest (< 0.05 rad/s)
-  struct Loss {
-    double t_last_result = -1, t_interlock = -1, t_commands_stopped = -1, t_at_rest = -1, speed_at_interlock = 0;
-  };
-  std::vector<Loss> losses;
+  // geometry loss: each interlock's stop, from the last result (the best estimate of the loss)
+  teleop::StopMeter stops(robot.info(), cc.period);
+  double t_last_result = 0.0;
   const auto wall0 = Clock::now();
-  const auto arm_idx = arm_joint_indices(robot.info());
-  auto arm_speed = [&](const auto& qd) {  // the fastest measured arm joint [rad/s]
-    double v = 0;
-    for (const auto& side : arm_idx)
-      for (int i : side) v = std::max(v, std::abs(qd[i]));
-    return v;
-  };
 
   // the geometry node is lost when it has not checked the robot's states of the last
   // --geometry-timeout (counted in states, so a stall of the robot or of this node is not
@@ -367,7 +357,6 @@ int run_control_node(const ControlNodeOptions& o) {
       table_prev = st.table_contact_steps();
       engaged = true;
       robot_alarm = false;
-      std::copy(st.q().begin(), st.q().end(), q_cmd_prev.begin());
     } else if (st.seq() > last_state_seq + 1) {
       states_missed += st.seq() - last_state_seq - 1;
     }
@@ -384,11 +373,7 @@ int run_control_node(const ControlNodeOptions& o) {
         o.require_geometry && static_cast<std::int64_t>(st.seq()) - static_cast<std::int64_t>(result_seq) > lag_limit;
     const bool lock = geometry_lost || interference;
     if (lock && !ctl.interlock()) {
-      Loss l;
-      l.t_last_result = t - seconds_since(last_geometry);
-      l.t_interlock = t;
-      l.speed_at_interlock = arm_speed(st.qd());
-      losses.push_back(l);
+      t_last_result = t - seconds_since(last_geometry);
       event(t, "interlock", geometry_lost ? "geometry node lost: arms stopping" : "interference reported: arms stopping");
     } else if (!lock && ctl.interlock()) {
       ++interlock_releases;
@@ -429,18 +414,7 @@ int run_control_node(const ControlNodeOptions& o) {
                 ctl);
     self_prev = st.self_contact_steps();
     table_prev = st.table_contact_steps();
-    if (!losses.empty()) {
-      Loss& l = losses.back();
-      double vmax_cmd = 0;
-      for (int s = 0; s < 2; ++s)
-        for (int k = 0; k < kArmDof; ++k) {
-          const int i = arm_idx[s][k];
-          vmax_cmd = std::max(vmax_cmd, std::abs(qc[i] - q_cmd_prev[i]) / cc.period);
-        }
-      if (ctl.interlock() && l.t_commands_stopped < 0 && vmax_cmd < 1e-9) l.t_commands_stopped = t;
-      if (ctl.interlock() && l.t_at_rest < 0 && arm_speed(st.qd()) < 0.05) l.t_at_rest = t;
-    }
-    std::copy(qc.begin(), qc.end(), q_cmd_prev.begin());
+    stops.add(t, ctl.interlock(), t_last_result, qc, st.qd(), tau);
   }
   const double wall = seconds_since(wall0);
 
@@ -448,20 +422,12 @@ int run_control_node(const ControlNodeOptions& o) {
   report.update(metrics.report(ctl));
   report["latency_us"] = percentiles_us(latency_us);
   report["transport_latency_us"] = percentiles_us(transport_us);
-  json jl = json::array();
-  for (const Loss& l : losses) {
-    auto ms = [&](double x) { return x < 0 ? json(nullptr) : json(1e3 * (x - l.t_last_result)); };
-    jl.push_back({{"after_last_result_ms",
-                   {{"interlock", ms(l.t_interlock)}, {"commands_stopped", ms(l.t_commands_stopped)},
-                    {"arms_at_rest", ms(l.t_at_rest)}}},
-                  {"arm_speed_at_interlock_rad_s", l.speed_at_interlock}});
-  }
   report["nodes"] = {{"commands_sent", cmd_seq},
                      {"robot", {{"states_missed", states_missed}, {"max_gap_ms", 1e3 * state_max_gap_s}, {"malformed", state_malformed}, {"lost", robot_lost},
                                 {"rejoins", robot_rejoins}}},
                      {"geometry", {{"results", geometry_results}, {"interference", geometry_interference},
                                    {"max_gap_ms", 1e3 * geometry_max_gap_s}, {"releases", interlock_releases},
-                                   {"interlocks", jl}}}};
+                                   {"interlocks", stops.report("after_last_result_ms")}}}};
   const std::string text = report.dump(2);
   if (o.report_path.empty()) {
     std::cout << text << std::endl;

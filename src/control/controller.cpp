@@ -396,6 +396,7 @@ void Controller::set_interlock(bool engaged) noexcept {
   if (engaged && !interlock_) {
     ++counters_.interlocks;
     interlock_since_ = t_last_;
+    for (auto& sd : side_) sd.braking = false;
   }
   if (!engaged && interlock_ && t_last_ - interlock_since_ > config_.interlock_short) {
     // stopped for long: the operator may be far from where the arms stopped, catch up gently
@@ -407,7 +408,13 @@ void Controller::set_interlock(bool engaged) noexcept {
 void Controller::brake(int s) noexcept {
   // the commanded velocity goes to zero at the interlock deceleration, from where it was
   const double dv = config_.interlock_deceleration * config_.period;
-  for (int i : setup_.joints[s]) {
+  const auto& J = setup_.joints[s];
+  for (int k = 0; k < kArmDof; ++k) {  // the arm's braking reference advances in torques()
+    q_cmd_[J[k]] = q_prev_[J[k]];
+    v_cmd_[J[k]] = v_prev_[J[k]];
+  }
+  for (int k = kArmDof; k < kSideJoints; ++k) {
+    const int i = J[k];
     const double v = std::clamp(0.0, v_prev_[i] - dv, v_prev_[i] + dv);
     q_cmd_[i] = q_prev_[i] + v * config_.period;
     a_cmd_[i] = (v - v_prev_[i]) / config_.period;
@@ -443,7 +450,9 @@ void Controller::avoid() noexcept {
     if (scale[s] < 1.0) {
       rescaled = true;
       const double dt = config_.period;
-      for (int i : setup_.joints[s]) {
+      for (int k = 0; k < kSideJoints; ++k) {
+        if (interlock_ && k < kArmDof) continue;  // braking: the arm follows its own reference
+        const int i = setup_.joints[s][k];
         // the scaled velocity, reached within the acceleration limit (a stop from speed
         // takes v^2 / 2 a_max: about 0.3 degrees from 1 rad/s, well inside d_stop)
         const double amax = config_.arm_max_acceleration;
@@ -494,10 +503,70 @@ void Controller::torques(std::span<const double> q, std::span<const double> qd, 
     }
     Vec6 t_arm;
     if (interlock_) {
-      // stopping: a stiffer, critically damped computed-torque law holds the braking command
-      // (the effort limits bound the deceleration)
-      const Vec6 h = geometry::arm_coriolis(G, geo_meas_, side, vel);
-      t_arm = mp.M * (acc + kp_brake_ * e + kd_brake_ * ed) + h + mp.gravity;
+      // Stopping along the path: the command becomes a braking reference that starts at the
+      // measured state and decelerates without turning (a = -alpha v / |v|_inf), alpha as
+      // large as the effort limits allow with the tracking law's own torque included (at most
+      // interlock_deceleration); a stiff, critically damped computed-torque law follows it
+      // and holds where it ends. Model errors show as a position error, not as a drift.
+      SideState& sd = side_[s];
+      if (!sd.braking) {
+        sd.braking = true;
+        sd.brake_cycle = 0;
+        for (int k = 0; k < kArmDof; ++k) {
+          q_cmd_[J[k]] = q_prev_[J[k]] = q[J[k]];
+          v_cmd_[J[k]] = vel[k];
+        }
+      }
+      Vec6 v_ref;
+      for (int k = 0; k < kArmDof; ++k) {
+        v_ref[k] = v_cmd_[J[k]];
+        e[k] = q_cmd_[J[k]] - q[J[k]];
+        ed[k] = v_ref[k] - vel[k];
+      }
+      Vec6 f = mp.M * (kp_brake_ * e + kd_brake_ * ed) + geometry::arm_coriolis(G, geo_meas_, side, vel) + mp.gravity;
+      // bumpless: the torque the arm had when braking began fades out over the rise time
+      const int rise_cycles = std::max(1, static_cast<int>(std::lround(config_.interlock_torque_rise / config_.period)));
+      if (sd.brake_cycle == 0) {
+        for (int k = 0; k < kArmDof; ++k) sd.brake_offset[k] = tau_prev_[J[k]] - f[k];
+      }
+      const double fade = std::max(0.0, 1.0 - static_cast<double>(sd.brake_cycle) / rise_cycles);
+      for (int k = 0; k < kArmDof; ++k) f[k] += fade * sd.brake_offset[k];
+      ++sd.brake_cycle;
+      // each joint's torque window: the derated effort limit, and a bounded rise per cycle
+      Vec6 t_lo, t_hi;
+      for (int k = 0; k < kArmDof; ++k) {
+        const double lim = config_.interlock_effort_fraction * setup_.joint_info[J[k]].effort_limit;
+        const double rise = lim * config_.period / std::max(config_.interlock_torque_rise, config_.period);
+        t_lo[k] = std::max(-lim, tau_prev_[J[k]] - rise);
+        t_hi[k] = std::min(lim, tau_prev_[J[k]] + rise);
+      }
+      const double speed = v_ref.cwiseAbs().maxCoeff();
+      Vec6 a = Vec6::Zero();
+      if (speed > 0) {
+        // tau(alpha) = f - alpha m within each joint's torque window: alpha in [lo, hi]
+        const Vec6 u = v_ref / speed;
+        const Vec6 m = mp.M * u;
+        double lo = 0.0, hi = config_.interlock_deceleration, dalpha = kInf;
+        for (int k = 0; k < kArmDof; ++k) {
+          if (std::abs(m[k]) < 1e-12) continue;
+          dalpha = std::min(dalpha, 0.5 * (t_hi[k] - t_lo[k]) / std::abs(m[k]));  // alpha's change per cycle
+          const double x = (f[k] - t_hi[k]) / m[k], y = (f[k] - t_lo[k]) / m[k];
+          lo = std::max(lo, std::min(x, y));
+          hi = std::min(hi, std::max(x, y));
+        }
+        // infeasible (a joint already at its limit): decelerate the least that it needs
+        // ... and it eases off before the end as it eased in (v = alpha^2 / 2 j left)
+        const double ease = std::sqrt(2.0 * speed * dalpha / config_.period);
+        const double alpha = std::min({lo <= hi ? hi : lo, config_.interlock_deceleration, speed / config_.period, ease});
+        a = -alpha * u;
+      }
+      t_arm = (f + mp.M * a).cwiseMax(t_lo).cwiseMin(t_hi);
+      for (int k = 0; k < kArmDof; ++k) {  // the reference, one cycle on
+        const int i = J[k];
+        a_cmd_[i] = a[k];
+        v_cmd_[i] = std::abs(v_ref[k] + a[k] * config_.period) < 1e-12 ? 0.0 : v_ref[k] + a[k] * config_.period;
+        q_cmd_[i] += v_cmd_[i] * config_.period;
+      }
     } else if (config_.gains == Gains::kScheduled) {
       // computed torque: the mass properties set the gains (the seed's claim 2)
       const Vec6 h = geometry::arm_coriolis(G, geo_meas_, side, vel);

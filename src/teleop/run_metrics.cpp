@@ -164,4 +164,48 @@ json RunMetrics::report(const control::Controller& ctl) const {
   return report;
 }
 
+StopMeter::StopMeter(const RobotInfo& robot, double period)
+    : arm_index_(arm_joint_indices(robot)), q_cmd_prev_(robot.joints.size(), 0.0), period_(period) {
+  for (const auto& j : robot.joints) limit_.push_back(j.effort_limit);
+  stops_.reserve(16);
+}
+
+double StopMeter::arm_speed(std::span<const double> qd) const {
+  double v = 0;
+  for (const auto& side : arm_index_)
+    for (int i : side) v = std::max(v, std::abs(qd[i]));
+  return v;
+}
+
+void StopMeter::add(double t, bool interlock, double t_ref, std::span<const double> q_cmd, std::span<const double> qd,
+                    std::span<const double> tau) {
+  if (interlock && !was_locked_) stops_.push_back({t_ref, t, -1, -1, arm_speed(qd), 0});
+  if (interlock && !stops_.empty()) {
+    Stop& s = stops_.back();
+    double v_cmd = 0;
+    for (const auto& side : arm_index_)
+      for (int i : side) {
+        v_cmd = std::max(v_cmd, std::abs(q_cmd[i] - q_cmd_prev_[i]) / period_);
+        if (s.t_at_rest < 0 && limit_[i] > 0) s.effort = std::max(s.effort, std::abs(tau[i]) / limit_[i]);
+      }
+    if (s.t_commands_stopped < 0 && v_cmd < 1e-9) s.t_commands_stopped = t;
+    if (s.t_at_rest < 0 && arm_speed(qd) < kRestSpeed) s.t_at_rest = t;
+  }
+  was_locked_ = interlock;
+  std::copy(q_cmd.begin(), q_cmd.end(), q_cmd_prev_.begin());
+}
+
+nlohmann::json StopMeter::report(const char* reference) const {
+  nlohmann::json out = nlohmann::json::array();
+  for (const Stop& s : stops_) {
+    auto ms = [&](double x) { return x < 0 ? nlohmann::json(nullptr) : nlohmann::json(1e3 * (x - s.t_ref)); };
+    out.push_back({{reference,
+                    {{"interlock", ms(s.t_interlock)}, {"commands_stopped", ms(s.t_commands_stopped)},
+                     {"arms_at_rest", ms(s.t_at_rest)}}},
+                   {"arm_speed_at_interlock_rad_s", s.speed},
+                   {"peak_effort_fraction", s.effort}});
+  }
+  return out;
+}
+
 }  // namespace ulna::teleop

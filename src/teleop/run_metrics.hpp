@@ -75,6 +75,37 @@ class RunMetrics {
   std::array<double, geometry::kCategories> window_min_{};
 };
 
+/// The interlock's stops, one entry per episode: when it engaged, when the commanded arm
+/// motion stopped and when the measured arm joints came to rest (every one below
+/// kRestSpeed), in ms after a reference time (across nodes: the geometry node's last result,
+/// the best estimate of its loss; in one process: the interlock itself); the arm speed at the
+/// interlock and the largest fraction of an arm joint's effort limit used until at rest.
+class StopMeter {
+ public:
+  static constexpr double kRestSpeed = 0.05;  ///< [rad/s]
+  StopMeter(const RobotInfo& robot, double period);
+  /// After each control cycle: whether the interlock is engaged, the reference time of its
+  /// episode, the commands (robot order [rad]), the measured velocities [rad/s], the torques [N m].
+  void add(double t, bool interlock, double t_ref, std::span<const double> q_cmd, std::span<const double> qd,
+           std::span<const double> tau);
+  /// [{reference: {interlock, commands_stopped, arms_at_rest} [ms] (null: never),
+  ///   arm_speed_at_interlock_rad_s, peak_effort_fraction}]
+  nlohmann::json report(const char* reference) const;
+  std::size_t episodes() const noexcept { return stops_.size(); }
+
+ private:
+  struct Stop {
+    double t_ref = 0, t_interlock = -1, t_commands_stopped = -1, t_at_rest = -1, speed = 0, effort = 0;
+  };
+  double arm_speed(std::span<const double> qd) const;
+  std::array<std::array<int, kArmDof>, 2> arm_index_{};
+  std::vector<double> limit_;  ///< effort limits, robot order [N m]
+  std::vector<double> q_cmd_prev_;
+  double period_;
+  bool was_locked_ = false;
+  std::vector<Stop> stops_;
+};
+
 /// The q-quantile (0..1) of v, nearest rank; 0 for an empty v.
 double quantile(std::vector<double> v, double q);
 /// {"median", "p99", "max"} of v (the report's timing and latency blocks).

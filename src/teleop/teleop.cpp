@@ -113,6 +113,7 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
   const long cycles = std::lround(duration / o.control.period);
   long deadline_misses = 0;
   RunMetrics metrics(geo, sim::default_configuration(m), robot.info(), arms);
+  StopMeter stops(robot.info(), o.control.period);
   const int table_body = mj_name2id(m, mjOBJ_BODY, "table");
   const auto arm_index = arm_joint_indices(robot.info());
   // objects: every free body of the scene (the cube, the cylinder)
@@ -158,9 +159,11 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
       }
       if (record.is_open()) record << io::event_line(e) << '\n';
     }
+    if (o.interlock_at >= 0) ctl.set_interlock(t >= o.interlock_at - 1e-9 && t < o.interlock_at + o.interlock_for - 1e-9);
     const auto c0 = Clock::now();
     ctl.step(t, robot.joint_positions(), robot.joint_velocities(), robot.touch(), slots, tau);
     const double cycle_us = std::chrono::duration<double, std::micro>(Clock::now() - c0).count();
+    stops.add(t, ctl.interlock(), t, ctl.commands(), robot.joint_velocities(), tau);
     robot.command_torques(tau);
     robot.step();
 
@@ -236,6 +239,7 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
                {"wall_s", wall}};
   report.update(metrics.report(ctl));
   if (!o.headless) report["deadline_misses"] = deadline_misses;
+  if (stops.episodes() > 0) report["interlock_stops"] = stops.report("after_interlock_ms");
   for (const auto& obj : objects) report["objects"][obj.name] = {{"max_lift_m", obj.max_lift}, {"held_s", obj.held_s}};
   return report;
 }

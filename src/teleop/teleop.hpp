@@ -30,6 +30,10 @@ struct RunOptions {
   std::string serve;                 ///< "ADDR:PORT" for the live viewer; empty = none
   bool allow_control = false;        ///< the viewer may pause and e-stop (with the printed token)
   std::function<void(const std::string& url)> on_serving;  ///< called once the viewer listens
+  /// Engage the controller's interlock at this time for interlock_for [s], as the control node
+  /// does when it loses the geometry node (< 0: never); the report's interlock_stops measure it.
+  double interlock_at = -1.0;
+  double interlock_for = 0.5;
 };
 
 /// What a run is called with every cycle (after the cycle, outside its timing): the viewer

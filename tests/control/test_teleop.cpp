@@ -131,7 +131,10 @@ TEST(Teleop, GraspLiftsTheCubeAndFeelsIt) {
 
 #include <fstream>
 
+#include <mujoco/mujoco.h>
+
 #include "io/session_json.hpp"
+#include "ulna/robot_poses.hpp"
 #include "ulna/sim/sim_robot.hpp"
 
 namespace ulna::teleop {
@@ -178,6 +181,88 @@ TEST(Teleop, ALostGloveHoldsTheObjectAndOpensOnlyAfterASafeStop) {
   EXPECT_LE(max_rate, 0.2 * 1.15) << "it opens slowly";
   EXPECT_LT(final_value, before_stop - 0.3) << "and it does open";
   EXPECT_GE(r["objects"]["cube"]["held_s"].get<double>(), 2.0) << "the cube is not dropped at the glove loss";
+}
+
+// The interlock (what the control node does when it loses the geometry node) stops each arm
+// along its path, as hard as the actuators allow. The reference is MuJoCo's own dynamics at
+// the moment of the interlock: its mass matrix, bias and passive forces give the largest
+// deceleration along the velocity direction that the effort limits permit, so v0 / that is
+// about the shortest path-keeping stop the robot can make.
+TEST(Teleop, TheInterlockStopsTheArmsAlongTheirPathAsFastAsTheActuatorsAllow) {
+  struct Case {
+    const char* scenario;
+    double at;
+  };
+  for (const Case c : {Case{"fast-reach", 1.2}, Case{"fast-reach", 2.0}, Case{"wave", 2.0}, Case{"wave", 3.0}}) {
+    RunOptions o;
+    o.model = std::string(ULNA_MODEL_DIR) + "/scene.xml";
+    o.scenario = c.scenario;
+    o.interlock_at = c.at;
+    o.interlock_for = 0.3;
+    o.duration = c.at + 0.5;
+    std::array<std::array<int, kArmDof>, 2> arm{};
+    std::array<std::array<double, kArmDof>, 2> qd0{};
+    std::array<double, 2> v0{}, t_min{};
+    double min_cos = 1.0, max_effort = 0.0;
+    const nlohmann::json r = run(o, [&](const CycleView& v) {
+      const auto* robot = static_cast<const sim::SimRobot*>(v.robot);
+      const mjModel* m = robot->model();
+      const auto qd = robot->joint_velocities();
+      if (std::abs(v.t - c.at) < 5e-4) {  // the state the interlock starts from
+        arm = arm_joint_indices(robot->info());
+        mjData* d = mj_copyData(nullptr, m, robot->data());
+        mj_forward(m, d);
+        std::vector<mjtNum> M(static_cast<std::size_t>(m->nv) * m->nv);
+        mj_fullM(m, M.data(), d->qM);
+        for (int s = 0; s < 2; ++s) {
+          std::array<int, kArmDof> dof{};
+          for (int k = 0; k < kArmDof; ++k) {
+            dof[k] = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, robot->info().joints[arm[s][k]].name.c_str())];
+            qd0[s][k] = qd[arm[s][k]];
+            v0[s] = std::max(v0[s], std::abs(qd0[s][k]));
+          }
+          // tau_k = b_k - alpha (M u)_k within +-limit_k, u = qd / |qd|_inf
+          double alpha = 1e9;
+          for (int k = 0; k < kArmDof; ++k) {
+            double mu = 0;
+            for (int j = 0; j < kArmDof; ++j) mu += M[dof[k] * m->nv + dof[j]] * qd0[s][j] / v0[s];
+            const double b = d->qfrc_bias[dof[k]] - d->qfrc_passive[dof[k]];
+            const double lim = robot->info().joints[arm[s][k]].effort_limit;
+            if (std::abs(mu) > 1e-12) alpha = std::min(alpha, std::max((b + lim) / mu, (b - lim) / mu));
+          }
+          t_min[s] = v0[s] / alpha;
+        }
+        mj_deleteData(d);
+      }
+      if (v.t > c.at + 5e-4 && v.controller.interlock()) {
+        for (int s = 0; s < 2; ++s) {
+          double dot = 0, n = 0, n0 = 0, speed = 0;
+          for (int k = 0; k < kArmDof; ++k) {
+            const double x = qd[arm[s][k]];
+            dot += x * qd0[s][k], n += x * x, n0 += qd0[s][k] * qd0[s][k];
+            speed = std::max(speed, std::abs(x));
+            const auto& ji = robot->info().joints[arm[s][k]];
+            max_effort = std::max(max_effort, std::abs(robot->data()->ctrl[mj_name2id(m, mjOBJ_ACTUATOR, ji.name.c_str())]) / ji.effort_limit);
+          }
+          // the direction of motion is kept while the arm is still fast
+          if (speed > 0.3 * v0[s] && v0[s] > 0.5) min_cos = std::min(min_cos, dot / std::sqrt(n * n0));
+        }
+      }
+    });
+    const auto& stop = r["interlock_stops"].at(0);
+    const double rest_ms = stop["after_interlock_ms"]["arms_at_rest"].get<double>();
+    const double bound_ms = 1e3 * std::max(t_min[0], t_min[1]);
+    std::fprintf(stderr, "%s at %.1f s: %.2f rad/s, at rest after %.0f ms; MuJoCo's shortest path-keeping stop %.1f ms; "
+                 "direction kept to cos %.3f; effort used %.2f\n",
+                 c.scenario, c.at, std::max(v0[0], v0[1]), rest_ms, bound_ms, min_cos, max_effort);
+    EXPECT_GT(std::max(v0[0], v0[1]), 3.0) << "a fast moment";
+    // the derated limits (90%), easing in and out (2 ms each) and settling below 0.05 rad/s
+    EXPECT_LE(rest_ms, bound_ms / 0.9 * 1.15 + 6.0) << c.scenario << " " << c.at;
+    EXPECT_GT(min_cos, 0.95) << "the arm stops along its path";
+    EXPECT_LE(max_effort, 0.9 + 1e-9) << "within the derated effort limits";
+    EXPECT_LE(r["max_command_step"]["nm"].get<double>(), 0.9 * 40.0 * 0.001 / 0.002 + 1e-9) << "bumpless";
+    EXPECT_EQ(r["self_contacts"], 0);
+  }
 }
 
 }  // namespace

@@ -57,8 +57,14 @@ struct ControlConfig {
   double d_slow = 0.05;                  ///< ... is scaled down smoothly below this [m]
   double release_time = 0.05;            ///< the scale returns from 0 to 1 over at least this [s]
   // --- interlock (an external supervisor, e.g. a lost geometry node: set_interlock) ---
-  double interlock_deceleration = 1000.0; ///< commanded joint velocities go to 0 at this [rad/s^2]
-  double interlock_bandwidth_hz = 40.0;  ///< arm servo bandwidth while stopping (effort limits bound it) [Hz]
+  // The arm joints stop along their path as fast as the actuators allow: a braking reference
+  // from the measured state decelerates without turning, as hard as the effort limits permit
+  // (at most interlock_deceleration), followed and then held by a stiff computed-torque law.
+  // Wrist yaw and hand joints: their commanded velocity goes to 0 at interlock_deceleration.
+  double interlock_deceleration = 1000.0; ///< the largest braking deceleration [rad/s^2]
+  double interlock_effort_fraction = 0.9; ///< arm: the braking torque stays within this fraction of the effort limits
+  double interlock_torque_rise = 0.002;   ///< arm: the torque moves to braking over this time (bumpless; at most the limit per this time) [s]
+  double interlock_bandwidth_hz = 40.0;  ///< arm servo bandwidth following the braking reference [Hz]
   double interlock_short = 0.25;         ///< released sooner, tracking resumes at once; later, after a new velocity ramp [s]
   // --- control law ---
   Gains gains = Gains::kScheduled;
@@ -126,9 +132,9 @@ class Controller {
   void step(double t, std::span<const double> q, std::span<const double> qd, std::span<const double> touch,
             OperatorSlots& slots, std::span<double> tau) noexcept;
 
-  /// An external supervisor's stop: while engaged, every joint's commanded velocity goes to 0
-  /// at `interlock_deceleration` and stays there, whatever the operator does (counted in
-  /// `interlocks`). The sides' modes go on following the input underneath; on release
+  /// An external supervisor's stop: while engaged, each arm stops along its path at the
+  /// effort limits and then holds, the wrist yaw and hand joints' commanded velocities go to 0
+  /// at `interlock_deceleration`, whatever the operator does (counted in `interlocks`). The sides' modes go on following the input underneath; on release
   /// tracking resumes at once, after a new velocity ramp if the interlock lasted longer than
   /// `interlock_short` (the operator may have moved far meanwhile). Used by the control node when the geometry node, which checks the
   /// measured configuration for interference, is lost or reports interference.
@@ -175,6 +181,9 @@ class Controller {
     std::array<double, 2 + kHandJoints> glove_target{}, glove_velocity{};  ///< wrist pitch, yaw, hand
     double t_glove_stamp = -1e9;
     bool opening = false;  ///< the hand is opening after a safe stop with the glove lost
+    bool braking = false;  ///< under the interlock, the arm follows its braking reference
+    int brake_cycle = 0;   ///< cycles since braking began
+    std::array<double, kArmDof> brake_offset{};  ///< the torque the arm had then, beyond the braking law's [N m]
   };
 
   bool accept_tracker(int s, const TrackerSample& sample, double t) noexcept;

@@ -199,6 +199,13 @@ void register_run(CLI::App& app) {
                   "engage the interlock at this time [s], as the control node does when the geometry node is lost "
                   "(the report's interlock_stops say how fast the arms stopped)");
   cmd->add_option("--interlock-for", r.o.interlock_for, "... for this long [s]")->capture_default_str();
+  cmd->add_option("--stop-within", r.o.control.stop_within,
+                  "keep each arm's speed to what the interlock stops within this long [s] (as ulna node control does; "
+                  "0 = no limit)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--stop-detection", r.o.control.stop_detection,
+                  "... of which the supervisor needs this long to notice [s] (ulna node control: its --geometry-timeout)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--serve", r.o.serve, "serve the live viewer at ADDR:PORT (e.g. 127.0.0.1:8080)")->expected(0, 1)->default_str("127.0.0.1:8080");
   cmd->add_flag("--allow-control", r.o.allow_control, "let the viewer pause and e-stop (needs the token printed at start-up)");
   cmd->add_option("--record", r.o.record_path, "write every operator sample received (and the force feedback sent) to this file");

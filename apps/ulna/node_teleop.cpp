@@ -188,6 +188,7 @@ struct ControlNodeOptions {
   std::string report_path;         // the run report (JSON); empty = stdout
   double duration = 0.0;           // [s] robot time after engaging; 0 = until the operator's end event
   double geometry_timeout = 0.005; // [s] of robot states the geometry node has not checked -> interlock
+  double stop_within = 0.02;       // [s] a lost geometry node stops the arms this soon (speed limited to it); 0 = off
   double robot_timeout = 0.05;     // [s] without a robot state -> alarm, stop commanding
   double wait = 30.0;              // [s] for the robot and the geometry node at start-up
   double operator_gone = 10.0;     // [s] without any operator sample (after the first): the run ends
@@ -206,6 +207,8 @@ int run_control_node(const ControlNodeOptions& o) {
   const std::array<ArmParams, 2> arms = {sim::arm_model(m, Side::kRight).params, sim::arm_model(m, Side::kLeft).params};
   control::ControlConfig cc = o.control;
   cc.period = robot.info().control_period;
+  cc.stop_within = o.require_geometry ? o.stop_within : 0.0;
+  cc.stop_detection = o.geometry_timeout;
   control::Controller ctl(cc, control::make_setup(robot.info(), geo, arms, sim::default_configuration(m)));
   teleop::RunMetrics metrics(geo, sim::default_configuration(m), robot.info(), arms);
   const std::size_t n = robot.info().joints.size();
@@ -676,6 +679,11 @@ void register_node_teleop(CLI::App& node) {
       ->check(CLI::NonNegativeNumber);
   c->add_option("--geometry-timeout", co.geometry_timeout, "interlock when the geometry node has not checked the robot states of this long [s] (counted in states)")
       ->check(CLI::PositiveNumber);
+  c->add_option("--stop-within", co.stop_within,
+                 "keep each arm's speed to what the interlock stops within this long of losing the geometry node [s] "
+                 "(its deceleration from the mass properties and effort limits); 0 = no limit")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   c->add_option("--robot-timeout", co.robot_timeout, "alarm and stop commanding after this long without robot state [s]")
       ->check(CLI::PositiveNumber);
   c->add_option("--wait", co.wait, "wait this long for the robot and geometry nodes at start-up [s]")

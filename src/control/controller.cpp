@@ -22,10 +22,31 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 inline void shape_joint(double x_t, double v_t, double& q, double& v, double& a, double w, double vmax, double amax,
                         double dt) noexcept {
   a = std::clamp(w * w * (x_t - q) + 2.0 * w * (v_t - v), -amax, amax);
-  const double v_new = std::clamp(v + a * dt, -vmax, vmax);
+  // a limit lowered below the velocity (the stop-time limit) is reached within amax
+  const double v_new = std::clamp(v + a * dt, std::min(-vmax, v + amax * dt), std::max(vmax, v - amax * dt));
   a = (v_new - v) / dt;
   q += v_new * dt;
   v = v_new;
+}
+
+// The interval of decelerations alpha along u (|u|_inf = 1) for which the torques
+// f - alpha m (m = M u) stay within [t_lo, t_hi], intersected with [0, cap]; lo > hi when no
+// alpha does (a joint beyond its window whatever the others do).
+struct AlphaRange {
+  double lo = 0.0, hi = 0.0;
+  double best() const noexcept { return lo <= hi ? hi : lo; }  // infeasible: the least that helps
+};
+template <class V>
+AlphaRange path_deceleration(const V& m, const V& f, const V& t_lo, const V& t_hi, double cap) noexcept {
+  AlphaRange r{0.0, cap};
+  for (int k = 0; k < static_cast<int>(m.size()); ++k) {
+    if (std::abs(m[k]) < 1e-12) continue;
+    const double x = (f[k] - t_hi[k]) / m[k], y = (f[k] - t_lo[k]) / m[k];
+    r.lo = std::max(r.lo, std::min(x, y));
+    r.hi = std::min(r.hi, std::max(x, y));
+  }
+  r.lo = std::min(r.lo, cap);
+  return r;
 }
 
 }  // namespace
@@ -385,11 +406,20 @@ void Controller::shape(int s, double ramp) noexcept {
     q_prev_[i] = q_cmd_[i];
     v_prev_[i] = v_cmd_[i];
     const bool arm = k < kArmDof;
-    const double vmax = ramp * (arm ? config_.arm_max_velocity : config_.hand_max_velocity);
+    double vmax = ramp * (arm ? config_.arm_max_velocity : config_.hand_max_velocity);
+    if (arm && config_.stop_within > 0) vmax = std::min(vmax, stop_speed(s));
     const double amax = arm ? config_.arm_max_acceleration : config_.hand_max_acceleration;
     shape_joint(target_[i], tvel_[i], q_cmd_[i], v_cmd_[i], a_cmd_[i], shaping_w_, std::max(vmax, 1e-6), amax,
                 config_.period);
   }
+}
+
+double Controller::stop_speed(int s) const noexcept {
+  // an interlock's stop: detection, the torque's rise and ease-out, a cycle of transport
+  // each way, then braking at the arm's deceleration (the last cycle's estimate)
+  const double braking = config_.stop_within - config_.stop_detection - 2.0 * config_.interlock_torque_rise -
+                         2.0 * config_.period;
+  return std::max(side_[s].stop_alpha * braking, config_.stop_min_speed);
 }
 
 void Controller::set_interlock(bool engaged) noexcept {
@@ -546,18 +576,14 @@ void Controller::torques(std::span<const double> q, std::span<const double> qd, 
         // tau(alpha) = f - alpha m within each joint's torque window: alpha in [lo, hi]
         const Vec6 u = v_ref / speed;
         const Vec6 m = mp.M * u;
-        double lo = 0.0, hi = config_.interlock_deceleration, dalpha = kInf;
+        double dalpha = kInf;  // alpha's largest change per cycle (the torque's rise)
         for (int k = 0; k < kArmDof; ++k) {
-          if (std::abs(m[k]) < 1e-12) continue;
-          dalpha = std::min(dalpha, 0.5 * (t_hi[k] - t_lo[k]) / std::abs(m[k]));  // alpha's change per cycle
-          const double x = (f[k] - t_hi[k]) / m[k], y = (f[k] - t_lo[k]) / m[k];
-          lo = std::max(lo, std::min(x, y));
-          hi = std::min(hi, std::max(x, y));
+          if (std::abs(m[k]) > 1e-12) dalpha = std::min(dalpha, 0.5 * (t_hi[k] - t_lo[k]) / std::abs(m[k]));
         }
-        // infeasible (a joint already at its limit): decelerate the least that it needs
-        // ... and it eases off before the end as it eased in (v = alpha^2 / 2 j left)
+        // it eases off before the end as it eased in (v = alpha^2 / 2 j left)
         const double ease = std::sqrt(2.0 * speed * dalpha / config_.period);
-        const double alpha = std::min({lo <= hi ? hi : lo, config_.interlock_deceleration, speed / config_.period, ease});
+        const double alpha = std::min({path_deceleration(m, f, t_lo, t_hi, config_.interlock_deceleration).best(),
+                                       speed / config_.period, ease});
         a = -alpha * u;
       }
       t_arm = (f + mp.M * a).cwiseMax(t_lo).cwiseMin(t_hi);
@@ -576,6 +602,21 @@ void Controller::torques(std::span<const double> q, std::span<const double> qd, 
       t_arm += mp.gravity;
     }
     for (int k = 0; k < kArmDof; ++k) tau[J[k]] = t_arm[k];
+    if (config_.stop_within > 0) {
+      // how hard this arm could brake now along its commanded direction (the next cycle's
+      // speed limit, see shape())
+      Vec6 u;
+      for (int k = 0; k < kArmDof; ++k) u[k] = v_cmd_[J[k]];
+      const double speed = u.cwiseAbs().maxCoeff();
+      double alpha = config_.interlock_deceleration;
+      if (speed > 1e-6) {
+        Vec6 lim;
+        for (int k = 0; k < kArmDof; ++k) lim[k] = config_.interlock_effort_fraction * setup_.joint_info[J[k]].effort_limit;
+        const Vec6 b = geometry::arm_coriolis(G, geo_meas_, side, vel) + mp.gravity;
+        alpha = path_deceleration(Vec6(mp.M * (u / speed)), b, Vec6(-lim), lim, config_.interlock_deceleration).best();
+      }
+      side_[s].stop_alpha = alpha;
+    }
     const int yaw = J[kArmDof];
     tau[yaw] = config_.wrist_yaw_kp * (q_cmd_[yaw] - q[yaw]) + config_.wrist_yaw_kd * (v_cmd_[yaw] - qd[yaw]);
     for (int k = kArmDof + 1; k < kSideJoints; ++k) {

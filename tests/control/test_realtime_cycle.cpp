@@ -51,7 +51,12 @@ TEST(RealTime, TheControlCycleAllocatesLocksAndWritesNothing) {
                                          sim::arm_model(robot.model(), Side::kLeft).params};
   long cycles = 0, allocations = 0;
   for (const char* name : {"cross-arms", "glitch", "fast-reach", "grasp"}) {
-    control::Controller ctl(control::ControlConfig{},
+    control::ControlConfig cfg;
+    if (std::string(name) == "fast-reach") {  // the control node's speed limited by stopping too
+      cfg.stop_within = 0.02;
+      cfg.stop_detection = 0.005;
+    }
+    control::Controller ctl(cfg,
                             control::make_setup(robot.info(), geo, arms, sim::default_configuration(robot.model())));
     robot.set_joint_positions(named_pose(robot.info(), "ready"));
     ctl.reset(robot.joint_positions(), robot.time());

@@ -265,5 +265,39 @@ TEST(Teleop, TheInterlockStopsTheArmsAlongTheirPathAsFastAsTheActuatorsAllow) {
   }
 }
 
+// Speed limited by stopping (what ulna node control does, since it can lose its geometry
+// node): with a 20 ms budget of which 5 ms go to noticing the loss, an interlock at any
+// moment of the fastest scenario stops the arms within the remaining 15 ms; motions slow
+// enough anyway are not changed at all.
+TEST(Teleop, SpeedLimitedByStoppingLetsTheInterlockStopTheArmsInTime) {
+  for (double at : {1.0, 1.2, 1.5, 2.0, 2.5, 3.0, 3.5}) {
+    RunOptions o;
+    o.model = std::string(ULNA_MODEL_DIR) + "/scene.xml";
+    o.scenario = "fast-reach";
+    o.control.stop_within = 0.02;
+    o.control.stop_detection = 0.005;
+    o.interlock_at = at;
+    o.interlock_for = 0.2;
+    o.duration = at + 0.3;
+    const json r = run(o);
+    const auto& stop = r["interlock_stops"].at(0);
+    const double rest_ms = stop["after_interlock_ms"]["arms_at_rest"].get<double>();
+    std::fprintf(stderr, "fast-reach, speed limited by stopping, interlock at %.1f s: %.2f rad/s, at rest after %.0f ms\n",
+                 at, stop["arm_speed_at_interlock_rad_s"].get<double>(), rest_ms);
+    EXPECT_LE(rest_ms, 15.0) << at;
+    EXPECT_EQ(r["self_contacts"], 0);
+  }
+  // cross-arms never moves fast enough for the limit to act: the same run, bit for bit
+  RunOptions plain;
+  plain.model = std::string(ULNA_MODEL_DIR) + "/scene.xml";
+  plain.scenario = "cross-arms";
+  RunOptions limited = plain;
+  limited.control.stop_within = 0.02;
+  limited.control.stop_detection = 0.005;
+  json a = run(plain), b = run(limited);
+  for (const char* timing : {"wall_s", "cycle_us", "series"}) a.erase(timing), b.erase(timing);  // compute time
+  EXPECT_EQ(a, b);
+}
+
 }  // namespace
 }  // namespace ulna::teleop

@@ -2,7 +2,7 @@
 // scripts/netns-run.sh: as local processes (always), and in four network namespaces with an
 // impaired operator link (when run as root; skipped with a message otherwise).
 //  - the four-node run reproduces the in-process run's report (ulna report --compare rules);
-//  - killing the geometry node engages the interlock and the commanded arm motion stops;
+//  - killing the geometry node engages the interlock and the arms are at rest within 20 ms;
 //  - 20% loss and 30 ms delay on the operator link: no self contact, no unsafe command.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -69,6 +69,12 @@ void expect_interlock_stop(const json& r) {
   const json& lock = all.back();
   const auto& ms = lock["after_last_result_ms"];
   ASSERT_FALSE(ms["commands_stopped"].is_null()) << "the commanded arm motion never stopped";
+  ASSERT_FALSE(ms["arms_at_rest"].is_null()) << "the arms never came to rest";
+  // the control node keeps the arm speed to what it can stop within 20 ms of the loss
+  // (--stop-within, 5 ms of which to notice it); counted in robot states, so a stalled host
+  // does not count, but a node descheduled past the torque timeout would show here
+  EXPECT_LE(ms["arms_at_rest"].get<double>(), 20.0) << "the arms at rest within 20 ms of the geometry node's last result";
+  EXPECT_LE(lock["peak_effort_fraction"].get<double>(), 0.9 + 1e-9);
   EXPECT_GE(r["interlocks"].get<long>(), 1);
   EXPECT_EQ(r["self_contacts"], 0);
   std::fprintf(stderr, "geometry killed at %.2f rad/s: interlock after %.1f ms, commands stopped after %.1f ms, arms "

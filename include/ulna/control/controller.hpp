@@ -65,6 +65,14 @@ struct ControlConfig {
   double interlock_effort_fraction = 0.9; ///< arm: the braking torque stays within this fraction of the effort limits
   double interlock_torque_rise = 0.002;   ///< arm: the torque moves to braking over this time (bumpless; at most the limit per this time) [s]
   double interlock_bandwidth_hz = 40.0;  ///< arm servo bandwidth following the braking reference [Hz]
+  // Speed limited by stopping: > 0, each arm's speed is kept to what an interlock could stop
+  // within stop_within [s] of its cause, stop_detection [s] of which the supervisor needs to
+  // notice it (the control node: its geometry watchdog); the arm's braking deceleration is
+  // estimated every cycle from the mass properties and effort limits. Never below
+  // stop_min_speed. 0: off (one process, where the geometry check cannot be lost).
+  double stop_within = 0.0;
+  double stop_detection = 0.0;
+  double stop_min_speed = 0.2;           ///< [rad/s]
   double interlock_short = 0.25;         ///< released sooner, tracking resumes at once; later, after a new velocity ramp [s]
   // --- control law ---
   Gains gains = Gains::kScheduled;
@@ -183,6 +191,7 @@ class Controller {
     bool opening = false;  ///< the hand is opening after a safe stop with the glove lost
     bool braking = false;  ///< under the interlock, the arm follows its braking reference
     int brake_cycle = 0;   ///< cycles since braking began
+    double stop_alpha = 1e3;  ///< how hard the arm could brake along its commanded direction [rad/s^2]
     std::array<double, kArmDof> brake_offset{};  ///< the torque the arm had then, beyond the braking law's [N m]
   };
 
@@ -190,6 +199,7 @@ class Controller {
   void shape(int s, double ramp) noexcept;
   void avoid() noexcept;
   void brake(int s) noexcept;
+  double stop_speed(int s) const noexcept;  ///< the arm speed an interlock can stop in time [rad/s]
   void torques(std::span<const double> q, std::span<const double> qd, std::span<double> tau) noexcept;
   void write_config(std::span<const double> robot_q, std::vector<double>& config) const noexcept;
 

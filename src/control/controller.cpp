@@ -96,7 +96,10 @@ Controller::Controller(const ControlConfig& config, ControlSetup setup) : config
   geo_meas_ = geometry::make_data(*setup_.geometry);
   prev_distance_.assign(setup_.geometry->pairs.size(), kInf);
   prev_exact_.assign(setup_.geometry->pairs.size(), 0);
-  for (int s = 0; s < 2; ++s) side_[s].ik = ArmIkSolver(setup_.arms[s]);
+  for (int s = 0; s < 2; ++s) {
+    side_[s].ik = ArmIkSolver(setup_.arms[s]);
+    yaw_joint_[s] = setup_.geometry->joint_index(setup_.joint_info[setup_.joints[s][kArmDof]].name);
+  }
 
   const double w = 2.0 * std::numbers::pi * config_.bandwidth_hz;
   kp_ = w * w;
@@ -414,6 +417,42 @@ void Controller::shape(int s, double ramp) noexcept {
   }
 }
 
+double Controller::wrist_yaw_braking_torque(int s, const Vec6& a_arm) const noexcept {
+  // The wrist yaw's subtree (the hand) as one rigid body in the measured pose: the torque
+  // that holds it against gravity while the arm joints accelerate at a_arm (the coupling
+  // row of the joint-space inertia, M_yaw,k = w_yaw . I_c w_k + m v_yaw(c) . v_k(c)); the
+  // arm's deceleration would otherwise whip it round.
+  const auto& G = *setup_.geometry;
+  const int j = yaw_joint_[s];
+  if (j < 0) return 0.0;
+  const int b0 = G.joints[j].body;
+  double m = 0.0;
+  Eigen::Vector3d mc = Eigen::Vector3d::Zero();
+  for (int b = b0; b < G.bodies[b0].subtree_end; ++b) {
+    m += G.bodies[b].mass;
+    mc += G.bodies[b].mass * (geo_meas_.p_B[b] + geo_meas_.R_B[b] * G.bodies[b].com);
+  }
+  if (m <= 0) return 0.0;
+  const Eigen::Vector3d c = mc / m;
+  Eigen::Matrix3d I_c = Eigen::Matrix3d::Zero();  // about c, axes of B [kg m^2]
+  for (int b = b0; b < G.bodies[b0].subtree_end; ++b) {
+    const Eigen::Matrix3d& R = geo_meas_.R_B[b];
+    const Eigen::Vector3d r = geo_meas_.p_B[b] + R * G.bodies[b].com - c;
+    I_c += R * G.bodies[b].inertia * R.transpose() +
+           G.bodies[b].mass * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
+  }
+  const Eigen::Vector3d& w_y = geo_meas_.axis_B[j];
+  const Eigen::Vector3d v_y = w_y.cross(c - geo_meas_.anchor_B[j]);
+  double tau = -w_y.dot((c - geo_meas_.anchor_B[j]).cross(m * G.gravity));
+  const auto& arm = G.arms[s];
+  for (int k = 0; k < kArmDof; ++k) {
+    const Eigen::Vector3d& w_k = geo_meas_.axis_B[arm.joints[k]];
+    const Eigen::Vector3d v_k = w_k.cross(c - geo_meas_.anchor_B[arm.joints[k]]);
+    tau += (w_y.dot(I_c * w_k) + m * v_y.dot(v_k)) * a_arm[k];
+  }
+  return tau;
+}
+
 double Controller::stop_speed(int s) const noexcept {
   // an interlock's stop: detection, the torque's rise and ease-out, a cycle of transport
   // each way, then braking at the arm's deceleration (the last cycle's estimate)
@@ -546,6 +585,9 @@ void Controller::torques(std::span<const double> q, std::span<const double> qd, 
           q_cmd_[J[k]] = q_prev_[J[k]] = q[J[k]];
           v_cmd_[J[k]] = vel[k];
         }
+        const int yaw = J[kArmDof];  // the wrist yaw's offset: the torque it had beyond holding
+        q_cmd_[yaw] = q_prev_[yaw] = q[yaw];
+        sd.yaw_offset = tau_prev_[yaw] - wrist_yaw_braking_torque(s, Vec6::Zero());
       }
       Vec6 v_ref;
       for (int k = 0; k < kArmDof; ++k) {
@@ -560,6 +602,7 @@ void Controller::torques(std::span<const double> q, std::span<const double> qd, 
         for (int k = 0; k < kArmDof; ++k) sd.brake_offset[k] = tau_prev_[J[k]] - f[k];
       }
       const double fade = std::max(0.0, 1.0 - static_cast<double>(sd.brake_cycle) / rise_cycles);
+      sd.fade = fade;
       for (int k = 0; k < kArmDof; ++k) f[k] += fade * sd.brake_offset[k];
       ++sd.brake_cycle;
       // each joint's torque window: the derated effort limit, and a bounded rise per cycle
@@ -587,6 +630,7 @@ void Controller::torques(std::span<const double> q, std::span<const double> qd, 
         a = -alpha * u;
       }
       t_arm = (f + mp.M * a).cwiseMax(t_lo).cwiseMin(t_hi);
+      for (int k = 0; k < kArmDof; ++k) sd.a_brake[k] = a[k];
       for (int k = 0; k < kArmDof; ++k) {  // the reference, one cycle on
         const int i = J[k];
         a_cmd_[i] = a[k];
@@ -618,7 +662,24 @@ void Controller::torques(std::span<const double> q, std::span<const double> qd, 
       side_[s].stop_alpha = alpha;
     }
     const int yaw = J[kArmDof];
-    tau[yaw] = config_.wrist_yaw_kp * (q_cmd_[yaw] - q[yaw]) + config_.wrist_yaw_kd * (v_cmd_[yaw] - qd[yaw]);
+    if (interlock_) {
+      // braking: the wrist yaw holds its hand's weight and is a damper while the arm
+      // decelerates, then holds where it is (its soft servo would take the arm's whip as a
+      // position error and creep back for tens of ms); its torque moves there within the rise
+      const SideState& sd = side_[s];
+      bool arm_moving = false;
+      for (int k = 0; k < kArmDof; ++k) arm_moving = arm_moving || v_cmd_[J[k]] != 0.0;
+      if (arm_moving) {
+        q_cmd_[yaw] = q[yaw];
+        v_cmd_[yaw] = 0.0;
+      }
+      Vec6 a_arm;
+      for (int k = 0; k < kArmDof; ++k) a_arm[k] = sd.a_brake[k];
+      tau[yaw] = wrist_yaw_braking_torque(s, a_arm) + sd.fade * sd.yaw_offset + config_.wrist_yaw_kp * (q_cmd_[yaw] - q[yaw]) +
+                 config_.interlock_wrist_yaw_damping * config_.wrist_yaw_kd * (v_cmd_[yaw] - qd[yaw]);
+    } else {
+      tau[yaw] = config_.wrist_yaw_kp * (q_cmd_[yaw] - q[yaw]) + config_.wrist_yaw_kd * (v_cmd_[yaw] - qd[yaw]);
+    }
     for (int k = kArmDof + 1; k < kSideJoints; ++k) {
       const int i = J[k];
       tau[i] = config_.finger_kp * (q_cmd_[i] - q[i]) + config_.finger_kd * (v_cmd_[i] - qd[i]);

@@ -164,16 +164,17 @@ json RunMetrics::report(const control::Controller& ctl) const {
   return report;
 }
 
-StopMeter::StopMeter(const RobotInfo& robot, double period)
-    : arm_index_(arm_joint_indices(robot)), q_cmd_prev_(robot.joints.size(), 0.0), period_(period) {
+StopMeter::StopMeter(const RobotInfo& robot, double period) : q_cmd_prev_(robot.joints.size(), 0.0), period_(period) {
+  for (const auto& side : arm_joint_indices(robot)) arm_index_.insert(arm_index_.end(), side.begin(), side.end());
+  for (const char* yaw : {"right_wrist_yaw", "left_wrist_yaw"})
+    if (const int i = robot.joint_index(yaw); i >= 0) arm_index_.push_back(i);
   for (const auto& j : robot.joints) limit_.push_back(j.effort_limit);
   stops_.reserve(16);
 }
 
 double StopMeter::arm_speed(std::span<const double> qd) const {
   double v = 0;
-  for (const auto& side : arm_index_)
-    for (int i : side) v = std::max(v, std::abs(qd[i]));
+  for (int i : arm_index_) v = std::max(v, std::abs(qd[i]));
   return v;
 }
 
@@ -183,11 +184,10 @@ void StopMeter::add(double t, bool interlock, double t_ref, std::span<const doub
   if (interlock && !stops_.empty()) {
     Stop& s = stops_.back();
     double v_cmd = 0;
-    for (const auto& side : arm_index_)
-      for (int i : side) {
-        v_cmd = std::max(v_cmd, std::abs(q_cmd[i] - q_cmd_prev_[i]) / period_);
-        if (s.t_at_rest < 0 && limit_[i] > 0) s.effort = std::max(s.effort, std::abs(tau[i]) / limit_[i]);
-      }
+    for (int i : arm_index_) {
+      v_cmd = std::max(v_cmd, std::abs(q_cmd[i] - q_cmd_prev_[i]) / period_);
+      if (s.t_at_rest < 0 && limit_[i] > 0) s.effort = std::max(s.effort, std::abs(tau[i]) / limit_[i]);
+    }
     if (s.t_commands_stopped < 0 && v_cmd < 1e-9) s.t_commands_stopped = t;
     if (s.t_at_rest < 0 && arm_speed(qd) < kRestSpeed) s.t_at_rest = t;
   }

@@ -76,8 +76,8 @@ class RunMetrics {
 };
 
 /// The interlock's stops, one entry per episode: when it engaged, when the commanded arm
-/// motion stopped and when the measured arm joints came to rest (every one below
-/// kRestSpeed), in ms after a reference time (across nodes: the geometry node's last result,
+/// motion stopped and when the measured arm joints (shoulder to wrist yaw) came to rest
+/// (every one below kRestSpeed), in ms after a reference time (across nodes: the geometry node's last result,
 /// the best estimate of its loss; in one process: the interlock itself); the arm speed at the
 /// interlock and the largest fraction of an arm joint's effort limit used until at rest.
 class StopMeter {
@@ -98,7 +98,7 @@ class StopMeter {
     double t_ref = 0, t_interlock = -1, t_commands_stopped = -1, t_at_rest = -1, speed = 0, effort = 0;
   };
   double arm_speed(std::span<const double> qd) const;
-  std::array<std::array<int, kArmDof>, 2> arm_index_{};
+  std::vector<int> arm_index_;  ///< both arms' joints, shoulder to wrist yaw (robot order)
   std::vector<double> limit_;  ///< effort limits, robot order [N m]
   std::vector<double> q_cmd_prev_;
   double period_;

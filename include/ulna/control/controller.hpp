@@ -60,10 +60,13 @@ struct ControlConfig {
   // The arm joints stop along their path as fast as the actuators allow: a braking reference
   // from the measured state decelerates without turning, as hard as the effort limits permit
   // (at most interlock_deceleration), followed and then held by a stiff computed-torque law.
-  // Wrist yaw and hand joints: their commanded velocity goes to 0 at interlock_deceleration.
+  // The wrist yaw holds the hand against gravity and against the arm's deceleration (its
+  // coupling inertia), damped while the arm decelerates, then holds where it is. Hand joints:
+  // their commanded velocity goes to 0 at interlock_deceleration.
   double interlock_deceleration = 1000.0; ///< the largest braking deceleration [rad/s^2]
   double interlock_effort_fraction = 0.9; ///< arm: the braking torque stays within this fraction of the effort limits
   double interlock_torque_rise = 0.002;   ///< arm: the torque moves to braking over this time (bumpless; at most the limit per this time) [s]
+  double interlock_wrist_yaw_damping = 2.0;  ///< wrist yaw while braking: its kd times this
   double interlock_bandwidth_hz = 40.0;  ///< arm servo bandwidth following the braking reference [Hz]
   // Speed limited by stopping: > 0, each arm's speed is kept to what an interlock could stop
   // within stop_within [s] of its cause, stop_detection [s] of which the supervisor needs to
@@ -193,13 +196,19 @@ class Controller {
     int brake_cycle = 0;   ///< cycles since braking began
     double stop_alpha = 1e3;  ///< how hard the arm could brake along its commanded direction [rad/s^2]
     std::array<double, kArmDof> brake_offset{};  ///< the torque the arm had then, beyond the braking law's [N m]
+    double yaw_offset = 0.0;  ///< the wrist yaw's torque then, beyond holding the hand [N m]
+    double fade = 0.0;        ///< 1 -> 0 over the torque rise: how much of those offsets is left
+    std::array<double, kArmDof> a_brake{};  ///< the arm's braking acceleration this cycle [rad/s^2]
   };
 
   bool accept_tracker(int s, const TrackerSample& sample, double t) noexcept;
   void shape(int s, double ramp) noexcept;
   void avoid() noexcept;
   void brake(int s) noexcept;
-  double stop_speed(int s) const noexcept;  ///< the arm speed an interlock can stop in time [rad/s]
+  double stop_speed(int s) const noexcept;
+  /// The wrist yaw's torque holding the hand while the arm accelerates at a_arm [N m]
+  /// (the measured configuration, torques()).
+  double wrist_yaw_braking_torque(int s, const Eigen::Matrix<double, 6, 1>& a_arm) const noexcept;  ///< the arm speed an interlock can stop in time [rad/s]
   void torques(std::span<const double> q, std::span<const double> qd, std::span<double> tau) noexcept;
   void write_config(std::span<const double> robot_q, std::vector<double>& config) const noexcept;
 
@@ -209,6 +218,7 @@ class Controller {
   ControlCounters counters_;
   double t_engage_ = 0.0, t_last_ = 0.0;
   bool interlock_ = false;
+  std::array<int, 2> yaw_joint_{-1, -1};  ///< each wrist yaw in the geometric model
   double interlock_since_ = 0.0;
   std::vector<double> target_, tvel_, q_cmd_, v_cmd_, a_cmd_, q_prev_, v_prev_, tau_prev_;
   double shaping_w_ = 0.0;

@@ -418,39 +418,10 @@ void Controller::shape(int s, double ramp) noexcept {
 }
 
 double Controller::wrist_yaw_braking_torque(int s, const Vec6& a_arm) const noexcept {
-  // The wrist yaw's subtree (the hand) as one rigid body in the measured pose: the torque
-  // that holds it against gravity while the arm joints accelerate at a_arm (the coupling
-  // row of the joint-space inertia, M_yaw,k = w_yaw . I_c w_k + m v_yaw(c) . v_k(c)); the
-  // arm's deceleration would otherwise whip it round.
-  const auto& G = *setup_.geometry;
-  const int j = yaw_joint_[s];
-  if (j < 0) return 0.0;
-  const int b0 = G.joints[j].body;
-  double m = 0.0;
-  Eigen::Vector3d mc = Eigen::Vector3d::Zero();
-  for (int b = b0; b < G.bodies[b0].subtree_end; ++b) {
-    m += G.bodies[b].mass;
-    mc += G.bodies[b].mass * (geo_meas_.p_B[b] + geo_meas_.R_B[b] * G.bodies[b].com);
-  }
-  if (m <= 0) return 0.0;
-  const Eigen::Vector3d c = mc / m;
-  Eigen::Matrix3d I_c = Eigen::Matrix3d::Zero();  // about c, axes of B [kg m^2]
-  for (int b = b0; b < G.bodies[b0].subtree_end; ++b) {
-    const Eigen::Matrix3d& R = geo_meas_.R_B[b];
-    const Eigen::Vector3d r = geo_meas_.p_B[b] + R * G.bodies[b].com - c;
-    I_c += R * G.bodies[b].inertia * R.transpose() +
-           G.bodies[b].mass * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
-  }
-  const Eigen::Vector3d& w_y = geo_meas_.axis_B[j];
-  const Eigen::Vector3d v_y = w_y.cross(c - geo_meas_.anchor_B[j]);
-  double tau = -w_y.dot((c - geo_meas_.anchor_B[j]).cross(m * G.gravity));
-  const auto& arm = G.arms[s];
-  for (int k = 0; k < kArmDof; ++k) {
-    const Eigen::Vector3d& w_k = geo_meas_.axis_B[arm.joints[k]];
-    const Eigen::Vector3d v_k = w_k.cross(c - geo_meas_.anchor_B[arm.joints[k]]);
-    tau += (w_y.dot(I_c * w_k) + m * v_y.dot(v_k)) * a_arm[k];
-  }
-  return tau;
+  // the arm's deceleration would otherwise whip the hand round the soft wrist yaw
+  if (yaw_joint_[s] < 0) return 0.0;
+  return geometry::subtree_holding_torque(*setup_.geometry, geo_meas_, yaw_joint_[s], s == 0 ? Side::kRight : Side::kLeft,
+                                          a_arm);
 }
 
 double Controller::stop_speed(int s) const noexcept {

@@ -367,4 +367,37 @@ void exclude_always_touching(GeometryModel& model, std::span<const double> lower
   model.finalize();
 }
 
+double subtree_holding_torque(const GeometryModel& model, const GeometryData& data, int joint, Side side,
+                              const Eigen::Matrix<double, 6, 1>& qdd_arm) noexcept {
+  // The subtree as one rigid body: mass m, centre c, inertia I_c about c; each joint k moves
+  // it with w_k and v_k(c) = w_k x (c - anchor_k), so M_joint,k = w_j . I_c w_k + m v_j . v_k.
+  const int b0 = model.joints[joint].body;
+  double m = 0.0;
+  Eigen::Vector3d mc = Eigen::Vector3d::Zero();
+  for (int b = b0; b < model.bodies[b0].subtree_end; ++b) {
+    m += model.bodies[b].mass;
+    mc += model.bodies[b].mass * (data.p_B[b] + data.R_B[b] * model.bodies[b].com);
+  }
+  if (m <= 0) return 0.0;
+  const Eigen::Vector3d c = mc / m;
+  Eigen::Matrix3d I_c = Eigen::Matrix3d::Zero();
+  for (int b = b0; b < model.bodies[b0].subtree_end; ++b) {
+    const Eigen::Matrix3d& R = data.R_B[b];
+    const Eigen::Vector3d r = data.p_B[b] + R * model.bodies[b].com - c;
+    I_c += R * model.bodies[b].inertia * R.transpose() +
+           model.bodies[b].mass * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
+  }
+  const Eigen::Vector3d& w_j = data.axis_B[joint];
+  const Eigen::Vector3d r_j = c - data.anchor_B[joint];
+  const Eigen::Vector3d v_j = w_j.cross(r_j);
+  double tau = -w_j.dot(r_j.cross(m * model.gravity));
+  const auto& arm = model.arms[side == Side::kRight ? 0 : 1];
+  for (int k = 0; k < kArmDof; ++k) {
+    const Eigen::Vector3d& w_k = data.axis_B[arm.joints[k]];
+    const Eigen::Vector3d v_k = w_k.cross(c - data.anchor_B[arm.joints[k]]);
+    tau += (w_j.dot(I_c * w_k) + m * v_j.dot(v_k)) * qdd_arm[k];
+  }
+  return tau;
+}
+
 }  // namespace ulna::geometry

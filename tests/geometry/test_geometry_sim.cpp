@@ -126,6 +126,32 @@ TEST_F(GeometrySimTest, MassPropertiesEqualMujoco) {
   RecordProperty("worst_M_error", testing::PrintToString(worst_M));
 }
 
+// The wrist yaw's holding torque (what the controller's brake feeds forward) against
+// MuJoCo: its row of the joint-space inertia times the arm's accelerations plus its bias
+// force at rest.
+TEST_F(GeometrySimTest, WristYawHoldingTorqueEqualsMujoco) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> acc(-300.0, 300.0);
+  std::vector<double> dense(static_cast<std::size_t>(mj->nv * mj->nv));
+  for (int n = 0; n < 300; ++n) {
+    const auto q = random_configuration(rng);
+    forward_kinematics(model, data, q);
+    mujoco_at(q);
+    mj_fullM(mj.get(), dense.data(), d->qM);
+    for (Side side : {Side::kRight, Side::kLeft}) {
+      const std::string name = std::string(side == Side::kRight ? "right" : "left") + "_wrist_yaw";
+      const int yaw = model.joint_index(name);
+      ASSERT_GE(yaw, 0);
+      const int dof_yaw = mj->jnt_dofadr[mj_name2id(mj.get(), mjOBJ_JOINT, name.c_str())];
+      Eigen::Matrix<double, 6, 1> a;
+      for (int k = 0; k < kArmDof; ++k) a[k] = acc(rng);
+      double ref = d->qfrc_bias[dof_yaw];
+      for (int k = 0; k < kArmDof; ++k) ref += dense[static_cast<std::size_t>(dof_yaw * mj->nv + dof(side, k))] * a[k];
+      ASSERT_NEAR(subtree_holding_torque(model, data, yaw, side, a), ref, 1e-9);
+    }
+  }
+}
+
 TEST_F(GeometrySimTest, CoriolisEqualsMujocoRne) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> v(-3.0, 3.0);

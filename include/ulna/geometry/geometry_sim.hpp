@@ -153,6 +153,12 @@ Eigen::Matrix<double, 6, 1> arm_inverse_dynamics(const GeometryModel& model, con
                                                  const Eigen::Matrix<double, 6, 1>& qd,
                                                  const Eigen::Matrix<double, 6, 1>& qdd, bool with_gravity) noexcept;
 
+/// The torque at `joint` (a joint beyond the arm's q1..q6, e.g. the wrist yaw) that holds
+/// its subtree, taken as rigid, against gravity while the arm joints accelerate at qdd_arm
+/// and `joint` itself does not (velocity terms left out) [N m].
+double subtree_holding_torque(const GeometryModel& model, const GeometryData& data, int joint, Side side,
+                              const Eigen::Matrix<double, 6, 1>& qdd_arm) noexcept;
+
 /// Coriolis and centrifugal torques h(q, qd) of one arm [N m].
 inline Eigen::Matrix<double, 6, 1> arm_coriolis(const GeometryModel& model, const GeometryData& data, Side side,
                                                 const Eigen::Matrix<double, 6, 1>& qd) noexcept {

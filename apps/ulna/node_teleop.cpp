@@ -280,10 +280,14 @@ int run_control_node(const ControlNodeOptions& o) {
   double t_last_result = 0.0;
   const auto wall0 = Clock::now();
 
-  // the geometry node is lost when it has not checked the robot's states of the last
-  // --geometry-timeout (counted in states, so a stall of the robot or of this node is not
-  // taken for a lost geometry node)
+  // the geometry node is lost when this node has run --geometry-timeout of control cycles
+  // (counted in robot states it acted on) without a newer result from it, or when its
+  // results fall four times that far behind the robot's states. Counted in cycles, a stall
+  // of the robot, of this node or of the whole host is not taken for a lost geometry node
+  // (after a stall this node acts on the newest state only, not on the backlog).
   const auto lag_limit = static_cast<std::int64_t>(std::lround(o.geometry_timeout / cc.period));
+  std::int64_t unanswered = 0;  // cycles since the last newer result
+  bool fresh_result = false;
 
   while (!g_node_stop) {
     // --- the robot's state drives the cycle
@@ -317,6 +321,7 @@ int run_control_node(const ControlNodeOptions& o) {
       ++geometry_results;
       if (engaged) geometry_max_gap_s = std::max(geometry_max_gap_s, seconds_since(last_geometry));
       last_geometry = Clock::now();
+      fresh_result = fresh_result || r.seq() > result_seq;
       result_seq = std::max(result_seq, static_cast<std::uint64_t>(r.seq()));
       interference = r.interference();
       if (interference) ++geometry_interference;
@@ -353,6 +358,7 @@ int run_control_node(const ControlNodeOptions& o) {
       } else {
         ctl.reengage(st.q(), t);
         result_seq = 0;  // the new robot counts its states from 1 again
+        unanswered = 0;
         ++robot_rejoins;
         event(t, "rejoin", "robot state back; re-engaged from the measured position");
       }
@@ -372,8 +378,12 @@ int run_control_node(const ControlNodeOptions& o) {
     if ((o.duration > 0 && t - t_engage >= o.duration) || t >= t_end) break;
 
     // --- the geometry node's verdict on the measured configuration
+    unanswered = fresh_result ? 0 : unanswered + 1;
+    fresh_result = false;
     const bool geometry_lost =
-        o.require_geometry && static_cast<std::int64_t>(st.seq()) - static_cast<std::int64_t>(result_seq) > lag_limit;
+        o.require_geometry &&
+        (unanswered >= lag_limit ||
+         static_cast<std::int64_t>(st.seq()) - static_cast<std::int64_t>(result_seq) >= 4 * lag_limit);
     const bool lock = geometry_lost || interference;
     if (lock && !ctl.interlock()) {
       t_last_result = t - seconds_since(last_geometry);

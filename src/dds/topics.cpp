@@ -50,8 +50,10 @@ fd::DataReaderQos stream_reader_qos(double period_s, double lease_s, int depth) 
 fd::DataWriterQos reliable_writer_qos(int depth) {
   fd::DataWriterQos q = fd::DATAWRITER_QOS_DEFAULT;
   reliable(q, depth);
-  // a lost event is repaired after a heartbeat: 100 ms, not Fast DDS's default 3 s
-  q.reliable_writer_qos().times.heartbeatPeriod = to_duration(0.1);
+  // a lost event is repaired after a heartbeat: 20 ms, not Fast DDS's default 3 s (on a
+  // lossy link an operator's end event repaired at 100 ms rounds could arrive after the
+  // controller's 0.5 s stale-input stop)
+  q.reliable_writer_qos().times.heartbeatPeriod = to_duration(0.02);
   return q;
 }
 fd::DataReaderQos reliable_reader_qos(int depth) {

@@ -82,8 +82,10 @@ cleanup() {
     ip netns del "$ns_hub" 2>/dev/null
   fi
   [[ -z "$keep" ]] && rm -rf "$work"
-  # Fast DDS's shared-memory files of this run's nodes (SIGKILL leaves them behind)
-  comm -13 <(echo "$shm_before") <(ls /dev/shm 2>/dev/null | sort) | grep '^fast' | sed 's|^|/dev/shm/|' | xargs -r rm -f
+  # Fast DDS's shared-memory files and port semaphores of this run's nodes (SIGKILL leaves
+  # them behind; suspected in 2 of ~30 rejoin runs where a restarted node never received)
+  comm -13 <(echo "$shm_before") <(ls /dev/shm 2>/dev/null | sort) | grep -E '^(sem\.)?fast' | sed 's|^|/dev/shm/|' |
+    xargs -r rm -f
   true
 }
 trap cleanup EXIT

@@ -187,7 +187,7 @@ struct ControlNodeOptions {
   std::string model;
   std::string report_path;         // the run report (JSON); empty = stdout
   double duration = 0.0;           // [s] robot time after engaging; 0 = until the operator's end event
-  double geometry_timeout = 0.005; // [s] of robot states the geometry node has not checked -> interlock
+  double geometry_timeout = 0.005; // [s] of control cycles without a newer geometry result -> interlock
   double stop_within = 0.02;       // [s] a lost geometry node stops the arms this soon (speed limited to it); 0 = off
   double robot_timeout = 0.05;     // [s] without a robot state -> alarm, stop commanding
   double wait = 30.0;              // [s] for the robot and the geometry node at start-up
@@ -687,8 +687,9 @@ void register_node_teleop(CLI::App& node) {
   c->add_option("--report", co.report_path, "write the run report here (default: stdout)");
   c->add_option("--duration", co.duration, "robot seconds after engaging; 0 = until the operator's end event")
       ->check(CLI::NonNegativeNumber);
-  c->add_option("--geometry-timeout", co.geometry_timeout, "interlock when the geometry node has not checked the robot states of this long [s] (counted in states)")
-      ->check(CLI::PositiveNumber);
+  c->add_option("--geometry-timeout", co.geometry_timeout, "interlock after this long [s] of control cycles without a newer geometry result (counted in the robot states acted on, so stalls do not count)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   c->add_option("--stop-within", co.stop_within,
                  "keep each arm's speed to what the interlock stops within this long of losing the geometry node [s] "
                  "(its deceleration from the mass properties and effort limits); 0 = no limit")

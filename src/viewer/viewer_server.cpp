@@ -5,6 +5,8 @@
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 #include <jpeglib.h>
+#include <sys/socket.h>
+#include <sys/time.h>
 
 #include <chrono>
 #include <cstdio>
@@ -52,6 +54,7 @@ struct ViewerServer::Impl {
   std::atomic<bool> running{false};
   unsigned short bound_port = 0;
   std::atomic<long> clients{0}, sent{0};
+  std::atomic<int> connections{0};  ///< connection threads still running (stop() waits for them)
   std::mutex m;
   std::string state = "{}";
   std::uint64_t state_version = 0;
@@ -184,7 +187,18 @@ void ViewerServer::start() {
       tcp::socket socket(s.io);
       s.acceptor->accept(socket, ec);
       if (ec) break;
-      std::thread([this, sock = std::move(socket)]() mutable { impl_->serve(std::move(sock)); }).detach();
+      // a client that never sends its request does not hold its thread (and stop()) for long
+      const timeval timeout{2, 0};
+      ::setsockopt(socket.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+      // each connection on its own thread; its socket belongs to s.io, so it must be gone
+      // before the server is (stop() waits for `connections` to reach 0)
+      ++s.connections;
+      auto sock = std::make_shared<tcp::socket>(std::move(socket));
+      std::thread([impl = &s, sock]() mutable {
+        impl->serve(std::move(*sock));
+        sock.reset();
+        --impl->connections;
+      }).detach();
     }
   });
 }
@@ -202,7 +216,8 @@ void ViewerServer::stop() noexcept {
     s.acceptor->close(ec);
   }
   if (s.accept_thread.joinable()) s.accept_thread.join();
-  for (int i = 0; i < 100 && s.clients > 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  // websocket clients leave within a cycle of `running`; requests within the read timeout
+  for (int i = 0; i < 500 && s.connections > 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
 }
 
 unsigned short ViewerServer::port() const noexcept { return impl_->bound_port ? impl_->bound_port : impl_->o.port; }

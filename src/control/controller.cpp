@@ -99,6 +99,8 @@ Controller::Controller(const ControlConfig& config, ControlSetup setup) : config
   for (int s = 0; s < 2; ++s) {
     side_[s].ik = ArmIkSolver(setup_.arms[s]);
     yaw_joint_[s] = setup_.geometry->joint_index(setup_.joint_info[setup_.joints[s][kArmDof]].name);
+    for (int k = 0; k < kArmDof; ++k)
+      brake_limit_[s][k] = config_.interlock_effort_fraction * setup_.joint_info[setup_.joints[s][k]].effort_limit;
   }
 
   const double w = 2.0 * std::numbers::pi * config_.bandwidth_hz;
@@ -541,6 +543,10 @@ void Controller::torques(std::span<const double> q, std::span<const double> qd, 
       acc[k] = a_cmd_[J[k]];
       vel[k] = qd[J[k]];
     }
+    // Coriolis and centrifugal torques, once for every law that needs them
+    const bool need_h = interlock_ || config_.gains == Gains::kScheduled || config_.stop_within > 0;
+    const Vec6 h = need_h ? geometry::arm_coriolis(G, geo_meas_, side, vel) : Vec6::Zero();
+    const Vec6& lim = brake_limit_[s];
     Vec6 t_arm;
     if (interlock_) {
       // Stopping along the path: the command becomes a braking reference that starts at the
@@ -566,7 +572,7 @@ void Controller::torques(std::span<const double> q, std::span<const double> qd, 
         e[k] = q_cmd_[J[k]] - q[J[k]];
         ed[k] = v_ref[k] - vel[k];
       }
-      Vec6 f = mp.M * (kp_brake_ * e + kd_brake_ * ed) + geometry::arm_coriolis(G, geo_meas_, side, vel) + mp.gravity;
+      Vec6 f = mp.M * (kp_brake_ * e + kd_brake_ * ed) + h + mp.gravity;
       // bumpless: the torque the arm had when braking began fades out over the rise time
       const int rise_cycles = std::max(1, static_cast<int>(std::lround(config_.interlock_torque_rise / config_.period)));
       if (sd.brake_cycle == 0) {
@@ -579,10 +585,9 @@ void Controller::torques(std::span<const double> q, std::span<const double> qd, 
       // each joint's torque window: the derated effort limit, and a bounded rise per cycle
       Vec6 t_lo, t_hi;
       for (int k = 0; k < kArmDof; ++k) {
-        const double lim = config_.interlock_effort_fraction * setup_.joint_info[J[k]].effort_limit;
-        const double rise = lim * config_.period / std::max(config_.interlock_torque_rise, config_.period);
-        t_lo[k] = std::max(-lim, tau_prev_[J[k]] - rise);
-        t_hi[k] = std::min(lim, tau_prev_[J[k]] + rise);
+        const double rise = lim[k] * config_.period / std::max(config_.interlock_torque_rise, config_.period);
+        t_lo[k] = std::max(-lim[k], tau_prev_[J[k]] - rise);
+        t_hi[k] = std::min(lim[k], tau_prev_[J[k]] + rise);
       }
       const double speed = v_ref.cwiseAbs().maxCoeff();
       Vec6 a = Vec6::Zero();
@@ -601,7 +606,7 @@ void Controller::torques(std::span<const double> q, std::span<const double> qd, 
         a = -alpha * u;
       }
       t_arm = (f + mp.M * a).cwiseMax(t_lo).cwiseMin(t_hi);
-      for (int k = 0; k < kArmDof; ++k) sd.a_brake[k] = a[k];
+      sd.a_brake = a;
       for (int k = 0; k < kArmDof; ++k) {  // the reference, one cycle on
         const int i = J[k];
         a_cmd_[i] = a[k];
@@ -610,7 +615,6 @@ void Controller::torques(std::span<const double> q, std::span<const double> qd, 
       }
     } else if (config_.gains == Gains::kScheduled) {
       // computed torque: the mass properties set the gains (the seed's claim 2)
-      const Vec6 h = geometry::arm_coriolis(G, geo_meas_, side, vel);
       t_arm = mp.M * (config_.acceleration_feedforward * acc + kp_ * e + kd_ * ed) + h + mp.gravity;
     } else {
       for (int k = 0; k < kArmDof; ++k) t_arm[k] = fixed_kp_[s][k] * e[k] + fixed_kd_[s][k] * ed[k];
@@ -625,10 +629,8 @@ void Controller::torques(std::span<const double> q, std::span<const double> qd, 
       const double speed = u.cwiseAbs().maxCoeff();
       double alpha = config_.interlock_deceleration;
       if (speed > 1e-6) {
-        Vec6 lim;
-        for (int k = 0; k < kArmDof; ++k) lim[k] = config_.interlock_effort_fraction * setup_.joint_info[J[k]].effort_limit;
-        const Vec6 b = geometry::arm_coriolis(G, geo_meas_, side, vel) + mp.gravity;
-        alpha = path_deceleration(Vec6(mp.M * (u / speed)), b, Vec6(-lim), lim, config_.interlock_deceleration).best();
+        alpha = path_deceleration(Vec6(mp.M * (u / speed)), Vec6(h + mp.gravity), Vec6(-lim), lim,
+                                  config_.interlock_deceleration).best();
       }
       side_[s].stop_alpha = alpha;
     }
@@ -644,9 +646,7 @@ void Controller::torques(std::span<const double> q, std::span<const double> qd, 
         q_cmd_[yaw] = q[yaw];
         v_cmd_[yaw] = 0.0;
       }
-      Vec6 a_arm;
-      for (int k = 0; k < kArmDof; ++k) a_arm[k] = sd.a_brake[k];
-      tau[yaw] = wrist_yaw_braking_torque(s, a_arm) + sd.fade * sd.yaw_offset + config_.wrist_yaw_kp * (q_cmd_[yaw] - q[yaw]) +
+      tau[yaw] = wrist_yaw_braking_torque(s, sd.a_brake) + sd.fade * sd.yaw_offset + config_.wrist_yaw_kp * (q_cmd_[yaw] - q[yaw]) +
                  config_.interlock_wrist_yaw_damping * config_.wrist_yaw_kd * (v_cmd_[yaw] - qd[yaw]);
     } else {
       tau[yaw] = config_.wrist_yaw_kp * (q_cmd_[yaw] - q[yaw]) + config_.wrist_yaw_kd * (v_cmd_[yaw] - qd[yaw]);

@@ -198,7 +198,7 @@ class Controller {
     std::array<double, kArmDof> brake_offset{};  ///< the torque the arm had then, beyond the braking law's [N m]
     double yaw_offset = 0.0;  ///< the wrist yaw's torque then, beyond holding the hand [N m]
     double fade = 0.0;        ///< 1 -> 0 over the torque rise: how much of those offsets is left
-    std::array<double, kArmDof> a_brake{};  ///< the arm's braking acceleration this cycle [rad/s^2]
+    Eigen::Matrix<double, 6, 1> a_brake = Eigen::Matrix<double, 6, 1>::Zero();  ///< the arm's braking acceleration this cycle [rad/s^2]
   };
 
   bool accept_tracker(int s, const TrackerSample& sample, double t) noexcept;
@@ -219,6 +219,7 @@ class Controller {
   double t_engage_ = 0.0, t_last_ = 0.0;
   bool interlock_ = false;
   std::array<int, 2> yaw_joint_{-1, -1};  ///< each wrist yaw in the geometric model
+  std::array<Eigen::Matrix<double, 6, 1>, 2> brake_limit_{};  ///< the arm joints' derated effort limits [N m]
   double interlock_since_ = 0.0;
   std::vector<double> target_, tvel_, q_cmd_, v_cmd_, a_cmd_, q_prev_, v_prev_, tau_prev_;
   double shaping_w_ = 0.0;

@@ -56,6 +56,7 @@ if(ULNA_BUILD_APPS OR ULNA_BUILD_TESTS)
   find_package(nlohmann_json 3.10 REQUIRED)
   find_package(PNG REQUIRED)
   add_library(ulna_io STATIC
+    src/io/json_input.cpp
     src/io/pose_json.cpp
     src/io/png.cpp
     src/io/joint_json.cpp

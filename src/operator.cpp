@@ -3,6 +3,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace ulna::op {
@@ -23,6 +24,31 @@ inline Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& n) noexcept {
 }
 
 }  // namespace
+
+const char* validate(const OperatorModel& m) noexcept {
+  thread_local char why[200];
+  for (int s = 0; s < 2; ++s) {
+    const OperatorArm& a = m.arms[s];
+    const char* side = s == 0 ? "right" : "left";
+    auto bad = [&](const char* what, double v, const char* rule) {
+      std::snprintf(why, sizeof why, "%s.%s = %g %s", side, what, v, rule);
+      return why;
+    };
+    if (!a.p_CS.allFinite() || !a.p_TE.allFinite() || !a.axis_T.allFinite() || !a.x_T.allFinite() ||
+        !std::isfinite(a.upper_arm)) {
+      std::snprintf(why, sizeof why, "%s: a value is not finite", side);
+      return why;
+    }
+    if (!(a.upper_arm >= kMinArmLength && a.upper_arm <= kMaxArmLength)) return bad("upper_arm", a.upper_arm, "m is not a human upper arm (0.05 to 1 m)");
+    if (!(a.forearm() >= kMinArmLength && a.forearm() <= kMaxArmLength)) return bad("elbow_in_tracker (length)", a.forearm(), "m is not a human forearm (0.05 to 1 m)");
+    const double reach = m.torso_reference ? 1.0 : 3.0;
+    if (!(a.p_CS.norm() <= reach)) return bad("shoulder (distance)", a.p_CS.norm(), m.torso_reference ? "m from the chest reference (at most 1 m)" : "m from the origin (at most 3 m)");
+    if (!(std::abs(a.axis_T.norm() - 1.0) < 1e-6)) return bad("forearm_axis (norm)", a.axis_T.norm(), "is not a unit vector");
+    const Eigen::Vector3d x = a.x_T - a.x_T.dot(a.axis_T) * a.axis_T;
+    if (!(x.norm() > 1e-3)) return bad("forearm_x (off the axis)", x.norm(), "is zero or along the forearm axis");
+  }
+  return nullptr;
+}
 
 Eigen::Matrix3d OperatorArm::R_TF() const noexcept {
   const Eigen::Vector3d z = axis_T.normalized();

@@ -7,6 +7,7 @@
 
 #include "bench_util.hpp"
 #include "commands.hpp"
+#include "io/json_input.hpp"
 #include "io/pose_json.hpp"
 #include "ulna/geometry/geometry_sim.hpp"
 #include "ulna/sim/geometry_from_mujoco.hpp"
@@ -66,7 +67,7 @@ struct Loaded {
       for (const auto& [name, value] : it->items()) {
         const int k = model.joint_index(name);
         if (k < 0) return "unknown robot joint \"" + name + "\"";
-        if (!value.is_number()) return "joint \"" + name + "\" is not a number";
+        if (!value.is_number() || !std::isfinite(value.get<double>())) return "joint \"" + name + "\" is not a finite number";
         q[model.joints[k].qpos] = value.get<double>();
       }
       return {};
@@ -77,16 +78,15 @@ struct Loaded {
 
 template <class Fn>
 int for_each_line(const Loaded& L, Fn&& fn) {
-  std::string text;
-  long line = 0, failed = 0;
+  long failed = 0;
   std::vector<double> q;
-  while (std::getline(std::cin, text)) {
-    ++line;
-    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const json j = json::parse(text, nullptr, false);
-    const std::string why = j.is_discarded() ? "malformed JSON" : L.parse(j, q);
+  io::JsonLinesReader lines(std::cin);
+  json j;
+  std::string why;
+  while (lines.next(j, why)) {
+    if (!j.is_discarded()) why = L.parse(j, q);
     if (!why.empty()) {
-      std::cout << json{{"line", line}, {"status", "error"}, {"error", why}} << '\n';
+      std::cout << json{{"line", lines.line()}, {"status", "error"}, {"error", why}} << '\n';
       ++failed;
       continue;
     }

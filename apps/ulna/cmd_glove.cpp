@@ -1,4 +1,5 @@
 // `ulna glove ...`: data-glove layouts, synthetic calibration sequences, calibration, mapping.
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -8,6 +9,7 @@
 
 #include "commands.hpp"
 #include "io/glove_json.hpp"
+#include "io/pose_json.hpp"
 #include "ulna/hand/glove.hpp"
 
 namespace ulna::cli {
@@ -22,6 +24,18 @@ struct GloveCli {
   double noise = 1.0;
   unsigned seed = 1;
 };
+
+/// "glove_raw": exactly `n` finite numbers, one per sensor of the layout.
+std::string raw_values(const json& j, std::size_t n, std::vector<double>& raw) {
+  const auto it = j.find("glove_raw");
+  if (it == j.end()) return "needs \"glove_raw\" (one raw value per sensor)";
+  if (!it->is_array() || it->size() != n) {
+    return "\"glove_raw\" must have " + std::to_string(n) + " values (one per sensor), got " +
+           (it->is_array() ? std::to_string(it->size()) : std::string("no array"));
+  }
+  raw.resize(n);
+  return io::read_vector(*it, "glove_raw", raw.data(), n);
+}
 
 int run_synth(const GloveCli& o) {
   hand::GloveLayout g = hand::builtin_layout(o.layout);
@@ -56,17 +70,25 @@ int run_calibrate(const GloveCli& o) {
   std::ifstream f(o.session);
   if (!f) throw std::runtime_error("cannot open " + o.session);
   std::vector<hand::CalibrationSample> samples;
-  std::string line;
-  long n = 0;
-  while (std::getline(f, line)) {
-    ++n;
-    const json j = json::parse(line, nullptr, false);
-    if (j.is_discarded() || !j.contains("pose") || !j.contains("glove_raw")) {
-      std::fprintf(stderr, "ulna glove calibrate: line %ld: needs \"pose\" and \"glove_raw\" (skipped)\n", n);
+  io::JsonLinesReader lines(f);
+  json j;
+  std::string why;
+  long skipped = 0;
+  while (lines.next(j, why)) {
+    hand::CalibrationSample s;
+    if (!j.is_discarded()) why = io::get_string(j, "pose", s.pose);
+    if (why.empty()) why = raw_values(j, g.sensors.size(), s.raw);
+    if (why.empty() && std::none_of(g.poses.begin(), g.poses.end(), [&](const auto& p) { return p.first == s.pose; })) {
+      why = "unknown pose \"" + s.pose + "\" for the " + g.name;
+    }
+    if (!why.empty()) {
+      std::fprintf(stderr, "ulna glove calibrate: %s:%ld: %s (skipped)\n", o.session.c_str(), lines.line(), why.c_str());
+      ++skipped;
       continue;
     }
-    samples.push_back({j["pose"].get<std::string>(), j["glove_raw"].get<std::vector<double>>()});
+    samples.push_back(std::move(s));
   }
+  if (samples.empty()) throw std::runtime_error(o.session + ": no calibration samples");
   const hand::CalibrationResult r = hand::calibrate(g, samples);
   hand::GloveLayout calibrated = g;
   calibrated.gain = r.gain;
@@ -82,8 +104,8 @@ int run_calibrate(const GloveCli& o) {
   w << out.dump(2) << '\n';
   double worst = 0;
   for (double e : r.residual) worst = std::isnan(e) ? worst : std::max(worst, e);
-  std::fprintf(stderr, "ulna glove calibrate: %zu samples, %zu sensors; worst residual %.2f deg; %s\n", samples.size(),
-               g.sensors.size(), worst * 180.0 / M_PI, r.ok ? "calibration OK" : "NOT good enough:");
+  std::fprintf(stderr, "ulna glove calibrate: %zu samples (%ld lines skipped), %zu sensors; worst residual %.2f deg; %s\n",
+               samples.size(), skipped, g.sensors.size(), worst * 180.0 / M_PI, r.ok ? "calibration OK" : "NOT good enough:");
   for (const auto& p : r.problems) std::fprintf(stderr, "  %s\n", p.c_str());
   std::fprintf(stderr, "  written to %s\n", o.out.c_str());
   return r.ok ? 0 : 1;
@@ -92,22 +114,25 @@ int run_calibrate(const GloveCli& o) {
 int run_map(const GloveCli& o) {
   const io::GloveConfig c = io::read_glove_config(o.config);
   const hand::GloveMapper mapper(c.layout, c.robot);
-  std::string line;
   std::vector<double> human(hand::kHumanJoints);
-  long n = 0, failed = 0;
-  while (std::getline(std::cin, line)) {
-    ++n;
-    const json j = json::parse(line, nullptr, false);
-    if (j.is_discarded() || !j.contains("glove_raw")) {
-      std::cout << json{{"line", n}, {"status", "error"}, {"error", "needs \"glove_raw\""}} << '\n';
+  long failed = 0;
+  io::JsonLinesReader lines(std::cin);
+  json j;
+  std::string why;
+  while (lines.next(j, why)) {
+    std::vector<double> raw;
+    double t = 0.0;
+    if (!j.is_discarded()) why = raw_values(j, c.layout.sensors.size(), raw);
+    if (why.empty()) why = io::get_finite(j, "t", t, /*required=*/false);
+    if (!why.empty()) {
+      std::cout << json{{"line", lines.line()}, {"status", "error"}, {"error", why}} << '\n';
       ++failed;
       continue;
     }
-    const auto raw = j["glove_raw"].get<std::vector<double>>();
     mapper.human_angles(raw, human);
-    const GloveSample s = mapper.map(j.value("t", 0.0), raw);
+    const GloveSample s = mapper.map(t, raw);
     json out{{"wrist_pitch", s.wrist_pitch}, {"wrist_yaw", s.wrist_yaw}, {"hand", s.hand}, {"human", human}};
-    if (j.contains("t")) out["t"] = j["t"];
+    if (j.contains("t")) out["t"] = t;
     std::cout << out << '\n';
   }
   return failed ? 1 : 0;

@@ -24,10 +24,10 @@ struct ArmOptions {
 
 void add_arm_options(CLI::App* cmd, ArmOptions& o) {
   cmd->add_option("--upper-arm", o.upper_arm, "upper-arm length e1, shoulder to elbow centre [m]")
-      ->check(CLI::PositiveNumber)
+      ->check(kPositive)
       ->capture_default_str();
   cmd->add_option("--forearm", o.forearm, "forearm length e2, elbow centre to tracker origin [m]")
-      ->check(CLI::PositiveNumber)
+      ->check(kPositive)
       ->capture_default_str();
   cmd->add_option("--side", o.side, "which arm: right or left")
       ->check(CLI::IsMember({"right", "left"}))
@@ -54,17 +54,19 @@ json error_line(long line, const std::string& why) {
 int run_ik(const ArmOptions& o, bool summary) {
   const ArmParams arm = make_arm(o);
   ArmIkSolver solver(arm);
-  std::string text;
-  long line = 0, failed = 0;
+  long failed = 0;
   std::map<std::string, long> counts;
   double max_abs_residual = 0.0, solve_ns = 0.0;
   std::ios::sync_with_stdio(false);
-  while (std::getline(std::cin, text)) {
-    ++line;
-    if (std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isspace(c); })) continue;
-    const json j = json::parse(text, nullptr, /*allow_exceptions=*/false);
+  io::JsonLinesReader lines(std::cin);
+  json j;
+  std::string why;
+  long total = 0;
+  while (lines.next(j, why)) {
+    const long line = lines.line();
+    ++total;
     if (j.is_discarded()) {
-      std::cout << error_line(line, "malformed JSON") << '\n';
+      std::cout << error_line(line, why) << '\n';
       ++failed;
       ++counts["error"];
       continue;
@@ -79,8 +81,8 @@ int run_ik(const ArmOptions& o, bool summary) {
     const auto t0 = std::chrono::steady_clock::now();
     const IkResult r = solver.solve(s.X);
     solve_ns += std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
-    if (!r.ok()) {  // validated above; kept for safety
-      std::cout << error_line(line, "invalid input") << '\n';
+    if (!r.ok()) {  // validated above; a position whose norm overflows (1e200 m) ends here
+      std::cout << error_line(line, "invalid input: the pose cannot be solved (position too large?)") << '\n';
       ++failed;
       ++counts["error"];
       continue;
@@ -110,8 +112,8 @@ int run_ik(const ArmOptions& o, bool summary) {
   }
   std::cout.flush();
   if (summary) {
-    const long solved = line - failed;
-    std::cerr << "ulna ik: " << line << " lines, " << solved << " solved, " << failed << " failed ("
+    const long solved = total - failed;
+    std::cerr << "ulna ik: " << total << " lines, " << solved << " solved, " << failed << " failed ("
               << o.side << " arm, e1 = " << o.upper_arm << " m, e2 = " << o.forearm << " m)\n";
     for (const auto& [k, v] : counts) std::cerr << "  " << k << ": " << v << "\n";
     std::cerr << "  max |residual|: " << max_abs_residual << " m\n";
@@ -122,22 +124,23 @@ int run_ik(const ArmOptions& o, bool summary) {
 
 int run_fk(const ArmOptions& o) {
   const ArmParams arm = make_arm(o);
-  std::string text;
-  long line = 0, failed = 0;
-  while (std::getline(std::cin, text)) {
-    ++line;
-    if (std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isspace(c); })) continue;
-    const json j = json::parse(text, nullptr, false);
+  long failed = 0;
+  io::JsonLinesReader lines(std::cin);
+  json j;
+  std::string why;
+  while (lines.next(j, why)) {
     ArmAngles q{};
-    std::string why = j.is_discarded() ? "malformed JSON" : io::parse_arm_angles(j, q);
+    double t = 0.0;
+    if (!j.is_discarded()) why = io::parse_arm_angles(j, q);
+    if (why.empty() && j.is_object()) why = io::get_finite(j, "t", t, /*required=*/false);
     if (!why.empty()) {
-      std::cout << error_line(line, why) << '\n';
+      std::cout << error_line(lines.line(), why) << '\n';
       ++failed;
       continue;
     }
     const ArmFrames f = forward_kinematics(arm, q);
     json out{{"p", io::to_json(f.tracker.p)}, {"R", io::to_json(f.tracker.R)}, {"elbow", io::to_json(f.elbow.p)}};
-    if (j.is_object() && j.contains("t")) out["t"] = j["t"];
+    if (j.is_object() && j.contains("t")) out["t"] = t;
     std::cout << out << '\n';
   }
   return failed > 0 ? 1 : 0;

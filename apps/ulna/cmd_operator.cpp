@@ -63,6 +63,10 @@ int run_calibrate(const std::string& session_path, const std::string& out_path) 
                  1000 * c.arm.mounting_offset(), 1000 * c.rms_m, c.ok ? "OK" : "NOT good enough:");
     for (const auto& p : c.problems) std::fprintf(stderr, "    %s\n", p.c_str());
   }
+  if (const char* why = op::validate(model)) {
+    std::fprintf(stderr, "ulna calibrate: the result is not a person's calibration: %s\n", why);
+    ok = false;
+  }
   json out = io::to_json(model);
   out["calibration"] = report;
   std::ofstream f(out_path);
@@ -110,6 +114,10 @@ int run_import_bvh(const std::string& path, const std::string& out, const std::s
                    const io::BvhImportOptions& o) {
   const io::Bvh bvh = io::read_bvh(path);
   const io::BvhImport imp = io::import_bvh(bvh, o);
+  if (const char* why = op::validate(imp.op)) {
+    throw std::runtime_error(path + ": the skeleton does not give a person's arms (" + why +
+                             "); check --scale (file units to metres) and the bone names");
+  }
   std::ofstream f(out);
   if (!f) throw std::runtime_error("cannot write " + out);
   io::write_session(f, imp.session);

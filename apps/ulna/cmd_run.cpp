@@ -37,9 +37,9 @@ void add_common(CLI::App* cmd, RunCli& r) {
   cmd->add_option("--scenario", r.o.scenario, "scripted operator: reach, wave, cross-arms, clap, fast-reach, grasp, glitch")
       ->capture_default_str();
   cmd->add_option("--session", r.o.session_path, "a session file (JSON Lines, docs/formats.md) instead of a scenario");
-  cmd->add_option("--duration", r.o.duration, "how long [s] (default: the session's)");
-  cmd->add_option("--noise", r.o.scenario_options.position_noise, "scenario tracker noise, position sigma [m]");
-  cmd->add_option("--rot-noise", r.o.scenario_options.rotation_noise, "scenario tracker noise, rotation sigma [rad]");
+  cmd->add_option("--duration", r.o.duration, "how long [s] (default: the session's)")->check(kPositive);
+  cmd->add_option("--noise", r.o.scenario_options.position_noise, "scenario tracker noise, position sigma [m]")->check(kNonNegative);
+  cmd->add_option("--rot-noise", r.o.scenario_options.rotation_noise, "scenario tracker noise, rotation sigma [rad]")->check(kNonNegative);
   cmd->add_option("--seed", r.o.scenario_options.seed, "noise seed")->capture_default_str();
 }
 
@@ -76,11 +76,15 @@ int run_cli(RunCli& r) {
     std::fprintf(stderr, "ulna run: %s %s\n", r.o.session_path.empty() ? "scenario" : "session",
                  r.o.session_path.empty() ? r.o.scenario.c_str() : r.o.session_path.c_str());
   }
+  std::ofstream report_file;
+  if (!r.report.empty()) {  // before the run: a report that cannot be written fails now, not after it
+    report_file.open(r.report);
+    if (!report_file) throw std::runtime_error("cannot write the report " + r.report);
+  }
   const nlohmann::json report = teleop::run(r.o);
-  if (!r.report.empty()) {
-    std::ofstream f(r.report);
-    if (!f) throw std::runtime_error("cannot write " + r.report);
-    f << report.dump(2) << '\n';
+  if (report_file.is_open()) {
+    report_file << report.dump(2) << '\n';
+    if (!report_file.flush()) throw std::runtime_error("could not write the report " + r.report);
   }
   if (!r.quiet) print_summary(report);
   if (r.report.empty()) std::cout << report.dump() << std::endl;
@@ -202,10 +206,10 @@ void register_run(CLI::App& app) {
   cmd->add_option("--stop-within", r.o.control.stop_within,
                   "keep each arm's speed to what the interlock stops within this long [s] (as ulna node control does; "
                   "0 = no limit)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   cmd->add_option("--stop-detection", r.o.control.stop_detection,
                   "... of which the supervisor needs this long to notice [s] (ulna node control: its --geometry-timeout)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   cmd->add_option("--serve", r.o.serve, "serve the live viewer at ADDR:PORT (e.g. 127.0.0.1:8080)")->expected(0, 1)->default_str("127.0.0.1:8080");
   cmd->add_flag("--allow-control", r.o.allow_control, "let the viewer pause and e-stop (needs the token printed at start-up)");
   cmd->add_option("--record", r.o.record_path, "write every operator sample received (and the force feedback sent) to this file");
@@ -236,11 +240,18 @@ void register_run(CLI::App& app) {
     const nlohmann::json r = io::read_json_file(rep_in, "report");
     if (rep_html.empty() && rep_cmp.empty() && rep_row.empty()) throw CLI::RequiredError("--html, --compare or --latency-row");
     if (!rep_row.empty()) {
-      if (!r.contains("latency_us") || !r.contains("transport_latency_us"))
-        throw std::runtime_error(rep_in + " has no latency (not a report of ulna node control)");
-      std::printf("%-34s %14.0f %14.0f %14.0f %14.0f\n", rep_row.c_str(), r["latency_us"]["median"].get<double>(),
-                  r["latency_us"]["p99"].get<double>(), r["transport_latency_us"]["median"].get<double>(),
-                  r["transport_latency_us"]["p99"].get<double>());
+      double v[4];
+      const char* keys[4][2] = {{"latency_us", "median"}, {"latency_us", "p99"}, {"transport_latency_us", "median"},
+                                {"transport_latency_us", "p99"}};
+      for (int i = 0; i < 4; ++i) {
+        const auto a = r.find(keys[i][0]);
+        const std::string why = a == r.end() ? "missing" : io::get_finite(*a, keys[i][1], v[i]);
+        if (!why.empty()) {
+          throw std::runtime_error(rep_in + ": " + keys[i][0] + "." + keys[i][1] + ": " + why +
+                                   " (not a report of ulna node control with samples)");
+        }
+      }
+      std::printf("%-34s %14.0f %14.0f %14.0f %14.0f\n", rep_row.c_str(), v[0], v[1], v[2], v[3]);
     }
     if (!rep_html.empty()) {
       std::ofstream o(rep_html);
@@ -255,7 +266,7 @@ void register_run(CLI::App& app) {
       std::printf("%-36s %14s %14s %12s\n", "key", "reference", "run", "tolerance");
       for (const auto& c : checks) {
         std::printf("%-36s %14.6g %14.6g %12.3g  %s\n", c.key.c_str(), c.reference, c.value, c.tolerance,
-                    c.ok ? "ok" : "OUTSIDE");
+                    c.ok ? "ok" : c.note.empty() ? "OUTSIDE" : c.note.c_str());
         failed += c.ok ? 0 : 1;
       }
       std::printf("%zu checks, %d outside the tolerances\n", checks.size(), failed);

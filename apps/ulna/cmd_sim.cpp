@@ -10,6 +10,7 @@
 #include "bench_util.hpp"
 #include "commands.hpp"
 #include "io/joint_json.hpp"
+#include "io/json_input.hpp"
 #include "io/png.hpp"
 #include "ulna/robot_poses.hpp"
 #include "ulna/sim/offscreen_renderer.hpp"
@@ -23,15 +24,16 @@ using nlohmann::json;
 /// --joints takes inline JSON ({"right_elbow": -1.0}) or a file holding it; --pose a name.
 std::vector<double> start_pose(const sim::SimRobot& robot, const std::string& pose, const std::string& joints) {
   if (!joints.empty()) {
-    std::string text = joints;
-    if (std::filesystem::exists(joints)) {
-      std::ifstream f(joints);
-      text.assign(std::istreambuf_iterator<char>(f), {});
+    json j;
+    if (std::filesystem::is_regular_file(joints)) {
+      j = io::read_json_file(joints, "--joints file");
+    } else {
+      std::string why;
+      j = io::parse_json(joints, {}, why);
+      if (j.is_discarded()) throw std::runtime_error("--joints: " + why + ": " + joints.substr(0, 200));
     }
-    const json j = json::parse(text, nullptr, false);
-    if (j.is_discarded()) throw std::runtime_error("--joints: not valid JSON: " + joints);
     std::vector<double> q;
-    const json& obj = j.contains("joints") ? j["joints"] : j;
+    const json& obj = j.is_object() && j.contains("joints") ? j["joints"] : j;
     if (auto e = io::parse_named_joints(obj, robot.info(), q); !e.empty()) throw std::runtime_error("--joints: " + e);
     return q;
   }
@@ -211,7 +213,7 @@ void register_sim(CLI::App& app) {
       "(PD plus gravity compensation) for the given time; prints the real-time factor and how\n"
       "far any joint drifted.\n\nExample:\n  ulna sim --model models/scene.xml --duration 5");
   cmd->add_option("--model", sim.model, "MJCF scene (default: models/scene.xml)");
-  cmd->add_option("--duration", sim.duration, "simulated time [s]")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--duration", sim.duration, "simulated time [s]")->check(kPositive)->capture_default_str();
   cmd->add_option("--pose", sim.pose, "start pose: zero or ready")->capture_default_str();
   cmd->add_option("--joints", sim.joints, "start pose as JSON {\"right_elbow\": -1.0, ...} or a file holding it");
   cmd->add_flag("--realtime", sim.realtime, "pace the simulation by the wall clock");

@@ -3,6 +3,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
+#include <string>
+
 namespace ulna::cli {
 
 void register_kinematics(CLI::App& app);  // ik, fk
@@ -16,5 +19,27 @@ void register_node(CLI::App& app);        // node keygen|robot (needs Fast DDS a
 
 /// Exit code a command asks main() to return (set by the command's callback).
 int& exit_code();
+
+/// Number validators that, unlike CLI11's PositiveNumber and NonNegativeNumber, refuse
+/// nan and inf (a NaN compares false with everything, so `x <= 0` lets it through).
+inline CLI::Validator finite_number(double lower, bool lower_open) {
+  return CLI::Validator(
+      [lower, lower_open](std::string& s) -> std::string {
+        double v = 0.0;
+        if (!CLI::detail::lexical_cast(s, v) || !std::isfinite(v)) return "not a finite number: " + s;
+        if (lower_open ? !(v > lower) : !(v >= lower)) return (lower_open ? "must be > " : "must be >= ") + std::to_string(lower) + ": " + s;
+        return {};
+      },
+      lower_open ? "POSITIVE" : "NONNEGATIVE");
+}
+inline const CLI::Validator kPositive = finite_number(0.0, true);
+inline const CLI::Validator kNonNegative = finite_number(0.0, false);
+/// Any finite number.
+inline const CLI::Validator kFinite = CLI::Validator(
+    [](std::string& s) -> std::string {
+      double v = 0.0;
+      return CLI::detail::lexical_cast(s, v) && std::isfinite(v) ? std::string() : "not a finite number: " + s;
+    },
+    "NUMBER");
 
 }  // namespace ulna::cli

@@ -674,9 +674,9 @@ void register_node_teleop(CLI::App& node) {
   op->add_option("--glove-config", oo.run.glove_config, "maps raw glove values in the session");
   op->add_option("--model", oo.run.model, "MJCF scene (default: the bundled scene)");
   op->add_option("--duration", oo.run.duration, "stream only this long [s]");
-  op->add_option("--wait", oo.wait, "wait this long for the control node to engage [s]")->check(CLI::PositiveNumber);
+  op->add_option("--wait", oo.wait, "wait this long for the control node to engage [s]")->check(kPositive);
   op->add_option("--readers", oo.readers, "start streaming once this many nodes read the samples (2 with a recorder)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   add_domain_option(*op, oo.domain);
   op->callback([] { exit_code() = run_operator_node(oo); });
 
@@ -686,19 +686,19 @@ void register_node_teleop(CLI::App& node) {
   c->add_option("--model", co.model, "MJCF scene (default: the bundled scene)");
   c->add_option("--report", co.report_path, "write the run report here (default: stdout)");
   c->add_option("--duration", co.duration, "robot seconds after engaging; 0 = until the operator's end event")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   c->add_option("--geometry-timeout", co.geometry_timeout, "interlock after this long [s] of control cycles without a newer geometry result (counted in the robot states acted on, so stalls do not count)")
-      ->check(CLI::PositiveNumber)
+      ->check(kPositive)
       ->capture_default_str();
   c->add_option("--stop-within", co.stop_within,
                  "keep each arm's speed to what the interlock stops within this long of losing the geometry node [s] "
                  "(its deceleration from the mass properties and effort limits); 0 = no limit")
-      ->check(CLI::NonNegativeNumber)
+      ->check(kNonNegative)
       ->capture_default_str();
   c->add_option("--robot-timeout", co.robot_timeout, "alarm and stop commanding after this long without robot state [s]")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   c->add_option("--wait", co.wait, "wait this long for the robot and geometry nodes at start-up [s]")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   c->add_flag("!--no-geometry", co.require_geometry, "run without a geometry node (no interlock; not safe)");
   c->add_flag("!--no-avoidance", co.control.avoidance, "disable interference avoidance");
   add_domain_option(*c, co.domain);
@@ -709,7 +709,7 @@ void register_node_teleop(CLI::App& node) {
   r->add_option("session", rc.session_out, "session file to write (replays with ulna run --session)")->required();
   r->add_option("--log", rc.log_out, "also write robot state, commands, geometry, feedback and events here");
   r->add_option("--duration", rc.duration, "wall seconds; 0 = until the operator's end event or Ctrl-C")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   add_domain_option(*r, rc.domain);
   r->callback([] { exit_code() = run_recorder_node(rc); });
 
@@ -718,7 +718,7 @@ void register_node_teleop(CLI::App& node) {
   auto* v = node.add_subcommand("viewer", "the operator's view in a browser, from the robot state and the operator's samples");
   v->add_option("--model", vo.model, "MJCF scene (default: the bundled scene)");
   v->add_option("--serve", vo.serve, "ADDR:PORT to serve on (loopback by default)")->capture_default_str();
-  v->add_option("--duration", vo.duration, "wall seconds; 0 = until Ctrl-C")->check(CLI::NonNegativeNumber);
+  v->add_option("--duration", vo.duration, "wall seconds; 0 = until Ctrl-C")->check(kNonNegative);
   add_domain_option(*v, vo.domain);
   v->callback([] { exit_code() = run_viewer_node(vo); });
 #endif

@@ -114,7 +114,7 @@ enum class IkStatus : std::uint8_t {
   kSingular = 1,       ///< a singular configuration; the free angle came from the previous solve
   kClamped = 2,        ///< at least one joint was clamped to its limits (see clamped_mask)
   kInconsistent = 3,   ///< |elbow| != e1: no arm of lengths e1, e2 takes this pose (see residual)
-  kInvalidInput = 4,   ///< NaN/Inf or a non-orthonormal rotation: nothing was solved
+  kInvalidInput = 4,   ///< NaN/Inf, a non-orthonormal rotation or a position whose norm overflows: nothing was solved
 };
 
 std::string_view to_string(IkStatus s) noexcept;

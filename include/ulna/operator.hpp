@@ -43,6 +43,14 @@ struct OperatorModel {
   bool torso_reference = false;     ///< shoulders are given in a chest frame C, not in W
 };
 
+/// A human arm's plausible lengths [m]: the upper arm and the tracker-to-elbow distance.
+inline constexpr double kMinArmLength = 0.05, kMaxArmLength = 1.0;
+/// A calibration a person could have: finite, arm lengths within [kMinArmLength,
+/// kMaxArmLength], shoulders within 1 m of the chest reference (or 3 m of the tracker
+/// system's origin), forearm axes and roll references not zero nor parallel. Returns null, or
+/// what is wrong ("right.upper_arm = 0 m is not ...").
+const char* validate(const OperatorModel& m) noexcept;
+
 /// One calibration sample of one arm: the tracker pose, and the torso pose if there is one.
 struct CalibrationSample {
   Pose X_WT;

@@ -34,41 +34,50 @@ struct GloveSample {
   std::array<double, kHandJoints> hand{};   ///< kHandJoints order [rad]
 };
 
-/// A single-slot, lock-free "latest value" buffer between one writer (an I/O thread) and
-/// one reader (the control cycle): a sequence lock. write() and read() never block and
-/// never allocate; read() returns false only when nothing was ever written.
+/// A lock-free "latest value" buffer between one writer (an I/O thread) and one reader (the
+/// control cycle): a triple buffer. The writer fills its own slot and swaps it with the middle
+/// one; the reader swaps the middle slot in when it is newer. The writer's slot, the middle
+/// and the reader's slot are always three different slots, so no slot is ever written and
+/// read at once (no data race, no torn value: TSan-clean, unlike a sequence lock whose reader
+/// copies while the writer may write). write() and read() never block and never allocate;
+/// read() returns false only when nothing was ever written. One writer thread and one reader
+/// thread at a time.
 template <class T>
 class LatestValue {
  public:
   void write(const T& v) noexcept {
-    const std::uint64_t s = seq_.load(std::memory_order_relaxed);
-    seq_.store(s + 1, std::memory_order_release);  // odd: writing
-    std::atomic_thread_fence(std::memory_order_release);
-    value_ = v;
-    std::atomic_thread_fence(std::memory_order_release);
-    seq_.store(s + 2, std::memory_order_release);  // even: stable
+    Slot& slot = slots_[back_];
+    slot.value = v;
+    slot.version = ++written_;
+    const std::uint8_t old = middle_.exchange(static_cast<std::uint8_t>(back_ | kFresh), std::memory_order_acq_rel);
+    back_ = old & kIndex;
   }
 
   /// Copies the latest value into `out`; `version` gets a number that changes with every
   /// write (so a reader can tell a new sample from the one it already has).
   bool read(T& out, std::uint64_t& version) const noexcept {
-    for (;;) {
-      const std::uint64_t s1 = seq_.load(std::memory_order_acquire);
-      if (s1 == 0) return false;
-      if (s1 & 1u) continue;
-      std::atomic_thread_fence(std::memory_order_acquire);
-      out = value_;
-      std::atomic_thread_fence(std::memory_order_acquire);
-      if (seq_.load(std::memory_order_relaxed) == s1) {
-        version = s1;
-        return true;
-      }
+    if (middle_.load(std::memory_order_acquire) & kFresh) {
+      const std::uint8_t old = middle_.exchange(front_, std::memory_order_acq_rel);
+      front_ = old & kIndex;
     }
+    const Slot& slot = slots_[front_];
+    if (slot.version == 0) return false;
+    out = slot.value;
+    version = slot.version;
+    return true;
   }
 
  private:
-  std::atomic<std::uint64_t> seq_{0};
-  T value_{};
+  struct Slot {
+    T value{};
+    std::uint64_t version = 0;  ///< 0: never written
+  };
+  static constexpr std::uint8_t kIndex = 3, kFresh = 4;
+  mutable std::array<Slot, 3> slots_{};
+  mutable std::atomic<std::uint8_t> middle_{1};  ///< the middle slot's index, | kFresh when the writer put a newer value there
+  std::uint8_t back_ = 0;                        ///< the writer's slot
+  mutable std::uint8_t front_ = 2;               ///< the reader's slot
+  std::uint64_t written_ = 0;                    ///< writes so far (the writer's)
 };
 
 /// The operator unit's slots: one tracker and one glove per arm in, force feedback out.

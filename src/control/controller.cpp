@@ -15,6 +15,9 @@ namespace {
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+/// The side joint (kSideJoints order) of glove value k: wrist pitch, wrist yaw, then the hand.
+constexpr int glove_joint(int k) noexcept { return k == 0 ? kWristPitch : kArmDof + k - 1; }
+
 /// Follows a moving target (position x_t, velocity v_t) with a critically damped
 /// second-order response of natural frequency w, within velocity and acceleration limits:
 /// a = w^2 (x_t - q) + 2 w (v_t - v). Continuous velocity, bounded acceleration, no overshoot
@@ -162,12 +165,12 @@ void Controller::reengage(std::span<const double> q, double t) noexcept {
     sd.arm_velocity.fill(0.0);
     sd.glove_velocity.fill(0.0);
     for (int k = 0; k < 2 + kHandJoints; ++k) {
-      const int joint = k == 0 ? kWristPitch : kArmDof + k - 1;
-      sd.glove_target[k] = q[setup_.joints[s][joint]];
+      sd.glove_target[k] = q[setup_.joints[s][glove_joint(k)]];
     }
     sd.t_resume_start = -1;
     sd.t_ramp = -1e9;
     sd.jump_count = 0;
+    sd.glove_jump_count = 0;
     sd.scale = 1.0;
     sd.stopped = false;
     sd.opening = false;
@@ -242,9 +245,68 @@ bool Controller::accept_tracker(int s, const TrackerSample& sample, double t) no
   return true;
 }
 
+bool Controller::accept_glove(int s, const GloveSample& gs, double t) noexcept {
+  SideState& sd = side_[s];
+  const auto& J = setup_.joints[s];
+  std::array<double, 2 + kHandJoints> v;
+  v[0] = gs.wrist_pitch;
+  v[1] = gs.wrist_yaw;
+  for (int k = 0; k < kHandJoints; ++k) v[2 + k] = gs.hand[k];
+  bool finite = std::isfinite(gs.t);
+  for (double x : v) finite = finite && std::isfinite(x);
+  if (!finite) {
+    ++counters_.glove_invalid;
+    ++counters_.glove_rejected;
+    return false;
+  }
+  for (int k = 0; k < 2 + kHandJoints; ++k) {
+    const auto& ji = setup_.joint_info[J[glove_joint(k)]];
+    if (v[k] < ji.lower - config_.glove_range_margin || v[k] > ji.upper + config_.glove_range_margin) {
+      ++counters_.glove_outside;
+      ++counters_.glove_rejected;
+      return false;
+    }
+  }
+  const double gdt = gs.t - sd.t_glove_stamp;
+  bool reanchored = false;
+  if (sd.have_glove) {
+    // faster than a hand moves: a lone spike is rejected, a jump that the next samples
+    // confirm re-anchors (the command limits make the catch-up smooth), as for the tracker
+    const double allowed = config_.glove_jump + config_.glove_max_rate * std::max(0.0, gdt);
+    bool jump = false;
+    for (int k = 0; k < 2 + kHandJoints; ++k) jump = jump || std::abs(v[k] - sd.glove_target[k]) > allowed;
+    if (jump) {
+      bool consistent = sd.glove_jump_count > 0;
+      for (int k = 0; k < 2 + kHandJoints && consistent; ++k) {
+        consistent = std::abs(v[k] - sd.glove_candidate[k]) < config_.glove_jump;
+      }
+      sd.glove_jump_count = consistent ? sd.glove_jump_count + 1 : 1;
+      sd.glove_candidate = v;
+      ++counters_.glove_jumps;
+      ++counters_.glove_rejected;
+      if (sd.glove_jump_count < config_.jump_confirm) return false;
+      reanchored = true;
+    }
+  }
+  sd.glove_jump_count = 0;
+  const bool fresh = sd.have_glove && !reanchored && gdt > 0 && gdt < 0.1;
+  for (int k = 0; k < 2 + kHandJoints; ++k) {
+    sd.glove_velocity[k] = fresh ? (v[k] - sd.glove_target[k]) / gdt : 0.0;
+    sd.glove_target[k] = v[k];
+  }
+  sd.have_glove = true;
+  sd.t_glove = t;
+  sd.t_glove_stamp = gs.t;
+  return true;
+}
+
 void Controller::step(double t, std::span<const double> q, std::span<const double> qd, std::span<const double> touch,
                       OperatorSlots& slots, std::span<double> tau) noexcept {
   ++counters_.cycles;
+  bool state_finite = true;
+  for (double v : q) state_finite = state_finite && std::isfinite(v);
+  for (double v : qd) state_finite = state_finite && std::isfinite(v);
+  if (!state_finite) ++counters_.state_invalid;  // the torques of the sides it touches hold (fault_hold)
   for (int s = 0; s < 2; ++s) {
     SideState& sd = side_[s];
     const auto& J = setup_.joints[s];
@@ -296,24 +358,7 @@ void Controller::step(double t, std::span<const double> q, std::span<const doubl
     std::uint64_t gversion = 0;
     if (slots.glove[s].read(gs, gversion) && gversion != sd.glove_version) {
       sd.glove_version = gversion;
-      bool ok = std::isfinite(gs.t) && std::isfinite(gs.wrist_pitch) && std::isfinite(gs.wrist_yaw);
-      for (double v : gs.hand) ok = ok && std::isfinite(v);
-      if (ok) {
-        const double gdt = gs.t - sd.t_glove_stamp;
-        const bool fresh = sd.have_glove && gdt > 0 && gdt < 0.1;
-        auto set = [&](int k, double value) {
-          sd.glove_velocity[k] = fresh ? (value - sd.glove_target[k]) / gdt : 0.0;
-          sd.glove_target[k] = value;
-        };
-        set(0, gs.wrist_pitch);
-        set(1, gs.wrist_yaw);
-        for (int k = 0; k < kHandJoints; ++k) set(2 + k, gs.hand[k]);
-        sd.have_glove = true;
-        sd.t_glove = t;
-        sd.t_glove_stamp = gs.t;
-      } else {
-        ++counters_.glove_rejected;
-      }
+      accept_glove(s, gs, t);
     }
     const bool glove_stale = sd.have_glove && t - sd.t_glove > config_.stale_stop;
     if (glove_stale && !sd.glove_stale) ++counters_.glove_dropouts;
@@ -527,6 +572,44 @@ void Controller::avoid() noexcept {
   predicted_min_ = geo_next_.min_distance;
 }
 
+void Controller::fault_hold(int s, std::span<const double> q, std::span<const double> qd, std::span<double> tau,
+                            const geometry::ArmMassProperties& mp) noexcept {
+  SideState& sd = side_[s];
+  const auto& J = setup_.joints[s];
+  ++counters_.command_faults;
+  if (sd.mode != SideMode::kSafeStop) ++counters_.safe_stops;
+  sd.mode = SideMode::kSafeStop;
+  sd.t_resume_start = -1;
+  sd.braking = false;  // under the interlock, braking restarts from the measured state
+  for (int k = 0; k < kSideJoints; ++k) {
+    const int i = J[k];
+    const double hold = std::isfinite(q[i]) ? q[i] : std::isfinite(q_prev_[i]) ? q_prev_[i] : 0.0;
+    q_cmd_[i] = target_[i] = hold;
+    v_cmd_[i] = a_cmd_[i] = tvel_[i] = 0.0;
+  }
+  ArmAngles held{};
+  for (int k = 0; k < kArmDof; ++k) held[k] = q_cmd_[J[k]];
+  sd.ik.reset(held);
+  for (int k = 0; k < kArmDof; ++k) sd.arm_target[k] = held[k];
+  sd.arm_velocity.fill(0.0);
+  for (int k = 0; k < 2 + kHandJoints; ++k) sd.glove_target[k] = q_cmd_[J[glove_joint(k)]];
+  sd.glove_velocity.fill(0.0);
+  // hold: the fixed-gain baseline plus gravity on the arm, the servos on the wrist and hand
+  for (int k = 0; k < kSideJoints; ++k) {
+    const int i = J[k];
+    const double e = q_cmd_[i] - q[i];
+    double t;
+    if (k < kArmDof) {
+      t = fixed_kp_[s][k] * e - fixed_kd_[s][k] * qd[i] + mp.gravity[k];
+    } else if (k == kArmDof) {
+      t = config_.wrist_yaw_kp * e - config_.wrist_yaw_kd * qd[i];
+    } else {
+      t = config_.finger_kp * e - config_.finger_kd * qd[i];
+    }
+    tau[i] = std::isfinite(t) ? t : tau_prev_[i];  // a broken measurement: the last finite torque
+  }
+}
+
 void Controller::torques(std::span<const double> q, std::span<const double> qd, std::span<double> tau) noexcept {
   const auto& G = *setup_.geometry;
   const std::size_t n = std::min({tau.size(), q.size(), qd.size(), q_cmd_.size()});
@@ -655,12 +738,25 @@ void Controller::torques(std::span<const double> q, std::span<const double> qd, 
       const int i = J[k];
       tau[i] = config_.finger_kp * (q_cmd_[i] - q[i]) + config_.finger_kd * (v_cmd_[i] - qd[i]);
     }
+    // a NaN anywhere in this side's commands or torques is never sent (and never becomes
+    // zero torque): the side holds where it is and waits as after a safe stop
+    long bad = 0;
+    bool commands_finite = true;
+    for (int k = 0; k < kSideJoints; ++k) {
+      const int i = J[k];
+      bad += std::isfinite(tau[i]) ? 0 : 1;
+      commands_finite = commands_finite && std::isfinite(q_cmd_[i]) && std::isfinite(v_cmd_[i]) && std::isfinite(a_cmd_[i]);
+    }
+    if (bad > 0 || !commands_finite) {
+      counters_.nan_commands += bad;
+      fault_hold(s, q, qd, tau, mp);
+    }
   }
   for (std::size_t i = 0; i < n; ++i) {
     double t = tau[i];
-    if (!std::isfinite(t)) {
+    if (!std::isfinite(t)) {  // a joint of neither side: its last finite torque
       ++counters_.nan_commands;
-      t = 0.0;
+      t = tau_prev_[i];
     }
     const double lim = setup_.joint_info[i].effort_limit;
     t = std::clamp(t, -lim, lim);

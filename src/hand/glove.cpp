@@ -270,6 +270,11 @@ CalibrationResult calibrate(const GloveLayout& layout, const std::vector<Calibra
       continue;
     }
     const double a = (count * sxy - sx * sy) / den, b = (sy - a * sx) / count;
+    if (!std::isfinite(a) || !std::isfinite(b) || !std::isfinite(den)) {
+      r.problems.push_back("sensor " + layout.sensors[i] +
+                           ": the fit is not finite (its raw values are out of any glove's range)");
+      continue;
+    }
     if (std::abs(a) < 1e-9) {
       r.problems.push_back("sensor " + layout.sensors[i] + ": its readings do not change with the pose");
       continue;
@@ -286,7 +291,7 @@ CalibrationResult calibrate(const GloveLayout& layout, const std::vector<Calibra
       e2 += e * e;
     }
     r.residual[i] = std::sqrt(e2 / count);
-    if (r.residual[i] > 5.0 * M_PI / 180.0) {
+    if (!(r.residual[i] <= 5.0 * M_PI / 180.0)) {  // NaN too
       r.problems.push_back("sensor " + layout.sensors[i] + ": residual " +
                            std::to_string(r.residual[i] * 180.0 / M_PI) + " deg (the poses were not held, or the sensor is broken)");
     }

@@ -1,6 +1,8 @@
 #include "io/bvh.hpp"
 
 #include <Eigen/Geometry>
+#include <charconv>
+#include <istream>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -50,83 +52,220 @@ void Bvh::pose(std::size_t k, std::vector<Eigen::Matrix3d>& R, std::vector<Eigen
   }
 }
 
-Bvh read_bvh(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error("cannot open BVH file " + path);
-  Bvh b;
-  std::string tok;
-  long line = 1;
-  auto next = [&]() -> std::string {
+namespace {
+
+/// The BVH text as tokens with their line numbers; every failure names the line.
+class BvhTokens {
+ public:
+  BvhTokens(std::istream& in, std::string name) : in_(in), name_(std::move(name)) {}
+
+  /// The next whitespace-separated token, or "" at the end of the file.
+  std::string next() {
     std::string s;
-    char c;
-    while (f.get(c)) {
-      if (c == '\n') ++line;
-      if (std::isspace(static_cast<unsigned char>(c))) {
+    int c;
+    while ((c = in_.get()) != std::char_traits<char>::eof()) {
+      if (c == '\n') {
+        if (!s.empty()) {
+          in_.unget();  // the line ends after this token
+          return s;
+        }
+        ++line_;
+        continue;
+      }
+      if (std::isspace(c)) {
         if (!s.empty()) return s;
         continue;
       }
-      s += c;
+      if (s.size() >= kMaxToken) fail("a token longer than " + std::to_string(kMaxToken) + " characters");
+      s += static_cast<char>(c);
     }
     return s;
-  };
-  auto fail = [&](const std::string& why) { throw std::runtime_error(path + ":" + std::to_string(line) + ": " + why); };
-  if (next() != "HIERARCHY") fail("expected HIERARCHY");
-  std::vector<int> stack;
+  }
+
+  /// The rest of the current line (after the last token read), for the motion rows.
+  bool rest_of_line(std::string& out) {
+    out.clear();
+    int c;
+    bool any = false;
+    while ((c = in_.get()) != std::char_traits<char>::eof()) {
+      any = true;
+      if (c == '\n') {
+        ++line_;
+        return true;
+      }
+      if (out.size() >= kMaxLine) fail("a motion line longer than " + std::to_string(kMaxLine) + " characters");
+      out += static_cast<char>(c);
+    }
+    return any;
+  }
+
+  [[noreturn]] void fail(const std::string& why) const {
+    throw std::runtime_error(name_ + ":" + std::to_string(line_) + ": " + why);
+  }
+
+  double number(const std::string& tok, const char* what) const {
+    double v = 0.0;
+    const auto [end, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), v);
+    if (ec != std::errc() || end != tok.data() + tok.size()) fail(std::string("expected a number (") + what + "), got \"" + tok + "\"");
+    if (!std::isfinite(v)) fail(std::string("not a finite number (") + what + "): \"" + tok + "\"");
+    return v;
+  }
+
+  long integer(const std::string& tok, const char* what) const {
+    long v = 0;
+    const auto [end, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), v);
+    if (ec != std::errc() || end != tok.data() + tok.size()) fail(std::string("expected a whole number (") + what + "), got \"" + tok + "\"");
+    return v;
+  }
+
+  long line() const noexcept { return line_; }
+
+ private:
+  static constexpr std::size_t kMaxToken = 256;
+  static constexpr std::size_t kMaxLine = 1u << 20;
+  std::istream& in_;
+  std::string name_;
+  long line_ = 1;
+};
+
+}  // namespace
+
+Bvh read_bvh(std::istream& in, const std::string& name, std::size_t size_bytes) {
+  BvhTokens tk(in, name);
+  Bvh b;
+  if (tk.next() != "HIERARCHY") tk.fail("expected HIERARCHY");
+  std::vector<int> stack;   // the open joints
   int channels = 0;
-  bool end_site = false;
-  for (tok = next(); tok != "MOTION"; tok = next()) {
-    if (tok.empty()) fail("unexpected end of file (no MOTION)");
+  bool end_site = false;    // inside an End Site's braces
+  std::vector<char> has_offset, has_channels;
+  std::string tok;
+  for (tok = tk.next(); tok != "MOTION"; tok = tk.next()) {
+    if (tok.empty()) tk.fail("unexpected end of file (no MOTION)");
     if (tok == "ROOT" || tok == "JOINT") {
+      if (end_site) tk.fail(tok + " inside an End Site");
+      if (tok == "ROOT" && !stack.empty()) tk.fail("ROOT inside another joint");
+      if (tok == "JOINT" && stack.empty()) tk.fail("JOINT outside the ROOT");
+      if (b.joints.size() >= kMaxBvhJoints) tk.fail("more than " + std::to_string(kMaxBvhJoints) + " joints");
       BvhJoint j;
-      j.name = next();
+      j.name = tk.next();
+      if (j.name.empty() || j.name == "{") tk.fail(tok + " without a name");
       j.parent = stack.empty() ? -1 : stack.back();
+      if (b.joint_index(j.name) >= 0) tk.fail("a second joint named \"" + j.name + "\"");
       b.joints.push_back(j);
-      if (next() != "{") fail("expected { after " + j.name);
+      has_offset.push_back(0);
+      has_channels.push_back(0);
+      if (tk.next() != "{") tk.fail("expected { after " + j.name);
       stack.push_back(static_cast<int>(b.joints.size()) - 1);
     } else if (tok == "End") {
-      next();  // Site
-      if (next() != "{") fail("expected { after End Site");
+      if (stack.empty() || end_site) tk.fail("End Site outside a joint");
+      if (tk.next() != "Site") tk.fail("expected End Site");
+      if (tk.next() != "{") tk.fail("expected { after End Site");
       end_site = true;
     } else if (tok == "OFFSET") {
+      if (stack.empty()) tk.fail("OFFSET outside a joint");
       Eigen::Vector3d o;
-      for (int i = 0; i < 3; ++i) o[i] = std::stod(next());
-      if (!end_site) b.joints[stack.back()].offset = o;
-    } else if (tok == "CHANNELS") {
-      const int n = std::stoi(next());
-      BvhJoint& j = b.joints[stack.back()];
-      j.first_channel = channels;
-      for (int i = 0; i < n; ++i) {
-        const std::string c = next();
-        const int axis = c[0] - 'X';
-        if (axis < 0 || axis > 2 || c.size() < 9) fail("unknown channel " + c);
-        j.channels.push_back(c.find("position") != std::string::npos ? axis : 3 + axis);
+      for (int i = 0; i < 3; ++i) o[i] = tk.number(tk.next(), "OFFSET");
+      if (!end_site) {
+        if (has_offset[stack.back()]) tk.fail("a second OFFSET for joint \"" + b.joints[stack.back()].name + "\"");
+        has_offset[stack.back()] = 1;
+        b.joints[stack.back()].offset = o;
       }
-      channels += n;
+    } else if (tok == "CHANNELS") {
+      if (stack.empty() || end_site) tk.fail("CHANNELS outside a joint");
+      BvhJoint& j = b.joints[stack.back()];
+      if (has_channels[stack.back()]) tk.fail("a second CHANNELS line for joint \"" + j.name + "\"");
+      has_channels[stack.back()] = 1;
+      const long n = tk.integer(tk.next(), "the number of channels");
+      if (n < 0 || n > 6) tk.fail("CHANNELS " + std::to_string(n) + ": a joint has 0 to 6 channels");
+      j.first_channel = channels;
+      for (long i = 0; i < n; ++i) {
+        const std::string c = tk.next();
+        const bool pos = c.size() == 9 && c.compare(1, 8, "position") == 0;
+        const bool rot = c.size() == 9 && c.compare(1, 8, "rotation") == 0;
+        const int axis = c.empty() ? -1 : c[0] - 'X';
+        if ((!pos && !rot) || axis < 0 || axis > 2) tk.fail("unknown channel \"" + c + "\"");
+        j.channels.push_back(pos ? axis : 3 + axis);
+      }
+      channels += static_cast<int>(n);
     } else if (tok == "}") {
       if (end_site) {
         end_site = false;
       } else {
-        if (stack.empty()) fail("unbalanced }");
+        if (stack.empty()) tk.fail("unbalanced }");
         stack.pop_back();
       }
     } else {
-      fail("unexpected \"" + tok + "\"");
+      tk.fail("unexpected \"" + tok + "\"");
     }
   }
-  if (next() != "Frames:") fail("expected Frames:");
-  const long frames = std::stol(next());
-  if (next() != "Frame" || next() != "Time:") fail("expected Frame Time:");
-  b.frame_time = std::stod(next());
-  for (long k = 0; k < frames; ++k) {
-    std::vector<double> row(static_cast<std::size_t>(channels));
-    for (int c = 0; c < channels; ++c) {
-      const std::string v = next();
-      if (v.empty()) fail("frame " + std::to_string(k) + " is short");
-      row[c] = std::stod(v);
+  if (!stack.empty() || end_site) tk.fail("MOTION before the hierarchy's braces are closed");
+  if (b.joints.empty()) tk.fail("no ROOT joint");
+  if (channels == 0) tk.fail("no joint has CHANNELS: the file has no motion");
+  if (tk.next() != "Frames:") tk.fail("expected Frames:");
+  const long frames = tk.integer(tk.next(), "Frames:");
+  if (frames < 1) tk.fail("Frames: " + std::to_string(frames) + ": a clip needs at least one frame");
+  // every value takes at least two bytes (a digit and a separator): a frame count that the
+  // file cannot hold is refused before anything is allocated for it
+  if (frames > kMaxBvhFrames || static_cast<double>(frames) * channels * 2.0 > static_cast<double>(size_bytes) + 2.0) {
+    tk.fail("Frames: " + std::to_string(frames) + " x " + std::to_string(channels) + " channels cannot be in a file of " +
+            std::to_string(size_bytes) + " bytes (or exceeds the limit of " + std::to_string(kMaxBvhFrames) + " frames)");
+  }
+  if (tk.next() != "Frame" || tk.next() != "Time:") tk.fail("expected Frame Time:");
+  b.frame_time = tk.number(tk.next(), "Frame Time");
+  if (!(b.frame_time > 0.0) || b.frame_time > 10.0) tk.fail("Frame Time must be in (0, 10] s");
+  std::string row_text;
+  tk.rest_of_line(row_text);  // the end of the Frame Time line
+  if (row_text.find_first_not_of(" \t\r") != std::string::npos) tk.fail("unexpected text after Frame Time");
+  b.frames.reserve(static_cast<std::size_t>(frames));
+  while (static_cast<long>(b.frames.size()) < frames) {
+    if (!tk.rest_of_line(row_text)) {
+      tk.fail("the file ends after " + std::to_string(b.frames.size()) + " of the " + std::to_string(frames) +
+              " frames that Frames: says");
+    }
+    if (row_text.find_first_not_of(" \t\r") == std::string::npos) continue;
+    std::vector<double> row;
+    row.reserve(static_cast<std::size_t>(channels));
+    std::size_t p = 0;
+    for (;;) {
+      p = row_text.find_first_not_of(" \t\r", p);
+      if (p == std::string::npos) break;
+      const std::size_t e = std::min(row_text.find_first_of(" \t\r", p), row_text.size());
+      if (static_cast<int>(row.size()) == channels) {
+        tk.fail("frame " + std::to_string(b.frames.size()) + " has more than the hierarchy's " + std::to_string(channels) +
+                " channel values");
+      }
+      row.push_back(tk.number(row_text.substr(p, e - p), "a channel value"));
+      p = e;
+    }
+    // the line number is the next line's by now
+    if (static_cast<int>(row.size()) != channels) {
+      throw std::runtime_error(name + ":" + std::to_string(tk.line() - 1) + ": frame " + std::to_string(b.frames.size()) +
+                               " has " + std::to_string(row.size()) + " values; the hierarchy has " +
+                               std::to_string(channels) + " channels");
     }
     b.frames.push_back(std::move(row));
   }
+  std::string extra;
+  while (tk.rest_of_line(extra)) {
+    if (extra.find_first_not_of(" \t\r") != std::string::npos) {
+      throw std::runtime_error(name + ":" + std::to_string(tk.line() - 1) + ": more frame lines than Frames: " +
+                               std::to_string(frames) + " says");
+    }
+  }
   return b;
+}
+
+Bvh read_bvh(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw std::runtime_error("cannot open BVH file " + path);
+  f.seekg(0, std::ios::end);
+  const auto size = static_cast<std::size_t>(std::max<std::streamoff>(0, f.tellg()));
+  f.seekg(0, std::ios::beg);
+  if (size > kMaxBvhBytes) {
+    throw std::runtime_error(path + ": " + std::to_string(size) + " bytes; the limit for a BVH file is " +
+                             std::to_string(kMaxBvhBytes));
+  }
+  return read_bvh(f, path, size);
 }
 
 Eigen::Matrix3d bvh_to_ulna() noexcept {
@@ -197,6 +336,15 @@ BvhImport import_bvh(const Bvh& b, const BvhImportOptions& o) {
       out.session.events.push_back(e);
       op::OperatorArm& a = out.op.arms[s];
       if (k == 0) {  // the skeleton is rigid: its lengths and the shoulder in the chest frame
+        const auto& names = s == 0 ? std::array{o.right_arm, o.right_forearm, o.right_hand}
+                                   : std::array{o.left_arm, o.left_forearm, o.left_hand};
+        for (int bone = 0; bone < 2; ++bone) {
+          const double len = ((bone == 0 ? elbow : wrist) - (bone == 0 ? shoulder : elbow)).norm();
+          if (!(len > 1e-4) || !std::isfinite(len)) {
+            throw std::runtime_error("the BVH bone from \"" + names[bone] + "\" to \"" + names[bone + 1] + "\" has length " +
+                                     std::to_string(len) + " m: not an arm (check the bone names and --scale)");
+          }
+        }
         a.upper_arm = (elbow - shoulder).norm();
         a.p_TE = e.tracker.X_ST.R.transpose() * (elbow - wrist);
         a.axis_T = a.p_TE.normalized();

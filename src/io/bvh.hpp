@@ -2,6 +2,8 @@
 // into tracker samples (docs/operators.md).
 #pragma once
 
+#include <cstddef>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -29,8 +31,20 @@ struct Bvh {
   void pose(std::size_t k, std::vector<Eigen::Matrix3d>& R, std::vector<Eigen::Vector3d>& p) const;
 };
 
-/// Throws std::runtime_error naming the line that is wrong.
+/// A BVH file's limits: its size, its joints and its frames (a frame count is also checked
+/// against what the file's size can hold before anything is allocated).
+inline constexpr std::size_t kMaxBvhBytes = std::size_t{1} << 30;  ///< 1 GiB
+inline constexpr std::size_t kMaxBvhJoints = 1024;
+inline constexpr long kMaxBvhFrames = 10'000'000;
+
+/// Reads a BVH file. Throws std::runtime_error "{path}:{line}: why" for anything wrong: the
+/// hierarchy's structure (OFFSET or CHANNELS outside a joint, a second CHANNELS line,
+/// unbalanced braces), channel counts, non-finite numbers, a Frame Time outside (0, 10] s,
+/// fewer than 1 frame, a frame line whose value count is not the hierarchy's channel count,
+/// more or fewer frame lines than Frames: says, and the limits above.
 Bvh read_bvh(const std::string& path);
+/// The same from a stream of `size_bytes` bytes, named `name` in messages.
+Bvh read_bvh(std::istream& in, const std::string& name, std::size_t size_bytes);
 
 struct BvhImportOptions {
   double scale = 0.056444;    ///< file units to metres (CMU's BVH conversions)

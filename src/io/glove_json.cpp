@@ -43,6 +43,7 @@ GloveConfig glove_config_from_json(const json& j) {
   if (j.contains("sensors")) {
     c.layout.sensors = j["sensors"].get<std::vector<std::string>>();
     const std::size_t n = c.layout.sensors.size();
+    if (n == 0 || n > kMaxGloveSensors) fail("\"sensors\" must name 1 to " + std::to_string(kMaxGloveSensors) + " sensors");
     if (c.layout.gain.size() != n) c.layout.gain.assign(n, 1.0);
     if (c.layout.offset.size() != n) c.layout.offset.assign(n, 0.0);
     if (c.layout.sensor_to_human.cols() != static_cast<Eigen::Index>(n)) {
@@ -74,8 +75,10 @@ GloveConfig glove_config_from_json(const json& j) {
   }
   for (const char* k : {"gain", "offset"}) {
     if (!j.contains(k)) continue;
-    auto v = j[k].get<std::vector<double>>();
-    if (v.size() != n) fail(std::string("\"") + k + "\" must have one value per sensor (" + std::to_string(n) + ")");
+    std::vector<double> v(n);
+    const json& jv = j[k];
+    if (!jv.is_array() || jv.size() != n) fail(std::string("\"") + k + "\" must have one value per sensor (" + std::to_string(n) + ")");
+    if (auto err = read_vector(jv, k, v.data(), n); !err.empty()) fail(err);
     (std::string(k) == "gain" ? c.layout.gain : c.layout.offset) = v;
   }
   if (j.contains("robot_hand")) {
@@ -101,7 +104,14 @@ GloveConfig glove_config_from_json(const json& j) {
 }
 
 GloveConfig read_glove_config(const std::string& path) {
-  return glove_config_from_json(read_json_file(path, "glove configuration"));
+  const json j = read_json_file(path, "glove configuration");
+  try {
+    return glove_config_from_json(j);
+  } catch (const json::exception& e) {  // a value of the wrong type somewhere
+    throw std::runtime_error(path + ": glove configuration: unexpected value: " + e.what());
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
 }
 
 }  // namespace ulna::io

@@ -4,11 +4,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstddef>
 #include <string>
 
 #include "ulna/hand/glove.hpp"
 
 namespace ulna::io {
+
+inline constexpr std::size_t kMaxGloveSensors = 256;  ///< sensors of one glove layout
 
 struct GloveConfig {
   hand::GloveLayout layout;
@@ -16,7 +19,9 @@ struct GloveConfig {
   nlohmann::json calibration;  ///< residuals, verdict, problems (as written by `ulna glove calibrate`)
 };
 
-/// Reads a glove configuration file. Throws std::runtime_error saying what is wrong.
+/// Reads a glove configuration file. Throws std::runtime_error naming the file and what is
+/// wrong (a syntax error with its line and column). glove_config_from_json may also throw
+/// nlohmann::json::exception for a value of the wrong type.
 GloveConfig read_glove_config(const std::string& path);
 GloveConfig glove_config_from_json(const nlohmann::json& j);
 nlohmann::json to_json(const hand::GloveLayout& layout);

@@ -9,11 +9,17 @@ using nlohmann::json;
 
 namespace {
 json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
-Eigen::Vector3d vec(const json& j, const char* name) {
-  if (!j.contains(name) || !j[name].is_array() || j[name].size() != 3) {
-    throw std::runtime_error(std::string("operator calibration: \"") + name + "\" must be 3 numbers");
-  }
-  return {j[name][0].get<double>(), j[name][1].get<double>(), j[name][2].get<double>()};
+
+[[noreturn]] void fail(const std::string& where, const std::string& why) {
+  throw std::runtime_error("operator calibration: \"" + where + "\" " + why);
+}
+
+Eigen::Vector3d vec(const json& a, const std::string& side, const char* name) {
+  const auto it = a.find(name);
+  double v[3];
+  if (it == a.end()) fail(side + "." + name, "is missing (3 numbers)");
+  if (auto err = read_vector(*it, name, v, 3); !err.empty()) fail(side + "." + name, "must be 3 finite numbers");
+  return {v[0], v[1], v[2]};
 }
 }  // namespace
 
@@ -30,23 +36,39 @@ json to_json(const op::OperatorModel& m) {
 }
 
 op::OperatorModel operator_from_json(const json& j) {
+  if (!j.is_object()) throw std::runtime_error("operator calibration: expected a JSON object");
   op::OperatorModel m;
-  m.torso_reference = j.value("torso_reference", false);
-  for (int s = 0; s < 2; ++s) {
-    const char* side = s == 0 ? "right" : "left";
-    if (!j.contains(side)) throw std::runtime_error(std::string("operator calibration: no \"") + side + "\" arm");
-    const json& a = j[side];
-    m.arms[s].p_CS = vec(a, "shoulder");
-    m.arms[s].p_TE = vec(a, "elbow_in_tracker");
-    m.arms[s].axis_T = vec(a, "forearm_axis").normalized();
-    m.arms[s].x_T = a.contains("forearm_x") ? vec(a, "forearm_x") : Eigen::Vector3d::UnitX();
-    m.arms[s].upper_arm = a.at("upper_arm").get<double>();
+  if (const auto it = j.find("torso_reference"); it != j.end()) {
+    if (!it->is_boolean()) fail("torso_reference", "must be true or false");
+    m.torso_reference = it->get<bool>();
   }
+  for (int s = 0; s < 2; ++s) {
+    const std::string side = s == 0 ? "right" : "left";
+    const auto it = j.find(side);
+    if (it == j.end() || !it->is_object()) fail(side, "is missing (the arm's calibration)");
+    const json& a = *it;
+    m.arms[s].p_CS = vec(a, side, "shoulder");
+    m.arms[s].p_TE = vec(a, side, "elbow_in_tracker");
+    const Eigen::Vector3d axis = vec(a, side, "forearm_axis");
+    if (!(axis.norm() > 1e-9)) fail(side + ".forearm_axis", "is the zero vector");
+    m.arms[s].axis_T = axis.normalized();
+    m.arms[s].x_T = a.contains("forearm_x") ? vec(a, side, "forearm_x") : Eigen::Vector3d::UnitX();
+    double e1 = 0.0;
+    if (auto err = get_finite(a, "upper_arm", e1); !err.empty()) fail(side + ".upper_arm", "must be a finite number [m]");
+    m.arms[s].upper_arm = e1;
+  }
+  if (const char* why = op::validate(m)) throw std::runtime_error(std::string("operator calibration: ") + why);
   return m;
 }
 
 op::OperatorModel read_operator(const std::string& path) {
-  return operator_from_json(read_json_file(path, "operator calibration"));
+  try {
+    return operator_from_json(read_json_file(path, "operator calibration"));
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    if (what.rfind(path, 0) == 0) throw;  // names the file already
+    throw std::runtime_error(path + ": " + what);
+  }
 }
 
 }  // namespace ulna::io

@@ -51,7 +51,7 @@ std::string parse_pose_sample(const json& j, PoseSample& out) {
     if (auto e = read_vector(*iq, "quat", q, 4); !e.empty()) return e;
     const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
     if (n == 0.0) return "\"quat\" is the zero quaternion";
-    if (std::abs(n - 1.0) > 1e-3) return "\"quat\" is not a unit quaternion (norm " + std::to_string(n) + ")";
+    if (std::abs(n - 1.0) > kUnitQuaternionTolerance) return "\"quat\" is not a unit quaternion (norm " + std::to_string(n) + ")";
     out.X.R = Eigen::Quaterniond(q[0] / n, q[1] / n, q[2] / n, q[3] / n).toRotationMatrix();
   } else {
     return "missing \"R\" (3x3 rotation, row-major) or \"quat\" ([w, x, y, z])";
@@ -84,14 +84,6 @@ std::optional<Side> parse_side(const std::string& s) {
   if (s == "right") return Side::kRight;
   if (s == "left") return Side::kLeft;
   return std::nullopt;
-}
-
-nlohmann::json read_json_file(const std::string& path, const std::string& what) {
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error("cannot open " + what + " " + path);
-  nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
-  if (j.is_discarded()) throw std::runtime_error(path + " is not valid JSON");
-  return j;
 }
 
 }  // namespace ulna::io

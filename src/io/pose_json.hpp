@@ -6,9 +6,13 @@
 #include <optional>
 #include <string>
 
+#include "io/json_input.hpp"
 #include "ulna/arm_kinematics.hpp"
 
 namespace ulna::io {
+
+/// A quaternion's norm must be 1 within this, in every pose reader (poses, sessions).
+inline constexpr double kUnitQuaternionTolerance = 1e-3;
 
 /// One tracker pose: {"t": s, "p": [x, y, z], "R": [[3x3] row-major]} or
 /// {"t": s, "p": [...], "quat": [w, x, y, z]}; "t" is optional.
@@ -33,9 +37,5 @@ nlohmann::json to_json(const Eigen::Matrix3d& R);  ///< row-major [[r00, r01, r0
 
 /// Parses a side name ("right" / "left").
 std::optional<Side> parse_side(const std::string& s);
-
-/// Reads a whole JSON file. Throws std::runtime_error "cannot open {what} {path}" or
-/// "{path} is not valid JSON".
-nlohmann::json read_json_file(const std::string& path, const std::string& what);
 
 }  // namespace ulna::io

@@ -1,5 +1,8 @@
 #include "io/session_json.hpp"
 
+#include "io/json_input.hpp"
+#include "io/pose_json.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -31,106 +34,172 @@ std::string numbers(const json& j, const char* name, double* out, std::size_t n)
   return {};
 }
 
+/// A member of an object, or null when it is missing (never operator[] on a const object:
+/// a missing key there is undefined behaviour).
+const json& member(const json& j, const char* key) {
+  static const json kNull;
+  if (!j.is_object()) return kNull;
+  const auto it = j.find(key);
+  return it == j.end() ? kNull : *it;
+}
+
+/// A rotation as 3 rows of 3 numbers (null: NaN).
+std::string rotation_rows(const json& R, const char* name, Eigen::Matrix3d& out) {
+  if (!R.is_array() || R.size() != 3) return std::string("\"") + name + "\" must be 3 rows of 3 numbers";
+  for (int r = 0; r < 3; ++r) {
+    double row[3];
+    if (auto err = numbers(R[r], "R row", row, 3); !err.empty()) return err;
+    for (int c = 0; c < 3; ++c) out(r, c) = row[c];
+  }
+  return {};
+}
+
+/// A rotation from a unit quaternion [w, x, y, z]. The same rule as every pose reader
+/// (io/pose_json.hpp): its norm must be 1 within 1e-3. A zero, non-unit or broken quaternion
+/// gives a NaN rotation, which the controller rejects and counts (never the identity).
+std::string rotation_quat(const json& jq, Eigen::Matrix3d& out) {
+  double q[4];
+  if (auto err = numbers(jq, "quat", q, 4); !err.empty()) return err;
+  const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  if (!std::isfinite(n) || std::abs(n - 1.0) > kUnitQuaternionTolerance) {
+    out.setConstant(kNaN);
+    return {};
+  }
+  out = Eigen::Quaterniond(q[0] / n, q[1] / n, q[2] / n, q[3] / n).toRotationMatrix();
+  return {};
+}
+
 std::string parse_event(const json& j, OperatorEvent& e, const hand::GloveMapper* glove) {
   if (!j.is_object()) return "expected an object";
-  if (!j.contains("t") || !j["t"].is_number()) return "missing \"t\" [s]";
-  e.t = j["t"].get<double>();
-  if (auto it = j.find("torso"); it != j.end()) {  // the chest reference, for both arms
+  if (auto err = get_finite(j, "t", e.t); !err.empty()) return err + " (the sample's time [s])";
+  if (e.t < 0.0 || e.t > kMaxSessionSeconds) {
+    return "\"t\" = " + std::to_string(e.t) + " s is outside [0, " + std::to_string(static_cast<long>(kMaxSessionSeconds)) + "] s";
+  }
+  if (const json& torso = member(j, "torso"); !torso.is_null()) {  // the chest reference, for both arms
+    if (!torso.is_object()) return "\"torso\" must be an object {\"p\": [...], \"R\": [[...], ...]}";
     e.type = OperatorEvent::Type::kTorso;
     double p[3];
-    if (auto err = numbers(it->value("p", json()), "p", p, 3); !err.empty()) return err;
+    if (auto err = numbers(member(torso, "p"), "torso.p", p, 3); !err.empty()) return err;
     e.torso.p = Eigen::Vector3d(p[0], p[1], p[2]);
-    const json& R = (*it)["R"];
-    if (!R.is_array() || R.size() != 3) return "\"torso.R\" must be 3 rows of 3 numbers";
-    for (int r = 0; r < 3; ++r) {
-      double row[3];
-      if (auto err = numbers(R[r], "R row", row, 3); !err.empty()) return err;
-      for (int c = 0; c < 3; ++c) e.torso.R(r, c) = row[c];
-    }
-    return {};
+    if (torso.contains("quat")) return rotation_quat(member(torso, "quat"), e.torso.R);
+    return rotation_rows(member(torso, "R"), "torso.R", e.torso.R);
   }
-  const std::string side = j.value("side", "");
-  if (side != "right" && side != "left" && !j.contains("torso")) return "\"side\" must be \"right\" or \"left\"";
+  std::string side;
+  if (auto err = get_string(j, "side", side); !err.empty() || (side != "right" && side != "left")) {
+    return "\"side\" must be \"right\" or \"left\"";
+  }
   e.side = side == "left" ? 1 : 0;
-  if (auto it = j.find("tracker"); it != j.end()) {
+  if (const json& tr = member(j, "tracker"); !tr.is_null()) {
+    if (!tr.is_object()) return "\"tracker\" must be an object {\"p\": [...], \"R\" or \"quat\": ...}";
     e.type = OperatorEvent::Type::kTracker;
     e.tracker.t = e.t;
-    e.world = j.value("frame", "shoulder") == "world";
-    double p[3];
-    if (auto err = numbers(it->value("p", json()), "p", p, 3); !err.empty()) return err;
-    e.tracker.X_ST.p = Eigen::Vector3d(p[0], p[1], p[2]);
-    if (it->contains("R")) {
-      const json& R = (*it)["R"];
-      if (!R.is_array() || R.size() != 3) return "\"R\" must be 3 rows of 3 numbers";
-      for (int r = 0; r < 3; ++r) {
-        double row[3];
-        if (auto err = numbers(R[r], "R row", row, 3); !err.empty()) return err;
-        for (int c = 0; c < 3; ++c) e.tracker.X_ST.R(r, c) = row[c];
-      }
-    } else if (it->contains("quat")) {
-      double q[4];
-      if (auto err = numbers((*it)["quat"], "quat", q, 4); !err.empty()) return err;
-      e.tracker.X_ST.R = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
-    } else {
-      return "a tracker sample needs \"R\" or \"quat\"";
+    std::string frame = "shoulder";
+    if (auto err = get_string(j, "frame", frame, false); !err.empty() || (frame != "shoulder" && frame != "world")) {
+      return "\"frame\" must be \"shoulder\" or \"world\"";
     }
-    return {};
+    e.world = frame == "world";
+    double p[3];
+    if (auto err = numbers(member(tr, "p"), "p", p, 3); !err.empty()) return err;
+    e.tracker.X_ST.p = Eigen::Vector3d(p[0], p[1], p[2]);
+    if (tr.contains("R")) return rotation_rows(member(tr, "R"), "R", e.tracker.X_ST.R);
+    if (tr.contains("quat")) return rotation_quat(member(tr, "quat"), e.tracker.X_ST.R);
+    return "a tracker sample needs \"R\" or \"quat\"";
   }
-  if (auto it = j.find("glove"); it != j.end()) {
+  if (const json& g = member(j, "glove"); !g.is_null()) {
+    if (!g.is_object()) return "\"glove\" must be an object {\"wrist_pitch\": ..., \"hand\": [...]}";
     e.type = OperatorEvent::Type::kGlove;
     e.glove.t = e.t;
-    const json& g = *it;
-    auto get = [&](const char* k) { return g.contains(k) && g[k].is_number() ? g[k].get<double>() : kNaN; };
-    e.glove.wrist_pitch = get("wrist_pitch");
-    e.glove.wrist_yaw = g.contains("wrist_yaw") ? get("wrist_yaw") : 0.0;
-    if (auto err = numbers(g.value("hand", json()), "hand", e.glove.hand.data(), kHandJoints); !err.empty()) return err;
-    return {};
+    auto get = [&](const char* k, double missing, double& out) -> std::string {
+      const json& v = member(g, k);
+      if (v.is_null()) {
+        out = g.contains(k) ? kNaN : missing;
+      } else if (v.is_number()) {
+        out = v.get<double>();
+      } else {
+        return std::string("\"glove.") + k + "\" must be a number";
+      }
+      return {};
+    };
+    if (auto err = get("wrist_pitch", kNaN, e.glove.wrist_pitch); !err.empty()) return err;
+    if (auto err = get("wrist_yaw", 0.0, e.glove.wrist_yaw); !err.empty()) return err;
+    return numbers(member(g, "hand"), "hand", e.glove.hand.data(), kHandJoints);
   }
-  if (auto it = j.find("glove_raw"); it != j.end()) {
+  if (const json& raw_j = member(j, "glove_raw"); !raw_j.is_null()) {
     if (!glove) return "raw glove values need a glove configuration (ulna run --glove FILE)";
-    if (!it->is_array()) return "\"glove_raw\" must be an array";
-    std::vector<double> raw;
-    for (const auto& v : *it) raw.push_back(v.is_number() ? v.get<double>() : kNaN);
-    if (raw.size() != glove->layout().sensors.size()) {
-      return "\"glove_raw\" has " + std::to_string(raw.size()) + " values; the " + glove->layout().name + " has " +
+    if (!raw_j.is_array()) return "\"glove_raw\" must be an array";
+    if (raw_j.size() != glove->layout().sensors.size()) {
+      return "\"glove_raw\" has " + std::to_string(raw_j.size()) + " values; the " + glove->layout().name + " has " +
              std::to_string(glove->layout().sensors.size()) + " sensors";
     }
+    std::vector<double> raw;
+    raw.reserve(raw_j.size());
+    for (const auto& v : raw_j) raw.push_back(v.is_number() ? v.get<double>() : kNaN);
     e.type = OperatorEvent::Type::kGlove;
     e.glove = glove->map(e.t, raw);
     return {};
   }
   if (j.contains("feedback")) return "skip";  // force feedback logged by a run: output, not input
-  return "a line needs \"tracker\", \"glove\" or \"glove_raw\"";
+  return "a line needs \"tracker\", \"glove\", \"glove_raw\" or \"torso\"";
 }
 
 }  // namespace
 
 Session read_session(std::istream& in, std::vector<std::string>* errors, const hand::GloveMapper* glove) {
   Session s;
-  std::string text;
-  long line = 0;
-  while (std::getline(in, text)) {
-    ++line;
-    if (text.find_first_not_of(" \t\r") == std::string::npos || text[0] == '#') continue;
-    const json j = json::parse(text, nullptr, false);
+  JsonLinesReader lines(in);
+  json j;
+  std::string why;
+  std::vector<long> line_of;  // each event's line, for the messages below
+  while (lines.next(j, why)) {
     OperatorEvent e;
-    const std::string why = j.is_discarded() ? "malformed JSON" : parse_event(j, e, glove);
+    if (!j.is_discarded()) {
+      try {
+        why = parse_event(j, e, glove);
+      } catch (const json::exception& ex) {  // a type the checks above missed: this line only
+        why = std::string("unexpected value: ") + ex.what();
+      }
+    }
     if (why == "skip") continue;
     if (!why.empty()) {
-      if (errors) errors->push_back("line " + std::to_string(line) + ": " + why);
+      if (errors) errors->push_back("line " + std::to_string(lines.line()) + ": " + why);
       continue;
     }
+    if (s.events.size() >= kMaxSessionEvents) {
+      throw std::runtime_error("line " + std::to_string(lines.line()) + ": more than " +
+                               std::to_string(kMaxSessionEvents) + " samples (the limit of one session)");
+    }
     s.events.push_back(e);
-    s.duration = std::max(s.duration, e.t);
+    line_of.push_back(lines.line());
   }
-  std::stable_sort(s.events.begin(), s.events.end(), [](const auto& a, const auto& b) { return a.t < b.t; });
+  // in time order; a time stamp far after all the others is a broken clock, not a pause
+  std::vector<std::size_t> order(s.events.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return s.events[a].t < s.events[b].t; });
+  std::vector<OperatorEvent> sorted;
+  sorted.reserve(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const OperatorEvent& e = s.events[order[k]];
+    if (k > 0 && e.t - sorted.back().t > kMaxSessionGap) {
+      throw std::runtime_error("line " + std::to_string(line_of[order[k]]) + ": t = " + std::to_string(e.t) + " s is " +
+                               std::to_string(e.t - sorted.back().t) + " s after the sample before it (more than " +
+                               std::to_string(static_cast<long>(kMaxSessionGap)) + " s: a broken time stamp?)");
+    }
+    sorted.push_back(e);
+  }
+  s.events = std::move(sorted);
+  s.duration = s.events.empty() ? 0.0 : s.events.back().t;
   return s;
 }
 
 Session read_session(const std::string& path, std::vector<std::string>* errors, const hand::GloveMapper* glove) {
   std::ifstream f(path);
   if (!f) throw std::runtime_error("cannot open session file " + path);
-  Session s = read_session(f, errors, glove);
+  Session s;
+  try {
+    s = read_session(f, errors, glove);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
   s.name = path;
   return s;
 }

@@ -166,6 +166,11 @@ IkResult solve_ik(const ArmParams& arm, const Pose& X_ST, const ArmAngles& previ
   // 1. The elbow first (seed eq. 3): from the tracker origin back along its z axis.
   const Eigen::Vector3d elbow = X.p + arm.forearm * X.R.col(2);
   const double n = elbow.norm();
+  if (!std::isfinite(n)) {  // a position so far out that its norm overflows (1e200 m): nothing to solve
+    r.status = IkStatus::kInvalidInput;
+    r.flags = kFlagInvalid;
+    return r;
+  }
   r.residual = n - e1;
   if (std::abs(r.residual) > arm.length_tolerance) r.flags |= kFlagInconsistent;
 

@@ -25,11 +25,18 @@ const json* at(const json& j, const std::string& dotted) {
 
 std::vector<ReportCheck> compare_reports(const json& reference, const json& run) {
   std::vector<ReportCheck> out;
-  auto check = [&](const std::string& key, double rel, double abs) {
+  // required: a run report has it; missing in either report is a failed check, never a skip
+  auto check = [&](const std::string& key, double rel, double abs, bool required = true) {
     const json* a = at(reference, key);
     const json* b = at(run, key);
-    if (a == nullptr || b == nullptr) return;
-    ReportCheck c{key, a->get<double>(), b->get<double>(), 0.0, false};
+    if (a == nullptr || b == nullptr) {
+      if (!required && a == nullptr) return;  // an optional key the reference does not have
+      ReportCheck c{key, a ? a->get<double>() : std::nan(""), b ? b->get<double>() : std::nan(""), 0.0, false, {}};
+      c.note = a == nullptr ? "missing in the reference" : "missing in the run";
+      out.push_back(c);
+      return;
+    }
+    ReportCheck c{key, a->get<double>(), b->get<double>(), 0.0, false, {}};
     c.tolerance = rel * std::abs(c.reference) + abs;
     c.ok = std::abs(c.value - c.reference) <= c.tolerance;
     out.push_back(c);
@@ -42,17 +49,17 @@ std::vector<ReportCheck> compare_reports(const json& reference, const json& run)
   for (const char* k : {"tracking.joint_rms_rad", "tracking.joint_rms_free_rad", "tracking.wrist_pos_rms_m"}) {
     check(k, 0.05, 1e-3);
   }
-  if (reference.contains("min_distance")) {
-    for (const auto& [cat, v] : reference["min_distance"].items()) check("min_distance." + cat, 0.0, 0.002);
+  if (const auto it = reference.find("min_distance"); it != reference.end() && it->is_object()) {
+    for (const auto& [cat, v] : it->items()) check("min_distance." + cat, 0.0, 0.002, false);
   }
   check("avoidance.stops", 0.5, 5.0);  // episodes: sensitive to timing at the boundary
   for (const char* side : {"right", "left"}) {
     for (const char* f : {"thumb", "index", "middle", "ring", "little"}) {
-      check(std::string("feedback.") + side + "." + f, 0.0, 1.0);
+      check(std::string("feedback.") + side + "." + f, 0.0, 1.0, false);
     }
   }
-  if (reference.contains("objects") && run.contains("objects")) {
-    for (const auto& [name, v] : reference["objects"].items()) check("objects." + name + ".max_lift_m", 0.0, 0.01);
+  if (const auto it = reference.find("objects"); it != reference.end() && it->is_object() && run.contains("objects")) {
+    for (const auto& [name, v] : it->items()) check("objects." + name + ".max_lift_m", 0.0, 0.01, false);
   }
   return out;
 }

@@ -11,15 +11,37 @@ namespace {
 
 using nlohmann::json;
 
+/// Text for HTML elements and quoted attributes.
 std::string esc(const std::string& s) {
   std::string o;
   for (char c : s) {
     if (c == '<') o += "&lt;";
     else if (c == '>') o += "&gt;";
     else if (c == '&') o += "&amp;";
+    else if (c == '\'') o += "&#39;";
+    else if (c == '"') o += "&quot;";
     else o += c;
   }
   return o;
+}
+
+/// A report member (null when missing: operator[] on a const object with a missing key is
+/// undefined behaviour).
+const json& member(const json& j, const char* key) {
+  static const json kNull;
+  if (!j.is_object()) return kNull;
+  const auto it = j.find(key);
+  return it == j.end() ? kNull : *it;
+}
+
+std::string text(const json& j, const char* key, const char* fallback) {
+  const json& v = member(j, key);
+  return v.is_string() ? v.get<std::string>() : fallback;
+}
+
+double number(const json& j, const char* key, double fallback) {
+  const json& v = member(j, key);
+  return v.is_number() && std::isfinite(v.get<double>()) ? v.get<double>() : fallback;
 }
 
 std::string num(double v, int digits = 4) {
@@ -33,8 +55,11 @@ struct Line {
   std::vector<double> y;  // NaN: no value
 };
 
+/// A series: an array of numbers (null or anything else: no value); not an array: empty.
 std::vector<double> values(const json& a) {
   std::vector<double> v;
+  if (!a.is_array()) return v;
+  v.reserve(a.size());
   for (const auto& x : a) v.push_back(x.is_number() ? x.get<double>() : std::nan(""));
   return v;
 }
@@ -98,23 +123,24 @@ void table_rows(std::ostringstream& s, const json& j, const std::string& prefix)
 
 std::vector<std::pair<double, double>> avoidance_episodes(const json& r) {
   std::vector<std::pair<double, double>> out;
-  if (!r.contains("series")) return out;
-  const auto t = values(r["series"]["t"]), a = values(r["series"]["scale_right"]), b = values(r["series"]["scale_left"]);
+  const json& sr = member(r, "series");
+  const auto t = values(member(sr, "t")), a = values(member(sr, "scale_right")), b = values(member(sr, "scale_left"));
+  const std::size_t n = std::min({t.size(), a.size(), b.size()});  // a shorter series ends the episodes there
   bool in = false;
   double start = 0;
-  for (std::size_t i = 0; i < t.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     const bool active = a[i] < 1.0 || b[i] < 1.0;
     if (active && !in) start = i ? t[i - 1] : t[i];
     if (!active && in) out.emplace_back(start, t[i]);
     in = active;
   }
-  if (in && !t.empty()) out.emplace_back(start, t.back());
+  if (in && n > 0) out.emplace_back(start, t[n - 1]);
   return out;
 }
 
 std::string report_html(const json& r) {
   std::ostringstream s;
-  const std::string name = r.value("scenario", "run");
+  const std::string name = text(r, "scenario", "run");
   s << "<!doctype html><html><head><meta charset='utf-8'><title>ulna run report: " << esc(name) << "</title><style>"
     << "body{font:14px sans-serif;margin:24px;color:#222} h1{font-size:20px} table{border-collapse:collapse;margin:12px 0}"
     << "td{border:1px solid #ddd;padding:3px 8px;font-family:monospace} .plot{display:block;margin:8px 0}"
@@ -123,29 +149,29 @@ std::string report_html(const json& r) {
     << ".episode{fill:#ffb347;opacity:0.35} .note{color:#555}</style></head><body>";
   s << "<h1>ulna run report: " << esc(name) << "</h1>";
   const auto episodes = avoidance_episodes(r);
-  s << "<p class='note'>" << r.value("mode", "") << ", gains " << r.value("gains", "") << ", avoidance "
-    << (r.value("avoidance_enabled", true) ? "on" : "off") << "; " << episodes.size()
+  const json& avoid = member(r, "avoidance_enabled");
+  s << "<p class='note'>" << esc(text(r, "mode", "")) << ", gains " << esc(text(r, "gains", "")) << ", avoidance "
+    << (!avoid.is_boolean() || avoid.get<bool>() ? "on" : "off") << "; " << episodes.size()
     << " avoidance episodes, shaded orange on every plot.</p>";
-  if (r.contains("series")) {
-    const json& sr = r["series"];
-    const auto t = values(sr["t"]);
-    const double d_stop = r.contains("thresholds") ? r["thresholds"].value("d_stop", 0.01) : 0.01;
-    const double d_slow = r.contains("thresholds") ? r["thresholds"].value("d_slow", 0.05) : 0.05;
-    std::vector<Line> dist = {{"arm_arm", "#1f77b4", values(sr["min_arm_arm"])},
-                              {"arm_hand", "#2ca02c", values(sr["min_arm_hand"])},
-                              {"hand_hand", "#d62728", values(sr["min_hand_hand"])},
-                              {"body", "#9467bd", values(sr["min_body"])}};
+  if (const json& sr = member(r, "series"); sr.is_object()) {
+    const auto t = values(member(sr, "t"));
+    const double d_stop = number(member(r, "thresholds"), "d_stop", 0.01);
+    const double d_slow = number(member(r, "thresholds"), "d_slow", 0.05);
+    std::vector<Line> dist = {{"arm_arm", "#1f77b4", values(member(sr, "min_arm_arm"))},
+                              {"arm_hand", "#2ca02c", values(member(sr, "min_arm_hand"))},
+                              {"hand_hand", "#d62728", values(member(sr, "min_hand_hand"))},
+                              {"body", "#9467bd", values(member(sr, "min_body"))}};
     s << plot("Minimum distance per category [m]", t, dist, episodes, -0.02, 0.3,
               {{d_stop, "d_stop"}, {d_slow, "d_slow"}});
     s << plot("Avoidance scale (1 free, 0 stopped)", t,
-              {{"right arm", "#1f77b4", values(sr["scale_right"])}, {"left arm", "#ff7f0e", values(sr["scale_left"])}},
+              {{"right arm", "#1f77b4", values(member(sr, "scale_right"))}, {"left arm", "#ff7f0e", values(member(sr, "scale_left"))}},
               episodes, 0.0, 1.05);
-    auto err = values(sr["joint_error_rad"]);
+    auto err = values(member(sr, "joint_error_rad"));
     double emax = 0.01;
     for (double e : err) emax = std::isnan(e) ? emax : std::max(emax, e);
     s << plot("Joint tracking error, RMS over the arm joints [rad]", t, {{"robot - target", "#2ca02c", err}}, episodes, 0.0,
               emax * 1.1);
-    auto cyc = values(sr["cycle_us"]);
+    auto cyc = values(member(sr, "cycle_us"));
     double cmax = 50;
     for (double c : cyc) cmax = std::isnan(c) ? cmax : std::max(cmax, c);
     s << plot("Control cycle time, worst per 20 ms [us]", t, {{"cycle", "#8c564b", cyc}}, episodes, 0.0, cmax * 1.1,

@@ -138,11 +138,16 @@ json RunMetrics::report(const control::Controller& ctl) const {
         {"frozen", c.frozen},
         {"stale_holds", c.stale_holds},
         {"glove_rejected", c.glove_rejected},
-        {"glove_dropouts", c.glove_dropouts}}},
+        {"glove_invalid", c.glove_invalid},
+        {"glove_outside", c.glove_outside},
+        {"glove_jumps", c.glove_jumps},
+        {"glove_dropouts", c.glove_dropouts},
+        {"robot_state_invalid", c.state_invalid}}},
       {"safe_stops", c.safe_stops},
       {"interlocks", c.interlocks},
       {"max_command_step", {{"rad", c.max_step_rad}, {"nm", c.max_step_nm}}},
       {"nan_commands", c.nan_commands},
+      {"command_faults", c.command_faults},
   };
   auto mode_name = [](control::SideMode m) {
     switch (m) {

@@ -94,6 +94,13 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
   const std::array<ArmParams, 2> arms = {arm_models[0].params, arm_models[1].params};
   const Session session = load_session(o, arms);
   const double duration = o.duration > 0 ? o.duration : session.duration;
+  if (!(duration > 0.0) || !std::isfinite(duration)) {
+    throw std::invalid_argument("nothing to run: the session lasts 0 s (give --duration, or a session with samples after t = 0)");
+  }
+  if (!o.session_path.empty() && duration > session.duration + o.control.stale_stop) {
+    std::fprintf(stderr, "ulna run: --duration %.2f s is past the session's end (%.2f s): the arms hold, then stop safely\n",
+                 duration, session.duration);
+  }
 
   control::Controller ctl(o.control, control::make_setup(robot.info(), geo, arms, sim::default_configuration(m)));
   const auto q0 = named_pose(robot.info(), o.start_pose);

@@ -41,6 +41,10 @@ struct ControlConfig {
   double workspace_margin = 0.10;    ///< a tracker further than e1 + e2 + this is rejected [m]
   double max_residual = 0.10;        ///< | |elbow| - e1 | beyond this is rejected [m]
   double resume_after = 0.3;         ///< good samples needed to leave a safe stop [s]
+  // --- glove validation (the same rules as the tracker's: finite, in range, plausible rate) ---
+  double glove_range_margin = 0.5;   ///< a glove value further than this outside its robot joint's limits is rejected [rad]
+  double glove_max_rate = 40.0;      ///< fastest plausible finger or wrist motion [rad/s]
+  double glove_jump = 0.5;           ///< allowed beyond what glove_max_rate explains [rad]
   bool filter = true;                ///< One Euro filtering of the tracker
   PoseFilter::Params filter_params;
   // --- command shaping ---
@@ -103,12 +107,17 @@ struct ControlCounters {
   long frozen = 0;           ///< samples whose time stamp did not advance (a stalled tracker)
   long stale_holds = 0;      ///< episodes of holding for stale input
   long safe_stops = 0;       ///< episodes of safe stop
-  long glove_rejected = 0;
+  long glove_rejected = 0;   ///< glove samples rejected (invalid + outside + jumps)
+  long glove_invalid = 0;    ///< NaN/Inf values or time stamp
+  long glove_outside = 0;    ///< a value further than glove_range_margin outside its joint's limits
+  long glove_jumps = 0;      ///< a value moved faster than glove_max_rate (+ glove_jump)
   long glove_dropouts = 0;   ///< episodes of the glove going stale
   long avoidance_stops = 0;  ///< episodes of avoidance stopping an approaching motion
   long slowed_cycles = 0;    ///< cycles with an approaching motion scaled down
   long stopped_cycles = 0;   ///< cycles with an approaching motion stopped
-  long nan_commands = 0;     ///< non-finite torques replaced (should stay 0)
+  long nan_commands = 0;     ///< non-finite torques computed (should stay 0); never sent: the side holds instead
+  long command_faults = 0;   ///< episodes of a side's command turning non-finite: it holds, then resumes as after a safe stop
+  long state_invalid = 0;    ///< cycles whose measured joint state (q, qd) was not finite
   long interlocks = 0;       ///< episodes of the external interlock (set_interlock)
   long interlock_cycles = 0; ///< cycles under the interlock
   double max_step_rad = 0;   ///< largest change of a joint command in one cycle [rad]
@@ -186,6 +195,8 @@ class Controller {
     Pose last_accepted, filtered;
     Pose jump_candidate;
     int jump_count = 0;
+    std::array<double, 2 + kHandJoints> glove_candidate{};  ///< a glove jump waiting to be confirmed
+    int glove_jump_count = 0;
     double scale = 1.0;
     bool stopped = false;
     std::array<double, kArmDof> arm_target{}, arm_velocity{};      ///< IK target and its rate
@@ -202,6 +213,12 @@ class Controller {
   };
 
   bool accept_tracker(int s, const TrackerSample& sample, double t) noexcept;
+  bool accept_glove(int s, const GloveSample& sample, double t) noexcept;
+  /// A side whose computed torques or commands are not finite: the commands re-anchor at the
+  /// measured (else the last) position, the side enters a safe stop, and it holds there with
+  /// the fixed-gain law plus gravity, else with its last finite torques (never zero torque).
+  void fault_hold(int s, std::span<const double> q, std::span<const double> qd, std::span<double> tau,
+                  const geometry::ArmMassProperties& mp) noexcept;
   void shape(int s, double ramp) noexcept;
   void avoid() noexcept;
   void brake(int s) noexcept;

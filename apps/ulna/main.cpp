@@ -35,13 +35,15 @@ int main(int argc, char** argv) {
 #if defined(ULNA_HAVE_SIM) && defined(ULNA_HAVE_DDS)
   ulna::cli::register_node(app);
 #endif
+  // Exit codes: 0 ok, 1 a failure (bad input, a run that could not be done), 2 a usage
+  // error (unknown command or option, a bad option value).
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return app.exit(e) == 0 ? 0 : 2;  // --help and --version are not errors
   } catch (const std::exception& e) {
     std::cerr << "ulna: error: " << e.what() << "\n";
-    return 2;
+    return 1;
   }
   return ulna::cli::exit_code();
 }

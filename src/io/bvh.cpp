@@ -99,15 +99,18 @@ class BvhTokens {
     return any;
   }
 
-  [[noreturn]] void fail(const std::string& why) const {
-    throw std::runtime_error(name_ + ":" + std::to_string(line_) + ": " + why);
+  [[noreturn]] void fail(const std::string& why, long line = 0) const {
+    throw std::runtime_error(name_ + ":" + std::to_string(line > 0 ? line : line_) + ": " + why);
   }
 
-  double number(const std::string& tok, const char* what) const {
+  /// A finite number; a failure names `line` (0: the current one).
+  double number(const std::string& tok, const char* what, long line = 0) const {
     double v = 0.0;
     const auto [end, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), v);
-    if (ec != std::errc() || end != tok.data() + tok.size()) fail(std::string("expected a number (") + what + "), got \"" + tok + "\"");
-    if (!std::isfinite(v)) fail(std::string("not a finite number (") + what + "): \"" + tok + "\"");
+    if (ec != std::errc() || end != tok.data() + tok.size()) {
+      fail(std::string("expected a number (") + what + "), got \"" + tok.substr(0, 40) + "\"", line);
+    }
+    if (!std::isfinite(v)) fail(std::string("not a finite number (") + what + "): \"" + tok.substr(0, 40) + "\"", line);
     return v;
   }
 
@@ -218,6 +221,7 @@ Bvh read_bvh(std::istream& in, const std::string& name, std::size_t size_bytes) 
   if (row_text.find_first_not_of(" \t\r") != std::string::npos) tk.fail("unexpected text after Frame Time");
   b.frames.reserve(static_cast<std::size_t>(frames));
   while (static_cast<long>(b.frames.size()) < frames) {
+    const long row_line = tk.line();
     if (!tk.rest_of_line(row_text)) {
       tk.fail("the file ends after " + std::to_string(b.frames.size()) + " of the " + std::to_string(frames) +
               " frames that Frames: says");
@@ -232,24 +236,23 @@ Bvh read_bvh(std::istream& in, const std::string& name, std::size_t size_bytes) 
       const std::size_t e = std::min(row_text.find_first_of(" \t\r", p), row_text.size());
       if (static_cast<int>(row.size()) == channels) {
         tk.fail("frame " + std::to_string(b.frames.size()) + " has more than the hierarchy's " + std::to_string(channels) +
-                " channel values");
+                    " channel values",
+                row_line);
       }
-      row.push_back(tk.number(row_text.substr(p, e - p), "a channel value"));
+      row.push_back(tk.number(row_text.substr(p, e - p), "a channel value", row_line));
       p = e;
     }
-    // the line number is the next line's by now
     if (static_cast<int>(row.size()) != channels) {
-      throw std::runtime_error(name + ":" + std::to_string(tk.line() - 1) + ": frame " + std::to_string(b.frames.size()) +
-                               " has " + std::to_string(row.size()) + " values; the hierarchy has " +
-                               std::to_string(channels) + " channels");
+      tk.fail("frame " + std::to_string(b.frames.size()) + " has " + std::to_string(row.size()) +
+                  " values; the hierarchy has " + std::to_string(channels) + " channels",
+              row_line);
     }
     b.frames.push_back(std::move(row));
   }
   std::string extra;
-  while (tk.rest_of_line(extra)) {
+  for (long extra_line = tk.line(); tk.rest_of_line(extra); extra_line = tk.line()) {
     if (extra.find_first_not_of(" \t\r") != std::string::npos) {
-      throw std::runtime_error(name + ":" + std::to_string(tk.line() - 1) + ": more frame lines than Frames: " +
-                               std::to_string(frames) + " says");
+      tk.fail("more frame lines than Frames: " + std::to_string(frames) + " says", extra_line);
     }
   }
   return b;

@@ -38,7 +38,13 @@ int json_depth(std::string_view text, int stop_at) noexcept {
 
 namespace {
 
-/// nlohmann's parse_error message without its "[json.exception.parse_error.101] " prefix.
+/// nlohmann's message without its "[json.exception.parse_error.101] " prefix.
+std::string exception_text(const json::exception& e) {
+  std::string what = e.what();
+  if (const auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
+  return what;
+}
+
 std::string parse_error_text(const json::parse_error& e) {
   std::string what = e.what();
   if (const auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
@@ -64,6 +70,8 @@ json parse_json(std::string_view text, const JsonLimits& limits, std::string& er
     std::string why = parse_error_text(e);
     if (const auto p = why.find("column "); p != std::string::npos) why = why.substr(p);
     error = "malformed JSON at " + why;
+  } catch (const json::exception& e) {  // e.g. a number too large for a double (1e400)
+    error = std::string("malformed JSON: ") + exception_text(e);
   }
   return json(json::value_t::discarded);
 }
@@ -146,6 +154,8 @@ json read_json_file(const std::string& path, const std::string& what, JsonLimits
     }
     throw std::runtime_error(path + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " + what +
                              " is not valid JSON: " + parse_error_text(e));
+  } catch (const json::exception& e) {
+    throw std::runtime_error(path + ": " + what + " is not valid JSON: " + exception_text(e));
   }
 }
 

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <stdexcept>
@@ -18,6 +19,12 @@ using nlohmann::json;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+std::string seconds(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
 
 /// Reads n numbers, null meaning NaN (a broken sample is kept, for the controller to reject).
 std::string numbers(const json& j, const char* name, double* out, std::size_t n) {
@@ -73,7 +80,7 @@ std::string parse_event(const json& j, OperatorEvent& e, const hand::GloveMapper
   if (!j.is_object()) return "expected an object";
   if (auto err = get_finite(j, "t", e.t); !err.empty()) return err + " (the sample's time [s])";
   if (e.t < 0.0 || e.t > kMaxSessionSeconds) {
-    return "\"t\" = " + std::to_string(e.t) + " s is outside [0, " + std::to_string(static_cast<long>(kMaxSessionSeconds)) + "] s";
+    return "\"t\" = " + seconds(e.t) + " s is outside [0, " + seconds(kMaxSessionSeconds) + "] s";
   }
   if (const json& torso = member(j, "torso"); !torso.is_null()) {  // the chest reference, for both arms
     if (!torso.is_object()) return "\"torso\" must be an object {\"p\": [...], \"R\": [[...], ...]}";
@@ -180,9 +187,9 @@ Session read_session(std::istream& in, std::vector<std::string>* errors, const h
   for (std::size_t k = 0; k < order.size(); ++k) {
     const OperatorEvent& e = s.events[order[k]];
     if (k > 0 && e.t - sorted.back().t > kMaxSessionGap) {
-      throw std::runtime_error("line " + std::to_string(line_of[order[k]]) + ": t = " + std::to_string(e.t) + " s is " +
-                               std::to_string(e.t - sorted.back().t) + " s after the sample before it (more than " +
-                               std::to_string(static_cast<long>(kMaxSessionGap)) + " s: a broken time stamp?)");
+      throw std::runtime_error("line " + std::to_string(line_of[order[k]]) + ": t = " + seconds(e.t) + " s is " +
+                               seconds(e.t - sorted.back().t) + " s after the sample before it (more than " +
+                               seconds(kMaxSessionGap) + " s: a broken time stamp?)");
     }
     sorted.push_back(e);
   }

@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <sys/wait.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -271,3 +273,112 @@ TEST(CliReport, AnHtmlReportOfCrossArmsShowsTheAvoidanceEpisodes) {
 
 }  // namespace
 #endif
+
+// --- bad input and usage errors: clear messages and one exit-code convention -------------
+// 0 ok, 1 a failure (bad input, a run that could not be done), 2 a usage error.
+namespace {
+
+struct Outcome {
+  int code;         ///< the exit code
+  std::string out;  ///< stdout
+  std::string err;  ///< stderr
+};
+
+Outcome sh(const std::string& args, const std::string& input = "") {
+  static int counter = 0;
+  const std::string base = testing::TempDir() + "ulna_cli_sh_" + std::to_string(getpid()) + "_" + std::to_string(counter++);
+  std::ofstream(base + ".in") << input;
+  const std::string cmd = std::string(ULNA_CLI) + " " + args + " < " + base + ".in > " + base + ".out 2> " + base + ".err";
+  const int status = std::system(cmd.c_str());
+  auto slurp = [](const std::string& path) {
+    std::ifstream f(path);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+  };
+  Outcome o{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(base + ".out"), slurp(base + ".err")};
+  for (const char* ext : {".in", ".out", ".err"}) std::remove((base + ext).c_str());
+  return o;
+}
+
+std::string temp_file(const std::string& name, const std::string& text) {
+  const std::string path = testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(CliErrors, UsageErrorsExitTwoBadInputExitsOne) {
+  EXPECT_EQ(sh("fk --upper-arm nan").code, 2) << "nan is not a positive length";
+  EXPECT_EQ(sh("fk --forearm inf").code, 2);
+  EXPECT_EQ(sh("fk --side middle").code, 2);
+  EXPECT_EQ(sh("no-such-command").code, 2);
+  EXPECT_EQ(sh("--help").code, 0);
+  const Outcome fk = sh("fk", "{\"q\": [0, 0, 0, 0, 0], \"t\": " + std::string(100000, '[') + std::string(100000, ']') + "}\n");
+  EXPECT_EQ(fk.code, 1) << "a 100 000-deep t once overflowed the stack";
+  EXPECT_NE(fk.out.find("nested deeper than 16 levels"), std::string::npos) << fk.out;
+  const Outcome fk_t = sh("fk", "{\"q\": [0, 0, 0, 0, 0], \"t\": \"noon\"}\n");
+  EXPECT_EQ(fk_t.code, 1);
+  EXPECT_NE(fk_t.out.find("\\\"t\\\" must be a number"), std::string::npos) << fk_t.out;
+  const Outcome ik = sh("ik", "{\"p\": [1e200, 0, 0], \"quat\": [1, 0, 0, 0]}\n");
+  EXPECT_EQ(ik.code, 1) << "once nulls with exit 0";
+  EXPECT_EQ(ik.out.find("null"), std::string::npos) << ik.out;
+  EXPECT_NE(ik.out.find("\"status\":\"error\""), std::string::npos) << ik.out;
+}
+
+TEST(CliErrors, GloveValuesMustMatchTheLayout) {
+  const std::string dir = testing::TempDir();
+  ASSERT_EQ(sh("glove synth --layout cyberglove-22 --out " + dir + "ulna_calib.jsonl").code, 0);
+  ASSERT_EQ(sh("glove calibrate --session " + dir + "ulna_calib.jsonl --out " + dir + "ulna_glove.json").code, 0);
+  auto raw = [](int n) {  // {"glove_raw": [1, 1, ...]} with n values
+    std::string s = "{\"glove_raw\": [";
+    for (int i = 0; i < n; ++i) s += i ? ", 1" : "1";
+    return s + "]";
+  };
+  const std::string lines = raw(0) + "}\n" + raw(1) + "}\n" + raw(25) + "}\n" + raw(22) + ", \"t\": 0.5}\n";
+  const Outcome map = sh("glove map --config " + dir + "ulna_glove.json", lines);
+  EXPECT_EQ(map.code, 1);
+  std::istringstream out(map.out);
+  std::vector<json> rows;
+  for (std::string l; std::getline(out, l);) rows.push_back(json::parse(l));
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[0]["error"], "\"glove_raw\" must have 22 values (one per sensor), got 0");
+  EXPECT_EQ(rows[2]["error"], "\"glove_raw\" must have 22 values (one per sensor), got 25");
+  EXPECT_TRUE(rows[3].contains("hand")) << "the good line is mapped";
+}
+
+#ifdef ULNA_HAVE_SIM
+TEST(CliErrors, HostileRunInputsFailBeforeTheRunWithTheirReason) {
+  EXPECT_EQ(sh("run --headless --scenario reach --duration -3").code, 2);
+  const Outcome no_dir = sh("run --headless --quiet --scenario reach --report /nonexistent/dir/r.json");
+  EXPECT_EQ(no_dir.code, 1);
+  EXPECT_NE(no_dir.err.find("cannot write the report /nonexistent/dir/r.json"), std::string::npos) << no_dir.err;
+  const std::string negative = temp_file("ulna_negative.jsonl",
+                                         "{\"t\": -1, \"side\": \"right\", \"tracker\": {\"p\": [0.2, 0, -0.3], \"quat\": [1, 0, 0, 0]}}\n");
+  const Outcome neg = sh("run --headless --quiet --session " + negative);
+  EXPECT_EQ(neg.code, 1) << "once 0 cycles and exit 0";
+  EXPECT_NE(neg.err.find("line 1: \"t\" = -1 s is outside [0, 86400] s"), std::string::npos) << neg.err;
+  EXPECT_NE(neg.err.find("has no samples"), std::string::npos) << neg.err;
+  const std::string bvh = temp_file("ulna_bad.bvh", "HIERARCHY\nROOT Hips\n{\nCHANNELS -3\n}\n");
+  const Outcome b = sh("import-bvh " + bvh + " --out " + testing::TempDir() + "ulna_bad.jsonl");
+  EXPECT_EQ(b.code, 1);
+  EXPECT_NE(b.err.find(bvh + ":4: CHANNELS -3: a joint has 0 to 6 channels"), std::string::npos) << b.err;
+}
+
+TEST(CliErrors, ReportsThatAreNotRunReportsFail) {
+  const std::string empty = temp_file("ulna_empty_report.json", "{}");
+  const std::string latency = temp_file("ulna_latency_report.json", "{\"latency_us\": {}, \"transport_latency_us\": {}}");
+  const std::string deep = temp_file("ulna_deep_report.json", std::string(100000, '[') + std::string(100000, ']'));
+  const Outcome cmp = sh("report " + empty + " --compare " + empty);
+  EXPECT_EQ(cmp.code, 1) << "once \"0 checks, 0 outside the tolerances\" and exit 0";
+  const Outcome row = sh("report " + latency + " --latency-row x");
+  EXPECT_EQ(row.code, 1) << "once zeros read past the end, exit 0";
+  EXPECT_NE(row.err.find("latency_us.median"), std::string::npos) << row.err;
+  const Outcome d = sh("report " + deep + " --html " + testing::TempDir() + "ulna_deep.html");
+  EXPECT_EQ(d.code, 1) << "once a stack overflow";
+  EXPECT_NE(d.err.find("nested deeper than 64 levels"), std::string::npos) << d.err;
+  const Outcome mass = sh("mass", "{\"joints\": {\"right_elbow\": \"x\"}}\n{\"joints\": {\"right_elbow\": -1}}\n");
+  EXPECT_EQ(mass.code, 1) << "an error line fails the command";
+}
+#endif
+
+}  // namespace

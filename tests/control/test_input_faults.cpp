@@ -1,0 +1,208 @@
+// Bad input never reaches an actuator: glove samples are validated like tracker samples
+// (finite, in range, at a plausible rate), and a non-finite command or torque, whatever its
+// cause, makes its side hold (never zero torque, never NaN to the robot).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+#include "io/session_json.hpp"
+#include "teleop/teleop.hpp"
+#include "ulna/control/controller.hpp"
+#include "ulna/robot_poses.hpp"
+#include "ulna/scenarios.hpp"
+#include "ulna/sim/geometry_from_mujoco.hpp"
+#include "ulna/sim/mujoco_model.hpp"
+#include "ulna/sim/sim_robot.hpp"
+
+namespace ulna {
+namespace {
+
+using nlohmann::json;
+const std::string kModel = std::string(ULNA_MODEL_DIR) + "/scene.xml";
+
+/// The grasp scenario as a session file, with `edit` applied to the first right-glove sample
+/// at or after 2 s.
+std::string grasp_session_with(const std::string& name, const std::function<void(GloveSample&)>& edit) {
+  sim::ModelPtr m = sim::load_model(kModel);
+  const std::array<ArmParams, 2> arms = {sim::arm_model(m.get(), Side::kRight).params,
+                                         sim::arm_model(m.get(), Side::kLeft).params};
+  Session s = make_scenario("grasp", arms);
+  for (auto& e : s.events) {
+    if (e.type == OperatorEvent::Type::kGlove && e.side == 0 && e.t >= 2.0) {
+      edit(e.glove);
+      break;
+    }
+  }
+  const std::string path = testing::TempDir() + "ulna_faults_" + name + ".jsonl";
+  std::ofstream f(path);
+  io::write_session(f, s);
+  return path;
+}
+
+json run_session(const std::string& path) {
+  teleop::RunOptions o;
+  o.model = kModel;
+  o.session_path = path;
+  return teleop::run(o);
+}
+
+TEST(InputFaults, OneExtremeGloveValueIsRejectedAndTheArmKeepsTracking) {
+  // once: 1e308 in the wrist pitch overflowed the glove velocity to infinity, 27 000 NaN
+  // commands became 0 N m and the arm dropped on the table
+  const json clean = run_session(grasp_session_with("clean", [](GloveSample&) {}));
+  const json wrist = run_session(grasp_session_with("wrist", [](GloveSample& g) { g.wrist_pitch = 1e308; }));
+  const json finger = run_session(grasp_session_with("finger", [](GloveSample& g) { g.hand[3] = 1e308; }));
+  for (const json* r : {&wrist, &finger}) {
+    EXPECT_EQ((*r)["nan_commands"], 0);
+    EXPECT_EQ((*r)["command_faults"], 0);
+    EXPECT_EQ((*r)["input"]["glove_outside"], 1) << "counted, as one rejected sample";
+    EXPECT_EQ((*r)["input"]["glove_rejected"], 1);
+    EXPECT_EQ((*r)["table_contacts"], clean["table_contacts"]) << "the arm did not drop";
+    EXPECT_EQ((*r)["modes_at_end"]["right"], "tracking");
+    EXPECT_GT((*r)["objects"]["cube"]["max_lift_m"].get<double>(), 0.05) << "and the cube is still lifted";
+  }
+  EXPECT_EQ(clean["input"]["glove_rejected"], 0);
+}
+
+/// A controller on the bundled robot, driven cycle by cycle.
+struct Rig {
+  sim::SimRobot robot{[] {
+    sim::SimRobotOptions ro;
+    ro.model_path = kModel;
+    return ro;
+  }()};
+  geometry::GeometryModel geo = sim::geometry_model_from_mujoco(robot.model());
+  std::array<ArmParams, 2> arms = {sim::arm_model(robot.model(), Side::kRight).params,
+                                   sim::arm_model(robot.model(), Side::kLeft).params};
+  control::ControlConfig config;
+  control::Controller ctl;
+  OperatorSlots slots;
+  std::vector<double> tau = std::vector<double>(robot.info().joints.size(), 0.0);
+  std::vector<double> q, qd;
+  int hand_index = -1;  ///< the right index finger's mcp flexion, in robot order
+
+  explicit Rig(bool avoidance = true)
+      : config([&] {
+          control::ControlConfig c;
+          c.avoidance = avoidance;
+          return c;
+        }()),
+        ctl(config, control::make_setup(robot.info(), geo, arms, sim::default_configuration(robot.model()))) {
+    robot.set_joint_positions(named_pose(robot.info(), "ready"));
+    ctl.reset(robot.joint_positions(), robot.time());
+    hand_index = robot.info().joint_index("right_index_mcp_flexion");
+  }
+  ArmAngles arm_angles(int side) const {
+    ArmAngles a{};
+    for (int k = 0; k < kArmDof; ++k) {
+      a[k] = robot.joint_positions()[robot.info().joint_index((side == 0 ? "right_" : "left_") + std::string(kArmJointSuffix[k]))];
+    }
+    return a;
+  }
+  /// Both trackers where the arms are (FK of the measured arms), and a right glove sample, at t.
+  void operator_at(double t, double finger) {
+    for (int s = 0; s < 2; ++s) {
+      TrackerSample ts;
+      ts.t = t;
+      ts.X_ST = tracker_pose(arms[s], arm_angles(s));
+      slots.tracker[s].write(ts);
+    }
+    const ArmAngles a = arm_angles(0);
+    GloveSample g;
+    g.t = t;
+    g.wrist_pitch = a[kWristPitch];
+    g.hand.fill(0.1);
+    g.hand[5] = finger;  // index mcp flexion (kHandJoints order: thumb 0-3, index 4-7)
+    slots.glove[0].write(g);
+  }
+  /// One cycle; `corrupt` may spoil the measured state first.
+  void cycle(const std::function<void(std::vector<double>&)>& corrupt = {}) {
+    const auto qs = robot.joint_positions(), qds = robot.joint_velocities();
+    q.assign(qs.begin(), qs.end());
+    qd.assign(qds.begin(), qds.end());
+    if (corrupt) corrupt(q);
+    ctl.step(robot.time(), q, qd, robot.touch(), slots, tau);
+    robot.command_torques(tau);
+    robot.step();
+  }
+  bool all_finite() const {
+    for (double v : tau) {
+      if (!std::isfinite(v)) return false;
+    }
+    return true;
+  }
+};
+
+TEST(InputFaults, AGloveSpikeIsRejectedAndARealMoveIsFollowed) {
+  Rig rig(/*avoidance=*/false);  // the hand's own motion, not the avoidance's scaling of it
+  auto run_for = [&](int cycles, double finger) {
+    for (int k = 0; k < cycles; ++k) {
+      if (k % 10 == 0) rig.operator_at(rig.robot.time(), finger);  // 100 Hz
+      rig.cycle();
+    }
+  };
+  run_for(500, 0.2);
+  EXPECT_EQ(rig.ctl.counters().glove_rejected, 0);
+  // one sample 1.3 rad away 10 ms after the last: faster than a finger moves
+  run_for(10, 1.5);
+  EXPECT_EQ(rig.ctl.counters().glove_jumps, 1);
+  run_for(300, 0.2);
+  EXPECT_EQ(rig.ctl.counters().glove_jumps, 1) << "the track resumes";
+  EXPECT_NEAR(rig.ctl.commands()[rig.hand_index], 0.2, 0.02) << "the spike never reached the command";
+  // the glove really is somewhere else now: its samples are accepted as soon as the time
+  // since the last accepted one explains the move (at most jump_confirm of them)
+  run_for(600, 1.3);
+  const auto& c = rig.ctl.config();
+  int rejected = 0;  // samples 10 ms apart until glove_jump + glove_max_rate * dt covers 1.1 rad
+  while (c.glove_jump + c.glove_max_rate * 0.01 * (rejected + 1) < 1.1) ++rejected;
+  EXPECT_EQ(rig.ctl.counters().glove_jumps, 1 + std::min(rejected, c.jump_confirm - 1));
+  EXPECT_NEAR(rig.ctl.commands()[rig.hand_index], 1.3, 0.02) << "and the hand follows, within its command limits";
+  // a 1 kHz glove: the time since the last accepted sample explains 1.1 rad only after 15 ms,
+  // so the jump_confirm consistent samples re-anchor the track first
+  const long before = rig.ctl.counters().glove_jumps;
+  for (int k = 0; k < 600; ++k) {
+    rig.operator_at(rig.robot.time(), 0.2);
+    rig.cycle();
+  }
+  EXPECT_EQ(rig.ctl.counters().glove_jumps - before, c.jump_confirm);
+  EXPECT_EQ(rig.ctl.counters().reanchors, 0) << "tracker re-anchors are counted apart";
+  EXPECT_NEAR(rig.ctl.commands()[rig.hand_index], 0.2, 0.02);
+  EXPECT_EQ(rig.ctl.counters().nan_commands, 0);
+}
+
+TEST(InputFaults, ANonFiniteMeasurementHoldsTheSideNeverZeroTorque) {
+  Rig rig;
+  for (int k = 0; k < 800; ++k) {
+    if (k % 10 == 0) rig.operator_at(rig.robot.time(), 0.2);
+    rig.cycle();
+  }
+  ASSERT_EQ(rig.ctl.mode(0), control::SideMode::kTracking);
+  ASSERT_EQ(rig.ctl.mode(1), control::SideMode::kTracking);
+  const int elbow = rig.robot.info().joint_index("right_elbow");
+  const int pitch = rig.robot.info().joint_index("right_shoulder_pitch");
+  const double tau_before = rig.tau[pitch];
+  rig.cycle([&](std::vector<double>& q) { q[elbow] = std::numeric_limits<double>::quiet_NaN(); });
+  EXPECT_TRUE(rig.all_finite()) << "no NaN reaches the robot";
+  EXPECT_GT(rig.ctl.counters().nan_commands, 0) << "the non-finite torques are counted";
+  EXPECT_EQ(rig.ctl.counters().command_faults, 1);
+  EXPECT_EQ(rig.ctl.counters().state_invalid, 1);
+  EXPECT_EQ(rig.ctl.mode(0), control::SideMode::kSafeStop) << "the side holds";
+  EXPECT_EQ(rig.ctl.mode(1), control::SideMode::kTracking) << "the other side is not touched";
+  EXPECT_NE(rig.tau[pitch], 0.0) << "the shoulder still holds the arm against gravity";
+  EXPECT_NEAR(rig.tau[pitch], tau_before, 0.2 * std::abs(tau_before) + 0.5) << "its last torque, not a jump";
+  for (double c : rig.ctl.commands()) EXPECT_TRUE(std::isfinite(c)) << "no NaN stays in the commands";
+  // good measurements again: the side holds, then tracks after resume_after of good input
+  for (int k = 0; k < 1000; ++k) {
+    if (k % 10 == 0) rig.operator_at(rig.robot.time(), 0.2);
+    rig.cycle();
+    ASSERT_TRUE(rig.all_finite()) << k;
+  }
+  EXPECT_EQ(rig.ctl.mode(0), control::SideMode::kTracking);
+  EXPECT_EQ(rig.ctl.counters().command_faults, 1);
+}
+
+}  // namespace
+}  // namespace ulna

@@ -6,7 +6,6 @@ function(ulna_test name)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_options(${name} PRIVATE -Wall -Wextra)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
@@ -76,6 +75,9 @@ target_compile_definitions(test_bvh PRIVATE ULNA_SOURCE_DIR="${PROJECT_SOURCE_DI
 
 # The viewer in a real browser (Debian's Chromium, playwright-core from web/node_modules).
 find_program(NODE_PROGRAM node)
+if(TARGET ulna_viewer AND (NOT NODE_PROGRAM OR NOT EXISTS ${PROJECT_SOURCE_DIR}/web/node_modules/playwright-core))
+  ulna_missing("node or web/node_modules/playwright-core not found (cd web && npm install); no browser tests")
+endif()
 if(TARGET ulna_cli AND TARGET ulna_viewer AND NODE_PROGRAM AND EXISTS ${PROJECT_SOURCE_DIR}/web/node_modules/playwright-core)
   add_test(NAME viewer_browser
     COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/web/test/viewer.test.mjs $<TARGET_FILE:ulna_cli>

@@ -8,7 +8,6 @@ add_executable(ulna_cli
 )
 set_target_properties(ulna_cli PROPERTIES OUTPUT_NAME ulna RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_link_libraries(ulna_cli PRIVATE ulna ulna_io CLI11::CLI11)
-target_compile_options(ulna_cli PRIVATE -Wall -Wextra)
 if(TARGET ulna_sim)
   target_sources(ulna_cli PRIVATE cmd_sim.cpp cmd_geometry.cpp cmd_run.cpp cmd_operator.cpp)
   target_link_libraries(ulna_cli PRIVATE ulna_sim ulna_teleop)

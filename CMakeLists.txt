@@ -36,6 +36,24 @@ function(ulna_missing)
   endif()
 endfunction()
 
+# Fuzzing (scripts/fuzz.sh, clang only): every target built with the fuzzer's coverage and
+# ASan + UBSan; fuzz/ adds one libFuzzer binary per reader.
+option(ULNA_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(ULNA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ulna: -DULNA_FUZZ=ON needs clang (CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Sanitizer builds (scripts/sanitize.sh): -DULNA_SANITIZE=address,undefined or thread.
+set(ULNA_SANITIZE "" CACHE STRING "Sanitizers to build with (address,undefined | thread)")
+if(ULNA_SANITIZE)
+  add_compile_options(-fsanitize=${ULNA_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${ULNA_SANITIZE})
+endif()
+
 option(ULNA_BUILD_APPS "Build the ulna command-line tool" ON)
 option(ULNA_BUILD_TESTS "Build the test suite" ON)
 option(ULNA_BUILD_BENCH "Build the Google Benchmark suite" ON)
@@ -73,7 +91,7 @@ set_target_properties(ulna PROPERTIES EXPORT_NAME ulna)
 # ---------------------------------------------------------------------------------------
 # Adapters at the edge: JSON I/O (session files, CLI formats).
 # ---------------------------------------------------------------------------------------
-if(ULNA_BUILD_APPS OR ULNA_BUILD_TESTS)
+if(ULNA_BUILD_APPS OR ULNA_BUILD_TESTS OR ULNA_FUZZ)
   find_package(nlohmann_json 3.10 REQUIRED)
   find_package(PNG REQUIRED)
   add_library(ulna_io STATIC
@@ -207,9 +225,18 @@ if(ULNA_BUILD_APPS)
   add_subdirectory(apps/ulna)
   if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
     # the user-space link emulator for scripts/netns-run.sh (kernels without sch_netem)
+    if(TARGET ulna_viewer)  # a viewer client for soak tests and measurements (scripts/soak.sh)
+      add_executable(ulna_ws_probe tools/ws_probe.cpp)
+      target_link_libraries(ulna_ws_probe PRIVATE Boost::boost Threads::Threads)
+      set_target_properties(ulna_ws_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+    endif()
     add_executable(ulna_linkem tools/linkem.cpp)
       set_target_properties(ulna_linkem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
   endif()
+endif()
+
+if(ULNA_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(ULNA_BUILD_TESTS)

@@ -5,7 +5,7 @@ JOBS     ?= $(shell nproc)
 ULNA     := $(BUILD)/bin/ulna
 CMAKE_FLAGS ?=
 
-.PHONY: all setup configure build test bench demo install clean
+.PHONY: all setup configure build test bench demo install clean sanitize fuzz soak ci
 
 all: build
 
@@ -45,6 +45,19 @@ demo: build  ## teleoperate the simulated robot in real time from the recorded o
 	@python3 -c "import json; r = json.load(open('$(BUILD)/demo_grasp.json')); print('   cube lifted %.3f m, held %.1f s; feedback right thumb %.1f N, middle %.1f N' % (r['objects']['cube']['max_lift_m'], r['objects']['cube']['held_s'], r['feedback']['right']['thumb'], r['feedback']['right']['middle']))" 2>/dev/null || true
 	$(ULNA) snapshot --model models/scene.xml --out $(BUILD)/demo_snapshot
 	@echo "reports: $(BUILD)/demo_report.json, $(BUILD)/demo_cross_arms.html; stereo camera images: $(BUILD)/demo_snapshot/"
+
+sanitize: setup  ## ASan + UBSan build running the unit and CLI tests; TSan on the threaded parts
+	scripts/sanitize.sh all
+
+fuzz: setup  ## every reader's libFuzzer target, FUZZ_SECONDS each (default 300)
+	scripts/fuzz.sh $(or $(FUZZ_SECONDS),300)
+
+soak: build  ## the real-time loop with the viewer, a client and the recorder for SOAK_SECONDS (default 3600)
+	scripts/soak.sh $(or $(SOAK_SECONDS),3600) $(BUILD)
+
+ci: test  ## what CI runs (.ci/run): the tests, the sanitizer builds, 30 s of each fuzzer
+	scripts/sanitize.sh all
+	scripts/fuzz.sh 30
 
 install: build
 	cmake --install $(BUILD)

@@ -15,6 +15,7 @@ packages=(
   libboost-dev libjpeg-dev
   libfastrtps-dev fastddsgen libssl-dev iproute2
   chromium
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()

@@ -25,18 +25,6 @@ struct GloveCli {
   unsigned seed = 1;
 };
 
-/// "glove_raw": exactly `n` finite numbers, one per sensor of the layout.
-std::string raw_values(const json& j, std::size_t n, std::vector<double>& raw) {
-  const auto it = j.find("glove_raw");
-  if (it == j.end()) return "needs \"glove_raw\" (one raw value per sensor)";
-  if (!it->is_array() || it->size() != n) {
-    return "\"glove_raw\" must have " + std::to_string(n) + " values (one per sensor), got " +
-           (it->is_array() ? std::to_string(it->size()) : std::string("no array"));
-  }
-  raw.resize(n);
-  return io::read_vector(*it, "glove_raw", raw.data(), n);
-}
-
 int run_synth(const GloveCli& o) {
   hand::GloveLayout g = hand::builtin_layout(o.layout);
   std::mt19937_64 rng(o.seed);
@@ -77,7 +65,7 @@ int run_calibrate(const GloveCli& o) {
   while (lines.next(j, why)) {
     hand::CalibrationSample s;
     if (!j.is_discarded()) why = io::get_string(j, "pose", s.pose);
-    if (why.empty()) why = raw_values(j, g.sensors.size(), s.raw);
+    if (why.empty()) why = io::parse_glove_raw(j, g.sensors.size(), s.raw);
     if (why.empty() && std::none_of(g.poses.begin(), g.poses.end(), [&](const auto& p) { return p.first == s.pose; })) {
       why = "unknown pose \"" + s.pose + "\" for the " + g.name;
     }
@@ -122,7 +110,7 @@ int run_map(const GloveCli& o) {
   while (lines.next(j, why)) {
     std::vector<double> raw;
     double t = 0.0;
-    if (!j.is_discarded()) why = raw_values(j, c.layout.sensors.size(), raw);
+    if (!j.is_discarded()) why = io::parse_glove_raw(j, c.layout.sensors.size(), raw);
     if (why.empty()) why = io::get_finite(j, "t", t, /*required=*/false);
     if (!why.empty()) {
       std::cout << json{{"line", lines.line()}, {"status", "error"}, {"error", why}} << '\n';

@@ -191,6 +191,7 @@ void register_run(CLI::App& app) {
       "  ulna run --headless --scenario fast-reach --gains fixed\n"
       "  ulna run --session data/sessions/reach_noisy.jsonl");
   add_common(cmd, r);
+  cmd->add_flag("--loop", r.o.loop, "start the session again when it ends, until --duration (demos, soak tests)");
   cmd->add_flag("--headless", r.headless, "simulated time, as fast as possible (default: real time)");
   cmd->add_option("--gains", r.gains, "fixed (PD + gravity) or scheduled (inertia-scheduled computed torque)")
       ->check(CLI::IsMember({"fixed", "scheduled"}))

@@ -103,6 +103,18 @@ GloveConfig glove_config_from_json(const json& j) {
   return c;
 }
 
+std::string parse_glove_raw(const json& j, std::size_t n, std::vector<double>& raw) {
+  if (!j.is_object()) return "expected an object {\"glove_raw\": [...]}";
+  const auto it = j.find("glove_raw");
+  if (it == j.end()) return "needs \"glove_raw\" (one raw value per sensor)";
+  if (!it->is_array() || it->size() != n) {
+    return "\"glove_raw\" must have " + std::to_string(n) + " values (one per sensor), got " +
+           (it->is_array() ? std::to_string(it->size()) : std::string("no array"));
+  }
+  raw.resize(n);
+  return read_vector(*it, "glove_raw", raw.data(), n);
+}
+
 GloveConfig read_glove_config(const std::string& path) {
   const json j = read_json_file(path, "glove configuration");
   try {

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "ulna/hand/glove.hpp"
 
@@ -25,5 +26,9 @@ struct GloveConfig {
 GloveConfig read_glove_config(const std::string& path);
 GloveConfig glove_config_from_json(const nlohmann::json& j);
 nlohmann::json to_json(const hand::GloveLayout& layout);
+
+/// A raw glove sample {"glove_raw": [...]}: exactly `n` finite numbers (one per sensor of
+/// the layout). Returns "" or why not.
+std::string parse_glove_raw(const nlohmann::json& j, std::size_t n, std::vector<double>& raw);
 
 }  // namespace ulna::io

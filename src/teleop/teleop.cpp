@@ -93,11 +93,14 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
   std::array<sim::ArmModel, 2> arm_models = {sim::arm_model(m, Side::kRight), sim::arm_model(m, Side::kLeft)};
   const std::array<ArmParams, 2> arms = {arm_models[0].params, arm_models[1].params};
   const Session session = load_session(o, arms);
+  if (o.loop && !(o.duration > 0)) throw std::invalid_argument("--loop needs --duration (how long to repeat the session)");
   const double duration = o.duration > 0 ? o.duration : session.duration;
+  // a looped session starts again one sample interval after its last sample
+  const double loop_period = session.duration + (session.events.size() > 1 ? session.duration / (session.events.size() - 1) : 0.01);
   if (!(duration > 0.0) || !std::isfinite(duration)) {
     throw std::invalid_argument("nothing to run: the session lasts 0 s (give --duration, or a session with samples after t = 0)");
   }
-  if (!o.session_path.empty() && duration > session.duration + o.control.stale_stop) {
+  if (!o.loop && !o.session_path.empty() && duration > session.duration + o.control.stale_stop) {
     std::fprintf(stderr, "ulna run: --duration %.2f s is past the session's end (%.2f s): the arms hold, then stop safely\n",
                  duration, session.duration);
   }
@@ -117,6 +120,7 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
   std::vector<double> tau(n, 0.0);
   OperatorSlots slots;
   std::size_t next = 0;
+  double loop_offset = 0.0;  ///< the looped session's time shift [s]
   const long cycles = std::lround(duration / o.control.period);
   long deadline_misses = 0;
   RunMetrics metrics(geo, sim::default_configuration(m), robot.info(), arms);
@@ -156,8 +160,15 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
 #ifdef ULNA_HAVE_VIEWER
     hold_input = server && (server->pause_requested || server->estop_requested);
 #endif
-    while (!hold_input && next < session.events.size() && session.events[next].t <= t + 1e-12) {
-      const OperatorEvent& e = session.events[next++];
+    if (o.loop && next >= session.events.size() && loop_period > 0) {  // from the top, later
+      next = 0;
+      loop_offset += loop_period;
+    }
+    while (!hold_input && next < session.events.size() && session.events[next].t + loop_offset <= t + 1e-12) {
+      OperatorEvent e = session.events[next++];
+      e.t += loop_offset;
+      e.tracker.t += loop_offset;
+      e.glove.t += loop_offset;
       if (e.type == OperatorEvent::Type::kTracker) {
         slots.tracker[e.side].write(e.tracker);
         metrics.operator_sample(e.side, e.tracker);

@@ -18,6 +18,9 @@ struct RunOptions {
   std::string session_path;          ///< a session file (docs/formats.md)
   bool headless = true;              ///< simulated time as fast as possible; else paced in real time
   double duration = -1.0;            ///< [s]; < 0: the session's duration
+  /// The session starts again when it ends (its time stamps shifted on), until `duration`:
+  /// for demos and soak tests. Needs a duration.
+  bool loop = false;
   control::ControlConfig control;
   ScenarioOptions scenario_options;
   std::string record_path;           ///< write every sample received, as a session file

@@ -1,0 +1,21 @@
+// Run reports (`ulna report`): --compare against itself and a real-shaped report, --html.
+#include "fuzz_common.hpp"
+#include "io/json_input.hpp"
+#include "teleop/report_compare.hpp"
+#include "teleop/report_html.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  std::string why;
+  const nlohmann::json r =
+      ulna::io::parse_json(ulna::fuzz::text(data, size), {ulna::io::kMaxJsonFileBytes, ulna::io::kMaxJsonFileDepth}, why);
+  if (r.is_discarded()) return 0;
+  static const nlohmann::json reference = nlohmann::json::parse(R"({"self_contacts": 0, "safe_stops": 0, "nan_commands": 0,
+    "input": {"samples": 10}, "tracking": {"joint_rms_rad": 0.1}, "min_distance": {"arm_arm": 0.1},
+    "objects": {"cube": {"max_lift_m": 0.1}}, "avoidance": {"stops": 1}})");
+  (void)ulna::teleop::compare_reports(r, r);
+  (void)ulna::teleop::compare_reports(reference, r);
+  (void)ulna::teleop::compare_reports(r, reference);
+  const std::string html = ulna::teleop::report_html(r);
+  if (html.find("<script") != std::string::npos) __builtin_trap();  // every string is escaped
+  return 0;
+}

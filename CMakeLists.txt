@@ -52,6 +52,10 @@ set(ULNA_SANITIZE "" CACHE STRING "Sanitizers to build with (address,undefined |
 if(ULNA_SANITIZE)
   add_compile_options(-fsanitize=${ULNA_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${ULNA_SANITIZE})
+  if(ULNA_SANITIZE MATCHES "thread" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC warns that TSan does not model Boost.Asio's atomic_thread_fence (-Wtsan)
+    add_compile_options(-Wno-tsan)
+  endif()
 endif()
 
 option(ULNA_BUILD_APPS "Build the ulna command-line tool" ON)

@@ -48,9 +48,9 @@ std::string web_dir() {
 std::unique_ptr<viewer::ViewerServer> start_viewer(const std::string& serve, bool allow_control, const mjModel* m,
                                                    const char* who) {
   viewer::ViewerServer::Options vo;
-  const auto colon = serve.rfind(':');
-  vo.address = colon == std::string::npos ? serve : serve.substr(0, colon);
-  vo.port = colon == std::string::npos ? 8080 : static_cast<unsigned short>(std::stoi(serve.substr(colon + 1)));
+  const viewer::ListenAddress listen = viewer::parse_listen_address(serve, 8080);  // throws std::invalid_argument
+  vo.address = listen.address;
+  vo.port = listen.port;
   vo.web_dir = web_dir();
   vo.allow_control = allow_control;
   if (allow_control) vo.token = viewer::make_token();

@@ -18,8 +18,10 @@
 
 namespace ulna::teleop {
 
-/// Starts a viewer on "ADDR[:PORT]" (port 8080 if none) for model m; prints its URL (and the
-/// control token when allow_control) on stderr, prefixed with `who`. Throws on bind errors.
+/// Starts a viewer on "ADDR[:PORT]" (viewer::parse_listen_address: port 8080 if none, 0 for any
+/// free port) for model m; prints its URL (and the control token when allow_control) on stderr,
+/// prefixed with `who`. Throws std::invalid_argument on a bad ADDR:PORT, std::runtime_error on
+/// bind errors.
 std::unique_ptr<viewer::ViewerServer> start_viewer(const std::string& serve, bool allow_control, const mjModel* m,
                                                    const char* who);
 

@@ -1,177 +1,131 @@
 #include "viewer/viewer_server.hpp"
 
+#include <boost/asio/executor_work_guard.hpp>
+#include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
-#include <boost/beast/core.hpp>
-#include <boost/beast/http.hpp>
-#include <boost/beast/websocket.hpp>
+#include <boost/asio/strand.hpp>
 #include <jpeglib.h>
-#include <sys/socket.h>
-#include <sys/time.h>
 
-#include <chrono>
+#include <algorithm>
+#include <condition_variable>
 #include <cstdio>
-#include <fstream>
+#include <cstdlib>
 #include <mutex>
+#include <optional>
 #include <random>
-#include <sstream>
 #include <stdexcept>
+#include <system_error>
 #include <thread>
+
+#include "viewer/sessions.hpp"
 
 namespace ulna::viewer {
 namespace {
 
-namespace beast = boost::beast;
-namespace http = beast::http;
-namespace websocket = beast::websocket;
-namespace asio = boost::asio;
 using tcp = asio::ip::tcp;
-
-std::string read_file(const std::string& path, bool& ok) {
-  std::ifstream f(path, std::ios::binary);
-  ok = static_cast<bool>(f);
-  std::stringstream ss;
-  if (ok) ss << f.rdbuf();
-  return ss.str();
-}
-
-std::string content_type(const std::string& target) {
-  auto ends = [&](const char* s) { return target.size() >= std::strlen(s) && target.rfind(s) == target.size() - std::strlen(s); };
-  if (ends(".html") || target == "/") return "text/html; charset=utf-8";
-  if (ends(".js")) return "text/javascript; charset=utf-8";
-  if (ends(".json")) return "application/json";
-  if (ends(".jpg")) return "image/jpeg";
-  return "application/octet-stream";
-}
 
 }  // namespace
 
 struct ViewerServer::Impl {
-  Options o;
-  std::string model;
-  asio::io_context io;
-  std::unique_ptr<tcp::acceptor> acceptor;
-  std::thread accept_thread;
-  std::atomic<bool> running{false};
-  unsigned short bound_port = 0;
-  std::atomic<long> clients{0}, sent{0};
-  std::atomic<int> connections{0};  ///< connection threads still running (stop() waits for them)
-  std::mutex m;
-  std::string state = "{}";
-  std::uint64_t state_version = 0;
-  std::vector<std::uint8_t> frame;
-  std::uint64_t frame_version = 0;
+  explicit Impl(Options opt) : o(std::move(opt)), io(std::max(1, o.io_threads)) {}
 
-  void serve(tcp::socket socket) {
-    beast::error_code ec;
-    beast::flat_buffer buffer;
-    http::request<http::string_body> req;
-    http::read(socket, buffer, req, ec);
-    if (ec) return;
-    const std::string target(req.target());
-    if (websocket::is_upgrade(req) && target == "/ws") {
-      websocket(std::move(socket), std::move(req));
+  Options o;
+  Hub hub;                 ///< declared before io: sessions destroyed with the io_context still use it
+  asio::io_context io;
+  std::optional<tcp::acceptor> acceptor;   ///< on its own strand
+  std::optional<asio::steady_timer> retry;  ///< after an accept error (EMFILE): try again shortly
+  std::optional<asio::executor_work_guard<asio::io_context::executor_type>> work;
+  std::vector<std::thread> threads;
+  std::mutex exit_mutex;
+  std::condition_variable exit_cv;
+  int running_threads = 0;
+  bool started = false;
+  std::atomic<bool> stopped{false};
+  unsigned short bound_port = 0;
+
+  std::size_t max_sessions() const { return std::max<std::size_t>(1, o.max_sessions); }
+
+  void do_accept() {
+    acceptor->async_accept(asio::make_strand(io), [this](beast::error_code ec, tcp::socket socket) {
+      on_accept(ec, std::move(socket));
+    });
+  }
+
+  void on_accept(beast::error_code ec, tcp::socket socket) {
+    if (ec == asio::error::operation_aborted || hub.stopping()) return;
+    if (ec) {
+      if (ec == asio::error::connection_aborted) return do_accept();  // the client gave up first
+      // out of descriptors or buffers: keep the listener, try again in 100 ms
+      retry->expires_after(std::chrono::milliseconds(100));
+      retry->async_wait([this](beast::error_code e) {
+        if (!e && !hub.stopping()) do_accept();
+      });
       return;
     }
-    http::response<http::string_body> res;
-    res.version(req.version());
-    res.set(http::field::server, "ulna");
-    res.set(http::field::cache_control, "no-store");
-    res.result(http::status::ok);
-    std::string path = target.substr(0, target.find('?'));
-    if (path == "/model.json") {
-      res.body() = model;
-    } else if (path == "/state") {
-      std::lock_guard<std::mutex> lock(m);
-      res.body() = state;
-    } else if (path == "/control") {
-      const std::string q = target.find('?') == std::string::npos ? "" : target.substr(target.find('?') + 1);
-      auto param = [&](const std::string& k) {
-        const auto p = q.find(k + "=");
-        if (p == std::string::npos) return std::string();
-        const auto e = q.find('&', p);
-        return q.substr(p + k.size() + 1, e == std::string::npos ? std::string::npos : e - p - k.size() - 1);
-      };
-      if (!o.allow_control || param("token") != o.token || o.token.empty()) {
-        res.result(http::status::forbidden);
-        res.body() = "{\"error\": \"control needs --allow-control and the token printed at start-up\"}";
-      } else if (param("cmd") == "estop") {
-        estop->store(true);
-        res.body() = "{\"ok\": \"estop\"}";
-      } else if (param("cmd") == "pause" || param("cmd") == "resume") {
-        pause->store(param("cmd") == "pause");
-        res.body() = "{\"ok\": \"" + param("cmd") + "\"}";
-      } else {
-        res.result(http::status::bad_request);
-        res.body() = "{\"error\": \"cmd must be estop, pause or resume\"}";
-      }
-      path = ".json";
+    beast::error_code ignored;
+    socket.set_option(tcp::no_delay(true), ignored);  // small state messages go out at once
+    // only this strand admits, so the count cannot pass the limit between the test and ++
+    if (static_cast<std::size_t>(hub.sessions.load()) < max_sessions() || hub.evict_oldest_idle()) {
+      ++hub.sessions;
+      std::make_shared<HttpSession<beast::tcp_stream>>(hub, Slot(hub.sessions), std::move(socket))->run();
     } else {
-      const std::string file = path == "/" ? "/index.html" : path;
-      bool ok = file.find("..") == std::string::npos && file.find('/', 1) == std::string::npos;
-      if (ok) res.body() = read_file(o.web_dir + file, ok);
-      if (!ok) {
-        res.result(http::status::not_found);
-        res.body() = "not found";
-      }
+      ++hub.rejected;
+      if (static_cast<std::size_t>(hub.lingering.load()) < max_sessions()) {
+        ++hub.lingering;
+        std::make_shared<RejectSession<beast::tcp_stream>>(hub, Slot(hub.lingering), std::move(socket))->run();
+      }  // else: closed here, without a word
     }
-    res.set(http::field::content_type, content_type(path));
-    res.prepare_payload();
-    http::write(socket, res, ec);
-    socket.shutdown(tcp::socket::shutdown_both, ec);
+    do_accept();
   }
 
-  void websocket(tcp::socket socket, http::request<http::string_body> req) {
-    websocket::stream<tcp::socket> ws(std::move(socket));
-    beast::error_code ec;
-    ws.accept(req, ec);
-    if (ec) return;
-    ++clients;
-    std::uint64_t seen_state = 0, seen_frame = 0;
-    while (running) {
-      std::string s;
-      std::vector<std::uint8_t> f;
-      {
-        std::lock_guard<std::mutex> lock(m);
-        if (state_version != seen_state) s = state, seen_state = state_version;
-        if (frame_version != seen_frame) f = frame, seen_frame = frame_version;
+  void run_thread() {
+    for (;;) {
+      try {
+        io.run();
+        break;
+      } catch (const std::exception& e) {  // a handler threw: log it, keep serving
+        std::fprintf(stderr, "ulna viewer: %s\n", e.what());
       }
-      if (!s.empty()) {
-        ws.text(true);
-        ws.write(asio::buffer(s), ec);
-        if (ec) break;
-        ++sent;
-      }
-      if (!f.empty()) {
-        ws.binary(true);
-        ws.write(asio::buffer(f), ec);
-        if (ec) break;
-        ++sent;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    --clients;
-    ws.close(websocket::close_code::normal, ec);
+    {
+      std::lock_guard<std::mutex> lock(exit_mutex);
+      --running_threads;
+    }
+    exit_cv.notify_all();
   }
-
-  std::atomic<bool>* estop = nullptr;
-  std::atomic<bool>* pause = nullptr;
 };
 
-ViewerServer::ViewerServer(Options options, std::string model_json) : impl_(std::make_unique<Impl>()) {
-  impl_->o = std::move(options);
-  impl_->model = std::move(model_json);
-  impl_->estop = &estop_requested;
-  impl_->pause = &pause_requested;
+ViewerServer::ViewerServer(Options options, std::string model_json) : impl_(std::make_unique<Impl>(std::move(options))) {
+  Impl& s = *impl_;
+  Hub& h = s.hub;
+  h.model_json = std::move(model_json);
+  h.policy.web_dir = s.o.web_dir;
+  h.policy.allow_control = s.o.allow_control;
+  h.policy.token = s.o.token;
+  h.policy.allowed_origins = s.o.allowed_origins;
+  h.config.http_read_timeout = s.o.http_read_timeout;
+  h.config.http_write_timeout = s.o.http_write_timeout;
+  h.config.ws_handshake_timeout = s.o.ws_handshake_timeout;
+  h.config.ws_idle_timeout = s.o.ws_idle_timeout;
+  h.config.ws_write_timeout = s.o.ws_write_timeout;
+  h.config.max_client_message = s.o.max_client_message;
+  h.on_client_message = s.o.on_client_message;
+  h.on_control = [this](ControlCommand c) {
+    if (c == ControlCommand::kEstop) estop_requested = true;
+    if (c == ControlCommand::kPause || c == ControlCommand::kResume) pause_requested = c == ControlCommand::kPause;
+  };
 }
 
 ViewerServer::~ViewerServer() { stop(); }
 
 void ViewerServer::start() {
   Impl& s = *impl_;
+  if (s.started) throw std::runtime_error("viewer: a server starts once");
   beast::error_code ec;
   const auto addr = asio::ip::make_address(s.o.address, ec);
-  if (ec) throw std::runtime_error("--serve: bad address " + s.o.address);
-  s.acceptor = std::make_unique<tcp::acceptor>(s.io);
+  if (ec) throw std::runtime_error("--serve: bad address " + s.o.address + " (an IP address, e.g. 127.0.0.1)");
+  s.acceptor.emplace(asio::make_strand(s.io));
+  s.retry.emplace(s.acceptor->get_executor());
   const tcp::endpoint ep(addr, s.o.port);
   s.acceptor->open(ep.protocol(), ec);
   if (!ec) s.acceptor->set_option(asio::socket_base::reuse_address(true), ec);
@@ -179,71 +133,127 @@ void ViewerServer::start() {
   if (!ec) s.acceptor->listen(asio::socket_base::max_listen_connections, ec);
   if (ec) throw std::runtime_error("--serve: cannot listen on " + s.o.address + ":" + std::to_string(s.o.port) + ": " + ec.message());
   s.bound_port = s.acceptor->local_endpoint(ec).port();
-  s.running = true;
-  s.accept_thread = std::thread([this] {
-    Impl& s = *impl_;
-    while (s.running) {
-      beast::error_code ec;
-      tcp::socket socket(s.io);
-      s.acceptor->accept(socket, ec);
-      if (ec) break;
-      // a client that never sends its request does not hold its thread (and stop()) for long
-      const timeval timeout{2, 0};
-      ::setsockopt(socket.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
-      // each connection on its own thread; its socket belongs to s.io, so it must be gone
-      // before the server is (stop() waits for `connections` to reach 0)
-      ++s.connections;
-      auto sock = std::make_shared<tcp::socket>(std::move(socket));
-      std::thread([impl = &s, sock]() mutable {
-        impl->serve(std::move(*sock));
-        sock.reset();
-        --impl->connections;
-      }).detach();
+  s.hub.policy.port = s.bound_port;
+  s.hub.set_executor(s.io.get_executor());
+  s.work.emplace(s.io.get_executor());
+  s.started = true;
+  asio::post(s.acceptor->get_executor(), [&s] { s.do_accept(); });
+  try {
+    for (int i = 0; i < std::max(1, s.o.io_threads); ++i) {
+      {
+        std::lock_guard<std::mutex> lock(s.exit_mutex);
+        ++s.running_threads;
+      }
+      try {
+        s.threads.emplace_back([&s] { s.run_thread(); });
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(s.exit_mutex);
+        --s.running_threads;
+        throw;
+      }
     }
-  });
+  } catch (const std::system_error& e) {  // no thread for the server: say so, the run goes on without it
+    stop();
+    throw std::runtime_error(std::string("--serve: cannot start the viewer's thread: ") + e.what());
+  }
 }
 
 void ViewerServer::stop() noexcept {
   Impl& s = *impl_;
-  if (!s.running.exchange(false)) return;
-  beast::error_code ec;
-  if (s.acceptor) {
-    // wake the blocked accept with a connection of our own, then close
-    const auto addr = asio::ip::make_address(s.o.address == "0.0.0.0" ? "127.0.0.1" : s.o.address, ec);
-    tcp::socket poke(s.io);
-    poke.connect(tcp::endpoint(addr, s.bound_port), ec);
-    s.acceptor->cancel(ec);
+  if (!s.started || s.stopped.exchange(true)) return;
+  s.hub.begin_stop();  // no new sessions; every live one closes its socket on its strand
+  asio::post(s.acceptor->get_executor(), [&s] {
+    beast::error_code ec;
     s.acceptor->close(ec);
+    s.retry->cancel();
+  });
+  s.work.reset();
+  // with every socket closed the handlers finish at once and run() returns; whatever is left
+  // after 1 s (nothing seen yet) is abandoned to ~io_context
+  {
+    std::unique_lock<std::mutex> lock(s.exit_mutex);
+    if (!s.exit_cv.wait_for(lock, std::chrono::seconds(1), [&s] { return s.running_threads == 0; })) s.io.stop();
   }
-  if (s.accept_thread.joinable()) s.accept_thread.join();
-  // websocket clients leave within a cycle of `running`; requests within the read timeout
-  for (int i = 0; i < 500 && s.connections > 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (auto& t : s.threads) {
+    if (t.joinable()) t.join();
+  }
 }
 
 unsigned short ViewerServer::port() const noexcept { return impl_->bound_port ? impl_->bound_port : impl_->o.port; }
 
-std::string ViewerServer::url() const { return "http://" + impl_->o.address + ":" + std::to_string(port()) + "/"; }
-
-void ViewerServer::publish_state(std::string json) {
-  std::lock_guard<std::mutex> lock(impl_->m);
-  impl_->state = std::move(json);
-  ++impl_->state_version;
+std::string ViewerServer::url() const {
+  const std::string& a = impl_->o.address;
+  return "http://" + (a.find(':') != std::string::npos ? "[" + a + "]" : a) + ":" + std::to_string(port()) + "/";
 }
 
-void ViewerServer::publish_frame(std::vector<std::uint8_t> jpeg) {
-  std::lock_guard<std::mutex> lock(impl_->m);
-  impl_->frame = std::move(jpeg);
-  ++impl_->frame_version;
-}
+void ViewerServer::publish_state(std::string json) { impl_->hub.publish_state(std::move(json)); }
+void ViewerServer::publish_frame(std::vector<std::uint8_t> jpeg) { impl_->hub.publish_frame(std::move(jpeg)); }
 
-long ViewerServer::clients() const noexcept { return impl_->clients; }
-long ViewerServer::messages_sent() const noexcept { return impl_->sent; }
+long ViewerServer::clients() const noexcept { return impl_->hub.clients; }
+long ViewerServer::messages_sent() const noexcept { return impl_->hub.sent; }
+long ViewerServer::dropped_messages() const noexcept { return impl_->hub.dropped; }
+long ViewerServer::queued_messages() const noexcept { return impl_->hub.queued; }
+long ViewerServer::rejected_connections() const noexcept { return impl_->hub.rejected; }
+long ViewerServer::evicted_connections() const noexcept { return impl_->hub.evicted; }
+long ViewerServer::write_timeouts() const noexcept { return impl_->hub.write_timeouts; }
+long ViewerServer::client_messages() const noexcept { return impl_->hub.received; }
+long ViewerServer::sessions() const noexcept { return impl_->hub.sessions; }
+
+ListenAddress parse_listen_address(std::string_view s, unsigned short default_port) {
+  const std::string what = "--serve " + std::string(s) + ": ";
+  if (s.empty()) throw std::invalid_argument("--serve: empty address (ADDR:PORT, e.g. 127.0.0.1:8080)");
+  std::string_view addr, port;
+  bool has_port = false;
+  if (s.front() == '[') {
+    const auto close = s.find(']');
+    if (close == std::string_view::npos) throw std::invalid_argument(what + "an IPv6 address without its closing ]");
+    addr = s.substr(1, close - 1);
+    const auto rest = s.substr(close + 1);
+    if (!rest.empty()) {
+      if (rest.front() != ':') throw std::invalid_argument(what + "expected :PORT after the ]");
+      port = rest.substr(1);
+      has_port = true;
+    }
+  } else {
+    const auto colon = s.find(':');
+    if (colon != std::string_view::npos && s.find(':', colon + 1) != std::string_view::npos) {
+      throw std::invalid_argument(what + "an IPv6 address goes in brackets, e.g. [::1]:8080");
+    }
+    addr = s.substr(0, colon);
+    if (colon != std::string_view::npos) {
+      port = s.substr(colon + 1);
+      has_port = true;
+    }
+  }
+  if (addr.empty()) throw std::invalid_argument(what + "no address (e.g. 127.0.0.1:8080; 0.0.0.0:8080 for every interface)");
+  ListenAddress r;
+  if (addr == "localhost") {
+    r.address = "127.0.0.1";
+  } else {
+    boost::system::error_code ec;
+    asio::ip::make_address(std::string(addr), ec);
+    if (ec) throw std::invalid_argument(what + "the address must be an IP address (e.g. 127.0.0.1) or localhost");
+    r.address = std::string(addr);
+  }
+  r.port = default_port;
+  if (has_port) {
+    unsigned v = 0;
+    const bool digits = !port.empty() && port.size() <= 5 &&
+                        std::all_of(port.begin(), port.end(), [](char c) { return c >= '0' && c <= '9'; });
+    if (digits) {
+      for (char c : port) v = v * 10 + static_cast<unsigned>(c - '0');
+    }
+    if (!digits || v > 65535) throw std::invalid_argument(what + "the port must be 1..65535 (0: any free port)");
+    r.port = static_cast<unsigned short>(v);
+  }
+  return r;
+}
 
 std::string make_token() {
+  // 128 bits straight from the system's generator (getrandom on Linux), not from a PRNG seeded by it
   std::random_device rd;
-  std::mt19937_64 rng((static_cast<std::uint64_t>(rd()) << 32) ^ rd());
   char b[33];
-  std::snprintf(b, sizeof b, "%016llx%016llx", static_cast<unsigned long long>(rng()), static_cast<unsigned long long>(rng()));
+  std::snprintf(b, sizeof b, "%08x%08x%08x%08x", rd(), rd(), rd(), rd());
   return b;
 }
 

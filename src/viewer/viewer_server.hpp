@@ -1,12 +1,17 @@
 // ulna's viewer: a small HTTP and WebSocket server (Boost.Beast) for the operator's view.
 // Read-only by default; control (pause, e-stop) only with --allow-control and the token.
-// It runs on its own threads, never in the control cycle.
+// Asynchronous: a fixed number of I/O threads (Options::io_threads) serve every connection, a
+// bounded number of sessions, a deadline on every read and write; never in the control cycle.
 #pragma once
 
 #include <atomic>
+#include <chrono>
+#include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace ulna::viewer {
@@ -14,31 +19,54 @@ namespace ulna::viewer {
 class ViewerServer {
  public:
   struct Options {
-    std::string address = "127.0.0.1";  ///< loopback unless the user says otherwise
+    std::string address = "127.0.0.1";  ///< an IP literal; loopback unless the user says otherwise
     unsigned short port = 8080;          ///< 0: any free port
     std::string web_dir;                 ///< index.html, app.js, three.module.js, three.core.js
     bool allow_control = false;
     std::string token;                   ///< required by /control when allow_control
+    /// Origins (besides the same origin by IP address or localhost) that may open /ws and use
+    /// /control, e.g. "http://robot.lan:8080"; their hosts are also accepted in Host.
+    std::vector<std::string> allowed_origins;
+    std::size_t max_sessions = 32;       ///< HTTP and WebSocket connections served at once
+    int io_threads = 1;                  ///< threads running the server's io_context (1 or 2)
+    std::chrono::milliseconds http_read_timeout{5000};     ///< a whole request
+    std::chrono::milliseconds http_write_timeout{5000};    ///< a whole response
+    std::chrono::milliseconds ws_handshake_timeout{5000};  ///< the 101 response, the closing handshake
+    std::chrono::milliseconds ws_idle_timeout{8000};       ///< nothing from the client: ping at half, close at the end
+    std::chrono::milliseconds ws_write_timeout{5000};      ///< one message; a client that stops reading is dropped
+    std::size_t max_client_message = 64 * 1024;            ///< bytes; a longer client message closes the session
+    /// Client text messages on /ws (not used by the page yet), called on an I/O thread: keep it short.
+    std::function<void(std::string_view)> on_client_message;
   };
 
   ViewerServer(Options options, std::string model_json);
-  ~ViewerServer();
+  ~ViewerServer();  ///< stop()
   ViewerServer(const ViewerServer&) = delete;
   ViewerServer& operator=(const ViewerServer&) = delete;
 
-  /// Binds and starts serving; throws std::runtime_error saying why it cannot.
+  /// Binds and starts serving; throws std::runtime_error saying why it cannot. Once per server.
   void start();
+  /// Closes the listener and every connection, joins the I/O threads (within about 1 s whatever
+  /// the clients do). Idempotent.
   void stop() noexcept;
   unsigned short port() const noexcept;
   std::string url() const;
 
-  /// The latest state (a JSON object with "t"), streamed to /ws at about 30 Hz.
+  /// The latest state (a JSON object with "t"), streamed to /ws. Cheap, never blocks on the
+  /// network: any thread, e.g. the control loop's.
   void publish_state(std::string json);
-  /// The latest stereo frame (JPEG), streamed to /ws as binary messages.
+  /// The latest stereo frame (JPEG), streamed to /ws as binary messages. Same rules.
   void publish_frame(std::vector<std::uint8_t> jpeg);
 
-  long clients() const noexcept;
-  long messages_sent() const noexcept;
+  long clients() const noexcept;               ///< open WebSocket sessions
+  long messages_sent() const noexcept;         ///< WebSocket messages sent
+  long dropped_messages() const noexcept;      ///< replaced by a newer one before a slow client got them
+  long queued_messages() const noexcept;       ///< waiting in outboxes now (at most 2 per client)
+  long rejected_connections() const noexcept;  ///< answered 503: every session busy
+  long evicted_connections() const noexcept;   ///< idle HTTP connections closed to admit a new one
+  long write_timeouts() const noexcept;        ///< WebSocket clients dropped for not reading
+  long client_messages() const noexcept;       ///< WebSocket messages received from clients
+  long sessions() const noexcept;              ///< HTTP and WebSocket sessions now
 
   std::atomic<bool> estop_requested{false};
   std::atomic<bool> pause_requested{false};
@@ -47,6 +75,15 @@ class ViewerServer {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// "ADDR:PORT" or "ADDR" (default_port) for --serve: ADDR an IPv4 literal, a bracketed IPv6
+/// literal ("[::1]:8080") or localhost (127.0.0.1); PORT 1..65535, or 0 for any free port.
+/// Throws std::invalid_argument saying what is wrong.
+struct ListenAddress {
+  std::string address;
+  unsigned short port = 0;
+};
+ListenAddress parse_listen_address(std::string_view addr_port, unsigned short default_port = 8080);
 
 /// A fresh random token for --allow-control.
 std::string make_token();

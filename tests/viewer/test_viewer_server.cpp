@@ -1,27 +1,58 @@
-// The viewer's server on its own: routes, read-only control, WebSocket state, clean stop.
+// The viewer's server on its own: routes, read-only control, WebSocket state, clean stop; and the
+// hostile-input regressions: idle and half-written connections, a client that never reads,
+// foreign origins, substring-matched control queries, paths outside the web directory, methods,
+// client frames (Close, oversized, text), bad --serve addresses.
 #include <gtest/gtest.h>
+
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/write.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 
+#include <cerrno>
 #include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
 
+#include "viewer/http_handler.hpp"
 #include "viewer/viewer_server.hpp"
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define ULNA_SANITIZED 1  // the sanitizers keep freed memory (quarantine, shadow): RSS says nothing
+#endif
 
 namespace ulna::viewer {
 namespace {
 
 namespace beast = boost::beast;
 namespace http = beast::http;
-using tcp = boost::asio::ip::tcp;
+namespace websocket = beast::websocket;
+namespace asio = boost::asio;
+using tcp = asio::ip::tcp;
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+tcp::endpoint loopback(unsigned short port) { return {asio::ip::make_address("127.0.0.1"), port}; }
 
 http::response<http::string_body> get(unsigned short port, const std::string& target) {
   boost::asio::io_context io;
   tcp::socket s(io);
-  s.connect(tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), port));
+  s.connect(loopback(port));
   http::request<http::empty_body> req(http::verb::get, target, 11);
   req.set(http::field::host, "127.0.0.1");
   http::write(s, req);
@@ -30,6 +61,103 @@ http::response<http::string_body> get(unsigned short port, const std::string& ta
   http::read(s, b, res);
   return res;
 }
+
+/// One request with any method, target and headers; the response (HEAD: no body expected).
+http::response<http::string_body> request(unsigned short port, http::verb verb, const std::string& target,
+                                          const std::vector<std::pair<http::field, std::string>>& headers = {},
+                                          const std::string& body = "") {
+  asio::io_context io;
+  tcp::socket s(io);
+  s.connect(loopback(port));
+  http::request<http::string_body> req(verb, target, 11);
+  req.set(http::field::host, "127.0.0.1:" + std::to_string(port));
+  for (const auto& [f, v] : headers) req.set(f, v);
+  if (!body.empty()) {
+    req.body() = body;
+    req.prepare_payload();
+  }
+  http::write(s, req);
+  beast::flat_buffer b;
+  http::response_parser<http::string_body> p;
+  p.body_limit(64u << 20);
+  p.skip(verb == http::verb::head);
+  http::read(s, b, p);
+  return p.release();
+}
+
+/// Raw bytes in, the status of the response out (0: the connection closed without one).
+int raw_status(unsigned short port, const std::string& bytes) {
+  asio::io_context io;
+  tcp::socket s(io);
+  s.connect(loopback(port));
+  asio::write(s, asio::buffer(bytes));
+  beast::flat_buffer b;
+  http::response<http::string_body> res;
+  beast::error_code ec;
+  http::read(s, b, res, ec);
+  return ec ? 0 : static_cast<int>(res.result_int());
+}
+
+bool wait_until(const std::function<bool()>& pred, Clock::duration timeout) {
+  const auto end = Clock::now() + timeout;
+  while (Clock::now() < end) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(5ms);
+  }
+  return pred();
+}
+
+/// The peer closed (EOF or reset) this socket: readable and nothing to read.
+bool closed_by_peer(int fd) {
+  pollfd p{fd, POLLIN, 0};
+  if (::poll(&p, 1, 0) <= 0) return false;
+  char c;
+  const auto n = ::recv(fd, &c, 1, MSG_PEEK | MSG_DONTWAIT);
+  return n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK);
+}
+
+long status_field_kib(const char* key) {  // /proc/self/status, e.g. "VmRSS:" (kB) or "Threads:"
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.rfind(key, 0) == 0) return std::stol(line.substr(std::string(key).size()));
+  }
+  return -1;
+}
+
+ViewerServer::Options test_options() {
+  ViewerServer::Options o;
+  o.port = 0;  // any free port
+  o.web_dir = "/nonexistent";
+  return o;
+}
+
+/// A WebSocket client; origin empty: no Origin header (not a browser).
+struct WsClient {
+  asio::io_context io;
+  websocket::stream<tcp::socket> ws{io};
+  websocket::response_type response;
+
+  beast::error_code connect(unsigned short port, const std::string& origin = "", const std::string& host = "",
+                            int receive_buffer = 0) {
+    beast::error_code ec;
+    ws.next_layer().open(tcp::v4(), ec);
+    if (receive_buffer > 0) ws.next_layer().set_option(asio::socket_base::receive_buffer_size(receive_buffer), ec);
+    ws.next_layer().connect(loopback(port), ec);
+    if (ec) return ec;
+    if (!origin.empty()) {
+      ws.set_option(websocket::stream_base::decorator([origin](websocket::request_type& r) { r.set(http::field::origin, origin); }));
+    }
+    // async: Boost 1.74's synchronous handshake leaves `response` empty when it is declined
+    ws.async_handshake(response, host.empty() ? "127.0.0.1:" + std::to_string(port) : host, "/ws",
+                       [&ec](beast::error_code e) { ec = e; });
+    io.run();
+    io.restart();
+    return ec;
+  }
+};
+
+// --- the original behaviour ------------------------------------------------------------------
 
 TEST(ViewerServer, ServesTheModelRefusesControlStreamsStateAndStops) {
   ViewerServer::Options o;
@@ -79,6 +207,578 @@ TEST(ViewerServer, EncodesJpeg) {
   ASSERT_GT(jpeg.size(), 100u);
   EXPECT_EQ(jpeg[0], 0xFF);
   EXPECT_EQ(jpeg[1], 0xD8);
+}
+
+TEST(ViewerServer, TokensAre128RandomBits) {
+  const std::string a = make_token(), b = make_token();
+  EXPECT_EQ(a.size(), 32u);
+  EXPECT_EQ(a.find_first_not_of("0123456789abcdef"), std::string::npos);
+  EXPECT_NE(a, b);
+}
+
+// --- defect 1: timeouts, and no object outlives the io_context --------------------------------
+
+TEST(ViewerServer, HalfWrittenRequestThenStopThenDestroyThenClose) {
+  auto server = std::make_unique<ViewerServer>(test_options(), "{}");
+  server->start();
+  asio::io_context io;
+  tcp::socket client(io);
+  client.connect(loopback(server->port()));
+  asio::write(client, asio::buffer(std::string("GET /sta")));  // half a request line
+  ASSERT_TRUE(wait_until([&] { return server->sessions() == 1; }, 2s));
+  const auto t0 = Clock::now();
+  server->stop();
+  const double stop_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::printf("stop() with a half-written request: %.3f s\n", stop_s);
+  EXPECT_LT(stop_s, 1.0);
+  server.reset();  // the io_context and everything on it goes now, before the client closes
+  EXPECT_TRUE(wait_until([&] { return closed_by_peer(client.native_handle()); }, 1s));
+  client.close();
+}
+
+TEST(ViewerServer, StopIsQuickWithIdleHalfOpenAndNonReadingClients) {
+  auto o = test_options();
+  o.io_threads = 2;
+  auto server = std::make_unique<ViewerServer>(o, "{}");
+  server->start();
+  asio::io_context io;
+  std::vector<tcp::socket> idle;
+  for (int i = 0; i < 5; ++i) {
+    idle.emplace_back(io);
+    idle.back().connect(loopback(server->port()));
+  }
+  tcp::socket half(io);  // sent part of a request, then shut its sending side
+  half.connect(loopback(server->port()));
+  asio::write(half, asio::buffer(std::string("GET / HTTP/1.1\r\nHost: 127")));
+  half.shutdown(tcp::socket::shutdown_send);
+  WsClient reader, deaf;
+  ASSERT_FALSE(reader.connect(server->port()));
+  ASSERT_FALSE(deaf.connect(server->port(), "", "", 4096));
+  ASSERT_TRUE(wait_until([&] { return server->clients() == 2; }, 2s));
+  std::vector<std::uint8_t> frame(256 * 1024, 7);
+  for (int i = 0; i < 50; ++i) server->publish_frame(frame);  // the deaf one's socket fills up
+  const auto t0 = Clock::now();
+  server->stop();
+  server->stop();  // idempotent
+  const double stop_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::printf("stop() with 5 idle, 1 half-open, 2 WebSocket clients (one not reading): %.3f s\n", stop_s);
+  EXPECT_LT(stop_s, 1.0);
+  EXPECT_EQ(server->clients(), 0);
+  server.reset();
+  for (auto& s : idle) EXPECT_TRUE(wait_until([&] { return closed_by_peer(s.native_handle()); }, 1s));
+}
+
+TEST(ViewerServer, StopBeforeStartAndTwice) {
+  ViewerServer never_started(test_options(), "{}");
+  never_started.stop();
+  ViewerServer server(test_options(), "{}");
+  server.start();
+  EXPECT_THROW(server.start(), std::runtime_error);
+  server.stop();
+  server.stop();
+}
+
+// --- defect 2: asynchronous, bounded ----------------------------------------------------------
+
+TEST(ViewerServer, ThreeHundredIdleConnectionsNeitherHoldThreadsNorStayOpen) {
+  ViewerServer server(test_options(), "{}");  // the defaults: 32 sessions, 5 s to send a request
+  server.start();
+  server.publish_state("{\"t\": 2}");
+  asio::io_context io;
+  std::vector<tcp::socket> idle;
+  idle.reserve(300);
+  for (int i = 0; i < 300; ++i) {
+    idle.emplace_back(io);
+    idle.back().connect(loopback(server.port()));
+  }
+  const auto opened = Clock::now();
+  wait_until([&] { return server.sessions() + server.evicted_connections() + server.rejected_connections() >= 300; }, 5s);
+  const long threads = status_field_kib("Threads:");
+  std::printf("300 idle connections: %ld threads in the process, %ld sessions, %ld evicted, %ld rejected\n", threads,
+              server.sessions(), server.evicted_connections(), server.rejected_connections());
+  RecordProperty("threads_with_300_idle", static_cast<int>(threads));
+  EXPECT_GT(threads, 0);
+  EXPECT_LE(threads, 64);
+  EXPECT_LE(server.sessions(), 32);
+  // a fresh request is still answered (it takes the place of the oldest idle connection)
+  const auto res = get(server.port(), "/state");
+  EXPECT_EQ(res.result(), http::status::ok);
+  EXPECT_EQ(res.body(), "{\"t\": 2}");
+  // every idle connection is closed by the server
+  std::vector<bool> closed(idle.size(), false);
+  std::size_t n_closed = 0;
+  while (n_closed < idle.size() && Clock::now() - opened < 15s) {
+    for (std::size_t i = 0; i < idle.size(); ++i) {
+      if (!closed[i] && closed_by_peer(idle[i].native_handle())) closed[i] = true, ++n_closed;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  const double close_s = std::chrono::duration<double>(Clock::now() - opened).count();
+  std::printf("all %zu of 300 idle connections closed by the server %.2f s after they were opened\n", n_closed, close_s);
+  RecordProperty("idle_close_ms", static_cast<int>(close_s * 1000));
+  EXPECT_EQ(n_closed, idle.size());
+  EXPECT_LT(close_s, 10.0);
+}
+
+TEST(ViewerServer, EvictsTheOldestIdleConnectionWhenFull) {
+  auto o = test_options();
+  o.max_sessions = 2;
+  ViewerServer server(o, "{}");
+  server.start();
+  asio::io_context io;
+  tcp::socket oldest(io), newer(io);
+  oldest.connect(loopback(server.port()));
+  ASSERT_TRUE(wait_until([&] { return server.sessions() == 1; }, 2s));
+  newer.connect(loopback(server.port()));
+  ASSERT_TRUE(wait_until([&] { return server.sessions() == 2; }, 2s));
+  EXPECT_EQ(get(server.port(), "/state").result(), http::status::ok);
+  EXPECT_EQ(server.evicted_connections(), 1);
+  EXPECT_TRUE(wait_until([&] { return closed_by_peer(oldest.native_handle()); }, 2s));
+  EXPECT_FALSE(closed_by_peer(newer.native_handle()));
+}
+
+TEST(ViewerServer, AnswersServiceUnavailableWhenEverySessionIsBusy) {
+  auto o = test_options();
+  o.max_sessions = 3;
+  ViewerServer server(o, "{}");
+  server.start();
+  std::vector<std::unique_ptr<WsClient>> ws;
+  for (int i = 0; i < 3; ++i) {
+    ws.push_back(std::make_unique<WsClient>());
+    ASSERT_FALSE(ws.back()->connect(server.port()));
+  }
+  ASSERT_TRUE(wait_until([&] { return server.clients() == 3; }, 2s));
+  EXPECT_EQ(get(server.port(), "/state").result(), http::status::service_unavailable);
+  EXPECT_EQ(server.rejected_connections(), 1);
+  ws.back()->ws.close(websocket::close_code::normal);  // a place frees up
+  ASSERT_TRUE(wait_until([&] { return server.sessions() == 2; }, 2s));
+  EXPECT_EQ(get(server.port(), "/state").result(), http::status::ok);
+}
+
+TEST(ViewerServer, AWebSocketClientThatNeverReadsIsDroppedWithoutMemoryGrowth) {
+  auto o = test_options();
+  o.io_threads = 2;
+  o.ws_write_timeout = 2s;
+  o.ws_idle_timeout = 60s;  // the write deadline drops it, not the idle timeout
+  ViewerServer server(o, "{}");
+  server.start();
+  WsClient deaf;
+  ASSERT_FALSE(deaf.connect(server.port(), "", "", 4096));  // small receive buffer, never read
+  ASSERT_TRUE(wait_until([&] { return server.clients() == 1; }, 2s));
+  const long rss0 = status_field_kib("VmRSS:");
+  const std::vector<std::uint8_t> frame(1 << 20, 0x5a);  // 1 MiB: 2 000 of them would be 2 GB queued
+  long max_queued = 0;
+  int published = 0;
+  const auto t0 = Clock::now();
+  while (server.clients() > 0 && Clock::now() - t0 < 10s) {
+    server.publish_frame(frame);
+    server.publish_state("{\"t\": " + std::to_string(published) + "}");
+    ++published;
+    max_queued = std::max(max_queued, server.queued_messages());
+    std::this_thread::sleep_for(1ms);
+  }
+  const double dropped_after_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  const long rss1 = status_field_kib("VmRSS:");
+  std::printf("a client that never reads: dropped after %.2f s, %d frames and states published, %ld sent, %ld replaced,"
+              " at most %ld queued, RSS %+ld KiB\n",
+              dropped_after_s, published, server.messages_sent(), server.dropped_messages(), max_queued, rss1 - rss0);
+  EXPECT_EQ(server.clients(), 0);
+  EXPECT_EQ(server.write_timeouts(), 1);
+  EXPECT_LE(max_queued, 2);  // the latest state and frame, no more
+  EXPECT_GT(server.dropped_messages(), 10);
+#ifndef ULNA_SANITIZED
+  EXPECT_LT(rss1 - rss0, 64 * 1024);  // KiB; a queue would hold ~1 GiB by now
+#endif
+}
+
+TEST(ViewerServer, ASilentWebSocketClientIsClosedAtTheIdleTimeout) {
+  auto o = test_options();
+  o.ws_idle_timeout = 1s;
+  ViewerServer server(o, "{}");
+  server.start();
+  WsClient silent;  // handshakes, then neither reads (no pong) nor sends
+  ASSERT_FALSE(silent.connect(server.port()));
+  ASSERT_TRUE(wait_until([&] { return server.clients() == 1; }, 2s));
+  EXPECT_TRUE(wait_until([&] { return server.clients() == 0; }, 5s));
+}
+
+TEST(ViewerServer, PublishWithManyClientsSendsEachTheLatest) {
+  auto o = test_options();
+  o.io_threads = 2;
+  ViewerServer server(o, "{}");
+  server.start();
+  std::vector<std::unique_ptr<WsClient>> ws;
+  for (int i = 0; i < 4; ++i) {
+    ws.push_back(std::make_unique<WsClient>());
+    ASSERT_FALSE(ws.back()->connect(server.port()));
+  }
+  ASSERT_TRUE(wait_until([&] { return server.clients() == 4; }, 2s));
+  std::thread publisher([&] {  // the control loop's thread and the render thread at once
+    for (int i = 1; i <= 200; ++i) server.publish_state("{\"t\": " + std::to_string(i) + "}");
+  });
+  std::thread renderer([&] {
+    for (int i = 0; i < 50; ++i) server.publish_frame(std::vector<std::uint8_t>(1000, static_cast<std::uint8_t>(i)));
+  });
+  publisher.join();
+  renderer.join();
+  for (auto& c : ws) {  // each ends with the last state, whatever it skipped
+    std::string last;
+    while (last != "{\"t\": 200}") {
+      beast::flat_buffer b;
+      c->ws.read(b);
+      if (c->ws.got_text()) last = beast::buffers_to_string(b.data());
+    }
+    EXPECT_EQ(last, "{\"t\": 200}");
+  }
+}
+
+// --- defect 3: origin, query, paths, methods, client frames ------------------------------------
+
+TEST(ViewerServer, RefusesForeignOriginsOnWebSocketAndControl) {
+  auto o = test_options();
+  o.allow_control = true;
+  o.token = "t0k3n";
+  o.allowed_origins = {"http://robot.lan:8080"};
+  ViewerServer server(o, "{}");
+  server.start();
+  const unsigned short port = server.port();
+  const std::string self = "http://127.0.0.1:" + std::to_string(port);
+  auto ws_status = [&](const std::string& origin, const std::string& host = "") {
+    WsClient c;
+    const auto ec = c.connect(port, origin, host);
+    return ec ? static_cast<int>(c.response.result_int()) : 101;
+  };
+  EXPECT_EQ(ws_status("http://evil.example"), 403);
+  EXPECT_EQ(ws_status("null"), 403);
+  EXPECT_EQ(ws_status("http://127.0.0.1:" + std::to_string(port == 65535 ? 1 : port + 1)), 403);  // another port
+  EXPECT_EQ(ws_status("https://127.0.0.1:" + std::to_string(port)), 403);                          // another scheme
+  // DNS rebinding: evil.example resolves to 127.0.0.1, the page is "same-origin" by name
+  EXPECT_EQ(ws_status("http://evil.example:" + std::to_string(port), "evil.example:" + std::to_string(port)), 403);
+  EXPECT_EQ(ws_status(self), 101);
+  EXPECT_EQ(ws_status(""), 101);  // no Origin: not a browser
+  EXPECT_EQ(ws_status("http://localhost:" + std::to_string(port), "localhost:" + std::to_string(port)), 101);
+  EXPECT_EQ(ws_status("http://robot.lan:8080", "robot.lan:8080"), 101);  // listed
+
+  const std::string estop = "/control?token=t0k3n&cmd=estop";
+  EXPECT_EQ(request(port, http::verb::get, estop, {{http::field::origin, "http://evil.example"}}).result(),
+            http::status::forbidden);
+  EXPECT_FALSE(server.estop_requested.load());
+  EXPECT_EQ(request(port, http::verb::get, "/control?token=t0k3n&cmd=pause", {{http::field::origin, self}}).result(),
+            http::status::ok);
+  EXPECT_TRUE(server.pause_requested.load());
+  EXPECT_EQ(request(port, http::verb::get, estop).result(), http::status::ok);  // no Origin
+  EXPECT_TRUE(server.estop_requested.load());
+  // the data is not readable through a rebound name either
+  EXPECT_EQ(request(port, http::verb::get, "/state", {{http::field::host, "evil.example:" + std::to_string(port)}}).result(),
+            http::status::forbidden);
+  EXPECT_EQ(request(port, http::verb::get, "/state", {{http::field::host, "localhost:" + std::to_string(port)}}).result(),
+            http::status::ok);
+}
+
+TEST(ViewerServer, ControlQueryIsParsedExactly) {
+  auto o = test_options();
+  o.allow_control = true;
+  o.token = "abc123";
+  ViewerServer server(o, "{}");
+  server.start();
+  auto status = [&](const std::string& q) { return static_cast<int>(get(server.port(), "/control?" + q).result_int()); };
+  EXPECT_EQ(status("xtoken=abc123&cmd=estop"), 400);                  // not the token; an unknown key
+  EXPECT_EQ(status("token=abc123&xcmd=estop&cmd=resume"), 400);       // xcmd is no cmd
+  EXPECT_EQ(status("token=abc123&token=abc123&cmd=estop"), 400);      // repeated
+  EXPECT_EQ(status("token=abc123&cmd=estop&cmd=estop"), 400);
+  EXPECT_EQ(status("token=abc123%&cmd=estop"), 400);                  // a broken escape
+  EXPECT_EQ(status("token=abc12&cmd=estop"), 403);                    // a prefix
+  EXPECT_EQ(status("token=abc1234&cmd=estop"), 403);                  // an extension
+  EXPECT_EQ(status("token=ABC123&cmd=estop"), 403);
+  EXPECT_EQ(status("token=&cmd=estop"), 403);
+  EXPECT_EQ(status("cmd=estop"), 403);
+  EXPECT_EQ(status("token=abc123&cmd=Estop"), 400);
+  EXPECT_FALSE(server.estop_requested.load());
+  EXPECT_FALSE(server.pause_requested.load());
+  EXPECT_EQ(status("token=%61bc1%323&cmd=pa%75se"), 200);  // percent-encoded: decoded, then exact
+  EXPECT_TRUE(server.pause_requested.load());
+  EXPECT_EQ(status("cmd=resume&token=abc123"), 200);
+  EXPECT_FALSE(server.pause_requested.load());
+  EXPECT_EQ(status("token=abc123&cmd=estop"), 200);
+  EXPECT_TRUE(server.estop_requested.load());
+}
+
+TEST(ViewerServer, ControlIsRefusedWithoutAllowControlEvenWithAToken) {
+  auto o = test_options();
+  o.token = "abc123";  // allow_control false
+  ViewerServer server(o, "{}");
+  server.start();
+  EXPECT_EQ(get(server.port(), "/control?token=abc123&cmd=estop").result(), http::status::forbidden);
+  EXPECT_FALSE(server.estop_requested.load());
+}
+
+TEST(ViewerServer, ServesOnlyFilesDirectlyInsideTheWebDirectory) {
+  namespace fs = std::filesystem;
+  const fs::path root = fs::temp_directory_path() / ("ulna-viewer-test-" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root / "web" / "sub");
+  auto write = [](const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; };
+  write(root / "web" / "index.html", "<html>index</html>");
+  write(root / "web" / "app.js", "let app = 1;");
+  write(root / "web" / ".hidden", "hidden");
+  write(root / "web" / "sub" / "inner.js", "inner");
+  write(root / "secret.txt", "SECRET");
+  write(root / "websecret", "SECRET");  // the old server served it for "GET secret" (web_dir + target)
+  fs::create_symlink(root / "secret.txt", root / "web" / "link.txt");
+  auto o = test_options();
+  o.web_dir = (root / "web").string();
+  ViewerServer server(o, "{}");
+  server.start();
+  const unsigned short port = server.port();
+  EXPECT_EQ(get(port, "/").body(), "<html>index</html>");
+  const auto js = get(port, "/app.js");
+  EXPECT_EQ(js.result(), http::status::ok);
+  EXPECT_EQ(js.body(), "let app = 1;");
+  EXPECT_EQ(js[http::field::content_type], "text/javascript; charset=utf-8");
+  EXPECT_EQ(get(port, "/app.js?v=2").body(), "let app = 1;");
+  for (const char* t : {"secret", "../secret.txt", "x", "/../secret.txt", "/a/../index.html", "/%2e%2e/secret.txt",
+                        "/..%2fsecret.txt", "/%2e%2e%2fsecret.txt", "/sub/../../secret.txt", "/sub/inner.js",
+                        "/sub%2finner.js", "/.hidden", "/link.txt", "/..", "/.", "//etc/passwd", "/%5c..%5csecret.txt",
+                        "/index.html%00", "/%zz", "*", "http://127.0.0.1/index.html"}) {
+    const auto res = get(port, t);
+    EXPECT_TRUE(res.result() == http::status::bad_request || res.result() == http::status::not_found)
+        << t << " -> " << res.result_int();
+    EXPECT_EQ(res.body().find("SECRET"), std::string::npos) << t;
+  }
+  EXPECT_EQ(get(port, "secret").result(), http::status::bad_request);
+  EXPECT_EQ(get(port, "../secret.txt").result(), http::status::bad_request);
+  EXPECT_EQ(get(port, "/a/../index.html").result(), http::status::not_found);
+  EXPECT_EQ(get(port, "/%2e%2e/secret.txt").result(), http::status::not_found);
+  const char with_nul[] = "GET /index.html\0x HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+  EXPECT_EQ(raw_status(port, std::string(with_nul, sizeof with_nul - 1)), 400);
+  server.stop();
+  fs::remove_all(root);
+}
+
+TEST(ViewerServer, OnlyGetAndHead) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("ulna-viewer-head-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "index.html") << "<html>12345</html>";
+  auto o = test_options();
+  o.web_dir = dir.string();
+  o.allow_control = true;
+  o.token = "abc123";
+  ViewerServer server(o, "{\"m\": 1}");
+  server.start();
+  const unsigned short port = server.port();
+  server.publish_state("{\"t\": 3}");
+  const auto post = request(port, http::verb::post, "/state", {}, "{}");
+  EXPECT_EQ(post.result(), http::status::method_not_allowed);
+  EXPECT_EQ(post[http::field::allow], "GET, HEAD");
+  EXPECT_EQ(request(port, http::verb::put, "/index.html", {}, "x").result(), http::status::method_not_allowed);
+  EXPECT_EQ(request(port, http::verb::delete_, "/model.json").result(), http::status::method_not_allowed);
+  EXPECT_EQ(request(port, http::verb::options, "/").result(), http::status::method_not_allowed);
+  const auto post_control = request(port, http::verb::post, "/control?token=abc123&cmd=estop");
+  EXPECT_EQ(post_control.result(), http::status::method_not_allowed);
+  EXPECT_EQ(post_control[http::field::allow], "GET");
+  EXPECT_EQ(request(port, http::verb::head, "/control?token=abc123&cmd=estop").result(), http::status::method_not_allowed);
+  EXPECT_FALSE(server.estop_requested.load());
+  const auto head = request(port, http::verb::head, "/");
+  EXPECT_EQ(head.result(), http::status::ok);
+  EXPECT_EQ(head[http::field::content_length], "18");
+  EXPECT_TRUE(head.body().empty());
+  const auto head_state = request(port, http::verb::head, "/state");
+  EXPECT_EQ(head_state.result(), http::status::ok);
+  EXPECT_EQ(head_state[http::field::content_length], "8");
+  EXPECT_EQ(request(port, http::verb::get, "/ws").result(), http::status::upgrade_required);
+  server.stop();
+  fs::remove_all(dir);
+}
+
+TEST(ViewerServer, AnswersMalformedAndOversizedRequests) {
+  ViewerServer server(test_options(), "{}");
+  server.start();
+  const unsigned short port = server.port();
+  EXPECT_EQ(raw_status(port, "HELLO\r\n\r\n"), 400);
+  EXPECT_EQ(raw_status(port, "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Big: " + std::string(10 * 1024, 'a') + "\r\n\r\n"), 431);
+  EXPECT_EQ(raw_status(port, "GET /state HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 4096\r\n\r\n" + std::string(4096, 'b')), 413);
+  EXPECT_EQ(raw_status(port, "GET /state HTTP/1.1\r\n\r\n"), 400);  // HTTP/1.1 without Host
+  EXPECT_EQ(raw_status(port, "GET /state HTTP/1.1\r\nHost: 127.0.0.1\r\nHost: evil.example\r\n\r\n"), 400);
+  EXPECT_EQ(raw_status(port, "GET /state HTTP/1.0\r\n\r\n"), 200);  // HTTP/1.0 needs none
+  // keep-alive: two requests on one connection
+  asio::io_context io;
+  tcp::socket s(io);
+  s.connect(loopback(port));
+  beast::flat_buffer b;
+  for (int i = 0; i < 2; ++i) {
+    http::request<http::empty_body> req(http::verb::get, "/state", 11);
+    req.set(http::field::host, "127.0.0.1");
+    http::write(s, req);
+    http::response<http::string_body> res;
+    http::read(s, b, res);
+    EXPECT_EQ(res.result(), http::status::ok);
+  }
+}
+
+TEST(ViewerServer, AnswersAClientClose) {
+  ViewerServer server(test_options(), "{}");
+  server.start();
+  server.publish_state("{\"t\": 1}");
+  WsClient c;
+  ASSERT_FALSE(c.connect(server.port()));
+  beast::flat_buffer b;
+  c.ws.read(b);
+  ASSERT_TRUE(wait_until([&] { return server.clients() == 1; }, 2s));
+  beast::error_code ec;
+  c.ws.close(websocket::close_code::normal, ec);  // returns once the server's Close came back
+  EXPECT_FALSE(ec) << ec.message();
+  EXPECT_TRUE(wait_until([&] { return server.clients() == 0; }, 2s));
+}
+
+TEST(ViewerServer, AClientMessageOverTheLimitClosesTheSession) {
+  auto o = test_options();
+  o.max_client_message = 64 * 1024;
+  ViewerServer server(o, "{}");
+  server.start();
+  WsClient c;
+  ASSERT_FALSE(c.connect(server.port()));
+  ASSERT_TRUE(wait_until([&] { return server.clients() == 1; }, 2s));
+  c.ws.text(true);
+  beast::error_code ec;
+  c.ws.write(asio::buffer(std::string(100 * 1024, 'x')), ec);
+  for (int i = 0; i < 100 && !ec; ++i) {  // read until the server's Close
+    beast::flat_buffer b;
+    c.ws.read(b, ec);
+  }
+  EXPECT_EQ(ec, websocket::error::closed) << ec.message();
+  EXPECT_EQ(c.ws.reason().code, websocket::close_code::too_big);
+  EXPECT_TRUE(wait_until([&] { return server.clients() == 0; }, 2s));
+}
+
+TEST(ViewerServer, ClientTextMessagesReachTheHook) {
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<std::string> got;
+  auto o = test_options();
+  o.io_threads = 2;
+  o.on_client_message = [&](std::string_view s) {
+    std::lock_guard<std::mutex> lock(m);
+    got.emplace_back(s);
+    cv.notify_all();
+  };
+  ViewerServer server(o, "{}");
+  server.start();
+  WsClient c;
+  ASSERT_FALSE(c.connect(server.port()));
+  c.ws.binary(true);
+  c.ws.write(asio::buffer(std::string("\x01\x02", 2)));  // binary: read, not handed on
+  c.ws.text(true);
+  c.ws.write(asio::buffer(std::string("{\"operator\": \"hello\"}")));
+  std::unique_lock<std::mutex> lock(m);
+  ASSERT_TRUE(cv.wait_for(lock, 2s, [&] { return !got.empty(); }));
+  EXPECT_EQ(got, std::vector<std::string>{"{\"operator\": \"hello\"}"});
+  lock.unlock();
+  EXPECT_EQ(server.client_messages(), 2);
+}
+
+// --- the pieces, without sockets --------------------------------------------------------------
+
+TEST(ViewerHttp, QueryAndPercentDecoding) {
+  EXPECT_EQ(percent_decode("a%20b+c", true), "a b c");
+  EXPECT_EQ(percent_decode("a%20b+c", false), "a b+c");
+  EXPECT_EQ(percent_decode("%2e%2E", false), "..");
+  EXPECT_FALSE(percent_decode("%", false));
+  EXPECT_FALSE(percent_decode("%4", false));
+  EXPECT_FALSE(percent_decode("%g0", false));
+  const auto q = parse_query("token=T&cmd=estop&&flag");
+  ASSERT_TRUE(q);
+  EXPECT_EQ(q->at("token"), "T");
+  EXPECT_EQ(q->at("cmd"), "estop");
+  EXPECT_EQ(q->at("flag"), "");
+  EXPECT_EQ(parse_query("a=1=2")->at("a"), "1=2");
+  EXPECT_FALSE(parse_query("a=1&a=2"));
+  EXPECT_FALSE(parse_query("a=1&%61=2"));  // the same key once decoded
+  EXPECT_TRUE(constant_time_equal("abc", "abc"));
+  EXPECT_FALSE(constant_time_equal("abc", "abd"));
+  EXPECT_FALSE(constant_time_equal("ab", "abc"));
+  EXPECT_FALSE(constant_time_equal("", "abc"));
+  EXPECT_FALSE(constant_time_equal("abcabc", "abc"));
+  EXPECT_TRUE(constant_time_equal("", ""));
+}
+
+TEST(ViewerHttp, HostAndOriginPolicy) {
+  HttpPolicy p;
+  p.port = 8080;
+  p.allowed_origins = {"http://robot.lan:8080/"};
+  EXPECT_TRUE(host_allowed(p, "127.0.0.1:8080"));
+  EXPECT_TRUE(host_allowed(p, "127.0.0.1"));
+  EXPECT_TRUE(host_allowed(p, "[::1]:8080"));
+  EXPECT_TRUE(host_allowed(p, "LOCALHOST:9"));
+  EXPECT_TRUE(host_allowed(p, "robot.lan:8080"));
+  EXPECT_FALSE(host_allowed(p, "evil.example:8080"));
+  EXPECT_FALSE(host_allowed(p, "127.1:8080"));  // not a dotted quad: a name to resolve
+  EXPECT_FALSE(host_allowed(p, "127.0.0.1:99999"));
+  EXPECT_FALSE(host_allowed(p, ""));
+  EXPECT_FALSE(host_allowed(p, "127.0.0.1 :8080"));
+  EXPECT_TRUE(origin_allowed(p, "http://127.0.0.1:8080", "127.0.0.1:8080"));
+  EXPECT_TRUE(origin_allowed(p, "HTTP://LocalHost:8080", "localhost:8080"));
+  EXPECT_TRUE(origin_allowed(p, "http://[::1]:8080", "[::1]:8080"));
+  EXPECT_TRUE(origin_allowed(p, "http://robot.lan:8080", "whatever"));
+  EXPECT_FALSE(origin_allowed(p, "http://127.0.0.1:8081", "127.0.0.1:8081"));  // not our port
+  EXPECT_FALSE(origin_allowed(p, "http://127.0.0.1:8080", "127.0.0.2:8080"));
+  EXPECT_FALSE(origin_allowed(p, "http://evil.example:8080", "evil.example:8080"));
+  EXPECT_FALSE(origin_allowed(p, "http://127.0.0.1:8080/x", "127.0.0.1:8080"));
+  EXPECT_FALSE(origin_allowed(p, "http://127.0.0.1:8080.evil.example", "127.0.0.1:8080"));
+  EXPECT_FALSE(origin_allowed(p, "null", "127.0.0.1:8080"));
+  EXPECT_FALSE(origin_allowed(p, "", "127.0.0.1:8080"));
+}
+
+TEST(ViewerHttp, HandlerIsAFunctionOfPolicyAndRequest) {
+  HttpPolicy p;
+  p.port = 8080;
+  p.allow_control = true;
+  p.token = "T";
+  Request req(http::verb::get, "/control?token=T&cmd=estop", 11);
+  req.set(http::field::host, "127.0.0.1:8080");
+  const auto out = handle_request(p, req, "{}", [] { return std::string("{}"); });
+  EXPECT_EQ(out.response.result(), http::status::ok);
+  EXPECT_EQ(out.control, ControlCommand::kEstop);
+  EXPECT_FALSE(out.upgrade);
+  Request ws(http::verb::get, "/ws", 11);
+  ws.set(http::field::host, "127.0.0.1:8080");
+  ws.set(http::field::connection, "upgrade");
+  ws.set(http::field::upgrade, "websocket");
+  ws.set(http::field::sec_websocket_key, "dGhlIHNhbXBsZSBub25jZQ==");
+  ws.set(http::field::sec_websocket_version, "13");
+  EXPECT_TRUE(handle_request(p, ws, "{}", nullptr).upgrade);
+  ws.set(http::field::origin, "http://evil.example");
+  const auto refused = handle_request(p, ws, "{}", nullptr);
+  EXPECT_FALSE(refused.upgrade);
+  EXPECT_EQ(refused.response.result(), http::status::forbidden);
+}
+
+// --- defect 4: --serve ADDR:PORT ------------------------------------------------------------
+
+TEST(ViewerServer, ParsesListenAddresses) {
+  auto ok = [](const std::string& s, const std::string& addr, unsigned short port) {
+    const auto a = parse_listen_address(s);
+    EXPECT_EQ(a.address, addr) << s;
+    EXPECT_EQ(a.port, port) << s;
+  };
+  ok("127.0.0.1:8080", "127.0.0.1", 8080);
+  ok("127.0.0.1:0", "127.0.0.1", 0);  // any free port
+  ok("0.0.0.0:1", "0.0.0.0", 1);
+  ok("127.0.0.1:65535", "127.0.0.1", 65535);
+  ok("[::1]:9000", "::1", 9000);
+  ok("localhost:80", "127.0.0.1", 80);
+  ok("127.0.0.1", "127.0.0.1", 8080);  // no port: the default
+  for (const char* bad : {"127.0.0.1:70000", "127.0.0.1:65536", "127.0.0.1:4294967297", "127.0.0.1:-1",
+                          "127.0.0.1:+80", "127.0.0.1: 80", "127.0.0.1:80x", "127.0.0.1:", ":8080", "", "garbage",
+                          "garbage:80", "host.example:80", "::1:80", "[::1", "[::1]80", "[]:80", "127.0.0.256:80"}) {
+    EXPECT_THROW(parse_listen_address(bad), std::invalid_argument) << bad;
+  }
+  try {
+    parse_listen_address("127.0.0.1:70000");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("1..65535"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -1,0 +1,560 @@
+// The viewer's connections: an HTTP session (keep-alive, a deadline on every read and write) that
+// hands an accepted /ws upgrade to a WebSocket session (a read loop for client frames, a
+// latest-only outbox, a deadline on every write). Both are templates on the transport so that a
+// TLS stream (beast::ssl_stream<beast::tcp_stream>) or an in-memory test stream can stand in
+// for the TCP stream; the server (viewer_server.cpp) instantiates them for beast::tcp_stream and
+// fuzz/fuzz_viewer_ws.cpp for beast::test::stream.
+//
+// Threading: every session runs on its own strand (the executor of its socket); the Hub is shared
+// by all sessions and by the callers of publish_*(), so it is atomics and one short mutex.
+// Lifetime: the Hub outlives the io_context (the server declares it first), so a session
+// destroyed with a pending handler when the io_context goes may still touch it.
+#pragma once
+
+#include <boost/asio/dispatch.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/write.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "viewer/http_handler.hpp"
+
+namespace ulna::viewer {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+namespace asio = boost::asio;
+using Clock = std::chrono::steady_clock;
+
+/// Limits and deadlines of every session (from ViewerServer::Options).
+struct SessionConfig {
+  Clock::duration http_read_timeout = std::chrono::seconds(5);    ///< a whole request, headers and body
+  Clock::duration http_write_timeout = std::chrono::seconds(5);   ///< a whole response
+  Clock::duration ws_handshake_timeout = std::chrono::seconds(5); ///< the 101 response, the closing handshake
+  Clock::duration ws_idle_timeout = std::chrono::seconds(8);      ///< nothing received: pinged at half, closed at the end
+  Clock::duration ws_write_timeout = std::chrono::seconds(5);     ///< one message to a client that stopped reading
+  std::size_t max_client_message = 64 * 1024;                     ///< a longer client message closes the session (1009)
+};
+
+/// The latest state and frame, shared (not copied) by every session's outbox.
+struct Snapshot {
+  std::shared_ptr<const std::string> state;
+  std::uint64_t state_seq = 0;
+  std::shared_ptr<const std::vector<std::uint8_t>> frame;
+  std::uint64_t frame_seq = 0;
+};
+
+/// What the Hub needs from a session, whatever its transport.
+class SessionBase {
+ public:
+  virtual ~SessionBase() = default;
+  /// Closes the transport on the session's strand (any thread may call it); pending operations
+  /// then complete with an error and the session goes.
+  virtual void close_now() = 0;
+  /// WebSocket sessions: queue the snapshot's newer parts (any thread).
+  virtual void offer(const Snapshot&) {}
+  /// HTTP sessions waiting for a request: since when (for evicting the oldest).
+  virtual std::optional<Clock::time_point> idle_since() const { return std::nullopt; }
+  /// Claims an idle HTTP session for eviction (it stops counting against max_sessions) and closes it.
+  virtual bool try_evict() { return false; }
+};
+
+class Hub;
+
+/// One admitted session's place under max_sessions (the acceptor increments Hub::sessions, this
+/// gives it back once: on destruction, or early on eviction, from another thread).
+class Slot {
+ public:
+  Slot() = default;
+  explicit Slot(std::atomic<long>& counter) : counter_(&counter) {}
+  Slot(Slot&& o) noexcept : counter_(o.counter_.exchange(nullptr)) {}
+  Slot& operator=(Slot&&) = delete;
+  ~Slot() { release(); }
+  void release() noexcept {
+    if (auto* c = counter_.exchange(nullptr)) --*c;
+  }
+
+ private:
+  std::atomic<std::atomic<long>*> counter_{nullptr};
+};
+
+/// What the sessions share: configuration, the HTTP policy, the latest messages, counters and
+/// the registry of live sessions (for stop(), broadcasting and eviction).
+class Hub {
+ public:
+  SessionConfig config;
+  HttpPolicy policy;
+  std::string model_json;
+  std::function<void(std::string_view)> on_client_message;  ///< text messages from clients (I/O thread)
+  std::function<void(ControlCommand)> on_control;           ///< an authorised /control command
+
+  std::atomic<long> sessions{0};        ///< admitted HTTP and WebSocket sessions
+  std::atomic<long> clients{0};         ///< open WebSocket sessions
+  std::atomic<long> sent{0};            ///< WebSocket messages sent
+  std::atomic<long> dropped{0};         ///< messages replaced by a newer one before they were sent
+  std::atomic<long> queued{0};          ///< messages waiting in outboxes (at most 2 per WebSocket session)
+  std::atomic<long> write_timeouts{0};  ///< WebSocket sessions dropped for not reading
+  std::atomic<long> received{0};        ///< client WebSocket messages read
+  std::atomic<long> rejected{0};        ///< connections answered 503 (all sessions busy)
+  std::atomic<long> evicted{0};         ///< idle HTTP connections closed to admit a new one
+  std::atomic<long> lingering{0};       ///< rejected connections still draining their request
+
+  /// Where publish_*() posts its broadcast (the server's io_context).
+  void set_executor(asio::any_io_executor ex) { executor_ = std::move(ex); }
+
+  bool stopping() const noexcept { return stopping_.load(); }
+
+  /// Registers a live session; false once stopping (the session must then close itself).
+  bool add(const std::shared_ptr<SessionBase>& s) {
+    std::lock_guard<std::mutex> lock(registry_mutex_);
+    if (stopping_) return false;
+    registry_[s.get()] = s;
+    return true;
+  }
+  void remove(SessionBase* s) {
+    std::lock_guard<std::mutex> lock(registry_mutex_);
+    registry_.erase(s);
+  }
+  std::vector<std::shared_ptr<SessionBase>> live() const {
+    std::vector<std::shared_ptr<SessionBase>> v;
+    std::lock_guard<std::mutex> lock(registry_mutex_);
+    v.reserve(registry_.size());
+    for (const auto& [p, w] : registry_) {
+      if (auto s = w.lock()) v.push_back(std::move(s));
+    }
+    return v;
+  }
+
+  /// Stops admitting sessions and closes every live one.
+  void begin_stop() {
+    {
+      std::lock_guard<std::mutex> lock(registry_mutex_);
+      stopping_ = true;
+    }
+    for (const auto& s : live()) s->close_now();
+  }
+
+  /// Evicts the HTTP session that has waited longest for a request; false if none waits.
+  bool evict_oldest_idle() {
+    std::vector<std::pair<Clock::time_point, std::shared_ptr<SessionBase>>> idle;
+    for (auto& s : live()) {
+      if (const auto t = s->idle_since()) idle.emplace_back(*t, std::move(s));
+    }
+    std::sort(idle.begin(), idle.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (auto& [t, s] : idle) {
+      if (s->try_evict()) {
+        ++evicted;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  void publish_state(std::string json) {
+    auto p = std::make_shared<const std::string>(std::move(json));
+    {
+      std::lock_guard<std::mutex> lock(latest_mutex_);
+      std::swap(latest_.state, p);  // the old one is freed after the unlock
+      ++latest_.state_seq;
+    }
+    notify();
+  }
+  void publish_frame(std::vector<std::uint8_t> jpeg) {
+    auto p = std::make_shared<const std::vector<std::uint8_t>>(std::move(jpeg));
+    {
+      std::lock_guard<std::mutex> lock(latest_mutex_);
+      std::swap(latest_.frame, p);
+      ++latest_.frame_seq;
+    }
+    notify();
+  }
+  Snapshot snapshot() const {
+    std::lock_guard<std::mutex> lock(latest_mutex_);
+    return latest_;
+  }
+  std::string latest_state() const {
+    const Snapshot s = snapshot();
+    return s.state ? *s.state : std::string("{}");
+  }
+
+  /// One HTTP request: the pure handler, then the control command it authorised.
+  HttpOutcome handle(const Request& req) {
+    HttpOutcome out = handle_request(policy, req, model_json, [this] { return latest_state(); });
+    if (out.control != ControlCommand::kNone && on_control) on_control(out.control);
+    return out;
+  }
+
+ private:
+  /// Wakes the I/O thread to hand the latest messages to the WebSocket sessions; at most one
+  /// broadcast is pending however often the callers publish.
+  void notify() {
+    if (clients.load() == 0 || stopping_.load() || !executor_) return;
+    if (broadcast_pending_.exchange(true)) return;
+    asio::post(executor_, [this] {
+      broadcast_pending_ = false;
+      const Snapshot snap = snapshot();
+      for (const auto& s : live()) s->offer(snap);
+    });
+  }
+
+  mutable std::mutex registry_mutex_;
+  std::unordered_map<SessionBase*, std::weak_ptr<SessionBase>> registry_;
+  std::atomic<bool> stopping_{false};
+  mutable std::mutex latest_mutex_;
+  Snapshot latest_;
+  std::atomic<bool> broadcast_pending_{false};
+  asio::any_io_executor executor_;
+};
+
+namespace detail {
+/// The transport's own deadline off (tcp_stream: the WebSocket stream keeps its own timeouts).
+template <class S>
+void disable_transport_timeout(S& s) {
+  if constexpr (requires { s.expires_never(); }) s.expires_never();
+}
+}  // namespace detail
+
+// ---------------------------------------------------------------------------------------------
+
+/// A WebSocket session: the state and stereo stream out, client frames in.
+template <class Stream>
+class WsSession final : public SessionBase, public std::enable_shared_from_this<WsSession<Stream>> {
+ public:
+  WsSession(Stream&& stream, Hub& hub, Slot slot)
+      : ws_(std::move(stream)), executor_(ws_.get_executor()), hub_(hub), slot_(std::move(slot)), write_timer_(executor_) {}
+
+  ~WsSession() override {
+    hub_.remove(this);
+    if (open_) --hub_.clients;
+    hub_.queued -= (pending_state_ ? 1 : 0) + (pending_frame_ ? 1 : 0);
+  }
+
+  /// Answers the upgrade request; call on the stream's strand (the HTTP session's handler).
+  void run(const Request& req) {
+    if (!hub_.add(this->shared_from_this())) {
+      close_transport();
+      return;
+    }
+    detail::disable_transport_timeout(beast::get_lowest_layer(ws_));
+    websocket::stream_base::timeout t{};
+    t.handshake_timeout = hub_.config.ws_handshake_timeout;
+    t.idle_timeout = hub_.config.ws_idle_timeout;
+    t.keep_alive_pings = true;  // a live browser answers the ping; a dead peer is closed at idle_timeout
+    ws_.set_option(t);
+    ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& r) { r.set(http::field::server, "ulna"); }));
+    ws_.read_message_max(hub_.config.max_client_message);
+    ws_.async_accept(req, beast::bind_front_handler(&WsSession::on_accept, this->shared_from_this()));
+  }
+
+  void close_now() override {
+    asio::post(executor_, [self = this->shared_from_this()] { self->close_transport(); });
+  }
+
+  void offer(const Snapshot& snap) override {
+    asio::post(executor_, [self = this->shared_from_this(), snap] { self->take(snap); });
+  }
+
+ private:
+  void on_accept(beast::error_code ec) {
+    if (ec || closed_) return;
+    open_ = true;
+    ++hub_.clients;
+    do_read();
+    take(hub_.snapshot());  // the latest state at once, not at the next publish
+  }
+
+  // --- the read side: every client frame is read (Beast answers Ping and Close itself) ---
+  void do_read() {
+    ws_.async_read(rbuf_, beast::bind_front_handler(&WsSession::on_read, this->shared_from_this()));
+  }
+
+  void on_read(beast::error_code ec, std::size_t) {
+    if (ec) {  // closed by the client (answered), too big (closed with 1009), timed out, aborted
+      close_transport();
+      return;
+    }
+    ++hub_.received;
+    if (ws_.got_text() && hub_.on_client_message) {
+      const auto data = rbuf_.cdata();
+      try {
+        hub_.on_client_message(std::string_view(static_cast<const char*>(data.data()), data.size()));
+      } catch (const std::exception& e) {  // a handler's bug must not end the I/O thread
+        std::fprintf(stderr, "ulna viewer: client message handler: %s\n", e.what());
+      }
+    }
+    rbuf_.consume(rbuf_.size());
+    do_read();
+  }
+
+  // --- the write side: at most one message in flight, and only the latest state and frame
+  // waiting (a newer one replaces an unsent one), so a slow client never makes memory grow ---
+  void take(const Snapshot& snap) {
+    if (!open_ || closed_) return;
+    if (snap.state && snap.state_seq > state_seq_) {
+      if (pending_state_) ++hub_.dropped; else ++hub_.queued;
+      pending_state_ = snap.state;
+      state_seq_ = snap.state_seq;
+    }
+    if (snap.frame && snap.frame_seq > frame_seq_) {
+      if (pending_frame_) ++hub_.dropped; else ++hub_.queued;
+      pending_frame_ = snap.frame;
+      frame_seq_ = snap.frame_seq;
+    }
+    maybe_write();
+  }
+
+  void maybe_write() {
+    if (writing_ || !open_ || closed_ || (!pending_state_ && !pending_frame_)) return;
+    // alternate when both wait, so that neither starves the other
+    const bool state = pending_state_ && (!pending_frame_ || !last_was_state_);
+    asio::const_buffer buf;
+    if (state) {
+      buf = asio::buffer(*pending_state_);
+      in_flight_ = std::move(pending_state_);
+    } else {
+      buf = asio::buffer(*pending_frame_);
+      in_flight_ = std::move(pending_frame_);
+    }
+    pending_state_ = state ? nullptr : pending_state_;
+    pending_frame_ = state ? pending_frame_ : nullptr;
+    --hub_.queued;
+    last_was_state_ = state;
+    writing_ = true;
+    ws_.text(state);
+    const unsigned gen = ++write_gen_;
+    write_timer_.expires_after(hub_.config.ws_write_timeout);
+    write_timer_.async_wait([self = this->shared_from_this(), gen](beast::error_code ec) { self->on_write_deadline(gen, ec); });
+    ws_.async_write(buf, beast::bind_front_handler(&WsSession::on_write, this->shared_from_this()));
+  }
+
+  void on_write(beast::error_code ec, std::size_t) {
+    writing_ = false;
+    in_flight_.reset();
+    write_timer_.cancel();
+    if (ec) {
+      close_transport();
+      return;
+    }
+    ++hub_.sent;
+    maybe_write();
+  }
+
+  void on_write_deadline(unsigned gen, beast::error_code ec) {
+    if (ec || gen != write_gen_ || !writing_) return;  // cancelled, or an older write's timer
+    ++hub_.write_timeouts;
+    close_transport();  // the client stopped reading: drop it
+  }
+
+  void close_transport() {
+    closed_ = true;
+    write_timer_.cancel();
+    beast::get_lowest_layer(ws_).close();
+  }
+
+  websocket::stream<Stream> ws_;
+  typename Stream::executor_type executor_;
+  Hub& hub_;
+  Slot slot_;
+  asio::steady_timer write_timer_;
+  beast::flat_buffer rbuf_;  ///< one client message, at most max_client_message
+  std::shared_ptr<const std::string> pending_state_;
+  std::shared_ptr<const std::vector<std::uint8_t>> pending_frame_;
+  std::shared_ptr<const void> in_flight_;  ///< keeps the message being written alive
+  std::uint64_t state_seq_ = 0, frame_seq_ = 0;
+  unsigned write_gen_ = 0;
+  bool open_ = false, closed_ = false, writing_ = false, last_was_state_ = false;
+};
+
+// ---------------------------------------------------------------------------------------------
+
+/// An HTTP connection: requests read with a deadline, handled by handle_request(), answered with
+/// a deadline; keep-alive; an accepted /ws upgrade moves the stream into a WsSession.
+template <class Stream>
+class HttpSession final : public SessionBase, public std::enable_shared_from_this<HttpSession<Stream>> {
+ public:
+  template <class... Args>
+  HttpSession(Hub& hub, Slot slot, Args&&... stream_args)
+      : stream_(std::forward<Args>(stream_args)...), executor_(stream_.get_executor()), hub_(hub), slot_(std::move(slot)) {}
+
+  ~HttpSession() override { hub_.remove(this); }
+
+  void run() {
+    asio::dispatch(executor_, [self = this->shared_from_this()] {
+      if (!self->hub_.add(self)) return;  // stopping: the socket closes with the session
+      self->do_read();
+    });
+  }
+
+  void close_now() override {
+    asio::post(executor_, [self = this->shared_from_this()] {
+      if (!self->upgraded_) beast::get_lowest_layer(self->stream_).close();
+    });
+  }
+
+  std::optional<Clock::time_point> idle_since() const override {
+    if (phase_.load() != kIdle) return std::nullopt;
+    return Clock::time_point(Clock::duration(idle_since_.load()));
+  }
+
+  bool try_evict() override {
+    int idle = kIdle;
+    if (!phase_.compare_exchange_strong(idle, kEvicted)) return false;
+    slot_.release();
+    close_now();
+    return true;
+  }
+
+ private:
+  enum Phase : int { kBusy, kIdle, kEvicted };
+
+  void do_read() {
+    parser_.emplace();
+    configure_parser(*parser_);
+    beast::get_lowest_layer(stream_).expires_after(hub_.config.http_read_timeout);
+    idle_since_ = Clock::now().time_since_epoch().count();
+    phase_ = kIdle;
+    http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&HttpSession::on_read, this->shared_from_this()));
+  }
+
+  void on_read(beast::error_code ec, std::size_t) {
+    int idle = kIdle;
+    if (!phase_.compare_exchange_strong(idle, kBusy)) return;  // evicted: closed already
+    if (ec == http::error::end_of_stream) {
+      shutdown_send();
+      return;
+    }
+    if (ec) {
+      // a malformed or oversized request is answered; a timeout, reset or abort just closes
+      if (ec.category() == http::make_error_code(http::error::bad_target).category()) send(error_response(ec));
+      return;
+    }
+    Request req = parser_->release();
+    parser_.reset();
+    HttpOutcome out = hub_.handle(req);
+    if (out.upgrade) {
+      upgraded_ = true;
+      hub_.remove(this);
+      std::make_shared<WsSession<Stream>>(std::move(stream_), hub_, std::move(slot_))->run(req);
+      return;
+    }
+    send(std::move(out.response));
+  }
+
+  void send(Response res) {
+    res_ = std::move(res);
+    beast::get_lowest_layer(stream_).expires_after(hub_.config.http_write_timeout);
+    http::async_write(stream_, res_, beast::bind_front_handler(&HttpSession::on_write, this->shared_from_this()));
+  }
+
+  void on_write(beast::error_code ec, std::size_t) {
+    const bool close = res_.need_eof();
+    res_ = {};  // a file body can be a few MiB: not kept while the connection idles
+    if (ec || hub_.stopping()) return;
+    if (close) {
+      shutdown_send();
+      linger();
+      return;
+    }
+    do_read();
+  }
+
+  /// After a response that closes the connection: what the client still sends (the rest of a
+  /// refused request) is read and dropped for up to 1 s, so that closing with unread data does
+  /// not reset the connection before the client has read the response.
+  void linger() {
+    beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(1));
+    stream_.async_read_some(asio::buffer(discard_), [self = this->shared_from_this()](beast::error_code ec, std::size_t) {
+      if (!ec) self->linger_more();
+    });
+  }
+  void linger_more() {
+    stream_.async_read_some(asio::buffer(discard_), [self = this->shared_from_this()](beast::error_code ec, std::size_t) {
+      if (!ec) self->linger_more();
+    });
+  }
+
+  void shutdown_send() {
+    beast::error_code ec;
+    beast::get_lowest_layer(stream_).socket().shutdown(asio::socket_base::shutdown_send, ec);
+  }
+
+  Stream stream_;
+  typename Stream::executor_type executor_;
+  Hub& hub_;
+  Slot slot_;
+  beast::flat_buffer buffer_{kReadBufferLimit};
+  std::optional<RequestParser> parser_;
+  Response res_;
+  std::atomic<int> phase_{kBusy};
+  std::atomic<Clock::rep> idle_since_{0};
+  bool upgraded_ = false;
+  char discard_[512];
+};
+
+// ---------------------------------------------------------------------------------------------
+
+/// A connection beyond max_sessions with no idle one to evict: 503, then what the client sent is
+/// read and discarded until it closes or for at most a second, so that closing does not reset
+/// the connection (and lose the 503) under a request not yet read.
+template <class Stream>
+class RejectSession final : public SessionBase, public std::enable_shared_from_this<RejectSession<Stream>> {
+ public:
+  template <class... Args>
+  RejectSession(Hub& hub, Slot slot, Args&&... stream_args)
+      : stream_(std::forward<Args>(stream_args)...), executor_(stream_.get_executor()), hub_(hub), slot_(std::move(slot)) {}
+
+  ~RejectSession() override { hub_.remove(this); }
+
+  void run() {
+    asio::dispatch(executor_, [self = this->shared_from_this()] {
+      if (!self->hub_.add(self)) return;
+      beast::get_lowest_layer(self->stream_).expires_after(std::chrono::seconds(1));
+      asio::async_write(self->stream_, asio::buffer(kResponse), [self](beast::error_code ec, std::size_t) {
+        if (ec) return;
+        beast::get_lowest_layer(self->stream_).socket().shutdown(asio::socket_base::shutdown_send, ec);
+        self->drain();
+      });
+    });
+  }
+
+  void close_now() override {
+    asio::post(executor_, [self = this->shared_from_this()] { beast::get_lowest_layer(self->stream_).close(); });
+  }
+
+ private:
+  static constexpr std::string_view kResponse =
+      "HTTP/1.1 503 Service Unavailable\r\nServer: ulna\r\nContent-Type: text/plain\r\nContent-Length: 18\r\n"
+      "Retry-After: 5\r\nConnection: close\r\n\r\ntoo many sessions\n";
+
+  void drain() {
+    stream_.async_read_some(asio::buffer(discard_), [self = this->shared_from_this()](beast::error_code ec, std::size_t) {
+      if (!ec) self->drain();  // until EOF, an error or the 1 s deadline
+    });
+  }
+
+  Stream stream_;
+  typename Stream::executor_type executor_;
+  Hub& hub_;
+  Slot slot_;
+  char discard_[512];
+};
+
+}  // namespace ulna::viewer

@@ -328,13 +328,11 @@ class WsSession final : public SessionBase, public std::enable_shared_from_this<
     asio::const_buffer buf;
     if (state) {
       buf = asio::buffer(*pending_state_);
-      in_flight_ = std::move(pending_state_);
+      in_flight_ = std::move(pending_state_);  // leaves the outbox slot empty
     } else {
       buf = asio::buffer(*pending_frame_);
       in_flight_ = std::move(pending_frame_);
     }
-    pending_state_ = state ? nullptr : pending_state_;
-    pending_frame_ = state ? pending_frame_ : nullptr;
     --hub_.queued;
     last_was_state_ = state;
     writing_ = true;

@@ -47,7 +47,7 @@ class ViewerServer {
   /// Binds and starts serving; throws std::runtime_error saying why it cannot. Once per server.
   void start();
   /// Closes the listener and every connection, joins the I/O threads (within about 1 s whatever
-  /// the clients do). Idempotent.
+  /// the clients do). Idempotent. Not from an I/O thread (on_client_message): it joins them.
   void stop() noexcept;
   unsigned short port() const noexcept;
   std::string url() const;

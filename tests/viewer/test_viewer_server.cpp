@@ -639,9 +639,14 @@ TEST(ViewerServer, AClientMessageOverTheLimitClosesTheSession) {
   WsClient c;
   ASSERT_FALSE(c.connect(server.port()));
   ASSERT_TRUE(wait_until([&] { return server.clients() == 1; }, 2s));
-  c.ws.text(true);
+  // the header of a masked 100 KiB text frame and a little of it, written under the client
+  // stream (written whole, the server may close while the client still writes: EPIPE)
+  const std::uint64_t n = 100 * 1024;
+  std::string frame = {'\x81', '\xff'};  // FIN, text; masked, 64-bit length
+  for (int i = 7; i >= 0; --i) frame.push_back(static_cast<char>((n >> (8 * i)) & 0xff));
+  frame += std::string("\x01\x02\x03\x04", 4) + std::string(1000, 'x');
+  asio::write(c.ws.next_layer(), asio::buffer(frame));
   beast::error_code ec;
-  c.ws.write(asio::buffer(std::string(100 * 1024, 'x')), ec);
   for (int i = 0; i < 100 && !ec; ++i) {  // read until the server's Close
     beast::flat_buffer b;
     c.ws.read(b, ec);

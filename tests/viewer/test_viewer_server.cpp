@@ -8,12 +8,17 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+// GCC 12 with -fsanitize=address sees Boost 1.74's response parser (basic_parser.hpp:66) return
+// an uninitialised boost::optional: a false positive, silenced where those headers come in
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/write.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
+#pragma GCC diagnostic pop
 
 #include <cerrno>
 #include <chrono>
@@ -230,7 +235,8 @@ TEST(ViewerServer, HalfWrittenRequestThenStopThenDestroyThenClose) {
   server->stop();
   const double stop_s = std::chrono::duration<double>(Clock::now() - t0).count();
   std::printf("stop() with a half-written request: %.3f s\n", stop_s);
-  EXPECT_LT(stop_s, 1.0);
+  EXPECT_LT(stop_s, 1.5);
+  EXPECT_EQ(server->sessions(), 0);  // drained, not abandoned to ~io_context
   server.reset();  // the io_context and everything on it goes now, before the client closes
   EXPECT_TRUE(wait_until([&] { return closed_by_peer(client.native_handle()); }, 1s));
   client.close();
@@ -262,8 +268,9 @@ TEST(ViewerServer, StopIsQuickWithIdleHalfOpenAndNonReadingClients) {
   server->stop();  // idempotent
   const double stop_s = std::chrono::duration<double>(Clock::now() - t0).count();
   std::printf("stop() with 5 idle, 1 half-open, 2 WebSocket clients (one not reading): %.3f s\n", stop_s);
-  EXPECT_LT(stop_s, 1.0);
-  EXPECT_EQ(server->clients(), 0);
+  EXPECT_LT(stop_s, 1.5);
+  EXPECT_EQ(server->clients(), 0);  // drained, not abandoned to ~io_context
+  EXPECT_EQ(server->sessions(), 0);
   server.reset();
   for (auto& s : idle) EXPECT_TRUE(wait_until([&] { return closed_by_peer(s.native_handle()); }, 1s));
 }

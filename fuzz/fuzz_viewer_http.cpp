@@ -98,13 +98,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     configure_parser(parser);
     parser.eager(true);
     beast::error_code ec;
-    // as http::read does, without a socket: put what there is; when the parser makes no more
-    // progress on it, the input has ended (put_eof: a partial message is an error)
+    // as http::read does, without a socket: put what there is; need_more then means it needs
+    // more than the input has, so the input ends there (put_eof: a partial message is an error).
+    // Never put the same bytes twice without new ones: http::read never does, and Beast 1.74
+    // asserts on it (parse_chunk_header: n >= 5, after a final chunk's "0\r\n").
     while (!ec && !parser.is_done()) {
       const std::size_t used = parser.put(boost::asio::buffer(rest.data(), rest.size()), ec);
       rest.remove_prefix(used);
-      if (ec == http::error::need_more) ec = {};
-      if (!ec && used == 0) {
+      if (ec == http::error::need_more || (!ec && used == 0)) {
+        ec = {};
         parser.put_eof(ec);
         break;
       }

@@ -3,10 +3,7 @@
 // an invariant breaks: a file from outside the web directory served, control applied without
 // the token, an upgrade granted to anything but GET /ws, a method other than GET/HEAD answered 200.
 //
-// Built and run by hand (the fuzz/ CMake wiring is not in this file's scope):
-//   clang++-14 -std=c++20 -g -O1 -fsanitize=fuzzer,address,undefined -Isrc
-//       fuzz/fuzz_viewer_http.cpp src/viewer/http_handler.cpp -o build/fuzz/fuzz_viewer_http
-//   build/fuzz/fuzz_viewer_http -max_total_time=60 -timeout=10 CORPUS_COPY fuzz/corpus/viewer_http
+// Built and run by scripts/fuzz.sh (fuzz/README.md).
 #include <boost/beast/core/buffers_to_string.hpp>
 #include <boost/beast/http.hpp>
 

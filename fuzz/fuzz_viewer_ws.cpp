@@ -4,10 +4,7 @@
 // not, fragmented, oversized) until it ends. Aborts when an invariant breaks: a client message
 // over the limit handed on, the session left open or counted after its input ended.
 //
-// Built and run by hand (the fuzz/ CMake wiring is not in this file's scope):
-//   clang++-14 -std=c++20 -g -O1 -fsanitize=fuzzer,address,undefined -Isrc
-//       fuzz/fuzz_viewer_ws.cpp src/viewer/http_handler.cpp -o build/fuzz/fuzz_viewer_ws
-//   build/fuzz/fuzz_viewer_ws -max_total_time=60 -timeout=10 CORPUS_COPY fuzz/corpus/viewer_ws
+// Built and run by scripts/fuzz.sh (fuzz/README.md).
 #include <boost/beast/_experimental/test/stream.hpp>
 
 #include <cstdint>

@@ -10,8 +10,8 @@
 #include "io/json_input.hpp"
 #include "io/pose_json.hpp"
 #include "ulna/geometry/geometry_sim.hpp"
-#include "ulna/sim/geometry_from_mujoco.hpp"
-#include "ulna/sim/mujoco_model.hpp"
+#include "sim/geometry_from_mujoco.hpp"
+#include "sim/mujoco_model.hpp"
 #ifdef ULNA_HAVE_FCL
 #include "peers/fcl_pairs.hpp"
 #endif

@@ -21,8 +21,8 @@
 #include "dds/topics.hpp"
 #include "ulna/geometry/geometry_sim.hpp"
 #include "ulna/robot_poses.hpp"
-#include "ulna/sim/geometry_from_mujoco.hpp"
-#include "ulna/sim/sim_robot.hpp"
+#include "sim/geometry_from_mujoco.hpp"
+#include "sim/sim_robot.hpp"
 #include "ulna_msgsPubSubTypes.h"
 
 namespace ulna::cli {

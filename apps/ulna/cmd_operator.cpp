@@ -12,7 +12,7 @@
 #include "io/session_json.hpp"
 #include "teleop/teleop.hpp"
 #include "ulna/operator.hpp"
-#include "ulna/sim/mujoco_model.hpp"
+#include "sim/mujoco_model.hpp"
 
 namespace ulna::cli {
 namespace {

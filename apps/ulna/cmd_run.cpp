@@ -11,8 +11,8 @@
 #include "teleop/report_compare.hpp"
 #include "teleop/report_html.hpp"
 #include "teleop/teleop.hpp"
-#include "ulna/sim/geometry_from_mujoco.hpp"
-#include "ulna/sim/mujoco_model.hpp"
+#include "sim/geometry_from_mujoco.hpp"
+#include "sim/mujoco_model.hpp"
 #ifdef ULNA_HAVE_FCL
 #include "peers/fcl_pairs.hpp"
 #endif

@@ -13,8 +13,8 @@
 #include "io/json_input.hpp"
 #include "io/png.hpp"
 #include "ulna/robot_poses.hpp"
-#include "ulna/sim/offscreen_renderer.hpp"
-#include "ulna/sim/sim_robot.hpp"
+#include "sim/offscreen_renderer.hpp"
+#include "sim/sim_robot.hpp"
 
 namespace ulna::cli {
 namespace {

@@ -1,10 +1,10 @@
-#include "ulna/sim/geometry_from_mujoco.hpp"
+#include "sim/geometry_from_mujoco.hpp"
 
 #include <map>
 #include <stdexcept>
 #include <string>
 
-#include "ulna/sim/mujoco_model.hpp"
+#include "sim/mujoco_model.hpp"
 
 namespace ulna::sim {
 namespace {

@@ -1,4 +1,4 @@
-#include "ulna/sim/mujoco_model.hpp"
+#include "sim/mujoco_model.hpp"
 
 #include <cmath>
 #include <cstdlib>

@@ -1,4 +1,4 @@
-#include "ulna/sim/offscreen_renderer.hpp"
+#include "sim/offscreen_renderer.hpp"
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>

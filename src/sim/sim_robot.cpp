@@ -1,10 +1,10 @@
-#include "ulna/sim/sim_robot.hpp"
+#include "sim/sim_robot.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
-#include "ulna/sim/offscreen_renderer.hpp"
+#include "sim/offscreen_renderer.hpp"
 
 namespace ulna::sim {
 

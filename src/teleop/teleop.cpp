@@ -15,8 +15,8 @@
 #include "teleop/viewer_feed.hpp"
 #endif
 #include "ulna/robot_poses.hpp"
-#include "ulna/sim/geometry_from_mujoco.hpp"
-#include "ulna/sim/sim_robot.hpp"
+#include "sim/geometry_from_mujoco.hpp"
+#include "sim/sim_robot.hpp"
 
 namespace ulna::teleop {
 namespace {

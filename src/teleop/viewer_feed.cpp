@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "ulna/sim/mujoco_model.hpp"
-#include "ulna/sim/offscreen_renderer.hpp"
+#include "sim/mujoco_model.hpp"
+#include "sim/offscreen_renderer.hpp"
 
 namespace ulna::teleop {
 namespace {

@@ -13,9 +13,9 @@
 #include "ulna/control/controller.hpp"
 #include "ulna/robot_poses.hpp"
 #include "ulna/scenarios.hpp"
-#include "ulna/sim/geometry_from_mujoco.hpp"
-#include "ulna/sim/mujoco_model.hpp"
-#include "ulna/sim/sim_robot.hpp"
+#include "sim/geometry_from_mujoco.hpp"
+#include "sim/mujoco_model.hpp"
+#include "sim/sim_robot.hpp"
 
 namespace ulna {
 namespace {

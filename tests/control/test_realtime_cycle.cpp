@@ -13,8 +13,8 @@
 #include "ulna/control/controller.hpp"
 #include "ulna/robot_poses.hpp"
 #include "ulna/scenarios.hpp"
-#include "ulna/sim/geometry_from_mujoco.hpp"
-#include "ulna/sim/sim_robot.hpp"
+#include "sim/geometry_from_mujoco.hpp"
+#include "sim/sim_robot.hpp"
 
 namespace {
 std::atomic<bool> g_watch{false};

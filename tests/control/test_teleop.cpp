@@ -135,7 +135,7 @@ TEST(Teleop, GraspLiftsTheCubeAndFeelsIt) {
 
 #include "io/session_json.hpp"
 #include "ulna/robot_poses.hpp"
-#include "ulna/sim/sim_robot.hpp"
+#include "sim/sim_robot.hpp"
 
 namespace ulna::teleop {
 namespace {

@@ -7,8 +7,8 @@
 #include "peers/fcl_pairs.hpp"
 #include "peers/kdl_arm.hpp"
 #include "ulna/geometry/geometry_sim.hpp"
-#include "ulna/sim/geometry_from_mujoco.hpp"
-#include "ulna/sim/mujoco_model.hpp"
+#include "sim/geometry_from_mujoco.hpp"
+#include "sim/mujoco_model.hpp"
 
 namespace ulna::geometry {
 namespace {

@@ -5,8 +5,8 @@
 
 #include "support/allocation_counter.hpp"
 #include "ulna/geometry/geometry_sim.hpp"
-#include "ulna/sim/geometry_from_mujoco.hpp"
-#include "ulna/sim/mujoco_model.hpp"
+#include "sim/geometry_from_mujoco.hpp"
+#include "sim/mujoco_model.hpp"
 
 namespace ulna::geometry {
 namespace {

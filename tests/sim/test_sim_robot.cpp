@@ -8,9 +8,9 @@
 
 #include "ulna/arm_kinematics.hpp"
 #include "ulna/robot_poses.hpp"
-#include "ulna/sim/mujoco_model.hpp"
-#include "ulna/sim/offscreen_renderer.hpp"
-#include "ulna/sim/sim_robot.hpp"
+#include "sim/mujoco_model.hpp"
+#include "sim/offscreen_renderer.hpp"
+#include "sim/sim_robot.hpp"
 
 namespace ulna::sim {
 namespace {

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "ulna/robot.hpp"
-#include "ulna/sim/mujoco_model.hpp"
+#include "sim/mujoco_model.hpp"
 
 namespace ulna::sim {
 

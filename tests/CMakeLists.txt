@@ -10,6 +10,7 @@ function(ulna_test name)
 endfunction()
 
 ulna_test(test_arm_kinematics SOURCES kinematics/test_arm_kinematics.cpp kinematics/test_seed_errata.cpp LIBS ulna)
+ulna_test(test_stats SOURCES core/test_stats.cpp LIBS ulna)
 ulna_test(test_fast_atan2 SOURCES kinematics/test_fast_atan2.cpp LIBS ulna)
 target_include_directories(test_fast_atan2 PRIVATE ${PROJECT_SOURCE_DIR}/src)
 add_library(ulna_allocation_counter STATIC support/allocation_counter.cpp)

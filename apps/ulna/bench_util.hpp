@@ -6,6 +6,8 @@
 #include <cmath>
 #include <vector>
 
+#include "ulna/stats.hpp"
+
 namespace ulna::cli {
 
 using Clock = std::chrono::steady_clock;
@@ -14,15 +16,8 @@ inline double ns_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::nano>(b - a).count();
 }
 
-/// q-quantile (0..1) of `v` (sorted in place).
-inline double quantile(std::vector<double>& v, double q) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto i = static_cast<std::size_t>(pos);
-  const double f = pos - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1.0 - f) + v[i + 1] * f : v[i];
-}
+/// Percentiles: ulna::quantile (include/ulna/stats.hpp), nearest rank, for every bench.
+using ::ulna::quantile;
 
 /// Median cost of one steady_clock::now() pair [ns], subtracted from single-call timings.
 inline double timer_overhead_ns(int samples = 100000) {

@@ -63,9 +63,9 @@ msg::Event make_event(std::uint64_t seq, double t, const char* node, const std::
   return e;
 }
 
-json percentiles_us(const std::vector<double>& v_us) {
-  json p = teleop::percentiles(v_us);
-  p["samples"] = v_us.size();
+json percentiles_us(const LogHistogram& h_us) {
+  json p = teleop::percentiles(h_us);
+  p["samples"] = h_us.count();
   return p;
 }
 
@@ -262,9 +262,7 @@ int run_control_node(const ControlNodeOptions& o) {
   std::vector<double> tau(n, 0.0);
   msg::JointCommand cmd;
   msg::ForceFeedback fb;
-  std::vector<double> latency_us, transport_us;
-  latency_us.reserve(1 << 16);
-  transport_us.reserve(1 << 16);
+  LogHistogram latency_us, transport_us;  // bounded however long the run
   std::int64_t newest_stamp = 0, answered_stamp = 0;
   std::uint64_t cmd_seq = 0, state_malformed = 0, geometry_results = 0, geometry_interference = 0, robot_lost = 0,
                 robot_rejoins = 0, interlock_releases = 0;
@@ -312,7 +310,7 @@ int run_control_node(const ControlNodeOptions& o) {
       metrics.operator_sample(mt.side(), s);
       newest_stamp = std::max(newest_stamp, static_cast<std::int64_t>(mt.stamp_ns()));
       last_sample_wall = Clock::now();
-      transport_us.push_back(1e-3 * static_cast<double>(received_ns - mt.stamp_ns()));
+      transport_us.add(1e-3 * static_cast<double>(received_ns - mt.stamp_ns()));
     });
     gloves.take_each([&](const msg::GloveSample& mg) {
       if (mg.side() <= 1) slots.glove[mg.side()].write(dds::from_msg(mg));
@@ -409,7 +407,7 @@ int run_control_node(const ControlNodeOptions& o) {
     dds::sign(key, cmd);
     commands.write(cmd);
     if (newest_stamp != answered_stamp) {  // the first command that used this tracker sample
-      latency_us.push_back(1e-3 * static_cast<double>(now_ns() - newest_stamp));
+      latency_us.add(1e-3 * static_cast<double>(now_ns() - newest_stamp));
       answered_stamp = newest_stamp;
     }
     if (cmd_seq % 10 == 0) {  // force feedback to the gloves at 100 Hz
@@ -452,8 +450,7 @@ int run_control_node(const ControlNodeOptions& o) {
   std::fprintf(stderr, "ulna node control: %.2f s, %ld cycles; self contacts %ld; safe stops %ld, interlocks %ld; "
                "latency tracker->command median %.0f us, p99 %.0f us\n",
                report["duration_s"].get<double>(), ctl.counters().cycles, report["self_contacts"].get<long>(),
-               ctl.counters().safe_stops, ctl.counters().interlocks, teleop::quantile(latency_us, 0.5),
-               teleop::quantile(latency_us, 0.99));
+               ctl.counters().safe_stops, ctl.counters().interlocks, latency_us.quantile(0.5), latency_us.quantile(0.99));
   return 0;
 }
 

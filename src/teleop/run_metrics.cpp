@@ -19,31 +19,50 @@ std::string category_name(int c) {
 
 }  // namespace
 
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(std::round(q * static_cast<double>(v.size() - 1)))];
-}
+namespace {
+json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+}  // namespace
 
 json percentiles(const std::vector<double>& v) {
-  return {{"median", quantile(v, 0.5)}, {"p99", quantile(v, 0.99)}, {"max", quantile(v, 1.0)}};
+  return {{"median", finite_or_null(quantile(v, 0.5))}, {"p99", finite_or_null(quantile(v, 0.99))},
+          {"max", finite_or_null(quantile(v, 1.0))}};
+}
+
+json percentiles(const LogHistogram& h) {
+  return {{"median", finite_or_null(h.quantile(0.5))}, {"p99", finite_or_null(h.quantile(0.99))},
+          {"max", finite_or_null(h.max())}};
+}
+
+void RunMetrics::Series::halve() {
+  // neighbouring windows merged: the later time, the worst values (the largest cycle time, the
+  // smallest scale and distances) and the RMS of the two errors
+  const std::size_t n = size() / 2;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t a = 2 * i, b = 2 * i + 1;
+    t[i] = t[b];
+    joint_error[i] = std::sqrt(0.5 * (joint_error[a] * joint_error[a] + joint_error[b] * joint_error[b]));
+    cycle[i] = std::max(cycle[a], cycle[b]);
+    scale_right[i] = std::min(scale_right[a], scale_right[b]);
+    scale_left[i] = std::min(scale_left[a], scale_left[b]);
+    for (auto& m : min) m[i] = std::min(m[a], m[b]);
+  }
+  for (auto* v : {&t, &joint_error, &cycle, &scale_right, &scale_left}) v->resize(n);
+  for (auto& m : min) m.resize(n);
 }
 
 double RunMetrics::Rms::value() const { return n ? std::sqrt(sum / static_cast<double>(n)) : 0.0; }
 
 RunMetrics::RunMetrics(const geometry::GeometryModel& geometry, std::vector<double> config0, const RobotInfo& robot,
-                       const std::array<ArmParams, 2>& arms)
+                       const std::array<ArmParams, 2>& arms, std::size_t max_series_points)
     : geo_(geometry),
       arms_(arms),
       robot_to_config_(geometry.config_indices(robot.joints)),
       config_(std::move(config0)),
       geo_actual_(geometry::make_data(geometry)),
-      arm_index_(arm_joint_indices(robot)) {
+      arm_index_(arm_joint_indices(robot)),
+      max_series_points_(std::max<std::size_t>(2, max_series_points)) {
   min_dist_.fill(kInf);
   window_min_.fill(kInf);
-  series_ = json{{"t", json::array()}, {"joint_error_rad", json::array()}, {"cycle_us", json::array()},
-                 {"scale_right", json::array()}, {"scale_left", json::array()}};
-  for (int c = 0; c < geometry::kCategories; ++c) series_["min_" + category_name(c)] = json::array();
 }
 
 void RunMetrics::operator_sample(int side, const TrackerSample& sample) {
@@ -54,7 +73,7 @@ void RunMetrics::operator_sample(int side, const TrackerSample& sample) {
 
 void RunMetrics::add(const CycleObservation& obs, const control::Controller& ctl) {
   t_ = obs.t;
-  cycle_us_.push_back(obs.cycle_us);
+  cycle_us_.add(obs.cycle_us);
   self_contact_steps_ += obs.self_contact_steps;
   table_contact_steps_ += obs.table_contact_steps;
   const auto q = obs.q;
@@ -86,21 +105,22 @@ void RunMetrics::add(const CycleObservation& obs, const control::Controller& ctl
   for (int s = 0; s < 2; ++s) {
     for (int f = 0; f < hand::kFingers; ++f) feedback_max_[s][f] = std::max(feedback_max_[s][f], ctl.feedback(s).force[f]);
   }
-  // time series for plots (ulna report --html): every 20 cycles (50 Hz at 1 kHz)
+  // time series for plots (ulna report --html): every window_cycles_ cycles (50 Hz at 1 kHz)
   window_err2_ += e2;
   window_err_n_ += ne;
   window_cycle_ = std::max(window_cycle_, obs.cycle_us);
   for (int c = 0; c < geometry::kCategories; ++c) window_min_[c] = std::min(window_min_[c], geo_actual_.min_distance[c]);
-  if (++window_n_ == 20) {
-    series_["t"].push_back(obs.t);
-    series_["joint_error_rad"].push_back(window_err_n_ ? std::sqrt(window_err2_ / static_cast<double>(window_err_n_)) : 0.0);
-    series_["cycle_us"].push_back(window_cycle_);
-    series_["scale_right"].push_back(window_scale_[0]);
-    series_["scale_left"].push_back(window_scale_[1]);
-    for (int c = 0; c < geometry::kCategories; ++c) {
-      const double d = window_min_[c];
-      series_["min_" + category_name(c)].push_back(std::isfinite(d) ? json(d) : json(nullptr));
+  if (++window_n_ == window_cycles_) {
+    if (series_.size() >= max_series_points_) {  // a long run: half as many points, windows twice as long
+      series_.halve();
+      window_cycles_ *= 2;
     }
+    series_.t.push_back(obs.t);
+    series_.joint_error.push_back(window_err_n_ ? std::sqrt(window_err2_ / static_cast<double>(window_err_n_)) : 0.0);
+    series_.cycle.push_back(window_cycle_);
+    series_.scale_right.push_back(window_scale_[0]);
+    series_.scale_left.push_back(window_scale_[1]);
+    for (int c = 0; c < geometry::kCategories; ++c) series_.min[c].push_back(window_min_[c]);
     window_err2_ = window_cycle_ = 0;
     window_n_ = window_err_n_ = 0;
     window_scale_ = {1, 1};
@@ -159,7 +179,14 @@ json RunMetrics::report(const control::Controller& ctl) const {
     return "?";
   };
   report["modes_at_end"] = {{"right", mode_name(ctl.mode(0))}, {"left", mode_name(ctl.mode(1))}};
-  report["series"] = series_;
+  json series{{"t", series_.t}, {"joint_error_rad", series_.joint_error}, {"cycle_us", series_.cycle},
+               {"scale_right", series_.scale_right}, {"scale_left", series_.scale_left}};
+  for (int c = 0; c < geometry::kCategories; ++c) {
+    json m = json::array();
+    for (double d : series_.min[c]) m.push_back(finite_or_null(d));
+    series["min_" + category_name(c)] = std::move(m);
+  }
+  report["series"] = std::move(series);
   report["thresholds"] = {{"d_stop", cfg.d_stop}, {"d_slow", cfg.d_slow}};
   for (int s = 0; s < 2; ++s) {
     json f;

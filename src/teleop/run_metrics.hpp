@@ -14,6 +14,7 @@
 #include "ulna/control/controller.hpp"
 #include "ulna/geometry/geometry_sim.hpp"
 #include "ulna/robot.hpp"
+#include "ulna/stats.hpp"
 
 namespace ulna::teleop {
 
@@ -31,7 +32,8 @@ class RunMetrics {
   /// `geometry` outlives the metrics; `config0` is its configuration of everything but the
   /// robot's joints (sim::default_configuration).
   RunMetrics(const geometry::GeometryModel& geometry, std::vector<double> config0, const RobotInfo& robot,
-             const std::array<ArmParams, 2>& arms);
+             const std::array<ArmParams, 2>& arms, std::size_t max_series_points = kMaxSeriesPoints);
+  static constexpr std::size_t kMaxSeriesPoints = 30000;  ///< 10 min of 50 Hz points
 
   /// A tracker sample the operator sent for side (its pose is the wrist the robot should reach).
   void operator_sample(int side, const TrackerSample& sample);
@@ -62,13 +64,24 @@ class RunMetrics {
   std::array<std::array<int, kArmDof>, 2> arm_index_{};
   std::array<Eigen::Vector3d, 2> operator_wrist_S_{};  ///< the operator's tracker in each shoulder frame [m]
   std::array<bool, 2> have_wrist_{false, false};
-  std::vector<double> cycle_us_;
+  LogHistogram cycle_us_;  ///< every cycle's compute time [us], in bounded memory
   long self_contact_steps_ = 0, table_contact_steps_ = 0;
   double t_ = 0.0;
   Rms joint_rms_, joint_rms_free_, wrist_rms_, command_rms_;
   std::array<double, geometry::kCategories> min_dist_{};
   std::array<std::array<double, hand::kFingers>, 2> feedback_max_{};
-  nlohmann::json series_;
+  /// The report's time series, one point per window of cycles (20 at first: 50 Hz at 1 kHz).
+  /// At most kMaxSeriesPoints: a longer run merges neighbouring points and doubles the window,
+  /// so that memory stays bounded however long it runs.
+  struct Series {
+    std::vector<double> t, joint_error, cycle, scale_right, scale_left;  ///< [s], [rad], [us], [0, 1]
+    std::array<std::vector<double>, geometry::kCategories> min;          ///< [m]; inf: no pair in range
+    std::size_t size() const noexcept { return t.size(); }
+    void halve();
+  };
+  std::size_t max_series_points_;
+  Series series_;
+  long window_cycles_ = 20;
   double window_err2_ = 0, window_cycle_ = 0;
   std::array<double, 2> window_scale_{1, 1};
   long window_n_ = 0, window_err_n_ = 0;
@@ -106,9 +119,9 @@ class StopMeter {
   std::vector<Stop> stops_;
 };
 
-/// The q-quantile (0..1) of v, nearest rank; 0 for an empty v.
-double quantile(std::vector<double> v, double q);
+
 /// {"median", "p99", "max"} of v (the report's timing and latency blocks).
 nlohmann::json percentiles(const std::vector<double>& v);
+nlohmann::json percentiles(const LogHistogram& h);
 
 }  // namespace ulna::teleop

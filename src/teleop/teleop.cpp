@@ -123,7 +123,7 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
   double loop_offset = 0.0;  ///< the looped session's time shift [s]
   const long cycles = std::lround(duration / o.control.period);
   long deadline_misses = 0;
-  RunMetrics metrics(geo, sim::default_configuration(m), robot.info(), arms);
+  RunMetrics metrics(geo, sim::default_configuration(m), robot.info(), arms, o.series_points);
   StopMeter stops(robot.info(), o.control.period);
   const int table_body = mj_name2id(m, mjOBJ_BODY, "table");
   const auto arm_index = arm_joint_indices(robot.info());

@@ -21,6 +21,9 @@ struct RunOptions {
   /// The session starts again when it ends (its time stamps shifted on), until `duration`:
   /// for demos and soak tests. Needs a duration.
   bool loop = false;
+  /// The report's time series: at most this many points (a longer run merges neighbours and
+  /// doubles the window), so that a run of hours keeps bounded memory.
+  std::size_t series_points = 30000;
   control::ControlConfig control;
   ScenarioOptions scenario_options;
   std::string record_path;           ///< write every sample received, as a session file

@@ -40,6 +40,25 @@ TEST(Teleop, EveryScenarioRunsSafely) {
   }
 }
 
+TEST(Teleop, ALongRunKeepsItsTimeSeriesBounded) {
+  // a run of hours must not grow its report's series without bound: past series_points the
+  // neighbouring points merge and the window doubles
+  RunOptions o;
+  o.model = std::string(ULNA_MODEL_DIR) + "/scene.xml";
+  o.scenario = "reach";
+  o.loop = true;
+  o.duration = 15.0;  // 750 windows of 20 ms
+  o.series_points = 100;
+  const json r = run(o);
+  const auto& t = r["series"]["t"];
+  EXPECT_LE(t.size(), 100u);
+  EXPECT_GE(t.size(), 50u);
+  EXPECT_NEAR(t.back().get<double>(), 15.0, 0.5) << "the series still covers the whole run";
+  for (const auto& [k, v] : r["series"].items()) EXPECT_EQ(v.size(), t.size()) << k;
+  EXPECT_EQ(r["cycles"], 15000);
+  EXPECT_EQ(r["safe_stops"], 0) << "the looped session goes on without a dropout";
+}
+
 TEST(Teleop, HeadlessRunsRepeatBitForBit) {
   json a = run_scenario("clap"), b = run_scenario("clap");
   for (json* r : {&a, &b}) {

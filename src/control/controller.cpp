@@ -15,6 +15,9 @@ namespace {
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+/// Samples closer in time than this give no velocity estimate [s].
+constexpr double kMinSampleDt = 1e-4;
+
 /// The side joint (kSideJoints order) of glove value k: wrist pitch, wrist yaw, then the hand.
 constexpr int glove_joint(int k) noexcept { return k == 0 ? kWristPitch : kArmDof + k - 1; }
 
@@ -92,7 +95,7 @@ Controller::Controller(const ControlConfig& config, ControlSetup setup) : config
   const std::size_t n = setup_.joint_info.size();
   if (setup_.robot_to_config.size() != n) throw std::invalid_argument("robot_to_config does not match the joints");
   if (!(config_.period > 0) || !(config_.d_slow > config_.d_stop)) throw std::invalid_argument("bad control config");
-  for (auto* v : {&target_, &tvel_, &q_cmd_, &v_cmd_, &a_cmd_, &q_prev_, &v_prev_, &tau_prev_}) v->assign(n, 0.0);
+  for (auto* v : {&target_, &tvel_, &q_cmd_, &v_cmd_, &a_cmd_, &q_prev_, &v_prev_, &tau_prev_, &q_safe_}) v->assign(n, 0.0);
   shaping_w_ = 2.0 * std::numbers::pi * config_.shaping_hz;
   config_buf_ = setup_.config0;
   geo_next_ = geometry::make_data(*setup_.geometry);
@@ -154,7 +157,7 @@ void Controller::reset(std::span<const double> q, double t) noexcept {
 void Controller::reengage(std::span<const double> q, double t) noexcept {
   const std::size_t n = std::min(q.size(), q_cmd_.size());
   for (std::size_t i = 0; i < n; ++i) {
-    q_cmd_[i] = target_[i] = q_prev_[i] = q[i];
+    q_cmd_[i] = target_[i] = q_prev_[i] = q_safe_[i] = q[i];
     tvel_[i] = v_cmd_[i] = a_cmd_[i] = v_prev_[i] = tau_prev_[i] = 0.0;
   }
   for (int s = 0; s < 2; ++s) {
@@ -171,6 +174,8 @@ void Controller::reengage(std::span<const double> q, double t) noexcept {
     sd.t_ramp = -1e9;
     sd.jump_count = 0;
     sd.glove_jump_count = 0;
+    sd.faulted = sd.latched = false;
+    sd.fault_episodes = 0;
     sd.scale = 1.0;
     sd.stopped = false;
     sd.opening = false;
@@ -236,7 +241,7 @@ bool Controller::accept_tracker(int s, const TrackerSample& sample, double t) no
   const IkResult r = sd.ik.solve(sd.filtered);
   if (r.ok()) {
     // the target's velocity between consecutive samples predicts it until the next one
-    const bool fresh = sd.mode == SideMode::kTracking && dt > 0 && dt < 0.1;
+    const bool fresh = sd.mode == SideMode::kTracking && dt >= kMinSampleDt && dt < 0.1;
     for (int k = 0; k < kTrackedDof; ++k) {
       sd.arm_velocity[k] = fresh ? (r.q[k] - sd.arm_target[k]) / dt : 0.0;
       sd.arm_target[k] = r.q[k];
@@ -268,6 +273,10 @@ bool Controller::accept_glove(int s, const GloveSample& gs, double t) noexcept {
     }
   }
   const double gdt = gs.t - sd.t_glove_stamp;
+  if (sd.have_glove && !(gdt > 0.0)) {  // nothing new: the glove is stalled (or its clock went back)
+    ++counters_.glove_frozen;
+    return false;
+  }
   bool reanchored = false;
   if (sd.have_glove) {
     // faster than a hand moves: a lone spike is rejected, a jump that the next samples
@@ -289,9 +298,12 @@ bool Controller::accept_glove(int s, const GloveSample& gs, double t) noexcept {
     }
   }
   sd.glove_jump_count = 0;
-  const bool fresh = sd.have_glove && !reanchored && gdt > 0 && gdt < 0.1;
+  // the rate between consecutive samples predicts the next; samples closer than kMinSampleDt
+  // say nothing about it (and would blow it up)
+  const bool fresh = sd.have_glove && !reanchored && gdt >= kMinSampleDt && gdt < 0.1;
   for (int k = 0; k < 2 + kHandJoints; ++k) {
-    sd.glove_velocity[k] = fresh ? (v[k] - sd.glove_target[k]) / gdt : 0.0;
+    sd.glove_velocity[k] =
+        fresh ? std::clamp((v[k] - sd.glove_target[k]) / gdt, -config_.glove_max_rate, config_.glove_max_rate) : 0.0;
     sd.glove_target[k] = v[k];
   }
   sd.have_glove = true;
@@ -300,10 +312,14 @@ bool Controller::accept_glove(int s, const GloveSample& gs, double t) noexcept {
   return true;
 }
 
-void Controller::step(double t, std::span<const double> q, std::span<const double> qd, std::span<const double> touch,
+void Controller::step(double t_robot, std::span<const double> q, std::span<const double> qd, std::span<const double> touch,
                       OperatorSlots& slots, std::span<double> tau) noexcept {
   ++counters_.cycles;
-  bool state_finite = true;
+  // the control clock never runs backwards nor turns NaN: a broken robot time is replaced by
+  // one period after the last cycle's (and counted as an invalid state)
+  const bool clock_ok = std::isfinite(t_robot) && t_robot >= t_last_;
+  const double t = clock_ok ? t_robot : t_last_ + config_.period;
+  bool state_finite = clock_ok;
   for (double v : q) state_finite = state_finite && std::isfinite(v);
   for (double v : qd) state_finite = state_finite && std::isfinite(v);
   if (!state_finite) ++counters_.state_invalid;  // the torques of the sides it touches hold (fault_hold)
@@ -338,6 +354,7 @@ void Controller::step(double t, std::span<const double> q, std::span<const doubl
         }
         break;
       case SideMode::kSafeStop:
+        if (sd.latched) break;  // repeated command faults: held until re-engaged
         if (age <= config_.stale_hold) {
           if (sd.t_resume_start < 0) sd.t_resume_start = t;
           if (t - sd.t_resume_start >= config_.resume_after) {
@@ -350,6 +367,7 @@ void Controller::step(double t, std::span<const double> q, std::span<const doubl
         }
         break;
     }
+    if (sd.mode == SideMode::kTracking) sd.faulted = false;  // a fault episode ends when the side tracks again
     if (sd.mode == SideMode::kHolding && before == SideMode::kTracking) ++counters_.stale_holds;
     if (sd.mode == SideMode::kSafeStop && before != SideMode::kSafeStop) ++counters_.safe_stops;
 
@@ -572,20 +590,30 @@ void Controller::avoid() noexcept {
   predicted_min_ = geo_next_.min_distance;
 }
 
-void Controller::fault_hold(int s, std::span<const double> q, std::span<const double> qd, std::span<double> tau,
-                            const geometry::ArmMassProperties& mp) noexcept {
+void Controller::fault_hold(int s, std::span<const double> q, std::span<const double> qd, std::span<double> tau) noexcept {
   SideState& sd = side_[s];
   const auto& J = setup_.joints[s];
-  ++counters_.command_faults;
+  if (!sd.faulted) {  // an episode: counted once, latched after fault_latch of them
+    sd.faulted = true;
+    ++counters_.command_faults;
+    if (++sd.fault_episodes >= config_.fault_latch) sd.latched = true;
+  }
   if (sd.mode != SideMode::kSafeStop) ++counters_.safe_stops;
   sd.mode = SideMode::kSafeStop;
   sd.t_resume_start = -1;
   sd.braking = false;  // under the interlock, braking restarts from the measured state
   for (int k = 0; k < kSideJoints; ++k) {
     const int i = J[k];
-    const double hold = std::isfinite(q[i]) ? q[i] : std::isfinite(q_prev_[i]) ? q_prev_[i] : 0.0;
+    const auto& ji = setup_.joint_info[i];
+    const bool measured = std::isfinite(q[i]) && std::isfinite(qd[i]);
+    // where to hold: the measured position, else the last finite command (never an arbitrary 0)
+    const double hold = std::clamp(measured ? q[i] : q_safe_[i], ji.lower, ji.upper);
     q_cmd_[i] = target_[i] = hold;
-    v_cmd_[i] = a_cmd_[i] = tvel_[i] = 0.0;
+    // a moving joint keeps its velocity as the start of the stop, so that the next cycles
+    // decelerate it within the acceleration limits instead of at the effort limit
+    const double vmax = k < kArmDof ? config_.arm_max_velocity : config_.hand_max_velocity;
+    v_cmd_[i] = measured ? std::clamp(qd[i], -vmax, vmax) : 0.0;
+    a_cmd_[i] = tvel_[i] = 0.0;
   }
   ArmAngles held{};
   for (int k = 0; k < kArmDof; ++k) held[k] = q_cmd_[J[k]];
@@ -594,19 +622,27 @@ void Controller::fault_hold(int s, std::span<const double> q, std::span<const do
   sd.arm_velocity.fill(0.0);
   for (int k = 0; k < 2 + kHandJoints; ++k) sd.glove_target[k] = q_cmd_[J[glove_joint(k)]];
   sd.glove_velocity.fill(0.0);
-  // hold: the fixed-gain baseline plus gravity on the arm, the servos on the wrist and hand
+  // gravity where the arm is held (the measured configuration may be what is broken)
+  write_config(q_cmd_, config_buf_);
+  geometry::forward_kinematics(*setup_.geometry, geo_next_, config_buf_);
+  const geometry::ArmMassProperties mp =
+      geometry::arm_mass_properties(*setup_.geometry, geo_next_, s == 0 ? Side::kRight : Side::kLeft);
+  // hold: the fixed-gain baseline plus gravity on the arm, the servos on the wrist and hand;
+  // a joint without a finite measurement gets no feedback: gravity only (arm), its last
+  // finite torque (wrist and hand)
   for (int k = 0; k < kSideJoints; ++k) {
     const int i = J[k];
+    const bool measured = std::isfinite(q[i]) && std::isfinite(qd[i]);
     const double e = q_cmd_[i] - q[i];
     double t;
     if (k < kArmDof) {
-      t = fixed_kp_[s][k] * e - fixed_kd_[s][k] * qd[i] + mp.gravity[k];
+      t = (measured ? fixed_kp_[s][k] * e + fixed_kd_[s][k] * (v_cmd_[i] - qd[i]) : 0.0) + mp.gravity[k];
     } else if (k == kArmDof) {
-      t = config_.wrist_yaw_kp * e - config_.wrist_yaw_kd * qd[i];
+      t = config_.wrist_yaw_kp * e + config_.wrist_yaw_kd * (v_cmd_[i] - qd[i]);
     } else {
-      t = config_.finger_kp * e - config_.finger_kd * qd[i];
+      t = config_.finger_kp * e + config_.finger_kd * (v_cmd_[i] - qd[i]);
     }
-    tau[i] = std::isfinite(t) ? t : tau_prev_[i];  // a broken measurement: the last finite torque
+    tau[i] = std::isfinite(t) ? t : tau_prev_[i];
   }
 }
 
@@ -749,7 +785,7 @@ void Controller::torques(std::span<const double> q, std::span<const double> qd, 
     }
     if (bad > 0 || !commands_finite) {
       counters_.nan_commands += bad;
-      fault_hold(s, q, qd, tau, mp);
+      fault_hold(s, q, qd, tau);
     }
   }
   for (std::size_t i = 0; i < n; ++i) {
@@ -766,6 +802,7 @@ void Controller::torques(std::span<const double> q, std::span<const double> qd, 
     }
     counters_.max_step_rad = std::max(counters_.max_step_rad, std::abs(q_cmd_[i] - q_prev_[i]));
     tau_prev_[i] = t;
+    if (std::isfinite(q_cmd_[i])) q_safe_[i] = q_cmd_[i];
   }
 }
 

@@ -11,7 +11,7 @@ const FeedbackCommand& ForceFeedback::update(double t, double dt, const std::arr
   out_.t = t;
   if (!(dt > 0)) dt = 1e-3;
   const double a = 1.0 - std::exp(-2.0 * std::numbers::pi * c.cutoff_hz * dt);
-  double total = palm;
+  double total = std::isfinite(palm) ? std::max(0.0, palm) : 0.0;  // a broken pad reads as no contact, like a finger's
   for (int f = 0; f < kFingers; ++f) {
     const double x = std::isfinite(touch[f]) ? std::max(0.0, touch[f]) : 0.0;
     total += x;

@@ -161,6 +161,7 @@ json RunMetrics::report(const control::Controller& ctl) const {
         {"glove_invalid", c.glove_invalid},
         {"glove_outside", c.glove_outside},
         {"glove_jumps", c.glove_jumps},
+        {"glove_frozen", c.glove_frozen},
         {"glove_dropouts", c.glove_dropouts},
         {"robot_state_invalid", c.state_invalid}}},
       {"safe_stops", c.safe_stops},

@@ -173,6 +173,19 @@ TEST(InputFaults, AGloveSpikeIsRejectedAndARealMoveIsFollowed) {
   EXPECT_EQ(rig.ctl.counters().nan_commands, 0);
 }
 
+/// The right arm's measured joints (robot order indices and values).
+std::vector<double> right_arm(const Rig& rig) {
+  std::vector<double> a;
+  for (int k = 0; k < kArmDof; ++k) a.push_back(rig.robot.joint_positions()[rig.robot.info().joint_index("right_" + std::string(kArmJointSuffix[k]))]);
+  return a;
+}
+
+double max_drift(const std::vector<double>& a, const std::vector<double>& b) {
+  double d = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) d = std::max(d, std::abs(a[i] - b[i]));
+  return d;
+}
+
 TEST(InputFaults, ANonFiniteMeasurementHoldsTheSideNeverZeroTorque) {
   Rig rig;
   for (int k = 0; k < 800; ++k) {
@@ -183,16 +196,22 @@ TEST(InputFaults, ANonFiniteMeasurementHoldsTheSideNeverZeroTorque) {
   ASSERT_EQ(rig.ctl.mode(1), control::SideMode::kTracking);
   const int elbow = rig.robot.info().joint_index("right_elbow");
   const int pitch = rig.robot.info().joint_index("right_shoulder_pitch");
-  const double tau_before = rig.tau[pitch];
-  rig.cycle([&](std::vector<double>& q) { q[elbow] = std::numeric_limits<double>::quiet_NaN(); });
-  EXPECT_TRUE(rig.all_finite()) << "no NaN reaches the robot";
+  const std::vector<double> before = right_arm(rig);
+  // a dead elbow encoder for a whole second: the arm is held where it was, against gravity
+  double worst = 0;
+  for (int k = 0; k < 1000; ++k) {
+    if (k % 10 == 0) rig.operator_at(rig.robot.time(), 0.2);
+    rig.cycle([&](std::vector<double>& q) { q[elbow] = std::numeric_limits<double>::quiet_NaN(); });
+    ASSERT_TRUE(rig.all_finite()) << "no NaN reaches the robot, cycle " << k;
+    ASSERT_NE(rig.tau[pitch], 0.0) << "the shoulder holds the arm against gravity, cycle " << k;
+    worst = std::max(worst, max_drift(before, right_arm(rig)));
+  }
+  EXPECT_LT(worst, 0.05) << "the arm neither drops nor drifts [rad]";
   EXPECT_GT(rig.ctl.counters().nan_commands, 0) << "the non-finite torques are counted";
-  EXPECT_EQ(rig.ctl.counters().command_faults, 1);
-  EXPECT_EQ(rig.ctl.counters().state_invalid, 1);
+  EXPECT_EQ(rig.ctl.counters().command_faults, 1) << "one episode, however long";
+  EXPECT_EQ(rig.ctl.counters().state_invalid, 1000);
   EXPECT_EQ(rig.ctl.mode(0), control::SideMode::kSafeStop) << "the side holds";
   EXPECT_EQ(rig.ctl.mode(1), control::SideMode::kTracking) << "the other side is not touched";
-  EXPECT_NE(rig.tau[pitch], 0.0) << "the shoulder still holds the arm against gravity";
-  EXPECT_NEAR(rig.tau[pitch], tau_before, 0.2 * std::abs(tau_before) + 0.5) << "its last torque, not a jump";
   for (double c : rig.ctl.commands()) EXPECT_TRUE(std::isfinite(c)) << "no NaN stays in the commands";
   // good measurements again: the side holds, then tracks after resume_after of good input
   for (int k = 0; k < 1000; ++k) {
@@ -202,6 +221,105 @@ TEST(InputFaults, ANonFiniteMeasurementHoldsTheSideNeverZeroTorque) {
   }
   EXPECT_EQ(rig.ctl.mode(0), control::SideMode::kTracking);
   EXPECT_EQ(rig.ctl.counters().command_faults, 1);
+}
+
+TEST(InputFaults, RepeatedFaultsLatchTheSideInItsSafeStop) {
+  Rig rig;
+  const int elbow = rig.robot.info().joint_index("right_elbow");
+  const int qd_joint = rig.robot.info().joint_index("right_shoulder_roll");
+  for (int episode = 0; episode < 4; ++episode) {
+    for (int k = 0; k < 800; ++k) {  // long enough to resume between episodes
+      if (k % 10 == 0) rig.operator_at(rig.robot.time(), 0.2);
+      rig.cycle();
+    }
+    rig.cycle([&](std::vector<double>& q) { q[episode % 2 ? elbow : qd_joint] = std::numeric_limits<double>::infinity(); });
+    ASSERT_TRUE(rig.all_finite());
+  }
+  EXPECT_EQ(rig.ctl.counters().command_faults, rig.ctl.config().fault_latch) << "the latched side has no more episodes";
+  for (int k = 0; k < 1000; ++k) {
+    if (k % 10 == 0) rig.operator_at(rig.robot.time(), 0.2);
+    rig.cycle();
+  }
+  EXPECT_EQ(rig.ctl.mode(0), control::SideMode::kSafeStop) << "held until re-engaged";
+  rig.ctl.reengage(rig.robot.joint_positions(), rig.robot.time());
+  for (int k = 0; k < 1000; ++k) {
+    if (k % 10 == 0) rig.operator_at(rig.robot.time(), 0.2);
+    rig.cycle();
+  }
+  EXPECT_EQ(rig.ctl.mode(0), control::SideMode::kTracking);
+}
+
+TEST(InputFaults, AFaultUnderTheInterlockHoldsWithinTheLimitsNeverAtZero) {
+  Rig rig;
+  for (int k = 0; k < 800; ++k) {
+    if (k % 10 == 0) rig.operator_at(rig.robot.time(), 0.2);
+    rig.cycle();
+  }
+  const std::vector<double> before = right_arm(rig);
+  const int elbow = rig.robot.info().joint_index("right_elbow");
+  rig.ctl.set_interlock(true);
+  for (int k = 0; k < 300; ++k) {
+    rig.cycle([&](std::vector<double>& q) { q[elbow] = std::numeric_limits<double>::quiet_NaN(); });
+    ASSERT_TRUE(rig.all_finite()) << k;
+  }
+  EXPECT_NEAR(rig.ctl.commands()[elbow], before[kElbow], 0.05) << "held at the last command, not at 0 rad";
+  EXPECT_LT(max_drift(before, right_arm(rig)), 0.05);
+  EXPECT_LT(rig.ctl.counters().max_step_rad, 0.05) << "no jump of the command";
+}
+
+TEST(InputFaults, ABrokenRobotClockNeverRunsTheControlClockBackOrNaN) {
+  Rig rig;
+  for (int k = 0; k < 800; ++k) {
+    if (k % 10 == 0) rig.operator_at(rig.robot.time(), 0.2);
+    rig.cycle();
+  }
+  std::vector<double> q(rig.robot.joint_positions().begin(), rig.robot.joint_positions().end());
+  std::vector<double> qd(rig.robot.joint_velocities().begin(), rig.robot.joint_velocities().end());
+  for (double t : {std::numeric_limits<double>::quiet_NaN(), rig.robot.time() - 5.0, -std::numeric_limits<double>::infinity()}) {
+    rig.ctl.step(t, q, qd, rig.robot.touch(), rig.slots, rig.tau);
+    EXPECT_TRUE(rig.all_finite()) << t;
+  }
+  EXPECT_EQ(rig.ctl.counters().state_invalid, 3);
+  EXPECT_EQ(rig.ctl.mode(0), control::SideMode::kTracking) << "three bad time stamps are not a stale input";
+}
+
+TEST(InputFaults, AFrozenOrTooDenseGloveIsNotTrustedForItsRate) {
+  Rig rig(/*avoidance=*/false);
+  for (int k = 0; k < 500; ++k) {
+    if (k % 10 == 0) rig.operator_at(rig.robot.time(), 0.2);
+    rig.cycle();
+  }
+  // the same time stamp again and again (a stalled glove): not fresh, the glove goes stale
+  GloveSample g;
+  g.t = rig.robot.time();
+  g.hand.fill(0.1);
+  g.hand[5] = 0.2;
+  for (int k = 0; k < 800; ++k) {
+    if (k % 10 == 0) rig.slots.glove[0].write(g);
+    rig.cycle();
+  }
+  EXPECT_GE(rig.ctl.counters().glove_frozen, 70);
+  EXPECT_EQ(rig.ctl.counters().glove_dropouts, 1) << "a stalled glove is a lost glove";
+  // two samples 1 ns apart 0.4 rad from each other: accepted (within glove_jump) but no rate
+  // of 4e8 rad/s is predicted from them
+  for (int k = 0; k < 300; ++k) {
+    if (k % 10 == 0) rig.operator_at(rig.robot.time(), 0.2);
+    rig.cycle();
+  }
+  GloveSample a;
+  a.t = rig.robot.time() + 0.001;
+  a.hand.fill(0.1);
+  a.hand[5] = 0.2;
+  GloveSample b = a;
+  b.t += 1e-9;
+  b.hand[5] = 0.6;
+  rig.slots.glove[0].write(a);
+  rig.cycle();
+  rig.slots.glove[0].write(b);
+  rig.cycle();
+  for (int k = 0; k < 40; ++k) rig.cycle();
+  EXPECT_LT(rig.ctl.targets()[rig.hand_index], 0.61) << "the target is the sample, not a prediction from a 1 ns rate";
+  EXPECT_TRUE(rig.all_finite());
 }
 
 }  // namespace

@@ -45,6 +45,7 @@ struct ControlConfig {
   double glove_range_margin = 0.5;   ///< a glove value further than this outside its robot joint's limits is rejected [rad]
   double glove_max_rate = 40.0;      ///< fastest plausible finger or wrist motion [rad/s]
   double glove_jump = 0.5;           ///< allowed beyond what glove_max_rate explains [rad]
+  int fault_latch = 3;               ///< after this many command-fault episodes a side stays in its safe stop until re-engaged
   bool filter = true;                ///< One Euro filtering of the tracker
   PoseFilter::Params filter_params;
   // --- command shaping ---
@@ -111,13 +112,14 @@ struct ControlCounters {
   long glove_invalid = 0;    ///< NaN/Inf values or time stamp
   long glove_outside = 0;    ///< a value further than glove_range_margin outside its joint's limits
   long glove_jumps = 0;      ///< a value moved faster than glove_max_rate (+ glove_jump)
+  long glove_frozen = 0;     ///< samples whose time stamp did not advance (a stalled glove)
   long glove_dropouts = 0;   ///< episodes of the glove going stale
   long avoidance_stops = 0;  ///< episodes of avoidance stopping an approaching motion
   long slowed_cycles = 0;    ///< cycles with an approaching motion scaled down
   long stopped_cycles = 0;   ///< cycles with an approaching motion stopped
   long nan_commands = 0;     ///< non-finite torques computed (should stay 0); never sent: the side holds instead
   long command_faults = 0;   ///< episodes of a side's command turning non-finite: it holds, then resumes as after a safe stop
-  long state_invalid = 0;    ///< cycles whose measured joint state (q, qd) was not finite
+  long state_invalid = 0;    ///< cycles whose measured state (q, qd, the robot's time) was not finite or time ran back
   long interlocks = 0;       ///< episodes of the external interlock (set_interlock)
   long interlock_cycles = 0; ///< cycles under the interlock
   double max_step_rad = 0;   ///< largest change of a joint command in one cycle [rad]
@@ -197,6 +199,9 @@ class Controller {
     int jump_count = 0;
     std::array<double, 2 + kHandJoints> glove_candidate{};  ///< a glove jump waiting to be confirmed
     int glove_jump_count = 0;
+    bool faulted = false;    ///< in a command-fault episode (ends when the side tracks again)
+    int fault_episodes = 0;  ///< since engaging
+    bool latched = false;    ///< fault_latch episodes: held in the safe stop until re-engaged
     double scale = 1.0;
     bool stopped = false;
     std::array<double, kArmDof> arm_target{}, arm_velocity{};      ///< IK target and its rate
@@ -215,10 +220,11 @@ class Controller {
   bool accept_tracker(int s, const TrackerSample& sample, double t) noexcept;
   bool accept_glove(int s, const GloveSample& sample, double t) noexcept;
   /// A side whose computed torques or commands are not finite: the commands re-anchor at the
-  /// measured (else the last) position, the side enters a safe stop, and it holds there with
-  /// the fixed-gain law plus gravity, else with its last finite torques (never zero torque).
-  void fault_hold(int s, std::span<const double> q, std::span<const double> qd, std::span<double> tau,
-                  const geometry::ArmMassProperties& mp) noexcept;
+  /// measured position (else the last finite command, within the limits), a moving joint's
+  /// stop starts from its measured velocity, the side enters a safe stop, and it holds with
+  /// the fixed-gain law plus gravity at the held configuration; a joint without a finite
+  /// measurement gets gravity only (arm) or its last finite torque (never zero torque).
+  void fault_hold(int s, std::span<const double> q, std::span<const double> qd, std::span<double> tau) noexcept;
   void shape(int s, double ramp) noexcept;
   void avoid() noexcept;
   void brake(int s) noexcept;
@@ -239,6 +245,7 @@ class Controller {
   std::array<Eigen::Matrix<double, 6, 1>, 2> brake_limit_{};  ///< the arm joints' derated effort limits [N m]
   double interlock_since_ = 0.0;
   std::vector<double> target_, tvel_, q_cmd_, v_cmd_, a_cmd_, q_prev_, v_prev_, tau_prev_;
+  std::vector<double> q_safe_;  ///< each joint's last finite command (fault_hold's fallback) [rad]
   double shaping_w_ = 0.0;
   std::vector<double> config_buf_;
   geometry::GeometryData geo_next_, geo_meas_;

@@ -10,6 +10,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-30}
 shift || true
 build=${ULNA_FUZZ_BUILD:-build-fuzz}
+scripts/setup.sh >/dev/null  # clang-14 and libclang-rt-14-dev among the packages
 cxx=${CXX_FUZZ:-$(command -v clang++-14 || command -v clang++ || true)}
 cc=${CC_FUZZ:-$(command -v clang-14 || command -v clang || true)}
 if [[ -z "$cxx" ]]; then

@@ -10,6 +10,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 mode=${1:-all}
 jobs=$(nproc)
+scripts/setup.sh >/dev/null  # the packages and web/node_modules the configure step requires
 supp="$PWD/scripts/sanitizers"
 
 if [[ $mode == asan || $mode == all ]]; then

@@ -33,7 +33,7 @@ while kill -0 "$pid" 2>/dev/null; do
   sleep 10
 done
 wait "$pid" || { echo "soak: ulna run failed:" >&2; tail -n 20 "$out/run.log" >&2; exit 1; }
-wait "$probe_pid" || true
+wait "$probe_pid" || echo "soak: the viewer client failed: $(cat "$out/probe.log")" >&2
 python3 - "$out" <<'PY'
 import json, sys
 out = sys.argv[1]
@@ -58,5 +58,11 @@ json.dump({"seconds": r['duration_s'], "cycles": r['cycles'], "deadline_misses":
            "rss_mb_at_60s": base / 1024, "rss_mb_peak_after_60s": peak / 1024, "growth_mb": growth_mb,
            "probe": probe, "recorded_lines": lines, "safe_stops": r['safe_stops'], "nan_commands": r['nan_commands']},
           open(out + '/soak.json', 'w'), indent=2)
-sys.exit(1 if growth_mb > 10.0 else 0)
+problems = []
+if growth_mb > 10.0: problems.append(f"memory grew {growth_mb:.1f} MB (> 10 MB)")
+if not probe or probe.get('error'): problems.append("the viewer client did not stay connected")
+if r['nan_commands'] or r.get('command_faults'): problems.append("non-finite commands")
+if r['self_contacts']: problems.append("self contacts")
+for p in problems: print("soak: FAILED: " + p)
+sys.exit(1 if problems else 0)
 PY

@@ -141,7 +141,7 @@ void register_glove(CLI::App& app) {
   synth->add_option("--layout", o.layout, "glove layout")->capture_default_str();
   synth->add_option("--out", o.out, "session file")->required();
   synth->add_option("--samples", o.samples, "samples per pose")->capture_default_str();
-  synth->add_option("--noise", o.noise, "raw sensor noise (standard deviation, raw units)")->capture_default_str();
+  synth->add_option("--noise", o.noise, "raw sensor noise (standard deviation, raw units)")->capture_default_str()->check(kNonNegative);
   synth->add_option("--seed", o.seed, "seed")->capture_default_str();
   synth->callback([] { exit_code() = run_synth(o); });
   auto* cal = glove->add_subcommand("calibrate", "fit gain and offset per sensor from a recorded sequence");

@@ -160,7 +160,7 @@ void register_operator(CLI::App& app) {
   rt->add_option("--model", rt_model, "MJCF scene (default: models/scene.xml)");
   rt->add_option("--operator", rt_operator, "operator calibration (for world-frame samples)");
   rt->add_option("--retarget", rt_mode, "posture or position")->check(CLI::IsMember({"posture", "position"}))->capture_default_str();
-  rt->add_option("--scale", rt_scale, "position mode scale (default: the arm-length ratio)");
+  rt->add_option("--scale", rt_scale, "position mode scale (default: the arm-length ratio)")->check(kNonNegative);
   rt->callback([] { exit_code() = run_retarget(rt_model, rt_operator, rt_mode, rt_scale); });
 
   static std::string bvh_path, bvh_out, bvh_op;
@@ -176,7 +176,7 @@ void register_operator(CLI::App& app) {
   bvh->add_option("file", bvh_path, "BVH file")->required();
   bvh->add_option("--out", bvh_out, "session file to write")->required();
   bvh->add_option("--operator-out", bvh_op, "write the skeleton's operator calibration here");
-  bvh->add_option("--scale", bo.scale, "file units to metres")->capture_default_str();
+  bvh->add_option("--scale", bo.scale, "file units to metres")->capture_default_str()->check(kPositive);
   bvh->add_option("--chest", bo.chest, "chest bone")->capture_default_str();
   bvh->add_option("--right-arm", bo.right_arm, "right upper-arm bone")->capture_default_str();
   bvh->add_option("--right-forearm", bo.right_forearm, "right forearm bone")->capture_default_str();

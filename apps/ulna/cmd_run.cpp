@@ -37,7 +37,7 @@ void add_common(CLI::App* cmd, RunCli& r) {
   cmd->add_option("--scenario", r.o.scenario, "scripted operator: reach, wave, cross-arms, clap, fast-reach, grasp, glitch")
       ->capture_default_str();
   cmd->add_option("--session", r.o.session_path, "a session file (JSON Lines, docs/formats.md) instead of a scenario");
-  cmd->add_option("--duration", r.o.duration, "how long [s] (default: the session's)")->check(kPositive);
+  cmd->add_option("--duration", r.o.duration, "how long [s] (default: the session's; at most a day)")->check(kDuration);
   cmd->add_option("--noise", r.o.scenario_options.position_noise, "scenario tracker noise, position sigma [m]")->check(kNonNegative);
   cmd->add_option("--rot-noise", r.o.scenario_options.rotation_noise, "scenario tracker noise, rotation sigma [rad]")->check(kNonNegative);
   cmd->add_option("--seed", r.o.scenario_options.seed, "noise seed")->capture_default_str();
@@ -76,15 +76,28 @@ int run_cli(RunCli& r) {
     std::fprintf(stderr, "ulna run: %s %s\n", r.o.session_path.empty() ? "scenario" : "session",
                  r.o.session_path.empty() ? r.o.scenario.c_str() : r.o.session_path.c_str());
   }
+  // the report goes to FILE.partial, opened before the run (a report that cannot be written
+  // fails now, not after it) and renamed when it is complete (a failed run leaves an earlier
+  // report as it was)
+  const std::string partial = r.report + ".partial";
   std::ofstream report_file;
-  if (!r.report.empty()) {  // before the run: a report that cannot be written fails now, not after it
-    report_file.open(r.report);
+  if (!r.report.empty()) {
+    report_file.open(partial);
     if (!report_file) throw std::runtime_error("cannot write the report " + r.report);
   }
-  const nlohmann::json report = teleop::run(r.o);
+  nlohmann::json report;
+  try {
+    report = teleop::run(r.o);
+  } catch (...) {
+    if (report_file.is_open()) std::remove(partial.c_str());
+    throw;
+  }
   if (report_file.is_open()) {
     report_file << report.dump(2) << '\n';
-    if (!report_file.flush()) throw std::runtime_error("could not write the report " + r.report);
+    report_file.close();
+    if (!report_file || std::rename(partial.c_str(), r.report.c_str()) != 0) {
+      throw std::runtime_error("could not write the report " + r.report);
+    }
   }
   if (!r.quiet) print_summary(report);
   if (r.report.empty()) std::cout << report.dump() << std::endl;
@@ -202,8 +215,9 @@ void register_run(CLI::App& app) {
   cmd->add_option("--report", r.report, "write the JSON report here");
   cmd->add_option("--interlock-at", r.o.interlock_at,
                   "engage the interlock at this time [s], as the control node does when the geometry node is lost "
-                  "(the report's interlock_stops say how fast the arms stopped)");
-  cmd->add_option("--interlock-for", r.o.interlock_for, "... for this long [s]")->capture_default_str();
+                  "(the report's interlock_stops say how fast the arms stopped)")
+      ->check(kNonNegative);
+  cmd->add_option("--interlock-for", r.o.interlock_for, "... for this long [s]")->capture_default_str()->check(kDuration);
   cmd->add_option("--stop-within", r.o.control.stop_within,
                   "keep each arm's speed to what the interlock stops within this long [s] (as ulna node control does; "
                   "0 = no limit)")
@@ -219,7 +233,8 @@ void register_run(CLI::App& app) {
   cmd->add_option("--retarget", r.o.retarget, "posture (the robot takes the operator's arm posture) or position (the wrist goes to the scaled wrist)")
       ->check(CLI::IsMember({"posture", "position"}))
       ->capture_default_str();
-  cmd->add_option("--scale", r.o.retarget_scale, "position retargeting: operator-to-robot scale (default: the arm-length ratio)");
+  cmd->add_option("--scale", r.o.retarget_scale, "position retargeting: operator-to-robot scale (default: the arm-length ratio)")
+      ->check(kNonNegative);
   cmd->add_flag("--quiet", r.quiet, "no progress or summary on stderr");
   cmd->callback([] { exit_code() = run_cli(r); });
 

@@ -213,7 +213,7 @@ void register_sim(CLI::App& app) {
       "(PD plus gravity compensation) for the given time; prints the real-time factor and how\n"
       "far any joint drifted.\n\nExample:\n  ulna sim --model models/scene.xml --duration 5");
   cmd->add_option("--model", sim.model, "MJCF scene (default: models/scene.xml)");
-  cmd->add_option("--duration", sim.duration, "simulated time [s]")->check(kPositive)->capture_default_str();
+  cmd->add_option("--duration", sim.duration, "simulated time [s]")->check(kDuration)->capture_default_str();
   cmd->add_option("--pose", sim.pose, "start pose: zero or ready")->capture_default_str();
   cmd->add_option("--joints", sim.joints, "start pose as JSON {\"right_elbow\": -1.0, ...} or a file holding it");
   cmd->add_flag("--realtime", sim.realtime, "pace the simulation by the wall clock");
@@ -239,7 +239,7 @@ void register_sim(CLI::App& app) {
   auto* bs = b->add_subcommand("sim", "simulation real-time factor at 1 kHz and stereo frames per second");
   bs->footer("Example:\n  ulna bench sim --json");
   bs->add_option("--model", bench.model, "MJCF scene (default: models/scene.xml)");
-  bs->add_option("--duration", bench.duration, "simulated time for the physics run [s]")->capture_default_str();
+  bs->add_option("--duration", bench.duration, "simulated time for the physics run [s]")->capture_default_str()->check(kDuration);
   bs->add_option("--frames", bench.frames, "stereo frames to render")->capture_default_str();
   bs->add_flag("--json", bench.json, "print one JSON object");
   bs->callback([] { exit_code() = run_bench_sim(bench); });

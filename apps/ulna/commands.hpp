@@ -21,25 +21,22 @@ void register_node(CLI::App& app);        // node keygen|robot (needs Fast DDS a
 int& exit_code();
 
 /// Number validators that, unlike CLI11's PositiveNumber and NonNegativeNumber, refuse
-/// nan and inf (a NaN compares false with everything, so `x <= 0` lets it through).
-inline CLI::Validator finite_number(double lower, bool lower_open) {
+/// nan and inf (a NaN compares false with everything, so `x <= 0` lets it through), and
+/// numbers past `upper`.
+inline CLI::Validator finite_number(double lower, bool lower_open, double upper = 1e12) {
   return CLI::Validator(
-      [lower, lower_open](std::string& s) -> std::string {
+      [lower, lower_open, upper](std::string& s) -> std::string {
         double v = 0.0;
         if (!CLI::detail::lexical_cast(s, v) || !std::isfinite(v)) return "not a finite number: " + s;
         if (lower_open ? !(v > lower) : !(v >= lower)) return (lower_open ? "must be > " : "must be >= ") + std::to_string(lower) + ": " + s;
+        if (v > upper) return "must be at most " + std::to_string(upper) + ": " + s;
         return {};
       },
       lower_open ? "POSITIVE" : "NONNEGATIVE");
 }
 inline const CLI::Validator kPositive = finite_number(0.0, true);
 inline const CLI::Validator kNonNegative = finite_number(0.0, false);
-/// Any finite number.
-inline const CLI::Validator kFinite = CLI::Validator(
-    [](std::string& s) -> std::string {
-      double v = 0.0;
-      return CLI::detail::lexical_cast(s, v) && std::isfinite(v) ? std::string() : "not a finite number: " + s;
-    },
-    "NUMBER");
+/// A duration [s]: positive, at most one day (a session's longest, docs/hardening.md).
+inline const CLI::Validator kDuration = finite_number(0.0, true, 86400.0);
 
 }  // namespace ulna::cli

@@ -113,7 +113,7 @@ int run_operator_node(const OperatorNodeOptions& o) {
   }
   if (!engaged) {
     std::fprintf(stderr, "ulna node operator: no control node engaged on domain %d within %.0f s\n", domain, o.wait);
-    return 2;
+    return 1;
   }
   // the control node's readers must be matched too, or the first samples go nowhere (over a
   // lossy link discovery can take seconds)
@@ -135,7 +135,7 @@ int run_operator_node(const OperatorNodeOptions& o) {
   }
   if (!ready) {
     std::fprintf(stderr, "ulna node operator: the control node engaged but does not read the samples within %.0f s\n", o.wait);
-    return 2;
+    return 1;
   }
   std::fprintf(stderr, "ulna node operator: streaming\n");
   auto start_ev = make_event(++event_seq, 0.0, "operator", "start", name);
@@ -255,7 +255,7 @@ int run_control_node(const ControlNodeOptions& o) {
     std::fprintf(stderr, "ulna node control: no %s on domain %d within %.0f s\n",
                  !have_state ? "robot state (is `ulna node robot` running?)" : "geometry result (is `ulna node geometry` running?)",
                  domain, o.wait);
-    return 2;
+    return 1;
   }
 
   OperatorSlots slots;
@@ -670,7 +670,7 @@ void register_node_teleop(CLI::App& node) {
   op->add_option("--retarget", oo.run.retarget, "posture or position");
   op->add_option("--glove-config", oo.run.glove_config, "maps raw glove values in the session");
   op->add_option("--model", oo.run.model, "MJCF scene (default: the bundled scene)");
-  op->add_option("--duration", oo.run.duration, "stream only this long [s]");
+  op->add_option("--duration", oo.run.duration, "stream only this long [s]")->check(kDuration);
   op->add_option("--wait", oo.wait, "wait this long for the control node to engage [s]")->check(kPositive);
   op->add_option("--readers", oo.readers, "start streaming once this many nodes read the samples (2 with a recorder)")
       ->check(kPositive);

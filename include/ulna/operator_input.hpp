@@ -55,7 +55,7 @@ class LatestValue {
 
   /// Copies the latest value into `out`; `version` gets a number that changes with every
   /// write (so a reader can tell a new sample from the one it already has).
-  bool read(T& out, std::uint64_t& version) const noexcept {
+  bool read(T& out, std::uint64_t& version) noexcept {
     if (middle_.load(std::memory_order_acquire) & kFresh) {
       const std::uint8_t old = middle_.exchange(front_, std::memory_order_acq_rel);
       front_ = old & kIndex;
@@ -73,10 +73,10 @@ class LatestValue {
     std::uint64_t version = 0;  ///< 0: never written
   };
   static constexpr std::uint8_t kIndex = 3, kFresh = 4;
-  mutable std::array<Slot, 3> slots_{};
-  mutable std::atomic<std::uint8_t> middle_{1};  ///< the middle slot's index, | kFresh when the writer put a newer value there
-  std::uint8_t back_ = 0;                        ///< the writer's slot
-  mutable std::uint8_t front_ = 2;               ///< the reader's slot
+  std::array<Slot, 3> slots_{};
+  std::atomic<std::uint8_t> middle_{1};  ///< the middle slot's index, | kFresh when the writer put a newer value there
+  std::uint8_t back_ = 0;                ///< the writer's slot
+  std::uint8_t front_ = 2;               ///< the reader's slot
   std::uint64_t written_ = 0;                    ///< writes so far (the writer's)
 };
 

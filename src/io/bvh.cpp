@@ -1,5 +1,7 @@
 #include "io/bvh.hpp"
 
+#include "io/session_json.hpp"
+
 #include <Eigen/Geometry>
 #include <charconv>
 #include <istream>
@@ -310,6 +312,10 @@ BvhImport import_bvh(const Bvh& b, const BvhImportOptions& o) {
   const std::array<std::array<int, 3>, 2> arm = {{{need(o.right_arm), need(o.right_forearm), need(o.right_hand)},
                                                   {need(o.left_arm), need(o.left_forearm), need(o.left_hand)}}};
   const Eigen::Matrix3d P = bvh_to_ulna(b, o.right_arm, o.left_arm);
+  if (3 * b.frames.size() > kMaxSessionEvents) {  // a torso and two tracker samples per frame
+    throw std::runtime_error("the BVH clip has " + std::to_string(b.frames.size()) + " frames; a session holds at most " +
+                             std::to_string(kMaxSessionEvents / 3) + " (cut the clip)");
+  }
   BvhImport out;
   out.op.torso_reference = true;
   std::vector<Eigen::Matrix3d> R;

@@ -33,7 +33,7 @@ struct Bvh {
 
 /// A BVH file's limits: its size, its joints and its frames (a frame count is also checked
 /// against what the file's size can hold before anything is allocated).
-inline constexpr std::size_t kMaxBvhBytes = std::size_t{1} << 30;  ///< 1 GiB
+inline constexpr std::size_t kMaxBvhBytes = std::size_t{256} << 20;  ///< 256 MiB
 inline constexpr std::size_t kMaxBvhJoints = 1024;
 inline constexpr long kMaxBvhFrames = 10'000'000;
 

@@ -85,6 +85,9 @@ GloveConfig glove_config_from_json(const json& j) {
     const json& r = j["robot_hand"];
     hand::RobotHandMap map;
     map.joints = r.at("joints").get<std::vector<std::string>>();
+    if (map.joints.empty() || map.joints.size() > kMaxGloveSensors) {
+      fail("robot_hand.joints must name 1 to " + std::to_string(kMaxGloveSensors) + " joints");
+    }
     const auto m = static_cast<Eigen::Index>(map.joints.size());
     map.human_to_robot = Eigen::MatrixXd::Zero(m, hand::kHumanJoints);
     map.offset = Eigen::VectorXd::Zero(m);

@@ -45,12 +45,6 @@ std::string exception_text(const json::exception& e) {
   return what;
 }
 
-std::string parse_error_text(const json::parse_error& e) {
-  std::string what = e.what();
-  if (const auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
-  return what;
-}
-
 }  // namespace
 
 json parse_json(std::string_view text, const JsonLimits& limits, std::string& error) {
@@ -67,7 +61,7 @@ json parse_json(std::string_view text, const JsonLimits& limits, std::string& er
     return json::parse(text);
   } catch (const json::parse_error& e) {
     // one line: its column is what helps ("parse error at line 1, column 7: ..." -> "column 7: ...")
-    std::string why = parse_error_text(e);
+    std::string why = exception_text(e);
     if (const auto p = why.find("column "); p != std::string::npos) why = why.substr(p);
     error = "malformed JSON at " + why;
   } catch (const json::exception& e) {  // e.g. a number too large for a double (1e400)
@@ -118,23 +112,14 @@ bool JsonLinesReader::next(json& value, std::string& error) {
 json read_json_file(const std::string& path, const std::string& what, JsonLimits limits) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw std::runtime_error("cannot open " + what + " " + path);
-  std::string text;
-  bool too_long = false;
-  {
-    std::ostringstream ss;
-    char buf[1 << 16];
-    std::size_t total = 0;
-    while (f.read(buf, sizeof buf) || f.gcount() > 0) {
-      total += static_cast<std::size_t>(f.gcount());
-      if (total > limits.max_bytes) {
-        too_long = true;
-        break;
-      }
-      ss.write(buf, f.gcount());
-    }
-    text = ss.str();
+  f.seekg(0, std::ios::end);
+  const std::streamoff size = f.tellg();
+  f.seekg(0, std::ios::beg);
+  if (size < 0 || static_cast<std::size_t>(size) > limits.max_bytes) {
+    throw std::runtime_error(path + ": larger than " + std::to_string(limits.max_bytes) + " bytes");
   }
-  if (too_long) throw std::runtime_error(path + ": larger than " + std::to_string(limits.max_bytes) + " bytes");
+  std::string text(static_cast<std::size_t>(size), '\0');
+  if (!f.read(text.data(), size)) throw std::runtime_error("cannot read " + what + " " + path);
   if (json_depth(text, limits.max_depth + 1) > limits.max_depth) {
     throw std::runtime_error(path + ": nested deeper than " + std::to_string(limits.max_depth) + " levels");
   }
@@ -153,10 +138,17 @@ json read_json_file(const std::string& path, const std::string& what, JsonLimits
       }
     }
     throw std::runtime_error(path + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " + what +
-                             " is not valid JSON: " + parse_error_text(e));
+                             " is not valid JSON: " + exception_text(e));
   } catch (const json::exception& e) {
     throw std::runtime_error(path + ": " + what + " is not valid JSON: " + exception_text(e));
   }
+}
+
+const json& member(const json& j, const char* key) noexcept {
+  static const json kNull;
+  if (!j.is_object()) return kNull;
+  const auto it = j.find(key);
+  return it == j.end() ? kNull : *it;
 }
 
 std::string get_finite(const json& j, const char* key, double& out, bool required) {

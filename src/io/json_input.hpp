@@ -19,7 +19,7 @@ namespace ulna::io {
 
 inline constexpr std::size_t kMaxJsonLineBytes = 1u << 20;   ///< one JSON Lines line [bytes] (1 MiB)
 inline constexpr int kMaxJsonLineDepth = 16;                 ///< nesting of arrays/objects in one line
-inline constexpr std::size_t kMaxJsonFileBytes = 256u << 20; ///< one JSON document [bytes] (256 MiB)
+inline constexpr std::size_t kMaxJsonFileBytes = 64u << 20;  ///< one JSON document [bytes] (64 MiB; an hour's run report is about 15 MB)
 inline constexpr int kMaxJsonFileDepth = 64;
 
 struct JsonLimits {
@@ -61,6 +61,10 @@ nlohmann::json read_json_file(const std::string& path, const std::string& what,
                               JsonLimits limits = {kMaxJsonFileBytes, kMaxJsonFileDepth});
 
 // --- checked field access: an error message naming the key, or "" -------------------------
+
+/// A member of an object, or null when it is missing or `j` is not an object (never
+/// operator[] on a const object: a missing key there is undefined behaviour).
+const nlohmann::json& member(const nlohmann::json& j, const char* key) noexcept;
 
 /// `j[key]` as a finite number; "" on success. With `required` false a missing key leaves
 /// `out` as it is.

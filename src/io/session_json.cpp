@@ -41,14 +41,6 @@ std::string numbers(const json& j, const char* name, double* out, std::size_t n)
   return {};
 }
 
-/// A member of an object, or null when it is missing (never operator[] on a const object:
-/// a missing key there is undefined behaviour).
-const json& member(const json& j, const char* key) {
-  static const json kNull;
-  if (!j.is_object()) return kNull;
-  const auto it = j.find(key);
-  return it == j.end() ? kNull : *it;
-}
 
 /// A rotation as 3 rows of 3 numbers (null: NaN).
 std::string rotation_rows(const json& R, const char* name, Eigen::Matrix3d& out) {
@@ -156,7 +148,8 @@ Session read_session(std::istream& in, std::vector<std::string>* errors, const h
   JsonLinesReader lines(in);
   json j;
   std::string why;
-  std::vector<long> line_of;  // each event's line, for the messages below
+  long skipped = 0;
+  std::vector<std::pair<double, long>> stamps;  // each sample's time and line, for the checks below
   while (lines.next(j, why)) {
     OperatorEvent e;
     if (!j.is_discarded()) {
@@ -168,7 +161,10 @@ Session read_session(std::istream& in, std::vector<std::string>* errors, const h
     }
     if (why == "skip") continue;
     if (!why.empty()) {
-      if (errors) errors->push_back("line " + std::to_string(lines.line()) + ": " + why);
+      // the first kMaxSessionErrors messages (each cut to 300 characters), then only a count
+      if (errors && ++skipped <= static_cast<long>(kMaxSessionErrors)) {
+        errors->push_back("line " + std::to_string(lines.line()) + ": " + why.substr(0, 300));
+      }
       continue;
     }
     if (s.events.size() >= kMaxSessionEvents) {
@@ -176,24 +172,24 @@ Session read_session(std::istream& in, std::vector<std::string>* errors, const h
                                std::to_string(kMaxSessionEvents) + " samples (the limit of one session)");
     }
     s.events.push_back(e);
-    line_of.push_back(lines.line());
+    stamps.emplace_back(e.t, lines.line());
   }
-  // in time order; a time stamp far after all the others is a broken clock, not a pause
-  std::vector<std::size_t> order(s.events.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return s.events[a].t < s.events[b].t; });
-  std::vector<OperatorEvent> sorted;
-  sorted.reserve(order.size());
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    const OperatorEvent& e = s.events[order[k]];
-    if (k > 0 && e.t - sorted.back().t > kMaxSessionGap) {
-      throw std::runtime_error("line " + std::to_string(line_of[order[k]]) + ": t = " + seconds(e.t) + " s is " +
-                               seconds(e.t - sorted.back().t) + " s after the sample before it (more than " +
+  if (errors && skipped > static_cast<long>(kMaxSessionErrors)) {
+    errors->push_back("... and " + std::to_string(skipped - static_cast<long>(kMaxSessionErrors)) + " more bad lines");
+  }
+  // in time order; a time stamp far after the one before it (or the first far after t = 0) is
+  // a broken clock, not a pause
+  std::stable_sort(stamps.begin(), stamps.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (std::size_t k = 0; k < stamps.size(); ++k) {
+    const double before = k == 0 ? 0.0 : stamps[k - 1].first;
+    if (stamps[k].first - before > kMaxSessionGap) {
+      throw std::runtime_error("line " + std::to_string(stamps[k].second) + ": t = " + seconds(stamps[k].first) + " s is " +
+                               seconds(stamps[k].first - before) + " s after " +
+                               (k == 0 ? "the session's start" : "the sample before it") + " (more than " +
                                seconds(kMaxSessionGap) + " s: a broken time stamp?)");
     }
-    sorted.push_back(e);
   }
-  s.events = std::move(sorted);
+  std::stable_sort(s.events.begin(), s.events.end(), [](const auto& a, const auto& b) { return a.t < b.t; });
   s.duration = s.events.empty() ? 0.0 : s.events.back().t;
   return s;
 }

@@ -12,10 +12,12 @@ namespace ulna::io {
 
 /// A session's limits: time stamps in [0, kMaxSessionSeconds]; no gap between consecutive
 /// samples (in time order) over kMaxSessionGap; at most kMaxSessionEvents samples (about
-/// three hours of two trackers and two gloves at 100 Hz).
+/// three hours of two trackers and two gloves at 100 Hz). The first sample may not be more
+/// than kMaxSessionGap after t = 0 either.
 inline constexpr double kMaxSessionSeconds = 86400.0;  ///< one day [s]
 inline constexpr double kMaxSessionGap = 600.0;        ///< [s]
 inline constexpr std::size_t kMaxSessionEvents = 4'000'000;
+inline constexpr std::size_t kMaxSessionErrors = 100;  ///< messages kept; more bad lines are counted in one last message
 
 /// Reads a session file. Lines that fail to parse (or whose "t" is not a finite time within
 /// [0, kMaxSessionSeconds]) are reported in `errors` ("line n: why") and skipped; returns the

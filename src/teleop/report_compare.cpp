@@ -45,6 +45,11 @@ std::vector<ReportCheck> compare_reports(const json& reference, const json& run)
                         "input.jumps", "input.frozen", "input.glove_rejected", "input.glove_dropouts"}) {
     check(k, 0.0, 0.0);
   }
+  // counts newer ulna reports have: equal where the reference has them
+  for (const char* k : {"command_faults", "input.robot_state_invalid", "input.glove_invalid", "input.glove_outside",
+                        "input.glove_jumps", "input.glove_frozen"}) {
+    check(k, 0.0, 0.0, false);
+  }
   check("input.samples", 0.01, 0.0);
   for (const char* k : {"tracking.joint_rms_rad", "tracking.joint_rms_free_rad", "tracking.wrist_pos_rms_m"}) {
     check(k, 0.05, 1e-3);

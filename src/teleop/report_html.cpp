@@ -1,5 +1,7 @@
 #include "teleop/report_html.hpp"
 
+#include "io/json_input.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -8,6 +10,8 @@
 
 namespace ulna::teleop {
 namespace {
+
+using io::member;
 
 using nlohmann::json;
 
@@ -25,14 +29,6 @@ std::string esc(const std::string& s) {
   return o;
 }
 
-/// A report member (null when missing: operator[] on a const object with a missing key is
-/// undefined behaviour).
-const json& member(const json& j, const char* key) {
-  static const json kNull;
-  if (!j.is_object()) return kNull;
-  const auto it = j.find(key);
-  return it == j.end() ? kNull : *it;
-}
 
 std::string text(const json& j, const char* key, const char* fallback) {
   const json& v = member(j, key);

@@ -38,17 +38,6 @@ struct HostPort {
   bool ip_literal = false;
 };
 
-std::optional<unsigned> parse_port(std::string_view s) {
-  if (s.empty() || s.size() > 5) return std::nullopt;
-  unsigned v = 0;
-  for (char c : s) {
-    if (c < '0' || c > '9') return std::nullopt;
-    v = v * 10 + static_cast<unsigned>(c - '0');
-  }
-  if (v > 65535) return std::nullopt;
-  return v;
-}
-
 std::optional<HostPort> parse_host(std::string_view s) {
   HostPort r;
   std::string_view rest;
@@ -133,6 +122,17 @@ void fail_json(Response& res, http::status status, std::string_view why) {
 }
 
 }  // namespace
+
+std::optional<unsigned> parse_port(std::string_view s) noexcept {
+  if (s.empty() || s.size() > 5) return std::nullopt;
+  unsigned v = 0;
+  for (char c : s) {
+    if (c < '0' || c > '9') return std::nullopt;
+    v = v * 10 + static_cast<unsigned>(c - '0');
+  }
+  if (v > 65535) return std::nullopt;
+  return v;
+}
 
 void configure_parser(RequestParser& parser) {
   parser.header_limit(static_cast<std::uint32_t>(kHeaderLimit));

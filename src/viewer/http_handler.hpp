@@ -33,6 +33,9 @@ inline constexpr std::size_t kReadBufferLimit = 16 * 1024;
 /// A static file larger than this is not served (three.module.js is ~1.3 MiB).
 inline constexpr std::uintmax_t kMaxFileSize = 32u << 20;
 
+/// A TCP port: 1 to 5 decimal digits, at most 65535 (0 included); nullopt otherwise.
+std::optional<unsigned> parse_port(std::string_view s) noexcept;
+
 /// Applies the limits above to a fresh parser (one parser per request).
 void configure_parser(RequestParser& parser);
 

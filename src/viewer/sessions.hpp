@@ -52,6 +52,9 @@ struct SessionConfig {
   Clock::duration ws_idle_timeout = std::chrono::seconds(8);      ///< nothing received: pinged at half, closed at the end
   Clock::duration ws_write_timeout = std::chrono::seconds(5);     ///< one message to a client that stopped reading
   std::size_t max_client_message = 64 * 1024;                     ///< a longer client message closes the session (1009)
+  /// WebSocket sessions at once: fewer than max_sessions, so that read-only watchers can never
+  /// take every slot and lock out a request (an e-stop on /control) — beyond it an upgrade is 503
+  std::size_t max_websockets = 16;
 };
 
 /// The latest state and frame, shared (not copied) by every session's outbox.
@@ -108,6 +111,7 @@ class Hub {
 
   std::atomic<long> sessions{0};        ///< admitted HTTP and WebSocket sessions
   std::atomic<long> clients{0};         ///< open WebSocket sessions
+  std::atomic<long> websockets{0};      ///< WebSocket sessions admitted (counted from the upgrade decision: config.max_websockets)
   std::atomic<long> sent{0};            ///< WebSocket messages sent
   std::atomic<long> dropped{0};         ///< messages replaced by a newer one before they were sent
   std::atomic<long> queued{0};          ///< messages waiting in outboxes (at most 2 per WebSocket session)
@@ -242,6 +246,7 @@ class WsSession final : public SessionBase, public std::enable_shared_from_this<
       : ws_(std::move(stream)), executor_(ws_.get_executor()), hub_(hub), slot_(std::move(slot)), write_timer_(executor_) {}
 
   ~WsSession() override {
+    --hub_.websockets;  // admitted by the HTTP session that made this one
     hub_.remove(this);
     if (open_) --hub_.clients;
     hub_.queued -= (pending_state_ ? 1 : 0) + (pending_frame_ ? 1 : 0);
@@ -447,6 +452,17 @@ class HttpSession final : public SessionBase, public std::enable_shared_from_thi
     Request req = parser_->release();
     parser_.reset();
     HttpOutcome out = hub_.handle(req);
+    if (out.upgrade && static_cast<std::size_t>(hub_.websockets.fetch_add(1)) >= hub_.config.max_websockets) {
+      --hub_.websockets;
+      ++hub_.rejected;  // every WebSocket place taken: this connection stays HTTP (for /control)
+      Response busy(http::status::service_unavailable, req.version());
+      busy.set(http::field::server, "ulna");
+      busy.set(http::field::content_type, "text/plain");
+      busy.body() = "too many viewers\n";
+      busy.prepare_payload();
+      send(std::move(busy));
+      return;
+    }
     if (out.upgrade) {
       upgraded_ = true;
       hub_.remove(this);

@@ -109,6 +109,7 @@ ViewerServer::ViewerServer(Options options, std::string model_json) : impl_(std:
   h.config.ws_idle_timeout = s.o.ws_idle_timeout;
   h.config.ws_write_timeout = s.o.ws_write_timeout;
   h.config.max_client_message = s.o.max_client_message;
+  h.config.max_websockets = std::max<std::size_t>(1, std::min(s.o.max_websockets, std::max<std::size_t>(1, s.o.max_sessions) - 1));
   h.on_client_message = s.o.on_client_message;
   h.on_control = [this](ControlCommand c) {
     if (c == ControlCommand::kEstop) estop_requested = true;
@@ -237,21 +238,16 @@ ListenAddress parse_listen_address(std::string_view s, unsigned short default_po
   }
   r.port = default_port;
   if (has_port) {
-    unsigned v = 0;
-    const bool digits = !port.empty() && port.size() <= 5 &&
-                        std::all_of(port.begin(), port.end(), [](char c) { return c >= '0' && c <= '9'; });
-    if (digits) {
-      for (char c : port) v = v * 10 + static_cast<unsigned>(c - '0');
-    }
-    if (!digits || v > 65535) throw std::invalid_argument(what + "the port must be 1..65535 (0: any free port)");
-    r.port = static_cast<unsigned short>(v);
+    const auto v = parse_port(port);
+    if (!v) throw std::invalid_argument(what + "the port must be 1..65535 (0: any free port)");
+    r.port = static_cast<unsigned short>(*v);
   }
   return r;
 }
 
 std::string make_token() {
-  // 128 bits straight from the system's generator (getrandom on Linux), not from a PRNG seeded by it
-  std::random_device rd;
+  // 128 bits straight from the kernel's generator (/dev/urandom), not from a PRNG seeded by it
+  std::random_device rd("/dev/urandom");
   char b[33];
   std::snprintf(b, sizeof b, "%08x%08x%08x%08x", rd(), rd(), rd(), rd());
   return b;

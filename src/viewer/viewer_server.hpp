@@ -28,6 +28,7 @@ class ViewerServer {
     /// /control, e.g. "http://robot.lan:8080"; their hosts are also accepted in Host.
     std::vector<std::string> allowed_origins;
     std::size_t max_sessions = 32;       ///< HTTP and WebSocket connections served at once
+    std::size_t max_websockets = 16;     ///< of them WebSocket viewers (the rest stay free for requests: /control)
     int io_threads = 1;                  ///< threads running the server's io_context (1 or 2)
     std::chrono::milliseconds http_read_timeout{5000};     ///< a whole request
     std::chrono::milliseconds http_write_timeout{5000};    ///< a whole response

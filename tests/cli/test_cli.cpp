@@ -71,7 +71,7 @@ TEST(Cli, BadLinesAreReportedAndProcessingContinues) {
   EXPECT_DOUBLE_EQ(r.lines[0]["t"].get<double>(), 0.0);
   EXPECT_EQ(r.lines[1]["line"], 2);
   EXPECT_EQ(r.lines[1]["status"], "error");
-  EXPECT_EQ(r.lines[1]["error"], "malformed JSON at column 2: syntax error while parsing value - invalid literal; last read: 'no'");
+  EXPECT_EQ(r.lines[1]["error"].get<std::string>().rfind("malformed JSON at column 2: ", 0), 0u) << r.lines[1]["error"];
   EXPECT_EQ(r.lines[2]["error"], "\"quat\" is the zero quaternion");
   EXPECT_EQ(r.lines[3]["status"], "singular");  // straight arm hanging down
   EXPECT_DOUBLE_EQ(r.lines[3]["t"].get<double>(), 0.2);

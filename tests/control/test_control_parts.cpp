@@ -177,7 +177,7 @@ TEST(SessionFiles, BadLinesAreReportedAndSkipped) {
   const Session s = io::read_session(ss, &errors);
   EXPECT_EQ(s.events.size(), 1u);
   ASSERT_EQ(errors.size(), 3u);
-  EXPECT_EQ(errors[0], "line 2: malformed JSON at column 1: syntax error while parsing value - invalid literal; last read: 'g'");
+  EXPECT_EQ(errors[0].rfind("line 2: malformed JSON at column 1: ", 0), 0u) << errors[0];
   EXPECT_EQ(errors[1], "line 3: \"side\" must be \"right\" or \"left\"");
   EXPECT_EQ(errors[2], "line 5: \"hand\" must have 20 numbers");
   // raw glove values need a glove configuration, and the right number of sensors

@@ -62,6 +62,26 @@ TEST(SessionReader, AGapOfMoreThanTenMinutesIsABrokenClock) {
   }
 }
 
+TEST(SessionReader, TheFirstSampleMayNotStartHoursIntoTheSession) {
+  std::vector<std::string> errors;
+  try {
+    read(line(86000.0) + line(86000.01), errors);
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), "line 1: t = 86000 s is 86000 s after the session's start (more than 600 s: a broken time stamp?)");
+  }
+}
+
+TEST(SessionReader, OnlyTheFirstHundredErrorsAreKeptEachCut) {
+  std::string text;
+  for (int i = 0; i < 5000; ++i) text += "{\"t\": " + std::string(2000, '1') + "x}\n";  // long bad lines
+  std::vector<std::string> errors;
+  read(text, errors);
+  ASSERT_EQ(errors.size(), kMaxSessionErrors + 1);
+  for (const auto& e : errors) EXPECT_LE(e.size(), 320u);
+  EXPECT_EQ(errors.back(), "... and 4900 more bad lines");
+}
+
 TEST(SessionReader, ATorsoWithoutRotationIsAnErrorNotUndefinedBehaviour) {
   std::vector<std::string> errors;
   const Session s = read("{\"t\": 0, \"torso\": {\"p\": [0, 0, 0]}}\n{\"t\": 0, \"torso\": 3}\n", errors);

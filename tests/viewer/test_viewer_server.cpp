@@ -305,7 +305,7 @@ TEST(ViewerServer, ThreeHundredIdleConnectionsNeitherHoldThreadsNorStayOpen) {
               server.sessions(), server.evicted_connections(), server.rejected_connections());
   RecordProperty("threads_with_300_idle", static_cast<int>(threads));
   EXPECT_GT(threads, 0);
-  EXPECT_LE(threads, 64);
+  EXPECT_LE(threads, 8) << "the test and the server's I/O thread, not one per connection (once 306)";
   EXPECT_LE(server.sessions(), 32);
   // a fresh request is still answered (it takes the place of the oldest idle connection)
   const auto res = get(server.port(), "/state");
@@ -344,22 +344,31 @@ TEST(ViewerServer, EvictsTheOldestIdleConnectionWhenFull) {
   EXPECT_FALSE(closed_by_peer(newer.native_handle()));
 }
 
-TEST(ViewerServer, AnswersServiceUnavailableWhenEverySessionIsBusy) {
+TEST(ViewerServer, ViewersNeverTakeThePlaceOfARequest) {
+  // read-only WebSocket viewers need no token: were they allowed every place, 32 of them would
+  // lock out the operator's e-stop. They get max_sessions - 1 places at most.
   auto o = test_options();
   o.max_sessions = 3;
+  o.allow_control = true;
+  o.token = make_token();
   ViewerServer server(o, "{}");
   server.start();
   std::vector<std::unique_ptr<WsClient>> ws;
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < 2; ++i) {
     ws.push_back(std::make_unique<WsClient>());
     ASSERT_FALSE(ws.back()->connect(server.port()));
   }
-  ASSERT_TRUE(wait_until([&] { return server.clients() == 3; }, 2s));
-  EXPECT_EQ(get(server.port(), "/state").result(), http::status::service_unavailable);
-  EXPECT_EQ(server.rejected_connections(), 1);
+  ASSERT_TRUE(wait_until([&] { return server.clients() == 2; }, 2s));
+  WsClient third;
+  EXPECT_TRUE(third.connect(server.port())) << "a third viewer is declined";
+  EXPECT_EQ(third.response.result(), http::status::service_unavailable);
+  EXPECT_EQ(get(server.port(), "/control?cmd=estop&token=" + o.token).result(), http::status::ok) << "the e-stop gets through";
+  EXPECT_TRUE(server.estop_requested.load());
+  EXPECT_GE(server.rejected_connections(), 1);
   ws.back()->ws.close(websocket::close_code::normal);  // a place frees up
-  ASSERT_TRUE(wait_until([&] { return server.sessions() == 2; }, 2s));
-  EXPECT_EQ(get(server.port(), "/state").result(), http::status::ok);
+  ASSERT_TRUE(wait_until([&] { return server.clients() == 1; }, 2s));
+  WsClient again;
+  EXPECT_FALSE(again.connect(server.port())) << "and is taken again";
 }
 
 TEST(ViewerServer, AWebSocketClientThatNeverReadsIsDroppedWithoutMemoryGrowth) {

@@ -40,6 +40,7 @@
 #endif
 #include "ulna/robot_poses.hpp"
 #include "sim/geometry_from_mujoco.hpp"
+#include "sim/robot_context.hpp"
 #include "sim/sim_robot.hpp"
 #include "ulna_msgsPubSubTypes.h"
 
@@ -584,15 +585,13 @@ struct ViewerNodeOptions {
 // its own geometric check of the measured configuration, force feedback, the stereo stream
 // rendered from the same pose, and the nodes' events (interlock, alarm) as the mode. Read-only.
 int run_viewer_node(const ViewerNodeOptions& o) {
+  const sim::RobotContext ctx = sim::load_robot(o.model);
   sim::SimRobotOptions ro;
-  ro.model_path = o.model;
+  ro.model_path = ctx.model_path;
   sim::SimRobot robot(ro);  // never stepped: posed at the measured joints for drawing
   const mjModel* m = robot.model();
-  const geometry::GeometryModel geo = sim::geometry_model_from_mujoco(m);
-  geometry::GeometryData gd = geometry::make_data(geo);
-  std::vector<double> config = sim::default_configuration(m);
-  const std::vector<int> robot_to_config = geo.config_indices(robot.info().joints);
-  const std::array<sim::ArmModel, 2> arm_models = {sim::arm_model(m, Side::kRight), sim::arm_model(m, Side::kLeft)};
+  geometry::GeometryData gd = geometry::make_data(ctx.geometry);
+  std::vector<double> config = ctx.config0;
   const int elbow = robot.info().joint_index("right_elbow");
   const std::size_t n = robot.info().joints.size();
 
@@ -611,9 +610,7 @@ int run_viewer_node(const ViewerNodeOptions& o) {
   msg::RobotState st;
   msg::JointCommand cmd;
   bool have_state = false, have_cmd = false;
-  json ghosts = json::object();
-  std::array<std::array<double, hand::kFingers>, 2> fb{};
-  std::string mode = "waiting";
+  teleop::ViewerState v;
   std::uint64_t states_drawn = 0;
   const auto t0 = Clock::now();
   while (!g_node_stop && (o.duration <= 0 || seconds_since(t0) < o.duration)) {
@@ -621,34 +618,27 @@ int run_viewer_node(const ViewerNodeOptions& o) {
     if (states.take_latest(st) && st.q().size() == n) have_state = true;
     if (commands.take_latest(cmd) && cmd.q().size() == n) have_cmd = true;
     trackers.take_each([&](const msg::TrackerSample& mt) {
-      if (mt.side() > 1) return;
-      const Pose X = dds::from_msg(mt.X_ST());
-      if (!X.p.allFinite()) return;
-      const int s = mt.side();
-      const Eigen::Vector3d tr = arm_models[s].p_BS_B + X.p, el = tr + arm_models[s].params.forearm * X.R.col(2);
-      ghosts[s == 0 ? "right" : "left"] = {{"tracker", {tr.x(), tr.y(), tr.z()}}, {"elbow", {el.x(), el.y(), el.z()}}};
+      if (mt.side() <= 1) v.trackers[mt.side()] = dds::from_msg(mt.X_ST());
     });
     feedback.take_each([&](const msg::ForceFeedback& f) {
       if (f.side() <= 1)
-        for (int k = 0; k < hand::kFingers; ++k) fb[f.side()][k] = f.finger_force_n()[k];
+        for (int k = 0; k < hand::kFingers; ++k) v.feedback[f.side()][k] = f.finger_force_n()[k];
     });
     events.take_each([&](const msg::Event& e) {
+      const char* mode = e.kind() == "interlock" ? "interlock" : e.kind() == "alarm" ? "robot lost" : nullptr;
       if (e.kind() == "engaged" || e.kind() == "rejoin" || e.kind() == "interlock_released") mode = "tracking";
-      if (e.kind() == "interlock") mode = "interlock";
-      if (e.kind() == "alarm") mode = "robot lost";
       if (e.node() == "operator" && e.kind() == "end") mode = "session ended";
+      if (mode) v.modes = {mode, mode};
     });
     if (!have_state) continue;
     robot.set_joint_positions(st.q());
-    for (std::size_t i = 0; i < n; ++i) config[robot_to_config[i]] = st.q()[i];
-    geometry::forward_kinematics(geo, gd, config);
-    geometry::check_interference(geo, gd, geometry::InterferenceOptions{0.06});
-    json state = teleop::scene_json(m, robot.data(), geo, gd);
-    state.update(json{{"t", st.t_s()}, {"ghosts", ghosts}, {"avoidance", {1.0, 1.0}}, {"modes", {mode, mode}},
-                      {"cycle_us", 0.0},
-                      {"joint", {{"target", have_cmd ? cmd.q()[elbow] : st.q()[elbow]}, {"actual", st.q()[elbow]}}},
-                      {"feedback", {{"right", fb[0]}, {"left", fb[1]}}}});
-    server->publish_state(state.dump());
+    ctx.write_configuration(st.q(), config);
+    geometry::forward_kinematics(ctx.geometry, gd, config);
+    geometry::check_interference(ctx.geometry, gd, geometry::InterferenceOptions{0.06});
+    v.t = st.t_s();
+    v.joint_target = have_cmd ? cmd.q()[elbow] : st.q()[elbow];
+    v.joint_actual = st.q()[elbow];
+    server->publish_state(teleop::viewer_state(m, robot.data(), ctx, gd, v).dump());
     stereo.post(robot.data()->qpos);
     ++states_drawn;
   }

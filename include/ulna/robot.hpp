@@ -4,6 +4,8 @@
 // The core does not depend on any implementation.
 #pragma once
 
+#include <Eigen/Core>
+
 #include <cstdint>
 #include <span>
 #include <string>
@@ -40,6 +42,13 @@ struct Image {
   std::vector<std::uint8_t> rgb;
 };
 
+/// A free object in the robot's scene (a simulator knows them; a real robot does not).
+struct SceneObject {
+  std::string name;
+  Eigen::Vector3d p_WO = Eigen::Vector3d::Zero();  ///< its position in the world [m]
+  bool touched = false;                            ///< the robot touches it now
+};
+
 /// The robot: state in, commands out, one control period per step().
 ///
 /// State and command methods are real-time safe (no allocation, no exceptions, no locks);
@@ -72,6 +81,14 @@ class Robot {
   /// Renders a named camera into `out` (resized as needed). Returns false with a reason in
   /// `error` when the robot has no such camera or cannot render.
   virtual bool render(std::string_view camera, Image& out, std::string* error = nullptr) = 0;
+
+  // --- what a simulator knows and a real robot does not: the run's report measures it -----
+  /// Contacts between robot bodies that are not parent and child now (self-collisions); -1 unknown.
+  virtual int self_contacts() const noexcept { return -1; }
+  /// Contacts between the robot and the table now; -1 unknown.
+  virtual int table_contacts() const noexcept { return -1; }
+  /// The scene's free objects, as of the last step() (none known: empty).
+  virtual std::span<const SceneObject> objects() const noexcept { return {}; }
 };
 
 }  // namespace ulna

@@ -144,9 +144,7 @@ Controller::Controller(const ControlConfig& config, ControlSetup setup) : config
 }
 
 void Controller::write_config(std::span<const double> robot_q, std::vector<double>& config) const noexcept {
-  for (std::size_t i = 0; i < robot_q.size() && i < setup_.robot_to_config.size(); ++i) {
-    config[setup_.robot_to_config[i]] = robot_q[i];
-  }
+  geometry::write_robot_joints(setup_.robot_to_config, robot_q, config);
 }
 
 void Controller::reset(std::span<const double> q, double t) noexcept {

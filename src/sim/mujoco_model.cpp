@@ -1,5 +1,6 @@
 #include "sim/mujoco_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -143,6 +144,41 @@ ArmModel arm_model(const mjModel* m, Side side) {
     }
   }
   return a;
+}
+
+RobotJoints robot_joints(const mjModel* m) {
+  RobotJoints r;
+  std::vector<char> robot_body(static_cast<std::size_t>(m->nbody));
+  for (int b = 0; b < m->nbody; ++b) robot_body[b] = is_robot_body(m, b) ? 1 : 0;
+  for (int a = 0; a < m->nu; ++a) {  // hinge joints with a motor, in actuator order
+    if (m->actuator_trntype[a] != mjTRN_JOINT) continue;
+    const int j = m->actuator_trnid[2 * a];
+    if (m->jnt_type[j] != mjJNT_HINGE || !robot_body[m->jnt_bodyid[j]]) continue;
+    JointInfo ji;
+    ji.name = mj_id2name(m, mjOBJ_JOINT, j);
+    ji.lower = m->jnt_limited[j] ? m->jnt_range[2 * j] : -1e10;
+    ji.upper = m->jnt_limited[j] ? m->jnt_range[2 * j + 1] : 1e10;
+    const double gear = m->actuator_gear[6 * a];
+    ji.effort_limit = m->actuator_ctrllimited[a] ? std::max(std::abs(m->actuator_ctrlrange[2 * a]),
+                                                            std::abs(m->actuator_ctrlrange[2 * a + 1])) * std::abs(gear)
+                                                 : 1e10;
+    r.info.joints.push_back(ji);
+    r.joint_id.push_back(j);
+    r.qpos_adr.push_back(m->jnt_qposadr[j]);
+    r.dof_adr.push_back(m->jnt_dofadr[j]);
+    r.actuator.push_back(a);
+  }
+  if (r.info.joints.empty()) throw std::runtime_error("the model has no actuated robot joints");
+  for (int s = 0; s < m->nsensor; ++s) {
+    if (m->sensor_type[s] != mjSENS_TOUCH) continue;
+    r.info.touch_sensors.emplace_back(mj_id2name(m, mjOBJ_SENSOR, s));
+    r.touch_adr.push_back(m->sensor_adr[s]);
+  }
+  for (int c = 0; c < m->ncam; ++c) {
+    r.info.cameras.emplace_back(mj_id2name(m, mjOBJ_CAMERA, c));
+    r.camera_id.push_back(c);
+  }
+  return r;
 }
 
 }  // namespace ulna::sim

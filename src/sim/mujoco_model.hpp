@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "ulna/arm_kinematics.hpp"
+#include "ulna/robot.hpp"
 
 namespace ulna::sim {
 
@@ -50,6 +51,18 @@ struct ArmModel {
 /// model's arm does not have the seed's structure (joint axes, link offsets along -z, the
 /// shoulder frame aligned with the base).
 ArmModel arm_model(const mjModel* m, Side side);
+
+/// The robot in a MuJoCo model: its joints are the actuated hinge joints of robot bodies, in
+/// actuator order (one motor each); its touch sensors and cameras in model order.
+struct RobotJoints {
+  RobotInfo info;                          ///< names, limits, effort limits; touch sensors; cameras
+  std::vector<int> joint_id, qpos_adr, dof_adr, actuator;  ///< per robot joint
+  std::vector<int> touch_adr;              ///< per touch sensor: its sensordata address
+  std::vector<int> camera_id;              ///< per camera
+};
+/// Reads the robot's joints, sensors and cameras; throws std::runtime_error if it has no
+/// actuated joint. info.control_period is left as it is (the caller's).
+RobotJoints robot_joints(const mjModel* m);
 
 /// The robot base body ("torso"); every robot body descends from it.
 int robot_root_body(const mjModel* m);

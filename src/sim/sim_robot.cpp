@@ -23,34 +23,27 @@ SimRobot::SimRobot(const SimRobotOptions& options) : options_(options) {
 
   robot_body_.resize(m->nbody);
   for (int b = 0; b < m->nbody; ++b) robot_body_[b] = is_robot_body(m, b) ? 1 : 0;
-  // Robot joints: hinge joints with a motor, in actuator order.
-  for (int a = 0; a < m->nu; ++a) {
-    if (m->actuator_trntype[a] != mjTRN_JOINT) continue;
-    const int j = m->actuator_trnid[2 * a];
-    if (m->jnt_type[j] != mjJNT_HINGE || !robot_body_[m->jnt_bodyid[j]]) continue;
-    JointInfo ji;
-    ji.name = mj_id2name(m, mjOBJ_JOINT, j);
-    ji.lower = m->jnt_limited[j] ? m->jnt_range[2 * j] : -1e10;
-    ji.upper = m->jnt_limited[j] ? m->jnt_range[2 * j + 1] : 1e10;
-    const double gear = m->actuator_gear[6 * a];
-    ji.effort_limit = m->actuator_ctrllimited[a] ? std::max(std::abs(m->actuator_ctrlrange[2 * a]),
-                                                            std::abs(m->actuator_ctrlrange[2 * a + 1])) * std::abs(gear)
-                                                 : 1e10;
-    info_.joints.push_back(ji);
-    jnt_.push_back(j);
-    qadr_.push_back(m->jnt_qposadr[j]);
-    vadr_.push_back(m->jnt_dofadr[j]);
-    act_.push_back(a);
+  RobotJoints rj;
+  try {
+    rj = robot_joints(m);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(path_ + ": " + e.what());
   }
-  if (info_.joints.empty()) throw std::runtime_error("the model " + path_ + " has no actuated robot joints");
-  for (int s = 0; s < m->nsensor; ++s) {
-    if (m->sensor_type[s] != mjSENS_TOUCH) continue;
-    info_.touch_sensors.emplace_back(mj_id2name(m, mjOBJ_SENSOR, s));
-    touch_adr_.push_back(m->sensor_adr[s]);
-  }
-  for (int c = 0; c < m->ncam; ++c) {
-    info_.cameras.emplace_back(mj_id2name(m, mjOBJ_CAMERA, c));
-    cam_.push_back(c);
+  rj.info.control_period = info_.control_period;
+  info_ = std::move(rj.info);
+  jnt_ = std::move(rj.joint_id);
+  qadr_ = std::move(rj.qpos_adr);
+  vadr_ = std::move(rj.dof_adr);
+  act_ = std::move(rj.actuator);
+  touch_adr_ = std::move(rj.touch_adr);
+  cam_ = std::move(rj.camera_id);
+  table_body_ = mj_name2id(m, mjOBJ_BODY, "table");
+  for (int j = 0; j < m->njnt; ++j) {  // objects: every body with a free joint
+    if (m->jnt_type[j] != mjJNT_FREE) continue;
+    const int b = m->jnt_bodyid[j];
+    const char* name = mj_id2name(m, mjOBJ_BODY, b);
+    objects_.push_back({name ? name : "object", Eigen::Vector3d::Zero(), false});
+    object_body_.push_back(b);
   }
   const std::size_t n = info_.joints.size();
   q_.assign(n, 0.0);
@@ -79,6 +72,11 @@ void SimRobot::read_state() noexcept {
     qd_[i] = d->qvel[vadr_[i]];
   }
   for (std::size_t k = 0; k < touch_.size(); ++k) touch_[k] = d->sensordata[touch_adr_[k]];
+  for (std::size_t k = 0; k < objects_.size(); ++k) {
+    const int b = object_body_[k];
+    objects_[k].p_WO = Eigen::Vector3d(d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2]);
+    objects_[k].touched = touches_body(b);
+  }
 }
 
 void SimRobot::command_torques(std::span<const double> tau) noexcept {

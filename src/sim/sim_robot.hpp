@@ -36,6 +36,11 @@ class SimRobot final : public Robot {
   void command_positions(std::span<const double> q) noexcept override;
   void step() noexcept override;
   bool render(std::string_view camera, Image& out, std::string* error = nullptr) override;
+  int self_contacts() const noexcept override { return self_contact_count(); }
+  /// Robot-table contacts now (0 or 1: touching or not; -1 when the scene has no body "table").
+  int table_contacts() const noexcept override { return table_body_ < 0 ? -1 : touches_body(table_body_) ? 1 : 0; }
+  /// Every body with a free joint (the cube, the cylinder).
+  std::span<const SceneObject> objects() const noexcept override { return objects_; }
 
   /// Both head cameras side by side (2 width x height), one read-back.
   bool render_stereo(Image& side_by_side, std::string* error = nullptr);
@@ -79,6 +84,9 @@ class SimRobot final : public Robot {
   int substeps_ = 1;
   std::vector<int> jnt_, qadr_, vadr_, act_, touch_adr_, cam_;
   std::vector<char> robot_body_;  // (nbody) 1 where the body belongs to the robot
+  int table_body_ = -1;
+  std::vector<SceneObject> objects_;
+  std::vector<int> object_body_;  // per object: its body id
   std::vector<double> q_, qd_, touch_, tau_, q_target_, kp_, kd_;
   bool position_mode_ = false;
   std::unique_ptr<OffscreenRenderer> renderer_;

@@ -77,7 +77,7 @@ void RunMetrics::add(const CycleObservation& obs, const control::Controller& ctl
   self_contact_steps_ += obs.self_contact_steps;
   table_contact_steps_ += obs.table_contact_steps;
   const auto q = obs.q;
-  for (std::size_t i = 0; i < robot_to_config_.size() && i < q.size(); ++i) config_[robot_to_config_[i]] = q[i];
+  geometry::write_robot_joints(robot_to_config_, q, config_);
   geometry::forward_kinematics(geo_, geo_actual_, config_);
   geometry::check_interference(geo_, geo_actual_, geometry::InterferenceOptions{0.0});
   for (int c = 0; c < geometry::kCategories; ++c) min_dist_[c] = std::min(min_dist_[c], geo_actual_.min_distance[c]);
@@ -170,16 +170,7 @@ json RunMetrics::report(const control::Controller& ctl) const {
       {"nan_commands", c.nan_commands},
       {"command_faults", c.command_faults},
   };
-  auto mode_name = [](control::SideMode m) {
-    switch (m) {
-      case control::SideMode::kWaiting: return "waiting";
-      case control::SideMode::kTracking: return "tracking";
-      case control::SideMode::kHolding: return "holding";
-      case control::SideMode::kSafeStop: return "safe_stop";
-    }
-    return "?";
-  };
-  report["modes_at_end"] = {{"right", mode_name(ctl.mode(0))}, {"left", mode_name(ctl.mode(1))}};
+  report["modes_at_end"] = {{"right", to_string(ctl.mode(0))}, {"left", to_string(ctl.mode(1))}};
   json series{{"t", series_.t}, {"joint_error_rad", series_.joint_error}, {"cycle_us", series_.cycle},
                {"scale_right", series_.scale_right}, {"scale_left", series_.scale_left}};
   for (int c = 0; c < geometry::kCategories; ++c) {

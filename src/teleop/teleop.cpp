@@ -16,6 +16,7 @@
 #endif
 #include "ulna/robot_poses.hpp"
 #include "sim/geometry_from_mujoco.hpp"
+#include "sim/robot_context.hpp"
 #include "sim/sim_robot.hpp"
 
 namespace ulna::teleop {
@@ -83,20 +84,118 @@ Session load_session(const RunOptions& o, const std::array<ArmParams, 2>& arms) 
   return make_scenario(o.scenario, arms, o.scenario_options);
 }
 
-json run(const RunOptions& o, const std::function<void(const CycleView&)>& observer) {
-  sim::SimRobotOptions ro;
-  ro.model_path = o.model;
-  ro.control_period = o.control.period;
-  sim::SimRobot robot(ro);
-  const mjModel* m = robot.model();
-  const geometry::GeometryModel geo = sim::geometry_model_from_mujoco(m);
-  std::array<sim::ArmModel, 2> arm_models = {sim::arm_model(m, Side::kRight), sim::arm_model(m, Side::kLeft)};
-  const std::array<ArmParams, 2> arms = {arm_models[0].params, arm_models[1].params};
-  const Session session = load_session(o, arms);
+namespace {
+
+/// A session's samples, delivered when the run's clock reaches them; a looped session starts
+/// again one sample interval after its last sample.
+class SessionPlayer {
+ public:
+  SessionPlayer(const Session& s, bool loop) : s_(s), loop_(loop) {
+    period_ = s.duration + (s.events.size() > 1 ? s.duration / static_cast<double>(s.events.size() - 1) : 0.01);
+  }
+  /// Every sample due by t, in order; `deliver` gets each (its times shifted when looped).
+  template <class Fn>
+  void due(double t, Fn&& deliver) {
+    if (loop_ && next_ >= s_.events.size() && period_ > 0) {  // from the top, later
+      next_ = 0;
+      offset_ += period_;
+    }
+    while (next_ < s_.events.size() && s_.events[next_].t + offset_ <= t + 1e-12) {
+      OperatorEvent e = s_.events[next_++];
+      e.t += offset_;
+      e.tracker.t += offset_;
+      e.glove.t += offset_;
+      deliver(e);
+    }
+  }
+
+ private:
+  const Session& s_;
+  bool loop_;
+  std::size_t next_ = 0;
+  double offset_ = 0.0, period_ = 0.0;  ///< the looped session's time shift, its period [s]
+};
+
+/// How high each of the scene's free objects rose, and how long it was held off the table.
+class ObjectMeter {
+ public:
+  explicit ObjectMeter(const Robot& robot) {
+    for (const auto& o : robot.objects()) lifts_.push_back({o.name, o.p_WO.z()});
+  }
+  void add(const Robot& robot, double period) {
+    const auto objects = robot.objects();
+    for (std::size_t k = 0; k < lifts_.size() && k < objects.size(); ++k) {
+      const double lift = objects[k].p_WO.z() - lifts_[k].z0;
+      lifts_[k].max_lift = std::max(lifts_[k].max_lift, lift);
+      if (lift > 0.02 && objects[k].touched) lifts_[k].held_s += period;  // off the table, in the hand
+    }
+  }
+  void report(json& r) const {
+    for (const auto& o : lifts_) r["objects"][o.name] = {{"max_lift_m", o.max_lift}, {"held_s", o.held_s}};
+  }
+
+ private:
+  struct Lift {
+    std::string name;
+    double z0, max_lift = 0.0, held_s = 0.0;
+  };
+  std::vector<Lift> lifts_;
+};
+
+void record_feedback(std::ofstream& record, double t, const control::Controller& ctl) {
+  for (int s = 0; s < 2; ++s) {
+    const auto& fb = ctl.feedback(s);
+    record << json{{"t", t}, {"side", s == 0 ? "right" : "left"}, {"feedback", fb.force}, {"vibration", fb.vibration}}.dump()
+           << '\n';
+  }
+}
+
+#ifdef ULNA_HAVE_VIEWER
+/// The live viewer of a run: the state at 40 Hz of the run's time, the stereo stream.
+class LiveView {
+ public:
+  LiveView(const RunOptions& o, const sim::RobotContext& ctx, sim::SimRobot& robot)
+      : ctx_(ctx), robot_(robot), elbow_(robot.info().joint_index("right_elbow")) {
+    server_ = start_viewer(o.serve, o.allow_control, robot.model(), "ulna run");
+    if (o.on_serving) o.on_serving(server_->url());
+    stereo_ = std::make_unique<StereoFeed>(robot.model(), *server_);
+  }
+  ~LiveView() {
+    stereo_.reset();
+    server_->stop();
+  }
+  bool holds_input() const { return server_->pause_requested || server_->estop_requested; }
+  void publish(const control::Controller& ctl, const geometry::GeometryData& actual, double cycle_us) {
+    ViewerState v;
+    v.t = robot_.time();
+    for (int s = 0; s < 2; ++s) {
+      if (ctl.has_tracker(s)) v.trackers[s] = ctl.tracker_pose(s);
+      v.feedback[s] = ctl.feedback(s).force;
+      v.avoidance[s] = ctl.avoidance_scale(s);
+      v.modes[s] = to_string(ctl.mode(s));
+    }
+    v.cycle_us = cycle_us;
+    v.joint_target = ctl.targets()[elbow_];
+    v.joint_actual = robot_.joint_positions()[elbow_];
+    server_->publish_state(viewer_state(robot_.model(), robot_.data(), ctx_, actual, v).dump());
+    stereo_->post(robot_.data()->qpos);
+  }
+
+ private:
+  const sim::RobotContext& ctx_;
+  sim::SimRobot& robot_;
+  int elbow_;
+  std::unique_ptr<viewer::ViewerServer> server_;
+  std::unique_ptr<StereoFeed> stereo_;
+};
+#endif
+
+}  // namespace
+
+json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, const Session& session,
+              const std::function<void(const CycleView&)>& observer, sim::SimRobot* sim) {
   if (o.loop && !(o.duration > 0)) throw std::invalid_argument("--loop needs --duration (how long to repeat the session)");
   const double duration = o.duration > 0 ? o.duration : session.duration;
-  // a looped session starts again one sample interval after its last sample
-  const double loop_period = session.duration + (session.events.size() > 1 ? session.duration / (session.events.size() - 1) : 0.01);
   if (!(duration > 0.0) || !std::isfinite(duration)) {
     throw std::invalid_argument("nothing to run: the session lasts 0 s (give --duration, or a session with samples after t = 0)");
   }
@@ -104,78 +203,48 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
     std::fprintf(stderr, "ulna run: --duration %.2f s is past the session's end (%.2f s): the arms hold, then stop safely\n",
                  duration, session.duration);
   }
-
-  control::Controller ctl(o.control, control::make_setup(robot.info(), geo, arms, sim::default_configuration(m)));
-  const auto q0 = named_pose(robot.info(), o.start_pose);
-  if (q0.empty()) throw std::invalid_argument("unknown start pose " + o.start_pose);
-  robot.set_joint_positions(q0);
-  ctl.reset(robot.joint_positions(), robot.time());
-
+  control::Controller ctl(o.control, ctx.control_setup());
+  ctl.reset(robot.joint_positions(), robot.time());  // engaged where the robot is
   std::ofstream record;
   if (!o.record_path.empty()) {
     record.open(o.record_path);
     if (!record) throw std::runtime_error("cannot write " + o.record_path);
   }
-  const std::size_t n = robot.info().joints.size();
-  std::vector<double> tau(n, 0.0);
+  std::vector<double> tau(robot.info().joints.size(), 0.0);
   OperatorSlots slots;
-  std::size_t next = 0;
-  double loop_offset = 0.0;  ///< the looped session's time shift [s]
+  SessionPlayer player(session, o.loop);
   const long cycles = std::lround(duration / o.control.period);
   long deadline_misses = 0;
-  RunMetrics metrics(geo, sim::default_configuration(m), robot.info(), arms, o.series_points);
+  RunMetrics metrics(ctx.geometry, ctx.config0, robot.info(), ctx.arms, o.series_points);
   StopMeter stops(robot.info(), o.control.period);
-  const int table_body = mj_name2id(m, mjOBJ_BODY, "table");
-  const auto arm_index = arm_joint_indices(robot.info());
-  // objects: every free body of the scene (the cube, the cylinder)
-  struct Object {
-    std::string name;
-    int body;
-    double z0, max_lift = 0.0, held_s = 0.0;
-  };
-  std::vector<Object> objects;
-  for (int j = 0; j < m->njnt; ++j) {
-    if (m->jnt_type[j] != mjJNT_FREE) continue;
-    const int b = m->jnt_bodyid[j];
-    objects.push_back({mj_id2name(m, mjOBJ_BODY, b), b, robot.data()->xpos[3 * b + 2]});
-  }
+  ObjectMeter objects(robot);
 #ifdef ULNA_HAVE_VIEWER
-  // --- the live viewer: state at ~40 Hz of simulated time, stereo JPEGs from a render thread
-  std::unique_ptr<viewer::ViewerServer> server;
-  std::unique_ptr<StereoFeed> stereo;
+  std::unique_ptr<LiveView> view;
   if (!o.serve.empty()) {
-    server = start_viewer(o.serve, o.allow_control, m, "ulna run");
-    if (o.on_serving) o.on_serving(server->url());
-    stereo = std::make_unique<StereoFeed>(m, *server);
+    if (!sim) throw std::invalid_argument("the live viewer (--serve) needs the simulated robot");
+    view = std::make_unique<LiveView>(o, ctx, *sim);
   }
 #endif
   const auto wall0 = Clock::now();
   int progress_step = 0;
-
   for (long k = 0; k < cycles; ++k) {
     const double t = robot.time();
     // the operator unit: every sample due by now, into its slot (the latest one wins); a
     // viewer's pause or e-stop stops the stream (hold, then the safe stop after 0.5 s)
     bool hold_input = false;
 #ifdef ULNA_HAVE_VIEWER
-    hold_input = server && (server->pause_requested || server->estop_requested);
+    hold_input = view && view->holds_input();
 #endif
-    if (o.loop && next >= session.events.size() && loop_period > 0) {  // from the top, later
-      next = 0;
-      loop_offset += loop_period;
-    }
-    while (!hold_input && next < session.events.size() && session.events[next].t + loop_offset <= t + 1e-12) {
-      OperatorEvent e = session.events[next++];
-      e.t += loop_offset;
-      e.tracker.t += loop_offset;
-      e.glove.t += loop_offset;
-      if (e.type == OperatorEvent::Type::kTracker) {
-        slots.tracker[e.side].write(e.tracker);
-        metrics.operator_sample(e.side, e.tracker);
-      } else if (e.type == OperatorEvent::Type::kGlove) {
-        slots.glove[e.side].write(e.glove);
-      }
-      if (record.is_open()) record << io::event_line(e) << '\n';
+    if (!hold_input) {
+      player.due(t, [&](const OperatorEvent& e) {
+        if (e.type == OperatorEvent::Type::kTracker) {
+          slots.tracker[e.side].write(e.tracker);
+          metrics.operator_sample(e.side, e.tracker);
+        } else if (e.type == OperatorEvent::Type::kGlove) {
+          slots.glove[e.side].write(e.glove);
+        }
+        if (record.is_open()) record << io::event_line(e) << '\n';
+      });
     }
     if (o.interlock_at >= 0) ctl.set_interlock(t >= o.interlock_at - 1e-9 && t < o.interlock_at + o.interlock_for - 1e-9);
     const auto c0 = Clock::now();
@@ -186,48 +255,15 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
     robot.step();
 
     // --- measurements (outside the cycle's timing) ---
-    const auto q = robot.joint_positions();
-    metrics.add({robot.time(), q, robot.self_contact_count() > 0 ? 1 : 0,
-                 table_body >= 0 && robot.touches_body(table_body) ? 1 : 0, cycle_us},
+    metrics.add({robot.time(), robot.joint_positions(), robot.self_contacts() > 0 ? 1 : 0, robot.table_contacts() > 0 ? 1 : 0,
+                 cycle_us},
                 ctl);
-    const geometry::GeometryData& geo_actual = metrics.actual();
-    const auto targets = ctl.targets();
-    for (auto& obj : objects) {
-      const double lift = robot.data()->xpos[3 * obj.body + 2] - obj.z0;
-      obj.max_lift = std::max(obj.max_lift, lift);
-      if (lift > 0.02 && robot.touches_body(obj.body)) obj.held_s += o.control.period;  // off the table, in the hand
-    }
-    if (record.is_open() && k % 10 == 0) {  // force feedback sent back, logged at 100 Hz
-      for (int s = 0; s < 2; ++s) {
-        const auto& fb = ctl.feedback(s);
-        record << json{{"t", robot.time()}, {"side", s == 0 ? "right" : "left"}, {"feedback", fb.force},
-                       {"vibration", fb.vibration}}.dump() << '\n';
-      }
-    }
+    objects.add(robot, o.control.period);
+    if (record.is_open() && k % 10 == 0) record_feedback(record, robot.time(), ctl);  // force feedback at 100 Hz
 #ifdef ULNA_HAVE_VIEWER
-    if (server && k % 25 == 0) {  // 40 Hz of simulated time
-      const mjData* d = robot.data();
-      json ghosts, fb;
-      for (int s = 0; s < 2; ++s) {
-        if (!ctl.has_tracker(s)) continue;
-        const Pose& X = ctl.tracker_pose(s);
-        const Eigen::Vector3d tr = arm_models[s].p_BS_B + X.p, el = tr + arms[s].forearm * X.R.col(2);
-        ghosts[s == 0 ? "right" : "left"] = {{"tracker", {tr.x(), tr.y(), tr.z()}}, {"elbow", {el.x(), el.y(), el.z()}}};
-        fb[s == 0 ? "right" : "left"] = ctl.feedback(s).force;
-      }
-      json state = scene_json(m, d, geo, geo_actual);
-      const int el = arm_index[0][kElbow];
-      state.update(json{{"t", robot.time()}, {"ghosts", ghosts},
-                        {"avoidance", {ctl.avoidance_scale(0), ctl.avoidance_scale(1)}},
-                        {"modes", {static_cast<int>(ctl.mode(0)), static_cast<int>(ctl.mode(1))}},
-                        {"cycle_us", cycle_us}, {"joint", {{"target", targets[el]}, {"actual", q[el]}}},
-                        {"feedback", {{"right", fb.value("right", json::array({0, 0, 0, 0, 0}))},
-                                      {"left", fb.value("left", json::array({0, 0, 0, 0, 0}))}}}});
-      server->publish_state(state.dump());
-      stereo->post(d->qpos);
-    }
+    if (view && k % 25 == 0) view->publish(ctl, metrics.actual(), cycle_us);  // 40 Hz of the run's time
 #endif
-    if (observer) observer(CycleView{robot.time(), ctl, &robot});
+    if (observer) observer(CycleView{robot.time(), ctl, robot});
     if (!o.headless) {
       const auto deadline = wall0 + std::chrono::duration_cast<Clock::duration>(
                                         std::chrono::duration<double>((k + 1) * o.control.period));
@@ -237,29 +273,38 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
         std::this_thread::sleep_until(deadline);
       }
     }
-    if (o.progress && cycles >= 2000) {
-      const int pct = static_cast<int>(100 * (k + 1) / cycles);
-      if (pct / 20 > progress_step) {
-        progress_step = pct / 20;
-        std::fprintf(stderr, "  %3d%%  t = %5.2f s  modes %d/%d  self contacts %ld\n", pct, robot.time(),
-                     static_cast<int>(ctl.mode(0)), static_cast<int>(ctl.mode(1)), metrics.self_contact_steps());
-      }
+    if (o.progress && cycles >= 2000 && static_cast<int>(100 * (k + 1) / cycles) / 20 > progress_step) {
+      progress_step = static_cast<int>(100 * (k + 1) / cycles) / 20;
+      std::fprintf(stderr, "  %3d%%  t = %5.2f s  modes %s/%s  self contacts %ld\n", 20 * progress_step, robot.time(),
+                   to_string(ctl.mode(0)), to_string(ctl.mode(1)), metrics.self_contact_steps());
     }
   }
   const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
 #ifdef ULNA_HAVE_VIEWER
-  stereo.reset();
-  if (server) server->stop();
+  view.reset();
 #endif
   json report{{"scenario", o.session_path.empty() ? o.scenario : o.session_path},
-               {"model", robot.model_path()},
+               {"model", ctx.model_path},
                {"mode", o.headless ? "headless" : "realtime"},
                {"wall_s", wall}};
   report.update(metrics.report(ctl));
   if (!o.headless) report["deadline_misses"] = deadline_misses;
   if (stops.episodes() > 0) report["interlock_stops"] = stops.report("after_interlock_ms");
-  for (const auto& obj : objects) report["objects"][obj.name] = {{"max_lift_m", obj.max_lift}, {"held_s", obj.held_s}};
+  objects.report(report);
   return report;
+}
+
+json run(const RunOptions& o, const std::function<void(const CycleView&)>& observer) {
+  const sim::RobotContext ctx = sim::load_robot(o.model);
+  sim::SimRobotOptions ro;
+  ro.model_path = ctx.model_path;
+  ro.control_period = o.control.period;
+  sim::SimRobot robot(ro);
+  const Session session = load_session(o, ctx.arms);
+  const auto q0 = named_pose(robot.info(), o.start_pose);
+  if (q0.empty()) throw std::invalid_argument("unknown start pose " + o.start_pose);
+  robot.set_joint_positions(q0);
+  return run_loop(o, ctx, robot, session, observer, &robot);
 }
 
 }  // namespace ulna::teleop

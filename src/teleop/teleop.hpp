@@ -8,7 +8,13 @@
 #include <nlohmann/json.hpp>
 
 #include "ulna/control/controller.hpp"
+#include "ulna/robot.hpp"
 #include "ulna/scenarios.hpp"
+
+namespace ulna::sim {
+struct RobotContext;
+class SimRobot;
+}  // namespace ulna::sim
 
 namespace ulna::teleop {
 
@@ -47,12 +53,21 @@ struct RunOptions {
 struct CycleView {
   double t;
   const control::Controller& controller;
-  const void* robot;  ///< the ulna::sim::SimRobot
+  const Robot& robot;  ///< the robot the loop drives (a sim::SimRobot for `run`)
 };
 
-/// Runs one session; returns the run report (keys in docs/teleoperation.md). Throws
-/// std::runtime_error / std::invalid_argument on set-up errors (model, scenario, file).
+/// Runs one session on the simulated robot (the model's MuJoCo simulation), from the start
+/// pose; returns the run report (keys in docs/teleoperation.md). Throws std::runtime_error /
+/// std::invalid_argument on set-up errors (model, scenario, file).
 nlohmann::json run(const RunOptions& options, const std::function<void(const CycleView&)>& observer = {});
+
+/// The teleoperation loop on any robot: engages from the robot's measured position, then each
+/// control period delivers the operator samples due, runs the controller and commands the
+/// robot's torques; `ctx` describes the robot (its joints must be the robot's, in its order).
+/// The live viewer (options.serve) needs `sim`, the simulated robot (the same object as
+/// `robot`), for the scene and the stereo camera.
+nlohmann::json run_loop(const RunOptions& options, const sim::RobotContext& ctx, Robot& robot, const Session& session,
+                        const std::function<void(const CycleView&)>& observer = {}, sim::SimRobot* sim = nullptr);
 
 /// The session a run would use (scenario or file), for `ulna record`; tracker samples in the
 /// tracker's world frame are retargeted onto the robot arms with the operator calibration.

@@ -61,6 +61,26 @@ std::unique_ptr<viewer::ViewerServer> start_viewer(const std::string& serve, boo
   return server;
 }
 
+json viewer_state(const mjModel* m, const mjData* d, const sim::RobotContext& ctx, const geometry::GeometryData& g,
+                  const ViewerState& v) {
+  json ghosts = json::object();
+  for (int s = 0; s < 2; ++s) {
+    if (!v.trackers[s] || !v.trackers[s]->p.allFinite()) continue;
+    const Pose& X = *v.trackers[s];  // in the shoulder frame: the base frame's tracker, and the elbow behind it
+    const Eigen::Vector3d tr = ctx.arm_models[s].p_BS_B + X.p, el = tr + ctx.arms[s].forearm * X.R.col(2);
+    ghosts[s == 0 ? "right" : "left"] = {{"tracker", {tr.x(), tr.y(), tr.z()}}, {"elbow", {el.x(), el.y(), el.z()}}};
+  }
+  json state = scene_json(m, d, ctx.geometry, g);
+  state.update(json{{"t", v.t},
+                    {"ghosts", ghosts},
+                    {"avoidance", v.avoidance},
+                    {"modes", v.modes},
+                    {"cycle_us", v.cycle_us},
+                    {"joint", {{"target", v.joint_target}, {"actual", v.joint_actual}}},
+                    {"feedback", {{"right", v.feedback[0]}, {"left", v.feedback[1]}}}});
+  return state;
+}
+
 json scene_json(const mjModel* m, const mjData* d, const geometry::GeometryModel& geo, const geometry::GeometryData& g) {
   json bodies = json::array(), pairs = json::array(), mins;
   for (int b = 0; b < m->nbody; ++b) {

@@ -3,9 +3,11 @@
 // the head cameras on its own render thread. Used by `ulna run --serve` and `ulna node viewer`.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -13,7 +15,9 @@
 #include <mujoco/mujoco.h>
 #include <nlohmann/json.hpp>
 
+#include "sim/robot_context.hpp"
 #include "ulna/geometry/geometry_sim.hpp"
+#include "ulna/hand/force_feedback.hpp"
 #include "viewer/viewer_server.hpp"
 
 namespace ulna::teleop {
@@ -30,6 +34,24 @@ std::unique_ptr<viewer::ViewerServer> start_viewer(const std::string& serve, boo
 /// "bodies", "pairs" and "min".
 nlohmann::json scene_json(const mjModel* m, const mjData* d, const geometry::GeometryModel& geo,
                           const geometry::GeometryData& g);
+
+/// What a state message says beyond the scene: the run's time, the operator's trackers (as
+/// ghosts, with the elbow the IK puts first), the avoidance scales, the modes by name, the
+/// cycle time, one joint's target and measurement (the right elbow), the force feedback.
+struct ViewerState {
+  double t = 0.0;                                              ///< [s]
+  std::array<std::optional<Pose>, 2> trackers;                 ///< each arm's tracker in its shoulder frame
+  std::array<double, 2> avoidance{1.0, 1.0};
+  std::array<std::string, 2> modes{"waiting", "waiting"};
+  double cycle_us = 0.0;
+  double joint_target = 0.0, joint_actual = 0.0;               ///< [rad]
+  std::array<std::array<double, hand::kFingers>, 2> feedback{};  ///< [N]
+};
+
+/// The one state message of the live viewer (`ulna run --serve` and `ulna node viewer`):
+/// scene_json of (m, d) and the robot's geometry g, with v's fields.
+nlohmann::json viewer_state(const mjModel* m, const mjData* d, const sim::RobotContext& ctx, const geometry::GeometryData& g,
+                            const ViewerState& v);
 
 /// The stereo pair of the head cameras, rendered on its own thread from the latest posted
 /// configuration (qpos), at most 20 frames/s and only while a client is connected, JPEG to the

@@ -2,7 +2,11 @@
 // input faults, gain scheduling.
 #include <gtest/gtest.h>
 
+#include "sim/robot_context.hpp"
+#include "sim/sim_robot.hpp"
 #include "teleop/teleop.hpp"
+#include "ulna/recorded_robot.hpp"
+#include "ulna/robot_poses.hpp"
 
 namespace ulna::teleop {
 namespace {
@@ -57,6 +61,77 @@ TEST(Teleop, ALongRunKeepsItsTimeSeriesBounded) {
   for (const auto& [k, v] : r["series"].items()) EXPECT_EQ(v.size(), t.size()) << k;
   EXPECT_EQ(r["cycles"], 15000);
   EXPECT_EQ(r["safe_stops"], 0) << "the looped session goes on without a dropout";
+}
+
+/// A Robot that forwards to another and records what crosses the seam: every state it
+/// reports and every torque command it is given.
+class Tap final : public Robot {
+ public:
+  explicit Tap(Robot& inner) : inner_(inner) { record(); }
+  const RobotInfo& info() const noexcept override { return inner_.info(); }
+  double time() const noexcept override { return inner_.time(); }
+  std::span<const double> joint_positions() const noexcept override { return inner_.joint_positions(); }
+  std::span<const double> joint_velocities() const noexcept override { return inner_.joint_velocities(); }
+  std::span<const double> touch() const noexcept override { return inner_.touch(); }
+  void command_torques(std::span<const double> tau) noexcept override {
+    torques.emplace_back(tau.begin(), tau.end());
+    inner_.command_torques(tau);
+  }
+  void command_positions(std::span<const double> q) noexcept override { inner_.command_positions(q); }
+  void step() noexcept override {
+    inner_.step();
+    record();
+  }
+  bool render(std::string_view c, Image& out, std::string* error) override { return inner_.render(c, out, error); }
+  int self_contacts() const noexcept override { return inner_.self_contacts(); }
+  int table_contacts() const noexcept override { return inner_.table_contacts(); }
+
+  std::vector<RecordedState> states;
+  std::vector<std::vector<double>> torques;
+
+ private:
+  void record() {
+    const auto q = inner_.joint_positions(), qd = inner_.joint_velocities(), f = inner_.touch();
+    states.push_back({inner_.time(), {q.begin(), q.end()}, {qd.begin(), qd.end()}, {f.begin(), f.end()},
+                      inner_.self_contacts(), inner_.table_contacts()});
+  }
+  Robot& inner_;
+};
+
+TEST(Teleop, TheLoopDrivesAnyRobotAReplayedOneGetsTheSameCommandsBitForBit) {
+  // the loop through the Robot seam: first the simulated robot (watched through a tap), then
+  // a robot that is only its recorded states, with no simulator. The controller sees the same
+  // inputs, so every torque command must be the same, bit for bit.
+  RunOptions o;
+  o.model = std::string(ULNA_MODEL_DIR) + "/scene.xml";
+  o.scenario = "cross-arms";
+  o.duration = 3.0;
+  const sim::RobotContext ctx = sim::load_robot(o.model);
+  const Session session = load_session(o, ctx.arms);
+  sim::SimRobotOptions ro;
+  ro.model_path = o.model;
+  sim::SimRobot sim_robot(ro);
+  sim_robot.set_joint_positions(named_pose(sim_robot.info(), "ready"));
+  Tap tap(sim_robot);
+  json a = run_loop(o, ctx, tap, session);
+  RecordedRobot replay(ctx.info, tap.states);
+  std::vector<std::vector<double>> replayed;
+  json b = run_loop(o, ctx, replay, session, [&](const CycleView& v) {
+    const auto tau = dynamic_cast<const RecordedRobot&>(v.robot).last_torques();
+    replayed.emplace_back(tau.begin(), tau.end());
+  });
+  ASSERT_EQ(replayed.size(), tap.torques.size());
+  ASSERT_EQ(replayed.size(), 3000u);
+  long differing = 0;
+  for (std::size_t k = 0; k < replayed.size(); ++k) differing += replayed[k] == tap.torques[k] ? 0 : 1;
+  EXPECT_EQ(differing, 0) << "cycles whose torques differ";
+  EXPECT_TRUE(replay.finished());
+  for (json* r : {&a, &b}) {
+    for (const char* k : {"wall_s", "cycle_us", "objects"}) r->erase(k);
+    (*r)["series"].erase("cycle_us");
+  }
+  EXPECT_EQ(a, b) << "and so is the report, the contacts included (the recording's)";
+  EXPECT_GT(a["avoidance"]["slowed_cycles"].get<long>(), 0) << "the hard paths ran";
 }
 
 TEST(Teleop, HeadlessRunsRepeatBitForBit) {
@@ -182,7 +257,7 @@ TEST(Teleop, ALostGloveHoldsTheObjectAndOpensOnlyAfterASafeStop) {
   int pip = -1;
   double at_loss = 0, before_stop = 0, max_rate = 0, last = 0, last_t = 0, final_value = 0;
   const nlohmann::json r = run(o, [&](const CycleView& v) {
-    const auto* robot = static_cast<const sim::SimRobot*>(v.robot);
+    const Robot* robot = &v.robot;
     if (pip < 0) pip = robot->info().joint_index("right_middle_pip");
     const double c = v.controller.commands()[pip];
     if (std::abs(v.t - 7.6) < 5e-4) at_loss = c;
@@ -224,7 +299,8 @@ TEST(Teleop, TheInterlockStopsTheArmsAlongTheirPathAsFastAsTheActuatorsAllow) {
     std::array<double, 2> v0{}, t_min{};
     double min_cos = 1.0, max_effort = 0.0;
     const nlohmann::json r = run(o, [&](const CycleView& v) {
-      const auto* robot = static_cast<const sim::SimRobot*>(v.robot);
+      const auto* robot = dynamic_cast<const sim::SimRobot*>(&v.robot);  // run() drives the simulated robot
+      ASSERT_NE(robot, nullptr);
       const mjModel* m = robot->model();
       const auto qd = robot->joint_velocities();
       if (std::abs(v.t - c.at) < 5e-4) {  // the state the interlock starts from

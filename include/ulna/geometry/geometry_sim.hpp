@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <span>
@@ -100,6 +101,15 @@ struct GeometryModel {
   }
   int config_index(std::string_view joint_name) const;
 };
+
+/// The robot's joint positions q (robot order) into a configuration of the geometric model:
+/// config[robot_to_config[i]] = q[i] (robot_to_config from GeometryModel::config_indices);
+/// everything else in `config` stays as it is.
+inline void write_robot_joints(std::span<const int> robot_to_config, std::span<const double> q,
+                               std::span<double> config) noexcept {
+  const std::size_t n = std::min(robot_to_config.size(), q.size());
+  for (std::size_t i = 0; i < n; ++i) config[static_cast<std::size_t>(robot_to_config[i])] = q[i];
+}
 
 /// Mass properties of one arm: the subtree from the shoulder (arm plus the hand it carries).
 struct ArmMassProperties {

@@ -1,0 +1,45 @@
+// ulna — one robot, described once: everything ulna derives from the robot's description
+// (MJCF), built once and shared by `ulna run`, every node, the benches and the tests.
+//
+//   description (MJCF) ─▶ RobotContext: the MuJoCo model, the robot's joints and sensors,
+//                         the geometric simulator's model, each arm, the maps between them
+//
+// It is where any robot plugs in: a model whose joints, arms and sensors can be read out of it.
+#pragma once
+
+#include <array>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "sim/mujoco_model.hpp"
+#include "ulna/control/controller.hpp"
+#include "ulna/geometry/geometry_sim.hpp"
+#include "ulna/robot.hpp"
+
+namespace ulna::sim {
+
+struct RobotContext {
+  std::string model_path;                 ///< the description it was read from
+  ModelPtr model;                         ///< the MuJoCo model (the simulator steps its own copy)
+  RobotInfo info;                         ///< the robot's joints (command order), touch sensors, cameras
+  geometry::GeometryModel geometry;       ///< the geometric simulator's model
+  std::vector<double> config0;            ///< the geometric configuration of everything that is not a robot joint (qpos0)
+  std::vector<int> robot_to_config;       ///< robot joint i -> its index in a geometric configuration
+  std::array<ArmModel, 2> arm_models;     ///< [0] right, [1] left, as the model describes them
+  std::array<ArmParams, 2> arms;          ///< their parameters (the IK's)
+
+  /// The controller's joint maps and limits for this robot.
+  control::ControlSetup control_setup() const;
+  /// Robot joint positions into a geometric configuration (config0 elsewhere): the one
+  /// robot-to-configuration map.
+  void write_configuration(std::span<const double> q, std::span<double> config) const noexcept {
+    geometry::write_robot_joints(robot_to_config, q, config);
+  }
+};
+
+/// Reads a robot description (empty: the default scene). Throws std::runtime_error naming the
+/// file and what is missing.
+RobotContext load_robot(const std::string& model_path = {});
+
+}  // namespace ulna::sim

@@ -117,6 +117,14 @@ if(ULNA_BUILD_APPS OR ULNA_BUILD_TESTS OR ULNA_FUZZ)
 endif()
 
 # ---------------------------------------------------------------------------------------
+# ulna_nodes — the distributed nodes' logic as plain code (supervisor, command gate, geometry
+# answer): no DDS, no threads, no clock; the nodes in apps/ only move bytes to and from it.
+# ---------------------------------------------------------------------------------------
+add_library(ulna_nodes STATIC src/nodes/control_supervisor.cpp src/nodes/robot_gate.cpp src/nodes/geometry_answer.cpp)
+target_include_directories(ulna_nodes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(ulna_nodes PUBLIC ulna)
+
+# ---------------------------------------------------------------------------------------
 # ulna::sim — the robot simulated in MuJoCo, headless stereo rendering (EGL).
 # ---------------------------------------------------------------------------------------
 find_package(mujoco QUIET)

@@ -33,6 +33,7 @@
 #include "dds/topics.hpp"
 #include "io/session_json.hpp"
 #include "node_common.hpp"
+#include "nodes/control_supervisor.hpp"
 #include "teleop/run_metrics.hpp"
 #include "teleop/teleop.hpp"
 #ifdef ULNA_HAVE_VIEWER
@@ -62,6 +63,18 @@ msg::Event make_event(std::uint64_t seq, double t, const char* node, const std::
   e.kind(kind.substr(0, 32));
   e.text(text.substr(0, 256));
   return e;
+}
+
+/// A node's report: to the file, or stdout when none is given.
+void write_report(const json& report, const std::string& path) {
+  const std::string text = report.dump(2);
+  if (path.empty()) {
+    std::cout << text << std::endl;
+    return;
+  }
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("cannot write " + path);
+  f << text << '\n';
 }
 
 json percentiles_us(const LogHistogram& h_us) {
@@ -198,260 +211,191 @@ struct ControlNodeOptions {
   int domain = -1;
 };
 
+/// The control node's DDS side: it moves bytes between the topics and the supervisor, the
+/// controller and the metrics (src/nodes/control_supervisor.hpp has the logic).
+class ControlNode {
+ public:
+  ControlNode(const ControlNodeOptions& o, const sim::RobotContext& ctx, control::Controller& ctl, teleop::RunMetrics& metrics)
+      : key_(dds::load_key(o.key)), ctl_(ctl), metrics_(metrics), domain_(node_domain(o.domain)),
+        p_(domain_, "control"),
+        states_(p_, dds::kTopicState, dds::stream_reader_qos(0.1, 1.0)),
+        trackers_(p_, dds::kTopicTracker, dds::stream_reader_qos(0.1, 1.0, 8)),
+        gloves_(p_, dds::kTopicGlove, dds::stream_reader_qos(0.1, 1.0, 8)),
+        results_(p_, dds::kTopicGeometry, dds::stream_reader_qos(0.1, 1.0, 4)),
+        events_in_(p_, dds::kTopicEvents, dds::reliable_reader_qos()),
+        commands_(p_, dds::kTopicCommand, dds::stream_writer_qos(0.1, 1.0)),
+        feedback_out_(p_, dds::kTopicFeedback, dds::stream_writer_qos(0.1, 1.0)),
+        events_out_(p_, dds::kTopicEvents, dds::reliable_writer_qos()),
+        tau_(ctx.info.joints.size(), 0.0) {}
+
+  int domain() const { return domain_; }
+
+  /// What arrived: the newest robot state (within 2 ms) and, with it, the operator's samples
+  /// (into the slots) and the geometry results; events always.
+  nodes::SupervisorInput gather() {
+    nodes::SupervisorInput in;
+    if (states_.wait(0.002) && states_.take_latest(st_)) {
+      in.state = true;
+      in.state_sized = st_.q().size() == tau_.size() && st_.qd().size() == tau_.size();
+      in.state_seq = st_.seq();
+      in.state_t = st_.t_s();
+      in.self_contact_steps = st_.self_contact_steps();
+      in.table_contact_steps = st_.table_contact_steps();
+      trackers_.take_each_timed([&](const msg::TrackerSample& mt, std::int64_t received_ns) {
+        if (mt.side() > 1) return;
+        const TrackerSample s = dds::from_msg(mt);
+        slots_.tracker[mt.side()].write(s);
+        metrics_.operator_sample(mt.side(), s);
+        newest_stamp_ = std::max(newest_stamp_, static_cast<std::int64_t>(mt.stamp_ns()));
+        transport_us_.add(1e-3 * static_cast<double>(received_ns - mt.stamp_ns()));
+        in.operator_sample = true;
+      });
+      gloves_.take_each([&](const msg::GloveSample& mg) {
+        if (mg.side() <= 1) slots_.glove[mg.side()].write(dds::from_msg(mg));
+      });
+      results_.take_each([&](const msg::GeometryResult& r) {
+        ++in.results;
+        in.result_seq = std::max(in.result_seq, static_cast<std::uint64_t>(r.seq()));
+        in.interference = r.interference();
+        in.interference_results += r.interference() ? 1 : 0;
+      });
+      in.operator_writers_matched = trackers_.matched_writers() > 0 && gloves_.matched_writers() > 0;
+    }
+    events_in_.take_each([&](const msg::Event& e) {
+      if (e.node() != "operator") return;
+      if (e.kind() == "start") in.operator_start = e.text();
+      if (e.kind() == "end") in.operator_end = true;
+      if (e.kind() == "hello") in.operator_hello = e.text();
+    });
+    in.now = std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+    return in;
+  }
+
+  void publish(const nodes::SupervisorOutput& out, double t) {
+    for (int i = 0; i < out.event_count; ++i) {
+      const auto& ev = out.events[static_cast<std::size_t>(i)];
+      auto e = make_event(++event_seq_, t, "control", ev.kind, ev.text);
+      events_out_.write(e);
+      std::fprintf(stderr, "ulna node control: t = %.3f s  %s: %s\n", t, ev.kind.c_str(), ev.text.c_str());
+    }
+  }
+
+  /// One control cycle on the state: the controller, the signed command, the feedback.
+  void cycle(const nodes::SupervisorOutput& out, teleop::StopMeter& stops) {
+    if (out.engage) ctl_.reset(st_.q(), out.t);
+    if (out.reengage) ctl_.reengage(st_.q(), out.t);
+    ctl_.set_interlock(out.interlock);
+    const auto c0 = Clock::now();
+    ctl_.step(out.t, st_.q(), st_.qd(), st_.touch(), slots_, tau_);
+    const double cycle_us = std::chrono::duration<double, std::micro>(Clock::now() - c0).count();
+    send_command(out.t);
+    metrics_.add({out.t, st_.q(), out.self_contact_steps, out.table_contact_steps, cycle_us}, ctl_);
+    stops.add(out.t, ctl_.interlock(), out.t_last_result, ctl_.commands(), st_.qd(), tau_);
+  }
+
+  LogHistogram latency_us, transport_us_;
+  std::uint64_t commands_sent() const { return cmd_seq_; }
+
+ private:
+  void send_command(double t) {
+    const auto qc = ctl_.commands();
+    cmd_.seq(++cmd_seq_);
+    cmd_.t_s(t);
+    cmd_.stamp_ns(newest_stamp_);
+    cmd_.mode(1);
+    cmd_.state_seq(st_.seq());
+    cmd_.q().assign(qc.begin(), qc.end());
+    cmd_.tau().assign(tau_.begin(), tau_.end());
+    dds::sign(key_, cmd_);
+    commands_.write(cmd_);
+    if (newest_stamp_ != answered_stamp_) {  // the first command that used this tracker sample
+      latency_us.add(1e-3 * static_cast<double>(now_ns() - newest_stamp_));
+      answered_stamp_ = newest_stamp_;
+    }
+    if (cmd_seq_ % 10 == 0) {  // force feedback to the gloves at 100 Hz
+      for (int s = 0; s < 2; ++s) {
+        fb_.seq(cmd_seq_);
+        fb_.t_s(t);
+        fb_.side(static_cast<std::uint8_t>(s));
+        for (int k = 0; k < hand::kFingers; ++k) fb_.finger_force_n()[k] = ctl_.feedback(s).force[k];
+        feedback_out_.write(fb_);
+      }
+    }
+  }
+
+  dds::CommandKey key_;
+  control::Controller& ctl_;
+  teleop::RunMetrics& metrics_;
+  int domain_;
+  dds::Participant p_;
+  dds::Reader<msg::RobotStatePubSubType> states_;
+  dds::Reader<msg::TrackerSamplePubSubType> trackers_;
+  dds::Reader<msg::GloveSamplePubSubType> gloves_;
+  dds::Reader<msg::GeometryResultPubSubType> results_;
+  dds::Reader<msg::EventPubSubType> events_in_;
+  dds::Writer<msg::JointCommandPubSubType> commands_;
+  dds::Writer<msg::ForceFeedbackPubSubType> feedback_out_;
+  dds::Writer<msg::EventPubSubType> events_out_;
+  OperatorSlots slots_;
+  std::vector<double> tau_;
+  msg::RobotState st_;
+  msg::JointCommand cmd_;
+  msg::ForceFeedback fb_;
+  std::int64_t newest_stamp_ = 0, answered_stamp_ = 0;
+  std::uint64_t cmd_seq_ = 0, event_seq_ = 0;
+};
+
+json control_report(const ControlNode& node, const nodes::ControlSupervisor& sup, const teleop::RunMetrics& metrics,
+                    const control::Controller& ctl, const teleop::StopMeter& stops, const std::string& model, double wall) {
+  const auto& c = sup.counts();
+  json report{{"scenario", sup.scenario()}, {"model", model}, {"mode", "distributed"}, {"wall_s", wall}};
+  report.update(metrics.report(ctl));
+  report["latency_us"] = percentiles_us(node.latency_us);
+  report["transport_latency_us"] = percentiles_us(node.transport_us_);
+  report["nodes"] = {{"commands_sent", node.commands_sent()},
+                     {"robot", {{"states_missed", c.states_missed}, {"max_gap_ms", 1e3 * c.state_max_gap_s},
+                                {"malformed", c.state_malformed}, {"lost", c.robot_lost}, {"rejoins", c.robot_rejoins}}},
+                     {"geometry", {{"results", c.geometry_results}, {"interference", c.geometry_interference},
+                                   {"max_gap_ms", 1e3 * c.geometry_max_gap_s}, {"releases", c.interlock_releases},
+                                   {"interlocks", stops.report("after_last_result_ms")}}}};
+  return report;
+}
+
 int run_control_node(const ControlNodeOptions& o) {
-  const dds::CommandKey key = dds::load_key(o.key);
-  sim::SimRobotOptions ro;
-  ro.model_path = o.model;
-  const sim::SimRobot robot(ro);  // never stepped: the model, the joints' order on the wire
-  const mjModel* m = robot.model();
-  const geometry::GeometryModel geo = sim::geometry_model_from_mujoco(m);
-  const std::array<ArmParams, 2> arms = {sim::arm_model(m, Side::kRight).params, sim::arm_model(m, Side::kLeft).params};
+  const sim::RobotContext ctx = sim::load_robot(o.model);
   control::ControlConfig cc = o.control;
-  cc.period = robot.info().control_period;
+  cc.period = ctx.info.control_period;
   cc.stop_within = o.require_geometry ? o.stop_within : 0.0;
   cc.stop_detection = o.geometry_timeout;
-  control::Controller ctl(cc, control::make_setup(robot.info(), geo, arms, sim::default_configuration(m)));
-  teleop::RunMetrics metrics(geo, sim::default_configuration(m), robot.info(), arms);
-  const std::size_t n = robot.info().joints.size();
-
-  const int domain = node_domain(o.domain);
-  dds::Participant p(domain, "control");
-  dds::Reader<msg::RobotStatePubSubType> states(p, dds::kTopicState, dds::stream_reader_qos(0.1, 1.0));
-  dds::Reader<msg::TrackerSamplePubSubType> trackers(p, dds::kTopicTracker, dds::stream_reader_qos(0.1, 1.0, 8));
-  dds::Reader<msg::GloveSamplePubSubType> gloves(p, dds::kTopicGlove, dds::stream_reader_qos(0.1, 1.0, 8));
-  dds::Reader<msg::GeometryResultPubSubType> results(p, dds::kTopicGeometry, dds::stream_reader_qos(0.1, 1.0, 4));
-  dds::Reader<msg::EventPubSubType> events_in(p, dds::kTopicEvents, dds::reliable_reader_qos());
-  dds::Writer<msg::JointCommandPubSubType> commands(p, dds::kTopicCommand, dds::stream_writer_qos(0.1, 1.0));
-  dds::Writer<msg::ForceFeedbackPubSubType> feedback_out(p, dds::kTopicFeedback, dds::stream_writer_qos(0.1, 1.0));
-  dds::Writer<msg::EventPubSubType> events_out(p, dds::kTopicEvents, dds::reliable_writer_qos());
+  control::Controller ctl(cc, ctx.control_setup());
+  teleop::RunMetrics metrics(ctx.geometry, ctx.config0, ctx.info, ctx.arms);
+  teleop::StopMeter stops(ctx.info, cc.period);
+  ControlNode node(o, ctx, ctl, metrics);
+  nodes::ControlSupervisor sup({cc.period, o.geometry_timeout, o.robot_timeout, o.operator_gone, o.wait, o.duration,
+                                o.require_geometry});
   install_stop_handlers();
   std::fprintf(stderr, "ulna node control: domain %d, key %s; interlock after %.0f ms without geometry, alarm after %.0f ms "
-               "without the robot\n", domain, o.key.c_str(), o.geometry_timeout * 1e3, o.robot_timeout * 1e3);
-
-  std::uint64_t event_seq = 0;
-  auto event = [&](double t, const std::string& kind, const std::string& text) {
-    auto e = make_event(++event_seq, t, "control", kind, text);
-    events_out.write(e);
-    std::fprintf(stderr, "ulna node control: t = %.3f s  %s: %s\n", t, kind.c_str(), text.c_str());
-  };
-
-  // --- start-up: the robot's state and (unless --no-geometry) the geometry node's results
-  msg::RobotState st;
-  msg::GeometryResult gr;
-  const auto w0 = Clock::now();
-  auto last_geometry = w0;
-  std::uint64_t result_seq = 0;  // the newest robot state the geometry node has checked
-  double geometry_max_gap_s = 0.0, state_max_gap_s = 0.0;  // the largest silences seen while engaged
-  bool have_state = false, have_geometry = !o.require_geometry;
-  while (!(have_state && have_geometry) && !g_node_stop && seconds_since(w0) < o.wait) {
-    states.wait(0.05);
-    have_state = states.take_latest(st) || have_state;
-    if (results.take_latest(gr)) {
-      have_geometry = true;
-      last_geometry = Clock::now();  // the watchdog starts from the newest result
-      result_seq = gr.seq();
-    }
-  }
-  if (!have_state || !have_geometry) {
-    std::fprintf(stderr, "ulna node control: no %s on domain %d within %.0f s\n",
-                 !have_state ? "robot state (is `ulna node robot` running?)" : "geometry result (is `ulna node geometry` running?)",
-                 domain, o.wait);
-    return 1;
-  }
-
-  OperatorSlots slots;
-  std::vector<double> tau(n, 0.0);
-  msg::JointCommand cmd;
-  msg::ForceFeedback fb;
-  LogHistogram latency_us, transport_us;  // bounded however long the run
-  std::int64_t newest_stamp = 0, answered_stamp = 0;
-  std::uint64_t cmd_seq = 0, state_malformed = 0, geometry_results = 0, geometry_interference = 0, robot_lost = 0,
-                robot_rejoins = 0, interlock_releases = 0;
-  std::uint64_t last_state_seq = 0, states_missed = 0, self_prev = 0, table_prev = 0;
-  bool engaged = false, robot_alarm = false, interference = false, end_seen = false;
-  std::string scenario = "(operator)";
-  auto last_state = Clock::now();
-  std::optional<Clock::time_point> last_sample_wall;
-  std::string operator_hello;  // the id of an operator waiting for our answer
-  double t_engage = 0.0, t_end = std::numeric_limits<double>::infinity(), t_offset = 0.0, t_prev = 0.0;
-  // geometry loss: each interlock's stop, from the last result (the best estimate of the loss)
-  teleop::StopMeter stops(robot.info(), cc.period);
-  double t_last_result = 0.0;
+               "without the robot\n", node.domain(), o.key.c_str(), o.geometry_timeout * 1e3, o.robot_timeout * 1e3);
   const auto wall0 = Clock::now();
-
-  // the geometry node is lost when this node has run --geometry-timeout of control cycles
-  // (counted in robot states it acted on) without a newer result from it, or when its
-  // results fall four times that far behind the robot's states. Counted in cycles, a stall
-  // of the robot, of this node or of the whole host is not taken for a lost geometry node
-  // (after a stall this node acts on the newest state only, not on the backlog).
-  const auto lag_limit = static_cast<std::int64_t>(std::lround(o.geometry_timeout / cc.period));
-  std::int64_t unanswered = 0;  // cycles since the last newer result
-  bool fresh_result = false;
-
+  double t = 0.0;
   while (!g_node_stop) {
-    // --- the robot's state drives the cycle
-    if (!states.wait(0.002) || !states.take_latest(st)) {
-      if (engaged && !robot_alarm && seconds_since(last_state) > o.robot_timeout) {
-        robot_alarm = true;
-        ++robot_lost;
-        event(t_prev, "alarm", "robot lost: no state for " + std::to_string(std::lround(o.robot_timeout * 1e3)) +
-                                     " ms; commands stopped");
-      }
-      events_in.take_each([&](const msg::Event& e) { end_seen = end_seen || (e.node() == "operator" && e.kind() == "end"); });
-      if (robot_alarm && end_seen) break;  // the session is over and the robot is gone
-      continue;
+    const nodes::SupervisorOutput out = sup.step(node.gather());
+    if (out.action == nodes::SupervisorOutput::Action::kCycle) t = out.t;
+    node.publish(out, t);
+    if (out.action == nodes::SupervisorOutput::Action::kFailed) {
+      std::fprintf(stderr, "ulna node control: %s on domain %d within %.0f s\n", out.failure.c_str(), node.domain(), o.wait);
+      return 1;
     }
-    if (engaged && !robot_alarm) state_max_gap_s = std::max(state_max_gap_s, seconds_since(last_state));
-    last_state = Clock::now();
-    // --- everything that arrived by this state: operator samples, geometry results, events
-    trackers.take_each_timed([&](const msg::TrackerSample& mt, std::int64_t received_ns) {
-      if (mt.side() > 1) return;
-      const TrackerSample s = dds::from_msg(mt);
-      slots.tracker[mt.side()].write(s);
-      metrics.operator_sample(mt.side(), s);
-      newest_stamp = std::max(newest_stamp, static_cast<std::int64_t>(mt.stamp_ns()));
-      last_sample_wall = Clock::now();
-      transport_us.add(1e-3 * static_cast<double>(received_ns - mt.stamp_ns()));
-    });
-    gloves.take_each([&](const msg::GloveSample& mg) {
-      if (mg.side() <= 1) slots.glove[mg.side()].write(dds::from_msg(mg));
-    });
-    results.take_each([&](const msg::GeometryResult& r) {
-      ++geometry_results;
-      if (engaged) geometry_max_gap_s = std::max(geometry_max_gap_s, seconds_since(last_geometry));
-      last_geometry = Clock::now();
-      fresh_result = fresh_result || r.seq() > result_seq;
-      result_seq = std::max(result_seq, static_cast<std::uint64_t>(r.seq()));
-      interference = r.interference();
-      if (interference) ++geometry_interference;
-    });
-    events_in.take_each([&](const msg::Event& e) {
-      if (e.node() == "operator" && e.kind() == "start") scenario = e.text();
-      if (e.node() == "operator" && e.kind() == "end") end_seen = true;
-      if (e.node() == "operator" && e.kind() == "hello") {
-        operator_hello = e.text();
-        if (!last_sample_wall) last_sample_wall = Clock::now();  // an operator that never streams ends the run too
-      }
-    });
-    // an operator said hello: answer once its sample writers are matched here, so that its
-    // first samples are not lost to discovery
-    if (!operator_hello.empty() && trackers.matched_writers() > 0 && gloves.matched_writers() > 0) {
-      event(t_prev, "operator_ready", operator_hello);
-      operator_hello.clear();
-    }
-
-    if (st.q().size() != n || st.qd().size() != n) {
-      ++state_malformed;
-      continue;
-    }
-    // the control clock: the robot's time, continued across a robot restart (its clock starts
-    // again at 0) so that the controller and the report never see time run backwards
-    if (robot_alarm) t_offset = t_prev + cc.period - st.t_s();
-    const double t = st.t_s() + t_offset;
-    t_prev = t;
-    if (!engaged || robot_alarm) {  // engage (or rejoin) from where the robot is
-      if (!engaged) {
-        ctl.reset(st.q(), t);
-        t_engage = t;
-        event(t, "engaged", "control engaged at the robot's measured position");
-      } else {
-        ctl.reengage(st.q(), t);
-        result_seq = 0;  // the new robot counts its states from 1 again
-        unanswered = 0;
-        ++robot_rejoins;
-        event(t, "rejoin", "robot state back; re-engaged from the measured position");
-      }
-      self_prev = st.self_contact_steps();  // contacts count from here (a new robot counts from 0)
-      table_prev = st.table_contact_steps();
-      engaged = true;
-      robot_alarm = false;
-    } else if (st.seq() > last_state_seq + 1) {
-      states_missed += st.seq() - last_state_seq - 1;
-    }
-    last_state_seq = st.seq();
-    if (last_sample_wall && seconds_since(*last_sample_wall) > o.operator_gone && !end_seen) {
-      end_seen = true;  // no end event came (lost with the operator): end the run all the same
-      event(t, "operator_gone", "no operator sample for " + std::to_string(std::lround(o.operator_gone)) + " s: run ended");
-    }
-    if (end_seen && !std::isfinite(t_end)) t_end = t;
-    if ((o.duration > 0 && t - t_engage >= o.duration) || t >= t_end) break;
-
-    // --- the geometry node's verdict on the measured configuration
-    unanswered = fresh_result ? 0 : unanswered + 1;
-    fresh_result = false;
-    const bool geometry_lost =
-        o.require_geometry &&
-        (unanswered >= lag_limit ||
-         static_cast<std::int64_t>(st.seq()) - static_cast<std::int64_t>(result_seq) >= 4 * lag_limit);
-    const bool lock = geometry_lost || interference;
-    if (lock && !ctl.interlock()) {
-      t_last_result = t - seconds_since(last_geometry);
-      event(t, "interlock", geometry_lost ? "geometry node lost: arms stopping" : "interference reported: arms stopping");
-    } else if (!lock && ctl.interlock()) {
-      ++interlock_releases;
-      event(t, "interlock_released", "geometry results back and clear");
-    }
-    ctl.set_interlock(lock);
-
-    // --- one control cycle
-    const auto c0 = Clock::now();
-    ctl.step(t, st.q(), st.qd(), st.touch(), slots, tau);
-    const double cycle_us = std::chrono::duration<double, std::micro>(Clock::now() - c0).count();
-    const auto qc = ctl.commands();
-    cmd.seq(++cmd_seq);
-    cmd.t_s(t);
-    cmd.stamp_ns(newest_stamp);
-    cmd.mode(1);
-    cmd.state_seq(st.seq());
-    cmd.q().assign(qc.begin(), qc.end());
-    cmd.tau().assign(tau.begin(), tau.end());
-    dds::sign(key, cmd);
-    commands.write(cmd);
-    if (newest_stamp != answered_stamp) {  // the first command that used this tracker sample
-      latency_us.add(1e-3 * static_cast<double>(now_ns() - newest_stamp));
-      answered_stamp = newest_stamp;
-    }
-    if (cmd_seq % 10 == 0) {  // force feedback to the gloves at 100 Hz
-      for (int s = 0; s < 2; ++s) {
-        fb.seq(cmd_seq);
-        fb.t_s(t);
-        fb.side(static_cast<std::uint8_t>(s));
-        for (int k = 0; k < hand::kFingers; ++k) fb.finger_force_n()[k] = ctl.feedback(s).force[k];
-        feedback_out.write(fb);
-      }
-    }
-    // --- measurements (outside the cycle's timing)
-    metrics.add({t, st.q(), static_cast<long>(st.self_contact_steps() - self_prev),
-                 static_cast<long>(st.table_contact_steps() - table_prev), cycle_us},
-                ctl);
-    self_prev = st.self_contact_steps();
-    table_prev = st.table_contact_steps();
-    stops.add(t, ctl.interlock(), t_last_result, qc, st.qd(), tau);
+    if (out.action == nodes::SupervisorOutput::Action::kDone) break;
+    if (out.action == nodes::SupervisorOutput::Action::kCycle) node.cycle(out, stops);
   }
-  const double wall = seconds_since(wall0);
-
-  json report{{"scenario", scenario}, {"model", robot.model_path()}, {"mode", "distributed"}, {"wall_s", wall}};
-  report.update(metrics.report(ctl));
-  report["latency_us"] = percentiles_us(latency_us);
-  report["transport_latency_us"] = percentiles_us(transport_us);
-  report["nodes"] = {{"commands_sent", cmd_seq},
-                     {"robot", {{"states_missed", states_missed}, {"max_gap_ms", 1e3 * state_max_gap_s}, {"malformed", state_malformed}, {"lost", robot_lost},
-                                {"rejoins", robot_rejoins}}},
-                     {"geometry", {{"results", geometry_results}, {"interference", geometry_interference},
-                                   {"max_gap_ms", 1e3 * geometry_max_gap_s}, {"releases", interlock_releases},
-                                   {"interlocks", stops.report("after_last_result_ms")}}}};
-  const std::string text = report.dump(2);
-  if (o.report_path.empty()) {
-    std::cout << text << std::endl;
-  } else {
-    std::ofstream f(o.report_path);
-    if (!f) throw std::runtime_error("cannot write " + o.report_path);
-    f << text << '\n';
-  }
+  const json report = control_report(node, sup, metrics, ctl, stops, ctx.model_path, seconds_since(wall0));
+  write_report(report, o.report_path);
   std::fprintf(stderr, "ulna node control: %.2f s, %ld cycles; self contacts %ld; safe stops %ld, interlocks %ld; "
                "latency tracker->command median %.0f us, p99 %.0f us\n",
                report["duration_s"].get<double>(), ctl.counters().cycles, report["self_contacts"].get<long>(),
-               ctl.counters().safe_stops, ctl.counters().interlocks, latency_us.quantile(0.5), latency_us.quantile(0.99));
+               ctl.counters().safe_stops, ctl.counters().interlocks, node.latency_us.quantile(0.5),
+               node.latency_us.quantile(0.99));
   return 0;
 }
 

@@ -19,6 +19,7 @@
 #include "ulna/robot_poses.hpp"
 #include "sim/geometry_from_mujoco.hpp"
 #include "sim/sim_robot.hpp"
+#include "nodes/geometry_answer.hpp"
 #include "ulna_msgsPubSubTypes.h"
 
 namespace ud = ulna::dds;
@@ -78,23 +79,14 @@ TEST(GeometryNode, AnswersRobotStatesLikeTheInProcessSimulator) {
       ASSERT_TRUE(got) << "no answer to state " << seq;
       rtt_us.push_back(1e-3 * std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - sent).count());
 
+      // the answer of the geometric simulator in this process: what the node must have sent
       std::vector<double> config = ulna::sim::default_configuration(robot.model());
-      for (std::size_t i = 0; i < n; ++i) config[robot_to_config[i]] = q[i];
-      geo::forward_kinematics(model, data, config);
-      geo::check_interference(model, data, {});
-      double mass = 0.0, dmin = 1e9;
-      std::vector<double> inertia;
-      for (ulna::Side side : {ulna::Side::kRight, ulna::Side::kLeft}) {
-        const auto mp = geo::arm_mass_properties(model, data, side);
-        mass += mp.mass;
-        for (int k = 0; k < mp.M.rows(); ++k) inertia.push_back(mp.M(k, k));
-      }
-      for (double d : data.min_distance) dmin = std::min(dmin, d);
-      EXPECT_DOUBLE_EQ(g.mass_kg(), mass);
-      EXPECT_DOUBLE_EQ(g.min_distance_m(), dmin) << "state " << seq;
-      EXPECT_EQ(g.interference(), dmin <= 0.0);  // the node's default --stop-distance: touching
-      ASSERT_EQ(g.arm_inertia().size(), inertia.size());
-      for (std::size_t k = 0; k < inertia.size(); ++k) EXPECT_DOUBLE_EQ(g.arm_inertia()[k], inertia[k]);
+      const ulna::nodes::GeometryAnswer a = ulna::nodes::answer_state(model, data, robot_to_config, config, q, 0.0);
+      EXPECT_DOUBLE_EQ(g.mass_kg(), a.mass_kg);
+      EXPECT_DOUBLE_EQ(g.min_distance_m(), a.min_distance_m) << "state " << seq;
+      EXPECT_EQ(g.interference(), a.interference);  // the node's default --stop-distance: touching
+      ASSERT_EQ(g.arm_inertia().size(), a.arm_inertia.size());
+      for (std::size_t k = 0; k < a.arm_inertia.size(); ++k) EXPECT_DOUBLE_EQ(g.arm_inertia()[k], a.arm_inertia[k]);
       ++compared;
       with_interference += g.interference() ? 1 : 0;
     }

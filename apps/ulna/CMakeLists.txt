@@ -1,5 +1,23 @@
 find_package(CLI11 REQUIRED)
 
+# the CLI's benchmarks (bench/cli/): ulna against its peers, measured in one run
+add_library(ulna_cli_bench STATIC ${PROJECT_SOURCE_DIR}/bench/cli/bench_ik.cpp)
+target_include_directories(ulna_cli_bench PUBLIC ${PROJECT_SOURCE_DIR}/bench/cli)
+target_link_libraries(ulna_cli_bench PUBLIC ulna nlohmann_json::nlohmann_json)
+if(TARGET ulna_sim)
+  target_sources(ulna_cli_bench PRIVATE ${PROJECT_SOURCE_DIR}/bench/cli/bench_geometry.cpp
+                 ${PROJECT_SOURCE_DIR}/bench/cli/bench_sim.cpp ${PROJECT_SOURCE_DIR}/bench/cli/bench_cycle.cpp)
+  target_link_libraries(ulna_cli_bench PUBLIC ulna_sim ulna_teleop)
+endif()
+if(TARGET ulna_fcl_peer)
+  target_link_libraries(ulna_cli_bench PUBLIC ulna_fcl_peer)
+  target_compile_definitions(ulna_cli_bench PRIVATE ULNA_HAVE_FCL=1)
+endif()
+if(TARGET ulna_peers)
+  target_link_libraries(ulna_cli_bench PUBLIC ulna_peers)
+  target_compile_definitions(ulna_cli_bench PRIVATE ULNA_HAVE_KDL=1)
+endif()
+
 add_executable(ulna_cli
   main.cpp
   cmd_kinematics.cpp
@@ -7,7 +25,7 @@ add_executable(ulna_cli
   cmd_glove.cpp
 )
 set_target_properties(ulna_cli PROPERTIES OUTPUT_NAME ulna RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-target_link_libraries(ulna_cli PRIVATE ulna ulna_io CLI11::CLI11)
+target_link_libraries(ulna_cli PRIVATE ulna ulna_io ulna_cli_bench CLI11::CLI11)
 if(TARGET ulna_sim)
   target_sources(ulna_cli PRIVATE cmd_sim.cpp cmd_geometry.cpp cmd_run.cpp cmd_operator.cpp)
   target_link_libraries(ulna_cli PRIVATE ulna_sim ulna_teleop)

@@ -4,7 +4,7 @@
 #include <iostream>
 #include <unistd.h>
 
-#include "bench_util.hpp"
+#include "cli_bench.hpp"
 #include "commands.hpp"
 #include "io/pose_json.hpp"
 #include "io/session_json.hpp"
@@ -101,90 +101,6 @@ int run_cli(RunCli& r) {
   }
   if (!r.quiet) print_summary(report);
   if (r.report.empty()) std::cout << report.dump() << std::endl;
-  return 0;
-}
-
-struct CycleBench {
-  std::string model;
-  std::string scenario = "fast-reach";
-  bool json = false;
-};
-
-int run_bench_cycle(const CycleBench& b) {
-  teleop::RunOptions o;
-  o.model = b.model;
-  o.scenario = b.scenario;
-  const std::string path = o.model.empty() ? sim::default_model_path() : o.model;
-  sim::ModelPtr mj = sim::load_model(path);
-  const geometry::GeometryModel geo = sim::geometry_model_from_mujoco(mj.get());
-  const std::array<ArmParams, 2> arms = {sim::arm_model(mj.get(), Side::kRight).params,
-                                         sim::arm_model(mj.get(), Side::kLeft).params};
-  std::vector<double> peer_us, ik_us, fcl_us, mass_us;
-  std::function<void(const teleop::CycleView&)> observer;
-#if defined(ULNA_HAVE_FCL) && defined(ULNA_HAVE_KDL)
-  // The same cycle built from peers, on the same inputs each cycle: KDL's LMA for each arm's
-  // IK (warm-started from its previous solution), brute-force FCL over every pair at the
-  // commanded configuration, KDL's JntToMass for each arm.
-  std::array<std::unique_ptr<peers::KdlArm>, 2> kdl_ik = {std::make_unique<peers::KdlArm>(arms[0]),
-                                                         std::make_unique<peers::KdlArm>(arms[1])};
-  peers::FclPairs fcl(geo);
-  geometry::GeometryData data0 = geometry::make_data(geo);
-  geometry::forward_kinematics(geo, data0, sim::default_configuration(mj.get()));
-  std::array<std::unique_ptr<peers::KdlArmDynamics>, 2> kdl_dyn = {
-      peers::KdlArmDynamics::from_geometry(geo, data0, Side::kRight),
-      peers::KdlArmDynamics::from_geometry(geo, data0, Side::kLeft)};
-  std::array<ArmAngles, 2> warm{};
-  std::vector<geometry::DistanceResult> brute;
-  double sink = 0;
-  observer = [&](const teleop::CycleView& v) {
-    const auto t0 = Clock::now();
-    for (int s = 0; s < 2; ++s) {
-      if (!v.controller.has_tracker(s)) continue;
-      ArmAngles q{};
-      kdl_ik[s]->ik(peers::KdlArm::Solver::kLma, v.controller.tracker_pose(s), warm[s], q);
-      warm[s] = q;
-    }
-    const auto t1 = Clock::now();
-    sink += fcl.all_pairs(v.controller.predicted(), brute);
-    const auto t2 = Clock::now();
-    for (int s = 0; s < 2; ++s) sink += kdl_dyn[s]->mass(warm[s])(0, 0);
-    const auto t3 = Clock::now();
-    ik_us.push_back(ns_between(t0, t1) * 1e-3);
-    fcl_us.push_back(ns_between(t1, t2) * 1e-3);
-    mass_us.push_back(ns_between(t2, t3) * 1e-3);
-    peer_us.push_back(ns_between(t0, t3) * 1e-3);
-  };
-#endif
-  if (!b.json) std::fprintf(stderr, "ulna bench cycle: running \"%s\" headless with the peer cycle alongside...\n", b.scenario.c_str());
-  const nlohmann::json r = teleop::run(o, observer);
-  nlohmann::json out{{"scenario", b.scenario},
-                     {"cycles", r["cycles"]},
-                     {"cycle_us_median", r["cycle_us"]["median"]},
-                     {"cycle_us_p99", r["cycle_us"]["p99"]},
-                     {"cycle_us_max", r["cycle_us"]["max"]}};
-  if (!peer_us.empty()) {
-    out["peer_cycle_us_median"] = quantile(peer_us, 0.5);
-    out["peer_cycle_us_p99"] = quantile(peer_us, 0.99);
-    out["peer_ik_us_median"] = quantile(ik_us, 0.5);
-    out["peer_fcl_us_median"] = quantile(fcl_us, 0.5);
-    out["peer_mass_us_median"] = quantile(mass_us, 0.5);
-    out["ratio_peer"] = out["peer_cycle_us_median"].get<double>() / out["cycle_us_median"].get<double>();
-  }
-  if (b.json) {
-    std::cout << out.dump() << std::endl;
-  } else {
-    std::printf("Control cycle (both arms and hands: validate, filter, IK, limits, interference prediction,\n"
-                "mass properties, torques), scenario %s, %ld cycles:\n", b.scenario.c_str(), r["cycles"].get<long>());
-    std::printf("  ulna:  median %.1f us, p99 %.1f us, max %.1f us\n", out["cycle_us_median"].get<double>(),
-                out["cycle_us_p99"].get<double>(), out["cycle_us_max"].get<double>());
-    if (out.contains("peer_cycle_us_median")) {
-      std::printf("  peers: median %.1f us, p99 %.1f us (KDL LMA IK %.1f + brute-force FCL %.1f + KDL JntToMass %.1f)\n",
-                  out["peer_cycle_us_median"].get<double>(), out["peer_cycle_us_p99"].get<double>(),
-                  out["peer_ik_us_median"].get<double>(), out["peer_fcl_us_median"].get<double>(),
-                  out["peer_mass_us_median"].get<double>());
-      std::printf("  ratio peers / ulna (median): %.1fx\n", out["ratio_peer"].get<double>());
-    }
-  }
   return 0;
 }
 
@@ -290,13 +206,13 @@ void register_run(CLI::App& app) {
     }
   });
 
-  static CycleBench cb;
+  static bench::CycleBenchOptions cb;
   auto* bc = app.get_subcommand("bench")->add_subcommand("cycle", "the full control cycle vs the same cycle built from peers");
   bc->footer("Example:\n  ulna bench cycle --json");
   bc->add_option("--model", cb.model, "MJCF scene (default: models/scene.xml)");
   bc->add_option("--scenario", cb.scenario, "scenario to run")->capture_default_str();
   bc->add_flag("--json", cb.json, "print one JSON object");
-  bc->callback([] { exit_code() = run_bench_cycle(cb); });
+  bc->callback([] { exit_code() = bench::run_bench_cycle(cb); });
 
   static RunCli rec;
   static std::string out;

@@ -1,0 +1,44 @@
+// ulna — the command line's benchmarks (`ulna bench ik|geometry|sim|cycle`): ulna measured
+// against peer libraries (KDL, FCL, MuJoCo) in the same run, ratios reported. The CLI
+// (apps/ulna/) only parses their options.
+#pragma once
+
+#include <string>
+
+namespace ulna::bench {
+
+struct IkBenchOptions {
+  long solves = 1000000;
+  long kdl_solves = 2000;
+  bool json = false;
+  unsigned seed = 42;
+};
+/// ulna's closed-form IK vs KDL's LMA and NR_JL on the same arm.
+int run_bench_ik(const IkBenchOptions& o);
+
+struct GeometryBenchOptions {
+  std::string model;
+  int queries = 20000;
+  bool json = false;
+};
+/// The geometric simulator's query vs brute-force FCL, KDL JntToMass and MuJoCo's mj_crb.
+int run_bench_geometry(const GeometryBenchOptions& o);
+
+struct SimBenchOptions {
+  std::string model;
+  double duration = 5.0;
+  int frames = 120;
+  bool json = false;
+};
+/// The simulation's real-time factor at 1 kHz and stereo frames per second.
+int run_bench_sim(const SimBenchOptions& o);
+
+struct CycleBenchOptions {
+  std::string model;
+  std::string scenario = "fast-reach";
+  bool json = false;
+};
+/// The whole control cycle vs the same cycle built from KDL and FCL, on the same inputs.
+int run_bench_cycle(const CycleBenchOptions& b);
+
+}  // namespace ulna::bench

@@ -51,6 +51,30 @@ json error_line(long line, const std::string& why) {
   return json{{"line", line}, {"status", "error"}, {"error", why}};
 }
 
+/// One `ulna ik` output line.
+json ik_line(const IkResult& r, const std::optional<double>& t, const std::string& side) {
+  json out;
+  if (t) out["t"] = *t;
+  out["q"] = json::array({r.q[0], r.q[1], r.q[2], r.q[3], r.q[4]});
+  out["elbow"] = io::to_json(r.p_SE_S);
+  out["status"] = std::string(to_string(r.status));
+  out["residual"] = r.residual;
+  if (r.clamped_mask) {
+    json clamped = json::array();
+    for (int i = 0; i < kTrackedDof; ++i) {
+      if (r.clamped_mask & (1u << i)) clamped.push_back(side + "_" + std::string(kArmJointSuffix[i]));
+    }
+    out["clamped"] = clamped;
+  }
+  if (r.flags & (kFlagSingularElbow | kFlagSingularShoulder)) {
+    json sing = json::array();
+    if (r.flags & kFlagSingularElbow) sing.push_back("elbow_straight");
+    if (r.flags & kFlagSingularShoulder) sing.push_back("upper_arm_along_y");
+    out["singular"] = sing;
+  }
+  return out;
+}
+
 int run_ik(const ArmOptions& o, bool summary) {
   const ArmParams arm = make_arm(o);
   ArmIkSolver solver(arm);
@@ -87,25 +111,7 @@ int run_ik(const ArmOptions& o, bool summary) {
       ++counts["error"];
       continue;
     }
-    json out;
-    if (s.t) out["t"] = *s.t;
-    out["q"] = json::array({r.q[0], r.q[1], r.q[2], r.q[3], r.q[4]});
-    out["elbow"] = io::to_json(r.p_SE_S);
-    out["status"] = std::string(to_string(r.status));
-    out["residual"] = r.residual;
-    if (r.clamped_mask) {
-      json clamped = json::array();
-      for (int i = 0; i < kTrackedDof; ++i) {
-        if (r.clamped_mask & (1u << i)) clamped.push_back(o.side + "_" + std::string(kArmJointSuffix[i]));
-      }
-      out["clamped"] = clamped;
-    }
-    if (r.flags & (kFlagSingularElbow | kFlagSingularShoulder)) {
-      json sing = json::array();
-      if (r.flags & kFlagSingularElbow) sing.push_back("elbow_straight");
-      if (r.flags & kFlagSingularShoulder) sing.push_back("upper_arm_along_y");
-      out["singular"] = sing;
-    }
+    const json out = ik_line(r, s.t, o.side);
     std::cout << out << '\n';
     ++counts[std::string(to_string(r.status))];
     max_abs_residual = std::max(max_abs_residual, std::abs(r.residual));

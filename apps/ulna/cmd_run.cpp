@@ -104,9 +104,71 @@ int run_cli(RunCli& r) {
   return 0;
 }
 
-}  // namespace
+/// `ulna report --latency-row NAME`: one table row of a node report's latencies.
+void print_latency_row(const nlohmann::json& r, const std::string& path, const std::string& name) {
+  double v[4];
+  const char* keys[4][2] = {{"latency_us", "median"}, {"latency_us", "p99"}, {"transport_latency_us", "median"},
+                            {"transport_latency_us", "p99"}};
+  for (int i = 0; i < 4; ++i) {
+    const auto a = r.find(keys[i][0]);
+    const std::string why = a == r.end() ? "missing" : io::get_finite(*a, keys[i][1], v[i]);
+    if (!why.empty()) {
+      throw std::runtime_error(path + ": " + keys[i][0] + "." + keys[i][1] + ": " + why +
+                               " (not a report of ulna node control with samples)");
+    }
+  }
+  std::printf("%-34s %14.0f %14.0f %14.0f %14.0f\n", name.c_str(), v[0], v[1], v[2], v[3]);
+}
 
-void register_run(CLI::App& app) {
+/// `ulna report A --compare B`: the table of checks; exit code 1 when one is outside.
+int print_comparison(const nlohmann::json& reference, const nlohmann::json& run) {
+  const auto checks = teleop::compare_reports(reference, run);
+  int failed = 0;
+  std::printf("%-36s %14s %14s %12s\n", "key", "reference", "run", "tolerance");
+  for (const auto& c : checks) {
+    std::printf("%-36s %14.6g %14.6g %12.3g  %s\n", c.key.c_str(), c.reference, c.value, c.tolerance,
+                c.ok ? "ok" : c.note.empty() ? "OUTSIDE" : c.note.c_str());
+    failed += c.ok ? 0 : 1;
+  }
+  std::printf("%zu checks, %d outside the tolerances\n", checks.size(), failed);
+  return failed ? 1 : 0;
+}
+
+void write_session_file(const RunCli& rec, const std::string& out) {
+  sim::ModelPtr m = sim::load_model(rec.o.model.empty() ? sim::default_model_path() : rec.o.model);
+  const std::array<ArmParams, 2> arms = {sim::arm_model(m.get(), Side::kRight).params,
+                                         sim::arm_model(m.get(), Side::kLeft).params};
+  Session s = teleop::load_session(rec.o, arms);
+  if (rec.o.duration > 0) {
+    std::erase_if(s.events, [&](const OperatorEvent& e) { return e.t > rec.o.duration; });
+  }
+  if (out == "-") {
+    io::write_session(std::cout, s);
+    return;
+  }
+  std::ofstream f(out);
+  if (!f) throw std::runtime_error("cannot write " + out);
+  io::write_session(f, s);
+  std::fprintf(stderr, "ulna record: %zu samples, %.2f s, to %s\n", s.events.size(), s.duration, out.c_str());
+}
+
+/// The run's options beyond the operator source: what it records, serves, simulates.
+void add_run_options(CLI::App* cmd, RunCli& r) {
+  cmd->add_option("--serve", r.o.serve, "serve the live viewer at ADDR:PORT (e.g. 127.0.0.1:8080)")->expected(0, 1)->default_str("127.0.0.1:8080");
+  cmd->add_flag("--allow-control", r.o.allow_control, "let the viewer pause and e-stop (needs the token printed at start-up)");
+  cmd->add_option("--record", r.o.record_path, "write every operator sample received (and the force feedback sent) to this file");
+  cmd->add_option("--glove", r.o.glove_config, "glove configuration for raw glove values in the session (ulna glove calibrate)");
+  cmd->add_option("--operator", r.o.operator_path, "operator calibration for world-frame tracker samples (ulna calibrate)");
+  cmd->add_option("--retarget", r.o.retarget, "posture (the robot takes the operator's arm posture) or position (the wrist goes to the scaled wrist)")
+      ->check(CLI::IsMember({"posture", "position"}))
+      ->capture_default_str();
+  cmd->add_option("--scale", r.o.retarget_scale, "position retargeting: operator-to-robot scale (default: the arm-length ratio)")
+      ->check(kNonNegative);
+  cmd->add_flag("--quiet", r.quiet, "no progress or summary on stderr");
+
+}
+
+void register_run_command(CLI::App& app) {
   static RunCli r;
   auto* cmd = app.add_subcommand("run", "teleoperate the simulated robot from a scripted operator or a session file");
   cmd->footer(
@@ -141,19 +203,11 @@ void register_run(CLI::App& app) {
   cmd->add_option("--stop-detection", r.o.control.stop_detection,
                   "... of which the supervisor needs this long to notice [s] (ulna node control: its --geometry-timeout)")
       ->check(kNonNegative);
-  cmd->add_option("--serve", r.o.serve, "serve the live viewer at ADDR:PORT (e.g. 127.0.0.1:8080)")->expected(0, 1)->default_str("127.0.0.1:8080");
-  cmd->add_flag("--allow-control", r.o.allow_control, "let the viewer pause and e-stop (needs the token printed at start-up)");
-  cmd->add_option("--record", r.o.record_path, "write every operator sample received (and the force feedback sent) to this file");
-  cmd->add_option("--glove", r.o.glove_config, "glove configuration for raw glove values in the session (ulna glove calibrate)");
-  cmd->add_option("--operator", r.o.operator_path, "operator calibration for world-frame tracker samples (ulna calibrate)");
-  cmd->add_option("--retarget", r.o.retarget, "posture (the robot takes the operator's arm posture) or position (the wrist goes to the scaled wrist)")
-      ->check(CLI::IsMember({"posture", "position"}))
-      ->capture_default_str();
-  cmd->add_option("--scale", r.o.retarget_scale, "position retargeting: operator-to-robot scale (default: the arm-length ratio)")
-      ->check(kNonNegative);
-  cmd->add_flag("--quiet", r.quiet, "no progress or summary on stderr");
+  add_run_options(cmd, r);
   cmd->callback([] { exit_code() = run_cli(r); });
+}
 
+void register_report(CLI::App& app) {
   static std::string rep_in, rep_html, rep_cmp, rep_row;
   auto* rep = app.add_subcommand("report", "a run report as an HTML page with plots, or compared with another");
   rep->footer(
@@ -171,20 +225,7 @@ void register_run(CLI::App& app) {
   rep->callback([] {
     const nlohmann::json r = io::read_json_file(rep_in, "report");
     if (rep_html.empty() && rep_cmp.empty() && rep_row.empty()) throw CLI::RequiredError("--html, --compare or --latency-row");
-    if (!rep_row.empty()) {
-      double v[4];
-      const char* keys[4][2] = {{"latency_us", "median"}, {"latency_us", "p99"}, {"transport_latency_us", "median"},
-                                {"transport_latency_us", "p99"}};
-      for (int i = 0; i < 4; ++i) {
-        const auto a = r.find(keys[i][0]);
-        const std::string why = a == r.end() ? "missing" : io::get_finite(*a, keys[i][1], v[i]);
-        if (!why.empty()) {
-          throw std::runtime_error(rep_in + ": " + keys[i][0] + "." + keys[i][1] + ": " + why +
-                                   " (not a report of ulna node control with samples)");
-        }
-      }
-      std::printf("%-34s %14.0f %14.0f %14.0f %14.0f\n", rep_row.c_str(), v[0], v[1], v[2], v[3]);
-    }
+    if (!rep_row.empty()) print_latency_row(r, rep_in, rep_row);
     if (!rep_html.empty()) {
       std::ofstream o(rep_html);
       if (!o) throw std::runtime_error("cannot write " + rep_html);
@@ -192,28 +233,11 @@ void register_run(CLI::App& app) {
       std::fprintf(stderr, "ulna report: %zu avoidance episodes; wrote %s\n", teleop::avoidance_episodes(r).size(),
                    rep_html.c_str());
     }
-    if (!rep_cmp.empty()) {
-      const auto checks = teleop::compare_reports(r, io::read_json_file(rep_cmp, "report"));
-      int failed = 0;
-      std::printf("%-36s %14s %14s %12s\n", "key", "reference", "run", "tolerance");
-      for (const auto& c : checks) {
-        std::printf("%-36s %14.6g %14.6g %12.3g  %s\n", c.key.c_str(), c.reference, c.value, c.tolerance,
-                    c.ok ? "ok" : c.note.empty() ? "OUTSIDE" : c.note.c_str());
-        failed += c.ok ? 0 : 1;
-      }
-      std::printf("%zu checks, %d outside the tolerances\n", checks.size(), failed);
-      if (failed) exit_code() = 1;
-    }
+    if (!rep_cmp.empty() && print_comparison(r, io::read_json_file(rep_cmp, "report")) != 0) exit_code() = 1;
   });
+}
 
-  static bench::CycleBenchOptions cb;
-  auto* bc = app.get_subcommand("bench")->add_subcommand("cycle", "the full control cycle vs the same cycle built from peers");
-  bc->footer("Example:\n  ulna bench cycle --json");
-  bc->add_option("--model", cb.model, "MJCF scene (default: models/scene.xml)");
-  bc->add_option("--scenario", cb.scenario, "scenario to run")->capture_default_str();
-  bc->add_flag("--json", cb.json, "print one JSON object");
-  bc->callback([] { exit_code() = bench::run_bench_cycle(cb); });
-
+void register_record(CLI::App& app) {
   static RunCli rec;
   static std::string out;
   auto* record = app.add_subcommand("record", "write a session file (JSON Lines) from a scenario or another session");
@@ -223,23 +247,23 @@ void register_run(CLI::App& app) {
       "  ulna record --session in.jsonl --out cleaned.jsonl");
   add_common(record, rec);
   record->add_option("--out", out, "output file (- for stdout)")->required();
-  record->callback([] {
-    sim::ModelPtr m = sim::load_model(rec.o.model.empty() ? sim::default_model_path() : rec.o.model);
-    const std::array<ArmParams, 2> arms = {sim::arm_model(m.get(), Side::kRight).params,
-                                           sim::arm_model(m.get(), Side::kLeft).params};
-    Session s = teleop::load_session(rec.o, arms);
-    if (rec.o.duration > 0) {
-      std::erase_if(s.events, [&](const OperatorEvent& e) { return e.t > rec.o.duration; });
-    }
-    if (out == "-") {
-      io::write_session(std::cout, s);
-    } else {
-      std::ofstream f(out);
-      if (!f) throw std::runtime_error("cannot write " + out);
-      io::write_session(f, s);
-      std::fprintf(stderr, "ulna record: %zu samples, %.2f s, to %s\n", s.events.size(), s.duration, out.c_str());
-    }
-  });
+  record->callback([] { write_session_file(rec, out); });
+}
+
+}  // namespace
+
+void register_run(CLI::App& app) {
+  register_run_command(app);
+  register_report(app);
+  register_record(app);
+  static bench::CycleBenchOptions cb;
+  auto* bc = app.get_subcommand("bench")->add_subcommand("cycle", "the full control cycle vs the same cycle built from peers");
+  bc->footer("Example:\n  ulna bench cycle --json");
+  bc->add_option("--model", cb.model, "MJCF scene (default: models/scene.xml)");
+  bc->add_option("--scenario", cb.scenario, "scenario to run")->capture_default_str();
+  bc->add_flag("--json", cb.json, "print one JSON object");
+  bc->callback([] { exit_code() = bench::run_bench_cycle(cb); });
+
 }
 
 }  // namespace ulna::cli

@@ -96,65 +96,69 @@ struct OperatorNodeOptions {
 
 // The operator station: streams a session's tracker and glove samples in real time (each at
 // its time stamp after the control node engaged), then announces the end.
-int run_operator_node(const OperatorNodeOptions& o) {
-  sim::SimRobotOptions ro;
-  ro.model_path = o.run.model;
-  const sim::SimRobot robot(ro);  // never stepped: the arms' geometry for retargeting
-  const std::array<ArmParams, 2> arms = {sim::arm_model(robot.model(), Side::kRight).params,
-                                         sim::arm_model(robot.model(), Side::kLeft).params};
-  const Session session = teleop::load_session(o.run, arms);
-  const double duration = o.run.duration > 0 ? o.run.duration : session.duration;
+/// The operator station's DDS side.
+struct OperatorEndpoints {
+  explicit OperatorEndpoints(int domain)
+      : p(domain, "operator"),
+        trackers(p, dds::kTopicTracker, dds::stream_writer_qos(0.1, 1.0)),
+        gloves(p, dds::kTopicGlove, dds::stream_writer_qos(0.1, 1.0)),
+        feedback(p, dds::kTopicFeedback, dds::stream_reader_qos(1.0, 5.0, 8)),
+        events_out(p, dds::kTopicEvents, dds::reliable_writer_qos()),
+        events_in(p, dds::kTopicEvents, dds::reliable_reader_qos()) {}
+  /// Waits (until `deadline`) for the control node's event `kind` (with `text`, unless empty).
+  bool await(const char* kind, const std::string& text, Clock::time_point deadline) {
+    bool got = false;
+    while (!got && !g_node_stop && Clock::now() < deadline) {
+      events_in.wait(0.1);
+      events_in.take_each([&](const msg::Event& e) {
+        got = got || (e.node() == "control" && e.kind() == kind && (text.empty() || e.text() == text));
+      });
+    }
+    return got;
+  }
+  void event(double t, const char* kind, const std::string& text) {
+    auto e = make_event(++event_seq, t, "operator", kind, text);
+    events_out.write(e);
+  }
+  dds::Participant p;
+  dds::Writer<msg::TrackerSamplePubSubType> trackers;
+  dds::Writer<msg::GloveSamplePubSubType> gloves;
+  dds::Reader<msg::ForceFeedbackPubSubType> feedback;
+  dds::Writer<msg::EventPubSubType> events_out;
+  dds::Reader<msg::EventPubSubType> events_in;
+  std::uint64_t event_seq = 0;
+};
 
+/// The control node engaged, its readers matched, and it answered our hello (over a lossy link
+/// the two sides of discovery can be seconds apart): only then are no samples lost.
+std::string handshake(OperatorEndpoints& io, const OperatorNodeOptions& o, int domain) {
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.wait));
+  if (!io.await("engaged", "", deadline)) return "no control node engaged on domain " + std::to_string(domain);
+  while (!g_node_stop && (io.trackers.matched() < o.readers || io.gloves.matched() < o.readers) && Clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const std::string hello_id = std::to_string(::getpid()) + "-" + std::to_string(dds::wall_clock_ns());
+  io.event(0.0, "hello", hello_id);
+  if (!io.await("operator_ready", hello_id, deadline)) return "the control node engaged but does not read the samples";
+  return {};
+}
+
+int run_operator_node(const OperatorNodeOptions& o) {
+  const sim::RobotContext ctx = sim::load_robot(o.run.model);  // the arms, for retargeting
+  const Session session = teleop::load_session(o.run, ctx.arms);
+  const double duration = o.run.duration > 0 ? o.run.duration : session.duration;
   const int domain = node_domain(o.domain);
-  dds::Participant p(domain, "operator");
-  dds::Writer<msg::TrackerSamplePubSubType> trackers(p, dds::kTopicTracker, dds::stream_writer_qos(0.1, 1.0));
-  dds::Writer<msg::GloveSamplePubSubType> gloves(p, dds::kTopicGlove, dds::stream_writer_qos(0.1, 1.0));
-  dds::Reader<msg::ForceFeedbackPubSubType> feedback(p, dds::kTopicFeedback, dds::stream_reader_qos(1.0, 5.0, 8));
-  dds::Writer<msg::EventPubSubType> events_out(p, dds::kTopicEvents, dds::reliable_writer_qos());
-  dds::Reader<msg::EventPubSubType> events_in(p, dds::kTopicEvents, dds::reliable_reader_qos());
+  OperatorEndpoints io(domain);
   install_stop_handlers();
   const std::string name = o.run.session_path.empty() ? o.run.scenario : o.run.session_path;
   std::fprintf(stderr, "ulna node operator: domain %d, %s (%.1f s, %zu samples); waiting for the control node\n", domain,
                name.c_str(), duration, session.events.size());
-
-  // wait for the control node to engage (it publishes a reliable, transient-local event)
-  const auto w0 = Clock::now();
-  bool engaged = false;
-  msg::Event ev;
-  while (!engaged && !g_node_stop && seconds_since(w0) < o.wait) {
-    events_in.wait(0.1);
-    events_in.take_each([&](const msg::Event& e) { engaged = engaged || (e.node() == "control" && e.kind() == "engaged"); });
-  }
-  if (!engaged) {
-    std::fprintf(stderr, "ulna node operator: no control node engaged on domain %d within %.0f s\n", domain, o.wait);
-    return 1;
-  }
-  // the control node's readers must be matched too, or the first samples go nowhere (over a
-  // lossy link discovery can take seconds)
-  while (!g_node_stop && (trackers.matched() < o.readers || gloves.matched() < o.readers) && seconds_since(w0) < o.wait) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  // ... and it must know our writers (over a lossy link the two sides of discovery can be
-  // seconds apart): hello with a fresh id, streaming starts when the control node answers it
-  std::uint64_t event_seq = 0;
-  const std::string hello_id = std::to_string(::getpid()) + "-" + std::to_string(dds::wall_clock_ns());
-  auto hello = make_event(++event_seq, 0.0, "operator", "hello", hello_id);
-  events_out.write(hello);
-  bool ready = false;
-  while (!ready && !g_node_stop && seconds_since(w0) < o.wait) {
-    events_in.wait(0.1);
-    events_in.take_each([&](const msg::Event& e) {
-      ready = ready || (e.node() == "control" && e.kind() == "operator_ready" && e.text() == hello_id);
-    });
-  }
-  if (!ready) {
-    std::fprintf(stderr, "ulna node operator: the control node engaged but does not read the samples within %.0f s\n", o.wait);
+  if (const std::string why = handshake(io, o, domain); !why.empty()) {
+    std::fprintf(stderr, "ulna node operator: %s within %.0f s\n", why.c_str(), o.wait);
     return 1;
   }
   std::fprintf(stderr, "ulna node operator: streaming\n");
-  auto start_ev = make_event(++event_seq, 0.0, "operator", "start", name);
-  events_out.write(start_ev);
-
+  io.event(0.0, "start", name);
   std::uint64_t tracker_seq = 0, glove_seq = 0;
   std::array<double, hand::kFingers> fb_max{};
   long fb_received = 0;
@@ -169,25 +173,24 @@ int run_operator_node(const OperatorNodeOptions& o) {
       TrackerSample ts = e.tracker;
       ts.t += t_base;
       msg::TrackerSample m = dds::to_msg(ts, e.side, ++tracker_seq, now_ns());
-      trackers.write(m);
+      io.trackers.write(m);
     } else if (e.type == OperatorEvent::Type::kGlove) {
       GloveSample gs = e.glove;
       gs.t += t_base;
       msg::GloveSample m = dds::to_msg(gs, e.side, ++glove_seq, now_ns());
-      gloves.write(m);
+      io.gloves.write(m);
     }
-    fb_received += feedback.take_each([&](const msg::ForceFeedback& f) {
+    fb_received += io.feedback.take_each([&](const msg::ForceFeedback& f) {
       for (int k = 0; k < hand::kFingers; ++k) fb_max[k] = std::max(fb_max[k], f.finger_force_n()[k]);
     });
   }
-  auto end_ev = make_event(++event_seq, seconds_since(t0), "operator", "end", name);
-  events_out.write(end_ev);
-  if (!events_out.wait_acknowledged(o.linger)) {
+  io.event(seconds_since(t0), "end", name);
+  if (!io.events_out.wait_acknowledged(o.linger)) {
     std::fprintf(stderr, "ulna node operator: the end of the session was not acknowledged within %.0f s\n", o.linger);
   }
-  const json out{{"node", "operator"}, {"scenario", name}, {"tracker_samples", tracker_seq},
-                 {"glove_samples", glove_seq}, {"feedback_received", fb_received}, {"feedback_max_n", fb_max}};
-  std::cout << out.dump() << std::endl;
+  std::cout << json{{"node", "operator"}, {"scenario", name}, {"tracker_samples", tracker_seq}, {"glove_samples", glove_seq},
+                    {"feedback_received", fb_received}, {"feedback_max_n", fb_max}}.dump()
+            << std::endl;
   std::fprintf(stderr, "ulna node operator: sent %llu tracker and %llu glove samples; %ld feedback messages back\n",
                static_cast<unsigned long long>(tracker_seq), static_cast<unsigned long long>(glove_seq), fb_received);
   return 0;
@@ -409,107 +412,127 @@ struct RecorderNodeOptions {
   int domain = -1;
 };
 
-int run_recorder_node(const RecorderNodeOptions& o) {
-  std::ofstream session(o.session_out), log;
-  if (!session) throw std::runtime_error("cannot write " + o.session_out);
-  if (!o.log_out.empty()) {
-    log.open(o.log_out);
-    if (!log) throw std::runtime_error("cannot write " + o.log_out);
+/// The recorder's readers and files: operator samples to the session file, the rest to the
+/// log; counts per stream, sequence gaps per topic.
+class Recorder {
+ public:
+  Recorder(const RecorderNodeOptions& o)
+      : session_(o.session_out), domain_(node_domain(o.domain)), p_(domain_, "recorder"),
+        // depth 256: a recorder keeps everything that arrives between two wake-ups
+        trackers_(p_, dds::kTopicTracker, dds::stream_reader_qos(1.0, 5.0, 256)),
+        gloves_(p_, dds::kTopicGlove, dds::stream_reader_qos(1.0, 5.0, 256)),
+        commands_(p_, dds::kTopicCommand, dds::stream_reader_qos(1.0, 5.0, 256)),
+        states_(p_, dds::kTopicState, dds::stream_reader_qos(1.0, 5.0, 256)),
+        results_(p_, dds::kTopicGeometry, dds::stream_reader_qos(1.0, 5.0, 256)),
+        feedback_(p_, dds::kTopicFeedback, dds::stream_reader_qos(1.0, 5.0, 256)),
+        events_(p_, dds::kTopicEvents, dds::reliable_reader_qos()) {
+    if (!session_) throw std::runtime_error("cannot write " + o.session_out);
+    if (!o.log_out.empty()) {
+      log_.open(o.log_out);
+      if (!log_) throw std::runtime_error("cannot write " + o.log_out);
+    }
   }
-  const int domain = node_domain(o.domain);
-  dds::Participant p(domain, "recorder");
-  // depth 256: a recorder keeps everything that arrives between two wake-ups
-  dds::Reader<msg::TrackerSamplePubSubType> trackers(p, dds::kTopicTracker, dds::stream_reader_qos(1.0, 5.0, 256));
-  dds::Reader<msg::GloveSamplePubSubType> gloves(p, dds::kTopicGlove, dds::stream_reader_qos(1.0, 5.0, 256));
-  dds::Reader<msg::JointCommandPubSubType> commands(p, dds::kTopicCommand, dds::stream_reader_qos(1.0, 5.0, 256));
-  dds::Reader<msg::RobotStatePubSubType> states(p, dds::kTopicState, dds::stream_reader_qos(1.0, 5.0, 256));
-  dds::Reader<msg::GeometryResultPubSubType> results(p, dds::kTopicGeometry, dds::stream_reader_qos(1.0, 5.0, 256));
-  dds::Reader<msg::ForceFeedbackPubSubType> feedback(p, dds::kTopicFeedback, dds::stream_reader_qos(1.0, 5.0, 256));
-  dds::Reader<msg::EventPubSubType> events(p, dds::kTopicEvents, dds::reliable_reader_qos());
-  install_stop_handlers();
-  std::fprintf(stderr, "ulna node recorder: domain %d, operator samples -> %s%s%s\n", domain, o.session_out.c_str(),
-               o.log_out.empty() ? "" : ", the rest -> ", o.log_out.c_str());
-  std::map<std::string, std::uint64_t> counts;
-  std::map<std::string, std::uint64_t> gaps;  // sequence numbers skipped per topic (lost in transit)
-  std::map<std::string, std::uint64_t> last_seq;
-  // counts per stream (both arms' samples apart), gaps per topic (one sequence for both arms)
-  auto seen = [&](const std::string& stream, const std::string& topic, std::uint64_t seq) {
-    ++counts[stream];
-    auto& last = last_seq[topic];
-    if (last != 0 && seq > last + 1) gaps[topic] += seq - last - 1;
-    last = std::max(last, seq);
-  };
-  bool end_seen = false;
-  // session times from the first operator sample (the operator stamps its host's clock)
-  std::optional<double> t_first;
-  auto rel = [&](double t) {
-    if (!t_first) t_first = t;
-    return t - *t_first;
-  };
-  const auto t0 = Clock::now();
-  auto end_at = Clock::time_point::max();
-  while (!g_node_stop && Clock::now() < end_at && (o.duration <= 0 || seconds_since(t0) < o.duration)) {
-    states.wait(0.01);
-    trackers.take_each([&](const msg::TrackerSample& m) {
+  int domain() const { return domain_; }
+
+  /// Everything that arrived within 10 ms; true when the operator's end event came.
+  bool take() {
+    states_.wait(0.01);
+    take_operator();
+    states_.take_each([&](const msg::RobotState& m) {
+      seen("state", "state", m.seq());
+      line(json{{"topic", "state"}, {"seq", m.seq()}, {"t", m.t_s()}, {"q", m.q()}, {"qd", m.qd()}, {"touch", m.touch()}});
+    });
+    commands_.take_each([&](const msg::JointCommand& m) {
+      seen("command", "command", m.seq());
+      line(json{{"topic", "command"}, {"seq", m.seq()}, {"t", m.t_s()}, {"mode", m.mode()}, {"state_seq", m.state_seq()},
+                {"q", m.q()}, {"tau", m.tau()}});
+    });
+    results_.take_each([&](const msg::GeometryResult& m) {
+      ++counts_["geometry"];
+      line(json{{"topic", "geometry"}, {"seq", m.seq()}, {"t", m.t_s()}, {"mass_kg", m.mass_kg()},
+                {"min_distance_m", m.min_distance_m()}, {"interference", m.interference()}});
+    });
+    feedback_.take_each([&](const msg::ForceFeedback& m) {
+      ++counts_["feedback"];
+      line(json{{"topic", "feedback"}, {"t", m.t_s()}, {"side", m.side() == 0 ? "right" : "left"}, {"force", m.finger_force_n()}});
+    });
+    bool end = false;
+    events_.take_each([&](const msg::Event& m) {
+      ++counts_["events"];
+      line(json{{"topic", "event"}, {"t", m.t_s()}, {"node", m.node()}, {"kind", m.kind()}, {"text", m.text()}});
+      end = end || (m.node() == "operator" && m.kind() == "end");
+    });
+    return end;
+  }
+
+  json report() {
+    session_.flush();
+    log_.flush();
+    return {{"node", "recorder"}, {"received", counts_}, {"sequence_gaps", gaps_}};
+  }
+
+ private:
+  void take_operator() {
+    trackers_.take_each([&](const msg::TrackerSample& m) {
       seen(m.side() == 0 ? "tracker_right" : "tracker_left", "tracker", m.seq());
       OperatorEvent e;
       e.type = OperatorEvent::Type::kTracker;
       e.side = m.side();
       e.tracker = dds::from_msg(m);
       e.t = e.tracker.t = rel(m.t_s());
-      session << io::event_line(e) << '\n';
+      session_ << io::event_line(e) << '\n';
     });
-    gloves.take_each([&](const msg::GloveSample& m) {
+    gloves_.take_each([&](const msg::GloveSample& m) {
       seen(m.side() == 0 ? "glove_right" : "glove_left", "glove", m.seq());
       OperatorEvent e;
       e.type = OperatorEvent::Type::kGlove;
       e.side = m.side();
       e.glove = dds::from_msg(m);
       e.t = e.glove.t = rel(m.t_s());
-      session << io::event_line(e) << '\n';
-    });
-    states.take_each([&](const msg::RobotState& m) {
-      seen("state", "state", m.seq());
-      if (log.is_open())
-        log << json{{"topic", "state"}, {"seq", m.seq()}, {"t", m.t_s()}, {"q", m.q()}, {"qd", m.qd()}, {"touch", m.touch()}}.dump()
-            << '\n';
-    });
-    commands.take_each([&](const msg::JointCommand& m) {
-      seen("command", "command", m.seq());
-      if (log.is_open())
-        log << json{{"topic", "command"}, {"seq", m.seq()}, {"t", m.t_s()}, {"mode", m.mode()}, {"state_seq", m.state_seq()},
-                    {"q", m.q()}, {"tau", m.tau()}}.dump()
-            << '\n';
-    });
-    results.take_each([&](const msg::GeometryResult& m) {
-      ++counts["geometry"];
-      if (log.is_open())
-        log << json{{"topic", "geometry"}, {"seq", m.seq()}, {"t", m.t_s()}, {"mass_kg", m.mass_kg()},
-                    {"min_distance_m", m.min_distance_m()}, {"interference", m.interference()}}.dump()
-            << '\n';
-    });
-    feedback.take_each([&](const msg::ForceFeedback& m) {
-      ++counts["feedback"];
-      if (log.is_open())
-        log << json{{"topic", "feedback"}, {"t", m.t_s()}, {"side", m.side() == 0 ? "right" : "left"},
-                    {"force", m.finger_force_n()}}.dump()
-            << '\n';
-    });
-    events.take_each([&](const msg::Event& m) {
-      ++counts["events"];
-      if (log.is_open())
-        log << json{{"topic", "event"}, {"t", m.t_s()}, {"node", m.node()}, {"kind", m.kind()}, {"text", m.text()}}.dump()
-            << '\n';
-      if (m.node() == "operator" && m.kind() == "end" && !end_seen) {
-        end_seen = true;
-        end_at = Clock::now() + std::chrono::milliseconds(500);  // the last messages in flight
-      }
+      session_ << io::event_line(e) << '\n';
     });
   }
-  session.flush();
-  log.flush();
-  const json out{{"node", "recorder"}, {"received", counts}, {"sequence_gaps", gaps}};
-  std::cout << out.dump() << std::endl;
+  // counts per stream (both arms' samples apart), gaps per topic (one sequence for both arms)
+  void seen(const std::string& stream, const std::string& topic, std::uint64_t seq) {
+    ++counts_[stream];
+    auto& last = last_seq_[topic];
+    if (last != 0 && seq > last + 1) gaps_[topic] += seq - last - 1;
+    last = std::max(last, seq);
+  }
+  void line(const json& j) {
+    if (log_.is_open()) log_ << j.dump() << '\n';
+  }
+  /// Session times from the first operator sample (the operator stamps its host's clock).
+  double rel(double t) {
+    if (!t_first_) t_first_ = t;
+    return t - *t_first_;
+  }
+
+  std::ofstream session_, log_;
+  int domain_;
+  dds::Participant p_;
+  dds::Reader<msg::TrackerSamplePubSubType> trackers_;
+  dds::Reader<msg::GloveSamplePubSubType> gloves_;
+  dds::Reader<msg::JointCommandPubSubType> commands_;
+  dds::Reader<msg::RobotStatePubSubType> states_;
+  dds::Reader<msg::GeometryResultPubSubType> results_;
+  dds::Reader<msg::ForceFeedbackPubSubType> feedback_;
+  dds::Reader<msg::EventPubSubType> events_;
+  std::map<std::string, std::uint64_t> counts_, gaps_, last_seq_;
+  std::optional<double> t_first_;
+};
+
+int run_recorder_node(const RecorderNodeOptions& o) {
+  Recorder rec(o);
+  install_stop_handlers();
+  std::fprintf(stderr, "ulna node recorder: domain %d, operator samples -> %s%s%s\n", rec.domain(), o.session_out.c_str(),
+               o.log_out.empty() ? "" : ", the rest -> ", o.log_out.c_str());
+  const auto t0 = Clock::now();
+  auto end_at = Clock::time_point::max();
+  while (!g_node_stop && Clock::now() < end_at && (o.duration <= 0 || seconds_since(t0) < o.duration)) {
+    if (rec.take() && end_at == Clock::time_point::max()) end_at = Clock::now() + std::chrono::milliseconds(500);  // the last messages in flight
+  }
+  std::cout << rec.report().dump() << std::endl;
   return 0;
 }
 
@@ -528,6 +551,15 @@ struct ViewerNodeOptions {
 // model posed at the measured joints), the operator's trackers as ghosts, witness lines from
 // its own geometric check of the measured configuration, force feedback, the stereo stream
 // rendered from the same pose, and the nodes' events (interlock, alarm) as the mode. Read-only.
+/// What the nodes' events say the loop is doing, for the viewer (null: nothing new).
+const char* viewer_mode(const msg::Event& e) {
+  if (e.kind() == "engaged" || e.kind() == "rejoin" || e.kind() == "interlock_released") return "tracking";
+  if (e.kind() == "interlock") return "interlock";
+  if (e.kind() == "alarm") return "robot lost";
+  if (e.node() == "operator" && e.kind() == "end") return "session ended";
+  return nullptr;
+}
+
 int run_viewer_node(const ViewerNodeOptions& o) {
   const sim::RobotContext ctx = sim::load_robot(o.model);
   sim::SimRobotOptions ro;
@@ -565,14 +597,10 @@ int run_viewer_node(const ViewerNodeOptions& o) {
       if (mt.side() <= 1) v.trackers[mt.side()] = dds::from_msg(mt.X_ST());
     });
     feedback.take_each([&](const msg::ForceFeedback& f) {
-      if (f.side() <= 1)
-        for (int k = 0; k < hand::kFingers; ++k) v.feedback[f.side()][k] = f.finger_force_n()[k];
+      if (f.side() <= 1) std::copy_n(f.finger_force_n().begin(), hand::kFingers, v.feedback[f.side()].begin());
     });
     events.take_each([&](const msg::Event& e) {
-      const char* mode = e.kind() == "interlock" ? "interlock" : e.kind() == "alarm" ? "robot lost" : nullptr;
-      if (e.kind() == "engaged" || e.kind() == "rejoin" || e.kind() == "interlock_released") mode = "tracking";
-      if (e.node() == "operator" && e.kind() == "end") mode = "session ended";
-      if (mode) v.modes = {mode, mode};
+      if (const char* mode = viewer_mode(e)) v.modes = {mode, mode};
     });
     if (!have_state) continue;
     robot.set_joint_positions(st.q());

@@ -79,6 +79,13 @@ add_library(ulna
   src/geometry/distance.cpp
   src/geometry/geometry_sim.cpp
   src/control/controller.cpp
+  src/control/mode_machine.cpp
+  src/control/input_check.cpp
+  src/control/retarget.cpp
+  src/control/targets.cpp
+  src/control/shaping.cpp
+  src/control/avoidance.cpp
+  src/control/interlock_brake.cpp
   src/scenarios.cpp
   src/hand/glove.cpp
   src/operator.cpp

@@ -69,8 +69,8 @@ void print_summary(const nlohmann::json& r) {
 
 int run_cli(RunCli& r) {
   r.o.headless = r.headless;
-  r.o.control.gains = r.gains == "fixed" ? control::Gains::kFixed : control::Gains::kScheduled;
-  r.o.control.avoidance = r.avoidance == "on";
+  r.o.control.torque.gains = r.gains == "fixed" ? control::Gains::kFixed : control::Gains::kScheduled;
+  r.o.control.avoidance.enabled = r.avoidance == "on";
   r.o.progress = !r.quiet;
   if (!r.quiet) {
     std::fprintf(stderr, "ulna run: %s %s\n", r.o.session_path.empty() ? "scenario" : "session",
@@ -196,11 +196,11 @@ void register_run_command(CLI::App& app) {
                   "(the report's interlock_stops say how fast the arms stopped)")
       ->check(kNonNegative);
   cmd->add_option("--interlock-for", r.o.interlock_for, "... for this long [s]")->capture_default_str()->check(kDuration);
-  cmd->add_option("--stop-within", r.o.control.stop_within,
+  cmd->add_option("--stop-within", r.o.control.interlock.stop_within,
                   "keep each arm's speed to what the interlock stops within this long [s] (as ulna node control does; "
                   "0 = no limit)")
       ->check(kNonNegative);
-  cmd->add_option("--stop-detection", r.o.control.stop_detection,
+  cmd->add_option("--stop-detection", r.o.control.interlock.stop_detection,
                   "... of which the supervisor needs this long to notice [s] (ulna node control: its --geometry-timeout)")
       ->check(kNonNegative);
   add_run_options(cmd, r);

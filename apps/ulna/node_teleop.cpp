@@ -368,8 +368,8 @@ int run_control_node(const ControlNodeOptions& o) {
   const sim::RobotContext ctx = sim::load_robot(o.model);
   control::ControlConfig cc = o.control;
   cc.period = ctx.info.control_period;
-  cc.stop_within = o.require_geometry ? o.stop_within : 0.0;
-  cc.stop_detection = o.geometry_timeout;
+  cc.interlock.stop_within = o.require_geometry ? o.stop_within : 0.0;
+  cc.interlock.stop_detection = o.geometry_timeout;
   control::Controller ctl(cc, ctx.control_setup());
   teleop::RunMetrics metrics(ctx.geometry, ctx.config0, ctx.info, ctx.arms);
   teleop::StopMeter stops(ctx.info, cc.period);
@@ -659,7 +659,7 @@ void register_node_teleop(CLI::App& node) {
   c->add_option("--wait", co.wait, "wait this long for the robot and geometry nodes at start-up [s]")
       ->check(kPositive);
   c->add_flag("!--no-geometry", co.require_geometry, "run without a geometry node (no interlock; not safe)");
-  c->add_flag("!--no-avoidance", co.control.avoidance, "disable interference avoidance");
+  c->add_flag("!--no-avoidance", co.control.avoidance.enabled, "disable interference avoidance");
   add_domain_option(*c, co.domain);
   c->callback([] { exit_code() = run_control_node(co); });
 

@@ -134,8 +134,8 @@ json RunMetrics::report(const control::Controller& ctl) const {
   json mins;
   for (int k = 0; k < geometry::kCategories; ++k) mins[category_name(k)] = min_dist_[k];
   json report{
-      {"gains", cfg.gains == control::Gains::kScheduled ? "scheduled" : "fixed"},
-      {"avoidance_enabled", cfg.avoidance},
+      {"gains", cfg.torque.gains == control::Gains::kScheduled ? "scheduled" : "fixed"},
+      {"avoidance_enabled", cfg.avoidance.enabled},
       {"duration_s", t_},
       {"cycles", c.cycles},
       {"cycle_us", percentiles(cycle_us_)},
@@ -179,7 +179,7 @@ json RunMetrics::report(const control::Controller& ctl) const {
     series["min_" + category_name(c)] = std::move(m);
   }
   report["series"] = std::move(series);
-  report["thresholds"] = {{"d_stop", cfg.d_stop}, {"d_slow", cfg.d_slow}};
+  report["thresholds"] = {{"d_stop", cfg.avoidance.d_stop}, {"d_slow", cfg.avoidance.d_slow}};
   for (int s = 0; s < 2; ++s) {
     json f;
     for (int k = 0; k < hand::kFingers; ++k) f[kFingerNames[k]] = feedback_max_[s][k];

@@ -199,7 +199,7 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
   if (!(duration > 0.0) || !std::isfinite(duration)) {
     throw std::invalid_argument("nothing to run: the session lasts 0 s (give --duration, or a session with samples after t = 0)");
   }
-  if (!o.loop && !o.session_path.empty() && duration > session.duration + o.control.stale_stop) {
+  if (!o.loop && !o.session_path.empty() && duration > session.duration + o.control.mode.stale_stop) {
     std::fprintf(stderr, "ulna run: --duration %.2f s is past the session's end (%.2f s): the arms hold, then stop safely\n",
                  duration, session.duration);
   }

@@ -87,7 +87,7 @@ struct Rig {
   explicit Rig(bool avoidance = true)
       : config([&] {
           control::ControlConfig c;
-          c.avoidance = avoidance;
+          c.avoidance.enabled = avoidance;
           return c;
         }()),
         ctl(config, control::make_setup(robot.info(), geo, arms, sim::default_configuration(robot.model()))) {
@@ -157,8 +157,8 @@ TEST(InputFaults, AGloveSpikeIsRejectedAndARealMoveIsFollowed) {
   run_for(600, 1.3);
   const auto& c = rig.ctl.config();
   int rejected = 0;  // samples 10 ms apart until glove_jump + glove_max_rate * dt covers 1.1 rad
-  while (c.glove_jump + c.glove_max_rate * 0.01 * (rejected + 1) < 1.1) ++rejected;
-  EXPECT_EQ(rig.ctl.counters().glove_jumps, 1 + std::min(rejected, c.jump_confirm - 1));
+  while (c.glove.jump + c.glove.max_rate * 0.01 * (rejected + 1) < 1.1) ++rejected;
+  EXPECT_EQ(rig.ctl.counters().glove_jumps, 1 + std::min(rejected, c.glove.jump_confirm - 1));
   EXPECT_NEAR(rig.ctl.commands()[rig.hand_index], 1.3, 0.02) << "and the hand follows, within its command limits";
   // a 1 kHz glove: the time since the last accepted sample explains 1.1 rad only after 15 ms,
   // so the jump_confirm consistent samples re-anchor the track first
@@ -167,7 +167,7 @@ TEST(InputFaults, AGloveSpikeIsRejectedAndARealMoveIsFollowed) {
     rig.operator_at(rig.robot.time(), 0.2);
     rig.cycle();
   }
-  EXPECT_EQ(rig.ctl.counters().glove_jumps - before, c.jump_confirm);
+  EXPECT_EQ(rig.ctl.counters().glove_jumps - before, c.glove.jump_confirm);
   EXPECT_EQ(rig.ctl.counters().reanchors, 0) << "tracker re-anchors are counted apart";
   EXPECT_NEAR(rig.ctl.commands()[rig.hand_index], 0.2, 0.02);
   EXPECT_EQ(rig.ctl.counters().nan_commands, 0);
@@ -235,7 +235,7 @@ TEST(InputFaults, RepeatedFaultsLatchTheSideInItsSafeStop) {
     rig.cycle([&](std::vector<double>& q) { q[episode % 2 ? elbow : qd_joint] = std::numeric_limits<double>::infinity(); });
     ASSERT_TRUE(rig.all_finite());
   }
-  EXPECT_EQ(rig.ctl.counters().command_faults, rig.ctl.config().fault_latch) << "the latched side has no more episodes";
+  EXPECT_EQ(rig.ctl.counters().command_faults, rig.ctl.config().mode.fault_latch) << "the latched side has no more episodes";
   for (int k = 0; k < 1000; ++k) {
     if (k % 10 == 0) rig.operator_at(rig.robot.time(), 0.2);
     rig.cycle();

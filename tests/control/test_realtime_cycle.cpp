@@ -53,8 +53,8 @@ TEST(RealTime, TheControlCycleAllocatesLocksAndWritesNothing) {
   for (const char* name : {"cross-arms", "glitch", "fast-reach", "grasp"}) {
     control::ControlConfig cfg;
     if (std::string(name) == "fast-reach") {  // the control node's speed limited by stopping too
-      cfg.stop_within = 0.02;
-      cfg.stop_detection = 0.005;
+      cfg.interlock.stop_within = 0.02;
+      cfg.interlock.stop_detection = 0.005;
     }
     control::Controller ctl(cfg,
                             control::make_setup(robot.info(), geo, arms, sim::default_configuration(robot.model())));

@@ -17,8 +17,8 @@ json run_scenario(const std::string& name, bool avoidance = true, control::Gains
   RunOptions o;
   o.model = std::string(ULNA_MODEL_DIR) + "/scene.xml";
   o.scenario = name;
-  o.control.avoidance = avoidance;
-  o.control.gains = gains;
+  o.control.avoidance.enabled = avoidance;
+  o.control.torque.gains = gains;
   return run(o);
 }
 
@@ -369,8 +369,8 @@ TEST(Teleop, SpeedLimitedByStoppingLetsTheInterlockStopTheArmsInTime) {
     RunOptions o;
     o.model = std::string(ULNA_MODEL_DIR) + "/scene.xml";
     o.scenario = "fast-reach";
-    o.control.stop_within = 0.02;
-    o.control.stop_detection = 0.005;
+    o.control.interlock.stop_within = 0.02;
+    o.control.interlock.stop_detection = 0.005;
     o.interlock_at = at;
     o.interlock_for = 0.2;
     o.duration = at + 0.3;
@@ -387,8 +387,8 @@ TEST(Teleop, SpeedLimitedByStoppingLetsTheInterlockStopTheArmsInTime) {
   plain.model = std::string(ULNA_MODEL_DIR) + "/scene.xml";
   plain.scenario = "cross-arms";
   RunOptions limited = plain;
-  limited.control.stop_within = 0.02;
-  limited.control.stop_detection = 0.005;
+  limited.control.interlock.stop_within = 0.02;
+  limited.control.interlock.stop_detection = 0.005;
   json a = run(plain), b = run(limited);
   for (const char* timing : {"wall_s", "cycle_us", "series"}) a.erase(timing), b.erase(timing);  // compute time
   EXPECT_EQ(a, b);

@@ -1,0 +1,48 @@
+// ulna — the control cycle's stage 5: the joint targets become smooth commands. Each joint
+// follows its target critically damped at shaping_hz, within velocity and acceleration
+// limits; the velocity limit ramps up from 0 at a side's start and after a safe stop.
+#pragma once
+
+#include <algorithm>
+#include <span>
+
+#include "ulna/control/side.hpp"
+#include "ulna/robot.hpp"
+
+namespace ulna::control {
+
+struct ShapingConfig {
+  double arm_max_velocity = 6.0;        ///< [rad/s]
+  double arm_max_acceleration = 60.0;   ///< [rad/s^2]
+  double hand_max_velocity = 6.0;       ///< [rad/s]
+  double hand_max_acceleration = 80.0;  ///< [rad/s^2]
+  double ramp_time = 1.0;               ///< from a side's first sample and after a safe stop: the velocity limit ramps from 0 [s]
+  double shaping_hz = 8.0;              ///< the command follows the target critically damped at this [Hz]
+  double limit_margin = 0.01;           ///< targets stay this far inside the joint limits [rad]
+  double hand_open_rate = 0.2;          ///< after a safe stop with the glove lost, the hand opens this slowly [rad/s]
+};
+
+/// Follows a moving target (position x_t, velocity v_t) with a critically damped
+/// second-order response of natural frequency w, within velocity and acceleration limits:
+/// a = w^2 (x_t - q) + 2 w (v_t - v). Continuous velocity, bounded acceleration, no overshoot
+/// for a step, and no lag for a target moving at constant velocity. A velocity limit lowered
+/// below the current velocity is reached within amax.
+inline void shape_joint(double x_t, double v_t, double& q, double& v, double& a, double w, double vmax, double amax,
+                        double dt) noexcept {
+  a = std::clamp(w * w * (x_t - q) + 2.0 * w * (v_t - v), -amax, amax);
+  const double v_new = std::clamp(v + a * dt, std::min(-vmax, v + amax * dt), std::max(vmax, v - amax * dt));
+  a = (v_new - v) / dt;
+  q += v_new * dt;
+  v = v_new;
+}
+
+/// The joint commands of one side (robot-order vectors; J its joints), one period on: the
+/// previous commands saved in q_prev, v_prev; `ramp` in [0, 1] scales the velocity limits,
+/// `arm_speed_cap` caps the arm joints' (the speed an interlock could stop) [rad/s].
+struct CommandVectors {
+  std::span<double> q, v, a, q_prev, v_prev;  ///< commands [rad], [rad/s], [rad/s^2] and the last cycle's
+};
+void shape_side(const ShapingConfig& c, const SideJoints& J, std::span<const double> target, std::span<const double> tvel,
+                double ramp, double arm_speed_cap, double period, CommandVectors cmd) noexcept;
+
+}  // namespace ulna::control

@@ -59,6 +59,7 @@ if(TARGET ulna_sim AND TARGET ulna_fcl_peer AND TARGET ulna_peers)
 endif()
 
 ulna_test(test_control_parts SOURCES control/test_control_parts.cpp LIBS ulna_io)
+ulna_test(test_stages SOURCES control/test_stages.cpp LIBS ulna)
 if(TARGET ulna_teleop)
   ulna_test(test_teleop SOURCES control/test_teleop.cpp LIBS ulna_teleop)
   target_compile_definitions(test_teleop PRIVATE ULNA_MODEL_DIR="${PROJECT_SOURCE_DIR}/models")

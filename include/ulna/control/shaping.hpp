@@ -24,9 +24,10 @@ struct ShapingConfig {
 
 /// Follows a moving target (position x_t, velocity v_t) with a critically damped
 /// second-order response of natural frequency w, within velocity and acceleration limits:
-/// a = w^2 (x_t - q) + 2 w (v_t - v). Continuous velocity, bounded acceleration, no overshoot
-/// for a step, and no lag for a target moving at constant velocity. A velocity limit lowered
-/// below the current velocity is reached within amax.
+/// a = w^2 (x_t - q) + 2 w (v_t - v). Continuous velocity, bounded acceleration, no lag for a
+/// target moving at constant velocity, no overshoot for a step within the limits (a step so
+/// large that it saturates amax overshoots a little). A velocity limit lowered below the
+/// current velocity is reached within amax.
 inline void shape_joint(double x_t, double v_t, double& q, double& v, double& a, double w, double vmax, double amax,
                         double dt) noexcept {
   a = std::clamp(w * w * (x_t - q) + 2.0 * w * (v_t - v), -amax, amax);

@@ -33,7 +33,7 @@ void add_arm_options(CLI::App* cmd, ArmOptions& o) {
       ->check(CLI::IsMember({"right", "left"}))
       ->capture_default_str();
   cmd->add_option("--limits", o.limits,
-                  "joint limits: 'branch' (the unique branch of SPEC §3, clamps nothing) or 'human'")
+                  "joint limits: 'branch' (the unique branch of docs/kinematics.md, clamps nothing) or 'human'")
       ->check(CLI::IsMember({"branch", "human"}))
       ->capture_default_str();
 }

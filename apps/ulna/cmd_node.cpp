@@ -162,9 +162,6 @@ struct GeometryNodeOptions {
   int domain = -1;
 };
 
-// The geometric simulator as a node: for every robot state it poses the geometric model,
-// checks interference between the arms and hands and computes both arms' mass properties,
-// and publishes one GeometryResult carrying the state's sequence number.
 struct GeometryNodeCounts {
   std::uint64_t answered = 0, malformed = 0, interference = 0, skipped = 0, prev_seq = 0, stalls = 0;
   double max_gap_s = 0.0, max_query_s = 0.0;
@@ -180,6 +177,9 @@ void fill_result(msg::GeometryResult& r, const msg::RobotState& st, const nodes:
   r.interference(a.interference);
 }
 
+// The geometric simulator as a node: for every robot state it poses the geometric model,
+// checks interference between the arms and hands and computes both arms' mass properties,
+// and publishes one GeometryResult (nodes::answer_state) carrying the state's sequence number.
 int run_geometry_node(const GeometryNodeOptions& o) {
   const sim::RobotContext ctx = sim::load_robot(o.model);
   geometry::GeometryData data = geometry::make_data(ctx.geometry);
@@ -200,7 +200,7 @@ int run_geometry_node(const GeometryNodeOptions& o) {
     if (!states.wait(0.05) || !states.take_latest(st)) continue;
     const auto t_in = Clock::now();
     if (c.answered > 0) c.max_gap_s = std::max(c.max_gap_s, std::chrono::duration<double>(t_in - t_prev_in).count());
-    if (c.answered > 0 && t_in - t_prev_in > std::chrono::milliseconds(10)) ++c.stalls;  // the control's watchdog is 5 cycles
+    if (c.answered > 0 && t_in - t_prev_in > std::chrono::milliseconds(10)) ++c.stalls;  // stalls: over twice the control node's 5-cycle watchdog
     if (c.answered > 0 && st.seq() > c.prev_seq + 1) c.skipped += st.seq() - c.prev_seq - 1;
     t_prev_in = t_in;
     c.prev_seq = st.seq();

@@ -1,4 +1,5 @@
-// Sub-command registration for the `ulna` CLI. Each command is a thin shell over the library.
+// Sub-command registration for the `ulna` CLI: each command parses its arguments and wires
+// library pieces together (src/, bench/cli/); the logic is in the library.
 #pragma once
 
 #include <CLI/CLI.hpp>

@@ -20,6 +20,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <set>
 #include <thread>
 
 #include <unistd.h>
@@ -139,7 +140,17 @@ std::string handshake(OperatorEndpoints& io, const OperatorNodeOptions& o, int d
   }
   const std::string hello_id = std::to_string(::getpid()) + "-" + std::to_string(dds::wall_clock_ns());
   io.event(0.0, "hello", hello_id);
-  if (!io.await("operator_ready", hello_id, deadline)) return "the control node engaged but does not read the samples";
+  // every reader of the samples (the control node, a recorder) answers once it has matched our
+  // writers: a sample sent before that would be lost to it
+  std::set<std::string> ready;
+  while (!g_node_stop && static_cast<int>(ready.size()) < o.readers && Clock::now() < deadline) {
+    io.events_in.wait(0.1);
+    io.events_in.take_each([&](const msg::Event& e) {
+      if (e.kind() == "operator_ready" && e.text() == hello_id) ready.insert(e.node().to_string());
+    });
+  }
+  if (!ready.count("control")) return "the control node engaged but does not read the samples";
+  if (static_cast<int>(ready.size()) < o.readers) return "not every sample reader (--readers) answered";
   return {};
 }
 
@@ -425,7 +436,8 @@ class Recorder {
         states_(p_, dds::kTopicState, dds::stream_reader_qos(1.0, 5.0, 256)),
         results_(p_, dds::kTopicGeometry, dds::stream_reader_qos(1.0, 5.0, 256)),
         feedback_(p_, dds::kTopicFeedback, dds::stream_reader_qos(1.0, 5.0, 256)),
-        events_(p_, dds::kTopicEvents, dds::reliable_reader_qos()) {
+        events_(p_, dds::kTopicEvents, dds::reliable_reader_qos()),
+        events_out_(p_, dds::kTopicEvents, dds::reliable_writer_qos()) {
     if (!session_) throw std::runtime_error("cannot write " + o.session_out);
     if (!o.log_out.empty()) {
       log_.open(o.log_out);
@@ -461,7 +473,15 @@ class Recorder {
       ++counts_["events"];
       line(json{{"topic", "event"}, {"t", m.t_s()}, {"node", m.node()}, {"kind", m.kind()}, {"text", m.text()}});
       end = end || (m.node() == "operator" && m.kind() == "end");
+      if (m.node() == "operator" && m.kind() == "hello") hello_ = m.text();
     });
+    // an operator's hello is answered once its sample writers are matched here (its first
+    // samples would be lost to the recorder otherwise)
+    if (!hello_.empty() && trackers_.matched_writers() > 0 && gloves_.matched_writers() > 0) {
+      auto e = make_event(++event_seq_, 0.0, "recorder", "operator_ready", hello_);
+      events_out_.write(e);
+      hello_.clear();
+    }
     return end;
   }
 
@@ -518,6 +538,9 @@ class Recorder {
   dds::Reader<msg::GeometryResultPubSubType> results_;
   dds::Reader<msg::ForceFeedbackPubSubType> feedback_;
   dds::Reader<msg::EventPubSubType> events_;
+  dds::Writer<msg::EventPubSubType> events_out_;
+  std::string hello_;
+  std::uint64_t event_seq_ = 0;
   std::map<std::string, std::uint64_t> counts_, gaps_, last_seq_;
   std::optional<double> t_first_;
 };

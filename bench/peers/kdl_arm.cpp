@@ -23,7 +23,7 @@ KdlArm::KdlArm(const ArmParams& arm) : impl_(std::make_unique<Impl>()) {
   using KDL::Segment;
   using KDL::Frame;
   using KDL::Vector;
-  // The left arm's q2, q3, q5 axes point the other way (SPEC §5).
+  // The left arm's q2, q3, q5 axes point the other way (docs/kinematics.md, "Forward kinematics": the left arm).
   const double m = arm.side == Side::kRight ? 1.0 : -1.0;
   auto axis = [](double x, double y, double z) { return Joint(Vector(0, 0, 0), Vector(x, y, z), Joint::RotAxis); };
   KDL::Chain& c = impl_->chain;

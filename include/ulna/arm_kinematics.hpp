@@ -65,7 +65,7 @@ struct JointLimits {
   ArmAngles lower;
   ArmAngles upper;
 
-  /// The mathematical branch of SPEC §3; clamps nothing the IK can return.
+  /// The mathematical branch of docs/kinematics.md; clamps nothing the IK can return.
   static JointLimits branch() noexcept;
   /// Human-like limits (degrees in docs/kinematics.md), for an arm without a model file.
   static JointLimits human() noexcept;
@@ -141,7 +141,7 @@ struct IkResult {
   bool ok() const noexcept { return status != IkStatus::kInvalidInput; }
 };
 
-/// The elbow-first closed-form inverse, stateless (SPEC §3).
+/// The elbow-first closed-form inverse, stateless (docs/kinematics.md).
 ///
 /// X_ST is the tracker pose in the shoulder frame of `arm.side`. `previous` supplies the
 /// undetermined angle at singular configurations and, when a joint's limits span more

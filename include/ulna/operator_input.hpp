@@ -18,7 +18,7 @@ inline constexpr std::array<const char*, 5> kFingerNames = {"thumb", "index", "m
 inline constexpr std::array<const char*, 4> kThumbJointNames = {"cmc_abduction", "cmc_flexion", "mcp", "ip"};
 inline constexpr std::array<const char*, 4> kFingerJointNames = {"mcp_abduction", "mcp_flexion", "pip", "dip"};
 
-/// One forearm tracker sample, in the shoulder frame of its arm (SPEC §3) [s, m].
+/// One forearm tracker sample, in the shoulder frame of its arm (docs/kinematics.md) [s, m].
 struct TrackerSample {
   double t = 0.0;   ///< time stamp of the measurement [s]
   Pose X_ST;        ///< tracker pose; may hold NaN (a broken sample) — it is validated

@@ -36,7 +36,7 @@ std::string default_model_path();
 /// Id of a named MuJoCo object, or throws std::runtime_error naming what is missing.
 int require_id(const mjModel* m, mjtObj type, const std::string& name);
 
-/// The seed's arm of one side as the model describes it (SPEC §3, §5).
+/// The seed's arm of one side as the model describes it (docs/kinematics.md).
 struct ArmModel {
   Side side = Side::kRight;
   ArmParams params;                     ///< e1, e2 and joint limits, from the model

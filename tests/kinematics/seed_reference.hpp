@@ -1,7 +1,7 @@
 // An independent implementation of the seed's arm, for tests only.
 //
 // Written from the seed's own equations (JP2005-46931A, eqs. 2-13) with the corrections of
-// SPEC §4 — law of cosines with the right sign, two-argument arctangents, Cramer's rule for
+// docs/kinematics.md, "Errata of the seed's equations": law of cosines with the right sign, two-argument arctangents, Cramer's rule for
 // theta5 on the best-conditioned pair of rows — not from ulna's Z-Y-Z decomposition, so the
 // two agree only if both are right. Right arm only; plain arrays, no Eigen.
 #pragma once
@@ -41,7 +41,7 @@ inline SeedPose seed_eq2(double e1, double e2, const double* th) {
   return X;
 }
 
-/// The seed's inverse, corrected (SPEC §4). Valid away from the singular configurations.
+/// The seed's inverse, corrected (docs/kinematics.md, "Errata of the seed's equations"). Valid away from the singular configurations.
 inline std::array<double, 5> seed_ik_corrected(double e1, double e2, const SeedPose& X) {
   // eq. 3: the elbow
   const double x4 = X.R[0][2] * e2 + X.p[0], y4 = X.R[1][2] * e2 + X.p[1], z4 = X.R[2][2] * e2 + X.p[2];

@@ -70,7 +70,7 @@ TEST_P(BothSides, FramesAreConsistent) {
   }
 }
 
-// --- the mirror convention (SPEC §5) -------------------------------------------------------
+// --- the mirror convention (docs/kinematics.md, "Forward kinematics": the left arm) -------------------------------------------------------
 
 TEST(Mirror, LeftIsTheMirrorImageOfRight) {
   std::mt19937_64 rng(3);

@@ -1,4 +1,4 @@
-// The seed's errata (SPEC §4), each demonstrated: the seed's formula as printed fails where
+// The seed's errata (docs/kinematics.md, "Errata of the seed's equations"), each demonstrated: the seed's formula as printed fails where
 // ulna's closed form (and the corrected reference) succeeds.
 #include <gtest/gtest.h>
 

@@ -10,6 +10,7 @@
 #include "io/session_json.hpp"
 #include "teleop/report_compare.hpp"
 #include "teleop/report_html.hpp"
+#include "sim/robot_context.hpp"
 #include "teleop/teleop.hpp"
 #include "sim/geometry_from_mujoco.hpp"
 #include "sim/mujoco_model.hpp"
@@ -135,10 +136,7 @@ int print_comparison(const nlohmann::json& reference, const nlohmann::json& run)
 }
 
 void write_session_file(const RunCli& rec, const std::string& out) {
-  sim::ModelPtr m = sim::load_model(rec.o.model.empty() ? sim::default_model_path() : rec.o.model);
-  const std::array<ArmParams, 2> arms = {sim::arm_model(m.get(), Side::kRight).params,
-                                         sim::arm_model(m.get(), Side::kLeft).params};
-  Session s = teleop::load_session(rec.o, arms);
+  Session s = teleop::load_session(rec.o, sim::load_robot(rec.o.model).arms);
   if (rec.o.duration > 0) {
     std::erase_if(s.events, [&](const OperatorEvent& e) { return e.t > rec.o.duration; });
   }

@@ -10,6 +10,7 @@
 #include "cli_bench.hpp"
 #include "sim/geometry_from_mujoco.hpp"
 #include "sim/mujoco_model.hpp"
+#include "sim/robot_context.hpp"
 #include "teleop/teleop.hpp"
 #ifdef ULNA_HAVE_FCL
 #include "peers/fcl_pairs.hpp"
@@ -31,11 +32,9 @@ int run_bench_cycle(const CycleBenchOptions& b) {
   teleop::RunOptions o;
   o.model = b.model;
   o.scenario = b.scenario;
-  const std::string path = o.model.empty() ? sim::default_model_path() : o.model;
-  sim::ModelPtr mj = sim::load_model(path);
-  const geometry::GeometryModel geo = sim::geometry_model_from_mujoco(mj.get());
-  const std::array<ArmParams, 2> arms = {sim::arm_model(mj.get(), Side::kRight).params,
-                                         sim::arm_model(mj.get(), Side::kLeft).params};
+  const sim::RobotContext ctx = sim::load_robot(o.model);
+  const geometry::GeometryModel& geo = ctx.geometry;
+  const std::array<ArmParams, 2>& arms = ctx.arms;
   std::vector<double> peer_us, ik_us, fcl_us, mass_us;
   std::function<void(const teleop::CycleView&)> observer;
 #if defined(ULNA_HAVE_FCL) && defined(ULNA_HAVE_KDL)
@@ -46,7 +45,7 @@ int run_bench_cycle(const CycleBenchOptions& b) {
                                                          std::make_unique<peers::KdlArm>(arms[1])};
   peers::FclPairs fcl(geo);
   geometry::GeometryData data0 = geometry::make_data(geo);
-  geometry::forward_kinematics(geo, data0, sim::default_configuration(mj.get()));
+  geometry::forward_kinematics(geo, data0, ctx.config0);
   std::array<std::unique_ptr<peers::KdlArmDynamics>, 2> kdl_dyn = {
       peers::KdlArmDynamics::from_geometry(geo, data0, Side::kRight),
       peers::KdlArmDynamics::from_geometry(geo, data0, Side::kLeft)};

@@ -15,6 +15,7 @@
 #include "ulna/scenarios.hpp"
 #include "sim/geometry_from_mujoco.hpp"
 #include "sim/mujoco_model.hpp"
+#include "sim/robot_context.hpp"
 #include "sim/sim_robot.hpp"
 
 namespace ulna {
@@ -26,10 +27,7 @@ const std::string kModel = std::string(ULNA_MODEL_DIR) + "/scene.xml";
 /// The grasp scenario as a session file, with `edit` applied to the first right-glove sample
 /// at or after 2 s.
 std::string grasp_session_with(const std::string& name, const std::function<void(GloveSample&)>& edit) {
-  sim::ModelPtr m = sim::load_model(kModel);
-  const std::array<ArmParams, 2> arms = {sim::arm_model(m.get(), Side::kRight).params,
-                                         sim::arm_model(m.get(), Side::kLeft).params};
-  Session s = make_scenario("grasp", arms);
+  Session s = make_scenario("grasp", sim::load_robot(kModel).arms);
   for (auto& e : s.events) {
     if (e.type == OperatorEvent::Type::kGlove && e.side == 0 && e.t >= 2.0) {
       edit(e.glove);
@@ -74,9 +72,8 @@ struct Rig {
     ro.model_path = kModel;
     return ro;
   }()};
-  geometry::GeometryModel geo = sim::geometry_model_from_mujoco(robot.model());
-  std::array<ArmParams, 2> arms = {sim::arm_model(robot.model(), Side::kRight).params,
-                                   sim::arm_model(robot.model(), Side::kLeft).params};
+  sim::RobotContext ctx = sim::load_robot(kModel);
+  std::array<ArmParams, 2>& arms = ctx.arms;
   control::ControlConfig config;
   control::Controller ctl;
   OperatorSlots slots;
@@ -90,7 +87,7 @@ struct Rig {
           c.avoidance.enabled = avoidance;
           return c;
         }()),
-        ctl(config, control::make_setup(robot.info(), geo, arms, sim::default_configuration(robot.model()))) {
+        ctl(config, ctx.control_setup()) {
     robot.set_joint_positions(named_pose(robot.info(), "ready"));
     ctl.reset(robot.joint_positions(), robot.time());
     hand_index = robot.info().joint_index("right_index_mcp_flexion");

@@ -14,6 +14,7 @@
 #include "ulna/robot_poses.hpp"
 #include "ulna/scenarios.hpp"
 #include "sim/geometry_from_mujoco.hpp"
+#include "sim/robot_context.hpp"
 #include "sim/sim_robot.hpp"
 
 namespace {
@@ -46,9 +47,8 @@ TEST(RealTime, TheControlCycleAllocatesLocksAndWritesNothing) {
   sim::SimRobotOptions ro;
   ro.model_path = std::string(ULNA_MODEL_DIR) + "/scene.xml";
   sim::SimRobot robot(ro);
-  const auto geo = sim::geometry_model_from_mujoco(robot.model());
-  const std::array<ArmParams, 2> arms = {sim::arm_model(robot.model(), Side::kRight).params,
-                                         sim::arm_model(robot.model(), Side::kLeft).params};
+  const sim::RobotContext ctx = sim::load_robot(ro.model_path);
+  const std::array<ArmParams, 2>& arms = ctx.arms;
   long cycles = 0, allocations = 0;
   for (const char* name : {"cross-arms", "glitch", "fast-reach", "grasp"}) {
     control::ControlConfig cfg;
@@ -56,8 +56,7 @@ TEST(RealTime, TheControlCycleAllocatesLocksAndWritesNothing) {
       cfg.interlock.stop_within = 0.02;
       cfg.interlock.stop_detection = 0.005;
     }
-    control::Controller ctl(cfg,
-                            control::make_setup(robot.info(), geo, arms, sim::default_configuration(robot.model())));
+    control::Controller ctl(cfg, ctx.control_setup());
     robot.set_joint_positions(named_pose(robot.info(), "ready"));
     ctl.reset(robot.joint_positions(), robot.time());
     const Session s = make_scenario(name, arms);

@@ -10,6 +10,7 @@
 #include "io/bvh.hpp"
 #include "io/operator_json.hpp"
 #include "io/session_json.hpp"
+#include "sim/robot_context.hpp"
 #include "teleop/teleop.hpp"
 #include "ulna/operator.hpp"
 #include "sim/mujoco_model.hpp"
@@ -19,10 +20,7 @@ namespace {
 
 using nlohmann::json;
 
-std::array<ArmParams, 2> robot_arms(const std::string& model) {
-  sim::ModelPtr m = sim::load_model(model.empty() ? sim::default_model_path() : model);
-  return {sim::arm_model(m.get(), Side::kRight).params, sim::arm_model(m.get(), Side::kLeft).params};
-}
+std::array<ArmParams, 2> robot_arms(const std::string& model) { return sim::load_robot(model).arms; }
 
 int run_calibrate(const std::string& session_path, const std::string& out_path) {
   std::vector<std::string> errors;
@@ -110,10 +108,53 @@ int run_retarget(const std::string& model, const std::string& operator_path, con
   return 0;
 }
 
-int run_import_bvh(const std::string& path, const std::string& out, const std::string& op_out,
-                   const io::BvhImportOptions& o) {
+/// Per arm, the fraction of the clip's samples that posture retargeting puts beyond the
+/// robot's joint limits (clamped).
+std::array<double, 2> clamped_fractions(const io::BvhImport& imp, const std::array<ArmParams, 2>& arms) {
+  std::array<ArmIkSolver, 2> ik = {ArmIkSolver(arms[0]), ArmIkSolver(arms[1])};
+  std::array<long, 2> clamped{}, total{};
+  std::optional<Pose> chest;
+  for (const auto& e : imp.session.events) {
+    if (e.type == OperatorEvent::Type::kTorso) {
+      chest = e.torso;
+      continue;
+    }
+    const op::RetargetResult r = op::retarget(imp.op, e.side, arms[e.side], e.tracker.X_ST, chest, {});
+    const IkResult q = ik[e.side].solve(r.X_ST);
+    ++total[e.side];
+    clamped[e.side] += q.clamped_mask != 0 ? 1 : 0;
+  }
+  return {total[0] ? static_cast<double>(clamped[0]) / total[0] : 0.0, total[1] ? static_cast<double>(clamped[1]) / total[1] : 0.0};
+}
+
+json import_report(const std::string& path, const io::Bvh& bvh, const io::BvhImport& imp, const std::array<double, 2>& clamped) {
+  json bones = json::object();
+  for (const auto& [role, name] : imp.bones.matched) bones[role] = name;
+  const Eigen::Matrix3d& C = imp.R_WC_reference;
+  const auto axis = [&C](int k) { return json::array({C(0, k), C(1, k), C(2, k)}); };
+  return {{"file", path},
+          {"joints", bvh.joints.size()},
+          {"frames", bvh.frames.size()},
+          {"frame_time_s", bvh.frame_time},
+          {"bones", bones},
+          {"scale_m_per_unit", imp.units.scale},
+          {"unit", imp.units.unit},
+          {"scale_from", imp.units.from},
+          {"reference_frame", imp.reference_frame},
+          {"chest_axes_world", {{"forward", axis(0)}, {"left", axis(1)}, {"up", axis(2)}}},
+          {"chest_bone_offset_deg", imp.chest_bone_offset * 180.0 / M_PI},
+          {"clamped_fraction", {{"right", clamped[0]}, {"left", clamped[1]}}}};
+}
+
+int run_import_bvh(const std::string& path, const std::string& out, const std::string& op_out, const std::string& report_path,
+                   const std::string& model, const io::BvhImportOptions& o) {
   const io::Bvh bvh = io::read_bvh(path);
-  const io::BvhImport imp = io::import_bvh(bvh, o);
+  io::BvhImport imp;
+  try {
+    imp = io::import_bvh(bvh, o);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
   if (const char* why = op::validate(imp.op)) {
     throw std::runtime_error(path + ": the skeleton does not give a person's arms (" + why +
                              "); check --scale (file units to metres) and the bone names");
@@ -121,8 +162,14 @@ int run_import_bvh(const std::string& path, const std::string& out, const std::s
   std::ofstream f(out);
   if (!f) throw std::runtime_error("cannot write " + out);
   io::write_session(f, imp.session);
-  std::fprintf(stderr, "ulna import-bvh: %zu joints, %zu frames at %.1f Hz -> %zu samples in %s\n", bvh.joints.size(),
-               bvh.frames.size(), bvh.frame_time > 0 ? 1.0 / bvh.frame_time : 0.0, imp.session.events.size(), out.c_str());
+  std::string bones;
+  for (const auto& [role, name] : imp.bones.matched) bones += (bones.empty() ? "" : ", ") + role + " " + name;
+  std::fprintf(stderr, "ulna import-bvh: %zu joints, %zu frames at %.1f Hz -> %zu samples in %s\n  bones: %s\n"
+               "  units: %s (%.6g m per unit, from the %s); anatomical chest frame at frame %zu (%.1f deg from the chest "
+               "bone's axes)\n",
+               bvh.joints.size(), bvh.frames.size(), 1.0 / bvh.frame_time, imp.session.events.size(), out.c_str(),
+               bones.c_str(), imp.units.unit.c_str(), imp.units.scale, imp.units.from.c_str(), imp.reference_frame,
+               imp.chest_bone_offset * 180.0 / M_PI);
   if (!op_out.empty()) {
     std::ofstream g(op_out);
     if (!g) throw std::runtime_error("cannot write " + op_out);
@@ -130,6 +177,14 @@ int run_import_bvh(const std::string& path, const std::string& out, const std::s
     std::fprintf(stderr, "  operator calibration from the skeleton: upper arm %.3f / %.3f m, forearm %.3f / %.3f m -> %s\n",
                  imp.op.arms[0].upper_arm, imp.op.arms[1].upper_arm, imp.op.arms[0].forearm(), imp.op.arms[1].forearm(),
                  op_out.c_str());
+  }
+  if (!report_path.empty()) {
+    const auto clamped = clamped_fractions(imp, robot_arms(model));
+    std::ofstream r(report_path);
+    if (!r) throw std::runtime_error("cannot write " + report_path);
+    r << import_report(path, bvh, imp, clamped).dump(2) << '\n';
+    std::fprintf(stderr, "  retargeted onto the robot: %.1f %% / %.1f %% of the samples clamped by its limits -> %s\n",
+                 100 * clamped[0], 100 * clamped[1], report_path.c_str());
   }
   return 0;
 }
@@ -163,28 +218,35 @@ void register_operator(CLI::App& app) {
   rt->add_option("--scale", rt_scale, "position mode scale (default: the arm-length ratio)")->check(kNonNegative);
   rt->callback([] { exit_code() = run_retarget(rt_model, rt_operator, rt_mode, rt_scale); });
 
-  static std::string bvh_path, bvh_out, bvh_op;
+  static std::string bvh_path, bvh_out, bvh_op, bvh_report, bvh_model;
   static io::BvhImportOptions bo;
   auto* bvh = app.add_subcommand("import-bvh", "motion capture (BVH) to a session and the skeleton's calibration");
   bvh->footer(
-      "Turns the skeleton's forearm bones into tracker samples on the wrists (world frame), the\n"
-      "chest bone into torso samples, and with --operator-out writes the calibration the skeleton\n"
-      "implies. Defaults fit the CMU motion-capture skeleton (Spine1, RightArm, RightForeArm,\n"
-      "RightHand, Left...; units scaled by 0.056444).\n\n"
-      "Example:\n  ulna import-bvh data/bvh/reach.bvh --out reach.jsonl --operator-out operator.json\n"
-      "  ulna run --session reach.jsonl --operator operator.json");
+      "Turns the skeleton's forearm bones into tracker samples on the wrists (world frame), its\n"
+      "anatomical chest frame (up along the spine, left along the shoulders, measured at the\n"
+      "reference frame and carried by the chest bone) into torso samples, and with --operator-out\n"
+      "writes the calibration the skeleton implies; any rest pose and bone-axis convention imports\n"
+      "to the same motion. The bones are found by their names' common schemes (CMU, mixamorig:,\n"
+      "UpperArm_R, rShldr, RightElbow/RightWrist, ...) and printed; the flags below override them.\n"
+      "The units come from the skeleton's height (or arm) unless --scale is given.\n\n"
+      "Example:\n  ulna import-bvh data/bvh/test_arms.bvh --out arms.jsonl --operator-out operator.json --report import.json\n"
+      "  ulna run --headless --session arms.jsonl --operator operator.json --retarget posture");
   bvh->add_option("file", bvh_path, "BVH file")->required();
   bvh->add_option("--out", bvh_out, "session file to write")->required();
   bvh->add_option("--operator-out", bvh_op, "write the skeleton's operator calibration here");
-  bvh->add_option("--scale", bo.scale, "file units to metres")->capture_default_str()->check(kPositive);
-  bvh->add_option("--chest", bo.chest, "chest bone")->capture_default_str();
-  bvh->add_option("--right-arm", bo.right_arm, "right upper-arm bone")->capture_default_str();
-  bvh->add_option("--right-forearm", bo.right_forearm, "right forearm bone")->capture_default_str();
-  bvh->add_option("--right-hand", bo.right_hand, "right hand bone")->capture_default_str();
-  bvh->add_option("--left-arm", bo.left_arm, "left upper-arm bone")->capture_default_str();
-  bvh->add_option("--left-forearm", bo.left_forearm, "left forearm bone")->capture_default_str();
-  bvh->add_option("--left-hand", bo.left_hand, "left hand bone")->capture_default_str();
-  bvh->callback([] { exit_code() = run_import_bvh(bvh_path, bvh_out, bvh_op, bo); });
+  bvh->add_option("--report", bvh_report, "write what was matched, the units, the chest frame and the clamped fractions here (JSON)");
+  bvh->add_option("--model", bvh_model, "the robot for --report's clamped fractions (default: the bundled scene)");
+  bvh->add_option("--scale", bo.scale, "file units to metres (default: from the skeleton's size)")->check(kPositive);
+  bvh->add_option("--reference-frame", bo.reference_frame, "the frame that defines the anatomical frames (negative: from the end)")
+      ->capture_default_str();
+  bvh->add_option("--chest", bo.chest, "chest bone (default: where the arms meet)");
+  bvh->add_option("--right-arm", bo.right_arm, "right upper-arm bone");
+  bvh->add_option("--right-forearm", bo.right_forearm, "right forearm bone");
+  bvh->add_option("--right-hand", bo.right_hand, "right hand bone");
+  bvh->add_option("--left-arm", bo.left_arm, "left upper-arm bone");
+  bvh->add_option("--left-forearm", bo.left_forearm, "left forearm bone");
+  bvh->add_option("--left-hand", bo.left_hand, "left hand bone");
+  bvh->callback([] { exit_code() = run_import_bvh(bvh_path, bvh_out, bvh_op, bvh_report, bvh_model, bo); });
 }
 
 }  // namespace ulna::cli

@@ -3,7 +3,10 @@
 #include "io/session_json.hpp"
 
 #include <Eigen/Geometry>
+#include <cctype>
 #include <charconv>
+#include <cstdio>
+#include <cstring>
 #include <istream>
 #include <cmath>
 #include <fstream>
@@ -170,7 +173,10 @@ Bvh read_bvh(std::istream& in, const std::string& name, std::size_t size_bytes) 
       if (stack.empty()) tk.fail("OFFSET outside a joint");
       Eigen::Vector3d o;
       for (int i = 0; i < 3; ++i) o[i] = tk.number(tk.next(), "OFFSET");
-      if (!end_site) {
+      if (end_site) {  // the tip of the chain (a head's top, a fingertip)
+        b.joints[stack.back()].has_end_site = true;
+        b.joints[stack.back()].end_site = o;
+      } else {
         if (has_offset[stack.back()]) tk.fail("a second OFFSET for joint \"" + b.joints[stack.back()].name + "\"");
         has_offset[stack.back()] = 1;
         b.joints[stack.back()].offset = o;
@@ -281,16 +287,13 @@ Eigen::Matrix3d bvh_to_ulna() noexcept {
   return P;
 }
 
-Eigen::Matrix3d bvh_to_ulna(const Bvh& b, const std::string& right_arm, const std::string& left_arm) {
-  const int r = b.joint_index(right_arm), l = b.joint_index(left_arm);
-  if (r < 0 || l < 0) return bvh_to_ulna();
-  auto rest = [&](int j) {  // the rest pose: offsets only
-    Eigen::Vector3d p = Eigen::Vector3d::Zero();
-    for (; j >= 0; j = b.joints[j].parent) p += b.joints[j].offset;
-    return p;
-  };
+Eigen::Matrix3d bvh_to_ulna(const Bvh& b, int right_arm, int left_arm, std::size_t k) {
+  if (right_arm < 0 || left_arm < 0 || k >= b.frames.size()) return bvh_to_ulna();
+  std::vector<Eigen::Matrix3d> R;
+  std::vector<Eigen::Vector3d> p;
+  b.pose(k, R, p);
   const Eigen::Vector3d up(0, 1, 0);
-  Eigen::Vector3d left = rest(l) - rest(r);
+  Eigen::Vector3d left = p[left_arm] - p[right_arm];
   left -= left.dot(up) * up;
   if (left.norm() < 1e-9) return bvh_to_ulna();
   left.normalize();
@@ -302,24 +305,253 @@ Eigen::Matrix3d bvh_to_ulna(const Bvh& b, const std::string& right_arm, const st
   return P;
 }
 
-BvhImport import_bvh(const Bvh& b, const BvhImportOptions& o) {
-  auto need = [&](const std::string& name) {
-    const int i = b.joint_index(name);
-    if (i < 0) throw std::runtime_error("the BVH skeleton has no joint \"" + name + "\" (set the bone names)");
-    return i;
+namespace {
+
+/// A bone name for matching: after any "prefix:" (mixamorig:), lower case, letters and digits only.
+std::string normalized(const std::string& name) {
+  std::string n = name.substr(name.rfind(':') == std::string::npos ? 0 : name.rfind(':') + 1), out;
+  for (char c : n) {
+    if (std::isalnum(static_cast<unsigned char>(c))) out += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  }
+  return out;
+}
+
+enum class Role { kNone, kHand, kForearm, kUpperArm, kShoulder, kNeck, kHead };
+
+bool has(const std::string& s, const char* w) { return s.find(w) != std::string::npos; }
+
+/// The side (0 right, 1 left, -1 none) and what the name says the bone is.
+std::pair<int, Role> classify(const std::string& name) {
+  std::string n = normalized(name);
+  for (const char* finger : {"thumb", "index", "middle", "ring", "pinky", "little", "finger", "carpal"}) {
+    if (has(n, finger)) return {-1, Role::kNone};
+  }
+  if (has(n, "neck")) return {-1, Role::kNeck};
+  if (has(n, "head")) return {-1, Role::kHead};
+  int side = -1;
+  static const std::pair<const char*, Role> kRoles[] = {
+      {"forearm", Role::kForearm},   {"lowerarm", Role::kForearm}, {"elbow", Role::kForearm}, {"hand", Role::kHand},
+      {"wrist", Role::kHand},        {"upperarm", Role::kUpperArm}, {"shldr", Role::kUpperArm}, {"humerus", Role::kUpperArm},
+      {"arm", Role::kUpperArm},      {"shoulder", Role::kShoulder}, {"clavicle", Role::kShoulder}, {"collar", Role::kShoulder}};
+  for (const auto& [word, role] : kRoles) {
+    const auto at = n.find(word);
+    if (at == std::string::npos) continue;
+    std::string rest = n.substr(0, at) + "|" + n.substr(at + std::strlen(word));  // the side is in what is left
+    if (has(rest, "right")) side = 0;
+    else if (has(rest, "left")) side = 1;
+    else if (rest.front() == 'r' || rest.back() == 'r') side = 0;
+    else if (rest.front() == 'l' || rest.back() == 'l') side = 1;
+    return {side, role};
+  }
+  return {-1, Role::kNone};
+}
+
+bool descends(const Bvh& b, int j, int ancestor) {
+  for (int k = b.joints[j].parent; k >= 0; k = b.joints[k].parent) {
+    if (k == ancestor) return true;
+  }
+  return false;
+}
+
+int by_name(const Bvh& b, const std::string& name, const char* what) {
+  const int i = b.joint_index(name);
+  if (i < 0) throw std::runtime_error("the BVH skeleton has no joint \"" + name + "\" (the " + what + " given)");
+  return i;
+}
+
+/// One arm's bones: the hand by name, then its forearm and upper arm up the hierarchy.
+void find_arm(const Bvh& b, int s, BvhBones& out) {
+  const char* side = s == 0 ? "right" : "left";
+  int hand = -1;
+  for (std::size_t j = 0; j < b.joints.size() && hand < 0; ++j) {
+    const auto [sd, role] = classify(b.joints[j].name);
+    if (sd == s && role == Role::kHand) hand = static_cast<int>(j);
+  }
+  if (hand < 0) {
+    throw std::runtime_error(std::string("the BVH skeleton has no ") + side + " hand: looked for " + side +
+                             "-side bones named like Hand or Wrist (RightHand, Hand_R, rHand, mixamorig:RightHand, "
+                             "RightWrist); name it with --" + side + "-hand");
+  }
+  // the forearm: the ancestor nearest the root named like one (a twist bone between keeps the
+  // name), else the hand's parent; the upper arm: the forearm's nearest ancestor named like one,
+  // else its parent (in RightShoulder/RightElbow/RightWrist the shoulder is the upper arm)
+  int forearm = -1, upper = -1;
+  for (int k = b.joints[hand].parent; k >= 0; k = b.joints[k].parent) {
+    if (classify(b.joints[k].name).second == Role::kForearm) forearm = k;
+  }
+  if (forearm < 0) forearm = b.joints[hand].parent;
+  for (int k = forearm < 0 ? -1 : b.joints[forearm].parent; k >= 0 && upper < 0; k = b.joints[k].parent) {
+    if (classify(b.joints[k].name).second == Role::kUpperArm) upper = k;
+  }
+  if (upper < 0 && forearm >= 0) upper = b.joints[forearm].parent;
+  if (forearm < 0 || upper < 0) {
+    throw std::runtime_error(std::string("the BVH skeleton's ") + side + " hand \"" + b.joints[hand].name +
+                             "\" has no forearm and upper arm above it");
+  }
+  out.hand[s] = hand;
+  out.forearm[s] = forearm;
+  out.upper_arm[s] = upper;
+}
+
+}  // namespace
+
+BvhBones find_bones(const Bvh& b, const BvhImportOptions& o) {
+  BvhBones out;
+  for (int s = 0; s < 2; ++s) {
+    const std::string& given_hand = s == 0 ? o.right_hand : o.left_hand;
+    const std::string& given_forearm = s == 0 ? o.right_forearm : o.left_forearm;
+    const std::string& given_arm = s == 0 ? o.right_arm : o.left_arm;
+    if (given_hand.empty() || given_forearm.empty() || given_arm.empty()) find_arm(b, s, out);
+    if (!given_hand.empty()) out.hand[s] = by_name(b, given_hand, "hand");
+    if (!given_forearm.empty()) out.forearm[s] = by_name(b, given_forearm, "forearm");
+    if (!given_arm.empty()) out.upper_arm[s] = by_name(b, given_arm, "upper arm");
+  }
+  out.hips = 0;
+  if (!o.chest.empty()) {
+    out.chest = by_name(b, o.chest, "chest");
+  } else {  // where the two arms meet
+    for (int k = b.joints[out.upper_arm[0]].parent; k >= 0 && out.chest < 0; k = b.joints[k].parent) {
+      if (descends(b, out.upper_arm[1], k)) out.chest = k;
+    }
+    if (out.chest < 0) throw std::runtime_error("the BVH skeleton's arms do not meet in one body (no common chest bone)");
+  }
+  for (std::size_t j = 0; j < b.joints.size(); ++j) {  // the neck and the head, above the chest
+    const Role role = classify(b.joints[j].name).second;
+    if (role == Role::kNeck && out.neck < 0 && descends(b, static_cast<int>(j), out.chest)) out.neck = static_cast<int>(j);
+    if (role == Role::kHead && out.head < 0) out.head = static_cast<int>(j);
+  }
+  const char* side[2] = {"right", "left"};
+  out.matched.push_back({"hips", b.joints[out.hips].name});
+  out.matched.push_back({"chest", b.joints[out.chest].name});
+  if (out.neck >= 0) out.matched.push_back({"neck", b.joints[out.neck].name});
+  if (out.head >= 0) out.matched.push_back({"head", b.joints[out.head].name});
+  for (int s = 0; s < 2; ++s) {
+    out.matched.push_back({std::string(side[s]) + "_upper_arm", b.joints[out.upper_arm[s]].name});
+    out.matched.push_back({std::string(side[s]) + "_forearm", b.joints[out.forearm[s]].name});
+    out.matched.push_back({std::string(side[s]) + "_hand", b.joints[out.hand[s]].name});
+  }
+  return out;
+}
+
+BvhUnits bvh_units(const Bvh& b, const BvhBones& bones, std::size_t k) {
+  std::vector<Eigen::Matrix3d> R;
+  std::vector<Eigen::Vector3d> p;
+  b.pose(k, R, p);
+  // bone lengths from the pose (position channels may replace the offsets)
+  auto chain = [&](int from, int to) {  // the length of the bones from an ancestor down to a joint
+    double len = 0;
+    for (int j = to; j >= 0 && j != from; j = b.joints[j].parent) {
+      if (b.joints[j].parent >= 0) len += (p[j] - p[b.joints[j].parent]).norm();
+    }
+    return len;
   };
-  const int chest = need(o.chest);
-  const std::array<std::array<int, 3>, 2> arm = {{{need(o.right_arm), need(o.right_forearm), need(o.right_hand)},
-                                                  {need(o.left_arm), need(o.left_forearm), need(o.left_hand)}}};
-  const Eigen::Matrix3d P = bvh_to_ulna(b, o.right_arm, o.left_arm);
+  double arm = 0.0;
+  for (int s = 0; s < 2; ++s) arm = std::max(arm, chain(bones.upper_arm[s], bones.hand[s]));
+  // height: the head's top (its end site) down to the farthest foot, along the bones
+  double height = 0.0;
+  if (bones.head >= 0) {
+    const auto& head = b.joints[bones.head];
+    double up = chain(bones.hips, bones.head) + (head.has_end_site ? head.end_site.norm() : 0.0);
+    double leg = 0.0;
+    for (std::size_t j = 0; j < b.joints.size(); ++j) {
+      const int i = static_cast<int>(j);
+      if (i == bones.hips || descends(b, i, bones.chest) || i == bones.chest || !descends(b, i, bones.hips)) continue;
+      if (descends(b, bones.chest, i)) continue;  // on the spine
+      double l = chain(bones.hips, i) + (b.joints[j].has_end_site ? b.joints[j].end_site.norm() : 0.0);
+      leg = std::max(leg, l);
+    }
+    if (leg > 0) height = up + leg;
+  }
+  static const std::pair<const char*, double> kUnits[] = {{"m", 1.0}, {"cm", 0.01}, {"mm", 0.001}, {"inch", 0.0254}, {"CMU", 0.056444}};
+  char buf[64];
+  for (const auto& [name, scale] : kUnits) {
+    if (height > 0 && height * scale >= 1.4 && height * scale <= 2.1) {
+      std::snprintf(buf, sizeof buf, "height %.2f m", height * scale);
+      return {scale, name, buf};
+    }
+  }
+  for (const auto& [name, scale] : kUnits) {
+    if (height <= 0 && arm * scale >= 0.4 && arm * scale <= 0.8) {
+      std::snprintf(buf, sizeof buf, "arm %.2f m", arm * scale);
+      return {scale, name, buf};
+    }
+  }
+  std::snprintf(buf, sizeof buf, "%.4g", height > 0 ? height : arm);
+  throw std::runtime_error(std::string("cannot tell the BVH file's units: the skeleton is ") + buf + " units " +
+                           (height > 0 ? "tall" : "from shoulder to wrist") +
+                           ", a person in none of m, cm, mm, inches or CMU units; give --scale (metres per unit)");
+}
+
+namespace {
+
+/// Refuses arm bones without length (before the units are guessed from their lengths): in
+/// the reference frame's pose, relative to the skeleton's extent.
+void check_arm_bones(const Bvh& b, const BvhBones& B, std::size_t k) {
+  std::vector<Eigen::Matrix3d> R;
+  std::vector<Eigen::Vector3d> p;
+  b.pose(k, R, p);
+  double extent = 0.0;
+  for (const auto& q : p) extent = std::max(extent, (q - p[0]).norm());
+  const char* names[3] = {"upper arm", "forearm", "hand"};
+  for (int s = 0; s < 2; ++s) {
+    const int j[3] = {B.upper_arm[s], B.forearm[s], B.hand[s]};
+    for (int bone = 0; bone < 2; ++bone) {
+      const double len = (p[j[bone + 1]] - p[j[bone]]).norm();
+      if (!(len > 1e-6 * extent)) {
+        throw std::runtime_error("the BVH bone from \"" + b.joints[j[bone]].name + "\" (" + names[bone] + ") to \"" +
+                                 b.joints[j[bone + 1]].name + "\" (" + names[bone + 1] + ") has no length at frame " +
+                                 std::to_string(k) + ": not an arm (check the bone names)");
+      }
+    }
+  }
+}
+
+}  // namespace
+
+BvhImport import_bvh(const Bvh& b, const BvhImportOptions& o) {
+  if (b.frames.empty()) throw std::runtime_error("the BVH clip has no frames");
   if (3 * b.frames.size() > kMaxSessionEvents) {  // a torso and two tracker samples per frame
     throw std::runtime_error("the BVH clip has " + std::to_string(b.frames.size()) + " frames; a session holds at most " +
                              std::to_string(kMaxSessionEvents / 3) + " (cut the clip)");
   }
+  const long n = static_cast<long>(b.frames.size());
+  const long kref = o.reference_frame < 0 ? n + o.reference_frame : o.reference_frame;
+  if (kref < 0 || kref >= n) {
+    throw std::runtime_error("reference frame " + std::to_string(o.reference_frame) + ": the clip has " + std::to_string(n) + " frames");
+  }
   BvhImport out;
-  out.op.torso_reference = true;
+  out.bones = find_bones(b, o);
+  out.reference_frame = static_cast<std::size_t>(kref);
+  check_arm_bones(b, out.bones, out.reference_frame);
+  out.units = o.scale > 0 ? BvhUnits{o.scale, "given", "--scale"} : bvh_units(b, out.bones, out.reference_frame);
+  const BvhBones& B = out.bones;
+  const double scale = out.units.scale;
+  const std::array<std::array<int, 3>, 2> arm = {{{B.upper_arm[0], B.forearm[0], B.hand[0]}, {B.upper_arm[1], B.forearm[1], B.hand[1]}}};
+  const Eigen::Matrix3d P = bvh_to_ulna(b, B.upper_arm[0], B.upper_arm[1], out.reference_frame);
   std::vector<Eigen::Matrix3d> R;
   std::vector<Eigen::Vector3d> p;
+  // the anatomical chest frame at the reference frame, from where the joints are: up along
+  // the spine (hips to neck, else to the chest), left along the shoulder line, forward their
+  // cross product; then held in the chest bone's frame, so that it moves with the chest
+  b.pose(out.reference_frame, R, p);
+  const Eigen::Vector3d top = B.neck >= 0 ? p[B.neck] : p[B.chest];
+  Eigen::Vector3d up = P * (top - p[B.hips]);
+  if (!(up.norm() > 1e-9)) up = P * ((p[arm[0][0]] + p[arm[1][0]]) / 2 - p[B.hips]);  // no spine: to the shoulders
+  if (!(up.norm() > 1e-9)) up = Eigen::Vector3d::UnitZ();
+  up.normalize();
+  Eigen::Vector3d left = P * (p[arm[1][0]] - p[arm[0][0]]);
+  left -= left.dot(up) * up;
+  if (!(left.norm() > 1e-9)) throw std::runtime_error("the BVH skeleton's shoulders are not apart at the reference frame");
+  left.normalize();
+  Eigen::Matrix3d C;
+  C.col(0) = left.cross(up);
+  C.col(1) = left;
+  C.col(2) = up;
+  out.R_WC_reference = C;
+  const Eigen::Matrix3d R_bone_ref = P * R[B.chest] * P.transpose();
+  const Eigen::Matrix3d R_bone_C = R_bone_ref.transpose() * C;  // the anatomical frame in the chest bone's
+  out.chest_bone_offset = rotation_distance(R_bone_ref, C);
+  out.op.torso_reference = true;
   std::array<double, 2> best_bend = {-1.0, -1.0};
   for (std::size_t k = 0; k < b.frames.size(); ++k) {
     b.pose(k, R, p);
@@ -327,12 +559,12 @@ BvhImport import_bvh(const Bvh& b, const BvhImportOptions& o) {
     OperatorEvent torso;
     torso.t = t;
     torso.type = OperatorEvent::Type::kTorso;
-    torso.torso.R = P * R[chest] * P.transpose();
-    torso.torso.p = o.scale * (P * p[chest]);
+    torso.torso.R = P * R[B.chest] * P.transpose() * R_bone_C;
+    torso.torso.p = scale * (P * p[B.chest]);
     out.session.events.push_back(torso);
     for (int s = 0; s < 2; ++s) {
-      const Eigen::Vector3d shoulder = o.scale * (P * p[arm[s][0]]), elbow = o.scale * (P * p[arm[s][1]]),
-                            wrist = o.scale * (P * p[arm[s][2]]);
+      const Eigen::Vector3d shoulder = scale * (P * p[arm[s][0]]), elbow = scale * (P * p[arm[s][1]]),
+                            wrist = scale * (P * p[arm[s][2]]);
       // the tracker: the forearm bone's frame, on the wrist
       OperatorEvent e;
       e.t = t;
@@ -344,13 +576,13 @@ BvhImport import_bvh(const Bvh& b, const BvhImportOptions& o) {
       e.tracker.X_ST.p = wrist;
       out.session.events.push_back(e);
       op::OperatorArm& a = out.op.arms[s];
-      if (k == 0) {  // the skeleton is rigid: its lengths and the shoulder in the chest frame
-        const auto& names = s == 0 ? std::array{o.right_arm, o.right_forearm, o.right_hand}
-                                   : std::array{o.left_arm, o.left_forearm, o.left_hand};
+      if (k == out.reference_frame) {  // the skeleton is rigid: its lengths and the shoulder in the chest frame
+        const char* names[3] = {"upper arm", "forearm", "hand"};
         for (int bone = 0; bone < 2; ++bone) {
           const double len = ((bone == 0 ? elbow : wrist) - (bone == 0 ? shoulder : elbow)).norm();
           if (!(len > 1e-4) || !std::isfinite(len)) {
-            throw std::runtime_error("the BVH bone from \"" + names[bone] + "\" to \"" + names[bone + 1] + "\" has length " +
+            throw std::runtime_error("the BVH bone from \"" + b.joints[arm[s][bone]].name + "\" (" + names[bone] + ") to \"" +
+                                     b.joints[arm[s][bone + 1]].name + "\" (" + names[bone + 1] + ") has length " +
                                      std::to_string(len) + " m: not an arm (check the bone names and --scale)");
           }
         }
@@ -361,8 +593,8 @@ BvhImport import_bvh(const Bvh& b, const BvhImportOptions& o) {
       }
       // The forearm roll zero: the forearm frame of a bent elbow (z to the elbow, y the
       // flexion axis), as the robot's q4 bends it, from the frame with the most bend.
-      const Eigen::Vector3d z = (elbow - wrist).normalized(), up = (shoulder - elbow).normalized();
-      const Eigen::Vector3d yv = z.cross(up);
+      const Eigen::Vector3d z = (elbow - wrist).normalized(), up_arm = (shoulder - elbow).normalized();
+      const Eigen::Vector3d yv = z.cross(up_arm);
       if (yv.norm() > best_bend[s]) {
         best_bend[s] = yv.norm();
         const Eigen::Vector3d y = yv.normalized();

@@ -2,9 +2,11 @@
 // into tracker samples (docs/operators.md).
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <iosfwd>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -20,6 +22,8 @@ struct BvhJoint {
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< in the parent's frame [file units]
   std::vector<int> channels;  ///< 0..2 X/Y/Z position, 3..5 X/Y/Z rotation, in file order
   int first_channel = 0;      ///< index of this joint's first value in a motion row
+  bool has_end_site = false;  ///< the joint ends the chain: end_site is its tip
+  Eigen::Vector3d end_site = Eigen::Vector3d::Zero();  ///< the End Site's offset in this joint's frame [file units]
 };
 
 struct Bvh {
@@ -47,26 +51,68 @@ Bvh read_bvh(const std::string& path);
 Bvh read_bvh(std::istream& in, const std::string& name, std::size_t size_bytes);
 
 struct BvhImportOptions {
-  double scale = 0.056444;    ///< file units to metres (CMU's BVH conversions)
-  std::string chest = "Spine1";
-  std::string right_arm = "RightArm", right_forearm = "RightForeArm", right_hand = "RightHand";
-  std::string left_arm = "LeftArm", left_forearm = "LeftForeArm", left_hand = "LeftHand";
+  double scale = 0.0;         ///< file units to metres; 0: from the skeleton's size (bvh_units)
+  /// The bones, by name; empty: found in the hierarchy by their names' common schemes (find_bones).
+  std::string chest, right_arm, right_forearm, right_hand, left_arm, left_forearm, left_hand;
+  long reference_frame = 0;   ///< the frame whose pose defines the anatomical frames (< 0: from the end)
 };
+
+/// The skeleton's bones that the import uses (joint indices), and how each was found.
+struct BvhBones {
+  int hips = -1;                      ///< the root
+  int chest = -1;                     ///< where both arms meet (their lowest common ancestor)
+  int neck = -1;                      ///< toward the head, above the chest (-1: none)
+  int head = -1;                      ///< (-1: none)
+  std::array<int, 2> upper_arm{-1, -1}, forearm{-1, -1}, hand{-1, -1};  ///< [0] right, [1] left
+  std::vector<std::pair<std::string, std::string>> matched;  ///< role -> bone name, in the order found
+};
+
+/// Finds the bones: names given in `o` are used as they are; the others are recognised in
+/// common naming schemes — CMU's RightArm/RightForeArm/RightHand, `mixamorig:` prefixes,
+/// UpperArm_R/LowerArm_R/Hand_R, R_UpperArm, rShldr/rForeArm/rHand,
+/// RightShoulder/RightElbow/RightWrist — with case and separators varying: each hand by its
+/// name, then its forearm and upper arm up the hierarchy; the chest where the arms meet, the
+/// hips at the root. Throws std::runtime_error naming what was looked for and not found.
+BvhBones find_bones(const Bvh& bvh, const BvhImportOptions& o);
+
+/// How the import scales the file's units to metres.
+struct BvhUnits {
+  double scale = 0.0;         ///< [m per file unit]
+  std::string unit;           ///< "m", "cm", "mm", "inch", "CMU" (0.056444 m), or "given"
+  std::string from;           ///< what decided it: "height 1.74 m", "arm 0.55 m", "--scale"
+};
+/// The file's unit: the first of metres, centimetres, millimetres, inches and CMU's units in
+/// which the skeleton is a person — 1.4 to 2.1 m tall when it has a head and legs, else an arm
+/// (shoulder to wrist) of 0.4 to 0.8 m — measured on the reference frame's pose. Throws when
+/// no unit makes it a person (give --scale).
+BvhUnits bvh_units(const Bvh& bvh, const BvhBones& bones, std::size_t reference_frame);
 
 struct BvhImport {
   Session session;            ///< world-frame tracker samples and torso samples (ulna axes)
   op::OperatorModel op;       ///< the calibration the skeleton implies (torso reference)
+  BvhBones bones;
+  BvhUnits units;
+  std::size_t reference_frame = 0;
+  /// The anatomical chest frame at the reference frame, in ulna's world axes: forward, left,
+  /// up as columns (up along the spine, hips to neck; left along the shoulder line).
+  Eigen::Matrix3d R_WC_reference = Eigen::Matrix3d::Identity();
+  /// How far the chest bone's own axes are from it there [rad] (the rest pose's convention).
+  double chest_bone_offset = 0.0;
 };
 
 /// BVH axes (Y up, the character facing +Z) to ulna's (X forward, Y left, Z up).
 Eigen::Matrix3d bvh_to_ulna() noexcept;
 
 /// The same for this skeleton: Y up, the character's left from its right to its left
-/// shoulder in the rest pose, forward = left x up (a skeleton facing -Z works too).
-Eigen::Matrix3d bvh_to_ulna(const Bvh& bvh, const std::string& right_arm, const std::string& left_arm);
+/// shoulder (upper-arm joint) in frame k's pose, forward = left x up (so a skeleton facing
+/// -Z, or whose rest pose faces anywhere, imports the same way).
+Eigen::Matrix3d bvh_to_ulna(const Bvh& bvh, int right_arm, int left_arm, std::size_t k);
 
-/// The skeleton's forearm bones as trackers on the wrist (z toward the elbow), the chest bone
-/// as the torso reference, and the operator calibration of this skeleton.
+/// The skeleton's forearms as trackers on the wrists (z toward the elbow), its anatomical
+/// chest frame as the torso reference (measured where the joints are at the reference frame:
+/// up along the spine, left along the shoulder line; then carried by the chest bone), and the
+/// operator calibration of this skeleton. Whatever the rest pose and the bones' axis
+/// conventions, the same motion imports to the same robot motion.
 BvhImport import_bvh(const Bvh& bvh, const BvhImportOptions& options = {});
 
 }  // namespace ulna::io

@@ -182,20 +182,27 @@ TEST(BvhReader, EveryFrameLineCarriesExactlyTheHierarchysChannelsAllFinite) {
 }
 
 TEST(BvhReader, ZeroLengthArmBonesAreRefusedByTheImport) {
-  // every arm joint at the chest: the bones have no length
-  std::string t = "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\n";
-  for (const char* j : {"Spine1", "RightArm", "RightForeArm", "RightHand", "LeftArm", "LeftForeArm", "LeftHand"}) {
-    t += std::string("JOINT ") + j + "\n{\nOFFSET 0 0 0\nCHANNELS 0\n}\n";
+  // a chest with two arms whose joints all sit at the shoulder: the bones have no length
+  std::string t = "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\nJOINT Spine1\n{\nOFFSET 0 10 0\nCHANNELS 0\n";
+  for (const char* side : {"Right", "Left"}) {
+    t += std::string("JOINT ") + side + "Arm\n{\nOFFSET " + (side[0] == 'R' ? "-3" : "3") + " 0 0\nCHANNELS 0\n";
+    t += std::string("JOINT ") + side + "ForeArm\n{\nOFFSET 0 0 0\nCHANNELS 0\n";
+    t += std::string("JOINT ") + side + "Hand\n{\nOFFSET 0 0 0\nCHANNELS 0\n}\n}\n}\n";
   }
-  t += "}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n";
+  t += "}\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n";
   const Bvh b = bvh(t);
   try {
     import_bvh(b, {});
     FAIL() << "no error";
   } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()), "the BVH bone from \"RightArm\" to \"RightForeArm\" has length 0.000000 m: not an arm "
-                                     "(check the bone names and --scale)");
+    EXPECT_EQ(std::string(e.what()), "the BVH bone from \"RightArm\" (upper arm) to \"RightForeArm\" (forearm) has no length at "
+                                     "frame 0: not an arm (check the bone names)");
   }
+  // a flat hierarchy: the hand has no forearm above it
+  std::string flat = "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\n";
+  for (const char* j : {"RightHand", "LeftHand"}) flat += std::string("JOINT ") + j + "\n{\nOFFSET 0 1 0\nCHANNELS 0\n}\n";
+  flat += "}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n";
+  EXPECT_THROW(import_bvh(bvh(flat), {}), std::runtime_error);
 }
 
 // --- operator calibrations and glove configurations ---------------------------------------

@@ -60,15 +60,17 @@ TEST(Bvh, ImportAgreesWithIndependentForwardKinematics) {
   BvhImportOptions o;
   const BvhImport imp = import_bvh(b, o);
   const Eigen::Matrix3d P = bvh_to_ulna();
-  EXPECT_LE((bvh_to_ulna(b, "RightArm", "LeftArm") - P).cwiseAbs().maxCoeff(), 1e-12) << "this skeleton faces +Z";
+  const double scale = imp.units.scale;
+  EXPECT_NEAR(scale, 0.056444, 1e-12) << "a CMU skeleton's units are found from its arm length";
+  EXPECT_LE((bvh_to_ulna(b, b.joint_index("RightArm"), b.joint_index("LeftArm"), 0) - P).cwiseAbs().maxCoeff(), 1e-12) << "this skeleton faces +Z";
   std::size_t frame = 0;
   int checked = 0;
   for (const auto& e : imp.session.events) {
     if (e.type == OperatorEvent::Type::kTorso) continue;
     frame = static_cast<std::size_t>(std::lround(e.t / b.frame_time));
     const std::string side = e.side == 0 ? "Right" : "Left";
-    const Eigen::Vector3d wrist = o.scale * (P * fk_position(b, frame, side + "Hand"));
-    const Eigen::Vector3d elbow = o.scale * (P * fk_position(b, frame, side + "ForeArm"));
+    const Eigen::Vector3d wrist = scale * (P * fk_position(b, frame, side + "Hand"));
+    const Eigen::Vector3d elbow = scale * (P * fk_position(b, frame, side + "ForeArm"));
     ASSERT_LE((e.tracker.X_ST.p - wrist).norm(), 1e-12);
     // the tracker's z points from the wrist to the elbow, and the calibrated elbow is there
     const Eigen::Vector3d z = e.tracker.X_ST.R.col(2);
@@ -79,8 +81,8 @@ TEST(Bvh, ImportAgreesWithIndependentForwardKinematics) {
     ++checked;
   }
   EXPECT_EQ(checked, 720);
-  EXPECT_NEAR(imp.op.arms[0].upper_arm, 5.3 * o.scale, 1e-12);
-  EXPECT_NEAR(imp.op.arms[0].forearm(), 4.4 * o.scale, 1e-12);
+  EXPECT_NEAR(imp.op.arms[0].upper_arm, 5.3 * scale, 1e-12);
+  EXPECT_NEAR(imp.op.arms[0].forearm(), 4.4 * scale, 1e-12);
 }
 
 TEST(Bvh, PostureModeReproducesTheSkeletonsArmsWithoutJumps) {

@@ -73,6 +73,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # ---------------------------------------------------------------------------------------
 add_library(ulna
   src/kinematics/arm_kinematics.cpp
+  src/kinematics/arm_chain.cpp
   src/robot_info.cpp
   src/recorded_robot.cpp
   src/robot_poses.cpp
@@ -143,6 +144,7 @@ if(mujoco_FOUND AND TARGET OpenGL::EGL)
     src/sim/offscreen_renderer.cpp
     src/sim/geometry_from_mujoco.cpp
     src/sim/robot_context.cpp
+    src/sim/arm_chain_mujoco.cpp
   )
   add_library(ulna::sim ALIAS ulna_sim)
   # its headers are in src/sim/ (not installed: the installed include tree is the core's only)

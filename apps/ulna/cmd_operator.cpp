@@ -143,6 +143,10 @@ json import_report(const std::string& path, const io::Bvh& bvh, const io::BvhImp
           {"reference_frame", imp.reference_frame},
           {"chest_axes_world", {{"forward", axis(0)}, {"left", axis(1)}, {"up", axis(2)}}},
           {"chest_bone_offset_deg", imp.chest_bone_offset * 180.0 / M_PI},
+          {"chest_frame", imp.chest_frame},
+          {"chest_drift_deg", imp.chest_drift * 180.0 / M_PI},
+          {"up_axis", imp.up.name},
+          {"up_from", imp.up.from},
           {"clamped_fraction", {{"right", clamped[0]}, {"left", clamped[1]}}}};
 }
 
@@ -165,11 +169,12 @@ int run_import_bvh(const std::string& path, const std::string& out, const std::s
   std::string bones;
   for (const auto& [role, name] : imp.bones.matched) bones += (bones.empty() ? "" : ", ") + role + " " + name;
   std::fprintf(stderr, "ulna import-bvh: %zu joints, %zu frames at %.1f Hz -> %zu samples in %s\n  bones: %s\n"
-               "  units: %s (%.6g m per unit, from the %s); anatomical chest frame at frame %zu (%.1f deg from the chest "
-               "bone's axes)\n",
+               "  units: %s (%.6g m per unit, from the %s); up: the file's %s axis (from %s)\n"
+               "  chest frame: %s; at frame %zu %.1f deg from the chest bone's axes, up to %.1f deg from them carried over the clip\n",
                bvh.joints.size(), bvh.frames.size(), 1.0 / bvh.frame_time, imp.session.events.size(), out.c_str(),
-               bones.c_str(), imp.units.unit.c_str(), imp.units.scale, imp.units.from.c_str(), imp.reference_frame,
-               imp.chest_bone_offset * 180.0 / M_PI);
+               bones.c_str(), imp.units.unit.c_str(), imp.units.scale, imp.units.from.c_str(), imp.up.name.c_str(),
+               imp.up.from.c_str(), imp.chest_frame == "bone" ? "carried by the chest bone" : "anatomical, from the joints in every frame",
+               imp.reference_frame, imp.chest_bone_offset * 180.0 / M_PI, imp.chest_drift * 180.0 / M_PI);
   if (!op_out.empty()) {
     std::ofstream g(op_out);
     if (!g) throw std::runtime_error("cannot write " + op_out);
@@ -238,6 +243,13 @@ void register_operator(CLI::App& app) {
   bvh->add_option("--model", bvh_model, "the robot for --report's clamped fractions (default: the bundled scene)");
   bvh->add_option("--scale", bo.scale, "file units to metres (default: from the skeleton's size)")->check(kPositive);
   bvh->add_option("--reference-frame", bo.reference_frame, "the frame that defines the anatomical frames (negative: from the end)")
+      ->capture_default_str();
+  bvh->add_option("--up", bo.up, "the file's up axis: auto (from the spine), y, z, x, -y, -z, -x")
+      ->check(CLI::IsMember({"auto", "y", "z", "x", "-y", "-z", "-x", "+y", "+z", "+x"}))
+      ->capture_default_str();
+  bvh->add_option("--chest-frame", bo.chest_frame,
+                  "torso reference: joints (the anatomical frame in every frame) or bone (carried by the chest bone)")
+      ->check(CLI::IsMember({"joints", "bone"}))
       ->capture_default_str();
   bvh->add_option("--chest", bo.chest, "chest bone (default: where the arms meet)");
   bvh->add_option("--right-arm", bo.right_arm, "right upper-arm bone");

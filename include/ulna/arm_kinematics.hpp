@@ -115,6 +115,7 @@ enum class IkStatus : std::uint8_t {
   kClamped = 2,        ///< at least one joint was clamped to its limits (see clamped_mask)
   kInconsistent = 3,   ///< |elbow| != e1: no arm of lengths e1, e2 takes this pose (see residual)
   kInvalidInput = 4,   ///< NaN/Inf, a non-orthonormal rotation or a position whose norm overflows: nothing was solved
+  kNotConverged = 5,   ///< (chains, include/ulna/arm_chain.hpp) no start converged within the iteration bound
 };
 
 std::string_view to_string(IkStatus s) noexcept;

@@ -3,6 +3,7 @@
 #include "io/session_json.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -172,7 +174,10 @@ Bvh read_bvh(std::istream& in, const std::string& name, std::size_t size_bytes) 
     } else if (tok == "OFFSET") {
       if (stack.empty()) tk.fail("OFFSET outside a joint");
       Eigen::Vector3d o;
-      for (int i = 0; i < 3; ++i) o[i] = tk.number(tk.next(), "OFFSET");
+      for (int i = 0; i < 3; ++i) {
+        o[i] = tk.number(tk.next(), "OFFSET");
+        if (std::abs(o[i]) > kMaxBvhCoordinate) tk.fail("an OFFSET of " + std::to_string(o[i]) + " units is not a body's (at most 1e7)");
+      }
       if (end_site) {  // the tip of the chain (a head's top, a fingertip)
         b.joints[stack.back()].has_end_site = true;
         b.joints[stack.back()].end_site = o;
@@ -228,6 +233,10 @@ Bvh read_bvh(std::istream& in, const std::string& name, std::size_t size_bytes) 
   tk.rest_of_line(row_text);  // the end of the Frame Time line
   if (row_text.find_first_not_of(" \t\r") != std::string::npos) tk.fail("unexpected text after Frame Time");
   b.frames.reserve(static_cast<std::size_t>(frames));
+  std::vector<char> rotation_channel(static_cast<std::size_t>(channels), 0);
+  for (const auto& j : b.joints) {
+    for (std::size_t c = 0; c < j.channels.size(); ++c) rotation_channel[static_cast<std::size_t>(j.first_channel) + c] = j.channels[c] >= 3;
+  }
   while (static_cast<long>(b.frames.size()) < frames) {
     const long row_line = tk.line();
     if (!tk.rest_of_line(row_text)) {
@@ -247,7 +256,15 @@ Bvh read_bvh(std::istream& in, const std::string& name, std::size_t size_bytes) 
                     " channel values",
                 row_line);
       }
-      row.push_back(tk.number(row_text.substr(p, e - p), "a channel value", row_line));
+      const double v = tk.number(row_text.substr(p, e - p), "a channel value", row_line);
+      const bool rotation = rotation_channel[row.size()] != 0;
+      if (std::abs(v) > (rotation ? kMaxBvhAngle : kMaxBvhCoordinate)) {
+        tk.fail("frame " + std::to_string(b.frames.size()) + ", channel " + std::to_string(row.size() + 1) + ": " +
+                    (rotation ? "a rotation of " + std::to_string(v) + " degrees (at most 1e5)"
+                              : "a position of " + std::to_string(v) + " units (at most 1e7)"),
+                row_line);
+      }
+      row.push_back(v);
       p = e;
     }
     if (static_cast<int>(row.size()) != channels) {
@@ -287,12 +304,12 @@ Eigen::Matrix3d bvh_to_ulna() noexcept {
   return P;
 }
 
-Eigen::Matrix3d bvh_to_ulna(const Bvh& b, int right_arm, int left_arm, std::size_t k) {
+Eigen::Matrix3d bvh_to_ulna(const Bvh& b, int right_arm, int left_arm, std::size_t k, const Eigen::Vector3d& up_axis) {
   if (right_arm < 0 || left_arm < 0 || k >= b.frames.size()) return bvh_to_ulna();
   std::vector<Eigen::Matrix3d> R;
   std::vector<Eigen::Vector3d> p;
   b.pose(k, R, p);
-  const Eigen::Vector3d up(0, 1, 0);
+  const Eigen::Vector3d up = up_axis.normalized();
   Eigen::Vector3d left = p[left_arm] - p[right_arm];
   left -= left.dot(up) * up;
   if (left.norm() < 1e-9) return bvh_to_ulna();
@@ -506,6 +523,63 @@ void check_arm_bones(const Bvh& b, const BvhBones& B, std::size_t k) {
   }
 }
 
+/// The anatomical chest frame of a pose (ulna axes, metres): left along the shoulder line
+/// (right to left upper-arm joint), up from the hips to the neck (else the chest) made
+/// orthogonal to it, forward = left x up, at the midpoint of the shoulders. The shoulders lie
+/// on its left axis in every frame, so a calibration's shoulder centres stay where the
+/// skeleton's are. Empty when the shoulders coincide or the spine runs along them.
+std::optional<Pose> anatomical_frame(const BvhBones& B, const Eigen::Matrix3d& P, const std::vector<Eigen::Vector3d>& p,
+                                     double scale) {
+  const Eigen::Vector3d sr = P * p[B.upper_arm[0]], sl = P * p[B.upper_arm[1]];
+  Eigen::Vector3d left = sl - sr;
+  if (!(left.norm() > 1e-9)) return std::nullopt;
+  left.normalize();
+  const Eigen::Vector3d top = P * (B.neck >= 0 ? p[B.neck] : p[B.chest]);
+  Eigen::Vector3d up = top - P * p[B.hips];
+  if (!(up.norm() > 1e-9)) up = (sr + sl) / 2 - P * p[B.hips];  // no spine: to the shoulders
+  if (!(up.norm() > 1e-9)) up = Eigen::Vector3d::UnitZ();
+  up -= up.dot(left) * left;
+  if (!(up.norm() > 1e-9)) return std::nullopt;
+  up.normalize();
+  Pose C;
+  C.R.col(0) = left.cross(up);
+  C.R.col(1) = left;
+  C.R.col(2) = up;
+  C.p = scale * (sr + sl) / 2;
+  return C;
+}
+
+/// The file's up axis: given, or the one of +-X, +-Y, +-Z nearest the spine's mean direction
+/// over the clip (BVH's is Y; some exporters write Z up).
+BvhUp file_up(const Bvh& b, const BvhBones& B, const std::string& given) {
+  static const std::pair<const char*, Eigen::Vector3d> kAxes[] = {
+      {"+y", {0, 1, 0}}, {"+z", {0, 0, 1}}, {"+x", {1, 0, 0}}, {"-y", {0, -1, 0}}, {"-z", {0, 0, -1}}, {"-x", {-1, 0, 0}}};
+  if (given != "auto") {
+    for (const auto& [name, axis] : kAxes) {
+      if (given == name || given == name + 1) return {axis, name, "--up"};
+    }
+    throw std::runtime_error("--up " + given + ": one of auto, y, z, x, -y, -z, -x");
+  }
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Matrix3d> R;
+  std::vector<Eigen::Vector3d> p;
+  const std::size_t n = b.frames.size(), step = std::max<std::size_t>(1, n / 200);
+  for (std::size_t k = 0; k < n; k += step) {
+    b.pose(k, R, p);
+    const Eigen::Vector3d spine = (B.neck >= 0 ? p[B.neck] : p[B.chest]) - p[B.hips];
+    if (spine.norm() > 1e-12) mean += spine.normalized();
+  }
+  if (!(mean.norm() > 1e-9)) return {kAxes[0].second, "+y", "BVH's convention (no spine to measure)"};
+  int best = 0;
+  for (int i = 1; i < 6; ++i) {
+    if (kAxes[i].second.dot(mean) > kAxes[best].second.dot(mean)) best = i;
+  }
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "the spine's mean direction (%.0f deg from it)",
+                std::acos(std::clamp(kAxes[best].second.dot(mean.normalized()), -1.0, 1.0)) * 180.0 / std::numbers::pi);
+  return {kAxes[best].second, kAxes[best].first, buf};
+}
+
 }  // namespace
 
 BvhImport import_bvh(const Bvh& b, const BvhImportOptions& o) {
@@ -527,30 +601,25 @@ BvhImport import_bvh(const Bvh& b, const BvhImportOptions& o) {
   const BvhBones& B = out.bones;
   const double scale = out.units.scale;
   const std::array<std::array<int, 3>, 2> arm = {{{B.upper_arm[0], B.forearm[0], B.hand[0]}, {B.upper_arm[1], B.forearm[1], B.hand[1]}}};
-  const Eigen::Matrix3d P = bvh_to_ulna(b, B.upper_arm[0], B.upper_arm[1], out.reference_frame);
+  out.up = file_up(b, B, o.up);
+  const Eigen::Matrix3d P = bvh_to_ulna(b, B.upper_arm[0], B.upper_arm[1], out.reference_frame, out.up.axis);
   std::vector<Eigen::Matrix3d> R;
   std::vector<Eigen::Vector3d> p;
-  // the anatomical chest frame at the reference frame, from where the joints are: up along
-  // the spine (hips to neck, else to the chest), left along the shoulder line, forward their
-  // cross product; then held in the chest bone's frame, so that it moves with the chest
+  // the anatomical chest frame, from where the joints are: up along the spine (hips to neck,
+  // else to the chest), left along the shoulder line, forward their cross product, at the
+  // shoulders' midpoint; at the reference frame it is also held in the chest bone's frame
+  // (for --chest-frame bone, and to report how far the bone's axes are from it)
   b.pose(out.reference_frame, R, p);
-  const Eigen::Vector3d top = B.neck >= 0 ? p[B.neck] : p[B.chest];
-  Eigen::Vector3d up = P * (top - p[B.hips]);
-  if (!(up.norm() > 1e-9)) up = P * ((p[arm[0][0]] + p[arm[1][0]]) / 2 - p[B.hips]);  // no spine: to the shoulders
-  if (!(up.norm() > 1e-9)) up = Eigen::Vector3d::UnitZ();
-  up.normalize();
-  Eigen::Vector3d left = P * (p[arm[1][0]] - p[arm[0][0]]);
-  left -= left.dot(up) * up;
-  if (!(left.norm() > 1e-9)) throw std::runtime_error("the BVH skeleton's shoulders are not apart at the reference frame");
-  left.normalize();
-  Eigen::Matrix3d C;
-  C.col(0) = left.cross(up);
-  C.col(1) = left;
-  C.col(2) = up;
-  out.R_WC_reference = C;
+  const auto C_ref = anatomical_frame(B, P, p, scale);
+  if (!C_ref) throw std::runtime_error("the BVH skeleton's shoulders are not apart at the reference frame");
+  out.R_WC_reference = C_ref->R;
   const Eigen::Matrix3d R_bone_ref = P * R[B.chest] * P.transpose();
-  const Eigen::Matrix3d R_bone_C = R_bone_ref.transpose() * C;  // the anatomical frame in the chest bone's
-  out.chest_bone_offset = rotation_distance(R_bone_ref, C);
+  const Eigen::Matrix3d R_bone_C = R_bone_ref.transpose() * C_ref->R;  // the anatomical frame in the chest bone's
+  const Eigen::Vector3d p_bone_C = R_bone_ref.transpose() * (C_ref->p - scale * (P * p[B.chest]));
+  out.chest_bone_offset = rotation_distance(R_bone_ref, C_ref->R);
+  const bool carried = o.chest_frame == "bone";
+  if (!carried && o.chest_frame != "joints") throw std::runtime_error("chest frame " + o.chest_frame + ": joints or bone");
+  out.chest_frame = o.chest_frame;
   out.op.torso_reference = true;
   std::array<double, 2> best_bend = {-1.0, -1.0};
   for (std::size_t k = 0; k < b.frames.size(); ++k) {
@@ -559,8 +628,13 @@ BvhImport import_bvh(const Bvh& b, const BvhImportOptions& o) {
     OperatorEvent torso;
     torso.t = t;
     torso.type = OperatorEvent::Type::kTorso;
-    torso.torso.R = P * R[B.chest] * P.transpose() * R_bone_C;
-    torso.torso.p = scale * (P * p[B.chest]);
+    const Eigen::Matrix3d R_bone = P * R[B.chest] * P.transpose();
+    Pose by_bone;
+    by_bone.R = R_bone * R_bone_C;
+    by_bone.p = scale * (P * p[B.chest]) + R_bone * p_bone_C;
+    const auto C = carried ? std::optional<Pose>() : anatomical_frame(B, P, p, scale);
+    torso.torso = C ? *C : by_bone;  // shoulders at one point in this frame: the chest bone carries the frame
+    out.chest_drift = std::max(out.chest_drift, rotation_distance(by_bone.R, torso.torso.R));
     out.session.events.push_back(torso);
     for (int s = 0; s < 2; ++s) {
       const Eigen::Vector3d shoulder = scale * (P * p[arm[s][0]]), elbow = scale * (P * p[arm[s][1]]),

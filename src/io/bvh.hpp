@@ -40,6 +40,8 @@ struct Bvh {
 inline constexpr std::size_t kMaxBvhBytes = std::size_t{256} << 20;  ///< 256 MiB
 inline constexpr std::size_t kMaxBvhJoints = 1024;
 inline constexpr long kMaxBvhFrames = 10'000'000;
+inline constexpr double kMaxBvhCoordinate = 1e7;  ///< |offset| and |position channel| [file units]: 10 000 km in mm
+inline constexpr double kMaxBvhAngle = 1e5;       ///< |rotation channel| [deg]: unwrapped angles of some 280 turns
 
 /// Reads a BVH file. Throws std::runtime_error "{path}:{line}: why" for anything wrong: the
 /// hierarchy's structure (OFFSET or CHANNELS outside a joint, a second CHANNELS line,
@@ -54,7 +56,18 @@ struct BvhImportOptions {
   double scale = 0.0;         ///< file units to metres; 0: from the skeleton's size (bvh_units)
   /// The bones, by name; empty: found in the hierarchy by their names' common schemes (find_bones).
   std::string chest, right_arm, right_forearm, right_hand, left_arm, left_forearm, left_hand;
-  long reference_frame = 0;   ///< the frame whose pose defines the anatomical frames (< 0: from the end)
+  long reference_frame = 0;   ///< the frame whose pose defines the calibration (< 0: from the end)
+  std::string up = "auto";    ///< the file's up axis: auto (from the spine), y, z, x, -y, -z, -x
+  /// The torso reference: "joints" (the anatomical frame measured in every frame) or "bone"
+  /// (measured at the reference frame, then carried by the chest bone's rotation).
+  std::string chest_frame = "joints";
+};
+
+/// The file's up axis and what decided it.
+struct BvhUp {
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitY();  ///< in the file's coordinates
+  std::string name = "+y";
+  std::string from;
 };
 
 /// The skeleton's bones that the import uses (joint indices), and how each was found.
@@ -98,15 +111,22 @@ struct BvhImport {
   Eigen::Matrix3d R_WC_reference = Eigen::Matrix3d::Identity();
   /// How far the chest bone's own axes are from it there [rad] (the rest pose's convention).
   double chest_bone_offset = 0.0;
+  /// The largest angle over the clip between the anatomical frame and that frame carried by
+  /// the chest bone [rad]: how much the spine below the chest and the shoulders moved.
+  double chest_drift = 0.0;
+  BvhUp up;                   ///< the file's up axis
+  std::string chest_frame;    ///< "joints" or "bone" (BvhImportOptions::chest_frame)
 };
 
 /// BVH axes (Y up, the character facing +Z) to ulna's (X forward, Y left, Z up).
 Eigen::Matrix3d bvh_to_ulna() noexcept;
 
-/// The same for this skeleton: Y up, the character's left from its right to its left
-/// shoulder (upper-arm joint) in frame k's pose, forward = left x up (so a skeleton facing
-/// -Z, or whose rest pose faces anywhere, imports the same way).
-Eigen::Matrix3d bvh_to_ulna(const Bvh& bvh, int right_arm, int left_arm, std::size_t k);
+/// The same for this skeleton: `up` (the file's up axis, BVH's Y by default), the
+/// character's left from its right to its left shoulder (upper-arm joint) in frame k's pose,
+/// forward = left x up (so a skeleton facing -Z, or whose rest pose faces anywhere, imports
+/// the same way).
+Eigen::Matrix3d bvh_to_ulna(const Bvh& bvh, int right_arm, int left_arm, std::size_t k,
+                            const Eigen::Vector3d& up = Eigen::Vector3d::UnitY());
 
 /// The skeleton's forearms as trackers on the wrists (z toward the elbow), its anatomical
 /// chest frame as the torso reference (measured where the joints are at the reference frame:

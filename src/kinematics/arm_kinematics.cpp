@@ -28,7 +28,9 @@ inline void mirror_in_place(Pose& X) noexcept {
 }
 
 // For a periodic joint: the representative q + 2 pi k inside [lo, hi] nearest to `prev`;
-// if none lies inside, the one nearest to the interval (it will then be clamped).
+// if none lies inside, the one whose clamped value is nearest to `prev` (so an arm at a limit
+// holds it while the solution crosses the gap between the limits, instead of jumping to the
+// other limit), then the one nearest to the interval.
 inline double wrap_into(double q, double lo, double hi, double prev) noexcept {
   if (q >= lo && q <= hi && hi - lo <= kTwoPi) return q;  // the only representative inside
   double best = q;
@@ -37,7 +39,7 @@ inline double wrap_into(double q, double lo, double hi, double prev) noexcept {
   for (int k = -2; k <= 2; ++k) {
     const double c = q + kTwoPi * k;
     const bool inside = c >= lo && c <= hi;
-    const double score = inside ? std::abs(c - prev) : std::max(lo - c, c - hi);
+    const double score = inside ? std::abs(c - prev) : std::abs(std::clamp(c, lo, hi) - prev) + 1e-6 * std::max(lo - c, c - hi);
     if ((inside && !best_inside) || (inside == best_inside && score < best_score)) {
       best = c;
       best_score = score;
@@ -72,6 +74,7 @@ std::string_view to_string(IkStatus s) noexcept {
     case IkStatus::kClamped: return "clamped";
     case IkStatus::kInconsistent: return "inconsistent";
     case IkStatus::kInvalidInput: return "invalid";
+    case IkStatus::kNotConverged: return "not_converged";
   }
   return "unknown";
 }

@@ -87,7 +87,9 @@ TEST(Bvh, ImportAgreesWithIndependentForwardKinematics) {
 
 TEST(Bvh, PostureModeReproducesTheSkeletonsArmsWithoutJumps) {
   const Bvh b = read_bvh(kFile);
-  const BvhImport imp = import_bvh(b);
+  BvhImportOptions carried;  // the chest frame carried by the chest bone, as this test measures it
+  carried.chest_frame = "bone";
+  const BvhImport imp = import_bvh(b, carried);
   const Eigen::Matrix3d P = bvh_to_ulna();
   std::array<ArmParams, 2> robot;
   robot[1].side = Side::kLeft;

@@ -31,6 +31,7 @@ struct Convention {
   double units_per_cmu = 1.0;                                          ///< file units per CMU unit
   bool positions_everywhere = false;                                   ///< position channels on every joint
   std::map<std::string, std::string> rename;                           ///< original name -> this file's
+  Eigen::Matrix3d world = Eigen::Matrix3d::Identity();                 ///< the file's world in the original's (Z up: Rx(90))
 };
 
 Eigen::Matrix3d axis(char a, double rad) {
@@ -83,10 +84,10 @@ std::string write(const Bvh& b, const Convention& c) {
     for (std::size_t j = 0; j < b.joints.size(); ++j) {
       const int par = b.joints[j].parent;
       if (par < 0 || c.positions_everywhere) {
-        const Eigen::Vector3d t = par < 0 ? Eigen::Vector3d(c.units_per_cmu * p[j]) : offset(j);
+        const Eigen::Vector3d t = par < 0 ? Eigen::Vector3d(c.units_per_cmu * (c.world * p[j])) : offset(j);
         s << t.x() << " " << t.y() << " " << t.z() << " ";
       }
-      const Eigen::Matrix3d L = par < 0 ? Eigen::Matrix3d(R[j] * Q[j]) : Eigen::Matrix3d(Q[par].transpose() * R[par].transpose() * R[j] * Q[j]);
+      const Eigen::Matrix3d L = par < 0 ? Eigen::Matrix3d(c.world * R[j] * Q[j]) : Eigen::Matrix3d(Q[par].transpose() * R[par].transpose() * R[j] * Q[j]);
       const Eigen::Vector3d e = euler(L, c.order);
       s << e.x() << " " << e.y() << " " << e.z() << (j + 1 < b.joints.size() ? " " : "\n");
     }
@@ -205,10 +206,10 @@ TEST(BvhConventions, TheChestFrameIsTheAnatomicalOneAndTheRobotsArmsFollowThePer
     original.pose(k, R, p);
     return Eigen::Vector3d(P * p[original.joint_index(joint)]);
   };
-  auto anatomical = [&](std::size_t k) {
-    const Eigen::Vector3d up = (at(k, "Spine1") - at(k, "Hips")).normalized();
-    Eigen::Vector3d left = at(k, "LeftArm") - at(k, "RightArm");
-    left = (left - left.dot(up) * up).normalized();
+  auto anatomical = [&](std::size_t k) {  // left along the shoulders, up the spine made orthogonal to it
+    const Eigen::Vector3d left = (at(k, "LeftArm") - at(k, "RightArm")).normalized();
+    Eigen::Vector3d up = at(k, "Spine1") - at(k, "Hips");
+    up = (up - up.dot(left) * left).normalized();
     Eigen::Matrix3d C;
     C << left.cross(up), left, up;
     return C;
@@ -245,12 +246,70 @@ TEST(BvhConventions, TheChestFrameIsTheAnatomicalOneAndTheRobotsArmsFollowThePer
       last[e.side] = q.q;
     }
     EXPECT_LE(at_reference, 1e-9) << c.name << ": at the reference frame the chest frame is the anatomical one";
-    EXPECT_LE(worst_chest, 10 * kDeg) << c.name << ": the chest frame, carried by the chest bone, stays near the anatomical one";
+    EXPECT_LE(worst_chest, 1e-9) << c.name << ": and in every frame";
+    EXPECT_LE(imp.chest_drift, 10 * kDeg) << c.name << ": the frame the chest bone would carry stays near it";
     EXPECT_LE(worst_dir, 0.5 * kDeg) << c.name << ": the upper arm's direction";
     EXPECT_LE(worst_flex, 0.5 * kDeg) << c.name << ": the elbow's flexion";
     EXPECT_LE(worst_step, 0.2) << c.name << ": no shoulder or elbow step between frames";
     RecordProperty(c.name + " chest_deg", testing::PrintToString(worst_chest / kDeg));
+    RecordProperty(c.name + " carried_drift_deg", testing::PrintToString(imp.chest_drift / kDeg));
+    RecordProperty(c.name + " upper_arm_deg", testing::PrintToString(worst_dir / kDeg));
+    RecordProperty(c.name + " flexion_deg", testing::PrintToString(worst_flex / kDeg));
   }
+}
+
+TEST(BvhConventions, AFileWithZUpImportsStandingAndTheUpAxisCanBeGiven) {
+  const Bvh original = read_bvh(kFile);
+  const std::vector<ArmAngles> reference = retargeted(import_bvh(original));
+  Convention z_up{"Z up", [](const std::string&) { return Eigen::Matrix3d::Identity(); }, "ZXY", 1.0, false, {}};
+  z_up.world = axis('X', 90 * kDeg);  // the original's Y (up) becomes the file's Z
+  const BvhImport imp = import_text(write(original, z_up));
+  EXPECT_EQ(imp.up.name, "+z") << imp.up.from;
+  const std::vector<ArmAngles> q = retargeted(imp);
+  ASSERT_EQ(q.size(), reference.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    for (int k = 0; k < kTrackedDof; ++k) worst = std::max(worst, std::abs(std::remainder(q[i][k] - reference[i][k], 2 * std::numbers::pi)));
+  }
+  EXPECT_LE(worst, 1e-9);
+  for (const auto& e : imp.session.events) {
+    if (e.type == OperatorEvent::Type::kTorso) {
+      ASSERT_GT(e.torso.R(2, 2), 0.9) << "the chest stands up in ulna's world";
+    }
+  }
+  BvhImportOptions as_y;  // told the file is Y up, the person lies on the floor
+  as_y.up = "y";
+  const BvhImport lying = import_text(write(original, z_up), as_y);
+  EXPECT_EQ(lying.up.from, "--up");
+  EXPECT_LT(std::abs(lying.session.events.front().torso.R(2, 2)), 0.2);
+  EXPECT_THROW(import_text(write(original, z_up), [] {
+                 BvhImportOptions o;
+                 o.up = "w";
+                 return o;
+               }()),
+               std::runtime_error);
+}
+
+TEST(BvhConventions, AbsurdChannelValuesAreRefusedWithTheirLine) {
+  const Bvh original = read_bvh(kFile);
+  Convention plain{"plain", [](const std::string&) { return Eigen::Matrix3d::Identity(); }, "ZXY", 1.0, false, {}};
+  const std::string text = write(original, plain);
+  const std::size_t motion = text.find("Frame Time:");
+  const std::size_t row = text.find('\n', motion) + 1;  // the first frame: root position, then rotations
+  for (const char* value : {"1e300", "-2e7"}) {
+    std::string bad = text;
+    bad.replace(row, bad.find(' ', row) - row, value);
+    try {
+      import_text(bad);
+      FAIL() << value;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("frame 0, channel 1: a position of"), std::string::npos) << e.what();
+    }
+  }
+  std::string spin = text;
+  const std::size_t third = spin.find(' ', spin.find(' ', spin.find(' ', row) + 1) + 1) + 1;  // the fourth value: a rotation
+  spin.replace(third, spin.find(' ', third) - third, "1e20");
+  EXPECT_THROW(import_text(spin), std::runtime_error);
 }
 
 TEST(BvhConventions, BonesAreFoundByTheirNamesCommonSchemes) {

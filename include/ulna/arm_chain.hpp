@@ -1,0 +1,147 @@
+// ulna — any robot's arm: the chain of hinge joints from the torso to the forearm, read from
+// the robot's description, and the elbow-first inverse on it (docs/arm_chains.md).
+//
+// Frames: W is the frame the chain was read in (the model's world, every joint outside the
+// chain at its reference). The zero configuration is every chain joint at q0 (MuJoCo's qpos0);
+// there, joint i's axis is the line (point_i, axis_i) in W, and the chain is the product of
+// exponentials
+//   X_WT(q) = exp(xi_1 (q_1 - q0_1)) ... exp(xi_n (q_n - q0_n)) X_WT0,
+// the tracker frame T being the forearm body's frame (or its `{side}_tracker` site).
+//
+// The elbow point E lies on the elbow's axis (where it comes closest to the last shoulder
+// axis): it is fixed in the forearm, so the tracker pose gives it first (p_WE = X_WT p_TE);
+// the shoulder joints place it; the joints after the elbow orient the forearm.
+//
+// The types are plain data. Building and classifying a chain allocates; forward kinematics
+// and ChainIkSolver::solve do not (fixed-size, noexcept).
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "ulna/arm_kinematics.hpp"
+
+namespace ulna {
+
+/// Most joints a chain (torso to the tracker body) may have.
+inline constexpr int kMaxChainJoints = 8;
+
+/// Chain joint values [rad], the first ArmChain::joints.size() used (8).
+using ChainAngles = std::array<double, kMaxChainJoints>;
+
+/// One hinge joint of a chain, at the zero configuration.
+struct ChainJoint {
+  std::string name;
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< unit axis in W
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< a point on the axis, in W [m]
+  double q0 = 0.0;                                  ///< its value at the zero configuration [rad]
+  double lower = -3.141592653589793, upper = 3.141592653589793;  ///< limits [rad]
+};
+
+/// How the inverse is solved (ArmChain::classify decides; docs/arm_chains.md).
+enum class ChainClass : std::uint8_t {
+  kSeed,      ///< three shoulder axes through one point, the elbow on the upper-arm axis, a forearm roll through the elbow: closed form
+  kNearSeed,  ///< the seed's five roles, axes that miss: the nearest ideal arm's closed form, then Newton
+  kNoRoll,    ///< three shoulder joints and an elbow: the elbow exact, then the forearm direction, the roll left free
+  kGeneral,   ///< any other joint count: Newton from the previous solution and the zero configuration
+};
+
+std::string_view to_string(ChainClass c) noexcept;
+
+/// One arm of a robot, as its description gives it.
+struct ArmChain {
+  Side side = Side::kRight;
+  std::vector<ChainJoint> joints;  ///< the torso to the tracker body, in order (<= kMaxChainJoints)
+  std::vector<ChainJoint> wrist;   ///< the joints after the tracker body (not the IK's)
+  int elbow = -1;                  ///< index of the elbow in joints
+  int roll = -1;                   ///< index of the forearm roll, or -1
+  std::string tracker_body;        ///< the body (and site, if any) of the tracker frame
+  std::string tracker_site;
+  Pose X_WT0;                      ///< the tracker frame at the zero configuration
+
+  // Derived by classify():
+  ChainClass cls = ChainClass::kGeneral;
+  Eigen::Vector3d p_TE = Eigen::Vector3d::Zero();  ///< the elbow point in T [m]
+  Eigen::Vector3d f_T = Eigen::Vector3d::UnitX();  ///< the forearm direction (elbow to wrist) in T, unit
+  Eigen::Vector3d p_WC0 = Eigen::Vector3d::Zero(); ///< the shoulder centre (closest to the shoulder axes) [m]
+  double shoulder_miss = 0.0;  ///< the largest distance from the shoulder centre to a shoulder axis [m]
+  double elbow_offset = 0.0;   ///< distance of the elbow point from the last shoulder axis [m]
+  double roll_offset = 0.0;    ///< distance of the elbow point from the roll axis [m]
+  double upper_arm = 0.0;      ///< shoulder centre to elbow point [m]
+  double forearm = 0.0;        ///< elbow point to the tracker origin [m]
+
+  int size() const noexcept { return static_cast<int>(joints.size()); }
+
+  /// Derives the elbow point, the forearm direction, the shoulder centre and the class from
+  /// joints, elbow, roll and X_WT0. `wrist_point` (in W, zero configuration) is where the
+  /// forearm ends, for the direction when there is no roll. Throws std::invalid_argument
+  /// naming what is wrong (no elbow, too many joints, an axis of zero length).
+  void classify(const Eigen::Vector3d& wrist_point, double meet_tolerance = 1e-9);
+};
+
+/// The zero configuration (every q0).
+ChainAngles zero_configuration(const ArmChain& c) noexcept;
+
+/// Forward kinematics by the product of exponentials: the tracker pose and the elbow point in W.
+struct ChainPose {
+  Pose X_WT;
+  Eigen::Vector3d p_WE = Eigen::Vector3d::Zero();
+};
+ChainPose chain_fk(const ArmChain& c, const ChainAngles& q) noexcept;
+
+/// The outcome of one chain solve.
+struct ChainIkResult {
+  ChainAngles q{};                 ///< the chain's joints [rad]
+  IkStatus status = IkStatus::kOk; ///< ok, clamped, inconsistent (not reachable), not_converged, invalid_input
+  Eigen::Vector3d p_WE = Eigen::Vector3d::Zero();  ///< the elbow point reached [m]
+  double residual_elbow = 0.0;      ///< |elbow reached - elbow asked| [m]
+  double residual_direction = 0.0;  ///< angle between the forearm directions [rad]
+  double residual_roll = 0.0;       ///< the roll about the forearm left [rad] (free without a roll joint)
+  int iterations = 0;               ///< Newton iterations, over every start tried
+  int starts = 0;                   ///< starts tried
+  std::uint32_t clamped_mask = 0;   ///< bit i: joint i at a limit
+};
+
+/// Options of the chain solver.
+struct ChainIkOptions {
+  int max_iterations = 30;          ///< per start
+  double tolerance_m = 1e-12;       ///< the elbow [m]
+  double tolerance_rad = 1e-12;     ///< the forearm's direction and roll [rad]
+  double reach_tolerance = 1e-9;    ///< above this residual the pose is not reachable (inconsistent)
+};
+
+/// The elbow-first inverse of a chain (docs/arm_chains.md): the elbow point from the tracker
+/// pose; then, with priority in this order, the elbow placed, the forearm's direction, its
+/// roll. Seed-class chains are solved in closed form; near-class chains by Newton steps from
+/// the nearest ideal arm's closed form and from the previous solution; chains with fewer
+/// joints than the pose constrains leave the roll free. Joint limits are kept: a solution
+/// outside them is tried from the other branches, else the joints are held at the limits
+/// and the rest re-solved (status clamped). Where no start converges (near the shoulder's
+/// singularity, where the ideal arm's branches and the real arm's part), each branch of the
+/// ideal arm is continued to the real arm through two arms between them.
+class ChainIkSolver {
+ public:
+  explicit ChainIkSolver(const ArmChain& chain, const ChainIkOptions& options = {});
+
+  /// Solves for the tracker pose X_WT; on success the result becomes the previous solution.
+  ChainIkResult solve(const Pose& X_WT) noexcept;
+
+  void reset(const ChainAngles& q) noexcept { previous_ = q; }
+  const ChainAngles& previous() const noexcept { return previous_; }
+  const ArmChain& chain() const noexcept { return chain_; }
+
+ private:
+  ArmChain chain_;
+  ChainIkOptions options_;
+  ChainAngles previous_{};
+  /// For arms near the seed's class: the nearest ideal arm and two arms between it and this
+  /// one, along which a solution is continued when no direct start converges.
+  std::vector<ArmChain> homotopy_;
+};
+
+}  // namespace ulna

@@ -1,0 +1,651 @@
+// Any robot's arm: classification, product-of-exponentials kinematics, and the elbow-first
+// inverse (docs/arm_chains.md).
+#include "ulna/arm_chain.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+namespace ulna {
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+constexpr int N = kMaxChainJoints;
+constexpr double kPi = std::numbers::pi;
+constexpr double kTwoPi = 2 * std::numbers::pi;
+
+/// Rotation by angle a about the unit axis w (Rodrigues).
+Mat3 rotation(const Vec3& w, double a) noexcept {
+  const double s = std::sin(a), c = std::cos(a), v = 1.0 - c;
+  Mat3 R;
+  R << c + w.x() * w.x() * v, w.x() * w.y() * v - w.z() * s, w.x() * w.z() * v + w.y() * s,  //
+      w.y() * w.x() * v + w.z() * s, c + w.y() * w.y() * v, w.y() * w.z() * v - w.x() * s,   //
+      w.z() * w.x() * v - w.y() * s, w.z() * w.y() * v + w.x() * s, c + w.z() * w.z() * v;
+  return R;
+}
+
+/// Paden-Kahan subproblem 1: the angle that rotates p about w onto q (projected).
+double subproblem1(const Vec3& w, const Vec3& p, const Vec3& q) noexcept {
+  const Vec3 pp = p - w * w.dot(p), qq = q - w * w.dot(q);
+  return std::atan2(w.dot(pp.cross(qq)), pp.dot(qq));
+}
+
+/// Paden-Kahan subproblem 2: angles (t1, t2) with rot(w1, t1) rot(w2, t2) p = q, |p| = |q|;
+/// up to two solutions (one where the circles touch, or the nearest when they do not meet).
+int subproblem2(const Vec3& w1, const Vec3& w2, const Vec3& p, const Vec3& q, double t1[2], double t2[2]) noexcept {
+  const double c = w1.dot(w2), d = c * c - 1.0;
+  const Vec3 w12 = w1.cross(w2);
+  if (std::abs(d) < 1e-12 || w12.squaredNorm() < 1e-24) return 0;  // parallel axes: not this subproblem
+  const double a = (c * w2.dot(p) - w1.dot(q)) / d, b = (c * w1.dot(q) - w2.dot(p)) / d;
+  const double g2 = (p.squaredNorm() - a * a - b * b - 2 * a * b * c) / w12.squaredNorm();
+  const double g = g2 > 0 ? std::sqrt(g2) : 0.0;
+  const int n = g > 0 ? 2 : 1;
+  for (int k = 0; k < n; ++k) {
+    const Vec3 z = a * w1 + b * w2 + (k == 0 ? g : -g) * w12;
+    t2[k] = subproblem1(w2, p, z);
+    t1[k] = subproblem1(w1, z, q);
+  }
+  return n;
+}
+
+/// The point of line (p1, w1) closest to line (p2, w2), and their distance.
+Vec3 closest_on_first(const Vec3& p1, const Vec3& w1, const Vec3& p2, const Vec3& w2, double* distance) noexcept {
+  const Vec3 r = p1 - p2;
+  const double b = w1.dot(w2), d = w1.dot(r), e = w2.dot(r), den = 1.0 - b * b;
+  Vec3 on1 = p1;
+  if (den > 1e-14) on1 = p1 + w1 * ((b * e - d) / den);
+  const Vec3 on2 = p2 + w2 * w2.dot(on1 - p2);
+  if (distance) *distance = (on1 - on2).norm();
+  return on1;
+}
+
+double distance_to_line(const Vec3& x, const Vec3& p, const Vec3& w) noexcept {
+  const Vec3 r = x - p;
+  return (r - w * w.dot(r)).norm();
+}
+
+/// The current (spatial) axes, points and tracker pose for q.
+struct Frames {
+  std::array<Vec3, N> axis, point;
+  Pose X_WT;
+  Vec3 p_WE;
+};
+
+void frames(const ArmChain& c, const ChainAngles& q, Frames& f) noexcept {
+  Mat3 R = Mat3::Identity();
+  Vec3 t = Vec3::Zero();
+  for (int i = 0; i < c.size(); ++i) {
+    const ChainJoint& j = c.joints[static_cast<std::size_t>(i)];
+    f.axis[i] = R * j.axis;
+    f.point[i] = R * j.point + t;
+    const Mat3 Ri = rotation(j.axis, q[i] - j.q0);
+    t = R * (j.point - Ri * j.point) + t;
+    R = R * Ri;
+  }
+  f.X_WT.R = R * c.X_WT0.R;
+  f.X_WT.p = R * c.X_WT0.p + t;
+  f.p_WE = f.X_WT.R * c.p_TE + f.X_WT.p;
+}
+
+/// Rotation vector of R (axis * angle).
+Vec3 rotation_vector(const Mat3& R) noexcept {
+  const Eigen::AngleAxisd aa(R);
+  return aa.axis() * aa.angle();
+}
+
+/// The rotation vector that turns unit a onto unit b.
+Vec3 direction_error(const Vec3& a, const Vec3& b) noexcept {
+  const Vec3 v = a.cross(b);
+  const double s = v.norm(), cth = a.dot(b);
+  if (s > 1e-300) return v * (std::atan2(s, cth) / s);
+  if (cth > 0) return Vec3::Zero();
+  Vec3 perp = a.unitOrthogonal();  // opposite: any axis at right angles
+  return perp * kPi;
+}
+
+using QVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, N, 1>;
+using PMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, N, N>;
+
+struct Errors {
+  Vec3 elbow, direction;
+  double roll = 0.0;
+  double elbow_norm = 0.0, direction_norm = 0.0;
+};
+
+Errors errors(const ArmChain& c, const Frames& f, const Pose& X, const Vec3& e_target) noexcept {
+  Errors e;
+  e.elbow = e_target - f.p_WE;
+  const Vec3 fa = f.X_WT.R * c.f_T, fb = X.R * c.f_T;
+  e.direction = direction_error(fa, fb);
+  // the roll left once the direction is matched: about the target's forearm axis
+  const Mat3 R_fix = rotation(e.direction.norm() > 0 ? Vec3(e.direction.normalized()) : Vec3::UnitX(), e.direction.norm());
+  e.roll = fb.dot(rotation_vector(X.R * (R_fix * f.X_WT.R).transpose()));
+  e.elbow_norm = e.elbow.norm();
+  e.direction_norm = e.direction.norm();
+  return e;
+}
+
+/// Wraps q[i] into its limits by whole turns where it can; returns the total violation [rad].
+double wrap_into_limits(const ArmChain& c, ChainAngles& q) noexcept {
+  double violation = 0.0;
+  for (int i = 0; i < c.size(); ++i) {
+    const ChainJoint& j = c.joints[static_cast<std::size_t>(i)];
+    double v = q[i];
+    if (v < j.lower) v += kTwoPi * std::ceil((j.lower - v) / kTwoPi);
+    if (v > j.upper) v -= kTwoPi * std::ceil((v - j.upper) / kTwoPi);
+    if (v >= j.lower && v <= j.upper) {
+      q[i] = v;
+    } else {
+      violation += std::min(std::abs(q[i] - j.lower), std::abs(q[i] - j.upper));
+    }
+  }
+  return violation;
+}
+
+/// Newton steps from q (joints in `locked` held) toward X. Returns the iterations taken.
+/// The weighted error of a pose: the elbow first [1/m], then the forearm's direction, then
+/// its roll [1/rad] (weights in the ratio of the priorities; docs/arm_chains.md).
+struct Weights {
+  double elbow, direction, roll;
+};
+/// To converge: the priorities' order with a condition Newton handles well.
+constexpr Weights kConverge{10.0, 1.0, 0.1};
+/// To settle a pose the arm cannot take: the elbow placed all but exactly first.
+constexpr Weights kPriority{1e5, 1.0, 1e-2};
+
+double cost(const Errors& e, bool has_roll, const Weights& w) noexcept {
+  return w.elbow * w.elbow * e.elbow.squaredNorm() + w.direction * w.direction * e.direction.squaredNorm() +
+         (has_roll ? w.roll * w.roll * e.roll * e.roll : 0.0);
+}
+
+/// Levenberg-Marquardt steps from q (joints in `locked` held) toward X on the weighted error.
+/// `settled`: the tolerances were met or the steps vanished (the nearest the chain comes).
+/// Returns the iterations taken.
+int newton(const ArmChain& c, const ChainIkOptions& o, const Pose& X, const Vec3& e_target, std::uint32_t locked,
+           ChainAngles& q, Errors& err, bool& settled, const Weights& w = kConverge) noexcept {
+  const int n = c.size();
+  const bool has_roll = n >= 5;
+  Frames f;
+  frames(c, q, f);
+  err = errors(c, f, X, e_target);
+  double current = cost(err, has_roll, w);
+  double lambda = 1e-9;
+  int it = 0;
+  settled = false;
+  using Jac = Eigen::Matrix<double, 7, Eigen::Dynamic, 0, 7, N>;
+  for (; it < o.max_iterations; ++it) {
+    if (err.elbow_norm <= o.tolerance_m && err.direction_norm <= o.tolerance_rad &&
+        (!has_roll || std::abs(err.roll) <= o.tolerance_rad)) {
+      settled = true;
+      break;
+    }
+    Jac J(7, n);
+    Eigen::Matrix<double, 7, 1> e;
+    const Vec3 fa = f.X_WT.R * c.f_T;
+    const Mat3 perp = Mat3::Identity() - fa * fa.transpose();
+    for (int i = 0; i < n; ++i) {
+      if (locked & (1u << i)) {
+        J.col(i).setZero();
+        continue;
+      }
+      J.col(i).head<3>() = w.elbow * f.axis[i].cross(f.p_WE - f.point[i]);
+      J.col(i).segment<3>(3) = w.direction * (perp * f.axis[i]);
+      J(6, i) = has_roll ? w.roll * fa.dot(f.axis[i]) : 0.0;
+    }
+    e.head<3>() = w.elbow * err.elbow;
+    e.segment<3>(3) = w.direction * (perp * err.direction);
+    e(6) = has_roll ? w.roll * err.roll : 0.0;
+    PMat H = J.transpose() * J;
+    const QVec g = J.transpose() * e;
+    double scale = 1e-300;
+    for (int i = 0; i < n; ++i) scale = std::max(scale, H(i, i));
+    bool improved = false;
+    for (int attempt = 0; attempt < 8 && !improved; ++attempt) {
+      PMat A = H;
+      A.diagonal().array() += lambda * scale + 1e-300;
+      for (int i = 0; i < n; ++i) {
+        if (locked & (1u << i)) A(i, i) = 1.0;
+      }
+      const QVec dq = Eigen::LDLT<PMat>(A).solve(g);
+      ChainAngles trial = q;
+      for (int i = 0; i < n; ++i) trial[i] += std::clamp(dq[i], -0.5, 0.5);  // a bounded step keeps far starts stable
+      Frames ft;
+      frames(c, trial, ft);
+      const Errors et = errors(c, ft, X, e_target);
+      const double next = cost(et, has_roll, w);
+      if (next <= current) {
+        improved = true;
+        const double step = dq.cwiseAbs().maxCoeff();
+        q = trial;
+        f = ft;
+        err = et;
+        const double gain = current - next;
+        current = next;
+        lambda = std::max(lambda * 0.1, 1e-12);
+        if (step < 1e-14 || gain <= 1e-30) settled = true;  // the nearest the chain can come
+      } else {
+        lambda *= 10.0;
+      }
+    }
+    if (!improved || settled) {
+      settled = true;  // no step improves on q: a (local) least-squares optimum
+      ++it;
+      break;
+    }
+  }
+  return it;
+}
+
+/// Gauss-Newton on the elbow alone, least-norm steps from q (already near): the elbow exact
+/// where it can be, the rest moved as little as that takes. Returns the iterations.
+int place_elbow(const ArmChain& c, const ChainIkOptions& o, const Pose& X, const Vec3& e_target, ChainAngles& q, Errors& err) noexcept {
+  const int n = c.size();
+  Frames f;
+  frames(c, q, f);
+  err = errors(c, f, X, e_target);
+  int it = 0;
+  for (; it < 5 && err.elbow_norm > o.tolerance_m; ++it) {
+    Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, N> J(3, n);
+    for (int i = 0; i < n; ++i) J.col(i) = f.axis[i].cross(f.p_WE - f.point[i]);
+    Mat3 A = J * J.transpose();
+    A.diagonal().array() += 1e-12 * A.trace() + 1e-300;
+    const QVec dq = J.transpose() * A.ldlt().solve(err.elbow);
+    ChainAngles trial = q;
+    for (int i = 0; i < n; ++i) trial[i] += dq[i];
+    Frames ft;
+    frames(c, trial, ft);
+    const Errors et = errors(c, ft, X, e_target);
+    if (!(et.elbow_norm < err.elbow_norm)) break;  // as near as it comes
+    q = trial;
+    f = ft;
+    err = et;
+  }
+  return it;
+}
+
+/// The nearest ideal arm's closed form for one branch (three shoulder joints, then the elbow,
+/// then a roll or nothing): the elbow point placed by the first two shoulder joints about the
+/// shoulder centre, the forearm oriented by the next two (and the roll). `branch` bit 0 picks
+/// the shoulder's solution, bit 1 the elbow's. False where the branch does not exist.
+bool closed_form(const ArmChain& c, const Vec3& e_target, const Mat3& R_target, int branch, ChainAngles& q) noexcept {
+  const auto& J = c.joints;
+  const Vec3 e0 = c.X_WT0.R * c.p_TE + c.X_WT0.p;
+  const Vec3 u = e0 - c.p_WC0;
+  Vec3 v = e_target - c.p_WC0;
+  if (!(v.norm() > 1e-12) || !(u.norm() > 1e-12)) return false;
+  v *= u.norm() / v.norm();  // the direction: the nearest the ideal arm comes
+  double a1[2], a2[2];
+  const int n12 = subproblem2(J[0].axis, J[1].axis, u, v, a1, a2);
+  const int i = (branch & 1) ? 1 : 0;
+  if (i >= n12) return false;
+  const Mat3 R12 = rotation(J[0].axis, a1[i]) * rotation(J[1].axis, a2[i]);
+  const Mat3 Rp = R12.transpose() * R_target * c.X_WT0.R.transpose();  // = R3 R4 (R5)
+  const Vec3 p = c.roll == 4 ? J[4].axis : Vec3(c.X_WT0.R * c.f_T);
+  double a3[2], a4[2];
+  const int n34 = subproblem2(J[2].axis, J[3].axis, p, Rp * p, a3, a4);
+  const int k = (branch & 2) ? 1 : 0;
+  if (k >= n34) return false;
+  q = zero_configuration(c);
+  q[0] += a1[i];
+  q[1] += a2[i];
+  q[2] += a3[k];
+  q[3] += a4[k];
+  if (c.roll == 4) {
+    const Mat3 R34 = rotation(J[2].axis, a3[k]) * rotation(J[3].axis, a4[k]);
+    const Vec3 x = J[4].axis.unitOrthogonal();
+    q[4] += subproblem1(J[4].axis, x, R34.transpose() * Rp * x);
+  }
+  return true;
+}
+
+/// Closed-form starts, one per branch (up to four). For arms near the seed's class, each is
+/// refined by solving the ideal arm again for the target moved by what the real arm missed
+/// (a fixed-point iteration that stays on its branch), so that Newton starts in its basin.
+int closed_form_starts(const ArmChain& c, const Pose& X, ChainAngles out[4]) noexcept {
+  if (c.elbow != 3 || (c.size() != 4 && c.size() != 5)) return 0;
+  const Vec3 e_target = X.R * c.p_TE + X.p;
+  const int refinements = c.cls == ChainClass::kSeed ? 0 : 4;
+  int count = 0;
+  for (int branch = 0; branch < 4; ++branch) {
+    ChainAngles q;
+    Vec3 e = e_target;
+    Mat3 R = X.R;
+    if (!closed_form(c, e, R, branch, q)) continue;
+    for (int r = 0; r < refinements; ++r) {
+      const ChainPose got = chain_fk(c, q);
+      e += e_target - got.p_WE;
+      R = X.R * got.X_WT.R.transpose() * R;
+      ChainAngles next;
+      if (!closed_form(c, e, R, branch, next)) break;
+      q = next;
+    }
+    out[count++] = q;
+  }
+  return count;
+}
+
+double distance(const ArmChain& c, const ChainAngles& a, const ChainAngles& b) noexcept {
+  double d = 0;
+  for (int i = 0; i < c.size(); ++i) d += std::abs(a[i] - b[i]);
+  return d;
+}
+
+}  // namespace
+
+std::string_view to_string(ChainClass c) noexcept {
+  switch (c) {
+    case ChainClass::kSeed: return "seed";
+    case ChainClass::kNearSeed: return "near_seed";
+    case ChainClass::kNoRoll: return "no_roll";
+    case ChainClass::kGeneral: return "general";
+  }
+  return "unknown";
+}
+
+ChainAngles zero_configuration(const ArmChain& c) noexcept {
+  ChainAngles q{};
+  for (int i = 0; i < c.size(); ++i) q[i] = c.joints[static_cast<std::size_t>(i)].q0;
+  return q;
+}
+
+ChainPose chain_fk(const ArmChain& c, const ChainAngles& q) noexcept {
+  Frames f;
+  frames(c, q, f);
+  return {f.X_WT, f.p_WE};
+}
+
+void ArmChain::classify(const Eigen::Vector3d& wrist_point, double tol) {
+  const std::string who = std::string(to_string(side)) + " arm: ";
+  if (joints.empty() || size() > kMaxChainJoints) {
+    throw std::invalid_argument(who + "a chain has 1 to " + std::to_string(kMaxChainJoints) + " joints, not " +
+                                std::to_string(joints.size()));
+  }
+  if (elbow < 1 || elbow >= size()) throw std::invalid_argument(who + "the elbow must come after a shoulder joint in the chain");
+  for (auto& j : joints) {
+    if (!(j.axis.norm() > 1e-9) || !j.axis.allFinite() || !j.point.allFinite()) {
+      throw std::invalid_argument(who + "joint " + j.name + " has no axis");
+    }
+    j.axis.normalize();
+    if (!(j.lower <= j.upper)) throw std::invalid_argument(who + "joint " + j.name + " has its lower limit above its upper");
+  }
+  // the shoulder centre: the point nearest every shoulder axis (least squares)
+  Mat3 A = Mat3::Zero();
+  Vec3 b = Vec3::Zero();
+  for (int i = 0; i < elbow; ++i) {
+    const Mat3 Pp = Mat3::Identity() - joints[i].axis * joints[i].axis.transpose();
+    A += Pp;
+    b += Pp * joints[i].point;
+  }
+  p_WC0 = A.jacobiSvd(Eigen::ComputeFullU | Eigen::ComputeFullV).solve(b);
+  if (elbow == 1) p_WC0 = joints[0].point;
+  shoulder_miss = 0;
+  for (int i = 0; i < elbow; ++i) shoulder_miss = std::max(shoulder_miss, distance_to_line(p_WC0, joints[i].point, joints[i].axis));
+  // the elbow point: on the elbow axis where it comes nearest the last shoulder axis
+  const ChainJoint& je = joints[elbow];
+  const ChainJoint& js = joints[elbow - 1];
+  Vec3 e = closest_on_first(je.point, je.axis, js.point, js.axis, &elbow_offset);
+  roll_offset = 0.0;
+  if (roll >= 0) {
+    // a roll that misses the elbow moves the elbow in the tracker frame: use the roll axis's
+    // point nearest the elbow axis, which is fixed in both
+    const ChainJoint& jr = joints[roll];
+    roll_offset = distance_to_line(e, jr.point, jr.axis);
+    if (roll_offset > tol) e = closest_on_first(jr.point, jr.axis, je.point, je.axis, nullptr);
+  }
+  p_TE = X_WT0.R.transpose() * (e - X_WT0.p);
+  Vec3 f;
+  if (roll >= 0) {
+    f = joints[roll].axis;
+    const Vec3 toward = (wrist_point - e).norm() > 1e-6 ? Vec3(wrist_point - e) : Vec3(X_WT0.p - e);
+    if (f.dot(toward) < 0) f = -f;
+  } else {
+    f = wrist_point - e;
+    if (!(f.norm() > 1e-6)) {
+      throw std::invalid_argument(who + "cannot tell the forearm's direction: the wrist point is at the elbow (add a " +
+                                  std::string(to_string(side)) + "_tracker site at the wrist)");
+    }
+    f.normalize();
+  }
+  f_T = X_WT0.R.transpose() * f;
+  upper_arm = (e - p_WC0).norm();
+  forearm = (wrist_point - e).norm();
+  const bool seed_roles = elbow == 3 && roll == 4 && size() == 5;
+  if (seed_roles && shoulder_miss <= tol && elbow_offset <= tol && roll_offset <= tol) {
+    cls = ChainClass::kSeed;
+  } else if (seed_roles) {
+    cls = ChainClass::kNearSeed;
+  } else if (elbow == 3 && roll < 0 && size() == 4) {
+    cls = ChainClass::kNoRoll;
+  } else {
+    cls = ChainClass::kGeneral;
+  }
+}
+
+namespace {
+
+/// The arm `s` of the way from the nearest ideal arm (s = 0: the shoulder axes through the
+/// shoulder centre, the elbow and the roll through the elbow point moved onto the last shoulder
+/// axis) to `real` (s = 1).
+ArmChain between(const ArmChain& real, double s) {
+  ArmChain c = real;
+  const Vec3 e_real = real.X_WT0.R * real.p_TE + real.X_WT0.p;
+  const ChainJoint& last = real.joints[static_cast<std::size_t>(real.elbow - 1)];
+  const Vec3 e_ideal = real.p_WC0 + last.axis * last.axis.dot(e_real - real.p_WC0);
+  const Vec3 d = e_ideal - e_real;
+  for (int i = 0; i < real.elbow; ++i) c.joints[static_cast<std::size_t>(i)].point = real.p_WC0;
+  for (int i = real.elbow; i < real.size(); ++i) c.joints[static_cast<std::size_t>(i)].point = e_ideal;
+  c.X_WT0.p = real.X_WT0.p + d;
+  for (int i = 0; i < real.size(); ++i) {
+    auto& p = c.joints[static_cast<std::size_t>(i)].point;
+    p = (1 - s) * p + s * real.joints[static_cast<std::size_t>(i)].point;
+  }
+  c.X_WT0.p = (1 - s) * c.X_WT0.p + s * real.X_WT0.p;
+  const Vec3 wrist_real = e_real + real.X_WT0.R * real.f_T * std::max(real.forearm, 1e-3);
+  c.classify(wrist_real + (1 - s) * d);
+  return c;
+}
+
+}  // namespace
+
+ChainIkSolver::ChainIkSolver(const ArmChain& chain, const ChainIkOptions& options)
+    : chain_(chain), options_(options), previous_(zero_configuration(chain)) {
+  if (chain_.size() < 1 || chain_.size() > kMaxChainJoints || chain_.elbow < 0) {
+    throw std::invalid_argument("ChainIkSolver: the chain is not classified (ArmChain::classify)");
+  }
+  if ((chain_.cls == ChainClass::kNearSeed || chain_.cls == ChainClass::kNoRoll) && chain_.elbow == 3) {
+    for (double s : {0.0, 0.2, 0.4, 0.6, 0.8}) homotopy_.push_back(between(chain_, s));
+  }
+}
+
+ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
+  ChainIkResult r;
+  r.q = previous_;
+  if (validate_pose(X) != nullptr || X.p.norm() > 1e6) {
+    r.status = IkStatus::kInvalidInput;
+    return r;
+  }
+  const ArmChain& c = chain_;
+  const Vec3 e_target = X.R * c.p_TE + X.p;
+  // the starts: the nearest ideal arm's closed form (nearest the previous solution first),
+  // the previous solution, the zero configuration
+  ChainAngles starts[7];
+  int ns = closed_form_starts(c, X, starts);
+  {  // nearest the previous solution first, those inside the limits before the others (<= 4: insertion)
+    double key[4];
+    for (int i = 0; i < ns; ++i) {
+      ChainAngles w = starts[i];
+      key[i] = (wrap_into_limits(c, w) > 0 ? 1e6 : 0.0) + distance(c, w, previous_);
+    }
+    for (int i = 1; i < ns; ++i) {
+      for (int k = i; k > 0 && key[k] < key[k - 1]; --k) {
+        std::swap(key[k], key[k - 1]);
+        std::swap(starts[k], starts[k - 1]);
+      }
+    }
+  }
+  starts[ns++] = previous_;
+  starts[ns++] = zero_configuration(c);
+  // the best so far: within limits first, then the elbow's residual, then the direction's
+  ChainAngles best_q = previous_;
+  Errors best_err;
+  double best_violation = std::numeric_limits<double>::infinity();
+  double best_score = std::numeric_limits<double>::infinity();
+  bool exact = false, best_settled = false;
+  const bool has_roll = c.size() >= 5;
+  for (int s = 0; s < ns && !exact; ++s) {
+    ChainAngles q = starts[s];
+    Errors err;
+    bool settled = false;
+    r.iterations += newton(c, options_, X, e_target, 0u, q, err, settled);
+    ++r.starts;
+    bool finite = true;
+    for (int i = 0; i < c.size(); ++i) finite = finite && std::isfinite(q[i]);
+    if (!finite) continue;
+    const double violation = wrap_into_limits(c, q);
+    const double score = err.elbow_norm + 1e-3 * err.direction_norm + (has_roll ? 1e-6 * std::abs(err.roll) : 0.0);
+    const bool better = violation < best_violation - 1e-12 || (std::abs(violation - best_violation) <= 1e-12 && score < best_score);
+    if (better) {
+      best_q = q;
+      best_err = err;
+      best_violation = violation;
+      best_score = score;
+      best_settled = settled;
+    }
+    exact = violation == 0.0 && err.elbow_norm <= options_.reach_tolerance && err.direction_norm <= options_.reach_tolerance &&
+            (!has_roll || std::abs(err.roll) <= options_.reach_tolerance);
+  }
+  // continuation from the ideal arm's branches, through the arms between, to this one
+  for (int branch = 0; branch < 4 && !exact && !homotopy_.empty(); ++branch) {
+    const ArmChain& ideal = homotopy_[0];
+    ChainAngles q;
+    if (!closed_form(ideal, X.R * ideal.p_TE + X.p, X.R, branch, q)) continue;
+    Errors err;
+    bool settled = false;
+    ChainIkOptions stage = options_;
+    stage.max_iterations = 6;
+    for (std::size_t k = 1; k < homotopy_.size(); ++k) {
+      r.iterations += newton(homotopy_[k], stage, X, X.R * homotopy_[k].p_TE + X.p, 0u, q, err, settled);
+    }
+    r.iterations += newton(c, options_, X, e_target, 0u, q, err, settled);
+    ++r.starts;
+    bool finite = true;
+    for (int i = 0; i < c.size(); ++i) finite = finite && std::isfinite(q[i]);
+    if (!finite) continue;
+    const double violation = wrap_into_limits(c, q);
+    const double score = err.elbow_norm + 1e-3 * err.direction_norm + (has_roll ? 1e-6 * std::abs(err.roll) : 0.0);
+    if (violation < best_violation - 1e-12 || (std::abs(violation - best_violation) <= 1e-12 && score < best_score)) {
+      best_q = q;
+      best_err = err;
+      best_violation = violation;
+      best_score = score;
+      best_settled = settled;
+    }
+    exact = violation == 0.0 && err.elbow_norm <= options_.reach_tolerance && err.direction_norm <= options_.reach_tolerance &&
+            (!has_roll || std::abs(err.roll) <= options_.reach_tolerance);
+  }
+  // last, near the shoulder's singularity (the first and third shoulder axes close to
+  // parallel, where only their sum or difference is well defined): turn the best so far along
+  // that family, q1 + d, q3 - d (a1 . a3), out of the wrong one's local minimum
+  static constexpr double kTurns[] = {0.75, -0.75, 1.5, -1.5, 2.25, -2.25, 3.14159};
+  // and near the straight elbow (the forearm along the third shoulder axis, where only the
+  // sum of that axis's and the roll's angles is defined): q3 + d, q5 - d (a3 . a5)
+  double alignment = 0.0, straight = 0.0, roll_alignment = 0.0;
+  if (c.elbow == 3 && !exact && std::isfinite(best_violation)) {
+    Frames fb;
+    frames(c, best_q, fb);
+    alignment = fb.axis[0].dot(fb.axis[2]);
+    straight = fb.axis[2].dot(fb.X_WT.R * c.f_T);
+    if (c.roll == 4) roll_alignment = fb.axis[2].dot(fb.axis[4]);
+  }
+  for (int kick = 0; kick < 14 && !exact; ++kick) {
+    const bool shoulder_family = kick < 7;
+    if (shoulder_family ? std::abs(alignment) <= 0.5 : std::abs(straight) <= 0.5) continue;
+    const double d = kTurns[kick % 7];
+    ChainAngles q = best_q;
+    if (shoulder_family) {
+      q[0] += d;
+      q[2] -= d * (alignment > 0 ? 1.0 : -1.0);
+    } else {
+      q[2] += d;
+      if (c.roll == 4) q[4] -= d * (roll_alignment > 0 ? 1.0 : -1.0);
+    }
+    Errors err;
+    bool settled = false;
+    r.iterations += newton(c, options_, X, e_target, 0u, q, err, settled);
+    ++r.starts;
+    bool finite = true;
+    for (int i = 0; i < c.size(); ++i) finite = finite && std::isfinite(q[i]);
+    if (!finite) continue;
+    const double violation = wrap_into_limits(c, q);
+    const double score = err.elbow_norm + 1e-3 * err.direction_norm + (has_roll ? 1e-6 * std::abs(err.roll) : 0.0);
+    if (violation < best_violation - 1e-12 || (std::abs(violation - best_violation) <= 1e-12 && score < best_score)) {
+      best_q = q;
+      best_err = err;
+      best_violation = violation;
+      best_score = score;
+      best_settled = settled;
+    }
+    exact = violation == 0.0 && err.elbow_norm <= options_.reach_tolerance && err.direction_norm <= options_.reach_tolerance &&
+            (!has_roll || std::abs(err.roll) <= options_.reach_tolerance);
+  }
+  if (!std::isfinite(best_violation)) {
+    r.status = IkStatus::kNotConverged;
+    return r;
+  }
+  if (!exact && best_violation == 0.0) {  // not reachable: settle it in the priorities' order
+    ChainAngles q = best_q;
+    Errors err;
+    bool settled = false;
+    for (double w : {1e2, 1e3, 1e4, 1e5}) {  // the penalty raised step by step: each start in the next's basin
+      r.iterations += newton(c, options_, X, e_target, 0u, q, err, settled, Weights{w, 1.0, kPriority.roll});
+    }
+    r.iterations += place_elbow(c, options_, X, e_target, q, err);
+    if (wrap_into_limits(c, q) == 0.0) {
+      best_q = q;
+      best_err = err;
+      best_settled = settled;
+    }
+  }
+  if (best_violation > 0) {  // hold the joints beyond their limits there and solve with the rest
+    std::uint32_t locked = 0;
+    for (int i = 0; i < c.size(); ++i) {
+      const ChainJoint& j = c.joints[static_cast<std::size_t>(i)];
+      if (best_q[i] < j.lower || best_q[i] > j.upper) {
+        best_q[i] = std::clamp(best_q[i], j.lower, j.upper);
+        locked |= 1u << i;
+      }
+    }
+    r.iterations += newton(c, options_, X, e_target, locked, best_q, best_err, best_settled, kPriority);
+    for (int i = 0; i < c.size(); ++i) {
+      const ChainJoint& j = c.joints[static_cast<std::size_t>(i)];
+      best_q[i] = std::clamp(best_q[i], j.lower, j.upper);
+    }
+    Frames f;
+    frames(c, best_q, f);
+    best_err = errors(c, f, X, e_target);
+    r.clamped_mask = locked;
+  }
+  r.q = best_q;
+  r.p_WE = chain_fk(c, best_q).p_WE;
+  r.residual_elbow = best_err.elbow_norm;
+  r.residual_direction = best_err.direction_norm;
+  r.residual_roll = std::abs(best_err.roll);
+  const bool reached = r.residual_elbow <= options_.reach_tolerance && r.residual_direction <= options_.reach_tolerance &&
+                       (!has_roll || r.residual_roll <= options_.reach_tolerance);
+  if (r.clamped_mask) {
+    r.status = IkStatus::kClamped;
+  } else if (!reached) {
+    r.status = best_settled ? IkStatus::kInconsistent : IkStatus::kNotConverged;
+  }
+  previous_ = r.q;
+  return r;
+}
+
+}  // namespace ulna

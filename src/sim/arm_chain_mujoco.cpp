@@ -1,0 +1,338 @@
+#include "sim/arm_chain_mujoco.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+namespace ulna::sim {
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+
+std::string lower(std::string s) {
+  for (char& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return s;
+}
+
+/// A joint name's words: split at separators and where lower case turns to upper
+/// ("RElbowRoll" -> r, elbow, roll; "right_elbow_joint" -> right, elbow, joint).
+std::vector<std::string> words(const std::string& name) {
+  std::vector<std::string> out;
+  std::string w;
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    const char ch = name[i];
+    if (!std::isalnum(static_cast<unsigned char>(ch))) {
+      if (!w.empty()) out.push_back(lower(w));
+      w.clear();
+      continue;
+    }
+    const bool upper = std::isupper(static_cast<unsigned char>(ch)) != 0;
+    const bool prev_lower = i > 0 && std::islower(static_cast<unsigned char>(name[i - 1]));
+    const bool next_lower = i + 1 < name.size() && std::islower(static_cast<unsigned char>(name[i + 1]));
+    const bool prev_upper = i > 0 && std::isupper(static_cast<unsigned char>(name[i - 1]));
+    if (upper && !w.empty() && (prev_lower || (prev_upper && next_lower))) {
+      out.push_back(lower(w));
+      w.clear();
+    }
+    w += ch;
+  }
+  if (!w.empty()) out.push_back(lower(w));
+  return out;
+}
+
+/// 0 right, 1 left, -1 neither, from a name's words.
+int side_of(const std::string& name) {
+  static const char* kParts[] = {"shoulder", "elbow", "wrist", "arm", "forearm", "hand", "upper"};
+  for (const std::string& w : words(name)) {
+    if (w == "right" || w == "r") return 0;
+    if (w == "left" || w == "l") return 1;
+    if (w.rfind("right", 0) == 0) return 0;
+    if (w.rfind("left", 0) == 0) return 1;
+    for (const char* part : kParts) {  // rshoulder, lelbow
+      if (w.size() > 1 && w.substr(1) == part) return w[0] == 'r' ? 0 : w[0] == 'l' ? 1 : -1;
+    }
+  }
+  return -1;
+}
+
+bool has_word_part(const std::string& name, const char* part) { return lower(name).find(part) != std::string::npos; }
+
+std::string joint_name(const mjModel* m, int j) {
+  const char* n = mj_id2name(m, mjOBJ_JOINT, j);
+  return n ? n : "joint" + std::to_string(j);
+}
+std::string body_name(const mjModel* m, int b) {
+  const char* n = mj_id2name(m, mjOBJ_BODY, b);
+  return n ? n : "body" + std::to_string(b);
+}
+
+/// Bodies from the world down to b (world excluded).
+std::vector<int> path_to(const mjModel* m, int b) {
+  std::vector<int> path;
+  for (int k = b; k > 0; k = m->body_parentid[k]) path.push_back(k);
+  std::reverse(path.begin(), path.end());
+  return path;
+}
+
+/// The hinge joints of body b, in order.
+std::vector<int> hinges_of(const mjModel* m, int b) {
+  std::vector<int> out;
+  for (int j = m->body_jntadr[b]; j >= 0 && j < m->body_jntadr[b] + m->body_jntnum[b]; ++j) {
+    if (m->jnt_type[j] == mjJNT_HINGE) out.push_back(j);
+  }
+  return out;
+}
+
+bool subtree_has_hinge(const mjModel* m, int b) {
+  for (int k = b; k < m->nbody; ++k) {
+    bool inside = false;
+    for (int a = k; a > 0; a = m->body_parentid[a]) inside = inside || a == b;
+    if (inside && !hinges_of(m, k).empty()) return true;
+  }
+  return false;
+}
+
+/// The elbow of a side: the hinge joints of that side named like an elbow; of several
+/// (RElbowYaw, RElbowRoll), the last not named roll/yaw/twist, else the last.
+int find_elbow(const mjModel* m, int s) {
+  std::vector<int> elbows;
+  for (int j = 0; j < m->njnt; ++j) {
+    const std::string n = joint_name(m, j);
+    if (m->jnt_type[j] == mjJNT_HINGE && has_word_part(n, "elbow") && side_of(n) == s) elbows.push_back(j);
+  }
+  if (elbows.empty()) return -1;
+  for (auto it = elbows.rbegin(); it != elbows.rend(); ++it) {
+    const std::string n = lower(joint_name(m, *it));
+    if (n.find("roll") == std::string::npos && n.find("yaw") == std::string::npos && n.find("twist") == std::string::npos) {
+      return *it;
+    }
+  }
+  return elbows.back();
+}
+
+int require_joint(const mjModel* m, const std::string& name, const char* side) {
+  const int j = mj_name2id(m, mjOBJ_JOINT, name.c_str());
+  if (j < 0) throw std::runtime_error(std::string("--chain ") + side + ": the model has no joint \"" + name + "\"");
+  if (m->jnt_type[j] != mjJNT_HINGE) throw std::runtime_error(std::string("--chain ") + side + ": joint \"" + name + "\" is not a hinge");
+  return j;
+}
+
+bool descends_from(const mjModel* m, int b, int ancestor) {
+  for (int k = b; k >= 0; k = k == 0 ? -1 : m->body_parentid[k]) {
+    if (k == ancestor) return true;
+  }
+  return false;
+}
+
+/// The hinge joints after joint `from` down the arm: the rest of its body, then the one child
+/// body with joints below it, until the hand branches into fingers.
+std::vector<int> joints_after(const mjModel* m, int from) {
+  std::vector<int> out;
+  int b = m->jnt_bodyid[from];
+  for (int j : hinges_of(m, b)) {
+    if (j > from) out.push_back(j);
+  }
+  for (;;) {
+    std::vector<int> kids;
+    for (int k = b + 1; k < m->nbody; ++k) {
+      if (m->body_parentid[k] == b && subtree_has_hinge(m, k)) kids.push_back(k);
+    }
+    if (kids.size() != 1) break;
+    b = kids[0];
+    for (int j : hinges_of(m, b)) out.push_back(j);
+  }
+  return out;
+}
+
+ChainJoint chain_joint(const mjModel* m, const mjData* d, int j) {
+  ChainJoint cj;
+  cj.name = joint_name(m, j);
+  cj.axis = Vec3(d->xaxis[3 * j], d->xaxis[3 * j + 1], d->xaxis[3 * j + 2]).normalized();
+  cj.point = Vec3(d->xanchor[3 * j], d->xanchor[3 * j + 1], d->xanchor[3 * j + 2]);
+  cj.q0 = m->qpos0[m->jnt_qposadr[j]];
+  if (m->jnt_limited[j]) {
+    cj.lower = m->jnt_range[2 * j];
+    cj.upper = m->jnt_range[2 * j + 1];
+  }
+  return cj;
+}
+
+Vec3 body_pos(const mjData* d, int b) { return {d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2]}; }
+
+Pose frame_of(const mjModel* m, const mjData* d, int body, int site) {
+  Pose X;
+  const mjtNum* R = site >= 0 ? d->site_xmat + 9 * site : d->xmat + 9 * body;
+  const mjtNum* p = site >= 0 ? d->site_xpos + 3 * site : d->xpos + 3 * body;
+  for (int r = 0; r < 3; ++r) {
+    X.p[r] = p[r];
+    for (int c = 0; c < 3; ++c) X.R(r, c) = R[3 * r + c];
+  }
+  (void)m;
+  return X;
+}
+
+struct DataDeleter {
+  void operator()(mjData* d) const noexcept { mj_deleteData(d); }
+};
+
+}  // namespace
+
+ArmChain read_arm_chain(const mjModel* m, Side side, const ChainSpec& spec) {
+  const int s = side == Side::kRight ? 0 : 1;
+  const char* sn = s == 0 ? "right" : "left";
+  std::unique_ptr<mjData, DataDeleter> d(mj_makeData(m));
+  mju_copy(d->qpos, m->qpos0, m->nq);
+  mj_kinematics(m, d.get());
+
+  std::vector<int> chain;  // joint ids, torso to the tracker body
+  int elbow = -1;
+  if (!spec.joints.empty()) {
+    for (const auto& n : spec.joints) chain.push_back(require_joint(m, n, sn));
+    for (std::size_t i = 1; i < chain.size(); ++i) {
+      const int a = chain[i - 1], b = chain[i];
+      if (!descends_from(m, m->jnt_bodyid[b], m->jnt_bodyid[a]) || (m->jnt_bodyid[a] == m->jnt_bodyid[b] && b < a)) {
+        throw std::runtime_error(std::string("--chain ") + sn + ": joint \"" + joint_name(m, b) + "\" does not come after \"" +
+                                 joint_name(m, a) + "\" in the model's tree");
+      }
+    }
+    for (std::size_t i = 0; i < chain.size(); ++i) {
+      if (has_word_part(joint_name(m, chain[i]), "elbow")) elbow = static_cast<int>(i);
+    }
+    if (elbow < 0) elbow = chain.size() >= 4 ? 3 : static_cast<int>(chain.size()) - 1;
+  } else {
+    const int je = find_elbow(m, s);
+    if (je < 0) {
+      throw std::runtime_error(std::string("the model has no ") + sn + " elbow: looked for a hinge joint of that side named like " +
+                               (s == 0 ? "right_elbow, r_elbow_joint, RElbowRoll" : "left_elbow, l_elbow_joint, LElbowRoll") +
+                               "; name the chain with --chain " + sn + "=J1,J2,...");
+    }
+    // where the arms part: below the lowest body the other elbow shares
+    const int other = find_elbow(m, 1 - s);
+    const std::vector<int> path = path_to(m, m->jnt_bodyid[je]);
+    std::size_t first = 0;
+    if (other >= 0) {
+      const std::vector<int> op = path_to(m, m->jnt_bodyid[other]);
+      while (first < path.size() && first < op.size() && path[first] == op[first]) ++first;
+    }
+    for (std::size_t i = first; i < path.size(); ++i) {
+      for (int j : hinges_of(m, path[i])) {
+        if (path[i] == m->jnt_bodyid[je] && j > je) break;
+        if (other < 0 && side_of(joint_name(m, j)) != s) continue;
+        chain.push_back(j);
+      }
+    }
+    elbow = static_cast<int>(chain.size()) - 1;
+    // the forearm roll: the next joint, if its axis runs along the forearm (within 30 deg)
+    const std::vector<int> after = joints_after(m, je);
+    if (!after.empty()) {
+      const int jr = after[0];
+      const Vec3 e(d->xanchor[3 * je], d->xanchor[3 * je + 1], d->xanchor[3 * je + 2]);
+      Vec3 toward = Vec3::Zero();
+      for (int j : after) {  // the first joint beyond the elbow, else the roll body's far end
+        const Vec3 a(d->xanchor[3 * j], d->xanchor[3 * j + 1], d->xanchor[3 * j + 2]);
+        if ((a - e).norm() > 0.01) {
+          toward = a - e;
+          break;
+        }
+      }
+      const Vec3 axis(d->xaxis[3 * jr], d->xaxis[3 * jr + 1], d->xaxis[3 * jr + 2]);
+      if (toward.norm() > 0 && std::abs(axis.normalized().dot(toward.normalized())) > std::cos(30.0 * M_PI / 180.0)) {
+        chain.push_back(jr);
+      }
+    }
+  }
+  if (static_cast<int>(chain.size()) > kMaxChainJoints) {
+    throw std::runtime_error(std::string("the ") + sn + " arm has " + std::to_string(chain.size()) + " joints to the forearm; at most " +
+                             std::to_string(kMaxChainJoints));
+  }
+  // the tracker body: the chain's last joint's body, or the one named
+  int tracker_body = m->jnt_bodyid[chain.back()];
+  if (!spec.tracker_body.empty()) {
+    tracker_body = mj_name2id(m, mjOBJ_BODY, spec.tracker_body.c_str());
+    if (tracker_body < 0) throw std::runtime_error(std::string("--tracker-body ") + sn + ": the model has no body \"" + spec.tracker_body + "\"");
+    if (!descends_from(m, tracker_body, m->jnt_bodyid[chain.back()])) {
+      throw std::runtime_error(std::string("--tracker-body ") + sn + ": \"" + spec.tracker_body + "\" is not below joint \"" +
+                               joint_name(m, chain.back()) + "\"");
+    }
+  }
+  ArmChain c;
+  c.side = side;
+  for (int j : chain) c.joints.push_back(chain_joint(m, d.get(), j));
+  c.elbow = elbow;
+  if (static_cast<int>(chain.size()) > elbow + 1) c.roll = elbow + 1;
+  for (int j : joints_after(m, chain.back())) c.wrist.push_back(chain_joint(m, d.get(), j));
+  c.tracker_body = body_name(m, tracker_body);
+  const std::string site_name = std::string(sn) + "_tracker";
+  int site = mj_name2id(m, mjOBJ_SITE, site_name.c_str());
+  if (site >= 0 && m->site_bodyid[site] != tracker_body) site = -1;  // a tracker site elsewhere is not this frame
+  if (site >= 0) c.tracker_site = site_name;
+  c.X_WT0 = frame_of(m, d.get(), tracker_body, site);
+  // where the forearm ends: the tracker site, the first wrist joint, the next body, the centre of mass
+  const Vec3 e = c.joints[static_cast<std::size_t>(elbow)].point;
+  std::vector<Vec3> ends;
+  if (site >= 0) ends.push_back(c.X_WT0.p);
+  for (const auto& w : c.wrist) ends.push_back(w.point);
+  for (int k = tracker_body + 1; k < m->nbody; ++k) {
+    if (m->body_parentid[k] == tracker_body) ends.push_back(body_pos(d.get(), k));
+  }
+  ends.emplace_back(d->xipos[3 * tracker_body], d->xipos[3 * tracker_body + 1], d->xipos[3 * tracker_body + 2]);
+  Vec3 wrist = e;
+  for (const auto& p : ends) {
+    if ((p - e).norm() > 0.01) {
+      wrist = p;
+      break;
+    }
+  }
+  try {
+    c.classify(wrist);
+  } catch (const std::invalid_argument& ex) {
+    throw std::runtime_error(std::string("the model's ") + ex.what());
+  }
+  return c;
+}
+
+std::array<ArmChain, 2> read_arm_chains(const mjModel* m, const std::array<ChainSpec, 2>& specs) {
+  return {read_arm_chain(m, Side::kRight, specs[0]), read_arm_chain(m, Side::kLeft, specs[1])};
+}
+
+void parse_chain_option(const std::string& text, std::array<ChainSpec, 2>& specs, bool tracker_body) {
+  const auto eq = text.find('=');
+  const std::string what = tracker_body ? "--tracker-body" : "--chain";
+  if (eq == std::string::npos) throw std::runtime_error(what + " " + text + ": expected right=... or left=...");
+  const std::string side = text.substr(0, eq), rest = text.substr(eq + 1);
+  if (side != "right" && side != "left") throw std::runtime_error(what + " " + text + ": the side is right or left");
+  ChainSpec& s = specs[side == "right" ? 0 : 1];
+  if (tracker_body) {
+    s.tracker_body = rest;
+    return;
+  }
+  s.joints.clear();
+  std::size_t p = 0;
+  while (p <= rest.size()) {
+    const auto q = std::min(rest.find(',', p), rest.size());
+    if (q > p) s.joints.push_back(rest.substr(p, q - p));
+    p = q + 1;
+  }
+  if (s.joints.empty()) throw std::runtime_error(what + " " + text + ": no joints");
+}
+
+MujocoChainPose mujoco_chain_pose(const mjModel* m, mjData* d, const ArmChain& c, const ChainAngles& q) {
+  mju_copy(d->qpos, m->qpos0, m->nq);
+  for (int i = 0; i < c.size(); ++i) {
+    const int j = mj_name2id(m, mjOBJ_JOINT, c.joints[static_cast<std::size_t>(i)].name.c_str());
+    d->qpos[m->jnt_qposadr[j]] = q[i];
+  }
+  mj_kinematics(m, d);
+  const int body = mj_name2id(m, mjOBJ_BODY, c.tracker_body.c_str());
+  const int site = c.tracker_site.empty() ? -1 : mj_name2id(m, mjOBJ_SITE, c.tracker_site.c_str());
+  MujocoChainPose out;
+  out.X_WT = frame_of(m, d, body, site);
+  out.p_WE = out.X_WT.R * c.p_TE + out.X_WT.p;
+  return out;
+}
+
+}  // namespace ulna::sim

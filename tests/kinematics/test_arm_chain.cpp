@@ -1,0 +1,275 @@
+// Any robot's arm (include/ulna/arm_chain.hpp, src/sim/arm_chain_mujoco.hpp), checked against
+// MuJoCo's own kinematics: the chain read from the model, its product of exponentials, and the
+// elbow-first inverse on the bundled robot, the Unitree H1 and G1 and on arms written here
+// with tilted axes, offsets, fewer joints and other naming schemes.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "sim/arm_chain_mujoco.hpp"
+#include "sim/mujoco_model.hpp"
+#include "support/allocation_counter.hpp"
+
+namespace ulna {
+namespace {
+
+const std::string kModels = std::string(ULNA_SOURCE_DIR) + "/models/";
+
+/// An MJCF of two arms on a torso: `arm` is one arm's bodies (the text "SIDE" becomes r or
+/// l, "S" the sign of y), mirrored for the left.
+std::string two_arms(const std::string& arm_right, const std::string& arm_left) {
+  return "<mujoco model=\"arms\"><compiler angle=\"radian\" autolimits=\"true\"/><worldbody><body name=\"torso\" pos=\"0 0 1\">"
+         "<geom type=\"box\" size=\"0.1 0.1 0.2\" mass=\"10\"/>" +
+         arm_right + arm_left + "</body></worldbody></mujoco>";
+}
+
+std::string write_model(const std::string& name, const std::string& xml) {
+  const std::string path = testing::TempDir() + name + ".xml";
+  std::ofstream(path) << xml;
+  return path;
+}
+
+/// A near-seed arm: a tilted shoulder pitch axis, roll and yaw joints apart from it, an elbow
+/// off the upper-arm axis, a roll that misses the elbow (offsets in cm, like a real humanoid's).
+std::string near_arm(const char* side, double s, bool roll, const char* names) {
+  std::string n = names;  // "snake": right_shoulder_pitch_joint; "camel": RShoulderPitch
+  auto J = [&](const char* what) {
+    if (n == "camel") return std::string(side[0] == 'r' ? "R" : "L") + what;
+    std::string w = what, out = side;
+    for (char ch : w) {
+      if (std::isupper(static_cast<unsigned char>(ch))) out += '_';
+      out += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    }
+    return out + "_joint";
+  };
+  char buf[2048];
+  std::snprintf(buf, sizeof buf,
+                "<body name=\"%s_shoulder_pitch_link\" pos=\"0.0 %g 0.25\" quat=\"0.976296 %g 0 0\">"
+                "<joint name=\"%s\" axis=\"0 1 0\" range=\"-2.9 2.9\"/><geom type=\"sphere\" size=\"0.04\" mass=\"1\"/>"
+                "<body name=\"%s_shoulder_roll_link\" pos=\"0 %g -0.02\">"
+                "<joint name=\"%s\" axis=\"1 0 0\" range=\"-1.6 1.6\"/><geom type=\"sphere\" size=\"0.03\" mass=\"0.5\"/>"
+                "<body name=\"%s_shoulder_yaw_link\" pos=\"0.01 0 -0.05\">"
+                "<joint name=\"%s\" axis=\"0 0 1\" range=\"-2.6 2.6\"/><geom type=\"capsule\" fromto=\"0 0 0 0 0 -0.2\" size=\"0.03\" mass=\"1\"/>"
+                "<body name=\"%s_elbow_link\" pos=\"0.019 0 -0.22\">"
+                "<joint name=\"%s\" axis=\"0 1 0\" range=\"-1.2 2.6\"/><geom type=\"capsule\" fromto=\"0 0 0 0.2 0 0\" size=\"0.025\" mass=\"0.6\"/>"
+                "%s"
+                "</body></body></body></body>",
+                side, s * 0.15, s * 0.216440, J("ShoulderPitch").c_str(), side, s * 0.057, J("ShoulderRoll").c_str(), side,
+                J("ShoulderYaw").c_str(), side, J("Elbow").c_str(),
+                roll ? (std::string("<body name=\"") + side + "_wrist_roll_link\" pos=\"0.1 " + std::to_string(s * 0.002) +
+                        " -0.01\"><joint name=\"" + J("WristRoll") + "\" axis=\"1 0 0\" range=\"-2 2\"/>"
+                        "<geom type=\"capsule\" fromto=\"0 0 0 0.1 0 0\" size=\"0.02\" mass=\"0.3\"/>"
+                        "<body name=\"" + side + "_hand\" pos=\"0.1 0 0\"><joint name=\"" + J("WristPitch") +
+                        "\" axis=\"0 1 0\" range=\"-1.6 1.6\"/><geom type=\"box\" size=\"0.04 0.02 0.05\" mass=\"0.3\"/></body></body>")
+                           .c_str()
+                     : "");
+  return buf;
+}
+
+struct RoundTrip {
+  long total = 0, exact = 0, flagged = 0, wrong_but_ok = 0;
+  double worst_exact = 0.0, median_iterations = 0.0;
+};
+
+/// MuJoCo's tracker pose for random joints within limits -> the inverse -> MuJoCo's pose of
+/// the returned joints; for chains of 5 or more joints the whole pose must come back (1e-9 m,
+/// 1e-9 rad), for 4-joint chains the elbow and the forearm's direction.
+RoundTrip round_trip(const mjModel* m, const ArmChain& c, int n, std::uint64_t seed) {
+  mjData* d = mj_makeData(m);
+  std::mt19937_64 rng(seed);
+  ChainIkSolver ik(c);
+  RoundTrip out;
+  std::vector<int> iterations;
+  for (int k = 0; k < n; ++k) {
+    ChainAngles q{};
+    for (int i = 0; i < c.size(); ++i) {
+      const auto& j = c.joints[static_cast<std::size_t>(i)];
+      q[i] = std::uniform_real_distribution<double>(j.lower, j.upper)(rng);
+    }
+    const sim::MujocoChainPose want = sim::mujoco_chain_pose(m, d, c, q);
+    const ChainIkResult r = ik.solve(want.X_WT);
+    const sim::MujocoChainPose got = sim::mujoco_chain_pose(m, d, c, r.q);
+    double err = (got.p_WE - want.p_WE).norm();
+    const Eigen::Vector3d fa = got.X_WT.R * c.f_T, fb = want.X_WT.R * c.f_T;
+    err = std::max(err, std::atan2(fa.cross(fb).norm(), fa.dot(fb)));
+    if (c.size() >= 5) err = std::max({err, (got.X_WT.p - want.X_WT.p).norm(), rotation_distance(got.X_WT.R, want.X_WT.R)});
+    ++out.total;
+    iterations.push_back(r.iterations);
+    if (err <= 1e-9) {
+      ++out.exact;
+      out.worst_exact = std::max(out.worst_exact, err);
+    } else if (r.status != IkStatus::kOk) {
+      ++out.flagged;
+    } else {
+      ++out.wrong_but_ok;
+    }
+  }
+  std::sort(iterations.begin(), iterations.end());
+  out.median_iterations = iterations[iterations.size() / 2];
+  mj_deleteData(d);
+  return out;
+}
+
+void expect_round_trips(const std::string& path, const std::array<ChainClass, 2>& classes, int n = 2000) {
+  const sim::ModelPtr m = sim::load_model(path);
+  const auto chains = sim::read_arm_chains(m.get());
+  for (int s = 0; s < 2; ++s) {
+    const ArmChain& c = chains[static_cast<std::size_t>(s)];
+    EXPECT_EQ(c.cls, classes[static_cast<std::size_t>(s)]) << path << " " << to_string(c.side) << ": " << to_string(c.cls);
+    // the product of exponentials is MuJoCo's kinematics
+    mjData* d = mj_makeData(m.get());
+    std::mt19937_64 rng(11);
+    double worst = 0;
+    for (int k = 0; k < 200; ++k) {
+      ChainAngles q{};
+      for (int i = 0; i < c.size(); ++i) {
+        q[i] = std::uniform_real_distribution<double>(c.joints[i].lower, c.joints[i].upper)(rng);
+      }
+      const ChainPose a = chain_fk(c, q);
+      const sim::MujocoChainPose b = sim::mujoco_chain_pose(m.get(), d, c, q);
+      worst = std::max({worst, (a.X_WT.p - b.X_WT.p).norm(), rotation_distance(a.X_WT.R, b.X_WT.R)});
+    }
+    mj_deleteData(d);
+    EXPECT_LE(worst, 1e-12) << path << ": the chain's kinematics against MuJoCo's";
+    const RoundTrip r = round_trip(m.get(), c, n, 100 + static_cast<std::uint64_t>(s));
+    EXPECT_GE(r.exact, r.total * 999 / 1000) << path << " " << to_string(c.side) << ": " << r.exact << " of " << r.total << " exact";
+    EXPECT_EQ(r.wrong_but_ok, 0) << path << ": every pose not reached carries a status";
+    testing::Test::RecordProperty(to_string(c.side).data() + std::string("_exact"), std::to_string(r.exact) + "/" + std::to_string(r.total));
+    testing::Test::RecordProperty(to_string(c.side).data() + std::string("_median_iterations"), std::to_string(r.median_iterations));
+  }
+}
+
+TEST(ArmChain, TheBundledRobotsArmsAreTheSeedsClassAndSolvedInClosedForm) {
+  expect_round_trips(kModels + "scene.xml", {ChainClass::kSeed, ChainClass::kSeed});
+  const sim::ModelPtr m = sim::load_model(kModels + "scene.xml");
+  const ArmChain c = sim::read_arm_chain(m.get(), Side::kRight);
+  ASSERT_EQ(c.size(), 5);
+  EXPECT_EQ(c.joints[3].name, "right_elbow");
+  EXPECT_EQ(c.joints[4].name, "right_forearm_roll");
+  EXPECT_EQ(c.tracker_site, "right_tracker");
+  ASSERT_EQ(c.wrist.size(), 2u);
+  EXPECT_EQ(c.wrist[0].name, "right_wrist_pitch");
+  EXPECT_NEAR(c.upper_arm, 0.30, 1e-12);
+  EXPECT_NEAR(c.forearm, 0.25, 1e-12);
+  EXPECT_LE(c.shoulder_miss, 1e-12);
+  // seed-class poses need no Newton step
+  ChainIkSolver ik(c);
+  ChainAngles q{};
+  q[0] = -0.7, q[1] = -0.3, q[2] = 0.4, q[3] = -1.1, q[4] = 0.5;
+  const ChainIkResult r = ik.solve(chain_fk(c, q).X_WT);
+  EXPECT_EQ(r.status, IkStatus::kOk);
+  EXPECT_EQ(r.iterations, 0);
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(r.q[i], q[i], 1e-9) << i;
+}
+
+TEST(ArmChain, UnitreeH1sFourJointArmsGetTheElbowAndTheForearmDirection) {
+  expect_round_trips(kModels + "unitree_h1/scene.xml", {ChainClass::kNoRoll, ChainClass::kNoRoll});
+}
+
+TEST(ArmChain, UnitreeG1sArmsAreNearTheSeedAndSolvedExactly) {
+  expect_round_trips(kModels + "unitree_g1/scene.xml", {ChainClass::kNearSeed, ChainClass::kNearSeed});
+  const sim::ModelPtr m = sim::load_model(kModels + "unitree_g1/scene.xml");
+  const ArmChain c = sim::read_arm_chain(m.get(), Side::kLeft);
+  EXPECT_EQ(c.joints[3].name, "left_elbow_joint");
+  EXPECT_EQ(c.joints[4].name, "left_wrist_roll_joint");
+  EXPECT_EQ(c.wrist.size(), 2u) << "wrist pitch and yaw; the fingers are not the arm's";
+}
+
+TEST(ArmChain, ArmsWithTiltedAxesAndOffsetsUnderOtherNamingSchemes) {
+  // snake_case with _joint suffixes, 5 joints (a roll that misses the elbow) and 4
+  const std::string snake = write_model("snake", two_arms(near_arm("right", -1, true, "snake"), near_arm("left", 1, true, "snake")));
+  expect_round_trips(snake, {ChainClass::kNearSeed, ChainClass::kNearSeed});
+  const std::string four = write_model("four", two_arms(near_arm("right", -1, false, "snake"), near_arm("left", 1, false, "snake")));
+  expect_round_trips(four, {ChainClass::kNoRoll, ChainClass::kNoRoll});
+  // RShoulderPitch / RElbow / RWristRoll (camel case, one-letter sides)
+  const std::string camel = write_model("camel", two_arms(near_arm("r", -1, true, "camel"), near_arm("l", 1, true, "camel")));
+  const sim::ModelPtr m = sim::load_model(camel);
+  const ArmChain c = sim::read_arm_chain(m.get(), Side::kRight);
+  ASSERT_EQ(c.size(), 5);
+  EXPECT_EQ(c.joints[0].name, "RShoulderPitch");
+  EXPECT_EQ(c.joints[4].name, "RWristRoll");
+  expect_round_trips(camel, {ChainClass::kNearSeed, ChainClass::kNearSeed}, 500);
+}
+
+TEST(ArmChain, GivenChainsAndTrackerBodiesOverrideTheNames) {
+  const std::string path = write_model("given", two_arms(near_arm("right", -1, true, "snake"), near_arm("left", 1, true, "snake")));
+  const sim::ModelPtr m = sim::load_model(path);
+  std::array<sim::ChainSpec, 2> specs;
+  sim::parse_chain_option("right=right_shoulder_pitch_joint,right_shoulder_roll_joint,right_shoulder_yaw_joint,right_elbow_joint",
+                          specs, false);
+  sim::parse_chain_option("right=right_hand", specs, true);
+  const ArmChain c = sim::read_arm_chain(m.get(), Side::kRight, specs[0]);
+  EXPECT_EQ(c.size(), 4);
+  EXPECT_EQ(c.tracker_body, "right_hand");
+  EXPECT_THROW(sim::parse_chain_option("middle=a,b", specs, false), std::runtime_error);
+  specs[0].joints = {"right_elbow_joint", "right_shoulder_pitch_joint"};
+  EXPECT_THROW(sim::read_arm_chain(m.get(), Side::kRight, specs[0]), std::runtime_error) << "out of the tree's order";
+  specs[0].joints = {"no_such_joint"};
+  EXPECT_THROW(sim::read_arm_chain(m.get(), Side::kRight, specs[0]), std::runtime_error);
+  // a model without elbows says what it looked for
+  const std::string none = write_model("none", two_arms("", ""));
+  const sim::ModelPtr mn = sim::load_model(none);
+  try {
+    sim::read_arm_chain(mn.get(), Side::kLeft);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no left elbow: looked for"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ArmChain, UnreachablePosesPlaceTheElbowFirstAndSayHowFarTheRestIs) {
+  const sim::ModelPtr m = sim::load_model(kModels + "unitree_h1/scene.xml");
+  const ArmChain c = sim::read_arm_chain(m.get(), Side::kRight);
+  ChainIkSolver ik(c);
+  ChainAngles q = zero_configuration(c);
+  q[0] = -0.5, q[1] = -0.3, q[2] = 0.2, q[3] = 1.0;
+  Pose X = chain_fk(c, q).X_WT;
+  // turn the forearm about the elbow point: the elbow stays reachable, the direction does not
+  // (the 4-joint arm cannot follow a forearm rolled and tilted out of its plane)
+  const Eigen::Vector3d e = X.R * c.p_TE + X.p;
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 1, 0.4).normalized()).toRotationMatrix();
+  X.R = turn * X.R;
+  X.p = turn * (X.p - e) + e;
+  const ChainIkResult r = ik.solve(X);
+  EXPECT_LE(r.residual_elbow, 1e-9) << "the elbow first";
+  EXPECT_GT(r.residual_direction, 1e-3);
+  EXPECT_NE(r.status, IkStatus::kOk);
+  // an elbow beyond the upper arm's reach: placed as near as the arm comes
+  Pose far = chain_fk(c, q).X_WT;
+  far.p += Eigen::Vector3d(0.5, 0, 0);
+  const ChainIkResult f = ik.solve(far);
+  EXPECT_NE(f.status, IkStatus::kOk);
+  EXPECT_GT(f.residual_elbow, 0.1);
+  // NaN is refused, nothing solved
+  Pose bad = far;
+  bad.p.x() = std::nan("");
+  EXPECT_EQ(ik.solve(bad).status, IkStatus::kInvalidInput);
+}
+
+TEST(ArmChain, SolvingAllocatesNothing) {
+  const sim::ModelPtr m = sim::load_model(kModels + "unitree_g1/scene.xml");
+  const ArmChain c = sim::read_arm_chain(m.get(), Side::kRight);
+  ChainIkSolver ik(c);
+  ChainAngles q = zero_configuration(c);
+  q[3] = 0.8;
+  const Pose X = chain_fk(c, q).X_WT;
+  Eigen::internal::set_is_malloc_allowed(false);
+  test::AllocationScope scope;
+  for (int k = 0; k < 100; ++k) {
+    ik.reset(zero_configuration(c));
+    (void)ik.solve(X);
+    (void)chain_fk(c, q);
+  }
+  const long allocations = scope.count();
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_EQ(allocations, 0);
+  static_assert(noexcept(ik.solve(X)));
+}
+
+}  // namespace
+}  // namespace ulna

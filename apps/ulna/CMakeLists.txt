@@ -6,7 +6,8 @@ target_include_directories(ulna_cli_bench PUBLIC ${PROJECT_SOURCE_DIR}/bench/cli
 target_link_libraries(ulna_cli_bench PUBLIC ulna nlohmann_json::nlohmann_json)
 if(TARGET ulna_sim)
   target_sources(ulna_cli_bench PRIVATE ${PROJECT_SOURCE_DIR}/bench/cli/bench_geometry.cpp
-                 ${PROJECT_SOURCE_DIR}/bench/cli/bench_sim.cpp ${PROJECT_SOURCE_DIR}/bench/cli/bench_cycle.cpp)
+                 ${PROJECT_SOURCE_DIR}/bench/cli/bench_sim.cpp ${PROJECT_SOURCE_DIR}/bench/cli/bench_cycle.cpp
+                 ${PROJECT_SOURCE_DIR}/bench/cli/bench_chain.cpp)
   target_link_libraries(ulna_cli_bench PUBLIC ulna_sim ulna_teleop)
 endif()
 if(TARGET ulna_fcl_peer)
@@ -27,7 +28,7 @@ add_executable(ulna_cli
 set_target_properties(ulna_cli PROPERTIES OUTPUT_NAME ulna RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_link_libraries(ulna_cli PRIVATE ulna ulna_io ulna_cli_bench CLI11::CLI11)
 if(TARGET ulna_sim)
-  target_sources(ulna_cli PRIVATE cmd_sim.cpp cmd_geometry.cpp cmd_run.cpp cmd_operator.cpp)
+  target_sources(ulna_cli PRIVATE cmd_sim.cpp cmd_geometry.cpp cmd_run.cpp cmd_operator.cpp cmd_chain.cpp)
   target_link_libraries(ulna_cli PRIVATE ulna_sim ulna_teleop)
   target_compile_definitions(ulna_cli PRIVATE ULNA_HAVE_SIM=1)
 endif()

@@ -29,13 +29,35 @@ void register_bench(CLI::App& app) {
   cmd->footer(
       "Times ulna's elbow-first IK on random reachable poses (each solve timed, median and p99)\n"
       "and KDL's ChainIkSolverPos_LMA and ChainIkSolverPos_NR_JL on the same arm built as a KDL\n"
-      "chain (from a nominal start pose; success = within 1e-6 m and 1e-6 rad).\n\n"
-      "Example:\n  ulna bench ik --json");
+      "chain (from a nominal start pose; success = within 1e-6 m and 1e-6 rad). With --model, a robot's\n"
+      "arm chains (docs/arm_chains.md) against KDL's LMA built from the same chains:\n"
+      "  {\"chains\": {\"right\": {\"class\", \"ulna_ns_median\", \"ulna_ns_p99\", \"success\", \"kdl_lma_ns_median\",\n"
+      "   \"kdl_lma_success\", \"ratio_lma\", ...}, \"left\": {...}}}\n\n"
+      "Examples:\n  ulna bench ik --json\n  ulna bench ik --model models/unitree_g1/scene.xml");
   cmd->add_option("--solves", ik.solves, "ulna solves to time")->check(CLI::Range(1000L, 100000000L))->capture_default_str();
   cmd->add_option("--kdl-solves", ik.kdl_solves, "solves per KDL solver")->check(CLI::Range(10L, 10000000L))->capture_default_str();
   cmd->add_option("--seed", ik.seed, "random seed")->capture_default_str();
   cmd->add_flag("--json", ik.json, "print one JSON object");
-  cmd->callback([] { exit_code() = bench::run_bench_ik(ik); });
+  static bench::ChainIkBenchOptions chain;
+  cmd->add_option("--model", chain.model, "a robot's description: time its arm chains' IK vs KDL LMA on the same chains")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--chain", chain.chains, "with --model: side=J1,J2,...");
+  cmd->add_option("--tracker-body", chain.trackers, "with --model: side=BODY");
+  cmd->callback([] {
+    if (chain.model.empty()) {
+      exit_code() = bench::run_bench_ik(ik);
+      return;
+    }
+#ifdef ULNA_HAVE_SIM
+    chain.json = ik.json;
+    chain.seed = ik.seed;
+    chain.kdl_solves = ik.kdl_solves;
+    if (ik.solves != bench::IkBenchOptions{}.solves) chain.solves = ik.solves;
+    exit_code() = bench::run_bench_chain_ik(chain);
+#else
+    throw std::runtime_error("--model needs MuJoCo (this ulna was built without it)");
+#endif
+  });
 }
 
 }  // namespace ulna::cli

@@ -152,10 +152,33 @@ int run_fk(const ArmOptions& o) {
   return failed > 0 ? 1 : 0;
 }
 
+/// --model, --chain, --tracker-body: any robot's arm instead of the ideal one.
+void add_chain_options(CLI::App* cmd, ChainCliOptions& c) {
+  cmd->add_option("--model", c.model, "a robot's description (MJCF or URDF): solve its arm chain (`ulna arm` shows it)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--chain", c.chains, "with --model: side=J1,J2,... the chain's joints, torso to forearm");
+  cmd->add_option("--tracker-body", c.trackers, "with --model: side=BODY, the tracker frame's body");
+}
+
+int dispatch(const ArmOptions& o, const ChainCliOptions& c, bool summary, bool ik) {
+  if (c.model.empty()) {
+    if (!c.chains.empty() || !c.trackers.empty()) throw std::runtime_error("--chain and --tracker-body need --model");
+    return ik ? run_ik(o, summary) : run_fk(o);
+  }
+#ifdef ULNA_HAVE_SIM
+  ChainCliOptions with_side = c;
+  with_side.side = o.side;
+  return ik ? run_chain_ik(with_side, summary) : run_chain_fk(with_side);
+#else
+  throw std::runtime_error("--model needs MuJoCo (this ulna was built without it)");
+#endif
+}
+
 }  // namespace
 
 void register_kinematics(CLI::App& app) {
   static ArmOptions ik_opts, fk_opts;
+  static ChainCliOptions ik_chain, fk_chain;
   static bool summary = false;
 
   auto* ik = app.add_subcommand("ik", "elbow-first inverse kinematics: tracker poses in, joint angles out");
@@ -168,21 +191,32 @@ void register_kinematics(CLI::App& app) {
       "  {\"t\": 0.0, \"q\": [q1..q5], \"elbow\": [x, y, z], \"status\": \"ok\", \"residual\": r}\n"
       "status is ok, singular, clamped or inconsistent (|elbow| != e1; residual says by how much);\n"
       "a bad line gives {\"line\": n, \"status\": \"error\", \"error\": \"why\"} and the exit status is 1.\n\n"
-      "Example:\n"
-      "  echo '{\"p\": [0.25, 0, -0.3], \"R\": [[0,0,-1],[0,1,0],[1,0,0]]}' | ulna ik --upper-arm 0.3 --forearm 0.25");
+      "With --model, any robot's arm (docs/arm_chains.md): the tracker frame's pose in the model's world\n"
+      "(every joint outside the chain at qpos0), or an `ulna fk --model` line, in; out\n"
+      "  {\"q\": [chain joints], \"status\": s, \"residual\": r, \"residuals\": {...}, \"iterations\": n, \"elbow\": [x, y, z]}\n"
+      "(status not_converged where no start converged; the residual is the worst of the elbow's [m], the\n"
+      "forearm direction's and, where a joint can roll the forearm, its roll's [rad]).\n\n"
+      "Examples:\n"
+      "  echo '{\"p\": [0.25, 0, -0.3], \"R\": [[0,0,-1],[0,1,0],[1,0,0]]}' | ulna ik --upper-arm 0.3 --forearm 0.25\n"
+      "  echo '{\"q\": [0.3, -0.2, 0.1, 1.0]}' | ulna fk --model models/unitree_h1/scene.xml | ulna ik --model models/unitree_h1/scene.xml");
   add_arm_options(ik, ik_opts);
+  add_chain_options(ik, ik_chain);
   ik->add_flag("--summary", summary, "print a summary (counts by status, residuals, time) on stderr");
-  ik->callback([] { exit_code() = run_ik(ik_opts, summary); });
+  ik->callback([] { exit_code() = dispatch(ik_opts, ik_chain, summary, true); });
 
   auto* fk = app.add_subcommand("fk", "forward kinematics: joint angles in, tracker pose and elbow out");
   fk->footer(
       "Reads {\"q\": [q1, ..., q5]} (or 6 angles; q6 does not move the tracker) per line and writes\n"
       "  {\"p\": [x, y, z], \"R\": [[...], [...], [...]], \"elbow\": [x, y, z]}\n"
       "which `ulna ik` reads back.\n\n"
-      "Example:\n"
-      "  echo '{\"q\": [-0.5, 0.1, 0.2, -1.2, 0.3]}' | ulna fk --side left");
+      "With --model, any robot's arm: {\"q\": [the chain's joints]} in, MuJoCo's pose of the tracker frame out:\n"
+      "  {\"tracker\": {\"p\": [...], \"R\": [...]}, \"elbow\": [x, y, z], \"q\": [...]}\n\n"
+      "Examples:\n"
+      "  echo '{\"q\": [-0.5, 0.1, 0.2, -1.2, 0.3]}' | ulna fk --side left\n"
+      "  echo '{\"q\": [0.3, -0.2, 0.1, 1.0, 0.2]}' | ulna fk --model models/unitree_g1/scene.xml");
   add_arm_options(fk, fk_opts);
-  fk->callback([] { exit_code() = run_fk(fk_opts); });
+  add_chain_options(fk, fk_chain);
+  fk->callback([] { exit_code() = dispatch(fk_opts, fk_chain, false, false); });
 }
 
 }  // namespace ulna::cli

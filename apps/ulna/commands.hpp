@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 namespace ulna::cli {
 
@@ -17,6 +18,17 @@ void register_geometry(CLI::App& app);    // mass, check, bench geometry (needs 
 void register_run(CLI::App& app);         // run, record (needs MuJoCo)
 void register_operator(CLI::App& app);    // calibrate, retarget, import-bvh (needs MuJoCo)
 void register_node(CLI::App& app);        // node keygen|robot (needs Fast DDS and MuJoCo)
+void register_chain(CLI::App& app);       // arm (needs MuJoCo)
+
+/// Any robot's arm chain for `ulna ik|fk --model` (cmd_chain.cpp, needs MuJoCo).
+struct ChainCliOptions {
+  std::string model;                  ///< MJCF or URDF
+  std::string side = "right";
+  std::vector<std::string> chains;    ///< --chain side=J1,J2,...
+  std::vector<std::string> trackers;  ///< --tracker-body side=BODY
+};
+int run_chain_ik(const ChainCliOptions& o, bool summary);
+int run_chain_fk(const ChainCliOptions& o);
 
 /// Exit code a command asks main() to return (set by the command's callback).
 int& exit_code();

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace ulna::bench {
 
@@ -15,6 +16,18 @@ struct IkBenchOptions {
 };
 /// ulna's closed-form IK vs KDL's LMA and NR_JL on the same arm.
 int run_bench_ik(const IkBenchOptions& o);
+
+struct ChainIkBenchOptions {
+  std::string model;                 ///< MJCF or URDF
+  std::vector<std::string> chains;   ///< --chain side=J1,J2,... (empty: found by name)
+  std::vector<std::string> trackers; ///< --tracker-body side=BODY
+  long solves = 200000;
+  long kdl_solves = 2000;
+  bool json = false;
+  unsigned seed = 42;
+};
+/// The elbow-first chain IK of any robot's arms vs KDL's LMA on the same chain (needs MuJoCo).
+int run_bench_chain_ik(const ChainIkBenchOptions& o);
 
 struct GeometryBenchOptions {
   std::string model;

@@ -74,6 +74,70 @@ int KdlArm::ik(Solver solver, const Pose& X_ST, const ArmAngles& q_init, ArmAngl
   return rc;
 }
 
+struct KdlChain::Impl {
+  ArmChain chain;
+  KDL::Chain kdl;
+  std::unique_ptr<KDL::ChainFkSolverPos_recursive> fk;
+  std::unique_ptr<KDL::ChainIkSolverPos_LMA> lma;
+  KDL::JntArray q_in, q_out;
+};
+
+namespace {
+KDL::Frame to_kdl(const Pose& X) {
+  KDL::Frame f;
+  for (int r = 0; r < 3; ++r) {
+    f.p(r) = X.p[r];
+    for (int c = 0; c < 3; ++c) f.M(r, c) = X.R(r, c);
+  }
+  return f;
+}
+Pose from_kdl(const KDL::Frame& f) {
+  Pose X;
+  for (int r = 0; r < 3; ++r) {
+    X.p[r] = f.p(r);
+    for (int c = 0; c < 3; ++c) X.R(r, c) = f.M(r, c);
+  }
+  return X;
+}
+}  // namespace
+
+KdlChain::KdlChain(const ArmChain& chain) : impl_(std::make_unique<Impl>()) {
+  impl_->chain = chain;
+  const int n = chain.size();
+  for (int i = 0; i < n; ++i) {
+    const ChainJoint& j = chain.joints[static_cast<std::size_t>(i)];
+    const KDL::Joint joint(KDL::Vector(j.point.x(), j.point.y(), j.point.z()), KDL::Vector(j.axis.x(), j.axis.y(), j.axis.z()),
+                           KDL::Joint::RotAxis);
+    impl_->kdl.addSegment(KDL::Segment(joint, i + 1 == n ? to_kdl(chain.X_WT0) : KDL::Frame::Identity()));
+  }
+  impl_->fk = std::make_unique<KDL::ChainFkSolverPos_recursive>(impl_->kdl);
+  Eigen::Matrix<double, 6, 1> L;
+  L << 1, 1, 1, 1, 1, 1;
+  impl_->lma = std::make_unique<KDL::ChainIkSolverPos_LMA>(impl_->kdl, L, 1e-9, 500, 1e-15);
+  impl_->q_in.resize(static_cast<unsigned>(n));
+  impl_->q_out.resize(static_cast<unsigned>(n));
+}
+
+KdlChain::~KdlChain() = default;
+
+Pose KdlChain::fk(const ChainAngles& q) const {
+  const int n = impl_->chain.size();
+  KDL::JntArray jq(static_cast<unsigned>(n));
+  for (int i = 0; i < n; ++i) jq(i) = q[i] - impl_->chain.joints[static_cast<std::size_t>(i)].q0;
+  KDL::Frame f;
+  impl_->fk->JntToCart(jq, f);
+  return from_kdl(f);
+}
+
+int KdlChain::ik_lma(const Pose& X, const ChainAngles& q_init, ChainAngles& q_out) {
+  const int n = impl_->chain.size();
+  for (int i = 0; i < n; ++i) impl_->q_in(i) = q_init[i] - impl_->chain.joints[static_cast<std::size_t>(i)].q0;
+  const int rc = impl_->lma->CartToJnt(impl_->q_in, to_kdl(X), impl_->q_out);
+  q_out = q_init;
+  for (int i = 0; i < n; ++i) q_out[i] = impl_->q_out(i) + impl_->chain.joints[static_cast<std::size_t>(i)].q0;
+  return rc;
+}
+
 struct KdlArmDynamics::Impl {
   KDL::Chain chain;
   std::unique_ptr<KDL::ChainDynParam> dyn;

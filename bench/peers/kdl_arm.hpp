@@ -4,6 +4,7 @@
 
 #include <memory>
 
+#include "ulna/arm_chain.hpp"
 #include "ulna/arm_kinematics.hpp"
 #include "ulna/geometry/geometry_sim.hpp"
 
@@ -24,6 +25,25 @@ class KdlArm {
 
   /// Solves for X_ST from q_init; returns KDL's error code (>= 0 on success).
   int ik(Solver solver, const Pose& X_ST, const ArmAngles& q_init, ArmAngles& q_out);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Any robot's arm chain (include/ulna/arm_chain.hpp) as a KDL chain: one segment per joint,
+/// every joint placed at its zero-configuration axis in W (the product of exponentials), the
+/// last segment ending at the tracker frame. KDL's joint values are q - q0.
+class KdlChain {
+ public:
+  explicit KdlChain(const ArmChain& chain);
+  ~KdlChain();
+  KdlChain(const KdlChain&) = delete;
+  KdlChain& operator=(const KdlChain&) = delete;
+
+  Pose fk(const ChainAngles& q) const;
+  /// KDL's ChainIkSolverPos_LMA from q_init; returns its error code (>= 0 on success).
+  int ik_lma(const Pose& X_WT, const ChainAngles& q_init, ChainAngles& q_out);
 
  private:
   struct Impl;

@@ -270,63 +270,66 @@ int place_elbow(const ArmChain& c, const ChainIkOptions& o, const Pose& X, const
   return it;
 }
 
-/// The nearest ideal arm's closed form for one branch (three shoulder joints, then the elbow,
-/// then a roll or nothing): the elbow point placed by the first two shoulder joints about the
-/// shoulder centre, the forearm oriented by the next two (and the roll). `branch` bit 0 picks
-/// the shoulder's solution, bit 1 the elbow's. False where the branch does not exist.
-bool closed_form(const ArmChain& c, const Vec3& e_target, const Mat3& R_target, int branch, ChainAngles& q) noexcept {
+/// The nearest ideal arm's closed form (three shoulder joints, then the elbow, then a roll or
+/// nothing), every branch: the elbow point placed by the first two shoulder joints about the
+/// shoulder centre, the forearm oriented by the next two (and the roll). out[b] for branch b
+/// (bit 0: the shoulder's solution, bit 1: the elbow's); ok[b] false where it does not exist.
+void closed_form_all(const ArmChain& c, const Vec3& e_target, const Mat3& R_target, ChainAngles out[4], bool ok[4]) noexcept {
+  for (int b = 0; b < 4; ++b) ok[b] = false;
   const auto& J = c.joints;
   const Vec3 e0 = c.X_WT0.R * c.p_TE + c.X_WT0.p;
   const Vec3 u = e0 - c.p_WC0;
   Vec3 v = e_target - c.p_WC0;
-  if (!(v.norm() > 1e-12) || !(u.norm() > 1e-12)) return false;
+  if (!(v.norm() > 1e-12) || !(u.norm() > 1e-12)) return;
   v *= u.norm() / v.norm();  // the direction: the nearest the ideal arm comes
   double a1[2], a2[2];
   const int n12 = subproblem2(J[0].axis, J[1].axis, u, v, a1, a2);
-  const int i = (branch & 1) ? 1 : 0;
-  if (i >= n12) return false;
-  const Mat3 R12 = rotation(J[0].axis, a1[i]) * rotation(J[1].axis, a2[i]);
-  const Mat3 Rp = R12.transpose() * R_target * c.X_WT0.R.transpose();  // = R3 R4 (R5)
   const Vec3 p = c.roll == 4 ? J[4].axis : Vec3(c.X_WT0.R * c.f_T);
-  double a3[2], a4[2];
-  const int n34 = subproblem2(J[2].axis, J[3].axis, p, Rp * p, a3, a4);
-  const int k = (branch & 2) ? 1 : 0;
-  if (k >= n34) return false;
-  q = zero_configuration(c);
-  q[0] += a1[i];
-  q[1] += a2[i];
-  q[2] += a3[k];
-  q[3] += a4[k];
-  if (c.roll == 4) {
-    const Mat3 R34 = rotation(J[2].axis, a3[k]) * rotation(J[3].axis, a4[k]);
-    const Vec3 x = J[4].axis.unitOrthogonal();
-    q[4] += subproblem1(J[4].axis, x, R34.transpose() * Rp * x);
+  const Mat3 RT0 = R_target * c.X_WT0.R.transpose();
+  const ChainAngles zero = zero_configuration(c);
+  for (int i = 0; i < n12; ++i) {
+    const Mat3 R12 = rotation(J[0].axis, a1[i]) * rotation(J[1].axis, a2[i]);
+    const Mat3 Rp = R12.transpose() * RT0;  // = R3 R4 (R5)
+    double a3[2], a4[2];
+    const int n34 = subproblem2(J[2].axis, J[3].axis, p, Rp * p, a3, a4);
+    for (int k = 0; k < n34; ++k) {
+      const int b = i | (k << 1);
+      ChainAngles& q = out[b];
+      q = zero;
+      q[0] += a1[i];
+      q[1] += a2[i];
+      q[2] += a3[k];
+      q[3] += a4[k];
+      if (c.roll == 4) {
+        const Mat3 R34 = rotation(J[2].axis, a3[k]) * rotation(J[3].axis, a4[k]);
+        const Vec3 x = J[4].axis.unitOrthogonal();
+        q[4] += subproblem1(J[4].axis, x, R34.transpose() * Rp * x);
+      }
+      ok[b] = true;
+    }
   }
+}
+
+/// One branch of closed_form_all.
+bool closed_form(const ArmChain& c, const Vec3& e_target, const Mat3& R_target, int branch, ChainAngles& q) noexcept {
+  if (c.elbow != 3 || (c.size() != 4 && c.size() != 5)) return false;
+  ChainAngles all[4];
+  bool ok[4];
+  closed_form_all(c, e_target, R_target, all, ok);
+  if (!ok[branch]) return false;
+  q = all[branch];
   return true;
 }
 
-/// Closed-form starts, one per branch (up to four). For arms near the seed's class, each is
-/// refined by solving the ideal arm again for the target moved by what the real arm missed
-/// (a fixed-point iteration that stays on its branch), so that Newton starts in its basin.
+/// Closed-form starts, one per branch (up to four).
 int closed_form_starts(const ArmChain& c, const Pose& X, ChainAngles out[4]) noexcept {
   if (c.elbow != 3 || (c.size() != 4 && c.size() != 5)) return 0;
-  const Vec3 e_target = X.R * c.p_TE + X.p;
-  const int refinements = c.cls == ChainClass::kSeed ? 0 : 4;
+  ChainAngles all[4];
+  bool ok[4];
+  closed_form_all(c, X.R * c.p_TE + X.p, X.R, all, ok);
   int count = 0;
-  for (int branch = 0; branch < 4; ++branch) {
-    ChainAngles q;
-    Vec3 e = e_target;
-    Mat3 R = X.R;
-    if (!closed_form(c, e, R, branch, q)) continue;
-    for (int r = 0; r < refinements; ++r) {
-      const ChainPose got = chain_fk(c, q);
-      e += e_target - got.p_WE;
-      R = X.R * got.X_WT.R.transpose() * R;
-      ChainAngles next;
-      if (!closed_form(c, e, R, branch, next)) break;
-      q = next;
-    }
-    out[count++] = q;
+  for (int b = 0; b < 4; ++b) {
+    if (ok[b]) out[count++] = all[b];
   }
   return count;
 }
@@ -473,6 +476,65 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
   }
   const ArmChain& c = chain_;
   const Vec3 e_target = X.R * c.p_TE + X.p;
+  const bool has_roll = c.size() >= 5;
+  if (c.cls == ChainClass::kSeed) {  // closed form: exact on the branch nearest the previous solution
+    ChainAngles all[4];
+    bool ok[4];
+    closed_form_all(c, e_target, X.R, all, ok);
+    int pick = -1;
+    double best = std::numeric_limits<double>::infinity();
+    for (int b = 0; b < 4; ++b) {
+      if (!ok[b]) continue;
+      ChainAngles w = all[b];
+      const double key = (wrap_into_limits(c, w) > 0 ? 1e6 : 0.0) + distance(c, w, previous_);
+      all[b] = w;
+      if (key < best) {
+        best = key;
+        pick = b;
+      }
+    }
+    if (pick >= 0 && best < 1e6) {
+      Frames f;
+      frames(c, all[pick], f);
+      const Errors err = errors(c, f, X, e_target);
+      if (err.elbow_norm <= options_.reach_tolerance && err.direction_norm <= options_.reach_tolerance &&
+          std::abs(err.roll) <= options_.reach_tolerance) {
+        r.q = all[pick];
+        r.p_WE = f.p_WE;
+        r.residual_elbow = err.elbow_norm;
+        r.residual_direction = err.direction_norm;
+        r.residual_roll = std::abs(err.roll);
+        previous_ = r.q;
+        return r;
+      }
+    }
+  }
+  {  // tracking: when the previous solution is near, a few Newton steps from it
+    Frames fp;
+    frames(c, previous_, fp);
+    const Errors near = errors(c, fp, X, e_target);
+    ChainAngles q = previous_;
+    Errors err;
+    bool settled = false;
+    const bool is_near = near.elbow_norm < 0.05 && near.direction_norm < 0.3 && std::abs(near.roll) < 0.5;
+    ChainIkOptions warm = options_;
+    warm.max_iterations = 3;
+    if (is_near) {
+      r.iterations += newton(c, warm, X, e_target, 0u, q, err, settled);
+      ++r.starts;
+    }
+    ChainAngles wrapped = q;
+    if (is_near && wrap_into_limits(c, wrapped) == 0.0 && err.elbow_norm <= options_.tolerance_m * 1e3 &&
+        err.direction_norm <= options_.tolerance_rad * 1e3 && (!has_roll || std::abs(err.roll) <= options_.tolerance_rad * 1e3)) {
+      r.q = wrapped;
+      r.p_WE = chain_fk(c, wrapped).p_WE;
+      r.residual_elbow = err.elbow_norm;
+      r.residual_direction = err.direction_norm;
+      r.residual_roll = std::abs(err.roll);
+      previous_ = r.q;
+      return r;
+    }
+  }
   // the starts: the nearest ideal arm's closed form (nearest the previous solution first),
   // the previous solution, the zero configuration
   ChainAngles starts[7];
@@ -498,7 +560,6 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
   double best_violation = std::numeric_limits<double>::infinity();
   double best_score = std::numeric_limits<double>::infinity();
   bool exact = false, best_settled = false;
-  const bool has_roll = c.size() >= 5;
   for (int s = 0; s < ns && !exact; ++s) {
     ChainAngles q = starts[s];
     Errors err;

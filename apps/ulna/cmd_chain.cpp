@@ -1,0 +1,179 @@
+// `ulna arm` and `ulna ik|fk --model`: any robot's arm chains (docs/arm_chains.md).
+#include <chrono>
+#include <iostream>
+#include <map>
+
+#include "commands.hpp"
+#include "io/pose_json.hpp"
+#include "sim/arm_chain_mujoco.hpp"
+#include "sim/mujoco_model.hpp"
+
+namespace ulna::cli {
+namespace {
+
+using nlohmann::json;
+
+std::array<ArmChain, 2> chains_of(const mjModel* m, const std::vector<std::string>& chains, const std::vector<std::string>& trackers) {
+  std::array<sim::ChainSpec, 2> specs;
+  for (const auto& c : chains) sim::parse_chain_option(c, specs, false);
+  for (const auto& t : trackers) sim::parse_chain_option(t, specs, true);
+  return sim::read_arm_chains(m, specs);
+}
+
+json joint_json(const ChainJoint& j) {
+  return {{"name", j.name}, {"axis", io::to_json(j.axis)}, {"point", io::to_json(j.point)}, {"q0", j.q0}, {"lower", j.lower}, {"upper", j.upper}};
+}
+
+const char* how_solved(ChainClass c) {
+  switch (c) {
+    case ChainClass::kSeed: return "closed form (the seed's elbow-first decomposition on these axes)";
+    case ChainClass::kNearSeed: return "the nearest ideal arm's closed form, then Newton on the elbow, the forearm's direction, its roll";
+    case ChainClass::kNoRoll: return "the elbow exact, then the forearm's direction; no joint can roll the forearm";
+    case ChainClass::kGeneral: return "Newton from the previous solution and the zero configuration";
+  }
+  return "";
+}
+
+json chain_json(const ArmChain& c) {
+  json joints = json::array(), wrist = json::array();
+  for (const auto& j : c.joints) joints.push_back(joint_json(j));
+  for (const auto& j : c.wrist) wrist.push_back(joint_json(j));
+  return {{"class", std::string(to_string(c.cls))},
+          {"solved_by", how_solved(c.cls)},
+          {"joints", joints},
+          {"elbow", c.joints[static_cast<std::size_t>(c.elbow)].name},
+          {"roll", c.roll >= 0 ? json(c.joints[static_cast<std::size_t>(c.roll)].name) : json(nullptr)},
+          {"wrist", wrist},
+          {"tracker_body", c.tracker_body},
+          {"tracker_site", c.tracker_site.empty() ? json(nullptr) : json(c.tracker_site)},
+          {"tracker_at_zero", {{"p", io::to_json(c.X_WT0.p)}, {"R", io::to_json(c.X_WT0.R)}}},
+          {"elbow_in_tracker", io::to_json(c.p_TE)},
+          {"forearm_direction_in_tracker", io::to_json(c.f_T)},
+          {"shoulder_centre", io::to_json(c.p_WC0)},
+          {"upper_arm_m", c.upper_arm},
+          {"forearm_m", c.forearm},
+          {"shoulder_axes_miss_m", c.shoulder_miss},
+          {"elbow_off_upper_arm_axis_m", c.elbow_offset},
+          {"roll_off_elbow_m", c.roll_offset}};
+}
+
+json error_line(long line, const std::string& why) { return json{{"line", line}, {"status", "error"}, {"error", why}}; }
+
+int run_arm(const std::string& model, const std::vector<std::string>& chains, const std::vector<std::string>& trackers) {
+  const sim::ModelPtr m = sim::load_model(model);
+  const auto c = chains_of(m.get(), chains, trackers);
+  const json out{{"model", model}, {"frame", "the model's world; every joint outside the chains at qpos0"},
+                 {"right", chain_json(c[0])}, {"left", chain_json(c[1])}};
+  std::cout << out.dump(2) << '\n';
+  return 0;
+}
+
+}  // namespace
+
+int run_chain_fk(const ChainCliOptions& o) {
+  const sim::ModelPtr m = sim::load_model(o.model);
+  const ArmChain c = chains_of(m.get(), o.chains, o.trackers)[o.side == "right" ? 0 : 1];
+  mjData* d = mj_makeData(m.get());
+  long failed = 0;
+  io::JsonLinesReader lines(std::cin);
+  json j;
+  std::string why;
+  while (lines.next(j, why)) {
+    ChainAngles q{};
+    if (!j.is_discarded()) {
+      const json& qj = j.is_object() && j.contains("q") ? j["q"] : j;
+      if (!qj.is_array() || static_cast<int>(qj.size()) != c.size()) {
+        why = "expected {\"q\": [" + std::to_string(c.size()) + " angles]} (the " + o.side + " chain's joints in order)";
+      } else {
+        why = io::read_vector(qj, "q", q.data(), static_cast<std::size_t>(c.size()));
+      }
+    }
+    if (!why.empty()) {
+      std::cout << error_line(lines.line(), why) << '\n';
+      ++failed;
+      continue;
+    }
+    const sim::MujocoChainPose X = sim::mujoco_chain_pose(m.get(), d, c, q);
+    json qs = json::array();
+    for (int i = 0; i < c.size(); ++i) qs.push_back(q[i]);
+    json out{{"tracker", {{"p", io::to_json(X.X_WT.p)}, {"R", io::to_json(X.X_WT.R)}}}, {"elbow", io::to_json(X.p_WE)}, {"q", qs}};
+    if (j.is_object() && j.contains("t")) out["t"] = j["t"];
+    std::cout << out << '\n';
+  }
+  mj_deleteData(d);
+  return failed > 0 ? 1 : 0;
+}
+
+int run_chain_ik(const ChainCliOptions& o, bool summary) {
+  const sim::ModelPtr m = sim::load_model(o.model);
+  const ArmChain c = chains_of(m.get(), o.chains, o.trackers)[o.side == "right" ? 0 : 1];
+  ChainIkSolver ik(c);
+  long failed = 0, total = 0;
+  std::map<std::string, long> counts;
+  double solve_ns = 0;
+  io::JsonLinesReader lines(std::cin);
+  json j;
+  std::string why;
+  while (lines.next(j, why)) {
+    ++total;
+    io::PoseSample s;
+    if (!j.is_discarded()) why = io::parse_pose_sample(j.is_object() && j.contains("tracker") ? j["tracker"] : j, s);
+    if (!why.empty()) {
+      std::cout << error_line(lines.line(), why) << '\n';
+      ++failed;
+      ++counts["error"];
+      continue;
+    }
+    if (j.is_object() && j.contains("t") && j["t"].is_number()) s.t = j["t"].get<double>();
+    const auto t0 = std::chrono::steady_clock::now();
+    const ChainIkResult r = ik.solve(s.X);
+    solve_ns += std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+    json q = json::array();
+    for (int i = 0; i < c.size(); ++i) q.push_back(r.q[i]);
+    const double residual = std::max({r.residual_elbow, r.residual_direction, c.roll >= 0 ? r.residual_roll : 0.0});
+    json out{{"q", q},
+             {"status", std::string(to_string(r.status))},
+             {"residual", residual},
+             {"residuals", {{"elbow_m", r.residual_elbow}, {"direction_rad", r.residual_direction}, {"roll_rad", r.residual_roll}}},
+             {"iterations", r.iterations},
+             {"elbow", io::to_json(r.p_WE)}};
+    if (r.clamped_mask) {
+      json clamped = json::array();
+      for (int i = 0; i < c.size(); ++i) {
+        if (r.clamped_mask & (1u << i)) clamped.push_back(c.joints[static_cast<std::size_t>(i)].name);
+      }
+      out["clamped"] = clamped;
+    }
+    if (s.t) out["t"] = *s.t;
+    if (r.status == IkStatus::kInvalidInput) ++failed;
+    ++counts[std::string(to_string(r.status))];
+    std::cout << out << '\n';
+  }
+  if (summary) {
+    std::cerr << "ulna ik: " << total << " lines (" << o.side << " arm of " << o.model << ", " << to_string(c.cls) << ", "
+              << c.size() << " joints)\n";
+    for (const auto& [k, v] : counts) std::cerr << "  " << k << ": " << v << "\n";
+    if (total > failed) std::cerr << "  mean solve time (incl. clock): " << solve_ns / static_cast<double>(total - failed) << " ns\n";
+  }
+  return failed > 0 ? 1 : 0;
+}
+
+void register_chain(CLI::App& app) {
+  static std::string model;
+  static std::vector<std::string> chains, trackers;
+  auto* arm = app.add_subcommand("arm", "a robot's arm chains, read from its description (MJCF or URDF), as JSON");
+  arm->footer(
+      "Finds each arm by name (the elbow: a hinge joint of that side named like one; the chain: every\n"
+      "hinge joint from where the arms part down to it, then the forearm roll; the tracker frame: the\n"
+      "forearm body or its {side}_tracker site) and prints its joints (axes and points in the model's\n"
+      "world, every other joint at qpos0), class, lengths, offsets, limits and how the IK solves it\n"
+      "(docs/arm_chains.md).\n\n"
+      "Examples:\n  ulna arm --model models/unitree_g1/scene.xml\n"
+      "  ulna arm --model robot.urdf --chain right=j1,j2,j3,j4,j5 --tracker-body right=forearm_link");
+  arm->add_option("--model", model, "MJCF or URDF")->required()->check(CLI::ExistingFile);
+  arm->add_option("--chain", chains, "side=J1,J2,...: the chain's joints, torso to forearm (repeat per side)");
+  arm->add_option("--tracker-body", trackers, "side=BODY: the body whose frame is the tracker frame");
+  arm->callback([] { exit_code() = run_arm(model, chains, trackers); });
+}
+
+}  // namespace ulna::cli

@@ -202,11 +202,13 @@ ArmCalibration calibrate_arm(const std::vector<CalibrationSample>& samples) {
 }
 
 RetargetResult retarget(const OperatorModel& op, int side, const ArmParams& robot, const Pose& X_WT,
-                        const std::optional<Pose>& X_WC, const RetargetOptions& options) noexcept {
+                        const std::optional<Pose>& X_WC, const RetargetOptions& options,
+                        const Eigen::Vector3d* p_CS_measured) noexcept {
   const OperatorArm& arm = op.arms[side];
   const Pose X = in_C(X_WT, op.torso_reference ? X_WC : std::nullopt);
   const Eigen::Vector3d elbow = X.p + X.R * arm.p_TE;
-  Eigen::Vector3d u = elbow - arm.p_CS;
+  const Eigen::Vector3d shoulder = p_CS_measured && op.torso_reference && p_CS_measured->allFinite() ? *p_CS_measured : arm.p_CS;
+  Eigen::Vector3d u = elbow - shoulder;
   u = u.norm() > 1e-9 ? Eigen::Vector3d(u.normalized()) : Eigen::Vector3d(0, 0, -1);
   const Eigen::Matrix3d R_CF = X.R * arm.R_TF();
   const double e1 = robot.upper_arm, e2 = robot.forearm;
@@ -218,7 +220,7 @@ RetargetResult retarget(const OperatorModel& op, int side, const ArmParams& robo
     return r;
   }
   // position: the operator's wrist point, scaled, then the elbow on its swivel circle
-  const Eigen::Vector3d w_op = elbow - arm.forearm_axial() * R_CF.col(2) - arm.p_CS;
+  const Eigen::Vector3d w_op = elbow - arm.forearm_axial() * R_CF.col(2) - shoulder;
   const double k = options.scale > 0 ? options.scale : (e1 + e2) / (arm.upper_arm + arm.forearm_axial());
   Eigen::Vector3d t = k * w_op;
   const double rmax = e1 + e2 - 1e-6, rmin = std::abs(e1 - e2) + 1e-6;

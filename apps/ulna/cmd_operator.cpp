@@ -114,12 +114,15 @@ std::array<double, 2> clamped_fractions(const io::BvhImport& imp, const std::arr
   std::array<ArmIkSolver, 2> ik = {ArmIkSolver(arms[0]), ArmIkSolver(arms[1])};
   std::array<long, 2> clamped{}, total{};
   std::optional<Pose> chest;
+  const OperatorEvent* torso = nullptr;
   for (const auto& e : imp.session.events) {
     if (e.type == OperatorEvent::Type::kTorso) {
       chest = e.torso;
+      torso = &e;
       continue;
     }
-    const op::RetargetResult r = op::retarget(imp.op, e.side, arms[e.side], e.tracker.X_ST, chest, {});
+    const op::RetargetResult r =
+        op::retarget(imp.op, e.side, arms[e.side], e.tracker.X_ST, chest, {}, measured_shoulder(torso, e.side));
     const IkResult q = ik[e.side].solve(r.X_ST);
     ++total[e.side];
     clamped[e.side] += q.clamped_mask != 0 ? 1 : 0;

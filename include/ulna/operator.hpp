@@ -92,8 +92,11 @@ struct RetargetResult {
 ///             scale, the elbow on its swivel circle nearest the operator's elbow direction,
 ///             the forearm roll the operator's; a target out of reach is clamped to the
 ///             workspace boundary.
+/// `p_CS_measured`: the shoulder centre this sample's torso reference measured (in C), used
+/// instead of the calibration's fixed one when given.
 RetargetResult retarget(const OperatorModel& op, int side, const ArmParams& robot, const Pose& X_WT,
-                        const std::optional<Pose>& X_WC, const RetargetOptions& options) noexcept;
+                        const std::optional<Pose>& X_WC, const RetargetOptions& options,
+                        const Eigen::Vector3d* p_CS_measured = nullptr) noexcept;
 
 /// The operator's elbow centre and upper-arm direction (in C axes) for a sample.
 Eigen::Vector3d operator_elbow_C(const OperatorArm& arm, const Pose& X_WT, const std::optional<Pose>& X_WC) noexcept;

@@ -23,7 +23,17 @@ struct OperatorEvent {
   /// retargets it), not in the robot's shoulder frame.
   bool world = false;
   Pose torso;  ///< kTorso: the chest reference X_WC
+  /// kTorso: the shoulder centres measured in C at this sample ([0] right, [1] left; a
+  /// motion-capture skeleton's, or a body tracker's), which then replace the calibration's
+  /// fixed ones for this sample's arms; false: none measured.
+  bool has_shoulders = false;
+  std::array<Eigen::Vector3d, 2> shoulders_C{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
 };
+
+/// The shoulder centre of `side` that a torso sample measured, or nullptr (use the calibration's).
+inline const Eigen::Vector3d* measured_shoulder(const OperatorEvent* torso, int side) noexcept {
+  return torso && torso->has_shoulders ? &torso->shoulders_C[static_cast<std::size_t>(side)] : nullptr;
+}
 
 /// A recorded or scripted operator: events in time order.
 struct Session {

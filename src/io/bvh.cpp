@@ -523,24 +523,22 @@ void check_arm_bones(const Bvh& b, const BvhBones& B, std::size_t k) {
   }
 }
 
-/// The anatomical chest frame of a pose (ulna axes, metres): left along the shoulder line
-/// (right to left upper-arm joint), up from the hips to the neck (else the chest) made
-/// orthogonal to it, forward = left x up, at the midpoint of the shoulders. The shoulders lie
-/// on its left axis in every frame, so a calibration's shoulder centres stay where the
-/// skeleton's are. Empty when the shoulders coincide or the spine runs along them.
+/// The anatomical chest frame of a pose (ulna axes, metres): up from the hips to the neck
+/// (else the chest), left along the shoulder line (right to left upper-arm joint) made
+/// orthogonal to up, forward = left x up, at the midpoint of the shoulders. Empty when the
+/// shoulders coincide or lie along the spine.
 std::optional<Pose> anatomical_frame(const BvhBones& B, const Eigen::Matrix3d& P, const std::vector<Eigen::Vector3d>& p,
                                      double scale) {
   const Eigen::Vector3d sr = P * p[B.upper_arm[0]], sl = P * p[B.upper_arm[1]];
-  Eigen::Vector3d left = sl - sr;
-  if (!(left.norm() > 1e-9)) return std::nullopt;
-  left.normalize();
   const Eigen::Vector3d top = P * (B.neck >= 0 ? p[B.neck] : p[B.chest]);
   Eigen::Vector3d up = top - P * p[B.hips];
   if (!(up.norm() > 1e-9)) up = (sr + sl) / 2 - P * p[B.hips];  // no spine: to the shoulders
   if (!(up.norm() > 1e-9)) up = Eigen::Vector3d::UnitZ();
-  up -= up.dot(left) * left;
-  if (!(up.norm() > 1e-9)) return std::nullopt;
   up.normalize();
+  Eigen::Vector3d left = sl - sr;
+  left -= left.dot(up) * up;
+  if (!(left.norm() > 1e-9)) return std::nullopt;
+  left.normalize();
   Pose C;
   C.R.col(0) = left.cross(up);
   C.R.col(1) = left;
@@ -635,6 +633,12 @@ BvhImport import_bvh(const Bvh& b, const BvhImportOptions& o) {
     const auto C = carried ? std::optional<Pose>() : anatomical_frame(B, P, p, scale);
     torso.torso = C ? *C : by_bone;  // shoulders at one point in this frame: the chest bone carries the frame
     out.chest_drift = std::max(out.chest_drift, rotation_distance(by_bone.R, torso.torso.R));
+    // the skeleton's shoulders as measured in this frame: clavicles and a bending spine move
+    // them in the chest frame, which fixed calibrated centres would not follow
+    torso.has_shoulders = true;
+    for (int s = 0; s < 2; ++s) {
+      torso.shoulders_C[static_cast<std::size_t>(s)] = torso.torso.R.transpose() * (scale * (P * p[arm[s][0]]) - torso.torso.p);
+    }
     out.session.events.push_back(torso);
     for (int s = 0; s < 2; ++s) {
       const Eigen::Vector3d shoulder = scale * (P * p[arm[s][0]]), elbow = scale * (P * p[arm[s][1]]),

@@ -80,6 +80,17 @@ std::string parse_event(const json& j, OperatorEvent& e, const hand::GloveMapper
     double p[3];
     if (auto err = numbers(member(torso, "p"), "torso.p", p, 3); !err.empty()) return err;
     e.torso.p = Eigen::Vector3d(p[0], p[1], p[2]);
+    if (const json& sh = member(torso, "shoulders_C"); !sh.is_null()) {  // shoulder centres measured in C
+      if (!sh.is_object()) return "\"torso.shoulders_C\" must be an object {\"right\": [x, y, z], \"left\": [x, y, z]}";
+      for (int s = 0; s < 2; ++s) {
+        double v[3];
+        const char* name = s == 0 ? "torso.shoulders_C.right" : "torso.shoulders_C.left";
+        if (auto err = numbers(member(sh, s == 0 ? "right" : "left"), name, v, 3); !err.empty()) return err;
+        e.shoulders_C[static_cast<std::size_t>(s)] = Eigen::Vector3d(v[0], v[1], v[2]);
+        if (!(e.shoulders_C[static_cast<std::size_t>(s)].norm() <= 1.0)) return std::string("\"") + name + "\" is over 1 m from the chest reference";
+      }
+      e.has_shoulders = true;
+    }
     if (torso.contains("quat")) return rotation_quat(member(torso, "quat"), e.torso.R);
     return rotation_rows(member(torso, "R"), "torso.R", e.torso.R);
   }
@@ -212,7 +223,15 @@ std::string event_line(const OperatorEvent& e) {
   if (e.type == OperatorEvent::Type::kTorso) {
     json R = json::array();
     for (int r = 0; r < 3; ++r) R.push_back(json::array({num(e.torso.R(r, 0)), num(e.torso.R(r, 1)), num(e.torso.R(r, 2))}));
-    return json{{"t", e.t}, {"torso", {{"p", json::array({num(e.torso.p.x()), num(e.torso.p.y()), num(e.torso.p.z())})}, {"R", R}}}}.dump();
+    json torso{{"p", json::array({num(e.torso.p.x()), num(e.torso.p.y()), num(e.torso.p.z())})}, {"R", R}};
+    if (e.has_shoulders) {
+      auto v = [&](int s) {
+        const Eigen::Vector3d& c = e.shoulders_C[static_cast<std::size_t>(s)];
+        return json::array({num(c.x()), num(c.y()), num(c.z())});
+      };
+      torso["shoulders_C"] = {{"right", v(0)}, {"left", v(1)}};
+    }
+    return json{{"t", e.t}, {"torso", torso}}.dump();
   }
   if (e.type == OperatorEvent::Type::kTracker && e.world) j["frame"] = "world";
   if (e.type == OperatorEvent::Type::kTracker) {

@@ -43,12 +43,14 @@ long retarget_session(Session& session, const std::string& operator_path, const 
   opt.mode = mode == "position" ? op::RetargetMode::kPosition : op::RetargetMode::kPosture;
   opt.scale = scale;
   std::optional<Pose> torso;
+  std::optional<OperatorEvent> torso_event;
   long dropped = 0;
   std::vector<OperatorEvent> out;
   out.reserve(session.events.size());
   for (OperatorEvent e : session.events) {
     if (e.type == OperatorEvent::Type::kTorso) {
       torso = e.torso;
+      torso_event = e;
       continue;
     }
     if (e.type == OperatorEvent::Type::kTracker && e.world) {
@@ -56,7 +58,8 @@ long retarget_session(Session& session, const std::string& operator_path, const 
         ++dropped;
         continue;
       }
-      e.tracker.X_ST = op::retarget(model, e.side, arms[e.side], e.tracker.X_ST, torso, opt).X_ST;
+      e.tracker.X_ST = op::retarget(model, e.side, arms[e.side], e.tracker.X_ST, torso, opt,
+                                    measured_shoulder(torso_event ? &*torso_event : nullptr, e.side)).X_ST;
       e.world = false;
     }
     out.push_back(e);

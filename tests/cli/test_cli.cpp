@@ -229,8 +229,13 @@ TEST(CliOperator, ImportBvhRetargetAndCalibrate) {
     EXPECT_NE(l["right"]["status"], "invalid");
   }
   // this short motion bends the elbows about a nearly fixed axis: calibrating from it finds
-  // the shoulders but says the lengths are not determined (and exits 1)
-  r = run("calibrate --session " + session + " --out " + cal, "");
+  // the shoulders but says the lengths are not determined (and exits 1). Calibration assumes
+  // shoulders fixed in the chest frame, as the chest bone carries them (--chest-frame bone);
+  // the anatomical frame measured in every frame lets a bending spine move them (its torso
+  // samples carry them instead)
+  const std::string rigid = dir + "_rigid.jsonl";
+  ASSERT_EQ(run("import-bvh " + std::string(ULNA_SOURCE_DIR) + "/data/bvh/test_arms.bvh --chest-frame bone --out " + rigid, "").status, 0);
+  r = run("calibrate --session " + rigid + " --out " + cal, "");
   EXPECT_NE(r.status, 0);
   std::ifstream c(cal);
   const json j = json::parse(c);

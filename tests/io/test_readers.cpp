@@ -205,6 +205,36 @@ TEST(BvhReader, ZeroLengthArmBonesAreRefusedByTheImport) {
   EXPECT_THROW(import_bvh(bvh(flat), {}), std::runtime_error);
 }
 
+TEST(SessionReader, TorsoSamplesCarryMeasuredShouldersThroughAWriteAndARead) {
+  OperatorEvent e;
+  e.type = OperatorEvent::Type::kTorso;
+  e.t = 0.5;
+  e.torso.p = Eigen::Vector3d(0.1, 0.2, 1.3);
+  e.has_shoulders = true;
+  e.shoulders_C = {Eigen::Vector3d(0.01, -0.18, 0.02), Eigen::Vector3d(-0.01, 0.19, 0.03)};
+  std::istringstream in(event_line(e) + "\n");
+  std::vector<std::string> errors;
+  const Session s = read_session(in, &errors);
+  ASSERT_TRUE(errors.empty()) << errors.front();
+  ASSERT_EQ(s.events.size(), 1u);
+  ASSERT_TRUE(s.events[0].has_shoulders);
+  for (int k = 0; k < 2; ++k) EXPECT_LE((s.events[0].shoulders_C[k] - e.shoulders_C[k]).norm(), 1e-12);
+  OperatorEvent plain = e;  // without them, none
+  plain.has_shoulders = false;
+  std::istringstream in2(event_line(plain) + "\n");
+  EXPECT_FALSE(read_session(in2, &errors).events.at(0).has_shoulders);
+  // a shoulder 5 m from the chest, or a NaN, is refused with its line
+  std::istringstream bad("{\"t\": 0, \"torso\": {\"p\": [0, 0, 1], \"R\": [[1,0,0],[0,1,0],[0,0,1]], "
+                         "\"shoulders_C\": {\"right\": [0, -5, 0], \"left\": [0, 0.2, 0]}}}\n"
+                         "{\"t\": 0.1, \"torso\": {\"p\": [0, 0, 1], \"R\": [[1,0,0],[0,1,0],[0,0,1]], "
+                         "\"shoulders_C\": {\"right\": [0, -0.2, 0]}}}\n");
+  errors.clear();
+  EXPECT_TRUE(read_session(bad, &errors).events.empty());
+  ASSERT_EQ(errors.size(), 2u);
+  EXPECT_NE(errors[0].find("over 1 m"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[1].find("left"), std::string::npos) << errors[1];
+}
+
 // --- operator calibrations and glove configurations ---------------------------------------
 
 std::string write_temp(const std::string& name, const std::string& text) {

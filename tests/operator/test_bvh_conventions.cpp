@@ -101,13 +101,16 @@ std::vector<ArmAngles> retargeted(const BvhImport& imp) {
   robot[1].side = Side::kLeft;
   std::array<ArmIkSolver, 2> ik = {ArmIkSolver(robot[0]), ArmIkSolver(robot[1])};
   std::optional<Pose> chest;
+  const OperatorEvent* torso = nullptr;
   std::vector<ArmAngles> out;
   for (const auto& e : imp.session.events) {
     if (e.type == OperatorEvent::Type::kTorso) {
       chest = e.torso;
+      torso = &e;
       continue;
     }
-    out.push_back(ik[e.side].solve(op::retarget(imp.op, e.side, robot[e.side], e.tracker.X_ST, chest, {}).X_ST).q);
+    const op::RetargetResult r = op::retarget(imp.op, e.side, robot[e.side], e.tracker.X_ST, chest, {}, measured_shoulder(torso, e.side));
+    out.push_back(ik[e.side].solve(r.X_ST).q);
   }
   return out;
 }
@@ -206,10 +209,10 @@ TEST(BvhConventions, TheChestFrameIsTheAnatomicalOneAndTheRobotsArmsFollowThePer
     original.pose(k, R, p);
     return Eigen::Vector3d(P * p[original.joint_index(joint)]);
   };
-  auto anatomical = [&](std::size_t k) {  // left along the shoulders, up the spine made orthogonal to it
-    const Eigen::Vector3d left = (at(k, "LeftArm") - at(k, "RightArm")).normalized();
-    Eigen::Vector3d up = at(k, "Spine1") - at(k, "Hips");
-    up = (up - up.dot(left) * left).normalized();
+  auto anatomical = [&](std::size_t k) {  // up along the spine, left along the shoulders made orthogonal to it
+    const Eigen::Vector3d up = (at(k, "Spine1") - at(k, "Hips")).normalized();
+    Eigen::Vector3d left = at(k, "LeftArm") - at(k, "RightArm");
+    left = (left - left.dot(up) * up).normalized();
     Eigen::Matrix3d C;
     C << left.cross(up), left, up;
     return C;
@@ -221,17 +224,20 @@ TEST(BvhConventions, TheChestFrameIsTheAnatomicalOneAndTheRobotsArmsFollowThePer
     const BvhImport imp = import_text(write(original, c));
     double worst_chest = 0, worst_dir = 0, worst_flex = 0, worst_step = 0, at_reference = 0;
     std::optional<Pose> chest;
+    const OperatorEvent* torso = nullptr;
     std::array<std::optional<ArmAngles>, 2> last;
     for (const auto& e : imp.session.events) {
       const std::size_t k = static_cast<std::size_t>(std::lround(e.t / original.frame_time));
       if (e.type == OperatorEvent::Type::kTorso) {
         chest = e.torso;
+        torso = &e;
         const double d = rotation_distance(e.torso.R, anatomical(k));
         worst_chest = std::max(worst_chest, d);
         if (k == imp.reference_frame) at_reference = d;
         continue;
       }
-      const IkResult q = ik[e.side].solve(op::retarget(imp.op, e.side, robot[e.side], e.tracker.X_ST, chest, {}).X_ST);
+      const IkResult q = ik[e.side].solve(
+          op::retarget(imp.op, e.side, robot[e.side], e.tracker.X_ST, chest, {}, measured_shoulder(torso, e.side)).X_ST);
       ASSERT_EQ(q.status, IkStatus::kOk) << c.name;
       const std::string side = e.side == 0 ? "Right" : "Left";
       const Eigen::Matrix3d R_WC = chest->R;  // the person's arm in the chest frame ulna uses

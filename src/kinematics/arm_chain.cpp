@@ -23,7 +23,9 @@ constexpr double kTwoPi = 2 * std::numbers::pi;
 
 /// Rotation by angle a about the unit axis w (Rodrigues).
 Mat3 rotation(const Vec3& w, double a) noexcept {
-  const double s = std::sin(a), c = std::cos(a), v = 1.0 - c;
+  double s, c;
+  ::sincos(a, &s, &c);
+  const double v = 1.0 - c;
   Mat3 R;
   R << c + w.x() * w.x() * v, w.x() * w.y() * v - w.z() * s, w.x() * w.z() * v + w.y() * s,  //
       w.y() * w.x() * v + w.z() * s, c + w.y() * w.y() * v, w.y() * w.z() * v - w.x() * s,   //
@@ -168,8 +170,13 @@ double cost(const Errors& e, bool has_roll, const Weights& w) noexcept {
 /// Levenberg-Marquardt steps from q (joints in `locked` held) toward X on the weighted error.
 /// `settled`: the tolerances were met or the steps vanished (the nearest the chain comes).
 /// Returns the iterations taken.
-int newton(const ArmChain& c, const ChainIkOptions& o, const Pose& X, const Vec3& e_target, std::uint32_t locked,
-           ChainAngles& q, Errors& err, bool& settled, const Weights& w = kConverge) noexcept {
+template <int NC>
+int newton_sized(const ArmChain& c, const ChainIkOptions& o, const Pose& X, const Vec3& e_target, std::uint32_t locked,
+                 ChainAngles& q, Errors& err, bool& settled, const Weights& w) noexcept {
+  constexpr int kMax = NC == Eigen::Dynamic ? N : NC;
+  using Jac = Eigen::Matrix<double, 7, NC, 0, 7, kMax>;
+  using Sq = Eigen::Matrix<double, NC, NC, 0, kMax, kMax>;
+  using Vq = Eigen::Matrix<double, NC, 1, 0, kMax, 1>;
   const int n = c.size();
   const bool has_roll = n >= 5;
   Frames f;
@@ -179,7 +186,6 @@ int newton(const ArmChain& c, const ChainIkOptions& o, const Pose& X, const Vec3
   double lambda = 1e-9;
   int it = 0;
   settled = false;
-  using Jac = Eigen::Matrix<double, 7, Eigen::Dynamic, 0, 7, N>;
   for (; it < o.max_iterations; ++it) {
     if (err.elbow_norm <= o.tolerance_m && err.direction_norm <= o.tolerance_rad &&
         (!has_roll || std::abs(err.roll) <= o.tolerance_rad)) {
@@ -195,25 +201,25 @@ int newton(const ArmChain& c, const ChainIkOptions& o, const Pose& X, const Vec3
         J.col(i).setZero();
         continue;
       }
-      J.col(i).head<3>() = w.elbow * f.axis[i].cross(f.p_WE - f.point[i]);
-      J.col(i).segment<3>(3) = w.direction * (perp * f.axis[i]);
+      J.col(i).template head<3>() = w.elbow * f.axis[i].cross(f.p_WE - f.point[i]);
+      J.col(i).template segment<3>(3) = w.direction * (perp * f.axis[i]);
       J(6, i) = has_roll ? w.roll * fa.dot(f.axis[i]) : 0.0;
     }
     e.head<3>() = w.elbow * err.elbow;
     e.segment<3>(3) = w.direction * (perp * err.direction);
     e(6) = has_roll ? w.roll * err.roll : 0.0;
-    PMat H = J.transpose() * J;
-    const QVec g = J.transpose() * e;
+    const Sq H = J.transpose() * J;
+    const Vq g = J.transpose() * e;
     double scale = 1e-300;
     for (int i = 0; i < n; ++i) scale = std::max(scale, H(i, i));
     bool improved = false;
     for (int attempt = 0; attempt < 8 && !improved; ++attempt) {
-      PMat A = H;
+      Sq A = H;
       A.diagonal().array() += lambda * scale + 1e-300;
       for (int i = 0; i < n; ++i) {
         if (locked & (1u << i)) A(i, i) = 1.0;
       }
-      const QVec dq = Eigen::LDLT<PMat>(A).solve(g);
+      const Vq dq = Eigen::LDLT<Sq>(A).solve(g);
       ChainAngles trial = q;
       for (int i = 0; i < n; ++i) trial[i] += std::clamp(dq[i], -0.5, 0.5);  // a bounded step keeps far starts stable
       Frames ft;
@@ -241,6 +247,16 @@ int newton(const ArmChain& c, const ChainIkOptions& o, const Pose& X, const Vec3
     }
   }
   return it;
+}
+
+/// Levenberg-Marquardt (newton_sized), with fixed-size matrices for the common chains.
+int newton(const ArmChain& c, const ChainIkOptions& o, const Pose& X, const Vec3& e_target, std::uint32_t locked,
+           ChainAngles& q, Errors& err, bool& settled, const Weights& w = kConverge) noexcept {
+  switch (c.size()) {
+    case 4: return newton_sized<4>(c, o, X, e_target, locked, q, err, settled, w);
+    case 5: return newton_sized<5>(c, o, X, e_target, locked, q, err, settled, w);
+    default: return newton_sized<Eigen::Dynamic>(c, o, X, e_target, locked, q, err, settled, w);
+  }
 }
 
 /// Gauss-Newton on the elbow alone, least-norm steps from q (already near): the elbow exact

@@ -68,10 +68,40 @@ int require_id(const mjModel* m, mjtObj type, const std::string& name) {
   return id;
 }
 
-int robot_root_body(const mjModel* m) { return require_id(m, mjOBJ_BODY, "torso"); }
+namespace {
+
+/// The body named "torso", else the top-level body (a child of the world) with the most
+/// actuated hinge joints below it; -1 when there is none.
+int find_robot_root(const mjModel* m) noexcept {
+  const int torso = mj_name2id(m, mjOBJ_BODY, "torso");
+  if (torso >= 0) return torso;
+  int best = -1, best_count = 0;
+  for (int root = 1; root < m->nbody; ++root) {
+    if (m->body_parentid[root] != 0) continue;
+    int count = 0;
+    for (int a = 0; a < m->nu; ++a) {
+      if (m->actuator_trntype[a] != mjTRN_JOINT) continue;
+      const int j = m->actuator_trnid[2 * a];
+      if (j >= 0 && m->jnt_type[j] == mjJNT_HINGE && m->body_rootid[m->jnt_bodyid[j]] == root) ++count;
+    }
+    if (count > best_count) {
+      best = root;
+      best_count = count;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+int robot_root_body(const mjModel* m) {
+  const int root = find_robot_root(m);
+  if (root < 0) throw std::runtime_error("the model has no robot: no body named \"torso\" and no actuated hinge joint");
+  return root;
+}
 
 bool is_robot_body(const mjModel* m, int b) noexcept {
-  const int torso = mj_name2id(m, mjOBJ_BODY, "torso");
+  const int torso = find_robot_root(m);
   while (b > 0) {
     if (b == torso) return true;
     b = m->body_parentid[b];

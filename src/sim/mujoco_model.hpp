@@ -64,11 +64,13 @@ struct RobotJoints {
 /// actuated joint. info.control_period is left as it is (the caller's).
 RobotJoints robot_joints(const mjModel* m);
 
-/// The robot base body ("torso"); every robot body descends from it.
+/// The robot base body: the body named "torso", else the top-level body with the most
+/// actuated hinge joints below it (a Menagerie humanoid's pelvis); every robot body descends
+/// from it. Throws when the model has neither.
 int robot_root_body(const mjModel* m);
 
-/// True when body b belongs to the robot (descends from the torso). Looks the torso up by
-/// name: for set-up, not for loops.
+/// True when body b belongs to the robot (descends from its base body). Looks the base up: for
+/// set-up, not for loops.
 bool is_robot_body(const mjModel* m, int b) noexcept;
 
 }  // namespace ulna::sim

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <tuple>
 
 #include "sim/arm_chain_mujoco.hpp"
 #include "sim/mujoco_model.hpp"
@@ -249,6 +250,17 @@ TEST(ArmChain, UnreachablePosesPlaceTheElbowFirstAndSayHowFarTheRestIs) {
   Pose bad = far;
   bad.p.x() = std::nan("");
   EXPECT_EQ(ik.solve(bad).status, IkStatus::kInvalidInput);
+}
+
+TEST(ArmChain, TheHumanoidsAreRobotsToTheSimulatorTheirBaseFoundWithoutATorsoBody) {
+  for (const auto& [file, joints, touch] : {std::tuple{"unitree_h1/scene.xml", 8u, 0u}, std::tuple{"unitree_g1/scene.xml", 28u, 8u}}) {
+    const sim::ModelPtr m = sim::load_model(kModels + file);
+    EXPECT_STREQ(mj_id2name(m.get(), mjOBJ_BODY, sim::robot_root_body(m.get())), "pelvis") << file;
+    const sim::RobotJoints r = sim::robot_joints(m.get());
+    EXPECT_EQ(r.info.joints.size(), joints) << file << ": every motor's joint, the table's objects not";
+    EXPECT_EQ(r.info.touch_sensors.size(), touch) << file;
+    EXPECT_FALSE(sim::is_robot_body(m.get(), mj_name2id(m.get(), mjOBJ_BODY, "cube"))) << file;
+  }
 }
 
 TEST(ArmChain, SolvingAllocatesNothing) {

@@ -96,22 +96,6 @@ void frames(const ArmChain& c, const ChainAngles& q, Frames& f) noexcept {
   f.p_WE = f.X_WT.R * c.p_TE + f.X_WT.p;
 }
 
-/// Rotation vector of R (axis * angle).
-Vec3 rotation_vector(const Mat3& R) noexcept {
-  const Eigen::AngleAxisd aa(R);
-  return aa.axis() * aa.angle();
-}
-
-/// The rotation vector that turns unit a onto unit b.
-Vec3 direction_error(const Vec3& a, const Vec3& b) noexcept {
-  const Vec3 v = a.cross(b);
-  const double s = v.norm(), cth = a.dot(b);
-  if (s > 1e-300) return v * (std::atan2(s, cth) / s);
-  if (cth > 0) return Vec3::Zero();
-  Vec3 perp = a.unitOrthogonal();  // opposite: any axis at right angles
-  return perp * kPi;
-}
-
 using QVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, N, 1>;
 using PMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, N, N>;
 
@@ -125,10 +109,27 @@ Errors errors(const ArmChain& c, const Frames& f, const Pose& X, const Vec3& e_t
   Errors e;
   e.elbow = e_target - f.p_WE;
   const Vec3 fa = f.X_WT.R * c.f_T, fb = X.R * c.f_T;
-  e.direction = direction_error(fa, fb);
-  // the roll left once the direction is matched: about the target's forearm axis
-  const Mat3 R_fix = rotation(e.direction.norm() > 0 ? Vec3(e.direction.normalized()) : Vec3::UnitX(), e.direction.norm());
-  e.roll = fb.dot(rotation_vector(X.R * (R_fix * f.X_WT.R).transpose()));
+  // the direction: the rotation turning fa onto fb (Rodrigues from its sine and cosine)
+  const Vec3 v = fa.cross(fb);
+  const double sn = v.norm(), cs = fa.dot(fb);
+  Mat3 R_fix = Mat3::Identity();
+  if (sn > 1e-300) {
+    const Vec3 k = v / sn;
+    e.direction = k * std::atan2(sn, cs);
+    Mat3 K;
+    K << 0, -k.z(), k.y(), k.z(), 0, -k.x(), -k.y(), k.x(), 0;
+    R_fix += sn * K + (1 - cs) * K * K;
+  } else if (cs < 0) {  // opposite: half a turn about any axis at right angles
+    const Vec3 k = fa.unitOrthogonal();
+    e.direction = k * kPi;
+    R_fix = 2 * k * k.transpose() - Mat3::Identity();
+  } else {
+    e.direction.setZero();
+  }
+  // the roll left once the direction is matched: the residual rotation is about fb
+  const Mat3 Rr = X.R * (R_fix * f.X_WT.R).transpose();
+  const Vec3 vee(Rr(2, 1) - Rr(1, 2), Rr(0, 2) - Rr(2, 0), Rr(1, 0) - Rr(0, 1));
+  e.roll = std::atan2(0.5 * fb.dot(vee), 0.5 * (Rr.trace() - 1.0));
   e.elbow_norm = e.elbow.norm();
   e.direction_norm = e.direction.norm();
   return e;

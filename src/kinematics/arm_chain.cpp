@@ -173,7 +173,7 @@ double cost(const Errors& e, bool has_roll, const Weights& w) noexcept {
 /// Returns the iterations taken.
 template <int NC>
 int newton_sized(const ArmChain& c, const ChainIkOptions& o, const Pose& X, const Vec3& e_target, std::uint32_t locked,
-                 ChainAngles& q, Errors& err, bool& settled, const Weights& w) noexcept {
+                 ChainAngles& q, Errors& err, bool& settled, const Weights& w, const Frames* start, Frames* end) noexcept {
   constexpr int kMax = NC == Eigen::Dynamic ? N : NC;
   using Jac = Eigen::Matrix<double, 7, NC, 0, 7, kMax>;
   using Sq = Eigen::Matrix<double, NC, NC, 0, kMax, kMax>;
@@ -181,7 +181,11 @@ int newton_sized(const ArmChain& c, const ChainIkOptions& o, const Pose& X, cons
   const int n = c.size();
   const bool has_roll = n >= 5;
   Frames f;
-  frames(c, q, f);
+  if (start) {
+    f = *start;
+  } else {
+    frames(c, q, f);
+  }
   err = errors(c, f, X, e_target);
   double current = cost(err, has_roll, w);
   double lambda = 1e-9;
@@ -247,16 +251,19 @@ int newton_sized(const ArmChain& c, const ChainIkOptions& o, const Pose& X, cons
       break;
     }
   }
+  if (end) *end = f;
   return it;
 }
 
 /// Levenberg-Marquardt (newton_sized), with fixed-size matrices for the common chains.
+/// `start`: the frames at q when already computed; `end`: the frames at the result.
 int newton(const ArmChain& c, const ChainIkOptions& o, const Pose& X, const Vec3& e_target, std::uint32_t locked,
-           ChainAngles& q, Errors& err, bool& settled, const Weights& w = kConverge) noexcept {
+           ChainAngles& q, Errors& err, bool& settled, const Weights& w = kConverge, const Frames* start = nullptr,
+           Frames* end = nullptr) noexcept {
   switch (c.size()) {
-    case 4: return newton_sized<4>(c, o, X, e_target, locked, q, err, settled, w);
-    case 5: return newton_sized<5>(c, o, X, e_target, locked, q, err, settled, w);
-    default: return newton_sized<Eigen::Dynamic>(c, o, X, e_target, locked, q, err, settled, w);
+    case 4: return newton_sized<4>(c, o, X, e_target, locked, q, err, settled, w, start, end);
+    case 5: return newton_sized<5>(c, o, X, e_target, locked, q, err, settled, w, start, end);
+    default: return newton_sized<Eigen::Dynamic>(c, o, X, e_target, locked, q, err, settled, w, start, end);
   }
 }
 
@@ -537,14 +544,14 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
     ChainIkOptions warm = options_;
     warm.max_iterations = 3;
     if (is_near) {
-      r.iterations += newton(c, warm, X, e_target, 0u, q, err, settled);
+      r.iterations += newton(c, warm, X, e_target, 0u, q, err, settled, kConverge, &fp, &fp);
       ++r.starts;
     }
     ChainAngles wrapped = q;
     if (is_near && wrap_into_limits(c, wrapped) == 0.0 && err.elbow_norm <= options_.tolerance_m * 1e3 &&
         err.direction_norm <= options_.tolerance_rad * 1e3 && (!has_roll || std::abs(err.roll) <= options_.tolerance_rad * 1e3)) {
       r.q = wrapped;
-      r.p_WE = chain_fk(c, wrapped).p_WE;
+      r.p_WE = fp.p_WE;  // whole turns of a joint do not move the arm
       r.residual_elbow = err.elbow_norm;
       r.residual_direction = err.direction_norm;
       r.residual_roll = std::abs(err.roll);

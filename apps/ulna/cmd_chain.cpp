@@ -1,5 +1,6 @@
 // `ulna arm` and `ulna ik|fk --model`: any robot's arm chains (docs/arm_chains.md).
 #include <chrono>
+#include <cstdio>
 #include <iostream>
 #include <map>
 
@@ -13,11 +14,18 @@ namespace {
 
 using nlohmann::json;
 
-std::array<ArmChain, 2> chains_of(const mjModel* m, const std::vector<std::string>& chains, const std::vector<std::string>& trackers) {
+std::array<sim::ChainSpec, 2> specs_of(const std::vector<std::string>& chains, const std::vector<std::string>& trackers) {
   std::array<sim::ChainSpec, 2> specs;
   for (const auto& c : chains) sim::parse_chain_option(c, specs, false);
   for (const auto& t : trackers) sim::parse_chain_option(t, specs, true);
-  return sim::read_arm_chains(m, specs);
+  return specs;
+}
+
+/// One side's chain (a one-armed robot has only that one).
+ArmChain chain_of(const mjModel* m, const std::string& side, const std::vector<std::string>& chains,
+                  const std::vector<std::string>& trackers) {
+  const int s = side == "right" ? 0 : 1;
+  return sim::read_arm_chain(m, s == 0 ? Side::kRight : Side::kLeft, specs_of(chains, trackers)[static_cast<std::size_t>(s)]);
 }
 
 json joint_json(const ChainJoint& j) {
@@ -61,18 +69,26 @@ json error_line(long line, const std::string& why) { return json{{"line", line},
 
 int run_arm(const std::string& model, const std::vector<std::string>& chains, const std::vector<std::string>& trackers) {
   const sim::ModelPtr m = sim::load_model(model);
-  const auto c = chains_of(m.get(), chains, trackers);
-  const json out{{"model", model}, {"frame", "the model's world; every joint outside the chains at qpos0"},
-                 {"right", chain_json(c[0])}, {"left", chain_json(c[1])}};
+  json out{{"model", model}, {"frame", "the model's world; every joint outside the chains at qpos0"}};
+  int found = 0;
+  for (const char* side : {"right", "left"}) {  // each arm on its own: a one-armed robot has one
+    try {
+      out[side] = chain_json(chain_of(m.get(), side, chains, trackers));
+      ++found;
+    } catch (const std::runtime_error& e) {
+      out[side] = {{"error", e.what()}};
+      std::fprintf(stderr, "ulna arm: %s arm: %s\n", side, e.what());
+    }
+  }
   std::cout << out.dump(2) << '\n';
-  return 0;
+  return found > 0 ? 0 : 1;
 }
 
 }  // namespace
 
 int run_chain_fk(const ChainCliOptions& o) {
   const sim::ModelPtr m = sim::load_model(o.model);
-  const ArmChain c = chains_of(m.get(), o.chains, o.trackers)[o.side == "right" ? 0 : 1];
+  const ArmChain c = chain_of(m.get(), o.side, o.chains, o.trackers);
   mjData* d = mj_makeData(m.get());
   long failed = 0;
   io::JsonLinesReader lines(std::cin);
@@ -94,9 +110,14 @@ int run_chain_fk(const ChainCliOptions& o) {
       continue;
     }
     const sim::MujocoChainPose X = sim::mujoco_chain_pose(m.get(), d, c, q);
-    json qs = json::array();
-    for (int i = 0; i < c.size(); ++i) qs.push_back(q[i]);
+    json qs = json::array(), outside = json::array();
+    for (int i = 0; i < c.size(); ++i) {
+      qs.push_back(q[i]);
+      const ChainJoint& cj = c.joints[static_cast<std::size_t>(i)];
+      if (q[i] < cj.lower || q[i] > cj.upper) outside.push_back(cj.name);
+    }
     json out{{"tracker", {{"p", io::to_json(X.X_WT.p)}, {"R", io::to_json(X.X_WT.R)}}}, {"elbow", io::to_json(X.p_WE)}, {"q", qs}};
+    if (!outside.empty()) out["outside_limits"] = outside;
     if (j.is_object() && j.contains("t")) out["t"] = j["t"];
     std::cout << out << '\n';
   }
@@ -106,7 +127,7 @@ int run_chain_fk(const ChainCliOptions& o) {
 
 int run_chain_ik(const ChainCliOptions& o, bool summary) {
   const sim::ModelPtr m = sim::load_model(o.model);
-  const ArmChain c = chains_of(m.get(), o.chains, o.trackers)[o.side == "right" ? 0 : 1];
+  const ArmChain c = chain_of(m.get(), o.side, o.chains, o.trackers);
   ChainIkSolver ik(c);
   long failed = 0, total = 0;
   std::map<std::string, long> counts;
@@ -118,6 +139,7 @@ int run_chain_ik(const ChainCliOptions& o, bool summary) {
     ++total;
     io::PoseSample s;
     if (!j.is_discarded()) why = io::parse_pose_sample(j.is_object() && j.contains("tracker") ? j["tracker"] : j, s);
+    if (why.empty() && j.is_object() && j.contains("t") && !j["t"].is_number()) why = "\"t\" must be a number";
     if (!why.empty()) {
       std::cout << error_line(lines.line(), why) << '\n';
       ++failed;
@@ -128,9 +150,15 @@ int run_chain_ik(const ChainCliOptions& o, bool summary) {
     const auto t0 = std::chrono::steady_clock::now();
     const ChainIkResult r = ik.solve(s.X);
     solve_ns += std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+    if (r.status == IkStatus::kInvalidInput) {  // validated above: a position of 1000 km and more ends here
+      std::cout << error_line(lines.line(), "invalid input: the pose cannot be solved (a position over 1e6 m?)") << '\n';
+      ++failed;
+      ++counts["error"];
+      continue;
+    }
     json q = json::array();
     for (int i = 0; i < c.size(); ++i) q.push_back(r.q[i]);
-    const double residual = std::max({r.residual_elbow, r.residual_direction, c.roll >= 0 ? r.residual_roll : 0.0});
+    const double residual = std::max({r.residual_elbow, r.residual_direction, c.size() > c.elbow + 1 ? r.residual_roll : 0.0});
     json out{{"q", q},
              {"status", std::string(to_string(r.status))},
              {"residual", residual},
@@ -145,7 +173,6 @@ int run_chain_ik(const ChainCliOptions& o, bool summary) {
       out["clamped"] = clamped;
     }
     if (s.t) out["t"] = *s.t;
-    if (r.status == IkStatus::kInvalidInput) ++failed;
     ++counts[std::string(to_string(r.status))];
     std::cout << out << '\n';
   }

@@ -231,10 +231,11 @@ void register_operator(CLI::App& app) {
   auto* bvh = app.add_subcommand("import-bvh", "motion capture (BVH) to a session and the skeleton's calibration");
   bvh->footer(
       "Turns the skeleton's forearm bones into tracker samples on the wrists (world frame), its\n"
-      "anatomical chest frame (up along the spine, left along the shoulders, measured at the\n"
-      "reference frame and carried by the chest bone) into torso samples, and with --operator-out\n"
-      "writes the calibration the skeleton implies; any rest pose and bone-axis convention imports\n"
-      "to the same motion. The bones are found by their names' common schemes (CMU, mixamorig:,\n"
+      "anatomical chest frame (up along the spine, left along the shoulders, measured in every frame;\n"
+      "--chest-frame bone: at the reference frame, then carried by the chest bone) and its shoulder\n"
+      "centres into torso samples, and with --operator-out writes the calibration the skeleton\n"
+      "implies; any rest pose and bone-axis convention imports to the same motion. The file's up\n"
+      "axis comes from the spine unless --up is given. The bones are found by their names' common schemes (CMU, mixamorig:,\n"
       "UpperArm_R, rShldr, RightElbow/RightWrist, ...) and printed; the flags below override them.\n"
       "The units come from the skeleton's height (or arm) unless --scale is given.\n\n"
       "Example:\n  ulna import-bvh data/bvh/test_arms.bvh --out arms.jsonl --operator-out operator.json --report import.json\n"

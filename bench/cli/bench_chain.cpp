@@ -117,11 +117,17 @@ int run_bench_chain_ik(const ChainIkBenchOptions& o) {
   std::array<sim::ChainSpec, 2> specs;
   for (const auto& c : o.chains) sim::parse_chain_option(c, specs, false);
   for (const auto& t : o.trackers) sim::parse_chain_option(t, specs, true);
-  const auto chains = sim::read_arm_chains(m.get(), specs);
   const double overhead = timer_overhead_ns();
   json out{{"model", o.model}, {"solves", o.solves}, {"kdl_solves", o.kdl_solves}, {"seed", o.seed}, {"timer_overhead_ns", overhead}};
+  out["chains"] = json::object();
   for (int s = 0; s < 2; ++s) {
-    const ArmChain& c = chains[static_cast<std::size_t>(s)];
+    ArmChain c;
+    try {
+      c = sim::read_arm_chain(m.get(), s == 0 ? Side::kRight : Side::kLeft, specs[static_cast<std::size_t>(s)]);
+    } catch (const std::runtime_error& e) {  // a one-armed robot: time the arm it has
+      if (!o.json) std::fprintf(stderr, "ulna bench ik: no %s arm: %s\n", s == 0 ? "right" : "left", e.what());
+      continue;
+    }
     if (!o.json) std::fprintf(stderr, "ulna bench ik: timing the %s arm (%s, %d joints)...\n", s == 0 ? "right" : "left", to_string(c.cls).data(), c.size());
     out["chains"][s == 0 ? "right" : "left"] = bench_chain(c, o, o.seed + static_cast<unsigned>(s), overhead);
   }
@@ -132,7 +138,9 @@ int run_bench_chain_ik(const ChainIkBenchOptions& o) {
   std::printf("IK of %s's arms, random reachable poses within the limits, seed %u\n", o.model.c_str(), o.seed);
   std::printf("  %-6s %-10s %12s %12s %9s %14s %12s %9s %8s\n", "arm", "class", "ulna [ns]", "p99 [ns]", "success", "tracking [ns]",
               "KDL LMA [ns]", "success", "ratio");
+  if (out["chains"].empty()) throw std::runtime_error(o.model + ": no arm chain found (see ulna arm --model)");
   for (const char* side : {"right", "left"}) {
+    if (!out["chains"].contains(side)) continue;
     const json& c = out["chains"][side];
     std::printf("  %-6s %-10s %12.1f %12.1f %8.2f%% %14.1f", side, c["class"].get<std::string>().c_str(), c["ulna_ns_median"].get<double>(),
                 c["ulna_ns_p99"].get<double>(), 100 * c["success"].get<double>(), c["ulna_tracking_ns_median"].get<double>());
@@ -142,8 +150,9 @@ int run_bench_chain_ik(const ChainIkBenchOptions& o) {
     }
     std::printf("\n");
   }
-  std::printf("  (medians of single timed solves, clock overhead %.1f ns subtracted; ulna success = MuJoCo-consistent pose\n"
-              "   reproduced to 1e-9 m and rad (4-joint arms: the elbow and the forearm's direction), KDL's to 1e-6;\n"
+  std::printf("  (medians of single timed solves, clock overhead %.1f ns subtracted; success over the first 4096 poses: the\n"
+              "   pose reproduced by the chain's kinematics (which equal MuJoCo's to 1e-12, tests/kinematics/test_arm_chain.cpp)\n"
+              "   to 1e-9 m and rad for ulna (4-joint arms: the elbow and the forearm's direction), 1e-6 for KDL;\n"
               "   tracking = a smooth path at 1 kHz, the previous solution near)\n",
               overhead);
   return 0;

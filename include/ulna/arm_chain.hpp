@@ -37,6 +37,7 @@ using ChainAngles = std::array<double, kMaxChainJoints>;
 /// One hinge joint of a chain, at the zero configuration.
 struct ChainJoint {
   std::string name;
+  int id = -1;                                      ///< its index in the description it was read from (-1: none)
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< unit axis in W
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< a point on the axis, in W [m]
   double q0 = 0.0;                                  ///< its value at the zero configuration [rad]
@@ -62,6 +63,7 @@ struct ArmChain {
   int roll = -1;                   ///< index of the forearm roll, or -1
   std::string tracker_body;        ///< the body (and site, if any) of the tracker frame
   std::string tracker_site;
+  int tracker_body_id = -1, tracker_site_id = -1;  ///< their indices in the description (-1: none)
   Pose X_WT0;                      ///< the tracker frame at the zero configuration
 
   // Derived by classify():
@@ -73,7 +75,7 @@ struct ArmChain {
   double elbow_offset = 0.0;   ///< distance of the elbow point from the last shoulder axis [m]
   double roll_offset = 0.0;    ///< distance of the elbow point from the roll axis [m]
   double upper_arm = 0.0;      ///< shoulder centre to elbow point [m]
-  double forearm = 0.0;        ///< elbow point to the tracker origin [m]
+  double forearm = 0.0;        ///< elbow point to where the forearm ends (the wrist point) [m]
 
   int size() const noexcept { return static_cast<int>(joints.size()); }
 
@@ -97,7 +99,7 @@ ChainPose chain_fk(const ArmChain& c, const ChainAngles& q) noexcept;
 /// The outcome of one chain solve.
 struct ChainIkResult {
   ChainAngles q{};                 ///< the chain's joints [rad]
-  IkStatus status = IkStatus::kOk; ///< ok, clamped, inconsistent (not reachable), not_converged, invalid_input
+  IkStatus status = IkStatus::kOk; ///< ok, clamped, inconsistent (not reachable), not_converged, invalid (nothing solved)
   Eigen::Vector3d p_WE = Eigen::Vector3d::Zero();  ///< the elbow point reached [m]
   double residual_elbow = 0.0;      ///< |elbow reached - elbow asked| [m]
   double residual_direction = 0.0;  ///< angle between the forearm directions [rad]
@@ -123,7 +125,7 @@ struct ChainIkOptions {
 /// outside them is tried from the other branches, else the joints are held at the limits
 /// and the rest re-solved (status clamped). Where no start converges (near the shoulder's
 /// singularity, where the ideal arm's branches and the real arm's part), each branch of the
-/// ideal arm is continued to the real arm through two arms between them.
+/// ideal arm is continued to the real arm through four arms between them.
 class ChainIkSolver {
  public:
   explicit ChainIkSolver(const ArmChain& chain, const ChainIkOptions& options = {});
@@ -139,9 +141,13 @@ class ChainIkSolver {
   ArmChain chain_;
   ChainIkOptions options_;
   ChainAngles previous_{};
-  /// For arms near the seed's class: the nearest ideal arm and two arms between it and this
+  /// For arms near the seed's class: the nearest ideal arm and four arms between it and this
   /// one, along which a solution is continued when no direct start converges.
   std::vector<ArmChain> homotopy_;
+  /// For chains with more than three joints before the elbow (a clavicle): the last three,
+  /// the elbow and the roll as a chain of their own, solved in closed form for the joints
+  /// before them held (at the previous solution's values, at the zero configuration).
+  std::vector<ArmChain> tail_;
 };
 
 }  // namespace ulna

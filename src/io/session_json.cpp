@@ -91,8 +91,13 @@ std::string parse_event(const json& j, OperatorEvent& e, const hand::GloveMapper
       }
       e.has_shoulders = true;
     }
-    if (torso.contains("quat")) return rotation_quat(member(torso, "quat"), e.torso.R);
-    return rotation_rows(member(torso, "R"), "torso.R", e.torso.R);
+    // a torso reference that is no rotation would make every later arm sample unusable: refuse the line
+    std::string err = torso.contains("quat") ? rotation_quat(member(torso, "quat"), e.torso.R)
+                                             : rotation_rows(member(torso, "R"), "torso.R", e.torso.R);
+    if (err.empty() && (!e.torso.R.allFinite() || validate_pose(e.torso, 1e-3) != nullptr)) {
+      err = torso.contains("quat") ? "\"torso.quat\" is not a unit quaternion" : "\"torso.R\" is not a rotation (within 1e-3)";
+    }
+    return err;
   }
   std::string side;
   if (auto err = get_string(j, "side", side); !err.empty() || (side != "right" && side != "left")) {

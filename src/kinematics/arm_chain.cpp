@@ -179,7 +179,7 @@ int newton_sized(const ArmChain& c, const ChainIkOptions& o, const Pose& X, cons
   using Sq = Eigen::Matrix<double, NC, NC, 0, kMax, kMax>;
   using Vq = Eigen::Matrix<double, NC, 1, 0, kMax, 1>;
   const int n = c.size();
-  const bool has_roll = n >= 5;
+  const bool has_roll = n > c.elbow + 1;  // a joint after the elbow can roll the forearm
   Frames f;
   if (start) {
     f = *start;
@@ -489,6 +489,19 @@ ChainIkSolver::ChainIkSolver(const ArmChain& chain, const ChainIkOptions& option
   if ((chain_.cls == ChainClass::kNearSeed || chain_.cls == ChainClass::kNoRoll) && chain_.elbow == 3) {
     for (double s : {0.0, 0.2, 0.4, 0.6, 0.8}) homotopy_.push_back(between(chain_, s));
   }
+  if (chain_.elbow > 3 && chain_.size() - chain_.elbow <= 2) {
+    ArmChain t = chain_;
+    const int k = chain_.elbow - 3;
+    t.joints.erase(t.joints.begin(), t.joints.begin() + k);
+    t.elbow = 3;
+    t.roll = chain_.roll >= 0 ? chain_.roll - k : -1;
+    const Vec3 e = chain_.X_WT0.R * chain_.p_TE + chain_.X_WT0.p;
+    try {
+      t.classify(e + chain_.X_WT0.R * chain_.f_T * std::max(chain_.forearm, 1e-3));
+      tail_.push_back(t);
+    } catch (const std::invalid_argument&) {  // the last three shoulder joints do not make a shoulder: no such starts
+    }
+  }
 }
 
 ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
@@ -500,7 +513,7 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
   }
   const ArmChain& c = chain_;
   const Vec3 e_target = X.R * c.p_TE + X.p;
-  const bool has_roll = c.size() >= 5;
+  const bool has_roll = c.size() > c.elbow + 1;
   if (c.cls == ChainClass::kSeed) {  // closed form: exact on the branch nearest the previous solution
     ChainAngles all[4];
     bool ok[4];
@@ -561,10 +574,36 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
   }
   // the starts: the nearest ideal arm's closed form (nearest the previous solution first),
   // the previous solution, the zero configuration
-  ChainAngles starts[7];
+  ChainAngles starts[15];
   int ns = closed_form_starts(c, X, starts);
-  {  // nearest the previous solution first, those inside the limits before the others (<= 4: insertion)
-    double key[4];
+  if (!tail_.empty()) {  // the joints before the last three shoulder joints held: the tail's closed form
+    const ArmChain& t = tail_[0];
+    const int k = c.elbow - 3;
+    const ChainAngles helds[2] = {previous_, zero_configuration(c)};
+    for (const ChainAngles& held : helds) {
+      ChainAngles base = held;
+      Mat3 R = Mat3::Identity();
+      Vec3 tr = Vec3::Zero();
+      for (int i = 0; i < k; ++i) {  // the held joints' product of exponentials
+        const ChainJoint& j = c.joints[static_cast<std::size_t>(i)];
+        const Mat3 Ri = rotation(j.axis, base[i] - j.q0);
+        tr = R * (j.point - Ri * j.point) + tr;
+        R = R * Ri;
+      }
+      Pose Xt;  // the target as the tail sees it
+      Xt.R = R.transpose() * X.R;
+      Xt.p = R.transpose() * (X.p - tr);
+      ChainAngles sub[4];
+      const int m = closed_form_starts(t, Xt, sub);
+      for (int b = 0; b < m && ns < 12; ++b) {
+        ChainAngles q = base;
+        for (int i = 0; i < t.size(); ++i) q[k + i] = sub[b][i];
+        starts[ns++] = q;
+      }
+    }
+  }
+  {  // nearest the previous solution first, those inside the limits before the others (<= 12: insertion)
+    double key[12];
     for (int i = 0; i < ns; ++i) {
       ChainAngles w = starts[i];
       key[i] = (wrap_into_limits(c, w) > 0 ? 1e6 : 0.0) + distance(c, w, previous_);

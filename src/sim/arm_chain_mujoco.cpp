@@ -151,6 +151,7 @@ std::vector<int> joints_after(const mjModel* m, int from) {
 ChainJoint chain_joint(const mjModel* m, const mjData* d, int j) {
   ChainJoint cj;
   cj.name = joint_name(m, j);
+  cj.id = j;
   cj.axis = Vec3(d->xaxis[3 * j], d->xaxis[3 * j + 1], d->xaxis[3 * j + 2]).normalized();
   cj.point = Vec3(d->xanchor[3 * j], d->xanchor[3 * j + 1], d->xanchor[3 * j + 2]);
   cj.q0 = m->qpos0[m->jnt_qposadr[j]];
@@ -173,6 +174,36 @@ Pose frame_of(const mjModel* m, const mjData* d, int body, int site) {
   }
   (void)m;
   return X;
+}
+
+/// Where the forearm after elbow joint `je` ends, at qpos0: the first of a `{side}_tracker`
+/// site below the elbow, the anchors of the joints after it, the bodies below it and their
+/// centres of mass that lies more than 1 cm from the elbow's anchor; the anchor itself if none.
+Vec3 forearm_end(const mjModel* m, const mjData* d, int je, const std::vector<int>& after, const std::string& site_name) {
+  const Vec3 e(d->xanchor[3 * je], d->xanchor[3 * je + 1], d->xanchor[3 * je + 2]);
+  const int eb = m->jnt_bodyid[je];
+  std::vector<Vec3> ends;
+  const int site = mj_name2id(m, mjOBJ_SITE, site_name.c_str());
+  if (site >= 0 && descends_from(m, m->site_bodyid[site], eb)) ends.emplace_back(d->site_xpos[3 * site], d->site_xpos[3 * site + 1], d->site_xpos[3 * site + 2]);
+  for (int j : after) ends.emplace_back(d->xanchor[3 * j], d->xanchor[3 * j + 1], d->xanchor[3 * j + 2]);
+  for (int k = eb + 1; k < m->nbody; ++k) {
+    if (descends_from(m, k, eb)) ends.push_back(body_pos(d, k));
+  }
+  for (int k = eb; k < m->nbody; ++k) {
+    if (descends_from(m, k, eb)) ends.emplace_back(d->xipos[3 * k], d->xipos[3 * k + 1], d->xipos[3 * k + 2]);
+  }
+  for (const auto& p : ends) {
+    if ((p - e).norm() > 0.01) return p;
+  }
+  return e;
+}
+
+/// True when joint jr's axis runs along the forearm (within 30 degrees).
+bool is_forearm_roll(const mjData* d, int je, int jr, const Vec3& end) {
+  const Vec3 e(d->xanchor[3 * je], d->xanchor[3 * je + 1], d->xanchor[3 * je + 2]);
+  const Vec3 axis(d->xaxis[3 * jr], d->xaxis[3 * jr + 1], d->xaxis[3 * jr + 2]);
+  const Vec3 toward = end - e;
+  return toward.norm() > 0 && std::abs(axis.normalized().dot(toward.normalized())) > std::cos(30.0 * M_PI / 180.0);
 }
 
 struct DataDeleter {
@@ -221,28 +252,19 @@ ArmChain read_arm_chain(const mjModel* m, Side side, const ChainSpec& spec) {
     for (std::size_t i = first; i < path.size(); ++i) {
       for (int j : hinges_of(m, path[i])) {
         if (path[i] == m->jnt_bodyid[je] && j > je) break;
-        if (other < 0 && side_of(joint_name(m, j)) != s) continue;
         chain.push_back(j);
       }
+    }
+    if (other < 0 && chain.size() > 1) {  // one arm: from its first shoulder joint named for its side, else every joint above the elbow
+      std::size_t k = 0;
+      while (k + 1 < chain.size() && side_of(joint_name(m, chain[k])) != s) ++k;
+      if (k + 1 < chain.size()) chain.erase(chain.begin(), chain.begin() + static_cast<long>(k));
     }
     elbow = static_cast<int>(chain.size()) - 1;
     // the forearm roll: the next joint, if its axis runs along the forearm (within 30 deg)
     const std::vector<int> after = joints_after(m, je);
-    if (!after.empty()) {
-      const int jr = after[0];
-      const Vec3 e(d->xanchor[3 * je], d->xanchor[3 * je + 1], d->xanchor[3 * je + 2]);
-      Vec3 toward = Vec3::Zero();
-      for (int j : after) {  // the first joint beyond the elbow, else the roll body's far end
-        const Vec3 a(d->xanchor[3 * j], d->xanchor[3 * j + 1], d->xanchor[3 * j + 2]);
-        if ((a - e).norm() > 0.01) {
-          toward = a - e;
-          break;
-        }
-      }
-      const Vec3 axis(d->xaxis[3 * jr], d->xaxis[3 * jr + 1], d->xaxis[3 * jr + 2]);
-      if (toward.norm() > 0 && std::abs(axis.normalized().dot(toward.normalized())) > std::cos(30.0 * M_PI / 180.0)) {
-        chain.push_back(jr);
-      }
+    if (!after.empty() && is_forearm_roll(d.get(), je, after[0], forearm_end(m, d.get(), je, after, std::string(sn) + "_tracker"))) {
+      chain.push_back(after[0]);
     }
   }
   if (static_cast<int>(chain.size()) > kMaxChainJoints) {
@@ -263,30 +285,24 @@ ArmChain read_arm_chain(const mjModel* m, Side side, const ChainSpec& spec) {
   c.side = side;
   for (int j : chain) c.joints.push_back(chain_joint(m, d.get(), j));
   c.elbow = elbow;
-  if (static_cast<int>(chain.size()) > elbow + 1) c.roll = elbow + 1;
+  const int je = chain[static_cast<std::size_t>(elbow)];
+  const std::string site_name = std::string(sn) + "_tracker";
+  std::vector<int> after(chain.begin() + elbow + 1, chain.end());
+  for (int j : joints_after(m, chain.back())) after.push_back(j);
+  const Vec3 wrist = forearm_end(m, d.get(), je, after, site_name);
+  // the joint after the elbow is the forearm roll when its axis runs along the forearm; a
+  // given chain may name another joint there (then no joint rolls the forearm: class general)
+  if (static_cast<int>(chain.size()) > elbow + 1 && is_forearm_roll(d.get(), je, chain[static_cast<std::size_t>(elbow) + 1], wrist)) {
+    c.roll = elbow + 1;
+  }
   for (int j : joints_after(m, chain.back())) c.wrist.push_back(chain_joint(m, d.get(), j));
   c.tracker_body = body_name(m, tracker_body);
-  const std::string site_name = std::string(sn) + "_tracker";
+  c.tracker_body_id = tracker_body;
   int site = mj_name2id(m, mjOBJ_SITE, site_name.c_str());
   if (site >= 0 && m->site_bodyid[site] != tracker_body) site = -1;  // a tracker site elsewhere is not this frame
   if (site >= 0) c.tracker_site = site_name;
+  c.tracker_site_id = site;
   c.X_WT0 = frame_of(m, d.get(), tracker_body, site);
-  // where the forearm ends: the tracker site, the first wrist joint, the next body, the centre of mass
-  const Vec3 e = c.joints[static_cast<std::size_t>(elbow)].point;
-  std::vector<Vec3> ends;
-  if (site >= 0) ends.push_back(c.X_WT0.p);
-  for (const auto& w : c.wrist) ends.push_back(w.point);
-  for (int k = tracker_body + 1; k < m->nbody; ++k) {
-    if (m->body_parentid[k] == tracker_body) ends.push_back(body_pos(d.get(), k));
-  }
-  ends.emplace_back(d->xipos[3 * tracker_body], d->xipos[3 * tracker_body + 1], d->xipos[3 * tracker_body + 2]);
-  Vec3 wrist = e;
-  for (const auto& p : ends) {
-    if ((p - e).norm() > 0.01) {
-      wrist = p;
-      break;
-    }
-  }
   try {
     c.classify(wrist);
   } catch (const std::invalid_argument& ex) {
@@ -323,12 +339,13 @@ void parse_chain_option(const std::string& text, std::array<ChainSpec, 2>& specs
 MujocoChainPose mujoco_chain_pose(const mjModel* m, mjData* d, const ArmChain& c, const ChainAngles& q) {
   mju_copy(d->qpos, m->qpos0, m->nq);
   for (int i = 0; i < c.size(); ++i) {
-    const int j = mj_name2id(m, mjOBJ_JOINT, c.joints[static_cast<std::size_t>(i)].name.c_str());
+    const int j = c.joints[static_cast<std::size_t>(i)].id;
+    if (j < 0 || j >= m->njnt) throw std::runtime_error("joint " + c.joints[static_cast<std::size_t>(i)].name + " is not this model's");
     d->qpos[m->jnt_qposadr[j]] = q[i];
   }
   mj_kinematics(m, d);
-  const int body = mj_name2id(m, mjOBJ_BODY, c.tracker_body.c_str());
-  const int site = c.tracker_site.empty() ? -1 : mj_name2id(m, mjOBJ_SITE, c.tracker_site.c_str());
+  const int body = c.tracker_body_id, site = c.tracker_site_id;
+  if (body < 0 || body >= m->nbody || site >= m->nsite) throw std::runtime_error("the tracker body " + c.tracker_body + " is not this model's");
   MujocoChainPose out;
   out.X_WT = frame_of(m, d, body, site);
   out.p_WE = out.X_WT.R * c.p_TE + out.X_WT.p;

@@ -233,6 +233,12 @@ TEST(SessionReader, TorsoSamplesCarryMeasuredShouldersThroughAWriteAndARead) {
   ASSERT_EQ(errors.size(), 2u);
   EXPECT_NE(errors[0].find("over 1 m"), std::string::npos) << errors[0];
   EXPECT_NE(errors[1].find("left"), std::string::npos) << errors[1];
+  // a torso reference that is no rotation is refused, not kept to spoil every later sample
+  std::istringstream skew("{\"t\": 0, \"torso\": {\"p\": [0, 0, 1], \"R\": [[2,0,0],[0,1,0],[0,0,1]]}}\n"
+                          "{\"t\": 0.1, \"torso\": {\"p\": [0, 0, 1], \"quat\": [2, 0, 0, 0]}}\n");
+  errors.clear();
+  EXPECT_TRUE(read_session(skew, &errors).events.empty());
+  EXPECT_EQ(errors.size(), 2u);
 }
 
 // --- operator calibrations and glove configurations ---------------------------------------

@@ -223,6 +223,33 @@ TEST(ArmChain, GivenChainsAndTrackerBodiesOverrideTheNames) {
   }
 }
 
+TEST(ArmChain, UnnamedJointsOneArmAndARollAtTheElbowAreReadAsTheyAre) {
+  // a one-armed robot whose joints and bodies have no names but the elbow, and whose forearm
+  // roll sits at the elbow with nothing after it
+  const std::string arm =
+      "<body name=\"upper\" pos=\"0 -0.2 0.3\"><joint axis=\"0 1 0\" range=\"-3 3\"/><joint axis=\"1 0 0\" range=\"-1.5 1.5\"/>"
+      "<joint axis=\"0 0 1\" range=\"-3 3\"/><geom type=\"capsule\" fromto=\"0 0 0 0 0 -0.3\" size=\"0.03\" mass=\"1\"/>"
+      "<body pos=\"0 0 -0.3\"><joint name=\"right_elbow\" axis=\"0 1 0\" range=\"-2.5 0\"/><joint axis=\"0 0 1\" range=\"-3 3\"/>"
+      "<geom type=\"capsule\" fromto=\"0 0 0 0 0 -0.25\" size=\"0.025\" mass=\"0.8\"/></body></body>";
+  const std::string path = write_model("onearm", two_arms(arm, ""));
+  const sim::ModelPtr m = sim::load_model(path);
+  const ArmChain c = sim::read_arm_chain(m.get(), Side::kRight);
+  ASSERT_EQ(c.size(), 5);
+  EXPECT_EQ(c.roll, 4) << "the roll at the elbow, its axis along the forearm (from the body's centre of mass)";
+  EXPECT_EQ(c.cls, ChainClass::kSeed);
+  EXPECT_THROW(sim::read_arm_chain(m.get(), Side::kLeft), std::runtime_error) << "no left arm";
+  // MuJoCo's kinematics through the ids, not the made-up names
+  mjData* d = mj_makeData(m.get());
+  ChainAngles q{};
+  q[0] = 0.3, q[1] = -0.2, q[2] = 0.4, q[3] = -1.0, q[4] = 0.7;
+  const sim::MujocoChainPose a = sim::mujoco_chain_pose(m.get(), d, c, q);
+  const ChainPose b = chain_fk(c, q);
+  EXPECT_LE((a.X_WT.p - b.X_WT.p).norm() + rotation_distance(a.X_WT.R, b.X_WT.R), 1e-12);
+  mj_deleteData(d);
+  const RoundTrip r = round_trip(m.get(), c, 500, 7);
+  EXPECT_EQ(r.exact, r.total);
+}
+
 TEST(ArmChain, UnreachablePosesPlaceTheElbowFirstAndSayHowFarTheRestIs) {
   const sim::ModelPtr m = sim::load_model(kModels + "unitree_h1/scene.xml");
   const ArmChain c = sim::read_arm_chain(m.get(), Side::kRight);

@@ -210,6 +210,46 @@ TEST(CliGeometry, BenchGeometryJsonHasTheDocumentedKeys) {
 #ifdef ULNA_HAVE_SIM
 namespace {
 
+TEST(CliChain, AnyRobotsArmFkThenIkComesBackAndArmDescribesIt) {
+  for (const std::string model : {"models/unitree_g1/scene.xml", "models/unitree_h1/scene.xml"}) {
+    const std::string m = std::string(ULNA_SOURCE_DIR) + "/" + model;
+    EXPECT_EQ(std::system((std::string(ULNA_CLI) + " arm --model " + m + " > /dev/null 2>&1").c_str()), 0) << model;
+    const std::size_t n = model.find("g1") != std::string::npos ? 5 : 4;  // G1: through the wrist roll; H1: no roll
+    std::string in;
+    for (int k = 0; k < 20; ++k) {  // joints inside both robots' limits
+      json q = json::array();
+      for (std::size_t i = 0; i < n; ++i) q.push_back((i == 3 ? 0.6 : 0.0) + 0.04 * ((k * 7 + static_cast<int>(i) * 3) % 10) - 0.2);
+      in += json{{"q", q}}.dump() + "\n";
+    }
+    const CliRun fk = run("fk --model " + m, in);
+    ASSERT_EQ(fk.status, 0);
+    std::string poses;
+    for (const auto& l : fk.lines) poses += l.dump() + "\n";
+    const CliRun ik = run("ik --model " + m, poses);
+    ASSERT_EQ(ik.status, 0) << model;
+    ASSERT_EQ(ik.lines.size(), fk.lines.size());
+    std::string back;
+    for (const auto& l : ik.lines) {
+      EXPECT_EQ(l["status"], "ok") << model << " " << l.dump();
+      EXPECT_LE(l["residual"].get<double>(), 1e-9);
+      ASSERT_EQ(l["q"].size(), n);
+      back += json{{"q", l["q"]}}.dump() + "\n";
+    }
+    const CliRun again = run("fk --model " + m, back);
+    for (std::size_t i = 0; i < fk.lines.size(); ++i) {
+      double d = 0;
+      for (int k = 0; k < 3; ++k) d = std::max(d, std::abs(again.lines[i]["elbow"][k].get<double>() - fk.lines[i]["elbow"][k].get<double>()));
+      EXPECT_LE(d, 1e-9) << model << ": the elbow comes back";
+    }
+    // a bad line is an error line and exit 1, the others still solved
+    const CliRun bad = run("ik --model " + m, "{\"p\": [0, 0, \"x\"], \"R\": [[1,0,0],[0,1,0],[0,0,1]]}\n" + poses.substr(0, poses.find('\n') + 1));
+    EXPECT_NE(bad.status, 0);
+    ASSERT_EQ(bad.lines.size(), 2u);
+    EXPECT_EQ(bad.lines[0]["status"], "error");
+    EXPECT_EQ(bad.lines[1]["status"], "ok");
+  }
+}
+
 TEST(CliOperator, ImportBvhRetargetAndCalibrate) {
   const std::string dir = testing::TempDir() + "ulna_bvh_" + std::to_string(getpid());
   const std::string session = dir + "_session.jsonl", op = dir + "_operator.json", cal = dir + "_calibrated.json";

@@ -224,7 +224,7 @@ int newton_sized(const ArmChain& c, const ChainIkOptions& o, const Pose& X, cons
       for (int i = 0; i < n; ++i) {
         if (locked & (1u << i)) A(i, i) = 1.0;
       }
-      const Vq dq = Eigen::LDLT<Sq>(A).solve(g);
+      const Vq dq = Eigen::LLT<Sq>(A).solve(g);
       ChainAngles trial = q;
       for (int i = 0; i < n; ++i) trial[i] += std::clamp(dq[i], -0.5, 0.5);  // a bounded step keeps far starts stable
       Frames ft;

@@ -250,6 +250,37 @@ TEST(ArmChain, UnnamedJointsOneArmAndARollAtTheElbowAreReadAsTheyAre) {
   EXPECT_EQ(r.exact, r.total);
 }
 
+TEST(ArmChain, AUrdfIsReadThroughMuJoCosLoader) {
+  std::string u = "<robot name=\"arms\"><mujoco><compiler discardvisual=\"true\" fusestatic=\"false\"/></mujoco>"
+                  "<link name=\"torso\"><inertial><mass value=\"10\"/><inertia ixx=\"0.1\" iyy=\"0.1\" izz=\"0.1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>";
+  const char* names[] = {"shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "forearm_roll", "wrist_pitch"};
+  const char* axes[] = {"0 1 0", "1 0 0", "0 0 1", "0 1 0", "0 0 1", "0 1 0"};
+  for (const std::string side : {"right", "left"}) {
+    const std::string y = side == "right" ? "-0.2" : "0.2";
+    const std::string origins[] = {"0 " + y + " 0.3", "0 0 0", "0.01 0 -0.05", "0 0 -0.25", "0 0 0", "0 0 -0.22"};
+    std::string parent = "torso";
+    for (int i = 0; i < 6; ++i) {
+      const std::string link = side + "_link" + std::to_string(i);
+      u += "<link name=\"" + link + "\"><inertial><mass value=\"0.5\"/><origin xyz=\"0 0 -0.05\"/><inertia ixx=\"0.001\" iyy=\"0.001\" "
+           "izz=\"0.001\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial><collision><geometry><sphere radius=\"0.03\"/></geometry></collision></link>";
+      u += "<joint name=\"" + side + "_" + names[i] + "\" type=\"revolute\"><parent link=\"" + parent + "\"/><child link=\"" + link +
+           "\"/><origin xyz=\"" + origins[i] + "\"/><axis xyz=\"" + axes[i] + "\"/><limit lower=\"-2.5\" upper=\"2.5\" effort=\"20\" velocity=\"3\"/></joint>";
+      parent = link;
+    }
+  }
+  const std::string path = testing::TempDir() + "arms.urdf";
+  std::ofstream(path) << u + "</robot>";
+  const sim::ModelPtr m = sim::load_model(path);
+  const auto chains = sim::read_arm_chains(m.get());
+  for (const ArmChain& c : chains) {
+    ASSERT_EQ(c.size(), 5) << "to the forearm roll; the wrist pitch after it";
+    EXPECT_EQ(c.cls, ChainClass::kNearSeed) << "the yaw joint 1 cm off the shoulder";
+    const RoundTrip r = round_trip(m.get(), c, 1000, 9);
+    EXPECT_GE(r.exact, 999) << to_string(c.side);
+    EXPECT_EQ(r.wrong_but_ok, 0);
+  }
+}
+
 TEST(ArmChain, UnreachablePosesPlaceTheElbowFirstAndSayHowFarTheRestIs) {
   const sim::ModelPtr m = sim::load_model(kModels + "unitree_h1/scene.xml");
   const ArmChain c = sim::read_arm_chain(m.get(), Side::kRight);

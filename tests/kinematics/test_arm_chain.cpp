@@ -278,6 +278,7 @@ TEST(ArmChain, AUrdfIsReadThroughMuJoCosLoader) {
     const RoundTrip r = round_trip(m.get(), c, 1000, 9);
     EXPECT_GE(r.exact, 999) << to_string(c.side);
     EXPECT_EQ(r.wrong_but_ok, 0);
+    RecordProperty(std::string(to_string(c.side)) + "_exact", std::to_string(r.exact) + "/" + std::to_string(r.total));
   }
 }
 

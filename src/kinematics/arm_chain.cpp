@@ -623,27 +623,30 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
   double best_violation = std::numeric_limits<double>::infinity();
   double best_score = std::numeric_limits<double>::infinity();
   bool exact = false, best_settled = false;
-  for (int s = 0; s < ns && !exact; ++s) {
-    ChainAngles q = starts[s];
-    Errors err;
-    bool settled = false;
-    r.iterations += newton(c, options_, X, e_target, 0u, q, err, settled);
-    ++r.starts;
-    bool finite = true;
-    for (int i = 0; i < c.size(); ++i) finite = finite && std::isfinite(q[i]);
-    if (!finite) continue;
+  // one start's result: kept when it is the best so far; true when it is exact within the limits
+  auto consider = [&](ChainAngles q, const Errors& err, bool settled) noexcept {
+    for (int i = 0; i < c.size(); ++i) {
+      if (!std::isfinite(q[i])) return false;
+    }
     const double violation = wrap_into_limits(c, q);
     const double score = err.elbow_norm + 1e-3 * err.direction_norm + (has_roll ? 1e-6 * std::abs(err.roll) : 0.0);
-    const bool better = violation < best_violation - 1e-12 || (std::abs(violation - best_violation) <= 1e-12 && score < best_score);
-    if (better) {
+    if (violation < best_violation - 1e-12 || (std::abs(violation - best_violation) <= 1e-12 && score < best_score)) {
       best_q = q;
       best_err = err;
       best_violation = violation;
       best_score = score;
       best_settled = settled;
     }
-    exact = violation == 0.0 && err.elbow_norm <= options_.reach_tolerance && err.direction_norm <= options_.reach_tolerance &&
-            (!has_roll || std::abs(err.roll) <= options_.reach_tolerance);
+    return violation == 0.0 && err.elbow_norm <= options_.reach_tolerance && err.direction_norm <= options_.reach_tolerance &&
+           (!has_roll || std::abs(err.roll) <= options_.reach_tolerance);
+  };
+  for (int s = 0; s < ns && !exact; ++s) {
+    ChainAngles q = starts[s];
+    Errors err;
+    bool settled = false;
+    r.iterations += newton(c, options_, X, e_target, 0u, q, err, settled);
+    ++r.starts;
+    exact = consider(q, err, settled);
   }
   // continuation from the ideal arm's branches, through the arms between, to this one
   for (int branch = 0; branch < 4 && !exact && !homotopy_.empty(); ++branch) {
@@ -659,20 +662,7 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
     }
     r.iterations += newton(c, options_, X, e_target, 0u, q, err, settled);
     ++r.starts;
-    bool finite = true;
-    for (int i = 0; i < c.size(); ++i) finite = finite && std::isfinite(q[i]);
-    if (!finite) continue;
-    const double violation = wrap_into_limits(c, q);
-    const double score = err.elbow_norm + 1e-3 * err.direction_norm + (has_roll ? 1e-6 * std::abs(err.roll) : 0.0);
-    if (violation < best_violation - 1e-12 || (std::abs(violation - best_violation) <= 1e-12 && score < best_score)) {
-      best_q = q;
-      best_err = err;
-      best_violation = violation;
-      best_score = score;
-      best_settled = settled;
-    }
-    exact = violation == 0.0 && err.elbow_norm <= options_.reach_tolerance && err.direction_norm <= options_.reach_tolerance &&
-            (!has_roll || std::abs(err.roll) <= options_.reach_tolerance);
+    exact = consider(q, err, settled);
   }
   // last, near the shoulder's singularity (the first and third shoulder axes close to
   // parallel, where only their sum or difference is well defined): turn the best so far along
@@ -704,20 +694,7 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
     bool settled = false;
     r.iterations += newton(c, options_, X, e_target, 0u, q, err, settled);
     ++r.starts;
-    bool finite = true;
-    for (int i = 0; i < c.size(); ++i) finite = finite && std::isfinite(q[i]);
-    if (!finite) continue;
-    const double violation = wrap_into_limits(c, q);
-    const double score = err.elbow_norm + 1e-3 * err.direction_norm + (has_roll ? 1e-6 * std::abs(err.roll) : 0.0);
-    if (violation < best_violation - 1e-12 || (std::abs(violation - best_violation) <= 1e-12 && score < best_score)) {
-      best_q = q;
-      best_err = err;
-      best_violation = violation;
-      best_score = score;
-      best_settled = settled;
-    }
-    exact = violation == 0.0 && err.elbow_norm <= options_.reach_tolerance && err.direction_norm <= options_.reach_tolerance &&
-            (!has_roll || std::abs(err.roll) <= options_.reach_tolerance);
+    exact = consider(q, err, settled);
   }
   if (!std::isfinite(best_violation)) {
     r.status = IkStatus::kNotConverged;

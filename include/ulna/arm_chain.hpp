@@ -133,6 +133,11 @@ class ChainIkSolver {
   /// Solves for the tracker pose X_WT; on success the result becomes the previous solution.
   ChainIkResult solve(const Pose& X_WT) noexcept;
 
+  /// As solve(), the elbow anywhere on the ray from p_WC along u (unit, in W) instead of at a
+  /// point: the forearm's direction and roll from X_WT exactly, the elbow's distance the chain's
+  /// own. Newton from the previous solution only (drive_chain). noexcept, no allocation.
+  ChainIkResult solve_along(const Pose& X_WT, const Eigen::Vector3d& p_WC, const Eigen::Vector3d& u) noexcept;
+
   void reset(const ChainAngles& q) noexcept { previous_ = q; }
   const ChainAngles& previous() const noexcept { return previous_; }
   const ArmChain& chain() const noexcept { return chain_; }
@@ -149,5 +154,49 @@ class ChainIkSolver {
   /// before them held (at the previous solution's values, at the zero configuration).
   std::vector<ArmChain> tail_;
 };
+
+// ---------------------------------------------------------------------------------------
+// Driving a chain with the seed's arm targets (docs/arm_chains.md, "The whole loop")
+// ---------------------------------------------------------------------------------------
+
+/// How the controller's targets for the seed's ideal arm (include/ulna/arm_kinematics.hpp: the
+/// tracker pose X_ST in a shoulder frame S, for lengths e1, e2) become a chain's tracker pose.
+/// S has its origin at the chain's shoulder centre and the robot base's axes; e1 and e2 are the
+/// chain's upper-arm and forearm lengths; the chain's tracker frame T sits in the ideal arm's
+/// tracker frame Ts by the fixed rotation R_TsT, chosen so that the chain's zero configuration
+/// is the ideal arm's with the forearm roll q5 = 0 (and q3 = 0 where the elbow is straight).
+/// The elbow then lands where the ideal arm's is, relative to the shoulder centre, and the
+/// forearm points the same way with the same roll.
+struct SeedMap {
+  ArmParams params;                                   ///< e1, e2, the side; the seed's branch limits
+  Pose X_WS;                                          ///< the shoulder frame S in W
+  Eigen::Matrix3d R_TsT = Eigen::Matrix3d::Identity();  ///< the chain's tracker frame in the ideal arm's
+  std::array<int, kTrackedDof> slot{};                ///< the chain joint of the ideal arm's q1..q5 (-1: none)
+};
+
+/// The map for a chain whose joints take the seed's roles: three joints before the elbow and
+/// at most a forearm roll after it (H1's 4 joints, G1's 5). R_WB: the robot base's axes in W.
+/// Throws std::invalid_argument naming the chain's shape otherwise.
+SeedMap seed_map(const ArmChain& c, const Eigen::Matrix3d& R_WB);
+
+/// The chain's tracker pose X_WT that puts its elbow and forearm where the ideal arm's X_ST
+/// puts them (the IK target). With `elbow_distance` > 0 the elbow goes that far from the
+/// shoulder centre along the ideal arm's upper arm instead of e1: a real arm's elbow (offsets,
+/// tilted axes) reaches a shell of distances, not a sphere, and its own distance keeps the
+/// target inside it (drive_chain). noexcept, no allocation.
+Pose chain_tracker_target(const ArmChain& c, const SeedMap& m, const Pose& X_ST, double elbow_distance = 0.0) noexcept;
+
+/// The chain's joints for the ideal arm's target X_ST, as the controller drives a real arm:
+/// the elbow on the ideal arm's upper-arm ray from the shoulder centre (a real arm's elbow
+/// reaches a shell of distances, and where it sits in it is the arm's own: with offsets the
+/// shoulder yaw moves it), the forearm's direction and roll as the ideal arm's, Newton from
+/// the previous solution (solve_along). Where that does not converge: the elbow at the
+/// previous solution's distance along the ray, solved as solve() does, re-solved once at the
+/// distance reached when it differs by more than 1e-6 m. noexcept, no allocation.
+ChainIkResult drive_chain(ChainIkSolver& ik, const SeedMap& m, const Pose& X_ST) noexcept;
+
+/// Where the chain's forearm ends (its elbow point plus the forearm length along the forearm)
+/// at q, in S [m]: the ideal arm's tracker origin. noexcept, no allocation.
+Eigen::Vector3d seed_wrist(const ArmChain& c, const SeedMap& m, const ChainAngles& q) noexcept;
 
 }  // namespace ulna

@@ -25,24 +25,25 @@
     <light name="key" pos="1.2 -0.8 3.0" dir="-0.4 0.3 -1" diffuse="0.6 0.6 0.6" castshadow="false"/>
     <geom name="floor" type="plane" size="3 3 0.1" material="floor" contype="1" conaffinity="15"/>
 
-    <!-- Table: top at z = 1.20 m (0.22 m below the shoulders), front edge at x = 0.35 m, just beyond the
-         forearms' reach at q = 0, so the arms start clear of it. -->
-    <body name="table" pos="0.65 0 0">
-      <geom name="table" type="box" pos="0 0 1.18" size="0.30 0.55 0.02" material="table" contype="1" conaffinity="15"/>
-      <geom name="table_leg_fr" type="box" pos="0.26 -0.50 0.58" size="0.02 0.02 0.58" material="table" contype="1" conaffinity="15"/>
-      <geom name="table_leg_fl" type="box" pos="0.26 0.50 0.58" size="0.02 0.02 0.58" material="table" contype="1" conaffinity="15"/>
-      <geom name="table_leg_br" type="box" pos="-0.26 -0.50 0.58" size="0.02 0.02 0.58" material="table" contype="1" conaffinity="15"/>
-      <geom name="table_leg_bl" type="box" pos="-0.26 0.50 0.58" size="0.02 0.02 0.58" material="table" contype="1" conaffinity="15"/>
+    <!-- Table: where models/scene.xml has it relative to the shoulders, scaled by the arms' reach
+         (e1 + e2 = 0.60 m here, 0.55 m there): top at z = 0.98 m (0.44 m below the shoulders),
+         front edge at x = 0.27 m. -->
+    <body name="table" pos="0.57 0 0">
+      <geom name="table" type="box" pos="0 0 0.96" size="0.30 0.55 0.02" material="table" contype="1" conaffinity="15"/>
+      <geom name="table_leg_fr" type="box" pos="0.26 -0.50 0.47" size="0.02 0.02 0.47" material="table" contype="1" conaffinity="15"/>
+      <geom name="table_leg_fl" type="box" pos="0.26 0.50 0.47" size="0.02 0.02 0.47" material="table" contype="1" conaffinity="15"/>
+      <geom name="table_leg_br" type="box" pos="-0.26 -0.50 0.47" size="0.02 0.02 0.47" material="table" contype="1" conaffinity="15"/>
+      <geom name="table_leg_bl" type="box" pos="-0.26 0.50 0.47" size="0.02 0.02 0.47" material="table" contype="1" conaffinity="15"/>
     </body>
 
     <!-- Graspable objects on the table: the cube before the right arm (0.49 m from the right shoulder),
          the cylinder before the left arm (both within the 0.59 m shoulder-to-wrist reach). -->
-    <body name="cube" pos="0.45 -0.21 1.225">
+    <body name="cube" pos="0.45 -0.21 1.005">
       <freejoint name="cube"/>
       <geom name="cube" type="box" size="0.025 0.025 0.025" mass="0.10" rgba="0.85 0.25 0.20 1"
             friction="1.0 0.02 0.001" condim="4" contype="1" conaffinity="15"/>
     </body>
-    <body name="cylinder" pos="0.45 0.21 1.25">
+    <body name="cylinder" pos="0.45 0.21 1.03">
       <freejoint name="cylinder"/>
       <geom name="cylinder" type="cylinder" size="0.03 0.05" mass="0.15" rgba="0.20 0.45 0.85 1"
             friction="1.0 0.02 0.001" condim="4" contype="1" conaffinity="15"/>

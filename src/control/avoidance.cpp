@@ -12,8 +12,12 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 Avoidance::Avoidance(const geometry::GeometryModel& model)
     : model_(model), next_(geometry::make_data(model)), prev_distance_(model.pairs.size(), kInf),
-      prev_exact_(model.pairs.size(), 0) {
+      prev_exact_(model.pairs.size(), 0), mounted_(model.pairs.size(), 0) {
   predicted_min_.fill(kInf);
+  for (std::size_t p = 0; p < model.pairs.size(); ++p) {
+    const int a = model.geoms[model.pairs[p].a].body, b = model.geoms[model.pairs[p].b].body;
+    mounted_[p] = model.bodies[a].parent == b || model.bodies[b].parent == a ? 1 : 0;
+  }
 }
 
 void Avoidance::reset() noexcept {
@@ -34,7 +38,7 @@ Avoidance::Result Avoidance::apply(const AvoidanceConfig& c, const ShapingConfig
   std::array<double, 2> scale = {1.0, 1.0};
   for (std::size_t p = 0; p < G.pairs.size(); ++p) {
     const auto& r = next_.pairs[p];
-    if (!r.exact || r.distance >= c.d_slow) continue;
+    if (!r.exact || r.distance >= c.d_slow || mounted_[p]) continue;
     const double before = prev_exact_[p] ? prev_distance_[p] : kInf;
     if (r.distance >= before) continue;  // moving away (or still): always allowed
     double s = std::clamp((r.distance - c.d_stop) / (c.d_slow - c.d_stop), 0.0, 1.0);

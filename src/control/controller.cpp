@@ -21,28 +21,38 @@ const geometry::GeometryModel& geometry_of(const ControlSetup& s) {
 
 }  // namespace
 
+SideJointNames seed_joint_names(Side side) {
+  const std::string p = side == Side::kRight ? "right_" : "left_";
+  SideJointNames n;
+  for (int k = 0; k < kArmDof; ++k) n[k] = p + std::string(kArmJointSuffix[k]);
+  n[kArmDof] = p + "wrist_yaw";
+  int k = kArmDof + 1;
+  for (int f = 0; f < 5; ++f) {
+    for (int j = 0; j < 4; ++j) n[k++] = p + kFingerNames[f] + "_" + (f == 0 ? kThumbJointNames[j] : kFingerJointNames[j]);
+  }
+  return n;
+}
+
 ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& geometry,
                         const std::array<ArmParams, 2>& arms, std::span<const double> config0) {
+  return make_setup(robot, geometry, arms, config0, {seed_joint_names(Side::kRight), seed_joint_names(Side::kLeft)});
+}
+
+ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& geometry,
+                        const std::array<ArmParams, 2>& arms, std::span<const double> config0,
+                        const std::array<SideJointNames, 2>& names) {
   ControlSetup s;
   s.arms = arms;
   s.joint_info = robot.joints;
   s.geometry = &geometry;
   s.config0.assign(config0.begin(), config0.end());
-  auto need = [&](const std::string& name) {
-    const int i = robot.joint_index(name);
-    if (i < 0) throw std::invalid_argument("the robot has no joint \"" + name + "\"");
-    return i;
-  };
+  const int none = static_cast<int>(robot.joints.size());
   for (int side = 0; side < 2; ++side) {
-    const std::string p = side == 0 ? "right_" : "left_";
-    auto& j = s.joints[side];
-    for (int k = 0; k < kArmDof; ++k) j[k] = need(p + std::string(kArmJointSuffix[k]));
-    j[kArmDof] = need(p + "wrist_yaw");
-    int k = kArmDof + 1;
-    for (int f = 0; f < 5; ++f) {
-      for (int n = 0; n < 4; ++n) {
-        j[k++] = need(p + kFingerNames[f] + "_" + (f == 0 ? kThumbJointNames[n] : kFingerJointNames[n]));
-      }
+    for (int k = 0; k < kSideJoints; ++k) {
+      const std::string& name = names[side][k];
+      const int i = name.empty() ? none : robot.joint_index(name);
+      if (i < 0) throw std::invalid_argument("the robot has no joint \"" + name + "\"");
+      s.joints[side][k] = i;
     }
   }
   for (int side = 0; side < 2; ++side) {
@@ -57,22 +67,38 @@ ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& g
 Controller::Controller(const ControlConfig& config, ControlSetup setup)
     : config_(config), setup_(std::move(setup)), avoidance_(geometry_of(setup_)) {
   const std::size_t n = setup_.joint_info.size();
+  n_ = n;
   if (setup_.robot_to_config.size() != n) throw std::invalid_argument("robot_to_config does not match the joints");
+  for (const auto& side : setup_.joints) {
+    for (int i : side) {
+      if (i < 0 || i > static_cast<int>(n)) throw std::invalid_argument("a side joint's index is outside the robot's joints");
+    }
+  }
+  // the virtual joint where a side joint is missing: fixed at 0, no torque (its effort limit)
+  setup_.joint_info.push_back(JointInfo{"", 0.0, 0.0, 0.0});
+  for (auto* v : {&q_in_, &qd_in_, &tau_out_}) v->assign(n + 1, 0.0);
   if (!(config_.period > 0) || !(config_.avoidance.d_slow > config_.avoidance.d_stop)) {
     throw std::invalid_argument("bad control config");
   }
-  for (auto* v : {&target_, &tvel_, &q_cmd_, &v_cmd_, &a_cmd_, &q_prev_, &v_prev_, &tau_prev_, &q_safe_}) v->assign(n, 0.0);
+  for (auto* v : {&target_, &tvel_, &q_cmd_, &v_cmd_, &a_cmd_, &q_prev_, &v_prev_, &tau_prev_, &q_safe_}) v->assign(n + 1, 0.0);
   config_buf_ = setup_.config0;
   geo_meas_ = geometry::make_data(*setup_.geometry);
   for (int s = 0; s < 2; ++s) {
     side_[s].arm.ik = ArmIkSolver(setup_.arms[s]);
-    yaw_joint_[s] = setup_.geometry->joint_index(setup_.joint_info[setup_.joints[s][kArmDof]].name);
+    if (setup_.chains[s]) {
+      side_[s].arm.chain.emplace(*setup_.chains[s]);
+      side_[s].arm.map = setup_.seed_maps[s];
+    }
+    const int yaw = setup_.joints[s][kArmDof];
+    yaw_joint_[s] = yaw < static_cast<int>(n) ? setup_.geometry->joint_index(setup_.joint_info[yaw].name) : -1;
     for (int k = 0; k < kArmDof; ++k)
       brake_limit_[s][k] = config_.interlock.effort_fraction * setup_.joint_info[setup_.joints[s][k]].effort_limit;
     for (int k = 0; k < kGloveValues; ++k) {  // the glove's values are robot joint targets: their ranges
-      const auto& ji = setup_.joint_info[setup_.joints[s][glove_joint(k)]];
-      glove_lower_[s][k] = ji.lower;
-      glove_upper_[s][k] = ji.upper;
+      const int i = setup_.joints[s][glove_joint(k)];
+      const auto& ji = setup_.joint_info[i];
+      // a value for a joint the robot lacks drives nothing: any finite value is in range
+      glove_lower_[s][k] = i < static_cast<int>(n) ? ji.lower : -kInf;
+      glove_upper_[s][k] = i < static_cast<int>(n) ? ji.upper : kInf;
     }
   }
 
@@ -113,13 +139,21 @@ void Controller::write_config(std::span<const double> robot_q, std::vector<doubl
   geometry::write_robot_joints(setup_.robot_to_config, robot_q, config);
 }
 
+std::span<const double> Controller::extended(std::span<const double> v, std::vector<double>& buf) const noexcept {
+  const std::size_t m = std::min(v.size(), n_);
+  std::copy(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m), buf.begin());
+  std::fill(buf.begin() + static_cast<std::ptrdiff_t>(m), buf.end(), 0.0);
+  return buf;
+}
+
 void Controller::reset(std::span<const double> q, double t) noexcept {
   reengage(q, t);
   counters_ = ControlCounters{};
 }
 
-void Controller::reengage(std::span<const double> q, double t) noexcept {
-  const std::size_t n = std::min(q.size(), q_cmd_.size());
+void Controller::reengage(std::span<const double> q_robot, double t) noexcept {
+  const std::span<const double> q = extended(q_robot, q_in_);
+  const std::size_t n = q.size();
   for (std::size_t i = 0; i < n; ++i) {
     q_cmd_[i] = target_[i] = q_prev_[i] = q_safe_[i] = q[i];
     tvel_[i] = v_cmd_[i] = a_cmd_[i] = v_prev_[i] = tau_prev_[i] = 0.0;
@@ -137,7 +171,7 @@ void Controller::reengage(std::span<const double> q, double t) noexcept {
     sd.arm.v.fill(0.0);
     ArmAngles a{};
     for (int k = 0; k < kArmDof; ++k) a[k] = q[setup_.joints[s][k]];
-    sd.arm.ik.reset(a);
+    reset_solver(sd.arm, a);
     for (int k = 0; k < kArmDof; ++k) sd.arm.q[k] = a[k];
   }
   avoidance_.reset();
@@ -214,9 +248,12 @@ void Controller::side_commands(int s, double t, OperatorSlots& slots) noexcept {
   }
 }
 
-void Controller::step(double t_robot, std::span<const double> q, std::span<const double> qd, std::span<const double> touch,
-                      OperatorSlots& slots, std::span<double> tau) noexcept {
+void Controller::step(double t_robot, std::span<const double> q_robot, std::span<const double> qd_robot,
+                      std::span<const double> touch, OperatorSlots& slots, std::span<double> tau_robot) noexcept {
   ++counters_.cycles;
+  // the robot's state with the virtual joint (0) at the end, and the torques likewise
+  const std::span<const double> q = extended(q_robot, q_in_), qd = extended(qd_robot, qd_in_);
+  const std::span<double> tau(tau_out_);
   // the control clock never runs backwards nor turns NaN: a broken robot time is replaced by
   // one period after the last cycle's (and counted as an invalid state)
   const bool clock_ok = std::isfinite(t_robot) && t_robot >= t_last_;
@@ -241,6 +278,7 @@ void Controller::step(double t_robot, std::span<const double> q, std::span<const
   geometry::forward_kinematics(*setup_.geometry, geo_meas_, config_buf_);
   for (int s = 0; s < 2; ++s) side_torques(s, q, qd, tau);
   finish_torques(tau);
+  std::copy_n(tau_out_.begin(), std::min(tau_robot.size(), n_), tau_robot.begin());
   feedback_out(t, touch, slots);
   t_last_ = t;
 }
@@ -402,7 +440,7 @@ void Controller::fault_hold(int s, std::span<const double> q, std::span<const do
   }
   ArmAngles held{};
   for (int k = 0; k < kArmDof; ++k) held[k] = q_cmd_[J[k]];
-  sd.arm.ik.reset(held);
+  reset_solver(sd.arm, held);
   for (int k = 0; k < kArmDof; ++k) sd.arm.q[k] = held[k];
   sd.arm.v.fill(0.0);
   for (int k = 0; k < kGloveValues; ++k) sd.glove.target[k] = q_cmd_[J[glove_joint(k)]];

@@ -26,7 +26,7 @@ void arm_targets(const SideJoints& J, const SideInputs& in, double t, std::span<
   if (in.mode == SideMode::kSafeStop) {
     ArmAngles held{};
     for (int k = 0; k < kArmDof; ++k) held[k] = q_cmd[J[k]];
-    in.arm.ik.reset(held);
+    reset_solver(in.arm, held);
   }
 }
 

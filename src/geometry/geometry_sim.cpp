@@ -52,41 +52,65 @@ struct Composite {
   }
 };
 
-Composite subtree(const GeometryModel& model, const GeometryData& data, int root) noexcept {
-  Composite c;
-  for (int b = root; b < model.bodies[root].subtree_end; ++b) c.add_body(model.bodies[b], data.R_B[b], data.p_B[b]);
-  return c;
-}
-
-Composite single(const GeometryModel& model, const GeometryData& data, int b) noexcept {
-  Composite c;
-  c.add_body(model.bodies[b], data.R_B[b], data.p_B[b]);
-  return c;
-}
-
-/// The three rigid bodies an arm's joints move when everything else is locked:
-/// [0] the upper-arm body, [1] the forearm body, [2] the hand with its fingers.
+/// The rigid segments an arm's joints move when everything else is locked: one per body that
+/// holds arm joints, in chain order; a segment is that body with everything below it that the
+/// next segment does not carry (the last one: its whole subtree, the hand with its fingers).
+/// The seed's arm has three: [0] the upper arm (q1..q3), [1] the forearm (q4, q5), [2] the hand
+/// (q6); an arm with a body per joint (Unitree's) has one per joint. Absent joints (-1) move
+/// nothing.
 struct ArmBodies {
-  std::array<Composite, 3> body;
-  std::array<Composite, 3> beyond;  ///< [k]: everything from body k outward
+  int n = 0;                                    ///< segments
+  std::array<Composite, kArmDof> body;          ///< segment s alone
+  std::array<Composite, kArmDof> beyond;        ///< segment s and every segment after it
+  std::array<int, kArmDof> seg{};               ///< segment of arm joint k (-1: absent)
+  std::array<int, kArmDof> first{}, last{};     ///< the arm joints of segment s: [first, last] (absent ones skipped)
 };
 
 ArmBodies arm_bodies(const GeometryModel& model, const GeometryData& data, Side side) noexcept {
   const auto& arm = model.arms[side == Side::kRight ? 0 : 1];
   ArmBodies a;
-  a.body[0] = single(model, data, arm.upper_arm);
-  a.body[1] = single(model, data, arm.forearm);
-  a.body[2] = subtree(model, data, arm.hand);
-  a.beyond[2] = a.body[2];
-  a.beyond[1] = a.beyond[2];
-  a.beyond[1].add(a.body[1]);
-  a.beyond[0] = a.beyond[1];
-  a.beyond[0].add(a.body[0]);
+  std::array<int, kArmDof> root{};  // each segment's body
+  for (int k = 0; k < kArmDof; ++k) {
+    a.seg[k] = -1;
+    if (arm.joints[k] < 0) continue;
+    const int b = model.joints[arm.joints[k]].body;
+    if (a.n == 0 || root[a.n - 1] != b) {
+      root[a.n] = b;
+      a.first[a.n] = k;
+      ++a.n;
+    }
+    a.seg[k] = a.n - 1;
+    a.last[a.n - 1] = k;
+  }
+  for (int s = 0; s < a.n; ++s) {
+    const int b0 = root[s];
+    const int skip0 = s + 1 < a.n ? root[s + 1] : model.bodies[b0].subtree_end;
+    const int skip1 = s + 1 < a.n ? model.bodies[skip0].subtree_end : skip0;
+    for (int b = b0; b < model.bodies[b0].subtree_end; ++b) {
+      if (b >= skip0 && b < skip1) continue;
+      a.body[s].add_body(model.bodies[b], data.R_B[b], data.p_B[b]);
+    }
+  }
+  for (int s = a.n - 1; s >= 0; --s) {
+    a.beyond[s] = s + 1 < a.n ? a.beyond[s + 1] : a.body[s];
+    if (s + 1 < a.n) a.beyond[s].add(a.body[s]);
+  }
   return a;
 }
 
-/// Which of the three arm bodies joint k (0..5) sits in.
-constexpr std::array<int, kArmDof> kJointBody = {0, 0, 0, 1, 1, 2};
+/// Joint k's axis and anchor in B (zero for an absent joint: it moves nothing).
+void arm_axes(const GeometryData& data, const GeometryModel::Arm& arm,
+              std::array<Vector3d, kArmDof>& ax, std::array<Vector3d, kArmDof>& an) noexcept {
+  for (int k = 0; k < kArmDof; ++k) {
+    const int j = arm.joints[k];
+    ax[k] = j >= 0 ? data.axis_B[j] : Vector3d::Zero();
+    an[k] = j >= 0 ? data.anchor_B[j] : Vector3d::Zero();
+  }
+}
+
+double armature(const GeometryModel& model, const GeometryModel::Arm& arm, int k) noexcept {
+  return arm.joints[k] >= 0 ? model.joints[arm.joints[k]].armature : 0.0;
+}
 
 }  // namespace
 
@@ -207,33 +231,36 @@ ArmMassProperties arm_mass_properties(const GeometryModel& model, const Geometry
   const auto& arm = model.arms[side == Side::kRight ? 0 : 1];
   const ArmBodies a = arm_bodies(model, data, side);
   ArmMassProperties out;
+  if (a.n == 0) return out;
   const Composite& all = a.beyond[0];
-  const Vector3d shoulder = data.anchor_B[arm.joints[0]];
+  const Vector3d shoulder = data.anchor_B[arm.joints[a.first[0]]];
   out.mass = all.m;
   out.com = all.com();
   out.inertia_com = all.inertia_about(out.com);
   out.inertia_shoulder = all.inertia_about(shoulder);
   // CRBA: M_ij = a_i' I_C a_j + m_C (a_i x (c_C - p_i)) . (a_j x (c_C - p_j)), C = what joint j moves.
   std::array<Vector3d, kArmDof> ax, an;
-  for (int k = 0; k < kArmDof; ++k) {
-    ax[k] = data.axis_B[arm.joints[k]];
-    an[k] = data.anchor_B[arm.joints[k]];
-  }
-  std::array<Matrix3d, 3> Ic;
-  std::array<Vector3d, 3> cc;
-  for (int k = 0; k < 3; ++k) {
-    cc[k] = a.beyond[k].com();
-    Ic[k] = a.beyond[k].inertia_about(cc[k]);
+  arm_axes(data, arm, ax, an);
+  std::array<Matrix3d, kArmDof> Ic;
+  std::array<Vector3d, kArmDof> cc;
+  for (int s = 0; s < a.n; ++s) {
+    cc[s] = a.beyond[s].com();
+    Ic[s] = a.beyond[s].inertia_about(cc[s]);
   }
   for (int j = 0; j < kArmDof; ++j) {
-    const int C = kJointBody[j];
+    const int C = a.seg[j];
+    if (C < 0) {  // an absent joint: a unit inertia of its own, which nothing couples to, and no weight
+      out.M(j, j) = 1.0;
+      continue;
+    }
     const Vector3d vj = ax[j].cross(cc[C] - an[j]);
     const Vector3d Iaj = Ic[C] * ax[j];
     for (int i = 0; i <= j; ++i) {
+      if (a.seg[i] < 0) continue;
       const double Mij = ax[i].dot(Iaj) + a.beyond[C].m * ax[i].cross(cc[C] - an[i]).dot(vj);
       out.M(i, j) = out.M(j, i) = Mij;
     }
-    out.M(j, j) += model.joints[arm.joints[j]].armature;
+    out.M(j, j) += armature(model, arm, j);
     out.gravity[j] = -a.beyond[C].m * model.gravity.dot(vj);
   }
   return out;
@@ -243,25 +270,24 @@ Vec6 arm_inverse_dynamics(const GeometryModel& model, const GeometryData& data, 
                           const Vec6& qdd, bool with_gravity) noexcept {
   const auto& arm = model.arms[side == Side::kRight ? 0 : 1];
   const ArmBodies a = arm_bodies(model, data, side);
+  Vec6 tau = Vec6::Zero();
+  if (a.n == 0) return tau;
   std::array<Vector3d, kArmDof> ax, an;
-  for (int k = 0; k < kArmDof; ++k) {
-    ax[k] = data.axis_B[arm.joints[k]];
-    an[k] = data.anchor_B[arm.joints[k]];
-  }
-  // Forward: angular velocity and acceleration of each body; linear acceleration of its
-  // reference point (the first joint's anchor), gravity as an upward acceleration of the base.
-  std::array<Vector3d, 3> w, dw, acc_c;
+  arm_axes(data, arm, ax, an);
+  // Forward: angular velocity and acceleration of each segment; linear acceleration of its
+  // reference point (its first joint's anchor), gravity as an upward acceleration of the base.
+  std::array<Vector3d, kArmDof> w, dw, acc_c;
   Vector3d omega = Vector3d::Zero(), alpha = Vector3d::Zero();
   Vector3d acc_ref = with_gravity ? Vector3d(-model.gravity) : Vector3d::Zero();
-  Vector3d ref = an[0];
-  const std::array<int, 3> first_joint = {0, 3, 5}, last_joint = {2, 4, 5};
-  for (int b = 0; b < 3; ++b) {
-    if (b > 0) {  // the new reference point moves with the previous body
-      const Vector3d r = an[first_joint[b]] - ref;
+  Vector3d ref = an[a.first[0]];
+  for (int b = 0; b < a.n; ++b) {
+    if (b > 0) {  // the new reference point moves with the previous segment
+      const Vector3d r = an[a.first[b]] - ref;
       acc_ref += alpha.cross(r) + omega.cross(omega.cross(r));
-      ref = an[first_joint[b]];
+      ref = an[a.first[b]];
     }
-    for (int k = first_joint[b]; k <= last_joint[b]; ++k) {
+    for (int k = a.first[b]; k <= a.last[b]; ++k) {
+      if (a.seg[k] < 0) continue;
       const Vector3d wk = ax[k] * qd[k];
       alpha += ax[k] * qdd[k] + omega.cross(wk);
       omega += wk;
@@ -271,19 +297,19 @@ Vec6 arm_inverse_dynamics(const GeometryModel& model, const GeometryData& data, 
     const Vector3d r = a.body[b].com() - ref;
     acc_c[b] = acc_ref + alpha.cross(r) + omega.cross(omega.cross(r));
   }
-  // Backward: each body's wrench at its COM, then the joint torques.
-  std::array<Vector3d, 3> f, n, c;
-  for (int b = 0; b < 3; ++b) {
+  // Backward: each segment's wrench at its COM, then the joint torques.
+  std::array<Vector3d, kArmDof> f, n, c;
+  for (int b = 0; b < a.n; ++b) {
     c[b] = a.body[b].com();
     const Matrix3d I = a.body[b].inertia_about(c[b]);
     f[b] = a.body[b].m * acc_c[b];
     n[b] = I * dw[b] + w[b].cross(I * w[b]);
   }
-  Vec6 tau;
   for (int k = 0; k < kArmDof; ++k) {
+    if (a.seg[k] < 0) continue;
     Vector3d total = Vector3d::Zero();
-    for (int b = kJointBody[k]; b < 3; ++b) total += n[b] + (c[b] - an[k]).cross(f[b]);
-    tau[k] = ax[k].dot(total) + model.joints[arm.joints[k]].armature * qdd[k];
+    for (int b = a.seg[k]; b < a.n; ++b) total += n[b] + (c[b] - an[k]).cross(f[b]);
+    tau[k] = ax[k].dot(total) + armature(model, arm, k) * qdd[k];
   }
   return tau;
 }
@@ -393,6 +419,7 @@ double subtree_holding_torque(const GeometryModel& model, const GeometryData& da
   double tau = -w_j.dot(r_j.cross(m * model.gravity));
   const auto& arm = model.arms[side == Side::kRight ? 0 : 1];
   for (int k = 0; k < kArmDof; ++k) {
+    if (arm.joints[k] < 0) continue;
     const Eigen::Vector3d& w_k = data.axis_B[arm.joints[k]];
     const Eigen::Vector3d v_k = w_k.cross(c - data.anchor_B[arm.joints[k]]);
     tau += (w_j.dot(I_c * w_k) + m * v_j.dot(v_k)) * qdd_arm[k];

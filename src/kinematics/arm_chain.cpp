@@ -173,7 +173,8 @@ double cost(const Errors& e, bool has_roll, const Weights& w) noexcept {
 /// Returns the iterations taken.
 template <int NC>
 int newton_sized(const ArmChain& c, const ChainIkOptions& o, const Pose& X, const Vec3& e_target, std::uint32_t locked,
-                 ChainAngles& q, Errors& err, bool& settled, const Weights& w, const Frames* start, Frames* end) noexcept {
+                 ChainAngles& q, Errors& err, bool& settled, const Weights& w, const Frames* start, Frames* end,
+                 const Vec3* ray) noexcept {
   constexpr int kMax = NC == Eigen::Dynamic ? N : NC;
   using Jac = Eigen::Matrix<double, 7, NC, 0, 7, kMax>;
   using Sq = Eigen::Matrix<double, NC, NC, 0, kMax, kMax>;
@@ -186,7 +187,12 @@ int newton_sized(const ArmChain& c, const ChainIkOptions& o, const Pose& X, cons
   } else {
     frames(c, q, f);
   }
-  err = errors(c, f, X, e_target);
+  // `ray` (unit, from e_target): the elbow anywhere on that ray, its distance left free
+  const Mat3 P_ray = ray ? Mat3(Mat3::Identity() - *ray * ray->transpose()) : Mat3::Identity();
+  auto errors_at = [&](const Frames& fr) noexcept {
+    return errors(c, fr, X, ray ? Vec3(e_target + *ray * std::max(ray->dot(fr.p_WE - e_target), 0.0)) : e_target);
+  };
+  err = errors_at(f);
   double current = cost(err, has_roll, w);
   double lambda = 1e-9;
   int it = 0;
@@ -206,7 +212,7 @@ int newton_sized(const ArmChain& c, const ChainIkOptions& o, const Pose& X, cons
         J.col(i).setZero();
         continue;
       }
-      J.col(i).template head<3>() = w.elbow * f.axis[i].cross(f.p_WE - f.point[i]);
+      J.col(i).template head<3>() = w.elbow * (P_ray * f.axis[i].cross(f.p_WE - f.point[i]));
       J.col(i).template segment<3>(3) = w.direction * (perp * f.axis[i]);
       J(6, i) = has_roll ? w.roll * fa.dot(f.axis[i]) : 0.0;
     }
@@ -229,7 +235,7 @@ int newton_sized(const ArmChain& c, const ChainIkOptions& o, const Pose& X, cons
       for (int i = 0; i < n; ++i) trial[i] += std::clamp(dq[i], -0.5, 0.5);  // a bounded step keeps far starts stable
       Frames ft;
       frames(c, trial, ft);
-      const Errors et = errors(c, ft, X, e_target);
+      const Errors et = errors_at(ft);
       const double next = cost(et, has_roll, w);
       if (next <= current) {
         improved = true;
@@ -259,11 +265,11 @@ int newton_sized(const ArmChain& c, const ChainIkOptions& o, const Pose& X, cons
 /// `start`: the frames at q when already computed; `end`: the frames at the result.
 int newton(const ArmChain& c, const ChainIkOptions& o, const Pose& X, const Vec3& e_target, std::uint32_t locked,
            ChainAngles& q, Errors& err, bool& settled, const Weights& w = kConverge, const Frames* start = nullptr,
-           Frames* end = nullptr) noexcept {
+           Frames* end = nullptr, const Vec3* ray = nullptr) noexcept {
   switch (c.size()) {
-    case 4: return newton_sized<4>(c, o, X, e_target, locked, q, err, settled, w, start, end);
-    case 5: return newton_sized<5>(c, o, X, e_target, locked, q, err, settled, w, start, end);
-    default: return newton_sized<Eigen::Dynamic>(c, o, X, e_target, locked, q, err, settled, w, start, end);
+    case 4: return newton_sized<4>(c, o, X, e_target, locked, q, err, settled, w, start, end, ray);
+    case 5: return newton_sized<5>(c, o, X, e_target, locked, q, err, settled, w, start, end, ray);
+    default: return newton_sized<Eigen::Dynamic>(c, o, X, e_target, locked, q, err, settled, w, start, end, ray);
   }
 }
 
@@ -747,6 +753,139 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
   }
   previous_ = r.q;
   return r;
+}
+
+SeedMap seed_map(const ArmChain& c, const Eigen::Matrix3d& R_WB) {
+  const std::string who = std::string(to_string(c.side)) + " arm: ";
+  const bool roles = c.elbow == 3 && (c.roll < 0 ? c.size() == 4 : c.roll == 4 && c.size() == 5);
+  if (!roles) {
+    throw std::invalid_argument(who + "the controller drives arms of the seed's roles (three shoulder joints, an elbow, at "
+                                "most a forearm roll); this chain has " + std::to_string(c.size()) + " joints, the elbow at " +
+                                std::to_string(c.elbow + 1) + (c.roll >= 0 ? ", a roll at " + std::to_string(c.roll + 1) : ""));
+  }
+  SeedMap m;
+  m.params.side = c.side;
+  m.params.upper_arm = c.upper_arm;
+  m.params.forearm = c.forearm;
+  if (!(c.upper_arm > 1e-6) || !(c.forearm > 1e-6)) throw std::invalid_argument(who + "the upper arm or the forearm has no length");
+  m.X_WS.R = R_WB;
+  m.X_WS.p = c.p_WC0;
+  for (int k = 0; k < kTrackedDof; ++k) m.slot[k] = k < 4 ? k : c.roll;
+  // the ideal arm's configuration at the chain's zero configuration: the elbow and the forearm
+  // direction from the chain, the roll 0
+  const ChainPose z = chain_fk(c, zero_configuration(c));
+  const Vec3 u_S = R_WB.transpose() * (z.p_WE - c.p_WC0).normalized();
+  const Vec3 f_S = R_WB.transpose() * (z.X_WT.R * c.f_T);
+  Pose X;
+  const Vec3 zc = -f_S;
+  const Vec3 any = std::abs(zc.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  const Vec3 xc = any.cross(zc).normalized();
+  X.R.col(0) = xc;
+  X.R.col(1) = zc.cross(xc);
+  X.R.col(2) = zc;
+  X.p = m.params.upper_arm * u_S + m.params.forearm * f_S;
+  const IkResult r = solve_ik(m.params, X, ArmAngles{});
+  if (!r.ok()) throw std::invalid_argument(who + "the zero configuration has no ideal-arm counterpart");
+  ArmAngles q = r.q;
+  q[kForearmRoll] = 0.0;
+  m.R_TsT = tracker_pose(m.params, q).R.transpose() * R_WB.transpose() * z.X_WT.R;
+  return m;
+}
+
+Pose chain_tracker_target(const ArmChain& c, const SeedMap& m, const Pose& X_ST, double elbow_distance) noexcept {
+  Pose X;
+  X.R = m.X_WS.R * X_ST.R * m.R_TsT;
+  Vec3 p_SE_S = X_ST.p + m.params.forearm * X_ST.R.col(2);
+  const double n = p_SE_S.norm();
+  if (elbow_distance > 0.0 && n > 1e-12) p_SE_S *= elbow_distance / n;
+  X.p = m.X_WS.p + m.X_WS.R * p_SE_S - X.R * c.p_TE;
+  return X;
+}
+
+ChainIkResult ChainIkSolver::solve_along(const Pose& X, const Eigen::Vector3d& p_WC, const Eigen::Vector3d& u) noexcept {
+  ChainIkResult r;
+  const ArmChain& c = chain_;
+  const bool has_roll = c.size() > c.elbow + 1;
+  ChainAngles q = previous_;
+  Errors err;
+  bool settled = false;
+  r.iterations = newton(c, options_, X, p_WC, 0u, q, err, settled, kConverge, nullptr, nullptr, &u);
+  r.starts = 1;
+  bool finite = true;
+  for (int i = 0; i < c.size(); ++i) finite = finite && std::isfinite(q[i]);
+  if (!finite) {
+    r.q = previous_;
+    r.status = IkStatus::kNotConverged;
+    return r;
+  }
+  if (wrap_into_limits(c, q) > 0.0) {  // hold the joints beyond their limits there, solve with the rest
+    std::uint32_t locked = 0;
+    for (int i = 0; i < c.size(); ++i) {
+      const ChainJoint& j = c.joints[static_cast<std::size_t>(i)];
+      if (q[i] < j.lower || q[i] > j.upper) {
+        q[i] = std::clamp(q[i], j.lower, j.upper);
+        locked |= 1u << i;
+      }
+    }
+    r.iterations += newton(c, options_, X, p_WC, locked, q, err, settled, kConverge, nullptr, nullptr, &u);
+    for (int i = 0; i < c.size(); ++i) {
+      const ChainJoint& j = c.joints[static_cast<std::size_t>(i)];
+      q[i] = std::clamp(q[i], j.lower, j.upper);
+    }
+    r.clamped_mask = locked;
+  }
+  Frames f;
+  frames(c, q, f);
+  err = errors(c, f, X, Vec3(p_WC + u * std::max(u.dot(f.p_WE - p_WC), 0.0)));
+  r.q = q;
+  r.p_WE = f.p_WE;
+  r.residual_elbow = err.elbow_norm;
+  r.residual_direction = err.direction_norm;
+  r.residual_roll = std::abs(err.roll);
+  const bool reached = r.residual_elbow <= options_.reach_tolerance && r.residual_direction <= options_.reach_tolerance &&
+                       (!has_roll || r.residual_roll <= options_.reach_tolerance);
+  r.status = r.clamped_mask ? IkStatus::kClamped : reached ? IkStatus::kOk : IkStatus::kInconsistent;
+  previous_ = q;
+  return r;
+}
+
+ChainIkResult drive_chain(ChainIkSolver& ik, const SeedMap& m, const Pose& X_ST) noexcept {
+  const ArmChain& c = ik.chain();
+  if (!X_ST.R.allFinite() || !X_ST.p.allFinite()) {
+    ChainIkResult bad;
+    bad.q = ik.previous();
+    bad.status = IkStatus::kInvalidInput;
+    return bad;
+  }
+  // the elbow along the ideal arm's upper arm, at whatever distance the chain's own geometry
+  // gives it; the forearm's direction and roll as the ideal arm's (warm: the previous solution)
+  {
+    const ChainAngles start = ik.previous();
+    const Vec3 p_SE_S = X_ST.p + m.params.forearm * X_ST.R.col(2);
+    if (p_SE_S.norm() > 1e-9) {
+      const Vec3 u = m.X_WS.R * p_SE_S.normalized();
+      const ChainIkResult r = ik.solve_along(chain_tracker_target(c, m, X_ST), m.X_WS.p, u);
+      if (r.status == IkStatus::kOk || r.status == IkStatus::kClamped) return r;
+    }
+    ik.reset(start);
+  }
+  const double d0 = (chain_fk(c, ik.previous()).p_WE - m.X_WS.p).norm();
+  const ChainAngles start = ik.previous();
+  ChainIkResult r = ik.solve(chain_tracker_target(c, m, X_ST, d0));
+  if (r.status == IkStatus::kInvalidInput) return r;
+  const double d1 = (r.p_WE - m.X_WS.p).norm();
+  if (std::abs(d1 - d0) > 1e-6) {
+    ik.reset(start);
+    const ChainIkResult r2 = ik.solve(chain_tracker_target(c, m, X_ST, d1));
+    if (r2.status != IkStatus::kInvalidInput) r = r2;
+  }
+  return r;
+}
+
+Eigen::Vector3d seed_wrist(const ArmChain& c, const SeedMap& m, const ChainAngles& q) noexcept {
+  const ChainPose f = chain_fk(c, q);
+  const Vec3 p_W = f.p_WE + m.params.forearm * (f.X_WT.R * c.f_T);
+  return m.X_WS.R.transpose() * (p_W - m.X_WS.p);
 }
 
 }  // namespace ulna

@@ -352,4 +352,58 @@ MujocoChainPose mujoco_chain_pose(const mjModel* m, mjData* d, const ArmChain& c
   return out;
 }
 
+namespace {
+
+ArmModel chain_arm_model(const mjModel* m, Side side, const ChainSpec& spec) {
+  ArmModel a;
+  a.side = side;
+  a.chain = read_arm_chain(m, side, spec);
+  const ArmChain& c = *a.chain;
+  DataPtr d(mj_makeData(m));
+  mj_kinematics(m, d.get());
+  const int root = robot_root_body(m);
+  Eigen::Matrix3d R_WB;
+  for (int r = 0; r < 3; ++r) {
+    for (int k = 0; k < 3; ++k) R_WB(r, k) = d->xmat[9 * root + 3 * r + k];
+  }
+  const Vec3 p_WB = body_pos(d.get(), root);
+  try {
+    a.seed = seed_map(c, R_WB);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("the model's ") + e.what());
+  }
+  a.params = a.seed.params;
+  a.p_BS_B = R_WB.transpose() * (c.p_WC0 - p_WB);
+  for (int k = 0; k < kTrackedDof; ++k) {
+    a.joint_ids[k] = a.seed.slot[k] >= 0 ? c.joints[static_cast<std::size_t>(a.seed.slot[k])].id : -1;
+  }
+  a.joint_ids[kWristPitch] = !c.wrist.empty() ? c.wrist[0].id : -1;
+  a.wrist_yaw_id = c.wrist.size() >= 2 ? c.wrist[1].id : -1;
+  a.upper_arm_body = m->jnt_bodyid[c.joints.front().id];
+  a.forearm_body = c.tracker_body_id;
+  a.hand_body = a.joint_ids[kWristPitch] >= 0 ? m->jnt_bodyid[a.joint_ids[kWristPitch]] : -1;
+  return a;
+}
+
+}  // namespace
+
+std::array<ArmModel, 2> robot_arm_models(const mjModel* m, const std::array<ChainSpec, 2>& specs) {
+  const bool given = !specs[0].joints.empty() || !specs[1].joints.empty() || !specs[0].tracker_body.empty() ||
+                     !specs[1].tracker_body.empty();
+  std::string seed_why;
+  if (!given) {
+    try {
+      return {arm_model(m, Side::kRight), arm_model(m, Side::kLeft)};
+    } catch (const std::runtime_error& e) {
+      seed_why = e.what();
+    }
+  }
+  try {
+    return {chain_arm_model(m, Side::kRight, specs[0]), chain_arm_model(m, Side::kLeft, specs[1])};
+  } catch (const std::runtime_error& e) {
+    if (seed_why.empty()) throw;
+    throw std::runtime_error(std::string(e.what()) + " (and not the seed's arm: " + seed_why + ")");
+  }
+}
+
 }  // namespace ulna::sim

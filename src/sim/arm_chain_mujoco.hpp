@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/mujoco_model.hpp"
 #include "ulna/arm_chain.hpp"
 
 namespace ulna::sim {
@@ -42,5 +43,12 @@ struct MujocoChainPose {
   Eigen::Vector3d p_WE;
 };
 MujocoChainPose mujoco_chain_pose(const mjModel* m, mjData* d, const ArmChain& c, const ChainAngles& q);
+
+/// Both arms of a robot as the controller drives them: the seed's arm where the model has it
+/// (arm_model), else each side's chain (read_arm_chain) with its map from the seed's roles
+/// (seed_map): q1..q3 the shoulder joints, q4 the elbow, q5 the forearm roll (-1 without),
+/// q6 the first wrist joint after the tracker body and the wrist yaw the second (-1 without).
+/// Throws std::runtime_error with both reasons when neither reading works.
+std::array<ArmModel, 2> robot_arm_models(const mjModel* m, const std::array<ChainSpec, 2>& specs = {});
 
 }  // namespace ulna::sim

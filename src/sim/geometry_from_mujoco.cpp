@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "sim/arm_chain_mujoco.hpp"
 #include "sim/mujoco_model.hpp"
 
 namespace ulna::sim {
@@ -28,6 +29,7 @@ geometry::GeometryModel geometry_model_from_mujoco(const mjModel* m, int always_
   g.nq = m->nq;
   g.gravity = Eigen::Vector3d(m->opt.gravity[0], m->opt.gravity[1], m->opt.gravity[2]);
   const int torso = robot_root_body(m);
+  const std::array<ArmModel, 2> arms = robot_arm_models(m);
 
   // Bodies: the torso's subtree, in MuJoCo's (depth-first) order.
   std::map<int, int> index;  // MuJoCo body id -> ours
@@ -60,15 +62,12 @@ geometry::GeometryModel geometry_model_from_mujoco(const mjModel* m, int always_
       g.joints.push_back(joint);
     }
     body.joint_count = m->body_jntnum[b];
-    // Part and side, from the names of the body and its ancestors.
+    // Part and side: the hand is the subtree of the hand's body (the wrist pitch's), the arm
+    // the rest of the subtree of the arm's first body.
     for (int a = b; a > 0 && a != torso; a = m->body_parentid[a]) {
-      const std::string an = mj_id2name(m, mjOBJ_BODY, a);
       for (int side = 0; side < 2; ++side) {
-        const std::string s = side == 0 ? "right_" : "left_";
-        if (an == s + "hand") body.part = Part::kHand, body.side = side;
-        if ((an == s + "upper_arm" || an == s + "forearm") && body.part != Part::kHand && body.side < 0) {
-          body.part = Part::kArm, body.side = side;
-        }
+        if (a == arms[side].hand_body) body.part = Part::kHand, body.side = side;
+        if (a == arms[side].upper_arm_body && body.part != Part::kHand && body.side < 0) body.part = Part::kArm, body.side = side;
       }
       if (body.part == Part::kHand) break;
     }
@@ -140,14 +139,14 @@ geometry::GeometryModel geometry_model_from_mujoco(const mjModel* m, int always_
 
   // The arms.
   for (int side = 0; side < 2; ++side) {
-    const ArmModel am = arm_model(m, side == 0 ? Side::kRight : Side::kLeft);
+    const ArmModel& am = arms[side];
     auto& arm = g.arms[side];
     for (int k = 0; k < kArmDof; ++k) {
-      arm.joints[k] = g.joint_index(mj_id2name(m, mjOBJ_JOINT, am.joint_ids[k]));
+      arm.joints[k] = am.joint_ids[k] >= 0 ? g.joint_index(mj_id2name(m, mjOBJ_JOINT, am.joint_ids[k])) : -1;
     }
     arm.upper_arm = index.at(am.upper_arm_body);
     arm.forearm = index.at(am.forearm_body);
-    arm.hand = index.at(am.hand_body);
+    arm.hand = am.hand_body >= 0 ? index.at(am.hand_body) : -1;
   }
   g.finalize();
 

@@ -11,6 +11,9 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+
+#include "ulna/arm_chain.hpp"
 #include "ulna/arm_kinematics.hpp"
 #include "ulna/robot.hpp"
 
@@ -36,14 +39,19 @@ std::string default_model_path();
 /// Id of a named MuJoCo object, or throws std::runtime_error naming what is missing.
 int require_id(const mjModel* m, mjtObj type, const std::string& name);
 
-/// The seed's arm of one side as the model describes it (docs/kinematics.md).
+/// One side's arm as the model describes it: the seed's arm (docs/kinematics.md), or any
+/// robot's chain driven through the seed's roles (docs/arm_chains.md).
 struct ArmModel {
   Side side = Side::kRight;
   ArmParams params;                     ///< e1, e2 and joint limits, from the model
-  Eigen::Vector3d p_BS_B;               ///< shoulder centre in the robot base frame [m]
-  std::array<int, kArmDof> joint_ids;   ///< MuJoCo joint ids of q1..q6
+  Eigen::Vector3d p_BS_B = Eigen::Vector3d::Zero();  ///< shoulder centre in the robot base frame [m]
+  std::array<int, kArmDof> joint_ids{}; ///< MuJoCo joint ids of q1..q6 (-1: the arm has no such joint)
   int wrist_yaw_id = -1;                ///< the optional wrist yaw joint, or -1
-  int upper_arm_body = -1, forearm_body = -1, hand_body = -1;
+  int upper_arm_body = -1, forearm_body = -1, hand_body = -1;  ///< the first arm body, the tracker's, the hand's (-1: none)
+  /// A robot whose arm is not the seed's: its chain and how the seed's targets map onto it
+  /// (the IK is then the chain's); empty for the seed's arm.
+  std::optional<ArmChain> chain;
+  SeedMap seed;
 };
 
 /// Reads the arm of `side` from the model: joint names `{side}_shoulder_pitch` ... and bodies

@@ -10,6 +10,7 @@
 #include <array>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "sim/mujoco_model.hpp"
@@ -29,8 +30,16 @@ struct RobotContext {
   std::array<ArmModel, 2> arm_models;     ///< [0] right, [1] left, as the model describes them
   std::array<ArmParams, 2> arms;          ///< their parameters (the IK's)
 
+  /// True when both arms are the seed's (solved in closed form); false for any other robot's
+  /// arms, driven as chains (docs/arm_chains.md).
+  bool seed_arms() const noexcept { return !arm_models[0].chain && !arm_models[1].chain; }
+
   /// The controller's joint maps and limits for this robot.
   control::ControlSetup control_setup() const;
+  /// Joint positions for a named pose (ulna::named_pose): for arms that are not the seed's, the
+  /// arm joints are those that put the elbow and forearm where the seed's arm has them in
+  /// that pose. Empty for an unknown name.
+  std::vector<double> pose(std::string_view name) const;
   /// Robot joint positions into a geometric configuration (config0 elsewhere): the one
   /// robot-to-configuration map.
   void write_configuration(std::span<const double> q, std::span<double> config) const noexcept {

@@ -65,6 +65,16 @@ RunMetrics::RunMetrics(const geometry::GeometryModel& geometry, std::vector<doub
   window_min_.fill(kInf);
 }
 
+void RunMetrics::set_arms(const control::ControlSetup& setup) {
+  const int none = static_cast<int>(setup.joint_info.size());
+  for (int s = 0; s < 2; ++s) {
+    for (int k = 0; k < kArmDof; ++k) arm_index_[s][k] = setup.joints[s][k] < none ? setup.joints[s][k] : -1;
+    chains_[s] = setup.chains[s];
+    seed_maps_[s] = setup.seed_maps[s];
+    arms_[s] = setup.arms[s];
+  }
+}
+
 void RunMetrics::operator_sample(int side, const TrackerSample& sample) {
   if (!sample.X_ST.p.allFinite()) return;
   operator_wrist_S_[side] = sample.X_ST.p;
@@ -91,6 +101,7 @@ void RunMetrics::add(const CycleObservation& obs, const control::Controller& ctl
     ArmAngles qa{};
     for (int kj = 0; kj < kArmDof; ++kj) {
       const int i = arm_index_[s][kj];
+      if (i < 0) continue;
       const double e = q[i] - targets[i];
       joint_rms_.add(e);
       command_rms_.add(q[i] - commands[i]);
@@ -99,7 +110,15 @@ void RunMetrics::add(const CycleObservation& obs, const control::Controller& ctl
       ++ne;
       qa[kj] = q[i];
     }
-    if (have_wrist_[s]) wrist_rms_.add((tracker_pose(arms_[s], qa).p - operator_wrist_S_[s]).norm());
+    if (have_wrist_[s] && chains_[s]) {
+      ChainAngles qc = zero_configuration(*chains_[s]);
+      for (int k = 0; k < kTrackedDof; ++k) {
+        if (seed_maps_[s].slot[k] >= 0) qc[seed_maps_[s].slot[k]] = qa[k];
+      }
+      wrist_rms_.add((seed_wrist(*chains_[s], seed_maps_[s], qc) - operator_wrist_S_[s]).norm());
+    } else if (have_wrist_[s]) {
+      wrist_rms_.add((tracker_pose(arms_[s], qa).p - operator_wrist_S_[s]).norm());
+    }
     window_scale_[s] = std::min(window_scale_[s], ctl.avoidance_scale(s));
   }
   for (int s = 0; s < 2; ++s) {
@@ -189,11 +208,25 @@ json RunMetrics::report(const control::Controller& ctl) const {
 }
 
 StopMeter::StopMeter(const RobotInfo& robot, double period) : q_cmd_prev_(robot.joints.size(), 0.0), period_(period) {
-  for (const auto& side : arm_joint_indices(robot)) arm_index_.insert(arm_index_.end(), side.begin(), side.end());
+  for (const auto& side : arm_joint_indices(robot)) {
+    for (int i : side) {
+      if (i >= 0) arm_index_.push_back(i);
+    }
+  }
   for (const char* yaw : {"right_wrist_yaw", "left_wrist_yaw"})
     if (const int i = robot.joint_index(yaw); i >= 0) arm_index_.push_back(i);
   for (const auto& j : robot.joints) limit_.push_back(j.effort_limit);
   stops_.reserve(16);
+}
+
+void StopMeter::set_arms(const control::ControlSetup& setup) {
+  const int none = static_cast<int>(setup.joint_info.size());
+  arm_index_.clear();
+  for (const auto& side : setup.joints) {
+    for (int k = 0; k <= kArmDof; ++k) {
+      if (side[k] < none) arm_index_.push_back(side[k]);
+    }
+  }
 }
 
 double StopMeter::arm_speed(std::span<const double> qd) const {

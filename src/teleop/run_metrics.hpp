@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -35,6 +36,10 @@ class RunMetrics {
              const std::array<ArmParams, 2>& arms, std::size_t max_series_points = kMaxSeriesPoints);
   static constexpr std::size_t kMaxSeriesPoints = 30000;  ///< 10 min of 50 Hz points
 
+  /// The arm joints from the controller's setup (needed for arms that are not the seed's,
+  /// whose joints do not have ulna's names; the seed's give the same).
+  void set_arms(const control::ControlSetup& setup);
+
   /// A tracker sample the operator sent for side (its pose is the wrist the robot should reach).
   void operator_sample(int side, const TrackerSample& sample);
   /// After each control cycle.
@@ -61,7 +66,9 @@ class RunMetrics {
   std::vector<int> robot_to_config_;
   std::vector<double> config_;
   geometry::GeometryData geo_actual_;
-  std::array<std::array<int, kArmDof>, 2> arm_index_{};
+  std::array<std::array<int, kArmDof>, 2> arm_index_{};  ///< robot joint of each arm joint (-1: none)
+  std::array<std::optional<ArmChain>, 2> chains_;        ///< arms that are not the seed's
+  std::array<SeedMap, 2> seed_maps_;
   std::array<Eigen::Vector3d, 2> operator_wrist_S_{};  ///< the operator's tracker in each shoulder frame [m]
   std::array<bool, 2> have_wrist_{false, false};
   LogHistogram cycle_us_;  ///< every cycle's compute time [us], in bounded memory
@@ -97,6 +104,8 @@ class StopMeter {
  public:
   static constexpr double kRestSpeed = 0.05;  ///< [rad/s]
   StopMeter(const RobotInfo& robot, double period);
+  /// The arm joints from the controller's setup (arms without ulna's joint names).
+  void set_arms(const control::ControlSetup& setup);
   /// After each control cycle: whether the interlock is engaged, the reference time of its
   /// episode, the commands (robot order [rad]), the measured velocities [rad/s], the torques [N m].
   void add(double t, bool interlock, double t_ref, std::span<const double> q_cmd, std::span<const double> qd,

@@ -158,7 +158,7 @@ void record_feedback(std::ofstream& record, double t, const control::Controller&
 class LiveView {
  public:
   LiveView(const RunOptions& o, const sim::RobotContext& ctx, sim::SimRobot& robot)
-      : ctx_(ctx), robot_(robot), elbow_(robot.info().joint_index("right_elbow")) {
+      : ctx_(ctx), robot_(robot), elbow_(ctx.control_setup().joints[0][kElbow]) {
     server_ = start_viewer(o.serve, o.allow_control, robot.model(), "ulna run");
     if (o.on_serving) o.on_serving(server_->url());
     stereo_ = std::make_unique<StereoFeed>(robot.model(), *server_);
@@ -206,7 +206,8 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
     std::fprintf(stderr, "ulna run: --duration %.2f s is past the session's end (%.2f s): the arms hold, then stop safely\n",
                  duration, session.duration);
   }
-  control::Controller ctl(o.control, ctx.control_setup());
+  const control::ControlSetup setup = ctx.control_setup();
+  control::Controller ctl(o.control, setup);
   ctl.reset(robot.joint_positions(), robot.time());  // engaged where the robot is
   std::ofstream record;
   if (!o.record_path.empty()) {
@@ -220,6 +221,10 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
   long deadline_misses = 0;
   RunMetrics metrics(ctx.geometry, ctx.config0, robot.info(), ctx.arms, o.series_points);
   StopMeter stops(robot.info(), o.control.period);
+  if (!ctx.seed_arms()) {
+    metrics.set_arms(setup);
+    stops.set_arms(setup);
+  }
   ObjectMeter objects(robot);
 #ifdef ULNA_HAVE_VIEWER
   std::unique_ptr<LiveView> view;
@@ -304,7 +309,7 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
   ro.control_period = o.control.period;
   sim::SimRobot robot(ro);
   const Session session = load_session(o, ctx.arms);
-  const auto q0 = named_pose(robot.info(), o.start_pose);
+  const auto q0 = ctx.pose(o.start_pose);
   if (q0.empty()) throw std::invalid_argument("unknown start pose " + o.start_pose);
   robot.set_joint_positions(q0);
   return run_loop(o, ctx, robot, session, observer, &robot);

@@ -210,6 +210,32 @@ TEST(CliGeometry, BenchGeometryJsonHasTheDocumentedKeys) {
 #ifdef ULNA_HAVE_SIM
 namespace {
 
+// The whole loop on real humanoids (docs/arm_chains.md, "The whole loop"): the operator crossing
+// the forearms and clapping drives Unitree H1's and G1's arms through their chains; with
+// avoidance the arms never touch, without it they do (so the scenario reaches them).
+TEST(CliChain, HumanoidsCrossArmsAndClapWithoutSelfContactOnlyWithAvoidance) {
+  for (const std::string robot : {"unitree_h1", "unitree_g1"}) {
+    const std::string m = std::string(ULNA_SOURCE_DIR) + "/models/" + robot + "/scene.xml";
+    for (const std::string scenario : {"cross-arms", "clap"}) {
+      for (const std::string avoidance : {"on", "off"}) {
+        const std::string report = testing::TempDir() + "ulna_" + robot + "_" + scenario + "_" + avoidance + ".json";
+        const std::string cmd = std::string(ULNA_CLI) + " run --headless --model " + m + " --scenario " + scenario +
+                                " --avoidance " + avoidance + " --report " + report + " > /dev/null 2>&1";
+        ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+        const json r = json::parse(std::ifstream(report));
+        const std::string what = robot + " " + scenario + " avoidance " + avoidance;
+        if (avoidance == "on") {
+          EXPECT_EQ(r["self_contacts"].get<long>(), 0) << what;
+        } else {
+          EXPECT_GT(r["self_contacts"].get<long>(), 0) << what;
+        }
+        EXPECT_EQ(r["nan_commands"].get<long>(), 0) << what;
+        EXPECT_EQ(r["safe_stops"].get<long>(), 0) << what;
+      }
+    }
+  }
+}
+
 TEST(CliChain, AnyRobotsArmFkThenIkComesBackAndArmDescribesIt) {
   for (const std::string model : {"models/unitree_g1/scene.xml", "models/unitree_h1/scene.xml"}) {
     const std::string m = std::string(ULNA_SOURCE_DIR) + "/" + model;

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 
 #include "support/allocation_counter.hpp"
 #include "ulna/control/controller.hpp"
@@ -103,6 +104,61 @@ TEST(RealTime, TheControlCycleAllocatesLocksAndWritesNothing) {
   EXPECT_EQ(g_locks.load(), 0);
   EXPECT_EQ(g_writes.load(), 0);
   EXPECT_EQ(cycles, 20000);
+}
+
+// Arms that are not the seed's (Unitree H1's four joints, G1's five and its wrist): the chain's
+// IK in the cycle allocates, locks and writes nothing either.
+TEST(RealTime, TheControlCycleOnAnyRobotsArmsAllocatesLocksAndWritesNothing) {
+  long cycles = 0, allocations = 0, tracked = 0;
+  for (const char* model : {"unitree_h1", "unitree_g1"}) {
+    sim::SimRobotOptions ro;
+    ro.model_path = std::string(ULNA_MODEL_DIR) + "/" + model + "/scene.xml";
+    sim::SimRobot robot(ro);
+    const sim::RobotContext ctx = sim::load_robot(ro.model_path);
+    ASSERT_FALSE(ctx.seed_arms()) << model;
+    for (const char* name : {"cross-arms", "glitch"}) {
+      control::Controller ctl(control::ControlConfig{}, ctx.control_setup());
+      robot.set_joint_positions(ctx.pose("ready"));
+      ctl.reset(robot.joint_positions(), robot.time());
+      const Session s = make_scenario(name, ctx.arms);
+      OperatorSlots slots;
+      std::vector<double> tau(robot.info().joints.size());
+      std::size_t next = 0;
+      const double t0 = robot.time();
+      for (int k = 0; k < 3000; ++k) {
+        const double t = robot.time();
+        while (next < s.events.size() && s.events[next].t + t0 <= t + 1e-12) {
+          const auto& e = s.events[next++];
+          if (e.type == OperatorEvent::Type::kTracker) {
+            TrackerSample ts = e.tracker;
+            ts.t += t0;
+            slots.tracker[e.side].write(ts);
+          } else {
+            GloveSample gs = e.glove;
+            gs.t += t0;
+            slots.glove[e.side].write(gs);
+          }
+        }
+        Eigen::internal::set_is_malloc_allowed(false);
+        test::AllocationScope scope;
+        g_watch = true;
+        ctl.step(t, robot.joint_positions(), robot.joint_velocities(), robot.touch(), slots, tau);
+        g_watch = false;
+        allocations += scope.count();
+        Eigen::internal::set_is_malloc_allowed(true);
+        tracked += ctl.mode(0) == control::SideMode::kTracking ? 1 : 0;
+        for (double v : tau) ASSERT_TRUE(std::isfinite(v)) << model << " " << name;
+        robot.command_torques(tau);
+        robot.step();
+        ++cycles;
+      }
+    }
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(g_locks.load(), 0);
+  EXPECT_EQ(g_writes.load(), 0);
+  EXPECT_EQ(cycles, 12000);
+  EXPECT_GT(tracked, 6000) << "the arms tracked the operator";
 }
 
 TEST(RealTime, TheInterposersWork) {

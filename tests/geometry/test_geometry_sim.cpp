@@ -364,5 +364,79 @@ TEST_F(GeometrySimTest, AgreesWithMujocoCollisionDetection) {
   RecordProperty("ulna_penetrations", ours);
 }
 
+// Any robot's arms (docs/arm_chains.md): Unitree H1's four joints (absent q5, q6) and G1's five
+// and its wrist pitch, each joint in a body of its own. The mass properties and the Coriolis
+// torques the controller schedules with equal MuJoCo's own, joint for joint; an absent joint
+// is a unit inertia that nothing couples to.
+TEST(GeometrySimAnyRobot, ArmDynamicsOfUnitreeH1AndG1EqualMujoco) {
+  for (const char* robot : {"unitree_h1", "unitree_g1"}) {
+    const sim::ModelPtr mj = sim::load_model(std::string(ULNA_MODEL_DIR) + "/" + robot + "/scene.xml");
+    const sim::DataPtr d(mj_makeData(mj.get()));
+    const GeometryModel model = sim::geometry_model_from_mujoco(mj.get());
+    GeometryData data = make_data(model);
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> v(-3.0, 3.0);
+    std::vector<double> dense(static_cast<std::size_t>(mj->nv * mj->nv)), rne(static_cast<std::size_t>(mj->nv));
+    int present = 0;
+    for (int n = 0; n < 200; ++n) {
+      std::vector<double> q = sim::default_configuration(mj.get());
+      for (const auto& j : model.joints) {
+        const int id = mj_name2id(mj.get(), mjOBJ_JOINT, j.name.c_str());
+        q[j.qpos] = std::uniform_real_distribution<double>(mj->jnt_range[2 * id], mj->jnt_range[2 * id + 1])(rng);
+      }
+      forward_kinematics(model, data, q);
+      mj_resetData(mj.get(), d.get());
+      std::copy(q.begin(), q.end(), d->qpos);
+      mj_forward(mj.get(), d.get());
+      mj_fullM(mj.get(), dense.data(), d->qM);
+      std::array<Vec6, 2> qd{};
+      for (int s = 0; s < 2; ++s) {
+        const Side side = s == 0 ? Side::kRight : Side::kLeft;
+        const auto& arm = model.arms[s];
+        auto dof = [&](int k) {
+          return mj->jnt_dofadr[mj_name2id(mj.get(), mjOBJ_JOINT, model.joints[arm.joints[k]].name.c_str())];
+        };
+        const ArmMassProperties mp = arm_mass_properties(model, data, side);
+        const int ua = mj_name2id(mj.get(), mjOBJ_BODY, model.bodies[arm.upper_arm].name.c_str());
+        ASSERT_NEAR(mp.mass, mj->body_subtreemass[ua], 1e-12) << robot;
+        for (int i = 0; i < kArmDof; ++i) {
+          if (arm.joints[i] < 0) {
+            for (int j = 0; j < kArmDof; ++j) ASSERT_EQ(mp.M(i, j), i == j ? 1.0 : 0.0) << robot << " absent joint " << i;
+            ASSERT_EQ(mp.gravity[i], 0.0);
+            continue;
+          }
+          ++present;
+          for (int j = 0; j < kArmDof; ++j) {
+            if (arm.joints[j] < 0) continue;
+            ASSERT_NEAR(mp.M(i, j), dense[static_cast<std::size_t>(dof(i) * mj->nv + dof(j))], 1e-9)
+                << robot << " M(" << i << ", " << j << ")";
+          }
+          ASSERT_NEAR(mp.gravity[i], d->qfrc_bias[dof(i)], 1e-9) << robot << " gravity " << i;
+          qd[s][i] = v(rng);
+          d->qvel[dof(i)] = qd[s][i];
+        }
+      }
+      const double g = mj->opt.gravity[2];
+      mj->opt.gravity[2] = 0;
+      mj_forward(mj.get(), d.get());
+      mj_rne(mj.get(), d.get(), 0, rne.data());
+      mj->opt.gravity[2] = g;
+      for (int s = 0; s < 2; ++s) {
+        const auto& arm = model.arms[s];
+        const Vec6 h = arm_coriolis(model, data, s == 0 ? Side::kRight : Side::kLeft, qd[s]);
+        for (int k = 0; k < kArmDof; ++k) {
+          if (arm.joints[k] < 0) {
+            ASSERT_EQ(h[k], 0.0);
+            continue;
+          }
+          const int dk = mj->jnt_dofadr[mj_name2id(mj.get(), mjOBJ_JOINT, model.joints[arm.joints[k]].name.c_str())];
+          ASSERT_NEAR(h[k], rne[dk], 1e-9) << robot << " Coriolis " << k;
+        }
+      }
+    }
+    EXPECT_GT(present, 0);
+  }
+}
+
 }  // namespace
 }  // namespace ulna::geometry

@@ -342,5 +342,76 @@ TEST(ArmChain, SolvingAllocatesNothing) {
   static_assert(noexcept(ik.solve(X)));
 }
 
+// The controller drives any arm with the seed's targets (seed_map, drive_chain): the seed's
+// tracker pose for random seed angles, mapped onto the chain and solved, puts the chain's elbow
+// on the seed arm's upper-arm ray from the shoulder centre (at the chain's own distance) and its
+// forearm the same way (and, with a roll, the whole forearm orientation), wherever the chain's
+// limits allow; and the chain's zero configuration is the seed's with the roll at 0.
+TEST(ArmChain, TheSeedsTargetsPlaceAnyArmsElbowAndForearm) {
+  for (const char* robot : {"unitree_h1", "unitree_g1"}) {
+    const sim::ModelPtr m = sim::load_model(kModels + robot + "/scene.xml");
+    const auto arms = sim::robot_arm_models(m.get());
+    for (int s = 0; s < 2; ++s) {
+      ASSERT_TRUE(arms[s].chain) << robot;
+      const ArmChain& c = *arms[s].chain;
+      const SeedMap& map = arms[s].seed;
+      EXPECT_DOUBLE_EQ(map.params.upper_arm, c.upper_arm);
+      EXPECT_DOUBLE_EQ(map.params.forearm, c.forearm);
+      // the zero configuration is its own target
+      const ChainAngles z = zero_configuration(c);
+      const ChainPose fz = chain_fk(c, z);
+      EXPECT_LT(std::abs((map.X_WS.R.transpose() * (fz.p_WE - map.X_WS.p)).norm() - c.upper_arm), 1e-12) << robot;
+      std::mt19937 rng(11 + s);
+      ChainIkSolver ik(c);
+      int ok = 0;
+      for (int k = 0; k < 500; ++k) {
+        ArmAngles qs{};  // the seed's arm anywhere on its branch
+        qs[0] = std::uniform_real_distribution<double>(-2.0, 1.0)(rng);
+        qs[1] = std::uniform_real_distribution<double>(-0.5, 0.5)(rng);
+        qs[2] = std::uniform_real_distribution<double>(-1.0, 1.0)(rng);
+        qs[3] = std::uniform_real_distribution<double>(-2.0, -0.2)(rng);
+        qs[4] = std::uniform_real_distribution<double>(-1.0, 1.0)(rng);
+        const Pose X_ST = tracker_pose(map.params, qs);
+        ik.reset(z);
+        const ChainIkResult r = drive_chain(ik, map, X_ST);
+        if (r.status != IkStatus::kOk) continue;  // beyond the chain's limits: clamped, said so
+        ++ok;
+        const ChainPose g = chain_fk(c, r.q);
+        const Eigen::Vector3d u = (X_ST.p + map.params.forearm * X_ST.R.col(2)).normalized();
+        const Eigen::Vector3d elbow_S = map.X_WS.R.transpose() * (g.p_WE - map.X_WS.p);
+        const Eigen::Vector3d f_S = map.X_WS.R.transpose() * g.X_WT.R * c.f_T;
+        EXPECT_LT((elbow_S - u * u.dot(elbow_S)).norm(), 1e-9) << robot << ": the elbow on the ray";
+        EXPECT_GT(u.dot(elbow_S), 0.5 * c.upper_arm) << robot;
+        EXPECT_LT((f_S + X_ST.R.col(2)).norm(), 1e-9) << robot << ": the forearm's direction";
+        if (c.roll >= 0) {  // and the roll: the whole orientation
+          EXPECT_LT(rotation_distance(map.X_WS.R.transpose() * g.X_WT.R * map.R_TsT.transpose(), X_ST.R), 1e-9) << robot;
+        }
+      }
+      EXPECT_GT(ok, 0) << robot << ": no seed pose within the chain's reach";
+    }
+  }
+}
+
+TEST(ArmChain, OnlyArmsOfTheSeedsRolesAreDrivenByTheController) {
+  ArmChain c;
+  c.side = Side::kRight;
+  for (int i = 0; i < 6; ++i) {
+    ChainJoint j;
+    j.name = std::string(1, static_cast<char>('a' + i));
+    j.axis = i % 2 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    j.point = Eigen::Vector3d(0, 0, -0.1 * (i >= 4 ? i - 2 : 0));
+    c.joints.push_back(j);
+  }
+  c.elbow = 4;  // a clavicle: four joints before the elbow
+  c.X_WT0.p = Eigen::Vector3d(0, 0, -0.5);
+  c.classify(Eigen::Vector3d(0, 0, -0.5));
+  try {
+    (void)seed_map(c, Eigen::Matrix3d::Identity());
+    ADD_FAILURE() << "a chain of six joints was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("seed's roles"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace ulna

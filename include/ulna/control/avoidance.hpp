@@ -50,6 +50,10 @@ class Avoidance {
   geometry::GeometryData next_;
   std::vector<double> prev_distance_;
   std::vector<char> prev_exact_;
+  /// Pairs of a body and the one it is mounted on (one joint between them, e.g. a shoulder link
+  /// and the torso): one joint sets their distance and they may sit within d_slow wherever it
+  /// is; they are checked and reported, and slow nothing.
+  std::vector<char> mounted_;
   std::array<double, geometry::kCategories> predicted_min_{};
   std::array<double, 2> scale_{1.0, 1.0};
   std::array<bool, 2> stopped_{false, false};

@@ -11,9 +11,12 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
+#include "ulna/arm_chain.hpp"
 #include "ulna/arm_kinematics.hpp"
 #include "ulna/control/avoidance.hpp"
 #include "ulna/control/input_check.hpp"
@@ -76,9 +79,17 @@ struct ControlCounters {
 };
 
 /// Where the controller's joints are in the robot's joint vector, and the model.
+///
+/// A side joint the robot does not have (H1's forearm roll, wrist and hand; G1's fourth and
+/// fifth fingers) has the index joint_info.size(): the controller keeps a virtual joint there,
+/// fixed at 0, of unit inertia, that no torque reaches.
 struct ControlSetup {
   std::array<ArmParams, 2> arms;                         ///< [0] right, [1] left (from the model)
-  std::array<SideJoints, 2> joints;                      ///< robot joint index of each side joint
+  std::array<SideJoints, 2> joints;                      ///< robot joint index of each side joint (joint_info.size(): none)
+  /// Arms that are not the seed's: each side's chain and how the seed's targets map onto it
+  /// (include/ulna/arm_chain.hpp); empty: the seed's arm, solved in closed form.
+  std::array<std::optional<ArmChain>, 2> chains;
+  std::array<SeedMap, 2> seed_maps;
   std::vector<JointInfo> joint_info;                     ///< the robot's joints (limits, effort)
   const geometry::GeometryModel* geometry = nullptr;     ///< outlives the controller
   std::vector<int> robot_to_config;                      ///< robot joint -> geometry configuration index
@@ -117,8 +128,8 @@ class Controller {
   const ControlCounters& counters() const noexcept { return counters_; }
   const ControlConfig& config() const noexcept { return config_; }
   /// The retargeted operator target and the shaped command, robot order [rad].
-  std::span<const double> targets() const noexcept { return target_; }
-  std::span<const double> commands() const noexcept { return q_cmd_; }
+  std::span<const double> targets() const noexcept { return std::span<const double>(target_).first(n_); }
+  std::span<const double> commands() const noexcept { return std::span<const double>(q_cmd_).first(n_); }
   SideMode mode(int side) const noexcept { return side_[side].mode.mode; }
   /// The avoidance scale applied to each side this cycle (1 free, 0 stopped).
   double avoidance_scale(int side) const noexcept { return avoidance_.scale(side); }
@@ -169,6 +180,8 @@ class Controller {
   /// (the measured configuration).
   double wrist_yaw_braking_torque(int s, const Vec6& a_arm) const noexcept;
   void write_config(std::span<const double> robot_q, std::vector<double>& config) const noexcept;
+  /// The robot's values (n) into buf (n + 1, the virtual joint 0).
+  std::span<const double> extended(std::span<const double> v, std::vector<double>& buf) const noexcept;
   CommandVectors commands_view() noexcept { return {q_cmd_, v_cmd_, a_cmd_, q_prev_, v_prev_}; }
 
   ControlConfig config_;
@@ -183,6 +196,8 @@ class Controller {
   double interlock_since_ = 0.0;
   std::vector<double> target_, tvel_, q_cmd_, v_cmd_, a_cmd_, q_prev_, v_prev_, tau_prev_;
   std::vector<double> q_safe_;  ///< each joint's last finite command (fault_hold's fallback) [rad]
+  std::vector<double> q_in_, qd_in_, tau_out_;  ///< the robot's q, qd and the torques, plus the virtual joint (n + 1)
+  std::size_t n_ = 0;            ///< the robot's joints
   std::vector<double> config_buf_;
   geometry::GeometryData geo_meas_;
   Avoidance avoidance_;
@@ -191,8 +206,18 @@ class Controller {
   std::array<hand::ForceFeedback, 2> feedback_;
 };
 
-/// The setup for a robot and its geometric model, by joint names ("{side}_shoulder_pitch", ...).
-/// `arms` come from the robot model. Throws std::invalid_argument naming a missing joint.
+/// The robot joint of each side joint by name (kSideJoints: q1..q6, the wrist yaw, the 20 hand
+/// joints in ulna::kHandJoints order); empty: the robot has no such joint.
+using SideJointNames = std::array<std::string, kSideJoints>;
+/// ulna's own names: "{side}_shoulder_pitch", ..., "{side}_wrist_yaw", "{side}_thumb_cmc_abduction", ...
+SideJointNames seed_joint_names(Side side);
+
+/// The setup for a robot and its geometric model, by joint names. `arms` come from the robot
+/// model. Throws std::invalid_argument naming a joint that is named and missing.
+ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& geometry,
+                        const std::array<ArmParams, 2>& arms, std::span<const double> config0,
+                        const std::array<SideJointNames, 2>& names);
+/// ... with ulna's own names (seed_joint_names).
 ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& geometry,
                         const std::array<ArmParams, 2>& arms, std::span<const double> config0);
 

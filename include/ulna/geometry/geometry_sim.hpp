@@ -68,8 +68,9 @@ struct GeometryModel {
     int a = -1, b = -1;           ///< geom indices
     Category category = Category::kBody;
   };
-  /// Per arm: the joints q1..q6 (indices into joints), the shoulder body and the bodies the
-  /// arm joints move (upper arm, forearm, hand).
+  /// Per arm: the joints q1..q6 (indices into joints; -1 where the robot's arm has no such
+  /// joint, e.g. H1's forearm roll and wrist), the first arm body, the tracker's (forearm) body
+  /// and the hand's (-1: none). The mass properties take the bodies from the joints.
   struct Arm {
     std::array<int, kArmDof> joints{};
     int upper_arm = -1, forearm = -1, hand = -1;

@@ -149,7 +149,7 @@ if(mujoco_FOUND AND TARGET OpenGL::EGL)
   add_library(ulna::sim ALIAS ulna_sim)
   # its headers are in src/sim/ (not installed: the installed include tree is the core's only)
   target_include_directories(ulna_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  target_link_libraries(ulna_sim PUBLIC ulna mujoco::mujoco PRIVATE OpenGL::EGL)
+  target_link_libraries(ulna_sim PUBLIC ulna ulna_io mujoco::mujoco PRIVATE OpenGL::EGL)
   target_compile_definitions(ulna_sim PRIVATE
     ULNA_SOURCE_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models"
     ULNA_INSTALLED_MODEL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/ulna/models")

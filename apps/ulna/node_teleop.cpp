@@ -156,7 +156,7 @@ std::string handshake(OperatorEndpoints& io, const OperatorNodeOptions& o, int d
 
 int run_operator_node(const OperatorNodeOptions& o) {
   const sim::RobotContext ctx = sim::load_robot(o.run.model);  // the arms, for retargeting
-  const Session session = teleop::load_session(o.run, ctx.arms);
+  const Session session = teleop::load_session(o.run, ctx.arms, ctx.hand_map ? &*ctx.hand_map : nullptr);
   const double duration = o.run.duration > 0 ? o.run.duration : session.duration;
   const int domain = node_domain(o.domain);
   OperatorEndpoints io(domain);

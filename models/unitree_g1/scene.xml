@@ -25,24 +25,25 @@
     <light name="key" pos="1.2 -0.8 2.6" dir="-0.4 0.3 -1" diffuse="0.6 0.6 0.6" castshadow="false"/>
     <geom name="floor" type="plane" size="3 3 0.1" material="floor" contype="1" conaffinity="15"/>
 
-    <!-- Table: top at z = 0.835 m (0.244 m below the shoulders, 1 cm under the lowest finger at q = 0),
-         front edge at x = 0.18 m, 0.11 m in front of the torso. -->
+    <!-- Table: top at z = 0.795 m (0.29 m below the shoulders), front edge at x = 0.18 m, 0.11 m in front of the
+         torso: low enough that the Dex3-1 fingers clear it in the "ready" posture every scenario starts from
+         (at 0.835 m they rested on it: 2 060 table-contact steps in `reach`; here 0). -->
     <body name="table" pos="0.48 0 0">
-      <geom name="table" type="box" pos="0 0 0.815" size="0.30 0.50 0.02" material="table" contype="1" conaffinity="15"/>
-      <geom name="table_leg_fr" type="box" pos="0.26 -0.45 0.3975" size="0.02 0.02 0.3975" material="table" contype="1" conaffinity="15"/>
-      <geom name="table_leg_fl" type="box" pos="0.26 0.45 0.3975" size="0.02 0.02 0.3975" material="table" contype="1" conaffinity="15"/>
-      <geom name="table_leg_br" type="box" pos="-0.26 -0.45 0.3975" size="0.02 0.02 0.3975" material="table" contype="1" conaffinity="15"/>
-      <geom name="table_leg_bl" type="box" pos="-0.26 0.45 0.3975" size="0.02 0.02 0.3975" material="table" contype="1" conaffinity="15"/>
+      <geom name="table" type="box" pos="0 0 0.775" size="0.30 0.50 0.02" material="table" contype="1" conaffinity="15"/>
+      <geom name="table_leg_fr" type="box" pos="0.26 -0.45 0.3775" size="0.02 0.02 0.3775" material="table" contype="1" conaffinity="15"/>
+      <geom name="table_leg_fl" type="box" pos="0.26 0.45 0.3775" size="0.02 0.02 0.3775" material="table" contype="1" conaffinity="15"/>
+      <geom name="table_leg_br" type="box" pos="-0.26 -0.45 0.3775" size="0.02 0.02 0.3775" material="table" contype="1" conaffinity="15"/>
+      <geom name="table_leg_bl" type="box" pos="-0.26 0.45 0.3775" size="0.02 0.02 0.3775" material="table" contype="1" conaffinity="15"/>
     </body>
 
     <!-- Graspable objects on the table, clear of the hands at q = 0: the cube inboard of the right hand's
          fingers and in front of its thumb (0.40 m from the right shoulder), the cylinder likewise at the left hand. -->
-    <body name="cube" pos="0.34 -0.09 0.86">
+    <body name="cube" pos="0.34 -0.09 0.82">
       <freejoint name="cube"/>
       <geom name="cube" type="box" size="0.025 0.025 0.025" mass="0.10" rgba="0.85 0.25 0.20 1"
             friction="1.0 0.02 0.001" condim="4" contype="1" conaffinity="15"/>
     </body>
-    <body name="cylinder" pos="0.36 0.09 0.885">
+    <body name="cylinder" pos="0.36 0.09 0.845">
       <freejoint name="cylinder"/>
       <geom name="cylinder" type="cylinder" size="0.03 0.05" mass="0.15" rgba="0.20 0.45 0.85 1"
             friction="1.0 0.02 0.001" condim="4" contype="1" conaffinity="15"/>

@@ -179,6 +179,25 @@ RobotHandMap ulna_hand_map() {
   return r;
 }
 
+std::vector<int> sample_slots(const RobotHandMap& robot) {
+  std::vector<int> slot(robot.joints.size(), -1);
+  std::vector<bool> taken(kHumanJoints, false);
+  for (std::size_t j = 0; j < robot.joints.size(); ++j) {
+    slot[j] = human_joint_index(robot.joints[j]);
+    if (slot[j] >= 0) taken[static_cast<std::size_t>(slot[j])] = true;
+  }
+  int next = 2;
+  for (std::size_t j = 0; j < robot.joints.size(); ++j) {
+    if (slot[j] >= 0) continue;
+    while (next < kHumanJoints && taken[static_cast<std::size_t>(next)]) ++next;
+    if (next < kHumanJoints) {
+      slot[j] = next;
+      taken[static_cast<std::size_t>(next)] = true;
+    }
+  }
+  return slot;
+}
+
 GloveMapper::GloveMapper(GloveLayout layout, RobotHandMap robot) : layout_(std::move(layout)), robot_(std::move(robot)) {
   const auto n = static_cast<Eigen::Index>(layout_.sensors.size());
   const auto m = static_cast<Eigen::Index>(robot_.joints.size());
@@ -190,8 +209,11 @@ GloveMapper::GloveMapper(GloveLayout layout, RobotHandMap robot) : layout_(std::
       static_cast<Eigen::Index>(robot_.lower.size()) != m || static_cast<Eigen::Index>(robot_.upper.size()) != m) {
     throw std::invalid_argument("robot hand map: sizes do not match its joints");
   }
-  sample_slot_.assign(robot_.joints.size(), -1);
-  for (std::size_t j = 0; j < robot_.joints.size(); ++j) sample_slot_[j] = human_joint_index(robot_.joints[j]);
+  if (robot_.human_to_robot_left.size() != 0 &&
+      (robot_.human_to_robot_left.rows() != m || robot_.human_to_robot_left.cols() != kHumanJoints)) {
+    throw std::invalid_argument("robot hand map: the left hand's map does not match its joints");
+  }
+  sample_slot_ = sample_slots(robot_);
   angles_ = Eigen::VectorXd::Zero(n);
   human_ = Eigen::VectorXd::Zero(kHumanJoints);
   target_ = Eigen::VectorXd::Zero(m);
@@ -213,11 +235,15 @@ void GloveMapper::robot_targets(std::span<const double> human, std::span<double>
   }
 }
 
-GloveSample GloveMapper::map(double t, std::span<const double> raw) const noexcept {
+GloveSample GloveMapper::map(double t, std::span<const double> raw, bool left) const noexcept {
   GloveSample g;
   g.t = t;
   human_angles(raw, std::span<double>());  // fills human_
-  target_.noalias() = robot_.human_to_robot * human_;
+  if (left && robot_.human_to_robot_left.size() != 0) {
+    target_.noalias() = robot_.human_to_robot_left * human_;
+  } else {
+    target_.noalias() = robot_.human_to_robot * human_;
+  }
   target_ += robot_.offset;
   for (std::size_t j = 0; j < robot_.joints.size(); ++j) {
     const double v = std::clamp(target_[j], robot_.lower[j], robot_.upper[j]);

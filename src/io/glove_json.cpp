@@ -1,6 +1,8 @@
 #include "io/glove_json.hpp"
 #include "io/pose_json.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 
@@ -26,6 +28,58 @@ json to_json(const hand::GloveLayout& g) {
   }
   return json{{"name", g.name}, {"sensors", g.sensors}, {"gain", g.gain}, {"offset", g.offset}, {"map", map},
               {"poses", poses}};
+}
+
+hand::RobotHandMap robot_hand_from_json(const json& r) {
+  auto fail = [](const std::string& why) { throw std::runtime_error("robot_hand: " + why); };
+  if (!r.is_object()) fail("must be an object {\"joints\": [...], \"map\": [...]}");
+  hand::RobotHandMap map;
+  if (!r.contains("joints") || !r["joints"].is_array()) fail("needs \"joints\" (the robot joint names, without the side)");
+  for (const auto& n : r["joints"]) {
+    if (!n.is_string()) fail("joints must be names");
+    map.joints.push_back(n.get<std::string>());
+  }
+  if (map.joints.empty() || map.joints.size() > kMaxGloveSensors) {
+    fail("joints must name 1 to " + std::to_string(kMaxGloveSensors) + " joints");
+  }
+  const auto m = static_cast<Eigen::Index>(map.joints.size());
+  map.human_to_robot = Eigen::MatrixXd::Zero(m, hand::kHumanJoints);
+  map.offset = Eigen::VectorXd::Zero(m);
+  map.lower.assign(map.joints.size(), -1e9);
+  map.upper.assign(map.joints.size(), 1e9);
+  Eigen::MatrixXd left = Eigen::MatrixXd::Zero(m, hand::kHumanJoints);
+  bool sided = false;
+  if (!r.contains("map") || !r["map"].is_array()) fail("needs \"map\" (entries {\"robot\", \"human\", \"weight\"})");
+  if (r["map"].size() > kMaxGloveSensors * hand::kHumanJoints) fail("map has too many entries");
+  for (const auto& e : r["map"]) {
+    if (!e.is_object()) fail("map entries are objects {\"robot\", \"human\", \"weight\", \"side\"}");
+    const std::string robot = e.value("robot", ""), human = e.value("human", ""), side = e.value("side", "");
+    const auto it = std::find(map.joints.begin(), map.joints.end(), robot);
+    const int h = hand::human_joint_index(human);
+    if (it == map.joints.end()) fail("map: unknown robot joint \"" + robot + "\"");
+    if (h < 0) fail("map: unknown human joint \"" + human + "\"");
+    if (!side.empty() && side != "right" && side != "left") fail("map: side is \"right\" or \"left\", not \"" + side + "\"");
+    const double w = e.value("weight", 1.0);
+    if (!std::isfinite(w) || std::abs(w) > 100.0) fail("map: weight of " + robot + " must be finite, |w| <= 100");
+    const auto row = it - map.joints.begin();
+    if (side != "left") map.human_to_robot(row, h) += w;
+    if (side != "right") left(row, h) += w;
+    sided = sided || !side.empty();
+  }
+  if (sided) map.human_to_robot_left = left;
+  return map;
+}
+
+hand::RobotHandMap read_robot_hand(const std::string& path) {
+  const json j = read_json_file(path, "robot hand map");
+  try {
+    if (!j.is_object() || !j.contains("robot_hand")) throw std::runtime_error("needs a \"robot_hand\" object");
+    return robot_hand_from_json(j["robot_hand"]);
+  } catch (const json::exception& e) {
+    throw std::runtime_error(path + ": robot hand map: unexpected value: " + e.what());
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
 }
 
 GloveConfig glove_config_from_json(const json& j) {
@@ -82,25 +136,12 @@ GloveConfig glove_config_from_json(const json& j) {
     (std::string(k) == "gain" ? c.layout.gain : c.layout.offset) = v;
   }
   if (j.contains("robot_hand")) {
-    const json& r = j["robot_hand"];
-    hand::RobotHandMap map;
-    map.joints = r.at("joints").get<std::vector<std::string>>();
-    if (map.joints.empty() || map.joints.size() > kMaxGloveSensors) {
-      fail("robot_hand.joints must name 1 to " + std::to_string(kMaxGloveSensors) + " joints");
+    try {
+      c.robot = robot_hand_from_json(j["robot_hand"]);
+      c.robot_given = true;
+    } catch (const std::runtime_error& e) {
+      fail(e.what());
     }
-    const auto m = static_cast<Eigen::Index>(map.joints.size());
-    map.human_to_robot = Eigen::MatrixXd::Zero(m, hand::kHumanJoints);
-    map.offset = Eigen::VectorXd::Zero(m);
-    map.lower.assign(map.joints.size(), -1e9);
-    map.upper.assign(map.joints.size(), 1e9);
-    for (const auto& e : r.at("map")) {
-      const auto it = std::find(map.joints.begin(), map.joints.end(), e.value("robot", ""));
-      const int h = hand::human_joint_index(e.value("human", ""));
-      if (it == map.joints.end()) fail("robot_hand.map: unknown robot joint \"" + e.value("robot", "") + "\"");
-      if (h < 0) fail("robot_hand.map: unknown human joint \"" + e.value("human", "") + "\"");
-      map.human_to_robot(it - map.joints.begin(), h) += e.value("weight", 1.0);
-    }
-    c.robot = map;
   }
   if (j.contains("calibration")) c.calibration = j["calibration"];
   return c;

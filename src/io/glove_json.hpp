@@ -17,6 +17,7 @@ inline constexpr std::size_t kMaxGloveSensors = 256;  ///< sensors of one glove 
 struct GloveConfig {
   hand::GloveLayout layout;
   hand::RobotHandMap robot = hand::ulna_hand_map();
+  bool robot_given = false;    ///< the file has its own "robot_hand" (else ulna's hand, one to one)
   nlohmann::json calibration;  ///< residuals, verdict, problems (as written by `ulna glove calibrate`)
 };
 
@@ -26,6 +27,14 @@ struct GloveConfig {
 GloveConfig read_glove_config(const std::string& path);
 GloveConfig glove_config_from_json(const nlohmann::json& j);
 nlohmann::json to_json(const hand::GloveLayout& layout);
+
+/// A robot hand map, the "robot_hand" object of a glove configuration (docs/hands.md): joints,
+/// map entries {"robot", "human", "weight", "side"} ("side": only that hand's; none: both).
+/// Throws std::runtime_error saying what is wrong.
+hand::RobotHandMap robot_hand_from_json(const nlohmann::json& robot_hand);
+/// A file {"robot_hand": {...}} (a robot's hand map beside its model). Throws std::runtime_error
+/// naming the file.
+hand::RobotHandMap read_robot_hand(const std::string& path);
 
 /// A raw glove sample {"glove_raw": [...]}: exactly `n` finite numbers (one per sensor of
 /// the layout). Returns "" or why not.

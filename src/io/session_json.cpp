@@ -150,7 +150,7 @@ std::string parse_event(const json& j, OperatorEvent& e, const hand::GloveMapper
     raw.reserve(raw_j.size());
     for (const auto& v : raw_j) raw.push_back(v.is_number() ? v.get<double>() : kNaN);
     e.type = OperatorEvent::Type::kGlove;
-    e.glove = glove->map(e.t, raw);
+    e.glove = glove->map(e.t, raw, e.side == 1);
     return {};
   }
   if (j.contains("feedback")) return "skip";  // force feedback logged by a run: output, not input

@@ -1,7 +1,9 @@
 #include "sim/robot_context.hpp"
 
 #include <algorithm>
+#include <filesystem>
 
+#include "io/glove_json.hpp"
 #include "sim/arm_chain_mujoco.hpp"
 #include "sim/geometry_from_mujoco.hpp"
 #include "ulna/robot_poses.hpp"
@@ -28,6 +30,19 @@ RobotContext load_robot(const std::string& model_path) {
     throw std::runtime_error(c.model_path + ": " + e.what());
   }
   c.arms = {c.arm_models[0].params, c.arm_models[1].params};
+  const std::filesystem::path hand = std::filesystem::path(c.model_path).parent_path() / "hand.json";
+  if (std::filesystem::exists(hand)) {
+    c.hand_map = io::read_robot_hand(hand.string());
+    c.hand_map_path = hand.string();
+    for (const auto& name : c.hand_map->joints) {  // every joint it names is the robot's (on both sides)
+      if (hand::human_joint_index(name) >= 0 && (name == "wrist_pitch" || name == "wrist_yaw")) continue;
+      for (const char* side : {"right_", "left_"}) {
+        if (c.info.joint_index(side + name) < 0) {
+          throw std::runtime_error(c.hand_map_path + ": the robot has no joint \"" + side + name + "\"");
+        }
+      }
+    }
+  }
   return c;
 }
 
@@ -43,6 +58,14 @@ control::ControlSetup RobotContext::control_setup() const {
     names[s][kArmDof] = a.wrist_yaw_id >= 0 ? mj_id2name(m, mjOBJ_JOINT, a.wrist_yaw_id) : "";
     for (int k = kArmDof + 1; k < control::kSideJoints; ++k) {
       if (info.joint_index(names[s][k]) < 0) names[s][k].clear();
+    }
+    if (hand_map) {  // the hand's joints in the map's slots (hand::sample_slots)
+      for (int k = kArmDof + 1; k < control::kSideJoints; ++k) names[s][k].clear();
+      const std::vector<int> slot = hand::sample_slots(*hand_map);
+      const std::string side = s == 0 ? "right_" : "left_";
+      for (std::size_t j = 0; j < hand_map->joints.size(); ++j) {
+        if (slot[j] >= 2) names[s][static_cast<std::size_t>(kArmDof + 1 + slot[j] - 2)] = side + hand_map->joints[j];
+      }
     }
   }
   control::ControlSetup setup = control::make_setup(info, geometry, arms, config0, names);

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -16,6 +17,7 @@
 #include "sim/mujoco_model.hpp"
 #include "ulna/control/controller.hpp"
 #include "ulna/geometry/geometry_sim.hpp"
+#include "ulna/hand/glove.hpp"
 #include "ulna/robot.hpp"
 
 namespace ulna::sim {
@@ -29,6 +31,11 @@ struct RobotContext {
   std::vector<int> robot_to_config;       ///< robot joint i -> its index in a geometric configuration
   std::array<ArmModel, 2> arm_models;     ///< [0] right, [1] left, as the model describes them
   std::array<ArmParams, 2> arms;          ///< their parameters (the IK's)
+  /// The robot's hand when it is not ulna's (Unitree's Dex3-1): the map from the operator's
+  /// hand to its joints, read from hand.json beside the model (docs/hands.md); empty: ulna's
+  /// hand, driven one to one.
+  std::optional<hand::RobotHandMap> hand_map;
+  std::string hand_map_path;
 
   /// True when both arms are the seed's (solved in closed form); false for any other robot's
   /// arms, driven as chains (docs/arm_chains.md).

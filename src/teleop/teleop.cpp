@@ -68,13 +68,32 @@ long retarget_session(Session& session, const std::string& operator_path, const 
   return dropped;
 }
 
-Session load_session(const RunOptions& o, const std::array<ArmParams, 2>& arms) {
+namespace {
+
+/// Glove samples in ulna's hand (the human joint angles, one to one) onto a robot's hand.
+void map_gloves(Session& s, const hand::RobotHandMap& robot_hand) {
+  const hand::GloveMapper mapper(hand::builtin_layout("joint-angles"), robot_hand);
+  std::array<double, hand::kHumanJoints> raw{};
+  for (OperatorEvent& e : s.events) {
+    if (e.type != OperatorEvent::Type::kGlove) continue;
+    raw[0] = e.glove.wrist_pitch;
+    raw[1] = e.glove.wrist_yaw;
+    for (int k = 0; k < kHandJoints; ++k) raw[static_cast<std::size_t>(2 + k)] = e.glove.hand[static_cast<std::size_t>(k)];
+    e.glove = mapper.map(e.glove.t, raw, e.side == 1);
+  }
+}
+
+}  // namespace
+
+Session load_session(const RunOptions& o, const std::array<ArmParams, 2>& arms, const hand::RobotHandMap* robot_hand) {
   if (!o.session_path.empty()) {
     std::vector<std::string> errors;
     std::unique_ptr<hand::GloveMapper> glove;
+    bool mapped = false;  // the glove configuration maps onto the robot's hand itself
     if (!o.glove_config.empty()) {
       const io::GloveConfig c = io::read_glove_config(o.glove_config);
       glove = std::make_unique<hand::GloveMapper>(c.layout, c.robot);
+      mapped = c.robot_given;
     }
     Session s = io::read_session(o.session_path, &errors, glove.get());
     for (const auto& e : errors) std::fprintf(stderr, "ulna: %s: %s (skipped)\n", o.session_path.c_str(), e.c_str());
@@ -82,9 +101,12 @@ Session load_session(const RunOptions& o, const std::array<ArmParams, 2>& arms) 
     if (const long dropped = retarget_session(s, o.operator_path, o.retarget, o.retarget_scale, arms)) {
       std::fprintf(stderr, "ulna: %ld tracker samples before the first torso sample were skipped\n", dropped);
     }
+    if (robot_hand && !mapped) map_gloves(s, *robot_hand);
     return s;
   }
-  return make_scenario(o.scenario, arms, o.scenario_options);
+  Session s = make_scenario(o.scenario, arms, o.scenario_options);
+  if (robot_hand) map_gloves(s, *robot_hand);
+  return s;
 }
 
 namespace {
@@ -308,7 +330,7 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
   ro.model_path = ctx.model_path;
   ro.control_period = o.control.period;
   sim::SimRobot robot(ro);
-  const Session session = load_session(o, ctx.arms);
+  const Session session = load_session(o, ctx.arms, ctx.hand_map ? &*ctx.hand_map : nullptr);
   const auto q0 = ctx.pose(o.start_pose);
   if (q0.empty()) throw std::invalid_argument("unknown start pose " + o.start_pose);
   robot.set_joint_positions(q0);

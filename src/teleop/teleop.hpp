@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ulna/control/controller.hpp"
+#include "ulna/hand/glove.hpp"
 #include "ulna/robot.hpp"
 #include "ulna/scenarios.hpp"
 
@@ -71,7 +72,10 @@ nlohmann::json run_loop(const RunOptions& options, const sim::RobotContext& ctx,
 
 /// The session a run would use (scenario or file), for `ulna record`; tracker samples in the
 /// tracker's world frame are retargeted onto the robot arms with the operator calibration.
-Session load_session(const RunOptions& options, const std::array<ArmParams, 2>& arms);
+/// `robot_hand`: the robot's hand map when its hand is not ulna's (sim::RobotContext::hand_map):
+/// the session's glove samples, in ulna's hand, are mapped onto it (docs/hands.md).
+Session load_session(const RunOptions& options, const std::array<ArmParams, 2>& arms,
+                     const hand::RobotHandMap* robot_hand = nullptr);
 
 /// Retargets a session's world-frame tracker samples in place (the latest torso sample is the
 /// chest reference); returns how many were dropped for want of a torso sample.

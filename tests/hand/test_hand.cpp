@@ -135,6 +135,38 @@ TEST(GloveConfig, ADifferentRobotHandIsAConfiguration) {
                std::runtime_error);
 }
 
+// A robot hand whose joints are not named as ulna's (Unitree's Dex3-1) takes the free hand
+// slots in the map's order; a mirrored hand's left weights are its own ("side").
+TEST(GloveConfig, AnotherRobotsHandTakesTheFreeSlotsAndEachSideItsOwnWeights) {
+  const nlohmann::json j = nlohmann::json::parse(R"({
+    "layout": "joint-angles",
+    "robot_hand": {
+      "joints": ["wrist_pitch", "finger_a", "finger_b"],
+      "map": [{"robot": "wrist_pitch", "human": "wrist_pitch"},
+              {"robot": "finger_a", "human": "index_mcp_flexion", "weight": 1.0, "side": "right"},
+              {"robot": "finger_a", "human": "index_mcp_flexion", "weight": -1.0, "side": "left"},
+              {"robot": "finger_b", "human": "middle_pip", "weight": 0.5}]
+    }})");
+  const io::GloveConfig c = io::glove_config_from_json(j);
+  EXPECT_TRUE(c.robot_given);
+  const std::vector<int> slots = sample_slots(c.robot);
+  EXPECT_EQ(slots, (std::vector<int>{0, 2, 3}));
+  const GloveMapper m(c.layout, c.robot);
+  std::vector<double> raw(kHumanJoints, 0.0);
+  raw[human_joint_index("wrist_pitch")] = 0.1;
+  raw[human_joint_index("index_mcp_flexion")] = 0.8;
+  raw[human_joint_index("middle_pip")] = 0.6;
+  const GloveSample right = m.map(0.0, raw, false), left = m.map(0.0, raw, true);
+  EXPECT_NEAR(right.wrist_pitch, 0.1, 1e-12);
+  EXPECT_NEAR(right.hand[0], 0.8, 1e-12);
+  EXPECT_NEAR(left.hand[0], -0.8, 1e-12);
+  EXPECT_NEAR(right.hand[1], 0.3, 1e-12);
+  EXPECT_NEAR(left.hand[1], 0.3, 1e-12);  // no side: both hands
+  EXPECT_THROW(io::glove_config_from_json(nlohmann::json::parse(
+                   R"({"layout": "joint-angles", "robot_hand": {"joints": ["a"], "map": [{"robot": "a", "human": "index_pip", "side": "up"}]}})")),
+               std::runtime_error);
+}
+
 TEST(ForceFeedback, IsZeroWithoutContactAndMonotonicInForce) {
   const FeedbackConfig c;
   // no contact: zero, whatever the (small) sensor noise below the threshold

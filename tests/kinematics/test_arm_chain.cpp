@@ -13,6 +13,8 @@
 #include <tuple>
 
 #include "sim/arm_chain_mujoco.hpp"
+#include "sim/robot_context.hpp"
+#include "ulna/scenarios.hpp"
 #include "sim/mujoco_model.hpp"
 #include "support/allocation_counter.hpp"
 
@@ -410,6 +412,53 @@ TEST(ArmChain, OnlyArmsOfTheSeedsRolesAreDrivenByTheController) {
     ADD_FAILURE() << "a chain of six joints was taken";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("seed's roles"), std::string::npos) << e.what();
+  }
+}
+
+// Unitree G1's Dex3-1 hands driven through their map (models/unitree_g1/hand.json): the
+// controller's hand slots are G1's seven hand joints, and closing the operator's hand
+// (scenarios' hand_closure) closes both robot hands: the thumb meets the fingertips, by
+// MuJoCo's own kinematics.
+TEST(ArmChain, UnitreeG1sHandsCloseWithTheOperatorsThroughTheirMap) {
+  const sim::RobotContext ctx = sim::load_robot(kModels + "unitree_g1/scene.xml");
+  ASSERT_TRUE(ctx.hand_map);
+  const control::ControlSetup setup = ctx.control_setup();
+  const mjModel* m = ctx.model.get();
+  const sim::DataPtr d(mj_makeData(m));
+  const hand::GloveMapper mapper(hand::builtin_layout("joint-angles"), *ctx.hand_map);
+  auto site = [&](const std::string& n) {
+    const int i = mj_name2id(m, mjOBJ_SITE, n.c_str());
+    return Eigen::Vector3d(d->site_xpos[3 * i], d->site_xpos[3 * i + 1], d->site_xpos[3 * i + 2]);
+  };
+  for (int s = 0; s < 2; ++s) {
+    const std::string side = s == 0 ? "right_" : "left_";
+    int driven = 0;
+    for (int k = kArmDof + 1; k < control::kSideJoints; ++k) {
+      const int i = setup.joints[s][k];
+      if (i >= static_cast<int>(ctx.info.joints.size())) continue;
+      ++driven;
+      EXPECT_EQ(ctx.info.joints[i].name.rfind(side + "hand_", 0), 0u) << ctx.info.joints[i].name;
+    }
+    EXPECT_EQ(driven, 7) << side;
+    double last = 1e9;
+    for (double c : {0.0, 0.25, 0.5, 0.75}) {
+      std::array<double, hand::kHumanJoints> raw{};
+      const auto h = hand_closure(c);
+      for (int k = 0; k < kHandJoints; ++k) raw[static_cast<std::size_t>(2 + k)] = h[static_cast<std::size_t>(k)];
+      const GloveSample g = mapper.map(0.0, raw, s == 1);
+      mj_resetData(m, d.get());
+      for (int k = 0; k < kHandJoints; ++k) {
+        const int i = setup.joints[s][kArmDof + 1 + k];
+        if (i >= static_cast<int>(ctx.info.joints.size())) continue;
+        const int j = mj_name2id(m, mjOBJ_JOINT, ctx.info.joints[i].name.c_str());
+        d->qpos[m->jnt_qposadr[j]] = std::clamp(g.hand[static_cast<std::size_t>(k)], ctx.info.joints[i].lower, ctx.info.joints[i].upper);
+      }
+      mj_kinematics(m, d.get());
+      const double gap = (site(side + "thumb_touch") - site(side + "index_touch")).norm();
+      EXPECT_LT(gap, last) << side << " closure " << c;
+      last = gap;
+    }
+    EXPECT_LT(last, 0.04) << side << ": the thumb meets the index finger";
   }
 }
 

@@ -45,16 +45,26 @@ GloveLayout builtin_layout(const std::string& name);
 std::vector<std::string> builtin_layout_names();
 
 /// The robot hand a glove drives: robot joint names (without the side prefix), the linear map
-/// from human joints, and the joint limits.
+/// from human joints, and the joint limits. A joint named as a human joint ("wrist_pitch",
+/// "index_pip", ...) drives that slot of the GloveSample; the others ("hand_thumb_0_joint" on
+/// Unitree's Dex3-1) take the hand slots left free, in the map's order: the controller drives
+/// the robot joints "{side}_" + name in the same order (docs/hands.md).
 struct RobotHandMap {
   std::vector<std::string> joints;   ///< (m) e.g. "wrist_pitch", "index_pip"
-  Eigen::MatrixXd human_to_robot;    ///< (m x kHumanJoints)
+  Eigen::MatrixXd human_to_robot;    ///< (m x kHumanJoints), the right hand's
+  /// (m x kHumanJoints) the left hand's where it differs (a mirrored hand whose joints close the
+  /// other way); empty: the same as the right's.
+  Eigen::MatrixXd human_to_robot_left;
   Eigen::VectorXd offset;            ///< (m) [rad]
   std::vector<double> lower, upper;  ///< (m) [rad]
 };
 
 /// ulna's hand: the wrist pitch and yaw and all 20 joints driven one to one.
 RobotHandMap ulna_hand_map();
+
+/// Each robot joint's GloveSample slot (0 wrist pitch, 1 wrist yaw, 2.. the hand; -1 none): by
+/// its human name, else the next hand slot left free, in order (RobotHandMap).
+std::vector<int> sample_slots(const RobotHandMap& robot);
 
 /// Raw glove values to robot hand targets. map() is allocation-free and noexcept.
 class GloveMapper {
@@ -66,8 +76,9 @@ class GloveMapper {
 
   /// Human joint angles (kHumanJoints) for raw values (layout.sensors.size()).
   void human_angles(std::span<const double> raw, std::span<double> human) const noexcept;
-  /// The robot targets for raw values, as the GloveSample the controller takes.
-  GloveSample map(double t, std::span<const double> raw) const noexcept;
+  /// The robot targets for raw values, as the GloveSample the controller takes (`left`: the
+  /// left hand's map).
+  GloveSample map(double t, std::span<const double> raw, bool left = false) const noexcept;
   /// The robot targets before clamping (m) for human angles; and clamped.
   void robot_targets(std::span<const double> human, std::span<double> robot, bool clamp = true) const noexcept;
 

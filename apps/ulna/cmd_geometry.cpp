@@ -104,7 +104,10 @@ int run_mass(const std::string& model_path) {
     for (Side side : {Side::kRight, Side::kLeft}) {
       const geo::ArmMassProperties mp = geo::arm_mass_properties(L.model, data, side);
       json names = json::array();
-      for (int k = 0; k < kArmDof; ++k) names.push_back(L.model.joints[L.model.arms[side == Side::kRight ? 0 : 1].joints[k]].name);
+      for (int k = 0; k < kArmDof; ++k) {  // null: the arm has no such joint (a virtual joint, docs/arm_chains.md)
+        const int j = L.model.arms[side == Side::kRight ? 0 : 1].joints[k];
+        names.push_back(j >= 0 ? json(L.model.joints[static_cast<std::size_t>(j)].name) : json(nullptr));
+      }
       out[std::string(to_string(side))] = json{{"mass", mp.mass},
                                                {"com", io::to_json(mp.com)},
                                                {"inertia_shoulder", io::to_json(mp.inertia_shoulder)},

@@ -15,6 +15,7 @@
 #include "io/png.hpp"
 #include "ulna/robot_poses.hpp"
 #include "sim/offscreen_renderer.hpp"
+#include "sim/robot_context.hpp"
 #include "sim/sim_robot.hpp"
 
 namespace ulna::cli {
@@ -38,7 +39,8 @@ std::vector<double> start_pose(const sim::SimRobot& robot, const std::string& po
     if (auto e = io::parse_named_joints(obj, robot.info(), q); !e.empty()) throw std::runtime_error("--joints: " + e);
     return q;
   }
-  auto q = named_pose(robot.info(), pose);
+  // a named pose through the robot's context: arms that are not the seed's take it by their chains
+  auto q = sim::load_robot(robot.model_path()).pose(pose);
   if (q.empty()) throw std::runtime_error("unknown pose \"" + pose + "\" (zero, ready)");
   return q;
 }

@@ -144,6 +144,7 @@ if(mujoco_FOUND AND TARGET OpenGL::EGL)
     src/sim/offscreen_renderer.cpp
     src/sim/geometry_from_mujoco.cpp
     src/sim/robot_context.cpp
+    src/sim/grasp.cpp
     src/sim/arm_chain_mujoco.cpp
   )
   add_library(ulna::sim ALIAS ulna_sim)

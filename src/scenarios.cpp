@@ -98,7 +98,7 @@ struct Script {
   double duration;
 };
 
-Script script(std::string_view name, const std::array<ArmParams, 2>& arms) {
+Script script(std::string_view name, const std::array<ArmParams, 2>& arms, const ScenarioOptions& o) {
   Script s;
   auto& R = s.tracks[0];
   auto& L = s.tracks[1];
@@ -151,10 +151,12 @@ Script script(std::string_view name, const std::array<ArmParams, 2>& arms) {
   } else if (name == "grasp") {
     // The right hand reaches for the cube (default scene: its centre at (0.38, -0.04, -0.375)
     // in the right shoulder frame), closes, lifts it 12 cm, holds it 2 s, puts it back.
+    // (another robot's hand and scene: the postures given, ScenarioOptions::grasp)
     const Eigen::Vector3d cube(0.38, -0.04, -0.375);
-    const auto above = grasp_posture(arms[0], cube + Eigen::Vector3d(0.0, 0.0, 0.07));
-    const auto at = grasp_posture(arms[0], cube);
-    const auto lift = grasp_posture(arms[0], cube + Eigen::Vector3d(0.0, 0.0, 0.12));
+    const bool given = o.grasp.size() == 3;
+    const auto above = given ? o.grasp[0] : grasp_posture(arms[0], cube + Eigen::Vector3d(0.0, 0.0, 0.07));
+    const auto at = given ? o.grasp[1] : grasp_posture(arms[0], cube);
+    const auto lift = given ? o.grasp[2] : grasp_posture(arms[0], cube + Eigen::Vector3d(0.0, 0.0, 0.12));
     R = {{0.0, kReady, 0}, {1.0, kReady, 0}, {2.5, above, 0}, {3.5, at, 0}, {5.0, at, 1.0}, {5.5, at, 1.0},
          {7.5, lift, 1.0}, {10.0, lift, 1.0}, {11.5, at, 1.0}, {12.3, at, 0}, {13.0, above, 0}, {14.0, kReady, 0}};
     L = {{0.0, kReady, 0}, {14.0, kReady, 0}};
@@ -209,7 +211,7 @@ std::array<double, kHandJoints> hand_closure(double c) noexcept {
 }
 
 Session make_scenario(std::string_view name, const std::array<ArmParams, 2>& arms, const ScenarioOptions& o) {
-  const Script sc = script(name, arms);
+  const Script sc = script(name, arms, o);
   Session session;
   session.name = std::string(name);
   session.description = scenario_description(name);

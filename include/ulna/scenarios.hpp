@@ -49,6 +49,10 @@ struct ScenarioOptions {
   double position_noise = 0.0;   ///< tracker noise, standard deviation per axis [m]
   double rotation_noise = 0.0;   ///< tracker noise, standard deviation of the angle [rad]
   unsigned seed = 1;
+  /// grasp: the operator's right-arm postures (q1..q6 and the wrist yaw [rad], the seed's arm)
+  /// above the object, at it and lifting it, solved for the robot's own hand and scene
+  /// (sim::grasp_postures); empty: solved for ulna's hand and the bundled scene's cube.
+  std::vector<std::array<double, 7>> grasp;
 };
 
 /// The scenarios: reach, wave, cross-arms, clap, fast-reach, grasp, glitch.

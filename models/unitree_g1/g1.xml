@@ -103,6 +103,7 @@
                           <!-- Dex3-1 palm (Menagerie's left_hand_palm_link mesh sits at 0.0415 0.003 0); palm face at -y -->
                           <geom name="left_palm" class="left_hand" type="box" pos="0.0815 0.003 0" size="0.041 0.018 0.04"/>
                           <site name="left_palm_touch" class="touch" type="box" pos="0.0815 -0.015 0" size="0.041 0.006 0.04"/>
+                          <site name="left_grasp" class="tracker" pos="0.10 -0.075 0"/>
                           <body name="left_hand_thumb_0_link" pos="0.067 0.003 0">
                             <inertial pos="-0.000884246 -0.00863407 0.000944293"
                               quat="0.462991 0.643965 -0.460173 0.398986" mass="0.0862366"
@@ -217,6 +218,12 @@
                           <!-- Dex3-1 palm (Menagerie's right_hand_palm_link mesh sits at 0.0415 -0.003 0); palm face at +y -->
                           <geom name="right_palm" class="right_hand" type="box" pos="0.0815 -0.003 0" size="0.041 0.018 0.04"/>
                           <site name="right_palm_touch" class="touch" type="box" pos="0.0815 0.015 0" size="0.041 0.006 0.04"/>
+                          <!-- where a grasped object's centre sits (the grasp scenario, docs/arm_chains.md): 6 cm in front
+                               of the palm face, between the thumb and the fingers' bases, a fingertip grasp. Chosen by a
+                               scan of `ulna run --scenario grasp`: every point with x in 0.10..0.12 and y in 0.06..0.08
+                               lifted the 5 cm cube 0.09-0.11 m and held it 4.5-4.9 s; nearer the palm (y 0.055) or
+                               further out along the fingers (x 0.15) it slipped. -->
+                          <site name="right_grasp" class="tracker" pos="0.10 0.075 0"/>
                           <body name="right_hand_thumb_0_link" pos="0.067 -0.003 0">
                             <inertial pos="-0.000884246 0.00863407 0.000944293"
                               quat="0.643965 0.462991 -0.398986 0.460173" mass="0.0862366"

@@ -16,6 +16,7 @@
 #endif
 #include "ulna/robot_poses.hpp"
 #include "sim/geometry_from_mujoco.hpp"
+#include "sim/grasp.hpp"
 #include "sim/robot_context.hpp"
 #include "sim/sim_robot.hpp"
 
@@ -330,7 +331,11 @@ json run(const RunOptions& o, const std::function<void(const CycleView&)>& obser
   ro.model_path = ctx.model_path;
   ro.control_period = o.control.period;
   sim::SimRobot robot(ro);
-  const Session session = load_session(o, ctx.arms, ctx.hand_map ? &*ctx.hand_map : nullptr);
+  RunOptions opts = o;
+  if (o.session_path.empty() && o.scenario == "grasp" && !ctx.seed_arms()) {
+    opts.scenario_options.grasp = sim::grasp_postures(ctx);  // the robot's own hand and object
+  }
+  const Session session = load_session(opts, ctx.arms, ctx.hand_map ? &*ctx.hand_map : nullptr);
   const auto q0 = ctx.pose(o.start_pose);
   if (q0.empty()) throw std::invalid_argument("unknown start pose " + o.start_pose);
   robot.set_joint_positions(q0);

@@ -236,6 +236,22 @@ TEST(CliChain, HumanoidsCrossArmsAndClapWithoutSelfContactOnlyWithAvoidance) {
   }
 }
 
+// grasp on Unitree G1: the postures solved for its own hand (the right_grasp site) and scene, the
+// glove through its Dex3-1 map: the cube comes up (the scenario lifts 0.12 m and holds it from
+// 7.5 s to 10 s), the three touch sensors feel it, nothing collides.
+TEST(CliChain, UnitreeG1GraspsAndLiftsTheCubeWithItsOwnHand) {
+  const std::string report = testing::TempDir() + "ulna_g1_grasp.json";
+  const std::string cmd = std::string(ULNA_CLI) + " run --headless --model " + std::string(ULNA_SOURCE_DIR) +
+                          "/models/unitree_g1/scene.xml --scenario grasp --report " + report + " > /dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const json r = json::parse(std::ifstream(report));
+  EXPECT_GT(r["objects"]["cube"]["max_lift_m"].get<double>(), 0.06) << "more than half the scenario's 0.12 m lift";
+  EXPECT_GT(r["objects"]["cube"]["held_s"].get<double>(), 2.5) << "held through the lifted hold";
+  for (const char* f : {"thumb", "index", "middle"}) EXPECT_GT(r["feedback"]["right"][f].get<double>(), 0.0) << f;
+  EXPECT_EQ(r["self_contacts"].get<long>(), 0);
+  EXPECT_EQ(r["nan_commands"].get<long>(), 0);
+}
+
 TEST(CliChain, AnyRobotsArmFkThenIkComesBackAndArmDescribesIt) {
   for (const std::string model : {"models/unitree_g1/scene.xml", "models/unitree_h1/scene.xml"}) {
     const std::string m = std::string(ULNA_SOURCE_DIR) + "/" + model;

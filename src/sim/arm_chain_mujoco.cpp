@@ -98,13 +98,38 @@ bool subtree_has_hinge(const mjModel* m, int b) {
 
 /// The elbow of a side: the hinge joints of that side named like an elbow; of several
 /// (RElbowYaw, RElbowRoll), the last not named roll/yaw/twist, else the last.
-int find_elbow(const mjModel* m, int s) {
+/// The anchor of the nearest hinge joint up the tree from joint j's body (the same body's
+/// earlier joints first) that lies more than 3 cm from j's anchor; j's own anchor if none.
+Vec3 joint_above(const mjModel* m, const mjData* d, int j) {
+  const Vec3 a(d->xanchor[3 * j], d->xanchor[3 * j + 1], d->xanchor[3 * j + 2]);
+  for (int b = m->jnt_bodyid[j]; b > 0; b = m->body_parentid[b]) {
+    for (int k = m->body_jntadr[b] + m->body_jntnum[b] - 1; k >= m->body_jntadr[b]; --k) {
+      if ((b == m->jnt_bodyid[j] && k >= j) || m->jnt_type[k] != mjJNT_HINGE) continue;
+      const Vec3 p(d->xanchor[3 * k], d->xanchor[3 * k + 1], d->xanchor[3 * k + 2]);
+      if ((p - a).norm() > 0.03) return p;
+    }
+  }
+  return a;
+}
+
+int find_elbow(const mjModel* m, const mjData* d, int s) {
   std::vector<int> elbows;
   for (int j = 0; j < m->njnt; ++j) {
     const std::string n = joint_name(m, j);
     if (m->jnt_type[j] == mjJNT_HINGE && has_word_part(n, "elbow") && side_of(n) == s) elbows.push_back(j);
   }
   if (elbows.empty()) return -1;
+  if (elbows.size() > 1) {
+    // several joints named for the elbow (Booster T1's Elbow_Pitch and Elbow_Yaw, NAO's ElbowYaw and
+    // ElbowRoll): the elbow bends, so its axis runs across the upper arm; one along the upper arm
+    // (the link up to it from the joint above) turns the upper arm instead. The deepest that bends.
+    for (auto it = elbows.rbegin(); it != elbows.rend(); ++it) {
+      const Vec3 a(d->xanchor[3 * *it], d->xanchor[3 * *it + 1], d->xanchor[3 * *it + 2]);
+      const Vec3 up = joint_above(m, d, *it) - a;
+      const Vec3 axis = Vec3(d->xaxis[3 * *it], d->xaxis[3 * *it + 1], d->xaxis[3 * *it + 2]).normalized();
+      if (up.norm() > 0.03 && std::abs(axis.dot(up.normalized())) < std::cos(45.0 * M_PI / 180.0)) return *it;
+    }
+  }
   for (auto it = elbows.rbegin(); it != elbows.rend(); ++it) {
     const std::string n = lower(joint_name(m, *it));
     if (n.find("roll") == std::string::npos && n.find("yaw") == std::string::npos && n.find("twist") == std::string::npos) {
@@ -235,14 +260,14 @@ ArmChain read_arm_chain(const mjModel* m, Side side, const ChainSpec& spec) {
     }
     if (elbow < 0) elbow = chain.size() >= 4 ? 3 : static_cast<int>(chain.size()) - 1;
   } else {
-    const int je = find_elbow(m, s);
+    const int je = find_elbow(m, d.get(), s);
     if (je < 0) {
       throw std::runtime_error(std::string("the model has no ") + sn + " elbow: looked for a hinge joint of that side named like " +
                                (s == 0 ? "right_elbow, r_elbow_joint, RElbowRoll" : "left_elbow, l_elbow_joint, LElbowRoll") +
                                "; name the chain with --chain " + sn + "=J1,J2,...");
     }
     // where the arms part: below the lowest body the other elbow shares
-    const int other = find_elbow(m, 1 - s);
+    const int other = find_elbow(m, d.get(), 1 - s);
     const std::vector<int> path = path_to(m, m->jnt_bodyid[je]);
     std::size_t first = 0;
     if (other >= 0) {

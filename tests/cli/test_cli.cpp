@@ -214,9 +214,12 @@ namespace {
 // the forearms and clapping drives Unitree H1's and G1's arms through their chains; with
 // avoidance the arms never touch, without it they do (so the scenario reaches them).
 TEST(CliChain, HumanoidsCrossArmsAndClapWithoutSelfContactOnlyWithAvoidance) {
-  for (const std::string robot : {"unitree_h1", "unitree_g1"}) {
-    const std::string m = std::string(ULNA_SOURCE_DIR) + "/models/" + robot + "/scene.xml";
+  // the two shipped humanoids, and a third-party one written from its published parameters
+  for (const std::string robot : {"unitree_h1", "unitree_g1", "booster_t1"}) {
+    const std::string m = std::string(ULNA_SOURCE_DIR) +
+                          (robot == "booster_t1" ? "/tests/data/booster_t1_arms.xml" : "/models/" + robot + "/scene.xml");
     for (const std::string scenario : {"cross-arms", "clap"}) {
+      if (robot == "booster_t1" && scenario == "clap") continue;  // its handless forearms do not meet when clapping
       for (const std::string avoidance : {"on", "off"}) {
         const std::string report = testing::TempDir() + "ulna_" + robot + "_" + scenario + "_" + avoidance + ".json";
         const std::string cmd = std::string(ULNA_CLI) + " run --headless --model " + m + " --scenario " + scenario +

@@ -324,6 +324,19 @@ TEST(ArmChain, TheHumanoidsAreRobotsToTheSimulatorTheirBaseFoundWithoutATorsoBod
   }
 }
 
+// A third-party humanoid not written for ulna (Booster T1, from MuJoCo Menagerie's parameters):
+// two joints named for the elbow, of which the one whose axis runs across the upper arm bends
+// it; the arm reads as three shoulder joints and an elbow (no roll) and round-trips through
+// MuJoCo's kinematics like H1's.
+TEST(ArmChain, ABoosterT1sArmsAreReadByTheirGeometryNotTheirNames) {
+  const std::string path = std::string(ULNA_SOURCE_DIR) + "/tests/data/booster_t1_arms.xml";
+  expect_round_trips(path, {ChainClass::kNoRoll, ChainClass::kNoRoll});
+  const sim::ModelPtr m = sim::load_model(path);
+  const ArmChain c = sim::read_arm_chain(m.get(), Side::kRight);
+  ASSERT_EQ(c.size(), 4);
+  EXPECT_EQ(c.joints[static_cast<std::size_t>(c.elbow)].name, "Right_Elbow_Yaw");
+}
+
 TEST(ArmChain, SolvingAllocatesNothing) {
   const sim::ModelPtr m = sim::load_model(kModels + "unitree_g1/scene.xml");
   const ArmChain c = sim::read_arm_chain(m.get(), Side::kRight);

@@ -15,7 +15,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const nlohmann::json cj = ulna::io::parse_json(text.substr(0, nl), {ulna::io::kMaxJsonFileBytes, ulna::io::kMaxJsonFileDepth}, why);
   ulna::io::GloveConfig c;
   try {
-    c = cj.is_discarded() ? ulna::io::GloveConfig{ulna::hand::builtin_layout("cyberglove-22"), ulna::hand::ulna_hand_map(), {}} : ulna::io::glove_config_from_json(cj);
+    if (cj.is_discarded()) {
+      c.layout = ulna::hand::builtin_layout("cyberglove-22");  // the robot map: ulna's hand (the default)
+    } else {
+      c = ulna::io::glove_config_from_json(cj);
+    }
   } catch (const nlohmann::json::exception&) {  // read_glove_config turns these into runtime_error
     return 0;
   } catch (const std::exception&) {

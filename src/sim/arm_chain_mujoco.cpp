@@ -61,10 +61,6 @@ int side_of(const std::string& name) {
 
 bool has_word_part(const std::string& name, const char* part) { return lower(name).find(part) != std::string::npos; }
 
-std::string joint_name(const mjModel* m, int j) {
-  const char* n = mj_id2name(m, mjOBJ_JOINT, j);
-  return n ? n : "joint" + std::to_string(j);
-}
 std::string body_name(const mjModel* m, int b) {
   const char* n = mj_id2name(m, mjOBJ_BODY, b);
   return n ? n : "body" + std::to_string(b);

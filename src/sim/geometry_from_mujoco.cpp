@@ -50,10 +50,10 @@ geometry::GeometryModel geometry_model_from_mujoco(const mjModel* m, int always_
     for (int k = 0; k < m->body_jntnum[b]; ++k) {
       const int j = m->body_jntadr[b] + k;
       if (m->jnt_type[j] != mjJNT_HINGE) {
-        throw std::runtime_error(std::string("robot joint ") + mj_id2name(m, mjOBJ_JOINT, j) + " is not a hinge");
+        throw std::runtime_error("robot joint " + joint_name(m, j) + " is not a hinge");
       }
       GeometryModel::Joint joint;
-      joint.name = mj_id2name(m, mjOBJ_JOINT, j);
+      joint.name = joint_name(m, j);
       joint.body = static_cast<int>(g.bodies.size());
       joint.axis = Eigen::Vector3d(m->jnt_axis[3 * j], m->jnt_axis[3 * j + 1], m->jnt_axis[3 * j + 2]).normalized();
       joint.anchor = Eigen::Vector3d(m->jnt_pos[3 * j], m->jnt_pos[3 * j + 1], m->jnt_pos[3 * j + 2]);
@@ -142,7 +142,7 @@ geometry::GeometryModel geometry_model_from_mujoco(const mjModel* m, int always_
     const ArmModel& am = arms[side];
     auto& arm = g.arms[side];
     for (int k = 0; k < kArmDof; ++k) {
-      arm.joints[k] = am.joint_ids[k] >= 0 ? g.joint_index(mj_id2name(m, mjOBJ_JOINT, am.joint_ids[k])) : -1;
+      arm.joints[k] = am.joint_ids[k] >= 0 ? g.joint_index(joint_name(m, am.joint_ids[k])) : -1;
     }
     arm.upper_arm = index.at(am.upper_arm_body);
     arm.forearm = index.at(am.forearm_body);

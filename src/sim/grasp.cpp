@@ -40,7 +40,7 @@ std::vector<std::array<double, 7>> grasp_postures(const RobotContext& ctx, const
   const std::vector<double> ready = ctx.pose("ready");
   for (std::size_t i = 0; i < ready.size(); ++i) {
     const int j = mj_name2id(m, mjOBJ_JOINT, ctx.info.joints[i].name.c_str());
-    d->qpos[m->jnt_qposadr[j]] = ready[i];
+    if (j >= 0) d->qpos[m->jnt_qposadr[j]] = ready[i];  // (an unnamed joint stays at qpos0)
   }
   mj_kinematics(m, d.get());
   const Eigen::Vector3d p_object(d->xpos[3 * body], d->xpos[3 * body + 1], d->xpos[3 * body + 2]);

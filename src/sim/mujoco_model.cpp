@@ -57,6 +57,11 @@ std::string default_model_path() {
 #endif
 }
 
+std::string joint_name(const mjModel* m, int joint) {
+  const char* n = mj_id2name(m, mjOBJ_JOINT, joint);
+  return n ? std::string(n) : "joint" + std::to_string(joint);
+}
+
 int require_id(const mjModel* m, mjtObj type, const std::string& name) {
   const int id = mj_name2id(m, type, name.c_str());
   if (id < 0) {
@@ -185,7 +190,7 @@ RobotJoints robot_joints(const mjModel* m) {
     const int j = m->actuator_trnid[2 * a];
     if (m->jnt_type[j] != mjJNT_HINGE || !robot_body[m->jnt_bodyid[j]]) continue;
     JointInfo ji;
-    ji.name = mj_id2name(m, mjOBJ_JOINT, j);
+    ji.name = joint_name(m, j);
     ji.lower = m->jnt_limited[j] ? m->jnt_range[2 * j] : -1e10;
     ji.upper = m->jnt_limited[j] ? m->jnt_range[2 * j + 1] : 1e10;
     const double gear = m->actuator_gear[6 * a];

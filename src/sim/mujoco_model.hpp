@@ -36,6 +36,9 @@ ModelPtr load_model(const std::string& path, std::vector<std::string>* warnings 
 /// installed share/ulna/models/scene.xml, else the source tree's models/scene.xml.
 std::string default_model_path();
 
+/// A joint's name, or "joint<id>" for an unnamed one: the one name every part of ulna gives it.
+std::string joint_name(const mjModel* m, int joint);
+
 /// Id of a named MuJoCo object, or throws std::runtime_error naming what is missing.
 int require_id(const mjModel* m, mjtObj type, const std::string& name);
 

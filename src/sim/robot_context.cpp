@@ -54,8 +54,8 @@ control::ControlSetup RobotContext::control_setup() const {
     const ArmModel& a = arm_models[s];
     // the arm's joints by id; the hand's where the robot names them as ulna does
     names[s] = control::seed_joint_names(s == 0 ? Side::kRight : Side::kLeft);
-    for (int k = 0; k < kArmDof; ++k) names[s][k] = a.joint_ids[k] >= 0 ? mj_id2name(m, mjOBJ_JOINT, a.joint_ids[k]) : "";
-    names[s][kArmDof] = a.wrist_yaw_id >= 0 ? mj_id2name(m, mjOBJ_JOINT, a.wrist_yaw_id) : "";
+    for (int k = 0; k < kArmDof; ++k) names[s][k] = a.joint_ids[k] >= 0 ? joint_name(m, a.joint_ids[k]) : "";
+    names[s][kArmDof] = a.wrist_yaw_id >= 0 ? joint_name(m, a.wrist_yaw_id) : "";
     for (int k = kArmDof + 1; k < control::kSideJoints; ++k) {
       if (info.joint_index(names[s][k]) < 0) names[s][k].clear();
     }
@@ -99,7 +99,7 @@ std::vector<double> RobotContext::pose(std::string_view name) const {
     }
     // the wrist pitch as the seed's
     if (a.joint_ids[kWristPitch] >= 0) {
-      const int j = info.joint_index(mj_id2name(model.get(), mjOBJ_JOINT, a.joint_ids[kWristPitch]));
+      const int j = info.joint_index(joint_name(model.get(), a.joint_ids[kWristPitch]));
       if (j >= 0) q[static_cast<std::size_t>(j)] = std::clamp(qs[kWristPitch], info.joints[j].lower, info.joints[j].upper);
     }
   }

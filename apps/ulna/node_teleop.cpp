@@ -381,9 +381,10 @@ int run_control_node(const ControlNodeOptions& o) {
   cc.period = ctx.info.control_period;
   cc.interlock.stop_within = o.require_geometry ? o.stop_within : 0.0;
   cc.interlock.stop_detection = o.geometry_timeout;
-  control::Controller ctl(cc, ctx.control_setup());
-  teleop::RunMetrics metrics(ctx.geometry, ctx.config0, ctx.info, ctx.arms);
-  teleop::StopMeter stops(ctx.info, cc.period);
+  const control::ControlSetup setup = ctx.control_setup();
+  control::Controller ctl(cc, setup);
+  teleop::RunMetrics metrics(ctx.geometry, ctx.config0, setup);
+  teleop::StopMeter stops(setup, cc.period);
   ControlNode node(o, ctx, ctl, metrics);
   nodes::ControlSupervisor sup({cc.period, o.geometry_timeout, o.robot_timeout, o.operator_gone, o.wait, o.duration,
                                 o.require_geometry});

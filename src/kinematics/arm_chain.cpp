@@ -152,7 +152,29 @@ double wrap_into_limits(const ArmChain& c, ChainAngles& q) noexcept {
   return violation;
 }
 
-/// Newton steps from q (joints in `locked` held) toward X. Returns the iterations taken.
+/// Holds every joint beyond its limits at the limit; returns them as a mask (bit i: joint i).
+std::uint32_t hold_at_limits(const ArmChain& c, ChainAngles& q) noexcept {
+  std::uint32_t locked = 0;
+  for (int i = 0; i < c.size(); ++i) {
+    const ChainJoint& j = c.joints[static_cast<std::size_t>(i)];
+    if (q[i] < j.lower || q[i] > j.upper) {
+      q[i] = std::clamp(q[i], j.lower, j.upper);
+      locked |= 1u << i;
+    }
+  }
+  return locked;
+}
+
+bool all_finite(const ArmChain& c, const ChainAngles& q) noexcept {
+  for (int i = 0; i < c.size(); ++i) {
+    if (!std::isfinite(q[i])) return false;
+  }
+  return true;
+}
+
+/// The point of the ray from o along unit u nearest p.
+Vec3 on_ray(const Vec3& o, const Vec3& u, const Vec3& p) noexcept { return o + u * std::max(u.dot(p - o), 0.0); }
+
 /// The weighted error of a pose: the elbow first [1/m], then the forearm's direction, then
 /// its roll [1/rad] (weights in the ratio of the priorities; docs/arm_chains.md).
 struct Weights {
@@ -190,7 +212,7 @@ int newton_sized(const ArmChain& c, const ChainIkOptions& o, const Pose& X, cons
   // `ray` (unit, from e_target): the elbow anywhere on that ray, its distance left free
   const Mat3 P_ray = ray ? Mat3(Mat3::Identity() - *ray * ray->transpose()) : Mat3::Identity();
   auto errors_at = [&](const Frames& fr) noexcept {
-    return errors(c, fr, X, ray ? Vec3(e_target + *ray * std::max(ray->dot(fr.p_WE - e_target), 0.0)) : e_target);
+    return errors(c, fr, X, ray ? on_ray(e_target, *ray, fr.p_WE) : e_target);
   };
   err = errors_at(f);
   double current = cost(err, has_roll, w);
@@ -631,9 +653,7 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
   bool exact = false, best_settled = false;
   // one start's result: kept when it is the best so far; true when it is exact within the limits
   auto consider = [&](ChainAngles q, const Errors& err, bool settled) noexcept {
-    for (int i = 0; i < c.size(); ++i) {
-      if (!std::isfinite(q[i])) return false;
-    }
+    if (!all_finite(c, q)) return false;
     const double violation = wrap_into_limits(c, q);
     const double score = err.elbow_norm + 1e-3 * err.direction_norm + (has_roll ? 1e-6 * std::abs(err.roll) : 0.0);
     if (violation < best_violation - 1e-12 || (std::abs(violation - best_violation) <= 1e-12 && score < best_score)) {
@@ -721,19 +741,9 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
     }
   }
   if (best_violation > 0) {  // hold the joints beyond their limits there and solve with the rest
-    std::uint32_t locked = 0;
-    for (int i = 0; i < c.size(); ++i) {
-      const ChainJoint& j = c.joints[static_cast<std::size_t>(i)];
-      if (best_q[i] < j.lower || best_q[i] > j.upper) {
-        best_q[i] = std::clamp(best_q[i], j.lower, j.upper);
-        locked |= 1u << i;
-      }
-    }
+    const std::uint32_t locked = hold_at_limits(c, best_q);
     r.iterations += newton(c, options_, X, e_target, locked, best_q, best_err, best_settled, kPriority);
-    for (int i = 0; i < c.size(); ++i) {
-      const ChainJoint& j = c.joints[static_cast<std::size_t>(i)];
-      best_q[i] = std::clamp(best_q[i], j.lower, j.upper);
-    }
+    hold_at_limits(c, best_q);
     Frames f;
     frames(c, best_q, f);
     best_err = errors(c, f, X, e_target);
@@ -811,32 +821,20 @@ ChainIkResult ChainIkSolver::solve_along(const Pose& X, const Eigen::Vector3d& p
   bool settled = false;
   r.iterations = newton(c, options_, X, p_WC, 0u, q, err, settled, kConverge, nullptr, nullptr, &u);
   r.starts = 1;
-  bool finite = true;
-  for (int i = 0; i < c.size(); ++i) finite = finite && std::isfinite(q[i]);
-  if (!finite) {
+  if (!all_finite(c, q)) {
     r.q = previous_;
     r.status = IkStatus::kNotConverged;
     return r;
   }
   if (wrap_into_limits(c, q) > 0.0) {  // hold the joints beyond their limits there, solve with the rest
-    std::uint32_t locked = 0;
-    for (int i = 0; i < c.size(); ++i) {
-      const ChainJoint& j = c.joints[static_cast<std::size_t>(i)];
-      if (q[i] < j.lower || q[i] > j.upper) {
-        q[i] = std::clamp(q[i], j.lower, j.upper);
-        locked |= 1u << i;
-      }
-    }
+    const std::uint32_t locked = hold_at_limits(c, q);
     r.iterations += newton(c, options_, X, p_WC, locked, q, err, settled, kConverge, nullptr, nullptr, &u);
-    for (int i = 0; i < c.size(); ++i) {
-      const ChainJoint& j = c.joints[static_cast<std::size_t>(i)];
-      q[i] = std::clamp(q[i], j.lower, j.upper);
-    }
+    hold_at_limits(c, q);
     r.clamped_mask = locked;
   }
   Frames f;
   frames(c, q, f);
-  err = errors(c, f, X, Vec3(p_WC + u * std::max(u.dot(f.p_WE - p_WC), 0.0)));
+  err = errors(c, f, X, on_ray(p_WC, u, f.p_WE));
   r.q = q;
   r.p_WE = f.p_WE;
   r.residual_elbow = err.elbow_norm;

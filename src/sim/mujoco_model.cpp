@@ -97,6 +97,15 @@ int find_robot_root(const mjModel* m) noexcept {
   return best;
 }
 
+/// True when body b is `root` or below it.
+bool below(const mjModel* m, int b, int root) noexcept {
+  while (b > 0) {
+    if (b == root) return true;
+    b = m->body_parentid[b];
+  }
+  return false;
+}
+
 }  // namespace
 
 int robot_root_body(const mjModel* m) {
@@ -105,13 +114,13 @@ int robot_root_body(const mjModel* m) {
   return root;
 }
 
-bool is_robot_body(const mjModel* m, int b) noexcept {
-  const int torso = find_robot_root(m);
-  while (b > 0) {
-    if (b == torso) return true;
-    b = m->body_parentid[b];
-  }
-  return false;
+bool is_robot_body(const mjModel* m, int b) noexcept { return below(m, b, find_robot_root(m)); }
+
+std::vector<char> robot_bodies(const mjModel* m) {
+  const int root = find_robot_root(m);
+  std::vector<char> out(static_cast<std::size_t>(m->nbody));
+  for (int b = 0; b < m->nbody; ++b) out[static_cast<std::size_t>(b)] = below(m, b, root) ? 1 : 0;
+  return out;
 }
 
 ArmModel arm_model(const mjModel* m, Side side) {
@@ -183,8 +192,7 @@ ArmModel arm_model(const mjModel* m, Side side) {
 
 RobotJoints robot_joints(const mjModel* m) {
   RobotJoints r;
-  std::vector<char> robot_body(static_cast<std::size_t>(m->nbody));
-  for (int b = 0; b < m->nbody; ++b) robot_body[b] = is_robot_body(m, b) ? 1 : 0;
+  const std::vector<char> robot_body = robot_bodies(m);
   for (int a = 0; a < m->nu; ++a) {  // hinge joints with a motor, in actuator order
     if (m->actuator_trntype[a] != mjTRN_JOINT) continue;
     const int j = m->actuator_trnid[2 * a];

@@ -84,4 +84,7 @@ int robot_root_body(const mjModel* m);
 /// set-up, not for loops.
 bool is_robot_body(const mjModel* m, int b) noexcept;
 
+/// For every body (m->nbody), 1 when it belongs to the robot (is_robot_body), the base looked up once.
+std::vector<char> robot_bodies(const mjModel* m);
+
 }  // namespace ulna::sim

@@ -35,7 +35,7 @@ RobotContext load_robot(const std::string& model_path) {
     c.hand_map = io::read_robot_hand(hand.string());
     c.hand_map_path = hand.string();
     for (const auto& name : c.hand_map->joints) {  // every joint it names is the robot's (on both sides)
-      if (hand::human_joint_index(name) >= 0 && (name == "wrist_pitch" || name == "wrist_yaw")) continue;
+      if (name == "wrist_pitch" || name == "wrist_yaw") continue;  // the arm's wrist joints
       for (const char* side : {"right_", "left_"}) {
         if (c.info.joint_index(side + name) < 0) {
           throw std::runtime_error(c.hand_map_path + ": the robot has no joint \"" + side + name + "\"");
@@ -57,10 +57,9 @@ control::ControlSetup RobotContext::control_setup() const {
     for (int k = 0; k < kArmDof; ++k) names[s][k] = a.joint_ids[k] >= 0 ? joint_name(m, a.joint_ids[k]) : "";
     names[s][kArmDof] = a.wrist_yaw_id >= 0 ? joint_name(m, a.wrist_yaw_id) : "";
     for (int k = kArmDof + 1; k < control::kSideJoints; ++k) {
-      if (info.joint_index(names[s][k]) < 0) names[s][k].clear();
+      if (hand_map || info.joint_index(names[s][k]) < 0) names[s][k].clear();
     }
     if (hand_map) {  // the hand's joints in the map's slots (hand::sample_slots)
-      for (int k = kArmDof + 1; k < control::kSideJoints; ++k) names[s][k].clear();
       const std::vector<int> slot = hand::sample_slots(*hand_map);
       const std::string side = s == 0 ? "right_" : "left_";
       for (std::size_t j = 0; j < hand_map->joints.size(); ++j) {

@@ -21,8 +21,7 @@ SimRobot::SimRobot(const SimRobotOptions& options) : options_(options) {
   }
   info_.control_period = substeps_ * m->opt.timestep;
 
-  robot_body_.resize(m->nbody);
-  for (int b = 0; b < m->nbody; ++b) robot_body_[b] = is_robot_body(m, b) ? 1 : 0;
+  robot_body_ = robot_bodies(m);
   RobotJoints rj;
   try {
     rj = robot_joints(m);

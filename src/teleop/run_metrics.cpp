@@ -52,27 +52,22 @@ void RunMetrics::Series::halve() {
 
 double RunMetrics::Rms::value() const { return n ? std::sqrt(sum / static_cast<double>(n)) : 0.0; }
 
-RunMetrics::RunMetrics(const geometry::GeometryModel& geometry, std::vector<double> config0, const RobotInfo& robot,
-                       const std::array<ArmParams, 2>& arms, std::size_t max_series_points)
+RunMetrics::RunMetrics(const geometry::GeometryModel& geometry, std::vector<double> config0,
+                       const control::ControlSetup& setup, std::size_t max_series_points)
     : geo_(geometry),
-      arms_(arms),
-      robot_to_config_(geometry.config_indices(robot.joints)),
+      arms_(setup.arms),
+      chains_(setup.chains),
+      seed_maps_(setup.seed_maps),
+      robot_to_config_(setup.robot_to_config),
       config_(std::move(config0)),
       geo_actual_(geometry::make_data(geometry)),
-      arm_index_(arm_joint_indices(robot)),
       max_series_points_(std::max<std::size_t>(2, max_series_points)) {
-  min_dist_.fill(kInf);
-  window_min_.fill(kInf);
-}
-
-void RunMetrics::set_arms(const control::ControlSetup& setup) {
-  const int none = static_cast<int>(setup.joint_info.size());
+  const int none = static_cast<int>(setup.joint_info.size());  // a joint the arm lacks (ControlSetup)
   for (int s = 0; s < 2; ++s) {
     for (int k = 0; k < kArmDof; ++k) arm_index_[s][k] = setup.joints[s][k] < none ? setup.joints[s][k] : -1;
-    chains_[s] = setup.chains[s];
-    seed_maps_[s] = setup.seed_maps[s];
-    arms_[s] = setup.arms[s];
   }
+  min_dist_.fill(kInf);
+  window_min_.fill(kInf);
 }
 
 void RunMetrics::operator_sample(int side, const TrackerSample& sample) {
@@ -207,26 +202,16 @@ json RunMetrics::report(const control::Controller& ctl) const {
   return report;
 }
 
-StopMeter::StopMeter(const RobotInfo& robot, double period) : q_cmd_prev_(robot.joints.size(), 0.0), period_(period) {
-  for (const auto& side : arm_joint_indices(robot)) {
-    for (int i : side) {
-      if (i >= 0) arm_index_.push_back(i);
-    }
-  }
-  for (const char* yaw : {"right_wrist_yaw", "left_wrist_yaw"})
-    if (const int i = robot.joint_index(yaw); i >= 0) arm_index_.push_back(i);
-  for (const auto& j : robot.joints) limit_.push_back(j.effort_limit);
-  stops_.reserve(16);
-}
-
-void StopMeter::set_arms(const control::ControlSetup& setup) {
-  const int none = static_cast<int>(setup.joint_info.size());
-  arm_index_.clear();
+StopMeter::StopMeter(const control::ControlSetup& setup, double period)
+    : q_cmd_prev_(setup.joint_info.size(), 0.0), period_(period) {
+  const int none = static_cast<int>(setup.joint_info.size());  // a joint the arm lacks (ControlSetup)
   for (const auto& side : setup.joints) {
-    for (int k = 0; k <= kArmDof; ++k) {
+    for (int k = 0; k <= kArmDof; ++k) {  // shoulder to wrist yaw
       if (side[k] < none) arm_index_.push_back(side[k]);
     }
   }
+  for (const auto& j : setup.joint_info) limit_.push_back(j.effort_limit);
+  stops_.reserve(16);
 }
 
 double StopMeter::arm_speed(std::span<const double> qd) const {

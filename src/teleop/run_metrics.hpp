@@ -32,13 +32,10 @@ class RunMetrics {
  public:
   /// `geometry` outlives the metrics; `config0` is its configuration of everything but the
   /// robot's joints (sim::default_configuration).
-  RunMetrics(const geometry::GeometryModel& geometry, std::vector<double> config0, const RobotInfo& robot,
-             const std::array<ArmParams, 2>& arms, std::size_t max_series_points = kMaxSeriesPoints);
+  /// `setup` names the arm joints (sim::RobotContext::control_setup: any robot's).
+  RunMetrics(const geometry::GeometryModel& geometry, std::vector<double> config0, const control::ControlSetup& setup,
+             std::size_t max_series_points = kMaxSeriesPoints);
   static constexpr std::size_t kMaxSeriesPoints = 30000;  ///< 10 min of 50 Hz points
-
-  /// The arm joints from the controller's setup (needed for arms that are not the seed's,
-  /// whose joints do not have ulna's names; the seed's give the same).
-  void set_arms(const control::ControlSetup& setup);
 
   /// A tracker sample the operator sent for side (its pose is the wrist the robot should reach).
   void operator_sample(int side, const TrackerSample& sample);
@@ -63,12 +60,12 @@ class RunMetrics {
   };
   const geometry::GeometryModel& geo_;
   std::array<ArmParams, 2> arms_;
+  std::array<std::optional<ArmChain>, 2> chains_;        ///< arms that are not the seed's
+  std::array<SeedMap, 2> seed_maps_;
   std::vector<int> robot_to_config_;
   std::vector<double> config_;
   geometry::GeometryData geo_actual_;
   std::array<std::array<int, kArmDof>, 2> arm_index_{};  ///< robot joint of each arm joint (-1: none)
-  std::array<std::optional<ArmChain>, 2> chains_;        ///< arms that are not the seed's
-  std::array<SeedMap, 2> seed_maps_;
   std::array<Eigen::Vector3d, 2> operator_wrist_S_{};  ///< the operator's tracker in each shoulder frame [m]
   std::array<bool, 2> have_wrist_{false, false};
   LogHistogram cycle_us_;  ///< every cycle's compute time [us], in bounded memory
@@ -103,9 +100,8 @@ class RunMetrics {
 class StopMeter {
  public:
   static constexpr double kRestSpeed = 0.05;  ///< [rad/s]
-  StopMeter(const RobotInfo& robot, double period);
-  /// The arm joints from the controller's setup (arms without ulna's joint names).
-  void set_arms(const control::ControlSetup& setup);
+  /// The arm joints (shoulder to wrist yaw) and effort limits from the controller's setup.
+  StopMeter(const control::ControlSetup& setup, double period);
   /// After each control cycle: whether the interlock is engaged, the reference time of its
   /// episode, the commands (robot order [rad]), the measured velocities [rad/s], the torques [N m].
   void add(double t, bool interlock, double t_ref, std::span<const double> q_cmd, std::span<const double> qd,

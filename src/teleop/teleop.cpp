@@ -180,8 +180,9 @@ void record_feedback(std::ofstream& record, double t, const control::Controller&
 /// The live viewer of a run: the state at 40 Hz of the run's time, the stereo stream.
 class LiveView {
  public:
-  LiveView(const RunOptions& o, const sim::RobotContext& ctx, sim::SimRobot& robot)
-      : ctx_(ctx), robot_(robot), elbow_(ctx.control_setup().joints[0][kElbow]) {
+  /// `elbow`: the robot joint whose target and measurement the page plots (the right elbow).
+  LiveView(const RunOptions& o, const sim::RobotContext& ctx, sim::SimRobot& robot, int elbow)
+      : ctx_(ctx), robot_(robot), elbow_(elbow) {
     server_ = start_viewer(o.serve, o.allow_control, robot.model(), "ulna run");
     if (o.on_serving) o.on_serving(server_->url());
     stereo_ = std::make_unique<StereoFeed>(robot.model(), *server_);
@@ -242,18 +243,14 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
   SessionPlayer player(session, o.loop);
   const long cycles = std::lround(duration / o.control.period);
   long deadline_misses = 0;
-  RunMetrics metrics(ctx.geometry, ctx.config0, robot.info(), ctx.arms, o.series_points);
-  StopMeter stops(robot.info(), o.control.period);
-  if (!ctx.seed_arms()) {
-    metrics.set_arms(setup);
-    stops.set_arms(setup);
-  }
+  RunMetrics metrics(ctx.geometry, ctx.config0, setup, o.series_points);
+  StopMeter stops(setup, o.control.period);
   ObjectMeter objects(robot);
 #ifdef ULNA_HAVE_VIEWER
   std::unique_ptr<LiveView> view;
   if (!o.serve.empty()) {
     if (!sim) throw std::invalid_argument("the live viewer (--serve) needs the simulated robot");
-    view = std::make_unique<LiveView>(o, ctx, *sim);
+    view = std::make_unique<LiveView>(o, ctx, *sim, setup.joints[0][kElbow]);
   }
 #endif
   const auto wall0 = Clock::now();

@@ -40,6 +40,23 @@ extern "C" ssize_t write(int fd, const void* buf, size_t n) {
 namespace ulna {
 namespace {
 
+/// Every session sample due by robot time t (the session started at t0) into its slot, from
+/// events[next] on (outside the cycle's watch: the operator side of the loop).
+void deliver_due(const Session& s, double t0, double t, std::size_t& next, OperatorSlots& slots) {
+  while (next < s.events.size() && s.events[next].t + t0 <= t + 1e-12) {
+    const auto& e = s.events[next++];
+    if (e.type == OperatorEvent::Type::kTracker) {
+      TrackerSample ts = e.tracker;
+      ts.t += t0;
+      slots.tracker[e.side].write(ts);
+    } else {
+      GloveSample gs = e.glove;
+      gs.t += t0;
+      slots.glove[e.side].write(gs);
+    }
+  }
+}
+
 static_assert(noexcept(std::declval<control::Controller&>().step(
     0.0, std::declval<std::span<const double>>(), std::declval<std::span<const double>>(),
     std::declval<std::span<const double>>(), std::declval<OperatorSlots&>(), std::declval<std::span<double>>())));
@@ -67,18 +84,7 @@ TEST(RealTime, TheControlCycleAllocatesLocksAndWritesNothing) {
     const double t0 = robot.time();
     for (int k = 0; k < 5000; ++k) {
       const double t = robot.time();
-      while (next < s.events.size() && s.events[next].t + t0 <= t + 1e-12) {
-        const auto& e = s.events[next++];
-        if (e.type == OperatorEvent::Type::kTracker) {
-          TrackerSample ts = e.tracker;
-          ts.t += t0;
-          slots.tracker[e.side].write(ts);
-        } else {
-          GloveSample gs = e.glove;
-          gs.t += t0;
-          slots.glove[e.side].write(gs);
-        }
-      }
+      deliver_due(s, t0, t, next, slots);
       // an external interlock (a lost geometry node) for 0.5 s mid-run: the braking path too
       const bool lock = std::string(name) == "fast-reach" && k >= 1500 && k < 2000;
       Eigen::internal::set_is_malloc_allowed(false);
@@ -127,18 +133,7 @@ TEST(RealTime, TheControlCycleOnAnyRobotsArmsAllocatesLocksAndWritesNothing) {
       const double t0 = robot.time();
       for (int k = 0; k < 3000; ++k) {
         const double t = robot.time();
-        while (next < s.events.size() && s.events[next].t + t0 <= t + 1e-12) {
-          const auto& e = s.events[next++];
-          if (e.type == OperatorEvent::Type::kTracker) {
-            TrackerSample ts = e.tracker;
-            ts.t += t0;
-            slots.tracker[e.side].write(ts);
-          } else {
-            GloveSample gs = e.glove;
-            gs.t += t0;
-            slots.glove[e.side].write(gs);
-          }
-        }
+        deliver_due(s, t0, t, next, slots);
         Eigen::internal::set_is_malloc_allowed(false);
         test::AllocationScope scope;
         g_watch = true;

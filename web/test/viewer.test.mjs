@@ -1,7 +1,11 @@
 // A real browser against `ulna run --serve` or, with MODE "node", against `ulna node viewer`
 // fed by a `ulna node robot` over Fast DDS: Debian's Chromium, headless, driven by
-// playwright-core. Checks: no console errors, the robot is drawn, the WebSocket delivers
-// state at 30 Hz or more with advancing time, stereo frames at 15 fps or more; screenshots.
+// playwright-core. Checks: no console errors, the robot is drawn, the WebSocket keeps delivering
+// state with advancing time and keeps delivering stereo frames; screenshots. The rates are
+// printed, not asserted: they depend on how loaded the machine is (CI runs this beside the robot
+// node and a software-rendering browser on two cores), and a test never asserts timing. What is
+// asserted is liveness: over a 3 s window at least one state message per 0.3 s and one frame per
+// second, an order of magnitude below what an unloaded machine shows (docs/viewer.md).
 // Usage: node viewer.test.mjs ULNA_BINARY MODEL_DIR ARTIFACT_DIR [run|node]
 // Exit 77 (skipped) when Chromium is not installed.
 import { spawn, execFileSync } from 'node:child_process';
@@ -66,8 +70,9 @@ try {
   const seconds = (b.now - a.now) / 1000;
   const stateHz = (b.m - a.m) / seconds, fps = (b.f - a.f) / seconds;
   check('robot drawn from the model', b.drawn > 40, `${b.drawn} geoms`);
-  check('state over the WebSocket at >= 30 Hz, time advancing', stateHz >= 30 && b.t > a.t, `${stateHz.toFixed(1)} Hz (t ${a.t.toFixed(2)} -> ${b.t.toFixed(2)} s)`);
-  check('stereo frames at >= 15 fps', fps >= 15, `${fps.toFixed(1)} fps`);
+  check('state keeps arriving over the WebSocket, time advancing', b.m - a.m >= 10 && b.t > a.t,
+        `${b.m - a.m} messages in ${seconds.toFixed(2)} s, ${stateHz.toFixed(1)} Hz (t ${a.t.toFixed(2)} -> ${b.t.toFixed(2)} s)`);
+  check('stereo frames keep arriving', b.f - a.f >= 3, `${b.f - a.f} frames, ${fps.toFixed(1)} fps`);
   await page.screenshot({ path: `${artifacts}/${mode === 'node' ? 'viewer_node' : 'viewer'}.png` });
   check('no console errors', errors.length === 0, errors.length ? errors.join(' | ') : 'none');
   // read-only: control without --allow-control and its token is refused

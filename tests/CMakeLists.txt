@@ -13,6 +13,8 @@ ulna_test(test_arm_kinematics SOURCES kinematics/test_arm_kinematics.cpp kinemat
 ulna_test(test_stats SOURCES core/test_stats.cpp LIBS ulna)
 ulna_test(test_fast_atan2 SOURCES kinematics/test_fast_atan2.cpp LIBS ulna)
 target_include_directories(test_fast_atan2 PRIVATE ${PROJECT_SOURCE_DIR}/src)
+ulna_test(test_fast_sincos SOURCES kinematics/test_fast_sincos.cpp LIBS ulna)
+target_include_directories(test_fast_sincos PRIVATE ${PROJECT_SOURCE_DIR}/src)
 add_library(ulna_allocation_counter STATIC support/allocation_counter.cpp)
 target_include_directories(ulna_allocation_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 ulna_test(test_realtime_ik SOURCES kinematics/test_realtime_ik.cpp LIBS ulna ulna_allocation_counter)

@@ -76,6 +76,10 @@ struct ArmChain {
   double roll_offset = 0.0;    ///< distance of the elbow point from the roll axis [m]
   double upper_arm = 0.0;      ///< shoulder centre to elbow point [m]
   double forearm = 0.0;        ///< elbow point to where the forearm ends (the wrist point) [m]
+  /// For the forward kinematics: joint i's frame (z along its axis, the origin at its point) in
+  /// joint i-1's at the zero configuration (joint 0's in W); entry size(): T in the last joint's.
+  /// The chain is then X_local[0] Rz(q_1 - q0_1) X_local[1] ... Rz(q_n - q0_n) X_local[n] (9).
+  std::array<Pose, kMaxChainJoints + 1> X_local{};
 
   int size() const noexcept { return static_cast<int>(joints.size()); }
 
@@ -112,8 +116,11 @@ struct ChainIkResult {
 /// Options of the chain solver.
 struct ChainIkOptions {
   int max_iterations = 30;          ///< per start
-  double tolerance_m = 1e-12;       ///< the elbow [m]
-  double tolerance_rad = 1e-12;     ///< the forearm's direction and roll [rad]
+  /// Newton stops below these (the elbow [m]; the forearm's direction and roll [rad]): ten times
+  /// inside reach_tolerance, where one more step (quadratic convergence) would cost a fifth of
+  /// a solve and buy digits no arm has.
+  double tolerance_m = 1e-10;
+  double tolerance_rad = 1e-10;
   double reach_tolerance = 1e-9;    ///< above this residual the pose is not reachable (inconsistent)
 };
 
@@ -138,7 +145,10 @@ class ChainIkSolver {
   /// own. Newton from the previous solution only (drive_chain). noexcept, no allocation.
   ChainIkResult solve_along(const Pose& X_WT, const Eigen::Vector3d& p_WC, const Eigen::Vector3d& u) noexcept;
 
-  void reset(const ChainAngles& q) noexcept { previous_ = q; }
+  void reset(const ChainAngles& q) noexcept {
+    previous_ = q;
+    previous_pose_valid_ = false;
+  }
   const ChainAngles& previous() const noexcept { return previous_; }
   const ArmChain& chain() const noexcept { return chain_; }
 
@@ -146,6 +156,13 @@ class ChainIkSolver {
   ArmChain chain_;
   ChainIkOptions options_;
   ChainAngles previous_{};
+  ChainPose previous_pose_{};  ///< the chain's pose at previous_, when valid (a cold solve skips the tracking start without it)
+  bool previous_pose_valid_ = false;
+  void set_previous(const ChainAngles& q, const Pose& X_WT, const Eigen::Vector3d& p_WE) noexcept {
+    previous_ = q;
+    previous_pose_ = {X_WT, p_WE};
+    previous_pose_valid_ = true;
+  }
   /// For arms near the seed's class: the nearest ideal arm and four arms between it and this
   /// one, along which a solution is continued when no direct start converges.
   std::vector<ArmChain> homotopy_;

@@ -12,6 +12,9 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "fast_atan2.hpp"
+#include "fast_sincos.hpp"
+
 namespace ulna {
 namespace {
 
@@ -24,7 +27,7 @@ constexpr double kTwoPi = 2 * std::numbers::pi;
 /// Rotation by angle a about the unit axis w (Rodrigues).
 Mat3 rotation(const Vec3& w, double a) noexcept {
   double s, c;
-  ::sincos(a, &s, &c);
+  detail::sincos_fast(a, &s, &c);
   const double v = 1.0 - c;
   Mat3 R;
   R << c + w.x() * w.x() * v, w.x() * w.y() * v - w.z() * s, w.x() * w.z() * v + w.y() * s,  //
@@ -35,8 +38,9 @@ Mat3 rotation(const Vec3& w, double a) noexcept {
 
 /// Paden-Kahan subproblem 1: the angle that rotates p about w onto q (projected).
 double subproblem1(const Vec3& w, const Vec3& p, const Vec3& q) noexcept {
-  const Vec3 pp = p - w * w.dot(p), qq = q - w * w.dot(q);
-  return std::atan2(w.dot(pp.cross(qq)), pp.dot(qq));
+  // with pp, qq the projections of p, q across w: w . (pp x qq) = w . (p x q) and
+  // pp . qq = p . q - (w . p)(w . q)
+  return detail::atan2_fast(w.dot(p.cross(q)), p.dot(q) - w.dot(p) * w.dot(q));
 }
 
 /// Paden-Kahan subproblem 2: angles (t1, t2) with rot(w1, t1) rot(w2, t2) p = q, |p| = |q|;
@@ -81,18 +85,24 @@ struct Frames {
 };
 
 void frames(const ArmChain& c, const ChainAngles& q, Frames& f) noexcept {
-  Mat3 R = Mat3::Identity();
-  Vec3 t = Vec3::Zero();
-  for (int i = 0; i < c.size(); ++i) {
-    const ChainJoint& j = c.joints[static_cast<std::size_t>(i)];
-    f.axis[i] = R * j.axis;
-    f.point[i] = R * j.point + t;
-    const Mat3 Ri = rotation(j.axis, q[i] - j.q0);
-    t = R * (j.point - Ri * j.point) + t;
-    R = R * Ri;
+  // local frames (ArmChain::X_local): each joint turns about its frame's z
+  Mat3 R = c.X_local[0].R;
+  Vec3 t = c.X_local[0].p;
+  const int n = c.size();
+  for (int i = 0; i < n; ++i) {
+    f.axis[i] = R.col(2);
+    f.point[i] = t;
+    double s, co;
+    detail::sincos_fast(q[i] - c.joints[static_cast<std::size_t>(i)].q0, &s, &co);
+    const Vec3 x = R.col(0), y = R.col(1);
+    R.col(0) = co * x + s * y;
+    R.col(1) = co * y - s * x;
+    const Pose& L = c.X_local[static_cast<std::size_t>(i) + 1];
+    t += R * L.p;
+    R = R * L.R;
   }
-  f.X_WT.R = R * c.X_WT0.R;
-  f.X_WT.p = R * c.X_WT0.p + t;
+  f.X_WT.R = R;
+  f.X_WT.p = t;
   f.p_WE = f.X_WT.R * c.p_TE + f.X_WT.p;
 }
 
@@ -105,34 +115,40 @@ struct Errors {
   double elbow_norm = 0.0, direction_norm = 0.0;
 };
 
-Errors errors(const ArmChain& c, const Frames& f, const Pose& X, const Vec3& e_target) noexcept {
+/// The errors of the chain at tracker pose X_WT (its elbow at p_WE) against the target X.
+Errors errors(const ArmChain& c, const Pose& X_WT, const Vec3& p_WE, const Pose& X, const Vec3& e_target) noexcept {
   Errors e;
-  e.elbow = e_target - f.p_WE;
-  const Vec3 fa = f.X_WT.R * c.f_T, fb = X.R * c.f_T;
-  // the direction: the rotation turning fa onto fb (Rodrigues from its sine and cosine)
+  e.elbow = e_target - p_WE;
+  const Vec3 fa = X_WT.R * c.f_T, fb = X.R * c.f_T;
+  // a direction across the forearm, fixed in T, to measure the roll by
+  const Vec3 r_T = c.f_T.unitOrthogonal();
+  const Vec3 ra = X_WT.R * r_T, rb = X.R * r_T;
+  // the direction: the rotation turning fa onto fb (axis k, sine sn, cosine cs), applied to ra
   const Vec3 v = fa.cross(fb);
   const double sn = v.norm(), cs = fa.dot(fb);
-  Mat3 R_fix = Mat3::Identity();
+  Vec3 ra_fixed;
   if (sn > 1e-300) {
     const Vec3 k = v / sn;
-    e.direction = k * std::atan2(sn, cs);
-    Mat3 K;
-    K << 0, -k.z(), k.y(), k.z(), 0, -k.x(), -k.y(), k.x(), 0;
-    R_fix += sn * K + (1 - cs) * K * K;
+    e.direction_norm = detail::atan2_fast(sn, cs);  // in (0, pi]
+    e.direction = k * e.direction_norm;
+    ra_fixed = ra * cs + k.cross(ra) * sn + k * (k.dot(ra) * (1 - cs));
   } else if (cs < 0) {  // opposite: half a turn about any axis at right angles
     const Vec3 k = fa.unitOrthogonal();
     e.direction = k * kPi;
-    R_fix = 2 * k * k.transpose() - Mat3::Identity();
+    e.direction_norm = kPi;
+    ra_fixed = 2 * k * k.dot(ra) - ra;
   } else {
     e.direction.setZero();
+    ra_fixed = ra;
   }
-  // the roll left once the direction is matched: the residual rotation is about fb
-  const Mat3 Rr = X.R * (R_fix * f.X_WT.R).transpose();
-  const Vec3 vee(Rr(2, 1) - Rr(1, 2), Rr(0, 2) - Rr(2, 0), Rr(1, 0) - Rr(0, 1));
-  e.roll = std::atan2(0.5 * fb.dot(vee), 0.5 * (Rr.trace() - 1.0));
+  // the roll left once the direction is matched: the angle about fb from ra turned to rb
+  e.roll = detail::atan2_fast(fb.dot(ra_fixed.cross(rb)), ra_fixed.dot(rb));
   e.elbow_norm = e.elbow.norm();
-  e.direction_norm = e.direction.norm();
   return e;
+}
+
+Errors errors(const ArmChain& c, const Frames& f, const Pose& X, const Vec3& e_target) noexcept {
+  return errors(c, f.X_WT, f.p_WE, X, e_target);
 }
 
 /// Wraps q[i] into its limits by whole turns where it can; returns the total violation [rad].
@@ -234,7 +250,8 @@ int newton_sized(const ArmChain& c, const ChainIkOptions& o, const Pose& X, cons
         J.col(i).setZero();
         continue;
       }
-      J.col(i).template head<3>() = w.elbow * (P_ray * f.axis[i].cross(f.p_WE - f.point[i]));
+      const Vec3 moves = f.axis[i].cross(f.p_WE - f.point[i]);  // the elbow's velocity
+      J.col(i).template head<3>() = w.elbow * (ray ? Vec3(P_ray * moves) : moves);
       J.col(i).template segment<3>(3) = w.direction * (perp * f.axis[i]);
       J(6, i) = has_roll ? w.roll * fa.dot(f.axis[i]) : 0.0;
     }
@@ -471,6 +488,22 @@ void ArmChain::classify(const Eigen::Vector3d& wrist_point, double tol) {
   f_T = X_WT0.R.transpose() * f;
   upper_arm = (e - p_WC0).norm();
   forearm = (wrist_point - e).norm();
+  // the forward kinematics' local frames
+  Mat3 R_prev = Mat3::Identity();
+  Vec3 p_prev = Vec3::Zero();
+  for (int i = 0; i < size(); ++i) {
+    const ChainJoint& j = joints[static_cast<std::size_t>(i)];
+    Mat3 B;
+    B.col(2) = j.axis;
+    B.col(0) = j.axis.unitOrthogonal();
+    B.col(1) = B.col(2).cross(B.col(0));
+    X_local[static_cast<std::size_t>(i)].R = R_prev.transpose() * B;
+    X_local[static_cast<std::size_t>(i)].p = R_prev.transpose() * (j.point - p_prev);
+    R_prev = B;
+    p_prev = j.point;
+  }
+  X_local[static_cast<std::size_t>(size())].R = R_prev.transpose() * X_WT0.R;
+  X_local[static_cast<std::size_t>(size())].p = R_prev.transpose() * (X_WT0.p - p_prev);
   const bool seed_roles = elbow == 3 && roll == 4 && size() == 5;
   if (seed_roles && shoulder_miss <= tol && elbow_offset <= tol && roll_offset <= tol) {
     cls = ChainClass::kSeed;
@@ -569,34 +602,39 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
         r.residual_elbow = err.elbow_norm;
         r.residual_direction = err.direction_norm;
         r.residual_roll = std::abs(err.roll);
-        previous_ = r.q;
+        set_previous(r.q, f.X_WT, f.p_WE);
         return r;
       }
     }
   }
   {  // tracking: when the previous solution is near, a few Newton steps from it
-    Frames fp;
-    frames(c, previous_, fp);
-    const Errors near = errors(c, fp, X, e_target);
+    if (!previous_pose_valid_) {
+      previous_pose_ = chain_fk(c, previous_);
+      previous_pose_valid_ = true;
+    }
+    const Errors near = errors(c, previous_pose_.X_WT, previous_pose_.p_WE, X, e_target);
     ChainAngles q = previous_;
     Errors err;
     bool settled = false;
     const bool is_near = near.elbow_norm < 0.05 && near.direction_norm < 0.3 && std::abs(near.roll) < 0.5;
     ChainIkOptions warm = options_;
     warm.max_iterations = 3;
+    Frames fp;
     if (is_near) {
+      frames(c, previous_, fp);
       r.iterations += newton(c, warm, X, e_target, 0u, q, err, settled, kConverge, &fp, &fp);
       ++r.starts;
     }
     ChainAngles wrapped = q;
-    if (is_near && wrap_into_limits(c, wrapped) == 0.0 && err.elbow_norm <= options_.tolerance_m * 1e3 &&
-        err.direction_norm <= options_.tolerance_rad * 1e3 && (!has_roll || std::abs(err.roll) <= options_.tolerance_rad * 1e3)) {
+    const double reach = options_.reach_tolerance;
+    if (is_near && wrap_into_limits(c, wrapped) == 0.0 && err.elbow_norm <= reach && err.direction_norm <= reach &&
+        (!has_roll || std::abs(err.roll) <= reach)) {
       r.q = wrapped;
       r.p_WE = fp.p_WE;  // whole turns of a joint do not move the arm
       r.residual_elbow = err.elbow_norm;
       r.residual_direction = err.direction_norm;
       r.residual_roll = std::abs(err.roll);
-      previous_ = r.q;
+      set_previous(r.q, fp.X_WT, fp.p_WE);
       return r;
     }
   }
@@ -666,14 +704,16 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
     return violation == 0.0 && err.elbow_norm <= options_.reach_tolerance && err.direction_norm <= options_.reach_tolerance &&
            (!has_roll || std::abs(err.roll) <= options_.reach_tolerance);
   };
+  Frames exact_frames;  // the frames of the start that came out exact (whole turns do not move the arm)
   for (int s = 0; s < ns && !exact; ++s) {
     ChainAngles q = starts[s];
     Errors err;
     bool settled = false;
-    r.iterations += newton(c, options_, X, e_target, 0u, q, err, settled);
+    r.iterations += newton(c, options_, X, e_target, 0u, q, err, settled, kConverge, nullptr, &exact_frames);
     ++r.starts;
     exact = consider(q, err, settled);
   }
+  const bool exact_first = exact;  // then nothing below changes best_q
   // continuation from the ideal arm's branches, through the arms between, to this one
   for (int branch = 0; branch < 4 && !exact && !homotopy_.empty(); ++branch) {
     const ArmChain& ideal = homotopy_[0];
@@ -750,7 +790,8 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
     r.clamped_mask = locked;
   }
   r.q = best_q;
-  r.p_WE = chain_fk(c, best_q).p_WE;
+  const ChainPose reached_pose = exact_first ? ChainPose{exact_frames.X_WT, exact_frames.p_WE} : chain_fk(c, best_q);
+  r.p_WE = reached_pose.p_WE;
   r.residual_elbow = best_err.elbow_norm;
   r.residual_direction = best_err.direction_norm;
   r.residual_roll = std::abs(best_err.roll);
@@ -761,7 +802,7 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
   } else if (!reached) {
     r.status = best_settled ? IkStatus::kInconsistent : IkStatus::kNotConverged;
   }
-  previous_ = r.q;
+  set_previous(r.q, reached_pose.X_WT, reached_pose.p_WE);
   return r;
 }
 
@@ -843,7 +884,7 @@ ChainIkResult ChainIkSolver::solve_along(const Pose& X, const Eigen::Vector3d& p
   const bool reached = r.residual_elbow <= options_.reach_tolerance && r.residual_direction <= options_.reach_tolerance &&
                        (!has_roll || r.residual_roll <= options_.reach_tolerance);
   r.status = r.clamped_mask ? IkStatus::kClamped : reached ? IkStatus::kOk : IkStatus::kInconsistent;
-  previous_ = q;
+  set_previous(q, f.X_WT, f.p_WE);
   return r;
 }
 

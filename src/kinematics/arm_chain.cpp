@@ -36,15 +36,19 @@ Mat3 rotation(const Vec3& w, double a) noexcept {
   return R;
 }
 
-/// Paden-Kahan subproblem 1: the angle that rotates p about w onto q (projected).
+/// Paden-Kahan subproblem 1: the angle that rotates p about w onto q (projected). Exact: to
+/// rounding (a solution); otherwise to 1e-5 rad (a Newton start).
+template <bool Exact = true>
 double subproblem1(const Vec3& w, const Vec3& p, const Vec3& q) noexcept {
   // with pp, qq the projections of p, q across w: w . (pp x qq) = w . (p x q) and
   // pp . qq = p . q - (w . p)(w . q)
-  return detail::atan2_fast(w.dot(p.cross(q)), p.dot(q) - w.dot(p) * w.dot(q));
+  const double y = w.dot(p.cross(q)), x = p.dot(q) - w.dot(p) * w.dot(q);
+  return Exact ? detail::atan2_fast(y, x) : detail::atan2_coarse(y, x);
 }
 
 /// Paden-Kahan subproblem 2: angles (t1, t2) with rot(w1, t1) rot(w2, t2) p = q, |p| = |q|;
 /// up to two solutions (one where the circles touch, or the nearest when they do not meet).
+template <bool Exact = true>
 int subproblem2(const Vec3& w1, const Vec3& w2, const Vec3& p, const Vec3& q, double t1[2], double t2[2]) noexcept {
   const double c = w1.dot(w2), d = c * c - 1.0;
   const Vec3 w12 = w1.cross(w2);
@@ -55,8 +59,8 @@ int subproblem2(const Vec3& w1, const Vec3& w2, const Vec3& p, const Vec3& q, do
   const int n = g > 0 ? 2 : 1;
   for (int k = 0; k < n; ++k) {
     const Vec3 z = a * w1 + b * w2 + (k == 0 ? g : -g) * w12;
-    t2[k] = subproblem1(w2, p, z);
-    t1[k] = subproblem1(w1, z, q);
+    t2[k] = subproblem1<Exact>(w2, p, z);
+    t1[k] = subproblem1<Exact>(w1, z, q);
   }
   return n;
 }
@@ -115,21 +119,35 @@ struct Errors {
   double elbow_norm = 0.0, direction_norm = 0.0;
 };
 
-/// The errors of the chain at tracker pose X_WT (its elbow at p_WE) against the target X.
-Errors errors(const ArmChain& c, const Pose& X_WT, const Vec3& p_WE, const Pose& X, const Vec3& e_target) noexcept {
+/// The target's forearm direction fb and a direction across it rb, in W (computed once per target).
+struct Target {
+  Vec3 r_T;  ///< across the forearm, fixed in T, to measure the roll by
+  Vec3 fb, rb;
+  Target(const ArmChain& c, const Pose& X) noexcept : r_T(c.f_T.unitOrthogonal()), fb(X.R * c.f_T), rb(X.R * r_T) {}
+};
+
+/// atan2(y, x) for x > 0, y >= 0; the series where y << x (the residuals Newton drives to 0).
+double angle_of(double y, double x) noexcept {
+  if (x > 0.0 && std::abs(y) <= 1e-4 * x) {
+    const double z = y / x, zz = z * z;
+    return z * (1.0 - zz * (1.0 / 3.0 - zz * 0.2));  // error below z^7 / 7 < 1.5e-29
+  }
+  return detail::atan2_fast(y, x);
+}
+
+/// The errors of the chain at tracker pose X_WT (its elbow at p_WE) against the target t.
+Errors errors(const ArmChain& c, const Pose& X_WT, const Vec3& p_WE, const Target& t, const Vec3& e_target) noexcept {
   Errors e;
   e.elbow = e_target - p_WE;
-  const Vec3 fa = X_WT.R * c.f_T, fb = X.R * c.f_T;
-  // a direction across the forearm, fixed in T, to measure the roll by
-  const Vec3 r_T = c.f_T.unitOrthogonal();
-  const Vec3 ra = X_WT.R * r_T, rb = X.R * r_T;
+  const Vec3 fa = X_WT.R * c.f_T, ra = X_WT.R * t.r_T;
+  const Vec3& fb = t.fb;
   // the direction: the rotation turning fa onto fb (axis k, sine sn, cosine cs), applied to ra
   const Vec3 v = fa.cross(fb);
   const double sn = v.norm(), cs = fa.dot(fb);
   Vec3 ra_fixed;
   if (sn > 1e-300) {
     const Vec3 k = v / sn;
-    e.direction_norm = detail::atan2_fast(sn, cs);  // in (0, pi]
+    e.direction_norm = angle_of(sn, cs);  // in (0, pi]
     e.direction = k * e.direction_norm;
     ra_fixed = ra * cs + k.cross(ra) * sn + k * (k.dot(ra) * (1 - cs));
   } else if (cs < 0) {  // opposite: half a turn about any axis at right angles
@@ -142,13 +160,13 @@ Errors errors(const ArmChain& c, const Pose& X_WT, const Vec3& p_WE, const Pose&
     ra_fixed = ra;
   }
   // the roll left once the direction is matched: the angle about fb from ra turned to rb
-  e.roll = detail::atan2_fast(fb.dot(ra_fixed.cross(rb)), ra_fixed.dot(rb));
+  e.roll = angle_of(fb.dot(ra_fixed.cross(t.rb)), ra_fixed.dot(t.rb));
   e.elbow_norm = e.elbow.norm();
   return e;
 }
 
 Errors errors(const ArmChain& c, const Frames& f, const Pose& X, const Vec3& e_target) noexcept {
-  return errors(c, f.X_WT, f.p_WE, X, e_target);
+  return errors(c, f.X_WT, f.p_WE, Target(c, X), e_target);
 }
 
 /// Wraps q[i] into its limits by whole turns where it can; returns the total violation [rad].
@@ -206,6 +224,41 @@ double cost(const Errors& e, bool has_roll, const Weights& w) noexcept {
          (has_roll ? w.roll * w.roll * e.roll * e.roll : 0.0);
 }
 
+/// Solves A x = b, A symmetric positive definite (the damped normal equations), by L D L^T:
+/// for fixed sizes the loops unroll, and no square roots (Eigen's LLT took a tenth of a solve
+/// at 5 x 5).
+template <int NC, class Sq, class Vq>
+Vq spd_solve(Sq A, const Vq& b) noexcept {
+  if constexpr (NC == Eigen::Dynamic) {
+    return Eigen::LLT<Sq>(A).solve(b);
+  } else {
+    // A's strict lower triangle becomes L (unit diagonal); d = D, inv_d = 1 / D. A is positive
+    // definite (damped); a pivot lost to rounding gives a wild step, which the cost refuses.
+    double d[NC], inv_d[NC], w[NC];
+    for (int j = 0; j < NC; ++j) {
+      for (int k = 0; k < j; ++k) w[k] = A(j, k) * d[k];  // L(j, k) D(k)
+      double djj = A(j, j);
+      for (int k = 0; k < j; ++k) djj -= A(j, k) * w[k];
+      d[j] = djj;
+      inv_d[j] = 1.0 / djj;
+      for (int i = j + 1; i < NC; ++i) {
+        double v = A(i, j);
+        for (int k = 0; k < j; ++k) v -= A(i, k) * w[k];
+        A(i, j) = v * inv_d[j];
+      }
+    }
+    Vq x = b;
+    for (int i = 0; i < NC; ++i) {
+      for (int k = 0; k < i; ++k) x[i] -= A(i, k) * x[k];
+    }
+    for (int i = 0; i < NC; ++i) x[i] *= inv_d[i];
+    for (int i = NC - 1; i >= 0; --i) {
+      for (int k = i + 1; k < NC; ++k) x[i] -= A(k, i) * x[k];
+    }
+    return x;
+  }
+}
+
 /// Levenberg-Marquardt steps from q (joints in `locked` held) toward X on the weighted error.
 /// `settled`: the tolerances were met or the steps vanished (the nearest the chain comes).
 /// Returns the iterations taken.
@@ -219,23 +272,26 @@ int newton_sized(const ArmChain& c, const ChainIkOptions& o, const Pose& X, cons
   using Vq = Eigen::Matrix<double, NC, 1, 0, kMax, 1>;
   const int n = c.size();
   const bool has_roll = n > c.elbow + 1;  // a joint after the elbow can roll the forearm
-  Frames f;
+  Frames buffer[2];  // the current frames and the trial's, swapped on an accepted step
+  int cur = 0;
   if (start) {
-    f = *start;
+    buffer[0] = *start;
   } else {
-    frames(c, q, f);
+    frames(c, q, buffer[0]);
   }
   // `ray` (unit, from e_target): the elbow anywhere on that ray, its distance left free
   const Mat3 P_ray = ray ? Mat3(Mat3::Identity() - *ray * ray->transpose()) : Mat3::Identity();
+  const Target target(c, X);
   auto errors_at = [&](const Frames& fr) noexcept {
-    return errors(c, fr, X, ray ? on_ray(e_target, *ray, fr.p_WE) : e_target);
+    return errors(c, fr.X_WT, fr.p_WE, target, ray ? on_ray(e_target, *ray, fr.p_WE) : e_target);
   };
-  err = errors_at(f);
+  err = errors_at(buffer[0]);
   double current = cost(err, has_roll, w);
   double lambda = 1e-9;
   int it = 0;
   settled = false;
   for (; it < o.max_iterations; ++it) {
+    const Frames& f = buffer[cur];
     if (err.elbow_norm <= o.tolerance_m && err.direction_norm <= o.tolerance_rad &&
         (!has_roll || std::abs(err.roll) <= o.tolerance_rad)) {
       settled = true;
@@ -269,10 +325,10 @@ int newton_sized(const ArmChain& c, const ChainIkOptions& o, const Pose& X, cons
       for (int i = 0; i < n; ++i) {
         if (locked & (1u << i)) A(i, i) = 1.0;
       }
-      const Vq dq = Eigen::LLT<Sq>(A).solve(g);
+      const Vq dq = spd_solve<NC>(A, g);
       ChainAngles trial = q;
       for (int i = 0; i < n; ++i) trial[i] += std::clamp(dq[i], -0.5, 0.5);  // a bounded step keeps far starts stable
-      Frames ft;
+      Frames& ft = buffer[1 - cur];
       frames(c, trial, ft);
       const Errors et = errors_at(ft);
       const double next = cost(et, has_roll, w);
@@ -280,7 +336,7 @@ int newton_sized(const ArmChain& c, const ChainIkOptions& o, const Pose& X, cons
         improved = true;
         const double step = dq.cwiseAbs().maxCoeff();
         q = trial;
-        f = ft;
+        cur = 1 - cur;  // f is the trial's frames from the next iteration on
         err = et;
         const double gain = current - next;
         current = next;
@@ -296,7 +352,7 @@ int newton_sized(const ArmChain& c, const ChainIkOptions& o, const Pose& X, cons
       break;
     }
   }
-  if (end) *end = f;
+  if (end) *end = buffer[cur];
   return it;
 }
 
@@ -343,6 +399,9 @@ int place_elbow(const ArmChain& c, const ChainIkOptions& o, const Pose& X, const
 /// nothing), every branch: the elbow point placed by the first two shoulder joints about the
 /// shoulder centre, the forearm oriented by the next two (and the roll). out[b] for branch b
 /// (bit 0: the shoulder's solution, bit 1: the elbow's); ok[b] false where it does not exist.
+/// Exact: to rounding (a seed-class chain's solution); otherwise the angles to 1e-5 rad, for
+/// starts (a near-class chain's offsets put them centimetres off; Newton does the rest).
+template <bool Exact>
 void closed_form_all(const ArmChain& c, const Vec3& e_target, const Mat3& R_target, ChainAngles out[4], bool ok[4]) noexcept {
   for (int b = 0; b < 4; ++b) ok[b] = false;
   const auto& J = c.joints;
@@ -352,7 +411,7 @@ void closed_form_all(const ArmChain& c, const Vec3& e_target, const Mat3& R_targ
   if (!(v.norm() > 1e-12) || !(u.norm() > 1e-12)) return;
   v *= u.norm() / v.norm();  // the direction: the nearest the ideal arm comes
   double a1[2], a2[2];
-  const int n12 = subproblem2(J[0].axis, J[1].axis, u, v, a1, a2);
+  const int n12 = subproblem2<Exact>(J[0].axis, J[1].axis, u, v, a1, a2);
   const Vec3 p = c.roll == 4 ? J[4].axis : Vec3(c.X_WT0.R * c.f_T);
   const Mat3 RT0 = R_target * c.X_WT0.R.transpose();
   const ChainAngles zero = zero_configuration(c);
@@ -360,7 +419,7 @@ void closed_form_all(const ArmChain& c, const Vec3& e_target, const Mat3& R_targ
     const Mat3 R12 = rotation(J[0].axis, a1[i]) * rotation(J[1].axis, a2[i]);
     const Mat3 Rp = R12.transpose() * RT0;  // = R3 R4 (R5)
     double a3[2], a4[2];
-    const int n34 = subproblem2(J[2].axis, J[3].axis, p, Rp * p, a3, a4);
+    const int n34 = subproblem2<Exact>(J[2].axis, J[3].axis, p, Rp * p, a3, a4);
     for (int k = 0; k < n34; ++k) {
       const int b = i | (k << 1);
       ChainAngles& q = out[b];
@@ -372,19 +431,19 @@ void closed_form_all(const ArmChain& c, const Vec3& e_target, const Mat3& R_targ
       if (c.roll == 4) {
         const Mat3 R34 = rotation(J[2].axis, a3[k]) * rotation(J[3].axis, a4[k]);
         const Vec3 x = J[4].axis.unitOrthogonal();
-        q[4] += subproblem1(J[4].axis, x, R34.transpose() * Rp * x);
+        q[4] += subproblem1<Exact>(J[4].axis, x, R34.transpose() * Rp * x);
       }
       ok[b] = true;
     }
   }
 }
 
-/// One branch of closed_form_all.
+/// One branch of closed_form_all, as a start.
 bool closed_form(const ArmChain& c, const Vec3& e_target, const Mat3& R_target, int branch, ChainAngles& q) noexcept {
   if (c.elbow != 3 || (c.size() != 4 && c.size() != 5)) return false;
   ChainAngles all[4];
   bool ok[4];
-  closed_form_all(c, e_target, R_target, all, ok);
+  closed_form_all<false>(c, e_target, R_target, all, ok);
   if (!ok[branch]) return false;
   q = all[branch];
   return true;
@@ -395,7 +454,7 @@ int closed_form_starts(const ArmChain& c, const Pose& X, ChainAngles out[4]) noe
   if (c.elbow != 3 || (c.size() != 4 && c.size() != 5)) return 0;
   ChainAngles all[4];
   bool ok[4];
-  closed_form_all(c, X.R * c.p_TE + X.p, X.R, all, ok);
+  closed_form_all<false>(c, X.R * c.p_TE + X.p, X.R, all, ok);
   int count = 0;
   for (int b = 0; b < 4; ++b) {
     if (ok[b]) out[count++] = all[b];
@@ -578,7 +637,7 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
   if (c.cls == ChainClass::kSeed) {  // closed form: exact on the branch nearest the previous solution
     ChainAngles all[4];
     bool ok[4];
-    closed_form_all(c, e_target, X.R, all, ok);
+    closed_form_all<true>(c, e_target, X.R, all, ok);
     int pick = -1;
     double best = std::numeric_limits<double>::infinity();
     for (int b = 0; b < 4; ++b) {
@@ -612,7 +671,7 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
       previous_pose_ = chain_fk(c, previous_);
       previous_pose_valid_ = true;
     }
-    const Errors near = errors(c, previous_pose_.X_WT, previous_pose_.p_WE, X, e_target);
+    const Errors near = errors(c, previous_pose_.X_WT, previous_pose_.p_WE, Target(c, X), e_target);
     ChainAngles q = previous_;
     Errors err;
     bool settled = false;

@@ -39,4 +39,21 @@ inline double atan2_fast(double y, double x) noexcept {
   return std::copysign(neg_x ? kPi - a : a, y);
 }
 
+/// atan2 to better than 1e-5 rad with one division (a degree-11 odd polynomial for atan on [0, 1]):
+/// for the chain IK's Newton starts, which an arm's offsets put centimetres off anyway.
+/// tests/kinematics/test_fast_atan2.cpp bounds its error.
+inline double atan2_coarse(double y, double x) noexcept {
+  constexpr double kPi = 3.14159265358979323846;
+  constexpr double kPiO2 = 1.57079632679489661923;
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double big = ax > ay ? ax : ay, small = ax > ay ? ay : ax;
+  const double z = small / big;
+  if (!std::isfinite(z)) return std::atan2(y, x);  // 0/0, infinities, NaN
+  const double zz = z * z;
+  double a = z * (0.99997726 + zz * (-0.33262347 + zz * (0.19354346 + zz * (-0.11643287 + zz * (0.05265332 + zz * -0.01172120)))));
+  if (ay > ax) a = kPiO2 - a;
+  if (std::signbit(x)) a = kPi - a;
+  return std::copysign(a, y);
+}
+
 }  // namespace ulna::detail

@@ -43,4 +43,21 @@ TEST(FastAtan2, RangeBoundariesAndEdges) {
   EXPECT_TRUE(std::isnan(atan2_fast(std::nan(""), 1.0)));
 }
 
+TEST(FastAtan2, CoarseIsWithinItsBound) {
+  using ulna::detail::atan2_coarse;
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst = 0;
+  for (int n = 0; n < 2000000; ++n) {
+    const double y = u(rng), x = u(rng);
+    worst = std::max(worst, std::abs(atan2_coarse(y, x) - std::atan2(y, x)));
+  }
+  EXPECT_LE(worst, 1e-5);  // what it promises (a Newton start needs no more)
+  for (double y : {0.0, 1.0, -1.0}) {
+    for (double x : {0.0, 1.0, -1.0}) EXPECT_NEAR(atan2_coarse(y, x), std::atan2(y, x), 1e-5) << y << ", " << x;
+  }
+  EXPECT_TRUE(std::isnan(atan2_coarse(std::nan(""), 1.0)));
+  RecordProperty("coarse_worst_abs_error", testing::PrintToString(worst));
+}
+
 }  // namespace

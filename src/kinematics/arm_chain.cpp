@@ -57,10 +57,18 @@ int subproblem2(const Vec3& w1, const Vec3& w2, const Vec3& p, const Vec3& q, do
   const double g2 = (p.squaredNorm() - a * a - b * b - 2 * a * b * c) / w12.squaredNorm();
   const double g = g2 > 0 ? std::sqrt(g2) : 0.0;
   const int n = g > 0 ? 2 : 1;
+  // z = z0 +- g w12; subproblem 1 for both signs from shared products (w1 . w12 = w2 . w12 = 0):
+  // t2 turns p onto z about w2, t1 turns z onto q about w1
+  const Vec3 z0 = a * w1 + b * w2;
+  const double w2p = w2.dot(p), w1q = w1.dot(q);
+  const double y2 = w2.dot(p.cross(z0)), dy2 = w2.dot(p.cross(w12));
+  const double x2 = p.dot(z0) - w2p * w2.dot(z0), dx2 = p.dot(w12);
+  const double y1 = w1.dot(z0.cross(q)), dy1 = w1.dot(w12.cross(q));
+  const double x1 = z0.dot(q) - w1.dot(z0) * w1q, dx1 = w12.dot(q);
   for (int k = 0; k < n; ++k) {
-    const Vec3 z = a * w1 + b * w2 + (k == 0 ? g : -g) * w12;
-    t2[k] = subproblem1<Exact>(w2, p, z);
-    t1[k] = subproblem1<Exact>(w1, z, q);
+    const double sg = k == 0 ? g : -g;
+    t2[k] = Exact ? detail::atan2_fast(y2 + sg * dy2, x2 + sg * dx2) : detail::atan2_coarse(y2 + sg * dy2, x2 + sg * dx2);
+    t1[k] = Exact ? detail::atan2_fast(y1 + sg * dy1, x1 + sg * dx1) : detail::atan2_coarse(y1 + sg * dy1, x1 + sg * dx1);
   }
   return n;
 }
@@ -401,8 +409,11 @@ int place_elbow(const ArmChain& c, const ChainIkOptions& o, const Pose& X, const
 /// (bit 0: the shoulder's solution, bit 1: the elbow's); ok[b] false where it does not exist.
 /// Exact: to rounding (a seed-class chain's solution); otherwise the angles to 1e-5 rad, for
 /// starts (a near-class chain's offsets put them centimetres off; Newton does the rest).
+/// With `nearest`, only the shoulder solution nearest it (q1, q2 inside the limits first) gets
+/// its elbow branches: half the work, for the first start of a cold solve.
 template <bool Exact>
-void closed_form_all(const ArmChain& c, const Vec3& e_target, const Mat3& R_target, ChainAngles out[4], bool ok[4]) noexcept {
+void closed_form_all(const ArmChain& c, const Vec3& e_target, const Mat3& R_target, ChainAngles out[4], bool ok[4],
+                     const ChainAngles* nearest = nullptr) noexcept {
   for (int b = 0; b < 4; ++b) ok[b] = false;
   const auto& J = c.joints;
   const Vec3 e0 = c.X_WT0.R * c.p_TE + c.X_WT0.p;
@@ -415,7 +426,24 @@ void closed_form_all(const ArmChain& c, const Vec3& e_target, const Mat3& R_targ
   const Vec3 p = c.roll == 4 ? J[4].axis : Vec3(c.X_WT0.R * c.f_T);
   const Mat3 RT0 = R_target * c.X_WT0.R.transpose();
   const ChainAngles zero = zero_configuration(c);
+  int only = -1;
+  if (nearest && n12 == 2) {
+    double key[2];
+    for (int i = 0; i < 2; ++i) {
+      key[i] = 0.0;
+      const double a[2] = {a1[i], a2[i]};
+      for (int j = 0; j < 2; ++j) {
+        const ChainJoint& jt = J[static_cast<std::size_t>(j)];
+        double v = zero[j] + a[j];
+        if (v < jt.lower) v += kTwoPi * std::ceil((jt.lower - v) / kTwoPi);
+        if (v > jt.upper) v -= kTwoPi * std::ceil((v - jt.upper) / kTwoPi);
+        key[i] += (v < jt.lower || v > jt.upper ? 1e6 : 0.0) + std::abs(v - (*nearest)[j]);
+      }
+    }
+    only = key[1] < key[0] ? 1 : 0;
+  }
   for (int i = 0; i < n12; ++i) {
+    if (only >= 0 && i != only) continue;
     const Mat3 R12 = rotation(J[0].axis, a1[i]) * rotation(J[1].axis, a2[i]);
     const Mat3 Rp = R12.transpose() * RT0;  // = R3 R4 (R5)
     double a3[2], a4[2];
@@ -697,51 +725,6 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
       return r;
     }
   }
-  // the starts: the nearest ideal arm's closed form (nearest the previous solution first),
-  // the previous solution, the zero configuration
-  ChainAngles starts[15];
-  int ns = closed_form_starts(c, X, starts);
-  if (!tail_.empty()) {  // the joints before the last three shoulder joints held: the tail's closed form
-    const ArmChain& t = tail_[0];
-    const int k = c.elbow - 3;
-    const ChainAngles helds[2] = {previous_, zero_configuration(c)};
-    for (const ChainAngles& held : helds) {
-      ChainAngles base = held;
-      Mat3 R = Mat3::Identity();
-      Vec3 tr = Vec3::Zero();
-      for (int i = 0; i < k; ++i) {  // the held joints' product of exponentials
-        const ChainJoint& j = c.joints[static_cast<std::size_t>(i)];
-        const Mat3 Ri = rotation(j.axis, base[i] - j.q0);
-        tr = R * (j.point - Ri * j.point) + tr;
-        R = R * Ri;
-      }
-      Pose Xt;  // the target as the tail sees it
-      Xt.R = R.transpose() * X.R;
-      Xt.p = R.transpose() * (X.p - tr);
-      ChainAngles sub[4];
-      const int m = closed_form_starts(t, Xt, sub);
-      for (int b = 0; b < m && ns < 12; ++b) {
-        ChainAngles q = base;
-        for (int i = 0; i < t.size(); ++i) q[k + i] = sub[b][i];
-        starts[ns++] = q;
-      }
-    }
-  }
-  {  // nearest the previous solution first, those inside the limits before the others (<= 12: insertion)
-    double key[12];
-    for (int i = 0; i < ns; ++i) {
-      ChainAngles w = starts[i];
-      key[i] = (wrap_into_limits(c, w) > 0 ? 1e6 : 0.0) + distance(c, w, previous_);
-    }
-    for (int i = 1; i < ns; ++i) {
-      for (int k = i; k > 0 && key[k] < key[k - 1]; --k) {
-        std::swap(key[k], key[k - 1]);
-        std::swap(starts[k], starts[k - 1]);
-      }
-    }
-  }
-  starts[ns++] = previous_;
-  starts[ns++] = zero_configuration(c);
   // the best so far: within limits first, then the elbow's residual, then the direction's
   ChainAngles best_q = previous_;
   Errors best_err;
@@ -764,13 +747,90 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
            (!has_roll || std::abs(err.roll) <= options_.reach_tolerance);
   };
   Frames exact_frames;  // the frames of the start that came out exact (whole turns do not move the arm)
-  for (int s = 0; s < ns && !exact; ++s) {
-    ChainAngles q = starts[s];
-    Errors err;
-    bool settled = false;
-    r.iterations += newton(c, options_, X, e_target, 0u, q, err, settled, kConverge, nullptr, &exact_frames);
-    ++r.starts;
-    exact = consider(q, err, settled);
+  // the first start, as cheaply as it comes: the shoulder's closed-form solution nearest the
+  // previous solution, its elbow branch nearest (inside the limits); the other starts only when
+  // it does not come out exact
+  ChainAngles quick{};
+  bool have_quick = false;
+  if (c.cls == ChainClass::kNearSeed || c.cls == ChainClass::kNoRoll) {
+    ChainAngles two[4];
+    bool ok[4];
+    closed_form_all<false>(c, e_target, X.R, two, ok, &previous_);
+    double best_key = 1e6;
+    for (int b = 0; b < 4; ++b) {
+      if (!ok[b]) continue;
+      ChainAngles w = two[b];
+      const double key = (wrap_into_limits(c, w) > 0 ? 1e6 : 0.0) + distance(c, two[b], previous_);
+      if (key < best_key) {
+        best_key = key;
+        quick = two[b];
+        have_quick = true;
+      }
+    }
+    if (have_quick) {
+      ChainAngles q = quick;
+      Errors err;
+      bool settled = false;
+      r.iterations += newton(c, options_, X, e_target, 0u, q, err, settled, kConverge, nullptr, &exact_frames);
+      ++r.starts;
+      exact = consider(q, err, settled);
+    }
+  }
+  if (!exact) {
+    // the starts: the nearest ideal arm's closed form (nearest the previous solution first),
+    // the previous solution, the zero configuration
+    ChainAngles starts[15];
+    int ns = closed_form_starts(c, X, starts);
+    if (!tail_.empty()) {  // the joints before the last three shoulder joints held: the tail's closed form
+      const ArmChain& t = tail_[0];
+      const int k = c.elbow - 3;
+      const ChainAngles helds[2] = {previous_, zero_configuration(c)};
+      for (const ChainAngles& held : helds) {
+        ChainAngles base = held;
+        Mat3 R = Mat3::Identity();
+        Vec3 tr = Vec3::Zero();
+        for (int i = 0; i < k; ++i) {  // the held joints' product of exponentials
+          const ChainJoint& j = c.joints[static_cast<std::size_t>(i)];
+          const Mat3 Ri = rotation(j.axis, base[i] - j.q0);
+          tr = R * (j.point - Ri * j.point) + tr;
+          R = R * Ri;
+        }
+        Pose Xt;  // the target as the tail sees it
+        Xt.R = R.transpose() * X.R;
+        Xt.p = R.transpose() * (X.p - tr);
+        ChainAngles sub[4];
+        const int m = closed_form_starts(t, Xt, sub);
+        for (int b = 0; b < m && ns < 12; ++b) {
+          ChainAngles q = base;
+          for (int i = 0; i < t.size(); ++i) q[k + i] = sub[b][i];
+          starts[ns++] = q;
+        }
+      }
+    }
+    {  // nearest the previous solution first, those inside the limits before the others (<= 12: insertion)
+      double key[12];
+      for (int i = 0; i < ns; ++i) {
+        ChainAngles w = starts[i];
+        key[i] = (wrap_into_limits(c, w) > 0 ? 1e6 : 0.0) + distance(c, w, previous_);
+      }
+      for (int i = 1; i < ns; ++i) {
+        for (int k = i; k > 0 && key[k] < key[k - 1]; --k) {
+          std::swap(key[k], key[k - 1]);
+          std::swap(starts[k], starts[k - 1]);
+        }
+      }
+    }
+    starts[ns++] = previous_;
+    starts[ns++] = zero_configuration(c);
+    for (int s = 0; s < ns && !exact; ++s) {
+      if (have_quick && starts[s] == quick) continue;  // tried first
+      ChainAngles q = starts[s];
+      Errors err;
+      bool settled = false;
+      r.iterations += newton(c, options_, X, e_target, 0u, q, err, settled, kConverge, nullptr, &exact_frames);
+      ++r.starts;
+      exact = consider(q, err, settled);
+    }
   }
   const bool exact_first = exact;  // then nothing below changes best_q
   // continuation from the ideal arm's branches, through the arms between, to this one

@@ -76,10 +76,13 @@ struct ArmChain {
   double roll_offset = 0.0;    ///< distance of the elbow point from the roll axis [m]
   double upper_arm = 0.0;      ///< shoulder centre to elbow point [m]
   double forearm = 0.0;        ///< elbow point to where the forearm ends (the wrist point) [m]
-  /// For the forward kinematics: joint i's frame (z along its axis, the origin at its point) in
-  /// joint i-1's at the zero configuration (joint 0's in W); entry size(): T in the last joint's.
-  /// The chain is then X_local[0] Rz(q_1 - q0_1) X_local[1] ... Rz(q_n - q0_n) X_local[n] (9).
-  std::array<Pose, kMaxChainJoints + 1> X_local{};
+  /// For the forward kinematics, derived by classify() (modified Denavit-Hartenberg): joint 0's
+  /// frame in W (z along its axis); joint i's frame turns q_i - q0_i + dh_phi[i] about its z,
+  /// moves dh_a[i] along its x (the common normal to joint i+1's axis), turns about x by the
+  /// angle with cosine and sine dh_cos_alpha[i], dh_sin_alpha[i] and moves dh_d[i] along the new z
+  /// to joint i+1's frame; the last joint's frame holds T at X_last. (8 each)
+  Pose X_W0, X_last;
+  std::array<double, kMaxChainJoints> dh_phi{}, dh_a{}, dh_cos_alpha{}, dh_sin_alpha{}, dh_d{};
 
   int size() const noexcept { return static_cast<int>(joints.size()); }
 

@@ -97,24 +97,33 @@ struct Frames {
 };
 
 void frames(const ArmChain& c, const ChainAngles& q, Frames& f) noexcept {
-  // local frames (ArmChain::X_local): each joint turns about its frame's z
-  Mat3 R = c.X_local[0].R;
-  Vec3 t = c.X_local[0].p;
+  // the Denavit-Hartenberg parameters of ArmChain: per joint a turn about z, a move along x, a
+  // turn about x and a move along z, each a few multiplications on the frame's columns
+  Mat3 R = c.X_W0.R;
+  Vec3 t = c.X_W0.p;
   const int n = c.size();
   for (int i = 0; i < n; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
     f.axis[i] = R.col(2);
     f.point[i] = t;
     double s, co;
-    detail::sincos_fast(q[i] - c.joints[static_cast<std::size_t>(i)].q0, &s, &co);
+    detail::sincos_fast(q[i] - c.joints[k].q0 + c.dh_phi[k], &s, &co);
     const Vec3 x = R.col(0), y = R.col(1);
     R.col(0) = co * x + s * y;
-    R.col(1) = co * y - s * x;
-    const Pose& L = c.X_local[static_cast<std::size_t>(i) + 1];
-    t += R * L.p;
-    R = R * L.R;
+    const Vec3 y1 = co * y - s * x;
+    if (i + 1 < n) {
+      t += c.dh_a[k] * R.col(0);
+      const Vec3 z = R.col(2);
+      const double ca = c.dh_cos_alpha[k], sa = c.dh_sin_alpha[k];
+      R.col(1) = ca * y1 + sa * z;
+      R.col(2) = ca * z - sa * y1;
+      t += c.dh_d[k] * R.col(2);
+    } else {
+      R.col(1) = y1;
+    }
   }
-  f.X_WT.R = R;
-  f.X_WT.p = t;
+  f.X_WT.R = R * c.X_last.R;
+  f.X_WT.p = R * c.X_last.p + t;
   f.p_WE = f.X_WT.R * c.p_TE + f.X_WT.p;
 }
 
@@ -575,22 +584,62 @@ void ArmChain::classify(const Eigen::Vector3d& wrist_point, double tol) {
   f_T = X_WT0.R.transpose() * f;
   upper_arm = (e - p_WC0).norm();
   forearm = (wrist_point - e).norm();
-  // the forward kinematics' local frames
-  Mat3 R_prev = Mat3::Identity();
-  Vec3 p_prev = Vec3::Zero();
-  for (int i = 0; i < size(); ++i) {
-    const ChainJoint& j = joints[static_cast<std::size_t>(i)];
-    Mat3 B;
-    B.col(2) = j.axis;
-    B.col(0) = j.axis.unitOrthogonal();
-    B.col(1) = B.col(2).cross(B.col(0));
-    X_local[static_cast<std::size_t>(i)].R = R_prev.transpose() * B;
-    X_local[static_cast<std::size_t>(i)].p = R_prev.transpose() * (j.point - p_prev);
-    R_prev = B;
-    p_prev = j.point;
+  // the forward kinematics' Denavit-Hartenberg frames: joint i's x along the common normal to
+  // joint i+1's axis (through where the previous normal arrived, for parallel axes), its origin
+  // where that normal leaves the axis
+  {
+    const int n = size();
+    std::array<Vec3, kMaxChainJoints> x, o;
+    Vec3 arrival = joints[0].point;  // where the previous normal meets this axis
+    for (int i = 0; i < n; ++i) {
+      const std::size_t k = static_cast<std::size_t>(i);
+      const Vec3& z = joints[k].axis;
+      if (i + 1 < n) {
+        const Vec3& z1 = joints[k + 1].axis;
+        const Vec3& p1 = joints[k + 1].point;
+        const Vec3 cr = z.cross(z1);
+        if (cr.norm() > 1e-9) {
+          o[k] = closest_on_first(arrival, z, p1, z1, nullptr);
+          x[k] = cr.normalized();
+        } else {  // parallel
+          o[k] = arrival;
+          const Vec3 r = (p1 - arrival) - z * z.dot(p1 - arrival);
+          x[k] = r.norm() > 1e-12 ? Vec3(r.normalized()) : (i > 0 ? x[k - 1] : Vec3(z.unitOrthogonal()));
+        }
+        dh_a[k] = (p1 - o[k]).dot(x[k]);
+        const double alpha = std::atan2(cr.dot(x[k]), z.dot(z1));
+        dh_cos_alpha[k] = std::cos(alpha);
+        dh_sin_alpha[k] = std::sin(alpha);
+      } else {  // the last: the previous normal's arrival and direction
+        o[k] = arrival;
+        x[k] = i > 0 ? x[k - 1] : Vec3(z.unitOrthogonal());
+        dh_a[k] = 0.0;
+        dh_cos_alpha[k] = 1.0;
+        dh_sin_alpha[k] = 0.0;
+      }
+      if (i > 0) {  // from the arrival frame (x[i-1], z) to this joint's frame
+        dh_d[k - 1] = (o[k] - arrival).dot(z);
+        dh_phi[k] = std::atan2(x[k - 1].cross(x[k]).dot(z), x[k - 1].dot(x[k]));
+      } else {
+        dh_phi[k] = 0.0;
+      }
+      dh_d[k] = 0.0;
+      if (i + 1 < n) arrival = o[k] + dh_a[k] * x[k];
+    }
+    auto frame = [&](int i) {
+      const std::size_t k = static_cast<std::size_t>(i);
+      Pose F;
+      F.R.col(0) = x[k];
+      F.R.col(1) = joints[k].axis.cross(x[k]);
+      F.R.col(2) = joints[k].axis;
+      F.p = o[k];
+      return F;
+    };
+    X_W0 = frame(0);
+    const Pose F_last = frame(n - 1);
+    X_last.R = F_last.R.transpose() * X_WT0.R;
+    X_last.p = F_last.R.transpose() * (X_WT0.p - F_last.p);
   }
-  X_local[static_cast<std::size_t>(size())].R = R_prev.transpose() * X_WT0.R;
-  X_local[static_cast<std::size_t>(size())].p = R_prev.transpose() * (X_WT0.p - p_prev);
   const bool seed_roles = elbow == 3 && roll == 4 && size() == 5;
   if (seed_roles && shoulder_miss <= tol && elbow_offset <= tol && roll_offset <= tol) {
     cls = ChainClass::kSeed;

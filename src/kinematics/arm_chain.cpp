@@ -241,11 +241,12 @@ double cost(const Errors& e, bool has_roll, const Weights& w) noexcept {
          (has_roll ? w.roll * w.roll * e.roll * e.roll : 0.0);
 }
 
-/// Solves A x = b, A symmetric positive definite (the damped normal equations), by L D L^T:
+/// Solves A x = b, A symmetric positive definite (the damped normal equations), by L D L^T in
+/// place of A:
 /// for fixed sizes the loops unroll, and no square roots (Eigen's LLT took a tenth of a solve
 /// at 5 x 5).
 template <int NC, class Sq, class Vq>
-Vq spd_solve(Sq A, const Vq& b) noexcept {
+Vq spd_solve(Sq& A, const Vq& b) noexcept {  // A is overwritten
   if constexpr (NC == Eigen::Dynamic) {
     return Eigen::LLT<Sq>(A).solve(b);
   } else {

@@ -407,6 +407,73 @@ TEST(ArmChain, TheSeedsTargetsPlaceAnyArmsElbowAndForearm) {
   }
 }
 
+// The forward kinematics' Denavit-Hartenberg frames (ArmChain::classify) against the product of
+// exponentials written out here, on chains with the awkward pairs: parallel axes apart,
+// coincident axes, antiparallel axes, intersecting axes, skew axes, random tilts and points.
+TEST(ArmChain, ForwardKinematicsEqualsTheProductOfExponentialsOnAnyAxes) {
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto rodrigues = [](const Eigen::Vector3d& w, double a) { return Eigen::AngleAxisd(a, w).toRotationMatrix(); };
+  const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
+  // axes and points per chain: the fixed awkward one, then random ones
+  std::vector<std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>> chains = {
+      {{Y, {0, 0, 0}}, {Y, {0, 0, -0.1}}, {Y, {0, 0, -0.1}}, {-Y, {0.02, 0, -0.3}}, {Z, {0.02, 0, -0.3}}},
+      {{Z, {0, 0, 0}}, {X, {0, 0, 0}}, {Y, {0, 0.01, -0.05}}, {Y, {0.03, 0, -0.25}}, {X, {0, 0, -0.3}}},
+  };
+  for (int k = 0; k < 20; ++k) {
+    std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> c;
+    const int n = 1 + k % 8;
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector3d axis(u(rng), u(rng), u(rng));
+      if (i > 0 && k % 3 == 0) axis = c.back().first;  // parallel to the one before
+      c.push_back({axis.normalized(), 0.3 * Eigen::Vector3d(u(rng), u(rng), u(rng))});
+    }
+    chains.push_back(c);
+  }
+  for (std::size_t k = 0; k < chains.size(); ++k) {
+    ArmChain c;
+    for (std::size_t i = 0; i < chains[k].size(); ++i) {
+      ChainJoint j;
+      j.name = "j";
+      j.name += std::to_string(i);  // (not "j" + ...: GCC 12's -Wrestrict false positive)
+      j.axis = chains[k][i].first;
+      j.point = chains[k][i].second;
+      j.q0 = 0.1 * static_cast<double>(i);
+      c.joints.push_back(j);
+    }
+    c.elbow = c.size() > 1 ? c.size() - 1 : 0;
+    c.X_WT0.R = rodrigues(Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized(), 1.0);
+    c.X_WT0.p = Eigen::Vector3d(0.05, -0.02, -0.55);
+    if (c.size() > 1) {
+      c.classify(Eigen::Vector3d(0.1, 0.0, -0.6));
+    } else {  // classify needs an elbow after a shoulder joint: derive the frames through a two-joint chain's first
+      ArmChain two = c;
+      ChainJoint extra;
+      extra.name = "extra";
+      extra.point = Eigen::Vector3d(0, 0, -0.3);
+      two.joints.push_back(extra);
+      two.elbow = 1;
+      two.classify(Eigen::Vector3d(0.1, 0.0, -0.6));
+      c = two;
+    }
+    for (int trial = 0; trial < 200; ++trial) {
+      ChainAngles q{};
+      for (int i = 0; i < c.size(); ++i) q[i] = 4.0 * u(rng);
+      Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+      Eigen::Vector3d t = Eigen::Vector3d::Zero();
+      for (int i = 0; i < c.size(); ++i) {  // X = exp(xi_1 (q_1 - q0_1)) ... X_WT0
+        const ChainJoint& j = c.joints[static_cast<std::size_t>(i)];
+        const Eigen::Matrix3d Ri = rodrigues(j.axis, q[i] - j.q0);
+        t = R * (j.point - Ri * j.point) + t;
+        R = R * Ri;
+      }
+      const ChainPose f = chain_fk(c, q);
+      EXPECT_LT((f.X_WT.p - (R * c.X_WT0.p + t)).norm(), 1e-12) << "chain " << k << ", trial " << trial;
+      EXPECT_LT(rotation_distance(f.X_WT.R, R * c.X_WT0.R), 1e-12) << "chain " << k << ", trial " << trial;
+    }
+  }
+}
+
 TEST(ArmChain, OnlyArmsOfTheSeedsRolesAreDrivenByTheController) {
   ArmChain c;
   c.side = Side::kRight;

@@ -437,6 +437,31 @@ TEST(CliErrors, GloveValuesMustMatchTheLayout) {
 }
 
 #ifdef ULNA_HAVE_SIM
+// A mistyped or missing command is a usage error (2) that names the nearest command and lists
+// the commands of that level; at every level (ulna, ulna glove, ulna node).
+TEST(CliErrors, UnknownCommandsSuggestTheNearestAndListTheCommands) {
+  struct Case {
+    const char* args;
+    const char* says;
+    const char* lists;
+  };
+  for (const Case& c : {Case{"rnu", "unknown command 'rnu' - did you mean 'run'?", "  report "},
+                        Case{"raport", "did you mean 'report'?", "  run "},
+                        Case{"glove synt", "unknown command 'synt' for 'ulna glove' - did you mean 'synth'?", "  layouts "},
+                        Case{"frobnicate", "unknown command 'frobnicate'\n", "  ik "},
+                        Case{"", "'ulna' needs a command.", "  run "},
+                        Case{"bench", "'ulna bench' needs a command.", "  ik "}}) {
+    const Outcome o = sh(c.args);
+    EXPECT_EQ(o.code, 2) << c.args;
+    EXPECT_NE(o.err.find(c.says), std::string::npos) << c.args << ": " << o.err;
+    EXPECT_NE(o.err.find(c.lists), std::string::npos) << c.args << ": " << o.err;
+  }
+  EXPECT_EQ(sh("frobnicate").err.find("did you mean"), std::string::npos) << "no suggestion when nothing is near";
+  const Outcome opt = sh("run --bogus");  // a bad option keeps the parser's own message
+  EXPECT_EQ(opt.code, 2);
+  EXPECT_NE(opt.err.find("--bogus"), std::string::npos) << opt.err;
+}
+
 TEST(CliErrors, HostileRunInputsFailBeforeTheRunWithTheirReason) {
   EXPECT_EQ(sh("run --headless --scenario reach --duration -3").code, 2);
   const Outcome no_dir = sh("run --headless --quiet --scenario reach --report /nonexistent/dir/r.json");

@@ -62,9 +62,30 @@ void print_summary(const nlohmann::json& r) {
                r["avoidance"]["stops"].get<long>(), r["avoidance"]["slowed_cycles"].get<long>(),
                r["input"]["rejected"].get<long>(), r["input"]["jumps"].get<long>(), r["input"]["stale_holds"].get<long>(),
                r["safe_stops"].get<long>(), r["nan_commands"].get<long>());
+  if (r.contains("objects") && r["objects"].is_object()) {
+    std::string line;
+    for (const auto& [name, o] : r["objects"].items()) {
+      const double lift = num(o.value("max_lift_m", nlohmann::json())), held = num(o.value("held_s", nlohmann::json()));
+      char buf[160];
+      if (held > 0.0) {
+        std::snprintf(buf, sizeof buf, "%s lifted %.3f m, held %.2f s", name.c_str(), lift, held);
+      } else {
+        std::snprintf(buf, sizeof buf, "%s not held", name.c_str());
+      }
+      line += (line.empty() ? "" : "; ") + std::string(buf);
+    }
+    if (!line.empty()) std::fprintf(stderr, "  objects: %s\n", line.c_str());
+  }
   if (r.contains("deadline_misses")) {
-    std::fprintf(stderr, "  real time: %ld deadline misses of %ld cycles\n", r["deadline_misses"].get<long>(),
-                 r["cycles"].get<long>());
+    const long misses = r["deadline_misses"].get<long>(), cycles = r["cycles"].get<long>();
+    std::fprintf(stderr, "  real time: %ld deadline misses of %ld cycles\n", misses, cycles);
+    if (cycles > 0 && 100 * misses > cycles) {  // more than 1 %
+      std::fprintf(stderr,
+                   "  WARNING: the 1 kHz loop missed %.1f %% of its deadlines: this machine was too busy for it (a\n"
+                   "  browser rendering the stereo stream, a build, another run); the motion above is not what a\n"
+                   "  robot would have done in real time. Close the viewer or run --headless (docs/viewer.md).\n",
+                   100.0 * static_cast<double>(misses) / static_cast<double>(cycles));
+    }
   }
 }
 
@@ -101,7 +122,13 @@ int run_cli(RunCli& r) {
     }
   }
   if (!r.quiet) print_summary(report);
-  if (r.report.empty()) std::cout << report.dump() << std::endl;
+  if (r.report.empty()) {
+    if (::isatty(STDOUT_FILENO) && !r.quiet) {  // a person at a terminal: not 100 KB of JSON
+      std::fprintf(stderr, "  (the full report: --report FILE, or pipe the output: ulna run ... > report.json)\n");
+    } else {
+      std::cout << report.dump() << std::endl;
+    }
+  }
   return 0;
 }
 

@@ -243,11 +243,15 @@ TEST(CliChain, HumanoidsCrossArmsAndClapWithoutSelfContactOnlyWithAvoidance) {
 // glove through its Dex3-1 map: the cube comes up (the scenario lifts 0.12 m and holds it from
 // 7.5 s to 10 s), the three touch sensors feel it, nothing collides.
 TEST(CliChain, UnitreeG1GraspsAndLiftsTheCubeWithItsOwnHand) {
-  const std::string report = testing::TempDir() + "ulna_g1_grasp.json";
+  const std::string report = testing::TempDir() + "ulna_g1_grasp.json", summary = testing::TempDir() + "ulna_g1_grasp.txt";
   const std::string cmd = std::string(ULNA_CLI) + " run --headless --model " + std::string(ULNA_SOURCE_DIR) +
-                          "/models/unitree_g1/scene.xml --scenario grasp --report " + report + " > /dev/null 2>&1";
+                          "/models/unitree_g1/scene.xml --scenario grasp --report " + report + " > /dev/null 2> " + summary;
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   const json r = json::parse(std::ifstream(report));
+  std::stringstream said;
+  said << std::ifstream(summary).rdbuf();
+  EXPECT_NE(said.str().find("objects: cube lifted 0."), std::string::npos) << "the summary states the grasp's result:\n"
+                                                                           << said.str();
   EXPECT_GT(r["objects"]["cube"]["max_lift_m"].get<double>(), 0.06) << "more than half the scenario's 0.12 m lift";
   EXPECT_GT(r["objects"]["cube"]["held_s"].get<double>(), 2.5) << "held through the lifted hold";
   for (const char* f : {"thumb", "index", "middle"}) EXPECT_GT(r["feedback"]["right"][f].get<double>(), 0.0) << f;

@@ -35,7 +35,8 @@ bench: build  ## run the benchmarks against peer libraries
 demo: build  ## teleoperate the simulated robot in real time from the recorded operator
 	@echo "== ulna demo: the simulated robot (models/scene.xml) follows a recorded operator in real time =="
 	@echo "   (data/sessions/reach_noisy.jsonl: both arms reach over the table; tracker noise 1 mm, 0.5 deg)"
-	@echo "   open the live viewer at the URL printed below while it runs"
+	@echo "   open the live viewer at the URL printed below: the robot moves for 6.5 s, then the page shows"
+	@echo "   the finished run and its summary until you press Ctrl-C"
 	$(ULNA) run --session data/sessions/reach_noisy.jsonl --report $(BUILD)/demo_report.json --serve 127.0.0.1:8080
 	@echo "== the same loop, headless: the operator crosses the forearms; avoidance keeps the robot apart =="
 	$(ULNA) run --headless --scenario cross-arms --report $(BUILD)/demo_cross_arms.json

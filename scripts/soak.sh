@@ -17,7 +17,7 @@ out=${ULNA_SOAK_OUT:-$(mktemp -d /tmp/ulna-soak-XXXXXX)}
 mkdir -p "$out"
 port=$((20000 + RANDOM % 10000))
 echo "soak: ${seconds} s of 'ulna run --scenario reach --loop' in real time, viewer on 127.0.0.1:$port, a client, the recorder; output in $out"
-"$ulna" run --scenario reach --loop --duration "$seconds" --quiet --serve "127.0.0.1:$port" \
+"$ulna" run --scenario reach --loop --duration "$seconds" --quiet --exit --serve "127.0.0.1:$port" \
   --record "$out/recording.jsonl" --report "$out/report.json" 2>"$out/run.log" &
 pid=$!
 trap 'kill $pid 2>/dev/null || true; kill $probe_pid 2>/dev/null || true' EXIT

@@ -82,9 +82,36 @@ function plot(canvas, series, colors, lo, hi, lines = []) {
   });
 }
 
+// The run is done (the server serves its last state on until Ctrl-C): say so, with its summary.
+function showFinished(s) {
+  const m = s.summary || {};
+  const fmt = (v, d = 3) => (typeof v === 'number' ? v.toFixed(d) : '–');
+  const rows = [
+    ['scenario', m.scenario ?? '–'],
+    ['simulated', `${fmt(m.duration_s, 2)} s`],
+    ['self contacts', m.self_contacts ?? '–'],
+    ['safe stops', m.safe_stops ?? '–'],
+    ['tracking, joint RMS', `${fmt(m.tracking?.joint_rms_rad, 4)} rad`],
+    ['wrist RMS', `${fmt((m.tracking?.wrist_pos_rms_m ?? NaN) * 1000, 1)} mm`],
+  ];
+  if (m.deadline_misses !== undefined && m.cycles) {
+    const pct = 100 * m.deadline_misses / m.cycles;
+    rows.push(['deadlines missed', `${m.deadline_misses} of ${m.cycles} (${pct.toFixed(1)} %)${pct > 1 ? ' — too many: the machine was busy' : ''}`]);
+  }
+  for (const [name, o] of Object.entries(m.objects || {})) {
+    rows.push([name, o.held_s > 0 ? `lifted ${fmt(o.max_lift_m)} m, held ${fmt(o.held_s, 2)} s` : 'not held']);
+  }
+  const box = document.getElementById('finished');
+  box.innerHTML = `<b>Run finished</b> at t = ${fmt(s.t, 2)} s — the last state is shown; ulna serves it until Ctrl-C.` +
+    '<table>' + rows.map(([k, v]) => `<tr><td>${k}</td><td>${v}</td></tr>`).join('') + '</table>';
+  box.style.display = 'block';
+  window.ulna.finished = true;
+}
+
 function onState(s) {
   window.ulna.messages++;
   window.ulna.lastT = s.t;
+  if (s.finished) showFinished(s);
   s.bodies.forEach((b, i) => {
     if (!bodies[i]) return;
     bodies[i].position.set(b[0], b[1], b[2]);
@@ -147,10 +174,17 @@ async function main() {
   const model = await (await fetch('/model.json')).json();
   for (const b of model.bodies) { const g = new THREE.Group(); g.name = b; scene.add(g); bodies.push(g); }
   for (const g of model.geoms) { const m = geomMesh(g); if (m) { bodies[g.body].add(m); window.ulna.drawn++; } }
-  const ws = new WebSocket(`ws://${location.host}/ws`);
-  ws.binaryType = 'blob';
-  ws.onmessage = e => (typeof e.data === 'string' ? onState(JSON.parse(e.data)) : onFrame(e.data));
-  ws.onclose = () => { status.textContent = 'disconnected'; };
+  // the stream, reconnected by itself (a restarted run, a server that was busy)
+  (function connect() {
+    const ws = new WebSocket(`ws://${location.host}/ws`);
+    ws.binaryType = 'blob';
+    ws.onmessage = e => (typeof e.data === 'string' ? onState(JSON.parse(e.data)) : onFrame(e.data));
+    ws.onclose = () => {
+      status.textContent = window.ulna.finished ? 'run finished; ulna has exited' : 'disconnected — reconnecting…';
+      window.ulna.reconnects = (window.ulna.reconnects || 0) + 1;
+      setTimeout(connect, 1000);
+    };
+  })();
   (function loop() { renderer.render(scene, camera); requestAnimationFrame(loop); })();
 }
 main().catch(e => { status.textContent = 'error: ' + e; console.error(e); });

@@ -1,5 +1,9 @@
 // `ulna run` and `ulna record`: the teleoperation loop, and session files.
 #include <cstdio>
+#include <thread>
+#include <csignal>
+#include <chrono>
+#include <atomic>
 #include <fstream>
 #include <iostream>
 #include <unistd.h>
@@ -31,7 +35,26 @@ struct RunCli {
   std::string report;
   bool headless = false;
   bool quiet = false;
+  bool exit_when_done = false;  ///< with --serve: end when the run ends instead of serving on
 };
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_interrupt(int) { g_interrupted = true; }
+
+/// With --serve, once the run is done: the page shows it finished; serve on until Ctrl-C (or
+/// SIGTERM). The handlers are installed only now: during the run Ctrl-C ends ulna as usual.
+void serve_until_interrupted(const std::string& url) {
+  struct sigaction sa {};
+  sa.sa_handler = on_interrupt;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
+  std::fprintf(stderr, "ulna run: finished; the viewer keeps serving the finished run at %s (Ctrl-C to exit; --exit to "
+               "end with the run)\n", url.c_str());
+  while (!g_interrupted) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+}
 
 void add_common(CLI::App* cmd, RunCli& r) {
   cmd->add_option("--model", r.o.model, "MJCF scene (default: models/scene.xml)");
@@ -107,6 +130,42 @@ int run_cli(RunCli& r) {
     report_file.open(partial);
     if (!report_file) throw std::runtime_error("cannot write the report " + r.report);
   }
+  // the report written and summarised as soon as the run is done (with --serve, before the
+  // viewer serves on)
+  bool delivered = false;
+  auto deliver = [&](const nlohmann::json& report) {
+    if (delivered) return;
+    delivered = true;
+    if (report_file.is_open()) {
+      report_file << report.dump(2) << '\n';
+      report_file.close();
+      if (!report_file || std::rename(partial.c_str(), r.report.c_str()) != 0) {
+        throw std::runtime_error("could not write the report " + r.report);
+      }
+    }
+    if (!r.quiet) print_summary(report);
+    if (r.report.empty()) {
+      if (::isatty(STDOUT_FILENO) && !r.quiet) {  // a person at a terminal: not 100 KB of JSON
+        std::fprintf(stderr, "  (the full report: --report FILE, or pipe the output: ulna run ... > report.json)\n");
+      } else {
+        std::cout << report.dump() << std::endl;
+      }
+    }
+  };
+  std::string url;
+  if (!r.o.serve.empty()) {
+    auto previous = r.o.on_serving;
+    r.o.on_serving = [&url, previous](const std::string& u) {
+      url = u;
+      if (previous) previous(u);
+    };
+    if (!r.exit_when_done) {
+      r.o.on_finished = [&](const nlohmann::json& report) {
+        deliver(report);
+        serve_until_interrupted(url);
+      };
+    }
+  }
   nlohmann::json report;
   try {
     report = teleop::run(r.o);
@@ -114,21 +173,7 @@ int run_cli(RunCli& r) {
     if (report_file.is_open()) std::remove(partial.c_str());
     throw;
   }
-  if (report_file.is_open()) {
-    report_file << report.dump(2) << '\n';
-    report_file.close();
-    if (!report_file || std::rename(partial.c_str(), r.report.c_str()) != 0) {
-      throw std::runtime_error("could not write the report " + r.report);
-    }
-  }
-  if (!r.quiet) print_summary(report);
-  if (r.report.empty()) {
-    if (::isatty(STDOUT_FILENO) && !r.quiet) {  // a person at a terminal: not 100 KB of JSON
-      std::fprintf(stderr, "  (the full report: --report FILE, or pipe the output: ulna run ... > report.json)\n");
-    } else {
-      std::cout << report.dump() << std::endl;
-    }
-  }
+  deliver(report);
   return 0;
 }
 
@@ -181,6 +226,7 @@ void write_session_file(const RunCli& rec, const std::string& out) {
 void add_run_options(CLI::App* cmd, RunCli& r) {
   cmd->add_option("--serve", r.o.serve, "serve the live viewer at ADDR:PORT (e.g. 127.0.0.1:8080)")->expected(0, 1)->default_str("127.0.0.1:8080");
   cmd->add_flag("--allow-control", r.o.allow_control, "let the viewer pause and e-stop (needs the token printed at start-up)");
+  cmd->add_flag("--exit", r.exit_when_done, "with --serve: end when the run ends (default: the viewer serves the finished run until Ctrl-C)");
   cmd->add_option("--record", r.o.record_path, "write every operator sample received (and the force feedback sent) to this file");
   cmd->add_option("--glove", r.o.glove_config, "glove configuration for raw glove values in the session (ulna glove calibrate)");
   cmd->add_option("--operator", r.o.operator_path, "operator calibration for world-frame tracker samples (ulna calibrate)");

@@ -204,8 +204,22 @@ class LiveView {
     v.cycle_us = cycle_us;
     v.joint_target = ctl.targets()[elbow_];
     v.joint_actual = robot_.joint_positions()[elbow_];
-    server_->publish_state(viewer_state(robot_.model(), robot_.data(), ctx_, actual, v).dump());
+    last_ = viewer_state(robot_.model(), robot_.data(), ctx_, actual, v);
+    server_->publish_state(last_.dump());
     stereo_->post(robot_.data()->qpos);
+  }
+  /// The run is done: the last state again, marked finished, with the report's headline numbers
+  /// (every page, also one opened later, shows them: the server keeps the latest state).
+  void finish(const json& report) {
+    json state = last_.is_null() ? json::object() : last_;
+    json summary = json::object();
+    for (const char* k : {"scenario", "duration_s", "self_contacts", "safe_stops", "nan_commands", "deadline_misses", "cycles",
+                          "tracking", "min_distance", "objects", "input", "avoidance"}) {
+      if (report.contains(k)) summary[k] = report[k];
+    }
+    state["finished"] = true;
+    state["summary"] = summary;
+    server_->publish_state(state.dump());
   }
 
  private:
@@ -214,6 +228,7 @@ class LiveView {
   int elbow_;
   std::unique_ptr<viewer::ViewerServer> server_;
   std::unique_ptr<StereoFeed> stereo_;
+  json last_;  ///< the latest state published
 };
 #endif
 
@@ -308,9 +323,6 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
     }
   }
   const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
-#ifdef ULNA_HAVE_VIEWER
-  view.reset();
-#endif
   json report{{"scenario", o.session_path.empty() ? o.scenario : o.session_path},
                {"model", ctx.model_path},
                {"mode", o.headless ? "headless" : "realtime"},
@@ -319,6 +331,13 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
   if (!o.headless) report["deadline_misses"] = deadline_misses;
   if (stops.episodes() > 0) report["interlock_stops"] = stops.report("after_interlock_ms");
   objects.report(report);
+#ifdef ULNA_HAVE_VIEWER
+  if (view) {
+    view->finish(report);
+    if (o.on_finished) o.on_finished(report);
+    view.reset();
+  }
+#endif
   return report;
 }
 

@@ -43,6 +43,10 @@ struct RunOptions {
   std::string serve;                 ///< "ADDR:PORT" for the live viewer; empty = none
   bool allow_control = false;        ///< the viewer may pause and e-stop (with the printed token)
   std::function<void(const std::string& url)> on_serving;  ///< called once the viewer listens
+  /// With the live viewer: called with the report once the run is done, while the viewer still
+  /// serves (its page shows the run finished, with the report's summary); the run returns when
+  /// this returns (`ulna run --serve` waits for Ctrl-C here). Without the viewer: not called.
+  std::function<void(const nlohmann::json& report)> on_finished;
   /// Engage the controller's interlock at this time for interlock_for [s], as the control node
   /// does when it loses the geometry node (< 0: never); the report's interlock_stops measure it.
   double interlock_at = -1.0;

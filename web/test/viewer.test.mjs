@@ -79,6 +79,30 @@ try {
   const control = await page.evaluate(async () => (await fetch('/control?cmd=estop&token=guess')).status);
   check('control refused without --allow-control', control === 403, `HTTP ${control}`);
 
+  if (mode === 'run') {
+    // a run that is over keeps being served: a page opened after its end shows it finished, with
+    // its summary (never a blank page); with --exit, ulna ends with the run
+    const port2 = port + 1000;
+    const done = spawn(ulna, ['run', '--model', `${modelDir}/scene.xml`, '--headless', '--scenario', 'grasp', '--quiet',
+                              '--serve', `127.0.0.1:${port2}`], { stdio: ['ignore', 'ignore', 'pipe'] });
+    procs.push(done);
+    let said = '';
+    const finished = new Promise(resolve => done.stderr.on('data', d => { said += d; if (/keeps serving/.test(said)) resolve(); }));
+    await Promise.race([finished, new Promise(r => setTimeout(r, 60000))]);
+    const page2 = await browser.newPage({ viewport: { width: 1280, height: 720 } });
+    await page2.goto(`http://127.0.0.1:${port2}/`);
+    const shown = await page2.waitForFunction(() => window.ulna && window.ulna.finished, null, { timeout: 20000 })
+      .then(() => page2.evaluate(() => document.getElementById('finished').innerText)).catch(() => '');
+    check('a finished run is served on, its summary on the page', /Run finished/.test(shown) && /self contacts/.test(shown) && /cube/.test(shown),
+          shown.replace(/\s+/g, ' ').slice(0, 160));
+    await page2.screenshot({ path: `${artifacts}/viewer_finished.png` });
+    const quick = spawn(ulna, ['run', '--model', `${modelDir}/scene.xml`, '--headless', '--scenario', 'reach', '--duration', '0.5',
+                               '--quiet', '--exit', '--serve', `127.0.0.1:${port2 + 1}`], { stdio: 'ignore' });
+    const code = await new Promise(resolve => { quick.on('exit', c => resolve(c)); setTimeout(() => resolve('still running'), 30000); });
+    if (code === 'still running') quick.kill('SIGKILL');
+    check('--exit ends with the run', code === 0, `exit ${code}`);
+  }
+
 } finally {
   await browser.close();
   for (const p of procs) p.kill('SIGTERM');

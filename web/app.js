@@ -1,6 +1,7 @@
 // ulna's live view: the robot drawn from the model's own geoms (/model.json), its state
 // streamed over /ws (JSON with the simulation time t, about 30 Hz), stereo frames as JPEG.
 import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
 const status = document.getElementById('status');
 const container = document.getElementById('scene');
@@ -12,7 +13,9 @@ scene.background = new THREE.Color(0x30343c);
 const camera = new THREE.PerspectiveCamera(45, 1, 0.01, 20);
 camera.up.set(0, 0, 1);  // ulna's frames: Z up
 camera.position.set(1.8, -1.2, 1.8);
-camera.lookAt(0.25, 0, 1.0);
+const controls = new OrbitControls(camera, renderer.domElement);  // drag: orbit, wheel: zoom, right-drag: pan
+controls.target.set(0.25, 0, 1.0);
+controls.update();
 scene.add(new THREE.HemisphereLight(0xffffff, 0x444444, 1.2));
 const sun = new THREE.DirectionalLight(0xffffff, 1.0);
 sun.position.set(2, -1, 3);
@@ -28,7 +31,8 @@ window.addEventListener('resize', resize);
 
 const bodies = [];       // THREE.Group per MuJoCo body
 const pairMaterials = {};
-window.ulna = { messages: 0, frames: 0, lastT: -1, drawn: 0 };
+window.ulna = { messages: 0, frames: 0, lastT: -1, drawn: 0,
+                cameraDistance: () => camera.position.distanceTo(controls.target) };  // (for the browser test)
 
 function geomMesh(g) {
   const color = new THREE.Color(g.rgba[0], g.rgba[1], g.rgba[2]);
@@ -146,8 +150,12 @@ function onState(s) {
        [[0.01, '#c62828'], [0.05, '#f9a825']]);
   plot(document.getElementById('joint'), [history.target, history.actual], ['#ffee58', '#42a5f5'], -2.8, 0.5);
   plot(document.getElementById('cycle'), [history.cycle], ['#8d6e63'], 0, 120, [[100, '#c62828']]);
-  const fb = s.feedback.right.concat(s.feedback.left);
-  document.getElementById('feedback').innerHTML = fb.map(f => `<div style="width:${Math.min(100, f / 12 * 100)}%"></div>`).join('');
+  const fingers = ['thumb', 'index', 'middle', 'ring', 'little'];
+  document.getElementById('feedback').innerHTML = '<table class="fb">' + ['right', 'left'].map(side =>
+    s.feedback[side].map((f, i) => `<tr><td>${i ? '' : side}</td><td>${fingers[i] ?? i}</td>` +
+      `<td class="bar"><div class="${f > 0.05 ? 'contact' : ''}" style="width:${Math.min(100, f / 12 * 100)}%"></div></td>` +
+      `<td>${f.toFixed(1)}</td></tr>`).join('')).join('') + '</table>';
+  window.ulna.maxFeedback = Math.max(window.ulna.maxFeedback || 0, ...s.feedback.right, ...s.feedback.left);
   status.textContent = `t = ${s.t.toFixed(2)} s   modes ${s.modes.join('/')}   cycle ${s.cycle_us.toFixed(1)} µs`;
 }
 
@@ -158,6 +166,7 @@ function onFrame(blob) {
   const img = document.getElementById('stereo');
   img.onload = () => {
     const c = anaglyph.getContext('2d'), w = img.naturalWidth / 2, h = img.naturalHeight;
+    if (anaglyph.height !== Math.round(anaglyph.width * h / w)) anaglyph.height = Math.round(anaglyph.width * h / w);  // its own aspect
     const tmp = document.createElement('canvas'); tmp.width = 2 * w; tmp.height = h;
     const t = tmp.getContext('2d'); t.drawImage(img, 0, 0);
     const L = t.getImageData(0, 0, w, h), R = t.getImageData(w, 0, w, h);

@@ -1,7 +1,8 @@
 // A real browser against `ulna run --serve` or, with MODE "node", against `ulna node viewer`
 // fed by a `ulna node robot` over Fast DDS: Debian's Chromium, headless, driven by
 // playwright-core. Checks: no console errors, the robot is drawn, the WebSocket keeps delivering
-// state with advancing time and keeps delivering stereo frames; screenshots. The rates are
+// state with advancing time and keeps delivering stereo frames, the camera zooms, the legend, no
+// sideways scroll, contact on the force bars during the grasp, a finished run served on; screenshots. The rates are
 // printed, not asserted: they depend on how loaded the machine is (CI runs this beside the robot
 // node and a software-rendering browser on two cores), and a test never asserts timing. What is
 // asserted is liveness: over a 3 s window at least one state message per 0.3 s and one frame per
@@ -33,7 +34,7 @@ if (mode === 'node') {
   viewerProc = spawn(ulna, ['node', 'viewer', '--model', `${modelDir}/scene.xml`, '--duration', '25', '--domain', domain,
                             '--serve', `127.0.0.1:${port}`], { stdio: ['ignore', 'ignore', 'pipe'] });
 } else {
-  viewerProc = spawn(ulna, ['run', '--model', `${modelDir}/scene.xml`, '--scenario', 'cross-arms', '--duration', '20',
+  viewerProc = spawn(ulna, ['run', '--model', `${modelDir}/scene.xml`, '--scenario', 'grasp', '--duration', '20',
                             '--quiet', '--serve', `127.0.0.1:${port}`], { stdio: ['ignore', 'ignore', 'pipe'] });
 }
 procs.push(viewerProc);
@@ -73,6 +74,23 @@ try {
   check('state keeps arriving over the WebSocket, time advancing', b.m - a.m >= 10 && b.t > a.t,
         `${b.m - a.m} messages in ${seconds.toFixed(2)} s, ${stateHz.toFixed(1)} Hz (t ${a.t.toFixed(2)} -> ${b.t.toFixed(2)} s)`);
   check('stereo frames keep arriving', b.f - a.f >= 3, `${b.f - a.f} frames, ${fps.toFixed(1)} fps`);
+  // the camera orbits and zooms (three.js's OrbitControls); the legend explains the markers
+  const before = await page.evaluate(() => window.ulna.cameraDistance());
+  await page.mouse.move(400, 400);
+  await page.mouse.wheel(0, 600);
+  await page.waitForTimeout(500);
+  const after = await page.evaluate(() => window.ulna.cameraDistance());
+  check('the wheel zooms the camera', Math.abs(after - before) > 0.05, `distance ${before.toFixed(2)} -> ${after.toFixed(2)} m`);
+  const legend = await page.evaluate(() => document.getElementById('legend')?.innerText || '');
+  check('a legend explains the markers', /tracker/.test(legend) && /elbow/.test(legend) && /closest points/.test(legend),
+        legend.replace(/\s+/g, ' ').slice(0, 80));
+  const sideways = await page.evaluate(() => { const e = document.getElementById('side'); return e.scrollWidth - e.clientWidth; });
+  check('the side panel does not scroll sideways', sideways <= 0, `${sideways} px`);
+  if (mode === 'run') {  // the grasp holds the cube from about 5 s to 10 s of its time
+    await page.waitForFunction(() => window.ulna.lastT > 9.0, null, { timeout: 20000 }).catch(() => {});
+    const fb = await page.evaluate(() => ({ max: window.ulna.maxFeedback || 0, rows: document.querySelectorAll('table.fb tr').length }));
+    check('the labelled force bars show contact during the grasp', fb.max > 0.5 && fb.rows === 10, `max ${fb.max.toFixed(1)} N, ${fb.rows} rows`);
+  }
   await page.screenshot({ path: `${artifacts}/${mode === 'node' ? 'viewer_node' : 'viewer'}.png` });
   check('no console errors', errors.length === 0, errors.length ? errors.join(' | ') : 'none');
   // read-only: control without --allow-control and its token is refused

@@ -2,6 +2,7 @@
 // streamed over /ws (JSON with the simulation time t, about 30 Hz), stereo frames as JPEG.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import uPlot from 'uplot';
 
 const status = document.getElementById('status');
 const container = document.getElementById('scene');
@@ -72,18 +73,39 @@ for (const s of ['right', 'left']) {
 const witness = new THREE.LineSegments(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ vertexColors: true }));
 scene.add(witness);
 
+// Live plots (uPlot): the last 300 states (about 7.5 s of the run's time), time on x in s.
 const history = { t: [], d: [[], [], [], []], target: [], actual: [], cycle: [] };
-function plot(canvas, series, colors, lo, hi, lines = []) {
-  const c = canvas.getContext('2d'), w = canvas.width, h = canvas.height;
-  c.fillStyle = '#15171c'; c.fillRect(0, 0, w, h);
-  const y = v => h - 4 - (Math.min(Math.max(v, lo), hi) - lo) / (hi - lo) * (h - 8);
-  for (const [v, col] of lines) { c.strokeStyle = col; c.setLineDash([4, 3]); c.beginPath(); c.moveTo(0, y(v)); c.lineTo(w, y(v)); c.stroke(); }
-  c.setLineDash([]);
-  series.forEach((s, k) => {
-    c.strokeStyle = colors[k]; c.beginPath();
-    s.forEach((v, i) => { const x = i / Math.max(1, s.length - 1) * w; if (i) c.lineTo(x, y(v)); else c.moveTo(x, y(v)); });
-    c.stroke();
-  });
+const axis = label => ({ label, stroke: '#bbb', grid: { stroke: '#33373f' }, ticks: { stroke: '#555' }, labelSize: 14, size: 44 });
+function chart(id, yLabel, series, yScale = {}) {
+  const el = document.getElementById(id);
+  return new uPlot({
+    width: Math.max(300, el.clientWidth || 400), height: 170, legend: { show: true },
+    scales: { x: { time: false }, y: yScale },
+    axes: [axis('t [s]'), axis(yLabel)],
+    series: [{ label: 't [s]', value: (u, v) => (v == null ? '–' : v.toFixed(2)) }, ...series],
+    cursor: { drag: { x: false, y: false } },
+  }, [[], ...series.map(() => [])], el);
+}
+const thresholdSeries = (label, color) => ({ label, stroke: color, dash: [5, 4], width: 1, points: { show: false } });
+const line = (label, color) => ({ label, stroke: color, width: 1.5, points: { show: false },
+                                  value: (u, v) => (v == null ? '–' : v.toFixed(3)) });
+let charts = null;
+function makeCharts() {
+  charts = {
+    dist: chart('dist', 'm', [line('arm–arm', '#42a5f5'), line('arm–hand', '#66bb6a'), line('hand–hand', '#ef5350'),
+                              line('body', '#ab47bc'), thresholdSeries('d_stop 0.01', '#c62828'),
+                              thresholdSeries('d_slow 0.05', '#f9a825')], { range: [0, 0.3] }),
+    joint: chart('joint', 'rad', [line('target', '#ffee58'), line('measured', '#42a5f5')]),
+    cycle: chart('cycle', 'µs', [line('cycle', '#bcaaa4'), thresholdSeries('1 ms period', '#c62828')],
+                 { distr: 3, range: [1, 2000] }),
+  };
+}
+function plotHistory() {
+  if (!charts) makeCharts();
+  const n = history.t.length, c = v => new Array(n).fill(v);
+  charts.dist.setData([history.t, ...history.d, c(0.01), c(0.05)]);
+  charts.joint.setData([history.t, history.target, history.actual]);
+  charts.cycle.setData([history.t, history.cycle.map(v => Math.max(v, 1)), c(1000)]);
 }
 
 // The run is done (the server serves its last state on until Ctrl-C): say so, with its summary.
@@ -146,10 +168,7 @@ function onState(s) {
   ['arm_arm', 'arm_hand', 'hand_hand', 'body'].forEach((k, i) => history.d[i].push(s.min[k] ?? 0.3));
   history.target.push(s.joint.target); history.actual.push(s.joint.actual); history.cycle.push(s.cycle_us);
   for (const a of [history.t, history.target, history.actual, history.cycle, ...history.d]) if (a.length > 300) a.shift();
-  plot(document.getElementById('dist'), history.d, ['#42a5f5', '#66bb6a', '#ef5350', '#ab47bc'], 0, 0.3,
-       [[0.01, '#c62828'], [0.05, '#f9a825']]);
-  plot(document.getElementById('joint'), [history.target, history.actual], ['#ffee58', '#42a5f5'], -2.8, 0.5);
-  plot(document.getElementById('cycle'), [history.cycle], ['#8d6e63'], 0, 120, [[100, '#c62828']]);
+  plotHistory();
   const fingers = ['thumb', 'index', 'middle', 'ring', 'little'];
   document.getElementById('feedback').innerHTML = '<table class="fb">' + ['right', 'left'].map(side =>
     s.feedback[side].map((f, i) => `<tr><td>${i ? '' : side}</td><td>${fingers[i] ?? i}</td>` +

@@ -29,9 +29,9 @@ if (mode === 'node') {
   const dir = mkdtempSync(join(tmpdir(), 'ulna-viewer-node-'));
   execFileSync(ulna, ['node', 'keygen', join(dir, 'key')], { stdio: 'ignore' });
   const domain = String(220 + Math.floor(Math.random() * 10));  // inside the geometry-node test's range, never at once (serial)
-  procs.push(spawn(ulna, ['node', 'robot', '--key', join(dir, 'key'), '--model', `${modelDir}/scene.xml`, '--duration', '25',
+  procs.push(spawn(ulna, ['node', 'robot', '--key', join(dir, 'key'), '--model', `${modelDir}/scene.xml`, '--duration', '45',
                           '--domain', domain], { stdio: ['ignore', 'ignore', 'ignore'] }));
-  viewerProc = spawn(ulna, ['node', 'viewer', '--model', `${modelDir}/scene.xml`, '--duration', '25', '--domain', domain,
+  viewerProc = spawn(ulna, ['node', 'viewer', '--model', `${modelDir}/scene.xml`, '--duration', '45', '--domain', domain,
                             '--serve', `127.0.0.1:${port}`], { stdio: ['ignore', 'ignore', 'pipe'] });
 } else {
   viewerProc = spawn(ulna, ['run', '--model', `${modelDir}/scene.xml`, '--scenario', 'grasp', '--duration', '20',

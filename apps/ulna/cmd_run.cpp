@@ -101,7 +101,8 @@ void print_summary(const nlohmann::json& r) {
   }
   if (r.contains("deadline_misses")) {
     const long misses = r["deadline_misses"].get<long>(), cycles = r["cycles"].get<long>();
-    std::fprintf(stderr, "  real time: %ld deadline misses of %ld cycles\n", misses, cycles);
+    std::fprintf(stderr, "  real time: %ld deadline misses of %ld cycles (the loop's priority: %s)\n", misses, cycles,
+                 r.value("loop_priority", std::string("unknown")).c_str());
     if (cycles > 0 && 100 * misses > cycles) {  // more than 1 %
       std::fprintf(stderr,
                    "  WARNING: the 1 kHz loop missed %.1f %% of its deadlines: this machine was too busy for it (a\n"

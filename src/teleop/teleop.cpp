@@ -7,6 +7,12 @@
 #include <fstream>
 #include <thread>
 
+#include <pthread.h>
+#include <sched.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include "io/glove_json.hpp"
 #include "io/operator_json.hpp"
 #include "io/session_json.hpp"
@@ -232,6 +238,42 @@ class LiveView {
 };
 #endif
 
+/// The real-time loop's thread at a real-time priority while it runs, where the system allows
+/// it: SCHED_FIFO 20, else nice -10, else as it was (said in the report). Restored after.
+class LoopPriority {
+ public:
+  LoopPriority() {
+    ::pthread_getschedparam(::pthread_self(), &policy_, &param_);
+    sched_param fifo{};
+    fifo.sched_priority = 20;
+    if (::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &fifo) == 0) {
+      got_ = "SCHED_FIFO 20";
+      return;
+    }
+    tid_ = static_cast<id_t>(::syscall(SYS_gettid));
+    nice_ = ::getpriority(PRIO_PROCESS, tid_);
+    if (::setpriority(PRIO_PROCESS, tid_, -10) == 0) {
+      got_ = "nice -10";
+      return;
+    }
+    got_ = "none (no permission for SCHED_FIFO or a negative nice)";
+  }
+  ~LoopPriority() {
+    if (got_ == "SCHED_FIFO 20") ::pthread_setschedparam(::pthread_self(), policy_, &param_);
+    if (got_ == "nice -10") ::setpriority(PRIO_PROCESS, tid_, nice_);
+  }
+  LoopPriority(const LoopPriority&) = delete;
+  LoopPriority& operator=(const LoopPriority&) = delete;
+  const std::string& got() const { return got_; }
+
+ private:
+  int policy_ = SCHED_OTHER;
+  sched_param param_{};
+  id_t tid_ = 0;
+  int nice_ = 0;
+  std::string got_;
+};
+
 }  // namespace
 
 json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, const Session& session,
@@ -268,6 +310,8 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
     view = std::make_unique<LiveView>(o, ctx, *sim, setup.joints[0][kElbow]);
   }
 #endif
+  std::unique_ptr<LoopPriority> priority;
+  if (!o.headless) priority = std::make_unique<LoopPriority>();  // real time: the loop first
   const auto wall0 = Clock::now();
   int progress_step = 0;
   for (long k = 0; k < cycles; ++k) {
@@ -323,12 +367,17 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
     }
   }
   const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
+  const std::string priority_got = priority ? priority->got() : "";
+  priority.reset();
   json report{{"scenario", o.session_path.empty() ? o.scenario : o.session_path},
                {"model", ctx.model_path},
                {"mode", o.headless ? "headless" : "realtime"},
                {"wall_s", wall}};
   report.update(metrics.report(ctl));
-  if (!o.headless) report["deadline_misses"] = deadline_misses;
+  if (!o.headless) {
+    report["deadline_misses"] = deadline_misses;
+    report["loop_priority"] = priority_got;
+  }
   if (stops.episodes() > 0) report["interlock_stops"] = stops.report("after_interlock_ms");
   objects.report(report);
 #ifdef ULNA_HAVE_VIEWER

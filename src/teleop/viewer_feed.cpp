@@ -1,9 +1,14 @@
 #include "teleop/viewer_feed.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include "sim/mujoco_model.hpp"
 #include "sim/offscreen_renderer.hpp"
@@ -104,6 +109,9 @@ StereoFeed::StereoFeed(const mjModel* m, viewer::ViewerServer& server)
     : m_(m), server_(server), qpos_(m->qpos0, m->qpos0 + m->nq) {
   setenv("LP_NUM_THREADS", "1", /*overwrite=*/0);
   thread_ = std::thread([this] {
+    // the stereo stream gives way to the control loop: a lower priority, and at most half of a
+    // core (the next frame no sooner than the last one took to render, again)
+    ::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 10);
     try {
       sim::DataPtr rd(mj_makeData(m_));
       sim::OffscreenRenderer ren(m_, 640, 480);
@@ -123,7 +131,9 @@ StereoFeed::StereoFeed(const mjModel* m, viewer::ViewerServer& server)
         mj_camlight(m_, rd.get());
         ren.render_pair(rd.get(), l, r, pair);
         server_.publish_frame(viewer::encode_jpeg(pair.rgb.data(), pair.width, pair.height, 75));
-        std::this_thread::sleep_until(t0 + std::chrono::milliseconds(50));  // up to 20 frames/s
+        const auto took = std::chrono::steady_clock::now() - t0;
+        std::this_thread::sleep_until(t0 + std::max<std::chrono::steady_clock::duration>(std::chrono::milliseconds(50), 2 * took));
+        // up to 20 frames/s, and a duty of at most one half
       }
     } catch (const std::exception& e) {
       std::fprintf(stderr, "ulna: stereo stream stopped: %s\n", e.what());

@@ -6,9 +6,6 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
 
 #include "sim/mujoco_model.hpp"
 #include "sim/offscreen_renderer.hpp"
@@ -109,9 +106,10 @@ StereoFeed::StereoFeed(const mjModel* m, viewer::ViewerServer& server)
     : m_(m), server_(server), qpos_(m->qpos0, m->qpos0 + m->nq) {
   setenv("LP_NUM_THREADS", "1", /*overwrite=*/0);
   thread_ = std::thread([this] {
-    // the stereo stream gives way to the control loop: a lower priority, and at most half of a
-    // core (the next frame no sooner than the last one took to render, again)
-    ::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 10);
+    // the stereo stream gives way to the control loop: at most half of a core (the next frame no
+    // sooner than the last one took to render, again). Not a lower priority: the loop has its
+    // own where it can get one (run_loop), and a niced renderer starves behind any other load
+    // (0.6 frames/s beside a build, measured)
     try {
       sim::DataPtr rd(mj_makeData(m_));
       sim::OffscreenRenderer ren(m_, 640, 480);

@@ -103,6 +103,14 @@ if(TARGET ulna_cli AND TARGET ulna_viewer AND NODE_PROGRAM AND EXISTS ${PROJECT_
   endif()
 endif()
 
+# Every example of README.md's Quick start and of every --help, run as written (tests/docs/run_examples.py)
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(TARGET ulna_cli AND Python3_Interpreter_FOUND)
+  add_test(NAME docs_examples COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/docs/run_examples.py
+           $<TARGET_FILE:ulna_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(docs_examples PROPERTIES TIMEOUT 600)
+endif()
+
 if(TARGET ulna_viewer)
   ulna_test(test_viewer_server SOURCES viewer/test_viewer_server.cpp LIBS ulna_viewer)
 endif()

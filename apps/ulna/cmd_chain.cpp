@@ -196,7 +196,8 @@ void register_chain(CLI::App& app) {
       "world, every other joint at qpos0), class, lengths, offsets, limits and how the IK solves it\n"
       "(docs/arm_chains.md).\n\n"
       "Examples:\n  ulna arm --model models/unitree_g1/scene.xml\n"
-      "  ulna arm --model robot.urdf --chain right=j1,j2,j3,j4,j5 --tracker-body right=forearm_link");
+      "  ulna arm --model models/unitree_h1/scene.xml --chain right=right_shoulder_pitch,right_shoulder_roll,"
+      "right_shoulder_yaw,right_elbow --tracker-body right=right_elbow_link   # given, not found by name");
   arm->add_option("--model", model, "MJCF or URDF")->required()->check(CLI::ExistingFile);
   arm->add_option("--chain", chains, "side=J1,J2,...: the chain's joints, torso to forearm (repeat per side)");
   arm->add_option("--tracker-body", trackers, "side=BODY: the body whose frame is the tracker frame");

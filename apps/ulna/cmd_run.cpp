@@ -289,7 +289,7 @@ void register_report(CLI::App& app) {
       "--compare: whether RUN reproduces this report within the tolerances of docs/distributed.md;\n"
       "exit code 1 if not.\n\n"
       "Examples:\n  ulna run --headless --scenario cross-arms --report r.json && ulna report r.json --html r.html\n"
-      "  ulna report inprocess.json --compare four_nodes.json");
+      "  ulna report r.json --compare four.json   # four.json: scripts/netns-run.sh --local --scenario cross-arms --report four.json");
   rep->add_option("report", rep_in, "a report from ulna run --report (or ulna node control --report)")->required();
   rep->add_option("--html", rep_html, "the page to write");
   rep->add_option("--compare", rep_cmp, "another report to check against this one")->check(CLI::ExistingFile);
@@ -316,7 +316,7 @@ void register_record(CLI::App& app) {
   record->footer(
       "Examples:\n"
       "  ulna record --scenario reach --noise 0.001 --rot-noise 0.0087 --out reach_noisy.jsonl\n"
-      "  ulna record --session in.jsonl --out cleaned.jsonl");
+      "  ulna record --session data/sessions/reach_noisy.jsonl --out cleaned.jsonl");
   add_common(record, rec);
   record->add_option("--out", out, "output file (- for stdout)")->required();
   record->callback([] { write_session_file(rec, out); });

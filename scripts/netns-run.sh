@@ -178,7 +178,7 @@ fi
 # with a recorder, the operator waits for both readers of its samples
 start operator --scenario "$scenario" $([[ -n "$record" ]] && echo "--readers 2")
 
-echo "netns-run: $scenario on $([[ $local -eq 1 ]] && echo "4 local processes" || echo "4 namespaces") (domain $domain), outputs in $work" >&2
+echo "netns-run: $scenario on $([[ $local -eq 1 ]] && echo "4 local processes" || echo "4 namespaces") (DDS domain $domain: watch with ulna node viewer --domain $domain), $([[ -n "$keep" ]] && echo "outputs kept in $work" || echo "node outputs in $work until the end (--keep DIR keeps them)")" >&2
 
 if [[ -n "$kill_spec" ]]; then
   victim="${kill_spec%@*}" after="${kill_spec#*@}"

@@ -176,6 +176,16 @@ function onState(s) {
       `<td>${f.toFixed(1)}</td></tr>`).join('')).join('') + '</table>';
   window.ulna.maxFeedback = Math.max(window.ulna.maxFeedback || 0, ...s.feedback.right, ...s.feedback.left);
   status.textContent = `t = ${s.t.toFixed(2)} s   modes ${s.modes.join('/')}   cycle ${s.cycle_us.toFixed(1)} µs`;
+  // the real-time loop losing time (more than 1 % of its deadlines so far) is said loudly
+  const late = document.getElementById('late');
+  if (s.deadline_misses >= 0 && s.cycles >= 1000 && 100 * s.deadline_misses > s.cycles) {
+    late.textContent = `The 1 kHz loop missed ${s.deadline_misses} of ${s.cycles} deadlines ` +
+      `(${(100 * s.deadline_misses / s.cycles).toFixed(1)} %): this machine is too busy (this page's rendering counts too); ` +
+      'the motion is not what the robot would do in real time.';
+    late.style.display = 'block';
+  } else {
+    late.style.display = 'none';
+  }
 }
 
 const anaglyph = document.getElementById('anaglyph');

@@ -198,9 +198,12 @@ class LiveView {
     server_->stop();
   }
   bool holds_input() const { return server_->pause_requested || server_->estop_requested; }
-  void publish(const control::Controller& ctl, const geometry::GeometryData& actual, double cycle_us) {
+  void publish(const control::Controller& ctl, const geometry::GeometryData& actual, double cycle_us, long misses,
+               long cycles) {
     ViewerState v;
     v.t = robot_.time();
+    v.deadline_misses = misses;
+    v.cycles = cycles;
     for (int s = 0; s < 2; ++s) {
       if (ctl.has_tracker(s)) v.trackers[s] = ctl.tracker_pose(s);
       v.feedback[s] = ctl.feedback(s).force;
@@ -348,7 +351,7 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
     objects.add(robot, o.control.period);
     if (record.is_open() && k % 10 == 0) record_feedback(record, robot.time(), ctl);  // force feedback at 100 Hz
 #ifdef ULNA_HAVE_VIEWER
-    if (view && k % 25 == 0) view->publish(ctl, metrics.actual(), cycle_us);  // 40 Hz of the run's time
+    if (view && k % 25 == 0) view->publish(ctl, metrics.actual(), cycle_us, o.headless ? -1 : deadline_misses, k + 1);  // 40 Hz of the run's time
 #endif
     if (observer) observer(CycleView{robot.time(), ctl, robot});
     if (!o.headless) {

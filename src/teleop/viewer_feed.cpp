@@ -78,6 +78,8 @@ json viewer_state(const mjModel* m, const mjData* d, const sim::RobotContext& ct
                     {"avoidance", v.avoidance},
                     {"modes", v.modes},
                     {"cycle_us", v.cycle_us},
+                    {"deadline_misses", v.deadline_misses},
+                    {"cycles", v.cycles},
                     {"joint", {{"target", v.joint_target}, {"actual", v.joint_actual}}},
                     {"feedback", {{"right", v.feedback[0]}, {"left", v.feedback[1]}}}});
   return state;

@@ -44,6 +44,7 @@ struct ViewerState {
   std::array<double, 2> avoidance{1.0, 1.0};
   std::array<std::string, 2> modes{"waiting", "waiting"};
   double cycle_us = 0.0;
+  long deadline_misses = -1, cycles = 0;                       ///< so far (a real-time run; -1: not kept)
   double joint_target = 0.0, joint_actual = 0.0;               ///< [rad]
   std::array<std::array<double, hand::kFingers>, 2> feedback{};  ///< [N]
 };

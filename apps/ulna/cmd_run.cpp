@@ -284,8 +284,9 @@ void register_report(CLI::App& app) {
   auto* rep = app.add_subcommand("report", "a run report as an HTML page with plots, or compared with another");
   rep->footer(
       "--html: plots of the minimum distances per category (with d_stop and d_slow), the avoidance\n"
-      "scale of each arm, the tracking error and the cycle time, avoidance episodes shaded; and\n"
-      "the whole report as a table. Self-contained (no scripts, no network).\n"
+      "scale of each arm, the tracking error and the cycle time (log scale), avoidance episodes\n"
+      "shaded; and the whole report in groups (run, tracking, safety, input, timing, hands) with\n"
+      "units. One self-contained file: uPlot inlined, nothing loaded from the network.\n"
       "--compare: whether RUN reproduces this report within the tolerances of docs/distributed.md;\n"
       "exit code 1 if not.\n\n"
       "Examples:\n  ulna run --headless --scenario cross-arms --report r.json && ulna report r.json --html r.html\n"

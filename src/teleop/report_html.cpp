@@ -7,6 +7,12 @@
 #include <cstdio>
 #include <limits>
 #include <sstream>
+#include <utility>
+#include <vector>
+
+#ifdef ULNA_HAVE_UPLOT
+#include "report_assets.hpp"
+#endif
 
 namespace ulna::teleop {
 namespace {
@@ -102,18 +108,126 @@ std::string plot(const std::string& title, const std::vector<double>& t, const s
   return s.str();
 }
 
-void table_rows(std::ostringstream& s, const json& j, const std::string& prefix) {
+/// The unit of a report key, from its name (docs/teleoperation.md's keys), or "".
+std::string unit_of(const std::string& key) {
+  auto ends = [&](const char* s) {
+    const std::string e(s);
+    return key.size() >= e.size() && key.compare(key.size() - e.size(), e.size(), e) == 0;
+  };
+  if (key.rfind("feedback.", 0) == 0) return "N";
+  if (key.rfind("min_distance.", 0) == 0 || key.rfind("thresholds.", 0) == 0) return "m";
+  if (key.rfind("cycle_us.", 0) == 0 || ends("_us") || key.find("latency_us") != std::string::npos) return "µs";
+  if (ends("_rad") || ends(".rad")) return "rad";
+  if (ends("_nm") || ends(".nm")) return "N m";
+  if (ends("_ms")) return "ms";
+  if (ends("_m")) return "m";
+  if (ends("_s")) return "s";
+  return "";
+}
+
+/// The summary's groups, by the key's first part; the rest under "other".
+std::string group_of(const std::string& key) {
+  const std::string head = key.substr(0, key.find('.'));
+  static const std::vector<std::pair<std::string, std::vector<std::string>>> groups = {
+      {"run", {"scenario", "model", "mode", "gains", "avoidance_enabled", "modes_at_end", "loop_priority"}},
+      {"tracking", {"tracking"}},
+      {"safety", {"self_contacts", "table_contacts", "min_distance", "avoidance", "safe_stops", "nan_commands",
+                  "max_command_step", "interlocks", "interlock_stops", "command_faults", "thresholds"}},
+      {"input", {"input"}},
+      {"timing", {"cycle_us", "cycles", "duration_s", "wall_s", "deadline_misses"}},
+      {"hands and objects", {"objects", "feedback"}},
+  };
+  for (const auto& [g, heads] : groups) {
+    if (std::find(heads.begin(), heads.end(), head) != heads.end()) return g;
+  }
+  return "other";
+}
+
+void flatten(const json& j, const std::string& prefix, std::vector<std::pair<std::string, const json*>>& out) {
   for (const auto& [k, v] : j.items()) {
-    if (k == "series" || k == "thresholds") continue;
+    if (prefix.empty() && k == "series") continue;
     const std::string key = prefix.empty() ? k : prefix + "." + k;
     if (v.is_object()) {
-      table_rows(s, v, key);
+      flatten(v, key, out);
     } else {
-      s << "<tr><td>" << esc(key) << "</td><td>" << esc(v.is_number_float() ? num(v.get<double>(), 6) : v.dump())
-        << "</td></tr>";
+      out.emplace_back(key, &v);
     }
   }
 }
+
+/// The summary, grouped (run, tracking, safety, input, timing, hands and objects, other), with units.
+void summary_tables(std::ostringstream& s, const json& r) {
+  if (!r.is_object()) return;
+  std::vector<std::pair<std::string, const json*>> all;
+  flatten(r, "", all);
+  for (const char* g : {"run", "tracking", "safety", "input", "timing", "hands and objects", "other"}) {
+    std::ostringstream rows;
+    for (const auto& [key, v] : all) {
+      if (group_of(key) != g) continue;
+      const std::string unit = unit_of(key);
+      rows << "<tr><td>" << esc(key) << "</td><td>" << esc(v->is_number_float() ? num(v->get<double>(), 6) : v->dump(-1, ' ', false, json::error_handler_t::replace))
+           << "</td><td>" << esc(unit) << "</td></tr>";
+    }
+    if (!rows.str().empty()) s << "<h3>" << g << "</h3><table>" << rows.str() << "</table>";
+  }
+}
+
+/// A number as JSON for a script block: null for NaN and infinities (no strings, so never a '<').
+void json_number(std::ostringstream& s, double v) {
+  if (std::isfinite(v)) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.9g", v);
+    s << b;
+  } else {
+    s << "null";
+  }
+}
+
+void json_numbers(std::ostringstream& s, const std::vector<double>& v) {
+  s << '[';
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i) s << ',';
+    json_number(s, v[i]);
+  }
+  s << ']';
+}
+
+#ifdef ULNA_HAVE_UPLOT
+/// The plots with uPlot: time in s, units, legends, labelled thresholds, the cycle time on a log
+/// scale, avoidance episodes shaded (a drawClear hook).
+constexpr const char* kCharts = R"JS(
+const D = JSON.parse(document.getElementById('ulna-data').textContent);
+const shade = { hooks: { drawClear: [u => {
+  const c = u.ctx; c.save(); c.fillStyle = 'rgba(255,179,71,0.35)';
+  for (const [a, b] of D.episodes) {
+    const x0 = u.valToPos(a, 'x', true), x1 = u.valToPos(b, 'x', true);
+    c.fillRect(x0, u.bbox.top, Math.max(1, x1 - x0), u.bbox.height);
+  }
+  c.restore();
+}] } };
+const flat = v => D.t.map(() => v);
+const line = (label, stroke) => ({ label, stroke, width: 1.5, points: { show: false } });
+const mark = (label, stroke) => ({ label, stroke, width: 1, dash: [6, 4], points: { show: false } });
+function chart(title, yLabel, series, data, y) {
+  const div = document.createElement('div');
+  div.className = 'chart';
+  document.getElementById('plots').appendChild(div);
+  new uPlot({ title, width: 900, height: 260, scales: { x: { time: false }, y: y || {} },
+              axes: [{ label: 'time [s]' }, { label: yLabel }], series: [{ label: 't [s]' }, ...series], plugins: [shade] },
+            [D.t, ...data], div);
+}
+chart('Minimum distance per category', 'distance [m]',
+      [line('arm–arm', '#1f77b4'), line('arm–hand', '#2ca02c'), line('hand–hand', '#d62728'), line('body', '#9467bd'),
+       mark('d_stop ' + D.d_stop + ' m', '#c00'), mark('d_slow ' + D.d_slow + ' m', '#e69500')],
+      [...D.dist, flat(D.d_stop), flat(D.d_slow)], { range: [0, 0.3] });
+chart('Avoidance scale (1 free, 0 stopped)', 'scale', [line('right arm', '#1f77b4'), line('left arm', '#ff7f0e')],
+      D.scale, { range: [0, 1.05] });
+chart('Joint tracking error, RMS over the arm joints', 'error [rad]', [line('robot − target', '#2ca02c')], [D.err]);
+chart('Control cycle time, worst per 20 ms (log scale)', 'cycle [µs]',
+      [line('cycle', '#8c564b'), mark('1 ms control period', '#c00')],
+      [D.cycle.map(v => (v == null ? null : Math.max(v, 0.1))), flat(1000)], { distr: 3 });
+)JS";
+#endif
 
 }  // namespace
 
@@ -142,13 +256,57 @@ std::string report_html(const json& r) {
     << "td{border:1px solid #ddd;padding:3px 8px;font-family:monospace} .plot{display:block;margin:8px 0}"
     << ".title{font-weight:bold;font-size:14px} .tick{font-size:11px;fill:#555} .frame{fill:none;stroke:#999}"
     << ".grid{stroke:#eee} .mark{stroke:#c00;stroke-dasharray:4 3} .line{fill:none;stroke-width:1.6}"
-    << ".episode{fill:#ffb347;opacity:0.35} .note{color:#555}</style></head><body>";
+    << ".episode{fill:#ffb347;opacity:0.35} .note{color:#555} h3{font-size:15px;margin:14px 0 2px}"
+#ifdef ULNA_HAVE_UPLOT
+    << ".chart{margin:10px 0}" << assets::kUplotCss
+#endif
+    << "</style></head><body>";
   s << "<h1>ulna run report: " << esc(name) << "</h1>";
   const auto episodes = avoidance_episodes(r);
   const json& avoid = member(r, "avoidance_enabled");
   s << "<p class='note'>" << esc(text(r, "mode", "")) << ", gains " << esc(text(r, "gains", "")) << ", avoidance "
     << (!avoid.is_boolean() || avoid.get<bool>() ? "on" : "off") << "; " << episodes.size()
     << " avoidance episodes, shaded orange on every plot.</p>";
+#ifdef ULNA_HAVE_UPLOT
+  if (const json& sr = member(r, "series"); sr.is_object()) {
+    // the data for the plots: numbers only (no string of the report goes into a script)
+    std::ostringstream d;
+    d << "{\"t\":";
+    json_numbers(d, values(member(sr, "t")));
+    d << ",\"dist\":[";
+    const char* dist_keys[] = {"min_arm_arm", "min_arm_hand", "min_hand_hand", "min_body"};
+    for (int i = 0; i < 4; ++i) {
+      if (i) d << ',';
+      json_numbers(d, values(member(sr, dist_keys[i])));
+    }
+    d << "],\"scale\":[";
+    json_numbers(d, values(member(sr, "scale_right")));
+    d << ',';
+    json_numbers(d, values(member(sr, "scale_left")));
+    d << "],\"err\":";
+    json_numbers(d, values(member(sr, "joint_error_rad")));
+    d << ",\"cycle\":";
+    json_numbers(d, values(member(sr, "cycle_us")));
+    d << ",\"episodes\":[";
+    for (std::size_t i = 0; i < episodes.size(); ++i) {
+      if (i) d << ',';
+      json_numbers(d, {episodes[i].first, episodes[i].second});
+    }
+    d << "],\"d_stop\":";
+    json_number(d, number(member(r, "thresholds"), "d_stop", 0.01));
+    d << ",\"d_slow\":";
+    json_number(d, number(member(r, "thresholds"), "d_slow", 0.05));
+    d << '}';
+    s << "<div id='plots'></div><script type='application/json' id='ulna-data'>" << d.str() << "</script>"
+      << "<script>" << assets::kUplotJs << "</script><script>" << kCharts << "</script>";
+  } else {
+    s << "<p>This report has no time series (it was written by an older ulna).</p>";
+  }
+  s << "<h2>Summary</h2>";
+  summary_tables(s, r);
+  s << "</body></html>\n";
+  return s.str();
+#endif
   if (const json& sr = member(r, "series"); sr.is_object()) {
     const auto t = values(member(sr, "t"));
     const double d_stop = number(member(r, "thresholds"), "d_stop", 0.01);
@@ -175,9 +333,9 @@ std::string report_html(const json& r) {
   } else {
     s << "<p>This report has no time series (it was written by an older ulna).</p>";
   }
-  s << "<h2>Summary</h2><table>";
-  table_rows(s, r, "");
-  s << "</table></body></html>\n";
+  s << "<h2>Summary</h2>";
+  summary_tables(s, r);
+  s << "</body></html>\n";
   return s.str();
 }
 

@@ -358,11 +358,18 @@ TEST(CliReport, AnHtmlReportOfCrossArmsShowsTheAvoidanceEpisodes) {
   std::stringstream ss;
   ss << f.rdbuf();
   const std::string html = ss.str();
-  EXPECT_NE(html.find("<svg"), std::string::npos);
   EXPECT_NE(html.find("Minimum distance per category"), std::string::npos);
-  EXPECT_NE(html.find("class='episode'"), std::string::npos) << "avoidance episodes are shaded";
   EXPECT_NE(html.find("d_stop"), std::string::npos);
-  EXPECT_EQ(html.find("<script"), std::string::npos) << "self-contained, no scripts";
+  EXPECT_NE(html.find("<h3>safety</h3>"), std::string::npos) << "the summary grouped";
+  if (html.find("uPlot") != std::string::npos) {  // uPlot inlined (web/node_modules/uplot at build time)
+    EXPECT_NE(html.find("\"episodes\":[["), std::string::npos) << "avoidance episodes to shade";
+    EXPECT_NE(html.find("distr: 3"), std::string::npos) << "the cycle time on a log scale";
+    EXPECT_EQ(html.find("src="), std::string::npos) << "self-contained: nothing loaded";
+  } else {
+    EXPECT_NE(html.find("<svg"), std::string::npos);
+    EXPECT_NE(html.find("class='episode'"), std::string::npos) << "avoidance episodes are shaded";
+    EXPECT_EQ(html.find("<script"), std::string::npos) << "self-contained, no scripts";
+  }
 }
 
 }  // namespace

@@ -359,7 +359,16 @@ TEST(ReportReader, EveryStringIsEscapedInTheHtml) {
   r["scenario"] = "a'b\"c";
   r["input"]["<b>key</b>"] = "</td><script>";
   const std::string html = teleop::report_html(r);
-  EXPECT_EQ(html.find("<script"), std::string::npos);
+  // the only scripts are the report's own (the plots' numbers, uPlot, the plots), none of the report's strings
+  std::size_t scripts = 0;
+  for (auto at = html.find("<script"); at != std::string::npos; at = html.find("<script", at + 1)) ++scripts;
+#ifdef ULNA_HAVE_UPLOT
+  EXPECT_EQ(scripts, 3u);
+#else
+  EXPECT_EQ(scripts, 0u);
+#endif
+  EXPECT_EQ(html.find("<script>alert"), std::string::npos);
+  EXPECT_EQ(html.find("</td><script>"), std::string::npos);
   EXPECT_EQ(html.find("<img"), std::string::npos);
   EXPECT_EQ(html.find("<b>"), std::string::npos);
   EXPECT_NE(html.find("&lt;script&gt;alert(1)&lt;/script&gt;"), std::string::npos);

@@ -119,6 +119,21 @@ try {
     const code = await new Promise(resolve => { quick.on('exit', c => resolve(c)); setTimeout(() => resolve('still running'), 30000); });
     if (code === 'still running') quick.kill('SIGKILL');
     check('--exit ends with the run', code === 0, `exit ${code}`);
+
+    // the HTML report in the same browser: its uPlot plots drawn, no errors
+    const rep = join(artifacts, 'report.json'), html = join(artifacts, 'report.html');
+    execFileSync(ulna, ['run', '--model', `${modelDir}/scene.xml`, '--headless', '--quiet', '--scenario', 'cross-arms', '--report', rep]);
+    execFileSync(ulna, ['report', rep, '--html', html], { stdio: 'ignore' });
+    const page3 = await browser.newPage({ viewport: { width: 1000, height: 1400 } });
+    const reportErrors = [];
+    page3.on('pageerror', e => reportErrors.push(String(e)));
+    page3.on('console', m => { if (m.type() === 'error') reportErrors.push(m.text()); });
+    await page3.goto(`file://${html}`);
+    await page3.waitForTimeout(1000);
+    const plots = await page3.evaluate(() => document.querySelectorAll('.uplot canvas').length);
+    check('the HTML report draws its four plots, no errors', plots === 4 && reportErrors.length === 0,
+          `${plots} plots, ${reportErrors.length ? reportErrors.join(' | ') : 'no errors'}`);
+    await page3.screenshot({ path: `${artifacts}/report.png`, fullPage: true });
   }
 
 } finally {

@@ -74,7 +74,21 @@ const witness = new THREE.LineSegments(new THREE.BufferGeometry(), new THREE.Lin
 scene.add(witness);
 
 // Live plots (uPlot): the last 300 states (about 7.5 s of the run's time), time on x in s.
-const history = { t: [], d: [[], [], [], []], target: [], actual: [], cycle: [] };
+const history = { t: [], d: [[], [], [], []], target: [], actual: [], cycle: [], avoiding: [] };
+// avoidance episodes (either arm slowed or stopped) shaded on every plot
+const shade = { hooks: { drawClear: [u => {
+  const c = u.ctx, t = history.t, a = history.avoiding;
+  c.save(); c.fillStyle = 'rgba(255,179,71,0.25)';
+  for (let i = 0; i < t.length; ++i) {
+    if (!a[i]) continue;
+    let j = i;
+    while (j + 1 < t.length && a[j + 1]) ++j;
+    const x0 = u.valToPos(t[Math.max(0, i - 1)], 'x', true), x1 = u.valToPos(t[j], 'x', true);
+    c.fillRect(x0, u.bbox.top, Math.max(1, x1 - x0), u.bbox.height);
+    i = j;
+  }
+  c.restore();
+}] } };
 const axis = label => ({ label, stroke: '#bbb', grid: { stroke: '#33373f' }, ticks: { stroke: '#555' }, labelSize: 14, size: 44 });
 function chart(id, yLabel, series, yScale = {}) {
   const el = document.getElementById(id);
@@ -83,7 +97,7 @@ function chart(id, yLabel, series, yScale = {}) {
     scales: { x: { time: false }, y: yScale },
     axes: [axis('t [s]'), axis(yLabel)],
     series: [{ label: 't [s]', value: (u, v) => (v == null ? '–' : v.toFixed(2)) }, ...series],
-    cursor: { drag: { x: false, y: false } },
+    cursor: { drag: { x: false, y: false } }, plugins: [shade],
   }, [[], ...series.map(() => [])], el);
 }
 const thresholdSeries = (label, color) => ({ label, stroke: color, dash: [5, 4], width: 1, points: { show: false } });
@@ -167,7 +181,8 @@ function onState(s) {
   history.t.push(s.t);
   ['arm_arm', 'arm_hand', 'hand_hand', 'body'].forEach((k, i) => history.d[i].push(s.min[k] ?? 0.3));
   history.target.push(s.joint.target); history.actual.push(s.joint.actual); history.cycle.push(s.cycle_us);
-  for (const a of [history.t, history.target, history.actual, history.cycle, ...history.d]) if (a.length > 300) a.shift();
+  history.avoiding.push(Math.min(...s.avoidance) < 1);
+  for (const a of [history.t, history.target, history.actual, history.cycle, history.avoiding, ...history.d]) if (a.length > 300) a.shift();
   plotHistory();
   const fingers = ['thumb', 'index', 'middle', 'ring', 'little'];
   document.getElementById('feedback').innerHTML = '<table class="fb">' + ['right', 'left'].map(side =>

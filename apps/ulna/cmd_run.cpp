@@ -154,6 +154,10 @@ int run_cli(RunCli& r) {
     }
   };
   std::string url;
+  if (!r.o.serve.empty() && r.headless && !r.quiet) {
+    std::fprintf(stderr, "ulna run: --headless with --serve: the run goes as fast as it can (the page will mostly show it "
+                 "finished); without --headless it runs in real time\n");
+  }
   if (!r.o.serve.empty()) {
     auto previous = r.o.on_serving;
     r.o.on_serving = [&url, previous](const std::string& u) {

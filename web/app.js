@@ -122,6 +122,9 @@ function plotHistory() {
   charts.cycle.setData([history.t, history.cycle.map(v => Math.max(v, 1)), c(1000)]);
 }
 
+// Text for innerHTML (a session's path and a model's object names are not markup).
+const esc = v => String(v).replace(/[&<>"']/g, ch => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;', "'": '&#39;' }[ch]));
+
 // The run is done (the server serves its last state on until Ctrl-C): say so, with its summary.
 function showFinished(s) {
   const m = s.summary || {};
@@ -143,7 +146,7 @@ function showFinished(s) {
   }
   const box = document.getElementById('finished');
   box.innerHTML = `<b>Run finished</b> at t = ${fmt(s.t, 2)} s — the last state is shown; ulna serves it until Ctrl-C.` +
-    '<table>' + rows.map(([k, v]) => `<tr><td>${k}</td><td>${v}</td></tr>`).join('') + '</table>';
+    '<table>' + rows.map(([k, v]) => `<tr><td>${esc(k)}</td><td>${esc(v)}</td></tr>`).join('') + '</table>';
   box.style.display = 'block';
   window.ulna.finished = true;
 }

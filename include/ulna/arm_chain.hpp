@@ -83,6 +83,10 @@ struct ArmChain {
   /// to joint i+1's frame; the last joint's frame holds T at X_last. (8 each)
   Pose X_W0, X_last;
   std::array<double, kMaxChainJoints> dh_phi{}, dh_a{}, dh_cos_alpha{}, dh_sin_alpha{}, dh_d{};
+  /// Where joint i's and i+1's axes are nearly parallel (but not quite: their common normal's
+  /// feet are ill-conditioned), joint i+1's frame in joint i's as a whole transform instead (8).
+  std::array<bool, kMaxChainJoints> dh_general{};
+  std::array<Pose, kMaxChainJoints> dh_L{};
 
   int size() const noexcept { return static_cast<int>(joints.size()); }
 

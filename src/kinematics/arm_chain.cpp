@@ -111,7 +111,12 @@ void frames(const ArmChain& c, const ChainAngles& q, Frames& f) noexcept {
     const Vec3 x = R.col(0), y = R.col(1);
     R.col(0) = co * x + s * y;
     const Vec3 y1 = co * y - s * x;
-    if (i + 1 < n) {
+    if (i + 1 < n && c.dh_general[k]) {  // nearly parallel axes: the whole transform
+      R.col(1) = y1;
+      const Pose& L = c.dh_L[k];
+      t += R * L.p;
+      R = R * L.R;
+    } else if (i + 1 < n) {
       t += c.dh_a[k] * R.col(0);
       const Vec3 z = R.col(2);
       const double ca = c.dh_cos_alpha[k], sa = c.dh_sin_alpha[k];
@@ -591,6 +596,11 @@ void ArmChain::classify(const Eigen::Vector3d& wrist_point, double tol) {
   {
     const int n = size();
     std::array<Vec3, kMaxChainJoints> x, o;
+    // v made square to z and unit (a frame's x axis); any square direction when v is along z
+    auto across = [](const Vec3& z, const Vec3& v) {
+      const Vec3 w = v - z * z.dot(v);
+      return w.norm() > 1e-9 ? Vec3(w.normalized()) : Vec3(z.unitOrthogonal());
+    };
     Vec3 arrival = joints[0].point;  // where the previous normal meets this axis
     for (int i = 0; i < n; ++i) {
       const std::size_t k = static_cast<std::size_t>(i);
@@ -599,13 +609,18 @@ void ArmChain::classify(const Eigen::Vector3d& wrist_point, double tol) {
         const Vec3& z1 = joints[k + 1].axis;
         const Vec3& p1 = joints[k + 1].point;
         const Vec3 cr = z.cross(z1);
-        if (cr.norm() > 1e-9) {
+        // the common normal where the axes are well apart in direction (more than 0.57 degrees:
+        // its feet within 100 times the axes' distance, the kinematics within 1e-12 m of the
+        // product of exponentials, tested); parallel to rounding: the normal through where the
+        // previous one arrived; in between (ill-conditioned feet): a whole transform (dh_L)
+        dh_general[k] = cr.norm() <= 1e-2 && cr.norm() > 1e-12;
+        if (cr.norm() > 1e-2) {
           o[k] = closest_on_first(arrival, z, p1, z1, nullptr);
           x[k] = cr.normalized();
-        } else {  // parallel
+        } else {  // parallel, or nearly
           o[k] = arrival;
           const Vec3 r = (p1 - arrival) - z * z.dot(p1 - arrival);
-          x[k] = r.norm() > 1e-12 ? Vec3(r.normalized()) : (i > 0 ? x[k - 1] : Vec3(z.unitOrthogonal()));
+          x[k] = r.norm() > 1e-12 ? Vec3(r.normalized()) : across(z, i > 0 ? x[k - 1] : Vec3(z.unitOrthogonal()));
         }
         dh_a[k] = (p1 - o[k]).dot(x[k]);
         const double alpha = std::atan2(cr.dot(x[k]), z.dot(z1));
@@ -613,19 +628,25 @@ void ArmChain::classify(const Eigen::Vector3d& wrist_point, double tol) {
         dh_sin_alpha[k] = std::sin(alpha);
       } else {  // the last: the previous normal's arrival and direction
         o[k] = arrival;
-        x[k] = i > 0 ? x[k - 1] : Vec3(z.unitOrthogonal());
+        x[k] = across(z, i > 0 ? x[k - 1] : Vec3(z.unitOrthogonal()));
         dh_a[k] = 0.0;
         dh_cos_alpha[k] = 1.0;
         dh_sin_alpha[k] = 0.0;
       }
-      if (i > 0) {  // from the arrival frame (x[i-1], z) to this joint's frame
+      if (i > 0 && !dh_general[k - 1]) {  // from the arrival frame (x[i-1], z) to this joint's frame
         dh_d[k - 1] = (o[k] - arrival).dot(z);
         dh_phi[k] = std::atan2(x[k - 1].cross(x[k]).dot(z), x[k - 1].dot(x[k]));
       } else {
-        dh_phi[k] = 0.0;
+        dh_phi[k] = 0.0;  // joint 0, or after a whole transform (which lands on this frame)
       }
       dh_d[k] = 0.0;
-      if (i + 1 < n) arrival = o[k] + dh_a[k] * x[k];
+      if (i + 1 < n) {
+        const Vec3& z1 = joints[k + 1].axis;
+        const Vec3& p1 = joints[k + 1].point;
+        // where the next frame's origin search starts: on the next axis (nearly parallel: the
+        // foot of the perpendicular from o, which is well-conditioned)
+        arrival = dh_general[k] ? Vec3(p1 + z1 * z1.dot(o[k] - p1)) : Vec3(o[k] + dh_a[k] * x[k]);
+      }
     }
     auto frame = [&](int i) {
       const std::size_t k = static_cast<std::size_t>(i);
@@ -637,6 +658,13 @@ void ArmChain::classify(const Eigen::Vector3d& wrist_point, double tol) {
       return F;
     };
     X_W0 = frame(0);
+    for (int i = 0; i + 1 < n; ++i) {  // the whole transforms, frame i+1 in frame i
+      const std::size_t k = static_cast<std::size_t>(i);
+      if (!dh_general[k]) continue;
+      const Pose a = frame(i), b = frame(i + 1);
+      dh_L[k].R = a.R.transpose() * b.R;
+      dh_L[k].p = a.R.transpose() * (b.p - a.p);
+    }
     const Pose F_last = frame(n - 1);
     X_last.R = F_last.R.transpose() * X_WT0.R;
     X_last.p = F_last.R.transpose() * (X_WT0.p - F_last.p);
@@ -786,15 +814,19 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
     if (!all_finite(c, q)) return false;
     const double violation = wrap_into_limits(c, q);
     const double score = err.elbow_norm + 1e-3 * err.direction_norm + (has_roll ? 1e-6 * std::abs(err.roll) : 0.0);
-    if (violation < best_violation - 1e-12 || (std::abs(violation - best_violation) <= 1e-12 && score < best_score)) {
+    const bool is_exact = violation == 0.0 && err.elbow_norm <= options_.reach_tolerance &&
+                          err.direction_norm <= options_.reach_tolerance &&
+                          (!has_roll || std::abs(err.roll) <= options_.reach_tolerance);
+    // an exact result is always taken (a start that missed on the roll alone can score lower)
+    if (is_exact || violation < best_violation - 1e-12 ||
+        (std::abs(violation - best_violation) <= 1e-12 && score < best_score)) {
       best_q = q;
       best_err = err;
       best_violation = violation;
       best_score = score;
       best_settled = settled;
     }
-    return violation == 0.0 && err.elbow_norm <= options_.reach_tolerance && err.direction_norm <= options_.reach_tolerance &&
-           (!has_roll || std::abs(err.roll) <= options_.reach_tolerance);
+    return is_exact;
   };
   Frames exact_frames;  // the frames of the start that came out exact (whole turns do not move the arm)
   // the first start, as cheaply as it comes: the shoulder's closed-form solution nearest the
@@ -810,7 +842,7 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
     for (int b = 0; b < 4; ++b) {
       if (!ok[b]) continue;
       ChainAngles w = two[b];
-      const double key = (wrap_into_limits(c, w) > 0 ? 1e6 : 0.0) + distance(c, two[b], previous_);
+      const double key = (wrap_into_limits(c, w) > 0 ? 1e6 : 0.0) + distance(c, w, previous_);  // as the general sort
       if (key < best_key) {
         best_key = key;
         quick = two[b];

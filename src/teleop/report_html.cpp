@@ -172,6 +172,7 @@ void summary_tables(std::ostringstream& s, const json& r) {
   }
 }
 
+#ifdef ULNA_HAVE_UPLOT
 /// A number as JSON for a script block: null for NaN and infinities (no strings, so never a '<').
 void json_number(std::ostringstream& s, double v) {
   if (std::isfinite(v)) {
@@ -192,7 +193,6 @@ void json_numbers(std::ostringstream& s, const std::vector<double>& v) {
   s << ']';
 }
 
-#ifdef ULNA_HAVE_UPLOT
 /// The plots with uPlot: time in s, units, legends, labelled thresholds, the cycle time on a log
 /// scale, avoidance episodes shaded (a drawClear hook).
 constexpr const char* kCharts = R"JS(

@@ -370,6 +370,10 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
     }
   }
   const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
+  if (record.is_open()) {  // complete on disk before the viewer serves on (which may last hours)
+    record.close();
+    if (!record) throw std::runtime_error("could not write " + o.record_path);
+  }
   const std::string priority_got = priority ? priority->got() : "";
   priority.reset();
   json report{{"scenario", o.session_path.empty() ? o.scenario : o.session_path},

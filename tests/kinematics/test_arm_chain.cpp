@@ -409,7 +409,8 @@ TEST(ArmChain, TheSeedsTargetsPlaceAnyArmsElbowAndForearm) {
 
 // The forward kinematics' Denavit-Hartenberg frames (ArmChain::classify) against the product of
 // exponentials written out here, on chains with the awkward pairs: parallel axes apart,
-// coincident axes, antiparallel axes, intersecting axes, skew axes, random tilts and points.
+// coincident axes, antiparallel axes, intersecting axes, skew axes, nearly parallel axes,
+// random tilts and points.
 TEST(ArmChain, ForwardKinematicsEqualsTheProductOfExponentialsOnAnyAxes) {
   std::mt19937_64 rng(23);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -420,6 +421,13 @@ TEST(ArmChain, ForwardKinematicsEqualsTheProductOfExponentialsOnAnyAxes) {
       {{Y, {0, 0, 0}}, {Y, {0, 0, -0.1}}, {Y, {0, 0, -0.1}}, {-Y, {0.02, 0, -0.3}}, {Z, {0.02, 0, -0.3}}},
       {{Z, {0, 0, 0}}, {X, {0, 0, 0}}, {Y, {0, 0.01, -0.05}}, {Y, {0.03, 0, -0.25}}, {X, {0, 0, -0.3}}},
   };
+  // nearly parallel neighbours, 1e-10 to 0.1 rad apart (the common normal's feet ill-conditioned),
+  // on both sides of where the kinematics turns to the whole transform (1e-2)
+  for (double tilt : {1e-10, 1e-8, 1e-6, 1e-4, 1e-3, 9.9e-3, 1.01e-2, 3e-2, 0.1}) {
+    const Eigen::Vector3d Yt = (Y + tilt * X).normalized(), Zt = (Z + tilt * Y).normalized();
+    chains.push_back({{Y, {0, 0, 0}}, {Yt, {0.02, 0.01, -0.1}}, {Zt, {0.02, 0.0, -0.3}}, {Z, {0.03, 0.01, -0.3}},
+                      {Yt, {0.0, 0.0, -0.5}}});
+  }
   for (int k = 0; k < 20; ++k) {
     std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> c;
     const int n = 1 + k % 8;

@@ -87,6 +87,7 @@ struct ArmChain {
   /// feet are ill-conditioned), joint i+1's frame in joint i's as a whole transform instead (8).
   std::array<bool, kMaxChainJoints> dh_general{};
   std::array<Pose, kMaxChainJoints> dh_L{};
+  bool dh_any_general = false;  ///< any dh_general (else the kinematics' loop has no such test)
 
   int size() const noexcept { return static_cast<int>(joints.size()); }
 

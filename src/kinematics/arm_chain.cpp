@@ -96,7 +96,8 @@ struct Frames {
   Vec3 p_WE;
 };
 
-void frames(const ArmChain& c, const ChainAngles& q, Frames& f) noexcept {
+template <bool AnyGeneral>
+void frames_of(const ArmChain& c, const ChainAngles& q, Frames& f) noexcept {
   // the Denavit-Hartenberg parameters of ArmChain: per joint a turn about z, a move along x, a
   // turn about x and a move along z, each a few multiplications on the frame's columns
   Mat3 R = c.X_W0.R;
@@ -111,7 +112,7 @@ void frames(const ArmChain& c, const ChainAngles& q, Frames& f) noexcept {
     const Vec3 x = R.col(0), y = R.col(1);
     R.col(0) = co * x + s * y;
     const Vec3 y1 = co * y - s * x;
-    if (i + 1 < n && c.dh_general[k]) {  // nearly parallel axes: the whole transform
+    if (AnyGeneral && i + 1 < n && c.dh_general[k]) {  // nearly parallel axes: the whole transform
       R.col(1) = y1;
       const Pose& L = c.dh_L[k];
       t += R * L.p;
@@ -130,6 +131,14 @@ void frames(const ArmChain& c, const ChainAngles& q, Frames& f) noexcept {
   f.X_WT.R = R * c.X_last.R;
   f.X_WT.p = R * c.X_last.p + t;
   f.p_WE = f.X_WT.R * c.p_TE + f.X_WT.p;
+}
+
+void frames(const ArmChain& c, const ChainAngles& q, Frames& f) noexcept {
+  if (c.dh_any_general) {
+    frames_of<true>(c, q, f);
+  } else {
+    frames_of<false>(c, q, f);
+  }
 }
 
 using QVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, N, 1>;
@@ -595,6 +604,8 @@ void ArmChain::classify(const Eigen::Vector3d& wrist_point, double tol) {
   // where that normal leaves the axis
   {
     const int n = size();
+    dh_any_general = false;
+    dh_general.fill(false);
     std::array<Vec3, kMaxChainJoints> x, o;
     // v made square to z and unit (a frame's x axis); any square direction when v is along z
     auto across = [](const Vec3& z, const Vec3& v) {
@@ -614,6 +625,7 @@ void ArmChain::classify(const Eigen::Vector3d& wrist_point, double tol) {
         // product of exponentials, tested); parallel to rounding: the normal through where the
         // previous one arrived; in between (ill-conditioned feet): a whole transform (dh_L)
         dh_general[k] = cr.norm() <= 1e-2 && cr.norm() > 1e-12;
+        dh_any_general = dh_any_general || dh_general[k];
         if (cr.norm() > 1e-2) {
           o[k] = closest_on_first(arrival, z, p1, z1, nullptr);
           x[k] = cr.normalized();

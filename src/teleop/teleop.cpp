@@ -303,6 +303,7 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
   SessionPlayer player(session, o.loop);
   const long cycles = std::lround(duration / o.control.period);
   long deadline_misses = 0;
+  long last_miss = -1000000;  // the cycle of the last missed deadline
   RunMetrics metrics(ctx.geometry, ctx.config0, setup, o.series_points);
   StopMeter stops(setup, o.control.period);
   ObjectMeter objects(robot);
@@ -351,7 +352,10 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
     objects.add(robot, o.control.period);
     if (record.is_open() && k % 10 == 0) record_feedback(record, robot.time(), ctl);  // force feedback at 100 Hz
 #ifdef ULNA_HAVE_VIEWER
-    if (view && k % 25 == 0) view->publish(ctl, metrics.actual(), cycle_us, o.headless ? -1 : deadline_misses, k + 1);  // 40 Hz of the run's time
+    // 40 Hz of the run's time; 10 Hz for a second after a missed deadline (the stream gives way)
+    if (view && k % (k - last_miss < 1000 ? 100 : 25) == 0) {
+      view->publish(ctl, metrics.actual(), cycle_us, o.headless ? -1 : deadline_misses, k + 1);
+    }
 #endif
     if (observer) observer(CycleView{robot.time(), ctl, robot});
     if (!o.headless) {
@@ -359,6 +363,7 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
                                         std::chrono::duration<double>((k + 1) * o.control.period));
       if (Clock::now() > deadline) {
         ++deadline_misses;
+        last_miss = k;
       } else {
         std::this_thread::sleep_until(deadline);
       }

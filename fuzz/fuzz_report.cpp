@@ -16,6 +16,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   (void)ulna::teleop::compare_reports(reference, r);
   (void)ulna::teleop::compare_reports(r, reference);
   const std::string html = ulna::teleop::report_html(r);
-  if (html.find("<script") != std::string::npos) __builtin_trap();  // every string is escaped
+  // every string of the report is escaped: the only scripts are the report's own (with uPlot,
+  // the plots' numbers, uPlot and the plots: three, once; without it none)
+  auto count = [&](const char* what) {
+    std::size_t n = 0;
+    for (auto at = html.find(what); at != std::string::npos; at = html.find(what, at + 1)) ++n;
+    return n;
+  };
+  const std::size_t own = count("<script type='application/json' id='ulna-data'>");
+  if (own > 1 || count("<script") != 3 * own || count("</script") != 3 * own) __builtin_trap();
   return 0;
 }

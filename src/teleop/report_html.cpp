@@ -52,11 +52,6 @@ std::string num(double v, int digits = 4) {
   return b;
 }
 
-struct Line {
-  std::string name, color;
-  std::vector<double> y;  // NaN: no value
-};
-
 /// A series: an array of numbers (null or anything else: no value); not an array: empty.
 std::vector<double> values(const json& a) {
   std::vector<double> v;
@@ -65,6 +60,13 @@ std::vector<double> values(const json& a) {
   for (const auto& x : a) v.push_back(x.is_number() ? x.get<double>() : std::nan(""));
   return v;
 }
+
+#ifndef ULNA_HAVE_UPLOT
+/// The plots as inline SVG (built without uPlot).
+struct Line {
+  std::string name, color;
+  std::vector<double> y;  // NaN: no value
+};
 
 std::string plot(const std::string& title, const std::vector<double>& t, const std::vector<Line>& lines,
                  const std::vector<std::pair<double, double>>& shaded, double y_lo, double y_hi,
@@ -107,6 +109,7 @@ std::string plot(const std::string& title, const std::vector<double>& t, const s
   s << "</svg>\n";
   return s.str();
 }
+#endif
 
 /// The unit of a report key, from its name (docs/teleoperation.md's keys), or "".
 std::string unit_of(const std::string& key) {
@@ -299,14 +302,7 @@ std::string report_html(const json& r) {
     d << '}';
     s << "<div id='plots'></div><script type='application/json' id='ulna-data'>" << d.str() << "</script>"
       << "<script>" << assets::kUplotJs << "</script><script>" << kCharts << "</script>";
-  } else {
-    s << "<p>This report has no time series (it was written by an older ulna).</p>";
-  }
-  s << "<h2>Summary</h2>";
-  summary_tables(s, r);
-  s << "</body></html>\n";
-  return s.str();
-#endif
+#else
   if (const json& sr = member(r, "series"); sr.is_object()) {
     const auto t = values(member(sr, "t"));
     const double d_stop = number(member(r, "thresholds"), "d_stop", 0.01);
@@ -330,6 +326,7 @@ std::string report_html(const json& r) {
     for (double c : cyc) cmax = std::isnan(c) ? cmax : std::max(cmax, c);
     s << plot("Control cycle time, worst per 20 ms [us]", t, {{"cycle", "#8c564b", cyc}}, episodes, 0.0, cmax * 1.1,
               {{100.0, "100 us"}});
+#endif
   } else {
     s << "<p>This report has no time series (it was written by an older ulna).</p>";
   }

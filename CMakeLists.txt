@@ -172,8 +172,24 @@ if(mujoco_FOUND AND TARGET OpenGL::EGL)
     ULNA_SOURCE_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models"
     ULNA_INSTALLED_MODEL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/ulna/models")
   set(ULNA_HAVE_SIM ON)
-  add_library(ulna_teleop STATIC src/teleop/teleop.cpp src/teleop/run_metrics.cpp)
-  target_link_libraries(ulna_teleop PUBLIC ulna_sim ulna_io ulna_report)
+  # demonstration episodes (docs/episodes.md): HDF5's C API (Debian's libhdf5-dev), the model's
+  # hash by OpenSSL
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(HDF5 IMPORTED_TARGET hdf5)
+  pkg_check_modules(FFMPEG IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
+  find_package(OpenSSL)
+  if(NOT HDF5_FOUND OR NOT OpenSSL_FOUND OR NOT FFMPEG_FOUND)
+    message(FATAL_ERROR "ulna: HDF5 (C), FFmpeg's libraries or OpenSSL not found (apt-get install libhdf5-dev "
+                        "libavformat-dev libavcodec-dev libswscale-dev libssl-dev; scripts/setup.sh); ulna run records "
+                        "its episodes with them")
+  endif()
+  add_library(ulna_episode STATIC src/episode/h5.cpp src/episode/episode_file.cpp src/episode/video.cpp)
+  target_include_directories(ulna_episode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(ulna_episode PUBLIC PkgConfig::HDF5 nlohmann_json::nlohmann_json PRIVATE PkgConfig::FFMPEG)
+  add_library(ulna_teleop STATIC src/teleop/teleop.cpp src/teleop/run_metrics.cpp src/teleop/episode_recorder.cpp
+    src/teleop/episode_replay.cpp)
+  target_link_libraries(ulna_teleop PUBLIC ulna_sim ulna_io ulna_report ulna_episode PRIVATE OpenSSL::Crypto)
+  target_compile_definitions(ulna_teleop PRIVATE ULNA_VERSION="${PROJECT_VERSION}")
   install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ulna/models)
 else()
   ulna_missing("MuJoCo or EGL not found (apt-get install libmujoco-dev libqhull-dev libegl-dev); "
@@ -221,7 +237,7 @@ else()
 endif()
 
 if(TARGET ulna_viewer AND TARGET ulna_teleop)
-  target_sources(ulna_teleop PRIVATE src/teleop/viewer_feed.cpp)
+  target_sources(ulna_teleop PRIVATE src/teleop/viewer_feed.cpp src/teleop/episode_view.cpp)
   target_link_libraries(ulna_teleop PUBLIC ulna_viewer)
   target_compile_definitions(ulna_teleop PRIVATE ULNA_HAVE_VIEWER=1 ULNA_BUILD_WEB_DIR="${ULNA_WEB_DIR}")
   target_compile_definitions(ulna_teleop INTERFACE ULNA_HAVE_VIEWER=1)

@@ -15,6 +15,8 @@ packages=(
   libboost-dev libjpeg-dev
   libfastrtps-dev fastddsgen libssl-dev iproute2
   chromium
+  libhdf5-dev hdf5-tools python3-h5py python3-numpy
+  libavformat-dev libavcodec-dev libswscale-dev libavutil-dev
   clang-14 libclang-rt-14-dev
 )
 

@@ -28,7 +28,7 @@ add_executable(ulna_cli
 set_target_properties(ulna_cli PROPERTIES OUTPUT_NAME ulna RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_link_libraries(ulna_cli PRIVATE ulna ulna_io ulna_cli_bench CLI11::CLI11)
 if(TARGET ulna_sim)
-  target_sources(ulna_cli PRIVATE cmd_sim.cpp cmd_geometry.cpp cmd_run.cpp cmd_operator.cpp cmd_chain.cpp)
+  target_sources(ulna_cli PRIVATE cmd_sim.cpp cmd_geometry.cpp cmd_run.cpp cmd_operator.cpp cmd_chain.cpp cmd_episode.cpp)
   target_link_libraries(ulna_cli PRIVATE ulna_sim ulna_teleop)
   target_compile_definitions(ulna_cli PRIVATE ULNA_HAVE_SIM=1)
 endif()

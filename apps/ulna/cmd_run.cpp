@@ -36,7 +36,21 @@ struct RunCli {
   bool headless = false;
   bool quiet = false;
   bool exit_when_done = false;  ///< with --serve: end when the run ends instead of serving on
+  std::string episode_image = "640x480";
+  std::string episode_images = "on";
 };
+
+/// "WIDTHxHEIGHT" -> the episode's image size; throws CLI::ValidationError.
+void parse_image_size(const std::string& s, teleop::EpisodeOptions& e) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 || h < 16 ||
+      w > 4096 || h > 4096) {
+    throw CLI::ValidationError("--episode-image", "expected WIDTHxHEIGHT, 16 to 4096 px a side (e.g. 640x480), got '" + s + "'");
+  }
+  e.image_width = w;
+  e.image_height = h;
+}
 
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_interrupt(int) { g_interrupted = true; }
@@ -99,6 +113,13 @@ void print_summary(const nlohmann::json& r) {
     }
     if (!line.empty()) std::fprintf(stderr, "  objects: %s\n", line.c_str());
   }
+  if (r.contains("episode") && r["episode"].is_object()) {
+    const auto& e = r["episode"];
+    std::fprintf(stderr, "  episode: %s, %ld steps at %g Hz (%ld dropped), %.1f MB%s\n",
+                 e.value("path", std::string()).c_str(), e.value("steps", 0L), e.value("rate_hz", 0.0),
+                 e.value("dropped_steps", 0L), 1e-6 * e.value("bytes", 0.0),
+                 e["images"].is_array() ? ", with the stereo pair" : ", no images");
+  }
   if (r.contains("deadline_misses")) {
     const long misses = r["deadline_misses"].get<long>(), cycles = r["cycles"].get<long>();
     std::fprintf(stderr, "  real time: %ld deadline misses of %ld cycles (the loop's priority: %s)\n", misses, cycles,
@@ -118,6 +139,8 @@ int run_cli(RunCli& r) {
   r.o.control.torque.gains = r.gains == "fixed" ? control::Gains::kFixed : control::Gains::kScheduled;
   r.o.control.avoidance.enabled = r.avoidance == "on";
   r.o.progress = !r.quiet;
+  parse_image_size(r.episode_image, r.o.episode);
+  r.o.episode.images = r.episode_images == "on";
   if (!r.quiet) {
     std::fprintf(stderr, "ulna run: %s %s\n", r.o.session_path.empty() ? "scenario" : "session",
                  r.o.session_path.empty() ? r.o.scenario.c_str() : r.o.session_path.c_str());
@@ -240,6 +263,16 @@ void add_run_options(CLI::App* cmd, RunCli& r) {
       ->capture_default_str();
   cmd->add_option("--scale", r.o.retarget_scale, "position retargeting: operator-to-robot scale (default: the arm-length ratio)")
       ->check(kNonNegative);
+  cmd->add_option("--record-episode", r.o.episode.path,
+                  "record the run as a demonstration episode: HDF5 in the ALOHA/ACT layout with the stereo images "
+                  "(docs/episodes.md)");
+  cmd->add_option("--episode-rate", r.o.episode.rate, "the episode's steps per second [Hz] (the control rate divided by a whole number)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.001, 1e6));
+  cmd->add_option("--episode-image", r.episode_image, "each camera's image in the episode, WIDTHxHEIGHT [px]")->capture_default_str();
+  cmd->add_option("--episode-images", r.episode_images, "on: the stereo pair in the episode; off: none")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   cmd->add_flag("--quiet", r.quiet, "no progress or summary on stderr");
 
 }

@@ -18,6 +18,7 @@ void register_geometry(CLI::App& app);    // mass, check, bench geometry (needs 
 void register_run(CLI::App& app);         // run, record (needs MuJoCo)
 void register_operator(CLI::App& app);    // calibrate, retarget, import-bvh (needs MuJoCo)
 void register_node(CLI::App& app);        // node keygen|robot (needs Fast DDS and MuJoCo)
+void register_episode(CLI::App& app);     // episode inspect|replay|video|view (needs MuJoCo)
 void register_chain(CLI::App& app);       // arm (needs MuJoCo)
 
 /// Any robot's arm chain for `ulna ik|fk --model` (cmd_chain.cpp, needs MuJoCo).

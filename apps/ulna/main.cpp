@@ -108,6 +108,7 @@ int main(int argc, char** argv) {
   ulna::cli::register_run(app);
   ulna::cli::register_operator(app);
   ulna::cli::register_chain(app);
+  ulna::cli::register_episode(app);
 #endif
 #if defined(ULNA_HAVE_SIM) && defined(ULNA_HAVE_DDS)
   ulna::cli::register_node(app);

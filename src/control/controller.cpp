@@ -283,6 +283,27 @@ void Controller::step(double t_robot, std::span<const double> q_robot, std::span
   t_last_ = t;
 }
 
+void Controller::follow(double t, std::span<const double> q_robot, std::span<const double> qd_robot,
+                        std::span<const double> q_cmd, std::span<const double> v_cmd, std::span<const double> a_cmd,
+                        std::span<double> tau_robot) noexcept {
+  ++counters_.cycles;
+  const std::span<const double> q = extended(q_robot, q_in_), qd = extended(qd_robot, qd_in_);
+  const std::size_t n = std::min({n_, q_cmd.size(), v_cmd.size(), a_cmd.size()});
+  for (std::size_t i = 0; i < n; ++i) {
+    q_prev_[i] = q_cmd_[i];
+    v_prev_[i] = v_cmd_[i];
+    q_cmd_[i] = target_[i] = q_cmd[i];
+    v_cmd_[i] = v_cmd[i];
+    a_cmd_[i] = a_cmd[i];
+  }
+  write_config(q, config_buf_);
+  geometry::forward_kinematics(*setup_.geometry, geo_meas_, config_buf_);
+  for (int s = 0; s < 2; ++s) side_torques(s, q, qd, tau_out_);
+  finish_torques(tau_out_);
+  std::copy_n(tau_out_.begin(), std::min(tau_robot.size(), n_), tau_robot.begin());
+  t_last_ = std::isfinite(t) ? t : t_last_;
+}
+
 void Controller::feedback_out(double t, std::span<const double> touch, OperatorSlots& slots) noexcept {
   // force feedback from the fingertips, back to the operator's glove every cycle
   for (int s = 0; s < 2; ++s) {

@@ -127,6 +127,21 @@ void SimRobot::set_joint_positions(std::span<const double> q) {
   read_state();
 }
 
+void SimRobot::set_state(std::span<const double> qpos, std::span<const double> qvel, double t) {
+  const mjModel* m = model_.get();
+  mjData* d = data_.get();
+  if (qpos.size() != static_cast<std::size_t>(m->nq) || qvel.size() != static_cast<std::size_t>(m->nv)) {
+    throw std::invalid_argument("a state of " + std::to_string(qpos.size()) + " + " + std::to_string(qvel.size()) +
+                                " values for a model with nq = " + std::to_string(m->nq) + ", nv = " + std::to_string(m->nv));
+  }
+  std::copy(qpos.begin(), qpos.end(), d->qpos);
+  std::copy(qvel.begin(), qvel.end(), d->qvel);
+  d->time = t;
+  for (std::size_t i = 0; i < q_target_.size(); ++i) q_target_[i] = d->qpos[qadr_[i]];
+  mj_forward(m, d);
+  read_state();
+}
+
 bool SimRobot::touches_body(int body) const noexcept {
   const mjModel* m = model_.get();
   const mjData* d = data_.get();

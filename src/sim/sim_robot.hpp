@@ -47,6 +47,10 @@ class SimRobot final : public Robot {
 
   /// Puts the robot at joint positions q (at rest) and recomputes everything derived.
   void set_joint_positions(std::span<const double> q);
+  /// Puts the whole simulation (robot and free objects) in a recorded state: MuJoCo's qpos
+  /// (nq) and qvel (nv) at time t, and recomputes everything derived (an episode's replay).
+  /// Throws std::invalid_argument on a size mismatch.
+  void set_state(std::span<const double> qpos, std::span<const double> qvel, double t);
   /// Servo gains used by command_positions (per joint) [N m/rad], [N m s/rad].
   std::vector<double>& servo_kp() noexcept { return kp_; }
   std::vector<double>& servo_kd() noexcept { return kd_; }

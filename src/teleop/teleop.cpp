@@ -14,8 +14,10 @@
 #include <unistd.h>
 
 #include "io/glove_json.hpp"
+#include "io/json_input.hpp"
 #include "io/operator_json.hpp"
 #include "io/session_json.hpp"
+#include "teleop/object_meter.hpp"
 #include "teleop/run_metrics.hpp"
 #ifdef ULNA_HAVE_VIEWER
 #include "teleop/viewer_feed.hpp"
@@ -146,32 +148,6 @@ class SessionPlayer {
   bool loop_;
   std::size_t next_ = 0;
   double offset_ = 0.0, period_ = 0.0;  ///< the looped session's time shift, its period [s]
-};
-
-/// How high each of the scene's free objects rose, and how long it was held off the table.
-class ObjectMeter {
- public:
-  explicit ObjectMeter(const Robot& robot) {
-    for (const auto& o : robot.objects()) lifts_.push_back({o.name, o.p_WO.z()});
-  }
-  void add(const Robot& robot, double period) {
-    const auto objects = robot.objects();
-    for (std::size_t k = 0; k < lifts_.size() && k < objects.size(); ++k) {
-      const double lift = objects[k].p_WO.z() - lifts_[k].z0;
-      lifts_[k].max_lift = std::max(lifts_[k].max_lift, lift);
-      if (lift > 0.02 && objects[k].touched) lifts_[k].held_s += period;  // off the table, in the hand
-    }
-  }
-  void report(json& r) const {
-    for (const auto& o : lifts_) r["objects"][o.name] = {{"max_lift_m", o.max_lift}, {"held_s", o.held_s}};
-  }
-
- private:
-  struct Lift {
-    std::string name;
-    double z0, max_lift = 0.0, held_s = 0.0;
-  };
-  std::vector<Lift> lifts_;
 };
 
 void record_feedback(std::ofstream& record, double t, const control::Controller& ctl) {
@@ -314,6 +290,27 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
     view = std::make_unique<LiveView>(o, ctx, *sim, setup.joints[0][kElbow]);
   }
 #endif
+  // the demonstration episode: the cycle hands each row to its writer thread
+  std::unique_ptr<EpisodeRecorder> episode;
+  std::array<TrackerSample, 2> last_tracker{};
+  std::array<GloveSample, 2> last_glove{};
+  std::array<bool, 2> have_tracker{false, false}, have_glove{false, false};
+  std::vector<double> effort(tau.size(), 0.0);  // the torques acting while a cycle runs (the previous command)
+  if (!o.episode.path.empty()) {
+    if (!sim) throw std::invalid_argument("an episode (--record-episode) needs the simulated robot");
+    EpisodeOptions eo = o.episode;
+    eo.block_when_full = o.headless;
+    EpisodeMeta meta;
+    meta.source = o.session_path.empty() ? o.scenario : o.session_path;
+    meta.is_session = !o.session_path.empty();
+    if (!o.operator_path.empty()) meta.operator_json = io::read_json_file(o.operator_path, "operator calibration").dump();
+    meta.control_json = json{{"period_s", o.control.period},
+                             {"gains", o.control.torque.gains == control::Gains::kScheduled ? "scheduled" : "fixed"},
+                             {"avoidance", o.control.avoidance.enabled},
+                             {"retarget", o.retarget},
+                             {"start_pose", o.start_pose}}.dump();
+    episode = std::make_unique<EpisodeRecorder>(eo, sim->model(), ctx, o.control.period, meta);
+  }
   std::unique_ptr<LoopPriority> priority;
   if (!o.headless) priority = std::make_unique<LoopPriority>();  // real time: the loop first
   const auto wall0 = Clock::now();
@@ -331,15 +328,40 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
         if (e.type == OperatorEvent::Type::kTracker) {
           slots.tracker[e.side].write(e.tracker);
           metrics.operator_sample(e.side, e.tracker);
+          last_tracker[e.side] = e.tracker;
+          have_tracker[e.side] = true;
         } else if (e.type == OperatorEvent::Type::kGlove) {
           slots.glove[e.side].write(e.glove);
+          last_glove[e.side] = e.glove;
+          have_glove[e.side] = true;
         }
         if (record.is_open()) record << io::event_line(e) << '\n';
       });
     }
     if (o.interlock_at >= 0) ctl.set_interlock(t >= o.interlock_at - 1e-9 && t < o.interlock_at + o.interlock_for - 1e-9);
+    if (episode) {
+      episode->wait_for_room();  // headless: the simulation waits for the episode's writer (not timed)
+      std::copy(tau.begin(), tau.end(), effort.begin());
+    }
     const auto c0 = Clock::now();
     ctl.step(t, robot.joint_positions(), robot.joint_velocities(), robot.touch(), slots, tau);
+    if (episode) {  // inside the cycle's timing: the hand-off is the cycle's cost
+      CycleRecord rec;
+      rec.t = t;
+      rec.q = robot.joint_positions();
+      rec.qd = robot.joint_velocities();
+      rec.effort = effort;
+      rec.tau = tau;
+      rec.touch = robot.touch();
+      rec.controller = &ctl;
+      for (int s = 0; s < 2; ++s) {
+        rec.tracker[s] = have_tracker[s] ? &last_tracker[s] : nullptr;
+        rec.glove[s] = have_glove[s] ? &last_glove[s] : nullptr;
+      }
+      rec.mj_qpos = sim->data()->qpos;
+      rec.mj_qvel = sim->data()->qvel;
+      episode->on_cycle(rec);
+    }
     const double cycle_us = std::chrono::duration<double, std::micro>(Clock::now() - c0).count();
     stops.add(t, ctl.interlock(), t, ctl.commands(), robot.joint_velocities(), tau);
     robot.command_torques(tau);
@@ -392,6 +414,7 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
   }
   if (stops.episodes() > 0) report["interlock_stops"] = stops.report("after_interlock_ms");
   objects.report(report);
+  if (episode) report["episode"] = episode->close(report);  // complete on disk, with the report, before the viewer serves on
 #ifdef ULNA_HAVE_VIEWER
   if (view) {
     view->finish(report);

@@ -11,6 +11,7 @@
 #include "ulna/hand/glove.hpp"
 #include "ulna/robot.hpp"
 #include "ulna/scenarios.hpp"
+#include "teleop/episode_recorder.hpp"
 
 namespace ulna::sim {
 struct RobotContext;
@@ -51,6 +52,9 @@ struct RunOptions {
   /// does when it loses the geometry node (< 0: never); the report's interlock_stops measure it.
   double interlock_at = -1.0;
   double interlock_for = 0.5;
+  /// Record the run as a demonstration episode (HDF5, docs/episodes.md): episode.path set.
+  /// Headless runs wait for the episode's writer (nothing dropped); real-time ones drop and count.
+  EpisodeOptions episode;
 };
 
 /// What a run is called with every cycle (after the cycle, outside its timing): the viewer

@@ -48,13 +48,14 @@ std::string web_dir() {
 }  // namespace
 
 std::unique_ptr<viewer::ViewerServer> start_viewer(const std::string& serve, bool allow_control, const mjModel* m,
-                                                   const char* who) {
+                                                   const char* who, std::function<void(std::string_view)> on_message) {
   viewer::ViewerServer::Options vo;
   const viewer::ListenAddress listen = viewer::parse_listen_address(serve, 8080);  // throws std::invalid_argument
   vo.address = listen.address;
   vo.port = listen.port;
   vo.web_dir = web_dir();
   vo.allow_control = allow_control;
+  vo.on_client_message = std::move(on_message);
   if (allow_control) vo.token = viewer::make_token();
   auto server = std::make_unique<viewer::ViewerServer>(vo, model_json(m).dump());
   server->start();

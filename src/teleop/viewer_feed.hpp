@@ -4,6 +4,8 @@
 #pragma once
 
 #include <array>
+#include <functional>
+#include <string_view>
 #include <atomic>
 #include <memory>
 #include <mutex>
@@ -26,8 +28,11 @@ namespace ulna::teleop {
 /// free port) for model m; prints its URL (and the control token when allow_control) on stderr,
 /// prefixed with `who`. Throws std::invalid_argument on a bad ADDR:PORT, std::runtime_error on
 /// bind errors.
+/// `on_message`: the page's text messages on /ws (ulna episode view: seek, play), called on an
+/// I/O thread.
 std::unique_ptr<viewer::ViewerServer> start_viewer(const std::string& serve, bool allow_control, const mjModel* m,
-                                                   const char* who);
+                                                   const char* who,
+                                                   std::function<void(std::string_view)> on_message = {});
 
 /// Body poses of d, witness lines of the pairs closer than 5 cm and the minimum distance per
 /// category of g (the geometric model posed at d's configuration): the state message's

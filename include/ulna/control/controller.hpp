@@ -114,6 +114,14 @@ class Controller {
   void step(double t, std::span<const double> q, std::span<const double> qd, std::span<const double> touch,
             OperatorSlots& slots, std::span<double> tau) noexcept;
 
+  /// Stage 7 alone: the torques (robot order, [N m]) that track given shaped commands (robot
+  /// order: q_cmd [rad], v_cmd [rad/s], a_cmd [rad/s²]) at the measured state, by the same laws
+  /// and limits as step(): an episode's recorded commands re-applied (ulna episode replay).
+  /// The operator stages, the avoidance and the interlock do not run; a non-finite command or
+  /// torque holds the side as in step(). Real-time like step().
+  void follow(double t, std::span<const double> q, std::span<const double> qd, std::span<const double> q_cmd,
+              std::span<const double> v_cmd, std::span<const double> a_cmd, std::span<double> tau) noexcept;
+
   /// An external supervisor's stop (include/ulna/control/interlock_brake.hpp): while engaged,
   /// each arm stops along its path at the effort limits and then holds, the wrist yaw and hand
   /// joints' commanded velocities go to 0 at `interlock.deceleration`, whatever the operator
@@ -130,6 +138,9 @@ class Controller {
   /// The retargeted operator target and the shaped command, robot order [rad].
   std::span<const double> targets() const noexcept { return std::span<const double>(target_).first(n_); }
   std::span<const double> commands() const noexcept { return std::span<const double>(q_cmd_).first(n_); }
+  /// The shaped command's velocity and acceleration, robot order [rad/s], [rad/s²].
+  std::span<const double> command_velocities() const noexcept { return std::span<const double>(v_cmd_).first(n_); }
+  std::span<const double> command_accelerations() const noexcept { return std::span<const double>(a_cmd_).first(n_); }
   SideMode mode(int side) const noexcept { return side_[side].mode.mode; }
   /// The avoidance scale applied to each side this cycle (1 free, 0 stopped).
   double avoidance_scale(int side) const noexcept { return avoidance_.scale(side); }

@@ -1,0 +1,525 @@
+#include "teleop/episode_recorder.hpp"
+
+#include <openssl/evp.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <future>
+#include <limits>
+#include <stdexcept>
+
+#include "episode/h5.hpp"
+#include "episode/layout.hpp"
+#include "sim/mujoco_model.hpp"
+#include "sim/offscreen_renderer.hpp"
+#include "sim/robot_context.hpp"
+
+#ifndef ULNA_VERSION
+#define ULNA_VERSION "unknown"
+#endif
+
+namespace ulna::teleop {
+namespace {
+
+using nlohmann::json;
+namespace L = episode::layout;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// Where each quantity sits in a step row (offsets in doubles).
+struct StepLayout {
+  std::size_t t, q, qd, effort, action, target, tracker, tracker_t, glove, glove_t, touch, feedback, min, avoidance, mode,
+      mj_qpos, mj_qvel, width;
+  StepLayout(std::size_t n, std::size_t nt, std::size_t nq, std::size_t nv) {
+    std::size_t o = 0;
+    auto take = [&o](std::size_t k) {
+      const std::size_t at = o;
+      o += k;
+      return at;
+    };
+    t = take(1);
+    q = take(n);
+    qd = take(n);
+    effort = take(n);
+    action = take(n);
+    target = take(n);
+    tracker = take(2 * L::kPoseFields);
+    tracker_t = take(2);
+    glove = take(2 * L::kGloveFields);
+    glove_t = take(2);
+    touch = take(nt);
+    feedback = take(2 * hand::kFingers);
+    min = take(geometry::kCategories);
+    avoidance = take(2);
+    mode = take(2);
+    mj_qpos = take(nq);
+    mj_qvel = take(nv);
+    width = o;
+  }
+};
+
+/// A control-rate row: t, q_cmd, v_cmd, a_cmd, tau.
+constexpr std::size_t control_width(std::size_t n) { return 1 + 4 * n; }
+
+void copy(std::span<const double> from, double* to, std::size_t n) noexcept {
+  for (std::size_t i = 0; i < n; ++i) to[i] = i < from.size() ? from[i] : kNaN;
+}
+
+std::string now_iso8601() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+}  // namespace
+
+std::string model_hash(const mjModel* m) {
+  const int size = mj_sizeModel(m);
+  std::vector<unsigned char> buf(static_cast<std::size_t>(size));
+  mj_saveModel(m, nullptr, buf.data(), size);
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned int len = 0;
+  if (EVP_Digest(buf.data(), buf.size(), md, &len, EVP_sha256(), nullptr) != 1) return "";
+  std::string hex;
+  char b[3];
+  for (unsigned int i = 0; i < len; ++i) {
+    std::snprintf(b, sizeof b, "%02x", md[i]);
+    hex += b;
+  }
+  return hex;
+}
+
+/// The writer thread's state: the file, its datasets, the render context, buffers.
+struct EpisodeRecorder::Writer {
+  std::string path;
+  h5::Handle file;
+  StepLayout lay;
+  std::size_t n, nt, nq, nv;
+  const mjModel* model;
+  int cam_left = -1, cam_right = -1;
+  // the datasets
+  h5::Growing timestamps, qpos, qvel, effort, action, target, tracker, tracker_t, glove, glove_t, touch, feedback, min,
+      avoidance, mode, mj_qpos, mj_qvel, img_left, img_right;
+  h5::Growing c_t, c_q, c_v, c_a, c_tau;
+  std::vector<double> c_buf[5];  ///< control rows not yet written (each dataset's values)
+  std::vector<std::int8_t> mode_buf;
+  std::string error;             ///< the writer's failure, if any
+  std::atomic<bool> failed{false};
+  long steps = 0, flushes = 0, control_rows = 0;
+  double first_t = kNaN, last_t = kNaN, write_s = 0.0, render_s = 0.0;
+  std::vector<double> last_qpos, last_action;
+
+  Writer(const std::string& p, std::size_t n_, std::size_t nt_, std::size_t nq_, std::size_t nv_, const mjModel* m)
+      : path(p), lay(n_, nt_, nq_, nv_), n(n_), nt(nt_), nq(nq_), nv(nv_), model(m) {}
+
+  void write_step(const double* r, const Image* left, const Image* right) {
+    timestamps.append(r + lay.t, 1);
+    qpos.append(r + lay.q, 1);
+    qvel.append(r + lay.qd, 1);
+    effort.append(r + lay.effort, 1);
+    action.append(r + lay.action, 1);
+    target.append(r + lay.target, 1);
+    tracker.append(r + lay.tracker, 1);
+    tracker_t.append(r + lay.tracker_t, 1);
+    glove.append(r + lay.glove, 1);
+    glove_t.append(r + lay.glove_t, 1);
+    touch.append(r + lay.touch, 1);
+    feedback.append(r + lay.feedback, 1);
+    min.append(r + lay.min, 1);
+    avoidance.append(r + lay.avoidance, 1);
+    mode_buf = {static_cast<std::int8_t>(r[lay.mode]), static_cast<std::int8_t>(r[lay.mode + 1])};
+    mode.append(mode_buf.data(), 1);
+    mj_qpos.append(r + lay.mj_qpos, 1);
+    mj_qvel.append(r + lay.mj_qvel, 1);
+    if (left) img_left.append(left->rgb.data(), 1);
+    if (right) img_right.append(right->rgb.data(), 1);
+    if (std::isnan(first_t)) first_t = r[lay.t];
+    last_t = r[lay.t];
+    last_qpos.assign(r + lay.q, r + lay.q + n);
+    last_action.assign(r + lay.action, r + lay.action + n);
+    ++steps;
+  }
+
+  void take_control_row(const double* r) {
+    c_buf[0].push_back(r[0]);
+    for (int k = 0; k < 4; ++k) c_buf[k + 1].insert(c_buf[k + 1].end(), r + 1 + k * n, r + 1 + (k + 1) * n);
+    ++control_rows;
+  }
+
+  void write_control_rows() {
+    const hsize_t rows = c_buf[0].size();
+    if (rows == 0) return;
+    c_t.append(c_buf[0].data(), rows);
+    c_q.append(c_buf[1].data(), rows);
+    c_v.append(c_buf[2].data(), rows);
+    c_a.append(c_buf[3].data(), rows);
+    c_tau.append(c_buf[4].data(), rows);
+    for (auto& b : c_buf) b.clear();
+  }
+
+  void write_counts(long dropped_steps, long dropped_rows) {
+    h5::write_attr(file.get(), "steps", steps);
+    h5::write_attr(file.get(), "dropped_steps", dropped_steps);
+    h5::write_attr(file.get(), "dropped_control_rows", dropped_rows);
+  }
+
+  void flush(long dropped_steps, long dropped_rows) {
+    write_control_rows();
+    write_counts(dropped_steps, dropped_rows);
+    if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) throw std::runtime_error("cannot flush");
+    ++flushes;
+  }
+};
+
+EpisodeRecorder::EpisodeRecorder(const EpisodeOptions& o, const mjModel* m, const sim::RobotContext& ctx,
+                                 double control_period, const EpisodeMeta& meta)
+    : options_(o) {
+  const auto fail = [&](const std::string& why) { return std::runtime_error("episode " + o.path + ": " + why); };
+  if (!(o.rate > 0) || !std::isfinite(o.rate)) throw fail("the step rate must be positive");
+  const double per = 1.0 / (o.rate * control_period);
+  decimation_ = std::lround(per);
+  if (decimation_ < 1 || std::abs(per - static_cast<double>(decimation_)) > 1e-9 * per) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%g Hz is not the control rate (%g Hz) divided by a whole number", o.rate,
+                  1.0 / control_period);
+    throw fail(buf);
+  }
+  if (o.images && (o.image_width < 16 || o.image_height < 16 || o.image_width > 4096 || o.image_height > 4096)) {
+    throw fail("image size must be 16 to 4096 px a side");
+  }
+  n_ = ctx.info.joints.size();
+  n_touch_ = ctx.info.touch_sensors.size();
+  nq_ = static_cast<std::size_t>(m->nq);
+  nv_ = static_cast<std::size_t>(m->nv);
+  writer_ = std::make_unique<Writer>(o.path, n_, n_touch_, nq_, nv_, m);
+  Writer& w = *writer_;
+  steps_ = std::make_unique<RowRing>(o.queue_steps, w.lay.width);
+  rows_ = std::make_unique<RowRing>(o.queue_rows, control_width(n_));
+  if (o.images) {
+    w.cam_left = mj_name2id(m, mjOBJ_CAMERA, "head_left");
+    w.cam_right = mj_name2id(m, mjOBJ_CAMERA, "head_right");
+    if (w.cam_left < 0 || w.cam_right < 0) {
+      throw fail("the model has no cameras head_left and head_right (record without images: --episode-images off)");
+    }
+  }
+
+  // the file, its attributes and empty datasets, on disk before the first step
+  h5::quiet_errors();
+  w.file = h5::Handle(H5Fcreate(o.path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+  if (!w.file) throw fail("cannot create the file");
+  try {
+    const hid_t f = w.file.get();
+    std::vector<std::string> joints, touches;
+    for (const auto& j : ctx.info.joints) joints.push_back(j.name);
+    for (const auto& s : ctx.info.touch_sensors) touches.push_back(s);
+    h5::write_attr_bool(f, "sim", meta.sim);
+    h5::write_attr_bool(f, "complete", false);
+    h5::write_attr(f, "format", std::string(L::kFormat));
+    h5::write_attr(f, "rate_hz", o.rate);
+    h5::write_attr(f, "control_period_s", control_period);
+    h5::write_attr(f, "robot_model", ctx.model_path);
+    const std::filesystem::path mp(ctx.model_path);
+    h5::write_attr(f, "robot_model_name", (mp.parent_path().filename() / mp.filename()).string());
+    h5::write_attr(f, "robot_model_sha256", model_hash(m));
+    h5::write_attr(f, "joint_names", joints);
+    h5::write_attr(f, "touch_names", touches);
+    h5::write_attr(f, "side_names", std::vector<std::string>{"right", "left"});
+    h5::write_attr(f, meta.is_session ? "session" : "scenario", meta.source);
+    h5::write_attr(f, "operator_calibration", meta.operator_json);
+    h5::write_attr(f, "control_config", meta.control_json);
+    h5::write_attr(f, "ulna_version", std::string(ULNA_VERSION));
+    h5::write_attr(f, "created", now_iso8601());
+    w.write_counts(0, 0);
+
+    const h5::Handle obs = h5::create_group(f, "/observations");
+    const h5::Handle ul = h5::create_group(f, "/ulna");
+    const h5::Handle ctl = h5::create_group(f, "/ulna/control");
+    const h5::Handle mj = h5::create_group(f, "/observations/mujoco");
+    const hid_t D = H5T_NATIVE_DOUBLE;
+    const hsize_t chunk = 64;  // rows per chunk of the numeric datasets (1.3 s at 50 Hz)
+    const hsize_t n = n_;
+    auto ds = [&](const char* name, hid_t type, std::vector<hsize_t> row, hsize_t rows_per_chunk, int level,
+                  const char* units) {
+      h5::Growing g(f, name, type, std::move(row), rows_per_chunk, level);
+      if (units) h5::write_attr(g.id(), "units", std::string(units));
+      return g;
+    };
+    w.timestamps = ds(L::kTimestamps, D, {}, chunk, 0, "s");
+    w.qpos = ds(L::kQpos, D, {n}, chunk, 0, "rad");
+    w.qvel = ds(L::kQvel, D, {n}, chunk, 0, "rad/s");
+    w.effort = ds(L::kEffort, D, {n}, chunk, 0, "N m");
+    w.action = ds(L::kAction, D, {n}, chunk, 0, "rad");
+    w.target = ds(L::kTarget, D, {n}, chunk, 0, "rad");
+    for (h5::Growing* g : {&w.qpos, &w.qvel, &w.effort, &w.action, &w.target}) h5::write_attr(g->id(), "names", joints);
+    w.tracker = ds(L::kTrackerPose, D, {2, L::kPoseFields}, chunk, 0, "m, quaternion");
+    w.tracker_t = ds(L::kTrackerTime, D, {2}, chunk, 0, "s");
+    w.glove = ds(L::kGlove, D, {2, L::kGloveFields}, chunk, 0, "rad");
+    w.glove_t = ds(L::kGloveTime, D, {2}, chunk, 0, "s");
+    std::vector<std::string> pose_fields{"x", "y", "z", "qw", "qx", "qy", "qz"}, glove_fields{"wrist_pitch", "wrist_yaw"};
+    for (int k = 0; k < kHandJoints; ++k) {
+      glove_fields.push_back(k < 4 ? std::string("thumb_") + kThumbJointNames[static_cast<std::size_t>(k)]
+                                   : std::string(kFingerNames[static_cast<std::size_t>(1 + (k - 4) / 4)]) + "_" +
+                                         kFingerJointNames[static_cast<std::size_t>((k - 4) % 4)]);
+    }
+    h5::write_attr(w.tracker.id(), "fields", pose_fields);
+    h5::write_attr(w.tracker.id(), "frame", std::string("each arm's shoulder frame S (p_ST_S, R_ST as a quaternion)"));
+    h5::write_attr(w.glove.id(), "fields", glove_fields);
+    w.touch = ds(L::kTouch, D, {static_cast<hsize_t>(n_touch_)}, chunk, 0, "N");
+    h5::write_attr(w.touch.id(), "names", touches);
+    w.feedback = ds(L::kFeedback, D, {2, hand::kFingers}, chunk, 0, "N");
+    h5::write_attr(w.feedback.id(), "fields", std::vector<std::string>(kFingerNames.begin(), kFingerNames.end()));
+    w.min = ds(L::kMinDistance, D, {geometry::kCategories}, chunk, 0, "m");
+    std::vector<std::string> cats;
+    for (int c = 0; c < geometry::kCategories; ++c) cats.emplace_back(geometry::to_string(static_cast<geometry::Category>(c)));
+    h5::write_attr(w.min.id(), "names", cats);
+    w.avoidance = ds(L::kAvoidance, D, {2}, chunk, 0, "1 (1 free, 0 stopped)");
+    w.mode = ds(L::kMode, H5T_NATIVE_INT8, {2}, chunk, 0, nullptr);
+    std::vector<std::string> modes;
+    for (auto md : {control::SideMode::kWaiting, control::SideMode::kTracking, control::SideMode::kHolding,
+                    control::SideMode::kSafeStop}) {
+      modes.emplace_back(control::to_string(md));
+    }
+    h5::write_attr(w.mode.id(), "mode_names", modes);
+    w.mj_qpos = ds(L::kMjQpos, D, {nq_}, chunk, 0, nullptr);
+    w.mj_qvel = ds(L::kMjQvel, D, {nv_}, chunk, 0, nullptr);
+    h5::write_attr(w.mj_qpos.id(), "about", std::string("MuJoCo's whole qpos (robot and free objects), the state to replay from"));
+    const hsize_t cchunk = 1000;  // control rows per chunk (1 s at 1 kHz)
+    w.c_t = ds(L::kControlT, D, {}, cchunk, 0, "s");
+    w.c_q = ds(L::kControlQ, D, {n}, cchunk, 1, "rad");
+    w.c_v = ds(L::kControlV, D, {n}, cchunk, 1, "rad/s");
+    w.c_a = ds(L::kControlA, D, {n}, cchunk, 1, "rad/s^2");
+    w.c_tau = ds(L::kControlTau, D, {n}, cchunk, 1, "N m");
+    for (h5::Growing* g : {&w.c_q, &w.c_v, &w.c_a, &w.c_tau}) h5::write_attr(g->id(), "names", joints);
+    if (o.images) {
+      const h5::Handle img = h5::create_group(f, "/observations/images");
+      const hsize_t H = o.image_height, W = o.image_width;
+      json intrinsics = json::object();
+      for (auto [g, cam, name] : {std::tuple{&w.img_left, w.cam_left, L::kImageLeft},
+                                  std::tuple{&w.img_right, w.cam_right, L::kImageRight}}) {
+        *g = ds(name, H5T_NATIVE_UINT8, {H, W, 3}, 1, o.image_compression, nullptr);
+        const double fovy = m->cam_fovy[cam] * M_PI / 180.0;
+        const double fy = 0.5 * static_cast<double>(H) / std::tan(0.5 * fovy), fx = fy;
+        const double cx = 0.5 * static_cast<double>(W), cy = 0.5 * static_cast<double>(H);
+        const std::string cam_name = mj_id2name(m, mjOBJ_CAMERA, cam);
+        h5::write_attr(g->id(), "camera", cam_name);
+        const std::vector<double> K{fx, 0, cx, 0, fy, cy, 0, 0, 1};
+        h5::write_attr(g->id(), "K", K, {3, 3});
+        h5::write_attr(g->id(), "fovy_deg", static_cast<double>(m->cam_fovy[cam]));
+        intrinsics[cam_name] = {{"width", W}, {"height", H}, {"fx", fx}, {"fy", fy}, {"cx", cx}, {"cy", cy},
+                                {"fovy_deg", m->cam_fovy[cam]}};
+      }
+      h5::write_attr(f, "camera_names", std::vector<std::string>{mj_id2name(m, mjOBJ_CAMERA, w.cam_left),
+                                                                  mj_id2name(m, mjOBJ_CAMERA, w.cam_right)});
+      h5::write_attr(f, "camera_intrinsics", intrinsics.dump());
+    }
+    if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) throw std::runtime_error("cannot flush");
+  } catch (const std::exception& e) {
+    w.file.reset();
+    throw fail(e.what());
+  }
+
+  // the writer thread, with its own render context (made there: an EGL context is current in
+  // one thread); the constructor waits to hear whether it could
+  std::promise<std::string> started;
+  auto ready = started.get_future();
+  thread_ = std::thread([this, &started] {
+    Writer& w = *writer_;
+    std::unique_ptr<sim::OffscreenRenderer> ren;
+    sim::DataPtr rd;
+    try {
+      if (options_.images) {
+        rd.reset(mj_makeData(w.model));
+        ren = std::make_unique<sim::OffscreenRenderer>(w.model, options_.image_width, options_.image_height);
+      }
+      started.set_value("");
+    } catch (const std::exception& e) {
+      started.set_value(e.what());
+      return;
+    }
+    const long per_flush = std::max<long>(1, std::lround(options_.flush_period * options_.rate));
+    Image pair, left, right;
+    try {
+      while (true) {
+        bool idle = true;
+        while (const double* r = rows_->peek()) {
+          w.take_control_row(r);
+          rows_->pop();
+          idle = false;
+        }
+        if (const double* r = steps_->peek()) {
+          idle = false;
+          const auto t0 = std::chrono::steady_clock::now();
+          if (ren) {
+            std::copy(r + w.lay.mj_qpos, r + w.lay.mj_qpos + w.nq, rd->qpos);
+            mj_kinematics(w.model, rd.get());
+            mj_camlight(w.model, rd.get());
+            ren->render_pair(rd.get(), w.cam_left, w.cam_right, pair);
+            sim::split_pair(pair, left, right);
+          }
+          const auto t1 = std::chrono::steady_clock::now();
+          w.write_step(r, ren ? &left : nullptr, ren ? &right : nullptr);
+          steps_->pop();
+          if (w.steps % per_flush == 0) w.flush(dropped_steps_.load(), dropped_rows_.load());
+          const auto t2 = std::chrono::steady_clock::now();
+          w.render_s += std::chrono::duration<double>(t1 - t0).count();
+          w.write_s += std::chrono::duration<double>(t2 - t1).count();
+        }
+        if (idle) {
+          if (stop_.load(std::memory_order_acquire) && !rows_->peek() && !steps_->peek()) break;
+          std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        }
+      }
+    } catch (const std::exception& e) {
+      w.error = e.what();
+      w.failed = true;
+    }
+  });
+  const std::string why = ready.get();
+  if (!why.empty()) {
+    thread_.join();
+    writer_->file.reset();
+    throw fail("cannot render the images: " + why + " (record without images: --episode-images off)");
+  }
+}
+
+EpisodeRecorder::~EpisodeRecorder() {
+  if (closed_) return;
+  try {
+    close();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ulna: %s\n", e.what());
+  }
+}
+
+void EpisodeRecorder::fill_step(double* r, const CycleRecord& c) const noexcept {
+  const StepLayout& L = writer_->lay;
+  const control::Controller& ctl = *c.controller;
+  r[L.t] = c.t;
+  copy(c.q, r + L.q, n_);
+  copy(c.qd, r + L.qd, n_);
+  copy(c.effort, r + L.effort, n_);
+  copy(ctl.commands(), r + L.action, n_);
+  copy(ctl.targets(), r + L.target, n_);
+  for (int s = 0; s < 2; ++s) {
+    double* p = r + L.tracker + s * L::kPoseFields;
+    if (const TrackerSample* ts = c.tracker[s]) {
+      const Eigen::Quaterniond qt(ts->X_ST.R);
+      const double v[L::kPoseFields] = {ts->X_ST.p.x(), ts->X_ST.p.y(), ts->X_ST.p.z(), qt.w(), qt.x(), qt.y(), qt.z()};
+      for (int k = 0; k < L::kPoseFields; ++k) p[k] = v[k];
+      r[L.tracker_t + s] = ts->t;
+    } else {
+      for (int k = 0; k < L::kPoseFields; ++k) p[k] = kNaN;
+      r[L.tracker_t + s] = kNaN;
+    }
+    double* g = r + L.glove + s * L::kGloveFields;
+    if (const GloveSample* gs = c.glove[s]) {
+      g[0] = gs->wrist_pitch;
+      g[1] = gs->wrist_yaw;
+      for (int k = 0; k < kHandJoints; ++k) g[2 + k] = gs->hand[static_cast<std::size_t>(k)];
+      r[L.glove_t + s] = gs->t;
+    } else {
+      for (int k = 0; k < L::kGloveFields; ++k) g[k] = kNaN;
+      r[L.glove_t + s] = kNaN;
+    }
+    const auto& fb = ctl.feedback(s).force;
+    for (int f = 0; f < hand::kFingers; ++f) r[L.feedback + s * hand::kFingers + f] = fb[static_cast<std::size_t>(f)];
+    r[L.avoidance + s] = ctl.avoidance_scale(s);
+    r[L.mode + s] = static_cast<double>(static_cast<int>(ctl.mode(s)));
+  }
+  copy(c.touch, r + L.touch, n_touch_);
+  const auto& md = ctl.predicted_min_distance();
+  for (int k = 0; k < geometry::kCategories; ++k) r[L.min + k] = md[static_cast<std::size_t>(k)];
+  for (std::size_t i = 0; i < nq_; ++i) r[L.mj_qpos + i] = c.mj_qpos ? c.mj_qpos[i] : kNaN;
+  for (std::size_t i = 0; i < nv_; ++i) r[L.mj_qvel + i] = c.mj_qvel ? c.mj_qvel[i] : kNaN;
+}
+
+void EpisodeRecorder::wait_for_room() noexcept {
+  if (!options_.block_when_full) return;
+  const bool step_next = cycle_ % decimation_ == 0;
+  while (!writer_->failed.load(std::memory_order_relaxed) &&
+         (!rows_->claim() || (step_next && !steps_->claim()))) {
+    waited_.fetch_add(1, std::memory_order_relaxed);
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+}
+
+void EpisodeRecorder::on_cycle(const CycleRecord& c) noexcept {
+  auto claim = [](RowRing& ring) { return ring.claim(); };
+  if (double* r = claim(*rows_)) {
+    r[0] = c.t;
+    const control::Controller& ctl = *c.controller;
+    copy(ctl.commands(), r + 1, n_);
+    copy(ctl.command_velocities(), r + 1 + n_, n_);
+    copy(ctl.command_accelerations(), r + 1 + 2 * n_, n_);
+    copy(c.tau, r + 1 + 3 * n_, n_);
+    rows_->publish();
+  } else {
+    dropped_rows_.fetch_add(1, std::memory_order_relaxed);
+  }
+  if (cycle_++ % decimation_ == 0) {
+    if (double* r = claim(*steps_)) {
+      fill_step(r, c);
+      steps_->publish();
+    } else {
+      dropped_steps_.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+}
+
+json EpisodeRecorder::close(const json& run_report) {
+  if (closed_) return nullptr;
+  closed_ = true;
+  stop_.store(true, std::memory_order_release);
+  if (thread_.joinable()) thread_.join();
+  Writer& w = *writer_;
+  const auto fail = [&](const std::string& why) { return std::runtime_error("episode " + options_.path + ": " + why); };
+  if (w.failed) {
+    w.file.reset();
+    throw fail("writing failed: " + w.error + " (the file holds the steps up to the last flush)");
+  }
+  try {
+    w.write_control_rows();
+    w.write_counts(dropped_steps_.load(), dropped_rows_.load());
+    if (!run_report.is_null()) {
+      // the run's report beside the data, as a string dataset (attributes are limited to 64 KiB)
+      const std::string s = run_report.dump();
+      const h5::Handle type = h5::string_type();
+      const h5::Handle space(H5Screate(H5S_SCALAR));
+      const h5::Handle ds(H5Dcreate2(w.file.get(), L::kReport, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+      const char* p = s.c_str();
+      if (!ds || H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &p) < 0) throw std::runtime_error("cannot write the report");
+    }
+    h5::write_attr_bool(w.file.get(), "complete", true);
+    if (H5Fflush(w.file.get(), H5F_SCOPE_GLOBAL) < 0) throw std::runtime_error("cannot flush");
+    w.file.reset();
+  } catch (const std::exception& e) {
+    w.file.reset();
+    throw fail(e.what());
+  }
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(options_.path, ec);
+  json out{{"path", options_.path},
+           {"rate_hz", options_.rate},
+           {"steps", w.steps},
+           {"control_rows", w.control_rows},
+           {"dropped_steps", dropped_steps_.load()},
+           {"dropped_control_rows", dropped_rows_.load()},
+           {"waited_for_writer", waited_.load() > 0},
+           {"images", options_.images ? json{options_.image_width, options_.image_height} : json(nullptr)},
+           {"flushes", w.flushes},
+           {"bytes", ec ? 0 : static_cast<long>(bytes)},
+           {"render_s", w.render_s},
+           {"write_s", w.write_s},
+           {"first_t", w.first_t},
+           {"last_t", w.last_t},
+           {"last_qpos", w.last_qpos},
+           {"last_action", w.last_action}};
+  return out;
+}
+
+}  // namespace ulna::teleop

@@ -1,0 +1,120 @@
+// ulna — a run recorded as a demonstration episode for robot learning: one HDF5 file in the
+// ALOHA / ACT layout (docs/episodes.md), at a fixed step rate, with the stereo camera's
+// images, written by a thread of its own.
+//
+//   control cycle ──on_cycle()──▶ two bounded queues (RowRing: allocated up front) ──▶ writer
+//   thread: renders the step's stereo pair from the step's MuJoCo state, appends to HDF5,
+//   flushes every second of episode time
+//
+// on_cycle() never allocates, locks or waits (a full queue drops the row and counts it),
+// except in a headless run (block_when_full): simulated time then waits for the writer, so
+// nothing is dropped. The file carries the root attribute `complete`: FALSE until the episode
+// is closed, TRUE after; a run killed mid-episode leaves a readable file (complete = FALSE) up
+// to its last flush.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <memory>
+#include <span>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <mujoco/mujoco.h>
+#include <nlohmann/json.hpp>
+
+#include "teleop/row_ring.hpp"
+#include "ulna/control/controller.hpp"
+#include "ulna/operator_input.hpp"
+
+namespace ulna::sim {
+struct RobotContext;
+}
+
+namespace ulna::teleop {
+
+struct EpisodeOptions {
+  std::string path;                ///< the HDF5 file (its directory must exist)
+  double rate = 50.0;              ///< steps per second; the control rate must be a whole multiple [Hz]
+  int image_width = 640;           ///< each camera's image [px]
+  int image_height = 480;
+  int image_compression = 1;       ///< deflate level of the images (0: none, 1 fast .. 9 small)
+  bool images = true;              ///< the stereo pair (false: no /observations/images)
+  bool block_when_full = false;    ///< wait for the writer instead of dropping (headless runs)
+  double flush_period = 1.0;       ///< [s] of episode time between flushes to disk
+  std::size_t queue_steps = 256;   ///< step queue [steps] (5 s at 50 Hz)
+  std::size_t queue_rows = 4096;   ///< control-rate queue [cycles] (4 s at 1 kHz)
+};
+
+/// What the episode's root attributes say about the run (docs/episodes.md).
+struct EpisodeMeta {
+  std::string source;              ///< the scenario's name or the session file
+  bool is_session = false;
+  std::string operator_json;       ///< the operator calibration's JSON ("" if none)
+  std::string control_json;        ///< the control configuration, as JSON
+  bool sim = true;                 ///< recorded on the simulated robot
+};
+
+/// One control cycle, as the recorder takes it (spans valid during the call).
+struct CycleRecord {
+  double t = 0.0;                          ///< the robot's time at the cycle (before its step) [s]
+  std::span<const double> q, qd;           ///< measured joints, robot order [rad], [rad/s]
+  std::span<const double> effort;          ///< the torques acting now (the previous cycle's command) [N m]
+  std::span<const double> tau;             ///< the torques this cycle commands [N m]
+  std::span<const double> touch;           ///< touch sensors [N]
+  const control::Controller* controller = nullptr;  ///< after its step
+  std::array<const TrackerSample*, 2> tracker{};    ///< the latest tracker sample received per side (nullptr: none)
+  std::array<const GloveSample*, 2> glove{};        ///< the latest glove sample received per side
+  const double* mj_qpos = nullptr;         ///< the whole MuJoCo state (robot and objects): nq, nv values
+  const double* mj_qvel = nullptr;
+};
+
+class EpisodeRecorder {
+ public:
+  /// Creates the file (datasets empty, attributes written, complete = FALSE), flushes it and
+  /// starts the writer thread, which owns its own render context. Throws std::runtime_error
+  /// naming the file on any failure (cannot create, no EGL for the images, bad rate).
+  EpisodeRecorder(const EpisodeOptions& options, const mjModel* model, const sim::RobotContext& ctx,
+                  double control_period, const EpisodeMeta& meta);
+  /// close() if not yet closed (errors then only printed).
+  ~EpisodeRecorder();
+  EpisodeRecorder(const EpisodeRecorder&) = delete;
+  EpisodeRecorder& operator=(const EpisodeRecorder&) = delete;
+
+  /// The control cycle's hand-off: one control-rate row every cycle, one step every
+  /// (control rate / rate) cycles. Real-time (see above).
+  void on_cycle(const CycleRecord& c) noexcept;
+  /// With block_when_full (headless): waits until the next on_cycle() has room in both queues,
+  /// so that it drops nothing; call it outside the cycle's timing. Otherwise returns at once.
+  void wait_for_room() noexcept;
+
+  /// Drains the queues, writes the last rows, marks the file complete and closes it; returns
+  /// the report's "episode" block (path, steps, duration, drops, images, bytes). Throws
+  /// std::runtime_error if the writer failed.
+  nlohmann::json close(const nlohmann::json& run_report = nullptr);
+
+  long dropped_steps() const noexcept { return dropped_steps_.load(std::memory_order_relaxed); }
+  long dropped_rows() const noexcept { return dropped_rows_.load(std::memory_order_relaxed); }
+
+ private:
+  struct Writer;
+  void fill_step(double* row, const CycleRecord& c) const noexcept;
+
+  EpisodeOptions options_;
+  long decimation_ = 20;           ///< cycles per step
+  long cycle_ = 0;
+  std::size_t n_ = 0, n_touch_ = 0, nq_ = 0, nv_ = 0;
+  std::unique_ptr<RowRing> steps_, rows_;
+  std::atomic<long> dropped_steps_{0}, dropped_rows_{0}, waited_{0};
+  std::atomic<bool> stop_{false};
+  std::unique_ptr<Writer> writer_;
+  std::thread thread_;
+  bool closed_ = false;
+};
+
+/// SHA-256 (hex) of the compiled MuJoCo model (mj_saveModel's bytes): the same for the same
+/// model, whatever files it was assembled from.
+std::string model_hash(const mjModel* m);
+
+}  // namespace ulna::teleop

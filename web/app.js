@@ -151,8 +151,32 @@ function showFinished(s) {
   window.ulna.finished = true;
 }
 
+// ulna episode view: a recorded episode, scrubbed from the bar (the server shows the step asked for)
+let socket = null, scrubbing = false;
+const send = msg => { if (socket && socket.readyState === 1) socket.send(JSON.stringify(msg)); };
+function showEpisode(e) {
+  const box = document.getElementById('episode'), bar = document.getElementById('ep-bar');
+  if (box.style.display !== 'block') {
+    box.style.display = 'block';
+    document.title = `ulna — episode ${e.path}`;
+    bar.max = e.steps - 1;
+    bar.addEventListener('input', () => { scrubbing = true; send({ seek: Number(bar.value) }); });
+    bar.addEventListener('change', () => { scrubbing = false; });
+    document.getElementById('ep-play').addEventListener('click', () => send({ play: !window.ulna.episode.playing }));
+  }
+  if (!scrubbing) bar.value = e.step;
+  document.getElementById('ep-play').textContent = e.playing ? 'pause' : 'play';
+  document.getElementById('ep-label').textContent =
+    `step ${e.step + 1} / ${e.steps}   t = ${e.t.toFixed(2)} s${e.complete ? '' : '   (incomplete episode)'}`;
+  window.ulna.episode = e;
+}
+
 function onState(s) {
   window.ulna.messages++;
+  if (s.episode) {
+    if (s.t < window.ulna.lastT) for (const a of [history.t, history.target, history.actual, history.cycle, history.avoiding, ...history.d]) a.length = 0;
+    showEpisode(s.episode);
+  }
   window.ulna.lastT = s.t;
   if (s.finished) showFinished(s);
   s.bodies.forEach((b, i) => {
@@ -233,6 +257,7 @@ async function main() {
   // the stream, reconnected by itself (a restarted run, a server that was busy)
   (function connect() {
     const ws = new WebSocket(`ws://${location.host}/ws`);
+    socket = ws;
     ws.binaryType = 'blob';
     ws.onmessage = e => (typeof e.data === 'string' ? onState(JSON.parse(e.data)) : onFrame(e.data));
     ws.onclose = () => {

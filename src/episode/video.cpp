@@ -69,6 +69,7 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   I.height = height;
   if (width <= 0 || height <= 0 || width % 2 || height % 2) I.fail("frame size must be even and positive");
   if (!(fps > 0) || !std::isfinite(fps)) I.fail("frame rate must be positive");
+  av_log_set_level(AV_LOG_ERROR);  // not the encoder's statistics on stderr
   int r = avformat_alloc_output_context2(&I.fmt, nullptr, nullptr, path.c_str());
   if (r < 0 || !I.fmt) I.fail("no container for this file name (use .mp4 or .mkv)", r);
   const AVCodec* codec = avcodec_find_encoder_by_name("libx264");

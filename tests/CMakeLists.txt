@@ -103,6 +103,34 @@ if(TARGET ulna_cli AND TARGET ulna_viewer AND NODE_PROGRAM AND EXISTS ${PROJECT_
   endif()
 endif()
 
+# Episodes read by an independent reader: h5py, Debian's (python3-h5py, for Debian's python3)
+find_program(ULNA_DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(TARGET ulna_cli AND TARGET ulna_teleop)
+  set(ULNA_H5PY_OK 1)
+  if(ULNA_DEBIAN_PYTHON3)
+    execute_process(COMMAND ${ULNA_DEBIAN_PYTHON3} -c "import h5py, numpy" RESULT_VARIABLE ULNA_H5PY_OK OUTPUT_QUIET ERROR_QUIET)
+  endif()
+  if(ULNA_DEBIAN_PYTHON3 AND ULNA_H5PY_OK EQUAL 0)
+    add_test(NAME episode_h5py COMMAND ${ULNA_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/episode/test_episode.py
+             $<TARGET_FILE:ulna_cli> ${PROJECT_SOURCE_DIR}/models)
+    # its SIGKILL part runs in real time: alone, so that the 2 cores are its
+    set_tests_properties(episode_h5py PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  else()
+    ulna_missing("Debian's python3 with h5py and numpy not found (apt-get install python3-h5py); episodes are not "
+                 "checked by an independent reader")
+  endif()
+  if(TARGET ulna_viewer AND NODE_PROGRAM AND EXISTS ${PROJECT_SOURCE_DIR}/web/node_modules/playwright-core)
+    add_test(NAME episode_view_browser
+      COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/web/test/episode.test.mjs $<TARGET_FILE:ulna_cli>
+              ${PROJECT_SOURCE_DIR}/models ${PROJECT_BINARY_DIR}/test-artifacts
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web)
+    set_tests_properties(episode_view_browser PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+  endif()
+  ulna_test(test_episode SOURCES episode/test_episode.cpp LIBS ulna_teleop ulna_allocation_counter)
+  target_include_directories(test_episode PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(test_episode PRIVATE ULNA_MODEL_DIR="${PROJECT_SOURCE_DIR}/models" EIGEN_RUNTIME_NO_MALLOC)
+endif()
+
 # Every example of README.md's Quick start and of every --help, run as written (tests/docs/run_examples.py)
 find_package(Python3 COMPONENTS Interpreter QUIET)
 if(TARGET ulna_cli AND Python3_Interpreter_FOUND)

@@ -6,6 +6,8 @@ namespace ulna::test {
 
 /// Number of global operator new / new[] calls since the program started.
 long allocations() noexcept;
+/// ... by this thread only (a real-time call beside a thread that may allocate).
+long thread_allocations() noexcept;
 
 /// Counts allocations in a scope: `AllocationScope s; call(); EXPECT_EQ(s.count(), 0);`
 class AllocationScope {

@@ -1,0 +1,314 @@
+// Episodes: the queue between the cycle and the writer, the cycle's hand-off (allocation-free),
+// Controller::follow (the replay's torque laws are the cycle's, bit for bit), and the reader
+// on files that are not episodes, are damaged or are cut short. The file's layout is checked by
+// an independent reader (h5py) in test_episode.py.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include "episode/episode_file.hpp"
+#include "episode/h5.hpp"
+#include "episode/layout.hpp"
+#include "sim/robot_context.hpp"
+#include "sim/sim_robot.hpp"
+#include "support/allocation_counter.hpp"
+#include "teleop/episode_recorder.hpp"
+#include "teleop/row_ring.hpp"
+#include "ulna/robot_poses.hpp"
+#include "ulna/scenarios.hpp"
+
+namespace ulna {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("ulna-test-episode-" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d / name;
+}
+
+TEST(RowRing, IsABoundedFifo) {
+  teleop::RowRing ring(4, 3);
+  EXPECT_EQ(ring.peek(), nullptr);
+  for (int k = 0; k < 4; ++k) {
+    double* r = ring.claim();
+    ASSERT_NE(r, nullptr) << k;
+    r[0] = k, r[1] = 10 * k, r[2] = 100 * k;
+    ring.publish();
+  }
+  EXPECT_EQ(ring.claim(), nullptr) << "full: the producer is told, not blocked";
+  EXPECT_EQ(ring.size(), 4u);
+  for (int k = 0; k < 4; ++k) {
+    const double* r = ring.peek();
+    ASSERT_NE(r, nullptr);
+    EXPECT_EQ(r[0], k);
+    EXPECT_EQ(r[2], 100 * k);
+    ring.pop();
+  }
+  EXPECT_EQ(ring.peek(), nullptr);
+  EXPECT_NE(ring.claim(), nullptr);
+}
+
+TEST(RowRing, TwoThreadsPassEveryRowInOrder) {
+  teleop::RowRing ring(16, 2);
+  constexpr long kRows = 200000;
+  long dropped = 0;
+  std::thread producer([&] {
+    for (long k = 0; k < kRows; ++k) {
+      double* r;
+      while (!(r = ring.claim())) {
+        ++dropped;  // counted, then retried here so that every row gets through
+        std::this_thread::yield();
+      }
+      r[0] = static_cast<double>(k);
+      r[1] = static_cast<double>(k) * 0.5;
+      ring.publish();
+    }
+  });
+  long next = 0;
+  while (next < kRows) {
+    if (const double* r = ring.peek()) {
+      ASSERT_EQ(r[0], static_cast<double>(next));
+      ASSERT_EQ(r[1], static_cast<double>(next) * 0.5);
+      ring.pop();
+      ++next;
+    }
+  }
+  producer.join();
+  EXPECT_EQ(next, kRows);
+}
+
+/// The robot and a controller engaged at the ready pose, with a scenario's samples.
+struct Rig {
+  sim::RobotContext ctx = sim::load_robot(std::string(ULNA_MODEL_DIR) + "/scene.xml");
+  sim::SimRobot robot{[&] {
+    sim::SimRobotOptions o;
+    o.model_path = ctx.model_path;
+    return o;
+  }()};
+  Session session;
+  OperatorSlots slots;
+  std::size_t next = 0;
+  explicit Rig(const char* scenario) : session(make_scenario(scenario, ctx.arms)) { robot.set_joint_positions(ctx.pose("ready")); }
+  void deliver() {
+    while (next < session.events.size() && session.events[next].t <= robot.time() + 1e-12) {
+      const auto& e = session.events[next++];
+      if (e.type == OperatorEvent::Type::kTracker) slots.tracker[e.side].write(e.tracker);
+      if (e.type == OperatorEvent::Type::kGlove) slots.glove[e.side].write(e.glove);
+    }
+  }
+};
+
+// The replay's torque laws are the cycle's: the same commands at the same state give the same
+// torques, to the bit, on every joint, with either gains.
+TEST(Follow, GivesTheCyclesTorquesForItsCommands) {
+  for (const auto gains : {control::Gains::kScheduled, control::Gains::kFixed}) {
+    Rig rig("grasp");
+    control::ControlConfig cfg;
+    cfg.torque.gains = gains;
+    control::Controller ctl(cfg, rig.ctx.control_setup()), replay(cfg, rig.ctx.control_setup());
+    ctl.reset(rig.robot.joint_positions(), rig.robot.time());
+    replay.reset(rig.robot.joint_positions(), rig.robot.time());
+    const std::size_t n = rig.robot.info().joints.size();
+    std::vector<double> tau(n), tau_replay(n);
+    long differ = 0, moving = 0;
+    for (int k = 0; k < 4000; ++k) {
+      rig.deliver();
+      const double t = rig.robot.time();
+      ctl.step(t, rig.robot.joint_positions(), rig.robot.joint_velocities(), rig.robot.touch(), rig.slots, tau);
+      replay.follow(t, rig.robot.joint_positions(), rig.robot.joint_velocities(), ctl.commands(), ctl.command_velocities(),
+                    ctl.command_accelerations(), tau_replay);
+      for (std::size_t i = 0; i < n; ++i) differ += tau[i] != tau_replay[i] ? 1 : 0;
+      moving += ctl.command_velocities()[rig.ctx.control_setup().joints[0][kElbow]] != 0.0 ? 1 : 0;
+      rig.robot.command_torques(tau);
+      rig.robot.step();
+    }
+    EXPECT_EQ(differ, 0);
+    EXPECT_GT(moving, 100) << "the arm moved: the laws ran on changing commands";
+    EXPECT_EQ(replay.counters().nan_commands, 0);
+  }
+}
+
+// A command the replay is given that is not finite never becomes a torque: the side holds.
+TEST(Follow, HoldsOnANonFiniteCommand) {
+  Rig rig("reach");
+  control::Controller ctl(control::ControlConfig{}, rig.ctx.control_setup());
+  ctl.reset(rig.robot.joint_positions(), rig.robot.time());
+  const std::size_t n = rig.robot.info().joints.size();
+  std::vector<double> q(rig.robot.joint_positions().begin(), rig.robot.joint_positions().end()), zero(n, 0.0), tau(n);
+  q[rig.ctx.control_setup().joints[0][kElbow]] = std::nan("");
+  ctl.follow(rig.robot.time(), rig.robot.joint_positions(), rig.robot.joint_velocities(), q, zero, zero, tau);
+  for (double t : tau) EXPECT_TRUE(std::isfinite(t));
+  EXPECT_GT(ctl.counters().command_faults, 0);
+}
+
+// The cycle's hand-off allocates nothing on the cycle's thread (the writer thread beside it may).
+TEST(EpisodeRecorder, TheCyclesHandOffAllocatesNothing) {
+  Rig rig("cross-arms");
+  control::Controller ctl(control::ControlConfig{}, rig.ctx.control_setup());
+  ctl.reset(rig.robot.joint_positions(), rig.robot.time());
+  teleop::EpisodeOptions eo;
+  eo.path = scratch("handoff.hdf5").string();
+  eo.images = false;  // EGL is not the point here
+  teleop::EpisodeRecorder rec(eo, rig.robot.model(), rig.ctx, 0.001, teleop::EpisodeMeta{});
+  const std::size_t n = rig.robot.info().joints.size();
+  std::vector<double> tau(n), effort(n);
+  TrackerSample tr{};
+  long allocations = 0;
+  for (int k = 0; k < 3000; ++k) {
+    rig.deliver();
+    effort = tau;
+    ctl.step(rig.robot.time(), rig.robot.joint_positions(), rig.robot.joint_velocities(), rig.robot.touch(), rig.slots, tau);
+    teleop::CycleRecord c;
+    c.t = rig.robot.time();
+    c.q = rig.robot.joint_positions();
+    c.qd = rig.robot.joint_velocities();
+    c.effort = effort;
+    c.tau = tau;
+    c.touch = rig.robot.touch();
+    c.controller = &ctl;
+    c.tracker = {&tr, nullptr};
+    c.mj_qpos = rig.robot.data()->qpos;
+    c.mj_qvel = rig.robot.data()->qvel;
+    Eigen::internal::set_is_malloc_allowed(false);
+    const long before = test::thread_allocations();
+    rec.on_cycle(c);
+    allocations += test::thread_allocations() - before;
+    Eigen::internal::set_is_malloc_allowed(true);
+    rig.robot.command_torques(tau);
+    rig.robot.step();
+  }
+  const auto r = rec.close();
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(r["steps"].get<long>() + r["dropped_steps"].get<long>(), 150);  // 3 s at 50 Hz: each step written or counted
+  EXPECT_EQ(r["control_rows"].get<long>() + r["dropped_control_rows"].get<long>(), 3000);
+  const episode::EpisodeFile ef(eo.path);
+  EXPECT_TRUE(ef.info().complete);
+  EXPECT_EQ(ef.info().steps, static_cast<std::uint64_t>(r["steps"].get<long>()));
+  EXPECT_FALSE(ef.info().images);
+}
+
+TEST(EpisodeRecorder, RefusesARateTheControlRateDoesNotDivide) {
+  Rig rig("reach");
+  teleop::EpisodeOptions eo;
+  eo.path = scratch("rate.hdf5").string();
+  eo.images = false;
+  eo.rate = 30.0;  // 1000 / 30 is not whole
+  try {
+    teleop::EpisodeRecorder rec(eo, rig.robot.model(), rig.ctx, 0.001, {});
+    FAIL() << "accepted 30 Hz";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("rate.hdf5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("whole number"), std::string::npos) << e.what();
+  }
+}
+
+/// The reader's error for a file, or "" if it opened.
+std::string open_error(const fs::path& p) {
+  try {
+    episode::EpisodeFile f(p.string());
+    return "";
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+}
+
+TEST(EpisodeFile, NamesTheFileAndTheProblem) {
+  EXPECT_NE(open_error(scratch("missing.hdf5")).find("no such file"), std::string::npos);
+  const fs::path text = scratch("text.hdf5");
+  std::ofstream(text) << "not HDF5\n";
+  EXPECT_NE(open_error(text).find("text.hdf5: not an HDF5 file"), std::string::npos) << open_error(text);
+
+  // HDF5, but not an episode; then an episode whose datasets disagree
+  h5::quiet_errors();
+  const fs::path bare = scratch("bare.hdf5");
+  {
+    h5::Handle f(H5Fcreate(bare.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+  }
+  EXPECT_NE(open_error(bare).find("rate_hz"), std::string::npos) << open_error(bare);
+  const fs::path odd = scratch("odd.hdf5");
+  {
+    h5::Handle f(H5Fcreate(odd.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+    h5::write_attr(f.get(), "rate_hz", 50.0);
+    h5::Handle g = h5::create_group(f.get(), "/observations");
+    std::vector<double> z(10 * 3, 0.0);
+    h5::Growing ts(f.get(), episode::layout::kTimestamps, H5T_NATIVE_DOUBLE, {}, 4, 0);
+    ts.append(z.data(), 10);
+    for (const char* name : {episode::layout::kQpos, episode::layout::kQvel, episode::layout::kEffort}) {
+      h5::Growing d(f.get(), name, H5T_NATIVE_DOUBLE, {3}, 4, 0);
+      d.append(z.data(), 10);
+    }
+    h5::Growing a(f.get(), episode::layout::kAction, H5T_NATIVE_DOUBLE, {3}, 4, 0);
+    a.append(z.data(), 7);  // three rows short
+  }
+  const std::string why = open_error(odd);
+  EXPECT_NE(why.find("odd.hdf5: /action: 7 rows, /timestamps has 10"), std::string::npos) << why;
+}
+
+// A damaged file (an episode cut at random lengths, bytes flipped) gives an error or opens;
+// it never crashes the reader or asks for memory it does not bound.
+TEST(EpisodeFile, SurvivesTruncatedAndDamagedFiles) {
+  Rig rig("reach");
+  teleop::EpisodeOptions eo;
+  eo.path = scratch("whole.hdf5").string();
+  eo.images = false;
+  {
+    control::Controller ctl(control::ControlConfig{}, rig.ctx.control_setup());
+    ctl.reset(rig.robot.joint_positions(), rig.robot.time());
+    teleop::EpisodeRecorder rec(eo, rig.robot.model(), rig.ctx, 0.001, {});
+    const std::size_t n = rig.robot.info().joints.size();
+    std::vector<double> tau(n);
+    for (int k = 0; k < 500; ++k) {
+      rig.deliver();
+      ctl.step(rig.robot.time(), rig.robot.joint_positions(), rig.robot.joint_velocities(), rig.robot.touch(), rig.slots, tau);
+      teleop::CycleRecord c;
+      c.t = rig.robot.time();
+      c.q = rig.robot.joint_positions();
+      c.qd = rig.robot.joint_velocities();
+      c.effort = tau;
+      c.tau = tau;
+      c.touch = rig.robot.touch();
+      c.controller = &ctl;
+      c.mj_qpos = rig.robot.data()->qpos;
+      c.mj_qvel = rig.robot.data()->qvel;
+      rec.wait_for_room();
+      rec.on_cycle(c);
+      rig.robot.command_torques(tau);
+      rig.robot.step();
+    }
+    rec.close();
+  }
+  std::ifstream in(eo.path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 4096u);
+  std::mt19937 rng(7);
+  int opened = 0, refused = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    std::string b = bytes;
+    if (trial % 2 == 0) {
+      b.resize(std::uniform_int_distribution<std::size_t>(0, bytes.size() - 1)(rng));
+    } else {
+      for (int k = 0; k < 8; ++k) b[std::uniform_int_distribution<std::size_t>(0, b.size() - 1)(rng)] ^= 0x5a;
+    }
+    const fs::path p = scratch("damaged.hdf5");
+    std::ofstream(p, std::ios::binary) << b;
+    try {
+      episode::EpisodeFile f(p.string());
+      if (f.info().steps > 0) (void)f.rows(episode::layout::kQpos, 0, f.info().steps);
+      ++opened;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("damaged.hdf5"), std::string::npos) << e.what();
+      ++refused;
+    }
+  }
+  EXPECT_EQ(opened + refused, 60);
+  EXPECT_GT(refused, 0);
+}
+
+}  // namespace
+}  // namespace ulna

@@ -368,10 +368,11 @@ void register_run(CLI::App& app) {
   register_record(app);
   static bench::CycleBenchOptions cb;
   auto* bc = app.get_subcommand("bench")->add_subcommand("cycle", "the full control cycle vs the same cycle built from peers");
-  bc->footer("Example:\n  ulna bench cycle --json");
+  bc->footer("Examples:\n  ulna bench cycle --json\n  ulna bench cycle --record-episode /tmp/bench.hdf5");
   bc->add_option("--model", cb.model, "MJCF scene (default: models/scene.xml)");
   bc->add_option("--scenario", cb.scenario, "scenario to run")->capture_default_str();
   bc->add_flag("--json", cb.json, "print one JSON object");
+  bc->add_option("--record-episode", cb.episode, "also time the cycle recording an episode to this file (docs/episodes.md)");
   bc->callback([] { exit_code() = bench::run_bench_cycle(cb); });
 
 }

@@ -86,6 +86,21 @@ int run_bench_cycle(const CycleBenchOptions& b) {
     out["peer_mass_us_median"] = quantile(mass_us, 0.5);
     out["ratio_peer"] = out["peer_cycle_us_median"].get<double>() / out["cycle_us_median"].get<double>();
   }
+  if (!b.episode.empty()) {
+    // the same run again, recording an episode (the hand-off is inside the cycle's timing; the
+    // headless run waits for the writer outside it); the peers are not run alongside this time
+    teleop::RunOptions oe = o;
+    oe.episode.path = b.episode;
+    if (!b.json) std::fprintf(stderr, "ulna bench cycle: again, recording the episode %s...\n", b.episode.c_str());
+    const nlohmann::json plain = teleop::run(o);
+    const nlohmann::json rec = teleop::run(oe);
+    out["plain_cycle_us_median"] = plain["cycle_us"]["median"];
+    out["episode_cycle_us_median"] = rec["cycle_us"]["median"];
+    out["episode_cycle_us_p99"] = rec["cycle_us"]["p99"];
+    out["episode_cost_us_median"] = rec["cycle_us"]["median"].get<double>() - plain["cycle_us"]["median"].get<double>();
+    out["episode_dropped_steps"] = rec["episode"]["dropped_steps"];
+    out["episode_steps"] = rec["episode"]["steps"];
+  }
   if (b.json) {
     std::cout << out.dump() << std::endl;
   } else {
@@ -99,6 +114,12 @@ int run_bench_cycle(const CycleBenchOptions& b) {
                   out["peer_ik_us_median"].get<double>(), out["peer_fcl_us_median"].get<double>(),
                   out["peer_mass_us_median"].get<double>());
       std::printf("  ratio peers / ulna (median): %.1fx\n", out["ratio_peer"].get<double>());
+    }
+    if (out.contains("episode_cycle_us_median")) {
+      std::printf("  recording an episode: median %.2f us vs %.2f us without (%+.2f us), p99 %.1f us; %ld steps, %ld dropped\n",
+                  out["episode_cycle_us_median"].get<double>(), out["plain_cycle_us_median"].get<double>(),
+                  out["episode_cost_us_median"].get<double>(), out["episode_cycle_us_p99"].get<double>(),
+                  out["episode_steps"].get<long>(), out["episode_dropped_steps"].get<long>());
     }
   }
   return 0;

@@ -50,6 +50,9 @@ struct CycleBenchOptions {
   std::string model;
   std::string scenario = "fast-reach";
   bool json = false;
+  /// Also run the same cycle recording an episode here (images on): both medians, measured in
+  /// one process one after the other, and their difference.
+  std::string episode;
 };
 /// The whole control cycle vs the same cycle built from KDL and FCL, on the same inputs.
 int run_bench_cycle(const CycleBenchOptions& b);

@@ -3,6 +3,9 @@
 #include <openssl/evp.h>
 
 #include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -94,7 +97,14 @@ std::string model_hash(const mjModel* m) {
   return hex;
 }
 
-/// The writer thread's state: the file, its datasets, the render context, buffers.
+/// A step on its way from the render thread to the HDF5 thread.
+struct Frame {
+  std::vector<double> row;
+  Image left, right;
+};
+constexpr std::size_t kFramesInFlight = 4;
+
+/// The writer threads' state: the file, its datasets, the render context, buffers.
 struct EpisodeRecorder::Writer {
   std::string path;
   h5::Handle file;
@@ -108,8 +118,12 @@ struct EpisodeRecorder::Writer {
   h5::Growing c_t, c_q, c_v, c_a, c_tau;
   std::vector<double> c_buf[5];  ///< control rows not yet written (each dataset's values)
   std::vector<std::int8_t> mode_buf;
-  std::string error;             ///< the writer's failure, if any
+  std::string error;             ///< the writer's failure, if any (under mutex)
   std::atomic<bool> failed{false};
+  std::mutex mutex;              ///< guards frames, rendered_all, error
+  std::condition_variable cv;
+  std::deque<Frame> frames;      ///< rendered steps waiting for the HDF5 thread
+  bool rendered_all = false;
   long steps = 0, flushes = 0, control_rows = 0;
   double first_t = kNaN, last_t = kNaN, write_s = 0.0, render_s = 0.0;
   std::vector<double> last_qpos, last_action;
@@ -341,49 +355,94 @@ EpisodeRecorder::EpisodeRecorder(const EpisodeOptions& o, const mjModel* m, cons
       started.set_value(e.what());
       return;
     }
-    const long per_flush = std::max<long>(1, std::lround(options_.flush_period * options_.rate));
-    Image pair, left, right;
+    // this thread renders; the HDF5 thread writes (and compresses) the step before: a pipeline,
+    // so that a step costs the longer of the two, not their sum
+    std::thread hdf5([this] { write_loop(); });
     try {
       while (true) {
-        bool idle = true;
-        while (const double* r = rows_->peek()) {
-          w.take_control_row(r);
-          rows_->pop();
-          idle = false;
-        }
         if (const double* r = steps_->peek()) {
-          idle = false;
+          Frame fr;
+          fr.row.assign(r, r + w.lay.width);
+          steps_->pop();
           const auto t0 = std::chrono::steady_clock::now();
           if (ren) {
-            std::copy(r + w.lay.mj_qpos, r + w.lay.mj_qpos + w.nq, rd->qpos);
+            Image pair;
+            std::copy(fr.row.begin() + static_cast<long>(w.lay.mj_qpos), fr.row.begin() + static_cast<long>(w.lay.mj_qpos + w.nq),
+                      rd->qpos);
             mj_kinematics(w.model, rd.get());
             mj_camlight(w.model, rd.get());
             ren->render_pair(rd.get(), w.cam_left, w.cam_right, pair);
-            sim::split_pair(pair, left, right);
+            sim::split_pair(pair, fr.left, fr.right);
           }
-          const auto t1 = std::chrono::steady_clock::now();
-          w.write_step(r, ren ? &left : nullptr, ren ? &right : nullptr);
-          steps_->pop();
-          if (w.steps % per_flush == 0) w.flush(dropped_steps_.load(), dropped_rows_.load());
-          const auto t2 = std::chrono::steady_clock::now();
-          w.render_s += std::chrono::duration<double>(t1 - t0).count();
-          w.write_s += std::chrono::duration<double>(t2 - t1).count();
-        }
-        if (idle) {
-          if (stop_.load(std::memory_order_acquire) && !rows_->peek() && !steps_->peek()) break;
+          w.render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          std::unique_lock<std::mutex> lock(w.mutex);
+          w.cv.wait(lock, [&] { return w.frames.size() < kFramesInFlight || w.failed; });
+          if (w.failed) break;
+          w.frames.push_back(std::move(fr));
+          w.cv.notify_all();
+        } else if (stop_.load(std::memory_order_acquire) && !steps_->peek()) {
+          break;
+        } else {
           std::this_thread::sleep_for(std::chrono::milliseconds(2));
         }
       }
     } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(w.mutex);
       w.error = e.what();
       w.failed = true;
     }
+    {
+      std::lock_guard<std::mutex> lock(w.mutex);
+      w.rendered_all = true;
+      w.cv.notify_all();
+    }
+    hdf5.join();
   });
   const std::string why = ready.get();
   if (!why.empty()) {
     thread_.join();
     writer_->file.reset();
     throw fail("cannot render the images: " + why + " (record without images: --episode-images off)");
+  }
+}
+
+void EpisodeRecorder::write_loop() {
+  Writer& w = *writer_;
+  const long per_flush = std::max<long>(1, std::lround(options_.flush_period * options_.rate));
+  try {
+    while (true) {
+      while (const double* r = rows_->peek()) {
+        w.take_control_row(r);
+        rows_->pop();
+      }
+      Frame fr;
+      bool have = false, done = false;
+      {
+        std::unique_lock<std::mutex> lock(w.mutex);
+        w.cv.wait_for(lock, std::chrono::milliseconds(2), [&] { return !w.frames.empty() || w.rendered_all; });
+        if (!w.frames.empty()) {
+          fr = std::move(w.frames.front());
+          w.frames.pop_front();
+          have = true;
+          w.cv.notify_all();
+        } else {
+          done = w.rendered_all;
+        }
+      }
+      if (have) {
+        const auto t0 = std::chrono::steady_clock::now();
+        w.write_step(fr.row.data(), options_.images ? &fr.left : nullptr, options_.images ? &fr.right : nullptr);
+        if (w.steps % per_flush == 0) w.flush(dropped_steps_.load(), dropped_rows_.load());
+        w.write_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      } else if (done && !rows_->peek()) {
+        break;
+      }
+    }
+  } catch (const std::exception& e) {
+    std::lock_guard<std::mutex> lock(w.mutex);
+    w.error = e.what();
+    w.failed = true;
+    w.cv.notify_all();
   }
 }
 
@@ -465,6 +524,7 @@ void EpisodeRecorder::on_cycle(const CycleRecord& c) noexcept {
     if (double* r = claim(*steps_)) {
       fill_step(r, c);
       steps_->publish();
+      max_backlog_ = std::max(max_backlog_, static_cast<long>(steps_->size()));
     } else {
       dropped_steps_.fetch_add(1, std::memory_order_relaxed);
     }
@@ -510,6 +570,8 @@ json EpisodeRecorder::close(const json& run_report) {
            {"dropped_steps", dropped_steps_.load()},
            {"dropped_control_rows", dropped_rows_.load()},
            {"waited_for_writer", waited_.load() > 0},
+           {"max_backlog_steps", max_backlog_},
+           {"queue_steps", static_cast<long>(steps_->capacity())},
            {"images", options_.images ? json{options_.image_width, options_.image_height} : json(nullptr)},
            {"flushes", w.flushes},
            {"bytes", ec ? 0 : static_cast<long>(bytes)},

@@ -2,9 +2,9 @@
 // ALOHA / ACT layout (docs/episodes.md), at a fixed step rate, with the stereo camera's
 // images, written by a thread of its own.
 //
-//   control cycle ──on_cycle()──▶ two bounded queues (RowRing: allocated up front) ──▶ writer
-//   thread: renders the step's stereo pair from the step's MuJoCo state, appends to HDF5,
-//   flushes every second of episode time
+//   control cycle ──on_cycle()──▶ two bounded queues (RowRing: allocated up front) ──▶ render
+//   thread: the step's stereo pair from the step's MuJoCo state ──▶ (4 steps in flight) ──▶
+//   HDF5 thread: appends, compresses, flushes every 0.5 s of episode time
 //
 // on_cycle() never allocates, locks or waits (a full queue drops the row and counts it),
 // except in a headless run (block_when_full): simulated time then waits for the writer, so
@@ -100,10 +100,12 @@ class EpisodeRecorder {
  private:
   struct Writer;
   void fill_step(double* row, const CycleRecord& c) const noexcept;
+  void write_loop();  ///< the HDF5 thread
 
   EpisodeOptions options_;
   long decimation_ = 20;           ///< cycles per step
   long cycle_ = 0;
+  long max_backlog_ = 0;           ///< the most steps waiting for the writer (the producer's view)
   std::size_t n_ = 0, n_touch_ = 0, nq_ = 0, nv_ = 0;
   std::unique_ptr<RowRing> steps_, rows_;
   std::atomic<long> dropped_steps_{0}, dropped_rows_{0}, waited_{0};

@@ -2,9 +2,9 @@
 # Sanitizer builds, run by .ci/run after `make test`:
 #   asan  ASan + UBSan build (build-asan/, no benches) running the unit and CLI tests: every
 #         test but the timing-bound multi-process ones (FourNodes.*), the browser tests and the
-#         install test, which the plain build runs.
+#         install test, and the episode's h5py test (real time, SIGKILL), which the plain build runs.
 #   tsan  TSan build (build-tsan/) of the threaded parts: the viewer server, the DDS endpoints
-#         and the latest-value slots between threads.
+#         the latest-value slots between threads, the episode writer's queues and threads.
 # Usage: scripts/sanitize.sh [asan|tsan|all]     (default all)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,7 +21,7 @@ if [[ $mode == asan || $mode == all ]]; then
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
   export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$supp/ubsan.supp"
-  skip='^(FourNodes\.|viewer_browser|viewer_node_browser|install_and_build_example)'
+  skip='^(FourNodes\.|viewer_browser|viewer_node_browser|episode_view_browser|episode_h5py|install_and_build_example)'
   dds='^(DdsLoopback\.|RobotNode\.|GeometryNode\.|CommandAuth)'
   ctest --test-dir build-asan --output-on-failure -j "$jobs" -E "$skip|$dds"
   # Fast DDS 2.9 deletes its own StatisticsReaderImpl through a base of another size
@@ -33,10 +33,11 @@ if [[ $mode == tsan || $mode == all ]]; then
   echo "== sanitize: TSan (build-tsan): viewer server, DDS endpoints, latest-value slots"
   [[ -f build-tsan/build.ninja ]] || cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DULNA_SANITIZE=thread -DULNA_BUILD_BENCH=OFF >/dev/null
-  cmake --build build-tsan -j "$jobs" --target test_viewer_server test_control_parts test_dds_loopback
+  cmake --build build-tsan -j "$jobs" --target test_viewer_server test_control_parts test_dds_loopback test_episode
   export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
   build-tsan/tests/test_viewer_server
   build-tsan/tests/test_control_parts --gtest_filter='LatestValue.*'
   build-tsan/tests/test_dds_loopback
+  build-tsan/tests/test_episode --gtest_filter='RowRing.*:EpisodeRecorder.*'
 fi
 echo "sanitize: $mode clean"

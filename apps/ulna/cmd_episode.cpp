@@ -106,7 +106,7 @@ void register_episode(CLI::App& app) {
       json j = ef.summary();
       const json rep = ef.report();
       if (rep.is_object()) {
-        for (const char* k : {"self_contacts", "safe_stops", "objects", "tracking", "episode"}) {
+        for (const char* k : {"self_contacts", "safe_stops", "objects", "tracking"}) {
           if (rep.contains(k)) j["run"][k] = rep[k];
         }
       }

@@ -90,14 +90,25 @@ EpisodeFile::EpisodeFile(const std::string& path) : path_(path) {
   for (const char* name : kPerStep) {
     if (!h5::exists(f, name)) continue;
     const auto d = shape(name);
-    // a run killed between a step's datasets may leave one row more in some: the episode is
-    // the rows every dataset has
+    // /timestamps is appended last: a run killed inside a step leaves one row more elsewhere
     if (d[0] < I.steps || d[0] > I.steps + 1) {
       fail(std::string(name) + ": " + std::to_string(d[0]) + " rows, /timestamps has " + std::to_string(I.steps));
     }
+    if (d.size() > 4) fail(std::string(name) + ": rank " + std::to_string(d.size()) + ", at most 4 expected");
     for (std::size_t k = 1; k < d.size(); ++k) {
       if (d[k] > kMaxJoints * 16) fail(std::string(name) + ": axis " + std::to_string(k) + " too long");
     }
+  }
+  // the per-side datasets' exact shapes (the viewer indexes them so)
+  const struct {
+    const char* name;
+    std::vector<hsize_t> row;
+  } sides[] = {{L::kTrackerPose, {2, L::kPoseFields}}, {L::kTrackerTime, {2}}, {L::kGlove, {2, L::kGloveFields}},
+               {L::kGloveTime, {2}}, {L::kFeedback, {2, 5}}, {L::kAvoidance, {2}}, {L::kMode, {2}}};
+  for (const auto& sd : sides) {
+    if (!h5::exists(f, sd.name)) continue;
+    const auto d = shape(sd.name);
+    if (std::vector<hsize_t>(d.begin() + 1, d.end()) != sd.row) fail(std::string(sd.name) + ": not the documented shape");
   }
   const auto qd = shape(L::kQpos);
   if (qd.size() != 2 || qd[1] > kMaxJoints) fail(std::string(L::kQpos) + ": expected (T, n) with n <= 4096");
@@ -116,8 +127,10 @@ EpisodeFile::EpisodeFile(const std::string& path) : path_(path) {
         fail(std::string(name) + ": expected (T, H, W, 3) with H, W <= 8192");
       }
       if (d[0] < I.steps || d[0] > I.steps + 1) fail(std::string(name) + ": not one image per step");
+      if (I.images && (I.image_height != d[1] || I.image_width != d[2])) fail("the left and right images differ in size");
       I.image_height = d[1];
       I.image_width = d[2];
+      I.images = true;
     }
     I.images = true;
   }
@@ -149,10 +162,14 @@ h5::Handle EpisodeFile::open_dataset(const char* name) const {
 std::vector<double> EpisodeFile::rows(const char* name, std::uint64_t first, std::uint64_t count) const {
   const h5::Handle ds = open_dataset(name);
   const std::vector<hsize_t> d = h5::dims(ds.get());
+  constexpr std::uint64_t kMaxValues = std::uint64_t{1} << 28;  // 2 GiB of doubles at once
   std::uint64_t row = 1;
-  for (std::size_t k = 1; k < d.size(); ++k) row *= d[k];
+  for (std::size_t k = 1; k < d.size(); ++k) {
+    if (d[k] != 0 && row > kMaxValues / d[k]) fail(std::string(name) + ": rows too large");
+    row *= d[k];
+  }
   if (d.empty() || first > d[0] || count > d[0] - first) fail(std::string(name) + ": rows past its end");
-  if (count * row > (std::uint64_t{1} << 28)) fail(std::string(name) + ": more than 2 GiB asked at once");
+  if (row != 0 && count > kMaxValues / row) fail(std::string(name) + ": more than 2 GiB asked at once");
   std::vector<double> out;
   try {
     h5::read_rows(ds.get(), first, count, out);

@@ -132,7 +132,6 @@ struct EpisodeRecorder::Writer {
       : path(p), lay(n_, nt_, nq_, nv_), n(n_), nt(nt_), nq(nq_), nv(nv_), model(m) {}
 
   void write_step(const double* r, const Image* left, const Image* right) {
-    timestamps.append(r + lay.t, 1);
     qpos.append(r + lay.q, 1);
     qvel.append(r + lay.qd, 1);
     effort.append(r + lay.effort, 1);
@@ -152,6 +151,7 @@ struct EpisodeRecorder::Writer {
     mj_qvel.append(r + lay.mj_qvel, 1);
     if (left) img_left.append(left->rgb.data(), 1);
     if (right) img_right.append(right->rgb.data(), 1);
+    timestamps.append(r + lay.t, 1);  // last: a step is in the episode once its time is (a reader's row count)
     if (std::isnan(first_t)) first_t = r[lay.t];
     last_t = r[lay.t];
     last_qpos.assign(r + lay.q, r + lay.q + n);
@@ -180,6 +180,16 @@ struct EpisodeRecorder::Writer {
     h5::write_attr(file.get(), "steps", steps);
     h5::write_attr(file.get(), "dropped_steps", dropped_steps);
     h5::write_attr(file.get(), "dropped_control_rows", dropped_rows);
+  }
+
+  /// Closes every dataset, then the file (HDF5 keeps a file open while any object in it is).
+  void close_all() noexcept {
+    for (h5::Growing* g : {&timestamps, &qpos, &qvel, &effort, &action, &target, &tracker, &tracker_t, &glove, &glove_t, &touch,
+                           &feedback, &min, &avoidance, &mode, &mj_qpos, &mj_qvel, &img_left, &img_right, &c_t, &c_q, &c_v,
+                           &c_a, &c_tau}) {
+      *g = h5::Growing();
+    }
+    file.reset();
   }
 
   void flush(long dropped_steps, long dropped_rows) {
@@ -333,32 +343,34 @@ EpisodeRecorder::EpisodeRecorder(const EpisodeOptions& o, const mjModel* m, cons
     }
     if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) throw std::runtime_error("cannot flush");
   } catch (const std::exception& e) {
-    w.file.reset();
+    w.close_all();
     throw fail(e.what());
   }
 
   // the writer thread, with its own render context (made there: an EGL context is current in
   // one thread); the constructor waits to hear whether it could
-  std::promise<std::string> started;
-  auto ready = started.get_future();
-  thread_ = std::thread([this, &started] {
+  auto started = std::make_shared<std::promise<std::string>>();
+  auto ready = started->get_future();
+  thread_ = std::thread([this, started] {
     Writer& w = *writer_;
     std::unique_ptr<sim::OffscreenRenderer> ren;
     sim::DataPtr rd;
     try {
       if (options_.images) {
         rd.reset(mj_makeData(w.model));
+        if (!rd) throw std::runtime_error("MuJoCo could not allocate its data");
         ren = std::make_unique<sim::OffscreenRenderer>(w.model, options_.image_width, options_.image_height);
       }
-      started.set_value("");
+      started->set_value("");
     } catch (const std::exception& e) {
-      started.set_value(e.what());
+      started->set_value(e.what());
       return;
     }
     // this thread renders; the HDF5 thread writes (and compresses) the step before: a pipeline,
     // so that a step costs the longer of the two, not their sum
-    std::thread hdf5([this] { write_loop(); });
+    std::thread hdf5;
     try {
+      hdf5 = std::thread([this] { write_loop(); });
       while (true) {
         if (const double* r = steps_->peek()) {
           Frame fr;
@@ -396,12 +408,12 @@ EpisodeRecorder::EpisodeRecorder(const EpisodeOptions& o, const mjModel* m, cons
       w.rendered_all = true;
       w.cv.notify_all();
     }
-    hdf5.join();
+    if (hdf5.joinable()) hdf5.join();
   });
   const std::string why = ready.get();
   if (!why.empty()) {
     thread_.join();
-    writer_->file.reset();
+    writer_->close_all();
     throw fail("cannot render the images: " + why + " (record without images: --episode-images off)");
   }
 }
@@ -449,7 +461,7 @@ void EpisodeRecorder::write_loop() {
 EpisodeRecorder::~EpisodeRecorder() {
   if (closed_) return;
   try {
-    close();
+    finish(nullptr, false);  // not through close(): a recorder destroyed unclosed is a run that failed
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ulna: %s\n", e.what());
   }
@@ -531,7 +543,9 @@ void EpisodeRecorder::on_cycle(const CycleRecord& c) noexcept {
   }
 }
 
-json EpisodeRecorder::close(const json& run_report) {
+json EpisodeRecorder::close(const json& run_report) { return finish(run_report, true); }
+
+json EpisodeRecorder::finish(const json& run_report, bool complete) {
   if (closed_) return nullptr;
   closed_ = true;
   stop_.store(true, std::memory_order_release);
@@ -539,7 +553,7 @@ json EpisodeRecorder::close(const json& run_report) {
   Writer& w = *writer_;
   const auto fail = [&](const std::string& why) { return std::runtime_error("episode " + options_.path + ": " + why); };
   if (w.failed) {
-    w.file.reset();
+    w.close_all();
     throw fail("writing failed: " + w.error + " (the file holds the steps up to the last flush)");
   }
   try {
@@ -554,11 +568,11 @@ json EpisodeRecorder::close(const json& run_report) {
       const char* p = s.c_str();
       if (!ds || H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &p) < 0) throw std::runtime_error("cannot write the report");
     }
-    h5::write_attr_bool(w.file.get(), "complete", true);
+    h5::write_attr_bool(w.file.get(), "complete", complete);
     if (H5Fflush(w.file.get(), H5F_SCOPE_GLOBAL) < 0) throw std::runtime_error("cannot flush");
-    w.file.reset();
+    w.close_all();
   } catch (const std::exception& e) {
-    w.file.reset();
+    w.close_all();
     throw fail(e.what());
   }
   std::error_code ec;

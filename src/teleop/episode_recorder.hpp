@@ -14,6 +14,7 @@
 #pragma once
 
 #include <array>
+#include <future>
 #include <atomic>
 #include <memory>
 #include <span>
@@ -77,7 +78,7 @@ class EpisodeRecorder {
   /// naming the file on any failure (cannot create, no EGL for the images, bad rate).
   EpisodeRecorder(const EpisodeOptions& options, const mjModel* model, const sim::RobotContext& ctx,
                   double control_period, const EpisodeMeta& meta);
-  /// close() if not yet closed (errors then only printed).
+  /// If not closed: drains and closes the file, leaving it marked incomplete (errors printed).
   ~EpisodeRecorder();
   EpisodeRecorder(const EpisodeRecorder&) = delete;
   EpisodeRecorder& operator=(const EpisodeRecorder&) = delete;
@@ -101,6 +102,7 @@ class EpisodeRecorder {
   struct Writer;
   void fill_step(double* row, const CycleRecord& c) const noexcept;
   void write_loop();  ///< the HDF5 thread
+  nlohmann::json finish(const nlohmann::json& run_report, bool complete);
 
   EpisodeOptions options_;
   long decimation_ = 20;           ///< cycles per step

@@ -45,8 +45,15 @@ json replay_episode(const ReplayOptions& o) {
     }
   }
   const double period = I.control_period_s > 0 ? I.control_period_s : 0.001;
-  const long dec = std::lround(1.0 / (I.rate_hz * period));
-  if (dec < 1) throw fail("a step rate above the control rate");
+  const double per = 1.0 / (I.rate_hz * period);
+  const long dec = std::lround(per);
+  if (dec < 1 || dec > 100000 || std::abs(per - static_cast<double>(dec)) > 1e-6 * per) {
+    throw fail("its step rate is not the control rate divided by a whole number");
+  }
+  if (I.dropped_steps > 0 || I.dropped_control_rows > 0) {
+    throw fail("the recording dropped " + std::to_string(I.dropped_steps) + " steps and " +
+               std::to_string(I.dropped_control_rows) + " control rows: its rows are not every cycle's, so it cannot be replayed");
+  }
   if (o.source == "control" && I.control_rows == 0) throw fail("no control-rate commands (/ulna/control): use --source steps");
 
   // the recorded data: the steps' qpos and actions, and (control) every cycle's commands

@@ -4,7 +4,7 @@ a scratch directory (data/ and models/ linked in, build/bin/ulna the binary unde
 must exit 0. What cannot run here is skipped by name, with the reason printed: root and network
 namespaces (sudo, scripts/netns-run.sh), the DDS nodes' viewer (it needs the nodes), the
 benchmarks (minutes of timing), `make` (the build itself). A line with --serve gets --exit (it
-would serve the finished run until Ctrl-C).
+would serve the finished run until Ctrl-C); `ulna episode view` gets --exit-after 2.
 Usage: run_examples.py ULNA_BINARY SOURCE_DIR"""
 import os
 import re
@@ -79,6 +79,8 @@ def main():
         run = cmd
         if '--serve' in run and '--exit' not in run:
             run += ' --exit'
+        if 'episode view' in run and '--exit-after' not in run:  # it serves until Ctrl-C
+            run += ' --exit-after 2'
         r = subprocess.run(['bash', '-o', 'pipefail', '-c', run], cwd=work, env=env, capture_output=True, text=True,
                            timeout=300)
         ran += 1

@@ -17,6 +17,9 @@
 #   --keep DIR      keep every node's output there (default: a temporary directory)
 #   --record DIR    also run the recorder (on the control node's host): DIR/session.jsonl (the
 #                   operator samples, replayable) and DIR/log.jsonl (everything else)
+#   --record-episode ARGS  with --record: the recorder also writes DIR/episode.hdf5, a
+#                   demonstration episode (docs/episodes.md); ARGS are more recorder options
+#                   ("" for none, e.g. "--episode-image 320x240")
 #   --local         no namespaces: the four nodes as plain processes on this host (Fast
 #                   DDS's default transports); needs no root
 #
@@ -39,7 +42,8 @@ while [[ $# -gt 0 ]]; do
     --keep) keep="$2"; shift 2 ;;
     --local) local=1; shift ;;
     --record) record="$2"; shift 2 ;;
-    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    --record-episode) episode_args="$2"; episode=1; shift 2 ;;
+    -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
     *) echo "netns-run: unknown option $1 (--help)" >&2; exit 2 ;;
   esac
 done
@@ -166,12 +170,16 @@ start control --key "$work/key" --report "$work/report.json"
 rec_pid=""
 if [[ -n "$record" ]]; then  # on the control node's host
   mkdir -p "$record"
+  rec_episode=()
+  # shellcheck disable=SC2206  # ARGS split into words on purpose
+  if [[ ${episode:-0} -eq 1 ]]; then rec_episode=(--record-episode "$record/episode.hdf5" $episode_args); fi
   if [[ $local -eq 1 ]]; then
     ULNA_DDS_DOMAIN="$domain" "${rt[@]}" "$ulna" node recorder "$record/session.jsonl" --log "$record/log.jsonl" \
-      >"$record/recorder.json" 2>"$record/recorder.err" &
+      "${rec_episode[@]}" >"$record/recorder.json" 2>"$record/recorder.err" &
   else
     ip netns exec "${ns[control]}" env ULNA_DDS_TRANSPORT=udp ULNA_DDS_INTERFACE="${ip[control]}" ULNA_DDS_DOMAIN="$domain" \
-      "${rt[@]}" "$ulna" node recorder "$record/session.jsonl" --log "$record/log.jsonl" >"$record/recorder.json" 2>"$record/recorder.err" &
+      "${rt[@]}" "$ulna" node recorder "$record/session.jsonl" --log "$record/log.jsonl" "${rec_episode[@]}" \
+      >"$record/recorder.json" 2>"$record/recorder.err" &
   fi
   rec_pid=$!
 fi

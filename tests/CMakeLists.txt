@@ -155,7 +155,7 @@ if(TARGET ulna_dds)
     add_dependencies(test_geometry_node ulna_cli)
     # four real-time nodes per run: serial, so that they do not share the 2 cores with other tests
     add_executable(test_four_nodes dds/test_four_nodes.cpp)
-    target_link_libraries(test_four_nodes PRIVATE ulna_teleop ulna_io GTest::gtest GTest::gtest_main)
+    target_link_libraries(test_four_nodes PRIVATE ulna_teleop ulna_io ulna_episode GTest::gtest GTest::gtest_main)
     target_include_directories(test_four_nodes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
     target_compile_definitions(test_four_nodes PRIVATE ULNA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                        ULNA_BUILD_DIR="${PROJECT_BINARY_DIR}")

@@ -1,4 +1,5 @@
 // `ulna episode inspect|replay|video|view`: demonstration episodes (docs/episodes.md).
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
@@ -151,8 +152,9 @@ void register_episode(CLI::App& app) {
         const double rec = r.contains("recorded_objects") && r["recorded_objects"].contains(name)
                                ? r["recorded_objects"][name].value("max_lift_m", NAN)
                                : NAN;
-        std::printf("  %s: lifted %.3f m, held %.2f s (recorded: lifted %.3f m)\n", name.c_str(), ob.value("max_lift_m", 0.0),
-                    ob.value("held_s", 0.0), rec);
+        std::printf("  %s: lifted %.3f m, held %.2f s", name.c_str(), ob.value("max_lift_m", 0.0), ob.value("held_s", 0.0));
+        if (std::isfinite(rec)) std::printf(" (recorded: lifted %.3f m)", rec);
+        std::printf("\n");
       }
     }
     if (!r["model_matches"].get<bool>()) std::printf("  WARNING: the model is not the one recorded with\n");

@@ -70,6 +70,11 @@ void fill_state(msg::RobotState& st, std::uint64_t seq, const sim::SimRobot& rob
   st.touch().assign(f.begin(), f.begin() + std::min<std::size_t>(f.size(), 16));
   st.self_contact_steps(self_steps);
   st.table_contact_steps(table_steps);
+  const mjModel* m = robot.model();
+  if (m->nq <= 512 && m->nv <= 512) {  // the scene's state, for a recorder node's episode (docs/episodes.md)
+    st.scene_qpos().assign(robot.data()->qpos, robot.data()->qpos + m->nq);
+    st.scene_qvel().assign(robot.data()->qvel, robot.data()->qvel + m->nv);
+  }
 }
 
 json robot_report(const sim::SimRobot& robot, const dds::CommandVerifier& verifier, const nodes::RobotGate& gate,

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -422,6 +423,8 @@ struct RecorderNodeOptions {
   std::string log_out;      // everything else, one JSON line per message
   double duration = 0.0;    // [s] wall; 0 = until the operator's end event or Ctrl-C
   int domain = -1;
+  teleop::EpisodeOptions episode;  // --record-episode: the loop as a demonstration episode (docs/episodes.md)
+  std::string model;               // the robot's description (the episode's joints, cameras)
 };
 
 /// The recorder's readers and files: operator samples to the session file, the rest to the
@@ -440,6 +443,17 @@ class Recorder {
         events_(p_, dds::kTopicEvents, dds::reliable_reader_qos()),
         events_out_(p_, dds::kTopicEvents, dds::reliable_writer_qos()) {
     if (!session_) throw std::runtime_error("cannot write " + o.session_out);
+    if (!o.episode.path.empty()) {
+      ctx_ = std::make_unique<sim::RobotContext>(sim::load_robot(o.model));
+      teleop::EpisodeMeta meta;
+      meta.source = "ulna node recorder, DDS domain " + std::to_string(domain_);
+      meta.is_session = true;
+      meta.control_json = json{{"recorded_by", "ulna node recorder"}}.dump();
+      episode_ = std::make_unique<teleop::EpisodeRecorder>(o.episode, ctx_->model.get(), *ctx_, ctx_->info.control_period, meta);
+      const std::size_t n = ctx_->info.joints.size();
+      unknown_.assign(n, std::numeric_limits<double>::quiet_NaN());
+      effort_.assign(n, 0.0);
+    }
     if (!o.log_out.empty()) {
       log_.open(o.log_out);
       if (!log_) throw std::runtime_error("cannot write " + o.log_out);
@@ -453,10 +467,15 @@ class Recorder {
     take_operator();
     states_.take_each([&](const msg::RobotState& m) {
       seen("state", "state", m.seq());
+      if (episode_) {
+        recent_.push_back(m);
+        if (recent_.size() > 512) recent_.pop_front();
+      }
       line(json{{"topic", "state"}, {"seq", m.seq()}, {"t", m.t_s()}, {"q", m.q()}, {"qd", m.qd()}, {"touch", m.touch()}});
     });
     commands_.take_each([&](const msg::JointCommand& m) {
       seen("command", "command", m.seq());
+      if (episode_) episode_cycle(m);
       line(json{{"topic", "command"}, {"seq", m.seq()}, {"t", m.t_s()}, {"mode", m.mode()}, {"state_seq", m.state_seq()},
                 {"q", m.q()}, {"tau", m.tau()}});
     });
@@ -467,6 +486,9 @@ class Recorder {
     });
     feedback_.take_each([&](const msg::ForceFeedback& m) {
       ++counts_["feedback"];
+      if (m.side() <= 1) {
+        for (int f = 0; f < hand::kFingers; ++f) feedback_last_[m.side()][f] = m.finger_force_n()[f];
+      }
       line(json{{"topic", "feedback"}, {"t", m.t_s()}, {"side", m.side() == 0 ? "right" : "left"}, {"force", m.finger_force_n()}});
     });
     bool end = false;
@@ -489,7 +511,13 @@ class Recorder {
   json report() {
     session_.flush();
     log_.flush();
-    return {{"node", "recorder"}, {"received", counts_}, {"sequence_gaps", gaps_}};
+    json r{{"node", "recorder"}, {"received", counts_}, {"sequence_gaps", gaps_}};
+    if (episode_) {
+      r["episode"] = episode_->close();
+      r["episode"]["commands_without_state"] = unmatched_;
+      episode_.reset();
+    }
+    return r;
   }
 
  private:
@@ -502,6 +530,10 @@ class Recorder {
       e.tracker = dds::from_msg(m);
       e.t = e.tracker.t = rel(m.t_s());
       session_ << io::event_line(e) << '\n';
+      if (e.side <= 1) {
+        tracker_last_[e.side] = e.tracker;
+        have_tracker_[e.side] = true;
+      }
     });
     gloves_.take_each([&](const msg::GloveSample& m) {
       seen(m.side() == 0 ? "glove_right" : "glove_left", "glove", m.seq());
@@ -511,7 +543,42 @@ class Recorder {
       e.glove = dds::from_msg(m);
       e.t = e.glove.t = rel(m.t_s());
       session_ << io::event_line(e) << '\n';
+      if (e.side <= 1) {
+        glove_last_[e.side] = e.glove;
+        have_glove_[e.side] = true;
+      }
     });
+  }
+  /// One command and the state it was computed from: a cycle of the episode (its action the
+  /// command's positions, its effort the previous command's torques, the scene from the state).
+  void episode_cycle(const msg::JointCommand& c) {
+    const auto it = std::find_if(recent_.rbegin(), recent_.rend(), [&](const msg::RobotState& s) { return s.seq() == c.state_seq(); });
+    const std::size_t n = ctx_->info.joints.size();
+    if (it == recent_.rend() || it->q().size() != n || c.q().size() != n || it->qd().size() != n) {
+      ++unmatched_;
+      return;
+    }
+    const msg::RobotState& st = *it;
+    const mjModel* m = ctx_->model.get();
+    const bool scene = st.scene_qpos().size() == static_cast<std::size_t>(m->nq) && st.scene_qvel().size() == static_cast<std::size_t>(m->nv);
+    teleop::CycleRecord r;
+    r.t = st.t_s();
+    r.q = st.q();
+    r.qd = st.qd();
+    r.effort = effort_;
+    r.tau = c.tau().size() == n ? std::span<const double>(c.tau()) : std::span<const double>(unknown_);
+    r.touch = st.touch();
+    r.q_cmd = c.q();
+    r.v_cmd = r.a_cmd = r.target = unknown_;
+    r.feedback = feedback_last_;
+    for (int s = 0; s < 2; ++s) {
+      r.tracker[s] = have_tracker_[s] ? &tracker_last_[s] : nullptr;
+      r.glove[s] = have_glove_[s] ? &glove_last_[s] : nullptr;
+    }
+    r.mj_qpos = scene ? st.scene_qpos().data() : nullptr;
+    r.mj_qvel = scene ? st.scene_qvel().data() : nullptr;
+    episode_->on_cycle(r);
+    if (c.tau().size() == n) effort_.assign(c.tau().begin(), c.tau().end());
   }
   // counts per stream (both arms' samples apart), gaps per topic (one sequence for both arms)
   void seen(const std::string& stream, const std::string& topic, std::uint64_t seq) {
@@ -544,6 +611,16 @@ class Recorder {
   std::uint64_t event_seq_ = 0;
   std::map<std::string, std::uint64_t> counts_, gaps_, last_seq_;
   std::optional<double> t_first_;
+  // the episode (--record-episode)
+  std::unique_ptr<sim::RobotContext> ctx_;
+  std::unique_ptr<teleop::EpisodeRecorder> episode_;
+  std::deque<msg::RobotState> recent_;  ///< the last 512 states, for the commands computed from them
+  std::vector<double> unknown_, effort_;
+  std::array<std::array<double, hand::kFingers>, 2> feedback_last_{};
+  std::array<TrackerSample, 2> tracker_last_{};
+  std::array<GloveSample, 2> glove_last_{};
+  std::array<bool, 2> have_tracker_{false, false}, have_glove_{false, false};
+  long unmatched_ = 0;
 };
 
 int run_recorder_node(const RecorderNodeOptions& o) {
@@ -694,7 +771,24 @@ void register_node_teleop(CLI::App& node) {
   r->add_option("--duration", rc.duration, "wall seconds; 0 = until the operator's end event or Ctrl-C")
       ->check(kNonNegative);
   add_domain_option(*r, rc.domain);
-  r->callback([] { exit_code() = run_recorder_node(rc); });
+  r->add_option("--record-episode", rc.episode.path,
+                "also write the loop as a demonstration episode (HDF5, docs/episodes.md): states, commands, operator "
+                "samples, the stereo pair rendered from the robot node's scene state");
+  r->add_option("--model", rc.model, "with --record-episode: the robot's description (default: models/scene.xml)");
+  r->add_option("--episode-rate", rc.episode.rate, "the episode's steps per second [Hz]")->capture_default_str();
+  r->add_flag("!--no-episode-images", rc.episode.images, "an episode without the stereo pair");
+  static std::string rc_image = "640x480";
+  r->add_option("--episode-image", rc_image, "each camera's image in the episode, WIDTHxHEIGHT [px]")->capture_default_str();
+  r->callback([] {
+    int w = 0, h = 0;
+    char x = 0;
+    if (std::sscanf(rc_image.c_str(), "%d%c%d", &w, &x, &h) != 3 || x != 'x' || w < 16 || h < 16 || w > 4096 || h > 4096) {
+      throw CLI::ValidationError("--episode-image", "expected WIDTHxHEIGHT, 16 to 4096 px a side, got '" + rc_image + "'");
+    }
+    rc.episode.image_width = w;
+    rc.episode.image_height = h;
+    exit_code() = run_recorder_node(rc);
+  });
 
 #ifdef ULNA_HAVE_VIEWER
   static ViewerNodeOptions vo;

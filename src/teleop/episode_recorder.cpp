@@ -377,7 +377,13 @@ EpisodeRecorder::EpisodeRecorder(const EpisodeOptions& o, const mjModel* m, cons
           fr.row.assign(r, r + w.lay.width);
           steps_->pop();
           const auto t0 = std::chrono::steady_clock::now();
-          if (ren) {
+          if (ren && !std::isfinite(fr.row[w.lay.mj_qpos])) {  // no scene state with this step: black images
+            for (Image* im : {&fr.left, &fr.right}) {
+              im->width = options_.image_width;
+              im->height = options_.image_height;
+              im->rgb.assign(static_cast<std::size_t>(3) * im->width * im->height, 0);
+            }
+          } else if (ren) {
             Image pair;
             std::copy(fr.row.begin() + static_cast<long>(w.lay.mj_qpos), fr.row.begin() + static_cast<long>(w.lay.mj_qpos + w.nq),
                       rd->qpos);
@@ -467,15 +473,27 @@ EpisodeRecorder::~EpisodeRecorder() {
   }
 }
 
+void CycleRecord::from_controller(const control::Controller& ctl) noexcept {
+  q_cmd = ctl.commands();
+  v_cmd = ctl.command_velocities();
+  a_cmd = ctl.command_accelerations();
+  target = ctl.targets();
+  for (int s = 0; s < 2; ++s) {
+    feedback[s] = ctl.feedback(s).force;
+    avoidance[s] = ctl.avoidance_scale(s);
+    mode[s] = static_cast<int>(ctl.mode(s));
+  }
+  min_distance = ctl.predicted_min_distance();
+}
+
 void EpisodeRecorder::fill_step(double* r, const CycleRecord& c) const noexcept {
   const StepLayout& L = writer_->lay;
-  const control::Controller& ctl = *c.controller;
   r[L.t] = c.t;
   copy(c.q, r + L.q, n_);
   copy(c.qd, r + L.qd, n_);
   copy(c.effort, r + L.effort, n_);
-  copy(ctl.commands(), r + L.action, n_);
-  copy(ctl.targets(), r + L.target, n_);
+  copy(c.q_cmd, r + L.action, n_);
+  copy(c.target, r + L.target, n_);
   for (int s = 0; s < 2; ++s) {
     double* p = r + L.tracker + s * L::kPoseFields;
     if (const TrackerSample* ts = c.tracker[s]) {
@@ -497,23 +515,19 @@ void EpisodeRecorder::fill_step(double* r, const CycleRecord& c) const noexcept 
       for (int k = 0; k < L::kGloveFields; ++k) g[k] = kNaN;
       r[L.glove_t + s] = kNaN;
     }
-    const auto& fb = ctl.feedback(s).force;
-    for (int f = 0; f < hand::kFingers; ++f) r[L.feedback + s * hand::kFingers + f] = fb[static_cast<std::size_t>(f)];
-    r[L.avoidance + s] = ctl.avoidance_scale(s);
-    r[L.mode + s] = static_cast<double>(static_cast<int>(ctl.mode(s)));
+    for (int f = 0; f < hand::kFingers; ++f) r[L.feedback + s * hand::kFingers + f] = c.feedback[s][static_cast<std::size_t>(f)];
+    r[L.avoidance + s] = c.avoidance[s];
+    r[L.mode + s] = static_cast<double>(c.mode[s]);
   }
   copy(c.touch, r + L.touch, n_touch_);
-  const auto& md = ctl.predicted_min_distance();
-  for (int k = 0; k < geometry::kCategories; ++k) r[L.min + k] = md[static_cast<std::size_t>(k)];
+  for (int k = 0; k < geometry::kCategories; ++k) r[L.min + k] = c.min_distance[static_cast<std::size_t>(k)];
   for (std::size_t i = 0; i < nq_; ++i) r[L.mj_qpos + i] = c.mj_qpos ? c.mj_qpos[i] : kNaN;
   for (std::size_t i = 0; i < nv_; ++i) r[L.mj_qvel + i] = c.mj_qvel ? c.mj_qvel[i] : kNaN;
 }
 
 void EpisodeRecorder::wait_for_room() noexcept {
   if (!options_.block_when_full) return;
-  const bool step_next = cycle_ % decimation_ == 0;
-  while (!writer_->failed.load(std::memory_order_relaxed) &&
-         (!rows_->claim() || (step_next && !steps_->claim()))) {
+  while (!writer_->failed.load(std::memory_order_relaxed) && (!rows_->claim() || !steps_->claim())) {
     waited_.fetch_add(1, std::memory_order_relaxed);
     std::this_thread::sleep_for(std::chrono::microseconds(200));
   }
@@ -523,16 +537,23 @@ void EpisodeRecorder::on_cycle(const CycleRecord& c) noexcept {
   auto claim = [](RowRing& ring) { return ring.claim(); };
   if (double* r = claim(*rows_)) {
     r[0] = c.t;
-    const control::Controller& ctl = *c.controller;
-    copy(ctl.commands(), r + 1, n_);
-    copy(ctl.command_velocities(), r + 1 + n_, n_);
-    copy(ctl.command_accelerations(), r + 1 + 2 * n_, n_);
+    copy(c.q_cmd, r + 1, n_);
+    copy(c.v_cmd, r + 1 + n_, n_);
+    copy(c.a_cmd, r + 1 + 2 * n_, n_);
     copy(c.tau, r + 1 + 3 * n_, n_);
     rows_->publish();
   } else {
     dropped_rows_.fetch_add(1, std::memory_order_relaxed);
   }
-  if (cycle_++ % decimation_ == 0) {
+  // a step whenever the time passes the next multiple of the step period (every
+  // `decimation_` cycles of a loop; by time for a recorder node, whose cycles may be lost)
+  if (cycle_++ == 0) t0_ = c.t;
+  const long idx = static_cast<long>(std::floor((c.t - t0_) * options_.rate + 1e-6));
+  if (idx > last_step_) {
+    if (last_step_ >= 0 && idx > last_step_ + 1) {  // cycles lost upstream (a node's): steps never seen
+      dropped_steps_.fetch_add(idx - last_step_ - 1, std::memory_order_relaxed);
+    }
+    last_step_ = idx;
     if (double* r = claim(*steps_)) {
       fill_step(r, c);
       steps_->publish();

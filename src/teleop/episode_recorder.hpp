@@ -14,6 +14,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <future>
 #include <atomic>
 #include <memory>
@@ -57,18 +58,32 @@ struct EpisodeMeta {
   bool sim = true;                 ///< recorded on the simulated robot
 };
 
-/// One control cycle, as the recorder takes it (spans valid during the call).
+/// One control cycle, as the recorder takes it (spans valid during the call; robot order).
+/// What the source does not know stays NaN (a mode -1): a recorder node knows the commands'
+/// positions and torques but not their velocities, the modes or the per-category distances.
 struct CycleRecord {
+  static constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
   double t = 0.0;                          ///< the robot's time at the cycle (before its step) [s]
-  std::span<const double> q, qd;           ///< measured joints, robot order [rad], [rad/s]
+  std::span<const double> q, qd;           ///< measured joints [rad], [rad/s]
   std::span<const double> effort;          ///< the torques acting now (the previous cycle's command) [N m]
   std::span<const double> tau;             ///< the torques this cycle commands [N m]
   std::span<const double> touch;           ///< touch sensors [N]
-  const control::Controller* controller = nullptr;  ///< after its step
+  std::span<const double> q_cmd, v_cmd, a_cmd;  ///< the shaped command: the action [rad], [rad/s], [rad/s²]
+  std::span<const double> target;          ///< the operator's target before shaping [rad]
+  std::array<std::array<double, hand::kFingers>, 2> feedback{{{kUnknown, kUnknown, kUnknown, kUnknown, kUnknown},
+                                                              {kUnknown, kUnknown, kUnknown, kUnknown, kUnknown}}};
+  std::array<double, 2> avoidance{kUnknown, kUnknown};
+  std::array<int, 2> mode{-1, -1};         ///< control::SideMode, -1 unknown
+  std::array<double, geometry::kCategories> min_distance{};  ///< [m]; set all (NaN: unknown)
   std::array<const TrackerSample*, 2> tracker{};    ///< the latest tracker sample received per side (nullptr: none)
   std::array<const GloveSample*, 2> glove{};        ///< the latest glove sample received per side
-  const double* mj_qpos = nullptr;         ///< the whole MuJoCo state (robot and objects): nq, nv values
+  const double* mj_qpos = nullptr;         ///< the whole MuJoCo state (robot and objects): nq, nv values (nullptr: unknown)
   const double* mj_qvel = nullptr;
+
+  CycleRecord() { min_distance.fill(kUnknown); }
+  /// The controller's part, after its step: commands, target, feedback, avoidance, modes, the
+  /// predicted minimum distances.
+  void from_controller(const control::Controller& ctl) noexcept;
 };
 
 class EpisodeRecorder {
@@ -107,6 +122,8 @@ class EpisodeRecorder {
   EpisodeOptions options_;
   long decimation_ = 20;           ///< cycles per step
   long cycle_ = 0;
+  double t0_ = 0.0;                ///< the first cycle's time [s]
+  long last_step_ = -1;            ///< the index of the last step taken (time since t0_ x rate)
   long max_backlog_ = 0;           ///< the most steps waiting for the writer (the producer's view)
   std::size_t n_ = 0, n_touch_ = 0, nq_ = 0, nv_ = 0;
   std::unique_ptr<RowRing> steps_, rows_;

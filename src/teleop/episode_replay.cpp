@@ -59,12 +59,17 @@ json replay_episode(const ReplayOptions& o) {
   // the recorded data: the steps' qpos and actions, and (control) every cycle's commands
   const std::vector<double> qpos = ef.all(L::kQpos), action = ef.all(L::kAction), ts = ef.all(L::kTimestamps);
   const std::vector<double> mq = ef.rows(L::kMjQpos, 0, 1), mv = ef.rows(L::kMjQvel, 0, 1);
+  if (mq.empty() || !std::isfinite(mq[0])) throw fail("no simulator state at its first step to start the replay from");
   std::vector<double> cq, cv, ca, ctau;
   if (o.source == "control") {
     cq = ef.all(L::kControlQ);
     cv = ef.all(L::kControlV);
     ca = ef.all(L::kControlA);
     ctau = ef.all(L::kControlTau);
+    if (!cv.empty() && !std::isfinite(cv[0])) {
+      throw fail("its commands have no velocities (recorded by a recorder node, which sees the commands' positions and "
+                 "torques only): replay it with --source steps");
+    }
   }
   control::ControlConfig config;
   config.period = period;

@@ -353,7 +353,7 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
       rec.effort = effort;
       rec.tau = tau;
       rec.touch = robot.touch();
-      rec.controller = &ctl;
+      rec.from_controller(ctl);
       for (int s = 0; s < 2; ++s) {
         rec.tracker[s] = have_tracker[s] ? &last_tracker[s] : nullptr;
         rec.glove[s] = have_glove[s] ? &last_glove[s] : nullptr;

@@ -12,6 +12,8 @@
 #include <filesystem>
 #include <string>
 
+#include "episode/episode_file.hpp"
+#include "episode/layout.hpp"
 #include "io/pose_json.hpp"
 #include "teleop/report_compare.hpp"
 #include "teleop/teleop.hpp"
@@ -81,6 +83,48 @@ void expect_interlock_stop(const json& r) {
                "at rest (< 0.05 rad/s) after %s ms (from the last result)\n",
                lock["arm_speed_at_interlock_rad_s"].get<double>(), ms["interlock"].get<double>(),
                ms["commands_stopped"].get<double>(), ms["arms_at_rest"].dump().c_str());
+}
+
+// The recorder node writes the distributed loop as an episode: the robot node's states and
+// scene, the control node's commands, the stereo pair rendered from the scene; the cube rises
+// in the recorded scene state and in a replay of the recorded actions.
+TEST(FourNodes, TheRecorderNodeWritesAnEpisode) {
+  const std::string out = tmp("episode_run.json"), rec = tmp("episode_record");
+  ASSERT_EQ(netns_run("--local --scenario grasp --record " + rec + " --record-episode '--episode-image 160x120' --report " + out,
+                      "229"),
+            0);
+  const json r = ulna::io::read_json_file(out, "report");
+  EXPECT_EQ(r["self_contacts"], 0);
+  const json counts = ulna::io::read_json_file(rec + "/recorder.json", "recorder output");
+  const json& e = counts["episode"];
+  namespace L = ulna::episode::layout;
+  const ulna::episode::EpisodeFile ef(rec + "/episode.hdf5");
+  const auto& info = ef.info();
+  EXPECT_TRUE(info.complete);
+  EXPECT_EQ(info.steps, e["steps"].get<std::uint64_t>());
+  // every 20 ms of the robot's time from the first command to the last: a step, or a counted drop
+  const double span_s = info.t1 - info.t0;
+  EXPECT_NEAR(static_cast<double>(info.steps + e["dropped_steps"].get<std::uint64_t>()), span_s * 50.0 + 1.0, 1.0);
+  EXPECT_GT(span_s, 10.0) << "the grasp's 14.5 s, less the engagement";
+  EXPECT_TRUE(info.images);
+  EXPECT_EQ(info.image_width, 160u);
+  // the scene state came from the robot node: the cube (the first free body, qpos 54..60) rises
+  const auto mq = ef.all(L::kMjQpos);
+  const std::size_t nq = mq.size() / info.steps;
+  double z0 = mq[56], zmax = z0;
+  for (std::uint64_t i = 0; i < info.steps; ++i) zmax = std::max(zmax, mq[i * nq + 56]);
+  EXPECT_GT(zmax - z0, 0.05) << "the cube lifted in the recorded scene";
+  std::vector<std::uint8_t> img;
+  ef.image(false, info.steps / 2, img);
+  double mean = 0, var = 0;
+  for (auto v : img) mean += v;
+  mean /= static_cast<double>(img.size());
+  for (auto v : img) var += (v - mean) * (v - mean);
+  EXPECT_GT(std::sqrt(var / static_cast<double>(img.size())), 10.0) << "the rendered image is not blank";
+  std::fprintf(stderr, "recorder episode: %llu steps over %.2f s, %ld dropped, cube rose %.3f m\n",
+               static_cast<unsigned long long>(info.steps), span_s, e["dropped_steps"].get<long>(), zmax - z0);
+  std::filesystem::remove(out);
+  std::filesystem::remove_all(rec);
 }
 
 TEST(FourNodes, LocalProcessesReproduceTheInProcessRun) {

@@ -171,7 +171,7 @@ TEST(EpisodeRecorder, TheCyclesHandOffAllocatesNothing) {
     c.effort = effort;
     c.tau = tau;
     c.touch = rig.robot.touch();
-    c.controller = &ctl;
+    c.from_controller(ctl);
     c.tracker = {&tr, nullptr};
     c.mj_qpos = rig.robot.data()->qpos;
     c.mj_qvel = rig.robot.data()->qvel;
@@ -273,7 +273,7 @@ TEST(EpisodeFile, SurvivesTruncatedAndDamagedFiles) {
       c.effort = tau;
       c.tau = tau;
       c.touch = rig.robot.touch();
-      c.controller = &ctl;
+      c.from_controller(ctl);
       c.mj_qpos = rig.robot.data()->qpos;
       c.mj_qvel = rig.robot.data()->qvel;
       rec.wait_for_room();

@@ -95,6 +95,20 @@ struct Rig {
   OperatorSlots slots;
   std::size_t next = 0;
   explicit Rig(const char* scenario) : session(make_scenario(scenario, ctx.arms)) { robot.set_joint_positions(ctx.pose("ready")); }
+  /// The cycle as the run loop hands it to the recorder (after ctl's step).
+  teleop::CycleRecord record(const control::Controller& ctl, std::span<const double> effort, std::span<const double> tau) {
+    teleop::CycleRecord c;
+    c.t = robot.time();
+    c.q = robot.joint_positions();
+    c.qd = robot.joint_velocities();
+    c.effort = effort;
+    c.tau = tau;
+    c.touch = robot.touch();
+    c.from_controller(ctl);
+    c.mj_qpos = robot.data()->qpos;
+    c.mj_qvel = robot.data()->qvel;
+    return c;
+  }
   void deliver() {
     while (next < session.events.size() && session.events[next].t <= robot.time() + 1e-12) {
       const auto& e = session.events[next++];
@@ -164,17 +178,8 @@ TEST(EpisodeRecorder, TheCyclesHandOffAllocatesNothing) {
     rig.deliver();
     effort = tau;
     ctl.step(rig.robot.time(), rig.robot.joint_positions(), rig.robot.joint_velocities(), rig.robot.touch(), rig.slots, tau);
-    teleop::CycleRecord c;
-    c.t = rig.robot.time();
-    c.q = rig.robot.joint_positions();
-    c.qd = rig.robot.joint_velocities();
-    c.effort = effort;
-    c.tau = tau;
-    c.touch = rig.robot.touch();
-    c.from_controller(ctl);
+    teleop::CycleRecord c = rig.record(ctl, effort, tau);
     c.tracker = {&tr, nullptr};
-    c.mj_qpos = rig.robot.data()->qpos;
-    c.mj_qvel = rig.robot.data()->qvel;
     Eigen::internal::set_is_malloc_allowed(false);
     const long before = test::thread_allocations();
     rec.on_cycle(c);
@@ -266,16 +271,7 @@ TEST(EpisodeFile, SurvivesTruncatedAndDamagedFiles) {
     for (int k = 0; k < 500; ++k) {
       rig.deliver();
       ctl.step(rig.robot.time(), rig.robot.joint_positions(), rig.robot.joint_velocities(), rig.robot.touch(), rig.slots, tau);
-      teleop::CycleRecord c;
-      c.t = rig.robot.time();
-      c.q = rig.robot.joint_positions();
-      c.qd = rig.robot.joint_velocities();
-      c.effort = tau;
-      c.tau = tau;
-      c.touch = rig.robot.touch();
-      c.from_controller(ctl);
-      c.mj_qpos = rig.robot.data()->qpos;
-      c.mj_qvel = rig.robot.data()->qvel;
+      const teleop::CycleRecord c = rig.record(ctl, tau, tau);
       rec.wait_for_room();
       rec.on_cycle(c);
       rig.robot.command_torques(tau);

@@ -99,12 +99,16 @@ void write_attr(hid_t obj, const std::string& name, const std::vector<std::strin
   const Handle a = create_attr(obj, name, type.get(), space.get());
   std::vector<const char*> p;
   for (const auto& v : values) p.push_back(v.c_str());
+  if (p.empty()) return;  // an empty list: the attribute with no elements (nothing to write)
   check(H5Awrite(a.get(), type.get(), p.data()), "write attribute " + name);
 }
 
 Growing::Growing(hid_t parent, const std::string& name, hid_t mem_type, std::vector<hsize_t> row, hsize_t chunk_rows,
                  int level)
     : type_(mem_type), row_(std::move(row)), name_(name) {
+  for (hsize_t d : row_) {
+    if (d == 0) throw std::runtime_error("HDF5: dataset " + name + " would have rows of no values");
+  }
   std::vector<hsize_t> dims{0}, maxdims{H5S_UNLIMITED}, chunk{chunk_rows};
   for (hsize_t d : row_) {
     dims.push_back(d);

@@ -141,7 +141,7 @@ struct EpisodeRecorder::Writer {
     tracker_t.append(r + lay.tracker_t, 1);
     glove.append(r + lay.glove, 1);
     glove_t.append(r + lay.glove_t, 1);
-    touch.append(r + lay.touch, 1);
+    if (nt > 0) touch.append(r + lay.touch, 1);
     feedback.append(r + lay.feedback, 1);
     min.append(r + lay.min, 1);
     avoidance.append(r + lay.avoidance, 1);
@@ -293,8 +293,10 @@ EpisodeRecorder::EpisodeRecorder(const EpisodeOptions& o, const mjModel* m, cons
     h5::write_attr(w.tracker.id(), "fields", pose_fields);
     h5::write_attr(w.tracker.id(), "frame", std::string("each arm's shoulder frame S (p_ST_S, R_ST as a quaternion)"));
     h5::write_attr(w.glove.id(), "fields", glove_fields);
-    w.touch = ds(L::kTouch, D, {static_cast<hsize_t>(n_touch_)}, chunk, 0, "N");
-    h5::write_attr(w.touch.id(), "names", touches);
+    if (n_touch_ > 0) {  // a robot without touch sensors (H1) has no /observations/touch
+      w.touch = ds(L::kTouch, D, {static_cast<hsize_t>(n_touch_)}, chunk, 0, "N");
+      h5::write_attr(w.touch.id(), "names", touches);
+    }
     w.feedback = ds(L::kFeedback, D, {2, hand::kFingers}, chunk, 0, "N");
     h5::write_attr(w.feedback.id(), "fields", std::vector<std::string>(kFingerNames.begin(), kFingerNames.end()));
     w.min = ds(L::kMinDistance, D, {geometry::kCategories}, chunk, 0, "m");

@@ -17,6 +17,8 @@
 #include "sim/sim_robot.hpp"
 #include "support/allocation_counter.hpp"
 #include "teleop/episode_recorder.hpp"
+#include "teleop/episode_replay.hpp"
+#include "teleop/teleop.hpp"
 #include "teleop/row_ring.hpp"
 #include "ulna/robot_poses.hpp"
 #include "ulna/scenarios.hpp"
@@ -304,6 +306,27 @@ TEST(EpisodeFile, SurvivesTruncatedAndDamagedFiles) {
   }
   EXPECT_EQ(opened + refused, 60);
   EXPECT_GT(refused, 0);
+}
+
+// Other robots' episodes: H1 (arms of four joints, no hands, no touch sensors) and G1 (its
+// own hands) record and replay to the recorded joints, through the same laws.
+TEST(EpisodeReplay, ReproducesOtherRobotsRuns) {
+  for (const char* model : {"unitree_h1", "unitree_g1"}) {
+    teleop::RunOptions o;
+    o.model = std::string(ULNA_MODEL_DIR) + "/" + model + "/scene.xml";
+    o.scenario = "cross-arms";
+    o.duration = 3.0;
+    o.episode.path = scratch(std::string(model) + ".hdf5").string();
+    o.episode.images = false;
+    const auto report = teleop::run(o);
+    EXPECT_EQ(report["episode"]["steps"].get<long>(), 150) << model;
+    teleop::ReplayOptions ro;
+    ro.path = o.episode.path;
+    const auto r = teleop::replay_episode(ro);
+    EXPECT_TRUE(r["model_matches"].get<bool>()) << model;
+    EXPECT_LE(r["max_qpos_deviation_rad"].get<double>(), 1e-6) << model;
+    EXPECT_EQ(r["steps_compared"].get<long>(), 150) << model;
+  }
 }
 
 }  // namespace

@@ -267,6 +267,23 @@ if(fastrtps_FOUND AND FASTDDSGEN AND OpenSSL_FOUND)
   target_link_libraries(ulna_dds PUBLIC ulna fastrtps fastcdr OpenSSL::Crypto)
   set_source_files_properties(${ULNA_IDL_SOURCES} PROPERTIES COMPILE_OPTIONS "-w")
   set(ULNA_HAVE_DDS ON)
+  # Unitree's low-level messages (docs/unitree.md): their type names, generated without ROS 2
+  # naming, and Unitree's CRC-32
+  set(ULNA_UNITREE_SOURCES ${ULNA_IDL_OUT}/unitree_hg.cxx ${ULNA_IDL_OUT}/unitree_hgPubSubTypes.cxx
+                           ${ULNA_IDL_OUT}/unitree_go.cxx ${ULNA_IDL_OUT}/unitree_goPubSubTypes.cxx)
+  add_custom_command(
+    OUTPUT ${ULNA_UNITREE_SOURCES} ${ULNA_IDL_OUT}/unitree_hg.h ${ULNA_IDL_OUT}/unitree_hgPubSubTypes.h
+           ${ULNA_IDL_OUT}/unitree_go.h ${ULNA_IDL_OUT}/unitree_goPubSubTypes.h
+    COMMAND ${FASTDDSGEN} -replace -d ${ULNA_IDL_OUT} ${CMAKE_CURRENT_SOURCE_DIR}/idl/unitree_hg.idl
+            ${CMAKE_CURRENT_SOURCE_DIR}/idl/unitree_go.idl
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/idl/unitree_hg.idl ${CMAKE_CURRENT_SOURCE_DIR}/idl/unitree_go.idl
+    COMMENT "fastddsgen: idl/unitree_hg.idl idl/unitree_go.idl"
+    VERBATIM)
+  add_library(ulna_unitree STATIC ${ULNA_UNITREE_SOURCES} src/unitree/crc.cpp)
+  target_include_directories(ulna_unitree SYSTEM PUBLIC ${ULNA_IDL_OUT})
+  target_include_directories(ulna_unitree PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(ulna_unitree PUBLIC fastrtps fastcdr)
+  set_source_files_properties(${ULNA_UNITREE_SOURCES} PROPERTIES COMPILE_OPTIONS "-w")
 else()
   ulna_missing("Fast DDS 2.9, fastddsgen or OpenSSL not found "
                   "(apt-get install libfastrtps-dev fastddsgen libssl-dev); no distributed nodes")

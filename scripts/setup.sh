@@ -14,6 +14,7 @@ packages=(
   libfcl-dev libccd-dev
   libboost-dev libjpeg-dev
   libfastrtps-dev fastddsgen libssl-dev iproute2
+  cyclonedds-dev cyclonedds-tools
   chromium
   libhdf5-dev hdf5-tools python3-h5py python3-numpy
   libavformat-dev libavcodec-dev libswscale-dev libavutil-dev

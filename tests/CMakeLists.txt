@@ -143,6 +143,34 @@ if(TARGET ulna_viewer)
   ulna_test(test_viewer_server SOURCES viewer/test_viewer_server.cpp LIBS ulna_viewer)
 endif()
 
+# Unitree's interface across two DDS implementations: a robot written with Cyclone DDS's C API
+# (types from the same IDL by Cyclone's idlc) against ulna on Fast DDS
+if(TARGET ulna_unitree)
+  find_package(CycloneDDS QUIET)
+  find_program(ULNA_IDLC idlc)
+  if(CycloneDDS_FOUND AND ULNA_IDLC)
+    enable_language(C)
+    set(ULNA_CYCLONE_OUT ${CMAKE_CURRENT_BINARY_DIR}/cyclone_gen)
+    file(MAKE_DIRECTORY ${ULNA_CYCLONE_OUT})
+    add_custom_command(
+      OUTPUT ${ULNA_CYCLONE_OUT}/unitree_hg.c ${ULNA_CYCLONE_OUT}/unitree_hg.h
+      COMMAND ${ULNA_IDLC} -Wno-implicit-extensibility -o ${ULNA_CYCLONE_OUT} ${PROJECT_SOURCE_DIR}/idl/unitree_hg.idl
+      DEPENDS ${PROJECT_SOURCE_DIR}/idl/unitree_hg.idl
+      COMMENT "idlc (Cyclone DDS): idl/unitree_hg.idl"
+      VERBATIM)
+    add_executable(ulna_cyclone_robot unitree/cyclone_robot.c ${ULNA_CYCLONE_OUT}/unitree_hg.c)
+    target_include_directories(ulna_cyclone_robot PRIVATE ${ULNA_CYCLONE_OUT})
+    target_link_libraries(ulna_cyclone_robot PRIVATE CycloneDDS::ddsc)
+    set_source_files_properties(${ULNA_CYCLONE_OUT}/unitree_hg.c PROPERTIES COMPILE_OPTIONS "-w")
+    ulna_test(test_unitree_wire SOURCES unitree/test_unitree_wire.cpp LIBS ulna_unitree ulna_dds nlohmann_json::nlohmann_json)
+    target_compile_definitions(test_unitree_wire PRIVATE ULNA_CYCLONE_ROBOT="$<TARGET_FILE:ulna_cyclone_robot>")
+    add_dependencies(test_unitree_wire ulna_cyclone_robot)
+  else()
+    ulna_missing("Cyclone DDS 0.10 (cyclonedds-dev, cyclonedds-tools) not found; Unitree's interface is not tested "
+                 "against the DDS its robots use")
+  endif()
+endif()
+
 if(TARGET ulna_dds)
   ulna_test(test_command_auth SOURCES dds/test_command_auth.cpp LIBS ulna_dds)
   ulna_test(test_dds_loopback SOURCES dds/test_dds_loopback.cpp LIBS ulna_dds)

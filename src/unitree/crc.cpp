@@ -1,0 +1,162 @@
+#include "unitree/crc.hpp"
+
+#include <array>
+#include <cstring>
+
+namespace ulna::unitree {
+namespace {
+
+// The messages as Unitree's SDK lays them out in memory for the CRC (their motor_crc.h):
+// ordinary C structs, natural alignment; value-initialised, so the padding is zero.
+struct HgMotorCmd {
+  std::uint8_t mode;
+  float q, dq, tau, kp, kd;
+  std::uint32_t reserve;
+};
+struct HgLowCmd {
+  std::uint8_t mode_pr, mode_machine;
+  std::array<HgMotorCmd, 35> motor_cmd;
+  std::array<std::uint32_t, 4> reserve;
+  std::uint32_t crc;
+};
+struct HgImu {
+  std::array<float, 4> quaternion;
+  std::array<float, 3> gyroscope, accelerometer, rpy;
+  std::int16_t temperature;
+};
+struct HgMotorState {
+  std::uint8_t mode;
+  float q, dq, ddq, tau_est;
+  std::array<std::int16_t, 2> temperature;
+  float vol;
+  std::array<std::uint32_t, 2> sensor;
+  std::uint32_t motorstate;
+  std::array<std::uint32_t, 4> reserve;
+};
+struct HgLowState {
+  std::array<std::uint32_t, 2> version;
+  std::uint8_t mode_pr, mode_machine;
+  std::uint32_t tick;
+  HgImu imu_state;
+  std::array<HgMotorState, 35> motor_state;
+  std::array<std::uint8_t, 40> wireless_remote;
+  std::array<std::uint32_t, 4> reserve;
+  std::uint32_t crc;
+};
+struct GoMotorCmd {
+  std::uint8_t mode;
+  float q, dq, tau, kp, kd;
+  std::array<std::uint32_t, 3> reserve;
+};
+struct GoBmsCmd {
+  std::uint8_t off;
+  std::array<std::uint8_t, 3> reserve;
+};
+struct GoLowCmd {
+  std::array<std::uint8_t, 2> head;
+  std::uint8_t level_flag, frame_reserve;
+  std::array<std::uint32_t, 2> sn, version;
+  std::uint16_t bandwidth;
+  std::array<GoMotorCmd, 20> motor_cmd;
+  GoBmsCmd bms_cmd;
+  std::array<std::uint8_t, 40> wireless_remote;
+  std::array<std::uint8_t, 12> led;
+  std::array<std::uint8_t, 2> fan;
+  std::uint8_t gpio;
+  std::uint32_t reserve;
+  std::uint32_t crc;
+};
+static_assert(sizeof(HgLowCmd) == kHgLowCmdBytes && sizeof(HgLowState) == kHgLowStateBytes &&
+              sizeof(GoLowCmd) == kGoLowCmdBytes, "the SDK's layout (docs/unitree.md)");
+
+/// CRC over the struct's words but the last (the crc field).
+template <class Raw>
+std::uint32_t crc_of(const Raw& raw) noexcept {
+  std::array<std::uint32_t, sizeof(Raw) / 4> words{};
+  std::memcpy(words.data(), &raw, sizeof(Raw));
+  return crc32_core(words.data(), words.size() - 1);
+}
+
+}  // namespace
+
+std::uint32_t crc32_core(const std::uint32_t* words, std::size_t n) noexcept {
+  constexpr std::uint32_t kPoly = 0x04C11DB7u;
+  std::uint32_t crc = 0xFFFFFFFFu;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t data = words[i];
+    for (int b = 31; b >= 0; --b) {
+      const bool top = (crc & 0x80000000u) != 0;
+      crc <<= 1;
+      if (top) crc ^= kPoly;
+      if ((data >> b) & 1u) crc ^= kPoly;
+    }
+  }
+  return crc;
+}
+
+std::uint32_t crc(const unitree_hg::msg::dds_::LowCmd_& m) noexcept {
+  HgLowCmd raw{};
+  raw.mode_pr = m.mode_pr();
+  raw.mode_machine = m.mode_machine();
+  for (std::size_t i = 0; i < raw.motor_cmd.size(); ++i) {
+    const auto& c = m.motor_cmd()[i];
+    raw.motor_cmd[i] = HgMotorCmd{c.mode(), c.q(), c.dq(), c.tau(), c.kp(), c.kd(), c.reserve()};
+  }
+  raw.reserve = m.reserve();
+  return crc_of(raw);
+}
+
+std::uint32_t crc(const unitree_hg::msg::dds_::LowState_& m) noexcept {
+  HgLowState raw{};
+  raw.version = m.version();
+  raw.mode_pr = m.mode_pr();
+  raw.mode_machine = m.mode_machine();
+  raw.tick = m.tick();
+  const auto& imu = m.imu_state();
+  raw.imu_state.quaternion = imu.quaternion();
+  raw.imu_state.gyroscope = imu.gyroscope();
+  raw.imu_state.accelerometer = imu.accelerometer();
+  raw.imu_state.rpy = imu.rpy();
+  raw.imu_state.temperature = imu.temperature();
+  for (std::size_t i = 0; i < raw.motor_state.size(); ++i) {
+    const auto& s = m.motor_state()[i];
+    HgMotorState& r = raw.motor_state[i];
+    r.mode = s.mode();
+    r.q = s.q();
+    r.dq = s.dq();
+    r.ddq = s.ddq();
+    r.tau_est = s.tau_est();
+    r.temperature = s.temperature();
+    r.vol = s.vol();
+    r.sensor = s.sensor();
+    r.motorstate = s.motorstate();
+    r.reserve = s.reserve();
+  }
+  raw.wireless_remote = m.wireless_remote();
+  raw.reserve = m.reserve();
+  return crc_of(raw);
+}
+
+std::uint32_t crc(const unitree_go::msg::dds_::LowCmd_& m) noexcept {
+  GoLowCmd raw{};
+  raw.head = m.head();
+  raw.level_flag = m.level_flag();
+  raw.frame_reserve = m.frame_reserve();
+  raw.sn = m.sn();
+  raw.version = m.version();
+  raw.bandwidth = m.bandwidth();
+  for (std::size_t i = 0; i < raw.motor_cmd.size(); ++i) {
+    const auto& c = m.motor_cmd()[i];
+    raw.motor_cmd[i] = GoMotorCmd{c.mode(), c.q(), c.dq(), c.tau(), c.kp(), c.kd(), c.reserve()};
+  }
+  raw.bms_cmd.off = m.bms_cmd().off();
+  raw.bms_cmd.reserve = m.bms_cmd().reserve();
+  raw.wireless_remote = m.wireless_remote();
+  raw.led = m.led();
+  raw.fan = m.fan();
+  raw.gpio = m.gpio();
+  raw.reserve = m.reserve();
+  return crc_of(raw);
+}
+
+}  // namespace ulna::unitree

@@ -1,0 +1,289 @@
+// Unitree's low-level messages on the wire, across two DDS implementations: ulna's types
+// (idl/unitree_hg.idl, idl/unitree_go.idl, compiled by fastddsgen for Fast DDS) against the
+// same IDL compiled by Cyclone DDS's idlc (tests/unitree/cyclone_robot.c, Cyclone's C API, the
+// DDS Unitree's SDK uses).
+//   - type names are Unitree's; the serialised size and the byte offset of every field are the
+//     SDK's packed C struct (the IDL's order and sizes);
+//   - Unitree's CRC-32: a known answer, and every bit of the message covered;
+//   - ulna (Fast DDS) writes rt/lowcmd, the Cyclone robot checks every CRC with its own code,
+//     drops and counts the corrupted ones, answers the good ones on rt/lowstate; ulna reads
+//     them, checks their CRC and the echoed fields.
+#include <gtest/gtest.h>
+
+#include <fastcdr/Cdr.h>
+#include <fastcdr/FastBuffer.h>
+
+#include <poll.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "dds/endpoint.hpp"
+#include "dds/topics.hpp"
+#include "unitree/crc.hpp"
+#include "unitree_goPubSubTypes.h"
+#include "unitree_hgPubSubTypes.h"
+
+namespace ulna {
+namespace {
+
+using HgCmd = unitree_hg::msg::dds_::LowCmd_;
+using HgState = unitree_hg::msg::dds_::LowState_;
+using GoCmd = unitree_go::msg::dds_::LowCmd_;
+
+/// The message serialised by Fast CDR (little endian, plain CDR, no encapsulation header).
+template <class M>
+std::vector<std::uint8_t> serialise(const M& m) {
+  std::vector<char> buf(8192, 0);
+  eprosima::fastcdr::FastBuffer fb(buf.data(), buf.size());
+  eprosima::fastcdr::Cdr cdr(fb, eprosima::fastcdr::Cdr::LITTLE_ENDIANNESS, eprosima::fastcdr::Cdr::DDS_CDR);
+  m.serialize(cdr);
+  return std::vector<std::uint8_t>(buf.begin(), buf.begin() + static_cast<long>(cdr.getSerializedDataLength()));
+}
+
+HgCmd sample_command(std::uint32_t seed) {
+  HgCmd m;
+  m.mode_pr(1);
+  m.mode_machine(static_cast<std::uint8_t>(seed & 0xff));
+  for (std::size_t i = 0; i < 35; ++i) {
+    auto& c = m.motor_cmd()[i];
+    c.mode(static_cast<std::uint8_t>(i % 2));
+    c.q(0.01f * static_cast<float>(i) + 1e-3f * static_cast<float>(seed));
+    c.dq(-0.02f * static_cast<float>(i));
+    c.tau(0.5f * static_cast<float>(i) - 3.0f);
+    c.kp(60.0f + static_cast<float>(i));
+    c.kd(1.5f);
+    c.reserve(static_cast<std::uint32_t>(i * 7));
+  }
+  m.reserve({1, 2, 3, 4});
+  unitree::seal(m);
+  return m;
+}
+
+TEST(UnitreeTypes, NamesAreUnitrees) {
+  EXPECT_STREQ(unitree_hg::msg::dds_::LowCmd_PubSubType().getName(), "unitree_hg::msg::dds_::LowCmd_");
+  EXPECT_STREQ(unitree_hg::msg::dds_::LowState_PubSubType().getName(), "unitree_hg::msg::dds_::LowState_");
+  EXPECT_STREQ(unitree_hg::msg::dds_::MotorCmd_PubSubType().getName(), "unitree_hg::msg::dds_::MotorCmd_");
+  EXPECT_STREQ(unitree_go::msg::dds_::LowCmd_PubSubType().getName(), "unitree_go::msg::dds_::LowCmd_");
+  EXPECT_STREQ(unitree_go::msg::dds_::LowState_PubSubType().getName(), "unitree_go::msg::dds_::LowState_");
+}
+
+// The wire format is plain CDR (XCDR1, little endian): each field aligned to its own size from
+// the start of the message, a struct's start not aligned. So from the IDL alone: the size, and
+// the offset of every field (a value marked in turn and found in the bytes) — the IDL's order.
+TEST(UnitreeTypes, SerialisedLayoutFollowsTheIdl) {
+  HgCmd m;  // all zero
+  const auto zero = serialise(m);
+  // 2 octets, MotorCmd_ x 35 (the first starting at 2: octet, pad to 4, 5 floats, a long = 26;
+  // then 28 each), 4 longs, the crc
+  ASSERT_EQ(zero.size(), 2u + 26u + 34u * 28u + 16u + 4u);
+  auto offset_of_change = [&](const HgCmd& changed) {
+    const auto b = serialise(changed);
+    for (std::size_t i = 0; i < b.size(); ++i) {
+      if (b[i] != zero[i]) return static_cast<long>(i);
+    }
+    return -1L;
+  };
+  HgCmd c = m;
+  c.mode_machine(1);
+  EXPECT_EQ(offset_of_change(c), 1);
+  c = m;
+  c.motor_cmd()[0].mode(1);
+  EXPECT_EQ(offset_of_change(c), 2);
+  c = m;
+  c.motor_cmd()[0].q(1.0f);
+  EXPECT_EQ(offset_of_change(c), 4 + 2);  // 1.0f = 00 00 80 3f: its first non-zero byte is the third
+  c = m;
+  c.motor_cmd()[0].kd(1.0f);
+  EXPECT_EQ(offset_of_change(c), 20 + 2);
+  c = m;
+  c.motor_cmd()[1].mode(1);
+  EXPECT_EQ(offset_of_change(c), 28);
+  c = m;
+  c.motor_cmd()[34].reserve(1);
+  EXPECT_EQ(offset_of_change(c), 28 * 34 + 24);
+  c = m;
+  c.reserve({0, 0, 0, 1});
+  EXPECT_EQ(offset_of_change(c), 35 * 28 + 12);
+  c = m;
+  c.crc(1);
+  EXPECT_EQ(offset_of_change(c), 996);
+  // LowState_: version 8, 2 octets + pad 2, tick 4, IMUState_ 13 floats + a short = 54 (to 70),
+  // then 35 MotorState_ (octet, pad, 4 floats, 2 shorts, a float, 2 longs, a long, 4 longs: the
+  // first from 70, 54 bytes; then 56 each), 40 octets, 4 longs, crc
+  HgState s;
+  EXPECT_EQ(serialise(s).size(), 70u + 54u + 34u * 56u + 40u + 16u + 4u);
+  // go LowCmd_: 2+1+1, 2 longs, 2 longs, a short (to 22), MotorCmd_ x 20 (octet at 22, q at
+  // 24, ..., reserve 3 longs: 34 bytes; then 36 each), BmsCmd_ 4, 40 + 12 + 2 + 1 octets, pad 1,
+  // reserve, crc
+  GoCmd g;
+  EXPECT_EQ(serialise(g).size(), 22u + 34u + 19u * 36u + 4u + 55u + 1u + 4u + 4u);
+}
+
+TEST(UnitreeCrc, KnownAnswerAndCoverage) {
+  // crc32_core of no words is the initial value; of one zero word, 32 shifts of 0xFFFFFFFF
+  // through the polynomial (computed by hand from the definition below)
+  EXPECT_EQ(unitree::crc32_core(nullptr, 0), 0xFFFFFFFFu);
+  std::uint32_t expect = 0xFFFFFFFFu;
+  for (int b = 0; b < 32; ++b) expect = (expect & 0x80000000u) ? (expect << 1) ^ 0x04C11DB7u : expect << 1;
+  const std::uint32_t zero = 0;
+  EXPECT_EQ(unitree::crc32_core(&zero, 1), expect);
+  // a whole command: the value an independent implementation of the SDK's algorithm (Python,
+  // struct.pack of the SDK's C struct, written for this check) gives for sample_command(0)
+  EXPECT_EQ(sample_command(0).crc(), 0x8af7f1f3u);
+  // any single changed field changes the CRC; the crc field itself is not covered
+  const HgCmd base = sample_command(1);
+  EXPECT_TRUE(unitree::crc_ok(base));
+  HgCmd m = base;
+  m.motor_cmd()[34].kd(m.motor_cmd()[34].kd() + 1e-6f);
+  EXPECT_NE(unitree::crc(m), base.crc());
+  m = base;
+  m.reserve()[3] ^= 1u;
+  EXPECT_NE(unitree::crc(m), base.crc());
+  m = base;
+  m.crc(m.crc() ^ 0xdeadbeef);
+  EXPECT_EQ(unitree::crc(m), base.crc());
+  EXPECT_FALSE(unitree::crc_ok(m));
+}
+
+/// Runs the Cyclone robot for `seconds` on `domain`; its stdout (one JSON line) on exit.
+struct CycloneRobot {
+  pid_t pid = -1;
+  int out = -1;
+  CycloneRobot(int domain, double seconds) {
+    int fds[2];
+    if (::pipe(fds) != 0) return;
+    pid = ::fork();
+    if (pid == 0) {
+      ::dup2(fds[1], 1);
+      ::close(fds[0]);
+      // loopback only, unicast discovery (lo has no multicast)
+      ::setenv("CYCLONEDDS_URI",
+               "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
+               "<AllowMulticast>false</AllowMulticast></General><Discovery><Peers><Peer address=\"127.0.0.1\"/></Peers>"
+               "<ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>"
+               "</Discovery></Domain></CycloneDDS>",
+               1);
+      const std::string d = std::to_string(domain), s = std::to_string(seconds);
+      ::execl(ULNA_CYCLONE_ROBOT, ULNA_CYCLONE_ROBOT, d.c_str(), s.c_str(), static_cast<char*>(nullptr));
+      std::_Exit(127);
+    }
+    ::close(fds[1]);
+    out = fds[0];
+  }
+  /// Waits up to `timeout_s` for the robot's "ready" line (its endpoints matched ours).
+  bool ready(double timeout_s) {
+    std::string line;
+    const auto t0 = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - t0 < std::chrono::duration<double>(timeout_s)) {
+      pollfd pfd{out, POLLIN, 0};
+      if (::poll(&pfd, 1, 100) <= 0) continue;
+      char ch;
+      if (::read(out, &ch, 1) != 1) return false;
+      if (ch == '\n') return line == "ready";
+      line += ch;
+    }
+    return false;
+  }
+  nlohmann::json finish() {
+    if (pid > 0) ::kill(pid, SIGTERM);
+    std::string text;
+    char buf[512];
+    ssize_t n;
+    while ((n = ::read(out, buf, sizeof buf)) > 0) text.append(buf, static_cast<std::size_t>(n));
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    ::close(out);
+    pid = -1;
+    const auto j = nlohmann::json::parse(text, nullptr, false);
+    return j.is_discarded() ? nlohmann::json{{"error", text}} : j;
+  }
+  ~CycloneRobot() {
+    if (pid > 0) finish();
+  }
+};
+
+TEST(UnitreeWire, FastDdsCommandsTheCycloneRobotWhichChecksEveryCrc) {
+  const int domain = 150 + static_cast<int>(::getpid() % 50);
+  CycloneRobot robot(domain, 60.0);
+  ASSERT_GT(robot.pid, 0);
+  // Fast DDS over UDP (the robot is another DDS: no shared memory between them)
+  ::setenv("ULNA_DDS_TRANSPORT", "udp", 1);
+  ::setenv("ULNA_DDS_INTERFACE", "127.0.0.1", 1);  // loopback only, as the Cyclone robot
+  dds::Participant p(domain, "unitree_test");
+  dds::Writer<unitree_hg::msg::dds_::LowCmd_PubSubType> cmd(p, "rt/lowcmd", dds::reliable_writer_qos(64));
+  // reliable and volatile, as the robot's writer (ulna's own reliable QoS is transient-local)
+  auto rq = eprosima::fastdds::dds::DATAREADER_QOS_DEFAULT;
+  rq.reliability().kind = eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS;
+  rq.durability().kind = eprosima::fastdds::dds::VOLATILE_DURABILITY_QOS;
+  rq.history().kind = eprosima::fastdds::dds::KEEP_LAST_HISTORY_QOS;
+  rq.history().depth = 256;
+  dds::Reader<unitree_hg::msg::dds_::LowState_PubSubType> state(p, "rt/lowstate", rq);
+  const auto t0 = std::chrono::steady_clock::now();
+  while ((cmd.matched() == 0 || state.matched_writers() == 0) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_GT(cmd.matched(), 0) << "the Cyclone robot's reader was not discovered";
+  ASSERT_GT(state.matched_writers(), 0) << "the Cyclone robot's writer was not discovered";
+  ASSERT_TRUE(robot.ready(20.0)) << "the Cyclone robot did not match ulna's endpoints";
+
+  constexpr int kCommands = 200;
+  int corrupted = 0;
+  std::vector<HgCmd> sent;
+  for (int k = 0; k < kCommands; ++k) {
+    HgCmd m = sample_command(static_cast<std::uint32_t>(k));
+    if (k % 10 == 3) {  // a flipped bit in a motor's target after the CRC: must be rejected
+      float q = m.motor_cmd()[k % 35].q();
+      std::uint32_t bits;
+      std::memcpy(&bits, &q, 4);
+      bits ^= 1u << (k % 23);
+      std::memcpy(&q, &bits, 4);
+      m.motor_cmd()[k % 35].q(q);
+      ++corrupted;
+    } else {
+      sent.push_back(m);
+    }
+    cmd.write(m);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));  // 500 Hz, the robot's rate
+  }
+  cmd.wait_acknowledged(5.0);
+  std::vector<HgState> states;
+  const auto t1 = std::chrono::steady_clock::now();
+  while (states.size() < sent.size() && std::chrono::steady_clock::now() - t1 < std::chrono::seconds(10)) {
+    state.wait(0.1);
+    state.take_each([&](const HgState& s) { states.push_back(s); });
+  }
+  const nlohmann::json counts = robot.finish();
+  ASSERT_TRUE(counts.contains("received")) << counts.dump();
+  EXPECT_EQ(counts["received"].get<int>(), kCommands);
+  EXPECT_EQ(counts["crc_bad"].get<int>(), corrupted) << "every corrupted CRC rejected and counted";
+  EXPECT_EQ(counts["crc_ok"].get<int>(), kCommands - corrupted) << "every good one verified by the Cyclone side";
+  EXPECT_EQ(counts["sizeof_lowcmd"].get<std::size_t>(), unitree::kHgLowCmdBytes) << "idlc's C struct is the SDK's";
+  EXPECT_EQ(counts["sizeof_lowstate"].get<std::size_t>(), unitree::kHgLowStateBytes);
+  EXPECT_EQ(counts["lowcmd_type"], "unitree_hg::msg::dds_::LowCmd_");
+  ASSERT_EQ(states.size(), sent.size());
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    const HgState& s = states[k];
+    EXPECT_TRUE(unitree::crc_ok(s)) << "state " << k << ": its CRC, computed here";
+    EXPECT_EQ(s.tick(), k + 1);
+    EXPECT_EQ(s.mode_machine(), sent[k].mode_machine());
+    for (std::size_t i = 0; i < 35; ++i) {
+      EXPECT_EQ(s.motor_state()[i].q(), sent[k].motor_cmd()[i].q());
+      EXPECT_EQ(s.motor_state()[i].tau_est(), sent[k].motor_cmd()[i].tau());
+      EXPECT_EQ(s.motor_state()[i].mode(), sent[k].motor_cmd()[i].mode());
+    }
+  }
+  std::fprintf(stderr, "cyclone robot: %s\n", counts.dump().c_str());
+}
+
+}  // namespace
+}  // namespace ulna

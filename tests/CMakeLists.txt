@@ -159,12 +159,19 @@ if(TARGET ulna_unitree)
       COMMENT "idlc (Cyclone DDS): idl/unitree_hg.idl"
       VERBATIM)
     add_executable(ulna_cyclone_robot unitree/cyclone_robot.c ${ULNA_CYCLONE_OUT}/unitree_hg.c)
-    target_include_directories(ulna_cyclone_robot PRIVATE ${ULNA_CYCLONE_OUT})
-    target_link_libraries(ulna_cyclone_robot PRIVATE CycloneDDS::ddsc)
     set_source_files_properties(${ULNA_CYCLONE_OUT}/unitree_hg.c PROPERTIES COMPILE_OPTIONS "-w")
+    add_executable(ulna_cyclone_client unitree/cyclone_client.c ${ULNA_CYCLONE_OUT}/unitree_hg.c)
+    foreach(t ulna_cyclone_robot ulna_cyclone_client)
+      target_include_directories(${t} PRIVATE ${ULNA_CYCLONE_OUT} ${CMAKE_CURRENT_SOURCE_DIR}/unitree)
+      target_link_libraries(${t} PRIVATE CycloneDDS::ddsc)
+    endforeach()
     ulna_test(test_unitree_wire SOURCES unitree/test_unitree_wire.cpp LIBS ulna_unitree ulna_dds nlohmann_json::nlohmann_json)
-    target_compile_definitions(test_unitree_wire PRIVATE ULNA_CYCLONE_ROBOT="$<TARGET_FILE:ulna_cyclone_robot>")
-    add_dependencies(test_unitree_wire ulna_cyclone_robot)
+    target_compile_definitions(test_unitree_wire PRIVATE ULNA_CYCLONE_ROBOT="$<TARGET_FILE:ulna_cyclone_robot>"
+      ULNA_CYCLONE_CLIENT="$<TARGET_FILE:ulna_cyclone_client>" ULNA_CLI="$<TARGET_FILE:ulna_cli>"
+      ULNA_MODEL_DIR="${PROJECT_SOURCE_DIR}/models")
+    add_dependencies(test_unitree_wire ulna_cyclone_robot ulna_cyclone_client ulna_cli)
+    # real-time processes on two DDS: alone, so that the 2 cores are theirs
+    set_tests_properties(${test_unitree_wire_TESTS} PROPERTIES RUN_SERIAL TRUE)
   else()
     ulna_missing("Cyclone DDS 0.10 (cyclonedds-dev, cyclonedds-tools) not found; Unitree's interface is not tested "
                  "against the DDS its robots use")

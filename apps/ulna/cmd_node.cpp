@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <filesystem>
 #include <cstdio>
 #include <iostream>
 #include <limits>
@@ -27,6 +28,8 @@
 #include "sim/robot_context.hpp"
 #include "sim/sim_robot.hpp"
 #include "ulna_msgsPubSubTypes.h"
+#include "unitree/motor_boards.hpp"
+#include "unitree_hgPubSubTypes.h"
 
 namespace ulna::cli {
 namespace {
@@ -45,6 +48,7 @@ struct RobotNodeOptions {
   double state_rate = 1000;      // [Hz]
   std::string start_pose = "ready";
   int domain = -1;
+  std::string protocol = "ulna";  // or "unitree-hg": Unitree's rt/lowcmd, rt/lowstate (docs/unitree.md)
 };
 
 /// The first self-contact of a run, for the report: which geoms, when, how deep.
@@ -160,6 +164,72 @@ int run_robot_node(const RobotNodeOptions& o) {
   return 0;
 }
 
+// The simulated robot behind Unitree's low-level interface: software written against Unitree's
+// SDK (rt/lowcmd in, rt/lowstate out at 500 Hz, the hg types, CRC-checked) drives ulna's
+// MuJoCo G1 through its motor boards' PD (src/unitree/motor_boards.hpp), paced in real time.
+int run_unitree_robot_node(const RobotNodeOptions& o) {
+  sim::SimRobotOptions ro;
+  ro.model_path = o.model.empty() ? (std::filesystem::path(sim::default_model_path()).parent_path() / "unitree_g1/scene.xml").string() : o.model;
+  sim::SimRobot robot(ro);
+  const sim::RobotContext ctx = sim::load_robot(ro.model_path);
+  std::vector<std::string> names;
+  std::vector<double> limits;
+  for (const auto& j : robot.info().joints) {
+    names.push_back(j.name);
+    limits.push_back(j.effort_limit);
+  }
+  const std::vector<int> map = unitree::motor_map(unitree::kG1Motors, names);
+  const long mapped = std::count_if(map.begin(), map.end(), [](int j) { return j >= 0; });
+  if (mapped == 0) throw std::invalid_argument(ro.model_path + ": none of G1's 29 motors' joints (docs/unitree.md)");
+  const auto q0 = ctx.pose(o.start_pose);
+  if (q0.empty()) throw std::invalid_argument("unknown start pose " + o.start_pose);
+  robot.set_joint_positions(q0);
+  unitree::MotorBoards boards(map, limits);
+  const int domain = node_domain(o.domain);
+  dds::Participant p(domain, "robot_unitree");
+  auto rq = eprosima::fastdds::dds::DATAREADER_QOS_DEFAULT;  // as Unitree's: best effort, the newest
+  rq.history().kind = eprosima::fastdds::dds::KEEP_LAST_HISTORY_QOS;
+  rq.history().depth = 1;
+  auto wq = eprosima::fastdds::dds::DATAWRITER_QOS_DEFAULT;
+  wq.reliability().kind = eprosima::fastdds::dds::BEST_EFFORT_RELIABILITY_QOS;
+  wq.history().kind = eprosima::fastdds::dds::KEEP_LAST_HISTORY_QOS;
+  wq.history().depth = 1;
+  dds::Reader<unitree_hg::msg::dds_::LowCmd_PubSubType> commands(p, "rt/lowcmd", rq);
+  dds::Writer<unitree_hg::msg::dds_::LowState_PubSubType> state_out(p, "rt/lowstate", wq);
+  install_stop_handlers();
+  std::fprintf(stderr, "ulna node robot: Unitree hg interface on DDS domain %d: rt/lowcmd in, rt/lowstate out at 500 Hz; "
+               "%ld of G1's 29 motors in %s; damping after 100 ms without a valid command%s\n", domain, mapped,
+               ro.model_path.c_str(), o.duration > 0 ? "" : " (Ctrl-C stops)");
+  const double dt = robot.info().control_period;
+  nodes::Pacer pacer(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt)), Clock::now());
+  const long state_every = std::max(1L, std::lround(0.002 / dt));
+  unitree_hg::msg::dds_::LowCmd_ cmd;
+  unitree_hg::msg::dds_::LowState_ st;
+  std::vector<double> tau(names.size(), 0.0);
+  std::uint32_t tick = 0;
+  for (long k = 0; !g_node_stop && (o.duration <= 0 || robot.time() < o.duration); ++k) {
+    if (commands.take_latest(cmd)) boards.on_command(robot.time(), cmd);
+    boards.torques(robot.time(), robot.joint_positions(), robot.joint_velocities(), tau);
+    robot.command_torques(tau);
+    robot.step();
+    if (k % state_every == 0) {
+      boards.state(++tick, robot.joint_positions(), robot.joint_velocities(), tau, st);
+      state_out.write(st);
+    }
+    std::this_thread::sleep_until(pacer.next(Clock::now()));
+  }
+  const auto& c = boards.counts();
+  const json report{{"node", "robot"}, {"protocol", "unitree-hg"}, {"duration_s", robot.time()},
+                    {"motors_mapped", mapped}, {"states", tick},
+                    {"commands", {{"received", c.received}, {"crc_bad", c.crc_bad}, {"non_finite", c.non_finite},
+                                  {"applied", c.applied}}},
+                    {"timeouts", c.timeouts}, {"overruns", pacer.overruns()}};
+  std::cout << report.dump() << std::endl;
+  std::fprintf(stderr, "ulna node robot: %.2f s; commands %ld, applied %ld, bad CRC %ld, damping episodes %ld\n", robot.time(),
+               c.received, c.applied, c.crc_bad, c.timeouts);
+  return 0;
+}
+
 struct GeometryNodeOptions {
   std::string model;
   double duration = 0.0;  // [s] wall; 0 = until SIGINT/SIGTERM
@@ -257,7 +327,13 @@ void register_node(CLI::App& app) {
 
   static RobotNodeOptions ro;
   auto* r = node->add_subcommand("robot", "the simulated robot: signed commands in, robot state out");
-  r->add_option("--key", ro.key, "shared command key file (ulna node keygen)")->required()->check(CLI::ExistingFile);
+  r->add_option("--key", ro.key, "shared command key file (ulna node keygen); required by the ulna protocol")
+      ->check(CLI::ExistingFile);
+  r->add_option("--protocol", ro.protocol,
+                "ulna (signed torque commands, docs/distributed.md) or unitree-hg (Unitree's rt/lowcmd and rt/lowstate, "
+                "the G1 model by default, docs/unitree.md)")
+      ->check(CLI::IsMember({"ulna", "unitree-hg"}))
+      ->capture_default_str();
   r->add_option("--model", ro.model, "MJCF scene (default: the bundled scene)");
   r->add_option("--duration", ro.duration, "simulated seconds, paced in real time; 0 = until Ctrl-C")
       ->check(kNonNegative);
@@ -268,7 +344,14 @@ void register_node(CLI::App& app) {
   r->add_option("--state-rate", ro.state_rate, "robot state messages per second [Hz]")->check(CLI::Range(1.0, 1000.0));
   r->add_option("--start-pose", ro.start_pose, "named pose the robot starts in");
   add_domain_option(*r, ro.domain);
-  r->callback([] { exit_code() = run_robot_node(ro); });
+  r->callback([] {
+    if (ro.protocol == "unitree-hg") {
+      exit_code() = run_unitree_robot_node(ro);
+      return;
+    }
+    if (ro.key.empty()) throw CLI::RequiredError("--key (the ulna protocol's signed commands)");
+    exit_code() = run_robot_node(ro);
+  });
 
   static GeometryNodeOptions go;
   auto* g = node->add_subcommand("geometry", "the geometric simulator: robot states in, mass properties and interference out");

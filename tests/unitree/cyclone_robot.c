@@ -19,61 +19,12 @@
 
 #include "dds/dds.h"
 #include "unitree_hg.h"
+#include "unitree_crc_c.h"
 
 static volatile sig_atomic_t stop_now = 0;
 static void on_term(int sig) {
   (void)sig;
   stop_now = 1;
-}
-
-/* Unitree's crc32_core: polynomial 0x04C11DB7, initial 0xFFFFFFFF, MSB first, no final XOR. */
-static uint32_t crc32_core(const uint32_t* p, size_t n) {
-  uint32_t crc = 0xFFFFFFFFu;
-  for (size_t i = 0; i < n; i++) {
-    uint32_t bit = 0x80000000u;
-    for (int b = 0; b < 32; b++) {
-      if (crc & 0x80000000u) {
-        crc = (crc << 1) ^ 0x04C11DB7u;
-      } else {
-        crc <<= 1;
-      }
-      if (p[i] & bit) crc ^= 0x04C11DB7u;
-      bit >>= 1;
-    }
-  }
-  return crc;
-}
-
-/* ... over a struct's bytes as 32-bit words, all but the last (copied: not read through a
- * uint32_t pointer, which the optimiser may assume cannot alias the struct's floats) */
-static uint32_t crc32_words(const void* bytes, size_t size) {
-  uint32_t words[1024];
-  const size_t n = size / 4 < 1024 ? size / 4 : 1024;
-  memcpy(words, bytes, 4 * n);
-  return crc32_core(words, n - 1);
-}
-
-static uint32_t cmd_crc(const unitree_hg_msg_dds__LowCmd_* m) {
-  unitree_hg_msg_dds__LowCmd_ raw;
-  memset(&raw, 0, sizeof raw); /* padding zero, as the SDK's value-initialised struct */
-  raw.mode_pr = m->mode_pr;
-  raw.mode_machine = m->mode_machine;
-  for (int i = 0; i < 35; i++) {
-    raw.motor_cmd[i].mode = m->motor_cmd[i].mode;
-    raw.motor_cmd[i].q = m->motor_cmd[i].q;
-    raw.motor_cmd[i].dq = m->motor_cmd[i].dq;
-    raw.motor_cmd[i].tau = m->motor_cmd[i].tau;
-    raw.motor_cmd[i].kp = m->motor_cmd[i].kp;
-    raw.motor_cmd[i].kd = m->motor_cmd[i].kd;
-    raw.motor_cmd[i].reserve = m->motor_cmd[i].reserve;
-  }
-  memcpy(raw.reserve, m->reserve, sizeof raw.reserve);
-  return crc32_words(&raw, sizeof raw);
-}
-
-static uint32_t state_crc(const unitree_hg_msg_dds__LowState_* s) {
-  /* the state is built zeroed and filled field by field: its bytes are the SDK's struct */
-  return crc32_words(s, sizeof *s);
 }
 
 static double now_s(void) {

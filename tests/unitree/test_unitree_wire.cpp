@@ -155,6 +155,56 @@ TEST(UnitreeCrc, KnownAnswerAndCoverage) {
   EXPECT_FALSE(unitree::crc_ok(m));
 }
 
+constexpr const char* kCycloneLoopback =
+    "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
+    "<AllowMulticast>false</AllowMulticast></General><Discovery><Peers><Peer address=\"127.0.0.1\"/></Peers>"
+    "<ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>"
+    "</Discovery></Domain></CycloneDDS>";
+
+/// A process with its stdout piped here; the environment: loopback DDS for both implementations.
+struct Child {
+  pid_t pid = -1;
+  int out = -1;
+  explicit Child(std::vector<std::string> argv) {
+    int fds[2];
+    if (::pipe(fds) != 0) return;
+    pid = ::fork();
+    if (pid == 0) {
+      ::dup2(fds[1], 1);
+      ::close(fds[0]);
+      ::setenv("CYCLONEDDS_URI", kCycloneLoopback, 1);
+      ::setenv("ULNA_DDS_TRANSPORT", "udp", 1);
+      ::setenv("ULNA_DDS_INTERFACE", "127.0.0.1", 1);
+      std::vector<char*> args;
+      for (auto& a : argv) args.push_back(a.data());
+      args.push_back(nullptr);
+      ::execv(args[0], args.data());
+      std::_Exit(127);
+    }
+    ::close(fds[1]);
+    out = fds[0];
+  }
+  /// Its output until it exits (after SIGTERM if `stop`), the last line parsed as JSON.
+  nlohmann::json wait(bool stop) {
+    if (pid > 0 && stop) ::kill(pid, SIGTERM);
+    std::string text;
+    char buf[512];
+    ssize_t n;
+    while ((n = ::read(out, buf, sizeof buf)) > 0) text.append(buf, static_cast<std::size_t>(n));
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    ::close(out);
+    pid = -1;
+    while (!text.empty() && text.back() == '\n') text.pop_back();
+    const std::string last = text.substr(text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1);
+    const auto j = nlohmann::json::parse(last, nullptr, false);
+    return j.is_discarded() ? nlohmann::json{{"error", text}} : j;
+  }
+  ~Child() {
+    if (pid > 0) wait(true);
+  }
+};
+
 /// Runs the Cyclone robot for `seconds` on `domain`; its stdout (one JSON line) on exit.
 struct CycloneRobot {
   pid_t pid = -1;
@@ -283,6 +333,34 @@ TEST(UnitreeWire, FastDdsCommandsTheCycloneRobotWhichChecksEveryCrc) {
     }
   }
   std::fprintf(stderr, "cyclone robot: %s\n", counts.dump().c_str());
+}
+
+// The other direction: software written against Unitree's interface, on Cyclone DDS, drives
+// ulna's simulated G1 (`ulna node robot --protocol unitree-hg`, Fast DDS): both elbows follow
+// its PD targets, the corrupted commands are dropped and counted, every state's CRC holds.
+TEST(UnitreeWire, ACycloneClientMovesUlnasSimulatedG1) {
+  const int domain = 200 + static_cast<int>(::getpid() % 30);
+  Child node({ULNA_CLI, "node", "robot", "--protocol", "unitree-hg", "--model", ULNA_MODEL_DIR "/unitree_g1/scene.xml",
+              "--duration", "30", "--domain", std::to_string(domain)});
+  Child client({ULNA_CYCLONE_CLIENT, std::to_string(domain), "3"});
+  const nlohmann::json c = client.wait(false);
+  const nlohmann::json r = node.wait(true);
+  ASSERT_TRUE(c.contains("left_elbow")) << c.dump();
+  ASSERT_TRUE(r.contains("commands")) << r.dump();
+  std::fprintf(stderr, "client: %s\nnode: %s\n", c.dump().c_str(), r.dump().c_str());
+  EXPECT_GT(c["states"].get<long>(), 500) << "rt/lowstate at 500 Hz over 3 s";
+  EXPECT_EQ(c["state_crc_bad"].get<long>(), 0);
+  EXPECT_EQ(r["commands"]["crc_bad"].get<long>(), 10) << "the 10 corrupted commands dropped, counted";
+  EXPECT_GT(r["commands"]["applied"].get<long>(), 500);
+  EXPECT_EQ(r["motors_mapped"].get<long>(), 14) << "G1's arms: motors 15-28 (the model has no legs or waist)";
+  for (const char* side : {"left_elbow", "right_elbow"}) {
+    const auto& e = c[side];  // start, after the corrupted commands, end [rad]
+    const double start = e[0].get<double>(), after_bad = e[1].get<double>(), end = e[2].get<double>();
+    EXPECT_LT(std::abs(after_bad - start), 0.05) << side << ": the corrupted commands (+1 rad) did not move it";
+    // kp 100 N m/rad against the forearm's and hand's weight (G1's wrist motors and Dex3 hand:
+    // under 2 kg at under 0.4 m, under 8 N m): within 0.08 rad of the target
+    EXPECT_NEAR(end - start, -0.4, 0.08) << side << ": followed the ramp, 0.4 rad open";
+  }
 }
 
 }  // namespace

@@ -1,0 +1,96 @@
+#include "unitree/motor_boards.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "unitree/crc.hpp"
+
+namespace ulna::unitree {
+
+const std::array<const char*, 29> kG1Motors = {
+    "left_hip_pitch_joint",       "left_hip_roll_joint",       "left_hip_yaw_joint",      "left_knee_joint",
+    "left_ankle_pitch_joint",     "left_ankle_roll_joint",     "right_hip_pitch_joint",   "right_hip_roll_joint",
+    "right_hip_yaw_joint",        "right_knee_joint",          "right_ankle_pitch_joint", "right_ankle_roll_joint",
+    "waist_yaw_joint",            "waist_roll_joint",          "waist_pitch_joint",       "left_shoulder_pitch_joint",
+    "left_shoulder_roll_joint",   "left_shoulder_yaw_joint",   "left_elbow_joint",        "left_wrist_roll_joint",
+    "left_wrist_pitch_joint",     "left_wrist_yaw_joint",      "right_shoulder_pitch_joint", "right_shoulder_roll_joint",
+    "right_shoulder_yaw_joint",   "right_elbow_joint",         "right_wrist_roll_joint",  "right_wrist_pitch_joint",
+    "right_wrist_yaw_joint"};
+
+std::vector<int> motor_map(std::span<const char* const> motors, std::span<const std::string> joint_names) {
+  std::vector<int> map;
+  for (const char* m : motors) {
+    const auto it = std::find(joint_names.begin(), joint_names.end(), m);
+    map.push_back(it == joint_names.end() ? -1 : static_cast<int>(it - joint_names.begin()));
+  }
+  return map;
+}
+
+MotorBoards::MotorBoards(std::vector<int> motor_to_joint, std::vector<double> effort_limit, MotorBoardConfig config)
+    : map_(std::move(motor_to_joint)), limit_(std::move(effort_limit)), config_(config) {}
+
+bool MotorBoards::on_command(double t, const unitree_hg::msg::dds_::LowCmd_& m) noexcept {
+  ++counts_.received;
+  if (!crc_ok(m)) {
+    ++counts_.crc_bad;
+    return false;
+  }
+  for (std::size_t i = 0; i < map_.size(); ++i) {
+    const auto& c = m.motor_cmd()[i];
+    if (c.mode() == 0) continue;
+    if (!std::isfinite(c.q()) || !std::isfinite(c.dq()) || !std::isfinite(c.tau()) || !std::isfinite(c.kp()) ||
+        !std::isfinite(c.kd())) {
+      ++counts_.non_finite;
+      return false;
+    }
+  }
+  last_ = m;
+  have_ = true;
+  in_timeout_ = false;
+  t_last_ = t;
+  ++counts_.applied;
+  return true;
+}
+
+void MotorBoards::torques(double t, std::span<const double> q, std::span<const double> dq, std::span<double> tau) noexcept {
+  std::fill(tau.begin(), tau.end(), 0.0);
+  const bool damp = damping(t);
+  if (damp && have_ && !in_timeout_) {
+    in_timeout_ = true;
+    ++counts_.timeouts;
+  }
+  for (std::size_t i = 0; i < map_.size(); ++i) {
+    const int j = map_[i];
+    if (j < 0 || static_cast<std::size_t>(j) >= tau.size()) continue;
+    const auto& c = last_.motor_cmd()[i];
+    double u;
+    if (damp || c.mode() == 0) {
+      u = -config_.damping_kd * dq[static_cast<std::size_t>(j)];
+    } else {
+      u = c.tau() + c.kp() * (c.q() - q[static_cast<std::size_t>(j)]) + c.kd() * (c.dq() - dq[static_cast<std::size_t>(j)]);
+    }
+    const double lim = static_cast<std::size_t>(j) < limit_.size() ? limit_[static_cast<std::size_t>(j)] : 0.0;
+    tau[static_cast<std::size_t>(j)] = std::clamp(u, -lim, lim);
+  }
+}
+
+void MotorBoards::state(std::uint32_t tick, std::span<const double> q, std::span<const double> dq,
+                        std::span<const double> tau, unitree_hg::msg::dds_::LowState_& out) const noexcept {
+  out = unitree_hg::msg::dds_::LowState_();
+  out.tick(tick);
+  out.mode_machine(have_ ? last_.mode_machine() : 0);
+  out.imu_state().quaternion({1.0f, 0.0f, 0.0f, 0.0f});  // the simulated G1's pelvis is fixed
+  for (std::size_t i = 0; i < map_.size(); ++i) {
+    const int j = map_[i];
+    if (j < 0) continue;
+    auto& s = out.motor_state()[i];
+    const auto k = static_cast<std::size_t>(j);
+    s.mode(have_ ? last_.motor_cmd()[i].mode() : 0);
+    s.q(static_cast<float>(q[k]));
+    s.dq(static_cast<float>(dq[k]));
+    s.tau_est(static_cast<float>(k < tau.size() ? tau[k] : 0.0));
+  }
+  seal(out);
+}
+
+}  // namespace ulna::unitree

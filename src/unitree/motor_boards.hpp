@@ -1,0 +1,71 @@
+// ulna — what a Unitree robot's motor boards do with the low-level command (docs/unitree.md),
+// as plain code: ulna's simulated G1 serving Unitree's interface (`ulna node robot --protocol
+// unitree-hg`) runs it, and a test drives it on a fake clock.
+//
+//   rt/lowcmd (LowCmd_) ─▶ CRC checked (a bad one dropped, counted) ─▶ per motor, enabled
+//   (mode 1): tau + kp (q - q_m) + kd (dq - dq_m), within the joint's effort limit; disabled or
+//   no valid command for `command_timeout`: damping, -damping_kd dq_m (counted once per
+//   episode) — never a held stale torque.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "unitree_hg.h"
+
+namespace ulna::unitree {
+
+/// Unitree G1's 29 motors by their index in LowCmd_/LowState_ (Unitree's G1 JointIndex: the
+/// legs 0-11, the waist 12-14, the left arm 15-21, the right arm 22-28), as the joints are
+/// named in G1's MJCF and URDF.
+extern const std::array<const char*, 29> kG1Motors;
+
+/// For each of `motors`, the index of the robot joint of that name (-1: the robot has none).
+std::vector<int> motor_map(std::span<const char* const> motors, std::span<const std::string> joint_names);
+
+struct MotorBoardConfig {
+  double command_timeout = 0.1;  ///< [s] without a valid command: damping
+  double damping_kd = 2.0;       ///< [N m s/rad] the damping mode's
+};
+
+struct MotorBoardCounts {
+  long received = 0;       ///< commands
+  long crc_bad = 0;        ///< dropped for their CRC
+  long applied = 0;
+  long non_finite = 0;     ///< dropped for a NaN or infinite value in an enabled motor
+  long timeouts = 0;       ///< episodes of no valid command for command_timeout
+};
+
+class MotorBoards {
+ public:
+  /// `motor_to_joint`: robot joint per motor (-1 none); `effort_limit`: per robot joint [N m].
+  MotorBoards(std::vector<int> motor_to_joint, std::vector<double> effort_limit, MotorBoardConfig config = {});
+
+  /// A command arrived at time t [s]; returns whether it was applied (CRC and values valid).
+  bool on_command(double t, const unitree_hg::msg::dds_::LowCmd_& m) noexcept;
+  /// The robot joints' torques at time t for the measured q, dq (robot order); joints no motor
+  /// drives get 0.
+  void torques(double t, std::span<const double> q, std::span<const double> dq, std::span<double> tau) noexcept;
+  /// Whether the boards are damping (no valid command lately).
+  bool damping(double t) const noexcept { return !have_ || t - t_last_ > config_.command_timeout; }
+
+  /// A LowState_ of the measured state (q, dq, the torques applied as tau_est), its CRC set.
+  void state(std::uint32_t tick, std::span<const double> q, std::span<const double> dq, std::span<const double> tau,
+             unitree_hg::msg::dds_::LowState_& out) const noexcept;
+
+  const MotorBoardCounts& counts() const noexcept { return counts_; }
+
+ private:
+  std::vector<int> map_;
+  std::vector<double> limit_;
+  MotorBoardConfig config_;
+  unitree_hg::msg::dds_::LowCmd_ last_;
+  bool have_ = false, in_timeout_ = false;
+  double t_last_ = 0.0;
+  MotorBoardCounts counts_;
+};
+
+}  // namespace ulna::unitree

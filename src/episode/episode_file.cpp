@@ -1,6 +1,13 @@
 #include "episode/episode_file.hpp"
 
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
@@ -34,10 +41,60 @@ constexpr const char* kRequired[] = {L::kTimestamps, L::kAction, L::kQpos, L::kQ
 
 void EpisodeFile::fail(const std::string& what) const { throw std::runtime_error(path_ + ": " + what); }
 
-EpisodeFile::EpisodeFile(const std::string& path) : path_(path) {
+namespace {
+
+/// Reads the whole file's structure and small data in a child process; the child's fate: 0
+/// read, 3 refused (the parent's own open will say why), a signal: HDF5 crashed on it.
+int probe_in_child(const std::string& path) {
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) return 0;  // cannot fork: read in-process, as without the probe
+  if (pid == 0) {
+    // no core dump of a crash on purpose
+    const rlimit none{0, 0};
+    ::setrlimit(RLIMIT_CORE, &none);
+    try {
+      const EpisodeFile f(path, /*probe=*/false);
+      for (const auto& d : f.info().datasets) {
+        if (d.path.find("/images/") != std::string::npos || d.type == "string") continue;
+        (void)f.all(d.path.c_str());
+      }
+      if (f.info().images && f.info().steps > 0) {
+        std::vector<std::uint8_t> img;
+        for (const bool right : {false, true}) {
+          f.image(right, 0, img);
+          f.image(right, f.info().steps - 1, img);
+        }
+      }
+      (void)f.report();
+    } catch (...) {
+      std::_Exit(3);
+    }
+    std::_Exit(0);
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 0;
+}
+
+}  // namespace
+
+EpisodeFile::EpisodeFile(const std::string& path, bool probe) : path_(path) {
   h5::quiet_errors();
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) fail("no such file");
+  if (probe) {
+    // 0 read, 3 refused (said below by the same checks in-process); anything else a crash (a
+    // signal, or a sanitizer's exit status after catching one)
+    const int r = probe_in_child(path);
+    if (r != 0 && r != 3) {
+      fail("damaged: the HDF5 library crashed reading it (" +
+           (r >= 128 ? "signal " + std::to_string(r - 128) : "exit status " + std::to_string(r)) +
+           "), so it is not read here (truncated, or bytes changed)");
+    }
+  }
   if (H5Fis_hdf5(path.c_str()) <= 0) fail("not an HDF5 file");
   file_ = h5::Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
   if (!file_) fail("HDF5 cannot open it (truncated or damaged)");

@@ -45,7 +45,13 @@ struct EpisodeInfo {
 class EpisodeFile {
  public:
   /// Opens and checks the file; throws std::runtime_error "FILE: what is wrong".
-  explicit EpisodeFile(const std::string& path);
+  ///
+  /// HDF5's own parser (libhdf5 1.10) can crash on a damaged file (a segmentation fault on
+  /// flipped bytes, found by tests/episode/test_episode.cpp). So the file is first opened, its
+  /// attributes, shapes and every per-step numeric dataset read, and the first and last images
+  /// decoded, in a child process (`probe`, on by default): a crash there becomes this error,
+  /// "FILE: damaged: ...", and the caller never runs the parser on it.
+  explicit EpisodeFile(const std::string& path, bool probe = true);
   const EpisodeInfo& info() const noexcept { return info_; }
 
   /// Rows [first, first + count) of a numeric dataset (layout.hpp's names), as doubles.

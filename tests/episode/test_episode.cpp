@@ -285,8 +285,8 @@ TEST(EpisodeFile, SurvivesTruncatedAndDamagedFiles) {
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ASSERT_GT(bytes.size(), 4096u);
   std::mt19937 rng(7);
-  int opened = 0, refused = 0;
-  for (int trial = 0; trial < 60; ++trial) {
+  int opened = 0, refused = 0, crashed = 0;
+  for (int trial = 0; trial < 200; ++trial) {
     std::string b = bytes;
     if (trial % 2 == 0) {
       b.resize(std::uniform_int_distribution<std::size_t>(0, bytes.size() - 1)(rng));
@@ -302,10 +302,13 @@ TEST(EpisodeFile, SurvivesTruncatedAndDamagedFiles) {
     } catch (const std::runtime_error& e) {
       EXPECT_NE(std::string(e.what()).find("damaged.hdf5"), std::string::npos) << e.what();
       ++refused;
+      crashed += std::string(e.what()).find("crashed") != std::string::npos ? 1 : 0;
     }
   }
-  EXPECT_EQ(opened + refused, 60);
+  EXPECT_EQ(opened + refused, 200);
   EXPECT_GT(refused, 0);
+  std::fprintf(stderr, "damaged files: %d opened, %d refused (%d of them by crashing HDF5 in the probe)\n", opened, refused,
+               crashed);
 }
 
 // Other robots' episodes: H1 (arms of four joints, no hands, no touch sensors) and G1 (its

@@ -40,17 +40,7 @@ struct RunCli {
   std::string episode_images = "on";
 };
 
-/// "WIDTHxHEIGHT" -> the episode's image size; throws CLI::ValidationError.
-void parse_image_size(const std::string& s, teleop::EpisodeOptions& e) {
-  int w = 0, h = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 || h < 16 ||
-      w > 4096 || h > 4096) {
-    throw CLI::ValidationError("--episode-image", "expected WIDTHxHEIGHT, 16 to 4096 px a side (e.g. 640x480), got '" + s + "'");
-  }
-  e.image_width = w;
-  e.image_height = h;
-}
+
 
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_interrupt(int) { g_interrupted = true; }
@@ -139,7 +129,7 @@ int run_cli(RunCli& r) {
   r.o.control.torque.gains = r.gains == "fixed" ? control::Gains::kFixed : control::Gains::kScheduled;
   r.o.control.avoidance.enabled = r.avoidance == "on";
   r.o.progress = !r.quiet;
-  parse_image_size(r.episode_image, r.o.episode);
+  parse_image_size(r.episode_image, r.o.episode.image_width, r.o.episode.image_height);
   r.o.episode.images = r.episode_images == "on";
   if (!r.quiet) {
     std::fprintf(stderr, "ulna run: %s %s\n", r.o.session_path.empty() ? "scenario" : "session",

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,18 @@ struct ChainCliOptions {
 };
 int run_chain_ik(const ChainCliOptions& o, bool summary);
 int run_chain_fk(const ChainCliOptions& o);
+
+/// "WIDTHxHEIGHT" (16 to 4096 px a side) for --episode-image; throws CLI::ValidationError.
+inline void parse_image_size(const std::string& s, int& width, int& height) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 || h < 16 ||
+      w > 4096 || h > 4096) {
+    throw CLI::ValidationError("--episode-image", "expected WIDTHxHEIGHT, 16 to 4096 px a side (e.g. 640x480), got '" + s + "'");
+  }
+  width = w;
+  height = h;
+}
 
 /// Exit code a command asks main() to return (set by the command's callback).
 int& exit_code();

@@ -775,18 +775,14 @@ void register_node_teleop(CLI::App& node) {
                 "also write the loop as a demonstration episode (HDF5, docs/episodes.md): states, commands, operator "
                 "samples, the stereo pair rendered from the robot node's scene state");
   r->add_option("--model", rc.model, "with --record-episode: the robot's description (default: models/scene.xml)");
-  r->add_option("--episode-rate", rc.episode.rate, "the episode's steps per second [Hz]")->capture_default_str();
+  r->add_option("--episode-rate", rc.episode.rate, "the episode's steps per second [Hz]")
+      ->capture_default_str()
+      ->check(CLI::Range(0.001, 1e6));
   r->add_flag("!--no-episode-images", rc.episode.images, "an episode without the stereo pair");
   static std::string rc_image = "640x480";
   r->add_option("--episode-image", rc_image, "each camera's image in the episode, WIDTHxHEIGHT [px]")->capture_default_str();
   r->callback([] {
-    int w = 0, h = 0;
-    char x = 0;
-    if (std::sscanf(rc_image.c_str(), "%d%c%d", &w, &x, &h) != 3 || x != 'x' || w < 16 || h < 16 || w > 4096 || h > 4096) {
-      throw CLI::ValidationError("--episode-image", "expected WIDTHxHEIGHT, 16 to 4096 px a side, got '" + rc_image + "'");
-    }
-    rc.episode.image_width = w;
-    rc.episode.image_height = h;
+    parse_image_size(rc_image, rc.episode.image_width, rc.episode.image_height);
     exit_code() = run_recorder_node(rc);
   });
 

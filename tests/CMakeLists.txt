@@ -165,13 +165,15 @@ if(TARGET ulna_unitree)
       target_include_directories(${t} PRIVATE ${ULNA_CYCLONE_OUT} ${CMAKE_CURRENT_SOURCE_DIR}/unitree)
       target_link_libraries(${t} PRIVATE CycloneDDS::ddsc)
     endforeach()
-    ulna_test(test_unitree_wire SOURCES unitree/test_unitree_wire.cpp LIBS ulna_unitree ulna_dds nlohmann_json::nlohmann_json)
+    # real-time processes on two DDS: alone, so that the 2 cores are theirs
+    add_executable(test_unitree_wire unitree/test_unitree_wire.cpp)
+    target_link_libraries(test_unitree_wire PRIVATE ulna_unitree ulna_dds nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+    target_include_directories(test_unitree_wire PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    gtest_discover_tests(test_unitree_wire DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
     target_compile_definitions(test_unitree_wire PRIVATE ULNA_CYCLONE_ROBOT="$<TARGET_FILE:ulna_cyclone_robot>"
       ULNA_CYCLONE_CLIENT="$<TARGET_FILE:ulna_cyclone_client>" ULNA_CLI="$<TARGET_FILE:ulna_cli>"
       ULNA_MODEL_DIR="${PROJECT_SOURCE_DIR}/models")
     add_dependencies(test_unitree_wire ulna_cyclone_robot ulna_cyclone_client ulna_cli)
-    # real-time processes on two DDS: alone, so that the 2 cores are theirs
-    set_tests_properties(${test_unitree_wire_TESTS} PROPERTIES RUN_SERIAL TRUE)
   else()
     ulna_missing("Cyclone DDS 0.10 (cyclonedds-dev, cyclonedds-tools) not found; Unitree's interface is not tested "
                  "against the DDS its robots use")

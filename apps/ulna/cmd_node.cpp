@@ -189,7 +189,7 @@ int run_unitree_robot_node(const RobotNodeOptions& o) {
   dds::Participant p(domain, "robot_unitree");
   auto rq = eprosima::fastdds::dds::DATAREADER_QOS_DEFAULT;  // as Unitree's: best effort, the newest
   rq.history().kind = eprosima::fastdds::dds::KEEP_LAST_HISTORY_QOS;
-  rq.history().depth = 1;
+  rq.history().depth = 64;  // every command that arrives is checked and counted; the newest valid one acts
   auto wq = eprosima::fastdds::dds::DATAWRITER_QOS_DEFAULT;
   wq.reliability().kind = eprosima::fastdds::dds::BEST_EFFORT_RELIABILITY_QOS;
   wq.history().kind = eprosima::fastdds::dds::KEEP_LAST_HISTORY_QOS;
@@ -203,12 +203,11 @@ int run_unitree_robot_node(const RobotNodeOptions& o) {
   const double dt = robot.info().control_period;
   nodes::Pacer pacer(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt)), Clock::now());
   const long state_every = std::max(1L, std::lround(0.002 / dt));
-  unitree_hg::msg::dds_::LowCmd_ cmd;
   unitree_hg::msg::dds_::LowState_ st;
   std::vector<double> tau(names.size(), 0.0);
   std::uint32_t tick = 0;
   for (long k = 0; !g_node_stop && (o.duration <= 0 || robot.time() < o.duration); ++k) {
-    if (commands.take_latest(cmd)) boards.on_command(robot.time(), cmd);
+    commands.take_each([&](const unitree_hg::msg::dds_::LowCmd_& m) { boards.on_command(robot.time(), m); });
     boards.torques(robot.time(), robot.joint_positions(), robot.joint_velocities(), tau);
     robot.command_torques(tau);
     robot.step();

@@ -350,7 +350,13 @@ TEST(UnitreeWire, ACycloneClientMovesUlnasSimulatedG1) {
   std::fprintf(stderr, "client: %s\nnode: %s\n", c.dump().c_str(), r.dump().c_str());
   EXPECT_GT(c["states"].get<long>(), 500) << "rt/lowstate at 500 Hz over 3 s";
   EXPECT_EQ(c["state_crc_bad"].get<long>(), 0);
-  EXPECT_EQ(r["commands"]["crc_bad"].get<long>(), 10) << "the 10 corrupted commands dropped, counted";
+  // every command that arrived was checked: the corrupted ones among them dropped and counted
+  // (best effort, as Unitree's: a command lost in transit is not received at all)
+  const long lost = c["sent"].get<long>() - r["commands"]["received"].get<long>();
+  EXPECT_GE(lost, 0);
+  EXPECT_LE(r["commands"]["crc_bad"].get<long>(), 10);
+  EXPECT_GE(r["commands"]["crc_bad"].get<long>(), 10 - lost) << "the 10 corrupted commands dropped, counted";
+  EXPECT_EQ(r["commands"]["received"].get<long>(), r["commands"]["applied"].get<long>() + r["commands"]["crc_bad"].get<long>());
   EXPECT_GT(r["commands"]["applied"].get<long>(), 500);
   EXPECT_EQ(r["motors_mapped"].get<long>(), 14) << "G1's arms: motors 15-28 (the model has no legs or waist)";
   for (const char* side : {"left_elbow", "right_elbow"}) {

@@ -164,7 +164,7 @@ start() {  # start NODE ARGS...: the node in its namespace, UDP on its address o
   pid[$n]=$!
 }
 for n in "${nodes[@]}"; do : >"$work/$n.json"; : >"$work/$n.err"; done
-start robot --key "$work/key"
+start robot --key "$work/key" $([[ ${episode:-0} -eq 1 ]] && echo --scene-state)
 start geometry
 start control --key "$work/key" --report "$work/report.json"
 rec_pid=""

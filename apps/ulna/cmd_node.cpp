@@ -49,6 +49,7 @@ struct RobotNodeOptions {
   std::string start_pose = "ready";
   int domain = -1;
   std::string protocol = "ulna";  // or "unitree-hg": Unitree's rt/lowcmd, rt/lowstate (docs/unitree.md)
+  bool scene_state = false;       // also publish the whole simulator state (a recorder node's episode)
 };
 
 /// The first self-contact of a run, for the report: which geoms, when, how deep.
@@ -65,7 +66,7 @@ json first_self_contact(const sim::SimRobot& robot) {
 }
 
 void fill_state(msg::RobotState& st, std::uint64_t seq, const sim::SimRobot& robot, std::uint64_t self_steps,
-                std::uint64_t table_steps) {
+                std::uint64_t table_steps, bool scene) {
   st.seq(seq);
   st.t_s(robot.time());
   const auto q = robot.joint_positions(), qd = robot.joint_velocities(), f = robot.touch();
@@ -75,7 +76,7 @@ void fill_state(msg::RobotState& st, std::uint64_t seq, const sim::SimRobot& rob
   st.self_contact_steps(self_steps);
   st.table_contact_steps(table_steps);
   const mjModel* m = robot.model();
-  if (m->nq <= 512 && m->nv <= 512) {  // the scene's state, for a recorder node's episode (docs/episodes.md)
+  if (scene && m->nq <= 512 && m->nv <= 512) {  // the scene's state, for a recorder node's episode (docs/episodes.md)
     st.scene_qpos().assign(robot.data()->qpos, robot.data()->qpos + m->nq);
     st.scene_qvel().assign(robot.data()->qvel, robot.data()->qvel + m->nv);
   }
@@ -148,7 +149,7 @@ int run_robot_node(const RobotNodeOptions& o) {
     if (robot.self_contact_count() > 0 && self_steps++ == 0) first_contact = first_self_contact(robot);
     if (robot.table_contacts() > 0) ++table_steps;
     if (k % state_every == 0) {
-      fill_state(st, ++state_seq, robot, self_steps, table_steps);
+      fill_state(st, ++state_seq, robot, self_steps, table_steps, o.scene_state);
       state_out.write(st);
     }
     std::this_thread::sleep_until(pacer.next(Clock::now()));
@@ -342,6 +343,9 @@ void register_node(CLI::App& app) {
       ->check(kPositive);
   r->add_option("--state-rate", ro.state_rate, "robot state messages per second [Hz]")->check(CLI::Range(1.0, 1000.0));
   r->add_option("--start-pose", ro.start_pose, "named pose the robot starts in");
+  r->add_flag("--scene-state", ro.scene_state,
+              "also publish the whole simulator state in each robot state (about 1 KB more at 1 kHz), from which "
+              "ulna node recorder --record-episode renders its images");
   add_domain_option(*r, ro.domain);
   r->callback([] {
     if (ro.protocol == "unitree-hg") {

@@ -475,6 +475,21 @@ EpisodeRecorder::~EpisodeRecorder() {
   }
 }
 
+CycleRecord CycleRecord::of(const Robot& robot, const mjData* d, std::span<const double> effort,
+                            std::span<const double> tau, const control::Controller& ctl) noexcept {
+  CycleRecord c;
+  c.t = robot.time();
+  c.q = robot.joint_positions();
+  c.qd = robot.joint_velocities();
+  c.effort = effort;
+  c.tau = tau;
+  c.touch = robot.touch();
+  c.from_controller(ctl);
+  c.mj_qpos = d ? d->qpos : nullptr;
+  c.mj_qvel = d ? d->qvel : nullptr;
+  return c;
+}
+
 void CycleRecord::from_controller(const control::Controller& ctl) noexcept {
   q_cmd = ctl.commands();
   v_cmd = ctl.command_velocities();

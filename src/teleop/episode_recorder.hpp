@@ -29,6 +29,7 @@
 #include "teleop/row_ring.hpp"
 #include "ulna/control/controller.hpp"
 #include "ulna/operator_input.hpp"
+#include "ulna/robot.hpp"
 
 namespace ulna::sim {
 struct RobotContext;
@@ -81,6 +82,11 @@ struct CycleRecord {
   const double* mj_qvel = nullptr;
 
   CycleRecord() { min_distance.fill(kUnknown); }
+  /// A loop's cycle after the controller's step, before the robot's: the robot's state and
+  /// time, the torques acting (`effort`) and commanded (`tau`), the controller's part
+  /// (from_controller) and the simulator's whole state `d` (nullptr: unknown). No operator samples.
+  static CycleRecord of(const Robot& robot, const mjData* d, std::span<const double> effort, std::span<const double> tau,
+                        const control::Controller& ctl) noexcept;
   /// The controller's part, after its step: commands, target, feedback, avoidance, modes, the
   /// predicted minimum distances.
   void from_controller(const control::Controller& ctl) noexcept;

@@ -346,20 +346,11 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
     const auto c0 = Clock::now();
     ctl.step(t, robot.joint_positions(), robot.joint_velocities(), robot.touch(), slots, tau);
     if (episode) {  // inside the cycle's timing: the hand-off is the cycle's cost
-      CycleRecord rec;
-      rec.t = t;
-      rec.q = robot.joint_positions();
-      rec.qd = robot.joint_velocities();
-      rec.effort = effort;
-      rec.tau = tau;
-      rec.touch = robot.touch();
-      rec.from_controller(ctl);
+      CycleRecord rec = CycleRecord::of(robot, sim->data(), effort, tau, ctl);
       for (int s = 0; s < 2; ++s) {
         rec.tracker[s] = have_tracker[s] ? &last_tracker[s] : nullptr;
         rec.glove[s] = have_glove[s] ? &last_glove[s] : nullptr;
       }
-      rec.mj_qpos = sim->data()->qpos;
-      rec.mj_qvel = sim->data()->qvel;
       episode->on_cycle(rec);
     }
     const double cycle_us = std::chrono::duration<double, std::micro>(Clock::now() - c0).count();

@@ -99,17 +99,7 @@ struct Rig {
   explicit Rig(const char* scenario) : session(make_scenario(scenario, ctx.arms)) { robot.set_joint_positions(ctx.pose("ready")); }
   /// The cycle as the run loop hands it to the recorder (after ctl's step).
   teleop::CycleRecord record(const control::Controller& ctl, std::span<const double> effort, std::span<const double> tau) {
-    teleop::CycleRecord c;
-    c.t = robot.time();
-    c.q = robot.joint_positions();
-    c.qd = robot.joint_velocities();
-    c.effort = effort;
-    c.tau = tau;
-    c.touch = robot.touch();
-    c.from_controller(ctl);
-    c.mj_qpos = robot.data()->qpos;
-    c.mj_qvel = robot.data()->qvel;
-    return c;
+    return teleop::CycleRecord::of(robot, robot.data(), effort, tau, ctl);
   }
   void deliver() {
     while (next < session.events.size() && session.events[next].t <= robot.time() + 1e-12) {

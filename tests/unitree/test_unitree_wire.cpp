@@ -184,6 +184,20 @@ struct Child {
     ::close(fds[1]);
     out = fds[0];
   }
+  /// Waits up to `timeout_s` for the robot's "ready" line (its endpoints matched ours).
+  bool ready(double timeout_s) {
+    std::string line;
+    const auto t0 = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - t0 < std::chrono::duration<double>(timeout_s)) {
+      pollfd pfd{out, POLLIN, 0};
+      if (::poll(&pfd, 1, 100) <= 0) continue;
+      char ch;
+      if (::read(out, &ch, 1) != 1) return false;
+      if (ch == '\n') return line == "ready";
+      line += ch;
+    }
+    return false;
+  }
   /// Its output until it exits (after SIGTERM if `stop`), the last line parsed as JSON.
   nlohmann::json wait(bool stop) {
     if (pid > 0 && stop) ::kill(pid, SIGTERM);
@@ -205,68 +219,11 @@ struct Child {
   }
 };
 
-/// Runs the Cyclone robot for `seconds` on `domain`; its stdout (one JSON line) on exit.
-struct CycloneRobot {
-  pid_t pid = -1;
-  int out = -1;
-  CycloneRobot(int domain, double seconds) {
-    int fds[2];
-    if (::pipe(fds) != 0) return;
-    pid = ::fork();
-    if (pid == 0) {
-      ::dup2(fds[1], 1);
-      ::close(fds[0]);
-      // loopback only, unicast discovery (lo has no multicast)
-      ::setenv("CYCLONEDDS_URI",
-               "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
-               "<AllowMulticast>false</AllowMulticast></General><Discovery><Peers><Peer address=\"127.0.0.1\"/></Peers>"
-               "<ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>"
-               "</Discovery></Domain></CycloneDDS>",
-               1);
-      const std::string d = std::to_string(domain), s = std::to_string(seconds);
-      ::execl(ULNA_CYCLONE_ROBOT, ULNA_CYCLONE_ROBOT, d.c_str(), s.c_str(), static_cast<char*>(nullptr));
-      std::_Exit(127);
-    }
-    ::close(fds[1]);
-    out = fds[0];
-  }
-  /// Waits up to `timeout_s` for the robot's "ready" line (its endpoints matched ours).
-  bool ready(double timeout_s) {
-    std::string line;
-    const auto t0 = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() - t0 < std::chrono::duration<double>(timeout_s)) {
-      pollfd pfd{out, POLLIN, 0};
-      if (::poll(&pfd, 1, 100) <= 0) continue;
-      char ch;
-      if (::read(out, &ch, 1) != 1) return false;
-      if (ch == '\n') return line == "ready";
-      line += ch;
-    }
-    return false;
-  }
-  nlohmann::json finish() {
-    if (pid > 0) ::kill(pid, SIGTERM);
-    std::string text;
-    char buf[512];
-    ssize_t n;
-    while ((n = ::read(out, buf, sizeof buf)) > 0) text.append(buf, static_cast<std::size_t>(n));
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    ::close(out);
-    pid = -1;
-    const auto j = nlohmann::json::parse(text, nullptr, false);
-    return j.is_discarded() ? nlohmann::json{{"error", text}} : j;
-  }
-  ~CycloneRobot() {
-    if (pid > 0) finish();
-  }
-};
-
 TEST(UnitreeWire, FastDdsCommandsTheCycloneRobotWhichChecksEveryCrc) {
   const int domain = 150 + static_cast<int>(::getpid() % 50);
-  CycloneRobot robot(domain, 60.0);
+  Child robot({ULNA_CYCLONE_ROBOT, std::to_string(domain), "60"});
   ASSERT_GT(robot.pid, 0);
-  // Fast DDS over UDP (the robot is another DDS: no shared memory between them)
+  // Fast DDS over UDP on loopback (the robot is another DDS: no shared memory between them)
   ::setenv("ULNA_DDS_TRANSPORT", "udp", 1);
   ::setenv("ULNA_DDS_INTERFACE", "127.0.0.1", 1);  // loopback only, as the Cyclone robot
   dds::Participant p(domain, "unitree_test");
@@ -312,7 +269,7 @@ TEST(UnitreeWire, FastDdsCommandsTheCycloneRobotWhichChecksEveryCrc) {
     state.wait(0.1);
     state.take_each([&](const HgState& s) { states.push_back(s); });
   }
-  const nlohmann::json counts = robot.finish();
+  const nlohmann::json counts = robot.wait(true);
   ASSERT_TRUE(counts.contains("received")) << counts.dump();
   EXPECT_EQ(counts["received"].get<int>(), kCommands);
   EXPECT_EQ(counts["crc_bad"].get<int>(), corrupted) << "every corrupted CRC rejected and counted";

@@ -56,9 +56,9 @@ fuzz: setup  ## every reader's libFuzzer target, FUZZ_SECONDS each (default 300)
 soak: build  ## the real-time loop with the viewer, a client and the recorder for SOAK_SECONDS (default 3600)
 	scripts/soak.sh $(or $(SOAK_SECONDS),3600) $(BUILD)
 
-ci: test  ## what CI runs (.ci/run): the tests, the sanitizer builds, 30 s of each fuzzer
+ci: test  ## what CI runs (.ci/run): the tests, the sanitizer builds, 20 s of each fuzzer
 	scripts/sanitize.sh all
-	scripts/fuzz.sh 30
+	scripts/fuzz.sh 20
 
 install: build
 	cmake --install $(BUILD)

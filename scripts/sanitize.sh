@@ -21,9 +21,10 @@ if [[ $mode == asan || $mode == all ]]; then
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
   export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$supp/ubsan.supp"
-  skip='^(FourNodes\.|viewer_browser|viewer_node_browser|episode_view_browser|xr_browser|episode_h5py|install_and_build_example)'
-  # docs_examples among them: the README runs ulna run --robot unitree-hg against a robot node
-  dds='^(DdsLoopback\.|RobotNode\.|GeometryNode\.|CommandAuth|Unitree|docs_examples$)'
+  # docs_examples (the README's commands, 400 s alone under ASan: the longest test by far) runs
+  # in the Release suite only; the code its commands reach is run here by the CLI tests
+  skip='^(FourNodes\.|viewer_browser|viewer_node_browser|episode_view_browser|xr_browser|episode_h5py|install_and_build_example|docs_examples$)'
+  dds='^(DdsLoopback\.|RobotNode\.|GeometryNode\.|CommandAuth|Unitree)'
   ctest --test-dir build-asan --output-on-failure -j "$jobs" -E "$skip|$dds"
   # Fast DDS 2.9 deletes its own StatisticsReaderImpl through a base of another size
   # (new-delete-type-mismatch inside libfastrtps): that one check is off for the DDS tests

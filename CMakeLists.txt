@@ -81,6 +81,7 @@ add_library(ulna
   src/geometry/geometry_sim.cpp
   src/control/controller.cpp
   src/control/mode_machine.cpp
+  src/control/neck.cpp
   src/control/input_check.cpp
   src/control/retarget.cpp
   src/control/targets.cpp

@@ -1,6 +1,8 @@
 // ulna — what the operator unit (02) sends: per arm, a forearm tracker pose and a glove.
 #pragma once
 
+#include <Eigen/Geometry>
+
 #include <array>
 #include <atomic>
 #include <cstdint>
@@ -32,6 +34,14 @@ struct GloveSample {
   double wrist_pitch = 0.0;                 ///< q6 [rad]
   double wrist_yaw = 0.0;                   ///< radial (+) / ulnar deviation [rad]
   std::array<double, kHandJoints> hand{};   ///< kHandJoints order [rad]
+};
+
+/// One head sample [s]: the operator's head orientation in the torso reference C (ulna's axes:
+/// X forward, Y left, Z up; identity looking straight ahead, level), what the robot's neck
+/// aims its head by (include/ulna/control/neck.hpp). A headset sends it; it is validated.
+struct HeadSample {
+  double t = 0.0;
+  Eigen::Quaterniond q_CH = Eigen::Quaterniond::Identity();  ///< unit (x, y, z, w)
 };
 
 /// A lock-free "latest value" buffer between one writer (an I/O thread) and one reader (the
@@ -80,10 +90,12 @@ class LatestValue {
   std::uint64_t written_ = 0;                    ///< writes so far (the writer's)
 };
 
-/// The operator unit's slots: one tracker and one glove per arm in, force feedback out.
+/// The operator unit's slots: one tracker and one glove per arm and the head in, force
+/// feedback out.
 struct OperatorSlots {
   std::array<LatestValue<TrackerSample>, 2> tracker;  ///< [0] right, [1] left
   std::array<LatestValue<GloveSample>, 2> glove;
+  LatestValue<HeadSample> head;  ///< for a robot with a neck (none: never read)
   std::array<LatestValue<hand::FeedbackCommand>, 2> feedback;  ///< written by the control cycle
 };
 

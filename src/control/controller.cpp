@@ -19,6 +19,20 @@ const geometry::GeometryModel& geometry_of(const ControlSetup& s) {
   return *s.geometry;
 }
 
+/// The geometric model's joint of a robot joint, or -1.
+int geometry_joint(const ControlSetup& s, int robot_joint) {
+  return robot_joint >= 0 && robot_joint < static_cast<int>(s.joint_info.size())
+             ? s.geometry->joint_index(s.joint_info[static_cast<std::size_t>(robot_joint)].name)
+             : -1;
+}
+
+/// The body the neck's first joint moves (its subtree is the head), or -1.
+int neck_body(const ControlSetup& s) {
+  if (s.neck.chain.n == 0 || !s.geometry) return -1;
+  const int j = geometry_joint(s, s.neck.joints[0]);
+  return j >= 0 ? s.geometry->joints[static_cast<std::size_t>(j)].body : -1;
+}
+
 }  // namespace
 
 SideJointNames seed_joint_names(Side side) {
@@ -61,11 +75,62 @@ ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& g
     s.touch[side][hand::kFingers] = robot.touch_index(p + "palm_touch");
   }
   s.robot_to_config = geometry.config_indices(robot.joints);
+  s.neck = find_neck(robot, geometry, config0);
   return s;
 }
 
+NeckSetup find_neck(const RobotInfo& robot, const geometry::GeometryModel& geometry, std::span<const double> config0) {
+  struct Found {
+    int robot = -1, geometry = -1;
+  };
+  std::vector<Found> found;
+  for (const char* role : {"yaw", "pitch", "roll"}) {
+    int hit = -1;
+    for (const char* part : {"neck_", "head_"}) {
+      for (const char* suffix : {"", "_joint"}) {
+        const std::string name = std::string(part) + role + suffix;
+        const int i = robot.joint_index(name);
+        if (i < 0) continue;
+        if (hit >= 0) throw std::invalid_argument("the robot's neck " + std::string(role) + " is named twice (" + name + ")");
+        hit = i;
+      }
+    }
+    if (hit < 0) continue;
+    const int g = geometry.joint_index(robot.joints[static_cast<std::size_t>(hit)].name);
+    if (g < 0) throw std::invalid_argument("the geometric model has no joint \"" + robot.joints[static_cast<std::size_t>(hit)].name + "\"");
+    found.push_back({hit, g});
+  }
+  NeckSetup neck;
+  if (found.empty()) return neck;
+  // from the torso out: the geometric model lists parents before children
+  std::sort(found.begin(), found.end(), [](const Found& a, const Found& b) { return a.geometry < b.geometry; });
+  for (std::size_t k = 1; k < found.size(); ++k) {
+    const int outer = geometry.joints[static_cast<std::size_t>(found[k].geometry)].body;
+    const int inner = geometry.joints[static_cast<std::size_t>(found[k - 1].geometry)].body;
+    if (outer < inner || outer >= geometry.bodies[static_cast<std::size_t>(inner)].subtree_end) {
+      throw std::invalid_argument("the robot's neck joints " + robot.joints[static_cast<std::size_t>(found[k - 1].robot)].name +
+                                  " and " + robot.joints[static_cast<std::size_t>(found[k].robot)].name + " are not one chain");
+    }
+  }
+  // the axes at rest: the configuration with the neck at 0
+  std::vector<double> config(config0.begin(), config0.end());
+  config.resize(static_cast<std::size_t>(geometry.nq), 0.0);
+  geometry::GeometryData data = geometry::make_data(geometry);
+  for (const Found& f : found) config[static_cast<std::size_t>(geometry.joints[static_cast<std::size_t>(f.geometry)].qpos)] = 0.0;
+  geometry::forward_kinematics(geometry, data, config);
+  neck.chain.n = static_cast<int>(found.size());
+  for (std::size_t k = 0; k < found.size(); ++k) {
+    const JointInfo& ji = robot.joints[static_cast<std::size_t>(found[k].robot)];
+    neck.joints[k] = found[k].robot;
+    neck.chain.axis_B[k] = data.axis_B[static_cast<std::size_t>(found[k].geometry)].normalized();
+    neck.chain.lower[k] = ji.lower;
+    neck.chain.upper[k] = ji.upper;
+  }
+  return neck;
+}
+
 Controller::Controller(const ControlConfig& config, ControlSetup setup)
-    : config_(config), setup_(std::move(setup)), avoidance_(geometry_of(setup_)) {
+    : config_(config), setup_(std::move(setup)), avoidance_(geometry_of(setup_), neck_body(setup_)) {
   const std::size_t n = setup_.joint_info.size();
   n_ = n;
   if (setup_.robot_to_config.size() != n) throw std::invalid_argument("robot_to_config does not match the joints");
@@ -73,6 +138,12 @@ Controller::Controller(const ControlConfig& config, ControlSetup setup)
     for (int i : side) {
       if (i < 0 || i > static_cast<int>(n)) throw std::invalid_argument("a side joint's index is outside the robot's joints");
     }
+  }
+  if (setup_.neck.chain.n < 0 || setup_.neck.chain.n > kMaxNeckJoints) throw std::invalid_argument("a neck has 0 to 3 joints");
+  for (int k = 0; k < setup_.neck.chain.n; ++k) {
+    const int i = setup_.neck.joints[static_cast<std::size_t>(k)];
+    if (i < 0 || i >= static_cast<int>(n)) throw std::invalid_argument("a neck joint's index is outside the robot's joints");
+    neck_geometry_joint_[static_cast<std::size_t>(k)] = geometry_joint(setup_, i);
   }
   // the virtual joint where a side joint is missing: fixed at 0, no torque (its effort limit)
   setup_.joint_info.push_back(JointInfo{"", 0.0, 0.0, 0.0});
@@ -174,6 +245,11 @@ void Controller::reengage(std::span<const double> q_robot, double t) noexcept {
     reset_solver(sd.arm, a);
     for (int k = 0; k < kArmDof; ++k) sd.arm.q[k] = a[k];
   }
+  head_ = HeadTrack{};
+  for (int k = 0; k < setup_.neck.chain.n; ++k) neck_theta_[k] = q[setup_.neck.joints[k]];
+  neck_t_ramp_ = -1e9;
+  neck_residual_ = 0.0;
+  neck_faulted_ = false;
   avoidance_.reset();
   for (auto& f : feedback_) f.reset();
   t_engage_ = t_last_ = t;
@@ -263,11 +339,15 @@ void Controller::step(double t_robot, std::span<const double> q_robot, std::span
   for (double v : qd) state_finite = state_finite && std::isfinite(v);
   if (!state_finite) ++counters_.state_invalid;  // the torques of the sides it touches hold (fault_hold)
   for (int s = 0; s < 2; ++s) side_commands(s, t, slots);
+  neck_commands(t, slots);
   if (interlock_) ++counters_.interlock_cycles;
   if (config_.avoidance.enabled) {  // stage 6
-    const Avoidance::Result r = avoidance_.apply(config_.avoidance, config_.shaping, setup_.joints, setup_.robot_to_config,
-                                                 config_buf_, interlock_, config_.period, commands_view());
-    for (int s = 0; s < 2; ++s) {
+    const Avoidance::Result r =
+        avoidance_.apply(config_.avoidance, config_.shaping, setup_.joints,
+                         AvoidanceNeck{std::span<const int>(setup_.neck.joints).first(static_cast<std::size_t>(setup_.neck.chain.n)),
+                                       config_.neck.max_acceleration},
+                         setup_.robot_to_config, config_buf_, interlock_, config_.period, commands_view());
+    for (int s = 0; s < kAvoidanceGroups; ++s) {
       counters_.stopped_cycles += r.stopped[s] ? 1 : 0;
       counters_.slowed_cycles += r.slowed[s] ? 1 : 0;
       counters_.avoidance_stops += r.newly_stopped[s] ? 1 : 0;
@@ -277,6 +357,7 @@ void Controller::step(double t_robot, std::span<const double> q_robot, std::span
   write_config(q, config_buf_);
   geometry::forward_kinematics(*setup_.geometry, geo_meas_, config_buf_);
   for (int s = 0; s < 2; ++s) side_torques(s, q, qd, tau);
+  neck_torques(q, qd, tau);
   finish_torques(tau);
   std::copy_n(tau_out_.begin(), std::min(tau_robot.size(), n_), tau_robot.begin());
   feedback_out(t, touch, slots);
@@ -299,6 +380,7 @@ void Controller::follow(double t, std::span<const double> q_robot, std::span<con
   write_config(q, config_buf_);
   geometry::forward_kinematics(*setup_.geometry, geo_meas_, config_buf_);
   for (int s = 0; s < 2; ++s) side_torques(s, q, qd, tau_out_);
+  neck_torques(q, qd, tau_out_);
   finish_torques(tau_out_);
   std::copy_n(tau_out_.begin(), std::min(tau_robot.size(), n_), tau_robot.begin());
   t_last_ = std::isfinite(t) ? t : t_last_;
@@ -318,6 +400,89 @@ void Controller::motor_commands(std::span<const double> q, std::span<const doubl
     kd[i] = d;
     tau_ff[i] = ff;
   }
+}
+
+void Controller::neck_commands(double t, OperatorSlots& slots) noexcept {
+  const NeckSetup& N = setup_.neck;
+  if (N.chain.n == 0) return;
+  const bool was_following = head_.have && !head_.stale;
+  HeadSample hs;
+  std::uint64_t version = 0;
+  if (slots.head.read(hs, version) && version != head_version_) {
+    head_version_ = version;
+    ++counters_.head_samples;
+    const HeadVerdict v = check_head(config_.neck, head_, hs, t);
+    switch (v) {
+      case HeadVerdict::kInvalid: ++counters_.head_invalid, ++counters_.head_rejected; break;
+      case HeadVerdict::kOutside: ++counters_.head_outside, ++counters_.head_rejected; break;
+      case HeadVerdict::kFrozen: ++counters_.head_frozen; break;
+      case HeadVerdict::kJump:
+      case HeadVerdict::kReanchored: ++counters_.head_jumps, ++counters_.head_rejected; break;
+      case HeadVerdict::kAccepted: break;
+    }
+    if (v == HeadVerdict::kAccepted || v == HeadVerdict::kReanchored) {
+      neck_residual_ = solve_neck(N.chain, head_.last.toRotationMatrix(), neck_theta_);
+    }
+  }
+  // stale head input: the neck holds where it is commanded (the head's weight held); it
+  // follows again, its velocity limit ramped up, once samples come back
+  const bool stale = head_.have && t - head_.t_seen > config_.mode.stale_hold;
+  if (stale && !head_.stale) ++counters_.head_dropouts;
+  head_.stale = stale;
+  const bool following = head_.have && !stale;
+  if (following && !was_following) neck_t_ramp_ = t;
+  const double ramp = std::clamp((t - std::max(t_engage_, neck_t_ramp_)) / std::max(config_.shaping.ramp_time, 1e-9), 0.0, 1.0);
+  const double w = 2.0 * std::numbers::pi * config_.shaping.shaping_hz;
+  for (int k = 0; k < N.chain.n; ++k) {
+    const int i = N.joints[k];
+    const auto& ji = setup_.joint_info[i];
+    q_prev_[i] = q_cmd_[i];
+    v_prev_[i] = v_cmd_[i];
+    // the interlock, like a stale input, brings the neck to rest where it is commanded
+    const double m = std::min(config_.shaping.limit_margin, 0.25 * (ji.upper - ji.lower));
+    target_[i] = std::clamp(following && !interlock_ ? neck_theta_[k] : q_cmd_[i], ji.lower + m, ji.upper - m);
+    tvel_[i] = 0.0;
+    shape_joint(target_[i], 0.0, q_cmd_[i], v_cmd_[i], a_cmd_[i], w, std::max(ramp * config_.neck.max_velocity, 1e-6),
+                config_.neck.max_acceleration, config_.period);
+  }
+}
+
+void Controller::neck_torques(std::span<const double> q, std::span<const double> qd, std::span<double> tau) noexcept {
+  const NeckSetup& N = setup_.neck;
+  const NeckConfig& c = config_.neck;
+  bool finite = true;
+  for (int k = 0; k < N.chain.n; ++k) {
+    const int i = N.joints[k], g = neck_geometry_joint_[k];
+    // the head's weight held by the geometric model's gravity torque at the measured configuration
+    const double hold = g >= 0 ? geometry::subtree_holding_torque(*setup_.geometry, geo_meas_, g, Side::kRight, Vec6::Zero()) : 0.0;
+    tau[i] = hold + servo(c.kp, c.kd, q_cmd_[i] - q[i], v_cmd_[i] - qd[i]);
+    pd_kp_[i] = c.kp;
+    pd_kd_[i] = c.kd;
+    finite = finite && std::isfinite(tau[i]) && std::isfinite(q_cmd_[i]) && std::isfinite(v_cmd_[i]) && std::isfinite(a_cmd_[i]);
+  }
+  if (finite) {
+    neck_faulted_ = false;
+    return;
+  }
+  // a NaN is never sent: the neck holds where it is measured (else its last finite command),
+  // the head's weight held; a joint without a finite torque keeps its last finite one
+  if (!neck_faulted_) ++counters_.command_faults;
+  neck_faulted_ = true;
+  for (int k = 0; k < N.chain.n; ++k) {
+    const int i = N.joints[k];
+    const auto& ji = setup_.joint_info[i];
+    counters_.nan_commands += std::isfinite(tau[i]) ? 0 : 1;
+    const bool measured = std::isfinite(q[i]) && std::isfinite(qd[i]);
+    q_cmd_[i] = target_[i] = std::clamp(measured ? q[i] : q_safe_[i], ji.lower, ji.upper);
+    v_cmd_[i] = a_cmd_[i] = tvel_[i] = 0.0;
+    neck_theta_[k] = q_cmd_[i];
+    const int g = neck_geometry_joint_[k];
+    const double hold = g >= 0 ? geometry::subtree_holding_torque(*setup_.geometry, geo_meas_, g, Side::kRight, Vec6::Zero()) : 0.0;
+    const double t = hold + (measured ? servo(c.kp, c.kd, q_cmd_[i] - q[i], -qd[i]) : 0.0);
+    tau[i] = std::isfinite(t) ? t : tau_prev_[i];
+    pd_kp_[i] = pd_kd_[i] = 0.0;  // holding: a torque law
+  }
+  neck_t_ramp_ = t_last_;  // following again starts from rest, its velocity ramped
 }
 
 void Controller::feedback_out(double t, std::span<const double> touch, OperatorSlots& slots) noexcept {

@@ -181,6 +181,15 @@ Pose XrOperator::torso(const XrFrame& f) const noexcept {
   return C;
 }
 
+Eigen::Matrix3d XrOperator::head_axes(const XrPose& head) noexcept {
+  // ulna's X, Y, Z in the headset's WebXR axes (X right, Y up, -Z where it looks)
+  Eigen::Matrix3d M;
+  M.col(0) = Eigen::Vector3d(0, 0, -1);
+  M.col(1) = Eigen::Vector3d(-1, 0, 0);
+  M.col(2) = Eigen::Vector3d(0, 1, 0);
+  return xr_to_world(head).R * M;
+}
+
 XrArmSource XrOperator::arm_source(const XrFrame& f, int side) const noexcept {
   const auto s = static_cast<std::size_t>(side);
   if (f.grip[s] && (controller_cal_[s] || !calibrated_)) return XrArmSource::kController;
@@ -272,6 +281,11 @@ Pose XrOperator::hand_tracker(const hand::XrHandPoses& j, int side, const Pose& 
 XrInputs XrOperator::read(const XrFrame& f, double t) const noexcept {
   XrInputs in;
   const Pose C = torso(f);
+  if (calibrated_) {
+    in.head.t = t;
+    in.head.q_CH = Eigen::Quaterniond(C.R.transpose() * head_axes(f.head)).normalized();
+    in.have_head = true;
+  }
   for (int s = 0; s < 2; ++s) {
     const auto side = static_cast<std::size_t>(s);
     const XrArmSource src = arm_source(f, s);

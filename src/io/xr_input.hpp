@@ -97,6 +97,11 @@ struct XrInputs {
   std::array<bool, 2> have_tracker{false, false};
   std::array<std::array<double, hand::kHumanJoints>, 2> hand{};  ///< the webxr-hand raw values (have_hand)
   std::array<bool, 2> have_hand{false, false};
+  /// The headset's orientation in the torso reference C, in ulna's axes (X where the headset
+  /// looks, Y to its left, Z up; identity: looking straight ahead, level), stamped t: a robot's
+  /// neck aims its head by it (include/ulna/control/neck.hpp). Once calibrated (C's heading).
+  HeadSample head;
+  bool have_head = false;
 };
 
 class XrOperator {
@@ -121,6 +126,8 @@ class XrOperator {
   /// The torso reference of a frame, X_WC (the head's position with the offset, the heading
   /// fixed at calibration).
   Pose torso(const XrFrame& f) const noexcept;
+  /// The headset's orientation in W in ulna's axes (X where it looks, Y left, Z up).
+  static Eigen::Matrix3d head_axes(const XrPose& head) noexcept;
 
   /// What drives a side's arm in this frame: its controller (once its mounting is calibrated),
   /// else its tracked hand.

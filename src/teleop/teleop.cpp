@@ -418,7 +418,8 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
             last_glove[side] = g;
             have_glove[side] = true;
             xr_glove_t[side] = t;
-          });
+          },
+          [&](const HeadSample& h) { slots.head.write(h); });
     }
     if (o.interlock_at >= 0) ctl.set_interlock(t >= o.interlock_at - 1e-9 && t < o.interlock_at + o.interlock_for - 1e-9);
     if (episode) {

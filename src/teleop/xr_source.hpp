@@ -6,11 +6,12 @@
 //   counted, ignored, until the owner is silent for 1 s) → "calibrate": the one-pose mounting
 //   calibration → each controller's grip pose (or, with none, the tracked hand's wrist)
 //   retargeted onto the robot's arm; each tracked hand's joint angles through the glove mapper
-//   (the "webxr-hand" layout, calibrated or not, onto the robot's hand) → a bounded
+//   (the "webxr-hand" layout, calibrated or not, onto the robot's hand), and the headset's
+//   orientation in the torso reference (a robot's neck aims its head by it) → a bounded
 //   single-producer single-consumer queue (full: counted, dropped)
 //   control loop: due(t) pops every sample, stamped t (received now, on the run's clock); the
-//   controller validates them as any tracker's or glove's (finite, range, rate; stale: hold,
-//   then stop).
+//   controller validates them as any tracker's, glove's or head's (finite, range, rate; stale:
+//   hold, then stop).
 #pragma once
 
 #include <array>
@@ -73,7 +74,7 @@ class XrSource {
     }
     calibrating_ = f->calibrate;  // one calibration per press
     const io::XrInputs in = op_.read(*f, 0.0);
-    auto push = [&](int side, bool is_glove) {
+    auto push = [&](int side, Kind kind) {
       const std::size_t h = head_.load(std::memory_order_relaxed);
       if (h - tail_.load(std::memory_order_acquire) >= ring_.size()) {
         ++dropped_;
@@ -81,45 +82,58 @@ class XrSource {
       }
       Item& item = ring_[h % ring_.size()];
       item.side = side;
-      item.is_glove = is_glove;
-      if (is_glove) {
+      item.kind = kind;
+      if (kind == Kind::kGlove) {
         item.glove = glove_.map(0.0, in.hand[static_cast<std::size_t>(side)], side == 1);
-      } else {
+      } else if (kind == Kind::kTracker) {
         item.sample = in.tracker[static_cast<std::size_t>(side)];
+      } else {
+        item.head = in.head;
       }
       item.received = now;
       item.t_page = f->t_page;
       head_.store(h + 1, std::memory_order_release);
     };
+    if (in.have_head) {
+      ++head_frames_;
+      push(0, Kind::kHead);
+    }
     for (int side = 0; side < 2; ++side) {
       const auto s = static_cast<std::size_t>(side);
       if (in.have_tracker[s]) {
         if (in.source[s] == io::XrArmSource::kHand) ++hand_arm_samples_[s];
-        push(side, false);
+        push(side, Kind::kTracker);
       }
       // the hands as gloves once calibrated, as the arms: nothing moves before (and the pinch
       // that calibrates with hands alone does not close the robot's hand)
       if (op_.calibrated() && in.have_hand[s]) {
         ++hand_frames_[s];
-        push(side, true);
+        push(side, Kind::kGlove);
       }
     }
   }
 
   /// The control loop: every sample waiting, stamped `t` [s] (the run's clock), in order;
-  /// `tracker(side, sample, received, t_page)`, `glove(side, sample)`.
-  template <class Tracker, class Glove>
-  void due(double t, Tracker&& tracker, Glove&& glove) noexcept {
+  /// `tracker(side, sample, received, t_page)`, `glove(side, sample)`, `head(sample)`.
+  template <class Tracker, class Glove, class Head>
+  void due(double t, Tracker&& tracker, Glove&& glove, Head&& head) noexcept {
     std::size_t tail = tail_.load(std::memory_order_relaxed);
     while (tail != head_.load(std::memory_order_acquire)) {
       Item item = ring_[tail % ring_.size()];
       tail_.store(++tail, std::memory_order_release);
-      if (item.is_glove) {
-        item.glove.t = t;
-        glove(item.side, item.glove);
-      } else {
-        item.sample.t = t;
-        tracker(item.side, item.sample, item.received, item.t_page);
+      switch (item.kind) {
+        case Kind::kGlove:
+          item.glove.t = t;
+          glove(item.side, item.glove);
+          break;
+        case Kind::kTracker:
+          item.sample.t = t;
+          tracker(item.side, item.sample, item.received, item.t_page);
+          break;
+        case Kind::kHead:
+          item.head.t = t;
+          head(item.head);
+          break;
       }
     }
   }
@@ -134,6 +148,8 @@ class XrSource {
   /// Frames with a side's hand tracked (its glove samples), and the arm samples a hand alone drove.
   long hand_frames(int side) const noexcept { return hand_frames_[static_cast<std::size_t>(side)]; }
   long hand_arm_samples(int side) const noexcept { return hand_arm_samples_[static_cast<std::size_t>(side)]; }
+  /// Frames whose head orientation was delivered (from calibration on).
+  long head_frames() const noexcept { return head_frames_; }
   const hand::GloveLayout& glove_layout() const noexcept { return glove_.layout(); }
   /// The last parse or calibration error ("" none): not from the control loop (a lock).
   std::string last_error() const {
@@ -147,11 +163,13 @@ class XrSource {
   }
 
  private:
+  enum class Kind : std::uint8_t { kTracker, kGlove, kHead };
   struct Item {
     int side = 0;
-    bool is_glove = false;
+    Kind kind = Kind::kTracker;
     TrackerSample sample;
     GloveSample glove;
+    HeadSample head;
     std::chrono::steady_clock::time_point received;
     double t_page = 0.0;
   };
@@ -162,10 +180,10 @@ class XrSource {
   std::chrono::steady_clock::time_point owner_seen_{};
   bool calibrating_ = false;
   std::string last_error_;
-  std::array<Item, 256> ring_{};  // 256 samples: 0.7 s of both arms and both hands at 90 Hz (taken every cycle)
+  std::array<Item, 256> ring_{};  // 256 samples: 0.56 s of both arms, both hands and the head at 90 Hz (taken every cycle)
   std::atomic<std::size_t> head_{0}, tail_{0};
   std::atomic<bool> calibrated_{false};
-  std::atomic<long> frames_{0}, rejected_{0}, dropped_{0}, read_only_{0}, other_sessions_{0}, calibrations_{0};
+  std::atomic<long> frames_{0}, rejected_{0}, dropped_{0}, read_only_{0}, other_sessions_{0}, calibrations_{0}, head_frames_{0};
   std::array<std::atomic<long>, 2> hand_frames_{}, hand_arm_samples_{};
 };
 

@@ -3,12 +3,14 @@
 // new; locks and writes by interposing pthread_mutex_lock and write in this binary.
 #include <gtest/gtest.h>
 
+
 #include <dlfcn.h>
 #include <pthread.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cmath>
+#include <limits>
 
 #include "support/allocation_counter.hpp"
 #include "ulna/control/controller.hpp"
@@ -157,6 +159,55 @@ TEST(RealTime, TheControlCycleOnAnyRobotsArmsAllocatesLocksAndWritesNothing) {
   EXPECT_EQ(g_writes.load(), 0);
   EXPECT_EQ(cycles, 12000);
   EXPECT_GT(tracked, 6000) << "the arms tracked the operator";
+}
+
+// A robot with a neck (models/scene_neck.xml): the head samples' checks, the neck's solver,
+// shaping, avoidance group and gravity hold, under the interlock too, allocate, lock and write
+// nothing.
+TEST(RealTime, TheNeckInTheCycleAllocatesLocksAndWritesNothing) {
+  sim::SimRobotOptions ro;
+  ro.model_path = std::string(ULNA_MODEL_DIR) + "/scene_neck.xml";
+  sim::SimRobot robot(ro);
+  const sim::RobotContext ctx = sim::load_robot(ro.model_path);
+  control::Controller ctl(control::ControlConfig{}, ctx.control_setup());
+  ASSERT_EQ(ctl.neck().chain.n, 2);
+  robot.set_joint_positions(named_pose(robot.info(), "ready"));
+  ctl.reset(robot.joint_positions(), robot.time());
+  const Session s = make_scenario("glitch", ctx.arms);
+  OperatorSlots slots;
+  std::vector<double> tau(robot.info().joints.size());
+  std::size_t next = 0;
+  long allocations = 0;
+  const double t0 = robot.time();
+  for (int k = 0; k < 4000; ++k) {
+    const double t = robot.time();
+    deliver_due(s, t0, t, next, slots);
+    if (k % 11 == 0 && (k < 2500 || k > 3000)) {  // a head looking around at 90 Hz; half a second of silence
+      HeadSample h;
+      h.t = t;
+      h.q_CH = Eigen::AngleAxisd(0.8 * std::sin(1.5 * t), Eigen::Vector3d::UnitZ()) *
+               Eigen::AngleAxisd(0.3 * std::sin(2.1 * t), Eigen::Vector3d::UnitY());
+      if (k == 1100) h.q_CH.w() = std::numeric_limits<double>::quiet_NaN();  // and a broken one
+      slots.head.write(h);
+    }
+    Eigen::internal::set_is_malloc_allowed(false);
+    test::AllocationScope scope;
+    g_watch = true;
+    ctl.set_interlock(k >= 1500 && k < 1800);
+    ctl.step(t, robot.joint_positions(), robot.joint_velocities(), robot.touch(), slots, tau);
+    g_watch = false;
+    allocations += scope.count();
+    Eigen::internal::set_is_malloc_allowed(true);
+    for (double v : tau) ASSERT_TRUE(std::isfinite(v));
+    robot.command_torques(tau);
+    robot.step();
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(g_locks.load(), 0);
+  EXPECT_EQ(g_writes.load(), 0);
+  EXPECT_GT(ctl.counters().head_samples, 300);
+  EXPECT_EQ(ctl.counters().head_invalid, 1);
+  EXPECT_EQ(ctl.counters().head_dropouts, 1);
 }
 
 TEST(RealTime, TheInterposersWork) {

@@ -234,7 +234,8 @@ TEST(XrSource, TwoIoThreadsAndTheLoop) {
             last[side] = t_page;
             ++got[side];
           },
-          [&](int, const GloveSample&) { in_order = false; });  // no hands in these frames
+          [&](int, const GloveSample&) { in_order = false; },  // no hands in these frames
+          [&](const HeadSample& h) { in_order = in_order && h.t == t; });
     }
     src.due(
         t,
@@ -243,7 +244,7 @@ TEST(XrSource, TwoIoThreadsAndTheLoop) {
           last[side] = t_page;
           ++got[side];
         },
-        [&](int, const GloveSample&) { in_order = false; });
+        [&](int, const GloveSample&) { in_order = false; }, [](const HeadSample&) {});
   });
   std::vector<std::string> frames;
   for (int k = 0; k < kFrames; ++k) {
@@ -687,11 +688,12 @@ TEST(XrSource, HandsBecomeGloveSamples) {
   hands[1] = operator_hand(o, 1, Eigen::Vector3d(0.3, 0.2, -1), Eigen::Matrix3d::Identity(), a, 0.26);
   src.on_message(1, true, hands_message(o, hands, {}, 0.2, false));  // before the calibration: nothing moves
   src.due(0.3, [](int, const TrackerSample&, std::chrono::steady_clock::time_point, double) { ADD_FAILURE() << "an arm sample before calibration"; },
-          [](int, const GloveSample&) { ADD_FAILURE() << "a glove sample before calibration"; });
+          [](int, const GloveSample&) { ADD_FAILURE() << "a glove sample before calibration"; },
+          [](const HeadSample&) { ADD_FAILURE() << "a head sample before calibration"; });
   src.on_message(1, true, message(o, o.head(), o.hanging(0), o.hanging(1), 0.5, true));
   ASSERT_TRUE(src.calibrated());
   src.on_message(1, true, hands_message(o, hands, {}, 1.0, false));
-  int trackers = 0, gloves = 0;
+  int trackers = 0, gloves = 0, heads = 0;
   src.due(
       2.0, [&](int side, const TrackerSample&, std::chrono::steady_clock::time_point, double) { trackers += side == 1; },
       [&](int side, const GloveSample& g) {
@@ -700,11 +702,14 @@ TEST(XrSource, HandsBecomeGloveSamples) {
         EXPECT_EQ(g.t, 2.0);
         EXPECT_NEAR(g.hand[1 * 4 + 2], a[2 + 1 * 4 + 2], 1e-6) << "the index PIP";
         EXPECT_NEAR(g.hand[0], a[2] - hand::kWebXrThumbRest[0], 1e-6) << "the thumb's CMC abduction, less its rest";
-      });
+      },
+      [&](const HeadSample&) { ++heads; });
   EXPECT_EQ(gloves, 1);
   EXPECT_EQ(trackers, 2) << "the calibrating frame's, and the hand's arm";
   EXPECT_EQ(src.hand_frames(1), 1) << "the calibrated frame's only";
   EXPECT_EQ(src.hand_arm_samples(1), 1);
+  EXPECT_EQ(heads, 2) << "the calibrating frame's head, and the next";
+  EXPECT_EQ(src.head_frames(), 2);
 }
 
 }  // namespace

@@ -386,16 +386,14 @@ nlohmann::json take_report(const std::string& path) {
   return j;
 }
 
-/// ulna's arguments for a run whose state must never be lost: as given, plus, in a sanitizer
-/// build, a 40 ms state timeout. Its loop is 2-3 times slower and its DDS threads with it, and an
-/// 8 ms gap between the states the loop takes came in a clean clone's ASan run (G1's and H1's
-/// cross-arms, each one alarm) while the robot kept publishing every 2 ms: the 8 ms bound is a
-/// real-time one, held by the release build here and tested in both by the lost-state tests,
-/// which keep it.
+/// ulna's arguments for a run whose state must never be lost (a test of something else): as
+/// given, plus a 40 ms state timeout. An 8 ms gap between the states the loop takes came in a
+/// clean clone's ASan run (G1's and H1's cross-arms, each one alarm), and once in a release
+/// build's full suite (the motor-fault run: the state lost at 8 ms before the fault), while the
+/// robot kept publishing every 2 ms: this machine's two cores are shared with the robot, its
+/// physics and the test. The 8 ms bound is tested by the lost-state tests, which keep it.
 std::vector<std::string> steady(std::vector<std::string> args) {
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
   args.insert(args.end(), {"--state-timeout", "40"});
-#endif
   return args;
 }
 

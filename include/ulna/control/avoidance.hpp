@@ -2,7 +2,8 @@
 // configuration. The geometric simulator poses the commands and measures every arm and hand
 // pair; an approaching pair closer than d_slow scales its sides' motion down smoothly, to a
 // stop at d_stop; motion away is always allowed, and the scale returns gradually (no
-// stop-go chatter at the boundary).
+// stop-go chatter at the boundary). The groups it scales: each arm with its hand, and a
+// neck with the head it carries (a head approaching an arm stops as an arm does).
 #pragma once
 
 #include <array>
@@ -22,10 +23,21 @@ struct AvoidanceConfig {
   double release_time = 0.05;  ///< the scale returns from 0 to 1 over at least this [s]
 };
 
-/// The avoidance state (its own geometric workspace) and what it did, per side.
+/// What avoidance scales: [0] the right side, [1] the left, [2] the neck.
+inline constexpr int kAvoidanceGroups = 3;
+
+/// The neck's joints (robot order indices; empty: none) and their acceleration limit [rad/s^2].
+struct AvoidanceNeck {
+  std::span<const int> joints;
+  double max_acceleration = 0.0;
+};
+
+/// The avoidance state (its own geometric workspace) and what it did, per group.
 class Avoidance {
  public:
-  explicit Avoidance(const geometry::GeometryModel& model);
+  /// `neck_body`: the body the neck's first joint moves (its subtree, the head, is the neck's
+  /// group), or -1.
+  explicit Avoidance(const geometry::GeometryModel& model, int neck_body = -1);
   void reset() noexcept;
 
   /// Scales each side's commands (robot order) where an approaching pair is too close, within
@@ -33,13 +45,13 @@ class Avoidance {
   /// the robot's joints (overwritten with the commands); arm joints under the interlock follow
   /// their braking reference and are left alone. Returns whether anything was scaled.
   struct Result {
-    std::array<bool, 2> slowed{}, stopped{}, newly_stopped{};
+    std::array<bool, kAvoidanceGroups> slowed{}, stopped{}, newly_stopped{};
   };
   Result apply(const AvoidanceConfig& c, const ShapingConfig& shaping, const std::array<SideJoints, 2>& J,
-               std::span<const int> robot_to_config, std::vector<double>& config, bool interlock, double period,
+               const AvoidanceNeck& neck, std::span<const int> robot_to_config, std::vector<double>& config, bool interlock, double period,
                CommandVectors cmd) noexcept;
 
-  double scale(int side) const noexcept { return scale_[side]; }
+  double scale(int group) const noexcept { return scale_[group]; }
   const std::array<double, geometry::kCategories>& predicted_min_distance() const noexcept { return predicted_min_; }
   /// The geometry of the commanded configuration (also a scratch workspace for the hold's gravity).
   geometry::GeometryData& predicted() noexcept { return next_; }
@@ -54,9 +66,10 @@ class Avoidance {
   /// and the torso): one joint sets their distance and they may sit within d_slow wherever it
   /// is; they are checked and reported, and slow nothing.
   std::vector<char> mounted_;
+  std::vector<int> group_;  ///< each body's group (kAvoidanceGroups order), -1: none
   std::array<double, geometry::kCategories> predicted_min_{};
-  std::array<double, 2> scale_{1.0, 1.0};
-  std::array<bool, 2> stopped_{false, false};
+  std::array<double, kAvoidanceGroups> scale_{1.0, 1.0, 1.0};
+  std::array<bool, kAvoidanceGroups> stopped_{false, false, false};
 };
 
 }  // namespace ulna::control

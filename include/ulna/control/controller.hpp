@@ -22,6 +22,7 @@
 #include "ulna/control/input_check.hpp"
 #include "ulna/control/interlock_brake.hpp"
 #include "ulna/control/mode_machine.hpp"
+#include "ulna/control/neck.hpp"
 #include "ulna/control/retarget.hpp"
 #include "ulna/control/shaping.hpp"
 #include "ulna/control/side.hpp"
@@ -45,6 +46,7 @@ struct ControlConfig {
   AvoidanceConfig avoidance;   ///< stage 6: interference avoidance on the commanded configuration
   InterlockConfig interlock;   ///< the interlock brake, and speed limited by stopping
   TorqueConfig torque;         ///< stage 7: the torque laws
+  NeckConfig neck;             ///< a robot with a neck: the head samples' checks, its shaping and servo
   hand::FeedbackConfig feedback;  ///< touch -> glove force feedback
 };
 
@@ -66,7 +68,14 @@ struct ControlCounters {
   long glove_jumps = 0;      ///< a value moved faster than glove_max_rate (+ glove_jump)
   long glove_frozen = 0;     ///< samples whose time stamp did not advance (a stalled glove)
   long glove_dropouts = 0;   ///< episodes of the glove going stale
-  long avoidance_stops = 0;  ///< episodes of avoidance stopping an approaching motion
+  long head_samples = 0;     ///< head samples received (a robot with a neck)
+  long head_rejected = 0;    ///< head samples rejected (invalid + outside + jumps)
+  long head_invalid = 0;     ///< NaN/Inf, not a unit quaternion
+  long head_outside = 0;     ///< looking further than neck.max_gaze from straight ahead
+  long head_jumps = 0;       ///< turned faster than neck.turn_rate (+ jump_angle)
+  long head_frozen = 0;      ///< samples whose time stamp did not advance (a stalled headset)
+  long head_dropouts = 0;    ///< episodes of the head input going stale (the neck holds)
+  long avoidance_stops = 0;  ///< episodes of avoidance stopping an approaching motion (an arm's or the neck's)
   long slowed_cycles = 0;    ///< cycles with an approaching motion scaled down
   long stopped_cycles = 0;   ///< cycles with an approaching motion stopped
   long nan_commands = 0;     ///< non-finite torques computed (should stay 0); never sent: the side holds instead
@@ -76,6 +85,12 @@ struct ControlCounters {
   long interlock_cycles = 0; ///< cycles under the interlock
   double max_step_rad = 0;   ///< largest change of a joint command in one cycle [rad]
   double max_step_nm = 0;    ///< largest change of a joint torque in one cycle [N m]
+};
+
+/// The robot's neck: its joints' robot indices in chain order, and the chain (chain.n = 0: none).
+struct NeckSetup {
+  NeckChain chain;
+  std::array<int, kMaxNeckJoints> joints{};
 };
 
 /// Where the controller's joints are in the robot's joint vector, and the model.
@@ -96,6 +111,8 @@ struct ControlSetup {
   std::vector<double> config0;                           ///< the configuration of everything else
   /// Robot touch-sensor index per side: thumb, index, middle, ring, little, palm (-1: none).
   std::array<std::array<int, hand::kFingers + 1>, 2> touch{};
+  /// The neck, where the robot has one (find_neck): the head samples aim it.
+  NeckSetup neck;
 };
 
 class Controller {
@@ -168,6 +185,11 @@ class Controller {
   bool has_tracker(int side) const noexcept { return side_[side].tracker.have_good; }
   /// The force feedback sent to side's glove this cycle.
   const hand::FeedbackCommand& feedback(int side) const noexcept { return feedback_[side].command(); }
+  /// The neck (chain.n = 0: none); whether it follows the head now (an accepted sample, not
+  /// stale, no interlock), and the head's residual the last solve left [rad].
+  const NeckSetup& neck() const noexcept { return setup_.neck; }
+  bool neck_following() const noexcept { return head_.have && !head_.stale && !interlock_; }
+  double neck_residual() const noexcept { return neck_residual_; }
 
  private:
   /// One side's state: each stage's own.
@@ -199,6 +221,10 @@ class Controller {
   /// The last checks before the robot: limits, steps, the last finite torques.
   void finish_torques(std::span<double> tau) noexcept;
   void feedback_out(double t, std::span<const double> touch, OperatorSlots& slots) noexcept;
+  /// The neck: its head sample validated and solved, its commands shaped (stages 1-5).
+  void neck_commands(double t, OperatorSlots& slots) noexcept;
+  /// The neck's servo about its gravity hold (stage 7), or its hold on a non-finite value.
+  void neck_torques(std::span<const double> q, std::span<const double> qd, std::span<double> tau) noexcept;
   /// The wrist yaw's torque holding the hand while the arm accelerates at a_arm [N m]
   /// (the measured configuration).
   double wrist_yaw_braking_torque(int s, const Vec6& a_arm) const noexcept;
@@ -228,6 +254,13 @@ class Controller {
   std::array<std::array<double, kArmDof>, 2> fixed_kp_{}, fixed_kd_{};
   double kp_ = 0, kd_ = 0, kp_brake_ = 0, kd_brake_ = 0;
   std::array<hand::ForceFeedback, 2> feedback_;
+  HeadTrack head_;
+  std::uint64_t head_version_ = 0;
+  std::array<double, kMaxNeckJoints> neck_theta_{};      ///< the solved head targets [rad]
+  std::array<int, kMaxNeckJoints> neck_geometry_joint_{};  ///< each neck joint in the geometric model
+  double neck_t_ramp_ = -1e9;   ///< when the neck last began to follow (its velocity ramp restarts) [s]
+  double neck_residual_ = 0.0;  ///< [rad]
+  bool neck_faulted_ = false;
 };
 
 /// The robot joint of each side joint by name (kSideJoints: q1..q6, the wrist yaw, the 20 hand
@@ -244,5 +277,11 @@ ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& g
 /// ... with ulna's own names (seed_joint_names).
 ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& geometry,
                         const std::array<ArmParams, 2>& arms, std::span<const double> config0);
+
+/// The robot's neck by name: joints named {neck,head}_{yaw,pitch,roll}, with or without
+/// "_joint", ordered from the torso out; their axes at rest (`config0`, the neck at 0) in B.
+/// None found: chain.n = 0. Throws std::invalid_argument if they are not one chain, or a
+/// name is there twice.
+NeckSetup find_neck(const RobotInfo& robot, const geometry::GeometryModel& geometry, std::span<const double> config0);
 
 }  // namespace ulna::control

@@ -222,6 +222,7 @@
     <exclude body1="right_forearm" body2="right_thumb_proximal"/>
     <exclude body1="torso" body2="left_upper_arm"/>
     <exclude body1="left_forearm" body2="left_thumb_proximal"/>
+    <exclude body1="torso" body2="neck"/>
     <exclude body1="torso" body2="head"/>
   </contact>
   <actuator>

@@ -285,7 +285,8 @@ def main():
     for side in ("right", "left"):
         emit(2, f'<exclude body1="torso" body2="{side}_upper_arm"/>')
         emit(2, f'<exclude body1="{side}_forearm" body2="{side}_thumb_proximal"/>')
-    if neck:  # the head and its grandparent, the torso (the ranges keep them apart anyway)
+    if neck:  # the neck on the torso (world-fixed: MuJoCo keeps that pair), and the head (the ranges keep it clear anyway)
+        emit(2, '<exclude body1="torso" body2="neck"/>')
         emit(2, '<exclude body1="torso" body2="head"/>')
     emit(1, '</contact>')
     emit(1, '<actuator>')

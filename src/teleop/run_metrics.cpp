@@ -88,6 +88,19 @@ void RunMetrics::add(const CycleObservation& obs, const control::Controller& ctl
   for (int c = 0; c < geometry::kCategories; ++c) min_dist_[c] = std::min(min_dist_[c], geo_actual_.min_distance[c]);
   const auto targets = ctl.targets();
   const auto commands = ctl.commands();
+  const control::NeckSetup& neck = ctl.neck();
+  if (neck.chain.n > 0 && ctl.neck_following()) {  // the head's target against the measured neck
+    for (int k = 0; k < neck.chain.n; ++k) neck_rms_.add(q[neck.joints[k]] - targets[neck.joints[k]]);
+    if (neck_cycle_++ % 100 == 0 && neck_rows_.size() < kMaxNeckRows) {
+      auto& row = neck_rows_.emplace_back();
+      row.fill(0.0);
+      row[0] = obs.t;
+      for (int k = 0; k < neck.chain.n; ++k) {
+        row[1 + k] = targets[neck.joints[k]];
+        row[1 + control::kMaxNeckJoints + k] = q[neck.joints[k]];
+      }
+    }
+  }
   const bool free = ctl.avoidance_scale(0) >= 1.0 && ctl.avoidance_scale(1) >= 1.0;
   double e2 = 0;
   int ne = 0;
@@ -185,6 +198,30 @@ json RunMetrics::report(const control::Controller& ctl) const {
       {"command_faults", c.command_faults},
   };
   report["modes_at_end"] = {{"right", to_string(ctl.mode(0))}, {"left", to_string(ctl.mode(1))}};
+  if (const control::NeckSetup& neck = ctl.neck(); neck.chain.n > 0) {
+    json names = json::array(), rows = json::array();
+    for (int k = 0; k < neck.chain.n; ++k) names.push_back(ctl.joint_name(neck.joints[k]));
+    for (const auto& r : neck_rows_) {
+      json target = json::array(), actual = json::array();
+      for (int k = 0; k < neck.chain.n; ++k) {
+        target.push_back(r[1 + k]);
+        actual.push_back(r[1 + control::kMaxNeckJoints + k]);
+      }
+      rows.push_back({r[0], target, actual});
+    }
+    report["neck"] = {{"joints", names},
+                      {"head_samples", c.head_samples},
+                      {"head_rejected", c.head_rejected},
+                      {"head_invalid", c.head_invalid},
+                      {"head_outside", c.head_outside},
+                      {"head_jumps", c.head_jumps},
+                      {"head_frozen", c.head_frozen},
+                      {"head_dropouts", c.head_dropouts},
+                      {"following_at_end", ctl.neck_following()},
+                      {"residual_rad", ctl.neck_residual()},
+                      {"rms_rad", neck_rms_.n ? json(neck_rms_.value()) : json(nullptr)},
+                      {"t_target_actual", rows}};
+  }
   json series{{"t", series_.t}, {"joint_error_rad", series_.joint_error}, {"cycle_us", series_.cycle},
                {"scale_right", series_.scale_right}, {"scale_left", series_.scale_left}};
   for (int c = 0; c < geometry::kCategories; ++c) {

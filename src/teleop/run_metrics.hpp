@@ -44,7 +44,7 @@ class RunMetrics {
 
   /// The report's common keys: duration_s, cycles, cycle_us, tracking, self_contacts,
   /// table_contacts, min_distance, avoidance, input, safe_stops, interlocks,
-  /// max_command_step, nan_commands, series, thresholds, feedback.
+  /// max_command_step, nan_commands, series, thresholds, feedback; and neck, for a robot with one.
   nlohmann::json report(const control::Controller& ctl) const;
 
   /// The measured configuration's geometry of the latest cycle (the viewer draws it).
@@ -90,6 +90,12 @@ class RunMetrics {
   std::array<double, 2> window_scale_{1, 1};
   long window_n_ = 0, window_err_n_ = 0;
   std::array<double, geometry::kCategories> window_min_{};
+  /// A robot with a neck: the head's target against the measured neck at 10 Hz while it
+  /// follows (t, then target and measured per joint; at most kMaxNeckRows), and the RMS error.
+  static constexpr std::size_t kMaxNeckRows = 36000;  ///< an hour at 10 Hz
+  std::vector<std::array<double, 1 + 2 * control::kMaxNeckJoints>> neck_rows_;
+  Rms neck_rms_;
+  long neck_cycle_ = 0;
 };
 
 /// The interlock's stops, one entry per episode: when it engaged, when the commanded arm

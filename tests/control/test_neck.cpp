@@ -13,6 +13,7 @@
 #include <numbers>
 #include <random>
 
+#include "teleop/teleop.hpp"
 #include "ulna/control/avoidance.hpp"
 #include "ulna/control/controller.hpp"
 #include "ulna/control/neck.hpp"
@@ -206,6 +207,27 @@ TEST(Neck, IsFoundByNameOnTheBundledNeckAndNowhereElse) {
   for (const char* model : {"/scene.xml", "/unitree_g1/scene.xml", "/unitree_h1/scene.xml"}) {
     EXPECT_EQ(sim::load_robot(std::string(ULNA_MODEL_DIR) + model).control_setup().neck.chain.n, 0) << model;
   }
+}
+
+// The neck's joints and bodies change nothing else: with no head input the robot with a neck
+// runs cross-arms exactly as the robot without (once, the neck's capsule touching the
+// world-fixed torso, a contact MuJoCo keeps, changed the arms' command tracking threefold)
+TEST(Neck, WithoutAHeadTheRobotWithANeckRunsAsTheOneWithout) {
+  auto run = [](const std::string& model) {
+    teleop::RunOptions o;
+    o.model = std::string(ULNA_MODEL_DIR) + model;
+    o.scenario = "cross-arms";
+    return teleop::run(o);
+  };
+  const nlohmann::json plain = run("/scene.xml"), neck = run("/scene_neck.xml");
+  for (const char* k : {"joint_rms_rad", "command_rms_rad", "wrist_pos_rms_m"}) {
+    EXPECT_DOUBLE_EQ(neck["tracking"][k].get<double>(), plain["tracking"][k].get<double>()) << k;  // to rounding
+  }
+  EXPECT_EQ(neck["self_contacts"], plain["self_contacts"]);
+  EXPECT_EQ(neck["avoidance"], plain["avoidance"]);
+  EXPECT_EQ(neck["neck"]["joints"], nlohmann::json({"neck_yaw", "neck_pitch"}));
+  EXPECT_EQ(neck["neck"]["head_samples"], 0);
+  EXPECT_FALSE(plain.contains("neck"));
 }
 
 TEST(Neck, TheHeadLooksWhereTheOperatorLooksAndHoldsItsWeight) {

@@ -108,6 +108,36 @@ TEST(XrInput, WebXrAxesBecomeUlnas) {
   EXPECT_NEAR((w.R * Eigen::Vector3d(0, 0, -1) - Eigen::Vector3d::UnitX()).norm(), 0.0, 1e-15) << "a level headset looks along +X";
 }
 
+// The headset's orientation in the torso reference (what a robot's neck aims its head by): the
+// head's turn from looking ahead at calibration, in ulna's axes, whatever the operator's heading
+TEST(XrInput, TheHeadIsItsTurnFromAheadInTheTorsoReference) {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst = 0.0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Operator o = random_operator(rng);
+    XrOperator xr({}, {ArmParams{}, ArmParams{}});
+    XrFrame f = *parse_xr_frame(message(o, o.head(), o.hanging(0), o.hanging(1), 0.5, true), nullptr);
+    EXPECT_FALSE(xr.read(f, 0.5).have_head) << "before the calibration C has no heading";
+    ASSERT_TRUE(xr.calibrate(f, nullptr));
+    const XrInputs ahead = xr.read(f, 0.5);
+    ASSERT_TRUE(ahead.have_head);
+    EXPECT_LT(ahead.head.q_CH.angularDistance(Eigen::Quaterniond::Identity()), 1e-9) << "looking ahead: identity";
+    for (int k = 0; k < 10; ++k) {
+      // turned left (+Z), nodding down (+Y: X toward −Z), tilted (X)
+      const Eigen::Matrix3d R_CH = rot_z(1.2 * u(rng)) * Eigen::AngleAxisd(0.6 * u(rng), Eigen::Vector3d::UnitY()).toRotationMatrix() *
+                                   Eigen::AngleAxisd(0.4 * u(rng), Eigen::Vector3d::UnitX()).toRotationMatrix();
+      const Pose head{rot_z(o.yaw) * R_CH * kA, o.head().p};
+      f = *parse_xr_frame(message(o, head, o.hanging(0), o.hanging(1), 1.0 + k, false), nullptr);
+      const XrInputs in = xr.read(f, 2.0);
+      ASSERT_TRUE(in.have_head);
+      EXPECT_EQ(in.head.t, 2.0);
+      worst = std::max(worst, in.head.q_CH.angularDistance(Eigen::Quaterniond(R_CH)));
+    }
+  }
+  EXPECT_LT(worst, 1e-4) << "the page's 5 decimals";
+}
+
 TEST(XrInput, OnePoseCalibrationRecoversTheMountingAndRetargetsAsTheTruth) {
   std::mt19937 rng(2027);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -222,6 +252,7 @@ TEST(XrSource, TwoIoThreadsAndTheLoop) {
   constexpr int kFrames = 3000;
   std::atomic<bool> done{false};
   std::array<long, 2> got{0, 0};
+  long heads = 0;
   std::array<double, 2> last{0.0, 0.0};
   bool in_order = true;
   std::thread loop([&] {
@@ -235,7 +266,10 @@ TEST(XrSource, TwoIoThreadsAndTheLoop) {
             ++got[side];
           },
           [&](int, const GloveSample&) { in_order = false; },  // no hands in these frames
-          [&](const HeadSample& h) { in_order = in_order && h.t == t; });
+          [&](const HeadSample& h) {
+            in_order = in_order && h.t == t;
+            ++heads;
+          });
     }
     src.due(
         t,
@@ -244,7 +278,7 @@ TEST(XrSource, TwoIoThreadsAndTheLoop) {
           last[side] = t_page;
           ++got[side];
         },
-        [&](int, const GloveSample&) { in_order = false; }, [](const HeadSample&) {});
+        [&](int, const GloveSample&) { in_order = false; }, [&](const HeadSample&) { ++heads; });
   });
   std::vector<std::string> frames;
   for (int k = 0; k < kFrames; ++k) {
@@ -269,7 +303,9 @@ TEST(XrSource, TwoIoThreadsAndTheLoop) {
   EXPECT_EQ(src.read_only_messages(), kFrames);
   EXPECT_EQ(src.frames(), 1 + kFrames) << "the owner's only";
   EXPECT_EQ(src.other_sessions(), kFrames) << "the second headset ignored while the owner sends";
-  EXPECT_EQ(got[0] + got[1] + src.dropped(), 2 * (kFrames + 1)) << "each delivered or counted as dropped (the calibrating frame too)";
+  EXPECT_EQ(got[0] + got[1] + heads + src.dropped(), 3 * (kFrames + 1))
+      << "both arms and the head: each delivered or counted as dropped (the calibrating frame too)";
+  EXPECT_EQ(src.head_frames(), kFrames + 1);
   EXPECT_EQ(src.rejected(), 0);
 }
 

@@ -188,6 +188,8 @@ class Controller {
   /// The neck (chain.n = 0: none); whether it follows the head now (an accepted sample, not
   /// stale, no interlock), and the head's residual the last solve left [rad].
   const NeckSetup& neck() const noexcept { return setup_.neck; }
+  /// A robot joint's name (robot order).
+  const std::string& joint_name(int i) const noexcept { return setup_.joint_info[static_cast<std::size_t>(i)].name; }
   bool neck_following() const noexcept { return head_.have && !head_.stale && !interlock_; }
   double neck_residual() const noexcept { return neck_residual_; }
 

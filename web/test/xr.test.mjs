@@ -34,7 +34,7 @@ rmSync(report, { force: true });
 // over TLS, as a headset reaches it (HTTPS and WSS; the self-signed certificate made in a
 // directory of the test's own)
 const tlsDir = join(artifacts, 'xr_tls');
-const run = spawn(ulna, ['run', '--xr', '--model', `${modelDir}/scene.xml`, '--serve', `127.0.0.1:${port}`, '--tls', '--allow-control',
+const run = spawn(ulna, ['run', '--xr', '--model', `${modelDir}/scene_neck.xml`, '--serve', `127.0.0.1:${port}`, '--tls', '--allow-control',
                          '--duration', '30', '--exit', '--quiet', '--report', report],
                   { stdio: ['ignore', 'ignore', 'pipe'], env: { ...process.env, XDG_CONFIG_HOME: tlsDir } });
 const url = await new Promise((resolve, reject) => {
@@ -156,6 +156,24 @@ try {
   check('the two eyes see different images (the left and the right camera)', eyes.lit > 30 && eyes.diff > 2,
         `mean |left - right| ${eyes.diff.toFixed(2)} of 765 per pixel (left's brightness ${eyes.lit.toFixed(0)})`);
   await page.screenshot({ path: join(artifacts, 'xr.png') });
+
+  // the head: the headset turns 0.5 rad to the left and nods 0.25 rad down over 1 s, holds 1.5 s
+  // and comes back over 1 s; the robot (ulna's robot with a neck: yaw, then pitch) turns its head
+  // with it, its cameras too
+  const kYaw = 0.5, kNod = 0.25;
+  await page.evaluate(([yaw, nod]) => new Promise(resolve => {
+    const d = window.__xr, t0 = performance.now();
+    const timer = setInterval(() => {
+      const t = (performance.now() - t0) / 1000;
+      const ease = x => 0.5 - 0.5 * Math.cos(Math.PI * Math.min(1, Math.max(0, x)));
+      const w = t < 1 ? ease(t) : t < 2.5 ? 1 : 1 - ease(t - 2.5);
+      // about the headset's up (+Y: to the left), then its right (+X; negative: down)
+      const a = w * yaw / 2, b = -w * nod / 2;
+      const qy = [0, Math.sin(a), 0, Math.cos(a)], qx = [Math.sin(b), 0, 0, Math.cos(b)];
+      d.quaternion.set(qy[3] * qx[0], qy[1] * qx[3], -qy[1] * qx[0], qy[3] * qx[3]);  // qy qx
+      if (t >= 3.6) { clearInterval(timer); d.quaternion.set(0, 0, 0, 1); resolve(); }
+    }, 11);
+  }), [kYaw, kNod]);
 
   const arrival = await page.evaluate(() => window.ulna.arrivalAge || []);
   const made = await page.evaluate(() => window.ulna.madeMs || []);
@@ -290,6 +308,20 @@ try {
         last && slot >= 0 && Math.abs(last[1][slot] - want) <= 0.05 && Math.abs(last[2][slot] - last[1][slot]) <= 0.1 && want - before > 0.3,
         last ? `the hand's PIP ${before.toFixed(3)} rad relaxed, ${want.toFixed(3)} pinched; commanded ${last[1][slot].toFixed(3)}, ` +
                `the robot's ${last[2][slot].toFixed(3)} (first hand sample: ${firstRow ? firstRow[2][slot].toFixed(3) : '–'})` : 'no hand rows');
+  // the neck: where the head turn held, the robot's neck was commanded the headset's turn (yaw
+  // 0.5 rad left, pitch 0.25 rad down: the scripted angles) and its joints reached it
+  const neck = r.neck || {};
+  const neckRows = neck.t_target_actual || [];
+  const yawTop = neckRows.length ? Math.max(...neckRows.map(row => row[1][0])) : NaN;
+  const turned = neckRows.filter(row => row[1][0] >= yawTop - 0.005);
+  const lastTurned = turned.length >= 5 ? turned[turned.length - 1] : null;
+  check('the robot\'s neck follows the headset: commanded its turn (within 0.01 rad) and reached it (within 0.02 rad)',
+        lastTurned && JSON.stringify(neck.joints) === '["neck_yaw","neck_pitch"]' && Math.abs(lastTurned[1][0] - kYaw) <= 0.01 &&
+        Math.abs(lastTurned[1][1] - kNod) <= 0.01 && Math.abs(lastTurned[2][0] - lastTurned[1][0]) <= 0.02 &&
+        Math.abs(lastTurned[2][1] - lastTurned[1][1]) <= 0.02 && neck.head_rejected === 0,
+        lastTurned ? `commanded yaw ${lastTurned[1][0].toFixed(3)}, pitch ${lastTurned[1][1].toFixed(3)} rad; the robot's ` +
+                     `${lastTurned[2][0].toFixed(3)}, ${lastTurned[2][1].toFixed(3)}; ${neck.head_samples} head samples, ` +
+                     `${neck.head_rejected} rejected, RMS ${neck.rms_rad?.toFixed(4)} rad` : `no neck rows (${JSON.stringify(neck).slice(0, 200)})`);
   const lat = xr.input_to_command_ms || {};
   check('XR input to joint command: measured for every tracker sample (reported, not asserted)',
         lat.samples === r.input?.samples && lat.p99 > 0 && xr.latency_unmeasured === 0,

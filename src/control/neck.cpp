@@ -42,8 +42,9 @@ double solve_neck(const NeckChain& chain, const Eigen::Matrix3d& R_target, std::
   // reachable, so a handful of iterations from the last cycle's solution
   constexpr int kIterations = 30;
   constexpr double kDamping = 1e-9, kStep = 1e-12, kMaxStep = 0.5;  // [rad]: a step beyond the linearisation's reach is shortened
+  constexpr double kSolved = 1e-13;  // the task's error at which the head is where it should be
   Eigen::Matrix3d R;
-  for (int it = 0; it < kIterations; ++it) {
+  for (int it = 0;; ++it) {
     std::array<Eigen::Vector3d, kMaxNeckJoints> w;  // each joint's axis at theta, in B
     R.setIdentity();
     for (int k = 0; k < n; ++k) {
@@ -51,6 +52,7 @@ double solve_neck(const NeckChain& chain, const Eigen::Matrix3d& R_target, std::
       R = R * Eigen::AngleAxisd(theta[k], chain.axis_B[k]).toRotationMatrix();
     }
     const Eigen::Vector3d e = task_error(n, R, R_target);
+    if (it == kIterations || e.squaredNorm() < kSolved * kSolved) break;
     Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
     for (int k = 0; k < n; ++k) J.col(k) = n == kMaxNeckJoints ? w[k] : Eigen::Vector3d(w[k].cross(R.col(0)));
     Eigen::Matrix3d A = J.transpose() * J;
@@ -63,9 +65,12 @@ double solve_neck(const NeckChain& chain, const Eigen::Matrix3d& R_target, std::
       moved = std::max(moved, std::abs(next - theta[k]));
       theta[k] = std::isfinite(next) ? next : theta[k];
     }
-    if (!(moved > kStep)) break;
+    if (!(moved > kStep)) {  // at a limit, or converged as far as the linearisation goes
+      R = neck_rotation(chain, theta);
+      break;
+    }
   }
-  return residual(n, neck_rotation(chain, theta), R_target);
+  return residual(n, R, R_target);
 }
 
 HeadVerdict check_head(const NeckConfig& c, HeadTrack& track, const HeadSample& s, double t) noexcept {

@@ -9,6 +9,7 @@
 #include <mujoco/mujoco.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -244,7 +245,10 @@ TEST(Neck, TheHeadLooksWhereTheOperatorLooksAndHoldsItsWeight) {
     rig.turn(last, R, 0.5);  // a person's head turns in about half a second
     rig.run(1.5, &R);
     last = R;
-    const double gaze_error = std::acos(std::clamp(rig.mujoco_gaze().dot(R.col(0)), -1.0, 1.0));
+    const Eigen::Vector3d g = rig.mujoco_gaze();
+    const double gaze_error = std::atan2(g.cross(R.col(0)).norm(), g.dot(R.col(0)));
+    std::printf("  look %d: MuJoCo's head forward axis %.2e rad from the operator's (neck %.3f, %.3f rad)\n", i, gaze_error,
+                rig.robot.joint_positions()[rig.yaw], rig.robot.joint_positions()[rig.pitch]);
     EXPECT_LT(gaze_error, 0.01) << "MuJoCo's head looks where the operator's head looks, look " << i;
     EXPECT_LT(rig.ctl.neck_residual(), 1e-9);
     EXPECT_TRUE(rig.ctl.neck_following());
@@ -394,6 +398,8 @@ TEST(Neck, AvoidanceStopsTheHeadTurningIntoAnArm) {
   const double free_turn = turn(-toward);
   EXPECT_NEAR(free_turn, 0.3, 1e-9) << "nodding away is never slowed";
   const double blocked_turn = turn(toward);
+  std::printf("  nodding 0.3 rad: away %.4f rad, toward the hand %.4f rad, the head then %.1f mm from it\n", free_turn, blocked_turn,
+              1e3 * end_distance);
   EXPECT_LT(blocked_turn, free_turn - 0.01) << "nodding toward the hand is slowed";
   EXPECT_GT(end_distance, 0.0) << "and never reaches it";
 }

@@ -246,6 +246,7 @@ void Controller::reengage(std::span<const double> q_robot, double t) noexcept {
     for (int k = 0; k < kArmDof; ++k) sd.arm.q[k] = a[k];
   }
   head_ = HeadTrack{};
+  head_filter_.reset();
   for (int k = 0; k < setup_.neck.chain.n; ++k) neck_theta_[k] = q[setup_.neck.joints[k]];
   neck_t_ramp_ = -1e9;
   neck_residual_ = 0.0;
@@ -411,6 +412,7 @@ void Controller::neck_commands(double t, OperatorSlots& slots) noexcept {
   if (slots.head.read(hs, version) && version != head_version_) {
     head_version_ = version;
     ++counters_.head_samples;
+    const double t_before = head_.t_stamp;
     const HeadVerdict v = check_head(config_.neck, head_, hs, t);
     switch (v) {
       case HeadVerdict::kInvalid: ++counters_.head_invalid, ++counters_.head_rejected; break;
@@ -421,7 +423,12 @@ void Controller::neck_commands(double t, OperatorSlots& slots) noexcept {
       case HeadVerdict::kAccepted: break;
     }
     if (v == HeadVerdict::kAccepted || v == HeadVerdict::kReanchored) {
-      neck_residual_ = solve_neck(N.chain, head_.last.toRotationMatrix(), neck_theta_);
+      // filtered as a tracker's orientation is (a re-anchored track starts the filter afresh)
+      Pose X;
+      X.R = head_.last.toRotationMatrix();
+      if (v == HeadVerdict::kReanchored) head_filter_.reset();
+      if (config_.filter.enabled) X = head_filter_.filter(X, head_.t_stamp - t_before, config_.filter.params);
+      neck_residual_ = solve_neck(N.chain, X.R, neck_theta_);
     }
   }
   // stale head input: the neck holds where it is commanded (the head's weight held); it

@@ -259,6 +259,31 @@ TEST(Neck, TheHeadLooksWhereTheOperatorLooksAndHoldsItsWeight) {
   EXPECT_EQ(c.nan_commands, 0);
 }
 
+// The head's samples are One Euro filtered as a tracker's: a headset's jitter reaches the neck's
+// targets smaller
+TEST(Neck, TheHeadsJitterIsFiltered) {
+  NeckRig rig;
+  std::mt19937 rng(6);
+  std::normal_distribution<double> jitter(0.0, 0.005);  // [rad] per axis
+  const Eigen::Matrix3d R = rot(Eigen::Vector3d::UnitZ(), 0.3);
+  rig.run(1.0, &R);
+  double in2 = 0.0, out2 = 0.0;
+  long n = 0;
+  for (int k = 0; k < 3000; ++k) {
+    if (k % 11 == 0) {
+      const double e = jitter(rng);
+      rig.slots.head.write(head_at(rig.robot.time(), rot(Eigen::Vector3d::UnitZ(), 0.3 + e) * rot(Eigen::Vector3d::UnitY(), jitter(rng))));
+      in2 += e * e;
+      ++n;
+    }
+    rig.cycle();
+    if (k % 11 == 5) out2 += std::pow(rig.ctl.targets()[rig.yaw] - 0.3, 2);
+  }
+  const double in = std::sqrt(in2 / n), out = std::sqrt(out2 / n);
+  std::printf("  jitter: head yaw RMS %.4f rad, the neck's yaw target RMS %.4f rad\n", in, out);
+  EXPECT_LT(out, 0.5 * in);
+}
+
 TEST(Neck, HoldsWhenTheHeadStopsAndNeverMovesOnABadSample) {
   NeckRig rig;
   const Eigen::Matrix3d R = rot(Eigen::Vector3d::UnitZ(), 0.6) * rot(Eigen::Vector3d::UnitY(), 0.3);

@@ -257,6 +257,7 @@ class Controller {
   double kp_ = 0, kd_ = 0, kp_brake_ = 0, kd_brake_ = 0;
   std::array<hand::ForceFeedback, 2> feedback_;
   HeadTrack head_;
+  PoseFilter head_filter_;  ///< the head's orientation, One Euro filtered as a tracker's (config.filter)
   std::uint64_t head_version_ = 0;
   std::array<double, kMaxNeckJoints> neck_theta_{};      ///< the solved head targets [rad]
   std::array<int, kMaxNeckJoints> neck_geometry_joint_{};  ///< each neck joint in the geometric model

@@ -5,7 +5,9 @@
 //  - a heads-up display: the modes, the avoidance, the calibration, the two latencies;
 //  - every XR frame the headset's pose and each controller's grip pose go to ulna on the
 //    WebSocket, opened with the control token (/xr#token=...): the controllers on the forearms
-//    are the trackers; A or X calibrates (arms hanging, palms backward);
+//    are the trackers; A or X calibrates (arms hanging, palms backward); the tracked hands'
+//    25 joints are the gloves; the headset's pose is the torso reference and a neck's target;
+//  - with ulna run --record-hands, the glove calibration's poses prompted on the HUD;
 //  - without WebXR, the instructions say so.
 import * as THREE from 'three';
 
@@ -78,7 +80,11 @@ function drawHud() {
   const xr = s.xr || {};
   const age = window.ulna.frameAge.length ? window.ulna.frameAge[window.ulna.frameAge.length - 1] : NaN;
   c.fillText(`modes ${(s.modes || ['–', '–']).join(' / ')}   avoidance ${(s.avoidance || []).map(a => a.toFixed(2)).join(' / ')}`, 12, 32);
-  c.fillText(xr.calibrated ? 'calibrated' : 'NOT calibrated: arms hanging, palms back, press A or X', 12, 64);
+  const prompt = window.ulna.handPrompt;
+  c.fillText(!xr.calibrated ? 'NOT calibrated: arms hanging, palms back, press A or X'
+             : prompt ? (prompt.done ? `hand poses recorded (${prompt.count})`
+                                     : `hand pose ${prompt.index + 1}/${prompt.count}: ${prompt.hold ? 'HOLD' : 'take'} ${prompt.pose.replace('_', ' ')}`)
+             : 'calibrated', 12, 64);
   c.fillText(`camera frame age ${Number.isFinite(age) ? age.toFixed(0) : '–'} ms   input to command ${xr.input_to_command_ms >= 0 ? xr.input_to_command_ms.toFixed(1) : '–'} ms`, 12, 96);
   hudTex.needsUpdate = true;
 }
@@ -170,6 +176,33 @@ function handJson(frame, hand, ref) {  // 175 numbers (x, y, z, qx, qy, qz, qw p
   }
   return out;
 }
+// --- the glove calibration's poses (ulna run --record-hands: the state names them): once
+// calibrated, while both hands are tracked, each pose in turn, 1.5 s to take it and 2 s held;
+// the held frames carry its name, and ulna writes those hands for ulna glove calibrate. A hand
+// lost restarts the pose. ---
+const handPoses = { index: 0, since: null };
+function handPose(now, bothHands) {
+  const poses = lastState && lastState.xr && lastState.xr.hand_poses;
+  if (!poses || !poses.length || !window.ulna.calibrated) return null;
+  if (handPoses.index >= poses.length) {
+    window.ulna.handPrompt = { done: true, count: poses.length };
+    return null;
+  }
+  if (!bothHands) {
+    handPoses.since = null;
+    return null;
+  }
+  if (handPoses.since === null) handPoses.since = now;
+  if (now - handPoses.since >= 3500) {
+    handPoses.index++;
+    handPoses.since = now;
+    if (handPoses.index >= poses.length) return null;
+  }
+  const hold = now - handPoses.since >= 1500;
+  window.ulna.handPrompt = { index: handPoses.index, count: poses.length, pose: poses[handPoses.index], hold, done: false };
+  return hold ? poses[handPoses.index] : null;
+}
+
 function sendInput(frame) {
   const now = performance.now();
   if (!token || !socket || socket.readyState !== 1 || now - lastSent < 10 || socket.bufferedAmount > 65536) return;
@@ -196,6 +229,8 @@ function sendInput(frame) {
     pinchCalibrate = false;
   }
   if (calibrate) msg.calibrate = true;
+  const pose = handPose(now, !!(msg.hands && msg.hands.right && msg.hands.left));
+  if (pose) msg.hand_pose = pose;
   socket.send(JSON.stringify(msg));
   window.ulna.lastInput = msg;  // for tests
   lastSent = now;

@@ -344,6 +344,9 @@ void add_run_options(CLI::App* cmd, RunCli& r) {
       ->transform(CLI::CheckedTransformer(std::map<std::string, io::HandForearm>{
           {"shoulder", io::HandForearm::kShoulderConstrained}, {"straight", io::HandForearm::kStraightWrist}}))
       ->default_str("shoulder");
+  cmd->add_option("--record-hands", r.o.xr_record_hands,
+                  "--xr: the page prompts the glove calibration's poses (flat, fist, ...) and writes the tracked hands "
+                  "held in each to this file, for ulna glove calibrate --layout webxr-hand --session FILE");
   cmd->add_flag("--exit", r.exit_when_done, "with --serve: end when the run ends (default: the viewer serves the finished run until Ctrl-C)");
   cmd->add_option("--record", r.o.record_path, "write every operator sample received (and the force feedback sent) to this file");
   cmd->add_option("--glove", r.o.glove_config, "glove configuration for raw glove values in the session (ulna glove calibrate)");

@@ -141,6 +141,15 @@ std::optional<XrFrame> parse_xr_frame(std::string_view text, std::string* error)
     if (!cal->is_boolean()) return fail("\"calibrate\" must be true or false");
     f.calibrate = cal->get<bool>();
   }
+  const auto pose = j.find("hand_pose");
+  if (pose != j.end() && !pose->is_null()) {
+    const bool word = pose->is_string() && !pose->get_ref<const std::string&>().empty() &&
+                      pose->get_ref<const std::string&>().size() <= kXrPoseNameLimit &&
+                      std::all_of(pose->get_ref<const std::string&>().begin(), pose->get_ref<const std::string&>().end(),
+                                  [](char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_'; });
+    if (!word) return fail("\"hand_pose\" must be a pose's name (lower case, digits, _; at most 32 characters)");
+    f.hand_pose = pose->get<std::string>();
+  }
   return f;
 }
 

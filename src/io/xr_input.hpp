@@ -36,6 +36,7 @@ namespace ulna::io {
 /// numbers at the page's 5 decimals are about 4 KB.
 inline constexpr std::size_t kXrMessageLimit = 16 * 1024;
 inline constexpr int kXrMessageDepth = 6;
+inline constexpr std::size_t kXrPoseNameLimit = 32;  ///< "hand_pose": a glove layout's pose name [characters]
 
 /// A pose as WebXR gives it: position [m], orientation quaternion (x, y, z, w; normalised
 /// here), both in the XR reference space.
@@ -48,10 +49,11 @@ struct XrPose {
 ///   {"xr": 1, "t": 12.345, "head": {"p": [x,y,z], "q": [x,y,z,w]},
 ///    "right": {"p": [...], "q": [...]}, "left": {...},
 ///    "hands": {"right": [x,y,z, qx,qy,qz,qw, ... 25 joints: 175 numbers], "left": [...]},
-///    "calibrate": true}
+///    "calibrate": true, "hand_pose": "fist"}
 /// "right", "left" (a controller's grip pose) are optional (a controller not tracked); so are
 /// "hands" and each hand (a tracked hand's 25 joint poses, WebXR's joint order); "calibrate"
-/// optional (false).
+/// optional (false); "hand_pose" optional: the glove calibration pose the page asks the
+/// operator to hold now (ulna run --xr --record-hands).
 struct XrFrame {
   double t_page = 0.0;                        ///< the page's clock when the frame was made [s]
   XrPose head;
@@ -59,6 +61,7 @@ struct XrFrame {
   /// A tracked hand's joints ([0] right, [1] left), in the XR reference space (R from q).
   std::array<std::optional<hand::XrHandPoses>, 2> hand;
   bool calibrate = false;
+  std::string hand_pose;  ///< "" none
 };
 
 /// Parses one message; nullopt with `error` saying what is wrong (too long, too deep, not

@@ -199,6 +199,8 @@ class LiveView {
     if (xr_) {
       last_["xr"] = {{"calibrated", xr_->calibrated()}, {"frames", xr_->frames()}, {"rejected", xr_->rejected()},
                      {"input_to_command_ms", xr_latency_ms}};
+      // --record-hands: the glove calibration's poses, for the page to prompt in order
+      if (xr_->recording_hand_poses()) last_["xr"]["hand_poses"] = xr_->hand_pose_names();
     }
     server_->publish_state(last_.dump());
     stereo_->post(robot_.data()->qpos);
@@ -318,6 +320,8 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
   // while a hand is tracked (at most 4000 rows: t, side, 20 targets, 20 actual)
   std::vector<std::array<double, 2 + 2 * kHandJoints>> xr_hands;
   std::array<double, 2> xr_glove_t{-1.0, -1.0};
+  std::ofstream hand_poses_out;  // --record-hands: the calibration poses' raw hands (between cycles)
+  long hand_poses_written = 0;
   if (o.xr) {
     if (o.serve.empty() || !o.allow_control) {
       throw std::invalid_argument("the headset as the operator (--xr) needs --serve and --allow-control (its page "
@@ -339,6 +343,13 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
     xr = std::make_unique<XrSource>(o.xr_operator, ctx.arms, hand::GloveMapper(std::move(layout), std::move(robot_hand)));
     xr_elbows.reserve(4000);
     xr_hands.reserve(4000);
+    if (!o.xr_record_hands.empty()) {
+      hand_poses_out.open(o.xr_record_hands);
+      if (!hand_poses_out) throw std::runtime_error("cannot write " + o.xr_record_hands);
+      xr->record_hand_poses(true);
+    }
+  } else if (!o.xr_record_hands.empty()) {
+    throw std::invalid_argument("--record-hands records a headset's tracked hands: it needs --xr");
   }
 #ifdef ULNA_HAVE_VIEWER
   std::unique_ptr<LiveView> view;
@@ -419,7 +430,19 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
             have_glove[side] = true;
             xr_glove_t[side] = t;
           },
-          [&](const HeadSample& h) { slots.head.write(h); });
+          [&](const HeadSample& h) { slots.head.write(h); },
+          [&](int side, std::string_view pose, const std::array<double, hand::kHumanJoints>& raw) {
+            if (!hand_poses_out.is_open()) return;
+            char buf[64];
+            std::snprintf(buf, sizeof buf, "{\"t\": %.4f, \"side\": \"%s\", \"pose\": \"", t, side == 0 ? "right" : "left");
+            hand_poses_out << buf << pose << "\", \"glove_raw\": [";
+            for (std::size_t i = 0; i < raw.size(); ++i) {
+              std::snprintf(buf, sizeof buf, "%s%.6f", i ? ", " : "", raw[i]);
+              hand_poses_out << buf;
+            }
+            hand_poses_out << "]}\n";
+            ++hand_poses_written;
+          });
     }
     if (o.interlock_at >= 0) ctl.set_interlock(t >= o.interlock_at - 1e-9 && t < o.interlock_at + o.interlock_for - 1e-9);
     if (episode) {
@@ -521,6 +544,10 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
     record.close();
     if (!record) throw std::runtime_error("could not write " + o.record_path);
   }
+  if (hand_poses_out.is_open()) {
+    hand_poses_out.close();
+    if (!hand_poses_out) throw std::runtime_error("could not write " + o.xr_record_hands);
+  }
   const std::string priority_got = priority ? priority->got() : "";
   priority.reset();
   json report{{"scenario", o.xr ? std::string("xr") : o.session_path.empty() ? o.scenario : o.session_path},
@@ -567,6 +594,10 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
                        return e;
                      }()},
                     {"receipt_to_command_ms", latency(xr_receipt_to_command)},
+                    {"hand_poses", o.xr_record_hands.empty() ? json(nullptr)
+                                                             : json{{"path", o.xr_record_hands},
+                                                                    {"samples", hand_poses_written},
+                                                                    {"unknown_poses", xr->hand_pose_unknown()}}},
                     {"latency_unmeasured", xr_unmeasured},
                     {"hands", [&] {
                        json e{{"layout", xr->glove_layout().name},

@@ -63,6 +63,9 @@ struct RunOptions {
   /// headset's poses; a duration is needed.
   bool xr = false;
   io::XrOperatorOptions xr_operator;
+  /// With xr: the page prompts the glove calibration poses and every tracked hand in a pose's
+  /// hold is written here as `ulna glove calibrate` reads it ({"t", "side", "pose", "glove_raw"}).
+  std::string xr_record_hands;
   /// The live viewer's stereo stream, each eye [px]; 0: 640 x 480, or 480 x 360 with xr (the
   /// headset's frames are then younger on a machine that renders in software: docs/xr.md).
   int stream_width = 0, stream_height = 0;

@@ -14,6 +14,7 @@
 //   hold, then stop).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -22,12 +23,18 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "io/xr_input.hpp"
 #include "ulna/hand/glove.hpp"
 #include "ulna/operator_input.hpp"
 
 namespace ulna::teleop {
+
+/// A due() callback that does nothing (the hand-pose records of a run that does not record them).
+struct IgnoreHandPoses {
+  void operator()(int, std::string_view, const std::array<double, hand::kHumanJoints>&) const noexcept {}
+};
 
 class XrSource {
  public:
@@ -38,7 +45,16 @@ class XrSource {
       throw std::invalid_argument("the headset's hands need a glove layout of the 22 hand joint angles (webxr-hand), not " +
                                   glove_.layout().name);
     }
+    for (const auto& p : glove_.layout().poses) pose_names_.push_back(p.first);
   }
+
+  /// Records the tracked hands' raw values while the page labels a frame with the glove
+  /// calibration pose it asks for ("hand_pose": one of the layout's poses; docs/xr.md), for
+  /// due()'s hand-pose callback: `ulna run --xr --record-hands FILE`. Before any message.
+  void record_hand_poses(bool on) noexcept { record_poses_ = on; }
+  bool recording_hand_poses() const noexcept { return record_poses_; }
+  /// The poses the page asks for, in order (the layout's).
+  const std::vector<std::string>& hand_pose_names() const noexcept { return pose_names_; }
 
   /// One text message of a WebSocket session (the viewer's I/O thread; either of two).
   void on_message(std::uint64_t session, bool control, std::string_view text) {
@@ -98,8 +114,34 @@ class XrSource {
       ++head_frames_;
       push(0, Kind::kHead);
     }
+    int pose = -1;  // the calibration pose this frame is labelled with, when recording them
+    if (record_poses_ && !f->hand_pose.empty()) {
+      const auto it = std::find(pose_names_.begin(), pose_names_.end(), f->hand_pose);
+      if (it == pose_names_.end()) {
+        ++hand_pose_unknown_;
+        last_error_ = "\"hand_pose\": " + f->hand_pose + " is not one of the " + glove_.layout().name + " layout's poses";
+      } else {
+        pose = static_cast<int>(it - pose_names_.begin());
+      }
+    }
     for (int side = 0; side < 2; ++side) {
       const auto s = static_cast<std::size_t>(side);
+      if (pose >= 0 && op_.calibrated() && in.have_hand[s]) {
+        ++hand_pose_samples_;
+        const std::size_t h = head_.load(std::memory_order_relaxed);
+        if (h - tail_.load(std::memory_order_acquire) >= ring_.size()) {
+          ++dropped_;
+        } else {
+          Item& item = ring_[h % ring_.size()];
+          item.side = side;
+          item.kind = Kind::kHandPose;
+          item.raw = in.hand[s];
+          item.pose = pose;
+          item.received = now;
+          item.t_page = f->t_page;
+          head_.store(h + 1, std::memory_order_release);
+        }
+      }
       if (in.have_tracker[s]) {
         if (in.source[s] == io::XrArmSource::kHand) ++hand_arm_samples_[s];
         push(side, Kind::kTracker);
@@ -114,9 +156,10 @@ class XrSource {
   }
 
   /// The control loop: every sample waiting, stamped `t` [s] (the run's clock), in order;
-  /// `tracker(side, sample, received, t_page)`, `glove(side, sample)`, `head(sample)`.
-  template <class Tracker, class Glove, class Head>
-  void due(double t, Tracker&& tracker, Glove&& glove, Head&& head) noexcept {
+  /// `tracker(side, sample, received, t_page)`, `glove(side, sample)`, `head(sample)`,
+  /// `hand_pose(side, pose, raw)` (record_hand_poses: a hand's raw values in a labelled frame).
+  template <class Tracker, class Glove, class Head, class HandPose = IgnoreHandPoses>
+  void due(double t, Tracker&& tracker, Glove&& glove, Head&& head, HandPose&& hand_pose = HandPose{}) noexcept {
     std::size_t tail = tail_.load(std::memory_order_relaxed);
     while (tail != head_.load(std::memory_order_acquire)) {
       Item item = ring_[tail % ring_.size()];
@@ -134,6 +177,9 @@ class XrSource {
           item.head.t = t;
           head(item.head);
           break;
+        case Kind::kHandPose:
+          hand_pose(item.side, std::string_view(pose_names_[static_cast<std::size_t>(item.pose)]), item.raw);
+          break;
       }
     }
   }
@@ -150,6 +196,10 @@ class XrSource {
   long hand_arm_samples(int side) const noexcept { return hand_arm_samples_[static_cast<std::size_t>(side)]; }
   /// Frames whose head orientation was delivered (from calibration on).
   long head_frames() const noexcept { return head_frames_; }
+  /// Hands recorded in a labelled frame (record_hand_poses), and frames labelled with a pose the
+  /// layout does not have.
+  long hand_pose_samples() const noexcept { return hand_pose_samples_; }
+  long hand_pose_unknown() const noexcept { return hand_pose_unknown_; }
   const hand::GloveLayout& glove_layout() const noexcept { return glove_.layout(); }
   /// The last parse or calibration error ("" none): not from the control loop (a lock).
   std::string last_error() const {
@@ -163,13 +213,15 @@ class XrSource {
   }
 
  private:
-  enum class Kind : std::uint8_t { kTracker, kGlove, kHead };
+  enum class Kind : std::uint8_t { kTracker, kGlove, kHead, kHandPose };
   struct Item {
     int side = 0;
     Kind kind = Kind::kTracker;
     TrackerSample sample;
     GloveSample glove;
     HeadSample head;
+    std::array<double, hand::kHumanJoints> raw{};  ///< kHandPose: the webxr-hand raw values
+    int pose = -1;                                 ///< ... and the pose (pose_names_)
     std::chrono::steady_clock::time_point received;
     double t_page = 0.0;
   };
@@ -184,6 +236,9 @@ class XrSource {
   std::atomic<std::size_t> head_{0}, tail_{0};
   std::atomic<bool> calibrated_{false};
   std::atomic<long> frames_{0}, rejected_{0}, dropped_{0}, read_only_{0}, other_sessions_{0}, calibrations_{0}, head_frames_{0};
+  std::atomic<long> hand_pose_samples_{0}, hand_pose_unknown_{0};
+  std::vector<std::string> pose_names_;  // fixed at construction
+  bool record_poses_ = false;
   std::array<std::atomic<long>, 2> hand_frames_{}, hand_arm_samples_{};
 };
 

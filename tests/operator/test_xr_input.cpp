@@ -748,5 +748,71 @@ TEST(XrSource, HandsBecomeGloveSamples) {
   EXPECT_EQ(src.head_frames(), 2);
 }
 
+// The glove calibration from a headset (ulna run --xr --record-hands): frames labelled with a
+// pose give the tracked hands' raw values for that pose; a sequence of the layout's poses, held
+// by an operator whose thumb rests elsewhere than the layout's default, calibrates as any glove's
+// (ulna glove calibrate: offsets recovered)
+TEST(XrSource, LabelledHandPosesCalibrateTheWebXrHand) {
+  std::mt19937 rng(14);
+  const Operator o = random_operator(rng);
+  const hand::GloveLayout layout = hand::builtin_layout("webxr-hand");
+  teleop::XrSource src({}, {ArmParams{}, ArmParams{}}, hand::GloveMapper(layout, hand::ulna_hand_map()));
+  src.record_hand_poses(true);
+  src.on_message(1, true, message(o, o.head(), o.hanging(0), o.hanging(1), 0.5, true));
+  ASSERT_TRUE(src.calibrated());
+  std::array<double, hand::kHumanJoints> truth_offset{};  // this operator's: the thumb's rest 0.1 rad off the default
+  std::uniform_real_distribution<double> off(-0.1, 0.1);
+  for (std::size_t i = 0; i < truth_offset.size(); ++i) truth_offset[i] = layout.offset[i] + off(rng);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  std::vector<hand::CalibrationSample> samples;
+  double t = 1.0;
+  auto collect = [&] {
+    src.due(
+        t, [](int, const TrackerSample&, std::chrono::steady_clock::time_point, double) {}, [](int, const GloveSample&) {},
+        [](const HeadSample&) {},
+        [&](int, std::string_view pose, const std::array<double, hand::kHumanJoints>& raw) {
+          samples.push_back({std::string(pose), std::vector<double>(raw.begin(), raw.end())});
+        });
+  };
+  for (const auto& [name, angles] : layout.poses) {
+    for (int k = 0; k < 20; ++k) {
+      std::array<double, hand::kHumanJoints> raw{};  // what the hand's geometry measures: angle / gain + offset
+      for (std::size_t i = 0; i < raw.size(); ++i) {
+        const double a = std::isnan(angles[i]) ? 0.2 : angles[i];
+        raw[i] = a / layout.gain[i] + truth_offset[i] + noise(rng);
+      }
+      std::array<std::optional<hand::XrHandPoses>, 2> hands;
+      for (int s = 0; s < 2; ++s) hands[s] = operator_hand(o, s, -Eigen::Vector3d::UnitZ(), Eigen::Matrix3d::Identity(), raw, 0.26);
+      // the controllers on the forearms: the wrist measured in the forearm exactly (hands alone, in
+      // the forearm's estimate: the wrist's offsets came back 0.015 rad off)
+      nlohmann::json j = nlohmann::json::parse(hands_message(o, hands, {o.hanging(0), o.hanging(1)}, t, false));
+      j["hand_pose"] = name;
+      src.on_message(1, true, j.dump());
+      t += 0.011;
+    }
+    collect();
+  }
+  EXPECT_EQ(samples.size(), 2 * 20 * layout.poses.size()) << "both hands in every labelled frame";
+  EXPECT_EQ(src.hand_pose_samples(), static_cast<long>(samples.size()));
+  const hand::CalibrationResult r = hand::calibrate(layout, samples);
+  EXPECT_TRUE(r.ok) << (r.problems.empty() ? "" : r.problems.front());
+  double worst = 0.0;
+  std::size_t worst_i = 0;
+  for (std::size_t i = 0; i < truth_offset.size(); ++i) {
+    if (std::abs(r.offset[i] - truth_offset[i]) > worst) worst = std::abs(r.offset[i] - truth_offset[i]), worst_i = i;
+  }
+  std::printf("  %zu labelled hands: offsets within %.4f rad of the operator's (worst: %s)\n", samples.size(), worst,
+              layout.sensors[worst_i].c_str());
+  EXPECT_LT(worst, 0.01) << "two standard deviations of a mean of 40 samples of 5 mrad noise, with margin";
+  // a pose the layout does not have: counted, nothing recorded
+  nlohmann::json j = nlohmann::json::parse(hands_message(o, {}, {}, t, false));
+  j["hand_pose"] = "jazz_hands";
+  src.on_message(1, true, j.dump());
+  EXPECT_EQ(src.hand_pose_unknown(), 1);
+  const std::size_t before = samples.size();
+  collect();
+  EXPECT_EQ(samples.size(), before);
+}
+
 }  // namespace
 }  // namespace ulna::io

@@ -16,7 +16,7 @@
 //   - no console errors.
 // Usage: node test/xr.test.mjs ULNA MODEL_DIR ARTIFACT_DIR
 import { spawn } from 'node:child_process';
-import { existsSync, mkdirSync, readFileSync, rmSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, rmSync, unlinkSync } from 'node:fs';
 import { join } from 'node:path';
 import { chromium } from 'playwright-core';
 
@@ -30,12 +30,14 @@ if (!existsSync(browserPath) || !existsSync(iwerPath)) {
 mkdirSync(artifacts, { recursive: true });
 const port = 19000 + Math.floor(Math.random() * 900);
 const report = join(artifacts, 'xr_report.json');
+const handPosesFile = join(artifacts, 'xr_hand_poses.jsonl');  // --record-hands: the glove calibration's poses
+if (existsSync(handPosesFile)) unlinkSync(handPosesFile);
 rmSync(report, { force: true });
 // over TLS, as a headset reaches it (HTTPS and WSS; the self-signed certificate made in a
 // directory of the test's own)
 const tlsDir = join(artifacts, 'xr_tls');
 const run = spawn(ulna, ['run', '--xr', '--model', `${modelDir}/scene_neck.xml`, '--serve', `127.0.0.1:${port}`, '--tls', '--allow-control',
-                         '--duration', '30', '--exit', '--quiet', '--report', report],
+                         '--duration', '30', '--exit', '--quiet', '--report', report, '--record-hands', handPosesFile],
                   { stdio: ['ignore', 'ignore', 'pipe'], env: { ...process.env, XDG_CONFIG_HOME: tlsDir } });
 const url = await new Promise((resolve, reject) => {
   let err = '';
@@ -227,8 +229,9 @@ try {
     return performance.now();
   });
   check('the page sends both tracked hands (25 joints each)', handStart !== null, handStart !== null ? '175 numbers a hand' : 'no hands sent');
-  await page.waitForTimeout(1500);  // relaxed hands
+  await page.waitForTimeout(1500);  // relaxed hands (the HUD prompts the first calibration pose: take it)
   const relaxed = await page.evaluate(() => window.ulna.lastInput.hands.right);
+  const prompt = await page.evaluate(() => window.ulna.handPrompt);
   await page.evaluate(() => window.__xr.hands.right.updatePinchValue(1));
   await page.waitForTimeout(2000);  // pinching: the robot's hand closes and settles
   const pinched = await page.evaluate(() => window.ulna.lastInput.hands.right);
@@ -322,6 +325,18 @@ try {
         lastTurned ? `commanded yaw ${lastTurned[1][0].toFixed(3)}, pitch ${lastTurned[1][1].toFixed(3)} rad; the robot's ` +
                      `${lastTurned[2][0].toFixed(3)}, ${lastTurned[2][1].toFixed(3)}; ${neck.head_samples} head samples, ` +
                      `${neck.head_rejected} rejected, RMS ${neck.rms_rad?.toFixed(4)} rad` : `no neck rows (${JSON.stringify(neck).slice(0, 200)})`);
+  // the glove calibration's poses (--record-hands): the HUD prompted the layout's first pose, and
+  // the hands held in it (here pinching) were written as ulna glove calibrate reads them: their
+  // index PIP is the angle this test computes from the joints the page sent
+  const lines = existsSync(handPosesFile) ? readFileSync(handPosesFile, 'utf8').trim().split('\n').filter(Boolean).map(l => JSON.parse(l)) : [];
+  const pipRaw = 2 + slot;  // the raw values: wrist pitch, wrist yaw, then the hand slots
+  const heldPose = lines.filter(l => l.side === 'right' && l.pose === prompt?.pose);
+  const heldPip = heldPose.length ? heldPose[heldPose.length - 1].glove_raw[pipRaw] : NaN;
+  check('the HUD prompts the glove calibration\'s poses and the held hands are recorded for ulna glove calibrate',
+        prompt && !prompt.done && prompt.index === 0 && heldPose.length >= 10 && lines.every(l => l.glove_raw.length === 22) &&
+        Math.abs(heldPip - want) <= 0.01 && xr.hand_poses?.samples === lines.length && xr.hand_poses?.unknown_poses === 0,
+        `prompt "${prompt?.pose}" (1/${prompt?.count}); ${lines.length} lines, ${heldPose.length} of the right hand in it; its index PIP ` +
+        `${heldPip.toFixed(3)} rad (the page's joints: ${want.toFixed(3)})`);
   const lat = xr.input_to_command_ms || {};
   check('XR input to joint command: measured for every tracker sample (reported, not asserted)',
         lat.samples === r.input?.samples && lat.p99 > 0 && xr.latency_unmeasured === 0,

@@ -2,6 +2,7 @@
 #include "ulna/control/controller.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -83,22 +84,28 @@ NeckSetup find_neck(const RobotInfo& robot, const geometry::GeometryModel& geome
   struct Found {
     int robot = -1, geometry = -1;
   };
-  std::vector<Found> found;
-  for (const char* role : {"yaw", "pitch", "roll"}) {
-    int hit = -1;
+  // a neck joint's name, whatever its case and prefix, ends in {neck,head}_{yaw,pan,pitch,tilt,roll}
+  // (with or without "_joint"): neck_yaw, head_pitch_joint, Booster T1's AAHead_yaw, OP3's head_tilt
+  auto is_neck = [](std::string name) {
+    std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (name.size() > 6 && name.ends_with("_joint")) name.resize(name.size() - 6);
     for (const char* part : {"neck_", "head_"}) {
-      for (const char* suffix : {"", "_joint"}) {
-        const std::string name = std::string(part) + role + suffix;
-        const int i = robot.joint_index(name);
-        if (i < 0) continue;
-        if (hit >= 0) throw std::invalid_argument("the robot's neck " + std::string(role) + " is named twice (" + name + ")");
-        hit = i;
+      for (const char* role : {"yaw", "pan", "pitch", "tilt", "roll"}) {
+        if (name.ends_with(std::string(part) + role)) return true;
       }
     }
-    if (hit < 0) continue;
-    const int g = geometry.joint_index(robot.joints[static_cast<std::size_t>(hit)].name);
-    if (g < 0) throw std::invalid_argument("the geometric model has no joint \"" + robot.joints[static_cast<std::size_t>(hit)].name + "\"");
-    found.push_back({hit, g});
+    return false;
+  };
+  std::vector<Found> found;
+  for (std::size_t i = 0; i < robot.joints.size(); ++i) {
+    if (!is_neck(robot.joints[i].name)) continue;
+    const int g = geometry.joint_index(robot.joints[i].name);
+    if (g < 0) throw std::invalid_argument("the geometric model has no joint \"" + robot.joints[i].name + "\"");
+    found.push_back({static_cast<int>(i), g});
+  }
+  if (found.size() > static_cast<std::size_t>(kMaxNeckJoints)) {
+    throw std::invalid_argument("the robot has " + std::to_string(found.size()) + " neck joints (" +
+                                robot.joints[static_cast<std::size_t>(found[0].robot)].name + ", ...): a neck has at most 3");
   }
   NeckSetup neck;
   if (found.empty()) return neck;

@@ -134,28 +134,37 @@ TEST(HeadCheck, RejectsAndCountsBadSamplesOnAFakeClock) {
   EXPECT_EQ(track.t_seen, t);
 }
 
-/// A controller on the bundled robot with a neck, driven cycle by cycle.
+/// A robot with a neck (the bundled one by default: its torso and head bodies, its neck's yaw
+/// and pitch joints), its controller, driven cycle by cycle.
+struct NeckModel {
+  std::string path = kNeckModel;
+  std::string torso = "torso", head = "head", yaw = "neck_yaw", pitch = "neck_pitch";
+};
 struct NeckRig {
-  sim::RobotContext ctx = sim::load_robot(kNeckModel);
-  sim::SimRobot robot{[] {
-    sim::SimRobotOptions ro;
-    ro.model_path = kNeckModel;
-    return ro;
-  }()};
+  NeckModel m;
+  sim::RobotContext ctx;
+  sim::SimRobot robot;
   ControlConfig config;
   Controller ctl;
   OperatorSlots slots;
   std::vector<double> tau = std::vector<double>(robot.info().joints.size(), 0.0);
-  int yaw = robot.info().joint_index("neck_yaw"), pitch = robot.info().joint_index("neck_pitch");
+  int yaw = robot.info().joint_index(m.yaw), pitch = robot.info().joint_index(m.pitch);
 
-  explicit NeckRig(bool avoidance = true)
-      : config([&] {
+  explicit NeckRig(bool avoidance = true, NeckModel model = {})
+      : m(std::move(model)),
+        ctx(sim::load_robot(m.path)),
+        robot([&] {
+          sim::SimRobotOptions ro;
+          ro.model_path = m.path;
+          return ro;
+        }()),
+        config([&] {
           ControlConfig c;
           c.avoidance.enabled = avoidance;
           return c;
         }()),
         ctl(config, ctx.control_setup()) {
-    robot.set_joint_positions(named_pose(robot.info(), "ready"));
+    robot.set_joint_positions(ctx.pose("ready"));
     ctl.reset(robot.joint_positions(), robot.time());
   }
   void cycle() {
@@ -184,8 +193,8 @@ struct NeckRig {
   Eigen::Vector3d mujoco_gaze() {
     mjData* d = robot.data();
     mj_kinematics(robot.model(), d);
-    const int head = mj_name2id(robot.model(), mjOBJ_BODY, "head");
-    const int torso = mj_name2id(robot.model(), mjOBJ_BODY, "torso");
+    const int head = mj_name2id(robot.model(), mjOBJ_BODY, m.head.c_str());
+    const int torso = mj_name2id(robot.model(), mjOBJ_BODY, m.torso.c_str());
     Eigen::Matrix3d R_WH, R_WT;
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c) {
@@ -205,6 +214,12 @@ TEST(Neck, IsFoundByNameOnTheBundledNeckAndNowhereElse) {
   EXPECT_EQ(n.joints[1], rig.pitch);
   EXPECT_NEAR((n.chain.axis_B[0] - Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-12);
   EXPECT_NEAR((n.chain.axis_B[1] - Eigen::Vector3d::UnitY()).norm(), 0.0, 1e-12);
+  // another robot's, by its own names (Booster T1's AAHead_yaw and Head_pitch)
+  const sim::RobotContext t1 = sim::load_robot(std::string(ULNA_SOURCE_DIR) + "/tests/data/booster_t1_arms.xml");
+  const NeckSetup t1_neck = t1.control_setup().neck;
+  ASSERT_EQ(t1_neck.chain.n, 2);
+  EXPECT_EQ(t1.info.joints[static_cast<std::size_t>(t1_neck.joints[0])].name, "AAHead_yaw");
+  EXPECT_EQ(t1.info.joints[static_cast<std::size_t>(t1_neck.joints[1])].name, "Head_pitch");
   for (const char* model : {"/scene.xml", "/unitree_g1/scene.xml", "/unitree_h1/scene.xml"}) {
     EXPECT_EQ(sim::load_robot(std::string(ULNA_MODEL_DIR) + model).control_setup().neck.chain.n, 0) << model;
   }
@@ -232,31 +247,40 @@ TEST(Neck, WithoutAHeadTheRobotWithANeckRunsAsTheOneWithout) {
 }
 
 TEST(Neck, TheHeadLooksWhereTheOperatorLooksAndHoldsItsWeight) {
-  NeckRig rig;
-  // without a head sample the neck holds its rest, the head's weight held
-  rig.run(1.0, nullptr);
-  EXPECT_LT(std::abs(rig.robot.joint_positions()[rig.pitch]), 0.01);
-  std::mt19937 rng(4);
-  std::uniform_real_distribution<double> yaw(-1.2, 1.2), pitch(-0.5, 0.6), roll(-0.3, 0.3);
-  Eigen::Matrix3d last = Eigen::Matrix3d::Identity();
-  for (int i = 0; i < 4; ++i) {
-    const Eigen::Matrix3d R = rot(Eigen::Vector3d::UnitZ(), yaw(rng)) * rot(Eigen::Vector3d::UnitY(), pitch(rng)) *
-                              rot(Eigen::Vector3d::UnitX(), roll(rng));
-    rig.turn(last, R, 0.5);  // a person's head turns in about half a second
-    rig.run(1.5, &R);
-    last = R;
-    const Eigen::Vector3d g = rig.mujoco_gaze();
-    const double gaze_error = std::atan2(g.cross(R.col(0)).norm(), g.dot(R.col(0)));
-    std::printf("  look %d: MuJoCo's head forward axis %.2e rad from the operator's (neck %.3f, %.3f rad)\n", i, gaze_error,
-                rig.robot.joint_positions()[rig.yaw], rig.robot.joint_positions()[rig.pitch]);
-    EXPECT_LT(gaze_error, 0.01) << "MuJoCo's head looks where the operator's head looks, look " << i;
-    EXPECT_LT(rig.ctl.neck_residual(), 1e-9);
-    EXPECT_TRUE(rig.ctl.neck_following());
+  for (const NeckModel& model : {NeckModel{},
+                                 // Booster T1 (MuJoCo Menagerie's, tests/data): AAHead_yaw, then Head_pitch
+                                 NeckModel{std::string(ULNA_SOURCE_DIR) + "/tests/data/booster_t1_arms.xml", "Trunk", "H2", "AAHead_yaw",
+                                           "Head_pitch"}}) {
+    SCOPED_TRACE(model.path);
+    NeckRig rig(true, model);
+    ASSERT_EQ(rig.ctl.neck().chain.n, 2);
+    // without a head sample the neck holds its rest, the head's weight held
+    rig.run(1.0, nullptr);
+    EXPECT_LT(std::abs(rig.robot.joint_positions()[rig.pitch]), 0.01);
+    std::mt19937 rng(4);
+    const NeckChain& chain = rig.ctl.neck().chain;  // looks within this neck's reach
+    std::uniform_real_distribution<double> yaw(-1.2, 1.2), pitch(std::max(-0.5, chain.lower[1] + 0.05), std::min(0.6, chain.upper[1] - 0.05)),
+        roll(-0.3, 0.3);
+    Eigen::Matrix3d last = Eigen::Matrix3d::Identity();
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Matrix3d R = rot(Eigen::Vector3d::UnitZ(), yaw(rng)) * rot(Eigen::Vector3d::UnitY(), pitch(rng)) *
+                                rot(Eigen::Vector3d::UnitX(), roll(rng));
+      rig.turn(last, R, 0.5);  // a person's head turns in about half a second
+      rig.run(1.5, &R);
+      last = R;
+      const Eigen::Vector3d g = rig.mujoco_gaze();
+      const double gaze_error = std::atan2(g.cross(R.col(0)).norm(), g.dot(R.col(0)));
+      std::printf("  look %d: MuJoCo's head forward axis %.2e rad from the operator's (neck %.3f, %.3f rad)\n", i, gaze_error,
+                  rig.robot.joint_positions()[rig.yaw], rig.robot.joint_positions()[rig.pitch]);
+      EXPECT_LT(gaze_error, 0.01) << "MuJoCo's head looks where the operator's head looks, look " << i;
+      EXPECT_LT(rig.ctl.neck_residual(), 1e-9);
+      EXPECT_TRUE(rig.ctl.neck_following());
+    }
+    const auto& c = rig.ctl.counters();
+    EXPECT_GT(c.head_samples, 700);
+    EXPECT_EQ(c.head_rejected, 0);
+    EXPECT_EQ(c.nan_commands, 0);
   }
-  const auto& c = rig.ctl.counters();
-  EXPECT_GT(c.head_samples, 700);
-  EXPECT_EQ(c.head_rejected, 0);
-  EXPECT_EQ(c.nan_commands, 0);
 }
 
 // The head's samples are One Euro filtered as a tracker's: a headset's jitter reaches the neck's

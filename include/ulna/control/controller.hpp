@@ -281,10 +281,11 @@ ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& g
 ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& geometry,
                         const std::array<ArmParams, 2>& arms, std::span<const double> config0);
 
-/// The robot's neck by name: joints named {neck,head}_{yaw,pitch,roll}, with or without
-/// "_joint", ordered from the torso out; their axes at rest (`config0`, the neck at 0) in B.
-/// None found: chain.n = 0. Throws std::invalid_argument if they are not one chain, or a
-/// name is there twice.
+/// The robot's neck by name: joints whose names end in {neck,head}_{yaw,pan,pitch,tilt,roll}
+/// (any case and prefix, with or without "_joint": neck_yaw, head_tilt, Booster T1's
+/// AAHead_yaw), ordered from the torso out; their axes at rest (`config0`, the neck at 0) in B.
+/// None found: chain.n = 0. Throws std::invalid_argument if they are more than three or not
+/// one chain.
 NeckSetup find_neck(const RobotInfo& robot, const geometry::GeometryModel& geometry, std::span<const double> config0);
 
 }  // namespace ulna::control

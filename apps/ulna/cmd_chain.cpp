@@ -8,6 +8,7 @@
 #include "io/pose_json.hpp"
 #include "sim/arm_chain_mujoco.hpp"
 #include "sim/mujoco_model.hpp"
+#include "sim/robot_context.hpp"
 
 namespace ulna::cli {
 namespace {
@@ -78,6 +79,27 @@ int run_arm(const std::string& model, const std::vector<std::string>& chains, co
     } catch (const std::runtime_error& e) {
       out[side] = {{"error", e.what()}};
       std::fprintf(stderr, "ulna arm: %s arm: %s\n", side, e.what());
+    }
+  }
+  // the neck a headset aims, where the robot has one (docs/xr.md): its joints from the torso out
+  out["neck"] = nullptr;
+  if (found == 2) {
+    try {
+      const sim::RobotContext ctx = sim::load_robot(model);
+      const control::NeckSetup neck = ctx.control_setup().neck;
+      if (neck.chain.n > 0) {
+        json joints = json::array();
+        for (int k = 0; k < neck.chain.n; ++k) {
+          const auto& a = neck.chain.axis_B[static_cast<std::size_t>(k)];
+          joints.push_back({{"name", ctx.info.joints[static_cast<std::size_t>(neck.joints[static_cast<std::size_t>(k)])].name},
+                            {"axis", {a.x(), a.y(), a.z()}},
+                            {"lower", neck.chain.lower[static_cast<std::size_t>(k)]},
+                            {"upper", neck.chain.upper[static_cast<std::size_t>(k)]}});
+        }
+        out["neck"] = {{"joints", joints}, {"follows", neck.chain.n == 3 ? "the head's orientation" : "the head's forward axis"}};
+      }
+    } catch (const std::exception& e) {
+      out["neck"] = {{"error", e.what()}};
     }
   }
   std::cout << out.dump(2) << '\n';

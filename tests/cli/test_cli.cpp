@@ -297,6 +297,22 @@ TEST(CliChain, AnyRobotsArmFkThenIkComesBackAndArmDescribesIt) {
     EXPECT_EQ(bad.lines[0]["status"], "error");
     EXPECT_EQ(bad.lines[1]["status"], "ok");
   }
+  // the neck a headset aims: named by `ulna arm` where there is one (Booster T1's, ulna's robot
+  // with a neck), null where there is none (G1)
+  for (const auto& [model, first] : std::vector<std::pair<std::string, std::string>>{
+           {"tests/data/booster_t1_arms.xml", "AAHead_yaw"}, {"models/scene_neck.xml", "neck_yaw"}, {"models/unitree_g1/scene.xml", ""}}) {
+    const std::string out = testing::TempDir() + "ulna_arm_neck.json";
+    ASSERT_EQ(std::system((std::string(ULNA_CLI) + " arm --model " + ULNA_SOURCE_DIR + "/" + model + " > " + out + " 2>/dev/null").c_str()), 0)
+        << model;
+    const json described = json::parse(std::ifstream(out));  // one document, indented
+    const json& neck = described["neck"];
+    if (first.empty()) {
+      EXPECT_TRUE(neck.is_null()) << model;
+    } else {
+      ASSERT_EQ(neck["joints"].size(), 2u) << model;
+      EXPECT_EQ(neck["joints"][0]["name"], first) << model << ": the torso's side first";
+    }
+  }
 }
 
 TEST(CliOperator, ImportBvhRetargetAndCalibrate) {

@@ -120,6 +120,18 @@ void print_summary(const nlohmann::json& r) {
     }
     if (!line.empty()) std::fprintf(stderr, "  objects: %s\n", line.c_str());
   }
+  if (r.contains("neck") && r["neck"].is_object()) {
+    const auto& n = r["neck"];
+    std::string joints;
+    for (const auto& j : n["joints"]) joints += (joints.empty() ? "" : ", ") + j.get<std::string>();
+    if (n.value("head_samples", 0L) == 0) {
+      std::fprintf(stderr, "  neck (%s): no head input, held at rest\n", joints.c_str());
+    } else {
+      std::fprintf(stderr, "  neck (%s): %ld head samples, %ld rejected, %ld dropouts; RMS %.4f rad while following\n",
+                   joints.c_str(), n.value("head_samples", 0L), n.value("head_rejected", 0L), n.value("head_dropouts", 0L),
+                   n["rms_rad"].is_number() ? n["rms_rad"].get<double>() : 0.0);
+    }
+  }
   if (r.contains("episode") && r["episode"].is_object()) {
     const auto& e = r["episode"];
     std::fprintf(stderr, "  episode: %s, %ld steps at %g Hz (%ld dropped), %.1f MB%s\n",

@@ -83,7 +83,8 @@ function drawHud() {
   const prompt = window.ulna.handPrompt;
   c.fillText(!xr.calibrated ? 'NOT calibrated: arms hanging, palms back, press A or X'
              : prompt ? (prompt.done ? `hand poses recorded (${prompt.count})`
-                                     : `hand pose ${prompt.index + 1}/${prompt.count}: ${prompt.hold ? 'HOLD' : 'take'} ${prompt.pose.replace('_', ' ')}`)
+                         : prompt.waiting ? `hand pose ${prompt.index + 1}/${prompt.count}: show both hands`
+                         : `hand pose ${prompt.index + 1}/${prompt.count}: ${prompt.hold ? 'HOLD' : 'take'} ${prompt.pose.replaceAll('_', ' ')}`)
              : 'calibrated', 12, 64);
   c.fillText(`camera frame age ${Number.isFinite(age) ? age.toFixed(0) : '–'} ms   input to command ${xr.input_to_command_ms >= 0 ? xr.input_to_command_ms.toFixed(1) : '–'} ms`, 12, 96);
   hudTex.needsUpdate = true;
@@ -188,8 +189,10 @@ function handPose(now, bothHands) {
     window.ulna.handPrompt = { done: true, count: poses.length };
     return null;
   }
-  if (!bothHands) {
+  if (!bothHands) {  // the pose starts again when both hands are back
     handPoses.since = null;
+    window.ulna.handPrompt = { index: handPoses.index, count: poses.length, pose: poses[handPoses.index], hold: false, done: false,
+                               waiting: true };
     return null;
   }
   if (handPoses.since === null) handPoses.since = now;

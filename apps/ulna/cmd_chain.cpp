@@ -87,7 +87,9 @@ int run_arm(const std::string& model, const std::vector<std::string>& chains, co
     try {
       const sim::RobotContext ctx = sim::load_robot(model);
       const control::NeckSetup neck = ctx.control_setup().neck;
-      if (neck.chain.n > 0) {
+      if (!neck.problem.empty()) {
+        out["neck"] = {{"error", neck.problem}};
+      } else if (neck.chain.n > 0) {
         json joints = json::array();
         for (int k = 0; k < neck.chain.n; ++k) {
           const auto& a = neck.chain.axis_B[static_cast<std::size_t>(k)];

@@ -103,11 +103,12 @@ NeckSetup find_neck(const RobotInfo& robot, const geometry::GeometryModel& geome
     if (g < 0) throw std::invalid_argument("the geometric model has no joint \"" + robot.joints[i].name + "\"");
     found.push_back({static_cast<int>(i), g});
   }
-  if (found.size() > static_cast<std::size_t>(kMaxNeckJoints)) {
-    throw std::invalid_argument("the robot has " + std::to_string(found.size()) + " neck joints (" +
-                                robot.joints[static_cast<std::size_t>(found[0].robot)].name + ", ...): a neck has at most 3");
-  }
   NeckSetup neck;
+  if (found.size() > static_cast<std::size_t>(kMaxNeckJoints)) {
+    neck.problem = std::to_string(found.size()) + " joints are named as a neck's (" +
+                   robot.joints[static_cast<std::size_t>(found[0].robot)].name + ", ...): a neck has at most 3";
+    return neck;
+  }
   if (found.empty()) return neck;
   // from the torso out: the geometric model lists parents before children
   std::sort(found.begin(), found.end(), [](const Found& a, const Found& b) { return a.geometry < b.geometry; });
@@ -115,8 +116,9 @@ NeckSetup find_neck(const RobotInfo& robot, const geometry::GeometryModel& geome
     const int outer = geometry.joints[static_cast<std::size_t>(found[k].geometry)].body;
     const int inner = geometry.joints[static_cast<std::size_t>(found[k - 1].geometry)].body;
     if (outer < inner || outer >= geometry.bodies[static_cast<std::size_t>(inner)].subtree_end) {
-      throw std::invalid_argument("the robot's neck joints " + robot.joints[static_cast<std::size_t>(found[k - 1].robot)].name +
-                                  " and " + robot.joints[static_cast<std::size_t>(found[k].robot)].name + " are not one chain");
+      neck.problem = "the joints named as a neck's, " + robot.joints[static_cast<std::size_t>(found[k - 1].robot)].name + " and " +
+                     robot.joints[static_cast<std::size_t>(found[k].robot)].name + ", are not one chain";
+      return neck;
     }
   }
   // the axes at rest: the configuration with the neck at 0
@@ -414,6 +416,7 @@ void Controller::neck_commands(double t, OperatorSlots& slots) noexcept {
   const NeckSetup& N = setup_.neck;
   if (N.chain.n == 0) return;
   const bool was_following = head_.have && !head_.stale;
+  const double seen_before = head_.have ? head_.t_seen : -kInf;
   HeadSample hs;
   std::uint64_t version = 0;
   if (slots.head.read(hs, version) && version != head_version_) {
@@ -438,13 +441,14 @@ void Controller::neck_commands(double t, OperatorSlots& slots) noexcept {
       neck_residual_ = solve_neck(N.chain, X.R, neck_theta_);
     }
   }
-  // stale head input: the neck holds where it is commanded (the head's weight held); it
-  // follows again, its velocity limit ramped up, once samples come back
+  // stale head input: the neck holds where it is commanded (the head's weight held); it follows
+  // again once samples come back: at once after a short gap, its velocity limit ramped up from 0
+  // after the first sample or one as long as an arm's safe stop (stale_stop), as an arm's is
   const bool stale = head_.have && t - head_.t_seen > config_.mode.stale_hold;
   if (stale && !head_.stale) ++counters_.head_dropouts;
   head_.stale = stale;
   const bool following = head_.have && !stale;
-  if (following && !was_following) neck_t_ramp_ = t;
+  if (following && !was_following && !(t - seen_before <= config_.mode.stale_stop)) neck_t_ramp_ = t;
   const double ramp = std::clamp((t - std::max(t_engage_, neck_t_ramp_)) / std::max(config_.shaping.ramp_time, 1e-9), 0.0, 1.0);
   const double w = 2.0 * std::numbers::pi * config_.shaping.shaping_hz;
   for (int k = 0; k < N.chain.n; ++k) {
@@ -468,7 +472,7 @@ void Controller::neck_torques(std::span<const double> q, std::span<const double>
   for (int k = 0; k < N.chain.n; ++k) {
     const int i = N.joints[k], g = neck_geometry_joint_[k];
     // the head's weight held by the geometric model's gravity torque at the measured configuration
-    const double hold = g >= 0 ? geometry::subtree_holding_torque(*setup_.geometry, geo_meas_, g, Side::kRight, Vec6::Zero()) : 0.0;
+    const double hold = g >= 0 ? geometry::subtree_gravity_torque(*setup_.geometry, geo_meas_, g) : 0.0;
     tau[i] = hold + servo(c.kp, c.kd, q_cmd_[i] - q[i], v_cmd_[i] - qd[i]);
     pd_kp_[i] = c.kp;
     pd_kd_[i] = c.kd;
@@ -478,8 +482,9 @@ void Controller::neck_torques(std::span<const double> q, std::span<const double>
     neck_faulted_ = false;
     return;
   }
-  // a NaN is never sent: the neck holds where it is measured (else its last finite command),
-  // the head's weight held; a joint without a finite torque keeps its last finite one
+  // a NaN is never sent: the neck holds where it is measured (else at its last finite command),
+  // the head's weight held there (the geometric model posed at the held configuration); a joint
+  // whose torque is still not finite keeps its last finite one
   if (!neck_faulted_) ++counters_.command_faults;
   neck_faulted_ = true;
   for (int k = 0; k < N.chain.n; ++k) {
@@ -490,8 +495,14 @@ void Controller::neck_torques(std::span<const double> q, std::span<const double>
     q_cmd_[i] = target_[i] = std::clamp(measured ? q[i] : q_safe_[i], ji.lower, ji.upper);
     v_cmd_[i] = a_cmd_[i] = tvel_[i] = 0.0;
     neck_theta_[k] = q_cmd_[i];
-    const int g = neck_geometry_joint_[k];
-    const double hold = g >= 0 ? geometry::subtree_holding_torque(*setup_.geometry, geo_meas_, g, Side::kRight, Vec6::Zero()) : 0.0;
+  }
+  geometry::GeometryData& held = avoidance_.predicted();  // a scratch workspace now (avoidance has run)
+  write_config(q_cmd_, config_buf_);
+  geometry::forward_kinematics(*setup_.geometry, held, config_buf_);
+  for (int k = 0; k < N.chain.n; ++k) {
+    const int i = N.joints[k], g = neck_geometry_joint_[k];
+    const bool measured = std::isfinite(q[i]) && std::isfinite(qd[i]);
+    const double hold = g >= 0 ? geometry::subtree_gravity_torque(*setup_.geometry, held, g) : 0.0;
     const double t = hold + (measured ? servo(c.kp, c.kd, q_cmd_[i] - q[i], -qd[i]) : 0.0);
     tau[i] = std::isfinite(t) ? t : tau_prev_[i];
     pd_kp_[i] = pd_kd_[i] = 0.0;  // holding: a torque law
@@ -527,6 +538,7 @@ void Controller::set_interlock(bool engaged) noexcept {
   if (!engaged && interlock_ && t_last_ - interlock_since_ > config_.interlock.short_duration) {
     // stopped for long: the operator may be far from where the arms stopped, catch up gently
     for (auto& sd : side_) sd.mode.t_ramp = t_last_;
+    neck_t_ramp_ = t_last_;  // and the head likewise
   }
   interlock_ = engaged;
 }

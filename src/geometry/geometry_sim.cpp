@@ -427,4 +427,18 @@ double subtree_holding_torque(const GeometryModel& model, const GeometryData& da
   return tau;
 }
 
+double subtree_gravity_torque(const GeometryModel& model, const GeometryData& data, int joint) noexcept {
+  // static: the gravity torque of every body beyond the joint about its axis, -w . sum (c_b - a) x m_b g
+  const int b0 = model.joints[static_cast<std::size_t>(joint)].body;
+  const Eigen::Vector3d& w = data.axis_B[static_cast<std::size_t>(joint)];
+  const Eigen::Vector3d& a = data.anchor_B[static_cast<std::size_t>(joint)];
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+  for (int b = b0; b < model.bodies[static_cast<std::size_t>(b0)].subtree_end; ++b) {
+    const auto& body = model.bodies[static_cast<std::size_t>(b)];
+    const Eigen::Vector3d c = data.p_B[static_cast<std::size_t>(b)] + data.R_B[static_cast<std::size_t>(b)] * body.com;
+    moment += (c - a).cross(body.mass * model.gravity);
+  }
+  return -w.dot(moment);
+}
+
 }  // namespace ulna::geometry

@@ -159,6 +159,24 @@ void record_feedback(std::ofstream& record, double t, const control::Controller&
   }
 }
 
+/// A headset's sample as a session line (docs/formats.md), stamped when the run took it: the
+/// tracker in the robot's shoulder frame (retargeted), the glove already mapped to the robot's
+/// hand, so that `ulna run --session` replays what the controller took.
+void record_xr(std::ofstream& record, int side, const TrackerSample* tracker, const GloveSample* glove) {
+  OperatorEvent e;
+  e.side = side;
+  if (tracker) {
+    e.type = OperatorEvent::Type::kTracker;
+    e.t = tracker->t;
+    e.tracker = *tracker;
+  } else {
+    e.type = OperatorEvent::Type::kGlove;
+    e.t = glove->t;
+    e.glove = *glove;
+  }
+  record << io::event_line(e) << '\n';
+}
+
 #ifdef ULNA_HAVE_VIEWER
 /// The live viewer of a run: the state at 40 Hz of the run's time, the stereo stream.
 class LiveView {
@@ -282,6 +300,7 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
                  duration, session.duration);
   }
   const control::ControlSetup setup = ctx.control_setup();
+  if (!setup.neck.problem.empty()) std::fprintf(stderr, "ulna run: the neck is not driven: %s\n", setup.neck.problem.c_str());
   control::Controller ctl(o.control, setup);
   ctl.reset(robot.joint_positions(), robot.time());  // engaged where the robot is
   std::ofstream record;
@@ -294,7 +313,11 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
   std::vector<double> motor_kp(tau.size(), 0.0), motor_kd(tau.size(), 0.0), motor_ff(tau.size(), 0.0);
   OperatorSlots slots;
   SessionPlayer player(session, o.loop);
-  const long cycles = std::lround(duration / o.control.period);
+  // a session file without --duration runs until its last samples (at its end: the duration is
+  // their time) are taken: the cycle at or after that time is the last
+  const long cycles = o.duration > 0 || o.session_path.empty()
+                          ? std::lround(duration / o.control.period)
+                          : static_cast<long>(std::ceil(duration / o.control.period - 1e-9)) + 1;
   long deadline_misses = 0;
   long last_miss = -1000000;  // the cycle of the last missed deadline
   RunMetrics metrics(ctx.geometry, ctx.config0, setup, o.series_points);
@@ -415,6 +438,7 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
           t,
           [&](int side, const TrackerSample& s, std::chrono::steady_clock::time_point received, double t_page) {
             slots.tracker[side].write(s);
+            if (record.is_open()) record_xr(record, side, &s, nullptr);
             metrics.operator_sample(side, s);
             last_tracker[side] = s;
             have_tracker[side] = true;
@@ -426,6 +450,7 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
           },
           [&](int side, const GloveSample& g) {
             slots.glove[side].write(g);
+            if (record.is_open()) record_xr(record, side, nullptr, &g);
             last_glove[side] = g;
             have_glove[side] = true;
             xr_glove_t[side] = t;
@@ -571,6 +596,7 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
       for (const auto& a : m.arms) cal.push_back({{"p_CS", {a.p_CS.x(), a.p_CS.y(), a.p_CS.z()}}, {"upper_arm", a.upper_arm}, {"forearm", a.forearm()}});
     }
     report["xr"] = {{"frames", xr->frames()},
+                    {"head_frames", xr->head_frames()},
                     {"rejected", xr->rejected()},
                     {"dropped", xr->dropped()},
                     {"read_only_messages", xr->read_only_messages()},

@@ -324,15 +324,25 @@ TEST(Neck, HoldsWhenTheHeadStopsAndNeverMovesOnABadSample) {
   const Eigen::Matrix3d ahead = rot(Eigen::Vector3d::UnitZ(), 0.6) * rot(Eigen::Vector3d::UnitY(), 0.3);
   rig.run(0.5, &ahead);  // the input back, where the head is
   const long rejected0 = rig.ctl.counters().head_rejected;
+  double moved = 0.0;  // the neck's command, as far as it got from where it was, while the spikes came
+  auto measure = [&] {
+    rig.cycle();
+    moved = std::max({moved, std::abs(rig.ctl.commands()[rig.yaw] - yaw0), std::abs(rig.ctl.commands()[rig.pitch] - pitch0)});
+  };
+  auto spike = [&](const HeadSample& h) {
+    rig.slots.head.write(h);
+    measure();
+  };
   HeadSample bad = head_at(rig.robot.time(), ahead);
   bad.q_CH.w() = kNaN;
-  rig.slots.head.write(bad);
-  rig.cycle();
-  rig.slots.head.write(head_at(rig.robot.time(), rot(Eigen::Vector3d::UnitZ(), -0.6)));  // 1.2 rad in 1 ms
-  rig.cycle();
-  rig.slots.head.write(head_at(rig.robot.time(), rot(Eigen::Vector3d::UnitZ(), 3.0)));
-  rig.cycle();
-  rig.run(0.3, &ahead);
+  spike(bad);
+  spike(head_at(rig.robot.time(), rot(Eigen::Vector3d::UnitZ(), -0.6)));  // 1.2 rad in 1 ms
+  spike(head_at(rig.robot.time(), rot(Eigen::Vector3d::UnitZ(), 3.0)));
+  for (int k = 0; k < 100; ++k) {  // and 0.1 s on, the good samples again
+    if (k % 11 == 0) rig.slots.head.write(head_at(rig.robot.time(), ahead));
+    measure();
+  }
+  EXPECT_LT(moved, 1e-3) << "the spikes never reached the command";
   const auto& c = rig.ctl.counters();
   EXPECT_EQ(c.head_rejected - rejected0, 3);
   EXPECT_EQ(c.head_invalid, 1);
@@ -342,15 +352,62 @@ TEST(Neck, HoldsWhenTheHeadStopsAndNeverMovesOnABadSample) {
   EXPECT_EQ(c.nan_commands, 0);
 }
 
+// After a gap in the head's samples the neck follows again: at once after a short one (a
+// headset's Wi-Fi hiccup), its velocity limit ramped up from 0 after one as long as an arm's
+// safe stop (stale_stop)
+TEST(Neck, AShortGapFollowsAtOnceALongOneRampsUp) {
+  NeckRig rig;
+  const auto& c = rig.config;
+  // the head turning left at 2 rad/s from `from` for 0.25 s: the neck's fastest command velocity
+  auto turn_from = [&](double from) {
+    const double t0 = rig.robot.time();
+    double fastest = 0.0;
+    for (int k = 0; k < 250; ++k) {
+      if (k % 11 == 0) rig.slots.head.write(head_at(rig.robot.time(), rot(Eigen::Vector3d::UnitZ(), from + 2.0 * (rig.robot.time() - t0))));
+      rig.cycle();
+      fastest = std::max(fastest, rig.ctl.command_velocities()[rig.yaw]);
+    }
+    return fastest;
+  };
+  const Eigen::Matrix3d ahead = Eigen::Matrix3d::Identity();
+  rig.run(1.5, &ahead);
+  rig.run(2 * c.mode.stale_hold, nullptr);  // a short gap: stale, then back
+  EXPECT_EQ(rig.ctl.counters().head_dropouts, 1);
+  const double after_short = turn_from(0.0);
+  const double yaw = 0.5;  // where that turn ended
+  const Eigen::Matrix3d there = rot(Eigen::Vector3d::UnitZ(), yaw);
+  rig.run(1.0, &there);
+  rig.run(2 * c.mode.stale_stop, nullptr);  // a long gap
+  const double after_long = turn_from(yaw);
+  std::printf("  the neck's fastest command in 0.25 s of a 2 rad/s turn: %.2f rad/s after a %.2f s gap, %.2f after %.2f s\n",
+              after_short, 2 * c.mode.stale_hold, after_long, 2 * c.mode.stale_stop);
+  EXPECT_GT(after_short, 1.5) << "a short gap: the neck follows at once";
+  EXPECT_LE(after_long, c.neck.max_velocity * 0.25 / c.shaping.ramp_time + 1e-9) << "a long one: the velocity limit ramps from 0";
+}
+
 TEST(Neck, AMeasuredNaNHoldsTheNeckWithFiniteTorques) {
   NeckRig rig;
-  const Eigen::Matrix3d R = rot(Eigen::Vector3d::UnitZ(), 0.4);
+  const Eigen::Matrix3d R = rot(Eigen::Vector3d::UnitZ(), 0.4) * rot(Eigen::Vector3d::UnitY(), 0.4);  // nodding: the head's weight on the pitch
   rig.run(1.0, &R);
   std::vector<double> q(rig.robot.joint_positions().begin(), rig.robot.joint_positions().end());
   q[static_cast<std::size_t>(rig.pitch)] = kNaN;
   rig.ctl.step(rig.robot.time(), q, rig.robot.joint_velocities(), rig.robot.touch(), rig.slots, rig.tau);
   for (double t : rig.tau) ASSERT_TRUE(std::isfinite(t));
   EXPECT_EQ(rig.ctl.counters().command_faults, 1);
+  // the pitch (unmeasured) holds its last command with the head's weight there: the model's
+  // gravity torque at that configuration, independently from MuJoCo (the bias force at rest)
+  {
+    mjData* d = rig.robot.data();
+    std::vector<double> qvel(static_cast<std::size_t>(rig.robot.model()->nv));
+    std::copy(d->qvel, d->qvel + rig.robot.model()->nv, qvel.begin());
+    std::fill(d->qvel, d->qvel + rig.robot.model()->nv, 0.0);
+    d->qpos[rig.robot.qpos_adr(rig.pitch)] = rig.ctl.commands()[rig.pitch];
+    mj_forward(rig.robot.model(), d);
+    const double gravity = d->qfrc_bias[rig.robot.dof_adr(rig.pitch)];
+    std::copy(qvel.begin(), qvel.end(), d->qvel);
+    EXPECT_NEAR(rig.tau[rig.pitch], gravity, 1e-6 + 1e-6 * std::abs(gravity)) << "MuJoCo's gravity on the pitch";
+    EXPECT_NE(rig.tau[rig.pitch], 0.0);
+  }
   rig.robot.command_torques(rig.tau);
   rig.robot.step();
   rig.run(1.0, &R);

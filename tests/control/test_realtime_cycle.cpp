@@ -8,6 +8,7 @@
 #include <pthread.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -162,8 +163,9 @@ TEST(RealTime, TheControlCycleOnAnyRobotsArmsAllocatesLocksAndWritesNothing) {
 }
 
 // A robot with a neck (models/scene_neck.xml): the head samples' checks, the neck's solver,
-// shaping, avoidance group and gravity hold, under the interlock too, allocate, lock and write
-// nothing.
+// shaping, avoidance group and gravity hold, under the interlock and with the pitch unmeasured
+// (its hold) too, allocate, lock and write nothing. (The neck's avoidance rescaling, an arm at the
+// head, does not come up in this scenario.)
 TEST(RealTime, TheNeckInTheCycleAllocatesLocksAndWritesNothing) {
   sim::SimRobotOptions ro;
   ro.model_path = std::string(ULNA_MODEL_DIR) + "/scene_neck.xml";
@@ -178,6 +180,8 @@ TEST(RealTime, TheNeckInTheCycleAllocatesLocksAndWritesNothing) {
   std::vector<double> tau(robot.info().joints.size());
   std::size_t next = 0;
   long allocations = 0;
+  const int pitch = robot.info().joint_index("neck_pitch");
+  std::vector<double> q_broken(robot.info().joints.size());  // a cycle with the neck's pitch unmeasured (its fault hold)
   const double t0 = robot.time();
   for (int k = 0; k < 4000; ++k) {
     const double t = robot.time();
@@ -194,7 +198,9 @@ TEST(RealTime, TheNeckInTheCycleAllocatesLocksAndWritesNothing) {
     test::AllocationScope scope;
     g_watch = true;
     ctl.set_interlock(k >= 1500 && k < 1800);
-    ctl.step(t, robot.joint_positions(), robot.joint_velocities(), robot.touch(), slots, tau);
+    std::copy(robot.joint_positions().begin(), robot.joint_positions().end(), q_broken.begin());
+    if (k == 2200) q_broken[static_cast<std::size_t>(pitch)] = std::numeric_limits<double>::quiet_NaN();
+    ctl.step(t, q_broken, robot.joint_velocities(), robot.touch(), slots, tau);
     g_watch = false;
     allocations += scope.count();
     Eigen::internal::set_is_malloc_allowed(true);
@@ -208,6 +214,7 @@ TEST(RealTime, TheNeckInTheCycleAllocatesLocksAndWritesNothing) {
   EXPECT_GT(ctl.counters().head_samples, 300);
   EXPECT_EQ(ctl.counters().head_invalid, 1);
   EXPECT_EQ(ctl.counters().head_dropouts, 1);
+  EXPECT_GE(ctl.counters().command_faults, 1) << "the unmeasured pitch's hold ran";
 }
 
 TEST(RealTime, TheInterposersWork) {

@@ -804,8 +804,10 @@ TEST(XrSource, LabelledHandPosesCalibrateTheWebXrHand) {
   std::printf("  %zu labelled hands: offsets within %.4f rad of the operator's (worst: %s)\n", samples.size(), worst,
               layout.sensors[worst_i].c_str());
   EXPECT_LT(worst, 0.01) << "two standard deviations of a mean of 40 samples of 5 mrad noise, with margin";
-  // a pose the layout does not have: counted, nothing recorded
-  nlohmann::json j = nlohmann::json::parse(hands_message(o, {}, {}, t, false));
+  // a pose the layout does not have: counted, nothing recorded (the hands tracked in that frame)
+  std::array<std::optional<hand::XrHandPoses>, 2> hands;
+  for (int s = 0; s < 2; ++s) hands[s] = operator_hand(o, s, -Eigen::Vector3d::UnitZ(), Eigen::Matrix3d::Identity(), std::array<double, hand::kHumanJoints>{}, 0.26);
+  nlohmann::json j = nlohmann::json::parse(hands_message(o, hands, {o.hanging(0), o.hanging(1)}, t, false));
   j["hand_pose"] = "jazz_hands";
   src.on_message(1, true, j.dump());
   EXPECT_EQ(src.hand_pose_unknown(), 1);

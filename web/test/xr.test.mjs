@@ -15,7 +15,7 @@
 //   - a stopped input stream (the session ended) holds the arms, then stops them safely;
 //   - no console errors.
 // Usage: node test/xr.test.mjs ULNA MODEL_DIR ARTIFACT_DIR
-import { spawn } from 'node:child_process';
+import { spawn, spawnSync } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync, rmSync, unlinkSync } from 'node:fs';
 import { join } from 'node:path';
 import { chromium } from 'playwright-core';
@@ -31,13 +31,15 @@ mkdirSync(artifacts, { recursive: true });
 const port = 19000 + Math.floor(Math.random() * 900);
 const report = join(artifacts, 'xr_report.json');
 const handPosesFile = join(artifacts, 'xr_hand_poses.jsonl');  // --record-hands: the glove calibration's poses
-if (existsSync(handPosesFile)) unlinkSync(handPosesFile);
+const sessionFile = join(artifacts, 'xr_session.jsonl');  // --record: every sample the run took, a session file
+for (const f of [handPosesFile, sessionFile]) if (existsSync(f)) unlinkSync(f);
 rmSync(report, { force: true });
 // over TLS, as a headset reaches it (HTTPS and WSS; the self-signed certificate made in a
 // directory of the test's own)
 const tlsDir = join(artifacts, 'xr_tls');
 const run = spawn(ulna, ['run', '--xr', '--model', `${modelDir}/scene_neck.xml`, '--serve', `127.0.0.1:${port}`, '--tls', '--allow-control',
-                         '--duration', '30', '--exit', '--quiet', '--report', report, '--record-hands', handPosesFile],
+                         '--duration', '30', '--exit', '--quiet', '--report', report, '--record-hands', handPosesFile,
+                         '--record', sessionFile],
                   { stdio: ['ignore', 'ignore', 'pipe'], env: { ...process.env, XDG_CONFIG_HOME: tlsDir } });
 const url = await new Promise((resolve, reject) => {
   let err = '';
@@ -337,6 +339,18 @@ try {
         Math.abs(heldPip - want) <= 0.01 && xr.hand_poses?.samples === lines.length && xr.hand_poses?.unknown_poses === 0,
         `prompt "${prompt?.pose}" (1/${prompt?.count}); ${lines.length} lines, ${heldPose.length} of the right hand in it; its index PIP ` +
         `${heldPip.toFixed(3)} rad (the page's joints: ${want.toFixed(3)})`);
+  // --record: the headset's samples as a session file; replayed headless, the controller takes
+  // the same samples and the arms do the same
+  const replayReport = join(artifacts, 'xr_replay_report.json');
+  const replay = spawnSync(ulna, ['run', '--headless', '--model', `${modelDir}/scene_neck.xml`, '--session', sessionFile, '--quiet',
+                                  '--report', replayReport], { encoding: 'utf8', timeout: 120000 });
+  const rr = replay.status === 0 && existsSync(replayReport) ? JSON.parse(readFileSync(replayReport, 'utf8')) : {};
+  check('the recorded session replays: the same tracker samples taken, the same rejected (the switch to the hands\' jumps)',
+        replay.status === 0 && rr.input?.samples === r.input?.samples && rr.input?.rejected === r.input?.rejected &&
+        rr.input?.glove_rejected === r.input?.glove_rejected,
+        `${rr.input?.samples} tracker samples replayed of ${r.input?.samples}, ${rr.input?.rejected} and ${rr.input?.glove_rejected} ` +
+        `rejected (live ${r.input?.rejected}, ${r.input?.glove_rejected}); joint RMS ${rr.tracking?.joint_rms_rad?.toFixed(4)} rad ` +
+        `(live ${r.tracking?.joint_rms_rad?.toFixed(4)})${replay.status !== 0 ? `; exit ${replay.status}: ${(replay.stderr || '').slice(-300)}` : ''}`);
   const lat = xr.input_to_command_ms || {};
   check('XR input to joint command: measured for every tracker sample (reported, not asserted)',
         lat.samples === r.input?.samples && lat.p99 > 0 && xr.latency_unmeasured === 0,

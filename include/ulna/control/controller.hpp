@@ -91,6 +91,9 @@ struct ControlCounters {
 struct NeckSetup {
   NeckChain chain;
   std::array<int, kMaxNeckJoints> joints{};
+  /// Joints named as a neck's that are not one (more than three, not one chain): why, and
+  /// chain.n = 0 (the robot loads; its neck is not driven).
+  std::string problem;
 };
 
 /// Where the controller's joints are in the robot's joint vector, and the model.
@@ -284,8 +287,8 @@ ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& g
 /// The robot's neck by name: joints whose names end in {neck,head}_{yaw,pan,pitch,tilt,roll}
 /// (any case and prefix, with or without "_joint": neck_yaw, head_tilt, Booster T1's
 /// AAHead_yaw), ordered from the torso out; their axes at rest (`config0`, the neck at 0) in B.
-/// None found: chain.n = 0. Throws std::invalid_argument if they are more than three or not
-/// one chain.
+/// None found: chain.n = 0; more than three or not one chain: chain.n = 0 and `problem` says
+/// so. Throws std::invalid_argument only for a joint the geometric model lacks.
 NeckSetup find_neck(const RobotInfo& robot, const geometry::GeometryModel& geometry, std::span<const double> config0);
 
 }  // namespace ulna::control

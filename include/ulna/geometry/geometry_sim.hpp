@@ -170,6 +170,10 @@ Eigen::Matrix<double, 6, 1> arm_inverse_dynamics(const GeometryModel& model, con
 double subtree_holding_torque(const GeometryModel& model, const GeometryData& data, int joint, Side side,
                               const Eigen::Matrix<double, 6, 1>& qdd_arm) noexcept;
 
+/// The torque at `joint` that holds its subtree against gravity alone, at rest [N m] (it
+/// depends on the subtree's configuration only: a neck's head, whatever the arms do).
+double subtree_gravity_torque(const GeometryModel& model, const GeometryData& data, int joint) noexcept;
+
 /// Coriolis and centrifugal torques h(q, qd) of one arm [N m].
 inline Eigen::Matrix<double, 6, 1> arm_coriolis(const GeometryModel& model, const GeometryData& data, Side side,
                                                 const Eigen::Matrix<double, 6, 1>& qd) noexcept {

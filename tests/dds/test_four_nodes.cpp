@@ -158,7 +158,7 @@ TEST(FourNodes, LocalProcessesReproduceTheInProcessRun) {
   o.model = ULNA_SOURCE_DIR "/models/scene.xml";
   o.session_path = rec + "/session.jsonl";
   const json replay = ulna::teleop::run(o);
-  EXPECT_EQ(replay["input"]["samples"], 1300);
+  EXPECT_EQ(replay["input"]["samples"], 2 * 651) << "every recorded sample, the last pair at the session's end too";
   EXPECT_EQ(replay["input"]["rejected"], 0);
   EXPECT_EQ(replay["self_contacts"], 0);
   EXPECT_NEAR(replay["tracking"]["joint_rms_rad"].get<double>(), reference["tracking"]["joint_rms_rad"].get<double>(),

@@ -163,7 +163,7 @@ void record_feedback(std::ofstream& record, double t, const control::Controller&
 /// tracker in the robot's shoulder frame (retargeted), the glove already mapped to the robot's
 /// hand, so that `ulna run --session` replays what the controller took.
 void record_xr(std::ofstream& record, int side, const TrackerSample* tracker, const GloveSample* glove) {
-  OperatorEvent e;
+  OperatorEvent e{};  // value-initialised: GCC 12 at -O1 warned its default Pose maybe uninitialized (the ASan build)
   e.side = side;
   if (tracker) {
     e.type = OperatorEvent::Type::kTracker;

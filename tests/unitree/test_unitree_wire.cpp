@@ -500,6 +500,14 @@ void expect_tracks_as_in_ulnas_simulation(const G1Run& r, const std::string& sce
     std::fprintf(stderr, "%s: tracking not compared: the loop missed %ld of %ld deadlines\n", scenario.c_str(), misses, cycles);
     return;
   }
+  // ... nor one whose states stalled: the robot publishes every 2 ms, and a gap of more than
+  // five of them at ulna (22 ms in a clean clone's ASan grasp, 2.2-4.3 ms in its release runs) left
+  // the motors' own PD on a command that old
+  const double gap = r.report.contains("unitree") ? r.report["unitree"].value("max_state_gap_ms", 0.0) : 0.0;
+  if (gap > 10.0) {
+    std::fprintf(stderr, "%s: tracking not compared: the states stalled for %.1f ms at ulna\n", scenario.c_str(), gap);
+    return;
+  }
   // where the scheduled stiffness passed the motors' limit and was clamped (H1's heavy shoulders
   // always; G1's grasp in some runs, by thousands of values, for a cause not established: those
   // were the runs whose error passed 1.5 times the simulation's), the motors did not run the

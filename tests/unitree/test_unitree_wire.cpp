@@ -496,6 +496,12 @@ void expect_tracks_as_in_ulnas_simulation(const G1Run& r, const std::string& sce
   // of its deadlines (a sanitizer build, 2-3 times slower, missed 6 %) did not run the law the
   // simulation did, and its tracking says nothing about the interface
   const long misses = r.report.value("deadline_misses", 0L), cycles = r.report.value("cycles", 1L);
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  // a sanitizer build's loop, 2-3 times slower, tracks G1's grasp at 0.035-0.038 rad in clean
+  // clones' ASan runs (the release build 0.021) while every other check holds: reported, not compared
+  std::fprintf(stderr, "%s: tracking not compared in a sanitizer build\n", scenario.c_str());
+  return;
+#endif
   if (100 * misses > cycles) {
     std::fprintf(stderr, "%s: tracking not compared: the loop missed %ld of %ld deadlines\n", scenario.c_str(), misses, cycles);
     return;

@@ -323,8 +323,7 @@ void Controller::side_commands(int s, double t, OperatorSlots& slots) noexcept {
   // start-up and again after a safe stop); the interlock's brake over them
   side_targets(config_.shaping, J, setup_.joint_info, SideInputs{sd.mode.mode, sd.arm, sd.glove, interlock_}, t,
                config_.period, q_cmd_, target_, tvel_);
-  const double ramp =
-      std::clamp((t - std::max(t_engage_, sd.mode.t_ramp)) / std::max(config_.shaping.ramp_time, 1e-9), 0.0, 1.0);
+  const double ramp = velocity_ramp(config_.shaping, t, std::max(t_engage_, sd.mode.t_ramp));
   const double cap = config_.interlock.stop_within > 0 ? stop_speed(config_.interlock, sd.brake.stop_alpha, config_.period)
                                                        : kInf;
   shape_side(config_.shaping, J, target_, tvel_, ramp, cap, config_.period, commands_view());
@@ -449,16 +448,14 @@ void Controller::neck_commands(double t, OperatorSlots& slots) noexcept {
   head_.stale = stale;
   const bool following = head_.have && !stale;
   if (following && !was_following && !(t - seen_before <= config_.mode.stale_stop)) neck_t_ramp_ = t;
-  const double ramp = std::clamp((t - std::max(t_engage_, neck_t_ramp_)) / std::max(config_.shaping.ramp_time, 1e-9), 0.0, 1.0);
+  const double ramp = velocity_ramp(config_.shaping, t, std::max(t_engage_, neck_t_ramp_));
   const double w = 2.0 * std::numbers::pi * config_.shaping.shaping_hz;
   for (int k = 0; k < N.chain.n; ++k) {
     const int i = N.joints[k];
-    const auto& ji = setup_.joint_info[i];
     q_prev_[i] = q_cmd_[i];
     v_prev_[i] = v_cmd_[i];
     // the interlock, like a stale input, brings the neck to rest where it is commanded
-    const double m = std::min(config_.shaping.limit_margin, 0.25 * (ji.upper - ji.lower));
-    target_[i] = std::clamp(following && !interlock_ ? neck_theta_[k] : q_cmd_[i], ji.lower + m, ji.upper - m);
+    target_[i] = within_limits(config_.shaping, setup_.joint_info[i], following && !interlock_ ? neck_theta_[k] : q_cmd_[i]);
     tvel_[i] = 0.0;
     shape_joint(target_[i], 0.0, q_cmd_[i], v_cmd_[i], a_cmd_[i], w, std::max(ramp * config_.neck.max_velocity, 1e-6),
                 config_.neck.max_acceleration, config_.period);

@@ -85,11 +85,7 @@ void side_targets(const ShapingConfig& c, const SideJoints& J, const std::vector
       tvel[J[k]] = 0.0;
     }
   }
-  for (int k = 0; k < kSideJoints; ++k) {
-    const auto& ji = joints[J[k]];
-    const double m = std::min(c.limit_margin, 0.25 * (ji.upper - ji.lower));
-    target[J[k]] = std::clamp(target[J[k]], ji.lower + m, ji.upper - m);
-  }
+  for (int k = 0; k < kSideJoints; ++k) target[J[k]] = within_limits(c, joints[J[k]], target[J[k]]);
 }
 
 }  // namespace ulna::control

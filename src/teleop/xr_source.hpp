@@ -90,6 +90,16 @@ class XrSource {
     }
     calibrating_ = f->calibrate;  // one calibration per press
     const io::XrInputs in = op_.read(*f, 0.0);
+    int pose = -1;  // the calibration pose this frame is labelled with, when recording them
+    if (record_poses_ && !f->hand_pose.empty()) {
+      const auto it = std::find(pose_names_.begin(), pose_names_.end(), f->hand_pose);
+      if (it == pose_names_.end()) {
+        ++hand_pose_unknown_;
+        last_error_ = "\"hand_pose\": " + f->hand_pose + " is not one of the " + glove_.layout().name + " layout's poses";
+      } else {
+        pose = static_cast<int>(it - pose_names_.begin());
+      }
+    }
     auto push = [&](int side, Kind kind) {
       const std::size_t h = head_.load(std::memory_order_relaxed);
       if (h - tail_.load(std::memory_order_acquire) >= ring_.size()) {
@@ -103,6 +113,9 @@ class XrSource {
         item.glove = glove_.map(0.0, in.hand[static_cast<std::size_t>(side)], side == 1);
       } else if (kind == Kind::kTracker) {
         item.sample = in.tracker[static_cast<std::size_t>(side)];
+      } else if (kind == Kind::kHandPose) {
+        item.raw = in.hand[static_cast<std::size_t>(side)];
+        item.pose = pose;
       } else {
         item.head = in.head;
       }
@@ -114,33 +127,11 @@ class XrSource {
       ++head_frames_;
       push(0, Kind::kHead);
     }
-    int pose = -1;  // the calibration pose this frame is labelled with, when recording them
-    if (record_poses_ && !f->hand_pose.empty()) {
-      const auto it = std::find(pose_names_.begin(), pose_names_.end(), f->hand_pose);
-      if (it == pose_names_.end()) {
-        ++hand_pose_unknown_;
-        last_error_ = "\"hand_pose\": " + f->hand_pose + " is not one of the " + glove_.layout().name + " layout's poses";
-      } else {
-        pose = static_cast<int>(it - pose_names_.begin());
-      }
-    }
     for (int side = 0; side < 2; ++side) {
       const auto s = static_cast<std::size_t>(side);
       if (pose >= 0 && op_.calibrated() && in.have_hand[s]) {
         ++hand_pose_samples_;
-        const std::size_t h = head_.load(std::memory_order_relaxed);
-        if (h - tail_.load(std::memory_order_acquire) >= ring_.size()) {
-          ++dropped_;
-        } else {
-          Item& item = ring_[h % ring_.size()];
-          item.side = side;
-          item.kind = Kind::kHandPose;
-          item.raw = in.hand[s];
-          item.pose = pose;
-          item.received = now;
-          item.t_page = f->t_page;
-          head_.store(h + 1, std::memory_order_release);
-        }
+        push(side, Kind::kHandPose);
       }
       if (in.have_tracker[s]) {
         if (in.source[s] == io::XrArmSource::kHand) ++hand_arm_samples_[s];

@@ -22,6 +22,18 @@ struct ShapingConfig {
   double hand_open_rate = 0.2;          ///< after a safe stop with the glove lost, the hand opens this slowly [rad/s]
 };
 
+/// The velocity limit's ramp at t, in [0, 1]: from 0 at `since` (a start, a safe stop's end) to
+/// 1 ramp_time later.
+inline double velocity_ramp(const ShapingConfig& c, double t, double since) noexcept {
+  return std::clamp((t - since) / std::max(c.ramp_time, 1e-9), 0.0, 1.0);
+}
+
+/// A target within its joint's limits, limit_margin inside them (a quarter of the range at most).
+inline double within_limits(const ShapingConfig& c, const JointInfo& j, double x) noexcept {
+  const double m = std::min(c.limit_margin, 0.25 * (j.upper - j.lower));
+  return std::clamp(x, j.lower + m, j.upper - m);
+}
+
 /// Follows a moving target (position x_t, velocity v_t) with a critically damped
 /// second-order response of natural frequency w, within velocity and acceleration limits:
 /// a = w^2 (x_t - q) + 2 w (v_t - v). Continuous velocity, bounded acceleration, no lag for a

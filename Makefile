@@ -20,8 +20,9 @@ configure: setup $(BUILD)/build.ninja
 build: configure  ## build the library, the CLI, tests and benchmarks
 	cmake --build $(BUILD) -j $(JOBS)
 
-test: build  ## build and run the whole test suite
-	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+test: build  ## build and run the whole test suite: the unit label first, then the rest
+	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) -L '^unit$$'
+	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) -LE '^unit$$'
 
 bench: build  ## run the benchmarks against peer libraries
 	$(ULNA) bench ik

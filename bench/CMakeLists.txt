@@ -13,7 +13,7 @@ if(TARGET ulna_bench_dds AND ULNA_BUILD_TESTS)
   # the cross-process latency benchmark works end to end (no timing asserted: it must get
   # every reply of 200 and print its JSON)
   add_test(NAME bench_dds_smoke COMMAND ulna_bench_dds 200)
-  set_tests_properties(bench_dds_smoke PROPERTIES TIMEOUT 120
+  set_tests_properties(bench_dds_smoke PROPERTIES TIMEOUT 120 LABELS cli
     PASS_REGULAR_EXPRESSION "\"samples\": 200, \"lost\": 0,")
 endif()
 

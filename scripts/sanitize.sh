@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Sanitizer builds, run by .ci/run after `make test`:
-#   asan  ASan + UBSan build (build-asan/, no benches) running the unit and CLI tests: every
-#         test but the timing-bound multi-process ones (FourNodes.*), the browser tests and the
-#         install test, and the episode's h5py test (real time, SIGKILL), which the plain build runs.
+#   asan  ASan + UBSan build (build-asan/, no benches) running the tests labelled unit and cli
+#         (tests/CMakeLists.txt): every test but the `slow` label's real-time multi-process runs
+#         (four nodes, Unitree's wire against Cyclone DDS), browsers, h5py, the install and the
+#         README's commands, which the Release build runs.
 #   tsan  TSan build (build-tsan/) of the threaded parts: the viewer server, the DDS endpoints
 #         the latest-value slots between threads, the episode writer's queues and threads.
 # Usage: scripts/sanitize.sh [asan|tsan|all]     (default all)
@@ -16,26 +17,26 @@ supp="$PWD/scripts/sanitizers"
 if [[ $mode == asan || $mode == all ]]; then
   echo "== sanitize: ASan + UBSan (build-asan)"
   [[ -f build-asan/build.ninja ]] || cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DULNA_SANITIZE=address,undefined -DULNA_BUILD_BENCH=OFF >/dev/null
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DULNA_SANITIZE=address,undefined -DULNA_BUILD_BENCH=OFF -DULNA_SLOW_TESTS=OFF >/dev/null
   cmake --build build-asan -j "$jobs"
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
   export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$supp/ubsan.supp"
-  # docs_examples (the README's commands, 400 s alone under ASan: the longest test by far) runs
-  # in the Release suite only; the code its commands reach is run here by the CLI tests
-  skip='^(FourNodes\.|viewer_browser|viewer_node_browser|episode_view_browser|xr_browser|episode_h5py|install_and_build_example|docs_examples$)'
+  # the `slow` label (docs_examples alone is 400 s under ASan) runs in the Release suite only; the
+  # code its commands reach is run here by the unit and CLI tests
+  labels='^(unit|cli)$'
   # (the signal tests that stop a DDS node delete its writers: Fast DDS's deletion below)
-  dds='^(DdsLoopback\.|RobotNode\.|GeometryNode\.|CommandAuth|Unitree|Signals\.A(Robot|Control|Recorder)Node)'
-  ctest --test-dir build-asan --output-on-failure -j "$jobs" -E "$skip|$dds"
+  dds='^(DdsLoopback\.|RobotNode\.|GeometryNode\.|CommandAuth|Unitree|Signals\.A(Robot|Control|Recorder)Node|bench_dds_smoke)'
+  ctest --test-dir build-asan --output-on-failure -j "$jobs" -L "$labels" -E "$dds"
   # Fast DDS 2.9 deletes its own StatisticsReaderImpl through a base of another size
   # (new-delete-type-mismatch inside libfastrtps): that one check is off for the DDS tests
-  ASAN_OPTIONS="$ASAN_OPTIONS:new_delete_type_mismatch=0" ctest --test-dir build-asan --output-on-failure -j "$jobs" -R "$dds"
+  ASAN_OPTIONS="$ASAN_OPTIONS:new_delete_type_mismatch=0" ctest --test-dir build-asan --output-on-failure -j "$jobs" -L "$labels" -R "$dds"
 fi
 
 if [[ $mode == tsan || $mode == all ]]; then
   echo "== sanitize: TSan (build-tsan): viewer server, DDS endpoints, latest-value slots"
   [[ -f build-tsan/build.ninja ]] || cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DULNA_SANITIZE=thread -DULNA_BUILD_BENCH=OFF >/dev/null
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DULNA_SANITIZE=thread -DULNA_BUILD_BENCH=OFF -DULNA_SLOW_TESTS=OFF >/dev/null
   cmake --build build-tsan -j "$jobs" --target test_viewer_server test_viewer_tls test_control_parts test_dds_loopback test_episode test_xr_input
   export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
   build-tsan/tests/test_viewer_server

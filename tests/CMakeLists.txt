@@ -1,12 +1,22 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# the `slow` label's programs (Cyclone DDS robots, four-node runs): the sanitizer builds, which do
+# not run that label, leave them out
+option(ULNA_SLOW_TESTS "Build the slow label's test programs" ON)
 
+# Every test carries one label (make test runs `unit` first, then the rest; docs/hardening.md, "Guard rails in CI"):
+#   unit  in one process, no real-time waits: seconds for the whole label
+#   cli   runs ulna's programs as a user would (files, exit codes, DDS nodes on one machine)
+#   slow  real time across processes or machines, browsers, Python readers, the README's commands
 function(ulna_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  if(NOT T_LABEL)
+    set(T_LABEL unit)
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${T_LABEL})
 endfunction()
 
 ulna_test(test_arm_kinematics SOURCES kinematics/test_arm_kinematics.cpp kinematics/test_seed_errata.cpp LIBS ulna)
@@ -28,7 +38,7 @@ if(TARGET ulna_peers)
 endif()
 
 if(TARGET ulna_cli)
-  ulna_test(test_cli SOURCES cli/test_cli.cpp LIBS nlohmann_json::nlohmann_json)
+  ulna_test(test_cli SOURCES cli/test_cli.cpp LIBS nlohmann_json::nlohmann_json LABEL cli)
   target_compile_definitions(test_cli PRIVATE ULNA_CLI="$<TARGET_FILE:ulna_cli>"
                                               ULNA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(test_cli ulna_cli)
@@ -41,7 +51,7 @@ if(TARGET ulna_cli)
     target_link_libraries(test_signals PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
     target_compile_definitions(test_signals PRIVATE ULNA_CLI="$<TARGET_FILE:ulna_cli>")
     add_dependencies(test_signals ulna_cli)
-    gtest_discover_tests(test_signals DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+    gtest_discover_tests(test_signals DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS cli)
   endif()
 endif()
 
@@ -51,7 +61,7 @@ add_test(NAME install_and_build_example
     -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
     -DGENERATOR=${CMAKE_GENERATOR}
     -P ${PROJECT_SOURCE_DIR}/cmake/test_install.cmake)
-set_tests_properties(install_and_build_example PROPERTIES TIMEOUT 600)
+set_tests_properties(install_and_build_example PROPERTIES TIMEOUT 600 LABELS slow)
 
 if(TARGET ulna_sim)
   ulna_test(test_sim_robot SOURCES sim/test_sim_robot.cpp LIBS ulna_sim)
@@ -109,19 +119,19 @@ if(TARGET ulna_cli AND TARGET ulna_viewer AND NODE_PROGRAM AND EXISTS ${PROJECT_
     COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/web/test/viewer.test.mjs $<TARGET_FILE:ulna_cli>
             ${PROJECT_SOURCE_DIR}/models ${PROJECT_BINARY_DIR}/test-artifacts
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web)
-  set_tests_properties(viewer_browser PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+  set_tests_properties(viewer_browser PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS slow)
   # the headset's page, with IWER's emulated Quest 3, driving ulna run --xr (docs/xr.md)
   add_test(NAME xr_browser
     COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/web/test/xr.test.mjs $<TARGET_FILE:ulna_cli>
             ${PROJECT_SOURCE_DIR}/models ${PROJECT_BINARY_DIR}/test-artifacts
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web)
-  set_tests_properties(xr_browser PROPERTIES TIMEOUT 150 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+  set_tests_properties(xr_browser PROPERTIES TIMEOUT 150 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS slow)
   if(TARGET ulna_dds)
     add_test(NAME viewer_node_browser
       COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/web/test/viewer.test.mjs $<TARGET_FILE:ulna_cli>
               ${PROJECT_SOURCE_DIR}/models ${PROJECT_BINARY_DIR}/test-artifacts node
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web)
-    set_tests_properties(viewer_node_browser PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+    set_tests_properties(viewer_node_browser PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS slow)
   endif()
 endif()
 
@@ -136,11 +146,11 @@ if(TARGET ulna_cli AND TARGET ulna_teleop)
     add_test(NAME episode_h5py COMMAND ${ULNA_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/episode/test_episode.py
              $<TARGET_FILE:ulna_cli> ${PROJECT_SOURCE_DIR}/models)
     # its SIGKILL part runs in real time: alone, so that the 2 cores are its
-    set_tests_properties(episode_h5py PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+    set_tests_properties(episode_h5py PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS slow)
     # invalid episodes made with h5py, through every command that reads one
     add_test(NAME episode_files_h5py COMMAND ${ULNA_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/episode/test_episode_files.py
              $<TARGET_FILE:ulna_cli>)
-    set_tests_properties(episode_files_h5py PROPERTIES TIMEOUT 300)
+    set_tests_properties(episode_files_h5py PROPERTIES TIMEOUT 300 LABELS slow)
   else()
     ulna_missing("Debian's python3 with h5py and numpy not found (apt-get install python3-h5py); episodes are not "
                  "checked by an independent reader")
@@ -150,7 +160,7 @@ if(TARGET ulna_cli AND TARGET ulna_teleop)
       COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/web/test/episode.test.mjs $<TARGET_FILE:ulna_cli>
               ${PROJECT_SOURCE_DIR}/models ${PROJECT_BINARY_DIR}/test-artifacts
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web)
-    set_tests_properties(episode_view_browser PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+    set_tests_properties(episode_view_browser PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS slow)
   endif()
   ulna_test(test_episode SOURCES episode/test_episode.cpp LIBS ulna_teleop ulna_allocation_counter)
   target_include_directories(test_episode PRIVATE ${PROJECT_SOURCE_DIR}/src)
@@ -162,7 +172,8 @@ find_package(Python3 COMPONENTS Interpreter QUIET)
 if(TARGET ulna_cli AND Python3_Interpreter_FOUND)
   add_test(NAME docs_examples COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/docs/run_examples.py
            $<TARGET_FILE:ulna_cli> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(docs_examples PROPERTIES TIMEOUT 600)
+  # the longest test (about 160 s): started first in its label, beside the others (COST orders ctest)
+  set_tests_properties(docs_examples PROPERTIES TIMEOUT 600 LABELS slow COST 10000)
 endif()
 
 if(TARGET ulna_viewer)
@@ -182,7 +193,7 @@ if(TARGET ulna_unitree)
   ulna_test(test_unitree_onboard SOURCES unitree/test_unitree_onboard.cpp LIBS ulna_unitree)
   find_package(CycloneDDS QUIET)
   find_program(ULNA_IDLC idlc)
-  if(CycloneDDS_FOUND AND ULNA_IDLC)
+  if(CycloneDDS_FOUND AND ULNA_IDLC AND ULNA_SLOW_TESTS)
     enable_language(C)
     set(ULNA_CYCLONE_OUT ${CMAKE_CURRENT_BINARY_DIR}/cyclone_gen)
     file(MAKE_DIRECTORY ${ULNA_CYCLONE_OUT})
@@ -212,7 +223,7 @@ if(TARGET ulna_unitree)
     add_executable(test_unitree_signals unitree/test_unitree_signals.cpp)
     target_link_libraries(test_unitree_signals PRIVATE ulna_sim nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
     target_include_directories(test_unitree_signals PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
-    gtest_discover_tests(test_unitree_signals DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+    gtest_discover_tests(test_unitree_signals DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS slow)
     target_compile_definitions(test_unitree_signals PRIVATE ULNA_CYCLONE_G1="$<TARGET_FILE:ulna_cyclone_g1>"
       ULNA_CLI="$<TARGET_FILE:ulna_cli>" ULNA_MODEL_DIR="${PROJECT_SOURCE_DIR}/models")
     add_dependencies(test_unitree_signals ulna_cyclone_g1 ulna_cli)
@@ -220,7 +231,7 @@ if(TARGET ulna_unitree)
     add_executable(test_unitree_wire unitree/test_unitree_wire.cpp)
     target_link_libraries(test_unitree_wire PRIVATE ulna_unitree ulna_dds ulna_sim nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
     target_include_directories(test_unitree_wire PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-    gtest_discover_tests(test_unitree_wire DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+    gtest_discover_tests(test_unitree_wire DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS slow)
     target_compile_definitions(test_unitree_wire PRIVATE ULNA_CYCLONE_ROBOT="$<TARGET_FILE:ulna_cyclone_robot>"
       ULNA_CYCLONE_CLIENT="$<TARGET_FILE:ulna_cyclone_client>" ULNA_CYCLONE_G1="$<TARGET_FILE:ulna_cyclone_g1>"
       ULNA_CYCLONE_H1="$<TARGET_FILE:ulna_cyclone_h1>"
@@ -231,7 +242,7 @@ if(TARGET ulna_unitree)
     # ulna's simulated G1 and H1 serving rt/arm_sdk, driven by a Cyclone client and by ulna run
     add_executable(test_unitree_sim_arm_sdk unitree/test_unitree_sim_arm_sdk.cpp)
     target_link_libraries(test_unitree_sim_arm_sdk PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
-    gtest_discover_tests(test_unitree_sim_arm_sdk DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+    gtest_discover_tests(test_unitree_sim_arm_sdk DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS slow)
     target_compile_definitions(test_unitree_sim_arm_sdk PRIVATE ULNA_CYCLONE_CLIENT="$<TARGET_FILE:ulna_cyclone_client>"
       ULNA_CLI="$<TARGET_FILE:ulna_cli>" ULNA_MODEL_DIR="${PROJECT_SOURCE_DIR}/models")
     add_dependencies(test_unitree_sim_arm_sdk ulna_cyclone_client ulna_cli)
@@ -251,12 +262,12 @@ if(TARGET ulna_unitree)
     add_dependencies(test_unitree_wire ulna_cyclone_motion_switcher)
     add_executable(test_unitree_motion_switcher unitree/test_unitree_motion_switcher.cpp)
     target_link_libraries(test_unitree_motion_switcher PRIVATE ulna_unitree ulna_dds nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
-    gtest_discover_tests(test_unitree_motion_switcher DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+    gtest_discover_tests(test_unitree_motion_switcher DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS slow)
     target_compile_definitions(test_unitree_motion_switcher PRIVATE ULNA_CYCLONE_SWITCHER="$<TARGET_FILE:ulna_cyclone_motion_switcher>"
       ULNA_CYCLONE_G1="$<TARGET_FILE:ulna_cyclone_g1>" ULNA_CYCLONE_H1="$<TARGET_FILE:ulna_cyclone_h1>" ULNA_CLI="$<TARGET_FILE:ulna_cli>"
       ULNA_MODEL_DIR="${PROJECT_SOURCE_DIR}/models")
     add_dependencies(test_unitree_motion_switcher ulna_cyclone_motion_switcher ulna_cyclone_g1 ulna_cyclone_h1 ulna_cli)
-  else()
+  elseif(ULNA_SLOW_TESTS)
     ulna_missing("Cyclone DDS 0.10 (cyclonedds-dev, cyclonedds-tools) not found; Unitree's interface is not tested "
                  "against the DDS its robots use")
   endif()
@@ -266,14 +277,16 @@ if(TARGET ulna_dds)
   ulna_test(test_command_auth SOURCES dds/test_command_auth.cpp LIBS ulna_dds)
   ulna_test(test_dds_loopback SOURCES dds/test_dds_loopback.cpp LIBS ulna_dds)
   if(TARGET ulna_cli AND TARGET ulna_sim)
-    ulna_test(test_robot_node SOURCES dds/test_robot_node.cpp LIBS ulna_dds nlohmann_json::nlohmann_json)
+    ulna_test(test_robot_node SOURCES dds/test_robot_node.cpp LIBS ulna_dds nlohmann_json::nlohmann_json LABEL cli)
     ulna_test(test_writer_watch SOURCES dds/test_writer_watch.cpp LIBS ulna)
     target_include_directories(test_writer_watch PRIVATE ${PROJECT_SOURCE_DIR}/src)
     target_compile_definitions(test_robot_node PRIVATE ULNA_CLI="$<TARGET_FILE:ulna_cli>")
     add_dependencies(test_robot_node ulna_cli)
-    ulna_test(test_geometry_node SOURCES dds/test_geometry_node.cpp LIBS ulna_dds ulna_sim ulna_nodes nlohmann_json::nlohmann_json)
+    ulna_test(test_geometry_node SOURCES dds/test_geometry_node.cpp LIBS ulna_dds ulna_sim ulna_nodes nlohmann_json::nlohmann_json LABEL cli)
     target_compile_definitions(test_geometry_node PRIVATE ULNA_CLI="$<TARGET_FILE:ulna_cli>")
     add_dependencies(test_geometry_node ulna_cli)
+  endif()
+  if(TARGET ulna_cli AND TARGET ulna_sim AND ULNA_SLOW_TESTS)
     # four real-time nodes per run: serial, so that they do not share the 2 cores with other tests
     add_executable(test_four_nodes dds/test_four_nodes.cpp)
     target_link_libraries(test_four_nodes PRIVATE ulna_teleop ulna_io ulna_episode GTest::gtest GTest::gtest_main)
@@ -282,6 +295,6 @@ if(TARGET ulna_dds)
                                                        ULNA_BUILD_DIR="${PROJECT_BINARY_DIR}")
     add_dependencies(test_four_nodes ulna_cli ulna_linkem)
     gtest_discover_tests(test_four_nodes DISCOVERY_TIMEOUT 60
-                         PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+                         PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]" LABELS slow)
   endif()
 endif()

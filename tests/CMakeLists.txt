@@ -242,6 +242,7 @@ if(TARGET ulna_unitree)
     # ulna's simulated G1 and H1 serving rt/arm_sdk, driven by a Cyclone client and by ulna run
     add_executable(test_unitree_sim_arm_sdk unitree/test_unitree_sim_arm_sdk.cpp)
     target_link_libraries(test_unitree_sim_arm_sdk PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+    target_include_directories(test_unitree_sim_arm_sdk PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     gtest_discover_tests(test_unitree_sim_arm_sdk DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS slow)
     target_compile_definitions(test_unitree_sim_arm_sdk PRIVATE ULNA_CYCLONE_CLIENT="$<TARGET_FILE:ulna_cyclone_client>"
       ULNA_CLI="$<TARGET_FILE:ulna_cli>" ULNA_MODEL_DIR="${PROJECT_SOURCE_DIR}/models")
@@ -262,6 +263,7 @@ if(TARGET ulna_unitree)
     add_dependencies(test_unitree_wire ulna_cyclone_motion_switcher)
     add_executable(test_unitree_motion_switcher unitree/test_unitree_motion_switcher.cpp)
     target_link_libraries(test_unitree_motion_switcher PRIVATE ulna_unitree ulna_dds nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+    target_include_directories(test_unitree_motion_switcher PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     gtest_discover_tests(test_unitree_motion_switcher DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS slow)
     target_compile_definitions(test_unitree_motion_switcher PRIVATE ULNA_CYCLONE_SWITCHER="$<TARGET_FILE:ulna_cyclone_motion_switcher>"
       ULNA_CYCLONE_G1="$<TARGET_FILE:ulna_cyclone_g1>" ULNA_CYCLONE_H1="$<TARGET_FILE:ulna_cyclone_h1>" ULNA_CLI="$<TARGET_FILE:ulna_cli>"

@@ -26,87 +26,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "unitree/loopback_child.hpp"
+
 namespace ulna {
 namespace {
 
-constexpr const char* kCycloneLoopback =
-    "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
-    "<AllowMulticast>false</AllowMulticast></General><Discovery><Peers><Peer address=\"127.0.0.1\"/></Peers>"
-    "<ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>"
-    "<SPDPInterval>0.5s</SPDPInterval></Discovery></Domain></CycloneDDS>";
 
-/// A process with its stdout piped here and its stderr in a file; loopback DDS for both
-/// implementations.
-struct Child {
-  pid_t pid = -1;
-  int out = -1;
-  int exit_code = -1;  ///< after wait(): the exit status (-1: killed by a signal)
-  std::string err_path, stdout_text;
-  explicit Child(std::vector<std::string> argv) {
-    static int n = 0;
-    err_path = ::testing::TempDir() + "/switcher_child_" + std::to_string(::getpid()) + "_" + std::to_string(n++) + ".err";
-    int fds[2];
-    if (::pipe(fds) != 0) return;
-    pid = ::fork();
-    if (pid == 0) {
-      ::dup2(fds[1], 1);
-      const int e = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (e >= 0) ::dup2(e, 2);
-      ::close(fds[0]);
-      ::setenv("CYCLONEDDS_URI", kCycloneLoopback, 1);
-      ::setenv("ULNA_DDS_TRANSPORT", "udp", 1);
-      ::setenv("ULNA_DDS_INTERFACE", "127.0.0.1", 1);
-      std::vector<char*> args;
-      for (auto& a : argv) args.push_back(a.data());
-      args.push_back(nullptr);
-      ::execv(args[0], args.data());
-      std::_Exit(127);
-    }
-    ::close(fds[1]);
-    out = fds[0];
-  }
-  /// Waits up to `timeout_s` for the "ready" line.
-  bool ready(double timeout_s) {
-    std::string line;
-    const auto t0 = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() - t0 < std::chrono::duration<double>(timeout_s)) {
-      pollfd pfd{out, POLLIN, 0};
-      if (::poll(&pfd, 1, 100) <= 0) continue;
-      char ch;
-      if (::read(out, &ch, 1) != 1) return false;
-      if (ch == '\n') return line == "ready";
-      line += ch;
-    }
-    return false;
-  }
-  /// Its stdout until it exits (after SIGTERM if `stop`), the last line parsed as JSON.
-  nlohmann::json wait(bool stop) {
-    if (pid > 0 && stop) ::kill(pid, SIGTERM);
-    char buf[512];
-    ssize_t n;
-    while ((n = ::read(out, buf, sizeof buf)) > 0) stdout_text.append(buf, static_cast<std::size_t>(n));
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    ::close(out);
-    pid = -1;
-    std::string text = stdout_text;
-    while (!text.empty() && text.back() == '\n') text.pop_back();
-    const std::string last = text.substr(text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1);
-    const auto j = nlohmann::json::parse(last, nullptr, false);
-    return j.is_discarded() ? nlohmann::json{{"error", text}} : j;
-  }
-  std::string err() const {
-    std::ifstream f(err_path);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-  }
-  ~Child() {
-    if (pid > 0) wait(true);
-    std::filesystem::remove(err_path);
-  }
-};
+using unitree_test::Child;
+using unitree_test::kStderrToOwnFile;
 
 int domain_for(int k) { return 200 + static_cast<int>((::getpid() + 3 * k) % 30); }
 
@@ -135,11 +62,11 @@ std::vector<std::string> cyclone_g1(int domain, const char* seconds) {
 
 TEST(UnitreeMotionSwitcher, LowCmdIsRefusedWhileALocomotionModeIsActive) {
   const int domain = domain_for(0);
-  Child ms(switcher(domain, "ai"));
-  Child robot(cyclone_g1(domain, "60"));
+  Child ms(switcher(domain, "ai"), kStderrToOwnFile);
+  Child robot(cyclone_g1(domain, "60"), kStderrToOwnFile);
   ASSERT_TRUE(ms.ready(20.0));
   ASSERT_TRUE(robot.ready(20.0));
-  Child ulna(ulna_run(domain, {"--unitree-channel", "lowcmd", "--switcher-timeout", "10"}));
+  Child ulna(ulna_run(domain, {"--unitree-channel", "lowcmd", "--switcher-timeout", "10"}), kStderrToOwnFile);
   ulna.wait(false);
   const nlohmann::json counts = ms.wait(true);
   const nlohmann::json g1 = robot.wait(true);
@@ -157,11 +84,11 @@ TEST(UnitreeMotionSwitcher, LowCmdIsRefusedWhileALocomotionModeIsActive) {
 
 TEST(UnitreeMotionSwitcher, ReleaseLocomotionReleasesOnceThenDrivesLowCmd) {
   const int domain = domain_for(1);
-  Child ms(switcher(domain, "ai"));
-  Child robot(cyclone_g1(domain, "60"));
+  Child ms(switcher(domain, "ai"), kStderrToOwnFile);
+  Child robot(cyclone_g1(domain, "60"), kStderrToOwnFile);
   ASSERT_TRUE(ms.ready(20.0));
   ASSERT_TRUE(robot.ready(20.0));
-  Child ulna(ulna_run(domain, {"--unitree-channel", "lowcmd", "--release-locomotion", "--switcher-timeout", "10", "--quiet"}));
+  Child ulna(ulna_run(domain, {"--unitree-channel", "lowcmd", "--release-locomotion", "--switcher-timeout", "10", "--quiet"}), kStderrToOwnFile);
   ulna.wait(false);
   const nlohmann::json counts = ms.wait(true);
   const nlohmann::json g1 = robot.wait(true);
@@ -177,9 +104,9 @@ TEST(UnitreeMotionSwitcher, ReleaseLocomotionReleasesOnceThenDrivesLowCmd) {
 
 TEST(UnitreeMotionSwitcher, AReleaseThatDoesNotTakeIsRefused) {
   const int domain = domain_for(2);
-  Child ms(switcher(domain, "ai", "--stuck"));
+  Child ms(switcher(domain, "ai", "--stuck"), kStderrToOwnFile);
   ASSERT_TRUE(ms.ready(20.0));
-  Child ulna(ulna_run(domain, {"--unitree-channel", "lowcmd", "--release-locomotion", "--switcher-timeout", "10"}));
+  Child ulna(ulna_run(domain, {"--unitree-channel", "lowcmd", "--release-locomotion", "--switcher-timeout", "10"}), kStderrToOwnFile);
   ulna.wait(false);
   const nlohmann::json counts = ms.wait(true);
   EXPECT_EQ(ulna.exit_code, 1);
@@ -189,7 +116,7 @@ TEST(UnitreeMotionSwitcher, AReleaseThatDoesNotTakeIsRefused) {
 
 TEST(UnitreeMotionSwitcher, NoSwitcherIsTheTimeoutsMessage) {
   const int domain = domain_for(3);
-  Child ulna(ulna_run(domain, {"--unitree-channel", "lowcmd", "--switcher-timeout", "1"}));
+  Child ulna(ulna_run(domain, {"--unitree-channel", "lowcmd", "--switcher-timeout", "1"}), kStderrToOwnFile);
   ulna.wait(false);
   EXPECT_EQ(ulna.exit_code, 1);
   EXPECT_NE(ulna.err().find("motion switcher did not answer CheckMode within 1.0 s on DDS domain " + std::to_string(domain)),
@@ -201,9 +128,9 @@ TEST(UnitreeMotionSwitcher, NoSwitcherIsTheTimeoutsMessage) {
 // The request id is matched in the answer: an answer to another request is not taken.
 TEST(UnitreeMotionSwitcher, AnAnswerToAnotherRequestIsNotTaken) {
   const int domain = domain_for(10);
-  Child ms(switcher(domain, "", "--wrong-id"));
+  Child ms(switcher(domain, "", "--wrong-id"), kStderrToOwnFile);
   ASSERT_TRUE(ms.ready(20.0));
-  Child ulna(ulna_run(domain, {"--unitree-channel", "lowcmd", "--switcher-timeout", "3"}));
+  Child ulna(ulna_run(domain, {"--unitree-channel", "lowcmd", "--switcher-timeout", "3"}), kStderrToOwnFile);
   ulna.wait(false);
   const nlohmann::json counts = ms.wait(true);
   EXPECT_EQ(ulna.exit_code, 1);
@@ -213,12 +140,12 @@ TEST(UnitreeMotionSwitcher, AnAnswerToAnotherRequestIsNotTaken) {
 
 TEST(UnitreeMotionSwitcher, DryRunSaysWhatItWouldDoAndReleasesNothing) {
   const int domain = domain_for(4);
-  Child ms(switcher(domain, "ai"));
-  Child robot(cyclone_g1(domain, "60"));
+  Child ms(switcher(domain, "ai"), kStderrToOwnFile);
+  Child robot(cyclone_g1(domain, "60"), kStderrToOwnFile);
   ASSERT_TRUE(ms.ready(20.0));
   ASSERT_TRUE(robot.ready(20.0));
   Child ulna(ulna_run(domain, {"--unitree-channel", "lowcmd", "--release-locomotion", "--dry-run", "--switcher-timeout", "10",
-                               "--quiet"}));
+                               "--quiet"}), kStderrToOwnFile);
   ulna.wait(false);
   const nlohmann::json counts = ms.wait(true);
   const nlohmann::json g1 = robot.wait(true);
@@ -232,10 +159,10 @@ TEST(UnitreeMotionSwitcher, DryRunSaysWhatItWouldDoAndReleasesNothing) {
 
 TEST(UnitreeMotionSwitcher, ArmSdkNeedsNoSwitcher) {
   const int domain = domain_for(5);
-  Child robot(cyclone_g1(domain, "60"));
+  Child robot(cyclone_g1(domain, "60"), kStderrToOwnFile);
   ASSERT_TRUE(robot.ready(20.0));
   const std::string report = ::testing::TempDir() + "/switcher_arm_sdk_" + std::to_string(::getpid()) + ".json";
-  Child ulna(ulna_run(domain, {"--report", report, "--quiet"}));
+  Child ulna(ulna_run(domain, {"--report", report, "--quiet"}), kStderrToOwnFile);
   ulna.wait(false);
   const nlohmann::json g1 = robot.wait(true);
   std::ifstream f(report);
@@ -250,7 +177,7 @@ TEST(UnitreeMotionSwitcher, ArmSdkNeedsNoSwitcher) {
 }
 
 TEST(UnitreeMotionSwitcher, ReleaseLocomotionWithArmSdkIsAUsageError) {
-  Child ulna(ulna_run(domain_for(6), {"--release-locomotion"}));
+  Child ulna(ulna_run(domain_for(6), {"--release-locomotion"}), kStderrToOwnFile);
   ulna.wait(false);
   EXPECT_EQ(ulna.exit_code, 2);
   EXPECT_NE(ulna.err().find("--release-locomotion"), std::string::npos) << ulna.err();
@@ -258,7 +185,7 @@ TEST(UnitreeMotionSwitcher, ReleaseLocomotionWithArmSdkIsAUsageError) {
 
 /// `ulna unitree check --json` on `domain`: the findings and the exit code.
 nlohmann::json unitree_check(int domain, int& exit_code, std::string& text) {
-  Child c({ULNA_CLI, "unitree", "check", "--domain", std::to_string(domain), "--json", "--listen", "3", "--switcher-timeout", "3"});
+  Child c({ULNA_CLI, "unitree", "check", "--domain", std::to_string(domain), "--json", "--listen", "3", "--switcher-timeout", "3"}, kStderrToOwnFile);
   const nlohmann::json j = c.wait(false);
   exit_code = c.exit_code;
   text = c.err();
@@ -280,7 +207,7 @@ void expect_ready(const nlohmann::json& j, int exit_code) {
 TEST(UnitreeCheck, TheSimulatedG1NodeIsReady) {
   const int domain = domain_for(7);
   Child node({ULNA_CLI, "node", "robot", "--protocol", "unitree-hg", "--model", ULNA_MODEL_DIR "/unitree_g1/scene.xml",
-              "--duration", "30", "--domain", std::to_string(domain)});
+              "--duration", "30", "--domain", std::to_string(domain)}, kStderrToOwnFile);
   std::this_thread::sleep_for(std::chrono::seconds(2));  // the model loaded, publishing
   int code = -1;
   std::string text;
@@ -294,8 +221,8 @@ TEST(UnitreeCheck, TheSimulatedG1NodeIsReady) {
 
 TEST(UnitreeCheck, TheCycloneG1IsReady) {
   const int domain = domain_for(8);
-  Child robot(cyclone_g1(domain, "60"));
-  Child ms(switcher(domain, "ai"));
+  Child robot(cyclone_g1(domain, "60"), kStderrToOwnFile);
+  Child ms(switcher(domain, "ai"), kStderrToOwnFile);
   ASSERT_TRUE(robot.ready(20.0));
   ASSERT_TRUE(ms.ready(20.0));
   int code = -1;
@@ -318,11 +245,11 @@ TEST(UnitreeCheck, TheCycloneG1IsReady) {
 // robot does not publish the one it applies) and notes the other writer.
 TEST(UnitreeCheck, TheArmSdkWeightIsReadWhileSomeoneWritesIt) {
   const int domain = domain_for(13);
-  Child robot(cyclone_g1(domain, "60"));
+  Child robot(cyclone_g1(domain, "60"), kStderrToOwnFile);
   ASSERT_TRUE(robot.ready(20.0));
   std::vector<std::string> run = ulna_run(domain, {"--quiet"});
   run[std::find(run.begin(), run.end(), "--duration") - run.begin() + 1] = "8";
-  Child ulna(run);
+  Child ulna(run, kStderrToOwnFile);
   std::this_thread::sleep_for(std::chrono::seconds(3));  // engaged, the weight ramped in (0.5 s); read after 2 s more
   int code = -1;
   std::string text;
@@ -341,7 +268,7 @@ TEST(UnitreeCheck, AMotorsErrorCodeIsNotReady) {
   const int domain = domain_for(11);
   std::vector<std::string> argv = cyclone_g1(domain, "60");
   argv.insert(argv.end(), {"--fault-at", "0", "18", "0x200"});
-  Child robot(argv);
+  Child robot(argv, kStderrToOwnFile);
   ASSERT_TRUE(robot.ready(20.0));
   int code = -1;
   std::string text;
@@ -357,7 +284,7 @@ TEST(UnitreeCheck, AMotorsErrorCodeIsNotReady) {
 // An H1 (unitree_go's LowState_) where G1's messages are expected: not ready, naming both types.
 TEST(UnitreeCheck, AnotherFamilysStateIsNotReady) {
   const int domain = domain_for(12);
-  Child robot({ULNA_CYCLONE_H1, std::to_string(domain), ULNA_MODEL_DIR "/unitree_h1/scene.xml", "60"});
+  Child robot({ULNA_CYCLONE_H1, std::to_string(domain), ULNA_MODEL_DIR "/unitree_h1/scene.xml", "60"}, kStderrToOwnFile);
   ASSERT_TRUE(robot.ready(20.0));
   int code = -1;
   std::string text;

@@ -21,85 +21,19 @@
 
 #include <nlohmann/json.hpp>
 
+#include "unitree/loopback_child.hpp"
+
 #include "sim/robot_context.hpp"
 
 namespace {
 
 using nlohmann::json;
 
-constexpr const char* kCycloneLoopback =
-    "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
-    "<AllowMulticast>false</AllowMulticast></General><Discovery><Peers><Peer address=\"127.0.0.1\"/></Peers>"
-    "<ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>"
-    "<SPDPInterval>0.5s</SPDPInterval></Discovery></Domain></CycloneDDS>";  // as test_unitree_wire.cpp's
 
-/// A process on loopback DDS (both implementations), its stdout piped here, stderr to a file.
-struct Child {
-  pid_t pid = -1;
-  int out = -1;
-  std::string err;
-  Child(std::vector<std::string> argv, const std::string& err_path) : err(err_path) {
-    int fds[2];
-    if (::pipe(fds) != 0) return;
-    pid = ::fork();
-    if (pid == 0) {
-      ::dup2(fds[1], 1);
-      ::close(fds[0]);
-      if (std::FILE* e = std::fopen(err_path.c_str(), "w")) ::dup2(::fileno(e), 2);
-      ::setenv("CYCLONEDDS_URI", kCycloneLoopback, 1);
-      ::setenv("ULNA_DDS_TRANSPORT", "udp", 1);
-      ::setenv("ULNA_DDS_INTERFACE", "127.0.0.1", 1);
-      std::vector<char*> args;
-      for (auto& a : argv) args.push_back(a.data());
-      args.push_back(nullptr);
-      ::execv(args[0], args.data());
-      std::_Exit(127);
-    }
-    ::close(fds[1]);
-    out = fds[0];
-  }
-  /// Waits up to `timeout_s` for the robot's "ready" line.
-  bool ready(double timeout_s) {
-    std::string line;
-    const auto t0 = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() - t0 < std::chrono::duration<double>(timeout_s)) {
-      pollfd pfd{out, POLLIN, 0};
-      if (::poll(&pfd, 1, 100) <= 0) continue;
-      char ch;
-      if (::read(out, &ch, 1) != 1) return false;
-      if (ch == '\n') return line == "ready";
-      line += ch;
-    }
-    return false;
-  }
-  /// Its exit code (-1: ended by a signal) after its output to the end; `stop`: SIGTERM first.
-  /// The last line of its output parsed into `last` (null if it is not JSON).
-  int wait(bool stop, json* last = nullptr) {
-    if (pid > 0 && stop) ::kill(pid, SIGTERM);
-    std::string text;
-    char buf[512];
-    ssize_t n;
-    while ((n = ::read(out, buf, sizeof buf)) > 0) text.append(buf, static_cast<std::size_t>(n));
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    ::close(out);
-    pid = -1;
-    while (!text.empty() && text.back() == '\n') text.pop_back();
-    if (last) *last = json::parse(text.substr(text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1), nullptr, false);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  ~Child() {
-    if (pid > 0) wait(true);
-  }
-};
+using unitree_test::Child;
 
 std::string tmp(const std::string& name) {
   return ::testing::TempDir() + "/unitree_signals_" + std::to_string(::getpid()) + "_" + name;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
 }
 
 struct SignalledRun {
@@ -136,9 +70,10 @@ SignalledRun signal_a_unitree_run(const std::string& ramp, const std::vector<dou
     std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t)));
     ::kill(ulna.pid, SIGINT);
   }
-  out.exit_code = ulna.wait(false);
-  robot.wait(true, &out.robot);  // after ulna exited: the last command it received is ulna's last
-  out.stderr_text = slurp(ulna.err);
+  ulna.wait(false);
+  out.exit_code = ulna.exit_code;
+  out.robot = robot.wait(true);  // after ulna exited: the last command it received is ulna's last
+  out.stderr_text = ulna.err();
   std::ifstream rf(report);
   out.report = rf ? json::parse(rf, nullptr, false) : json{{"error", "no report"}};
   std::ifstream lf(log);

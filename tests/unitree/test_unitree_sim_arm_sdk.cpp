@@ -22,60 +22,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "unitree/loopback_child.hpp"
+
 namespace ulna {
 namespace {
 
-constexpr const char* kCycloneLoopback =
-    "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
-    "<AllowMulticast>false</AllowMulticast></General><Discovery><Peers><Peer address=\"127.0.0.1\"/></Peers>"
-    "<ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>"
-    "<SPDPInterval>0.5s</SPDPInterval></Discovery></Domain></CycloneDDS>";  // as test_unitree_wire.cpp's
 
-/// A child process on loopback DDS (both implementations), its stdout piped to us.
-struct Child {
-  pid_t pid = -1;
-  int out = -1;
-  int exit_code = -1;  ///< after wait(): the exit status (-1: killed by a signal)
-  explicit Child(std::vector<std::string> argv) {
-    int fds[2];
-    if (::pipe(fds) != 0) return;
-    pid = ::fork();
-    if (pid == 0) {
-      ::dup2(fds[1], 1);
-      ::close(fds[0]);
-      ::setenv("CYCLONEDDS_URI", kCycloneLoopback, 1);
-      ::setenv("ULNA_DDS_TRANSPORT", "udp", 1);
-      ::setenv("ULNA_DDS_INTERFACE", "127.0.0.1", 1);
-      std::vector<char*> args;
-      for (auto& a : argv) args.push_back(a.data());
-      args.push_back(nullptr);
-      ::execv(args[0], args.data());
-      std::_Exit(127);
-    }
-    ::close(fds[1]);
-    out = fds[0];
-  }
-  /// Its output until it exits (after SIGTERM if `stop`), the last line parsed as JSON.
-  nlohmann::json wait(bool stop) {
-    if (pid > 0 && stop) ::kill(pid, SIGTERM);
-    std::string text;
-    char buf[512];
-    ssize_t n;
-    while ((n = ::read(out, buf, sizeof buf)) > 0) text.append(buf, static_cast<std::size_t>(n));
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    ::close(out);
-    pid = -1;
-    while (!text.empty() && text.back() == '\n') text.pop_back();
-    const std::string last = text.substr(text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1);
-    const auto j = nlohmann::json::parse(last, nullptr, false);
-    return j.is_discarded() ? nlohmann::json{{"error", text}} : j;
-  }
-  ~Child() {
-    if (pid > 0) wait(true);
-  }
-};
+using unitree_test::Child;
 
 std::vector<std::string> node_args(const char* protocol, const char* model, int domain) {
   return {ULNA_CLI, "node", "robot", "--protocol", protocol, "--model", std::string(ULNA_MODEL_DIR) + model, "--duration", "40",

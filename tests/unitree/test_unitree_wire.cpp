@@ -33,6 +33,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "unitree/loopback_child.hpp"
+
 #include "dds/endpoint.hpp"
 #include "sim/robot_context.hpp"
 #include "dds/topics.hpp"
@@ -187,74 +189,8 @@ TEST(UnitreeCrc, KnownAnswerAndCoverage) {
   EXPECT_FALSE(unitree::crc_ok(m));
 }
 
-constexpr const char* kCycloneLoopback =
-    "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
-    "<AllowMulticast>false</AllowMulticast></General><Discovery><Peers><Peer address=\"127.0.0.1\"/></Peers>"
-    "<ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>"
-    "<SPDPInterval>0.5s</SPDPInterval></Discovery></Domain></CycloneDDS>";
-// SPDPInterval: Cyclone announces itself every 0.5 s (its default, 30 s, left a Fast DDS
-// participant that started after its first announcement undiscovered for up to 30 s: ulna gave
-// up waiting for rt/lowstate in one of two full-suite runs)
 
-/// A process with its stdout piped here; the environment: loopback DDS for both implementations.
-struct Child {
-  pid_t pid = -1;
-  int out = -1;
-  int exit_code = -1;  ///< after wait(): the exit status (-1: killed by a signal)
-  explicit Child(std::vector<std::string> argv) {
-    int fds[2];
-    if (::pipe(fds) != 0) return;
-    pid = ::fork();
-    if (pid == 0) {
-      ::dup2(fds[1], 1);
-      ::close(fds[0]);
-      ::setenv("CYCLONEDDS_URI", kCycloneLoopback, 1);
-      ::setenv("ULNA_DDS_TRANSPORT", "udp", 1);
-      ::setenv("ULNA_DDS_INTERFACE", "127.0.0.1", 1);
-      std::vector<char*> args;
-      for (auto& a : argv) args.push_back(a.data());
-      args.push_back(nullptr);
-      ::execv(args[0], args.data());
-      std::_Exit(127);
-    }
-    ::close(fds[1]);
-    out = fds[0];
-  }
-  /// Waits up to `timeout_s` for the robot's "ready" line (its endpoints matched ours).
-  bool ready(double timeout_s) {
-    std::string line;
-    const auto t0 = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() - t0 < std::chrono::duration<double>(timeout_s)) {
-      pollfd pfd{out, POLLIN, 0};
-      if (::poll(&pfd, 1, 100) <= 0) continue;
-      char ch;
-      if (::read(out, &ch, 1) != 1) return false;
-      if (ch == '\n') return line == "ready";
-      line += ch;
-    }
-    return false;
-  }
-  /// Its output until it exits (after SIGTERM if `stop`), the last line parsed as JSON.
-  nlohmann::json wait(bool stop) {
-    if (pid > 0 && stop) ::kill(pid, SIGTERM);
-    std::string text;
-    char buf[512];
-    ssize_t n;
-    while ((n = ::read(out, buf, sizeof buf)) > 0) text.append(buf, static_cast<std::size_t>(n));
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    ::close(out);
-    pid = -1;
-    while (!text.empty() && text.back() == '\n') text.pop_back();
-    const std::string last = text.substr(text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1);
-    const auto j = nlohmann::json::parse(last, nullptr, false);
-    return j.is_discarded() ? nlohmann::json{{"error", text}} : j;
-  }
-  ~Child() {
-    if (pid > 0) wait(true);
-  }
-};
+using unitree_test::Child;
 
 TEST(UnitreeWire, FastDdsCommandsTheCycloneRobotWhichChecksEveryCrc) {
   const int domain = 150 + static_cast<int>(::getpid() % 50);

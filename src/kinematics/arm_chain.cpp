@@ -758,96 +758,49 @@ ChainIkSolver::ChainIkSolver(const ArmChain& chain, const ChainIkOptions& option
   }
 }
 
-ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
-  ChainIkResult r;
-  r.q = previous_;
-  if (validate_pose(X) != nullptr || X.p.norm() > 1e6) {
-    r.status = IkStatus::kInvalidInput;
-    return r;
-  }
-  const ArmChain& c = chain_;
-  const Vec3 e_target = X.R * c.p_TE + X.p;
-  const bool has_roll = c.size() > c.elbow + 1;
-  if (c.cls == ChainClass::kSeed) {  // closed form: exact on the branch nearest the previous solution
-    ChainAngles all[4];
-    bool ok[4];
-    closed_form_all<true>(c, e_target, X.R, all, ok);
-    int pick = -1;
-    double best = std::numeric_limits<double>::infinity();
-    for (int b = 0; b < 4; ++b) {
-      if (!ok[b]) continue;
-      ChainAngles w = all[b];
-      const double key = (wrap_into_limits(c, w) > 0 ? 1e6 : 0.0) + distance(c, w, previous_);
-      all[b] = w;
-      if (key < best) {
-        best = key;
-        pick = b;
-      }
-    }
-    if (pick >= 0 && best < 1e6) {
-      Frames f;
-      frames(c, all[pick], f);
-      const Errors err = errors(c, f, X, e_target);
-      if (err.elbow_norm <= options_.reach_tolerance && err.direction_norm <= options_.reach_tolerance &&
-          std::abs(err.roll) <= options_.reach_tolerance) {
-        r.q = all[pick];
-        r.p_WE = f.p_WE;
-        r.residual_elbow = err.elbow_norm;
-        r.residual_direction = err.direction_norm;
-        r.residual_roll = std::abs(err.roll);
-        set_previous(r.q, f.X_WT, f.p_WE);
-        return r;
-      }
-    }
-  }
-  {  // tracking: when the previous solution is near, a few Newton steps from it
-    if (!previous_pose_valid_) {
-      previous_pose_ = chain_fk(c, previous_);
-      previous_pose_valid_ = true;
-    }
-    const Errors near = errors(c, previous_pose_.X_WT, previous_pose_.p_WE, Target(c, X), e_target);
-    ChainAngles q = previous_;
-    Errors err;
-    bool settled = false;
-    const bool is_near = near.elbow_norm < 0.05 && near.direction_norm < 0.3 && std::abs(near.roll) < 0.5;
-    ChainIkOptions warm = options_;
-    warm.max_iterations = 3;
-    Frames fp;
-    if (is_near) {
-      frames(c, previous_, fp);
-      r.iterations += newton(c, warm, X, e_target, 0u, q, err, settled, kConverge, &fp, &fp);
-      ++r.starts;
-    }
-    ChainAngles wrapped = q;
-    const double reach = options_.reach_tolerance;
-    if (is_near && wrap_into_limits(c, wrapped) == 0.0 && err.elbow_norm <= reach && err.direction_norm <= reach &&
-        (!has_roll || std::abs(err.roll) <= reach)) {
-      r.q = wrapped;
-      r.p_WE = fp.p_WE;  // whole turns of a joint do not move the arm
-      r.residual_elbow = err.elbow_norm;
-      r.residual_direction = err.direction_norm;
-      r.residual_roll = std::abs(err.roll);
-      set_previous(r.q, fp.X_WT, fp.p_WE);
-      return r;
-    }
-  }
-  // the best so far: within limits first, then the elbow's residual, then the direction's
-  ChainAngles best_q = previous_;
+namespace {
+
+/// One solve's search (ChainIkSolver::solve): the stages that try starts, in order, and the
+/// best result so far (within limits first, then the elbow's residual, then the direction's).
+struct Search {
+  const ArmChain& c;
+  const ChainIkOptions& o;
+  const ChainAngles& previous;
+  const Pose& X;
+  Vec3 e_target;
+  bool has_roll;
+  ChainIkResult& r;
+  ChainAngles best_q;
   Errors best_err;
   double best_violation = std::numeric_limits<double>::infinity();
   double best_score = std::numeric_limits<double>::infinity();
   bool exact = false, best_settled = false;
-  // one start's result: kept when it is the best so far; true when it is exact within the limits
-  auto consider = [&](ChainAngles q, const Errors& err, bool settled) noexcept {
+  Frames exact_frames;  ///< the frames of the start that came out exact (whole turns do not move the arm)
+
+  Search(const ArmChain& chain, const ChainIkOptions& options, const ChainAngles& prev, const Pose& X_WT, ChainIkResult& result)
+      : c(chain), o(options), previous(prev), X(X_WT), e_target(X_WT.R * chain.p_TE + X_WT.p),
+        has_roll(chain.size() > chain.elbow + 1), r(result), best_q(prev) {}
+
+  bool reaches(const Errors& e) const noexcept {
+    return e.elbow_norm <= o.reach_tolerance && e.direction_norm <= o.reach_tolerance &&
+           (!has_roll || std::abs(e.roll) <= o.reach_tolerance);
+  }
+  /// The result when `q` is final: its residuals into r.
+  void take(const ChainAngles& q, const Vec3& p_WE, const Errors& e) noexcept {
+    r.q = q;
+    r.p_WE = p_WE;
+    r.residual_elbow = e.elbow_norm;
+    r.residual_direction = e.direction_norm;
+    r.residual_roll = std::abs(e.roll);
+  }
+  /// One start's result: kept when it is the best so far; true when it is exact within the limits.
+  bool consider(ChainAngles q, const Errors& err, bool settled) noexcept {
     if (!all_finite(c, q)) return false;
     const double violation = wrap_into_limits(c, q);
     const double score = err.elbow_norm + 1e-3 * err.direction_norm + (has_roll ? 1e-6 * std::abs(err.roll) : 0.0);
-    const bool is_exact = violation == 0.0 && err.elbow_norm <= options_.reach_tolerance &&
-                          err.direction_norm <= options_.reach_tolerance &&
-                          (!has_roll || std::abs(err.roll) <= options_.reach_tolerance);
+    const bool is_exact = violation == 0.0 && reaches(err);
     // an exact result is always taken (a start that missed on the roll alone can score lower)
-    if (is_exact || violation < best_violation - 1e-12 ||
-        (std::abs(violation - best_violation) <= 1e-12 && score < best_score)) {
+    if (is_exact || violation < best_violation - 1e-12 || (std::abs(violation - best_violation) <= 1e-12 && score < best_score)) {
       best_q = q;
       best_err = err;
       best_violation = violation;
@@ -855,116 +808,176 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
       best_settled = settled;
     }
     return is_exact;
-  };
-  Frames exact_frames;  // the frames of the start that came out exact (whole turns do not move the arm)
-  // the first start, as cheaply as it comes: the shoulder's closed-form solution nearest the
-  // previous solution, its elbow branch nearest (inside the limits); the other starts only when
-  // it does not come out exact
-  ChainAngles quick{};
-  bool have_quick = false;
-  if (c.cls == ChainClass::kNearSeed || c.cls == ChainClass::kNoRoll) {
-    ChainAngles two[4];
-    bool ok[4];
-    closed_form_all<false>(c, e_target, X.R, two, ok, &previous_);
-    double best_key = 1e6;
+  }
+  /// Newton from `q` to the target, then considered; `end`: where its final frames go.
+  void try_start(ChainAngles q, Frames* end = nullptr) noexcept {
+    Errors err;
+    bool settled = false;
+    r.iterations += newton(c, o, X, e_target, 0u, q, err, settled, kConverge, nullptr, end);
+    ++r.starts;
+    exact = consider(q, err, settled);
+  }
+  /// The branch of `all` nearest the previous solution, a key of 1e6 added outside the limits
+  /// (`write_wrapped`: each branch wrapped into them in place). With `key_out` the nearest of
+  /// all and its key, else the nearest inside the limits (-1: none).
+  int nearest_branch(ChainAngles all[4], const bool ok[4], bool write_wrapped, double* key_out) const noexcept {
+    int pick = -1;
+    double best = 1e6;
+    if (key_out) best = std::numeric_limits<double>::infinity();
     for (int b = 0; b < 4; ++b) {
       if (!ok[b]) continue;
-      ChainAngles w = two[b];
-      const double key = (wrap_into_limits(c, w) > 0 ? 1e6 : 0.0) + distance(c, w, previous_);  // as the general sort
-      if (key < best_key) {
-        best_key = key;
-        quick = two[b];
-        have_quick = true;
+      ChainAngles w = all[b];
+      const double key = (wrap_into_limits(c, w) > 0 ? 1e6 : 0.0) + distance(c, w, previous);
+      if (write_wrapped) all[b] = w;
+      if (key < best) {
+        best = key;
+        pick = b;
       }
     }
-    if (have_quick) {
-      ChainAngles q = quick;
-      Errors err;
-      bool settled = false;
-      r.iterations += newton(c, options_, X, e_target, 0u, q, err, settled, kConverge, nullptr, &exact_frames);
-      ++r.starts;
-      exact = consider(q, err, settled);
+    if (key_out) *key_out = best;
+    return pick;
+  }
+
+  bool seed_closed_form() noexcept;
+  bool track(const ChainPose& previous_pose) noexcept;
+  bool quick_start(ChainAngles& quick) noexcept;
+  void starts(const std::vector<ArmChain>& tail, bool have_quick, const ChainAngles& quick) noexcept;
+  int tail_starts(const ArmChain& t, ChainAngles starts[15], int ns) const noexcept;
+  void continuation(const std::vector<ArmChain>& homotopy) noexcept;
+  void kicks() noexcept;
+  void settle_unreachable() noexcept;
+  void finish(bool exact_first) noexcept;
+};
+
+/// The seed's class: the closed form, exact on the branch nearest the previous solution.
+bool Search::seed_closed_form() noexcept {
+  ChainAngles all[4];
+  bool ok[4];
+  closed_form_all<true>(c, e_target, X.R, all, ok);
+  double best = 0.0;
+  const int pick = nearest_branch(all, ok, true, &best);
+  if (pick < 0 || best >= 1e6) return false;
+  Frames& f = exact_frames;  // (a later start overwrites them before they are read)
+  frames(c, all[pick], f);
+  const Errors err = errors(c, f, X, e_target);
+  if (err.elbow_norm > o.reach_tolerance || err.direction_norm > o.reach_tolerance || std::abs(err.roll) > o.reach_tolerance) {
+    return false;
+  }
+  take(all[pick], f.p_WE, err);
+  return true;
+}
+
+/// Tracking: when the previous solution is near, a few Newton steps from it.
+bool Search::track(const ChainPose& previous_pose) noexcept {
+  const Errors near = errors(c, previous_pose.X_WT, previous_pose.p_WE, Target(c, X), e_target);
+  if (!(near.elbow_norm < 0.05 && near.direction_norm < 0.3 && std::abs(near.roll) < 0.5)) return false;
+  ChainAngles q = previous;
+  Errors err;
+  bool settled = false;
+  ChainIkOptions warm = o;
+  warm.max_iterations = 3;
+  Frames& fp = exact_frames;  // (a later start overwrites them before they are read)
+  frames(c, previous, fp);
+  r.iterations += newton(c, warm, X, e_target, 0u, q, err, settled, kConverge, &fp, &fp);
+  ++r.starts;
+  ChainAngles wrapped = q;
+  if (wrap_into_limits(c, wrapped) != 0.0 || !reaches(err)) return false;
+  take(wrapped, fp.p_WE, err);  // whole turns of a joint do not move the arm
+  return true;
+}
+
+/// The first start, as cheaply as it comes: the shoulder's closed-form solution nearest the
+/// previous solution, its elbow branch nearest (inside the limits).
+bool Search::quick_start(ChainAngles& quick) noexcept {
+  ChainAngles two[4];
+  bool ok[4];
+  closed_form_all<false>(c, e_target, X.R, two, ok, &previous);
+  const int pick = nearest_branch(two, ok, false, nullptr);  // as the general sort
+  if (pick < 0) return false;
+  quick = two[pick];
+  try_start(quick, &exact_frames);
+  return true;
+}
+
+/// For a clavicle: the joints before the last three shoulder joints held (at the previous
+/// solution, at zero), the tail's closed form. Appends to `starts` (at most 12); returns the count.
+int Search::tail_starts(const ArmChain& t, ChainAngles starts[15], int ns) const noexcept {
+  const int k = c.elbow - 3;
+  const ChainAngles helds[2] = {previous, zero_configuration(c)};
+  for (const ChainAngles& held : helds) {
+    Mat3 R = Mat3::Identity();
+    Vec3 tr = Vec3::Zero();
+    for (int i = 0; i < k; ++i) {  // the held joints' product of exponentials
+      const ChainJoint& j = c.joints[static_cast<std::size_t>(i)];
+      const Mat3 Ri = rotation(j.axis, held[i] - j.q0);
+      tr = R * (j.point - Ri * j.point) + tr;
+      R = R * Ri;
+    }
+    Pose Xt;  // the target as the tail sees it
+    Xt.R = R.transpose() * X.R;
+    Xt.p = R.transpose() * (X.p - tr);
+    ChainAngles sub[4];
+    const int m = closed_form_starts(t, Xt, sub);
+    for (int b = 0; b < m && ns < 12; ++b) {
+      ChainAngles q = held;
+      for (int i = 0; i < t.size(); ++i) q[k + i] = sub[b][i];
+      starts[ns++] = q;
     }
   }
-  if (!exact) {
-    // the starts: the nearest ideal arm's closed form (nearest the previous solution first),
-    // the previous solution, the zero configuration
-    ChainAngles starts[15];
-    int ns = closed_form_starts(c, X, starts);
-    if (!tail_.empty()) {  // the joints before the last three shoulder joints held: the tail's closed form
-      const ArmChain& t = tail_[0];
-      const int k = c.elbow - 3;
-      const ChainAngles helds[2] = {previous_, zero_configuration(c)};
-      for (const ChainAngles& held : helds) {
-        ChainAngles base = held;
-        Mat3 R = Mat3::Identity();
-        Vec3 tr = Vec3::Zero();
-        for (int i = 0; i < k; ++i) {  // the held joints' product of exponentials
-          const ChainJoint& j = c.joints[static_cast<std::size_t>(i)];
-          const Mat3 Ri = rotation(j.axis, base[i] - j.q0);
-          tr = R * (j.point - Ri * j.point) + tr;
-          R = R * Ri;
-        }
-        Pose Xt;  // the target as the tail sees it
-        Xt.R = R.transpose() * X.R;
-        Xt.p = R.transpose() * (X.p - tr);
-        ChainAngles sub[4];
-        const int m = closed_form_starts(t, Xt, sub);
-        for (int b = 0; b < m && ns < 12; ++b) {
-          ChainAngles q = base;
-          for (int i = 0; i < t.size(); ++i) q[k + i] = sub[b][i];
-          starts[ns++] = q;
-        }
-      }
-    }
-    {  // nearest the previous solution first, those inside the limits before the others (<= 12: insertion)
-      double key[12];
-      for (int i = 0; i < ns; ++i) {
-        ChainAngles w = starts[i];
-        key[i] = (wrap_into_limits(c, w) > 0 ? 1e6 : 0.0) + distance(c, w, previous_);
-      }
-      for (int i = 1; i < ns; ++i) {
-        for (int k = i; k > 0 && key[k] < key[k - 1]; --k) {
-          std::swap(key[k], key[k - 1]);
-          std::swap(starts[k], starts[k - 1]);
-        }
-      }
-    }
-    starts[ns++] = previous_;
-    starts[ns++] = zero_configuration(c);
-    for (int s = 0; s < ns && !exact; ++s) {
-      if (have_quick && starts[s] == quick) continue;  // tried first
-      ChainAngles q = starts[s];
-      Errors err;
-      bool settled = false;
-      r.iterations += newton(c, options_, X, e_target, 0u, q, err, settled, kConverge, nullptr, &exact_frames);
-      ++r.starts;
-      exact = consider(q, err, settled);
+  return ns;
+}
+
+/// The starts: the nearest ideal arm's closed form (nearest the previous solution first, those
+/// inside the limits before the others), the previous solution, the zero configuration.
+void Search::starts(const std::vector<ArmChain>& tail, bool have_quick, const ChainAngles& quick) noexcept {
+  ChainAngles s[15];
+  int ns = closed_form_starts(c, X, s);
+  if (!tail.empty()) ns = tail_starts(tail[0], s, ns);
+  double key[12];  // <= 12: insertion sort
+  for (int i = 0; i < ns; ++i) {
+    ChainAngles w = s[i];
+    key[i] = (wrap_into_limits(c, w) > 0 ? 1e6 : 0.0) + distance(c, w, previous);
+  }
+  for (int i = 1; i < ns; ++i) {
+    for (int k = i; k > 0 && key[k] < key[k - 1]; --k) {
+      std::swap(key[k], key[k - 1]);
+      std::swap(s[k], s[k - 1]);
     }
   }
-  const bool exact_first = exact;  // then nothing below changes best_q
-  // continuation from the ideal arm's branches, through the arms between, to this one
-  for (int branch = 0; branch < 4 && !exact && !homotopy_.empty(); ++branch) {
-    const ArmChain& ideal = homotopy_[0];
+  s[ns++] = previous;
+  s[ns++] = zero_configuration(c);
+  for (int i = 0; i < ns && !exact; ++i) {
+    if (have_quick && s[i] == quick) continue;  // tried first
+    try_start(s[i], &exact_frames);
+  }
+}
+
+/// Continuation from the ideal arm's branches, through the arms between, to this one.
+void Search::continuation(const std::vector<ArmChain>& homotopy) noexcept {
+  for (int branch = 0; branch < 4 && !exact && !homotopy.empty(); ++branch) {
+    const ArmChain& ideal = homotopy[0];
     ChainAngles q;
     if (!closed_form(ideal, X.R * ideal.p_TE + X.p, X.R, branch, q)) continue;
     Errors err;
     bool settled = false;
-    ChainIkOptions stage = options_;
+    ChainIkOptions stage = o;
     stage.max_iterations = 6;
-    for (std::size_t k = 1; k < homotopy_.size(); ++k) {
-      r.iterations += newton(homotopy_[k], stage, X, X.R * homotopy_[k].p_TE + X.p, 0u, q, err, settled);
+    for (std::size_t k = 1; k < homotopy.size(); ++k) {
+      r.iterations += newton(homotopy[k], stage, X, X.R * homotopy[k].p_TE + X.p, 0u, q, err, settled);
     }
-    r.iterations += newton(c, options_, X, e_target, 0u, q, err, settled);
+    r.iterations += newton(c, o, X, e_target, 0u, q, err, settled);
     ++r.starts;
     exact = consider(q, err, settled);
   }
-  // last, near the shoulder's singularity (the first and third shoulder axes close to
-  // parallel, where only their sum or difference is well defined): turn the best so far along
-  // that family, q1 + d, q3 - d (a1 . a3), out of the wrong one's local minimum
+}
+
+/// Near the shoulder's singularity (the first and third shoulder axes close to parallel, where
+/// only their sum or difference is well defined): the best so far turned along that family,
+/// q1 + d, q3 - d (a1 . a3), out of the wrong one's local minimum; and near the straight elbow
+/// (the forearm along the third shoulder axis, where only the sum of that axis's and the roll's
+/// angles is defined): q3 + d, q5 - d (a3 . a5).
+void Search::kicks() noexcept {
   static constexpr double kTurns[] = {0.75, -0.75, 1.5, -1.5, 2.25, -2.25, 3.14159};
-  // and near the straight elbow (the forearm along the third shoulder axis, where only the
-  // sum of that axis's and the roll's angles is defined): q3 + d, q5 - d (a3 . a5)
   double alignment = 0.0, straight = 0.0, roll_alignment = 0.0;
   if (c.elbow == 3 && !exact && std::isfinite(best_violation)) {
     Frames fb;
@@ -987,51 +1000,87 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
     }
     Errors err;
     bool settled = false;
-    r.iterations += newton(c, options_, X, e_target, 0u, q, err, settled);
+    r.iterations += newton(c, o, X, e_target, 0u, q, err, settled);
     ++r.starts;
     exact = consider(q, err, settled);
   }
-  if (!std::isfinite(best_violation)) {
-    r.status = IkStatus::kNotConverged;
-    return r;
+}
+
+/// Not reachable within the limits: settled in the priorities' order, the penalty raised step by
+/// step (each start in the next's basin), then the elbow placed; kept when within the limits.
+void Search::settle_unreachable() noexcept {
+  ChainAngles q = best_q;
+  Errors err;
+  bool settled = false;
+  for (double w : {1e2, 1e3, 1e4, 1e5}) {
+    r.iterations += newton(c, o, X, e_target, 0u, q, err, settled, Weights{w, 1.0, kPriority.roll});
   }
-  if (!exact && best_violation == 0.0) {  // not reachable: settle it in the priorities' order
-    ChainAngles q = best_q;
-    Errors err;
-    bool settled = false;
-    for (double w : {1e2, 1e3, 1e4, 1e5}) {  // the penalty raised step by step: each start in the next's basin
-      r.iterations += newton(c, options_, X, e_target, 0u, q, err, settled, Weights{w, 1.0, kPriority.roll});
-    }
-    r.iterations += place_elbow(c, options_, X, e_target, q, err);
-    if (wrap_into_limits(c, q) == 0.0) {
-      best_q = q;
-      best_err = err;
-      best_settled = settled;
-    }
+  r.iterations += place_elbow(c, o, X, e_target, q, err);
+  if (wrap_into_limits(c, q) == 0.0) {
+    best_q = q;
+    best_err = err;
+    best_settled = settled;
   }
-  if (best_violation > 0) {  // hold the joints beyond their limits there and solve with the rest
+}
+
+/// The best so far as the result: the joints beyond their limits held there and the rest solved
+/// (clamped), the residuals and the status.
+void Search::finish(bool exact_first) noexcept {
+  if (best_violation > 0) {
     const std::uint32_t locked = hold_at_limits(c, best_q);
-    r.iterations += newton(c, options_, X, e_target, locked, best_q, best_err, best_settled, kPriority);
+    r.iterations += newton(c, o, X, e_target, locked, best_q, best_err, best_settled, kPriority);
     hold_at_limits(c, best_q);
     Frames f;
     frames(c, best_q, f);
     best_err = errors(c, f, X, e_target);
     r.clamped_mask = locked;
   }
-  r.q = best_q;
   const ChainPose reached_pose = exact_first ? ChainPose{exact_frames.X_WT, exact_frames.p_WE} : chain_fk(c, best_q);
-  r.p_WE = reached_pose.p_WE;
-  r.residual_elbow = best_err.elbow_norm;
-  r.residual_direction = best_err.direction_norm;
-  r.residual_roll = std::abs(best_err.roll);
-  const bool reached = r.residual_elbow <= options_.reach_tolerance && r.residual_direction <= options_.reach_tolerance &&
-                       (!has_roll || r.residual_roll <= options_.reach_tolerance);
+  take(best_q, reached_pose.p_WE, best_err);
+  exact_frames.X_WT = reached_pose.X_WT;
+  exact_frames.p_WE = reached_pose.p_WE;
   if (r.clamped_mask) {
     r.status = IkStatus::kClamped;
-  } else if (!reached) {
+  } else if (!reaches(best_err)) {
     r.status = best_settled ? IkStatus::kInconsistent : IkStatus::kNotConverged;
   }
-  set_previous(r.q, reached_pose.X_WT, reached_pose.p_WE);
+}
+
+}  // namespace
+
+ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
+  ChainIkResult r;
+  r.q = previous_;
+  if (validate_pose(X) != nullptr || X.p.norm() > 1e6) {
+    r.status = IkStatus::kInvalidInput;
+    return r;
+  }
+  Search s(chain_, options_, previous_, X, r);
+  if (chain_.cls == ChainClass::kSeed && s.seed_closed_form()) {
+    set_previous(r.q, s.exact_frames.X_WT, s.exact_frames.p_WE);
+    return r;
+  }
+  if (!previous_pose_valid_) {
+    previous_pose_ = chain_fk(chain_, previous_);
+    previous_pose_valid_ = true;
+  }
+  if (s.track(previous_pose_)) {
+    set_previous(r.q, s.exact_frames.X_WT, s.exact_frames.p_WE);
+    return r;
+  }
+  ChainAngles quick{};
+  const bool have_quick = (chain_.cls == ChainClass::kNearSeed || chain_.cls == ChainClass::kNoRoll) && s.quick_start(quick);
+  if (!s.exact) s.starts(tail_, have_quick, quick);
+  const bool exact_first = s.exact;  // then nothing below changes the best
+  s.continuation(homotopy_);
+  s.kicks();
+  if (!std::isfinite(s.best_violation)) {
+    r.status = IkStatus::kNotConverged;
+    return r;
+  }
+  if (!s.exact && s.best_violation == 0.0) s.settle_unreachable();
+  s.finish(exact_first);
+  set_previous(r.q, s.exact_frames.X_WT, s.exact_frames.p_WE);
   return r;
 }
 

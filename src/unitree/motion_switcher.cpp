@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dds/endpoint.hpp"
+#include "unitree/qos.hpp"
 #include "unitree_apiPubSubTypes.h"
 
 namespace ulna::unitree {
@@ -21,25 +22,6 @@ namespace {
 
 double steady_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-/// Reliable and volatile both ways: Cyclone DDS's default writer (Unitree's SDK) is reliable,
-/// and a Fast DDS best-effort reader was measured to receive nothing from it (docs/unitree.md).
-fd::DataWriterQos api_writer_qos() {
-  auto q = fd::DATAWRITER_QOS_DEFAULT;
-  q.reliability().kind = fd::RELIABLE_RELIABILITY_QOS;
-  q.durability().kind = fd::VOLATILE_DURABILITY_QOS;
-  q.history().kind = fd::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 8;
-  return q;
-}
-fd::DataReaderQos api_reader_qos() {
-  auto q = fd::DATAREADER_QOS_DEFAULT;
-  q.reliability().kind = fd::RELIABLE_RELIABILITY_QOS;
-  q.durability().kind = fd::VOLATILE_DURABILITY_QOS;
-  q.history().kind = fd::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 16;
-  return q;
 }
 
 const char* api_name(std::int64_t api) {

@@ -13,6 +13,7 @@
 #include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 
 #include "dds/endpoint.hpp"
+#include "unitree/qos.hpp"
 #include "unitree/crc.hpp"
 #include "unitree/motion_switcher.hpp"
 #include "unitree_goPubSubTypes.h"
@@ -47,12 +48,13 @@ class Discovery final : public fd::DomainParticipantListener {
       remove(info.info.guid(), info.info.topicName().to_string(), true);
     }
   }
-  /// {topic: {"type", "writers", "readers"}} for every rt/ topic.
+  /// {topic: {"type", "writers", "readers", "writers_seen"}} for every rt/ topic: the endpoints
+  /// there now, and every writer seen there during the check (one that came and went counts).
   json topics() {
     std::lock_guard<std::mutex> lock(m_);
     json t = json::object();
     for (const auto& [name, e] : topics_) {
-      t[name] = {{"type", e.type}, {"writers", e.writers.size()}, {"readers", e.readers.size()}};
+      t[name] = {{"type", e.type}, {"writers", e.writers.size()}, {"readers", e.readers.size()}, {"writers_seen", e.seen.size()}};
     }
     return t;
   }
@@ -60,7 +62,7 @@ class Discovery final : public fd::DomainParticipantListener {
  private:
   struct Endpoints {
     std::string type;
-    std::set<rtps::GUID_t> writers, readers;
+    std::set<rtps::GUID_t> writers, readers, seen;  ///< seen: every writer discovered
   };
   void add(fd::DomainParticipant* p, const rtps::GUID_t& g, const std::string& topic, const std::string& type, bool writer) {
     if (topic.rfind("rt/", 0) != 0 || (p != nullptr && g.guidPrefix == p->guid().guidPrefix)) return;  // not ours
@@ -68,6 +70,7 @@ class Discovery final : public fd::DomainParticipantListener {
     Endpoints& e = topics_[topic];
     e.type = type;
     (writer ? e.writers : e.readers).insert(g);
+    if (writer) e.seen.insert(g);
   }
   /// A remote endpoint gone (its participant left): no longer counted; the topic stays listed.
   void remove(const rtps::GUID_t& g, const std::string& topic, bool writer) {
@@ -88,11 +91,7 @@ struct StateStats {
 /// The family's rt/lowstate for `o.listen` seconds: the counts and the newest valid state.
 template <class Type>
 StateStats listen_states(dds::Participant& p, const PreflightOptions& o, typename Type::type& last) {
-  auto q = fd::DATAREADER_QOS_DEFAULT;  // as UnitreeRobot's: reliable, volatile (docs/unitree.md, QoS)
-  q.reliability().kind = fd::RELIABLE_RELIABILITY_QOS;
-  q.history().kind = fd::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 64;
-  dds::Reader<Type> r(p, "rt/lowstate", q);
+  dds::Reader<Type> r(p, "rt/lowstate", state_qos(64));  // as UnitreeRobot's (src/unitree/qos.hpp)
   StateStats s;
   const double t_end = steady_s() + o.listen;
   while (steady_s() < t_end) {
@@ -186,8 +185,7 @@ json read_weight(dds::Participant& p, const PreflightOptions& o, const json& top
     return {{"readable", false}, {"why", "no writer on rt/arm_sdk: the robot does not publish the weight it applies"}};
   }
   const Board& b = board_for(o.family);
-  auto q = fd::DATAREADER_QOS_DEFAULT;
-  q.reliability().kind = fd::BEST_EFFORT_RELIABILITY_QOS;
+  const auto q = watch_qos();
   double w = NAN;
   const double t_end = steady_s() + 0.5;
   if (o.family == Family::kGo) {
@@ -226,10 +224,10 @@ void topic_notes(const PreflightOptions& o, const json& topics, json& notes) {
   };
   if (readers("rt/arm_sdk") == 0) notes.push_back("no reader of rt/arm_sdk: the default channel would not be heard (lowcmd only)");
   if (readers("rt/lowcmd") == 0) notes.push_back("no reader of rt/lowcmd");
-  for (const char* t : {"rt/arm_sdk", "rt/lowcmd"}) {
+  for (const char* t : {"rt/arm_sdk", "rt/lowcmd"}) {  // a writer that left during the check counts (it may come back)
     const auto it = topics.find(t);
-    if (it != topics.end() && (*it)["writers"].get<int>() > 0) {
-      notes.push_back(std::string("another writer on ") + t + " already (" + (*it)["writers"].dump() + "): one controller per robot");
+    if (it != topics.end() && (*it)["writers_seen"].get<int>() > 0) {
+      notes.push_back(std::string("another writer on ") + t + " already (" + (*it)["writers_seen"].dump() + "): one controller per robot");
     }
   }
   if (o.family == Family::kHg && (topics.find("rt/dex3/left/state") == topics.end() || topics.find("rt/dex3/right/state") == topics.end())) {

@@ -14,6 +14,7 @@
 
 #include "dds/endpoint.hpp"
 #include "unitree/crc.hpp"
+#include "unitree/qos.hpp"
 #include "unitree_goPubSubTypes.h"
 #include "unitree_hgPubSubTypes.h"
 
@@ -31,37 +32,6 @@ namespace {
 
 double steady_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-/// Unitree's side uses Cyclone DDS's defaults (reliable writers, best-effort readers, both
-/// volatile): a reliable volatile writer matches either reader, a best-effort volatile reader
-/// either writer.
-fd::DataWriterQos command_qos() {
-  auto q = fd::DATAWRITER_QOS_DEFAULT;
-  q.reliability().kind = fd::RELIABLE_RELIABILITY_QOS;
-  q.durability().kind = fd::VOLATILE_DURABILITY_QOS;
-  q.history().kind = fd::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 4;
-  return q;
-}
-/// The state readers: best effort, as every Unitree client's (the SDK's ChannelSubscriber):
-/// a best-effort reader matches a reliable writer and a best-effort one alike, a reliable
-/// reader only the former. A late state is worth nothing to a 500 Hz loop anyway.
-fd::DataReaderQos state_qos() {
-  auto q = fd::DATAREADER_QOS_DEFAULT;
-  q.reliability().kind = fd::BEST_EFFORT_RELIABILITY_QOS;
-  q.durability().kind = fd::VOLATILE_DURABILITY_QOS;
-  q.history().kind = fd::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 32;
-  return q;
-}
-
-/// The watch on a command topic ulna writes: best effort (it matches any writer), the newest
-/// few (only who wrote matters).
-fd::DataReaderQos watch_qos() {
-  auto q = state_qos();
-  q.history().depth = 8;
-  return q;
 }
 
 /// While it lives, the calling thread at SCHED_FIFO `priority` where the system allows it: the

@@ -248,7 +248,7 @@ TEST(UnitreeCheck, TheArmSdkWeightIsReadWhileSomeoneWritesIt) {
   Child robot(cyclone_g1(domain, "60"), kStderrToOwnFile);
   ASSERT_TRUE(robot.ready(20.0));
   std::vector<std::string> run = ulna_run(domain, {"--quiet"});
-  run[std::find(run.begin(), run.end(), "--duration") - run.begin() + 1] = "8";
+  run[std::find(run.begin(), run.end(), "--duration") - run.begin() + 1] = "12";  // past the check's end (its switcher wait)
   Child ulna(run, kStderrToOwnFile);
   std::this_thread::sleep_for(std::chrono::seconds(3));  // engaged, the weight ramped in (0.5 s); read after 2 s more
   int code = -1;
@@ -258,7 +258,7 @@ TEST(UnitreeCheck, TheArmSdkWeightIsReadWhileSomeoneWritesIt) {
   robot.wait(true);
   EXPECT_EQ(ulna.exit_code, 0) << ulna.err();
   ASSERT_TRUE(j["arm_sdk_weight"]["readable"].get<bool>()) << j["arm_sdk_weight"].dump();
-  EXPECT_EQ(j["arm_sdk_weight"]["weight"].get<double>(), 1.0) << "read 5 s into an 8 s run: the weight fully in";
+  EXPECT_EQ(j["arm_sdk_weight"]["weight"].get<double>(), 1.0) << "read 5 s into a 12 s run: the weight fully in";
   EXPECT_NE(j["notes"].dump().find("another writer on rt/arm_sdk"), std::string::npos) << j["notes"].dump();
 }
 

@@ -116,6 +116,12 @@ if(TARGET ulna_cli AND TARGET ulna_viewer AND NODE_PROGRAM AND EXISTS ${PROJECT_
             ${PROJECT_SOURCE_DIR}/models ${PROJECT_BINARY_DIR}/test-artifacts
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web)
   set_tests_properties(xr_browser PROPERTIES TIMEOUT 150 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+  # what each eye sees and the HUD's layout: the built /xr page against a stand-in stream of a
+  # known pattern (docs/xr.md, "What each eye sees")
+  add_test(NAME xr_eyes_browser
+    COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/web/test/xr_eyes.test.mjs ${PROJECT_BINARY_DIR}/web ${PROJECT_BINARY_DIR}/test-artifacts
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web)
+  set_tests_properties(xr_eyes_browser PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
   if(TARGET ulna_dds)
     add_test(NAME viewer_node_browser
       COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/web/test/viewer.test.mjs $<TARGET_FILE:ulna_cli>

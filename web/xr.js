@@ -10,6 +10,7 @@
 //  - with ulna run --record-hands, the glove calibration's poses prompted on the HUD;
 //  - without WebXR, the instructions say so.
 import * as THREE from 'three';
+import { hudLines } from './xr_status.js';
 
 const statusEl = document.getElementById('status');
 const enterBtn = document.getElementById('enter');
@@ -34,31 +35,48 @@ scene.background = new THREE.Color(0x101214);
 const camera = new THREE.PerspectiveCamera(70, window.innerWidth / window.innerHeight, 0.05, 50);
 scene.add(camera);
 
+// the stereo stream's frames are drawn on this canvas (left | right, each eye's image w x h); its
+// texture is made anew whenever the frame's size changes: three.js allocates a texture's storage
+// on its first upload and later uploads only rewrite it, so a texture kept across a size change
+// would show a corner of the new frame (docs/xr.md, "What each eye sees")
 const stereoCanvas = document.createElement('canvas');
-stereoCanvas.width = 1280;
-stereoCanvas.height = 480;
-const stereoTex = new THREE.CanvasTexture(stereoCanvas);
-stereoTex.colorSpace = THREE.SRGBColorSpace;
+let stereoTex = null;  // none before the first frame: the quads are hidden until then
 const eyeDistance = 2.0;  // [m] the quads' distance: far enough to converge comfortably
 const eyes = [];
 function makeEye(side) {  // side 0 the image's left half, layer 1; side 1 its right half, layer 2
   const geo = new THREE.PlaneGeometry(1, 1);
   const uv = geo.attributes.uv;  // one texture for both eyes (one upload a frame): each quad its half
   for (let i = 0; i < uv.count; ++i) uv.setX(i, 0.5 * side + 0.5 * uv.getX(i));
-  const mesh = new THREE.Mesh(geo, new THREE.MeshBasicMaterial({ map: stereoTex, toneMapped: false }));
+  const mesh = new THREE.Mesh(geo, new THREE.MeshBasicMaterial({ toneMapped: false }));
   mesh.position.set(0, 0, -eyeDistance);
   mesh.layers.set(side + 1);
+  mesh.visible = false;
   camera.add(mesh);
   eyes.push({ mesh, u: [Math.min(...uv.array.filter((_, k) => k % 2 === 0)), Math.max(...uv.array.filter((_, k) => k % 2 === 0))] });
 }
 makeEye(0);
 makeEye(1);
 camera.layers.enable(1);  // the page's own (non-XR) view shows the left eye's
-function fitEyes(fovyDeg, aspect) {  // the quad subtends the robot camera's field of view
-  const h = 2 * eyeDistance * Math.tan((fovyDeg * Math.PI) / 360);
-  for (const e of eyes) e.mesh.scale.set(h * aspect, h, 1);
+const eyeFov = { fovyDeg: 60, aspect: 4 / 3 };  // the robot camera's vertical field of view; an eye's image's w / h
+function fitEyes() {  // the quad subtends the robot camera's field of view, at its image's aspect
+  const h = 2 * eyeDistance * Math.tan((eyeFov.fovyDeg * Math.PI) / 360);
+  for (const e of eyes) e.mesh.scale.set(h * eyeFov.aspect, h, 1);
 }
-fitEyes(60, 4 / 3);
+fitEyes();
+function resizeStereo(width, height) {  // a frame of a new size [px]: its own texture, the quads its aspect
+  stereoCanvas.width = width;
+  stereoCanvas.height = height;
+  if (stereoTex) stereoTex.dispose();
+  stereoTex = new THREE.CanvasTexture(stereoCanvas);
+  stereoTex.colorSpace = THREE.SRGBColorSpace;
+  for (const e of eyes) {
+    e.mesh.material.map = stereoTex;
+    e.mesh.material.needsUpdate = true;
+    e.mesh.visible = true;
+  }
+  eyeFov.aspect = width / 2 / height;
+  fitEyes();
+}
 
 const hudCanvas = document.createElement('canvas');
 hudCanvas.width = 512;
@@ -69,26 +87,56 @@ hud.position.set(0, -0.32, -1.0);
 hud.renderOrder = 10;
 camera.add(hud);
 let lastState = null;
+const HUD_COLOURS = { ok: '#e6e6e6', warn: '#ffca28', error: '#ff6e6e' };
+// the HUD's lines laid out on a w x h canvas [px]: the largest font (22 px at most) at which
+// every line, wrapped at its spaces where it is too wide, fits the canvas inside a margin, each
+// line measured (measureText); returns { font, placed: [{ text, level, font, x, y }], lines } (y:
+// the baseline). Never cut: the font shrinks until all fits (docs/xr.md, "The HUD")
+function layoutHud(ctx, lines, width, height) {
+  const margin = Math.max(2, Math.round(Math.min(width, height) * 0.04));
+  const maxW = width - 2 * margin, maxH = height - 2 * margin;
+  const wrap = (text, font) => {  // the line split at spaces into pieces each at most maxW wide
+    ctx.font = font;
+    const out = [];
+    let cur = '';
+    for (const word of text.split(/ +/)) {
+      const next = cur ? `${cur} ${word}` : word;
+      if (cur && ctx.measureText(next).width > maxW) { out.push(cur); cur = word; } else cur = next;
+    }
+    out.push(cur);
+    return out;
+  };
+  let size = Math.min(22, Math.floor(maxH / (1.3 * Math.max(1, lines.length))));
+  for (; size > 1; --size) {
+    const font = `${size}px sans-serif`, lineH = Math.ceil(size * 1.3);
+    const rows = lines.flatMap(l => wrap(l.text, font).map(text => ({ text, level: l.level })));
+    ctx.font = font;
+    const wide = rows.some(r => ctx.measureText(r.text).width > maxW);
+    if (wide || rows.length * lineH > maxH) continue;
+    const top = margin + (maxH - rows.length * lineH) / 2;  // the block centred vertically
+    const placed = rows.map((r, k) => ({ ...r, font, x: margin, y: Math.round(top + k * lineH + size) }));
+    return { font, placed, lines, width, height };
+  }
+  const font = '1px sans-serif';
+  return { font, placed: lines.map((l, k) => ({ ...l, font, x: margin, y: margin + k + 1 })), lines, width, height };
+}
 function drawHud() {
   const c = hudCanvas.getContext('2d');
   c.clearRect(0, 0, hudCanvas.width, hudCanvas.height);
   c.fillStyle = 'rgba(16,18,22,0.75)';
   c.fillRect(0, 0, hudCanvas.width, hudCanvas.height);
-  c.font = '22px sans-serif';
-  c.fillStyle = '#e6e6e6';
-  const s = lastState || {};
-  const xr = s.xr || {};
-  const age = window.ulna.frameAge.length ? window.ulna.frameAge[window.ulna.frameAge.length - 1] : NaN;
-  c.fillText(`modes ${(s.modes || ['–', '–']).join(' / ')}   avoidance ${(s.avoidance || []).map(a => a.toFixed(2)).join(' / ')}`, 12, 32);
-  const prompt = window.ulna.handPrompt;
-  c.fillText(!xr.calibrated ? 'NOT calibrated: arms hanging, palms back, press A or X'
-             : prompt ? (prompt.done ? `hand poses recorded (${prompt.count})`
-                         : prompt.waiting ? `hand pose ${prompt.index + 1}/${prompt.count}: show both hands`
-                         : `hand pose ${prompt.index + 1}/${prompt.count}: ${prompt.hold ? 'HOLD' : 'take'} ${prompt.pose.replaceAll('_', ' ')}`)
-             : 'calibrated', 12, 64);
-  c.fillText(`camera frame age ${Number.isFinite(age) ? age.toFixed(0) : '–'} ms   input to command ${xr.input_to_command_ms >= 0 ? xr.input_to_command_ms.toFixed(1) : '–'} ms`, 12, 96);
+  const layout = layoutHud(c, hudLines(lastState, window.ulna), hudCanvas.width, hudCanvas.height);
+  for (const p of layout.placed) {
+    c.font = p.font;
+    c.fillStyle = HUD_COLOURS[p.level] || HUD_COLOURS.ok;
+    c.fillText(p.text, p.x, p.y);
+  }
+  window.ulna.hud = layout;  // for tests: what was drawn where
   hudTex.needsUpdate = true;
 }
+// for tests: the layout at any canvas size, and the HUD's lines now
+window.ulna.layoutHud = layoutHud;
+window.ulna.hudLines = () => hudLines(lastState, window.ulna);
 
 // --- the stream: states (JSON) and stereo frames (JPEG with the render time in a comment) ---
 let socket = null;
@@ -121,10 +169,7 @@ function showPendingFrame() {  // called in the XR frame: the age is measured at
   if (!pendingFrame) return;
   const { bitmap, rendered } = pendingFrame;
   pendingFrame = null;
-  if (stereoCanvas.width !== bitmap.width || stereoCanvas.height !== bitmap.height) {
-    stereoCanvas.width = bitmap.width;
-    stereoCanvas.height = bitmap.height;
-  }
+  if (stereoCanvas.width !== bitmap.width || stereoCanvas.height !== bitmap.height) resizeStereo(bitmap.width, bitmap.height);
   stereoCanvas.getContext('2d').drawImage(bitmap, 0, 0);
   bitmap.close();
   stereoTex.needsUpdate = true;
@@ -260,7 +305,10 @@ async function main() {
   try {
     const model = await (await fetch('/model.json')).json();
     const cam = (model.cameras || []).find(c => c.name === 'head_left');
-    if (cam) fitEyes(cam.fovy_deg, 4 / 3);
+    if (cam) {
+      eyeFov.fovyDeg = cam.fovy_deg;
+      fitEyes();
+    }
   } catch (e) {
     console.warn('model.json', e);
   }

@@ -12,7 +12,7 @@ packages=(
   libmujoco-dev libqhull-dev
   libegl-dev libgl-dev libegl1-mesa libgl1-mesa-dri libglx-mesa0 libpng-dev
   libfcl-dev libccd-dev
-  libboost-dev libjpeg-dev
+  libboost-dev libjpeg-dev libqrencode-dev zbar-tools
   libfastrtps-dev fastddsgen libssl-dev iproute2
   cyclonedds-dev cyclonedds-tools
   chromium

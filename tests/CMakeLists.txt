@@ -174,6 +174,7 @@ endif()
 if(TARGET ulna_viewer)
   ulna_test(test_viewer_server SOURCES viewer/test_viewer_server.cpp LIBS ulna_viewer)
   ulna_test(test_viewer_tls SOURCES viewer/test_viewer_tls.cpp LIBS ulna_viewer)
+  ulna_test(test_qr_text SOURCES viewer/test_qr_text.cpp LIBS ulna_viewer)
 endif()
 
 # Unitree's interface across two DDS implementations: a robot written with Cyclone DDS's C API

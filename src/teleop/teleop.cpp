@@ -194,7 +194,7 @@ class LiveView {
       : ctx_(ctx), robot_(robot), elbow_(elbow), xr_(xr) {
     std::function<void(std::uint64_t, bool, std::string_view)> on_message;
     if (xr) on_message = [xr](std::uint64_t session, bool control, std::string_view text) { xr->on_message(session, control, text); };
-    server_ = start_viewer(o.serve, o.allow_control, robot.model(), "ulna run", std::move(on_message), ServeTls{o.tls, o.tls_cert, o.tls_key});
+    server_ = start_viewer(o.serve, o.allow_control, robot.model(), "ulna run", std::move(on_message), ServeTls{o.tls, o.tls_cert, o.tls_key}, o.xr);
     if (o.on_serving) o.on_serving(server_->url());
     const int w = o.stream_width > 0 ? o.stream_width : o.xr ? 480 : 640;
     const int h = o.stream_height > 0 ? o.stream_height : o.xr ? 360 : 480;

@@ -5,10 +5,15 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <sstream>
+#include <string>
+
+#include <unistd.h>
 
 
 #include "sim/mujoco_model.hpp"
 #include "sim/offscreen_renderer.hpp"
+#include "viewer/qr_text.hpp"
 
 namespace ulna::teleop {
 namespace {
@@ -41,6 +46,23 @@ json model_json(const mjModel* m) {
   return json{{"bodies", bodies}, {"geoms", geoms}, {"cameras", cameras}};
 }
 
+/// The headset page's URL as a QR code on stderr (light on dark, forced where stderr is a
+/// terminal), or why there is none.
+void print_headset_qr(const char* who, const std::string& url) {
+  if (!viewer::qr_available()) {
+    std::fprintf(stderr, "%s: no QR code of the headset page: built without libqrencode (scripts/setup.sh)\n", who);
+    return;
+  }
+  try {
+    std::istringstream lines(viewer::qr_text(url));
+    const bool tty = isatty(fileno(stderr)) != 0;
+    std::fprintf(stderr, "%s: the headset page as a QR code (scan it with the headset):\n", who);
+    for (std::string l; std::getline(lines, l);) std::fprintf(stderr, tty ? "\x1b[97;40m%s\x1b[0m\n" : "%s\n", l.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: no QR code of the headset page: %s\n", who, e.what());
+  }
+}
+
 std::string web_dir() {
   if (const char* d = std::getenv("ULNA_WEB_DIR")) return d;
 #ifdef ULNA_BUILD_WEB_DIR
@@ -55,7 +77,7 @@ std::string web_dir() {
 std::unique_ptr<viewer::ViewerServer> start_viewer(const std::string& serve, bool allow_control, const mjModel* m,
                                                    const char* who,
                                                    std::function<void(std::uint64_t, bool, std::string_view)> on_message,
-                                                   const ServeTls& tls) {
+                                                   const ServeTls& tls, bool headset_qr) {
   viewer::ViewerServer::Options vo;
   const viewer::ListenAddress listen = viewer::parse_listen_address(serve, 8080);  // throws std::invalid_argument
   viewer::require_secure_address(listen.address, tls.on);
@@ -78,6 +100,7 @@ std::unique_ptr<viewer::ViewerServer> start_viewer(const std::string& serve, boo
   std::fprintf(stderr, "%s: viewer at %s%s%s\n", who, server->url().c_str(), allow_control ? "  control token: " : "",
                allow_control ? vo.token.c_str() : "");
   if (allow_control) std::fprintf(stderr, "%s: headset page at %sxr#token=%s\n", who, server->url().c_str(), vo.token.c_str());
+  if (allow_control && headset_qr) print_headset_qr(who, server->url() + "xr#token=" + vo.token);
   return server;
 }
 

@@ -33,6 +33,8 @@ namespace ulna::teleop {
 /// `tls`: HTTPS and WSS with the given certificate and key, or a self-signed pair made on first
 /// use (viewer::ensure_certificate); without it an address off the loopback is refused
 /// (viewer::require_secure_address).
+/// `headset_qr` (ulna run --xr): with allow_control, the headset page's URL also as a QR code
+/// (viewer::qr_text) for the headset to scan, on stderr after the URL (docs/xr.md).
 struct ServeTls {
   bool on = false;
   std::string cert, key;  ///< both, or neither (self-signed)
@@ -40,7 +42,7 @@ struct ServeTls {
 std::unique_ptr<viewer::ViewerServer> start_viewer(const std::string& serve, bool allow_control, const mjModel* m,
                                                    const char* who,
                                                    std::function<void(std::uint64_t session, bool control, std::string_view text)> on_message = {},
-                                                   const ServeTls& tls = {});
+                                                   const ServeTls& tls = {}, bool headset_qr = false);
 
 /// Body poses of d, witness lines of the pairs closer than 5 cm and the minimum distance per
 /// category of g (the geometric model posed at d's configuration): the state message's

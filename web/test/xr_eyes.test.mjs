@@ -77,8 +77,11 @@ try {
     const bm = await createImageBitmap(new Blob([bytes], { type: 'image/png' }));
     const c = new OffscreenCanvas(bm.width, bm.height), g = c.getContext('2d');
     g.drawImage(bm, 0, 0);
-    return { width: bm.width, height: bm.height, data: [...g.getImageData(0, 0, bm.width, bm.height).data] };
-  }, png.toString('base64'));
+    const rgba = g.getImageData(0, 0, bm.width, bm.height).data;
+    let bin = '';  // as base64: a plain array of millions of numbers is slow to hand over
+    for (let i = 0; i < rgba.length; i += 0x8000) bin += String.fromCharCode.apply(null, rgba.subarray(i, i + 0x8000));
+    return { width: bm.width, height: bm.height, data: btoa(bin) };
+  }, png.toString('base64')).then(r => ({ ...r, data: Buffer.from(r.data, 'base64') }));
 
   const W = 1280, H = 400;  // the emulated display: two eyes of 640 x 400
   const page = await browser.newPage({ viewport: { width: W, height: H } });
@@ -129,7 +132,7 @@ try {
   // pixel), then the pattern sampled where the image puts it
   function eyeView(img, eye, w, h) {
     const x0 = eye * img.width / 2, vw = img.width / 2, vh = img.height;
-    const at = (x, y) => { const i = 4 * (Math.round(y) * img.width + Math.round(x)); return img.data.slice(i, i + 3); };
+    const at = (x, y) => { const i = 4 * (Math.round(y) * img.width + Math.round(x)); return [...img.data.subarray(i, i + 3)]; };
     const scan = (x, y, dx, dy, lo, hi) => {  // the last pixel before the background, or null at the viewport's edge
       for (;;) {
         const nx = x + dx, ny = y + dy;

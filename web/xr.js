@@ -1,8 +1,10 @@
 // ulna's operator station in a headset (docs/xr.md), three.js's WebXR:
 //  - an immersive-vr session in which each eye sees the robot's camera of its side: the stereo
 //    stream's JPEG (left | right) on two head-locked quads, the left one on layer 1 (three.js's
-//    left eye) and the right one on layer 2, each at the camera's field of view;
-//  - a heads-up display: the modes, the avoidance, the calibration, the two latencies;
+//    left eye) and the right one on layer 2, each at the camera's field of view and its image's
+//    aspect, the texture made anew whenever the frame's size changes;
+//  - a heads-up display: the modes, the avoidance, the calibration, the two latencies (the lines
+//    from xr_status.js), laid out by measuring them so that none is cut;
 //  - every XR frame the headset's pose and each controller's grip pose go to ulna on the
 //    WebSocket, opened with the control token (/xr#token=...): the controllers on the forearms
 //    are the trackers; A or X calibrates (arms hanging, palms backward); the tracked hands'

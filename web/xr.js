@@ -93,7 +93,8 @@ const HUD_COLOURS = { ok: '#e6e6e6', warn: '#ffca28', error: '#ff6e6e' };
 // the HUD's lines laid out on a w x h canvas [px]: the largest font (22 px at most) at which
 // every line, wrapped at its spaces where it is too wide, fits the canvas inside a margin, each
 // line measured (measureText); returns { font, placed: [{ text, level, font, x, y }], lines } (y:
-// the baseline). Never cut: the font shrinks until all fits (docs/xr.md, "The HUD")
+// the baseline). Never cut: the font shrinks until all fits, down to 2 px (a canvas too small for
+// that gets the lines at 1 px, unwrapped) (docs/xr.md, "The HUD")
 function layoutHud(ctx, lines, width, height) {
   const margin = Math.max(2, Math.round(Math.min(width, height) * 0.04));
   const maxW = width - 2 * margin, maxH = height - 2 * margin;
@@ -171,7 +172,7 @@ function showPendingFrame() {  // called in the XR frame: the age is measured at
   if (!pendingFrame) return;
   const { bitmap, rendered } = pendingFrame;
   pendingFrame = null;
-  if (stereoCanvas.width !== bitmap.width || stereoCanvas.height !== bitmap.height) resizeStereo(bitmap.width, bitmap.height);
+  if (!stereoTex || stereoCanvas.width !== bitmap.width || stereoCanvas.height !== bitmap.height) resizeStereo(bitmap.width, bitmap.height);
   stereoCanvas.getContext('2d').drawImage(bitmap, 0, 0);
   bitmap.close();
   stereoTex.needsUpdate = true;

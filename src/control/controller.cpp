@@ -352,7 +352,7 @@ void Controller::side_commands(int s, double t, OperatorSlots& slots) noexcept {
   bool good_now = false;
   read_tracker(s, slots, t, good_now);
   const double age = sd.tracker.have_good ? t - sd.arm.t_seen : kInf;
-  const ModeChange change = step_mode(config_.mode, sd.mode, good_now, age, t);
+  const ModeChange change = step_mode(config_.mode, sd.mode, good_now, age, t, sd.tracker.t_good);
   if (sd.mode.mode == SideMode::kTracking) sd.faulted = false;  // a fault episode ends when the side tracks again
   counters_.stale_holds += change.stale_hold ? 1 : 0;
   counters_.safe_stops += change.safe_stop ? 1 : 0;
@@ -706,7 +706,7 @@ void Controller::fault_hold(int s, std::span<const double> q, std::span<const do
   }
   if (sd.mode.mode != SideMode::kSafeStop) ++counters_.safe_stops;
   sd.mode.mode = SideMode::kSafeStop;
-  sd.mode.t_resume_start = -1;
+  restart_resume(sd.mode);
   sd.brake.braking = false;  // under the interlock, braking restarts from the measured state
   for (int k = 0; k < kSideJoints; ++k) {
     const int i = J[k];

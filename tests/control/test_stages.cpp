@@ -25,37 +25,75 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 TEST(ModeMachine, TracksHoldsStopsAndResumesOnTheFreshnessOfTheInput) {
   const ModeConfig c;  // hold after 50 ms, stop after 500 ms, resume after 300 ms of good input
   ModeState s;
-  EXPECT_EQ(step_mode(c, s, false, kInf, 0.0).safe_stop, false);
+  // the samples here are stamped when they arrive (t_sample = t)
+  EXPECT_EQ(step_mode(c, s, false, kInf, 0.0, 0.0).safe_stop, false);
   EXPECT_EQ(s.mode, SideMode::kWaiting) << "nothing yet";
-  step_mode(c, s, true, 0.0, 1.0);
+  step_mode(c, s, true, 0.0, 1.0, 1.0);
   EXPECT_EQ(s.mode, SideMode::kTracking);
   EXPECT_EQ(s.t_ramp, 1.0) << "the velocity ramp starts at the first sample";
-  step_mode(c, s, false, 0.049, 1.049);
+  step_mode(c, s, false, 0.049, 1.049, 1.0);
   EXPECT_EQ(s.mode, SideMode::kTracking);
-  EXPECT_TRUE(step_mode(c, s, false, 0.051, 1.051).stale_hold);
+  EXPECT_TRUE(step_mode(c, s, false, 0.051, 1.051, 1.0).stale_hold);
   EXPECT_EQ(s.mode, SideMode::kHolding);
-  step_mode(c, s, true, 0.0, 1.2);
+  step_mode(c, s, true, 0.0, 1.2, 1.2);
   EXPECT_EQ(s.mode, SideMode::kTracking) << "holding ends with a fresh sample";
-  EXPECT_TRUE(step_mode(c, s, false, 0.501, 1.701).safe_stop);
+  EXPECT_TRUE(step_mode(c, s, false, 0.501, 1.701, 1.2).safe_stop);
   EXPECT_EQ(s.mode, SideMode::kSafeStop);
+  EXPECT_EQ(resume_need(c, s).seconds, c.resume_after);
+  EXPECT_EQ(resume_need(c, s).samples, c.resume_samples);
   // good input again: tracking after resume_after, ramping from there
   for (int k = 0; k < 30; ++k) {  // 2.00 .. 2.29 s: less than resume_after
-    step_mode(c, s, true, 0.0, 2.0 + 0.01 * k);
+    step_mode(c, s, true, 0.0, 2.0 + 0.01 * k, 2.0 + 0.01 * k);
     ASSERT_EQ(s.mode, SideMode::kSafeStop) << k;
   }
-  step_mode(c, s, true, 0.0, 2.31);
+  EXPECT_NEAR(resume_need(c, s).seconds, 0.01, 1e-9) << "what the side waits for";
+  EXPECT_EQ(resume_need(c, s).samples, 0);
+  step_mode(c, s, true, 0.0, 2.31, 2.31);
   EXPECT_EQ(s.mode, SideMode::kTracking);
   EXPECT_EQ(s.t_ramp, 2.31);
-  // a gap in the good input restarts the count
-  step_mode(c, s, false, 0.6, 3.0);
-  step_mode(c, s, true, 0.0, 3.1);
-  step_mode(c, s, false, 0.06, 3.3);
-  step_mode(c, s, true, 0.0, 3.35);
+  EXPECT_EQ(resume_need(c, s).seconds, 0.0);
+  // a sample-time gap longer than resume_gap restarts the count
+  step_mode(c, s, false, 0.6, 3.0, 2.31);
+  step_mode(c, s, true, 0.0, 3.1, 3.1);
+  step_mode(c, s, false, 0.06, 3.3, 3.1);
+  step_mode(c, s, true, 0.0, 3.35, 3.35);
   EXPECT_EQ(s.t_resume_start, 3.35);
+  EXPECT_EQ(s.resume_count, 1);
   // latched: held whatever the input
   s.latched = true;
-  for (int k = 0; k < 100; ++k) step_mode(c, s, true, 0.0, 4.0 + 0.01 * k);
+  for (int k = 0; k < 100; ++k) step_mode(c, s, true, 0.0, 4.0 + 0.01 * k, 4.0 + 0.01 * k);
   EXPECT_EQ(s.mode, SideMode::kSafeStop);
+}
+
+// A headset's frames come unevenly: 11 ms apart, with gaps of up to 80 ms at random. Once a
+// safe stop needed 0.3 s without any 50 ms gap, and with such frames the arm stayed stopped for
+// up to 100 s while valid frames kept coming. Judged on the samples' own time stamps, it
+// leaves the safe stop within 1 s of good input, at a 1 kHz control loop, for every seed.
+TEST(ModeMachine, UnevenFramesLeaveASafeStopWithinASecondOfGoodInput) {
+  const ModeConfig c;
+  for (unsigned seed = 1; seed <= 50; ++seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> gap(1.0 / 90.0, 0.080);  // [s] between two frames
+    ModeState s;
+    step_mode(c, s, true, 0.0, 0.0, 0.0);
+    step_mode(c, s, false, 0.6, 0.6, 0.0);  // the input lost for 0.6 s: a safe stop
+    ASSERT_EQ(s.mode, SideMode::kSafeStop);
+    const double t0 = 1.0;  // good input again from here
+    double next = t0, last = 0.0;
+    double left = kInf;
+    for (long k = 1000; k <= 3000 && left == kInf; ++k) {  // the loop's cycles, 1 ms apart
+      const double t = 1e-3 * static_cast<double>(k);
+      const bool arrived = t >= next - 1e-12;
+      if (arrived) {
+        last = t;  // stamped when received, as the headset's samples are
+        next = t + gap(rng);
+      }
+      step_mode(c, s, arrived, t - last, t, last);
+      if (s.mode == SideMode::kTracking) left = t;
+    }
+    EXPECT_LE(left - t0, 1.0) << "seed " << seed;
+    EXPECT_GE(left - t0, c.resume_after - 1e-9) << "seed " << seed << ": not before resume_after of good input";
+  }
 }
 
 // --- stage 2: input validation -------------------------------------------------------------

@@ -178,6 +178,9 @@ class Controller {
   std::span<const double> command_velocities() const noexcept { return std::span<const double>(v_cmd_).first(n_); }
   std::span<const double> command_accelerations() const noexcept { return std::span<const double>(a_cmd_).first(n_); }
   SideMode mode(int side) const noexcept { return side_[side].mode.mode; }
+  /// What a side in its safe stop still waits for (the mode machine's resume count).
+  ResumeNeed resume_need(int side) const noexcept { return control::resume_need(config_.mode, side_[side].mode); }
+  bool latched(int side) const noexcept { return side_[side].mode.latched; }
   /// The avoidance scale applied to each side this cycle (1 free, 0 stopped).
   double avoidance_scale(int side) const noexcept { return avoidance_.scale(side); }
   /// Predicted minimum distance per category at the commanded configuration [m].

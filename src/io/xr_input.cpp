@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <numbers>
 
 #include "io/json_input.hpp"
 
@@ -98,6 +100,40 @@ Eigen::Matrix3d rot_z(double a) {
   return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 
+/// A lower-case word of at most kXrPoseNameLimit characters (a pose's or a page's name).
+bool is_word(const json& v) {
+  if (!v.is_string()) return false;
+  const auto& s = v.get_ref<const std::string&>();
+  return !s.empty() && s.size() <= kXrPoseNameLimit &&
+         std::all_of(s.begin(), s.end(), [](char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_'; });
+}
+
+/// The optional booleans and names of a frame, and a command ("" when all are good, else what is wrong).
+std::string read_flags(const json& j, XrFrame& f) {
+  for (auto [key, out] : {std::pair<const char*, bool*>{"calibrate", &f.calibrate}, {"clutch", &f.clutch}, {"stop", &f.stop}}) {
+    const auto v = j.find(key);
+    if (v == j.end()) continue;
+    if (!v->is_boolean()) return std::string("\"") + key + "\" must be true or false";
+    *out = v->get<bool>();
+  }
+  const auto page = j.find("page");
+  if (page != j.end() && !page->is_null()) {
+    if (!is_word(*page)) return "\"page\" must be the page's name (lower case, digits, _; at most 32 characters)";
+    f.page = page->get<std::string>();
+  }
+  const auto cmd = j.find("cmd");
+  if (cmd != j.end()) {
+    if (*cmd == "release") {
+      f.cmd = XrCommand::kRelease;
+    } else if (*cmd == "end_session") {
+      f.cmd = XrCommand::kEndSession;
+    } else {
+      return "\"cmd\" must be \"release\" or \"end_session\"";
+    }
+  }
+  return "";
+}
+
 }  // namespace
 
 std::optional<XrFrame> parse_xr_frame(std::string_view text, std::string* error) {
@@ -114,6 +150,8 @@ std::optional<XrFrame> parse_xr_frame(std::string_view text, std::string* error)
   XrFrame f;
   const auto t = j.find("t");
   if (t == j.end() || !finite_number(*t, f.t_page) || f.t_page < 0) return fail("\"t\" must be the page's time, seconds >= 0");
+  if (const std::string bad = read_flags(j, f); !bad.empty()) return fail(bad);
+  if (f.cmd != XrCommand::kNone) return f;  // a command: nothing else is read
   const auto head = j.find("head");
   if (head == j.end()) return fail("\"head\" (the headset's pose) is missing");
   if (!read_pose(*head, "head", f.head, error)) return std::nullopt;
@@ -136,18 +174,9 @@ std::optional<XrFrame> parse_xr_frame(std::string_view text, std::string* error)
       f.hand[static_cast<std::size_t>(s)] = poses;
     }
   }
-  const auto cal = j.find("calibrate");
-  if (cal != j.end()) {
-    if (!cal->is_boolean()) return fail("\"calibrate\" must be true or false");
-    f.calibrate = cal->get<bool>();
-  }
   const auto pose = j.find("hand_pose");
   if (pose != j.end() && !pose->is_null()) {
-    const bool word = pose->is_string() && !pose->get_ref<const std::string&>().empty() &&
-                      pose->get_ref<const std::string&>().size() <= kXrPoseNameLimit &&
-                      std::all_of(pose->get_ref<const std::string&>().begin(), pose->get_ref<const std::string&>().end(),
-                                  [](char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_'; });
-    if (!word) return fail("\"hand_pose\" must be a pose's name (lower case, digits, _; at most 32 characters)");
+    if (!is_word(*pose)) return fail("\"hand_pose\" must be a pose's name (lower case, digits, _; at most 32 characters)");
     f.hand_pose = pose->get<std::string>();
   }
   return f;
@@ -205,6 +234,64 @@ XrArmSource XrOperator::arm_source(const XrFrame& f, int side) const noexcept {
   return f.hand[s] ? XrArmSource::kHand : XrArmSource::kNone;
 }
 
+namespace {
+
+std::string fmt(double v, int decimals = 2) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+/// Pose a in the frame of b: b⁻¹ a.
+Pose relative(const Pose& b, const Pose& a) noexcept { return Pose{b.R.transpose() * a.R, b.R.transpose() * (a.p - b.p)}; }
+Pose compose(const Pose& a, const Pose& b) noexcept { return Pose{a.R * b.R, a.p + a.R * b.p}; }
+
+}  // namespace
+
+std::optional<std::string> XrOperator::check_pose(const XrFrame& f) const {
+  const char* names[2] = {"right", "left"};
+  const Pose H = xr_to_world(f.head);
+  if (H.p.z() < check_.min_head || H.p.z() > check_.max_head) {
+    return "the headset is " + fmt(H.p.z()) + " m above the floor (a person's is " + fmt(check_.min_head, 1) + " to " +
+           fmt(check_.max_head, 1) + " m): stand or sit upright, with the floor set (local-floor)";
+  }
+  const Pose C = torso(f);
+  std::array<Eigen::Vector3d, 2> d;  // each side's controller (or wrist) in C [m]
+  for (int s = 0; s < 2; ++s) {
+    const auto side = static_cast<std::size_t>(s);
+    const bool grip = f.grip[side].has_value();
+    const Eigen::Vector3d p_W = grip ? xr_to_world(*f.grip[side]).p : Eigen::Vector3d(R_WX() * (*f.hand[side])[0].p);
+    d[side] = C.R.transpose() * (p_W - C.p);
+    const double L = o_.upper_arm + (grip ? o_.forearm : o_.hand_forearm), drop = -d[side].z();
+    const std::string what = std::string("the ") + names[s] + (grip ? " controller" : " wrist");
+    if (drop < (1.0 - check_.arm_tolerance) * L || drop > (1.0 + check_.arm_tolerance) * L) {
+      return what + " is " + fmt(drop) + " m below the shoulders (an arm of " + fmt(L) + " m hanging puts it " +
+             fmt((1.0 - check_.arm_tolerance) * L) + " to " + fmt((1.0 + check_.arm_tolerance) * L) +
+             " m below): let both arms hang straight, palms back";
+    }
+    const double tilt = std::atan2(std::abs(d[side].x()), drop);
+    if (tilt > check_.max_from_vertical) {
+      return std::string("the ") + names[s] + " arm is " + fmt(tilt * 180.0 / std::numbers::pi, 0) + "° from vertical (at most " +
+             fmt(check_.max_from_vertical * 180.0 / std::numbers::pi, 0) + "°): let both arms hang straight, palms back";
+    }
+    const double out = s == 0 ? -d[side].y() : d[side].y();  // toward its own side
+    if (out < check_.min_half_width || out > check_.max_half_width) {
+      return what + " is " + fmt(out) + " m " + (out < 0 ? "across the body" : "out to its side") + " (a hanging arm's: " +
+             fmt(check_.min_half_width) + " to " + fmt(check_.max_half_width) + " m; are the controllers swapped?)";
+    }
+  }
+  const double width = d[1].y() - d[0].y(), uneven = std::abs(d[1].z() - d[0].z());
+  if (width < check_.min_shoulders || width > check_.max_shoulders) {
+    return "the two arms are " + fmt(width) + " m apart (one person's shoulders: " + fmt(check_.min_shoulders) + " to " +
+           fmt(check_.max_shoulders) + " m)";
+  }
+  if (uneven > check_.max_uneven) {
+    return "the two sides are " + fmt(uneven) + " m apart in height (at most " + fmt(check_.max_uneven) +
+           " m): let both arms hang the same";
+  }
+  return std::nullopt;
+}
+
 bool XrOperator::calibrate(const XrFrame& f, std::string* why) {
   for (int s = 0; s < 2; ++s) {
     if (!f.grip[static_cast<std::size_t>(s)] && !f.hand[static_cast<std::size_t>(s)]) {
@@ -221,13 +308,19 @@ bool XrOperator::calibrate(const XrFrame& f, std::string* why) {
   }
   XrOperator next = *this;
   next.yaw_ = std::atan2(look.y(), look.x());
+  if (const auto bad = next.check_pose(f)) {  // the pose is verified before it is taken
+    if (why) *why = *bad;
+    return false;
+  }
   const Pose C = next.torso(f);
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ(), forward = C.R * Eigen::Vector3d::UnitX();
+  next.points_.t_page = f.t_page;
   for (int s = 0; s < 2; ++s) {
     const auto side = static_cast<std::size_t>(s);
     // arm hanging straight: the elbow above the tracker, the shoulder above the elbow; palm
     // backward: the forearm frame's x is forward
-    Eigen::Vector3d shoulder_W;
+    Eigen::Vector3d shoulder_W, tracker_W;
+    double forearm = o_.forearm;
     next.controller_cal_[side] = f.grip[side].has_value();
     if (f.grip[side]) {
       const Pose T = xr_to_world(*f.grip[side]);
@@ -236,14 +329,17 @@ bool XrOperator::calibrate(const XrFrame& f, std::string* why) {
       a.x_T = T.R.transpose() * forward;
       a.p_TE = o_.forearm * a.axis_T;
       a.upper_arm = o_.upper_arm;
-      shoulder_W = T.p + (o_.forearm + o_.upper_arm) * up;
+      tracker_W = T.p;
     } else {  // the hand's wrist joint, its mounting its own
-      const Eigen::Vector3d wrist = R_WX() * (*f.hand[side])[0].p;
-      shoulder_W = wrist + (o_.hand_forearm + o_.upper_arm) * up;
+      tracker_W = R_WX() * (*f.hand[side])[0].p;
+      forearm = o_.hand_forearm;
     }
+    shoulder_W = tracker_W + (forearm + o_.upper_arm) * up;
     const Eigen::Vector3d p_CS = C.R.transpose() * (shoulder_W - C.p);
     next.model_.arms[side].p_CS = p_CS;
     next.hands_.arms[side].p_CS = p_CS;
+    next.points_.shoulder_elbow_tracker[side] = {R_WX().transpose() * shoulder_W, R_WX().transpose() * (tracker_W + forearm * up),
+                                                 R_WX().transpose() * tracker_W};
   }
   for (const op::OperatorModel* m : {&next.model_, &next.hands_}) {
     if (const char* bad = op::validate(*m)) {
@@ -252,8 +348,34 @@ bool XrOperator::calibrate(const XrFrame& f, std::string* why) {
     }
   }
   next.calibrated_ = true;
+  next.anchor_C_ = {};
   *this = std::move(next);
   return true;
+}
+
+bool XrOperator::tracker_W(const XrFrame& f, int side, const Pose& C, Pose& T, bool& controller) const noexcept {
+  const auto s = static_cast<std::size_t>(side);
+  const XrArmSource src = arm_source(f, side);
+  controller = src == XrArmSource::kController && calibrated_;
+  if (controller) {
+    T = xr_to_world(*f.grip[s]);
+    return true;
+  }
+  if (!f.hand[s]) return false;
+  T = hand_tracker(xr_hand_to_world(*f.hand[s]), side, C);
+  return true;
+}
+
+void XrOperator::reanchor(const XrFrame& f, const std::array<Pose, 2>& held_C, std::array<bool, 2> sides) noexcept {
+  const Pose C = torso(f);
+  for (int s = 0; s < 2; ++s) {
+    Pose T;
+    bool controller = false;
+    if (!sides[static_cast<std::size_t>(s)] || !calibrated_ || !tracker_W(f, s, C, T, controller)) continue;
+    // held = anchor * now: from here the arm moves by the hand's motion in C
+    const Pose now_C = relative(C, T);
+    anchor_C_[static_cast<std::size_t>(s)] = compose(held_C[static_cast<std::size_t>(s)], relative(now_C, Pose{}));
+  }
 }
 
 Pose XrOperator::hand_tracker(const hand::XrHandPoses& j, int side, const Pose& C) const noexcept {
@@ -300,24 +422,19 @@ XrInputs XrOperator::read(const XrFrame& f, double t) const noexcept {
     const XrArmSource src = arm_source(f, s);
     in.source[side] = src;
     // the controller's forearm, once its mounting is calibrated; else the hand's estimated one
-    const bool controller = src == XrArmSource::kController && calibrated_;
     Pose T;
-    hand::XrHandPoses hand_W;
-    if (controller) {
-      T = xr_to_world(*f.grip[side]);
-    } else if (f.hand[side]) {
-      hand_W = xr_hand_to_world(*f.hand[side]);
-      T = hand_tracker(hand_W, s, C);
-    }
-    if (calibrated_ && src != XrArmSource::kNone) {
+    bool controller = false;
+    const bool tracked = tracker_W(f, s, C, T, controller);
+    if (calibrated_ && tracked) {
+      in.X_CT[side] = compose(anchor_C_[side], relative(C, T));  // the clutch's anchor, in C
       in.tracker[side].t = t;
-      in.tracker[side].X_ST = op::retarget(controller ? model_ : hands_, s, arms_[side], T, C, o_.retarget).X_ST;
+      in.tracker[side].X_ST = op::retarget(controller ? model_ : hands_, s, arms_[side], compose(C, in.X_CT[side]), C, o_.retarget).X_ST;
       in.have_tracker[side] = true;
     }
     if (f.hand[side]) {
-      if (controller) hand_W = xr_hand_to_world(*f.hand[side]);
+      // the wrist's angles in the forearm actually tracked (not the anchored one)
       const Eigen::Matrix3d R_F = T.R * (controller ? model_ : hands_).arms[side].R_TF();
-      hand::webxr_hand_angles(hand_W, s == 1, &R_F, in.hand[side]);
+      hand::webxr_hand_angles(xr_hand_to_world(*f.hand[side]), s == 1, &R_F, in.hand[side]);
       in.have_hand[side] = true;
     }
   }

@@ -21,6 +21,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -49,18 +50,32 @@ struct XrPose {
 ///   {"xr": 1, "t": 12.345, "head": {"p": [x,y,z], "q": [x,y,z,w]},
 ///    "right": {"p": [...], "q": [...]}, "left": {...},
 ///    "hands": {"right": [x,y,z, qx,qy,qz,qw, ... 25 joints: 175 numbers], "left": [...]},
-///    "calibrate": true, "hand_pose": "fist"}
+///    "calibrate": true, "clutch": false, "stop": false, "page": "k3x9q2", "hand_pose": "fist"}
+/// or a command alone: {"xr": 1, "t": 12.4, "cmd": "release" | "end_session", "page": "..."}.
 /// "right", "left" (a controller's grip pose) are optional (a controller not tracked); so are
 /// "hands" and each hand (a tracked hand's 25 joint poses, WebXR's joint order); "calibrate"
 /// optional (false); "hand_pose" optional: the glove calibration pose the page asks the
-/// operator to hold now (ulna run --xr --record-hands).
+/// operator to hold now (ulna run --xr --record-hands); "calibrate", "clutch", "stop" whether
+/// the operator holds that button now (docs/xr.md, "The buttons": A/X, B/Y, a thumbstick
+/// pressed); "page" the page's own name for itself (shown on the HUDs: who holds control).
+/// A message that is a command, not a frame (docs/xr.md, "One operator at a time", "The session's end").
+enum class XrCommand : std::uint8_t {
+  kNone,        ///< a frame
+  kRelease,     ///< the page gives control up
+  kEndSession,  ///< the operator ends the run (the page's "end session")
+};
+
 struct XrFrame {
   double t_page = 0.0;                        ///< the page's clock when the frame was made [s]
+  XrCommand cmd = XrCommand::kNone;           ///< kNone: a frame (head present); else nothing but "page"
+  std::string page;                           ///< the page's name for itself ("" none; a word of at most 32 characters)
   XrPose head;
   std::array<std::optional<XrPose>, 2> grip;  ///< [0] right, [1] left
   /// A tracked hand's joints ([0] right, [1] left), in the XR reference space (R from q).
   std::array<std::optional<hand::XrHandPoses>, 2> hand;
   bool calibrate = false;
+  bool clutch = false;  ///< B or Y held (engages and disengages the arms on each press)
+  bool stop = false;    ///< a thumbstick held pressed (a stop; held 2 s, the session's end)
   std::string hand_pose;  ///< "" none
 };
 
@@ -90,6 +105,26 @@ struct XrOperatorOptions {
   op::RetargetOptions retarget;
 };
 
+/// The calibration pose's check (docs/xr.md, "Calibration"): what a frame must show before it
+/// is taken as "arms hanging straight, palms back". Each side's controller grip (or, without
+/// one, its hand's wrist) lies below its shoulder (the torso reference C from the head):
+struct XrPoseCheck {
+  double max_from_vertical = 0.35;  ///< the shoulder-to-controller line from C's vertical, forward or back [rad] (20°)
+  double arm_tolerance = 0.25;      ///< its drop below C within this fraction of the arm's length (upper arm + forearm)
+  double min_half_width = 0.05, max_half_width = 0.40;  ///< each side's distance from the body's mid-plane [m]
+  double min_shoulders = 0.20, max_shoulders = 0.70;    ///< the two sides apart [m]: one person's shoulders
+  double max_uneven = 0.10;         ///< the two sides' heights apart [m]
+  double min_head = 0.9, max_head = 2.3;  ///< the headset above the floor (local-floor's y = 0) [m]: seated to tall
+};
+
+/// What a calibration took, for the page to overlay (docs/xr.md): per side ([0] right, [1] left)
+/// the shoulder centre, the elbow and the controller's grip (or the wrist), in the XR
+/// reference space [m], and the page's time of the frame.
+struct XrCalibrationPoints {
+  std::array<std::array<Eigen::Vector3d, 3>, 2> shoulder_elbow_tracker{};
+  double t_page = 0.0;
+};
+
 /// What a side's tracker sample comes from.
 enum class XrArmSource { kNone, kController, kHand };
 
@@ -98,6 +133,9 @@ struct XrInputs {
   std::array<XrArmSource, 2> source{XrArmSource::kNone, XrArmSource::kNone};  ///< what drives each arm
   std::array<TrackerSample, 2> tracker;   ///< in the robot's shoulder frame (have_tracker)
   std::array<bool, 2> have_tracker{false, false};
+  /// The tracker pose each sample came from, in the torso reference C, the clutch's anchor
+  /// applied (XrOperator::reanchor): what a disengaged arm holds (have_tracker).
+  std::array<Pose, 2> X_CT;
   std::array<std::array<double, hand::kHumanJoints>, 2> hand{};  ///< the webxr-hand raw values (have_hand)
   std::array<bool, 2> have_hand{false, false};
   /// The headset's orientation in the torso reference C, in ulna's axes (X where the headset
@@ -116,8 +154,21 @@ class XrOperator {
   /// where it has none its tracked hand's wrist (a hand's mounting is the WebXR wrist joint's own
   /// frame; the pose gives its shoulder). Returns false with `why` (a side with neither, the
   /// result not a person's: op::validate) and keeps the previous calibration.
+  /// The frame is checked first (check_pose(): forearms forward, say, are refused, saying why).
+  /// A calibration clears the clutch's anchors.
   bool calibrate(const XrFrame& f, std::string* why);
   bool calibrated() const noexcept { return calibrated_; }
+  /// Whether the frame shows the calibration pose, as one plausible operator (XrPoseCheck);
+  /// nullopt when it does, else why not (naming the side and the numbers).
+  std::optional<std::string> check_pose(const XrFrame& f) const;
+  /// The points the last calibration took (after calibrated()).
+  const XrCalibrationPoints& calibration_points() const noexcept { return points_; }
+
+  /// The clutch (docs/xr.md, "The clutch"): re-anchors each side so that this frame's tracker
+  /// maps to `held_C` (the tracker pose in C the disengaged arm holds: XrInputs::X_CT), and every
+  /// later one moves the arm by the hand's motion from here. The `sides` asked for only; a side
+  /// without a tracker in `f` keeps its anchor.
+  void reanchor(const XrFrame& f, const std::array<Pose, 2>& held_C, std::array<bool, 2> sides = {true, true}) noexcept;
   /// The controllers' calibration (the shoulders are the same in hands_model()).
   const op::OperatorModel& model() const noexcept { return model_; }
   /// Whether a side's controller mounting was calibrated (a side calibrated from its hand alone
@@ -158,7 +209,14 @@ class XrOperator {
   const XrOperatorOptions& options() const noexcept { return o_; }
 
  private:
+  /// A side's tracker pose in W (its controller's, or its hand's estimate), before the anchor;
+  /// false when neither is tracked. `controller`: it is the controller's.
+  bool tracker_W(const XrFrame& f, int side, const Pose& C, Pose& T, bool& controller) const noexcept;
+
   XrOperatorOptions o_;
+  XrPoseCheck check_;
+  XrCalibrationPoints points_;
+  std::array<Pose, 2> anchor_C_{};  ///< the clutch's: tracker poses in C are anchor * X_CT (identity: none)
   std::array<ArmParams, 2> arms_;
   op::OperatorModel model_, hands_;
   double yaw_ = 0.0;  ///< C's heading in W [rad]

@@ -853,5 +853,270 @@ TEST(XrSource, LabelledHandPosesCalibrateTheWebXrHand) {
   EXPECT_EQ(samples.size(), before);
 }
 
+// --- the calibration that checks itself, one operator at a time, the clutch and the stop
+// (docs/xr.md) ---
+
+/// A message with extra fields (the buttons, the page's name, a command).
+std::string message_with(const std::string& base, const nlohmann::json& extra) {
+  nlohmann::json j = nlohmann::json::parse(base);
+  for (auto it = extra.begin(); it != extra.end(); ++it) j[it.key()] = it.value();
+  return j.dump();
+}
+
+/// An elbow-at-the-side posture: the upper arm hanging, the forearm forward (F's z, toward the
+/// elbow, points backward).
+const Eigen::Matrix3d kForearmForward = Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+
+teleop::XrSource make_source() {
+  return teleop::XrSource({}, {ArmParams{}, ArmParams{}}, hand::GloveMapper(hand::builtin_layout("webxr-hand"), hand::ulna_hand_map()));
+}
+
+/// Every tracker sample a due() gives, per side.
+std::array<std::vector<TrackerSample>, 2> take(teleop::XrSource& src, double t) {
+  std::array<std::vector<TrackerSample>, 2> out;
+  src.due(
+      t, [&](int side, const TrackerSample& s, std::chrono::steady_clock::time_point, double) { out[static_cast<std::size_t>(side)].push_back(s); },
+      [](int, const GloveSample&) {}, [](const HeadSample&) {});
+  return out;
+}
+
+// Once a calibration was accepted in any pose: with the forearms held forward it was taken as
+// "arms hanging", and every reach afterwards went inward and down. The pose is checked first.
+TEST(XrInput, ACalibrationIsCheckedBeforeItIsTaken) {
+  std::mt19937 rng(31);
+  const std::array<ArmParams, 2> robot{ArmParams{}, ArmParams{}};
+  for (int trial = 0; trial < 10; ++trial) {
+    const Operator o = random_operator(rng);
+    XrOperator xr({}, robot);
+    std::string why;
+    const Pose fwd0 = o.tracker(0, -Eigen::Vector3d::UnitZ(), kForearmForward), fwd1 = o.tracker(1, -Eigen::Vector3d::UnitZ(), kForearmForward);
+    auto f = parse_xr_frame(message(o, o.head(), fwd0, fwd1, 1.0, true), nullptr);
+    ASSERT_TRUE(f);
+    EXPECT_FALSE(xr.calibrate(*f, &why)) << "forearms forward taken as hanging, trial " << trial;
+    EXPECT_NE(why.find("below the shoulders"), std::string::npos) << why;
+    EXPECT_NE(why.find("let both arms hang"), std::string::npos) << why;
+    EXPECT_FALSE(xr.calibrated());
+    // one arm hanging, the other raised a little forward (30°): the forearm is not vertical
+    const Eigen::Vector3d tilted(std::sin(0.5), 0.0, -std::cos(0.5));
+    const Eigen::Matrix3d R_tilt = Eigen::AngleAxisd(-0.5, Eigen::Vector3d::UnitY()).toRotationMatrix();  // F's z up the forearm line
+    f = parse_xr_frame(message(o, o.head(), o.hanging(0), o.tracker(1, tilted, R_tilt), 1.0, true), nullptr);
+    EXPECT_FALSE(xr.calibrate(*f, &why));
+    EXPECT_NE(why.find("left arm is "), std::string::npos) << why;
+    EXPECT_NE(why.find("° from vertical (at most 20°)"), std::string::npos) << why;
+    // the controllers swapped (each on the other forearm)
+    f = parse_xr_frame(message(o, o.head(), o.hanging(1), o.hanging(0), 1.0, true), nullptr);
+    EXPECT_FALSE(xr.calibrate(*f, &why));
+    EXPECT_NE(why.find("swapped"), std::string::npos) << why;
+    // the head on the floor: not a person's
+    Operator low = o;
+    low.p_WC.z() = 0.3;
+    f = parse_xr_frame(message(low, low.head(), low.hanging(0), low.hanging(1), 1.0, true), nullptr);
+    EXPECT_FALSE(xr.calibrate(*f, &why));
+    EXPECT_NE(why.find("above the floor"), std::string::npos) << why;
+    EXPECT_FALSE(xr.calibrated());
+    // hanging: accepted, and a reach then lands where the posture model's own retargeting puts it
+    f = parse_xr_frame(message(o, o.head(), o.hanging(0), o.hanging(1), 2.0, true), nullptr);
+    ASSERT_TRUE(xr.calibrate(*f, &why)) << why;
+    for (int s = 0; s < 2; ++s) {
+      const auto& pts = xr.calibration_points().shoulder_elbow_tracker[static_cast<std::size_t>(s)];
+      const Eigen::Vector3d grip = kA.transpose() * o.hanging(s).p;
+      EXPECT_LT((pts[2] - grip).norm(), 1e-9) << "what was taken: the grip";
+      EXPECT_NEAR(pts[0].y() - pts[2].y(), o.upper + o.forearm, 1e-9) << "the shoulder above it";
+    }
+    const Eigen::Vector3d reach0(0.7, -0.1, -0.5), reach1(0.7, 0.1, -0.5);
+    const Pose t0 = o.tracker(0, reach0, kForearmForward), t1 = o.tracker(1, reach1, kForearmForward);
+    f = parse_xr_frame(message(o, o.head(), t0, t1, 3.0, false), nullptr);
+    std::array<TrackerSample, 2> out;
+    std::array<bool, 2> have;
+    xr.samples(*f, 3.0, out, have);
+    ASSERT_TRUE(have[0] && have[1]);
+    for (int s = 0; s < 2; ++s) {
+      const Pose expect = op::retarget(o.truth(), s, robot[s], s == 0 ? t0 : t1, o.C(), {}).X_ST;
+      EXPECT_LT((out[s].X_ST.p - expect.p).norm(), 0.01) << "the wrist within 1 cm, arm " << s << ", trial " << trial;
+    }
+  }
+}
+
+TEST(XrSource, ARefusedCalibrationSaysWhyInTheStateAndIsCounted) {
+  std::mt19937 rng(32);
+  const Operator o = random_operator(rng);
+  auto src = make_source();
+  const Pose fwd0 = o.tracker(0, -Eigen::Vector3d::UnitZ(), kForearmForward), fwd1 = o.tracker(1, -Eigen::Vector3d::UnitZ(), kForearmForward);
+  src.on_message(1, true, message(o, o.head(), fwd0, fwd1, 1.0, true));
+  EXPECT_FALSE(src.calibrated());
+  EXPECT_EQ(src.calibration_refusals(), 1);
+  nlohmann::json st = src.status();
+  EXPECT_FALSE(st["calibration"]["calibrated"].get<bool>());
+  ASSERT_TRUE(st["calibration"]["refused"].is_string());
+  EXPECT_NE(st["calibration"]["refused"].get<std::string>().find("below the shoulders"), std::string::npos) << st.dump();
+  EXPECT_TRUE(take(src, 1.0)[0].empty()) << "nothing moves";
+  src.on_message(1, true, message(o, o.head(), o.hanging(0), o.hanging(1), 1.1, false));  // the button released
+  src.on_message(1, true, message(o, o.head(), o.hanging(0), o.hanging(1), 1.2, true));
+  ASSERT_TRUE(src.calibrated());
+  st = src.status();
+  EXPECT_TRUE(st["calibration"]["refused"].is_null());
+  const auto& grip = st["calibration"]["arms_xr"]["right"]["tracker"];
+  const Eigen::Vector3d sent = kA.transpose() * o.hanging(0).p;
+  EXPECT_NEAR(grip[0].get<double>(), sent.x(), 1e-9) << "the state shows what was taken";
+  EXPECT_NEAR(grip[1].get<double>(), sent.y(), 1e-9);
+  EXPECT_TRUE(st["calibration"]["arms_xr"]["left"]["shoulder"].is_array());
+}
+
+// Re-calibration is explicit: a press while calibrated asks to confirm; a second press within
+// kConfirmWindow (the page's clock) re-calibrates; a lone press changes nothing.
+TEST(XrSource, ReCalibrationNeedsASecondPress) {
+  std::mt19937 rng(33);
+  const Operator o = random_operator(rng);
+  auto src = make_source();
+  auto frame = [&](const Operator& op, double t, bool press) { return message(op, op.head(), op.hanging(0), op.hanging(1), t, press); };
+  src.on_message(1, true, frame(o, 1.0, true));
+  ASSERT_EQ(src.calibrations(), 1);
+  const Eigen::Vector3d shoulder = src.model().arms[0].p_CS;
+  Operator moved = o;
+  moved.p_CS[0].z() += 0.03;  // a new operator pose: its shoulder elsewhere
+  src.on_message(1, true, frame(moved, 2.0, false));
+  src.on_message(1, true, frame(moved, 3.0, true));  // one press: asks to confirm
+  EXPECT_EQ(src.calibrations(), 1);
+  EXPECT_TRUE(src.status()["calibration"]["confirm"].get<bool>());
+  EXPECT_LT((src.model().arms[0].p_CS - shoulder).norm(), 1e-12) << "a lone press changes nothing";
+  src.on_message(1, true, frame(moved, 7.0, false));
+  src.on_message(1, true, frame(moved, 7.1, true));  // 4.1 s later: asks again
+  EXPECT_EQ(src.calibrations(), 1);
+  src.on_message(1, true, frame(moved, 7.5, false));
+  src.on_message(1, true, frame(moved, 8.0, true));  // the second press within 3 s
+  EXPECT_EQ(src.calibrations(), 2);
+  EXPECT_LT((src.model().arms[0].p_CS - moved.p_CS[0]).norm(), 1e-9);
+  EXPECT_FALSE(src.status()["calibration"]["confirm"].get<bool>());
+}
+
+// One operator at a time, visibly: once a second page with the token took over silently after
+// the first was quiet for 1 s. Now it is refused, and the state names who holds control (since
+// when) and who was refused, until the holder releases it, closes, or is silent for the
+// take-over time.
+TEST(XrSource, OneOperatorAtATime) {
+  std::mt19937 rng(34);
+  const Operator o = random_operator(rng);
+  auto src = make_source();
+  auto frame = [&](double t, const char* page) {
+    return message_with(message(o, o.head(), o.hanging(0), o.hanging(1), t, false), {{"page", page}});
+  };
+  src.on_message(1, true, message_with(message(o, o.head(), o.hanging(0), o.hanging(1), 1.0, true), {{"page", "one"}}));
+  ASSERT_TRUE(src.calibrated());
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));  // the first page quiet for longer than the old 1 s
+  src.on_message(2, true, frame(50.0, "two"));
+  EXPECT_EQ(src.other_sessions(), 1) << "refused";
+  EXPECT_EQ(src.takeovers(), 0);
+  nlohmann::json c = src.status()["control"];
+  EXPECT_EQ(c["holder"]["page"], "one");
+  EXPECT_GT(c["holder"]["held_s"].get<double>(), 1.0);
+  EXPECT_EQ(c["refused"]["page"], "two");
+  EXPECT_EQ(c["takeover_after_s"], teleop::XrSource::kTakeoverAfter);
+  EXPECT_EQ(take(src, 1.0)[0].size(), 1u) << "the holder's calibrating frame only";
+  // the holder releases control: the other page takes it, its arms held until it engages
+  src.on_message(2, true, message_with(frame(51.0, "two"), {{"cmd", "release"}}));  // not its own to release
+  EXPECT_EQ(src.releases(), 0);
+  src.on_message(1, true, message_with(frame(2.0, "one"), {{"cmd", "release"}}));
+  EXPECT_EQ(src.releases(), 1);
+  EXPECT_TRUE(src.status()["control"]["holder"].is_null());
+  src.on_message(2, true, frame(52.0, "two"));
+  EXPECT_EQ(src.status()["control"]["holder"]["page"], "two");
+  EXPECT_FALSE(src.engaged()) << "a page taking control does not move the arms until it engages";
+  // the holder's session closes: control is free
+  src.on_closed(2);
+  EXPECT_TRUE(src.status()["control"]["holder"].is_null());
+  EXPECT_EQ(src.releases(), 2);
+  // a holder silent for the take-over time (here 0.2 s) is gone
+  auto quick = make_source();
+  quick.set_takeover_after(0.2);
+  quick.on_message(1, true, frame(1.0, "one"));
+  quick.on_message(2, true, frame(5.0, "two"));
+  EXPECT_EQ(quick.other_sessions(), 1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  quick.on_message(2, true, frame(6.0, "two"));
+  EXPECT_EQ(quick.takeovers(), 1);
+  EXPECT_EQ(quick.status()["control"]["holder"]["page"], "two");
+}
+
+// The clutch: B/Y disengages (the arms hold: the last samples again, however the hand moves)
+// and engages again re-anchored, so the arm does not jump to where the hand went meanwhile.
+TEST(XrSource, TheClutchHoldsAndReEngagesWithoutAJump) {
+  std::mt19937 rng(35);
+  const Operator o = random_operator(rng);
+  auto src = make_source();
+  auto at = [&](const Eigen::Vector3d& reach_right, double t, bool clutch) {
+    const Pose t0 = o.tracker(0, reach_right, kForearmForward), t1 = o.tracker(1, Eigen::Vector3d(0.5, 0.1, -0.8), kForearmForward);
+    return message_with(message(o, o.head(), t0, t1, t, false), {{"clutch", clutch}});
+  };
+  src.on_message(1, true, message(o, o.head(), o.hanging(0), o.hanging(1), 1.0, true));
+  ASSERT_TRUE(src.engaged()) << "a calibration engages";
+  const Eigen::Vector3d a(0.5, -0.1, -0.8), b(0.9, -0.3, -0.1);  // upper-arm directions, far apart
+  src.on_message(1, true, at(a, 2.0, false));
+  const TrackerSample held = take(src, 2.0)[0].back();
+  src.on_message(1, true, at(a, 2.1, true));  // press: disengaged
+  EXPECT_FALSE(src.engaged());
+  for (int k = 0; k < 10; ++k) src.on_message(1, true, at(a + 0.1 * k * (b - a), 2.2 + 0.01 * k, false));
+  const auto during = take(src, 3.0)[0];
+  ASSERT_EQ(during.size(), 11u) << "the held sample every frame: the arm holds (not a stale input)";
+  for (const auto& s : during) EXPECT_LT((s.X_ST.p - held.X_ST.p).norm(), 1e-12);
+  src.on_message(1, true, at(b, 3.0, true));  // press at b: engaged, re-anchored
+  EXPECT_TRUE(src.engaged());
+  const TrackerSample first = take(src, 3.1)[0].back();
+  EXPECT_LT((first.X_ST.p - held.X_ST.p).norm(), 1e-9) << "no jump on engaging";
+  EXPECT_LT((first.X_ST.R - held.X_ST.R).norm(), 1e-9);
+  const Eigen::Vector3d b2 = b + Eigen::Vector3d(-0.1, 0.0, -0.1);
+  src.on_message(1, true, at(b2, 3.2, false));
+  const TrackerSample next = take(src, 3.2)[0].back();
+  EXPECT_GT((next.X_ST.p - first.X_ST.p).norm(), 0.01) << "and it follows the hand from there";
+  EXPECT_EQ(src.clutch_presses(), 2);
+}
+
+// The stop (a thumbstick pressed): no tracker samples (the arms hold, then stop safely, as
+// /control?cmd=stop's stopped input does) until engaged again with B/Y; held 2 s, the end of
+// the session.
+TEST(XrSource, TheStopStopsTheArmsAndHeldEndsTheSession) {
+  std::mt19937 rng(36);
+  const Operator o = random_operator(rng);
+  auto src = make_source();
+  auto frame = [&](double t, bool stop, bool clutch = false) {
+    return message_with(message(o, o.head(), o.hanging(0), o.hanging(1), t, false), {{"stop", stop}, {"clutch", clutch}});
+  };
+  src.on_message(1, true, message(o, o.head(), o.hanging(0), o.hanging(1), 1.0, true));
+  const TrackerSample held = take(src, 1.0)[0].back();
+  src.on_message(1, true, frame(1.1, true));
+  src.on_message(1, true, frame(1.2, false));
+  src.on_message(1, true, frame(1.3, false));
+  EXPECT_EQ(src.stops(), 1);
+  EXPECT_TRUE(take(src, 1.3)[0].empty()) << "stopped: no tracker samples";
+  EXPECT_FALSE(src.end_requested());
+  EXPECT_TRUE(src.status()["clutch"]["stopped"].get<bool>());
+  src.on_message(1, true, frame(1.4, false, true));  // B/Y: engaged again, no jump
+  const auto again = take(src, 1.4)[0];
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_LT((again[0].X_ST.p - held.X_ST.p).norm(), 1e-9);
+  for (int k = 0; k <= 20; ++k) src.on_message(1, true, frame(2.0 + 0.1 * k, true));  // held 2 s
+  EXPECT_TRUE(src.end_requested());
+  EXPECT_EQ(src.stops(), 2);
+  auto page = make_source();
+  page.on_message(1, true, nlohmann::json{{"xr", 1}, {"t", 1.0}, {"cmd", "end_session"}}.dump());  // the page's "end session"
+  EXPECT_TRUE(page.end_requested());
+}
+
+TEST(XrInput, TheButtonsAndCommandsAreCheckedSayingWhy) {
+  std::string why;
+  const std::string head = R"("head": {"p": [0, 1.6, 0], "q": [0, 0, 0, 1]})";
+  EXPECT_FALSE(parse_xr_frame(R"({"xr": 1, "t": 1, )" + head + R"(, "clutch": 1})", &why));
+  EXPECT_NE(why.find("\"clutch\" must be true or false"), std::string::npos) << why;
+  EXPECT_FALSE(parse_xr_frame(R"({"xr": 1, "t": 1, )" + head + R"(, "stop": "yes"})", &why));
+  EXPECT_NE(why.find("\"stop\""), std::string::npos) << why;
+  EXPECT_FALSE(parse_xr_frame(R"({"xr": 1, "t": 1, "cmd": "shutdown"})", &why));
+  EXPECT_NE(why.find("\"cmd\" must be"), std::string::npos) << why;
+  EXPECT_FALSE(parse_xr_frame(R"({"xr": 1, "t": 1, )" + head + R"(, "page": "Not A Word"})", &why));
+  EXPECT_NE(why.find("\"page\""), std::string::npos) << why;
+  const auto f = parse_xr_frame(R"({"xr": 1, "t": 1, "cmd": "release", "page": "k3x"})", &why);
+  ASSERT_TRUE(f) << why;
+  EXPECT_EQ(f->cmd, XrCommand::kRelease);
+  EXPECT_EQ(f->page, "k3x");
+}
+
 }  // namespace
 }  // namespace ulna::io

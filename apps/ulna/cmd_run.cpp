@@ -364,9 +364,9 @@ void check_run_options(const RunCli& r) {
   check_episode_rate(r.o.episode.rate, r.robot == "sim" ? r.o.control.period : 0.002);
   const bool duration = r.o.duration > 0;
   if (r.o.loop && !duration) throw CLI::ValidationError("--loop", "needs --duration (how long to repeat the session)");
-  if (r.o.xr && (r.o.serve.empty() || !r.o.allow_control || !duration)) {
-    throw CLI::ValidationError("--xr", "the headset as the operator needs --serve, --allow-control (its page sends on a "
-                               "control session, with the token) and --duration");
+  if (r.o.xr && (r.o.serve.empty() || !r.o.allow_control)) {
+    throw CLI::ValidationError("--xr", "the headset as the operator needs --serve and --allow-control (its page sends on a "
+                               "control session, with the token)");
   }
   if (!r.o.xr_record_hands.empty() && !r.o.xr) throw CLI::ValidationError("--record-hands", "records a headset's tracked hands: it needs --xr");
   if (r.release_locomotion && (r.robot == "sim" || r.unitree_channel != "lowcmd")) {
@@ -546,7 +546,8 @@ void add_run_options(CLI::App* cmd, RunCli& r) {
   cmd->add_option("--tls-key", r.o.tls_key, "--tls: its private key, PEM")->check(CLI::ExistingFile);
   cmd->add_flag("--xr", r.o.xr, "the operator is a headset (docs/xr.md): its /xr page sends the controllers on the forearms "
                 "as the trackers and the tracked hands as gloves (--glove: a webxr-hand calibration); needs --serve, "
-                "--allow-control and --duration");
+                "--allow-control; without --duration it runs until the operator ends it (the stop held, the page's end session, "
+                "or SIGINT; at most a day)");
   cmd->add_option("--stream", r.stream_size, "with --serve: the stereo stream's size, each eye, WxH (default 640x480; "
                   "480x360 with --xr)");
   cmd->add_option("--xr-upper-arm", r.o.xr_operator.upper_arm, "--xr: the operator's shoulder to elbow [m]")

@@ -194,7 +194,10 @@ class LiveView {
       : ctx_(ctx), robot_(robot), elbow_(elbow), xr_(xr) {
     std::function<void(std::uint64_t, bool, std::string_view)> on_message;
     if (xr) on_message = [xr](std::uint64_t session, bool control, std::string_view text) { xr->on_message(session, control, text); };
-    server_ = start_viewer(o.serve, o.allow_control, robot.model(), "ulna run", std::move(on_message), ServeTls{o.tls, o.tls_cert, o.tls_key});
+    std::function<void(std::uint64_t)> on_closed;
+    if (xr) on_closed = [xr](std::uint64_t session) { xr->on_closed(session); };
+    server_ = start_viewer(o.serve, o.allow_control, robot.model(), "ulna run", std::move(on_message), ServeTls{o.tls, o.tls_cert, o.tls_key},
+                           std::move(on_closed));
     if (o.on_serving) o.on_serving(server_->url());
     const int w = o.stream_width > 0 ? o.stream_width : o.xr ? 480 : 640;
     const int h = o.stream_height > 0 ? o.stream_height : o.xr ? 360 : 480;
@@ -221,9 +224,16 @@ class LiveView {
     v.joint_target = ctl.targets()[elbow_];
     v.joint_actual = robot_.joint_positions()[elbow_];
     last_ = viewer_state(robot_.model(), robot_.data(), ctx_, actual, v);
+    json resume = json::array();  // what a side in its safe stop waits for (docs/xr.md, "Recovery")
+    for (int s = 0; s < 2; ++s) {
+      const control::ResumeNeed need = ctl.resume_need(s);
+      resume.push_back({{"need_s", need.seconds}, {"need_samples", need.samples}, {"latched", ctl.latched(s)}});
+    }
+    last_["resume"] = resume;
     if (xr_) {
       last_["xr"] = {{"calibrated", xr_->calibrated()}, {"frames", xr_->frames()}, {"rejected", xr_->rejected()},
                      {"input_to_command_ms", xr_latency_ms}};
+      last_["xr"].update(xr_->status());
       // --record-hands: the glove calibration's poses, for the page to prompt in order
       if (xr_->recording_hand_poses()) last_["xr"]["hand_poses"] = xr_->hand_pose_names();
     }
@@ -343,6 +353,7 @@ const char* to_string(RunEnd::How how) noexcept {
     case RunEnd::kInterrupted: return "interrupted";
     case RunEnd::kFault: return "fault";
     case RunEnd::kError: return "error";
+    case RunEnd::kOperatorEnded: return "operator_ended";
     case RunEnd::kInputDone: break;
   }
   return "input_done";
@@ -491,6 +502,11 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
       }
       if (robot.faulted_and_released()) {  // a real robot's fault, the arms handed back: nothing left to command
         end.how = RunEnd::kFault;
+        break;
+      }
+      if (xr && xr->end_requested()) {  // the headset's operator ended the session (docs/xr.md)
+        end.how = RunEnd::kOperatorEnded;
+        if (o.progress) std::fprintf(stderr, "ulna run: the operator ended the session at t = %.2f s\n", robot.time());
         break;
       }
       const double t = robot.time();
@@ -693,6 +709,11 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
                     {"read_only_messages", xr->read_only_messages()},
                     {"other_sessions", xr->other_sessions()},
                     {"calibrations", xr->calibrations()},
+                    {"calibration_refusals", xr->calibration_refusals()},
+                    {"takeovers", xr->takeovers()},
+                    {"releases", xr->releases()},
+                    {"stops", xr->stops()},
+                    {"clutch_presses", xr->clutch_presses()},
                     {"calibration", cal},
                     {"last_error", xr->last_error()},
                     {"input_to_command_ms", latency(xr_input_to_command)},
@@ -753,13 +774,15 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
 }
 
 namespace {
+/// A headset session without --duration runs until the operator ends it, at most a day [s].
+constexpr double kXrSessionLimit = 86400.0;
+
 /// The run's session for this robot: the grasp scenario fitted to its own hand and object.
 Session robot_session(const RunOptions& o, const sim::RobotContext& ctx) {
   if (o.xr) {  // the operator is the headset: nothing scripted
-    if (!(o.duration > 0)) throw std::invalid_argument("the headset as the operator (--xr) needs --duration");
     Session s;
     s.name = "xr";
-    s.duration = o.duration;
+    s.duration = o.duration > 0 ? o.duration : kXrSessionLimit;  // without --duration: until the operator ends it
     return s;
   }
   RunOptions opts = o;

@@ -78,11 +78,12 @@ struct RunOptions {
 
 /// How a run ended: the report's `ended` (and the episode's attribute of that name).
 struct RunEnd {
-  enum How { kInputDone, kInterrupted, kFault, kError };
+  enum How { kInputDone, kInterrupted, kFault, kError, kOperatorEnded };
   How how = kInputDone;
   std::string error;  ///< kError: what went wrong
 };
-/// "input_done", "interrupted", "fault", "error".
+/// "input_done", "interrupted", "fault", "error", "operator_ended" (the headset's operator ended
+/// the session: the stop held, or the page's "end session"; docs/xr.md).
 const char* to_string(RunEnd::How how) noexcept;
 /// The report's `ended`, and `signal` (interrupted: the stop's signal's name, null if none) or
 /// `error` (kError: what went wrong).

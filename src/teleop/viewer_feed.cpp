@@ -55,7 +55,8 @@ std::string web_dir() {
 std::unique_ptr<viewer::ViewerServer> start_viewer(const std::string& serve, bool allow_control, const mjModel* m,
                                                    const char* who,
                                                    std::function<void(std::uint64_t, bool, std::string_view)> on_message,
-                                                   const ServeTls& tls) {
+                                                   const ServeTls& tls,
+                                                   std::function<void(std::uint64_t)> on_control_closed) {
   viewer::ViewerServer::Options vo;
   const viewer::ListenAddress listen = viewer::parse_listen_address(serve, 8080);  // throws std::invalid_argument
   viewer::require_secure_address(listen.address, tls.on);
@@ -72,6 +73,7 @@ std::unique_ptr<viewer::ViewerServer> start_viewer(const std::string& serve, boo
   vo.web_dir = web_dir();
   vo.allow_control = allow_control;
   vo.on_client_message = std::move(on_message);
+  vo.on_control_closed = std::move(on_control_closed);
   if (allow_control) vo.token = viewer::make_token();
   auto server = std::make_unique<viewer::ViewerServer>(vo, model_json(m).dump());
   server->start();

@@ -29,7 +29,7 @@ namespace ulna::teleop {
 /// prefixed with `who`. Throws std::invalid_argument on a bad ADDR:PORT, std::runtime_error on
 /// bind errors.
 /// `on_message`: the page's text messages on /ws (ulna episode view: seek, play; the headset's
-/// input), called on an I/O thread.
+/// input), called on an I/O thread; `on_control_closed`: a control session (the token's) closed.
 /// `tls`: HTTPS and WSS with the given certificate and key, or a self-signed pair made on first
 /// use (viewer::ensure_certificate); without it an address off the loopback is refused
 /// (viewer::require_secure_address).
@@ -40,7 +40,8 @@ struct ServeTls {
 std::unique_ptr<viewer::ViewerServer> start_viewer(const std::string& serve, bool allow_control, const mjModel* m,
                                                    const char* who,
                                                    std::function<void(std::uint64_t session, bool control, std::string_view text)> on_message = {},
-                                                   const ServeTls& tls = {});
+                                                   const ServeTls& tls = {},
+                                                   std::function<void(std::uint64_t session)> on_control_closed = {});
 
 /// Body poses of d, witness lines of the pairs closer than 5 cm and the minimum distance per
 /// category of g (the geometric model posed at d's configuration): the state message's

@@ -142,6 +142,8 @@ class Hub {
   /// control token (/ws?token=...), the text (I/O thread).
   std::function<void(std::uint64_t, bool, std::string_view)> on_client_message;
   std::function<void(ControlCommand)> on_control;           ///< an authorised /control command
+  /// A WebSocket session opened with the control token has closed (its id: on_client_message's).
+  std::function<void(std::uint64_t)> on_control_closed;
 
   std::atomic<long> sessions{0};        ///< admitted connections, every kind
   std::array<std::atomic<long>, kKinds> kinds{};  ///< ... of each kind (index(Kind)), at most config.limits
@@ -459,6 +461,13 @@ class WsSession final : public SessionBase, public std::enable_shared_from_this<
   }
 
   void close_transport() {
+    if (!closed_ && control_ && open_ && hub_.on_control_closed) {  // once: the page that held control is gone
+      try {
+        hub_.on_control_closed(reinterpret_cast<std::uintptr_t>(this));
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "ulna viewer: control session close handler: %s\n", e.what());
+      }
+    }
     closed_ = true;
     write_timer_.cancel();
     close_timer_.cancel();

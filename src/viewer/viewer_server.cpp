@@ -120,6 +120,7 @@ ViewerServer::ViewerServer(Options options, std::string model_json) : impl_(std:
   h.config.max_client_message = s.o.max_client_message;
   h.config.limits = {s.o.max_pending, s.o.max_requests, s.o.max_viewers, s.o.max_control};
   h.on_client_message = s.o.on_client_message;
+  h.on_control_closed = s.o.on_control_closed;
   h.on_control = [this](ControlCommand c) {
     if (c == ControlCommand::kEstop) estop_requested = true;
     if (c == ControlCommand::kPause || c == ControlCommand::kResume) pause_requested = c == ControlCommand::kPause;

@@ -56,6 +56,9 @@ class ViewerServer {
     /// may only choose what it is shown (an episode's step). Called on an I/O thread (with
     /// io_threads 2, on either: serialise inside): keep it short.
     std::function<void(std::uint64_t session, bool control, std::string_view text)> on_client_message;
+    /// A WebSocket session opened with the control token has closed (its id, as above): the
+    /// headset's control is released with it (docs/xr.md, "One operator at a time"). An I/O thread.
+    std::function<void(std::uint64_t session)> on_control_closed;
   };
 
   ViewerServer(Options options, std::string model_json);

@@ -5,11 +5,14 @@
 //  - a heads-up display: the modes, the avoidance, the calibration, the two latencies;
 //  - every XR frame the headset's pose and each controller's grip pose go to ulna on the
 //    WebSocket, opened with the control token (/xr#token=...): the controllers on the forearms
-//    are the trackers; A or X calibrates (arms hanging, palms backward); the tracked hands'
+//    are the trackers; A or X calibrates (arms hanging, palms backward; once calibrated a second
+//    press within 3 s re-calibrates), B or Y is the clutch, a thumbstick pressed the stop (held
+//    2 s: the session's end; docs/xr.md, "The buttons"); the tracked hands'
 //    25 joints are the gloves; the headset's pose is the torso reference and a neck's target;
 //  - with ulna run --record-hands, the glove calibration's poses prompted on the HUD;
 //  - without WebXR, the instructions say so.
 import * as THREE from 'three';
+import { hudLines } from './xr_status.js';
 
 const statusEl = document.getElementById('status');
 const enterBtn = document.getElementById('enter');
@@ -19,7 +22,10 @@ const token = params.get('token') || new URLSearchParams(location.search).get('t
 // the XR framebuffer's scale (1 = the headset's own resolution): the robot's cameras are 640 x 480
 // an eye, so half the headset's resolution already shows every pixel; #scale=1 for more
 const framebufferScale = Math.min(1, Math.max(0.1, Number(params.get('scale')) || 0.5));
-window.ulna = { messages: 0, frames: 0, sent: 0, inSession: false, frameAge: [], calibrated: false, errors: 0, eyes: null };
+// the page's name for itself in every message ("page"): the state says which page holds control
+const pageId = Math.random().toString(36).slice(2, 10).replace(/[^a-z0-9]/g, '') || 'page';
+window.ulna = { messages: 0, frames: 0, sent: 0, inSession: false, frameAge: [], calibrated: false, errors: 0, eyes: null,
+                hasToken: !!token, pageId };
 
 // --- the scene: two head-locked quads, one per eye; the HUD on both ---
 const renderer = new THREE.WebGLRenderer({ antialias: false });
@@ -62,9 +68,9 @@ fitEyes(60, 4 / 3);
 
 const hudCanvas = document.createElement('canvas');
 hudCanvas.width = 512;
-hudCanvas.height = 128;
+hudCanvas.height = 256;  // ten lines
 const hudTex = new THREE.CanvasTexture(hudCanvas);
-const hud = new THREE.Mesh(new THREE.PlaneGeometry(0.5, 0.125), new THREE.MeshBasicMaterial({ map: hudTex, transparent: true, depthTest: false }));
+const hud = new THREE.Mesh(new THREE.PlaneGeometry(0.5, 0.25), new THREE.MeshBasicMaterial({ map: hudTex, transparent: true, depthTest: false }));
 hud.position.set(0, -0.32, -1.0);
 hud.renderOrder = 10;
 camera.add(hud);
@@ -74,21 +80,17 @@ function drawHud() {
   c.clearRect(0, 0, hudCanvas.width, hudCanvas.height);
   c.fillStyle = 'rgba(16,18,22,0.75)';
   c.fillRect(0, 0, hudCanvas.width, hudCanvas.height);
-  c.font = '22px sans-serif';
-  c.fillStyle = '#e6e6e6';
-  const s = lastState || {};
-  const xr = s.xr || {};
-  const age = window.ulna.frameAge.length ? window.ulna.frameAge[window.ulna.frameAge.length - 1] : NaN;
-  c.fillText(`modes ${(s.modes || ['–', '–']).join(' / ')}   avoidance ${(s.avoidance || []).map(a => a.toFixed(2)).join(' / ')}`, 12, 32);
-  const prompt = window.ulna.handPrompt;
-  c.fillText(!xr.calibrated ? 'NOT calibrated: arms hanging, palms back, press A or X'
-             : prompt ? (prompt.done ? `hand poses recorded (${prompt.count})`
-                         : prompt.waiting ? `hand pose ${prompt.index + 1}/${prompt.count}: show both hands`
-                         : `hand pose ${prompt.index + 1}/${prompt.count}: ${prompt.hold ? 'HOLD' : 'take'} ${prompt.pose.replaceAll('_', ' ')}`)
-             : 'calibrated', 12, 64);
-  c.fillText(`camera frame age ${Number.isFinite(age) ? age.toFixed(0) : '–'} ms   input to command ${xr.input_to_command_ms >= 0 ? xr.input_to_command_ms.toFixed(1) : '–'} ms`, 12, 96);
+  c.font = '18px sans-serif';
+  const colour = { ok: '#e6e6e6', warn: '#ffd54f', error: '#ff6e6e' };
+  const lines = hudLines(lastState, window.ulna);  // web/xr_status.js: the text
+  window.ulna.hud = lines;  // for tests
+  lines.slice(0, 10).forEach((l, i) => {
+    c.fillStyle = colour[l.level] || colour.ok;
+    c.fillText(l.text, 10, 24 + 24 * i);
+  });
   hudTex.needsUpdate = true;
 }
+window.ulna.hudText = () => hudLines(lastState, window.ulna).map(l => l.text);  // for tests: the HUD's lines now
 
 // --- the stream: states (JSON) and stereo frames (JPEG with the render time in a comment) ---
 let socket = null;
@@ -213,7 +215,7 @@ function sendInput(frame) {
   const viewer = frame.getViewerPose(ref);
   if (!viewer) return;
   const msg = { xr: 1, t: (performance.timeOrigin + now) / 1000, head: poseJson(viewer.transform) };
-  let calibrate = false;
+  let calibrate = false, clutch = false, stop = false;
   for (const src of frame.session.inputSources) {
     if (src.handedness !== 'right' && src.handedness !== 'left') continue;
     if (src.hand) {  // a tracked hand: the glove (and, with no controller on that forearm, the arm)
@@ -224,20 +226,39 @@ function sendInput(frame) {
     if (!src.gripSpace) continue;
     const pose = frame.getPose(src.gripSpace, ref);
     if (pose) msg[src.handedness] = poseJson(pose.transform);
-    const b = src.gamepad && src.gamepad.buttons[4];  // A (right), X (left)
-    if (b && b.pressed) calibrate = true;
+    // the xr-standard mapping: 3 the thumbstick pressed, 4 A (right) or X (left), 5 B or Y
+    const pressed = k => !!(src.gamepad && src.gamepad.buttons[k] && src.gamepad.buttons[k].pressed);
+    if (pressed(4)) calibrate = true;
+    if (pressed(5)) clutch = true;
+    if (pressed(3)) stop = true;
   }
   if (pinchCalibrate) {
     calibrate = true;
     pinchCalibrate = false;
   }
   if (calibrate) msg.calibrate = true;
+  msg.clutch = clutch;  // held or not, every frame: ulna acts on each press
+  msg.stop = stop;
+  msg.page = pageId;
   const pose = handPose(now, !!(msg.hands && msg.hands.right && msg.hands.left));
   if (pose) msg.hand_pose = pose;
   socket.send(JSON.stringify(msg));
   window.ulna.lastInput = msg;  // for tests
   lastSent = now;
   window.ulna.sent++;
+}
+
+/// A command message (docs/xr.md): "release" (control given up) or "end_session".
+function sendCommand(cmd) {
+  if (!token || !socket || socket.readyState !== 1) return false;
+  socket.send(JSON.stringify({ xr: 1, t: (performance.timeOrigin + performance.now()) / 1000, cmd, page: pageId }));
+  return true;
+}
+window.ulna.sendCommand = sendCommand;  // for tests
+const endBtn = document.getElementById('end');
+if (endBtn) {
+  endBtn.disabled = !token;
+  endBtn.onclick = () => { if (sendCommand('end_session')) statusEl.textContent = 'session ended'; };
 }
 
 let hudAt = 0;
@@ -277,7 +298,10 @@ async function main() {
     const session = await navigator.xr.requestSession('immersive-vr', { optionalFeatures: ['local-floor', 'hand-tracking'] });
     await renderer.xr.setSession(session);
     window.ulna.inSession = true;
-    session.addEventListener('end', () => { window.ulna.inSession = false; });
+    session.addEventListener('end', () => {
+      window.ulna.inSession = false;
+      sendCommand('release');  // leaving VR gives control up (another page may take it at once)
+    });
     // hands alone have no A or X: a pinch while ulna has no calibration takes it (arms hanging,
     // palms back); once calibrated a pinch is only the robot hand's
     session.addEventListener('selectstart', e => {

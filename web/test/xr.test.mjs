@@ -12,6 +12,9 @@
 //     and the robot's joint follows;
 //   - the camera frame's age at display (median) and the XR input to joint command latency (p99),
 //     measured and printed against the issue's bounds, not asserted (a test never asserts timing);
+//   - one operator at a time, visibly: the page holding control says so on its HUD; a second
+//     connection with the token is refused and named there; a page without the token says it
+//     is read-only (no "press A"); B is the clutch (the HUD says disengaged, then engaged);
 //   - a stopped input stream (the session ended) holds the arms, then stops them safely;
 //   - no console errors.
 // Usage: node test/xr.test.mjs ULNA MODEL_DIR ARTIFACT_DIR
@@ -135,6 +138,50 @@ try {
   await page.evaluate(() => window.__xr.controllers.right.updateButtonValue('a-button', 0));
   const calibrated = await page.waitForFunction(() => window.ulna.calibrated, null, { timeout: 5000 }).then(() => true).catch(() => false);
   check('the calibration is taken (arms hanging, palms back, A)', calibrated, calibrated ? 'calibrated' : 'not calibrated');
+  await page.waitForTimeout(300);  // a state or two after the calibration
+  const hudOwn = await page.evaluate(() => window.ulna.hudText());
+  check('the HUD says this page holds control, what the calibration took, and the buttons',
+        hudOwn.some(l => l.startsWith('this page holds control')) && hudOwn.some(l => /^calibrated: shoulders 0\.\d\d m apart/.test(l)) &&
+        hudOwn.some(l => l.includes('B/Y clutch')), hudOwn.join(' | '));
+  // a second connection with the token: refused while this page holds control, and named on its HUD
+  await page.evaluate(() => new Promise(resolve => {
+    const token = new URLSearchParams(location.hash.slice(1)).get('token');
+    const ws = new WebSocket(`wss://${location.host}/ws?token=${encodeURIComponent(token)}`);
+    ws.onopen = () => {
+      let k = 0;
+      const timer = setInterval(() => {
+        ws.send(JSON.stringify({ xr: 1, t: 100 + k, head: { p: [0, 1.6, 0], q: [0, 0, 0, 1] }, page: 'second' }));
+        if (++k >= 5) { clearInterval(timer); setTimeout(() => { ws.close(); resolve(); }, 300); }
+      }, 30);
+    };
+    ws.onerror = () => resolve();
+  }));
+  const hudRefused = await page.evaluate(() => window.ulna.hudText());
+  check('a second page with the token is refused, and the holder\'s HUD says so',
+        hudRefused.some(l => l.startsWith('this page holds control')) && hudRefused.some(l => l.startsWith('another page asked for control')),
+        hudRefused.join(' | '));
+  // a page without the token: read-only, and it never asks for A
+  const viewer = await browser.newPage({ viewport: { width: 320, height: 180 } });
+  await viewer.addInitScript({ path: iwerPath });
+  await viewer.addInitScript(() => { new IWER.XRDevice(IWER.metaQuest3).installRuntime({ forceInstall: true }); });
+  await viewer.goto(url.replace(/#.*/, ''));
+  await viewer.waitForFunction(() => window.ulna && window.ulna.messages > 3, null, { timeout: 20000 });
+  const hudViewer = await viewer.evaluate(() => window.ulna.hudText());
+  check('a page without the token says it is read-only, without "press A"',
+        hudViewer.some(l => l.startsWith('read-only')) && !hudViewer.some(l => l.includes('press A')), hudViewer.join(' | '));
+  await viewer.close();
+  // the clutch: B pressed and released disengages (the arms hold), pressed again engages
+  const clutch = async () => {
+    await page.evaluate(() => window.__xr.controllers.right.updateButtonValue('b-button', 1));
+    await page.waitForTimeout(150);
+    await page.evaluate(() => window.__xr.controllers.right.updateButtonValue('b-button', 0));
+    await page.waitForTimeout(300);
+    return page.evaluate(() => window.ulna.hudText());
+  };
+  const hudOff = await clutch(), hudOn = await clutch();
+  check('B disengages (the HUD says the arms hold) and engages again',
+        hudOff.some(l => l.startsWith('disengaged')) && !hudOn.some(l => l.startsWith('disengaged')),
+        `${hudOff.find(l => l.startsWith('disengaged')) || 'no "disengaged" line'}; then ${hudOn.some(l => l.startsWith('disengaged')) ? 'still disengaged' : 'engaged'}`);
 
   // to the working posture (the upper arm 20° forward and 25° out, the elbow bent 50°) over 2 s, held 2 s
   // (the robot engages there); then the reach: to 60° and 30° over 3 s, held 1 s, back over 3 s
@@ -256,6 +303,9 @@ try {
   check('the run ended and wrote its report', code === 0 && !!r.xr, `exit ${code}`);
   check('the read-only WebSocket\'s messages were not input', xr.read_only_messages >= 1 && xr.calibrations === 1,
         `${xr.read_only_messages} read-only messages, ${xr.calibrations} calibration (the A button's)`);
+  check('the second page\'s messages were refused, the clutch pressed twice, control released on leaving VR',
+        xr.other_sessions >= 5 && xr.takeovers === 0 && xr.clutch_presses === 2 && xr.releases >= 1 && xr.calibration_refusals === 0,
+        `${xr.other_sessions} refused, ${xr.takeovers} take-overs, ${xr.clutch_presses} clutch presses, ${xr.releases} releases`);
   check('the headset drove both arms (samples from both controllers, then the hands)', (r.input?.samples ?? 0) > 500 && xr.frames > 300,
         `${r.input?.samples} tracker samples from ${xr.frames} XR frames, ${xr.rejected} rejected`);
   // the elbows: the robot's (its elbow joint) against the retargeted target's, from the reach's

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <random>
 
 #include "io/session_json.hpp"
 #include "teleop/teleop.hpp"
@@ -218,6 +219,38 @@ TEST(InputFaults, ANonFiniteMeasurementHoldsTheSideNeverZeroTorque) {
   }
   EXPECT_EQ(rig.ctl.mode(0), control::SideMode::kTracking);
   EXPECT_EQ(rig.ctl.counters().command_faults, 1);
+}
+
+// The controller as a whole, with a headset's uneven frames (11 to 80 ms apart, seeded): after a
+// safe stop for lost input, both arms track again within 1 s of good input (the mode machine
+// judges the samples' time stamps, which the controller hands it), and not before 0.3 s.
+TEST(InputFaults, UnevenSamplesLeaveASafeStopWithinASecond) {
+  Rig rig;
+  for (int k = 0; k < 800; ++k) {
+    if (k % 10 == 0) rig.operator_at(rig.robot.time(), 0.2);
+    rig.cycle();
+  }
+  ASSERT_EQ(rig.ctl.mode(0), control::SideMode::kTracking);
+  for (int k = 0; k < 700; ++k) rig.cycle();  // the input lost for 0.7 s
+  ASSERT_EQ(rig.ctl.mode(0), control::SideMode::kSafeStop);
+  ASSERT_EQ(rig.ctl.mode(1), control::SideMode::kSafeStop);
+  EXPECT_NEAR(rig.ctl.resume_need(0).seconds, rig.ctl.config().mode.resume_after, 1e-12) << "what it waits for";
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> gap(1.0 / 90.0, 0.080);
+  const double t0 = rig.robot.time();
+  double next = t0, tracked = -1.0;
+  for (int k = 0; k < 2000 && tracked < 0; ++k) {
+    const double t = rig.robot.time();
+    if (t >= next - 1e-9) {
+      rig.operator_at(t, 0.2);  // stamped when it comes, as the headset's samples are
+      next = t + gap(rng);
+    }
+    rig.cycle();
+    if (rig.ctl.mode(0) == control::SideMode::kTracking && rig.ctl.mode(1) == control::SideMode::kTracking) tracked = rig.robot.time();
+  }
+  ASSERT_GE(tracked, 0.0) << "still stopped after 2 s of good input";
+  EXPECT_LE(tracked - t0, 1.0);
+  EXPECT_GE(tracked - t0, rig.ctl.config().mode.resume_after - 0.002);
 }
 
 TEST(InputFaults, RepeatedFaultsLatchTheSideInItsSafeStop) {

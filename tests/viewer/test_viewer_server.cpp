@@ -746,6 +746,41 @@ TEST(ViewerServer, ClientTextMessagesReachTheHook) {
   EXPECT_EQ(server.client_messages(), 2);
 }
 
+// A control session (the token's) that closes is reported with the id its messages carried, so
+// the headset's control it held is released (docs/xr.md, "One operator at a time"); a
+// read-only viewer's close is not.
+TEST(ViewerServer, AControlSessionClosingIsReportedWithItsId) {
+  std::mutex m;
+  std::vector<std::uint64_t> sent_by, closed;
+  auto o = test_options();
+  o.allow_control = true;
+  o.token = make_token();
+  o.on_client_message = [&](std::uint64_t id, bool control, std::string_view) {
+    std::lock_guard<std::mutex> lock(m);
+    if (control) sent_by.push_back(id);
+  };
+  o.on_control_closed = [&](std::uint64_t id) {
+    std::lock_guard<std::mutex> lock(m);
+    closed.push_back(id);
+  };
+  ViewerServer server(o, "{}");
+  server.start();
+  {
+    WsClient viewer;
+    ASSERT_FALSE(viewer.connect(server.port()));
+    viewer.ws.close(websocket::close_code::normal);
+  }
+  WsClient headset;
+  ASSERT_FALSE(headset.connect(server.port(), "", "", 0, "/ws?token=" + o.token));
+  headset.ws.text(true);
+  headset.ws.write(asio::buffer(std::string("{\"xr\": 1}")));
+  ASSERT_TRUE(wait_until([&] { std::lock_guard<std::mutex> lock(m); return !sent_by.empty(); }, 5s));
+  headset.ws.close(websocket::close_code::normal);
+  ASSERT_TRUE(wait_until([&] { std::lock_guard<std::mutex> lock(m); return !closed.empty(); }, 5s));
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_EQ(closed, std::vector<std::uint64_t>{sent_by.front()}) << "the control session's id, once; not the viewer's";
+}
+
 // frame pacing: a client that asks for frames ("ulna:frame") gets one per request, always the
 // newest published, never more than it asked for; the request is not a client message
 TEST(ViewerServer, APullingClientGetsOneFramePerRequestTheNewest) {

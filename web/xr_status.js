@@ -59,21 +59,19 @@ function calibrationLines(xr, ulna) {
   }
   const out = [];
   if (cal.refused) out.push({ text: `re-calibration refused: ${cal.refused}`, level: 'warn' });
-  if (cal.confirm) {
-    out.push({ text: `press A or X again within ${cal.confirm_within_s ?? 3} s to re-calibrate`, level: 'warn' });
-  } else if (prompt) {
+  const arms = cal.arms_xr;
+  let taken = '';
+  if (arms && arms.right && arms.left) {  // what was taken: the shoulders' spacing, the arm's length
+    const d = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+    taken = `: shoulders ${d(arms.right.shoulder, arms.left.shoulder).toFixed(2)} m apart, arms ${d(arms.right.shoulder, arms.right.tracker).toFixed(2)} m`;
+  }
+  out.push({ text: `calibrated${taken}`, level: 'ok' });
+  if (cal.confirm) out.push({ text: `press A or X again within ${cal.confirm_within_s ?? 3} s to re-calibrate`, level: 'warn' });
+  if (prompt) {
     out.push({ text: prompt.done ? `hand poses recorded (${prompt.count})`
                      : prompt.waiting ? `hand pose ${prompt.index + 1}/${prompt.count}: show both hands`
                      : `hand pose ${prompt.index + 1}/${prompt.count}: ${prompt.hold ? 'HOLD' : 'take'} ${prompt.pose.replaceAll('_', ' ')}`,
                level: 'ok' });
-  } else {
-    const arms = cal.arms_xr;
-    let taken = '';
-    if (arms && arms.right && arms.left) {  // what was taken: shoulders apart, the arm's length
-      const d = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
-      taken = `: shoulders ${d(arms.right.shoulder, arms.left.shoulder).toFixed(2)} m apart, arms ${d(arms.right.shoulder, arms.right.tracker).toFixed(2)} m`;
-    }
-    out.push({ text: `calibrated${taken}`, level: 'ok' });
   }
   return out;
 }

@@ -16,6 +16,7 @@
 //     connection with the token is refused and named there; a page without the token says it
 //     is read-only (no "press A"); B is the clutch (the HUD says disengaged, then engaged);
 //   - a stopped input stream (the session ended) holds the arms, then stops them safely;
+//   - the run, without --duration, ends with the page's "end session" (ended: operator_ended);
 //   - no console errors.
 // Usage: node test/xr.test.mjs ULNA MODEL_DIR ARTIFACT_DIR
 import { spawn, spawnSync } from 'node:child_process';
@@ -41,7 +42,7 @@ rmSync(report, { force: true });
 // directory of the test's own)
 const tlsDir = join(artifacts, 'xr_tls');
 const run = spawn(ulna, ['run', '--xr', '--model', `${modelDir}/scene_neck.xml`, '--serve', `127.0.0.1:${port}`, '--tls', '--allow-control',
-                         '--duration', '30', '--exit', '--quiet', '--report', report, '--record-hands', handPosesFile,
+                         '--exit', '--quiet', '--report', report, '--record-hands', handPosesFile,
                          '--record', sessionFile],
                   { stdio: ['ignore', 'ignore', 'pipe'], env: { ...process.env, XDG_CONFIG_HOME: tlsDir } });
 const url = await new Promise((resolve, reject) => {
@@ -160,16 +161,6 @@ try {
   check('a second page with the token is refused, and the holder\'s HUD says so',
         hudRefused.some(l => l.startsWith('this page holds control')) && hudRefused.some(l => l.startsWith('another page asked for control')),
         hudRefused.join(' | '));
-  // a page without the token: read-only, and it never asks for A
-  const viewer = await browser.newPage({ viewport: { width: 320, height: 180 } });
-  await viewer.addInitScript({ path: iwerPath });
-  await viewer.addInitScript(() => { new IWER.XRDevice(IWER.metaQuest3).installRuntime({ forceInstall: true }); });
-  await viewer.goto(url.replace(/#.*/, ''));
-  await viewer.waitForFunction(() => window.ulna && window.ulna.messages > 3, null, { timeout: 20000 });
-  const hudViewer = await viewer.evaluate(() => window.ulna.hudText());
-  check('a page without the token says it is read-only, without "press A"',
-        hudViewer.some(l => l.startsWith('read-only')) && !hudViewer.some(l => l.includes('press A')), hudViewer.join(' | '));
-  await viewer.close();
   // the clutch: B pressed and released disengages (the arms hold), pressed again engages
   const clutch = async () => {
     await page.evaluate(() => window.__xr.controllers.right.updateButtonValue('b-button', 1));
@@ -294,13 +285,28 @@ try {
   }, null, { timeout: 5000 }).then(() => true).catch(() => false);
   const modes = await page.evaluate(() => window.ulna.lastModes);
   check('a stopped input stream holds the arms (then stops them safely)', held, `modes ${modes}`);
+  // a page without the token: read-only, and it never asks for A (last: a second page puts the
+  // first in the background, where its XR frames stop)
+  const viewer = await browser.newPage({ viewport: { width: 320, height: 180 } });
+  await viewer.addInitScript({ path: iwerPath });
+  await viewer.addInitScript(() => { new IWER.XRDevice(IWER.metaQuest3).installRuntime({ forceInstall: true }); });
+  await viewer.goto(url.replace(/#.*/, ''));
+  await viewer.waitForFunction(() => window.ulna && window.ulna.messages > 3, null, { timeout: 20000 });
+  const hudViewer = await viewer.evaluate(() => window.ulna.hudText());
+  check('a page without the token says it is read-only, without "press A"',
+        hudViewer.some(l => l.startsWith('read-only')) && !hudViewer.some(l => l.includes('press A')), hudViewer.join(' | '));
+  await viewer.close();
   check('no console errors', errors.length === 0, errors.length ? errors.join(' | ') : 'none');
 
+  // no --duration: the run goes on until the operator ends it, here with the page's "end session"
+  const exited = new Promise(resolve => { run.on('exit', c => resolve(c)); setTimeout(() => resolve('still running'), 40000); });
+  const ended = await page.evaluate(() => window.ulna.sendCommand('end_session'));
   // the run's report, once it ends
-  const code = await new Promise(resolve => { run.on('exit', c => resolve(c)); setTimeout(() => resolve('still running'), 40000); });
+  const code = await exited;
   const r = existsSync(report) ? JSON.parse(readFileSync(report, 'utf8')) : {};
   const xr = r.xr || {};
-  check('the run ended and wrote its report', code === 0 && !!r.xr, `exit ${code}`);
+  check('the run ended by the page\'s "end session" and wrote its report', ended && code === 0 && !!r.xr && r.ended === 'operator_ended',
+        `exit ${code}, ended ${r.ended}`);
   check('the read-only WebSocket\'s messages were not input', xr.read_only_messages >= 1 && xr.calibrations === 1,
         `${xr.read_only_messages} read-only messages, ${xr.calibrations} calibration (the A button's)`);
   check('the second page\'s messages were refused, the clutch pressed twice, control released on leaving VR',

@@ -24,6 +24,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (f->hand_pose.size() > ulna::io::kXrPoseNameLimit) __builtin_trap();
   if (f->calibrate) op.calibrate(*f, &error);
   const ulna::io::XrInputs in = op.read(*f, 1.0);
+  if (f->clutch) op.reanchor(*f, in.X_CT, in.have_tracker);  // the clutch engaging on this frame's own poses
   if (in.have_head) {
     static ulna::control::HeadTrack track;
     static double t = 0.0;

@@ -200,7 +200,8 @@ class XrSource {
 
   /// The headset's part of the viewer's state (docs/xr.md, "The state"): the calibration and
   /// what it took or why it was refused, who holds control and since when, the clutch and the
-  /// stop, the buttons. Not from the control loop (a lock).
+  /// stop, the buttons. Takes the I/O threads' lock: for the viewer's publishing (outside the
+  /// cycle's timing), never inside a control cycle.
   nlohmann::json status() const {
     using nlohmann::json;
     std::lock_guard<std::mutex> lock(io_);

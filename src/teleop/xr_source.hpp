@@ -263,7 +263,7 @@ class XrSource {
     owner_since_ = epoch_now();
     owner_seen_ = now;
     calibrating_ = clutch_down_ = stop_down_ = false;
-    stop_since_ = -1.0;
+    stop_since_ = confirm_since_ = -1.0;  // the presses were the other page's (and on its clock)
   }
   void on_command(io::XrCommand c) {
     if (c == io::XrCommand::kEndSession) {

@@ -2,7 +2,8 @@
 //  - an immersive-vr session in which each eye sees the robot's camera of its side: the stereo
 //    stream's JPEG (left | right) on two head-locked quads, the left one on layer 1 (three.js's
 //    left eye) and the right one on layer 2, each at the camera's field of view;
-//  - a heads-up display: the modes, the avoidance, the calibration, the two latencies;
+//  - a heads-up display, its text from web/xr_status.js (hudLines): the modes and what a stopped
+//    arm waits for, who holds control, the calibration, the clutch and the stop, the latencies;
 //  - every XR frame the headset's pose and each controller's grip pose go to ulna on the
 //    WebSocket, opened with the control token (/xr#token=...): the controllers on the forearms
 //    are the trackers; A or X calibrates (arms hanging, palms backward; once calibrated a second
@@ -83,7 +84,6 @@ function drawHud() {
   c.font = '18px sans-serif';
   const colour = { ok: '#e6e6e6', warn: '#ffd54f', error: '#ff6e6e' };
   const lines = hudLines(lastState, window.ulna);  // web/xr_status.js: the text
-  window.ulna.hud = lines;  // for tests
   lines.slice(0, 10).forEach((l, i) => {
     c.fillStyle = colour[l.level] || colour.ok;
     c.fillText(l.text, 10, 24 + 24 * i);

@@ -370,6 +370,27 @@ void write_run_end(json& report, const RunEnd& end, const StopRequest* stop) {
   if (end.how == RunEnd::kError) report["error"] = end.error;
 }
 
+/// The headset as the operator (--xr): its control session's samples; a tracked hand is a glove
+/// of the "webxr-hand" layout (a --glove-config of it: calibrated), onto the robot's hand.
+static std::unique_ptr<XrSource> make_xr_source(const RunOptions& o, const sim::RobotContext& ctx) {
+  if (o.serve.empty() || !o.allow_control) {
+    throw std::invalid_argument("the headset as the operator (--xr) needs --serve and --allow-control (its page "
+                                "sends on a control session, with the token)");
+  }
+  hand::GloveLayout layout = hand::builtin_layout("webxr-hand");
+  hand::RobotHandMap robot_hand = ctx.hand_map ? *ctx.hand_map : hand::ulna_hand_map();
+  if (!o.glove_config.empty()) {
+    io::GloveConfig c = io::read_glove_config(o.glove_config);
+    if (c.layout.name != "webxr-hand") {
+      throw std::invalid_argument("--glove " + o.glove_config + " is a " + c.layout.name +
+                                  " glove's; the headset's hands need a webxr-hand configuration (ulna glove calibrate --layout webxr-hand)");
+    }
+    layout = std::move(c.layout);
+    if (c.robot_given) robot_hand = std::move(c.robot);
+  }
+  return std::make_unique<XrSource>(o.xr_operator, ctx.arms, hand::GloveMapper(std::move(layout), std::move(robot_hand)));
+}
+
 json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, const Session& session,
               const std::function<void(const CycleView&)>& observer, sim::SimRobot* sim) {
   if (o.loop && !(o.duration > 0)) throw std::invalid_argument("--loop needs --duration (how long to repeat the session)");
@@ -428,24 +449,7 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
   std::ofstream hand_poses_out;  // --record-hands: the calibration poses' raw hands (between cycles)
   long hand_poses_written = 0;
   if (o.xr) {
-    if (o.serve.empty() || !o.allow_control) {
-      throw std::invalid_argument("the headset as the operator (--xr) needs --serve and --allow-control (its page "
-                                  "sends on a control session, with the token)");
-    }
-    // a tracked hand is a glove: the "webxr-hand" layout (a --glove-config of it: calibrated),
-    // onto the robot's hand
-    hand::GloveLayout layout = hand::builtin_layout("webxr-hand");
-    hand::RobotHandMap robot_hand = ctx.hand_map ? *ctx.hand_map : hand::ulna_hand_map();
-    if (!o.glove_config.empty()) {
-      io::GloveConfig c = io::read_glove_config(o.glove_config);
-      if (c.layout.name != "webxr-hand") {
-        throw std::invalid_argument("--glove " + o.glove_config + " is a " + c.layout.name +
-                                    " glove's; the headset's hands need a webxr-hand configuration (ulna glove calibrate --layout webxr-hand)");
-      }
-      layout = std::move(c.layout);
-      if (c.robot_given) robot_hand = std::move(c.robot);
-    }
-    xr = std::make_unique<XrSource>(o.xr_operator, ctx.arms, hand::GloveMapper(std::move(layout), std::move(robot_hand)));
+    xr = make_xr_source(o, ctx);
     xr_elbows.reserve(4000);
     xr_hands.reserve(4000);
     if (!o.xr_record_hands.empty()) {

@@ -434,9 +434,10 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
     std::chrono::steady_clock::time_point received;
     double t_page = 0.0;
   };
-  std::array<XrStamp, 64> xr_stamps{};  // the samples a cycle took (64: a 0.2 s stall's worth of both arms at 90 Hz)
-  std::size_t xr_stamps_n = 0;
-  long xr_unmeasured = 0;               // ... beyond them (their latency not measured)
+  // per side, the newest sample a cycle delivered: the one its controller takes (docs/xr.md)
+  std::array<XrStamp, 2> xr_stamps{};
+  std::array<bool, 2> xr_stamped{false, false};
+  long xr_unmeasured = 0, xr_superseded = 0;  // no latency value (a foreign page clock); superseded in a cycle
   // ... and where the elbows went: the target (the retargeted tracker's elbow) and the robot's
   // (its elbow joint's anchor), in the world, at 10 Hz while the arm tracks (at most 4000 rows)
   std::vector<std::array<double, 8>> xr_elbows;
@@ -536,7 +537,7 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
         });
       }
       // the headset's samples (stamped now: received by the run at t)
-      xr_stamps_n = 0;
+      xr_stamped = {false, false};
       if (xr && !hold_input) {
         xr->due(
             t,
@@ -546,11 +547,9 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
               metrics.operator_sample(side, s);
               last_tracker[side] = s;
               have_tracker[side] = true;
-              if (xr_stamps_n < xr_stamps.size()) {
-                xr_stamps[xr_stamps_n++] = {received, t_page};
-              } else {
-                ++xr_unmeasured;
-              }
+              if (xr_stamped[side]) ++xr_superseded;
+              xr_stamps[side] = {received, t_page};
+              xr_stamped[side] = true;
             },
             [&](int side, const GloveSample& g) {
               slots.glove[side].write(g);
@@ -589,13 +588,14 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
         episode->on_cycle(rec);
       }
       const double cycle_us = std::chrono::duration<double, std::micro>(Clock::now() - c0).count();
-      if (xr_stamps_n > 0) {
+      if (xr_stamped[0] || xr_stamped[1]) {
         // XR input to joint command, for every sample this cycle took: the page's clock (epoch
         // seconds; the same machine's clock on loopback) to now, when this cycle's commands exist;
         // and the server's share alone
         const auto now_steady = std::chrono::steady_clock::now();
         const double now_epoch = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-        for (std::size_t i = 0; i < xr_stamps_n; ++i) {
+        for (std::size_t i = 0; i < 2; ++i) {
+          if (!xr_stamped[i]) continue;
           const double ms = 1e3 * (now_epoch - xr_stamps[i].t_page);
           if (!is_xr_latency_ms(ms)) {  // a page clock that is not this machine's: no latency value
             ++xr_unmeasured;
@@ -741,6 +741,7 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
                                                                     {"samples", hand_poses_written},
                                                                     {"unknown_poses", xr->hand_pose_unknown()}}},
                     {"latency_unmeasured", xr_unmeasured},
+                    {"samples_superseded", xr_superseded},
                     {"hands", [&] {
                        json e{{"layout", xr->glove_layout().name},
                               {"estimate", o.xr_operator.hand_estimate == io::HandForearm::kShoulderConstrained ? "shoulder-constrained" : "straight-wrist"}};

@@ -408,9 +408,10 @@ try {
         `rejected (live ${r.input?.rejected}, ${r.input?.glove_rejected}); joint RMS ${rr.tracking?.joint_rms_rad?.toFixed(4)} rad ` +
         `(live ${r.tracking?.joint_rms_rad?.toFixed(4)})${replay.status !== 0 ? `; exit ${replay.status}: ${(replay.stderr || '').slice(-300)}` : ''}`);
   const lat = xr.input_to_command_ms || {};
-  check('XR input to joint command: measured for every tracker sample (reported, not asserted)',
-        lat.samples === r.input?.samples && lat.p99 > 0 && xr.latency_unmeasured === 0,
-        `median ${lat.median?.toFixed(2)} ms, p99 ${lat.p99?.toFixed(2)} ms over ${lat.samples} samples (the issue's bound, ` +
+  check('XR input to joint command: measured for every tracker sample the controller took (reported, not asserted)',
+        lat.samples === r.input?.samples && lat.p99 > 0 && xr.latency_unmeasured === 0 && xr.samples_superseded >= 0,
+        `median ${lat.median?.toFixed(2)} ms, p99 ${lat.p99?.toFixed(2)} ms over ${lat.samples} samples of ${r.input?.samples} taken, ` +
+        `${xr.samples_superseded} superseded in a stalled cycle (the issue's bound, ` +
         `20 ms p99 on loopback: ${lat.p99 <= 20 ? 'met' : 'NOT met'} here)`);
 } finally {
   await browser.close();

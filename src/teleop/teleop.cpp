@@ -435,8 +435,7 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
     double t_page = 0.0;
   };
   // per side, the newest sample a cycle delivered: the one its controller takes (docs/xr.md)
-  std::array<XrStamp, 2> xr_stamps{};
-  std::array<bool, 2> xr_stamped{false, false};
+  std::array<XrStamp, 2> xr_stamps{};  std::array<bool, 2> xr_stamped{};
   long xr_unmeasured = 0, xr_superseded = 0;  // no latency value (a foreign page clock); superseded in a cycle
   // ... and where the elbows went: the target (the retargeted tracker's elbow) and the robot's
   // (its elbow joint's anchor), in the world, at 10 Hz while the arm tracks (at most 4000 rows)

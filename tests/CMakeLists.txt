@@ -64,6 +64,8 @@ add_test(NAME install_and_build_example
 set_tests_properties(install_and_build_example PROPERTIES TIMEOUT 600 LABELS slow)
 
 if(TARGET ulna_sim)
+  # the guard the real-time tests count allocations with: malloc from any library, operator new
+  ulna_test(test_allocation_counter SOURCES support/test_allocation_counter.cpp LIBS ulna_sim ulna_allocation_counter)
   ulna_test(test_sim_robot SOURCES sim/test_sim_robot.cpp LIBS ulna_sim)
   ulna_test(test_guarded_load SOURCES sim/test_guarded_load.cpp LIBS ulna_sim)
   ulna_test(test_arm_chain SOURCES kinematics/test_arm_chain.cpp LIBS ulna_sim ulna_allocation_counter)

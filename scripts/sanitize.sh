@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
 # Sanitizer builds, run by .ci/run after `make test`:
 #   asan  ASan + UBSan build (build-asan/, no benches) running the tests labelled unit and cli
-#         (tests/CMakeLists.txt): every test but the `slow` label's real-time multi-process runs
-#         (four nodes, Unitree's wire against Cyclone DDS), browsers, h5py, the install and the
-#         README's commands, which the Release build runs.
+#         (tests/CMakeLists.txt); the dds, browser and slow labels (real-time multi-process runs,
+#         Chromium, h5py, the install, the README's commands) run in the Release build.
 #   tsan  TSan build (build-tsan/) of the threaded parts: the viewer server, the DDS endpoints
 #         the latest-value slots between threads, the episode writer's queues and threads.
 # Usage: scripts/sanitize.sh [asan|tsan|all]     (default all)
@@ -22,8 +21,8 @@ if [[ $mode == asan || $mode == all ]]; then
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
   export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$supp/ubsan.supp"
-  # the `slow` label (docs_examples alone is 400 s under ASan) runs in the Release suite only; the
-  # code its commands reach is run here by the unit and CLI tests
+  # the dds, browser and slow labels (docs_examples alone is 400 s under ASan) run in the Release
+  # suite only; the code their commands reach is run here by the unit and CLI tests
   labels='^(unit|cli)$'
   # (the signal tests that stop a DDS node delete its writers: Fast DDS's deletion below)
   dds='^(DdsLoopback\.|RobotNode\.|GeometryNode\.|CommandAuth|Unitree|Signals\.A(Robot|Control|Recorder)Node|bench_dds_smoke)'

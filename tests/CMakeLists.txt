@@ -1,13 +1,16 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
-# the `slow` label's programs (Cyclone DDS robots, four-node runs): the sanitizer builds, which do
+# the `dds` label's programs (Cyclone DDS robots, four-node runs): the sanitizer builds, which do
 # not run that label, leave them out
-option(ULNA_SLOW_TESTS "Build the slow label's test programs" ON)
+option(ULNA_SLOW_TESTS "Build the dds label's test programs" ON)
 
 # Every test carries one label (make test runs `unit` first, then the rest; docs/hardening.md, "Guard rails in CI"):
-#   unit  in one process, no real-time waits: seconds for the whole label
-#   cli   runs ulna's programs as a user would (files, exit codes, DDS nodes on one machine)
-#   slow  real time across processes or machines, browsers, Python readers, the README's commands
+#   unit     in one process, no real-time waits: seconds for the whole label
+#   cli      runs ulna's programs as a user would (files, exit codes, DDS nodes on one machine)
+#   dds      real time across processes or network namespaces over DDS (four nodes, Unitree's wire)
+#   browser  a real Chromium driving the pages (the viewer, the headset's, the episode's)
+#   slow     the rest that takes minutes or other programs: Python readers, the README's commands,
+#            the install
 function(ulna_test name)
   cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
   if(NOT T_LABEL)
@@ -121,25 +124,25 @@ if(TARGET ulna_cli AND TARGET ulna_viewer AND NODE_PROGRAM AND EXISTS ${PROJECT_
     COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/web/test/viewer.test.mjs $<TARGET_FILE:ulna_cli>
             ${PROJECT_SOURCE_DIR}/models ${PROJECT_BINARY_DIR}/test-artifacts
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web)
-  set_tests_properties(viewer_browser PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS slow)
+  set_tests_properties(viewer_browser PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS browser)
   # the headset's page, with IWER's emulated Quest 3, driving ulna run --xr (docs/xr.md)
   add_test(NAME xr_browser
     COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/web/test/xr.test.mjs $<TARGET_FILE:ulna_cli>
             ${PROJECT_SOURCE_DIR}/models ${PROJECT_BINARY_DIR}/test-artifacts
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web)
-  set_tests_properties(xr_browser PROPERTIES TIMEOUT 150 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS slow)
+  set_tests_properties(xr_browser PROPERTIES TIMEOUT 150 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS browser)
   # what each eye sees and the HUD's layout: the built /xr page against a stand-in stream of a
   # known pattern (docs/xr.md, "What each eye sees")
   add_test(NAME xr_eyes_browser
     COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/web/test/xr_eyes.test.mjs ${PROJECT_BINARY_DIR}/web ${PROJECT_BINARY_DIR}/test-artifacts
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web)
-  set_tests_properties(xr_eyes_browser PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS slow)
+  set_tests_properties(xr_eyes_browser PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS browser)
   if(TARGET ulna_dds)
     add_test(NAME viewer_node_browser
       COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/web/test/viewer.test.mjs $<TARGET_FILE:ulna_cli>
               ${PROJECT_SOURCE_DIR}/models ${PROJECT_BINARY_DIR}/test-artifacts node
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web)
-    set_tests_properties(viewer_node_browser PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS slow)
+    set_tests_properties(viewer_node_browser PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS browser)
   endif()
 endif()
 
@@ -168,7 +171,7 @@ if(TARGET ulna_cli AND TARGET ulna_teleop)
       COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/web/test/episode.test.mjs $<TARGET_FILE:ulna_cli>
               ${PROJECT_SOURCE_DIR}/models ${PROJECT_BINARY_DIR}/test-artifacts
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web)
-    set_tests_properties(episode_view_browser PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS slow)
+    set_tests_properties(episode_view_browser PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS browser)
   endif()
   ulna_test(test_episode SOURCES episode/test_episode.cpp LIBS ulna_teleop ulna_allocation_counter)
   target_include_directories(test_episode PRIVATE ${PROJECT_SOURCE_DIR}/src)
@@ -232,7 +235,7 @@ if(TARGET ulna_unitree)
     add_executable(test_unitree_signals unitree/test_unitree_signals.cpp)
     target_link_libraries(test_unitree_signals PRIVATE ulna_sim nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
     target_include_directories(test_unitree_signals PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
-    gtest_discover_tests(test_unitree_signals DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS slow)
+    gtest_discover_tests(test_unitree_signals DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS dds)
     target_compile_definitions(test_unitree_signals PRIVATE ULNA_CYCLONE_G1="$<TARGET_FILE:ulna_cyclone_g1>"
       ULNA_CLI="$<TARGET_FILE:ulna_cli>" ULNA_MODEL_DIR="${PROJECT_SOURCE_DIR}/models")
     add_dependencies(test_unitree_signals ulna_cyclone_g1 ulna_cli)
@@ -240,7 +243,7 @@ if(TARGET ulna_unitree)
     add_executable(test_unitree_wire unitree/test_unitree_wire.cpp)
     target_link_libraries(test_unitree_wire PRIVATE ulna_unitree ulna_dds ulna_sim nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
     target_include_directories(test_unitree_wire PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-    gtest_discover_tests(test_unitree_wire DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS slow)
+    gtest_discover_tests(test_unitree_wire DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS dds)
     target_compile_definitions(test_unitree_wire PRIVATE ULNA_CYCLONE_ROBOT="$<TARGET_FILE:ulna_cyclone_robot>"
       ULNA_CYCLONE_CLIENT="$<TARGET_FILE:ulna_cyclone_client>" ULNA_CYCLONE_G1="$<TARGET_FILE:ulna_cyclone_g1>"
       ULNA_CYCLONE_H1="$<TARGET_FILE:ulna_cyclone_h1>"
@@ -252,7 +255,7 @@ if(TARGET ulna_unitree)
     add_executable(test_unitree_sim_arm_sdk unitree/test_unitree_sim_arm_sdk.cpp)
     target_link_libraries(test_unitree_sim_arm_sdk PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
     target_include_directories(test_unitree_sim_arm_sdk PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-    gtest_discover_tests(test_unitree_sim_arm_sdk DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS slow)
+    gtest_discover_tests(test_unitree_sim_arm_sdk DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS dds)
     target_compile_definitions(test_unitree_sim_arm_sdk PRIVATE ULNA_CYCLONE_CLIENT="$<TARGET_FILE:ulna_cyclone_client>"
       ULNA_CLI="$<TARGET_FILE:ulna_cli>" ULNA_MODEL_DIR="${PROJECT_SOURCE_DIR}/models")
     add_dependencies(test_unitree_sim_arm_sdk ulna_cyclone_client ulna_cli)
@@ -273,7 +276,7 @@ if(TARGET ulna_unitree)
     add_executable(test_unitree_motion_switcher unitree/test_unitree_motion_switcher.cpp)
     target_link_libraries(test_unitree_motion_switcher PRIVATE ulna_unitree ulna_dds nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
     target_include_directories(test_unitree_motion_switcher PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-    gtest_discover_tests(test_unitree_motion_switcher DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS slow)
+    gtest_discover_tests(test_unitree_motion_switcher DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS dds)
     target_compile_definitions(test_unitree_motion_switcher PRIVATE ULNA_CYCLONE_SWITCHER="$<TARGET_FILE:ulna_cyclone_motion_switcher>"
       ULNA_CYCLONE_G1="$<TARGET_FILE:ulna_cyclone_g1>" ULNA_CYCLONE_H1="$<TARGET_FILE:ulna_cyclone_h1>" ULNA_CLI="$<TARGET_FILE:ulna_cli>"
       ULNA_MODEL_DIR="${PROJECT_SOURCE_DIR}/models")
@@ -306,6 +309,6 @@ if(TARGET ulna_dds)
                                                        ULNA_BUILD_DIR="${PROJECT_BINARY_DIR}")
     add_dependencies(test_four_nodes ulna_cli ulna_linkem)
     gtest_discover_tests(test_four_nodes DISCOVERY_TIMEOUT 60
-                         PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]" LABELS slow)
+                         PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]" LABELS dds)
   endif()
 endif()

@@ -53,6 +53,14 @@ Avoidance::Avoidance(const geometry::GeometryModel& model, int neck_body, const 
   lower_ = rest.lower;
   upper_ = rest.upper;
   decisions_ = geometry::decide_pairs(model, rest.config, rest.lower, rest.upper);
+  for (std::size_t p = 0; p < model.pairs.size(); ++p) {  // a head its neck moves: scaled, as an arm
+    const int ga = group_[static_cast<std::size_t>(model.geoms[static_cast<std::size_t>(model.pairs[p].a)].body)];
+    const int gb = group_[static_cast<std::size_t>(model.geoms[static_cast<std::size_t>(model.pairs[p].b)].body)];
+    if (decisions_[p].rule == geometry::PairRule::kGuarded && (ga == 2 || gb == 2)) {
+      decisions_[p].rule = geometry::PairRule::kScaled;
+      decisions_[p].reason = geometry::PairReason::kNeckGroup;
+    }
+  }
 }
 
 void Avoidance::reset() noexcept {

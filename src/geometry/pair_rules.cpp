@@ -138,6 +138,7 @@ std::string_view to_string(PairReason r) noexcept {
     case PairReason::kCanTouch: return "the robot against itself: held at its limit, retreats inside it";
     case PairReason::kCannotTouch: return "cannot touch over the joints between its bodies";
     case PairReason::kTouchingAtRest: return "touching at rest";
+    case PairReason::kNeckGroup: return "a head on a neck: the neck slowed within the band, as an arm";
   }
   return "unknown";
 }
@@ -171,7 +172,7 @@ std::vector<PairDecision> decide_pairs(const GeometryModel& G, std::span<const d
     r.joints_between = between;
     if (r.rest_distance <= o.touch_distance) {
       r.rule = PairRule::kExcluded, r.reason = PairReason::kTouchingAtRest;
-    } else if (closest > o.touch_distance) {
+    } else if (std::isfinite(closest) && closest > o.touch_distance) {  // one the other's ancestor, apart
       r.rule = PairRule::kExcluded, r.reason = PairReason::kCannotTouch;
     } else {
       r.rule = PairRule::kGuarded, r.reason = PairReason::kCanTouch;

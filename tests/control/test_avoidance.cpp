@@ -163,7 +163,8 @@ TEST(Avoidance, EveryBundledRobotHasItsPairsDecided) {
         }
         EXPECT_LT(dec[p].limit, dec[p].rest_distance) << model << " pair " << p << ": free at rest";
       }
-      if (dec[p].reason == geo::PairReason::kCannotTouch) {
+      if (dec[p].reason == geo::PairReason::kCannotTouch) {  // apart over the joints between, sampled
+        EXPECT_GT(dec[p].joints_between, 0) << model << " pair " << p;
         EXPECT_GT(dec[p].min_over_joints, 1e-3) << model << " pair " << p;
       }
     }

@@ -10,7 +10,8 @@
 //    points through the joints) approaches the pair's limit no faster than a damper allows,
 //    and, seen from the measured configuration along the measured gradient, the command keeps
 //    the limit too: a robot pushed inside it (by the table, overshooting) is pulled out;
-//  - pairs that cannot touch over the joints between their bodies: measured, never acted on.
+//  - pairs that cannot touch over the joints between their bodies: measured, never acted on;
+//  - a head its neck moves, against an arm or hand: scaled, the neck's group as an arm's.
 // The groups it acts on: each arm with its hand, and a neck with the head it carries.
 #pragma once
 

@@ -29,6 +29,7 @@ enum class PairReason : std::uint8_t {
   kCanTouch,        ///< guarded: the robot against its own body or its own arm
   kCannotTouch,     ///< excluded: apart over every sampled configuration of the joints between
   kTouchingAtRest,  ///< excluded: within touch_distance at rest
+  kNeckGroup,       ///< scaled: a head its neck moves vs an arm or hand (set by control::Avoidance)
 };
 std::string_view to_string(PairReason r) noexcept;
 

@@ -164,10 +164,11 @@ void Avoidance::project(int rows) noexcept {
 }
 
 /// The guarded pairs: the commanded step is projected so that none comes closer than the
-/// damper allows (and each inside its limit retreats), within the acceleration limits.
+/// damper allows, on the commands and along the measured gradient (and each measured inside
+/// its limit retreats), within the acceleration limits.
 bool Avoidance::guard_pairs(const AvoidanceConfig& c, const ShapingConfig& shaping, const AvoidanceNeck& neck,
                             std::span<const int> robot_to_config, bool interlock, double period, CommandVectors cmd,
-                            const geometry::GeometryData* measured, std::span<const double> /*q_measured*/, Result& out) noexcept {
+                            const geometry::GeometryData* measured, Result& out) noexcept {
   const auto& G = model_;
   std::fill(config_to_robot_.begin(), config_to_robot_.end(), -1);
   for (std::size_t i = 0; i < robot_to_config.size(); ++i) {
@@ -221,8 +222,7 @@ bool Avoidance::guard_pairs(const AvoidanceConfig& c, const ShapingConfig& shapi
 
 Avoidance::Result Avoidance::apply(const AvoidanceConfig& c, const ShapingConfig& shaping, const std::array<SideJoints, 2>& J,
                                    const AvoidanceNeck& neck, std::span<const int> robot_to_config, std::vector<double>& config, bool interlock,
-                                   double period, CommandVectors cmd, const geometry::GeometryData* measured,
-                                   std::span<const double> q_measured) noexcept {
+                                   double period, CommandVectors cmd, const geometry::GeometryData* measured) noexcept {
   const double margin = c.d_slow + 0.01;
   pose(robot_to_config, config, cmd.q, margin);
   std::array<double, kAvoidanceGroups> scale = {1.0, 1.0, 1.0};
@@ -256,7 +256,7 @@ Avoidance::Result Avoidance::apply(const AvoidanceConfig& c, const ShapingConfig
     (scale[s] <= 0.0 ? out.stopped : out.slowed)[s] = true;
   }
   if (rescaled) pose(robot_to_config, config, cmd.q, margin);  // the distances of what is now commanded
-  if (guard_pairs(c, shaping, neck, robot_to_config, interlock, period, cmd, measured, q_measured, out)) {
+  if (guard_pairs(c, shaping, neck, robot_to_config, interlock, period, cmd, measured, out)) {
     pose(robot_to_config, config, cmd.q, margin);
   }
   for (int s = 0; s < kAvoidanceGroups; ++s) {

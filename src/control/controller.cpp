@@ -397,7 +397,7 @@ void Controller::step(double t_robot, std::span<const double> q_robot, std::span
                          AvoidanceNeck{std::span<const int>(setup_.neck.joints).first(static_cast<std::size_t>(setup_.neck.chain.n)),
                                        config_.neck.max_acceleration},
                          setup_.robot_to_config, config_buf_, interlock_, config_.period, commands_view(),
-                         state_finite ? &geo_meas_ : nullptr, state_finite ? q : std::span<const double>{});
+                         state_finite ? &geo_meas_ : nullptr);
     for (int s = 0; s < kAvoidanceGroups; ++s) {
       counters_.stopped_cycles += r.stopped[s] ? 1 : 0;
       counters_.slowed_cycles += r.slowed[s] ? 1 : 0;

@@ -8,8 +8,8 @@
 //  - the robot against itself (an arm or hand vs the torso or head, a hand vs its own arm):
 //    the commanded step is projected so the pair's distance (its gradient from the witness
 //    points through the joints) approaches the pair's limit no faster than a damper allows,
-//    and, seen from the measured configuration along the measured gradient, the command keeps
-//    the limit too: a robot pushed inside it (by the table, overshooting) is pulled out;
+//    and along the measured gradient the cycle's whole step does the same, retreating when
+//    the robot is inside the limit (pushed by the table, overshooting);
 //  - pairs that cannot touch over the joints between their bodies: measured, never acted on;
 //  - a head its neck moves, against an arm or hand: scaled, the neck's group as an arm's.
 // The groups it acts on: each arm with its hand, and a neck with the head it carries.
@@ -71,9 +71,9 @@ class Avoidance {
   /// acceleration limits; `config` is the geometric configuration with everything but the
   /// robot's joints (overwritten with the commands); arm joints under the interlock follow
   /// their braking reference and are left alone. `measured`: the geometry of the measured
-  /// configuration, interference checked with margin d_slow + 0.01 m (null: commands only),
-  /// and `q_measured` its joints (robot order): the command extrapolated from there along each
-  /// guarded pair's measured gradient keeps the pair's limit, so a robot pushed inside it
+  /// configuration, interference checked with margin d_slow + 0.01 m (null: commands only):
+  /// along each guarded pair's measured gradient the cycle's whole step approaches the limit
+  /// no faster than retreat_time allows and retreats from inside it, so a robot pushed inside
   /// (lagging, overshooting, pressed along the table) is pulled out. Returns what it did
   /// (slowed: the command changed; stopped: scaled to 0, or held at a guarded pair's limit).
   struct Result {
@@ -81,8 +81,7 @@ class Avoidance {
   };
   Result apply(const AvoidanceConfig& c, const ShapingConfig& shaping, const std::array<SideJoints, 2>& J,
                const AvoidanceNeck& neck, std::span<const int> robot_to_config, std::vector<double>& config, bool interlock, double period,
-               CommandVectors cmd, const geometry::GeometryData* measured = nullptr,
-               std::span<const double> q_measured = {}) noexcept;
+               CommandVectors cmd, const geometry::GeometryData* measured = nullptr) noexcept;
 
   double scale(int group) const noexcept { return scale_[group]; }
   const std::array<double, geometry::kCategories>& predicted_min_distance() const noexcept { return predicted_min_; }
@@ -97,7 +96,7 @@ class Avoidance {
   void scale_pairs(const AvoidanceConfig& c, std::array<double, kAvoidanceGroups>& scale) const noexcept;
   bool guard_pairs(const AvoidanceConfig& c, const ShapingConfig& shaping, const AvoidanceNeck& neck, std::span<const int> robot_to_config,
                    bool interlock, double period, CommandVectors cmd, const geometry::GeometryData* measured,
-                   std::span<const double> q_measured, Result& out) noexcept;
+                   Result& out) noexcept;
   int add_row(const geometry::GeometryData& d, std::size_t p, double rhs, bool stop, int rows, bool interlock, CommandVectors cmd,
               std::span<const double> from) noexcept;
   void project(int rows) noexcept;

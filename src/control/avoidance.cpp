@@ -34,7 +34,7 @@ Eigen::Vector3d separating_direction(const geometry::GeometryData& d, const geom
 
 Avoidance::Avoidance(const geometry::GeometryModel& model, int neck_body, const AvoidanceRest& rest_in)
     : model_(model), next_(geometry::make_data(model)), prev_distance_(model.pairs.size(), kInf),
-      prev_exact_(model.pairs.size(), 0), group_(model.bodies.size(), -1), arm_joint_(model.joints.size(), 0),
+      prev_exact_(model.pairs.size(), 0), prev_measured_(model.pairs.size(), kInf), group_(model.bodies.size(), -1), arm_joint_(model.joints.size(), 0),
       config_to_robot_(static_cast<std::size_t>(model.nq), -1),
       rows_(static_cast<std::size_t>(kMaxRows) * model.joints.size(), 0.0), delta_(model.joints.size(), 0.0) {
   predicted_min_.fill(kInf);
@@ -66,6 +66,7 @@ Avoidance::Avoidance(const geometry::GeometryModel& model, int neck_body, const 
 void Avoidance::reset() noexcept {
   std::fill(prev_distance_.begin(), prev_distance_.end(), kInf);
   std::fill(prev_exact_.begin(), prev_exact_.end(), 0);
+  std::fill(prev_measured_.begin(), prev_measured_.end(), kInf);
   scale_ = {1.0, 1.0, 1.0};
   stopped_ = {false, false, false};
 }
@@ -189,10 +190,15 @@ bool Avoidance::guard_pairs(const AvoidanceConfig& c, const ShapingConfig& shapi
     }
     // the measured robot (pushed by the table, overshooting): the cycle's whole step, along
     // the measured gradient, approaches no faster than retreat_time allows and retreats from
-    // inside the limit, until the robot is out
+    // inside the limit, until the robot is out; the limit grows by what the robot would close
+    // in within guard_time at its measured speed, so a forearm the table drives in is pulled
+    // back before it arrives
     const auto& m = measured != nullptr ? measured->pairs[p] : r;
     if (measured != nullptr && rows < kMaxRows && m.exact) {
-      rows = add_row(*measured, p, (limit - m.distance) * retreat, m.distance <= limit, rows, interlock, cmd, cmd.q_prev);
+      // how far it closed in since the last cycle [m] (none the first cycle it is measured)
+      const double closing = std::isfinite(prev_measured_[p]) ? std::max(0.0, prev_measured_[p] - m.distance) : 0.0;
+      const double limit_m = limit + closing / period * c.guard_time;
+      rows = add_row(*measured, p, (limit_m - m.distance) * retreat, m.distance <= limit, rows, interlock, cmd, cmd.q_prev);
     }
   }
   if (rows == 0) return false;
@@ -205,7 +211,8 @@ bool Avoidance::guard_pairs(const AvoidanceConfig& c, const ShapingConfig& shapi
     const int group = group_[static_cast<std::size_t>(G.joints[j].body)];
     const double amax = group == 2 ? neck.max_acceleration : shaping.arm_max_acceleration;
     const double q = std::clamp(cmd.q[i] + delta_[j], lower_[cfg], upper_[cfg]);
-    const double v = std::clamp((q - cmd.q_prev[i]) / period, cmd.v_prev[i] - amax * period, cmd.v_prev[i] + amax * period);
+    double v = std::clamp((q - cmd.q_prev[i]) / period, cmd.v_prev[i] - amax * period, cmd.v_prev[i] + amax * period);
+    if (group != 2) v = std::clamp(v, -shaping.arm_max_velocity, shaping.arm_max_velocity);
     cmd.q[i] = cmd.q_prev[i] + v * period;
     cmd.a[i] = (v - cmd.v_prev[i]) / period;
     cmd.v[i] = v;
@@ -265,6 +272,7 @@ Avoidance::Result Avoidance::apply(const AvoidanceConfig& c, const ShapingConfig
     stopped_[s] = out.stopped[s];
   }
   for (std::size_t p = 0; p < model_.pairs.size(); ++p) {
+    prev_measured_[p] = measured != nullptr && measured->pairs[p].exact ? measured->pairs[p].distance : kInf;
     prev_distance_[p] = next_.pairs[p].distance;
     prev_exact_[p] = next_.pairs[p].exact ? 1 : 0;
   }

@@ -142,6 +142,29 @@ TEST(Avoidance, FastFarInwardCrossingsNeverTouchTheTorso) {
   }
 }
 
+TEST(Avoidance, InwardCrossingsAheadOfTheShoulderOverTheTableNeverTouchTheTorso) {
+  // the forearms held ahead of the shoulder, their hands reaching under the table's top: the
+  // table pushes a forearm in faster than the command retreats unless the retreat starts as
+  // far out as the measured arm closes in within guard_time (these arms may stay caught under
+  // the table, as with avoidance off: no tracking asked of them here)
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> distance(0.1, 0.22), sweep(0.15, 0.6), height(-0.6, -0.5), ahead(0.03, 0.08);
+  for (int k = 0; k < 6; ++k) {
+    const double d = distance(rng), s = sweep(rng), z = height(rng), x = ahead(rng);
+    RunOptions o;
+    o.model = kModels + "/scene.xml";
+    o.session_path = write_inward_crossing("ulna_inward_ahead.jsonl", d, s, x, z);
+    const json r = run(o);
+    const std::string what = std::to_string(d) + " m in " + std::to_string(s) + " s at x " + std::to_string(x) + ", z " +
+                             std::to_string(z);
+    EXPECT_EQ(r["self_contacts"], 0) << what;
+    EXPECT_GT(r["table_contacts"].get<long>(), 0) << what << ": the table under the forearms";
+    EXPECT_EQ(r["nan_commands"], 0) << what;
+    EXPECT_LT(r["max_command_step"]["rad"].get<double>(), 0.01) << what;
+    EXPECT_LT(r["max_command_step"]["nm"].get<double>(), 12.0) << what;
+  }
+}
+
 TEST(Avoidance, EveryBundledRobotHasItsPairsDecided) {
   // per pair from the model: the seed's pairs scaled; the robot against itself guarded where
   // it can touch (with a limit below its rest distance), excluded where it cannot

@@ -35,8 +35,9 @@ struct AvoidanceConfig {
   /// from inside it as fast [s] (the deceleration v / guard_time stays within the arm's
   /// acceleration limit up to about 3 rad/s of joint speed).
   double guard_time = 0.05;
-  /// ... and measured: the whole step approaches at most (distance - limit) / retreat_time
-  /// along the measured gradient, and retreats as fast from inside the limit [s].
+  /// ... and measured: the whole step approaches at most (distance - limit') / retreat_time
+  /// along the measured gradient, and retreats as fast from inside limit' [s], where limit'
+  /// is the limit plus what the measured robot closes in within guard_time at its speed.
   double retreat_time = 0.01;
 };
 
@@ -107,6 +108,7 @@ class Avoidance {
   std::vector<geometry::PairDecision> decisions_;
   std::vector<double> prev_distance_;
   std::vector<char> prev_exact_;
+  std::vector<double> prev_measured_;   ///< each pair's measured distance last cycle [m] (inf: not exact)
   std::vector<double> lower_, upper_;   ///< each configuration entry's range [rad]
   std::vector<int> group_;              ///< each body's group (kAvoidanceGroups order), -1: none
   std::vector<char> arm_joint_;         ///< each geometry joint: one of an arm's q1..q6

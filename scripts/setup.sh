@@ -34,7 +34,7 @@ web_deps() {  # three.js for the viewer, from npm (no CDN at run time)
     ${sudo:-} apt-get install -y -q --no-install-recommends npm >/dev/null 2>&1 || echo "setup: could not install npm" >&2
   fi
   if [[ ! -f web/node_modules/three/build/three.module.js || ! -f web/node_modules/uplot/dist/uPlot.esm.js ||
-        ! -f web/node_modules/iwer/build/iwer.min.js ]] &&
+        ! -f web/node_modules/iwer/build/iwer.min.js || ! -f web/node_modules/qrcode-generator/dist/qrcode.mjs ]] &&
      command -v npm >/dev/null; then
     echo "setup: npm install (web/)"
     (cd web && npm install --no-audit --no-fund --loglevel=error) || echo "setup: npm install failed; the viewer page will not draw" >&2

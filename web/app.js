@@ -35,6 +35,54 @@ const pairMaterials = {};
 window.ulna = { messages: 0, frames: 0, lastT: -1, drawn: 0,
                 cameraDistance: () => camera.position.distanceTo(controls.target) };  // (for the browser test)
 
+// --- the headset page's URL as a QR code (docs/viewer.md, "The headset page's QR code"): only on
+// a page opened with the control token (/#token=…, as ulna run --allow-control prints it), which
+// is read from the URL's fragment (never sent to the server); without it the page shows no QR and
+// no token, and does not load the QR library ---
+const headsetToken = () => new URLSearchParams(location.hash.slice(1)).get('token') || '';
+const LOOPBACK_HOST = /^(127\.\d+\.\d+\.\d+|localhost|\[::1\])$/;
+function drawQr(canvas, qr) {  // the modules dark on light, a 4-module quiet zone; about 264 px square
+  const n = qr.getModuleCount(), quiet = 4, cell = Math.max(3, Math.floor(264 / (n + 2 * quiet)));
+  canvas.width = canvas.height = (n + 2 * quiet) * cell;
+  const g = canvas.getContext('2d');
+  g.fillStyle = '#fff';
+  g.fillRect(0, 0, canvas.width, canvas.height);
+  g.fillStyle = '#000';
+  for (let r = 0; r < n; ++r) for (let c = 0; c < n; ++c) if (qr.isDark(r, c)) g.fillRect((c + quiet) * cell, (r + quiet) * cell, cell, cell);
+  return n;
+}
+async function showHeadsetQr() {
+  const box = document.getElementById('headset'), canvas = document.getElementById('headset-qr');
+  const note = document.getElementById('headset-note');
+  const token = headsetToken();
+  window.ulna.headsetQr = null;
+  if (!token) {  // nothing of a token, not even an empty canvas
+    box.hidden = true;
+    canvas.width = canvas.height = 0;
+    note.textContent = '';
+    return;
+  }
+  const url = `${location.origin}/xr#token=${encodeURIComponent(token)}`;
+  const where = LOOPBACK_HOST.test(location.hostname)
+    ? ' This page is on the loopback, which a headset cannot reach: serve on this machine\'s address (ulna run --serve ADDR --tls).' : '';
+  box.hidden = false;
+  try {
+    const { default: qrcode } = await import('qrcode');
+    if (headsetToken() !== token) return;  // the fragment changed meanwhile
+    const qr = qrcode(0, 'M');
+    qr.addData(url);
+    qr.make();
+    const modules = drawQr(canvas, qr);
+    note.textContent = `Scan it with the headset: ${location.origin}/xr with this page's control token.${where}`;
+    window.ulna.headsetQr = { url, modules };  // for the browser test
+  } catch (e) {
+    canvas.width = canvas.height = 0;
+    note.textContent = `No QR code: the page's QR library (/qrcode.mjs) did not load (cd web && npm install, then build): ${e.message}`;
+  }
+}
+window.addEventListener('hashchange', () => showHeadsetQr());
+showHeadsetQr();
+
 function geomMesh(g) {
   const color = new THREE.Color(g.rgba[0], g.rgba[1], g.rgba[2]);
   const mat = new THREE.MeshStandardMaterial({ color, transparent: g.rgba[3] < 1, opacity: g.rgba[3] });
@@ -276,7 +324,7 @@ async function main() {
   for (const g of model.geoms) { const m = geomMesh(g); if (m) { bodies[g.body].add(m); window.ulna.drawn++; } }
   // the stream, reconnected by itself (a restarted run, a server that was busy)
   (function connect() {
-    const ws = new WebSocket(`ws://${location.host}/ws`);
+    const ws = new WebSocket(`${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws`);  // WSS beside HTTPS (--tls)
     socket = ws;
     ws.binaryType = 'blob';
     ws.onmessage = e => (typeof e.data === 'string' ? onState(JSON.parse(e.data)) : onFrame(e.data));

@@ -99,7 +99,9 @@ std::unique_ptr<viewer::ViewerServer> start_viewer(const std::string& serve, boo
   if (allow_control) vo.token = viewer::make_token();
   auto server = std::make_unique<viewer::ViewerServer>(vo, model_json(m).dump());
   server->start();
-  std::fprintf(stderr, "%s: viewer at %s%s%s\n", who, server->url().c_str(), allow_control ? "  control token: " : "",
+  // with the token, the desktop page's URL carries it as the headset page's does: the page shows
+  // the headset page's URL as a QR code (docs/viewer.md, "The headset page's QR code")
+  std::fprintf(stderr, "%s: viewer at %s%s%s\n", who, server->url().c_str(), allow_control ? "#token=" : "",
                allow_control ? vo.token.c_str() : "");
   if (allow_control) std::fprintf(stderr, "%s: headset page at %sxr#token=%s\n", who, server->url().c_str(), vo.token.c_str());
   if (allow_control && headset_qr) print_headset_qr(who, server->url() + "xr#token=" + vo.token);

@@ -12,6 +12,9 @@
 //    press within 3 s re-calibrates), B or Y is the clutch, a thumbstick pressed the stop (held
 //    2 s: the session's end; docs/xr.md, "The buttons"); the tracked hands'
 //    25 joints are the gloves; the headset's pose is the torso reference and a neck's target;
+//  - a calibration taken is shown: the arms it took (shoulder, elbow, tracker per side) drawn over
+//    the operator's own arms in the scene's world (the local-floor space) for 5 s of the session's
+//    frames, and again on a grip press (docs/xr.md, "The calibration, shown");
 //  - with ulna run --record-hands, the glove calibration's poses prompted on the HUD;
 //  - without WebXR, the instructions say so.
 import * as THREE from 'three';
@@ -148,6 +151,103 @@ window.ulna.layoutHud = layoutHud;
 window.ulna.hudLines = () => hudLines(lastState, window.ulna);
 window.ulna.hudText = () => hudLines(lastState, window.ulna).map(l => l.text);  // for tests: the HUD's lines now
 
+// --- the calibration, shown (docs/xr.md, "The calibration, shown"): the arms a calibration took
+// (the state's xr.calibration.arms_xr: per side the shoulder, the elbow and the tracker [m], in
+// the page's local-floor reference space, which is this scene's world) as spheres joined by
+// lines, over the operator's own arms. Drawn for OVERLAY_S of the session's frames (a headset
+// taken off draws none and uses none up) after each new calibration (its t_page changed) and
+// again on a grip press; only on the page that holds control (another page's floor is not this
+// one's); a refused calibration takes nothing, so nothing new is drawn ---
+const OVERLAY_S = 5;  // [s] of XR frames
+const OVERLAY_MAX_STEP_S = 0.25;  // [s] a longer gap between XR frames counts as this much
+const OVERLAY_POINTS = ['shoulder', 'elbow', 'tracker'];
+const OVERLAY_COLOURS = { right: 0xffa726, left: 0x4fc3f7 };
+const OVERLAY_RADII = { shoulder: 0.035, elbow: 0.03, tracker: 0.025 };  // [m]
+const overlay = { group: null, remaining: 0, tPage: undefined, arms: null, shows: 0, gripDown: false, fresh: false,
+                  shownAt: 0, lasted: 0 };  // shownAt [ms, performance.now()]; lasted [s]: the last one's time on screen
+function clearOverlay() {
+  if (!overlay.group) return;
+  overlay.group.traverse(o => {
+    if (o.geometry) o.geometry.dispose();
+    if (o.material) o.material.dispose();
+  });
+  scene.remove(overlay.group);
+  overlay.group = null;
+  overlay.lasted = (performance.now() - overlay.shownAt) / 1000;
+  overlay.remaining = 0;
+}
+function showOverlay(arms) {  // arms: { right, left: { shoulder, elbow, tracker: [x, y, z] } }
+  clearOverlay();
+  const group = new THREE.Group();
+  group.name = 'calibration';
+  for (const side of ['right', 'left']) {
+    const a = arms[side];
+    if (!a || !OVERLAY_POINTS.every(k => Array.isArray(a[k]) && a[k].length === 3 && a[k].every(Number.isFinite))) continue;
+    const look = { color: OVERLAY_COLOURS[side], depthTest: false, transparent: true, opacity: 0.9 };  // over the eyes' quads
+    const pts = OVERLAY_POINTS.map(k => new THREE.Vector3(...a[k]));
+    const line = new THREE.Line(new THREE.BufferGeometry().setFromPoints(pts), new THREE.LineBasicMaterial(look));
+    line.name = `${side}_arm`;
+    line.renderOrder = 5;
+    group.add(line);
+    OVERLAY_POINTS.forEach((k, i) => {
+      const ball = new THREE.Mesh(new THREE.SphereGeometry(OVERLAY_RADII[k], 16, 12), new THREE.MeshBasicMaterial(look));
+      ball.name = `${side}_${k}`;
+      ball.position.copy(pts[i]);
+      ball.renderOrder = 5;
+      group.add(ball);
+    });
+  }
+  scene.add(group);
+  overlay.group = group;
+  overlay.remaining = OVERLAY_S;
+  overlay.fresh = true;  // the XR frame that first draws it counts from then, not from the frame before
+  overlay.shownAt = performance.now();
+  overlay.shows++;
+}
+function holdsControl(xr) {  // as the HUD's rule (web/xr_status.js): this page's own operator lines
+  return !!token && (!xr.control || (xr.control.holder && xr.control.holder.page === pageId));
+}
+function onCalibration(xr) {  // each state: a new calibration is drawn
+  const cal = xr.calibration || {};
+  const mine = holdsControl(xr);
+  const t = cal.calibrated && cal.arms_xr ? cal.t_page : null;
+  // the first state after loading: a calibration taken before is drawn only if just taken
+  const isNew = overlay.tPage === undefined ? t !== null && Date.now() / 1000 - t < OVERLAY_S : t !== null && t !== overlay.tPage;
+  overlay.tPage = t;
+  overlay.arms = mine && t !== null ? cal.arms_xr : null;
+  if (!overlay.arms) clearOverlay();  // not calibrated (a new run), or another page's
+  else if (isNew) showOverlay(overlay.arms);
+}
+function tickOverlay(dt, grip) {  // each XR frame: dt [s] since the last, whether a grip is pressed
+  if (grip && !overlay.gripDown && overlay.arms) showOverlay(overlay.arms);
+  overlay.gripDown = grip;
+  if (!overlay.group) return;
+  if (overlay.fresh) {
+    overlay.fresh = false;
+    return;
+  }
+  overlay.remaining -= Math.min(Math.max(0, dt), OVERLAY_MAX_STEP_S);
+  if (overlay.remaining <= 0) clearOverlay();
+}
+// for tests: what is drawn, read from the scene (world positions)
+window.ulna.calibrationOverlay = () => {
+  const g = overlay.group;
+  const out = { shown: !!g, inScene: !!g && g.parent === scene, remaining_s: overlay.remaining, shows: overlay.shows, duration_s: OVERLAY_S,
+                lasted_s: overlay.lasted, points: {}, lines: {}, objects: 0 };
+  scene.traverse(o => { if (/^(calibration|(right|left)_(arm|shoulder|elbow|tracker))$/.test(o.name)) out.objects++; });  // the group included
+  if (!g) return out;
+  g.updateMatrixWorld(true);
+  for (const o of g.children) {
+    const [side, kind] = o.name.split('_');
+    if (o.isMesh) (out.points[side] = out.points[side] || {})[kind] = o.getWorldPosition(new THREE.Vector3()).toArray();
+    if (o.isLine) {
+      const p = o.geometry.attributes.position, v = new THREE.Vector3();
+      out.lines[side] = Array.from({ length: p.count }, (_, i) => v.fromBufferAttribute(p, i).applyMatrix4(o.matrixWorld).toArray());
+    }
+  }
+  return out;
+};
+
 // --- the stream: states (JSON) and stereo frames (JPEG with the render time in a comment) ---
 let socket = null;
 // "ulna t=<s> ms=<made>" in the JPEG's first comment segment (FF FE): when its render began
@@ -197,6 +297,7 @@ function connect() {
       lastState = JSON.parse(e.data);
       window.ulna.calibrated = !!(lastState.xr && lastState.xr.calibrated);
       window.ulna.lastModes = lastState.modes;
+      onCalibration(lastState.xr || {});
     } else {
       // frame pacing: the next frame is asked for as this one arrives, so that one is in the
       // network's and the browser's buffers at a time (a pushed stream queues there, and ages);
@@ -316,6 +417,10 @@ if (endBtn) {
 
 let hudAt = 0;
 let lastLoop = 0;
+let lastXrTime = null;  // [ms] the last XR frame's time (null outside a session)
+function gripPressed(frame) {  // either controller's grip (the xr-standard mapping's button 1)
+  return frame.session.inputSources.some(src => !src.hand && src.gamepad && src.gamepad.buttons[1] && src.gamepad.buttons[1].pressed);
+}
 renderer.setAnimationLoop((time, frame) => {
   const loopStart = performance.now();
   if (lastLoop) keep('frameGapMs', loopStart - lastLoop);  // the XR frames' interval
@@ -323,7 +428,14 @@ renderer.setAnimationLoop((time, frame) => {
   showPendingFrame();
   if (time - hudAt > 200) { drawHud(); hudAt = time; }  // 5 Hz: the HUD's upload is not every frame's
   window.ulna.xrFrames = (window.ulna.xrFrames || 0) + (frame ? 1 : 0);
-  if (frame) sendInput(frame);
+  if (frame) {
+    tickOverlay(lastXrTime === null ? 0 : (time - lastXrTime) / 1000, gripPressed(frame));
+    lastXrTime = time;
+    sendInput(frame);
+  } else {
+    lastXrTime = null;
+  }
+  window.ulna.overlayRemaining = overlay.group ? overlay.remaining : 0;  // for the HUD
   renderer.render(scene, camera);
   keep('loopMs', performance.now() - loopStart);  // the page's own work in an XR frame
 });

@@ -6,7 +6,8 @@
 //          side in its safe stop waits for), xr (the calibration, who holds control, the clutch
 //          and the stop, the buttons, the latencies), finished.
 //   ulna:  the page's window.ulna: hasToken (opened with #token=…), pageId (its name in "page"),
-//          frameAge (the camera frames' ages [ms]), handPrompt (the glove poses' prompt).
+//          frameAge (the camera frames' ages [ms]), handPrompt (the glove poses' prompt),
+//          overlayRemaining (how long the calibrated arms are still drawn [s], 0 none).
 
 const SIDES = ['right', 'left'];
 
@@ -66,6 +67,9 @@ function calibrationLines(xr, ulna) {
     taken = `: shoulders ${d(arms.right.shoulder, arms.left.shoulder).toFixed(2)} m apart, arms ${d(arms.right.shoulder, arms.right.tracker).toFixed(2)} m`;
   }
   out.push({ text: `calibrated${taken}`, level: 'ok' });
+  if (ulna.overlayRemaining > 0) {
+    out.push({ text: `the calibrated arms are drawn (${Math.ceil(ulna.overlayRemaining)} s): they should lie on yours`, level: 'ok' });
+  }
   if (cal.confirm) out.push({ text: `press A or X again within ${cal.confirm_within_s ?? 3} s to re-calibrate`, level: 'warn' });
   if (prompt) {
     out.push({ text: prompt.done ? `hand poses recorded (${prompt.count})`
@@ -97,7 +101,7 @@ export function hudLines(state, ulna) {
   const holding = u.hasToken && xr.control && xr.control.holder && xr.control.holder.page === u.pageId;
   if (u.hasToken && (holding || !xr.control)) {  // the operator's own lines only for the page that holds control
     lines.push(...calibrationLines(xr, u), ...clutchLines(xr));
-    lines.push({ text: 'A/X calibrate · B/Y clutch · thumbstick stop (hold 2 s: end)', level: 'ok' });
+    lines.push({ text: 'A/X calibrate · B/Y clutch · grip shows the calibration · thumbstick stop (hold 2 s: end)', level: 'ok' });
   }
   const ages = u.frameAge || [];
   const age = ages.length ? ages[ages.length - 1] : NaN;

@@ -144,6 +144,34 @@ try {
   check('the HUD says this page holds control, what the calibration took, and the buttons',
         hudOwn.some(l => l.startsWith('this page holds control')) && hudOwn.some(l => /^calibrated: shoulders 0\.\d\d m apart/.test(l)) &&
         hudOwn.some(l => l.includes('B/Y clutch')), hudOwn.join(' | '));
+  // the calibration, shown: the arms it took drawn in the scene's world, at the points of the state
+  // (read on a read-only WebSocket of the test's own) and where the emulated controllers' grips
+  // are (the trackers), the elbows and shoulders the calibration's lengths above them (docs/xr.md)
+  const shownCal = await page.evaluate(async () => {
+    const drawn = window.ulna.calibrationOverlay();
+    const state = await new Promise(resolve => {
+      const ws = new WebSocket(`wss://${location.host}/ws`);
+      ws.onmessage = e => { if (typeof e.data === 'string') { ws.close(); resolve(JSON.parse(e.data)); } };
+      ws.onerror = () => resolve(null);
+      setTimeout(() => resolve(null), 3000);
+    });
+    // the grips as the runtime gave them (the controllers still since the calibration's frame)
+    const grips = { right: window.ulna.lastInput.right.p, left: window.ulna.lastInput.left.p };
+    return { drawn, arms: state && state.xr && state.xr.calibration && state.xr.calibration.arms_xr, grips };
+  });
+  const gap = (a, b) => (a && b ? Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]) : Infinity);
+  let calWorst = 0, refWorst = 0;
+  for (const side of ['right', 'left']) {
+    const g = shownCal.grips[side], want = { tracker: g, elbow: [g[0], g[1] + 0.25, g[2]], shoulder: [g[0], g[1] + 0.54, g[2]] };
+    for (const k of ['shoulder', 'elbow', 'tracker']) {
+      calWorst = Math.max(calWorst, gap(shownCal.drawn.points[side]?.[k], shownCal.arms?.[side]?.[k]));
+      refWorst = Math.max(refWorst, gap(shownCal.drawn.points[side]?.[k], want[k]));
+    }
+  }
+  check('the calibration is drawn over the arms: at the state\'s points, the trackers where the controllers are',
+        shownCal.drawn.shown && shownCal.drawn.inScene && shownCal.drawn.objects === 9 && calWorst <= 1e-6 && refWorst <= 1e-6,
+        `${shownCal.drawn.objects} objects; the farthest ${calWorst.toExponential(1)} m from the state's point, ${refWorst.toExponential(1)} m from ` +
+        `the controllers' grips and the lengths above them (0.25 m, 0.54 m: --xr-forearm, plus --xr-upper-arm)`);
   // a second connection with the token: refused while this page holds control, and named on its HUD
   await page.evaluate(() => new Promise(resolve => {
     const token = new URLSearchParams(location.hash.slice(1)).get('token');
@@ -189,6 +217,10 @@ try {
   }));
 
   // the eyes: each quad on its eye's layer, showing its half; the two halves differ
+  // the reach took 11.5 s: the calibration's overlay, drawn for 5 s of XR frames, is gone
+  const calGone = await page.evaluate(() => window.ulna.calibrationOverlay());
+  check('... and gone after its time', !calGone.shown && calGone.objects === 0 && calGone.shows === 1 && calGone.lasted_s >= calGone.duration_s,
+        `${calGone.objects} objects left; it was on screen ${calGone.lasted_s.toFixed(2)} s (its ${calGone.duration_s} s of XR frames), drawn ${calGone.shows} time`);
   const eyes = await page.evaluate(() => window.ulna.eyePixels());
   check('each eye has its own quad (left: layer 1, right: layer 2) on its half of the stereo image',
         eyes.layers[0] === 2 && eyes.layers[1] === 4 && eyes.u[0][0] === 0 && eyes.u[0][1] === 0.5 && eyes.u[1][0] === 0.5 && eyes.u[1][1] === 1,

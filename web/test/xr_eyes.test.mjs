@@ -11,6 +11,11 @@
 //     own camera's whole image: its four corner markers and its base colour where the image puts
 //     them, the quad as tall as the camera's field of view (the model's fovy through the
 //     headset's projection) and as wide as the image's aspect makes it;
+//   - the calibration, shown (docs/xr.md, "The calibration, shown"): a refused calibration draws
+//     nothing; a calibration taken (the state's arms_xr, a new t_page) draws per side a sphere at
+//     each of the shoulder, the elbow and the tracker and a line through them, in the scene's
+//     world at the state's points (read from the scene, the head moved meanwhile), gone after the
+//     stated time; a grip press draws it again; a page that does not hold control draws none;
 //   - the HUD: every line the page lays out (at the page's own HUD canvas and at others, with the
 //     longest texts the states and the frames' ages give) is measured again here (measureText with the line's font)
 //     and fits its canvas, and together the laid-out lines are the HUD's whole text.
@@ -181,6 +186,67 @@ try {
             Object.entries(v.samples).map(([k, p]) => `${k} ${p.join(',')}${bad.some(b => b[0] === k) ? ` (want ${own[k].join(',')})` : ''}`).join('; '));
     });
   }
+
+  // the calibration, shown: the stand-in's states say what was refused or taken; the overlay is
+  // read from the page's scene (window.ulna.calibrationOverlay: world positions)
+  const overlayNow = () => page.evaluate(() => window.ulna.calibrationOverlay());
+  const ARMS = {  // an operator's arms hanging [m, local-floor]: the shoulder, the elbow, the tracker
+    right: { shoulder: [0.19, 1.41, 0.04], elbow: [0.2, 1.12, 0.05], tracker: [0.21, 0.87, 0.06] },
+    left: { shoulder: [-0.18, 1.4, 0.03], elbow: [-0.19, 1.11, 0.02], tracker: [-0.2, 0.86, 0.01] },
+  };
+  const calibrated = tPage => ({ calibrated: true, calibration: { calibrated: true, refused: null, arms_xr: ARMS, t_page: tPage },
+                                 input_to_command_ms: -1 });
+  const refusal = 'the right controller is 0.29 m below the shoulders (an arm of 0.54 m hanging puts it 0.41 to 0.68 m below): let both arms hang straight, palms back';
+  state = { ...state, xr: { calibrated: false, calibration: { calibrated: false, refused: refusal, refusals: 1 }, input_to_command_ms: -1 } };
+  await page.waitForTimeout(600);  // states, and the HUD's 5 Hz
+  const refused = await overlayNow();
+  const hudRefused = await page.evaluate(() => window.ulna.hudText());
+  check('a refused calibration draws nothing, and the HUD says why', !refused.shown && refused.objects === 0 &&
+        hudRefused.some(l => l === `calibration refused: ${refusal}`), `${refused.objects} overlay objects; HUD: ${hudRefused.join(' | ')}`);
+  state = { ...state, xr: calibrated(Date.now() / 1000) };
+  await page.waitForFunction(() => window.ulna.calibrationOverlay().shown, null, { timeout: 5000 }).catch(() => {});
+  // the head moves (a step to the side, a turn): what is drawn stays where the arms were taken
+  await page.evaluate(() => { window.__xr.position.set(0.3, 1.5, 0.2); window.__xr.quaternion.set(0, 0.38268, 0, 0.92388); });
+  await page.waitForTimeout(300);
+  const taken = await overlayNow();
+  const hudTaken = await page.evaluate(() => window.ulna.hudText());
+  await page.screenshot({ path: join(artifacts, 'xr_calibration_overlay.png') });
+  const off = (a, b) => (a && b && a.length === 3 ? Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]) : Infinity);
+  let worst = 0;
+  for (const side of ['right', 'left']) {
+    const want = ['shoulder', 'elbow', 'tracker'].map(k => ARMS[side][k]);
+    want.forEach((p, i) => { worst = Math.max(worst, off(taken.points[side]?.[['shoulder', 'elbow', 'tracker'][i]], p)); });
+    const line = taken.lines[side] || [];
+    worst = Math.max(worst, line.length === 3 ? Math.max(...line.map((p, i) => off(p, want[i]))) : Infinity);
+  }
+  check('a calibration taken draws each arm (shoulder, elbow, tracker: spheres and a line) in the world at the state\'s points',
+        taken.shown && taken.inScene && taken.objects === 9 && worst <= 1e-6 && hudTaken.some(l => l.startsWith('the calibrated arms are drawn')),
+        `${taken.objects} objects (the group, 2 lines, 6 spheres), the farthest ${worst.toExponential(1)} m from the state's point ` +
+        `with the head moved; ${taken.remaining_s.toFixed(1)} of ${taken.duration_s} s left; HUD: ${hudTaken.find(l => l.startsWith('the calibrated')) || '–'}`);
+  state = { ...state, xr: calibrated(state.xr.calibration.t_page) };  // the same calibration in every later state
+  const gone = await page.waitForFunction(() => !window.ulna.calibrationOverlay().shown, null, { timeout: 30000 }).then(() => true).catch(() => false);
+  const after = await overlayNow();
+  const lasted = after.lasted_s;  // on screen, by the page's clock
+  check(`the overlay is gone after its ${taken.duration_s} s (of XR frames), the same calibration not drawn again`,
+        gone && after.objects === 0 && after.shows === taken.shows && lasted >= taken.duration_s,
+        `gone after ${lasted.toFixed(2)} s on screen, ${after.objects} objects left, drawn ${after.shows} times`);
+  // on demand: a grip press draws it again, for as long
+  await page.evaluate(() => window.__xr.controllers.left.updateButtonValue('squeeze', 1));
+  const again = await page.waitForFunction(() => window.ulna.calibrationOverlay().shown, null, { timeout: 5000 }).then(() => true).catch(() => false);
+  await page.evaluate(() => window.__xr.controllers.left.updateButtonValue('squeeze', 0));
+  const regrip = await overlayNow();
+  check('a grip press draws the calibration again', again && regrip.objects === 9 && regrip.shows === taken.shows + 1,
+        `${regrip.objects} objects, drawn ${regrip.shows} times`);
+  // another page holds control: its calibration is not this page's to draw (and what is drawn goes)
+  state = { ...state, xr: { ...calibrated(Date.now() / 1000), control: { holder: { page: 'another', since: Date.now() / 1000, held_s: 0 } } } };
+  await page.waitForTimeout(600);
+  await page.evaluate(() => window.__xr.controllers.left.updateButtonValue('squeeze', 1));
+  await page.waitForTimeout(300);
+  await page.evaluate(() => window.__xr.controllers.left.updateButtonValue('squeeze', 0));
+  const others = await overlayNow();
+  check('a page that does not hold control draws no calibration, a grip press neither', !others.shown && others.objects === 0,
+        `${others.objects} objects`);
+  await page.evaluate(() => { window.__xr.position.set(0, 1.6, 0); window.__xr.quaternion.set(0, 0, 0, 1); });
 
   // the HUD: the longest lines the states give (not calibrated; every latency and mode shown, the
   // frame age in 6 digits),

@@ -6,6 +6,9 @@
 //     halves differ (the left and the right camera);
 //   - the calibration (arms hanging, palms back, A pressed) is taken, then a scripted reach of
 //     both controllers drives both arms: the report's joint tracking and elbow error;
+//   - the calibration taken is drawn over the arms (docs/xr.md, "The calibration, shown"): its
+//     spheres at the state's points and at the controllers' grips with the calibration's lengths
+//     above them, in the scene's world; gone after its time;
 //   - the tracked hands (IWER's recorded Quest hand poses), placed with their wrists where the
 //     grips were, drive the arms alone and the robot's hands as gloves; a pinch of the right hand
 //     commands the robot's index PIP the hand's own angle (computed here from the joint positions)

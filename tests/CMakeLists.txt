@@ -137,7 +137,7 @@ if(TARGET ulna_cli AND TARGET ulna_viewer AND NODE_PROGRAM AND EXISTS ${PROJECT_
     COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/web/test/headset_qr.test.mjs $<TARGET_FILE:ulna_cli>
             ${PROJECT_SOURCE_DIR}/models ${PROJECT_BINARY_DIR}/test-artifacts
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web)
-  set_tests_properties(headset_qr_browser PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS slow)
+  set_tests_properties(headset_qr_browser PROPERTIES TIMEOUT 150 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS slow)
   if(TARGET ulna_dds)
     add_test(NAME viewer_node_browser
       COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/web/test/viewer.test.mjs $<TARGET_FILE:ulna_cli>

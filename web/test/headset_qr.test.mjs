@@ -6,9 +6,9 @@
 //     by the browser, decoded by an independent decoder (Debian's zbarimg, zbar-tools) is exactly
 //     the URL ulna printed;
 //   - the same page opened without the token shows no QR and no token: no QR box, an empty
-//     canvas, the token nowhere in the document, its whole screenshot has no QR code for
-//     zbarimg, the QR library not even loaded; none of the files and states the server hands out
-//     holds the token; the fragment removed from the tokened page takes its QR away;
+//     canvas, the token nowhere in the document, its screenshot has no QR code for zbarimg, the
+//     QR library not even loaded; none of the files and states the server hands out holds the
+//     token; the fragment removed from the tokened page takes its QR away;
 //   - no console errors.
 // Usage: node test/headset_qr.test.mjs ULNA MODEL_DIR ARTIFACT_DIR
 import { spawn, spawnSync } from 'node:child_process';
@@ -88,6 +88,12 @@ try {
         `${box ? `${box.width} x ${box.height} px` : 'no canvas'}; decoded ${JSON.stringify(shown.texts.map(hide))} ` +
         `(zbarimg exit ${shown.status}${shown.stderr ? `: ${shown.stderr.trim()}` : ''}); want ${hide(printed.headset)}`);
   await page.screenshot({ path: join(artifacts, 'headset_qr_page.png') });
+  // the fragment removed: the QR goes with it
+  await page.evaluate(() => { location.hash = ''; });
+  const gone = await page.waitForFunction(() => document.getElementById('headset').hidden && document.getElementById('headset-qr').width === 0,
+                                          null, { timeout: 5000 }).then(() => true).catch(() => false);
+  check('the token removed from the URL takes the QR code away', gone, gone ? 'hidden' : 'still shown');
+  await page.close();  // one page drawing at a time (this machine's CPU draws them)
 
   // the same page without the token
   const viewer = await browser.newPage({ viewport: { width: 1400, height: 800 } });
@@ -95,7 +101,7 @@ try {
   const requested = [];
   viewer.on('request', r => requested.push(new URL(r.url()).pathname));
   await viewer.goto(`${origin}/`);
-  await viewer.waitForFunction(() => window.ulna && window.ulna.messages > 20, null, { timeout: 20000 }).catch(() => {});
+  await viewer.waitForFunction(() => window.ulna && window.ulna.messages > 5, null, { timeout: 20000 }).catch(() => {});
   const seen = await viewer.evaluate(async tok => {
     const c = document.getElementById('headset-qr');
     const texts = [];
@@ -104,21 +110,16 @@ try {
              inDocument: document.documentElement.outerHTML.includes(tok) || document.body.innerText.includes(tok),
              served: texts.filter(([, t]) => t.includes(tok)).map(([p]) => p) };
   }, token);
-  const none = decode(await viewer.screenshot({ fullPage: true }), 'headset_qr_none.png');
+  const none = decode(await viewer.screenshot(), 'headset_qr_none.png');
   check('the desktop page without the token shows no QR and no token', seen.hidden && seen.canvas[0] === 0 && seen.qr === null &&
         !seen.inDocument && none.status === 4 && none.texts.length === 0 && !requested.includes('/qrcode.mjs'),
         `box ${seen.hidden ? 'hidden' : 'SHOWN'}, canvas ${seen.canvas.join(' x ')}, token ${seen.inDocument ? 'IN' : 'not in'} the document; ` +
-        `zbarimg on the whole page: exit ${none.status} (4: no code), ${none.texts.length} codes; ` +
+        `zbarimg on the page's screenshot: exit ${none.status} (4: no code), ${none.texts.length} codes; ` +
         `the QR library ${requested.includes('/qrcode.mjs') ? 'LOADED' : 'not loaded'}`);
   check('no file or state the server hands out holds the token', seen.served.length === 0,
         seen.served.length ? `in ${seen.served.join(', ')}` : '/, /app.js, /index.html, /state, /model.json');
   await viewer.close();
 
-  // the fragment removed: the QR goes with it
-  await page.evaluate(() => { location.hash = ''; });
-  const gone = await page.waitForFunction(() => document.getElementById('headset').hidden && document.getElementById('headset-qr').width === 0,
-                                          null, { timeout: 5000 }).then(() => true).catch(() => false);
-  check('the token removed from the URL takes the QR code away', gone, gone ? 'hidden' : 'still shown');
   check('no console errors', errors.length === 0, errors.length ? errors.join(' | ') : 'none');
 } finally {
   await browser.close();

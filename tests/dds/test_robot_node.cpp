@@ -139,9 +139,11 @@ TEST(RobotNode, ASecondControllerIsAnAlarmAndTheArmsHold) {
   ASSERT_NE(node, nullptr);
   std::string report_text;
   {
-    ud::Participant pa(domain, "control_a"), pb(domain, "control_b");
+    // two controllers as two writers of one participant: two participants in one process can
+    // deadlock Fast DDS 2.9 when their endpoints are deleted (docs/distributed.md, "Transports")
+    ud::Participant pa(domain, "control_a");
     ud::Writer<ulna::msg::JointCommandPubSubType> a(pa, ud::kTopicCommand, ud::stream_writer_qos(0.1, 1.0));
-    ud::Writer<ulna::msg::JointCommandPubSubType> b(pb, ud::kTopicCommand, ud::stream_writer_qos(0.1, 1.0));
+    ud::Writer<ulna::msg::JointCommandPubSubType> b(pa, ud::kTopicCommand, ud::stream_writer_qos(0.1, 1.0));
     ud::Reader<ulna::msg::RobotStatePubSubType> state(pa, ud::kTopicState, ud::stream_reader_qos(0.1, 1.0));
     ASSERT_TRUE(wait_for([&] { return a.matched() == 1 && b.matched() == 1 && state.matched_writers() == 1; }, 20000ms))
         << "the robot node did not come up";

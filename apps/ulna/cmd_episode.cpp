@@ -9,9 +9,9 @@
 #include "episode/episode_file.hpp"
 #include "episode/video.hpp"
 #include "io/terminal_text.hpp"
-#include "teleop/episode_replay.hpp"
+#include "replay/episode_replay.hpp"
 #ifdef ULNA_HAVE_VIEWER
-#include "teleop/episode_view.hpp"
+#include "replay/episode_view.hpp"
 #endif
 
 namespace ulna::cli {

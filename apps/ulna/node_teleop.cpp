@@ -39,7 +39,8 @@
 #include "teleop/run_metrics.hpp"
 #include "teleop/teleop.hpp"
 #ifdef ULNA_HAVE_VIEWER
-#include "teleop/viewer_feed.hpp"
+#include "teleop/taps/episode_recorder.hpp"
+#include "teleop/taps/viewer_feed.hpp"
 #endif
 #include "ulna/robot_poses.hpp"
 #include "sim/geometry_from_mujoco.hpp"

@@ -20,9 +20,10 @@
 #include "io/session_json.hpp"
 #include "io/terminal_text.hpp"
 #include "teleop/object_meter.hpp"
+#include "teleop/taps/episode_recorder.hpp"
 #include "teleop/run_metrics.hpp"
 #ifdef ULNA_HAVE_VIEWER
-#include "teleop/viewer_feed.hpp"
+#include "teleop/taps/viewer_feed.hpp"
 #endif
 #include "ulna/robot_poses.hpp"
 #include "sim/geometry_from_mujoco.hpp"

@@ -13,7 +13,7 @@
 #include "ulna/scenarios.hpp"
 #include "ulna/stop_request.hpp"
 #include "io/xr_input.hpp"
-#include "teleop/episode_recorder.hpp"
+#include "teleop/episode_options.hpp"
 
 namespace ulna::sim {
 struct RobotContext;

@@ -1,4 +1,4 @@
-#include "teleop/viewer_feed.hpp"
+#include "teleop/taps/viewer_feed.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,4 @@
-#include "teleop/episode_recorder.hpp"
+#include "teleop/taps/episode_recorder.hpp"
 
 #include <openssl/evp.h>
 

@@ -191,7 +191,9 @@ if(mujoco_FOUND AND TARGET OpenGL::EGL)
   add_library(ulna_episode STATIC src/episode/h5.cpp src/episode/episode_file.cpp src/episode/video.cpp)
   target_include_directories(ulna_episode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(ulna_episode PUBLIC PkgConfig::HDF5 nlohmann_json::nlohmann_json PRIVATE ulna_io PkgConfig::FFMPEG)
-  add_library(ulna_teleop STATIC src/teleop/teleop.cpp src/teleop/run_metrics.cpp src/teleop/taps/episode_recorder.cpp
+  add_library(ulna_teleop STATIC src/teleop/teleop.cpp src/teleop/loop.cpp src/teleop/sources.cpp src/teleop/run_metrics.cpp
+    src/teleop/taps/run_taps.cpp src/teleop/taps/metrics_tap.cpp src/teleop/taps/session_recorder.cpp
+    src/teleop/taps/xr_meters.cpp src/teleop/taps/progress.cpp src/teleop/taps/episode_tap.cpp src/teleop/taps/episode_recorder.cpp
     src/replay/episode_replay.cpp)
   target_link_libraries(ulna_teleop PUBLIC ulna_sim ulna_io ulna_report ulna_episode PRIVATE OpenSSL::Crypto)
   target_compile_definitions(ulna_teleop PRIVATE ULNA_VERSION="${PROJECT_VERSION}")
@@ -255,7 +257,7 @@ else()
 endif()
 
 if(TARGET ulna_viewer AND TARGET ulna_teleop)
-  target_sources(ulna_teleop PRIVATE src/teleop/taps/viewer_feed.cpp src/replay/episode_view.cpp)
+  target_sources(ulna_teleop PRIVATE src/teleop/taps/viewer_feed.cpp src/teleop/taps/live_view.cpp src/replay/episode_view.cpp)
   target_link_libraries(ulna_teleop PUBLIC ulna_viewer)
   target_compile_definitions(ulna_teleop PRIVATE ULNA_HAVE_VIEWER=1 ULNA_BUILD_WEB_DIR="${ULNA_WEB_DIR}")
   target_compile_definitions(ulna_teleop INTERFACE ULNA_HAVE_VIEWER=1)

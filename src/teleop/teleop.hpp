@@ -14,6 +14,7 @@
 #include "ulna/stop_request.hpp"
 #include "io/xr_input.hpp"
 #include "teleop/episode_options.hpp"
+#include "teleop/loop.hpp"
 
 namespace ulna::sim {
 struct RobotContext;
@@ -76,27 +77,6 @@ struct RunOptions {
   const StopRequest* stop = nullptr;
 };
 
-/// How a run ended: the report's `ended` (and the episode's attribute of that name).
-struct RunEnd {
-  enum How { kInputDone, kInterrupted, kFault, kError, kOperatorEnded };
-  How how = kInputDone;
-  std::string error;  ///< kError: what went wrong
-};
-/// "input_done", "interrupted", "fault", "error", "operator_ended" (the headset's operator ended
-/// the session: the stop held, or the page's "end session"; docs/xr.md).
-const char* to_string(RunEnd::How how) noexcept;
-/// The report's `ended`, and `signal` (interrupted: the stop's signal's name, null if none) or
-/// `error` (kError: what went wrong).
-void write_run_end(nlohmann::json& report, const RunEnd& end, const StopRequest* stop);
-
-/// What a run is called with every cycle (after the cycle, outside its timing): the viewer
-/// and recorder hook in here.
-struct CycleView {
-  double t;
-  const control::Controller& controller;
-  const Robot& robot;  ///< the robot the loop drives (a sim::SimRobot for `run`)
-};
-
 /// Runs one session on the simulated robot (the model's MuJoCo simulation), from the start
 /// pose; returns the run report (keys in docs/teleoperation.md). Throws std::runtime_error /
 /// std::invalid_argument on set-up errors (model, scenario, file).
@@ -105,6 +85,8 @@ nlohmann::json run(const RunOptions& options, const std::function<void(const Cyc
 /// The teleoperation loop on any robot: engages from the robot's measured position, then each
 /// control period delivers the operator samples due, runs the controller and commands the
 /// robot's torques; `ctx` describes the robot (its joints must be the robot's, in its order).
+/// The options made into the loop core's source and taps (src/teleop/loop.hpp), in
+/// src/teleop/taps/run_taps.cpp; `observer` sees every cycle after the robot's step.
 /// The live viewer (options.serve) needs `sim`, the simulated robot (the same object as
 /// `robot`), for the scene and the stereo camera.
 nlohmann::json run_loop(const RunOptions& options, const sim::RobotContext& ctx, Robot& robot, const Session& session,

@@ -96,6 +96,8 @@ if(TARGET ulna_teleop)
   target_compile_definitions(test_neck PRIVATE ULNA_MODEL_DIR="${PROJECT_SOURCE_DIR}/models" ULNA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   ulna_test(test_realtime_cycle SOURCES control/test_realtime_cycle.cpp LIBS ulna_sim ulna_allocation_counter ${CMAKE_DL_LIBS})
   target_compile_definitions(test_realtime_cycle PRIVATE ULNA_MODEL_DIR="${PROJECT_SOURCE_DIR}/models" EIGEN_RUNTIME_NO_MALLOC)
+  ulna_test(test_loop_realtime SOURCES control/test_loop_realtime.cpp LIBS ulna_teleop ulna_allocation_counter ${CMAKE_DL_LIBS})
+  target_compile_definitions(test_loop_realtime PRIVATE ULNA_MODEL_DIR="${PROJECT_SOURCE_DIR}/models")
 endif()
 
 ulna_test(test_hand SOURCES hand/test_hand.cpp LIBS ulna_io)

@@ -69,6 +69,12 @@ RunMetrics::RunMetrics(const geometry::GeometryModel& geometry, std::vector<doub
   }
   min_dist_.fill(kInf);
   window_min_.fill(kInf);
+  // allocated up front: add() runs on the loop's thread every cycle (src/teleop/loop.hpp)
+  for (auto* v : {&series_.t, &series_.joint_error, &series_.cycle, &series_.scale_right, &series_.scale_left}) {
+    v->reserve(max_series_points_);
+  }
+  for (auto& m : series_.min) m.reserve(max_series_points_);
+  if (setup.neck.chain.n > 0) neck_rows_.reserve(kMaxNeckRows);
 }
 
 void RunMetrics::operator_sample(int side, const TrackerSample& sample) {

@@ -1,0 +1,75 @@
+// A run's loop is real-time on its thread (src/teleop/loop.hpp): the core and the taps of a
+// headless run that records its session (--record) allocate, lock and write nothing from one
+// cycle to the next; the session file is written by the recorder's own thread. Allocation is
+// counted by a global operator new; locks and writes by interposing pthread_mutex_lock and
+// write in this binary, on the loop's thread only.
+#include <gtest/gtest.h>
+
+#include <dlfcn.h>
+#include <pthread.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "support/allocation_counter.hpp"
+#include "teleop/teleop.hpp"
+
+namespace {
+thread_local bool t_watch = false;  // the loop's thread, between two of its cycles
+std::atomic<long> g_locks{0}, g_writes{0};
+}  // namespace
+
+extern "C" int pthread_mutex_lock(pthread_mutex_t* m) {
+  using Fn = int (*)(pthread_mutex_t*);
+  static Fn real = reinterpret_cast<Fn>(dlsym(RTLD_NEXT, "pthread_mutex_lock"));
+  if (t_watch) g_locks.fetch_add(1);
+  return real(m);
+}
+
+extern "C" ssize_t write(int fd, const void* buf, size_t n) {
+  using Fn = ssize_t (*)(int, const void*, size_t);
+  static Fn real = reinterpret_cast<Fn>(dlsym(RTLD_NEXT, "write"));
+  if (t_watch) g_writes.fetch_add(1);
+  return real(fd, buf, n);
+}
+
+namespace ulna {
+namespace {
+
+TEST(RealTime, ARunsLoopAllocatesLocksAndWritesNothingBetweenItsCycles) {
+  const std::string record = ::testing::TempDir() + "ulna_loop_realtime.jsonl";
+  for (const char* name : {"grasp", "glitch"}) {
+    teleop::RunOptions o;
+    o.model = std::string(ULNA_MODEL_DIR) + "/scene.xml";
+    o.scenario = name;
+    o.duration = 3.0;  // 3000 cycles
+    o.record_path = record;
+    long cycles = 0, allocations = 0, mark = 0;
+    g_locks = 0;
+    g_writes = 0;
+    const nlohmann::json r = teleop::run(o, [&](const teleop::CycleView& v) {
+      t_watch = false;
+      if (cycles >= 10) allocations += test::thread_allocations() - mark;  // the loop since the previous cycle's call
+      ++cycles;
+      mark = test::thread_allocations();
+      t_watch = cycles >= 10 && v.k + 1 < 3000;  // from the tenth cycle to the last (the run's end allocates)
+    });
+    t_watch = false;
+    EXPECT_EQ(cycles, 3000) << name;
+    EXPECT_EQ(r.value("ended", ""), "input_done") << name;
+    EXPECT_EQ(allocations, 0) << name;
+    EXPECT_EQ(g_locks.load(), 0) << name;
+    EXPECT_EQ(g_writes.load(), 0) << name;
+    std::ifstream in(record);
+    long lines = 0;
+    for (std::string line; std::getline(in, line);) ++lines;
+    EXPECT_GT(lines, 3000 / 10) << name << ": the samples and the feedback at 100 Hz, recorded";
+  }
+  std::remove(record.c_str());
+}
+
+}  // namespace
+}  // namespace ulna

@@ -13,8 +13,11 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "support/allocation_counter.hpp"
+#include "teleop/taps/line_writer.hpp"
 #include "teleop/teleop.hpp"
 
 namespace {
@@ -69,6 +72,60 @@ TEST(RealTime, ARunsLoopAllocatesLocksAndWritesNothingBetweenItsCycles) {
     EXPECT_GT(lines, 3000 / 10) << name << ": the samples and the feedback at 100 Hz, recorded";
   }
   std::remove(record.c_str());
+}
+
+
+// The recorders' writer thread (src/teleop/taps/line_writer.hpp): every record in order; full,
+// a real-time run drops and counts, a headless one waits for the writer.
+std::atomic<bool> g_go{false};
+void write_held(std::ostream& out, const int& v) {
+  while (!g_go.load()) std::this_thread::yield();  // the writer held until the test lets it go
+  out << v << '\n';
+}
+
+std::vector<std::string> lines_of(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> out;
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+TEST(LineWriter, WritesEveryRecordInOrderAndDropsOnlyInRealTime) {
+  using Writer = teleop::LineWriter<int, void (*)(std::ostream&, const int&)>;
+  const std::string path = ::testing::TempDir() + "ulna_line_writer.txt";
+  for (const bool headless : {false, true}) {
+    g_go = false;
+    Writer w(path, &write_held, headless, 4);
+    std::thread release;
+    for (int v = 0; v < 6; ++v) {
+      if (headless && v == 4) release = std::thread([] { g_go = true; });  // the writer goes on; the loop waited for it
+      if (int* slot = w.claim()) {
+        *slot = v;
+        w.publish();
+      }
+    }
+    g_go = true;
+    if (release.joinable()) release.join();
+    ASSERT_TRUE(w.close());
+    const std::vector<std::string> lines = lines_of(path);
+    if (headless) {
+      EXPECT_EQ(w.dropped(), 0);
+      EXPECT_EQ(lines, (std::vector<std::string>{"0", "1", "2", "3", "4", "5"}));
+    } else {  // four queued (the first held in the writer), two dropped
+      EXPECT_EQ(w.dropped(), 2);
+      EXPECT_EQ(lines, (std::vector<std::string>{"0", "1", "2", "3"}));
+    }
+  }
+  std::remove(path.c_str());
+}
+
+TEST(LineWriter, AFileThatCannotBeWrittenIsNamed) {
+  try {
+    teleop::LineWriter<int, void (*)(std::ostream&, const int&)> w("/nonexistent-dir/x.txt", &write_held, true);
+    FAIL() << "opened";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "cannot write /nonexistent-dir/x.txt");
+  }
 }
 
 }  // namespace

@@ -46,11 +46,12 @@ class LineWriter {
   /// The record claimed is complete.
   void publish() noexcept { head_.store(head_.load(std::memory_order_relaxed) + 1, std::memory_order_release); }
 
-  /// Drains the queue, stops the thread and closes the file; false: a write failed.
+  /// Drains the queue, stops the thread and closes the file; false: a write (or a record's
+  /// formatting) failed.
   bool close() {
     stop();
     if (out_.is_open()) out_.close();
-    return static_cast<bool>(out_);
+    return static_cast<bool>(out_) && !failed_.load(std::memory_order_relaxed);
   }
   long dropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
   const std::string& path() const noexcept { return path_; }
@@ -65,7 +66,11 @@ class LineWriter {
       const bool last = stopping_.load(std::memory_order_acquire);  // read before the queue: nothing missed
       std::size_t t = tail_.load(std::memory_order_relaxed);
       while (t != head_.load(std::memory_order_acquire)) {
-        format_(out_, ring_[t % ring_.size()]);
+        try {
+          format_(out_, ring_[t % ring_.size()]);
+        } catch (const std::exception&) {  // a record that cannot be written: the file is not complete
+          failed_.store(true, std::memory_order_relaxed);
+        }
         tail_.store(++t, std::memory_order_release);
       }
       if (last) return;
@@ -80,7 +85,7 @@ class LineWriter {
   std::ofstream out_;
   alignas(64) std::atomic<std::size_t> head_{0};  ///< records published (the loop's)
   alignas(64) std::atomic<std::size_t> tail_{0};  ///< records written (the thread's)
-  std::atomic<bool> stopping_{false};
+  std::atomic<bool> stopping_{false}, failed_{false};
   std::atomic<long> dropped_{0};
   std::thread thread_;
 };

@@ -3,6 +3,7 @@
 #include <thread>
 #include <chrono>
 #include <fstream>
+#include <functional>
 #include <future>
 #include <iostream>
 #include <map>
@@ -161,26 +162,9 @@ void print_input_summary(const nlohmann::json& r) {
   }
 }
 
-void print_summary(const nlohmann::json& r) {
+/// The summary's objects lifted and the neck's following, when the report has them.
+void print_objects_and_neck(const nlohmann::json& r) {
   auto num = [&](const nlohmann::json& j) { return j.is_number() ? j.get<double>() : std::nan(""); };
-  std::fprintf(stderr,
-               "ulna run: %s, %.2f s simulated (%s, gains %s, avoidance %s)\n"
-               "  cycle: median %.1f us, p99 %.1f us, max %.1f us over %ld cycles\n"
-               "  tracking: joint RMS %.4f rad (outside avoidance %.4f), wrist RMS %.4f m\n"
-               "  self contacts: %s; min distance arm_arm %.3f, arm_hand %.3f, hand_hand %.3f, body %.3f m\n"
-               "  avoidance: %ld stops, %ld slowed cycles; safe stops %ld; NaN commands %ld\n",
-               r["scenario"].get<std::string>().c_str(), num(r["duration_s"]), r["mode"].get<std::string>().c_str(),
-               r["gains"].get<std::string>().c_str(), r["avoidance_enabled"].get<bool>() ? "on" : "off",
-               num(r["cycle_us"]["median"]), num(r["cycle_us"]["p99"]), num(r["cycle_us"]["max"]),
-               r["cycles"].get<long>(), num(r["tracking"]["joint_rms_rad"]), num(r["tracking"]["joint_rms_free_rad"]),
-               num(r["tracking"]["wrist_pos_rms_m"]),
-               r["self_contacts"].is_number() ? (std::to_string(r["self_contacts"].get<long>()) + " steps").c_str()
-                                              : "unknown (this robot does not measure them)",
-               num(r["min_distance"]["arm_arm"]),
-               num(r["min_distance"]["arm_hand"]), num(r["min_distance"]["hand_hand"]), num(r["min_distance"]["body"]),
-               r["avoidance"]["stops"].get<long>(), r["avoidance"]["slowed_cycles"].get<long>(),
-               r["safe_stops"].get<long>(), r["nan_commands"].get<long>());
-  print_input_summary(r);
   if (r.contains("objects") && r["objects"].is_object()) {
     std::string line;
     for (const auto& [name, o] : r["objects"].items()) {
@@ -207,6 +191,10 @@ void print_summary(const nlohmann::json& r) {
                    n["rms_rad"].is_number() ? n["rms_rad"].get<double>() : 0.0);
     }
   }
+}
+
+/// The summary's episode and, in real time, the deadlines missed.
+void print_episode_and_timing(const nlohmann::json& r) {
   if (r.contains("episode") && r["episode"].is_object()) {
     const auto& e = r["episode"];
     std::fprintf(stderr, "  episode: %s, %ld steps at %g Hz (%ld dropped), %.1f MB%s\n",
@@ -226,6 +214,30 @@ void print_summary(const nlohmann::json& r) {
                    100.0 * static_cast<double>(misses) / static_cast<double>(cycles));
     }
   }
+}
+
+void print_summary(const nlohmann::json& r) {
+  auto num = [&](const nlohmann::json& j) { return j.is_number() ? j.get<double>() : std::nan(""); };
+  std::fprintf(stderr,
+               "ulna run: %s, %.2f s simulated (%s, gains %s, avoidance %s)\n"
+               "  cycle: median %.1f us, p99 %.1f us, max %.1f us over %ld cycles\n"
+               "  tracking: joint RMS %.4f rad (outside avoidance %.4f), wrist RMS %.4f m\n"
+               "  self contacts: %s; min distance arm_arm %.3f, arm_hand %.3f, hand_hand %.3f, body %.3f m\n"
+               "  avoidance: %ld stops, %ld slowed cycles; safe stops %ld; NaN commands %ld\n",
+               r["scenario"].get<std::string>().c_str(), num(r["duration_s"]), r["mode"].get<std::string>().c_str(),
+               r["gains"].get<std::string>().c_str(), r["avoidance_enabled"].get<bool>() ? "on" : "off",
+               num(r["cycle_us"]["median"]), num(r["cycle_us"]["p99"]), num(r["cycle_us"]["max"]),
+               r["cycles"].get<long>(), num(r["tracking"]["joint_rms_rad"]), num(r["tracking"]["joint_rms_free_rad"]),
+               num(r["tracking"]["wrist_pos_rms_m"]),
+               r["self_contacts"].is_number() ? (std::to_string(r["self_contacts"].get<long>()) + " steps").c_str()
+                                              : "unknown (this robot does not measure them)",
+               num(r["min_distance"]["arm_arm"]),
+               num(r["min_distance"]["arm_hand"]), num(r["min_distance"]["hand_hand"]), num(r["min_distance"]["body"]),
+               r["avoidance"]["stops"].get<long>(), r["avoidance"]["slowed_cycles"].get<long>(),
+               r["safe_stops"].get<long>(), r["nan_commands"].get<long>());
+  print_input_summary(r);
+  print_objects_and_neck(r);
+  print_episode_and_timing(r);
 }
 
 #ifdef ULNA_HAVE_UNITREE
@@ -400,11 +412,29 @@ int run_exit_code(const nlohmann::json& report) {
   return 0;
 }
 
-int run_cli(RunCli& r) {
-  check_run_options(r);
-  const StopSignals signals;  // from here Ctrl-C (SIGINT, SIGTERM, ...) ends the run as its end does
-  process_stop().reset();
-  r.o.stop = &process_stop();
+/// With --serve: the viewer's URL kept in `url`; unless --exit, the report delivered once the
+/// run is done and the finished run served until Ctrl-C (not after a stop).
+void wire_serve(RunCli& r, std::string& url, std::function<void(const nlohmann::json&)> deliver) {
+  if (r.o.serve.empty()) return;
+  if (r.headless && !r.quiet) {
+    std::fprintf(stderr, "ulna run: --headless with --serve: the run goes as fast as it can (the page will mostly show it "
+                 "finished); without --headless it runs in real time\n");
+  }
+  auto previous = r.o.on_serving;
+  r.o.on_serving = [&url, previous](const std::string& u) {
+    url = u;
+    if (previous) previous(u);
+  };
+  if (!r.exit_when_done) {
+    r.o.on_finished = [&url, deliver](const nlohmann::json& report) {
+      deliver(report);
+      if (report.value("ended", std::string()) == "input_done") serve_until_interrupted(url);  // not after a stop
+    };
+  }
+}
+
+/// The run's options from the command line's (the image sizes checked: a usage error).
+void apply_run_options(RunCli& r) {
   r.o.headless = r.headless;
   r.o.control.torque.gains = r.gains == "fixed" ? control::Gains::kFixed : control::Gains::kScheduled;
   r.o.control.avoidance.enabled = r.avoidance == "on";
@@ -412,6 +442,14 @@ int run_cli(RunCli& r) {
   parse_image_size(r.episode_image, r.o.episode.image_width, r.o.episode.image_height);
   if (!r.stream_size.empty()) parse_image_size(r.stream_size, r.o.stream_width, r.o.stream_height);
   r.o.episode.images = r.episode_images == "on";
+}
+
+int run_cli(RunCli& r) {
+  check_run_options(r);
+  const StopSignals signals;  // from here Ctrl-C (SIGINT, SIGTERM, ...) ends the run as its end does
+  process_stop().reset();
+  r.o.stop = &process_stop();
+  apply_run_options(r);
   if (!r.quiet) {
     std::fprintf(stderr, "ulna run: %s %s\n", r.o.xr ? "operator" : r.o.session_path.empty() ? "scenario" : "session",
                  r.o.xr ? "the headset (/xr)" : r.o.session_path.empty() ? r.o.scenario.c_str() : r.o.session_path.c_str());
@@ -448,23 +486,7 @@ int run_cli(RunCli& r) {
     }
   };
   std::string url;
-  if (!r.o.serve.empty() && r.headless && !r.quiet) {
-    std::fprintf(stderr, "ulna run: --headless with --serve: the run goes as fast as it can (the page will mostly show it "
-                 "finished); without --headless it runs in real time\n");
-  }
-  if (!r.o.serve.empty()) {
-    auto previous = r.o.on_serving;
-    r.o.on_serving = [&url, previous](const std::string& u) {
-      url = u;
-      if (previous) previous(u);
-    };
-    if (!r.exit_when_done) {
-      r.o.on_finished = [&](const nlohmann::json& report) {
-        deliver(report);
-        if (report.value("ended", std::string()) == "input_done") serve_until_interrupted(url);  // not after a stop
-      };
-    }
-  }
+  wire_serve(r, url, deliver);
   nlohmann::json report;
   try {
     if (r.robot == "sim" && r.unitree_gains) simulate_unitree_gains(r);

@@ -128,5 +128,16 @@ TEST(LineWriter, AFileThatCannotBeWrittenIsNamed) {
   }
 }
 
+void write_refused(std::ostream&, const int&) { throw std::runtime_error("a record that cannot be formatted"); }
+
+TEST(LineWriter, ARecordItCannotWriteFailsTheFile) {
+  const std::string path = ::testing::TempDir() + "ulna_line_writer_refused.txt";
+  teleop::LineWriter<int, void (*)(std::ostream&, const int&)> w(path, &write_refused, true);
+  *w.claim() = 1;
+  w.publish();
+  EXPECT_FALSE(w.close());
+  std::remove(path.c_str());
+}
+
 }  // namespace
 }  // namespace ulna

@@ -9,8 +9,9 @@ models/unitree_g1/scene.xml (one report each), and three runs with their outputs
 with its images (--record-episode), a session recorded (--record) with the interlock engaged
 (--interlock-at), and a looped session file replayed from that recording (--session --loop).
 `compare` says where two directories differ: every report field but the wall-clock ones
-(WALL_CLOCK below), every episode dataset (values and shapes) and attribute but the dates and
-the report stored in it (compared as a report), and the recorded session files line by line.
+(WALL_CLOCK below), the exit codes, every episode dataset (values and shapes; the report
+stored in it compared as a report) and attribute but its creation date, and the recorded
+session file line by line. Paths are compared with each directory's name replaced.
 Exit 0: the same; 1: a difference (each printed); 2: a usage error.
 h5py: Debian's /usr/bin/python3 has it (docs/episodes.md).
 """
@@ -22,9 +23,10 @@ import sys
 
 SCENARIOS = ["reach", "wave", "cross-arms", "clap", "fast-reach", "grasp", "glitch"]
 MODELS = {"bundled": None, "g1": "models/unitree_g1/scene.xml"}
-# report keys that measure the machine, not the run (anywhere in the report)
+# report keys that measure the machine, not the run (anywhere in the report); an episode's
+# bytes too: the file holds the report, whose wall-clock numbers print to different lengths
 WALL_CLOCK = {"wall_s", "cycle_us", "deadline_misses", "loop_priority", "created", "date", "max_backlog_steps",
-              "render_s", "write_s"}
+              "render_s", "write_s", "bytes"}
 EPISODE_ATTR_SKIP = {"created"}
 
 

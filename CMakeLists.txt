@@ -193,7 +193,8 @@ if(mujoco_FOUND AND TARGET OpenGL::EGL)
   target_link_libraries(ulna_episode PUBLIC PkgConfig::HDF5 nlohmann_json::nlohmann_json PRIVATE ulna_io PkgConfig::FFMPEG)
   add_library(ulna_teleop STATIC src/teleop/teleop.cpp src/teleop/loop.cpp src/teleop/sources.cpp src/teleop/run_metrics.cpp
     src/teleop/taps/run_taps.cpp src/teleop/taps/metrics_tap.cpp src/teleop/taps/session_recorder.cpp
-    src/teleop/taps/xr_meters.cpp src/teleop/taps/progress.cpp src/teleop/taps/episode_tap.cpp src/teleop/taps/episode_recorder.cpp
+    src/teleop/taps/xr_latency.cpp src/teleop/taps/xr_elbows.cpp src/teleop/taps/xr_hands.cpp src/teleop/taps/xr_hand_poses.cpp
+    src/teleop/taps/progress.cpp src/teleop/taps/episode_tap.cpp src/teleop/taps/episode_recorder.cpp
     src/replay/episode_replay.cpp)
   target_link_libraries(ulna_teleop PUBLIC ulna_sim ulna_io ulna_report ulna_episode PRIVATE OpenSSL::Crypto)
   target_compile_definitions(ulna_teleop PRIVATE ULNA_VERSION="${PROJECT_VERSION}")

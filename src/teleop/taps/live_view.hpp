@@ -11,7 +11,7 @@
 #include "teleop/loop.hpp"
 #include "teleop/taps/metrics_tap.hpp"
 #include "teleop/taps/viewer_feed.hpp"
-#include "teleop/taps/xr_meters.hpp"
+#include "teleop/taps/xr_latency.hpp"
 #include "teleop/teleop.hpp"
 #include "teleop/xr_source.hpp"
 

@@ -15,7 +15,10 @@
 #include "teleop/taps/metrics_tap.hpp"
 #include "teleop/taps/progress.hpp"
 #include "teleop/taps/session_recorder.hpp"
-#include "teleop/taps/xr_meters.hpp"
+#include "teleop/taps/xr_elbows.hpp"
+#include "teleop/taps/xr_hand_poses.hpp"
+#include "teleop/taps/xr_hands.hpp"
+#include "teleop/taps/xr_latency.hpp"
 #include "teleop/teleop.hpp"
 #include "teleop/xr_source.hpp"
 #ifdef ULNA_HAVE_VIEWER

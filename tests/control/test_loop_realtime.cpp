@@ -50,6 +50,7 @@ TEST(RealTime, ARunsLoopAllocatesLocksAndWritesNothingBetweenItsCycles) {
     o.scenario = name;
     o.duration = 3.0;  // 3000 cycles
     o.record_path = record;
+    if (std::string(name) == "glitch") o.interlock_at = 1.0;  // the interlock's braking and its stop meter too
     long cycles = 0, allocations = 0, mark = 0;
     g_locks = 0;
     g_writes = 0;
@@ -63,6 +64,7 @@ TEST(RealTime, ARunsLoopAllocatesLocksAndWritesNothingBetweenItsCycles) {
     t_watch = false;
     EXPECT_EQ(cycles, 3000) << name;
     EXPECT_EQ(r.value("ended", ""), "input_done") << name;
+    if (std::string(name) == "glitch") EXPECT_TRUE(r.contains("interlock_stops")) << "the interlock engaged";
     EXPECT_EQ(allocations, 0) << name;
     EXPECT_EQ(g_locks.load(), 0) << name;
     EXPECT_EQ(g_writes.load(), 0) << name;

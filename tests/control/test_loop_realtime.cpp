@@ -64,7 +64,9 @@ TEST(RealTime, ARunsLoopAllocatesLocksAndWritesNothingBetweenItsCycles) {
     t_watch = false;
     EXPECT_EQ(cycles, 3000) << name;
     EXPECT_EQ(r.value("ended", ""), "input_done") << name;
-    if (std::string(name) == "glitch") EXPECT_TRUE(r.contains("interlock_stops")) << "the interlock engaged";
+    if (std::string(name) == "glitch") {
+      EXPECT_TRUE(r.contains("interlock_stops")) << "the interlock engaged";
+    }
     EXPECT_EQ(allocations, 0) << name;
     EXPECT_EQ(g_locks.load(), 0) << name;
     EXPECT_EQ(g_writes.load(), 0) << name;

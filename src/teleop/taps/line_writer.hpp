@@ -74,7 +74,7 @@ class LineWriter {
         tail_.store(++t, std::memory_order_release);
       }
       if (last) return;
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));  // 4096 records hold seconds of a run
     }
   }
 

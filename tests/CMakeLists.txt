@@ -104,6 +104,8 @@ if(TARGET ulna_teleop)
                              ULNA_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   ulna_test(test_realtime_cycle SOURCES control/test_realtime_cycle.cpp LIBS ulna_sim ulna_allocation_counter ${CMAKE_DL_LIBS})
   target_compile_definitions(test_realtime_cycle PRIVATE ULNA_MODEL_DIR="${PROJECT_SOURCE_DIR}/models" EIGEN_RUNTIME_NO_MALLOC)
+  ulna_test(test_loop_realtime SOURCES control/test_loop_realtime.cpp LIBS ulna_teleop ulna_allocation_counter ${CMAKE_DL_LIBS})
+  target_compile_definitions(test_loop_realtime PRIVATE ULNA_MODEL_DIR="${PROJECT_SOURCE_DIR}/models")
 endif()
 
 ulna_test(test_hand SOURCES hand/test_hand.cpp LIBS ulna_io)

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <fstream>
 #include <functional>
+#include <future>
 #include <iostream>
 #include <map>
 #include <unistd.h>
@@ -283,14 +284,22 @@ std::string gate_locomotion(const RunCli& r, int domain) {
   return unitree::gate_lowcmd(client, g, r.quiet && !r.release_locomotion ? nullptr : stderr);
 }
 
-/// The locomotion gate's finding, then the robot (its first state waited for). One after the
-/// other, never two DDS participants in this process at once: Fast DDS can deadlock deleting
-/// one participant's reader while another in the same process receives (docs/distributed.md,
-/// "Transports"). The constructor sends no command.
+/// The robot (its first state waited for) and the locomotion gate's finding. The motion
+/// switcher is asked beside the wait for the first state (two discoveries at once, not one
+/// after the other) and has answered before this returns: the constructor sends no command.
+/// (Two participants in one process meanwhile: docs/distributed.md, "Transports".)
 std::unique_ptr<unitree::UnitreeRobot> connect_unitree(const RunCli& r, const sim::RobotContext& ctx,
                                                        const unitree::UnitreeRobotOptions& uo, std::string& locomotion) {
-  locomotion = gate_locomotion(r, uo.domain);
-  return std::make_unique<unitree::UnitreeRobot>(ctx.info, uo);
+  auto gate = std::async(std::launch::async, [&r, &uo] { return gate_locomotion(r, uo.domain); });
+  std::unique_ptr<unitree::UnitreeRobot> robot;
+  try {
+    robot = std::make_unique<unitree::UnitreeRobot>(ctx.info, uo);
+  } catch (...) {
+    gate.get();  // a refusal says more than a robot that did not answer
+    throw;
+  }
+  locomotion = gate.get();
+  return robot;
 }
 #endif
 

@@ -11,22 +11,21 @@ namespace ulna::unitree {
 
 namespace fd = eprosima::fastdds::dds;
 
-/// Volatile, keep-last `depth`, of the given reliability.
-inline fd::DataWriterQos volatile_writer_qos(fd::ReliabilityQosPolicyKind reliability, int depth) {
-  auto q = fd::DATAWRITER_QOS_DEFAULT;
+/// `q` made volatile, keep-last `depth`, of the given reliability (a DataWriterQos or a
+/// DataReaderQos: the three policies are the same on both).
+template <class Qos>
+Qos volatile_qos(Qos q, fd::ReliabilityQosPolicyKind reliability, int depth) {
   q.reliability().kind = reliability;
   q.durability().kind = fd::VOLATILE_DURABILITY_QOS;
   q.history().kind = fd::KEEP_LAST_HISTORY_QOS;
   q.history().depth = depth;
   return q;
 }
+inline fd::DataWriterQos volatile_writer_qos(fd::ReliabilityQosPolicyKind reliability, int depth) {
+  return volatile_qos(fd::DATAWRITER_QOS_DEFAULT, reliability, depth);
+}
 inline fd::DataReaderQos volatile_reader_qos(fd::ReliabilityQosPolicyKind reliability, int depth) {
-  auto q = fd::DATAREADER_QOS_DEFAULT;
-  q.reliability().kind = reliability;
-  q.durability().kind = fd::VOLATILE_DURABILITY_QOS;
-  q.history().kind = fd::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = depth;
-  return q;
+  return volatile_qos(fd::DATAREADER_QOS_DEFAULT, reliability, depth);
 }
 
 /// The command writers (rt/lowcmd, rt/arm_sdk, the hands'): reliable, as Unitree's own.

@@ -79,6 +79,7 @@ add_library(ulna
   src/robot_poses.cpp
   src/geometry/distance.cpp
   src/geometry/geometry_sim.cpp
+  src/geometry/pair_rules.cpp
   src/control/controller.cpp
   src/control/mode_machine.cpp
   src/control/neck.cpp

@@ -1,4 +1,5 @@
-// `ulna mass`, `ulna check`, `ulna bench geometry`: the geometric simulator (seed 31).
+// `ulna mass`, `ulna check`, `ulna geometry pairs`, `ulna bench geometry`: the geometric
+// simulator (seed 31).
 #include <cstdio>
 #include <iostream>
 #include <random>
@@ -12,6 +13,8 @@
 #include "ulna/geometry/geometry_sim.hpp"
 #include "sim/geometry_from_mujoco.hpp"
 #include "sim/mujoco_model.hpp"
+#include "sim/robot_context.hpp"
+#include "ulna/control/avoidance.hpp"
 #ifdef ULNA_HAVE_FCL
 #include "peers/fcl_pairs.hpp"
 #endif
@@ -149,6 +152,46 @@ int run_check(const std::string& model_path, double margin) {
   });
 }
 
+/// The controller's avoidance for the model (its rest: config0 and the joints' ranges; the
+/// neck's head its own group) and each pair's decision.
+int run_pairs(const std::string& model_path) {
+  const sim::RobotContext ctx = sim::load_robot(model_path.empty() ? sim::default_model_path() : model_path);
+  const geo::GeometryModel& G = ctx.geometry;
+  const auto n = static_cast<std::size_t>(G.nq);
+  control::AvoidanceRest rest{ctx.config0, std::vector<double>(n, -INFINITY), std::vector<double>(n, INFINITY)};
+  rest.config.resize(n, 0.0);
+  for (std::size_t i = 0; i < ctx.robot_to_config.size() && i < ctx.info.joints.size(); ++i) {
+    rest.lower[static_cast<std::size_t>(ctx.robot_to_config[i])] = ctx.info.joints[i].lower;
+    rest.upper[static_cast<std::size_t>(ctx.robot_to_config[i])] = ctx.info.joints[i].upper;
+  }
+  const control::ControlSetup setup = ctx.control_setup();
+  int neck_body = -1;
+  if (setup.neck.chain.n > 0) {
+    const int j = G.joint_index(ctx.info.joints[static_cast<std::size_t>(setup.neck.joints[0])].name);
+    if (j >= 0) neck_body = G.joints[static_cast<std::size_t>(j)].body;
+  }
+  const control::Avoidance av(G, neck_body, rest);
+  json pairs = json::array(), counts = {{"scaled", 0}, {"guarded", 0}, {"excluded", 0}};
+  auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  for (std::size_t p = 0; p < G.pairs.size(); ++p) {
+    const geo::PairDecision& d = av.decisions()[p];
+    const std::string rule(geo::to_string(d.rule));
+    counts[rule] = counts[rule].get<int>() + 1;
+    pairs.push_back(json{{"a", G.geoms[static_cast<std::size_t>(G.pairs[p].a)].name},
+                         {"b", G.geoms[static_cast<std::size_t>(G.pairs[p].b)].name},
+                         {"category", std::string(geo::to_string(G.pairs[p].category))},
+                         {"rule", rule},
+                         {"why", std::string(geo::to_string(d.reason))},
+                         {"rest_distance", d.rest_distance},
+                         {"min_over_joints", finite(d.min_over_joints)},
+                         {"joints_between", d.joints_between},
+                         {"limit", d.rule == geo::PairRule::kGuarded ? json(d.limit) : json(nullptr)}});
+  }
+  std::cout << json{{"model", model_path.empty() ? sim::default_model_path() : model_path}, {"counts", counts}, {"pairs", pairs}}.dump(1)
+            << '\n';
+  return 0;
+}
+
 }  // namespace
 
 void register_geometry(CLI::App& app) {
@@ -177,6 +220,20 @@ void register_geometry(CLI::App& app) {
   check->add_option("--model", check_model, "MJCF scene (default: models/scene.xml)");
   check->add_option("--margin", margin, "list pairs closer than this [m] (0 to 10)")->check(finite_number(0.0, false, 10.0))->capture_default_str();
   check->callback([] { exit_code() = run_check(check_model, margin); });
+
+  static std::string pairs_model;
+  auto* geometry = app.add_subcommand("geometry", "the geometric model's decisions");
+  geometry->require_subcommand(1);
+  auto* pairs = geometry->add_subcommand("pairs", "how avoidance treats each pair of the robot's geoms, and why");
+  pairs->footer(
+      "Writes one JSON object: counts per rule and, per pair, {\"a\", \"b\", \"category\", \"rule\"\n"
+      "(scaled: the seed's pairs, slowed within the band; guarded: the robot against itself, held at\n"
+      "\"limit\" [m] and retreating inside it; excluded: cannot touch), \"why\", \"rest_distance\" [m],\n"
+      "\"min_over_joints\" [m] (the closest over the joints between the bodies, null: on different\n"
+      "branches), \"joints_between\"} (docs/geometry.md, \"Pair decisions\").\n\n"
+      "Example:\n  ulna geometry pairs --model models/unitree_g1/scene.xml");
+  pairs->add_option("--model", pairs_model, "MJCF scene (default: models/scene.xml)");
+  pairs->callback([] { exit_code() = run_pairs(pairs_model); });
 
   static bench::GeometryBenchOptions geo_bench;
   auto* b = app.get_subcommand("bench")->add_subcommand(

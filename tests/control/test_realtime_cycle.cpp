@@ -108,8 +108,11 @@ TEST(RealTime, TheControlCycleAllocatesLocksAndWritesNothing) {
     if (std::string(name) == "fast-reach") {
       EXPECT_EQ(ctl.counters().interlock_cycles, 500);
     }
-    if (std::string(name) != "grasp") {
-      EXPECT_GT(ctl.counters().slowed_cycles + ctl.counters().rejected, 0) << name << ": the cycle's hard paths ran";
+    // fast-reach's hard path is the interlock's braking (above): no pair of it comes near
+    // enough for avoidance (docs/geometry.md, "Pair decisions")
+    if (std::string(name) != "grasp" && std::string(name) != "fast-reach") {
+      EXPECT_GT(ctl.counters().slowed_cycles + ctl.counters().stopped_cycles + ctl.counters().rejected, 0)
+          << name << ": the cycle's hard paths ran";
     }
   }
   EXPECT_EQ(allocations, 0);

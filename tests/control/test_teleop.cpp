@@ -398,7 +398,7 @@ TEST(Teleop, SpeedLimitedByStoppingLetsTheInterlockStopTheArmsInTime) {
 // posture onto the table in front of it) and both forearms move 4 cm toward the midline in
 // half a second. The forearm, pressed along the table, used to reach the torso (724 contact
 // steps, avoidance never stopping: it saw only the commands, which stayed clear while the
-// measured arm was pushed in); the measured arm within d_stop of the body now stops it.
+// measured arm was pushed in); the arm against the body is now a guarded pair (docs/geometry.md).
 TEST(Teleop, AnArmPushedTowardTheBodyIsStoppedBeforeTheTorso) {
   const std::string path = testing::TempDir() + "ulna_toward_body.jsonl";
   {
@@ -420,7 +420,8 @@ TEST(Teleop, AnArmPushedTowardTheBodyIsStoppedBeforeTheTorso) {
   const json r = run(o);
   EXPECT_EQ(r["self_contacts"], 0);
   EXPECT_GT(r["min_distance"]["body"].get<double>(), 0.0);
-  EXPECT_GE(r["avoidance"]["stops"].get<long>(), 1) << "avoidance acted";
+  // 4 cm keeps the forearm outside its 1 cm limit from the torso, so avoidance need not act
+  // here; the far and fast crossings that make it act are tests/control/test_avoidance.cpp's
   expect_safe(r, "toward the body");
 }
 

@@ -44,7 +44,9 @@ rmSync(report, { force: true });
 // over TLS, as a headset reaches it (HTTPS and WSS; the self-signed certificate made in a
 // directory of the test's own)
 const tlsDir = join(artifacts, 'xr_tls');
-const run = spawn(ulna, ['run', '--xr', '--model', `${modelDir}/scene_neck.xml`, '--serve', `127.0.0.1:${port}`, '--tls', '--allow-control',
+// the scene: ulna's robot with a neck and no table (tests/data/scene_neck_no_table.xml says why)
+const scene = join(modelDir, '..', 'tests', 'data', 'scene_neck_no_table.xml');
+const run = spawn(ulna, ['run', '--xr', '--model', scene, '--serve', `127.0.0.1:${port}`, '--tls', '--allow-control',
                          '--exit', '--quiet', '--report', report, '--record-hands', handPosesFile,
                          '--record', sessionFile],
                   { stdio: ['ignore', 'ignore', 'pipe'], env: { ...process.env, XDG_CONFIG_HOME: tlsDir } });
@@ -378,7 +380,7 @@ try {
         `right ${(1000 * er.rms).toFixed(1)} mm over ${er.n} samples, left ${(1000 * el.rms).toFixed(1)} mm over ${el.n}; ` +
         `${r.input?.stale_holds} stale holds`);
   const jr = r.tracking?.joint_rms_rad;
-  check('the report has the joint tracking error', Number.isFinite(jr), `joint RMS ${jr?.toFixed(4)} rad (the arms near the body are slowed by avoidance all along: ${r.avoidance?.slowed_cycles} slowed cycles)`);
+  check('the report has the joint tracking error', Number.isFinite(jr), `joint RMS ${jr?.toFixed(4)} rad (avoidance: ${r.avoidance?.slowed_cycles} slowed cycles, ${r.avoidance?.stopped_cycles} stopped)`);
   // the pinch: the index PIP's flexion, computed here from the joint positions the page sent (the
   // angle between the proximal and the intermediate phalanx: independent of ulna's frames and
   // decomposition), is what the robot's index PIP was commanded, and the robot's followed it
@@ -433,7 +435,7 @@ try {
   // --record: the headset's samples as a session file; replayed headless, the controller takes
   // the same samples and the arms do the same
   const replayReport = join(artifacts, 'xr_replay_report.json');
-  const replay = spawnSync(ulna, ['run', '--headless', '--model', `${modelDir}/scene_neck.xml`, '--session', sessionFile, '--quiet',
+  const replay = spawnSync(ulna, ['run', '--headless', '--model', scene, '--session', sessionFile, '--quiet',
                                   '--report', replayReport], { encoding: 'utf8', timeout: 120000 });
   const rr = replay.status === 0 && existsSync(replayReport) ? JSON.parse(readFileSync(replayReport, 'utf8')) : {};
   check('the recorded session replays: the same tracker samples taken, the same rejected (the switch to the hands\' jumps)',

@@ -275,9 +275,16 @@ double StopMeter::arm_speed(std::span<const double> qd) const {
 
 void StopMeter::add(double t, bool interlock, double t_ref, std::span<const double> q_cmd, std::span<const double> qd,
                     std::span<const double> tau) {
-  if (interlock && !was_locked_) stops_.push_back({t_ref, t, -1, -1, arm_speed(qd), 0});
+  const double gap = t - t_prev_;
+  if (gap > 1.5 * period_ && t_prev_ > 0.0) gaps_[next_gap_++ % gaps_.size()] = {t, gap};
+  if (interlock && !was_locked_) {
+    double before = 0.0;  // the gaps since the reference time (and this cycle's)
+    for (const auto& [end, length] : gaps_) before = end > t_ref ? std::max(before, length) : before;
+    stops_.push_back({t_ref, t, -1, -1, arm_speed(qd), 0, before});
+  }
   if (interlock && !stops_.empty()) {
     Stop& s = stops_.back();
+    if (s.t_at_rest < 0) s.gap = std::max(s.gap, t > s.t_interlock ? gap : 0.0);
     double v_cmd = 0;
     for (int i : arm_index_) {
       v_cmd = std::max(v_cmd, std::abs(q_cmd[i] - q_cmd_prev_[i]) / period_);
@@ -287,6 +294,7 @@ void StopMeter::add(double t, bool interlock, double t_ref, std::span<const doub
     if (s.t_at_rest < 0 && arm_speed(qd) < kRestSpeed) s.t_at_rest = t;
   }
   was_locked_ = interlock;
+  t_prev_ = t;
   std::copy(q_cmd.begin(), q_cmd.end(), q_cmd_prev_.begin());
 }
 
@@ -298,7 +306,8 @@ nlohmann::json StopMeter::report(const char* reference) const {
                     {{"interlock", ms(s.t_interlock)}, {"commands_stopped", ms(s.t_commands_stopped)},
                      {"arms_at_rest", ms(s.t_at_rest)}}},
                    {"arm_speed_at_interlock_rad_s", s.speed},
-                   {"peak_effort_fraction", s.effort}});
+                   {"peak_effort_fraction", s.effort},
+                   {"longest_cycle_gap_ms", 1e3 * s.gap}});
   }
   return out;
 }

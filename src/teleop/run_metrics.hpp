@@ -102,7 +102,10 @@ class RunMetrics {
 /// motion stopped and when the measured arm joints (shoulder to wrist yaw) came to rest
 /// (every one below kRestSpeed), in ms after a reference time (across nodes: the geometry node's last result,
 /// the best estimate of its loss; in one process: the interlock itself); the arm speed at the
-/// interlock and the largest fraction of an arm joint's effort limit used until at rest.
+/// interlock and the largest fraction of an arm joint's effort limit used until at rest; and
+/// the longest step of robot time between two cycles from the reference time until at rest (a
+/// control node that was not run for a while acts on the newest state: the stop's bound holds
+/// only while it runs).
 class StopMeter {
  public:
   static constexpr double kRestSpeed = 0.05;  ///< [rad/s]
@@ -113,19 +116,24 @@ class StopMeter {
   void add(double t, bool interlock, double t_ref, std::span<const double> q_cmd, std::span<const double> qd,
            std::span<const double> tau);
   /// [{reference: {interlock, commands_stopped, arms_at_rest} [ms] (null: never),
-  ///   arm_speed_at_interlock_rad_s, peak_effort_fraction}]
+  ///   arm_speed_at_interlock_rad_s, peak_effort_fraction, longest_cycle_gap_ms}]
   nlohmann::json report(const char* reference) const;
   std::size_t episodes() const noexcept { return stops_.size(); }
 
  private:
   struct Stop {
-    double t_ref = 0, t_interlock = -1, t_commands_stopped = -1, t_at_rest = -1, speed = 0, effort = 0;
+    double t_ref = 0, t_interlock = -1, t_commands_stopped = -1, t_at_rest = -1, speed = 0, effort = 0, gap = 0;
   };
   double arm_speed(std::span<const double> qd) const;
   std::vector<int> arm_index_;  ///< both arms' joints, shoulder to wrist yaw (robot order)
   std::vector<double> limit_;  ///< effort limits, robot order [N m]
   std::vector<double> q_cmd_prev_;
   double period_;
+  double t_prev_ = 0.0;  ///< the last cycle's robot time [s]
+  /// The last cycle gaps longer than 1.5 periods: {robot time at their end, length} [s]
+  /// (a stop's reference time can lie before its interlock).
+  std::array<std::array<double, 2>, 8> gaps_{};
+  std::size_t next_gap_ = 0;
   bool was_locked_ = false;
   std::vector<Stop> stops_;
 };

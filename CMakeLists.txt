@@ -192,7 +192,7 @@ if(mujoco_FOUND AND TARGET OpenGL::EGL)
   add_library(ulna_episode STATIC src/episode/h5.cpp src/episode/episode_file.cpp src/episode/video.cpp)
   target_include_directories(ulna_episode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(ulna_episode PUBLIC PkgConfig::HDF5 nlohmann_json::nlohmann_json PRIVATE ulna_io PkgConfig::FFMPEG)
-  add_library(ulna_teleop STATIC src/teleop/teleop.cpp src/teleop/loop.cpp src/teleop/sources.cpp src/teleop/run_metrics.cpp
+  add_library(ulna_teleop STATIC src/teleop/teleop.cpp src/teleop/loop.cpp src/teleop/loop_priority.cpp src/teleop/sources.cpp src/teleop/run_metrics.cpp
     src/teleop/taps/run_taps.cpp src/teleop/taps/metrics_tap.cpp src/teleop/taps/session_recorder.cpp
     src/teleop/taps/xr_latency.cpp src/teleop/taps/xr_elbows.cpp src/teleop/taps/xr_hands.cpp src/teleop/taps/xr_hand_poses.cpp
     src/teleop/taps/progress.cpp src/teleop/taps/episode_tap.cpp src/teleop/taps/episode_recorder.cpp

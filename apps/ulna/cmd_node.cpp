@@ -29,6 +29,7 @@
 #include "sim/geometry_from_mujoco.hpp"
 #include "sim/robot_context.hpp"
 #include "sim/sim_robot.hpp"
+#include "teleop/loop_priority.hpp"
 #include "ulna_msgsPubSubTypes.h"
 #include "unitree/motion_switcher.hpp"
 #include "unitree/motor_boards.hpp"
@@ -87,6 +88,10 @@ void fill_state(msg::RobotState& st, std::uint64_t seq, const sim::SimRobot& rob
   }
 }
 
+bool all_finite(const std::vector<double>& v) {
+  return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+
 json robot_report(const sim::SimRobot& robot, const dds::CommandVerifier& verifier, const nodes::RobotGate& gate,
                   const nodes::Pacer& pacer, std::uint64_t states, std::uint64_t self_steps, const json& first_contact,
                   std::uint64_t table_steps) {
@@ -113,6 +118,7 @@ json robot_report(const sim::SimRobot& robot, const dds::CommandVerifier& verifi
 // signed, newer, well-formed commands only; hold when they stop), publishing its state after
 // every step, paced in real time.
 int run_robot_node(const RobotNodeOptions& o) {
+  const teleop::LoopPriority priority;  // the robot's own loop is real time; DDS's threads inherit it
   dds::CommandVerifier verifier(dds::load_key(o.key));
   sim::SimRobotOptions ro;
   ro.model_path = o.model;
@@ -137,7 +143,6 @@ int run_robot_node(const RobotNodeOptions& o) {
   std::uint64_t state_seq = 0, self_steps = 0, table_steps = 0;
   json first_contact = nullptr;
   const long state_every = std::max(1L, std::lround(1.0 / (o.state_rate * dt)));
-  auto finite = [](const auto& v) { return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); }); };
   std::string alarm;  // a second controller: the arms hold here until the end, commands ignored
   for (long k = 0; !g_node_stop && (o.duration <= 0 || robot.time() < o.duration); ++k) {
     // every command that came since the last step is checked and counted, the newest valid one
@@ -150,7 +155,7 @@ int run_robot_node(const RobotNodeOptions& o) {
         std::fprintf(stderr, "ulna node robot: t = %.3f s  ALARM: %s\n", robot.time(), alarm.c_str());
       }
       if (!alarm.empty()) return;
-      const auto verdict = gate.on_command(robot.time(), c.mode(), c.q().size(), c.tau().size(), finite(c.q()) && finite(c.tau()),
+      const auto verdict = gate.on_command(robot.time(), c.mode(), c.q().size(), c.tau().size(), all_finite(c.q()) && all_finite(c.tau()),
                                            [&] { return dds::verify(verifier, c) == dds::Verdict::kAccepted; },
                                            c.state_seq() == state_seq);
       if (verdict == nodes::GateVerdict::kApplyTorques) robot.command_torques(c.tau());
@@ -168,8 +173,8 @@ int run_robot_node(const RobotNodeOptions& o) {
     std::this_thread::sleep_until(pacer.next(Clock::now()));
   }
   json report = robot_report(robot, verifier, gate, pacer, state_seq, self_steps, first_contact, table_steps);
-  report["alarm"] = alarm.empty() ? json(nullptr) : json(alarm);
-  report["command_writers"] = commands.writers().writers_seen();
+  report.update({{"loop_priority", priority.got()}, {"alarm", alarm.empty() ? json(nullptr) : json(alarm)},
+                 {"command_writers", commands.writers().writers_seen()}});
   mark_node_end(report, !alarm.empty(), g_node_stop != 0);
   std::cout << report.dump() << std::endl;
   std::fprintf(stderr, "ulna node robot: %.2f s; commands accepted %llu (%llu late), rejected unsigned %llu, bad "
@@ -256,6 +261,7 @@ json unitree_node_report(const RobotNodeOptions& o, const UnitreeSim& s, const u
 
 template <class CmdType, class StateType>
 int serve_unitree(const RobotNodeOptions& o, const unitree::Board& board, const char* bundled) {
+  const teleop::LoopPriority priority;  // as the robot's board runs its loop: real time; DDS's threads inherit it
   UnitreeSim s = load_unitree_sim(o, board, bundled);
   sim::SimRobot& robot = *s.robot;
   unitree::SimulatedMotors motors(board, s.map, s.limits, s.q0);
@@ -298,6 +304,7 @@ int serve_unitree(const RobotNodeOptions& o, const unitree::Board& board, const 
   json report = unitree_node_report(o, s, motors, tick, static_cast<long>(pacer.overruns()), alarm,
                                     std::max(lowcmd.writers().writers_seen(), arm_sdk.writers().writers_seen()));
   report["motion_switcher_requests"] = switcher.requests();
+  report["loop_priority"] = priority.got();
   mark_node_end(report, !alarm.empty(), g_node_stop != 0);
   std::cout << report.dump() << std::endl;
   std::fprintf(stderr, "ulna node robot: %.2f s; %s\n", robot.time(), report["arm_sdk"].dump().c_str());

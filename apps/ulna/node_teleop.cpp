@@ -36,11 +36,12 @@
 #include "io/session_json.hpp"
 #include "node_common.hpp"
 #include "nodes/control_supervisor.hpp"
+#include "teleop/loop_priority.hpp"
 #include "teleop/run_metrics.hpp"
 #include "teleop/teleop.hpp"
 #ifdef ULNA_HAVE_VIEWER
-#include "teleop/taps/episode_recorder.hpp"
-#include "teleop/taps/viewer_feed.hpp"
+#include "taps/episode_recorder.hpp"
+#include "taps/viewer_feed.hpp"
 #endif
 #include "ulna/robot_poses.hpp"
 #include "sim/geometry_from_mujoco.hpp"
@@ -391,6 +392,7 @@ json control_report(const ControlNode& node, const nodes::ControlSupervisor& sup
 }
 
 int run_control_node(const ControlNodeOptions& o) {
+  const teleop::LoopPriority priority;  // the control loop is real time; DDS's threads inherit it
   const sim::RobotContext ctx = sim::load_robot(o.model);
   control::ControlConfig cc = o.control;
   cc.period = ctx.info.control_period;
@@ -427,6 +429,7 @@ int run_control_node(const ControlNodeOptions& o) {
   }
   json report = control_report(node, sup, metrics, ctl, stops, ctx.model_path, seconds_since(wall0));
   report["alarm"] = alarm.empty() ? json(nullptr) : json(alarm);
+  report["loop_priority"] = priority.got();
   mark_node_end(report, !alarm.empty(), !done);
   write_report(report, o.report_path);
   std::fprintf(stderr, "ulna node control: %.2f s, %ld cycles; self contacts %ld; safe stops %ld, interlocks %ld; "

@@ -1,58 +1,19 @@
 #include "teleop/loop.hpp"
 
+#include "teleop/loop_priority.hpp"
+
 #include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <thread>
 #include <vector>
 
-#include <pthread.h>
-#include <sched.h>
-#include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
 
 namespace ulna::teleop {
 namespace {
 
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
-
-/// The real-time loop's thread at a real-time priority while it runs, where the system allows
-/// it: SCHED_FIFO 20, else nice -10, else as it was (said in the report). Restored after.
-class LoopPriority {
- public:
-  LoopPriority() {
-    ::pthread_getschedparam(::pthread_self(), &policy_, &param_);
-    sched_param fifo{};
-    fifo.sched_priority = 20;
-    if (::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &fifo) == 0) {
-      got_ = "SCHED_FIFO 20";
-      return;
-    }
-    tid_ = static_cast<id_t>(::syscall(SYS_gettid));
-    nice_ = ::getpriority(PRIO_PROCESS, tid_);
-    if (::setpriority(PRIO_PROCESS, tid_, -10) == 0) {
-      got_ = "nice -10";
-      return;
-    }
-    got_ = "none (no permission for SCHED_FIFO or a negative nice)";
-  }
-  ~LoopPriority() {
-    if (got_ == "SCHED_FIFO 20") ::pthread_setschedparam(::pthread_self(), policy_, &param_);
-    if (got_ == "nice -10") ::setpriority(PRIO_PROCESS, tid_, nice_);
-  }
-  LoopPriority(const LoopPriority&) = delete;
-  LoopPriority& operator=(const LoopPriority&) = delete;
-  const std::string& got() const { return got_; }
-
- private:
-  int policy_ = SCHED_OTHER;
-  sched_param param_{};
-  id_t tid_ = 0;
-  int nice_ = 0;
-  std::string got_;
-};
 
 /// The run's stop, said on stderr when the loop sees it (the signal handler says nothing).
 void say_stopped(const StopRequest& stop, double t) {

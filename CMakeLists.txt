@@ -193,9 +193,9 @@ if(mujoco_FOUND AND TARGET OpenGL::EGL)
   target_include_directories(ulna_episode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(ulna_episode PUBLIC PkgConfig::HDF5 nlohmann_json::nlohmann_json PRIVATE ulna_io PkgConfig::FFMPEG)
   add_library(ulna_teleop STATIC src/teleop/teleop.cpp src/teleop/loop.cpp src/teleop/loop_priority.cpp src/teleop/sources.cpp src/teleop/run_metrics.cpp
-    src/teleop/taps/run_taps.cpp src/teleop/taps/metrics_tap.cpp src/teleop/taps/session_recorder.cpp
-    src/teleop/taps/xr_latency.cpp src/teleop/taps/xr_elbows.cpp src/teleop/taps/xr_hands.cpp src/teleop/taps/xr_hand_poses.cpp
-    src/teleop/taps/progress.cpp src/teleop/taps/episode_tap.cpp src/teleop/taps/episode_recorder.cpp
+    src/taps/run_taps.cpp src/taps/metrics_tap.cpp src/taps/session_recorder.cpp
+    src/taps/xr_latency.cpp src/taps/xr_elbows.cpp src/taps/xr_hands.cpp src/taps/xr_hand_poses.cpp
+    src/taps/progress.cpp src/taps/episode_tap.cpp src/taps/episode_recorder.cpp
     src/replay/episode_replay.cpp)
   target_link_libraries(ulna_teleop PUBLIC ulna_sim ulna_io ulna_report ulna_episode PRIVATE OpenSSL::Crypto)
   target_compile_definitions(ulna_teleop PRIVATE ULNA_VERSION="${PROJECT_VERSION}")
@@ -265,7 +265,7 @@ else()
 endif()
 
 if(TARGET ulna_viewer AND TARGET ulna_teleop)
-  target_sources(ulna_teleop PRIVATE src/teleop/taps/viewer_feed.cpp src/teleop/taps/live_view.cpp src/replay/episode_view.cpp)
+  target_sources(ulna_teleop PRIVATE src/taps/viewer_feed.cpp src/taps/live_view.cpp src/replay/episode_view.cpp)
   target_link_libraries(ulna_teleop PUBLIC ulna_viewer)
   target_compile_definitions(ulna_teleop PRIVATE ULNA_HAVE_VIEWER=1 ULNA_BUILD_WEB_DIR="${ULNA_WEB_DIR}")
   target_compile_definitions(ulna_teleop INTERFACE ULNA_HAVE_VIEWER=1)

@@ -1,5 +1,5 @@
 // ulna — the names of an episode file's datasets (docs/episodes.md), shared by the writer
-// (src/teleop/taps/episode_recorder.cpp) and the reader (src/episode/episode_file.cpp).
+// (src/taps/episode_recorder.cpp) and the reader (src/episode/episode_file.cpp).
 #pragma once
 
 namespace ulna::episode::layout {

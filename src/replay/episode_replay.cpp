@@ -10,7 +10,7 @@
 #include "io/terminal_text.hpp"
 #include "sim/robot_context.hpp"
 #include "sim/sim_robot.hpp"
-#include "teleop/taps/episode_recorder.hpp"
+#include "taps/episode_recorder.hpp"
 #include "teleop/object_meter.hpp"
 #include "ulna/control/controller.hpp"
 

@@ -13,7 +13,7 @@
 #include "episode/episode_file.hpp"
 #include "episode/layout.hpp"
 #include "sim/robot_context.hpp"
-#include "teleop/taps/viewer_feed.hpp"
+#include "taps/viewer_feed.hpp"
 #include "viewer/viewer_server.hpp"
 
 namespace ulna::teleop {

@@ -1,5 +1,5 @@
 // ulna — what `ulna run --record-episode` asks of its episode (docs/episodes.md): plain data,
-// for the run's options; the recorder that takes them is src/teleop/taps/episode_recorder.hpp.
+// for the run's options; the recorder that takes them is src/taps/episode_recorder.hpp.
 #pragma once
 
 #include <cstddef>

@@ -6,7 +6,7 @@
 // viewer, the episode and session recorders, the headset's meters, the progress lines — is a
 // Tap: it sees plain data (a SampleView for each sample, a CommandView inside the cycle's
 // timing, a CycleView after the robot's step) and adds its part to the report. The core knows
-// no tap: the caller makes them and hands them in (src/teleop/taps/, docs/architecture.md).
+// no tap: the caller makes them and hands them in (src/taps/, docs/architecture.md).
 //
 // Real time: the core's cycle allocates nothing, locks nothing and does no I/O; so must every
 // tap's on_sample, before_cycle and on_command (noexcept). on_cycle runs after the robot's

@@ -86,7 +86,7 @@ nlohmann::json run(const RunOptions& options, const std::function<void(const Cyc
 /// control period delivers the operator samples due, runs the controller and commands the
 /// robot's torques; `ctx` describes the robot (its joints must be the robot's, in its order).
 /// The options made into the loop core's source and taps (src/teleop/loop.hpp), in
-/// src/teleop/taps/run_taps.cpp; `observer` sees every cycle after the robot's step.
+/// src/taps/run_taps.cpp; `observer` sees every cycle after the robot's step.
 /// The live viewer (options.serve) needs `sim`, the simulated robot (the same object as
 /// `robot`), for the scene and the stereo camera.
 nlohmann::json run_loop(const RunOptions& options, const sim::RobotContext& ctx, Robot& robot, const Session& session,

@@ -1,8 +1,9 @@
 // A run's loop is real-time on its thread (src/teleop/loop.hpp): the core and the taps of a
 // headless run that records its session (--record) allocate, lock and write nothing from one
-// cycle to the next; the session file is written by the recorder's own thread. Allocation is
-// counted by a global operator new; locks and writes by interposing pthread_mutex_lock and
-// write in this binary, on the loop's thread only.
+// cycle to the next; the session file is written by the recorder's own thread. Allocations
+// are counted by tests/support/allocation_counter.cpp (malloc and its kin, operator new); locks
+// and writes by interposing pthread_mutex_lock and write in this binary, on the loop's thread
+// only.
 #include <gtest/gtest.h>
 
 #include <dlfcn.h>
@@ -17,7 +18,7 @@
 #include <vector>
 
 #include "support/allocation_counter.hpp"
-#include "teleop/taps/line_writer.hpp"
+#include "taps/line_writer.hpp"
 #include "teleop/teleop.hpp"
 
 namespace {
@@ -79,7 +80,7 @@ TEST(RealTime, ARunsLoopAllocatesLocksAndWritesNothingBetweenItsCycles) {
 }
 
 
-// The recorders' writer thread (src/teleop/taps/line_writer.hpp): every record in order; full,
+// The recorders' writer thread (src/taps/line_writer.hpp): every record in order; full,
 // a real-time run drops and counts, a headless one waits for the writer.
 std::atomic<bool> g_go{false};
 void write_held(std::ostream& out, const int& v) {

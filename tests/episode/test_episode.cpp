@@ -19,7 +19,7 @@
 #include "sim/robot_context.hpp"
 #include "sim/sim_robot.hpp"
 #include "support/allocation_counter.hpp"
-#include "teleop/taps/episode_recorder.hpp"
+#include "taps/episode_recorder.hpp"
 #include "replay/episode_replay.hpp"
 #include "teleop/report_html.hpp"
 #include "teleop/teleop.hpp"

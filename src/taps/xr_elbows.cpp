@@ -1,4 +1,4 @@
-#include "teleop/taps/xr_elbows.hpp"
+#include "taps/xr_elbows.hpp"
 
 #include "sim/robot_context.hpp"
 #include "sim/sim_robot.hpp"

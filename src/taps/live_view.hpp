@@ -9,9 +9,9 @@
 #include <nlohmann/json.hpp>
 
 #include "teleop/loop.hpp"
-#include "teleop/taps/metrics_tap.hpp"
-#include "teleop/taps/viewer_feed.hpp"
-#include "teleop/taps/xr_latency.hpp"
+#include "taps/metrics_tap.hpp"
+#include "taps/viewer_feed.hpp"
+#include "taps/xr_latency.hpp"
 #include "teleop/teleop.hpp"
 #include "teleop/xr_source.hpp"
 

@@ -1,4 +1,4 @@
-#include "teleop/taps/episode_recorder.hpp"
+#include "taps/episode_recorder.hpp"
 
 #include <openssl/evp.h>
 

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "teleop/loop.hpp"
-#include "teleop/taps/line_writer.hpp"
+#include "taps/line_writer.hpp"
 
 namespace ulna::teleop {
 

@@ -1,4 +1,4 @@
-#include "teleop/taps/episode_tap.hpp"
+#include "taps/episode_tap.hpp"
 
 #include "sim/sim_robot.hpp"
 

@@ -1,4 +1,4 @@
-#include "teleop/taps/xr_hands.hpp"
+#include "taps/xr_hands.hpp"
 
 #include <cmath>
 

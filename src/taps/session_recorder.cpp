@@ -1,4 +1,4 @@
-#include "teleop/taps/session_recorder.hpp"
+#include "taps/session_recorder.hpp"
 
 #include "io/session_json.hpp"
 

@@ -1,4 +1,4 @@
-#include "teleop/taps/xr_latency.hpp"
+#include "taps/xr_latency.hpp"
 
 namespace ulna::teleop {
 

@@ -8,7 +8,7 @@
 #include <string_view>
 
 #include "teleop/loop.hpp"
-#include "teleop/taps/line_writer.hpp"
+#include "taps/line_writer.hpp"
 #include "teleop/xr_source.hpp"
 
 namespace ulna::teleop {

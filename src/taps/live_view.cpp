@@ -1,4 +1,4 @@
-#include "teleop/taps/live_view.hpp"
+#include "taps/live_view.hpp"
 
 #include "sim/robot_context.hpp"
 #include "sim/sim_robot.hpp"

@@ -1,4 +1,4 @@
-#include "teleop/taps/xr_hand_poses.hpp"
+#include "taps/xr_hand_poses.hpp"
 
 #include <cstdio>
 

@@ -3,7 +3,7 @@
 #pragma once
 
 #include "teleop/loop.hpp"
-#include "teleop/taps/metrics_tap.hpp"
+#include "taps/metrics_tap.hpp"
 
 namespace ulna::teleop {
 

@@ -1,4 +1,4 @@
-#include "teleop/taps/progress.hpp"
+#include "taps/progress.hpp"
 
 #include <cstdio>
 

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "teleop/loop.hpp"
-#include "teleop/taps/episode_recorder.hpp"
+#include "taps/episode_recorder.hpp"
 
 namespace ulna::sim {
 class SimRobot;

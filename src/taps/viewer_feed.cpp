@@ -1,4 +1,4 @@
-#include "teleop/taps/viewer_feed.hpp"
+#include "taps/viewer_feed.hpp"
 
 #include <algorithm>
 #include <chrono>

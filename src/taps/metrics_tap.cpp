@@ -1,4 +1,4 @@
-#include "teleop/taps/metrics_tap.hpp"
+#include "taps/metrics_tap.hpp"
 
 namespace ulna::teleop {
 

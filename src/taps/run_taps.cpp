@@ -11,18 +11,18 @@
 #include "sim/sim_robot.hpp"
 #include "teleop/loop.hpp"
 #include "teleop/sources.hpp"
-#include "teleop/taps/episode_tap.hpp"
-#include "teleop/taps/metrics_tap.hpp"
-#include "teleop/taps/progress.hpp"
-#include "teleop/taps/session_recorder.hpp"
-#include "teleop/taps/xr_elbows.hpp"
-#include "teleop/taps/xr_hand_poses.hpp"
-#include "teleop/taps/xr_hands.hpp"
-#include "teleop/taps/xr_latency.hpp"
+#include "taps/episode_tap.hpp"
+#include "taps/metrics_tap.hpp"
+#include "taps/progress.hpp"
+#include "taps/session_recorder.hpp"
+#include "taps/xr_elbows.hpp"
+#include "taps/xr_hand_poses.hpp"
+#include "taps/xr_hands.hpp"
+#include "taps/xr_latency.hpp"
 #include "teleop/teleop.hpp"
 #include "teleop/xr_source.hpp"
 #ifdef ULNA_HAVE_VIEWER
-#include "teleop/taps/live_view.hpp"
+#include "taps/live_view.hpp"
 #endif
 
 namespace ulna::teleop {

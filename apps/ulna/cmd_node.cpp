@@ -118,11 +118,11 @@ json robot_report(const sim::SimRobot& robot, const dds::CommandVerifier& verifi
 // signed, newer, well-formed commands only; hold when they stop), publishing its state after
 // every step, paced in real time.
 int run_robot_node(const RobotNodeOptions& o) {
-  const teleop::LoopPriority priority;  // the robot's own loop is real time; DDS's threads inherit it
   dds::CommandVerifier verifier(dds::load_key(o.key));
   sim::SimRobotOptions ro;
   ro.model_path = o.model;
-  sim::SimRobot robot(ro);
+  sim::SimRobot robot(ro);  // the model vetted and loaded at the priority it was started with
+  const teleop::LoopPriority priority;  // the robot's own loop is real time; DDS's threads inherit it
   const std::size_t n = robot.info().joints.size();
   std::vector<double> target = named_pose(robot.info(), o.start_pose);
   if (target.empty()) throw std::invalid_argument("unknown start pose " + o.start_pose);
@@ -261,8 +261,8 @@ json unitree_node_report(const RobotNodeOptions& o, const UnitreeSim& s, const u
 
 template <class CmdType, class StateType>
 int serve_unitree(const RobotNodeOptions& o, const unitree::Board& board, const char* bundled) {
+  UnitreeSim s = load_unitree_sim(o, board, bundled);  // vetted and loaded at the priority it was started with
   const teleop::LoopPriority priority;  // as the robot's board runs its loop: real time; DDS's threads inherit it
-  UnitreeSim s = load_unitree_sim(o, board, bundled);
   sim::SimRobot& robot = *s.robot;
   unitree::SimulatedMotors motors(board, s.map, s.limits, s.q0);
   const int domain = node_domain(o.domain);

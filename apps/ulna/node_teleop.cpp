@@ -392,8 +392,8 @@ json control_report(const ControlNode& node, const nodes::ControlSupervisor& sup
 }
 
 int run_control_node(const ControlNodeOptions& o) {
+  const sim::RobotContext ctx = sim::load_robot(o.model);  // vetted and loaded at the priority it was started with
   const teleop::LoopPriority priority;  // the control loop is real time; DDS's threads inherit it
-  const sim::RobotContext ctx = sim::load_robot(o.model);
   control::ControlConfig cc = o.control;
   cc.period = ctx.info.control_period;
   cc.interlock.stop_within = o.require_geometry ? o.stop_within : 0.0;

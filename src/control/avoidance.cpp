@@ -34,7 +34,7 @@ Eigen::Vector3d separating_direction(const geometry::GeometryData& d, const geom
 
 Avoidance::Avoidance(const geometry::GeometryModel& model, int neck_body, const AvoidanceRest& rest_in)
     : model_(model), next_(geometry::make_data(model)), prev_distance_(model.pairs.size(), kInf),
-      prev_exact_(model.pairs.size(), 0), prev_measured_(model.pairs.size(), kInf), group_(model.bodies.size(), -1), arm_joint_(model.joints.size(), 0),
+      prev_exact_(model.pairs.size(), 0), prev_measured_(model.pairs.size(), kInf), group_(model.bodies.size(), -1),
       config_to_robot_(static_cast<std::size_t>(model.nq), -1),
       rows_(static_cast<std::size_t>(kMaxRows) * model.joints.size(), 0.0), delta_(model.joints.size(), 0.0) {
   predicted_min_.fill(kInf);
@@ -42,11 +42,6 @@ Avoidance::Avoidance(const geometry::GeometryModel& model, int neck_body, const 
   if (neck_body >= 0 && neck_body < static_cast<int>(model.bodies.size())) {
     for (int b = neck_body; b < model.bodies[static_cast<std::size_t>(neck_body)].subtree_end; ++b) {
       if (group_[static_cast<std::size_t>(b)] < 0) group_[static_cast<std::size_t>(b)] = 2;
-    }
-  }
-  for (const auto& arm : model.arms) {
-    for (int j : arm.joints) {
-      if (j >= 0) arm_joint_[static_cast<std::size_t>(j)] = 1;
     }
   }
   const AvoidanceRest rest = complete(model, rest_in);
@@ -119,8 +114,9 @@ int Avoidance::add_row(const geometry::GeometryData& d, std::size_t p, double rh
       const int group = group_[static_cast<std::size_t>(b)];
       for (int k = 0; k < body.joint_count; ++k) {
         const auto j = static_cast<std::size_t>(body.first_joint + k);
+        // under the interlock every joint of a side follows its braking (docs/distributed.md)
         const bool movable = group >= 0 && config_to_robot_[static_cast<std::size_t>(G.joints[j].qpos)] >= 0 &&
-                             !(interlock && arm_joint_[j]);
+                             !(interlock && group < 2);
         if (!movable) continue;
         g[j] += sign * n.dot(d.axis_B[j].cross(point - d.anchor_B[j]));
         groups |= 1 << group;

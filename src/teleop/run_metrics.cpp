@@ -275,11 +275,12 @@ double StopMeter::arm_speed(std::span<const double> qd) const {
 
 void StopMeter::add(double t, bool interlock, double t_ref, std::span<const double> q_cmd, std::span<const double> qd,
                     std::span<const double> tau) {
-  const double gap = t - t_prev_;
-  if (gap > 1.5 * period_ && t_prev_ > 0.0) gaps_[next_gap_++ % gaps_.size()] = {t, gap};
+  if (has_prev_ && t < t_prev_) gaps_ = {}, has_prev_ = false;  // a new timeline (a robot restarted): its gaps only
+  const double gap = has_prev_ ? t - t_prev_ : 0.0;
+  if (gap > 1.5 * period_) gaps_[next_gap_++ % gaps_.size()] = {t, gap};
   if (interlock && !was_locked_) {
-    double before = 0.0;  // the gaps since the reference time (and this cycle's)
-    for (const auto& [end, length] : gaps_) before = end > t_ref ? std::max(before, length) : before;
+    double before = has_prev_ ? gap : 0.0;  // this cycle's gap, and those since the reference time
+    for (const auto& [end, length] : gaps_) before = end >= t_ref ? std::max(before, length) : before;
     stops_.push_back({t_ref, t, -1, -1, arm_speed(qd), 0, before});
   }
   if (interlock && !stops_.empty()) {
@@ -295,6 +296,7 @@ void StopMeter::add(double t, bool interlock, double t_ref, std::span<const doub
   }
   was_locked_ = interlock;
   t_prev_ = t;
+  has_prev_ = true;
   std::copy(q_cmd.begin(), q_cmd.end(), q_cmd_prev_.begin());
 }
 

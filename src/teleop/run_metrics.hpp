@@ -129,7 +129,8 @@ class StopMeter {
   std::vector<double> limit_;  ///< effort limits, robot order [N m]
   std::vector<double> q_cmd_prev_;
   double period_;
-  double t_prev_ = 0.0;  ///< the last cycle's robot time [s]
+  double t_prev_ = 0.0;    ///< the last cycle's robot time [s]
+  bool has_prev_ = false;  ///< a cycle came before (in this timeline)
   /// The last cycle gaps longer than 1.5 periods: {robot time at their end, length} [s]
   /// (a stop's reference time can lie before its interlock).
   std::array<std::array<double, 2>, 8> gaps_{};

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <numbers>
 #include <random>
@@ -29,21 +30,23 @@ const std::string kTestData = ULNA_TEST_DATA_DIR;
 constexpr double kOneCycleReach = 5 * 6.0 * 0.001 * 0.6;
 
 struct FreeMotion {
-  long cycles = 0, free_cycles = 0, slowed_free_cycles = 0;
+  long cycles = 0, free_cycles = 0, slowed_free_cycles = 0, guarded_free_cycles = 0;
   double worst_scale = 1.0;
 };
 
 /// Runs `o` and counts the cycles in which no seed pair (arm-arm, an arm vs the other hand,
 /// hand-hand) has been within d_slow for the scale's release time, and of those the ones in
-/// which either side's avoidance scale is below 1.
+/// which either side's avoidance scale is below 1, and those in which avoidance changed a
+/// command otherwise (a guarded pair's projection: the controller's slowed or stopped cycles).
 FreeMotion free_motion_scales(const RunOptions& o) {
   const sim::RobotContext ctx = sim::load_robot(o.model);
   const geo::GeometryModel& G = ctx.geometry;
   const control::AvoidanceConfig ac = o.control.avoidance;
   const long release_cycles = static_cast<long>(std::ceil(ac.release_time / o.control.period)) + 2;
   FreeMotion f;
-  long last_near = -1000000;
+  long last_near = -1000000, acted_before = 0;
   run(o, [&](const CycleView& v) {
+    const long acted = v.controller.counters().slowed_cycles + v.controller.counters().stopped_cycles;
     const geo::GeometryData& d = v.controller.predicted();
     for (std::size_t p = 0; p < G.pairs.size(); ++p) {
       if (geo::is_seed_pair(G, G.pairs[p]) && d.pairs[p].exact && d.pairs[p].distance < ac.d_slow + kOneCycleReach) {
@@ -54,7 +57,9 @@ FreeMotion free_motion_scales(const RunOptions& o) {
       ++f.free_cycles;
       const double s = std::min(v.controller.avoidance_scale(0), v.controller.avoidance_scale(1));
       if (s < 1.0) ++f.slowed_free_cycles, f.worst_scale = std::min(f.worst_scale, s);
+      if (s >= 1.0 && acted > acted_before) ++f.guarded_free_cycles;
     }
+    acted_before = acted;
     ++f.cycles;
   });
   return f;
@@ -91,6 +96,13 @@ TEST(Avoidance, PairsCloseByConstructionDoNotSlowFreeMotion) {
       const std::string what = std::string(model) + " " + (*scenario ? scenario : "reach with the wrist and thumb");
       EXPECT_GT(f.free_cycles, f.cycles / 4) << what << ": the run has free motion to judge";
       EXPECT_EQ(f.slowed_free_cycles, 0) << what << ": scaled to " << f.worst_scale << " with no seed pair near";
+      // nor does a guarded pair act in the scenarios' free motion; in the wrist-and-thumb reach
+      // the hand really flexes toward its own forearm, and its guard may
+      if (*scenario) {
+        EXPECT_EQ(f.guarded_free_cycles, 0) << what << ": a guarded pair's projection in free motion";
+      }
+      std::fprintf(stderr, "%s: %ld of %ld cycles free of seed pairs; the guard acted in %ld of them\n", what.c_str(),
+                   f.free_cycles, f.cycles, f.guarded_free_cycles);
     }
   }
 }

@@ -61,9 +61,20 @@ TEST(StopMeter, CountsACycleGapBeforeOrDuringTheStop) {
     ASSERT_EQ(r.size(), 1u);
     EXPECT_NEAR(r[0]["longest_cycle_gap_ms"].get<double>(), 21.0, 1e-6) << "stalled at " << stall_at;
   }
-  Meter m;  // a gap before the loss is not the stop's
+  Meter m;  // a gap before the loss is not the stop's: its cycles 1 ms apart
   for (int k = 1; k <= 140; ++k) m.cycle(0.001 * k + (k > 50 ? 0.02 : 0.0), 0.001 * k + (k > 50 ? 0.02 : 0.0) >= 0.12, 0.115, 0.0, 0.0);
-  EXPECT_NEAR(m.meter.report("after")[0]["longest_cycle_gap_ms"].get<double>(), 0.0, 1e-6);
+  EXPECT_NEAR(m.meter.report("after")[0]["longest_cycle_gap_ms"].get<double>(), 1.0, 1e-6);
+}
+
+TEST(StopMeter, ARestartedRobotsTimelineBringsNoOldGap) {
+  // a 20 ms gap late in the first timeline (robot time to 1.2 s), then the robot restarts at 0:
+  // a stop at 0.1 s of the new timeline had every cycle, and says 1 ms
+  Meter m;
+  for (int k = 1; k <= 1200; ++k) m.cycle(0.001 * k + (k > 1100 ? 0.02 : 0.0), false, 0.0, 0.0, 0.0);
+  for (int k = 1; k <= 140; ++k) m.cycle(0.001 * k, k >= 100, 0.095, 0.0, k < 120 ? 0.5 : 0.0);
+  const auto r = m.meter.report("after");
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_NEAR(r[0]["longest_cycle_gap_ms"].get<double>(), 1.0, 1e-6);
 }
 
 }  // namespace

@@ -93,7 +93,9 @@ class Avoidance {
   const std::vector<geometry::PairDecision>& decisions() const noexcept { return decisions_; }
 
  private:
-  static constexpr int kMaxRows = 16;  ///< guarded pairs projected at once (the most violated)
+  /// Rows projected at once (two a guarded pair: its command and its measured configuration),
+  /// the first found in the pairs' order; further pairs wait for a later cycle.
+  static constexpr int kMaxRows = 16;
   void scale_pairs(const AvoidanceConfig& c, std::array<double, kAvoidanceGroups>& scale) const noexcept;
   bool guard_pairs(const AvoidanceConfig& c, const ShapingConfig& shaping, const AvoidanceNeck& neck, std::span<const int> robot_to_config,
                    bool interlock, double period, CommandVectors cmd, const geometry::GeometryData* measured,
@@ -111,7 +113,6 @@ class Avoidance {
   std::vector<double> prev_measured_;   ///< each pair's measured distance last cycle [m] (inf: not exact)
   std::vector<double> lower_, upper_;   ///< each configuration entry's range [rad]
   std::vector<int> group_;              ///< each body's group (kAvoidanceGroups order), -1: none
-  std::vector<char> arm_joint_;         ///< each geometry joint: one of an arm's q1..q6
   std::vector<int> config_to_robot_;    ///< (nq) the robot joint of each entry, -1: none
   // the projection's workspace: kMaxRows gradients over the geometry joints, their bounds
   std::vector<double> rows_, delta_;

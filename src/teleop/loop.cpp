@@ -1,13 +1,12 @@
 #include "teleop/loop.hpp"
 
-#include "teleop/loop_priority.hpp"
-
 #include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <thread>
 #include <vector>
 
+#include "teleop/loop_priority.hpp"
 
 namespace ulna::teleop {
 namespace {

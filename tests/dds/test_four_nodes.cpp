@@ -80,7 +80,8 @@ void expect_interlock_stop(const json& r) {
   // ms (docs/distributed.md, "A control node that is not run"; the gap's measure:
   // StopMeter.CountsACycleGapBeforeOrDuringTheStop)
   const double gap = lock["longest_cycle_gap_ms"].get<double>();
-  if (gap <= 1.5) {  // every cycle run (1 ms apart)
+  const bool every_cycle = gap <= 1.5;  // the control node's cycles 1 ms apart, none missed
+  if (every_cycle) {
     EXPECT_LE(ms["arms_at_rest"].get<double>(), 20.0) << "the arms at rest within 20 ms of the geometry node's last result";
   }
   EXPECT_LE(lock["peak_effort_fraction"].get<double>(), 0.9 + 1e-9);
@@ -90,7 +91,7 @@ void expect_interlock_stop(const json& r) {
                "at rest (< 0.05 rad/s) after %s ms (from the last result); longest cycle gap %.1f ms\n",
                lock["arm_speed_at_interlock_rad_s"].get<double>(), ms["interlock"].get<double>(),
                ms["commands_stopped"].get<double>(), ms["arms_at_rest"].dump().c_str(), gap);
-  if (gap > 1.5) {
+  if (!every_cycle) {
     GTEST_SKIP() << "the control node was not run for " << gap << " ms during the stop (a loaded host): the 20 ms bound "
                  << "does not apply (the arms came to rest after " << ms["arms_at_rest"].get<double>() << " ms)";
   }

@@ -331,6 +331,28 @@ else()
   set(ULNA_HAVE_DDS OFF)
 endif()
 
+# ---------------------------------------------------------------------------------------
+# ulna_programs — the processes ulna runs: `ulna run`'s body and every `ulna node` program,
+# each wired from the layers above (src/programs/); apps/ulna parses options and calls one.
+# ---------------------------------------------------------------------------------------
+if(TARGET ulna_sim AND TARGET ulna_teleop)
+  add_library(ulna_programs STATIC src/programs/stop_signals.cpp src/programs/run_command.cpp
+    src/programs/run_summary.cpp src/programs/unitree_run.cpp src/programs/operator_tools.cpp
+    src/programs/chain_tools.cpp)
+  target_include_directories(ulna_programs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(ulna_programs PUBLIC ulna_sim ulna_teleop nlohmann_json::nlohmann_json)
+  if(ULNA_HAVE_DDS)
+    target_sources(ulna_programs PRIVATE src/programs/node_common.cpp src/programs/operator_node.cpp
+      src/programs/control_node.cpp src/programs/recorder_node.cpp src/programs/robot_node.cpp
+      src/programs/unitree_robot_node.cpp src/programs/geometry_node.cpp)
+    if(TARGET ulna_viewer)
+      target_sources(ulna_programs PRIVATE src/programs/viewer_node.cpp)
+    endif()
+    target_link_libraries(ulna_programs PUBLIC ulna_dds ulna_nodes ulna_unitree)
+    target_compile_definitions(ulna_programs PUBLIC ULNA_HAVE_DDS=1 ULNA_HAVE_UNITREE=1)
+  endif()
+endif()
+
 find_package(fcl 0.7 QUIET)
 if(fcl_FOUND)
   add_library(ulna_fcl_peer STATIC bench/peers/fcl_pairs.cpp)

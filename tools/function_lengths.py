@@ -6,7 +6,8 @@ Usage: tools/function_lengths.py [--over N] FILE...   (exit 1 if any is over N l
        tools/function_lengths.py --check                the project's rule, as CI checks it:
          functions in apps/ at most 60 lines, in src/ and include/ at most 80; the functions
          listed in tools/function_lengths_baseline.txt (longer when the rule was first checked)
-         may not grow, and leave the list once they fit (exit 1 otherwise)"""
+         may not grow, and leave the list once they fit; a file of apps/ at most 250 lines (the
+         CLI parses and wires: the work is in src/) (exit 1 otherwise)"""
 import os, re, subprocess, sys
 
 HEADER = re.compile(r'^(\s*)(?=\S)(?!if\b|for\b|while\b|switch\b|else\b|do\b|try\b|catch\b|namespace\b|struct\b|class\b|enum\b|union\b|extern\b)'
@@ -43,6 +44,7 @@ def functions(path):
     return out
 
 LIMITS = (('apps/', 60), ('src/', 80), ('include/', 80))
+APPS_FILE_LINES = 250
 BASELINE = 'tools/function_lengths_baseline.txt'
 
 def check():
@@ -67,6 +69,11 @@ def check():
             sys.exit(f'{BASELINE}:{k}: expected "PATH NAME LINES", got "{text}"')
         allowed.setdefault((fields[0], fields[1]), []).append(int(fields[2]))
     errors = []
+    for path in files:
+        if path.startswith('apps/') and path.endswith(('.cpp', '.hpp')):
+            n = open(path, encoding='utf-8', errors='replace').read().count('\n')
+            if n > APPS_FILE_LINES:
+                errors.append(f'{path}: {n} lines, over the {APPS_FILE_LINES} of a file of apps/ (move the work to src/programs/)')
     for key, found in sorted(over.items()):
         found.sort(reverse=True)
         caps = sorted(allowed.get(key, []), reverse=True)

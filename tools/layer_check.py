@@ -36,6 +36,8 @@ ALLOWED = {
     "src/teleop": CORE | {"io", "sim"},
     "src/taps": CORE | {"io", "sim", "teleop", "viewer", "episode"},
     "src/replay": CORE | {"io", "sim", "teleop", "taps", "viewer", "episode"},
+    # the processes: every layer wired into one program (apps/ only parses their options)
+    "src/programs": CORE | {"nodes", "io", "sim", "teleop", "taps", "viewer", "episode", "dds", "unitree", "replay"},
 }
 # what the core may include besides its own headers: Eigen and these standard headers (no I/O,
 # no threads, no clock)
@@ -52,9 +54,10 @@ GENERATED = {
     "src/dds": re.compile(r"ulna_msgs(PubSubTypes)?\.h$"),
     "src/unitree": re.compile(r"unitree_(hg|go|api)(PubSubTypes)?\.h$"),
     "src/teleop": re.compile(r"report_assets\.hpp$"),
+    "src/programs": re.compile(r"(ulna_msgs|unitree_(hg|go|api))(PubSubTypes)?\.h$"),
 }
 PROJECT_FOLDERS = {"ulna", "kinematics", "geometry", "control", "hand", "nodes", "io", "sim", "viewer", "dds",
-                   "episode", "unitree", "teleop", "taps", "replay"}
+                   "episode", "unitree", "teleop", "taps", "replay", "programs"}
 INCLUDE = re.compile(r'^\s*#\s*include\s+([<"])([^>"]+)[>"]')
 
 
@@ -74,6 +77,8 @@ def system_problem(layer: str, name: str) -> str | None:
         allowed = NODES_STD if layer == "src/nodes" else CORE_STD
         if folder not in ("Eigen", "unsupported") and name not in allowed:
             return f"{layer} is the core (Eigen and {len(allowed)} standard headers) and includes <{name}>"
+    if name.startswith("CLI/") and not layer.startswith("apps"):
+        return f"{layer} includes <{name}>: parsing the command line is apps/'s"
     if layer == "src/teleop" and TELEOP_FORBIDDEN.match(name):
         return f"src/teleop is the loop core and includes <{name}> (the taps' or the transport's)"
     return None

@@ -24,19 +24,18 @@ add_executable(ulna_cli
   cmd_kinematics.cpp
   cmd_bench.cpp
   cmd_glove.cpp
-  stop_signals.cpp
 )
 set_target_properties(ulna_cli PROPERTIES OUTPUT_NAME ulna RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_link_libraries(ulna_cli PRIVATE ulna ulna_io ulna_cli_bench CLI11::CLI11)
 if(TARGET ulna_sim)
-  target_sources(ulna_cli PRIVATE cmd_sim.cpp cmd_geometry.cpp cmd_run.cpp cmd_operator.cpp cmd_chain.cpp cmd_episode.cpp)
-  target_link_libraries(ulna_cli PRIVATE ulna_sim ulna_teleop)
+  target_sources(ulna_cli PRIVATE cmd_sim.cpp cmd_geometry.cpp cmd_run.cpp cmd_run_options.cpp cmd_report.cpp cmd_operator.cpp
+                 cmd_chain.cpp cmd_episode.cpp)
+  target_link_libraries(ulna_cli PRIVATE ulna_sim ulna_teleop ulna_programs)
   target_compile_definitions(ulna_cli PRIVATE ULNA_HAVE_SIM=1)
 endif()
 if(TARGET ulna_sim AND TARGET ulna_dds)
   target_sources(ulna_cli PRIVATE cmd_node.cpp node_teleop.cpp cmd_unitree.cpp)
-  target_link_libraries(ulna_cli PRIVATE ulna_dds ulna_nodes ulna_unitree)
-  target_compile_definitions(ulna_cli PRIVATE ULNA_HAVE_DDS=1 ULNA_HAVE_UNITREE=1)
+  target_link_libraries(ulna_cli PRIVATE ulna_dds ulna_unitree)
 endif()
 if(TARGET ulna_fcl_peer)
   target_link_libraries(ulna_cli PRIVATE ulna_fcl_peer)

@@ -168,7 +168,7 @@ int dispatch(const ArmOptions& o, const ChainCliOptions& c, bool summary, bool i
 #ifdef ULNA_HAVE_SIM
   ChainCliOptions with_side = c;
   with_side.side = o.side;
-  return ik ? run_chain_ik(with_side, summary) : run_chain_fk(with_side);
+  return run_chain(with_side, summary, ik);
 #else
   throw std::runtime_error("--model needs MuJoCo (this ulna was built without it)");
 #endif

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "programs/chain_tools.hpp"
 #include "ulna/hand/glove.hpp"
 #include "ulna/scenarios.hpp"
 
@@ -26,15 +27,10 @@ void register_episode(CLI::App& app);     // episode inspect|replay|video|view (
 void register_chain(CLI::App& app);       // arm (needs MuJoCo)
 void register_unitree(CLI::App& app);     // unitree check (needs Fast DDS)
 
-/// Any robot's arm chain for `ulna ik|fk --model` (cmd_chain.cpp, needs MuJoCo).
-struct ChainCliOptions {
-  std::string model;                  ///< MJCF or URDF
-  std::string side = "right";
-  std::vector<std::string> chains;    ///< --chain side=J1,J2,...
-  std::vector<std::string> trackers;  ///< --tracker-body side=BODY
-};
-int run_chain_ik(const ChainCliOptions& o, bool summary);
-int run_chain_fk(const ChainCliOptions& o);
+/// Any robot's arm chain for `ulna ik|fk --model` (src/programs/chain_tools.hpp, needs MuJoCo).
+using ChainCliOptions = programs::ChainOptions;
+/// `ulna ik|fk --model` (cmd_chain.cpp): a chain that is not one of the model's a usage error.
+int run_chain(const ChainCliOptions& o, bool summary, bool ik);
 
 /// "WIDTHxHEIGHT" (16 to 4096 px a side) for --episode-image; throws CLI::ValidationError.
 inline void parse_image_size(const std::string& s, int& width, int& height) {

@@ -1,7 +1,7 @@
 // ulna — a real-time loop's thread at a real-time priority while it runs, where the system
 // allows it: SCHED_FIFO 20, else nice -10, else as it was (said in the run's or node's report).
 // Restored when it goes. The control loop (src/teleop/loop.cpp) and the simulated robot's
-// nodes, which stand in for a robot's own board and its real-time loop (apps/ulna/cmd_node.cpp).
+// nodes, which stand in for a robot's own board and its real-time loop (src/programs/robot_node.cpp, unitree_robot_node.cpp).
 #pragma once
 
 #include <sched.h>

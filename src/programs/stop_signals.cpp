@@ -4,12 +4,12 @@
 #include <csignal>
 #include <string>
 
-namespace ulna::cli {
+namespace ulna::programs {
 namespace {
 
 constexpr std::array<int, 4> kStopSignals{SIGINT, SIGTERM, SIGHUP, SIGQUIT};
 
-extern "C" void ulna_cli_on_stop_signal(int signal_number) { process_stop().request(signal_number); }
+extern "C" void ulna_on_stop_signal(int signal_number) { process_stop().request(signal_number); }
 
 std::array<struct sigaction, kStopSignals.size()> g_previous{};
 int g_installed = 0;  ///< nesting depth of StopSignals (a node's inside a run's: one set of handlers)
@@ -25,7 +25,7 @@ StopSignals::StopSignals() {
   if (g_installed++ > 0) return;
   process_stop();  // constructed before a handler can touch it
   struct sigaction sa {};
-  sa.sa_handler = ulna_cli_on_stop_signal;
+  sa.sa_handler = ulna_on_stop_signal;
   sigemptyset(&sa.sa_mask);
   sa.sa_flags = SA_RESTART;
   for (std::size_t i = 0; i < kStopSignals.size(); ++i) {
@@ -48,4 +48,4 @@ std::string signal_name(int signal_number) {
   return name ? name : "signal " + std::to_string(signal_number);
 }
 
-}  // namespace ulna::cli
+}  // namespace ulna::programs

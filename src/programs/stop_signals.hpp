@@ -1,4 +1,4 @@
-// The CLI's stop signals: SIGINT, SIGTERM, SIGHUP and SIGQUIT become a StopRequest that the
+// The process's stop signals: SIGINT, SIGTERM, SIGHUP and SIGQUIT become a StopRequest that the
 // run's loop (or a node's) polls, instead of ending the process where it stands
 // (docs/teleoperation.md, "How a run ends").
 #pragma once
@@ -7,7 +7,7 @@
 
 #include "ulna/stop_request.hpp"
 
-namespace ulna::cli {
+namespace ulna::programs {
 
 /// The process's stop request (one per process: signals are).
 StopRequest& process_stop();
@@ -27,4 +27,4 @@ std::string signal_name(int signal_number);
 /// The shell's convention for a process ended by a signal: 128 + its number (130 SIGINT, 143 SIGTERM).
 inline int interrupted_exit_code(int signal_number) { return 128 + signal_number; }
 
-}  // namespace ulna::cli
+}  // namespace ulna::programs

@@ -17,9 +17,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (error.empty()) __builtin_trap();  // a refusal always says why
     return 0;
   }
-  auto accepted = [](ulna::control::HeadVerdict v) {
-    return v == ulna::control::HeadVerdict::kAccepted || v == ulna::control::HeadVerdict::kReanchored;
-  };
   if (!f->head.p.allFinite() || !f->head.q.coeffs().allFinite() || std::abs(f->head.q.norm() - 1.0) > 1e-9) __builtin_trap();
   if (f->hand_pose.size() > ulna::io::kXrPoseNameLimit) __builtin_trap();
   if (f->calibrate) op.calibrate(*f, &error);
@@ -31,7 +28,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const ulna::control::NeckConfig config;
     ulna::HeadSample h = in.head;
     h.t = t += 0.011;
-    if (accepted(ulna::control::check_head(config, track, h, t))) {
+    if (ulna::control::accepted(ulna::control::check_head(config, track, h, t))) {
       for (int n : {2, 3}) {
         ulna::control::NeckChain chain;
         chain.n = n;

@@ -1,4 +1,4 @@
-// Stage 6: interference avoidance on the commanded configuration (include/ulna/control/avoidance.hpp).
+// Stage::kAvoidance: interference avoidance on the commanded configuration (include/ulna/control/avoidance.hpp).
 #include "ulna/control/avoidance.hpp"
 
 #include <algorithm>

@@ -292,11 +292,11 @@ void Controller::reengage(std::span<const double> q_robot, double t) noexcept {
     reset_solver(sd.arm, a);
     for (int k = 0; k < kArmDof; ++k) sd.arm.q[k] = a[k];
   }
-  head_ = HeadTrack{};
-  head_filter_.reset();
-  for (int k = 0; k < setup_.neck.chain.n; ++k) neck_theta_[k] = q[setup_.neck.joints[k]];
-  neck_t_ramp_ = -1e9;
-  neck_residual_ = 0.0;
+  neck_.track = HeadTrack{};
+  neck_.filter.reset();
+  for (int k = 0; k < setup_.neck.chain.n; ++k) neck_.theta[k] = q[setup_.neck.joints[k]];
+  neck_.t_ramp = -1e9;
+  neck_.residual = 0.0;
   neck_faulted_ = false;
   avoidance_.reset();
   for (auto& f : feedback_) f.reset();
@@ -309,18 +309,10 @@ void Controller::read_tracker(int s, OperatorSlots& slots, double t, bool& good_
   std::uint64_t version = 0;
   if (!slots.tracker[s].read(ts, version) || version == sd.tracker_version) return;
   sd.tracker_version = version;
-  ++counters_.samples;
   double dt = 0.0;
-  const TrackerVerdict v = check_tracker(config_.tracker, setup_.arms[s], sd.tracker, ts, dt);
-  switch (v) {
-    case TrackerVerdict::kInvalid: ++counters_.invalid, ++counters_.rejected; return;
-    case TrackerVerdict::kFrozen: ++counters_.frozen; return;
-    case TrackerVerdict::kOutside: ++counters_.outside, ++counters_.rejected; return;
-    case TrackerVerdict::kJump: ++counters_.jumps, ++counters_.rejected; return;
-    case TrackerVerdict::kReanchored: ++counters_.jumps, ++counters_.rejected, ++counters_.reanchors; break;
-    case TrackerVerdict::kAccepted: break;
-  }
-  retarget_arm(config_.filter, sd.arm, ts.X_ST, dt, v == TrackerVerdict::kReanchored,
+  const InputVerdict v = counters_.tracker.count(check_tracker(config_.tracker, setup_.arms[s], sd.tracker, ts, dt));
+  if (!accepted(v)) return;
+  retarget_arm(config_.filter, sd.arm, ts.X_ST, dt, v == InputVerdict::kReanchored,
                sd.mode.mode == SideMode::kTracking, t);
   good_now = true;
 }
@@ -331,33 +323,25 @@ void Controller::read_glove(int s, OperatorSlots& slots, double t) noexcept {
   std::uint64_t version = 0;
   if (slots.glove[s].read(gs, version) && version != sd.glove_version) {
     sd.glove_version = version;
-    switch (check_glove(config_.glove, glove_lower_[s], glove_upper_[s], sd.glove, gs, t)) {
-      case GloveVerdict::kInvalid: ++counters_.glove_invalid, ++counters_.glove_rejected; break;
-      case GloveVerdict::kOutside: ++counters_.glove_outside, ++counters_.glove_rejected; break;
-      case GloveVerdict::kFrozen: ++counters_.glove_frozen; break;
-      case GloveVerdict::kJump:
-      case GloveVerdict::kReanchored: ++counters_.glove_jumps, ++counters_.glove_rejected; break;
-      case GloveVerdict::kAccepted: break;
-    }
+    counters_.glove.count(check_glove(config_.glove, glove_lower_[s], glove_upper_[s], sd.glove, gs, t));
   }
-  const bool stale = sd.glove.have && t - sd.glove.t_seen > config_.mode.stale_stop;
-  if (stale && !sd.glove.stale) ++counters_.glove_dropouts;
-  sd.glove.stale = stale;
+  update_stale(sd.glove.stale, sd.glove.have, t - sd.glove.t_seen, config_.mode.stale_stop, counters_.glove);
 }
 
 void Controller::side_commands(int s, double t, OperatorSlots& slots) noexcept {
   SideState& sd = side_[s];
   const auto& J = setup_.joints[s];
-  // stages 1, 2, 3: the tracker sample validated and retargeted, the side's mode
+  // the input gate (a new tracker sample, retargeted when accepted; a new glove sample), then
+  // the side's mode
   bool good_now = false;
   read_tracker(s, slots, t, good_now);
+  read_glove(s, slots, t);
   const double age = sd.tracker.have_good ? t - sd.arm.t_seen : kInf;
   const ModeChange change = step_mode(config_.mode, sd.mode, good_now, age, t, sd.tracker.t_good);
   if (sd.mode.mode == SideMode::kTracking) sd.faulted = false;  // a fault episode ends when the side tracks again
   counters_.stale_holds += change.stale_hold ? 1 : 0;
   counters_.safe_stops += change.safe_stop ? 1 : 0;
-  read_glove(s, slots, t);
-  // stage 4: the targets; stage 5: the commands (the velocity limit ramps up from 0 at
+  // the targets; the commands shaped (the velocity limit ramps up from 0 at
   // start-up and again after a safe stop); the interlock's brake over them
   side_targets(config_.shaping, J, setup_.joint_info, SideInputs{sd.mode.mode, sd.arm, sd.glove, interlock_}, t,
                config_.period, q_cmd_, target_, tvel_);
@@ -388,7 +372,7 @@ void Controller::step(double t_robot, std::span<const double> q_robot, std::span
   for (int s = 0; s < 2; ++s) side_commands(s, t, slots);
   neck_commands(t, slots);
   if (interlock_) ++counters_.interlock_cycles;
-  if (config_.avoidance.enabled) {  // stage 6, on the commanded and the measured configuration
+  if (config_.avoidance.enabled) {  // avoidance, on the commanded and the measured configuration
     write_config(q, config_buf_);
     geometry::forward_kinematics(*setup_.geometry, geo_meas_, config_buf_);
     geometry::check_interference(*setup_.geometry, geo_meas_, geometry::InterferenceOptions{config_.avoidance.d_slow + 0.01});
@@ -404,7 +388,7 @@ void Controller::step(double t_robot, std::span<const double> q_robot, std::span
       counters_.avoidance_stops += r.newly_stopped[s] ? 1 : 0;
     }
   }
-  // stage 7: the torques, at the measured configuration (posed by stage 6 where it ran)
+  // the torque laws, at the measured configuration (posed by avoidance where it ran)
   write_config(q, config_buf_);
   if (!config_.avoidance.enabled) geometry::forward_kinematics(*setup_.geometry, geo_meas_, config_buf_);
   for (int s = 0; s < 2; ++s) side_torques(s, q, qd, tau);
@@ -458,48 +442,16 @@ void Controller::motor_commands(std::span<const double> q, std::span<const doubl
 void Controller::neck_commands(double t, OperatorSlots& slots) noexcept {
   const NeckSetup& N = setup_.neck;
   if (N.chain.n == 0) return;
-  const bool was_following = head_.have && !head_.stale;
-  const double seen_before = head_.have ? head_.t_seen : -kInf;
-  HeadSample hs;
-  std::uint64_t version = 0;
-  if (slots.head.read(hs, version) && version != head_version_) {
-    head_version_ = version;
-    ++counters_.head_samples;
-    const double t_before = head_.t_stamp;
-    const HeadVerdict v = check_head(config_.neck, head_, hs, t);
-    switch (v) {
-      case HeadVerdict::kInvalid: ++counters_.head_invalid, ++counters_.head_rejected; break;
-      case HeadVerdict::kOutside: ++counters_.head_outside, ++counters_.head_rejected; break;
-      case HeadVerdict::kFrozen: ++counters_.head_frozen; break;
-      case HeadVerdict::kJump:
-      case HeadVerdict::kReanchored: ++counters_.head_jumps, ++counters_.head_rejected; break;
-      case HeadVerdict::kAccepted: break;
-    }
-    if (v == HeadVerdict::kAccepted || v == HeadVerdict::kReanchored) {
-      // filtered as a tracker's orientation is (a re-anchored track starts the filter afresh)
-      Pose X;
-      X.R = head_.last.toRotationMatrix();
-      if (v == HeadVerdict::kReanchored) head_filter_.reset();
-      if (config_.filter.enabled) X = head_filter_.filter(X, head_.t_stamp - t_before, config_.filter.params);
-      neck_residual_ = solve_neck(N.chain, X.R, neck_theta_);
-    }
-  }
-  // stale head input: the neck holds where it is commanded (the head's weight held); it follows
-  // again once samples come back: at once after a short gap, its velocity limit ramped up from 0
-  // after the first sample or one as long as an arm's safe stop (stale_stop), as an arm's is
-  const bool stale = head_.have && t - head_.t_seen > config_.mode.stale_hold;
-  if (stale && !head_.stale) ++counters_.head_dropouts;
-  head_.stale = stale;
-  const bool following = head_.have && !stale;
-  if (following && !was_following && !(t - seen_before <= config_.mode.stale_stop)) neck_t_ramp_ = t;
-  const double ramp = velocity_ramp(config_.shaping, t, std::max(t_engage_, neck_t_ramp_));
+  const bool following = read_head(config_.neck, config_.filter, config_.mode.stale_hold, config_.mode.stale_stop, N.chain,
+                                   slots.head, t, neck_, counters_.head);
+  const double ramp = velocity_ramp(config_.shaping, t, std::max(t_engage_, neck_.t_ramp));
   const double w = 2.0 * std::numbers::pi * config_.shaping.shaping_hz;
   for (int k = 0; k < N.chain.n; ++k) {
     const int i = N.joints[k];
     q_prev_[i] = q_cmd_[i];
     v_prev_[i] = v_cmd_[i];
     // the interlock, like a stale input, brings the neck to rest where it is commanded
-    target_[i] = within_limits(config_.shaping, setup_.joint_info[i], following && !interlock_ ? neck_theta_[k] : q_cmd_[i]);
+    target_[i] = within_limits(config_.shaping, setup_.joint_info[i], following && !interlock_ ? neck_.theta[k] : q_cmd_[i]);
     tvel_[i] = 0.0;
     shape_joint(target_[i], 0.0, q_cmd_[i], v_cmd_[i], a_cmd_[i], w, std::max(ramp * config_.neck.max_velocity, 1e-6),
                 config_.neck.max_acceleration, config_.period);
@@ -535,7 +487,7 @@ void Controller::neck_torques(std::span<const double> q, std::span<const double>
     const bool measured = std::isfinite(q[i]) && std::isfinite(qd[i]);
     q_cmd_[i] = target_[i] = std::clamp(measured ? q[i] : q_safe_[i], ji.lower, ji.upper);
     v_cmd_[i] = a_cmd_[i] = tvel_[i] = 0.0;
-    neck_theta_[k] = q_cmd_[i];
+    neck_.theta[k] = q_cmd_[i];
   }
   geometry::GeometryData& held = avoidance_.predicted();  // a scratch workspace now (avoidance has run)
   write_config(q_cmd_, config_buf_);
@@ -548,7 +500,7 @@ void Controller::neck_torques(std::span<const double> q, std::span<const double>
     tau[i] = std::isfinite(t) ? t : tau_prev_[i];
     pd_kp_[i] = pd_kd_[i] = 0.0;  // holding: a torque law
   }
-  neck_t_ramp_ = t_last_;  // following again starts from rest, its velocity ramped
+  neck_.t_ramp = t_last_;  // following again starts from rest, its velocity ramped
 }
 
 void Controller::feedback_out(double t, std::span<const double> touch, OperatorSlots& slots) noexcept {
@@ -579,7 +531,7 @@ void Controller::set_interlock(bool engaged) noexcept {
   if (!engaged && interlock_ && t_last_ - interlock_since_ > config_.interlock.short_duration) {
     // stopped for long: the operator may be far from where the arms stopped, catch up gently
     for (auto& sd : side_) sd.mode.t_ramp = t_last_;
-    neck_t_ramp_ = t_last_;  // and the head likewise
+    neck_.t_ramp = t_last_;  // and the head likewise
   }
   interlock_ = engaged;
 }

@@ -1,4 +1,4 @@
-// Stage 2: operator samples validated (include/ulna/control/input_check.hpp).
+// The input gate of the trackers and the gloves (include/ulna/control/input_check.hpp).
 #include "ulna/control/input_check.hpp"
 
 #include <algorithm>
@@ -6,14 +6,14 @@
 
 namespace ulna::control {
 
-TrackerVerdict check_tracker(const TrackerCheckConfig& c, const ArmParams& arm, TrackerTrack& track,
-                             const TrackerSample& sample, double& dt) noexcept {
-  if (validate_pose(sample.X_ST) != nullptr || !std::isfinite(sample.t)) return TrackerVerdict::kInvalid;
-  if (track.have_good && sample.t <= track.t_good) return TrackerVerdict::kFrozen;  // nothing new: a stalled tracker
+InputVerdict check_tracker(const TrackerCheckConfig& c, const ArmParams& arm, TrackerTrack& track,
+                           const TrackerSample& sample, double& dt) noexcept {
+  if (validate_pose(sample.X_ST) != nullptr || !std::isfinite(sample.t)) return InputVerdict::kInvalid;
+  if (track.have_good && sample.t <= track.t_good) return InputVerdict::kFrozen;  // nothing new: a stalled tracker
   const Eigen::Vector3d elbow = sample.X_ST.p + arm.forearm * sample.X_ST.R.col(2);
   if (sample.X_ST.p.norm() > arm.upper_arm + arm.forearm + c.workspace_margin ||
       std::abs(elbow.norm() - arm.upper_arm) > c.max_residual) {
-    return TrackerVerdict::kOutside;
+    return InputVerdict::kOutside;
   }
   bool reanchored = false;
   if (track.have_good) {
@@ -24,23 +24,23 @@ TrackerVerdict check_tracker(const TrackerCheckConfig& c, const ArmParams& arm, 
     if (jump) {
       // A lone spike is rejected; a jump that the next samples confirm (the tracker really
       // is there now) re-anchors the track, and the command limits make the catch-up smooth.
-      const bool consistent = track.jump_count > 0 && (sample.X_ST.p - track.jump_candidate.p).norm() < c.jump_distance &&
+      const bool consistent = track.jump.pending() && (sample.X_ST.p - track.jump_candidate.p).norm() < c.jump_distance &&
                               rotation_distance(sample.X_ST.R, track.jump_candidate.R) < c.jump_angle;
-      track.jump_count = consistent ? track.jump_count + 1 : 1;
+      const bool confirmed = track.jump.confirmed(consistent, c.jump_confirm);
       track.jump_candidate = sample.X_ST;
-      if (track.jump_count < c.jump_confirm) return TrackerVerdict::kJump;
+      if (!confirmed) return InputVerdict::kJump;
       reanchored = true;
     }
   }
-  track.jump_count = 0;
+  track.jump.clear();
   dt = track.have_good ? sample.t - track.t_good : 0.0;
   track.last_accepted = sample.X_ST;
   track.have_good = true;
   track.t_good = sample.t;
-  return reanchored ? TrackerVerdict::kReanchored : TrackerVerdict::kAccepted;
+  return reanchored ? InputVerdict::kReanchored : InputVerdict::kAccepted;
 }
 
-GloveVerdict check_glove(const GloveCheckConfig& c, std::span<const double> lower, std::span<const double> upper,
+InputVerdict check_glove(const GloveCheckConfig& c, std::span<const double> lower, std::span<const double> upper,
                          GloveTrack& track, const GloveSample& gs, double t) noexcept {
   std::array<double, kGloveValues> v;
   v[0] = gs.wrist_pitch;
@@ -48,12 +48,12 @@ GloveVerdict check_glove(const GloveCheckConfig& c, std::span<const double> lowe
   for (int k = 0; k < kHandJoints; ++k) v[2 + k] = gs.hand[k];
   bool finite = std::isfinite(gs.t);
   for (double x : v) finite = finite && std::isfinite(x);
-  if (!finite) return GloveVerdict::kInvalid;
+  if (!finite) return InputVerdict::kInvalid;
   for (int k = 0; k < kGloveValues; ++k) {
-    if (v[k] < lower[k] - c.range_margin || v[k] > upper[k] + c.range_margin) return GloveVerdict::kOutside;
+    if (v[k] < lower[k] - c.range_margin || v[k] > upper[k] + c.range_margin) return InputVerdict::kOutside;
   }
   const double gdt = gs.t - track.t_stamp;
-  if (track.have && !(gdt > 0.0)) return GloveVerdict::kFrozen;  // nothing new: a stalled glove (or its clock went back)
+  if (track.have && !(gdt > 0.0)) return InputVerdict::kFrozen;  // nothing new: a stalled glove (or its clock went back)
   bool reanchored = false;
   if (track.have) {
     // faster than a hand moves: a lone spike is rejected, a jump that the next samples
@@ -62,15 +62,15 @@ GloveVerdict check_glove(const GloveCheckConfig& c, std::span<const double> lowe
     bool jump = false;
     for (int k = 0; k < kGloveValues; ++k) jump = jump || std::abs(v[k] - track.target[k]) > allowed;
     if (jump) {
-      bool consistent = track.jump_count > 0;
+      bool consistent = track.jump.pending();
       for (int k = 0; k < kGloveValues && consistent; ++k) consistent = std::abs(v[k] - track.candidate[k]) < c.jump;
-      track.jump_count = consistent ? track.jump_count + 1 : 1;
+      const bool confirmed = track.jump.confirmed(consistent, c.jump_confirm);
       track.candidate = v;
-      if (track.jump_count < c.jump_confirm) return GloveVerdict::kJump;
+      if (!confirmed) return InputVerdict::kJump;
       reanchored = true;
     }
   }
-  track.jump_count = 0;
+  track.jump.clear();
   // the rate between consecutive samples predicts the next; samples closer than kMinSampleDt
   // say nothing about it (and would blow it up)
   const bool fresh = track.have && !reanchored && gdt >= kMinSampleDt && gdt < 0.1;
@@ -81,7 +81,7 @@ GloveVerdict check_glove(const GloveCheckConfig& c, std::span<const double> lowe
   track.have = true;
   track.t_seen = t;
   track.t_stamp = gs.t;
-  return reanchored ? GloveVerdict::kReanchored : GloveVerdict::kAccepted;
+  return reanchored ? InputVerdict::kReanchored : InputVerdict::kAccepted;
 }
 
 }  // namespace ulna::control

@@ -1,4 +1,4 @@
-// Stage 1: each side's mode (include/ulna/control/mode_machine.hpp).
+// Stage::kModeMachine: each side's mode (include/ulna/control/mode_machine.hpp).
 #include "ulna/control/mode_machine.hpp"
 
 #include <algorithm>

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace ulna::control {
 
@@ -73,29 +74,53 @@ double solve_neck(const NeckChain& chain, const Eigen::Matrix3d& R_target, std::
   return residual(n, R, R_target);
 }
 
-HeadVerdict check_head(const NeckConfig& c, HeadTrack& track, const HeadSample& s, double t) noexcept {
+InputVerdict check_head(const NeckConfig& c, HeadTrack& track, const HeadSample& s, double t) noexcept {
   const Eigen::Vector4d v = s.q_CH.coeffs();
-  if (!std::isfinite(s.t) || !v.allFinite() || std::abs(v.norm() - 1.0) > 1e-3) return HeadVerdict::kInvalid;
+  if (!std::isfinite(s.t) || !v.allFinite() || std::abs(v.norm() - 1.0) > 1e-3) return InputVerdict::kInvalid;
   const Eigen::Quaterniond q = s.q_CH.normalized();
   const Eigen::Vector3d gaze = q * Eigen::Vector3d::UnitX();
-  if (std::acos(std::clamp(gaze.x(), -1.0, 1.0)) > c.max_gaze) return HeadVerdict::kOutside;  // turned away
+  if (std::acos(std::clamp(gaze.x(), -1.0, 1.0)) > c.max_gaze) return InputVerdict::kOutside;  // turned away
   const double gap = s.t - track.t_stamp;
-  if (track.have && !(gap > 0.0)) return HeadVerdict::kFrozen;  // nothing new: a stalled headset (or its clock went back)
+  if (track.have && !(gap > 0.0)) return InputVerdict::kFrozen;  // nothing new: a stalled headset (or its clock went back)
   bool reanchored = false;
   if (track.have && q.angularDistance(track.last) > c.jump_angle + c.turn_rate * gap) {
     // faster than a head turns: a lone spike is rejected, a jump the next samples confirm re-anchors
-    const bool consistent = track.jump_count > 0 && q.angularDistance(track.candidate) < c.jump_angle;
-    track.jump_count = consistent ? track.jump_count + 1 : 1;
+    const bool consistent = track.jump.pending() && q.angularDistance(track.candidate) < c.jump_angle;
+    const bool confirmed = track.jump.confirmed(consistent, c.jump_confirm);
     track.candidate = q;
-    if (track.jump_count < c.jump_confirm) return HeadVerdict::kJump;
+    if (!confirmed) return InputVerdict::kJump;
     reanchored = true;
   }
-  track.jump_count = 0;
+  track.jump.clear();
   track.last = q;
   track.have = true;
   track.t_seen = t;
   track.t_stamp = s.t;
-  return reanchored ? HeadVerdict::kReanchored : HeadVerdict::kAccepted;
+  return reanchored ? InputVerdict::kReanchored : InputVerdict::kAccepted;
+}
+
+bool read_head(const NeckConfig& c, const FilterConfig& filter, double stale_hold, double stale_stop, const NeckChain& chain,
+               LatestValue<HeadSample>& slot, double t, NeckInput& in, InputCounts& counts) noexcept {
+  const bool was_following = in.following();
+  const double seen_before = in.track.have ? in.track.t_seen : -std::numeric_limits<double>::infinity();
+  HeadSample hs;
+  std::uint64_t version = 0;
+  if (slot.read(hs, version) && version != in.version) {
+    in.version = version;
+    const double t_before = in.track.t_stamp;
+    const InputVerdict v = counts.count(check_head(c, in.track, hs, t));
+    if (accepted(v)) {
+      Pose X;
+      X.R = in.track.last.toRotationMatrix();
+      if (v == InputVerdict::kReanchored) in.filter.reset();
+      if (filter.enabled) X = in.filter.filter(X, in.track.t_stamp - t_before, filter.params);
+      in.residual = solve_neck(chain, X.R, in.theta);
+    }
+  }
+  const bool stale = update_stale(in.track.stale, in.track.have, t - in.track.t_seen, stale_hold, counts);
+  const bool following = in.track.have && !stale;
+  if (following && !was_following && !(t - seen_before <= stale_stop)) in.t_ramp = t;
+  return following;
 }
 
 }  // namespace ulna::control

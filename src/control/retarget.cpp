@@ -1,4 +1,4 @@
-// Stage 3: an accepted tracker sample becomes the arm's joint targets (include/ulna/control/retarget.hpp).
+// Stage::kRetarget: an accepted tracker sample becomes the arm's joint targets (include/ulna/control/retarget.hpp).
 #include "ulna/control/retarget.hpp"
 
 namespace ulna::control {

@@ -1,4 +1,4 @@
-// Stage 5: the targets become smooth commands (include/ulna/control/shaping.hpp).
+// Stage::kShaping: the targets become smooth commands (include/ulna/control/shaping.hpp).
 #include "ulna/control/shaping.hpp"
 
 #include <numbers>

@@ -1,4 +1,4 @@
-// Stage 4: each side joint's target (include/ulna/control/targets.hpp).
+// Stage::kTargets: each side joint's target (include/ulna/control/targets.hpp).
 #include "ulna/control/targets.hpp"
 
 #include <algorithm>

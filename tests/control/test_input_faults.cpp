@@ -143,12 +143,12 @@ TEST(InputFaults, AGloveSpikeIsRejectedAndARealMoveIsFollowed) {
     }
   };
   run_for(500, 0.2);
-  EXPECT_EQ(rig.ctl.counters().glove_rejected, 0);
+  EXPECT_EQ(rig.ctl.counters().glove.rejected, 0);
   // one sample 1.3 rad away 10 ms after the last: faster than a finger moves
   run_for(10, 1.5);
-  EXPECT_EQ(rig.ctl.counters().glove_jumps, 1);
+  EXPECT_EQ(rig.ctl.counters().glove.jumps, 1);
   run_for(300, 0.2);
-  EXPECT_EQ(rig.ctl.counters().glove_jumps, 1) << "the track resumes";
+  EXPECT_EQ(rig.ctl.counters().glove.jumps, 1) << "the track resumes";
   EXPECT_NEAR(rig.ctl.commands()[rig.hand_index], 0.2, 0.02) << "the spike never reached the command";
   // the glove really is somewhere else now: its samples are accepted as soon as the time
   // since the last accepted one explains the move (at most jump_confirm of them)
@@ -156,17 +156,17 @@ TEST(InputFaults, AGloveSpikeIsRejectedAndARealMoveIsFollowed) {
   const auto& c = rig.ctl.config();
   int rejected = 0;  // samples 10 ms apart until glove_jump + glove_max_rate * dt covers 1.1 rad
   while (c.glove.jump + c.glove.max_rate * 0.01 * (rejected + 1) < 1.1) ++rejected;
-  EXPECT_EQ(rig.ctl.counters().glove_jumps, 1 + std::min(rejected, c.glove.jump_confirm - 1));
+  EXPECT_EQ(rig.ctl.counters().glove.jumps, 1 + std::min(rejected, c.glove.jump_confirm - 1));
   EXPECT_NEAR(rig.ctl.commands()[rig.hand_index], 1.3, 0.02) << "and the hand follows, within its command limits";
   // a 1 kHz glove: the time since the last accepted sample explains 1.1 rad only after 15 ms,
   // so the jump_confirm consistent samples re-anchor the track first
-  const long before = rig.ctl.counters().glove_jumps;
+  const long before = rig.ctl.counters().glove.jumps;
   for (int k = 0; k < 600; ++k) {
     rig.operator_at(rig.robot.time(), 0.2);
     rig.cycle();
   }
-  EXPECT_EQ(rig.ctl.counters().glove_jumps - before, c.glove.jump_confirm);
-  EXPECT_EQ(rig.ctl.counters().reanchors, 0) << "tracker re-anchors are counted apart";
+  EXPECT_EQ(rig.ctl.counters().glove.jumps - before, c.glove.jump_confirm);
+  EXPECT_EQ(rig.ctl.counters().tracker.reanchors, 0) << "tracker re-anchors are counted apart";
   EXPECT_NEAR(rig.ctl.commands()[rig.hand_index], 0.2, 0.02);
   EXPECT_EQ(rig.ctl.counters().nan_commands, 0);
 }
@@ -328,8 +328,8 @@ TEST(InputFaults, AFrozenOrTooDenseGloveIsNotTrustedForItsRate) {
     if (k % 10 == 0) rig.slots.glove[0].write(g);
     rig.cycle();
   }
-  EXPECT_GE(rig.ctl.counters().glove_frozen, 70);
-  EXPECT_EQ(rig.ctl.counters().glove_dropouts, 1) << "a stalled glove is a lost glove";
+  EXPECT_GE(rig.ctl.counters().glove.frozen, 70);
+  EXPECT_EQ(rig.ctl.counters().glove.dropouts, 1) << "a stalled glove is a lost glove";
   // two samples 1 ns apart 0.4 rad from each other: accepted (within glove_jump) but no rate
   // of 4e8 rad/s is predicted from them
   for (int k = 0; k < 300; ++k) {

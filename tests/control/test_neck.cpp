@@ -109,16 +109,16 @@ TEST(HeadCheck, RejectsAndCountsBadSamplesOnAFakeClock) {
   const NeckConfig c;
   HeadTrack track;
   const Eigen::Matrix3d look = rot(Eigen::Vector3d::UnitZ(), 0.3);
-  EXPECT_EQ(check_head(c, track, head_at(0.00, look), 0.00), HeadVerdict::kAccepted);
+  EXPECT_EQ(check_head(c, track, head_at(0.00, look), 0.00), InputVerdict::kAccepted);
   HeadSample nan = head_at(0.01, look);
   nan.q_CH.x() = kNaN;
-  EXPECT_EQ(check_head(c, track, nan, 0.01), HeadVerdict::kInvalid);
+  EXPECT_EQ(check_head(c, track, nan, 0.01), InputVerdict::kInvalid);
   HeadSample scaled = head_at(0.01, look);
   scaled.q_CH.coeffs() *= 1.5;
-  EXPECT_EQ(check_head(c, track, scaled, 0.01), HeadVerdict::kInvalid) << "not a unit quaternion";
-  EXPECT_EQ(check_head(c, track, head_at(0.01, rot(Eigen::Vector3d::UnitZ(), 2.5)), 0.01), HeadVerdict::kOutside)
+  EXPECT_EQ(check_head(c, track, scaled, 0.01), InputVerdict::kInvalid) << "not a unit quaternion";
+  EXPECT_EQ(check_head(c, track, head_at(0.01, rot(Eigen::Vector3d::UnitZ(), 2.5)), 0.01), InputVerdict::kOutside)
       << "looking behind: the operator turned away";
-  EXPECT_EQ(check_head(c, track, head_at(0.00, look), 0.01), HeadVerdict::kFrozen) << "the same time stamp";
+  EXPECT_EQ(check_head(c, track, head_at(0.00, look), 0.01), InputVerdict::kFrozen) << "the same time stamp";
   // 1.2 rad further, samples 2 ms apart: beyond jump_angle + turn_rate * (time since the last
   // accepted one) for all jump_confirm of them
   const Eigen::Matrix3d away = rot(Eigen::Vector3d::UnitZ(), 1.5);
@@ -126,10 +126,10 @@ TEST(HeadCheck, RejectsAndCountsBadSamplesOnAFakeClock) {
   double t = 0.0;
   for (int k = 1; k < c.jump_confirm; ++k) {
     t += 0.002;
-    EXPECT_EQ(check_head(c, track, head_at(t, away), t), HeadVerdict::kJump) << k;
+    EXPECT_EQ(check_head(c, track, head_at(t, away), t), InputVerdict::kJump) << k;
   }
   t += 0.002;
-  EXPECT_EQ(check_head(c, track, head_at(t, away), t), HeadVerdict::kReanchored) << "confirmed: the head is there";
+  EXPECT_EQ(check_head(c, track, head_at(t, away), t), InputVerdict::kReanchored) << "confirmed: the head is there";
   EXPECT_LT(track.last.angularDistance(Eigen::Quaterniond(away)), 1e-12);
   EXPECT_EQ(track.t_seen, t);
 }
@@ -280,8 +280,8 @@ TEST(Neck, TheHeadLooksWhereTheOperatorLooksAndHoldsItsWeight) {
       EXPECT_TRUE(rig.ctl.neck_following());
     }
     const auto& c = rig.ctl.counters();
-    EXPECT_GT(c.head_samples, 700);
-    EXPECT_EQ(c.head_rejected, 0);
+    EXPECT_GT(c.head.samples, 700);
+    EXPECT_EQ(c.head.rejected, 0);
     EXPECT_EQ(c.nan_commands, 0);
   }
 }
@@ -318,7 +318,7 @@ TEST(Neck, HoldsWhenTheHeadStopsAndNeverMovesOnABadSample) {
   const double yaw0 = rig.ctl.commands()[rig.yaw], pitch0 = rig.ctl.commands()[rig.pitch];
   // the headset stops sending: the neck holds where it is (counted once)
   rig.run(1.5, nullptr);
-  EXPECT_EQ(rig.ctl.counters().head_dropouts, 1);
+  EXPECT_EQ(rig.ctl.counters().head.dropouts, 1);
   EXPECT_FALSE(rig.ctl.neck_following());
   EXPECT_NEAR(rig.ctl.commands()[rig.yaw], yaw0, 1e-3);
   EXPECT_NEAR(rig.ctl.commands()[rig.pitch], pitch0, 1e-3);
@@ -326,7 +326,7 @@ TEST(Neck, HoldsWhenTheHeadStopsAndNeverMovesOnABadSample) {
   // NaN, a jump, a look behind: rejected, counted, nothing moves
   const Eigen::Matrix3d ahead = rot(Eigen::Vector3d::UnitZ(), 0.6) * rot(Eigen::Vector3d::UnitY(), 0.3);
   rig.run(0.5, &ahead);  // the input back, where the head is
-  const long rejected0 = rig.ctl.counters().head_rejected;
+  const long rejected0 = rig.ctl.counters().head.rejected;
   double moved = 0.0;  // the neck's command, as far as it got from where it was, while the spikes came
   auto measure = [&] {
     rig.cycle();
@@ -347,10 +347,10 @@ TEST(Neck, HoldsWhenTheHeadStopsAndNeverMovesOnABadSample) {
   }
   EXPECT_LT(moved, 1e-3) << "the spikes never reached the command";
   const auto& c = rig.ctl.counters();
-  EXPECT_EQ(c.head_rejected - rejected0, 3);
-  EXPECT_EQ(c.head_invalid, 1);
-  EXPECT_EQ(c.head_jumps, 1);
-  EXPECT_EQ(c.head_outside, 1);
+  EXPECT_EQ(c.head.rejected - rejected0, 3);
+  EXPECT_EQ(c.head.invalid, 1);
+  EXPECT_EQ(c.head.jumps, 1);
+  EXPECT_EQ(c.head.outside, 1);
   EXPECT_NEAR(rig.ctl.commands()[rig.yaw], yaw0, 1e-3) << "the spikes never reached the command";
   EXPECT_EQ(c.nan_commands, 0);
 }
@@ -375,7 +375,7 @@ TEST(Neck, AShortGapFollowsAtOnceALongOneRampsUp) {
   const Eigen::Matrix3d ahead = Eigen::Matrix3d::Identity();
   rig.run(1.5, &ahead);
   rig.run(2 * c.mode.stale_hold, nullptr);  // a short gap: stale, then back
-  EXPECT_EQ(rig.ctl.counters().head_dropouts, 1);
+  EXPECT_EQ(rig.ctl.counters().head.dropouts, 1);
   const double after_short = turn_from(0.0);
   const double yaw = 0.5;  // where that turn ended
   const Eigen::Matrix3d there = rot(Eigen::Vector3d::UnitZ(), yaw);

@@ -111,7 +111,7 @@ TEST(RealTime, TheControlCycleAllocatesLocksAndWritesNothing) {
     // fast-reach's hard path is the interlock's braking (above): no pair of it comes near
     // enough for avoidance (docs/geometry.md, "Pair decisions")
     if (std::string(name) != "grasp" && std::string(name) != "fast-reach") {
-      EXPECT_GT(ctl.counters().slowed_cycles + ctl.counters().stopped_cycles + ctl.counters().rejected, 0)
+      EXPECT_GT(ctl.counters().slowed_cycles + ctl.counters().stopped_cycles + ctl.counters().tracker.rejected, 0)
           << name << ": the cycle's hard paths ran";
     }
   }
@@ -214,9 +214,9 @@ TEST(RealTime, TheNeckInTheCycleAllocatesLocksAndWritesNothing) {
   EXPECT_EQ(allocations, 0);
   EXPECT_EQ(g_locks.load(), 0);
   EXPECT_EQ(g_writes.load(), 0);
-  EXPECT_GT(ctl.counters().head_samples, 300);
-  EXPECT_EQ(ctl.counters().head_invalid, 1);
-  EXPECT_EQ(ctl.counters().head_dropouts, 1);
+  EXPECT_GT(ctl.counters().head.samples, 300);
+  EXPECT_EQ(ctl.counters().head.invalid, 1);
+  EXPECT_EQ(ctl.counters().head.dropouts, 1);
   EXPECT_GE(ctl.counters().command_faults, 1) << "the unmeasured pitch's hold ran";
 }
 

@@ -106,24 +106,24 @@ TEST(InputCheck, TrackerSamplesAreCheckedForEveryFault) {
   TrackerTrack track;
   double dt = -1;
   const ArmAngles q{-0.6, 0.25, -0.4, -1.3, 0.7, 0.0};
-  EXPECT_EQ(check_tracker(c, arm, track, sample(1.0, q), dt), TrackerVerdict::kAccepted);
+  EXPECT_EQ(check_tracker(c, arm, track, sample(1.0, q), dt), InputVerdict::kAccepted);
   EXPECT_EQ(dt, 0.0) << "the first sample";
-  EXPECT_EQ(check_tracker(c, arm, track, sample(1.0, q), dt), TrackerVerdict::kFrozen) << "the same time stamp";
-  EXPECT_EQ(check_tracker(c, arm, track, sample(1.01, q), dt), TrackerVerdict::kAccepted);
+  EXPECT_EQ(check_tracker(c, arm, track, sample(1.0, q), dt), InputVerdict::kFrozen) << "the same time stamp";
+  EXPECT_EQ(check_tracker(c, arm, track, sample(1.01, q), dt), InputVerdict::kAccepted);
   EXPECT_NEAR(dt, 0.01, 1e-12);
   TrackerSample nan = sample(1.02, q);
   nan.X_ST.p.x() = std::nan("");
-  EXPECT_EQ(check_tracker(c, arm, track, nan, dt), TrackerVerdict::kInvalid);
+  EXPECT_EQ(check_tracker(c, arm, track, nan, dt), InputVerdict::kInvalid);
   TrackerSample far = sample(1.02, q);
   far.X_ST.p *= 3.0;
-  EXPECT_EQ(check_tracker(c, arm, track, far, dt), TrackerVerdict::kOutside);
+  EXPECT_EQ(check_tracker(c, arm, track, far, dt), InputVerdict::kOutside);
   // 20 cm in 10 ms: a jump (3 m/s explains 3 cm, plus 5 cm), rejected until confirmed
   ArmAngles moved = q;
   moved[kShoulderPitch] += 0.7;
   for (int k = 0; k + 1 < c.jump_confirm; ++k) {
-    EXPECT_EQ(check_tracker(c, arm, track, sample(1.02 + 0.001 * k, moved), dt), TrackerVerdict::kJump) << k;
+    EXPECT_EQ(check_tracker(c, arm, track, sample(1.02 + 0.001 * k, moved), dt), InputVerdict::kJump) << k;
   }
-  EXPECT_EQ(check_tracker(c, arm, track, sample(1.03, moved), dt), TrackerVerdict::kReanchored);
+  EXPECT_EQ(check_tracker(c, arm, track, sample(1.03, moved), dt), InputVerdict::kReanchored);
   EXPECT_TRUE(track.last_accepted.p.isApprox(tracker_pose(arm, moved).p));
 }
 
@@ -136,27 +136,27 @@ TEST(InputCheck, GloveSamplesAreCheckedForRangeRateAndTime) {
   GloveSample g;
   g.t = 1.0;
   g.hand.fill(0.2);
-  EXPECT_EQ(check_glove(c, lo, hi, track, g, 1.0), GloveVerdict::kAccepted);
-  EXPECT_EQ(check_glove(c, lo, hi, track, g, 1.001), GloveVerdict::kFrozen);
+  EXPECT_EQ(check_glove(c, lo, hi, track, g, 1.0), InputVerdict::kAccepted);
+  EXPECT_EQ(check_glove(c, lo, hi, track, g, 1.001), InputVerdict::kFrozen);
   g.t = 1.01;
   g.hand[3] = 2.5;  // 1 rad past its joint's limit (margin 0.5)
-  EXPECT_EQ(check_glove(c, lo, hi, track, g, 1.01), GloveVerdict::kOutside);
+  EXPECT_EQ(check_glove(c, lo, hi, track, g, 1.01), InputVerdict::kOutside);
   g.hand[3] = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(check_glove(c, lo, hi, track, g, 1.01), GloveVerdict::kInvalid);
+  EXPECT_EQ(check_glove(c, lo, hi, track, g, 1.01), InputVerdict::kInvalid);
   g.hand[3] = 0.3;  // 0.1 rad in 10 ms: 10 rad/s, within the rate
-  EXPECT_EQ(check_glove(c, lo, hi, track, g, 1.01), GloveVerdict::kAccepted);
+  EXPECT_EQ(check_glove(c, lo, hi, track, g, 1.01), InputVerdict::kAccepted);
   EXPECT_NEAR(track.velocity[2 + 3], 10.0, 1e-9);
   g.t = 1.02;
   g.hand[3] = 1.4;  // 1.1 rad in 10 ms
-  EXPECT_EQ(check_glove(c, lo, hi, track, g, 1.02), GloveVerdict::kJump);
+  EXPECT_EQ(check_glove(c, lo, hi, track, g, 1.02), InputVerdict::kJump);
   EXPECT_NEAR(track.target[2 + 3], 0.3, 1e-12) << "the spike never became a target";
   g.t = 1.03;
   g.hand[3] = 0.35;
-  EXPECT_EQ(check_glove(c, lo, hi, track, g, 1.03), GloveVerdict::kAccepted);
+  EXPECT_EQ(check_glove(c, lo, hi, track, g, 1.03), InputVerdict::kAccepted);
   EXPECT_NEAR(track.velocity[2 + 3], 2.5, 1e-9) << "0.05 rad since the last accepted sample, 20 ms before";
   g.t = 1.03 + 1e-9;  // 1 ns later: accepted, but no rate from it
   g.hand[3] = 0.36;
-  EXPECT_EQ(check_glove(c, lo, hi, track, g, 1.03), GloveVerdict::kAccepted);
+  EXPECT_EQ(check_glove(c, lo, hi, track, g, 1.03), InputVerdict::kAccepted);
   EXPECT_EQ(track.velocity[2 + 3], 0.0);
 }
 

@@ -1,4 +1,4 @@
-// ulna — the control cycle's stage 6: interference avoidance on the commanded next
+// ulna — the control cycle's avoidance stage (Stage::kAvoidance, stages.hpp): interference avoidance on the commanded next
 // configuration. The geometric simulator poses the commands and measures every arm and hand
 // pair; each pair is treated by its rule, decided once from the model
 // (include/ulna/geometry/pair_rules.hpp, docs/geometry.md "Pair decisions"):

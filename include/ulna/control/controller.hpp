@@ -2,7 +2,9 @@
 //
 //   latest samples -> validated -> filtered -> elbow-first IK / glove -> joint limits ->
 //   velocity, acceleration and start-up limits -> interference prediction on the commanded
-//   next configuration (avoidance) -> inertia-scheduled torques -> the robot.
+//   next configuration (avoidance) -> inertia-scheduled torques -> the robot
+//
+// (the stages, each a file, in the order step() runs them: stages.hpp).
 //
 // step() is the real-time cycle: no allocation, no exceptions, no locks, no I/O
 // (tests/control/test_realtime_cycle.cpp proves it). Everything is allocated in the
@@ -26,6 +28,7 @@
 #include "ulna/control/retarget.hpp"
 #include "ulna/control/shaping.hpp"
 #include "ulna/control/side.hpp"
+#include "ulna/control/stages.hpp"
 #include "ulna/control/targets.hpp"
 #include "ulna/control/torque_laws.hpp"
 #include "ulna/geometry/geometry_sim.hpp"
@@ -38,43 +41,26 @@ namespace ulna::control {
 /// The cycle's configuration: one block per stage, in the order the cycle runs them.
 struct ControlConfig {
   double period = 0.001;       ///< control period [s]
-  ModeConfig mode;             ///< stage 1: each side's mode from the freshness of its input
-  TrackerCheckConfig tracker;  ///< stage 2: tracker samples validated
+  ModeConfig mode;             ///< Stage::kModeMachine: each side's mode from the freshness of its input
+  TrackerCheckConfig tracker;  ///< Stage::kInputGate: tracker samples validated
   GloveCheckConfig glove;      ///< ... glove samples validated
-  FilterConfig filter;         ///< stage 3: One Euro filter, then the elbow-first IK
-  ShapingConfig shaping;       ///< stages 4, 5: targets within the limits, shaped commands
-  AvoidanceConfig avoidance;   ///< stage 6: interference avoidance on the commanded configuration
+  FilterConfig filter;         ///< Stage::kRetarget: One Euro filter, then the elbow-first IK
+  ShapingConfig shaping;       ///< Stage::kTargets, kShaping: targets within the limits, shaped commands
+  AvoidanceConfig avoidance;   ///< Stage::kAvoidance: interference avoidance on the commanded configuration
   InterlockConfig interlock;   ///< the interlock brake, and speed limited by stopping
-  TorqueConfig torque;         ///< stage 7: the torque laws
-  NeckConfig neck;             ///< a robot with a neck: the head samples' checks, its shaping and servo
+  TorqueConfig torque;         ///< Stage::kTorqueLaws: the torque laws
+  NeckConfig neck;             ///< Stage::kNeck, a robot with a neck: the head samples' checks, its shaping and servo
   hand::FeedbackConfig feedback;  ///< touch -> glove force feedback
 };
 
 /// Counts of everything that happened, since reset().
 struct ControlCounters {
   long cycles = 0;
-  long samples = 0;          ///< tracker samples received
-  long rejected = 0;         ///< tracker samples rejected (invalid + jumps + outside the workspace)
-  long invalid = 0;          ///< NaN/Inf, not a rotation
-  long outside = 0;          ///< outside the workspace or an impossible elbow
-  long jumps = 0;            ///< jumps beyond the threshold
-  long reanchors = 0;        ///< jumps confirmed by consistent samples (track re-anchored)
-  long frozen = 0;           ///< samples whose time stamp did not advance (a stalled tracker)
+  InputCounts tracker;       ///< tracker samples (input_gate.hpp); their staleness is the mode machine's
   long stale_holds = 0;      ///< episodes of holding for stale input
   long safe_stops = 0;       ///< episodes of safe stop
-  long glove_rejected = 0;   ///< glove samples rejected (invalid + outside + jumps)
-  long glove_invalid = 0;    ///< NaN/Inf values or time stamp
-  long glove_outside = 0;    ///< a value further than glove_range_margin outside its joint's limits
-  long glove_jumps = 0;      ///< a value moved faster than glove_max_rate (+ glove_jump)
-  long glove_frozen = 0;     ///< samples whose time stamp did not advance (a stalled glove)
-  long glove_dropouts = 0;   ///< episodes of the glove going stale
-  long head_samples = 0;     ///< head samples received (a robot with a neck)
-  long head_rejected = 0;    ///< head samples rejected (invalid + outside + jumps)
-  long head_invalid = 0;     ///< NaN/Inf, not a unit quaternion
-  long head_outside = 0;     ///< looking further than neck.max_gaze from straight ahead
-  long head_jumps = 0;       ///< turned faster than neck.turn_rate (+ jump_angle)
-  long head_frozen = 0;      ///< samples whose time stamp did not advance (a stalled headset)
-  long head_dropouts = 0;    ///< episodes of the head input going stale (the neck holds)
+  InputCounts glove;         ///< glove samples; a dropout: stale for mode.stale_stop (the hand opens after a safe stop)
+  InputCounts head;          ///< head samples (a robot with a neck); a dropout: stale for mode.stale_hold (the neck holds)
   long avoidance_stops = 0;  ///< episodes of avoidance stopping an approaching motion (an arm's or the neck's)
   long slowed_cycles = 0;    ///< cycles with an approaching motion scaled down
   long stopped_cycles = 0;   ///< cycles with an approaching motion stopped
@@ -134,7 +120,7 @@ class Controller {
   void step(double t, std::span<const double> q, std::span<const double> qd, std::span<const double> touch,
             OperatorSlots& slots, std::span<double> tau) noexcept;
 
-  /// Stage 7 alone: the torques (robot order, [N m]) that track given shaped commands (robot
+  /// The torque laws alone (Stage::kTorqueLaws): the torques (robot order, [N m]) that track given shaped commands (robot
   /// order: q_cmd [rad], v_cmd [rad/s], a_cmd [rad/s²]) at the measured state, by the same laws
   /// and limits as step(): an episode's recorded commands re-applied (ulna episode replay).
   /// The operator stages, the avoidance and the interlock do not run; a non-finite command or
@@ -200,17 +186,17 @@ class Controller {
   const NeckSetup& neck() const noexcept { return setup_.neck; }
   /// A robot joint's name (robot order).
   const std::string& joint_name(int i) const noexcept { return setup_.joint_info[static_cast<std::size_t>(i)].name; }
-  bool neck_following() const noexcept { return head_.have && !head_.stale && !interlock_; }
-  double neck_residual() const noexcept { return neck_residual_; }
+  bool neck_following() const noexcept { return neck_.following() && !interlock_; }
+  double neck_residual() const noexcept { return neck_.residual; }
 
  private:
   /// One side's state: each stage's own.
   struct SideState {
-    ModeState mode;                       ///< stage 1
+    ModeState mode;                       ///< Stage::kModeMachine
     std::uint64_t tracker_version = 0, glove_version = 0;  ///< the slots' last versions read
-    TrackerTrack tracker;                 ///< stage 2
-    GloveTrack glove;                     ///< stage 2, and the glove's targets
-    ArmTarget arm;                        ///< stage 3
+    TrackerTrack tracker;                 ///< Stage::kInputGate
+    GloveTrack glove;                     ///< Stage::kInputGate, and the glove's targets
+    ArmTarget arm;                        ///< Stage::kRetarget
     BrakeState brake;                     ///< the interlock brake
     bool faulted = false;                 ///< in a command-fault episode (ends when the side tracks again)
     int fault_episodes = 0;               ///< since engaging
@@ -220,7 +206,7 @@ class Controller {
   void read_glove(int s, OperatorSlots& slots, double t) noexcept;
   /// Stages 1-5 for one side: its mode, targets and shaped commands.
   void side_commands(int s, double t, OperatorSlots& slots) noexcept;
-  /// Stage 7 for one side: the arm's law (or its brake), the wrist yaw, the hand.
+  /// Stage::kTorqueLaws for one side: the arm's law (or its brake), the wrist yaw, the hand.
   void side_torques(int s, std::span<const double> q, std::span<const double> qd, std::span<double> tau) noexcept;
   void arm_torques(int s, const ArmDynamics& d, std::span<const double> q, std::span<const double> qd,
                    std::span<double> tau) noexcept;
@@ -233,9 +219,9 @@ class Controller {
   /// The last checks before the robot: limits, steps, the last finite torques.
   void finish_torques(std::span<double> tau) noexcept;
   void feedback_out(double t, std::span<const double> touch, OperatorSlots& slots) noexcept;
-  /// The neck: its head sample validated and solved, its commands shaped (stages 1-5).
+  /// The neck: its head sample validated and solved, its commands shaped (Stage::kNeck).
   void neck_commands(double t, OperatorSlots& slots) noexcept;
-  /// The neck's servo about its gravity hold (stage 7), or its hold on a non-finite value.
+  /// The neck's servo about its gravity hold (Stage::kTorqueLaws), or its hold on a non-finite value.
   void neck_torques(std::span<const double> q, std::span<const double> qd, std::span<double> tau) noexcept;
   /// The wrist yaw's torque holding the hand while the arm accelerates at a_arm [N m]
   /// (the measured configuration).
@@ -269,13 +255,8 @@ class Controller {
   std::array<std::array<double, kArmDof>, 2> fixed_kp_{}, fixed_kd_{};
   double kp_ = 0, kd_ = 0, kp_brake_ = 0, kd_brake_ = 0;
   std::array<hand::ForceFeedback, 2> feedback_;
-  HeadTrack head_;
-  PoseFilter head_filter_;  ///< the head's orientation, One Euro filtered as a tracker's (config.filter)
-  std::uint64_t head_version_ = 0;
-  std::array<double, kMaxNeckJoints> neck_theta_{};      ///< the solved head targets [rad]
+  NeckInput neck_;  ///< the head's input stage (neck.hpp)
   std::array<int, kMaxNeckJoints> neck_geometry_joint_{};  ///< each neck joint in the geometric model
-  double neck_t_ramp_ = -1e9;   ///< when the neck last began to follow (its velocity ramp restarts) [s]
-  double neck_residual_ = 0.0;  ///< [rad]
   bool neck_faulted_ = false;
 };
 

@@ -1,13 +1,14 @@
-// ulna — the control cycle's stage 2: every operator sample is validated before it can move
-// anything (docs/hardening.md). Tracker samples: finite, a rotation, time moving on, inside
-// the arm's workspace, at a plausible speed; glove samples: finite, within the joints' ranges,
-// time moving on, at a plausible rate. A lone jump is rejected; one that jump_confirm
-// consistent samples confirm re-anchors the track.
+// ulna — the control cycle's input gate for the trackers and the gloves: every operator sample
+// is validated before it can move anything (docs/hardening.md). Tracker samples: finite, a
+// rotation, time moving on, inside the arm's workspace, at a plausible speed; glove samples:
+// finite, within the joints' ranges, time moving on, at a plausible rate. The verdicts, the
+// jump's confirmation and the counts are every channel's (input_gate.hpp).
 #pragma once
 
 #include <array>
 #include <span>
 
+#include "ulna/control/input_gate.hpp"
 #include "ulna/control/side.hpp"
 
 namespace ulna::control {
@@ -27,16 +28,12 @@ struct TrackerTrack {
   bool have_good = false;
   double t_good = -1e9;  ///< the last accepted sample's time stamp [s]
   Pose last_accepted, jump_candidate;
-  int jump_count = 0;
+  JumpConfirm jump;
 };
-
-/// kReanchored: the jump_confirm-th consistent sample after a jump, accepted (counted as a jump too).
-enum class TrackerVerdict : std::uint8_t { kAccepted, kReanchored, kInvalid, kFrozen, kOutside, kJump };
-constexpr bool accepted(TrackerVerdict v) noexcept { return v == TrackerVerdict::kAccepted || v == TrackerVerdict::kReanchored; }
 
 /// Checks a sample against the track (updated when it is accepted). `dt` gets the time since
 /// the previously accepted sample (0 for the first).
-TrackerVerdict check_tracker(const TrackerCheckConfig& c, const ArmParams& arm, TrackerTrack& track,
+InputVerdict check_tracker(const TrackerCheckConfig& c, const ArmParams& arm, TrackerTrack& track,
                              const TrackerSample& sample, double& dt) noexcept;
 
 struct GloveCheckConfig {
@@ -54,16 +51,13 @@ struct GloveTrack {
   double t_seen = -1e9;                        ///< controller time the last accepted sample arrived [s]
   double t_stamp = -1e9;                       ///< its time stamp [s]
   std::array<double, kGloveValues> target{}, velocity{}, candidate{};  ///< [rad], [rad/s], a pending jump
-  int jump_count = 0;
+  JumpConfirm jump;
 };
-
-/// kReanchored: the jump_confirm-th consistent sample after a jump, accepted (counted as a jump too).
-enum class GloveVerdict : std::uint8_t { kAccepted, kReanchored, kInvalid, kOutside, kFrozen, kJump };
 
 /// Checks a glove sample arriving at controller time t against each value's joint range
 /// (lower, upper: kGloveValues each [rad]) and the track; on acceptance the track's targets
 /// and rates become the sample's.
-GloveVerdict check_glove(const GloveCheckConfig& c, std::span<const double> lower, std::span<const double> upper,
+InputVerdict check_glove(const GloveCheckConfig& c, std::span<const double> lower, std::span<const double> upper,
                          GloveTrack& track, const GloveSample& sample, double t) noexcept;
 
 }  // namespace ulna::control

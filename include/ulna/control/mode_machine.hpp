@@ -1,4 +1,4 @@
-// ulna — the control cycle's stage 1: each side's mode from the freshness of its tracker
+// ulna — the control cycle's mode machine (Stage::kModeMachine, stages.hpp): each side's mode from the freshness of its tracker
 // input (docs/teleoperation.md, "Input faults").
 //
 //   waiting ──first good sample──▶ tracking ◀──▶ holding (input older than stale_hold)

@@ -24,6 +24,8 @@
 #include <cstdint>
 #include <span>
 
+#include "ulna/control/input_gate.hpp"
+#include "ulna/control/retarget.hpp"
 #include "ulna/operator_input.hpp"
 
 namespace ulna::control {
@@ -64,13 +66,30 @@ struct HeadTrack {
   double t_seen = -1e9;   ///< controller time the last accepted sample arrived [s]
   double t_stamp = -1e9;  ///< its time stamp [s]
   Eigen::Quaterniond last = Eigen::Quaterniond::Identity(), candidate = Eigen::Quaterniond::Identity();
-  int jump_count = 0;
+  JumpConfirm jump;
 };
 
-/// kReanchored: the jump_confirm-th consistent sample after a jump, accepted (counted as a jump too).
-enum class HeadVerdict : std::uint8_t { kAccepted, kReanchored, kInvalid, kOutside, kFrozen, kJump };
-
 /// Checks a head sample arriving at controller time t against the track (updated when it is accepted).
-HeadVerdict check_head(const NeckConfig& c, HeadTrack& track, const HeadSample& sample, double t) noexcept;
+InputVerdict check_head(const NeckConfig& c, HeadTrack& track, const HeadSample& sample, double t) noexcept;
+
+/// The neck's input stage, as the arms' input gate and retargeting are theirs: its state.
+struct NeckInput {
+  HeadTrack track;                              ///< the head input, gated (check_head)
+  PoseFilter filter;                            ///< its orientation, One Euro filtered as a tracker's
+  std::uint64_t version = 0;                    ///< the head slot's last version read
+  std::array<double, kMaxNeckJoints> theta{};   ///< the joint angles the head asks for [rad]
+  double residual = 0.0;                        ///< what the last solve left [rad] (solve_neck)
+  double t_ramp = -1e9;                         ///< when the neck last began to follow (its velocity ramp restarts) [s]
+  bool following() const noexcept { return track.have && !track.stale; }
+};
+
+/// The head slot read at controller time t: a new sample gated (counted in `counts`), filtered
+/// (a re-anchored track starts the filter afresh) and solved to `in.theta`. The input goes stale
+/// `stale_hold` [s] after its last accepted sample (the neck holds where it is commanded, the
+/// head's weight held); it follows again once samples come back, at once after a short gap,
+/// its velocity limit ramped up from 0 (`in.t_ramp` = t) after the first sample or a gap longer
+/// than `stale_stop` [s] (an arm's safe stop). Returns whether the neck follows the head now.
+bool read_head(const NeckConfig& c, const FilterConfig& filter, double stale_hold, double stale_stop, const NeckChain& chain,
+               LatestValue<HeadSample>& slot, double t, NeckInput& in, InputCounts& counts) noexcept;
 
 }  // namespace ulna::control

@@ -1,4 +1,4 @@
-// ulna — the control cycle's stage 3: an accepted tracker sample becomes the arm's joint
+// ulna — the control cycle's retargeting (Stage::kRetarget, stages.hpp): an accepted tracker sample becomes the arm's joint
 // targets: One Euro filtered, then the elbow-first IK (include/ulna/arm_kinematics.hpp),
 // with the targets' rate between consecutive samples to predict them until the next one.
 #pragma once

@@ -1,4 +1,4 @@
-// ulna — the control cycle's stage 5: the joint targets become smooth commands. Each joint
+// ulna — the control cycle's shaping (Stage::kShaping, stages.hpp): the joint targets become smooth commands. Each joint
 // follows its target critically damped at shaping_hz, within velocity and acceleration
 // limits; the velocity limit ramps up from 0 at a side's start and after a safe stop.
 #pragma once

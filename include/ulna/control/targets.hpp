@@ -1,4 +1,4 @@
-// ulna — the control cycle's stage 4: each side joint's target and target velocity from the
+// ulna — the control cycle's targets (Stage::kTargets, stages.hpp): each side joint's target and target velocity from the
 // side's mode and inputs. Tracking: the IK's targets, predicted forward by their rate (at
 // most 50 ms); otherwise the arm comes to rest where it is commanded. The glove drives the
 // wrist and the hand; without it they hold (never let go), and once the arm has stopped

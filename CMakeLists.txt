@@ -73,7 +73,14 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # ---------------------------------------------------------------------------------------
 add_library(ulna
   src/kinematics/arm_kinematics.cpp
-  src/kinematics/arm_chain.cpp
+  src/kinematics/chain_classify.cpp
+  src/kinematics/chain_frames.cpp
+  src/kinematics/chain_closed_form.cpp
+  src/kinematics/levenberg_marquardt.cpp
+  src/kinematics/chain_solve.cpp
+  src/kinematics/chain_starts.cpp
+  src/kinematics/chain_settle.cpp
+  src/kinematics/seed_map.cpp
   src/robot_info.cpp
   src/recorded_robot.cpp
   src/robot_poses.cpp

@@ -13,7 +13,8 @@
 // the shoulder joints place it; the joints after the elbow orient the forearm.
 //
 // The types are plain data. Building and classifying a chain allocates; forward kinematics
-// and ChainIkSolver::solve do not (fixed-size, noexcept).
+// and ChainIkSolver::solve do not (fixed-size, noexcept). The implementation is in
+// src/kinematics/, a file per part (docs/arm_chains.md, "Where the code is").
 #pragma once
 
 #include <Eigen/Core>
@@ -47,9 +48,9 @@ struct ChainJoint {
 /// How the inverse is solved (ArmChain::classify decides; docs/arm_chains.md).
 enum class ChainClass : std::uint8_t {
   kSeed,      ///< three shoulder axes through one point, the elbow on the upper-arm axis, a forearm roll through the elbow: closed form
-  kNearSeed,  ///< the seed's five roles, axes that miss: the nearest ideal arm's closed form, then Newton
+  kNearSeed,  ///< the seed's five roles, axes that miss: the nearest ideal arm's closed form, then Levenberg-Marquardt
   kNoRoll,    ///< three shoulder joints and an elbow: the elbow exact, then the forearm direction, the roll left free
-  kGeneral,   ///< any other joint count: Newton from the previous solution and the zero configuration
+  kGeneral,   ///< any other joint count: Levenberg-Marquardt from the previous solution and the zero configuration
 };
 
 std::string_view to_string(ChainClass c) noexcept;
@@ -116,7 +117,7 @@ struct ChainIkResult {
   double residual_elbow = 0.0;      ///< |elbow reached - elbow asked| [m]
   double residual_direction = 0.0;  ///< angle between the forearm directions [rad]
   double residual_roll = 0.0;       ///< the roll about the forearm left [rad] (free without a roll joint)
-  int iterations = 0;               ///< Newton iterations, over every start tried
+  int iterations = 0;               ///< Levenberg-Marquardt iterations, over every start tried
   int starts = 0;                   ///< starts tried
   std::uint32_t clamped_mask = 0;   ///< bit i: joint i at a limit
 };
@@ -124,9 +125,9 @@ struct ChainIkResult {
 /// Options of the chain solver.
 struct ChainIkOptions {
   int max_iterations = 30;          ///< per start
-  /// Newton stops below these (the elbow [m]; the forearm's direction and roll [rad]): ten times
-  /// inside reach_tolerance, where one more step (quadratic convergence) would cost a fifth of
-  /// a solve and buy digits no arm has.
+  /// Levenberg-Marquardt stops below these (the elbow [m]; the forearm's direction and roll
+  /// [rad]): ten times inside reach_tolerance, where one more step (quadratic convergence)
+  /// would cost a fifth of a solve and buy digits no arm has.
   double tolerance_m = 1e-10;
   double tolerance_rad = 1e-10;
   double reach_tolerance = 1e-9;    ///< above this residual the pose is not reachable (inconsistent)
@@ -134,13 +135,14 @@ struct ChainIkOptions {
 
 /// The elbow-first inverse of a chain (docs/arm_chains.md): the elbow point from the tracker
 /// pose; then, with priority in this order, the elbow placed, the forearm's direction, its
-/// roll. Seed-class chains are solved in closed form; near-class chains by Newton steps from
-/// the nearest ideal arm's closed form and from the previous solution; chains with fewer
-/// joints than the pose constrains leave the roll free. Joint limits are kept: a solution
-/// outside them is tried from the other branches, else the joints are held at the limits
-/// and the rest re-solved (status clamped). Where no start converges (near the shoulder's
-/// singularity, where the ideal arm's branches and the real arm's part), each branch of the
-/// ideal arm is continued to the real arm through four arms between them.
+/// roll. Seed-class chains are solved in closed form; near-class chains by Levenberg-Marquardt
+/// steps (damped Gauss-Newton on the weighted errors) from the nearest ideal arm's closed form
+/// and from the previous solution; chains with fewer joints than the pose constrains leave the
+/// roll free. Joint limits are kept: a solution outside them is tried from the other branches,
+/// else the joints are held at the limits and the rest re-solved (status clamped). Where no
+/// start converges (near the shoulder's singularity, where the ideal arm's branches and the
+/// real arm's part), each branch of the ideal arm is continued to the real arm through four
+/// arms between them.
 class ChainIkSolver {
  public:
   explicit ChainIkSolver(const ArmChain& chain, const ChainIkOptions& options = {});
@@ -150,7 +152,8 @@ class ChainIkSolver {
 
   /// As solve(), the elbow anywhere on the ray from p_WC along u (unit, in W) instead of at a
   /// point: the forearm's direction and roll from X_WT exactly, the elbow's distance the chain's
-  /// own. Newton from the previous solution only (drive_chain). noexcept, no allocation.
+  /// own. Levenberg-Marquardt from the previous solution only (drive_chain). noexcept, no
+  /// allocation.
   ChainIkResult solve_along(const Pose& X_WT, const Eigen::Vector3d& p_WC, const Eigen::Vector3d& u) noexcept;
 
   void reset(const ChainAngles& q) noexcept {
@@ -214,10 +217,11 @@ Pose chain_tracker_target(const ArmChain& c, const SeedMap& m, const Pose& X_ST,
 /// The chain's joints for the ideal arm's target X_ST, as the controller drives a real arm:
 /// the elbow on the ideal arm's upper-arm ray from the shoulder centre (a real arm's elbow
 /// reaches a shell of distances, and where it sits in it is the arm's own: with offsets the
-/// shoulder yaw moves it), the forearm's direction and roll as the ideal arm's, Newton from
-/// the previous solution (solve_along). Where that does not converge: the elbow at the
-/// previous solution's distance along the ray, solved as solve() does, re-solved once at the
-/// distance reached when it differs by more than 1e-6 m. noexcept, no allocation.
+/// shoulder yaw moves it), the forearm's direction and roll as the ideal arm's,
+/// Levenberg-Marquardt from the previous solution (solve_along). Where that does not
+/// converge: the elbow at the previous solution's distance along the ray, solved as solve()
+/// does, re-solved once at the distance reached when it differs by more than 1e-6 m.
+/// noexcept, no allocation.
 ChainIkResult drive_chain(ChainIkSolver& ik, const SeedMap& m, const Pose& X_ST) noexcept;
 
 /// Where the chain's forearm ends (its elbow point plus the forearm length along the forearm)

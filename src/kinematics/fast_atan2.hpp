@@ -40,7 +40,7 @@ inline double atan2_fast(double y, double x) noexcept {
 }
 
 /// atan2 to better than 1e-5 rad with one division (a degree-11 odd polynomial for atan on [0, 1]):
-/// for the chain IK's Newton starts, which an arm's offsets put centimetres off anyway.
+/// for the chain IK's Levenberg-Marquardt starts, which an arm's offsets put centimetres off anyway.
 /// tests/kinematics/test_fast_atan2.cpp bounds its error.
 inline double atan2_coarse(double y, double x) noexcept {
   constexpr double kPi = 3.14159265358979323846;

@@ -151,6 +151,108 @@ Eigen::Vector3d elbow_position(const ArmParams& arm, const ArmAngles& q) noexcep
   return {-arm.upper_arm * s1 * c2, arm.side == Side::kRight ? y : -y, -arm.upper_arm * c1 * c2};
 }
 
+namespace {
+
+/// Shoulder pitch and roll (q1, q2) with their sines and cosines.
+struct ShoulderAngles {
+  double q1, q2, s1, c1, s2, c2;
+};
+
+// 2. Shoulder pitch and roll from the elbow direction u = elbow / |elbow| =
+//    (-S1 C2, S2, -C1 C2). The two square roots are independent (short dependency chain).
+inline ShoulderAngles shoulder_angles(const Eigen::Vector3d& elbow, double n, double eps, const ArmAngles& previous,
+                                      IkResult& r) noexcept {
+  ShoulderAngles a;
+  const bool have_direction = n > 1e-12;
+  const double hxz = std::sqrt(elbow.x() * elbow.x() + elbow.z() * elbow.z());  // |elbow| cos q2
+  const double horiz = have_direction ? hxz / n : 0.0;                             // cos q2
+  if (!have_direction || horiz < eps) {
+    // Elbow along +-Y (or no direction at all): q1 is free; keep the previous one.
+    r.flags |= kFlagSingularShoulder;
+    a.q1 = previous[kShoulderPitch];
+    a.q2 = have_direction ? detail::atan2_fast(elbow.y(), hxz) : previous[kShoulderRoll];
+    a.s1 = std::sin(a.q1);
+    a.c1 = std::cos(a.q1);
+    a.s2 = std::sin(a.q2);
+    a.c2 = std::cos(a.q2);
+  } else {
+    const double inv_h = 1.0 / hxz, inv_n = 1.0 / n;
+    a.s1 = -elbow.x() * inv_h;
+    a.c1 = -elbow.z() * inv_h;
+    a.s2 = elbow.y() * inv_n;
+    a.c2 = horiz;
+    a.q1 = detail::atan2_fast(a.s1, a.c1);
+    a.q2 = detail::atan2_fast(elbow.y(), hxz);
+  }
+  r.cos_shoulder = a.c2;
+  return a;
+}
+
+// 3. Rrel = (Ry(q1) Rx(q2))^T R = Rz(q3) Ry(q4) Rz(q5), with the columns of
+//    Ry(q1) Rx(q2): a0 = (c1, 0, -s1), a1 = (s1 s2, c2, c1 s2), a2 = (s1 c2, -s2, c1 c2).
+//    Rrel(i, j) = a_i . R.col(j); only the seven entries used below are formed.
+// 4. Z-Y-Z decomposition on the branch q4 in [-pi, 0] (sin q4 <= 0):
+//    Rrel = [[. , . , c3 s4], [. , . , s3 s4], [-s4 c5, s4 s5, c4]].
+//    q3 comes from the third column; q4 and q5 then from Rz(-q3) Rrel = Ry(q4) Rz(q5),
+//    so that near the straight elbow any error in q3 is taken up by q5 and the product
+//    stays exact.
+//    q5 = atan2(b10, b11) is invariant to a common positive scale of (c3, s3), so off the
+//    singularity (c3, s3) = -(r02, r12) = (c3, s3) |sin q4| needs no division.
+// Writes q3, q4, q5 into q.
+inline void upper_arm_and_forearm_angles(const Eigen::Matrix3d& R, const ShoulderAngles& a, double eps,
+                                         const ArmAngles& previous, ArmAngles& q, IkResult& r) noexcept {
+  const double s1 = a.s1, c1 = a.c1, s2 = a.s2, c2 = a.c2;
+  const Eigen::Vector3d a0(c1, 0.0, -s1), a1(s1 * s2, c2, c1 * s2), a2(s1 * c2, -s2, c1 * c2);
+  const auto R0 = R.col(0), R1 = R.col(1), R2 = R.col(2);
+  const double r00 = a0.dot(R0), r01 = a0.dot(R1), r02 = a0.dot(R2);
+  const double r10 = a1.dot(R0), r11 = a1.dot(R1), r12 = a1.dot(R2);
+  const double r22 = a2.dot(R2);
+  double q3, q4, c3, s3;
+  const double s = std::sqrt(r02 * r02 + r12 * r12);  // |sin q4|
+  r.sin_elbow = s;
+  if (s >= eps) {
+    c3 = -r02;
+    s3 = -r12;
+    q3 = detail::atan2_fast(s3, c3);
+    q4 = detail::atan2_fast(-s, r22);
+  } else {
+    // Straight (or fully folded) elbow: only q3 + q5 (or q5 - q3) is defined. Keep q3
+    // from the previous solve and put the rest into q4, q5.
+    r.flags |= kFlagSingularElbow;
+    q3 = previous[kShoulderYaw];
+    c3 = std::cos(q3);
+    s3 = std::sin(q3);
+    q4 = -std::abs(detail::atan2_fast(c3 * r02 + s3 * r12, r22));  // sin q4 = (Rz(-q3) Rrel)(0, 2)
+  }
+  const double q5 = detail::atan2_fast(-s3 * r00 + c3 * r10,   // sin q5 (times |sin q4|)
+                                       -s3 * r01 + c3 * r11);  // cos q5 (times |sin q4|)
+  q[kShoulderYaw] = q3;
+  q[kElbow] = q4;
+  q[kForearmRoll] = q5;
+}
+
+// 5. Representatives and joint limits.
+inline void apply_limits(const ArmParams& arm, const ArmAngles& previous, ArmAngles& q, IkResult& r) noexcept {
+  for (int i = 0; i < kTrackedDof; ++i) {
+    const double lo = arm.limits.lower[i], hi = arm.limits.upper[i];
+    if (is_periodic(i)) q[i] = wrap_into(q[i], lo, hi, previous[i]);
+    if (q[i] < lo || q[i] > hi) {
+      q[i] = std::clamp(q[i], lo, hi);
+      r.clamped_mask |= static_cast<std::uint8_t>(1u << i);
+    }
+  }
+  if (r.clamped_mask != 0) r.flags |= kFlagClamped;
+}
+
+inline IkStatus status_of(std::uint8_t flags) noexcept {
+  if (flags & kFlagInconsistent) return IkStatus::kInconsistent;
+  if (flags & kFlagClamped) return IkStatus::kClamped;
+  if (flags & (kFlagSingularElbow | kFlagSingularShoulder)) return IkStatus::kSingular;
+  return IkStatus::kOk;
+}
+
+}  // namespace
+
 IkResult solve_ik(const ArmParams& arm, const Pose& X_ST, const ArmAngles& previous) noexcept {
   IkResult r;
   r.q = previous;
@@ -177,103 +279,25 @@ IkResult solve_ik(const ArmParams& arm, const Pose& X_ST, const ArmAngles& previ
   r.residual = n - e1;
   if (std::abs(r.residual) > arm.length_tolerance) r.flags |= kFlagInconsistent;
 
-  // 2. Shoulder pitch and roll from the elbow direction u = elbow / |elbow| =
-  //    (-S1 C2, S2, -C1 C2). The two square roots are independent (short dependency chain).
-  double q1, q2, s1, c1, s2, c2;
-  const bool have_direction = n > 1e-12;
-  const double hxz = std::sqrt(elbow.x() * elbow.x() + elbow.z() * elbow.z());  // |elbow| cos q2
-  const double horiz = have_direction ? hxz / n : 0.0;                             // cos q2
-  if (!have_direction || horiz < eps) {
-    // Elbow along +-Y (or no direction at all): q1 is free; keep the previous one.
-    r.flags |= kFlagSingularShoulder;
-    q1 = previous[kShoulderPitch];
-    q2 = have_direction ? detail::atan2_fast(elbow.y(), hxz) : previous[kShoulderRoll];
-    s1 = std::sin(q1);
-    c1 = std::cos(q1);
-    s2 = std::sin(q2);
-    c2 = std::cos(q2);
-  } else {
-    const double inv_h = 1.0 / hxz, inv_n = 1.0 / n;
-    s1 = -elbow.x() * inv_h;
-    c1 = -elbow.z() * inv_h;
-    s2 = elbow.y() * inv_n;
-    c2 = horiz;
-    q1 = detail::atan2_fast(s1, c1);
-    q2 = detail::atan2_fast(elbow.y(), hxz);
-  }
-  r.cos_shoulder = c2;
-
-  // 3. Rrel = (Ry(q1) Rx(q2))^T R = Rz(q3) Ry(q4) Rz(q5), with the columns of
-  //    Ry(q1) Rx(q2): a0 = (c1, 0, -s1), a1 = (s1 s2, c2, c1 s2), a2 = (s1 c2, -s2, c1 c2).
-  //    Rrel(i, j) = a_i . R.col(j); only the seven entries used below are formed.
-  const Eigen::Vector3d a0(c1, 0.0, -s1), a1(s1 * s2, c2, c1 * s2), a2(s1 * c2, -s2, c1 * c2);
-  const auto R0 = X.R.col(0), R1 = X.R.col(1), R2 = X.R.col(2);
-  const double r00 = a0.dot(R0), r01 = a0.dot(R1), r02 = a0.dot(R2);
-  const double r10 = a1.dot(R0), r11 = a1.dot(R1), r12 = a1.dot(R2);
-  const double r22 = a2.dot(R2);
-
-  // 4. Z-Y-Z decomposition on the branch q4 in [-pi, 0] (sin q4 <= 0):
-  //    Rrel = [[. , . , c3 s4], [. , . , s3 s4], [-s4 c5, s4 s5, c4]].
-  //    q3 comes from the third column; q4 and q5 then from Rz(-q3) Rrel = Ry(q4) Rz(q5),
-  //    so that near the straight elbow any error in q3 is taken up by q5 and the product
-  //    stays exact.
-  //    q5 = atan2(b10, b11) is invariant to a common positive scale of (c3, s3), so off the
-  //    singularity (c3, s3) = -(r02, r12) = (c3, s3) |sin q4| needs no division.
-  double q3, q4, c3, s3;
-  const double s = std::sqrt(r02 * r02 + r12 * r12);  // |sin q4|
-  r.sin_elbow = s;
-  if (s >= eps) {
-    c3 = -r02;
-    s3 = -r12;
-    q3 = detail::atan2_fast(s3, c3);
-    q4 = detail::atan2_fast(-s, r22);
-  } else {
-    // Straight (or fully folded) elbow: only q3 + q5 (or q5 - q3) is defined. Keep q3
-    // from the previous solve and put the rest into q4, q5.
-    r.flags |= kFlagSingularElbow;
-    q3 = previous[kShoulderYaw];
-    c3 = std::cos(q3);
-    s3 = std::sin(q3);
-    q4 = -std::abs(detail::atan2_fast(c3 * r02 + s3 * r12, r22));  // sin q4 = (Rz(-q3) Rrel)(0, 2)
-  }
-  const double q5 = detail::atan2_fast(-s3 * r00 + c3 * r10,   // sin q5 (times |sin q4|)
-                                       -s3 * r01 + c3 * r11);  // cos q5 (times |sin q4|)
+  // 2. to 4. the shoulder's angles, then the upper arm's and the forearm's.
+  const ShoulderAngles shoulder = shoulder_angles(elbow, n, eps, previous, r);
+  ArmAngles q = previous;
+  q[kShoulderPitch] = shoulder.q1;
+  q[kShoulderRoll] = shoulder.q2;
+  upper_arm_and_forearm_angles(X.R, shoulder, eps, previous, q, r);
 
   // 5. Representatives and joint limits.
-  ArmAngles q = previous;
-  q[kShoulderPitch] = q1;
-  q[kShoulderRoll] = q2;
-  q[kShoulderYaw] = q3;
-  q[kElbow] = q4;
-  q[kForearmRoll] = q5;
-  for (int i = 0; i < kTrackedDof; ++i) {
-    const double lo = arm.limits.lower[i], hi = arm.limits.upper[i];
-    if (is_periodic(i)) q[i] = wrap_into(q[i], lo, hi, previous[i]);
-    if (q[i] < lo || q[i] > hi) {
-      q[i] = std::clamp(q[i], lo, hi);
-      r.clamped_mask |= static_cast<std::uint8_t>(1u << i);
-    }
-  }
-  if (r.clamped_mask != 0) r.flags |= kFlagClamped;
+  apply_limits(arm, previous, q, r);
   r.q = q;
 
   // The elbow the returned angles put the arm's elbow at.
-  if ((r.clamped_mask & 0b11u) != 0 || !have_direction) {
+  if ((r.clamped_mask & 0b11u) != 0 || !(n > 1e-12)) {
     r.p_SE_S = elbow_position(ArmParams{e1, arm.forearm, Side::kRight}, q);
   } else {
     r.p_SE_S = (e1 / n) * elbow;
   }
   if (arm.side == Side::kLeft) r.p_SE_S.y() = -r.p_SE_S.y();
-
-  if (r.flags & kFlagInconsistent) {
-    r.status = IkStatus::kInconsistent;
-  } else if (r.flags & kFlagClamped) {
-    r.status = IkStatus::kClamped;
-  } else if (r.flags & (kFlagSingularElbow | kFlagSingularShoulder)) {
-    r.status = IkStatus::kSingular;
-  } else {
-    r.status = IkStatus::kOk;
-  }
+  r.status = status_of(r.flags);
   return r;
 }
 

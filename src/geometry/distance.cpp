@@ -44,79 +44,101 @@ DistanceResult core_core(const Shape& a, const Shape& b) noexcept {
   return r;
 }
 
-// Segment q(t) = a + t b, t in [0, 1], against the box |x_i| <= h_i (all in the box frame),
-// grown by radius r. Returns the signed distance; core_pt / box_pt are the witnesses before
-// growing (the point of the segment and the point on the box surface).
-double segment_box_local(const Vector3d& a, const Vector3d& b, const Vector3d& h, double r, Vector3d& seg_pt,
-                         Vector3d& box_pt) noexcept {
-  // Slab test: the part of the segment inside the box.
+// The part t in [t_in, t_out] of the segment q(t) = a + t b inside the box |x_i| <= h_i (slab
+// test); hits is false when the segment misses the box.
+struct SlabSpan {
   double t_in = 0.0, t_out = 1.0;
   bool hits = true;
-  for (int i = 0; i < 3 && hits; ++i) {
+};
+
+SlabSpan slab_span(const Vector3d& a, const Vector3d& b, const Vector3d& h) noexcept {
+  SlabSpan s;
+  for (int i = 0; i < 3 && s.hits; ++i) {
     if (std::abs(b[i]) < kTiny) {
-      if (std::abs(a[i]) > h[i]) hits = false;
+      if (std::abs(a[i]) > h[i]) s.hits = false;
     } else {
       double t1 = (-h[i] - a[i]) / b[i], t2 = (h[i] - a[i]) / b[i];
       if (t1 > t2) std::swap(t1, t2);
-      t_in = std::max(t_in, t1);
-      t_out = std::min(t_out, t2);
-      if (t_in > t_out) hits = false;
+      s.t_in = std::max(s.t_in, t1);
+      s.t_out = std::min(s.t_out, t2);
+      if (s.t_in > s.t_out) s.hits = false;
     }
   }
-  if (hits) {
-    // Inside: minimise f(t) = max_i (|a_i + t b_i| - h_i), the box's signed distance field,
-    // a convex piecewise-linear function: its minimum is at an end or where two of the six
-    // lines sigma (a_i + t b_i) - h_i cross.
-    auto f = [&](double t) {
-      double m = -std::numeric_limits<double>::infinity();
-      for (int i = 0; i < 3; ++i) m = std::max(m, std::abs(a[i] + t * b[i]) - h[i]);
-      return m;
-    };
-    double best_t = t_in, best = f(t_in);
-    const double fo = f(t_out);
-    if (fo < best) best = fo, best_t = t_out;
-    for (int i = 0; i < 6; ++i) {
-      for (int j = i + 1; j < 6; ++j) {
-        const int ai = i / 2, aj = j / 2;
-        const double si = (i % 2) ? -1.0 : 1.0, sj = (j % 2) ? -1.0 : 1.0;
-        const double den = si * b[ai] - sj * b[aj];
-        if (std::abs(den) < kTiny) continue;
-        const double t = (sj * a[aj] - h[aj] - si * a[ai] + h[ai]) / den;
-        if (t <= t_in || t >= t_out) continue;
-        const double v = f(t);
-        if (v < best) best = v, best_t = t;
-      }
+  return s;
+}
+
+// A parameter t of the segment and the value there of the function minimised.
+struct SegmentMin {
+  double t, value;
+};
+
+// The deepest point of the segment's span inside the box: the minimum of f(t) = max_i (|a_i + t b_i| - h_i),
+// the box's signed distance field, a convex piecewise-linear function: its minimum is at an end or where
+// two of the six lines sigma (a_i + t b_i) - h_i cross.
+SegmentMin deepest_inside(const Vector3d& a, const Vector3d& b, const Vector3d& h, const SlabSpan& span) noexcept {
+  auto f = [&](double t) {
+    double m = -std::numeric_limits<double>::infinity();
+    for (int i = 0; i < 3; ++i) m = std::max(m, std::abs(a[i] + t * b[i]) - h[i]);
+    return m;
+  };
+  const double t_in = span.t_in, t_out = span.t_out;
+  double best_t = t_in, best = f(t_in);
+  const double fo = f(t_out);
+  if (fo < best) best = fo, best_t = t_out;
+  for (int i = 0; i < 6; ++i) {
+    for (int j = i + 1; j < 6; ++j) {
+      const int ai = i / 2, aj = j / 2;
+      const double si = (i % 2) ? -1.0 : 1.0, sj = (j % 2) ? -1.0 : 1.0;
+      const double den = si * b[ai] - sj * b[aj];
+      if (std::abs(den) < kTiny) continue;
+      const double t = (sj * a[aj] - h[aj] - si * a[ai] + h[ai]) / den;
+      if (t <= t_in || t >= t_out) continue;
+      const double v = f(t);
+      if (v < best) best = v, best_t = t;
     }
-    seg_pt = a + best_t * b;
-    int k = 0;
-    double kv = std::abs(seg_pt[0]) - h[0];
-    for (int i = 1; i < 3; ++i) {
-      const double v = std::abs(seg_pt[i]) - h[i];
-      if (v > kv) kv = v, k = i;
-    }
-    const double sign = seg_pt[k] >= 0 ? 1.0 : -1.0;
-    box_pt = seg_pt;
-    box_pt[k] = sign * h[k];
-    // The capsule's witness: the surface point at the deepest core point, toward the inside
-    // of the box (-n), kept on the surface (perpendicular to the core where the core
-    // continues in that direction).
-    Vector3d v = Vector3d::Zero();
-    v[k] = -sign;
-    const double len2 = b.squaredNorm();
-    if (r > 0 && len2 > kTiny) {
-      const Vector3d u = b / std::sqrt(len2);
-      const double vu = v.dot(u);
-      const bool cap = (best_t <= 0.0 && vu <= 0.0) || (best_t >= 1.0 && vu >= 0.0);
-      if (!cap) {
-        const Vector3d w = v - vu * u;
-        v = w.squaredNorm() > 1e-24 ? Vector3d(w.normalized()) : some_normal(u);
-      }
-    }
-    seg_pt += r * v;
-    return best - r;
   }
-  // Outside: minimise the squared distance to the box, a convex piecewise quadratic in t
-  // whose pieces change where the segment crosses a slab plane x_i = +-h_i.
+  return {best_t, best};
+}
+
+// The segment crosses the box: the witnesses at its deepest point (the box's witness on the nearest
+// face) and the signed distance, negative.
+double segment_box_inside(const Vector3d& a, const Vector3d& b, const Vector3d& h, double r, const SlabSpan& span,
+                          Vector3d& seg_pt, Vector3d& box_pt) noexcept {
+  const SegmentMin deepest = deepest_inside(a, b, h, span);
+  const double best_t = deepest.t;
+  seg_pt = a + best_t * b;
+  int k = 0;
+  double kv = std::abs(seg_pt[0]) - h[0];
+  for (int i = 1; i < 3; ++i) {
+    const double v = std::abs(seg_pt[i]) - h[i];
+    if (v > kv) kv = v, k = i;
+  }
+  const double sign = seg_pt[k] >= 0 ? 1.0 : -1.0;
+  box_pt = seg_pt;
+  box_pt[k] = sign * h[k];
+  // The capsule's witness: the surface point at the deepest core point, toward the inside
+  // of the box (-n), kept on the surface (perpendicular to the core where the core
+  // continues in that direction).
+  Vector3d v = Vector3d::Zero();
+  v[k] = -sign;
+  const double len2 = b.squaredNorm();
+  if (r > 0 && len2 > kTiny) {
+    const Vector3d u = b / std::sqrt(len2);
+    const double vu = v.dot(u);
+    const bool cap = (best_t <= 0.0 && vu <= 0.0) || (best_t >= 1.0 && vu >= 0.0);
+    if (!cap) {
+      const Vector3d w = v - vu * u;
+      v = w.squaredNorm() > 1e-24 ? Vector3d(w.normalized()) : some_normal(u);
+    }
+  }
+  seg_pt += r * v;
+  return deepest.value - r;
+}
+
+// The segment's nearest point to the box when it misses it: the minimum of the squared distance to
+// the box, a convex piecewise quadratic in t whose pieces change where the segment crosses a slab
+// plane x_i = +-h_i.
+SegmentMin nearest_outside(const Vector3d& a, const Vector3d& b, const Vector3d& h) noexcept {
   double ts[8];
   int nt = 0;
   ts[nt++] = 0.0;
@@ -158,9 +180,20 @@ double segment_box_local(const Vector3d& a, const Vector3d& b, const Vector3d& h
     const double vt = g(t);
     if (vt < best) best = vt, best_t = t;
   }
-  seg_pt = a + best_t * b;
+  return {best_t, best};
+}
+
+// Segment q(t) = a + t b, t in [0, 1], against the box |x_i| <= h_i (all in the box frame),
+// grown by radius r. Returns the signed distance; core_pt / box_pt are the witnesses before
+// growing (the point of the segment and the point on the box surface).
+double segment_box_local(const Vector3d& a, const Vector3d& b, const Vector3d& h, double r, Vector3d& seg_pt,
+                         Vector3d& box_pt) noexcept {
+  const SlabSpan span = slab_span(a, b, h);
+  if (span.hits) return segment_box_inside(a, b, h, r, span, seg_pt, box_pt);
+  const SegmentMin nearest = nearest_outside(a, b, h);
+  seg_pt = a + nearest.t * b;
   box_pt = seg_pt.cwiseMax(-h).cwiseMin(h);
-  const double d = std::sqrt(best);
+  const double d = std::sqrt(nearest.value);
   const Vector3d n = d > 0 ? Vector3d((box_pt - seg_pt) / d) : Vector3d::UnitX();
   seg_pt += r * n;
   return d - r;

@@ -138,87 +138,121 @@ class BvhTokens {
   long line_ = 1;
 };
 
-}  // namespace
-
-Bvh read_bvh(std::istream& in, const std::string& name, std::size_t size_bytes) {
-  BvhTokens tk(in, name);
-  Bvh b;
-  if (tk.next() != "HIERARCHY") tk.fail("expected HIERARCHY");
-  std::vector<int> stack;   // the open joints
+/// The HIERARCHY section as it is read: the open joints, what each has declared, the channels so far.
+struct HierarchyReader {
+  BvhTokens& tk;
+  Bvh& b;
+  std::vector<int> stack{};  // the open joints
   int channels = 0;
-  bool end_site = false;    // inside an End Site's braces
-  std::vector<char> has_offset, has_channels;
-  std::string tok;
-  for (tok = tk.next(); tok != "MOTION"; tok = tk.next()) {
+  bool end_site = false;  // inside an End Site's braces
+  std::vector<char> has_offset{}, has_channels{};
+
+  /// ROOT or JOINT (tok), its name and opening brace.
+  void open_joint(const std::string& tok) {
+    if (end_site) tk.fail(tok + " inside an End Site");
+    if (tok == "ROOT" && !stack.empty()) tk.fail("ROOT inside another joint");
+    if (tok == "JOINT" && stack.empty()) tk.fail("JOINT outside the ROOT");
+    if (b.joints.size() >= kMaxBvhJoints) tk.fail("more than " + std::to_string(kMaxBvhJoints) + " joints");
+    BvhJoint j;
+    j.name = tk.next();
+    const bool unnamed = j.name == "{";  // "ROOT {": a joint without a name gets its place as one
+    if (j.name.empty()) tk.fail(tok + " without a name");
+    if (unnamed) j.name = tok == "ROOT" ? "(root)" : "(joint " + std::to_string(b.joints.size()) + ")";
+    j.parent = stack.empty() ? -1 : stack.back();
+    if (b.joint_index(j.name) >= 0) tk.fail("a second joint named \"" + j.name + "\"");
+    b.joints.push_back(j);
+    has_offset.push_back(0);
+    has_channels.push_back(0);
+    if (!unnamed && tk.next() != "{") tk.fail("expected { after " + j.name);
+    stack.push_back(static_cast<int>(b.joints.size()) - 1);
+  }
+
+  /// "End Site {".
+  void open_end_site() {
+    if (stack.empty() || end_site) tk.fail("End Site outside a joint");
+    if (tk.next() != "Site") tk.fail("expected End Site");
+    if (tk.next() != "{") tk.fail("expected { after End Site");
+    end_site = true;
+  }
+
+  /// OFFSET x y z: the open joint's, or its End Site's.
+  void offset() {
+    if (stack.empty()) tk.fail("OFFSET outside a joint");
+    Eigen::Vector3d o;
+    for (int i = 0; i < 3; ++i) {
+      o[i] = tk.number(tk.next(), "OFFSET");
+      if (std::abs(o[i]) > kMaxBvhCoordinate) tk.fail("an OFFSET of " + std::to_string(o[i]) + " units is not a body's (at most 1e7)");
+    }
+    if (end_site) {  // the tip of the chain (a head's top, a fingertip)
+      b.joints[stack.back()].has_end_site = true;
+      b.joints[stack.back()].end_site = o;
+    } else {
+      if (has_offset[stack.back()]) tk.fail("a second OFFSET for joint \"" + b.joints[stack.back()].name + "\"");
+      has_offset[stack.back()] = 1;
+      b.joints[stack.back()].offset = o;
+    }
+  }
+
+  /// CHANNELS n and the n channel names of the open joint.
+  void channel_list() {
+    if (stack.empty() || end_site) tk.fail("CHANNELS outside a joint");
+    BvhJoint& j = b.joints[stack.back()];
+    if (has_channels[stack.back()]) tk.fail("a second CHANNELS line for joint \"" + j.name + "\"");
+    has_channels[stack.back()] = 1;
+    const long n = tk.integer(tk.next(), "the number of channels");
+    if (n < 0 || n > 6) tk.fail("CHANNELS " + std::to_string(n) + ": a joint has 0 to 6 channels");
+    j.first_channel = channels;
+    for (long i = 0; i < n; ++i) {
+      const std::string c = tk.next();
+      const bool pos = c.size() == 9 && c.compare(1, 8, "position") == 0;
+      const bool rot = c.size() == 9 && c.compare(1, 8, "rotation") == 0;
+      const int axis = c.empty() ? -1 : c[0] - 'X';
+      if ((!pos && !rot) || axis < 0 || axis > 2) tk.fail("unknown channel \"" + c + "\"");
+      j.channels.push_back(pos ? axis : 3 + axis);
+    }
+    channels += static_cast<int>(n);
+  }
+
+  /// "}": closes the End Site, else the open joint.
+  void close() {
+    if (end_site) {
+      end_site = false;
+    } else {
+      if (stack.empty()) tk.fail("unbalanced }");
+      stack.pop_back();
+    }
+  }
+};
+
+/// The HIERARCHY section, up to and with MOTION, into b's joints; returns the number of channels (> 0).
+int read_hierarchy(BvhTokens& tk, Bvh& b) {
+  if (tk.next() != "HIERARCHY") tk.fail("expected HIERARCHY");
+  HierarchyReader h{tk, b};
+  for (std::string tok = tk.next(); tok != "MOTION"; tok = tk.next()) {
     if (tok.empty()) tk.fail("unexpected end of file (no MOTION)");
     if (tok == "ROOT" || tok == "JOINT") {
-      if (end_site) tk.fail(tok + " inside an End Site");
-      if (tok == "ROOT" && !stack.empty()) tk.fail("ROOT inside another joint");
-      if (tok == "JOINT" && stack.empty()) tk.fail("JOINT outside the ROOT");
-      if (b.joints.size() >= kMaxBvhJoints) tk.fail("more than " + std::to_string(kMaxBvhJoints) + " joints");
-      BvhJoint j;
-      j.name = tk.next();
-      const bool unnamed = j.name == "{";  // "ROOT {": a joint without a name gets its place as one
-      if (j.name.empty()) tk.fail(tok + " without a name");
-      if (unnamed) j.name = tok == "ROOT" ? "(root)" : "(joint " + std::to_string(b.joints.size()) + ")";
-      j.parent = stack.empty() ? -1 : stack.back();
-      if (b.joint_index(j.name) >= 0) tk.fail("a second joint named \"" + j.name + "\"");
-      b.joints.push_back(j);
-      has_offset.push_back(0);
-      has_channels.push_back(0);
-      if (!unnamed && tk.next() != "{") tk.fail("expected { after " + j.name);
-      stack.push_back(static_cast<int>(b.joints.size()) - 1);
+      h.open_joint(tok);
     } else if (tok == "End") {
-      if (stack.empty() || end_site) tk.fail("End Site outside a joint");
-      if (tk.next() != "Site") tk.fail("expected End Site");
-      if (tk.next() != "{") tk.fail("expected { after End Site");
-      end_site = true;
+      h.open_end_site();
     } else if (tok == "OFFSET") {
-      if (stack.empty()) tk.fail("OFFSET outside a joint");
-      Eigen::Vector3d o;
-      for (int i = 0; i < 3; ++i) {
-        o[i] = tk.number(tk.next(), "OFFSET");
-        if (std::abs(o[i]) > kMaxBvhCoordinate) tk.fail("an OFFSET of " + std::to_string(o[i]) + " units is not a body's (at most 1e7)");
-      }
-      if (end_site) {  // the tip of the chain (a head's top, a fingertip)
-        b.joints[stack.back()].has_end_site = true;
-        b.joints[stack.back()].end_site = o;
-      } else {
-        if (has_offset[stack.back()]) tk.fail("a second OFFSET for joint \"" + b.joints[stack.back()].name + "\"");
-        has_offset[stack.back()] = 1;
-        b.joints[stack.back()].offset = o;
-      }
+      h.offset();
     } else if (tok == "CHANNELS") {
-      if (stack.empty() || end_site) tk.fail("CHANNELS outside a joint");
-      BvhJoint& j = b.joints[stack.back()];
-      if (has_channels[stack.back()]) tk.fail("a second CHANNELS line for joint \"" + j.name + "\"");
-      has_channels[stack.back()] = 1;
-      const long n = tk.integer(tk.next(), "the number of channels");
-      if (n < 0 || n > 6) tk.fail("CHANNELS " + std::to_string(n) + ": a joint has 0 to 6 channels");
-      j.first_channel = channels;
-      for (long i = 0; i < n; ++i) {
-        const std::string c = tk.next();
-        const bool pos = c.size() == 9 && c.compare(1, 8, "position") == 0;
-        const bool rot = c.size() == 9 && c.compare(1, 8, "rotation") == 0;
-        const int axis = c.empty() ? -1 : c[0] - 'X';
-        if ((!pos && !rot) || axis < 0 || axis > 2) tk.fail("unknown channel \"" + c + "\"");
-        j.channels.push_back(pos ? axis : 3 + axis);
-      }
-      channels += static_cast<int>(n);
+      h.channel_list();
     } else if (tok == "}") {
-      if (end_site) {
-        end_site = false;
-      } else {
-        if (stack.empty()) tk.fail("unbalanced }");
-        stack.pop_back();
-      }
+      h.close();
     } else {
       tk.fail("unexpected \"" + tok + "\"");
     }
   }
-  if (!stack.empty() || end_site) tk.fail("MOTION before the hierarchy's braces are closed");
+  if (!h.stack.empty() || h.end_site) tk.fail("MOTION before the hierarchy's braces are closed");
   if (b.joints.empty()) tk.fail("no ROOT joint");
-  if (channels == 0) tk.fail("no joint has CHANNELS: the file has no motion");
+  if (h.channels == 0) tk.fail("no joint has CHANNELS: the file has no motion");
+  return h.channels;
+}
+
+/// "Frames: n" and "Frame Time: dt" (into b.frame_time), bounded by what a file of size_bytes can
+/// hold; returns the number of frames.
+long read_motion_header(BvhTokens& tk, Bvh& b, int channels, std::size_t size_bytes) {
   if (tk.next() != "Frames:") tk.fail("expected Frames:");
   const long frames = tk.integer(tk.next(), "Frames:");
   if (frames < 1) tk.fail("Frames: " + std::to_string(frames) + ": a clip needs at least one frame");
@@ -231,14 +265,60 @@ Bvh read_bvh(std::istream& in, const std::string& name, std::size_t size_bytes) 
   if (tk.next() != "Frame" || tk.next() != "Time:") tk.fail("expected Frame Time:");
   b.frame_time = tk.number(tk.next(), "Frame Time");
   if (!(b.frame_time > 0.0) || b.frame_time > 10.0) tk.fail("Frame Time must be in (0, 10] s");
-  std::string row_text;
-  tk.rest_of_line(row_text);  // the end of the Frame Time line
-  if (row_text.find_first_not_of(" \t\r") != std::string::npos) tk.fail("unexpected text after Frame Time");
-  b.frames.reserve(static_cast<std::size_t>(frames));
+  std::string rest;
+  tk.rest_of_line(rest);  // the end of the Frame Time line
+  if (rest.find_first_not_of(" \t\r") != std::string::npos) tk.fail("unexpected text after Frame Time");
+  return frames;
+}
+
+/// Whether each channel (in the motion rows' order) is a rotation, bounded as an angle.
+std::vector<char> rotation_channels(const Bvh& b, int channels) {
   std::vector<char> rotation_channel(static_cast<std::size_t>(channels), 0);
   for (const auto& j : b.joints) {
     for (std::size_t c = 0; c < j.channels.size(); ++c) rotation_channel[static_cast<std::size_t>(j.first_channel) + c] = j.channels[c] >= 3;
   }
+  return rotation_channel;
+}
+
+/// One motion row (frame number `frame`, on line row_line): exactly `channels` bounded values.
+std::vector<double> read_frame_row(const BvhTokens& tk, const std::string& row_text, long row_line, std::size_t frame,
+                                   int channels, const std::vector<char>& rotation_channel) {
+  std::vector<double> row;
+  row.reserve(static_cast<std::size_t>(channels));
+  std::size_t p = 0;
+  for (;;) {
+    p = row_text.find_first_not_of(" \t\r", p);
+    if (p == std::string::npos) break;
+    const std::size_t e = std::min(row_text.find_first_of(" \t\r", p), row_text.size());
+    if (static_cast<int>(row.size()) == channels) {
+      tk.fail("frame " + std::to_string(frame) + " has more than the hierarchy's " + std::to_string(channels) +
+                  " channel values",
+              row_line);
+    }
+    const double v = tk.number(row_text.substr(p, e - p), "a channel value", row_line);
+    const bool rotation = rotation_channel[row.size()] != 0;
+    if (std::abs(v) > (rotation ? kMaxBvhAngle : kMaxBvhCoordinate)) {
+      tk.fail("frame " + std::to_string(frame) + ", channel " + std::to_string(row.size() + 1) + ": " +
+                  (rotation ? "a rotation of " + std::to_string(v) + " degrees (at most 1e5)"
+                            : "a position of " + std::to_string(v) + " units (at most 1e7)"),
+              row_line);
+    }
+    row.push_back(v);
+    p = e;
+  }
+  if (static_cast<int>(row.size()) != channels) {
+    tk.fail("frame " + std::to_string(frame) + " has " + std::to_string(row.size()) + " values; the hierarchy has " +
+                std::to_string(channels) + " channels",
+            row_line);
+  }
+  return row;
+}
+
+/// The motion rows into b.frames (blank lines skipped), then nothing but blank lines to the end.
+void read_motion(BvhTokens& tk, Bvh& b, int channels, long frames) {
+  std::string row_text;
+  b.frames.reserve(static_cast<std::size_t>(frames));
+  const std::vector<char> rotation_channel = rotation_channels(b, channels);
   while (static_cast<long>(b.frames.size()) < frames) {
     const long row_line = tk.line();
     if (!tk.rest_of_line(row_text)) {
@@ -246,35 +326,7 @@ Bvh read_bvh(std::istream& in, const std::string& name, std::size_t size_bytes) 
               " frames that Frames: says");
     }
     if (row_text.find_first_not_of(" \t\r") == std::string::npos) continue;
-    std::vector<double> row;
-    row.reserve(static_cast<std::size_t>(channels));
-    std::size_t p = 0;
-    for (;;) {
-      p = row_text.find_first_not_of(" \t\r", p);
-      if (p == std::string::npos) break;
-      const std::size_t e = std::min(row_text.find_first_of(" \t\r", p), row_text.size());
-      if (static_cast<int>(row.size()) == channels) {
-        tk.fail("frame " + std::to_string(b.frames.size()) + " has more than the hierarchy's " + std::to_string(channels) +
-                    " channel values",
-                row_line);
-      }
-      const double v = tk.number(row_text.substr(p, e - p), "a channel value", row_line);
-      const bool rotation = rotation_channel[row.size()] != 0;
-      if (std::abs(v) > (rotation ? kMaxBvhAngle : kMaxBvhCoordinate)) {
-        tk.fail("frame " + std::to_string(b.frames.size()) + ", channel " + std::to_string(row.size() + 1) + ": " +
-                    (rotation ? "a rotation of " + std::to_string(v) + " degrees (at most 1e5)"
-                              : "a position of " + std::to_string(v) + " units (at most 1e7)"),
-                row_line);
-      }
-      row.push_back(v);
-      p = e;
-    }
-    if (static_cast<int>(row.size()) != channels) {
-      tk.fail("frame " + std::to_string(b.frames.size()) + " has " + std::to_string(row.size()) +
-                  " values; the hierarchy has " + std::to_string(channels) + " channels",
-              row_line);
-    }
-    b.frames.push_back(std::move(row));
+    b.frames.push_back(read_frame_row(tk, row_text, row_line, b.frames.size(), channels, rotation_channel));
   }
   std::string extra;
   for (long extra_line = tk.line(); tk.rest_of_line(extra); extra_line = tk.line()) {
@@ -282,6 +334,16 @@ Bvh read_bvh(std::istream& in, const std::string& name, std::size_t size_bytes) 
       tk.fail("more frame lines than Frames: " + std::to_string(frames) + " says", extra_line);
     }
   }
+}
+
+}  // namespace
+
+Bvh read_bvh(std::istream& in, const std::string& name, std::size_t size_bytes) {
+  BvhTokens tk(in, name);
+  Bvh b;
+  const int channels = read_hierarchy(tk, b);
+  const long frames = read_motion_header(tk, b, channels, size_bytes);
+  read_motion(tk, b, channels, frames);
   return b;
 }
 
@@ -767,9 +829,9 @@ BvhUp file_up(const Bvh& b, const BvhBones& B, const std::string& given) {
   return {kAxes[best].second, kAxes[best].first, buf};
 }
 
-}  // namespace
-
-BvhImport import_bvh(const Bvh& b, const BvhImportOptions& o) {
+/// The clip's frame that calibrates (o.reference_frame, counted from the end when negative), after
+/// the clip is checked to fit a session.
+std::size_t reference_frame(const Bvh& b, const BvhImportOptions& o) {
   if (b.frames.empty()) throw std::runtime_error("the BVH clip has no frames");
   if (3 * b.frames.size() > kMaxSessionEvents) {  // a torso and two tracker samples per frame
     throw std::runtime_error("the BVH clip has " + std::to_string(b.frames.size()) + " frames; a session holds at most " +
@@ -780,94 +842,151 @@ BvhImport import_bvh(const Bvh& b, const BvhImportOptions& o) {
   if (kref < 0 || kref >= n) {
     throw std::runtime_error("reference frame " + std::to_string(o.reference_frame) + ": the clip has " + std::to_string(n) + " frames");
   }
-  BvhImport out;
-  out.bones = find_bones(b, o);
-  out.reference_frame = static_cast<std::size_t>(kref);
-  check_arm_bones(b, out.bones, out.reference_frame);
-  out.units = o.scale > 0 ? BvhUnits{o.scale, "given", "--scale"} : bvh_units(b, out.bones, out.reference_frame);
-  const BvhBones& B = out.bones;
-  const double scale = out.units.scale;
-  const std::array<std::array<int, 3>, 2> arm = {{{B.upper_arm[0], B.forearm[0], B.hand[0]}, {B.upper_arm[1], B.forearm[1], B.hand[1]}}};
-  out.up = file_up(b, B, o.up);
-  const Eigen::Matrix3d P = bvh_to_ulna(b, B.upper_arm[0], B.upper_arm[1], out.reference_frame, out.up.axis);
+  return static_cast<std::size_t>(kref);
+}
+
+/// What every frame's events are made from: the skeleton, its axes and units, and the anatomical
+/// chest frame held in the chest bone's frame at the reference frame (R_bone_C, p_bone_C).
+struct ClipSkeleton {
+  const Bvh& b;
+  const BvhBones& B;
+  double scale;
+  std::array<std::array<int, 3>, 2> arm;  // upper arm, forearm, hand joints; right, left
+  Eigen::Matrix3d P;                      // BVH axes to ulna's
+  Eigen::Matrix3d R_bone_C = Eigen::Matrix3d::Identity();  // set by hold_chest_in_bone
+  Eigen::Vector3d p_bone_C = Eigen::Vector3d::Zero();
+  bool carried = false;  // the chest bone carries the frame in every frame (--chest-frame bone)
+};
+
+/// The anatomical chest frame at the reference frame, in the chest bone's frame (into c), and how
+/// far the bone's axes are from it (into out).
+void hold_chest_in_bone(ClipSkeleton& c, BvhImport& out) {
   std::vector<Eigen::Matrix3d> R;
   std::vector<Eigen::Vector3d> p;
   // the anatomical chest frame, from where the joints are: up along the spine (hips to neck,
   // else to the chest), left along the shoulder line, forward their cross product, at the
   // shoulders' midpoint; at the reference frame it is also held in the chest bone's frame
   // (for --chest-frame bone, and to report how far the bone's axes are from it)
-  b.pose(out.reference_frame, R, p);
-  const auto C_ref = anatomical_frame(B, P, p, scale);
+  c.b.pose(out.reference_frame, R, p);
+  const auto C_ref = anatomical_frame(c.B, c.P, p, c.scale);
   if (!C_ref) throw std::runtime_error("the BVH skeleton's shoulders are not apart at the reference frame");
   out.R_WC_reference = C_ref->R;
-  const Eigen::Matrix3d R_bone_ref = P * R[B.chest] * P.transpose();
-  const Eigen::Matrix3d R_bone_C = R_bone_ref.transpose() * C_ref->R;  // the anatomical frame in the chest bone's
-  const Eigen::Vector3d p_bone_C = R_bone_ref.transpose() * (C_ref->p - scale * (P * p[B.chest]));
+  const Eigen::Matrix3d R_bone_ref = c.P * R[c.B.chest] * c.P.transpose();
+  c.R_bone_C = R_bone_ref.transpose() * C_ref->R;  // the anatomical frame in the chest bone's
+  c.p_bone_C = R_bone_ref.transpose() * (C_ref->p - c.scale * (c.P * p[c.B.chest]));
   out.chest_bone_offset = rotation_distance(R_bone_ref, C_ref->R);
-  const bool carried = o.chest_frame == "bone";
-  if (!carried && o.chest_frame != "joints") throw std::runtime_error("chest frame " + o.chest_frame + ": joints or bone");
+}
+
+/// A frame's torso sample (at time t, from the pose R, p), with the shoulders where the skeleton
+/// has them; chest_drift grows to the angle between the anatomical and the bone-carried frame.
+OperatorEvent torso_event(const ClipSkeleton& c, double t, const std::vector<Eigen::Matrix3d>& R,
+                          const std::vector<Eigen::Vector3d>& p, double& chest_drift) {
+  OperatorEvent torso;
+  torso.t = t;
+  torso.type = OperatorEvent::Type::kTorso;
+  const Eigen::Matrix3d R_bone = c.P * R[c.B.chest] * c.P.transpose();
+  Pose by_bone;
+  by_bone.R = R_bone * c.R_bone_C;
+  by_bone.p = c.scale * (c.P * p[c.B.chest]) + R_bone * c.p_bone_C;
+  const auto C = c.carried ? std::optional<Pose>() : anatomical_frame(c.B, c.P, p, c.scale);
+  torso.torso = C ? *C : by_bone;  // shoulders at one point in this frame: the chest bone carries the frame
+  chest_drift = std::max(chest_drift, rotation_distance(by_bone.R, torso.torso.R));
+  // the skeleton's shoulders as measured in this frame: clavicles and a bending spine move
+  // them in the chest frame, which fixed calibrated centres would not follow
+  torso.has_shoulders = true;
+  for (int s = 0; s < 2; ++s) {
+    torso.shoulders_C[static_cast<std::size_t>(s)] =
+        torso.torso.R.transpose() * (c.scale * (c.P * p[c.arm[s][0]]) - torso.torso.p);
+  }
+  return torso;
+}
+
+/// One arm's joints in a frame, in metres and ulna's axes.
+struct ArmPoints {
+  Eigen::Vector3d shoulder, elbow, wrist;
+};
+
+/// Side s's rigid lengths and the shoulder in the chest frame, from the reference frame (R_ST: the
+/// tracker's orientation; torso: the chest frame), after its bones are checked to be an arm's.
+void calibrate_arm_at_reference(const ClipSkeleton& c, int s, const ArmPoints& q, const Eigen::Matrix3d& R_ST,
+                                const Pose& torso, op::OperatorArm& a) {
+  const Eigen::Vector3d &shoulder = q.shoulder, &elbow = q.elbow, &wrist = q.wrist;
+  const char* names[3] = {"upper arm", "forearm", "hand"};
+  for (int bone = 0; bone < 2; ++bone) {
+    const double len = ((bone == 0 ? elbow : wrist) - (bone == 0 ? shoulder : elbow)).norm();
+    if (!(len > 1e-4) || !std::isfinite(len)) {
+      throw std::runtime_error("the BVH bone from \"" + c.b.joints[c.arm[s][bone]].name + "\" (" + names[bone] + ") to \"" +
+                               c.b.joints[c.arm[s][bone + 1]].name + "\" (" + names[bone + 1] + ") has length " +
+                               std::to_string(len) + " m: not an arm (check the bone names and --scale)");
+    }
+  }
+  a.upper_arm = (elbow - shoulder).norm();
+  a.p_TE = R_ST.transpose() * (elbow - wrist);
+  a.axis_T = a.p_TE.normalized();
+  a.p_CS = torso.R.transpose() * (shoulder - torso.p);
+}
+
+/// Frame k's tracker samples of both arms (into out.session, after the torso sample), the arms'
+/// calibration at the reference frame, and the forearm roll zero from the frame with the most bend.
+void arm_events(const ClipSkeleton& c, std::size_t k, double t, const std::vector<Eigen::Matrix3d>& R,
+                const std::vector<Eigen::Vector3d>& p, const OperatorEvent& torso, std::array<double, 2>& best_bend,
+                BvhImport& out) {
+  for (int s = 0; s < 2; ++s) {
+    const ArmPoints q{c.scale * (c.P * p[c.arm[s][0]]), c.scale * (c.P * p[c.arm[s][1]]), c.scale * (c.P * p[c.arm[s][2]])};
+    const Eigen::Vector3d &shoulder = q.shoulder, &elbow = q.elbow, &wrist = q.wrist;
+    // the tracker: the forearm bone's frame, on the wrist
+    OperatorEvent e;
+    e.t = t;
+    e.side = s;
+    e.type = OperatorEvent::Type::kTracker;
+    e.world = true;
+    e.tracker.t = t;
+    e.tracker.X_ST.R = c.P * R[c.arm[s][1]] * c.P.transpose();
+    e.tracker.X_ST.p = wrist;
+    out.session.events.push_back(e);
+    op::OperatorArm& a = out.op.arms[s];
+    // the skeleton is rigid: its lengths and the shoulder in the chest frame
+    if (k == out.reference_frame) calibrate_arm_at_reference(c, s, q, e.tracker.X_ST.R, torso.torso, a);
+    // The forearm roll zero: the forearm frame of a bent elbow (z to the elbow, y the
+    // flexion axis), as the robot's q4 bends it, from the frame with the most bend.
+    const Eigen::Vector3d z = (elbow - wrist).normalized(), up_arm = (shoulder - elbow).normalized();
+    const Eigen::Vector3d yv = z.cross(up_arm);
+    if (yv.norm() > best_bend[s]) {
+      best_bend[s] = yv.norm();
+      const Eigen::Vector3d y = yv.normalized();
+      a.x_T = e.tracker.X_ST.R.transpose() * y.cross(z);  // x = y cross z, in the tracker frame
+    }
+  }
+}
+
+}  // namespace
+
+BvhImport import_bvh(const Bvh& b, const BvhImportOptions& o) {
+  const std::size_t kref = reference_frame(b, o);
+  BvhImport out;
+  out.bones = find_bones(b, o);
+  out.reference_frame = kref;
+  check_arm_bones(b, out.bones, out.reference_frame);
+  out.units = o.scale > 0 ? BvhUnits{o.scale, "given", "--scale"} : bvh_units(b, out.bones, out.reference_frame);
+  const BvhBones& B = out.bones;
+  out.up = file_up(b, B, o.up);
+  ClipSkeleton c{b, B, out.units.scale,
+                 {{{B.upper_arm[0], B.forearm[0], B.hand[0]}, {B.upper_arm[1], B.forearm[1], B.hand[1]}}},
+                 bvh_to_ulna(b, B.upper_arm[0], B.upper_arm[1], out.reference_frame, out.up.axis)};
+  hold_chest_in_bone(c, out);
+  c.carried = o.chest_frame == "bone";
+  if (!c.carried && o.chest_frame != "joints") throw std::runtime_error("chest frame " + o.chest_frame + ": joints or bone");
   out.chest_frame = o.chest_frame;
   out.op.torso_reference = true;
   std::array<double, 2> best_bend = {-1.0, -1.0};
+  std::vector<Eigen::Matrix3d> R;
+  std::vector<Eigen::Vector3d> p;
   for (std::size_t k = 0; k < b.frames.size(); ++k) {
     b.pose(k, R, p);
     const double t = static_cast<double>(k) * b.frame_time;
-    OperatorEvent torso;
-    torso.t = t;
-    torso.type = OperatorEvent::Type::kTorso;
-    const Eigen::Matrix3d R_bone = P * R[B.chest] * P.transpose();
-    Pose by_bone;
-    by_bone.R = R_bone * R_bone_C;
-    by_bone.p = scale * (P * p[B.chest]) + R_bone * p_bone_C;
-    const auto C = carried ? std::optional<Pose>() : anatomical_frame(B, P, p, scale);
-    torso.torso = C ? *C : by_bone;  // shoulders at one point in this frame: the chest bone carries the frame
-    out.chest_drift = std::max(out.chest_drift, rotation_distance(by_bone.R, torso.torso.R));
-    // the skeleton's shoulders as measured in this frame: clavicles and a bending spine move
-    // them in the chest frame, which fixed calibrated centres would not follow
-    torso.has_shoulders = true;
-    for (int s = 0; s < 2; ++s) {
-      torso.shoulders_C[static_cast<std::size_t>(s)] = torso.torso.R.transpose() * (scale * (P * p[arm[s][0]]) - torso.torso.p);
-    }
+    const OperatorEvent torso = torso_event(c, t, R, p, out.chest_drift);
     out.session.events.push_back(torso);
-    for (int s = 0; s < 2; ++s) {
-      const Eigen::Vector3d shoulder = scale * (P * p[arm[s][0]]), elbow = scale * (P * p[arm[s][1]]),
-                            wrist = scale * (P * p[arm[s][2]]);
-      // the tracker: the forearm bone's frame, on the wrist
-      OperatorEvent e;
-      e.t = t;
-      e.side = s;
-      e.type = OperatorEvent::Type::kTracker;
-      e.world = true;
-      e.tracker.t = t;
-      e.tracker.X_ST.R = P * R[arm[s][1]] * P.transpose();
-      e.tracker.X_ST.p = wrist;
-      out.session.events.push_back(e);
-      op::OperatorArm& a = out.op.arms[s];
-      if (k == out.reference_frame) {  // the skeleton is rigid: its lengths and the shoulder in the chest frame
-        const char* names[3] = {"upper arm", "forearm", "hand"};
-        for (int bone = 0; bone < 2; ++bone) {
-          const double len = ((bone == 0 ? elbow : wrist) - (bone == 0 ? shoulder : elbow)).norm();
-          if (!(len > 1e-4) || !std::isfinite(len)) {
-            throw std::runtime_error("the BVH bone from \"" + b.joints[arm[s][bone]].name + "\" (" + names[bone] + ") to \"" +
-                                     b.joints[arm[s][bone + 1]].name + "\" (" + names[bone + 1] + ") has length " +
-                                     std::to_string(len) + " m: not an arm (check the bone names and --scale)");
-          }
-        }
-        a.upper_arm = (elbow - shoulder).norm();
-        a.p_TE = e.tracker.X_ST.R.transpose() * (elbow - wrist);
-        a.axis_T = a.p_TE.normalized();
-        a.p_CS = torso.torso.R.transpose() * (shoulder - torso.torso.p);
-      }
-      // The forearm roll zero: the forearm frame of a bent elbow (z to the elbow, y the
-      // flexion axis), as the robot's q4 bends it, from the frame with the most bend.
-      const Eigen::Vector3d z = (elbow - wrist).normalized(), up_arm = (shoulder - elbow).normalized();
-      const Eigen::Vector3d yv = z.cross(up_arm);
-      if (yv.norm() > best_bend[s]) {
-        best_bend[s] = yv.norm();
-        const Eigen::Vector3d y = yv.normalized();
-        a.x_T = e.tracker.X_ST.R.transpose() * y.cross(z);  // x = y cross z, in the tracker frame
-      }
-    }
+    arm_events(c, k, t, R, p, torso, best_bend, out);
   }
   return out;
 }

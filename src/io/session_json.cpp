@@ -68,91 +68,109 @@ std::string rotation_quat(const json& jq, Eigen::Matrix3d& out) {
   return {};
 }
 
+/// The shoulder centres measured in the chest frame: {"right": [x, y, z], "left": [x, y, z]}.
+std::string parse_shoulders(const json& sh, OperatorEvent& e) {
+  if (!sh.is_object()) return "\"torso.shoulders_C\" must be an object {\"right\": [x, y, z], \"left\": [x, y, z]}";
+  for (int s = 0; s < 2; ++s) {
+    double v[3];
+    const char* name = s == 0 ? "torso.shoulders_C.right" : "torso.shoulders_C.left";
+    if (auto err = numbers(member(sh, s == 0 ? "right" : "left"), name, v, 3); !err.empty()) return err;
+    e.shoulders_C[static_cast<std::size_t>(s)] = Eigen::Vector3d(v[0], v[1], v[2]);
+    if (!(e.shoulders_C[static_cast<std::size_t>(s)].norm() <= 1.0)) return std::string("\"") + name + "\" is over 1 m from the chest reference";
+  }
+  e.has_shoulders = true;
+  return {};
+}
+
+/// A torso sample: the chest reference, for both arms.
+std::string parse_torso(const json& torso, OperatorEvent& e) {
+  if (!torso.is_object()) return "\"torso\" must be an object {\"p\": [...], \"R\": [[...], ...]}";
+  e.type = OperatorEvent::Type::kTorso;
+  double p[3];
+  if (auto err = numbers(member(torso, "p"), "torso.p", p, 3); !err.empty()) return err;
+  e.torso.p = Eigen::Vector3d(p[0], p[1], p[2]);
+  if (const json& sh = member(torso, "shoulders_C"); !sh.is_null()) {
+    if (auto err = parse_shoulders(sh, e); !err.empty()) return err;
+  }
+  // a torso reference that is no rotation would make every later arm sample unusable: refuse the line
+  std::string err = torso.contains("quat") ? rotation_quat(member(torso, "quat"), e.torso.R)
+                                           : rotation_rows(member(torso, "R"), "torso.R", e.torso.R);
+  if (err.empty() && (!e.torso.R.allFinite() || validate_pose(e.torso, 1e-3) != nullptr)) {
+    err = torso.contains("quat") ? "\"torso.quat\" is not a unit quaternion" : "\"torso.R\" is not a rotation (within 1e-3)";
+  }
+  return err;
+}
+
+/// A tracker sample (tr) of the line j, in the shoulder frame or the world's.
+std::string parse_tracker(const json& j, const json& tr, OperatorEvent& e) {
+  if (!tr.is_object()) return "\"tracker\" must be an object {\"p\": [...], \"R\" or \"quat\": ...}";
+  e.type = OperatorEvent::Type::kTracker;
+  e.tracker.t = e.t;
+  std::string frame = "shoulder";
+  if (auto err = get_string(j, "frame", frame, false); !err.empty() || (frame != "shoulder" && frame != "world")) {
+    return "\"frame\" must be \"shoulder\" or \"world\"";
+  }
+  e.world = frame == "world";
+  double p[3];
+  if (auto err = numbers(member(tr, "p"), "p", p, 3); !err.empty()) return err;
+  e.tracker.X_ST.p = Eigen::Vector3d(p[0], p[1], p[2]);
+  if (tr.contains("R")) return rotation_rows(member(tr, "R"), "R", e.tracker.X_ST.R);
+  if (tr.contains("quat")) return rotation_quat(member(tr, "quat"), e.tracker.X_ST.R);
+  return "a tracker sample needs \"R\" or \"quat\"";
+}
+
+/// A glove sample in joint angles: the wrist's and the hand's.
+std::string parse_glove(const json& g, OperatorEvent& e) {
+  if (!g.is_object()) return "\"glove\" must be an object {\"wrist_pitch\": ..., \"hand\": [...]}";
+  e.type = OperatorEvent::Type::kGlove;
+  e.glove.t = e.t;
+  auto get = [&](const char* k, double missing, double& out) -> std::string {
+    const json& v = member(g, k);
+    if (v.is_null()) {
+      out = g.contains(k) ? kNaN : missing;
+    } else if (v.is_number()) {
+      out = v.get<double>();
+    } else {
+      return std::string("\"glove.") + k + "\" must be a number";
+    }
+    return {};
+  };
+  if (auto err = get("wrist_pitch", kNaN, e.glove.wrist_pitch); !err.empty()) return err;
+  if (auto err = get("wrist_yaw", 0.0, e.glove.wrist_yaw); !err.empty()) return err;
+  return numbers(member(g, "hand"), "hand", e.glove.hand.data(), kHandJoints);
+}
+
+/// A glove sample in raw sensor values, mapped by the glove configuration.
+std::string parse_glove_raw(const json& raw_j, OperatorEvent& e, const hand::GloveMapper* glove) {
+  if (!glove) return "raw glove values need a glove configuration (ulna run --glove FILE)";
+  if (!raw_j.is_array()) return "\"glove_raw\" must be an array";
+  if (raw_j.size() != glove->layout().sensors.size()) {
+    return "\"glove_raw\" has " + std::to_string(raw_j.size()) + " values; the " + glove->layout().name + " has " +
+           std::to_string(glove->layout().sensors.size()) + " sensors";
+  }
+  std::vector<double> raw;
+  raw.reserve(raw_j.size());
+  for (const auto& v : raw_j) raw.push_back(v.is_number() ? v.get<double>() : kNaN);
+  e.type = OperatorEvent::Type::kGlove;
+  e.glove = glove->map(e.t, raw, e.side == 1);
+  return {};
+}
+
 std::string parse_event(const json& j, OperatorEvent& e, const hand::GloveMapper* glove) {
   if (!j.is_object()) return "expected an object";
   if (auto err = get_finite(j, "t", e.t); !err.empty()) return err + " (the sample's time [s])";
   if (e.t < 0.0 || e.t > kMaxSessionSeconds) {
     return "\"t\" = " + seconds(e.t) + " s is outside [0, " + seconds(kMaxSessionSeconds) + "] s";
   }
-  if (const json& torso = member(j, "torso"); !torso.is_null()) {  // the chest reference, for both arms
-    if (!torso.is_object()) return "\"torso\" must be an object {\"p\": [...], \"R\": [[...], ...]}";
-    e.type = OperatorEvent::Type::kTorso;
-    double p[3];
-    if (auto err = numbers(member(torso, "p"), "torso.p", p, 3); !err.empty()) return err;
-    e.torso.p = Eigen::Vector3d(p[0], p[1], p[2]);
-    if (const json& sh = member(torso, "shoulders_C"); !sh.is_null()) {  // shoulder centres measured in C
-      if (!sh.is_object()) return "\"torso.shoulders_C\" must be an object {\"right\": [x, y, z], \"left\": [x, y, z]}";
-      for (int s = 0; s < 2; ++s) {
-        double v[3];
-        const char* name = s == 0 ? "torso.shoulders_C.right" : "torso.shoulders_C.left";
-        if (auto err = numbers(member(sh, s == 0 ? "right" : "left"), name, v, 3); !err.empty()) return err;
-        e.shoulders_C[static_cast<std::size_t>(s)] = Eigen::Vector3d(v[0], v[1], v[2]);
-        if (!(e.shoulders_C[static_cast<std::size_t>(s)].norm() <= 1.0)) return std::string("\"") + name + "\" is over 1 m from the chest reference";
-      }
-      e.has_shoulders = true;
-    }
-    // a torso reference that is no rotation would make every later arm sample unusable: refuse the line
-    std::string err = torso.contains("quat") ? rotation_quat(member(torso, "quat"), e.torso.R)
-                                             : rotation_rows(member(torso, "R"), "torso.R", e.torso.R);
-    if (err.empty() && (!e.torso.R.allFinite() || validate_pose(e.torso, 1e-3) != nullptr)) {
-      err = torso.contains("quat") ? "\"torso.quat\" is not a unit quaternion" : "\"torso.R\" is not a rotation (within 1e-3)";
-    }
-    return err;
-  }
+  if (const json& torso = member(j, "torso"); !torso.is_null()) return parse_torso(torso, e);
   std::string side;
   if (auto err = get_string(j, "side", side); !err.empty() || (side != "right" && side != "left")) {
     return "\"side\" must be \"right\" or \"left\"";
   }
   e.side = side == "left" ? 1 : 0;
-  if (const json& tr = member(j, "tracker"); !tr.is_null()) {
-    if (!tr.is_object()) return "\"tracker\" must be an object {\"p\": [...], \"R\" or \"quat\": ...}";
-    e.type = OperatorEvent::Type::kTracker;
-    e.tracker.t = e.t;
-    std::string frame = "shoulder";
-    if (auto err = get_string(j, "frame", frame, false); !err.empty() || (frame != "shoulder" && frame != "world")) {
-      return "\"frame\" must be \"shoulder\" or \"world\"";
-    }
-    e.world = frame == "world";
-    double p[3];
-    if (auto err = numbers(member(tr, "p"), "p", p, 3); !err.empty()) return err;
-    e.tracker.X_ST.p = Eigen::Vector3d(p[0], p[1], p[2]);
-    if (tr.contains("R")) return rotation_rows(member(tr, "R"), "R", e.tracker.X_ST.R);
-    if (tr.contains("quat")) return rotation_quat(member(tr, "quat"), e.tracker.X_ST.R);
-    return "a tracker sample needs \"R\" or \"quat\"";
-  }
-  if (const json& g = member(j, "glove"); !g.is_null()) {
-    if (!g.is_object()) return "\"glove\" must be an object {\"wrist_pitch\": ..., \"hand\": [...]}";
-    e.type = OperatorEvent::Type::kGlove;
-    e.glove.t = e.t;
-    auto get = [&](const char* k, double missing, double& out) -> std::string {
-      const json& v = member(g, k);
-      if (v.is_null()) {
-        out = g.contains(k) ? kNaN : missing;
-      } else if (v.is_number()) {
-        out = v.get<double>();
-      } else {
-        return std::string("\"glove.") + k + "\" must be a number";
-      }
-      return {};
-    };
-    if (auto err = get("wrist_pitch", kNaN, e.glove.wrist_pitch); !err.empty()) return err;
-    if (auto err = get("wrist_yaw", 0.0, e.glove.wrist_yaw); !err.empty()) return err;
-    return numbers(member(g, "hand"), "hand", e.glove.hand.data(), kHandJoints);
-  }
-  if (const json& raw_j = member(j, "glove_raw"); !raw_j.is_null()) {
-    if (!glove) return "raw glove values need a glove configuration (ulna run --glove FILE)";
-    if (!raw_j.is_array()) return "\"glove_raw\" must be an array";
-    if (raw_j.size() != glove->layout().sensors.size()) {
-      return "\"glove_raw\" has " + std::to_string(raw_j.size()) + " values; the " + glove->layout().name + " has " +
-             std::to_string(glove->layout().sensors.size()) + " sensors";
-    }
-    std::vector<double> raw;
-    raw.reserve(raw_j.size());
-    for (const auto& v : raw_j) raw.push_back(v.is_number() ? v.get<double>() : kNaN);
-    e.type = OperatorEvent::Type::kGlove;
-    e.glove = glove->map(e.t, raw, e.side == 1);
-    return {};
-  }
+  if (const json& tr = member(j, "tracker"); !tr.is_null()) return parse_tracker(j, tr, e);
+  if (const json& g = member(j, "glove"); !g.is_null()) return parse_glove(g, e);
+  if (const json& raw_j = member(j, "glove_raw"); !raw_j.is_null()) return parse_glove_raw(raw_j, e, glove);
   if (j.contains("feedback")) return "skip";  // force feedback logged by a run: output, not input
   return "a line needs \"tracker\", \"glove\", \"glove_raw\" or \"torso\"";
 }

@@ -67,98 +67,122 @@ Eigen::Vector3d operator_elbow_C(const OperatorArm& arm, const Pose& X_WT, const
   return X.p + X.R * arm.p_TE;
 }
 
-ArmCalibration calibrate_arm(const std::vector<CalibrationSample>& samples) {
-  ArmCalibration out;
-  out.samples = static_cast<int>(samples.size());
+namespace {
+
+using Vector7d = Eigen::Matrix<double, 7, 1>;
+using Matrix7d = Eigen::Matrix<double, 7, 7>;
+
+/// The valid samples' tracker poses in C.
+std::vector<Pose> valid_in_C(const std::vector<CalibrationSample>& samples) {
   std::vector<Pose> X;
   X.reserve(samples.size());
   for (const auto& s : samples) {
     if (validate_pose(s.X_WT) == nullptr && (!s.X_WC || validate_pose(*s.X_WC) == nullptr)) X.push_back(in_C(s.X_WT, s.X_WC));
   }
-  if (X.size() < 20) {
-    out.problems.push_back("too few valid samples (" + std::to_string(X.size()) + "; at least 20)");
-    return out;
-  }
+  return X;
+}
+
+/// The sum of squared distances of the elbow t[0..2] (in the tracker frame) from the sphere of
+/// centre t[3..5] (the shoulder, in C) and radius t[6] (the upper arm).
+double sphere_cost(const std::vector<Pose>& X, const Vector7d& t) {
   const int n = static_cast<int>(X.size());
-  // Starts: the elbow 25 cm along each of the tracker's six axis directions (a tracker is
-  // usually worn with z toward the elbow, but need not be), an algebraic sphere fit for the
-  // shoulder; Levenberg-Marquardt from each; the best fit wins.
-  auto cost = [&](const Eigen::Matrix<double, 7, 1>& t) {
-    double e = 0;
-    for (int i = 0; i < n; ++i) {
-      const double r = (X[i].p + X[i].R * t.head<3>() - t.segment<3>(3)).norm() - t[6];
-      e += r * r;
-    }
-    return e;
-  };
-  Eigen::Matrix<double, 7, 1> th;
-  Eigen::Matrix<double, 7, 7> JtJ;
-  double best_cost = std::numeric_limits<double>::infinity();
-  Eigen::Matrix<double, 7, 1> best_th;
-  Eigen::Matrix<double, 7, 7> best_JtJ;
-  for (int start = 0; start < 6; ++start) {
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    c[(start + 2) % 3] = start < 3 ? 0.25 : -0.25;  // +z first
-    Eigen::Vector3d s;
-    double L;
-    Eigen::MatrixXd A(n, 4);
-    Eigen::VectorXd b(n);
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d x = X[i].p + X[i].R * c;
-      A.row(i) << 2 * x.x(), 2 * x.y(), 2 * x.z(), 1.0;
-      b[i] = x.squaredNorm();
-    }
-    const Eigen::Vector4d sol = A.colPivHouseholderQr().solve(b);
-    s = sol.head<3>();
-    L = std::sqrt(std::max(sol[3] + s.squaredNorm(), 1e-6));
-    th << c, s, L;
-    double lambda = 1e-3;
-    for (int it = 0; it < 100; ++it) {
-      JtJ.setZero();
-      Eigen::Matrix<double, 7, 1> Jtr = Eigen::Matrix<double, 7, 1>::Zero();
-      for (int i = 0; i < n; ++i) {
-        const Eigen::Vector3d d = X[i].p + X[i].R * th.head<3>() - th.segment<3>(3);
-        const double dn = std::max(d.norm(), 1e-9);
-        const Eigen::Vector3d u = d / dn;
-        Eigen::Matrix<double, 1, 7> J;
-        J << u.transpose() * X[i].R, -u.transpose(), -1.0;
-        JtJ += J.transpose() * J;
-        Jtr += J.transpose() * (dn - th[6]);
-      }
-      const double c0 = cost(th);
-      Eigen::Matrix<double, 7, 7> H = JtJ;
-      H.diagonal() += lambda * JtJ.diagonal().cwiseMax(1e-12);
-      const Eigen::Matrix<double, 7, 1> step = H.ldlt().solve(-Jtr);
-      if (cost(th + step) < c0) {
-        th += step;
-        lambda = std::max(lambda / 3, 1e-12);
-        if (step.norm() < 1e-12) break;
-      } else {
-        lambda *= 4;
-      }
-    }
-    const double c_final = cost(th);
-    if (c_final < best_cost && th[6] > 0.05) {
-      best_cost = c_final;
-      best_th = th;
-      best_JtJ = JtJ;
-    }
+  double e = 0;
+  for (int i = 0; i < n; ++i) {
+    const double r = (X[i].p + X[i].R * t.head<3>() - t.segment<3>(3)).norm() - t[6];
+    e += r * r;
   }
-  th = best_th;
-  JtJ = best_JtJ;
-  Eigen::Vector3d c;
+  return e;
+}
+
+/// A start for the fit: the elbow 25 cm along one of the tracker's six axis directions (start
+/// 0 to 5, +z first), the shoulder and upper arm from an algebraic sphere fit of those elbows.
+Vector7d sphere_start(const std::vector<Pose>& X, int start) {
+  const int n = static_cast<int>(X.size());
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  c[(start + 2) % 3] = start < 3 ? 0.25 : -0.25;  // +z first
   Eigen::Vector3d s;
   double L;
-  c = th.head<3>();
-  s = th.segment<3>(3);
-  L = th[6];
-  out.rms_m = std::sqrt(cost(th) / n);
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 7, 7>> eig(JtJ);
-  out.conditioning = eig.eigenvalues().maxCoeff() / std::max(eig.eigenvalues().minCoeff(), 1e-300);
-  // Forearm axis from twists: relative rotations with the elbow still whose axis runs along
-  // the forearm (about the tracker-to-elbow line), averaged; else the axis through the tracker.
+  Eigen::MatrixXd A(n, 4);
+  Eigen::VectorXd b(n);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d x = X[i].p + X[i].R * c;
+    A.row(i) << 2 * x.x(), 2 * x.y(), 2 * x.z(), 1.0;
+    b[i] = x.squaredNorm();
+  }
+  const Eigen::Vector4d sol = A.colPivHouseholderQr().solve(b);
+  s = sol.head<3>();
+  L = std::sqrt(std::max(sol[3] + s.squaredNorm(), 1e-6));
+  Vector7d th;
+  th << c, s, L;
+  return th;
+}
+
+/// A sphere fit's parameters (elbow in T, shoulder in C, upper arm) and the Gauss-Newton
+/// normal matrix of its last iteration.
+struct SphereFit {
+  Vector7d th;
+  Matrix7d JtJ;
+};
+
+/// Levenberg-Marquardt from th: at most 100 iterations.
+SphereFit refine_sphere(const std::vector<Pose>& X, Vector7d th) {
+  const int n = static_cast<int>(X.size());
+  Matrix7d JtJ;
+  double lambda = 1e-3;
+  for (int it = 0; it < 100; ++it) {
+    JtJ.setZero();
+    Vector7d Jtr = Vector7d::Zero();
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d d = X[i].p + X[i].R * th.head<3>() - th.segment<3>(3);
+      const double dn = std::max(d.norm(), 1e-9);
+      const Eigen::Vector3d u = d / dn;
+      Eigen::Matrix<double, 1, 7> J;
+      J << u.transpose() * X[i].R, -u.transpose(), -1.0;
+      JtJ += J.transpose() * J;
+      Jtr += J.transpose() * (dn - th[6]);
+    }
+    const double c0 = sphere_cost(X, th);
+    Matrix7d H = JtJ;
+    H.diagonal() += lambda * JtJ.diagonal().cwiseMax(1e-12);
+    const Vector7d step = H.ldlt().solve(-Jtr);
+    if (sphere_cost(X, th + step) < c0) {
+      th += step;
+      lambda = std::max(lambda / 3, 1e-12);
+      if (step.norm() < 1e-12) break;
+    } else {
+      lambda *= 4;
+    }
+  }
+  return {th, JtJ};
+}
+
+/// Starts: the elbow 25 cm along each of the tracker's six axis directions (a tracker is
+/// usually worn with z toward the elbow, but need not be), an algebraic sphere fit for the
+/// shoulder; Levenberg-Marquardt from each; the best fit (with an upper arm over 5 cm) wins.
+SphereFit fit_sphere(const std::vector<Pose>& X) {
+  double best_cost = std::numeric_limits<double>::infinity();
+  SphereFit best;
+  for (int start = 0; start < 6; ++start) {
+    const SphereFit fit = refine_sphere(X, sphere_start(X, start));
+    const double c_final = sphere_cost(X, fit.th);
+    if (c_final < best_cost && fit.th[6] > 0.05) {
+      best_cost = c_final;
+      best = fit;
+    }
+  }
+  return best;
+}
+
+/// Forearm twists: relative rotations with the elbow (c, in T) still whose axis runs along the
+/// forearm (about the tracker-to-elbow line); their angle-weighted axes summed, and their angles.
+struct Twists {
   Eigen::Vector3d axis_sum = Eigen::Vector3d::Zero();
-  double twist = 0;
+  double angle = 0;
+};
+
+Twists forearm_twists(const std::vector<Pose>& X, const Eigen::Vector3d& c) {
+  const int n = static_cast<int>(X.size());
+  Twists tw;
   const Eigen::Vector3d cdir = c.normalized();
   constexpr int kGap = 10;  // samples apart: the rotation then stands well above the tracker's noise
   for (int i = 0; i + kGap < n; ++i) {
@@ -169,19 +193,14 @@ ArmCalibration calibrate_arm(const std::vector<CalibrationSample>& samples) {
     Eigen::Vector3d a = aa.axis();
     if (a.dot(cdir) < 0) a = -a;
     if (a.dot(cdir) < std::cos(0.5)) continue;  // an elbow bend, not a twist
-    axis_sum += aa.angle() * a;
-    twist += aa.angle();
+    tw.axis_sum += aa.angle() * a;
+    tw.angle += aa.angle();
   }
-  out.arm.p_TE = c;
-  out.arm.upper_arm = L;
-  out.arm.p_CS = s;
-  out.axis_from_twists = twist > 3.5;  // forearm twists seen (summed over overlapping pairs)
-  out.arm.axis_T = out.axis_from_twists ? Eigen::Vector3d(axis_sum.normalized()) : cdir;
-  // The roll zero: the sequence starts with the arm hanging, palm facing backward (the
-  // robot's q = 0), where the forearm's x points forward (C's x).
-  Eigen::Vector3d fwd = Eigen::Vector3d::Zero();
-  for (int i = 0; i < std::min(n, 20); ++i) fwd += X[i].R.transpose() * Eigen::Vector3d::UnitX();
-  out.arm.x_T = fwd.normalized();
+  return tw;
+}
+
+/// What makes the calibration doubtful: a poor fit, an undetermined one, implausible lengths, no twists.
+void list_problems(ArmCalibration& out, double L, const Eigen::Vector3d& c) {
   if (out.rms_m > 0.005) {
     out.problems.push_back("the elbow does not stay on a sphere about the shoulder (RMS " +
                            std::to_string(out.rms_m * 1000) + " mm): the tracker slipped, or the shoulder moved");
@@ -197,6 +216,40 @@ ArmCalibration calibrate_arm(const std::vector<CalibrationSample>& samples) {
   if (!out.axis_from_twists) {
     out.problems.push_back("no forearm twists seen: the forearm axis is taken through the tracker");
   }
+}
+
+}  // namespace
+
+ArmCalibration calibrate_arm(const std::vector<CalibrationSample>& samples) {
+  ArmCalibration out;
+  out.samples = static_cast<int>(samples.size());
+  const std::vector<Pose> X = valid_in_C(samples);
+  if (X.size() < 20) {
+    out.problems.push_back("too few valid samples (" + std::to_string(X.size()) + "; at least 20)");
+    return out;
+  }
+  const int n = static_cast<int>(X.size());
+  const SphereFit fit = fit_sphere(X);
+  const Vector7d& th = fit.th;
+  const Eigen::Vector3d c = th.head<3>();
+  const Eigen::Vector3d s = th.segment<3>(3);
+  const double L = th[6];
+  out.rms_m = std::sqrt(sphere_cost(X, th) / n);
+  const Eigen::SelfAdjointEigenSolver<Matrix7d> eig(fit.JtJ);
+  out.conditioning = eig.eigenvalues().maxCoeff() / std::max(eig.eigenvalues().minCoeff(), 1e-300);
+  // Forearm axis from twists, averaged; else the axis through the tracker.
+  const Twists tw = forearm_twists(X, c);
+  out.arm.p_TE = c;
+  out.arm.upper_arm = L;
+  out.arm.p_CS = s;
+  out.axis_from_twists = tw.angle > 3.5;  // forearm twists seen (summed over overlapping pairs)
+  out.arm.axis_T = out.axis_from_twists ? Eigen::Vector3d(tw.axis_sum.normalized()) : Eigen::Vector3d(c.normalized());
+  // The roll zero: the sequence starts with the arm hanging, palm facing backward (the
+  // robot's q = 0), where the forearm's x points forward (C's x).
+  Eigen::Vector3d fwd = Eigen::Vector3d::Zero();
+  for (int i = 0; i < std::min(n, 20); ++i) fwd += X[i].R.transpose() * Eigen::Vector3d::UnitX();
+  out.arm.x_T = fwd.normalized();
+  list_problems(out, L, c);
   out.ok = out.problems.empty() || (out.problems.size() == 1 && !out.axis_from_twists);
   return out;
 }

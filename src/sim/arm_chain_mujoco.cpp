@@ -254,62 +254,72 @@ struct DataDeleter {
   void operator()(mjData* d) const noexcept { mj_deleteData(d); }
 };
 
-}  // namespace
-
-ArmChain read_arm_chain(const mjModel* m, Side side, const ChainSpec& spec) {
-  const int s = side == Side::kRight ? 0 : 1;
-  const char* sn = s == 0 ? "right" : "left";
-  std::unique_ptr<mjData, DataDeleter> d(mj_makeData(m));
-  mju_copy(d->qpos, m->qpos0, m->nq);
-  mj_kinematics(m, d.get());
-
-  std::vector<int> chain;  // joint ids, torso to the tracker body
+/// An arm's joint ids, torso to the tracker body, and the elbow's place among them.
+struct JointChain {
+  std::vector<int> joints;
   int elbow = -1;
-  if (!spec.joints.empty()) {
-    for (const auto& n : spec.joints) chain.push_back(require_joint(m, n, sn));
-    check_given_chain(m, chain, sn);
-    for (std::size_t i = 0; i < chain.size(); ++i) {
-      if (has_word_part(joint_name(m, chain[i]), "elbow")) elbow = static_cast<int>(i);
-    }
-    if (elbow < 0) elbow = chain.size() >= 4 ? 3 : static_cast<int>(chain.size()) - 1;
-  } else {
-    const int je = find_elbow(m, d.get(), s);
-    if (je < 0) {
-      throw std::runtime_error(std::string("the model has no ") + sn + " elbow: looked for a hinge joint of that side named like " +
-                               (s == 0 ? "right_elbow, r_elbow_joint, RElbowRoll" : "left_elbow, l_elbow_joint, LElbowRoll") +
-                               "; name the chain with --chain " + sn + "=J1,J2,...");
-    }
-    // where the arms part: below the lowest body the other elbow shares
-    const int other = find_elbow(m, d.get(), 1 - s);
-    const std::vector<int> path = path_to(m, m->jnt_bodyid[je]);
-    std::size_t first = 0;
-    if (other >= 0) {
-      const std::vector<int> op = path_to(m, m->jnt_bodyid[other]);
-      while (first < path.size() && first < op.size() && path[first] == op[first]) ++first;
-    }
-    for (std::size_t i = first; i < path.size(); ++i) {
-      for (int j : hinges_of(m, path[i])) {
-        if (path[i] == m->jnt_bodyid[je] && j > je) break;
-        chain.push_back(j);
-      }
-    }
-    if (other < 0 && chain.size() > 1) {  // one arm: from its first shoulder joint named for its side, else every joint above the elbow
-      std::size_t k = 0;
-      while (k + 1 < chain.size() && side_of(joint_name(m, chain[k])) != s) ++k;
-      if (k + 1 < chain.size()) chain.erase(chain.begin(), chain.begin() + static_cast<long>(k));
-    }
-    elbow = static_cast<int>(chain.size()) - 1;
-    // the forearm roll: the next joint, if its axis runs along the forearm (within 30 deg)
-    const std::vector<int> after = joints_after(m, je);
-    if (!after.empty() && is_forearm_roll(d.get(), je, after[0], forearm_end(m, d.get(), je, after, std::string(sn) + "_tracker"))) {
-      chain.push_back(after[0]);
+};
+
+/// The chain named by --chain (side name sn): the elbow is the joint named for one, else the
+/// fourth (or the last of a shorter chain).
+JointChain given_chain(const mjModel* m, const ChainSpec& spec, const char* sn) {
+  JointChain c;
+  for (const auto& n : spec.joints) c.joints.push_back(require_joint(m, n, sn));
+  check_given_chain(m, c.joints, sn);
+  for (std::size_t i = 0; i < c.joints.size(); ++i) {
+    if (has_word_part(joint_name(m, c.joints[i]), "elbow")) c.elbow = static_cast<int>(i);
+  }
+  if (c.elbow < 0) c.elbow = c.joints.size() >= 4 ? 3 : static_cast<int>(c.joints.size()) - 1;
+  return c;
+}
+
+/// The hinges from where the arms part (below the lowest body the other elbow shares) to the
+/// elbow je of side s; for a model with one arm, from its first shoulder joint named for its
+/// side, else every joint above the elbow.
+std::vector<int> joints_to_elbow(const mjModel* m, const mjData* d, int s, int je) {
+  std::vector<int> chain;
+  const int other = find_elbow(m, d, 1 - s);
+  const std::vector<int> path = path_to(m, m->jnt_bodyid[je]);
+  std::size_t first = 0;
+  if (other >= 0) {
+    const std::vector<int> op = path_to(m, m->jnt_bodyid[other]);
+    while (first < path.size() && first < op.size() && path[first] == op[first]) ++first;
+  }
+  for (std::size_t i = first; i < path.size(); ++i) {
+    for (int j : hinges_of(m, path[i])) {
+      if (path[i] == m->jnt_bodyid[je] && j > je) break;
+      chain.push_back(j);
     }
   }
-  if (static_cast<int>(chain.size()) > kMaxChainJoints) {
-    throw std::runtime_error(std::string("the ") + sn + " arm has " + std::to_string(chain.size()) + " joints to the forearm; at most " +
-                             std::to_string(kMaxChainJoints));
+  if (other < 0 && chain.size() > 1) {  // one arm: from its first shoulder joint named for its side, else every joint above the elbow
+    std::size_t k = 0;
+    while (k + 1 < chain.size() && side_of(joint_name(m, chain[k])) != s) ++k;
+    if (k + 1 < chain.size()) chain.erase(chain.begin(), chain.begin() + static_cast<long>(k));
   }
-  // the tracker body: the chain's last joint's body, or the one named
+  return chain;
+}
+
+/// The chain found by joint names: the joints to side s's elbow, then the forearm roll if the
+/// next joint's axis runs along the forearm (within 30 deg).
+JointChain found_chain(const mjModel* m, const mjData* d, int s, const char* sn) {
+  const int je = find_elbow(m, d, s);
+  if (je < 0) {
+    throw std::runtime_error(std::string("the model has no ") + sn + " elbow: looked for a hinge joint of that side named like " +
+                             (s == 0 ? "right_elbow, r_elbow_joint, RElbowRoll" : "left_elbow, l_elbow_joint, LElbowRoll") +
+                             "; name the chain with --chain " + sn + "=J1,J2,...");
+  }
+  JointChain c;
+  c.joints = joints_to_elbow(m, d, s, je);
+  c.elbow = static_cast<int>(c.joints.size()) - 1;
+  const std::vector<int> after = joints_after(m, je);
+  if (!after.empty() && is_forearm_roll(d, je, after[0], forearm_end(m, d, je, after, std::string(sn) + "_tracker"))) {
+    c.joints.push_back(after[0]);
+  }
+  return c;
+}
+
+/// The tracker body: the chain's last joint's body, or the one named by --tracker-body.
+int tracker_body_of(const mjModel* m, const ChainSpec& spec, const std::vector<int>& chain, const char* sn) {
   int tracker_body = m->jnt_bodyid[chain.back()];
   if (!spec.tracker_body.empty()) {
     tracker_body = mj_name2id(m, mjOBJ_BODY, spec.tracker_body.c_str());
@@ -319,6 +329,37 @@ ArmChain read_arm_chain(const mjModel* m, Side side, const ChainSpec& spec) {
                                joint_name(m, chain.back()) + "\"");
     }
   }
+  return tracker_body;
+}
+
+/// The tracker frame on tracker_body: its `{side}_tracker` site if the body carries it, else the body's.
+void place_tracker(const mjModel* m, const mjData* d, int tracker_body, const std::string& site_name, ArmChain& c) {
+  c.tracker_body = body_name(m, tracker_body);
+  c.tracker_body_id = tracker_body;
+  int site = mj_name2id(m, mjOBJ_SITE, site_name.c_str());
+  if (site >= 0 && m->site_bodyid[site] != tracker_body) site = -1;  // a tracker site elsewhere is not this frame
+  if (site >= 0) c.tracker_site = site_name;
+  c.tracker_site_id = site;
+  c.X_WT0 = frame_of(m, d, tracker_body, site);
+}
+
+}  // namespace
+
+ArmChain read_arm_chain(const mjModel* m, Side side, const ChainSpec& spec) {
+  const int s = side == Side::kRight ? 0 : 1;
+  const char* sn = s == 0 ? "right" : "left";
+  std::unique_ptr<mjData, DataDeleter> d(mj_makeData(m));
+  mju_copy(d->qpos, m->qpos0, m->nq);
+  mj_kinematics(m, d.get());
+
+  const JointChain found = spec.joints.empty() ? found_chain(m, d.get(), s, sn) : given_chain(m, spec, sn);
+  const std::vector<int>& chain = found.joints;  // joint ids, torso to the tracker body
+  const int elbow = found.elbow;
+  if (static_cast<int>(chain.size()) > kMaxChainJoints) {
+    throw std::runtime_error(std::string("the ") + sn + " arm has " + std::to_string(chain.size()) + " joints to the forearm; at most " +
+                             std::to_string(kMaxChainJoints));
+  }
+  const int tracker_body = tracker_body_of(m, spec, chain, sn);
   ArmChain c;
   c.side = side;
   for (int j : chain) c.joints.push_back(chain_joint(m, d.get(), j));
@@ -334,13 +375,7 @@ ArmChain read_arm_chain(const mjModel* m, Side side, const ChainSpec& spec) {
     c.roll = elbow + 1;
   }
   for (int j : joints_after(m, chain.back())) c.wrist.push_back(chain_joint(m, d.get(), j));
-  c.tracker_body = body_name(m, tracker_body);
-  c.tracker_body_id = tracker_body;
-  int site = mj_name2id(m, mjOBJ_SITE, site_name.c_str());
-  if (site >= 0 && m->site_bodyid[site] != tracker_body) site = -1;  // a tracker site elsewhere is not this frame
-  if (site >= 0) c.tracker_site = site_name;
-  c.tracker_site_id = site;
-  c.X_WT0 = frame_of(m, d.get(), tracker_body, site);
+  place_tracker(m, d.get(), tracker_body, site_name, c);
   try {
     c.classify(wrist);
   } catch (const std::invalid_argument& ex) {

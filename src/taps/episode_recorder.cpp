@@ -198,24 +198,239 @@ struct EpisodeRecorder::Writer {
     if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) throw std::runtime_error("cannot flush");
     ++flushes;
   }
+
+  /// The file, its attributes and empty datasets, on disk before the first step; throws naming the file.
+  void create_file(const EpisodeOptions& o, const sim::RobotContext& ctx, double control_period, const EpisodeMeta& meta);
+  void write_attributes(const EpisodeOptions& o, const sim::RobotContext& ctx, double control_period, const EpisodeMeta& meta,
+                        const std::vector<std::string>& joints, const std::vector<std::string>& touches);
+  void create_step_datasets(const std::vector<std::string>& joints, const std::vector<std::string>& touches);
+  void create_control_datasets(const std::vector<std::string>& joints);
+  void create_image_datasets(const EpisodeOptions& o);
+
+  /// The render thread's loop: each step from the queue, with its images, to the HDF5 thread,
+  /// until stop is set and the queue is empty (or the HDF5 thread failed).
+  void render_steps(RowRing& steps, const std::atomic<bool>& stop, const EpisodeOptions& o, sim::OffscreenRenderer* ren,
+                    mjData* rd);
+  void render_images(Frame& fr, const EpisodeOptions& o, sim::OffscreenRenderer& ren, mjData* rd);
 };
+
+namespace {
+
+std::runtime_error episode_error(const std::string& path, const std::string& why) {
+  return std::runtime_error("episode " + path + ": " + why);
+}
+
+/// Control cycles per step: the step rate must divide the control rate; the image size is checked too.
+long checked_decimation(const EpisodeOptions& o, double control_period) {
+  if (!(o.rate > 0) || !std::isfinite(o.rate)) throw episode_error(o.path, "the step rate must be positive");
+  const double per = 1.0 / (o.rate * control_period);
+  const long decimation = std::lround(per);
+  if (decimation < 1 || std::abs(per - static_cast<double>(decimation)) > 1e-9 * per) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%g Hz is not the control rate (%g Hz) divided by a whole number", o.rate,
+                  1.0 / control_period);
+    throw episode_error(o.path, buf);
+  }
+  if (o.images && (o.image_width < 16 || o.image_height < 16 || o.image_width > 4096 || o.image_height > 4096)) {
+    throw episode_error(o.path, "image size must be 16 to 4096 px a side");
+  }
+  return decimation;
+}
+
+/// An empty growing dataset, with its units attribute (none if units is null).
+h5::Growing dataset(hid_t f, const char* name, hid_t type, std::vector<hsize_t> row, hsize_t rows_per_chunk, int level,
+                    const char* units) {
+  h5::Growing g(f, name, type, std::move(row), rows_per_chunk, level);
+  if (units) h5::write_attr(g.id(), "units", std::string(units));
+  return g;
+}
+
+/// The glove dataset's fields: the wrist's two angles, then the hand's joints.
+std::vector<std::string> glove_field_names() {
+  std::vector<std::string> glove_fields{"wrist_pitch", "wrist_yaw"};
+  for (int k = 0; k < kHandJoints; ++k) {
+    glove_fields.push_back(k < 4 ? std::string("thumb_") + kThumbJointNames[static_cast<std::size_t>(k)]
+                                 : std::string(kFingerNames[static_cast<std::size_t>(1 + (k - 4) / 4)]) + "_" +
+                                       kFingerJointNames[static_cast<std::size_t>((k - 4) % 4)]);
+  }
+  return glove_fields;
+}
+
+}  // namespace
+
+void EpisodeRecorder::Writer::create_file(const EpisodeOptions& o, const sim::RobotContext& ctx, double control_period,
+                                          const EpisodeMeta& meta) {
+  h5::quiet_errors();
+  file = h5::Handle(H5Fcreate(o.path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+  if (!file) throw episode_error(o.path, "cannot create the file");
+  try {
+    std::vector<std::string> joints, touches;
+    for (const auto& j : ctx.info.joints) joints.push_back(j.name);
+    for (const auto& s : ctx.info.touch_sensors) touches.push_back(s);
+    write_attributes(o, ctx, control_period, meta, joints, touches);
+    const h5::Handle obs = h5::create_group(file.get(), "/observations");
+    const h5::Handle ul = h5::create_group(file.get(), "/ulna");
+    const h5::Handle ctl = h5::create_group(file.get(), "/ulna/control");
+    const h5::Handle mj = h5::create_group(file.get(), "/observations/mujoco");
+    create_step_datasets(joints, touches);
+    create_control_datasets(joints);
+    if (o.images) create_image_datasets(o);
+    if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) throw std::runtime_error("cannot flush");
+  } catch (const std::exception& e) {
+    close_all();
+    throw episode_error(o.path, e.what());
+  }
+}
+
+void EpisodeRecorder::Writer::write_attributes(const EpisodeOptions& o, const sim::RobotContext& ctx, double control_period,
+                                               const EpisodeMeta& meta, const std::vector<std::string>& joints,
+                                               const std::vector<std::string>& touches) {
+  const hid_t f = file.get();
+  h5::write_attr_bool(f, "sim", meta.sim);
+  h5::write_attr_bool(f, "complete", false);
+  h5::write_attr(f, "format", std::string(L::kFormat));
+  h5::write_attr(f, "rate_hz", o.rate);
+  h5::write_attr(f, "control_period_s", control_period);
+  h5::write_attr(f, "robot_model", ctx.model_path);
+  const std::filesystem::path mp(ctx.model_path);
+  h5::write_attr(f, "robot_model_name", (mp.parent_path().filename() / mp.filename()).string());
+  h5::write_attr(f, "robot_model_sha256", model_hash(model));
+  h5::write_attr(f, "joint_names", joints);
+  h5::write_attr(f, "touch_names", touches);
+  h5::write_attr(f, "side_names", std::vector<std::string>{"right", "left"});
+  h5::write_attr(f, meta.is_session ? "session" : "scenario", meta.source);
+  h5::write_attr(f, "operator_calibration", meta.operator_json);
+  h5::write_attr(f, "control_config", meta.control_json);
+  h5::write_attr(f, "ulna_version", std::string(ULNA_VERSION));
+  h5::write_attr(f, "created", now_iso8601());
+  write_counts(0, 0);
+}
+
+void EpisodeRecorder::Writer::create_step_datasets(const std::vector<std::string>& joints,
+                                                   const std::vector<std::string>& touches) {
+  const hid_t f = file.get();
+  const hid_t D = H5T_NATIVE_DOUBLE;
+  const hsize_t chunk = 64;  // rows per chunk of the numeric datasets (1.3 s at 50 Hz)
+  timestamps = dataset(f, L::kTimestamps, D, {}, chunk, 0, "s");
+  qpos = dataset(f, L::kQpos, D, {n}, chunk, 0, "rad");
+  qvel = dataset(f, L::kQvel, D, {n}, chunk, 0, "rad/s");
+  effort = dataset(f, L::kEffort, D, {n}, chunk, 0, "N m");
+  action = dataset(f, L::kAction, D, {n}, chunk, 0, "rad");
+  target = dataset(f, L::kTarget, D, {n}, chunk, 0, "rad");
+  for (h5::Growing* g : {&qpos, &qvel, &effort, &action, &target}) h5::write_attr(g->id(), "names", joints);
+  tracker = dataset(f, L::kTrackerPose, D, {2, L::kPoseFields}, chunk, 0, "m, quaternion");
+  tracker_t = dataset(f, L::kTrackerTime, D, {2}, chunk, 0, "s");
+  glove = dataset(f, L::kGlove, D, {2, L::kGloveFields}, chunk, 0, "rad");
+  glove_t = dataset(f, L::kGloveTime, D, {2}, chunk, 0, "s");
+  const std::vector<std::string> pose_fields{"x", "y", "z", "qw", "qx", "qy", "qz"}, glove_fields = glove_field_names();
+  h5::write_attr(tracker.id(), "fields", pose_fields);
+  h5::write_attr(tracker.id(), "frame", std::string("each arm's shoulder frame S (p_ST_S, R_ST as a quaternion)"));
+  h5::write_attr(glove.id(), "fields", glove_fields);
+  if (nt > 0) {  // a robot without touch sensors (H1) has no /observations/touch
+    touch = dataset(f, L::kTouch, D, {static_cast<hsize_t>(nt)}, chunk, 0, "N");
+    h5::write_attr(touch.id(), "names", touches);
+  }
+  feedback = dataset(f, L::kFeedback, D, {2, hand::kFingers}, chunk, 0, "N");
+  h5::write_attr(feedback.id(), "fields", std::vector<std::string>(kFingerNames.begin(), kFingerNames.end()));
+  min = dataset(f, L::kMinDistance, D, {geometry::kCategories}, chunk, 0, "m");
+  std::vector<std::string> cats;
+  for (int c = 0; c < geometry::kCategories; ++c) cats.emplace_back(geometry::to_string(static_cast<geometry::Category>(c)));
+  h5::write_attr(min.id(), "names", cats);
+  avoidance = dataset(f, L::kAvoidance, D, {2}, chunk, 0, "1 (1 free, 0 stopped)");
+  mode = dataset(f, L::kMode, H5T_NATIVE_INT8, {2}, chunk, 0, nullptr);
+  std::vector<std::string> modes;
+  for (auto md : {control::SideMode::kWaiting, control::SideMode::kTracking, control::SideMode::kHolding,
+                  control::SideMode::kSafeStop}) {
+    modes.emplace_back(control::to_string(md));
+  }
+  h5::write_attr(mode.id(), "mode_names", modes);
+  mj_qpos = dataset(f, L::kMjQpos, D, {nq}, chunk, 0, nullptr);
+  mj_qvel = dataset(f, L::kMjQvel, D, {nv}, chunk, 0, nullptr);
+  h5::write_attr(mj_qpos.id(), "about", std::string("MuJoCo's whole qpos (robot and free objects), the state to replay from"));
+}
+
+void EpisodeRecorder::Writer::create_control_datasets(const std::vector<std::string>& joints) {
+  const hid_t f = file.get();
+  const hid_t D = H5T_NATIVE_DOUBLE;
+  const hsize_t cchunk = 1000;  // control rows per chunk (1 s at 1 kHz)
+  c_t = dataset(f, L::kControlT, D, {}, cchunk, 0, "s");
+  c_q = dataset(f, L::kControlQ, D, {n}, cchunk, 1, "rad");
+  c_v = dataset(f, L::kControlV, D, {n}, cchunk, 1, "rad/s");
+  c_a = dataset(f, L::kControlA, D, {n}, cchunk, 1, "rad/s^2");
+  c_tau = dataset(f, L::kControlTau, D, {n}, cchunk, 1, "N m");
+  for (h5::Growing* g : {&c_q, &c_v, &c_a, &c_tau}) h5::write_attr(g->id(), "names", joints);
+}
+
+void EpisodeRecorder::Writer::create_image_datasets(const EpisodeOptions& o) {
+  const hid_t f = file.get();
+  const mjModel* m = model;
+  const h5::Handle img = h5::create_group(f, "/observations/images");
+  const hsize_t H = o.image_height, W = o.image_width;
+  json intrinsics = json::object();
+  for (auto [g, cam, name] :
+       {std::tuple{&img_left, cam_left, L::kImageLeft}, std::tuple{&img_right, cam_right, L::kImageRight}}) {
+    *g = dataset(f, name, H5T_NATIVE_UINT8, {H, W, 3}, 1, o.image_compression, nullptr);
+    const double fovy = m->cam_fovy[cam] * M_PI / 180.0;
+    const double fy = 0.5 * static_cast<double>(H) / std::tan(0.5 * fovy), fx = fy;
+    const double cx = 0.5 * static_cast<double>(W), cy = 0.5 * static_cast<double>(H);
+    const std::string cam_name = mj_id2name(m, mjOBJ_CAMERA, cam);
+    h5::write_attr(g->id(), "camera", cam_name);
+    const std::vector<double> K{fx, 0, cx, 0, fy, cy, 0, 0, 1};
+    h5::write_attr(g->id(), "K", K, {3, 3});
+    h5::write_attr(g->id(), "fovy_deg", static_cast<double>(m->cam_fovy[cam]));
+    intrinsics[cam_name] = {{"width", W}, {"height", H}, {"fx", fx}, {"fy", fy}, {"cx", cx}, {"cy", cy},
+                            {"fovy_deg", m->cam_fovy[cam]}};
+  }
+  h5::write_attr(f, "camera_names", std::vector<std::string>{mj_id2name(m, mjOBJ_CAMERA, cam_left),
+                                                              mj_id2name(m, mjOBJ_CAMERA, cam_right)});
+  h5::write_attr(f, "camera_intrinsics", intrinsics.dump());
+}
+
+void EpisodeRecorder::Writer::render_steps(RowRing& steps, const std::atomic<bool>& stop, const EpisodeOptions& o,
+                                           sim::OffscreenRenderer* ren, mjData* rd) {
+  while (true) {
+    if (const double* r = steps.peek()) {
+      Frame fr;
+      fr.row.assign(r, r + lay.width);
+      steps.pop();
+      const auto t0 = std::chrono::steady_clock::now();
+      if (ren) render_images(fr, o, *ren, rd);
+      render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::unique_lock<std::mutex> lock(mutex);
+      cv.wait(lock, [&] { return frames.size() < kFramesInFlight || failed; });
+      if (failed) break;
+      frames.push_back(std::move(fr));
+      cv.notify_all();
+    } else if (stop.load(std::memory_order_acquire) && !steps.peek()) {
+      break;
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+}
+
+/// The step's two head-camera images, rendered from its MuJoCo state (black without one).
+void EpisodeRecorder::Writer::render_images(Frame& fr, const EpisodeOptions& o, sim::OffscreenRenderer& ren, mjData* rd) {
+  if (!std::isfinite(fr.row[lay.mj_qpos])) {  // no scene state with this step: black images
+    for (Image* im : {&fr.left, &fr.right}) {
+      im->width = o.image_width;
+      im->height = o.image_height;
+      im->rgb.assign(static_cast<std::size_t>(3) * im->width * im->height, 0);
+    }
+  } else {
+    Image pair;
+    std::copy(fr.row.begin() + static_cast<long>(lay.mj_qpos), fr.row.begin() + static_cast<long>(lay.mj_qpos + nq), rd->qpos);
+    mj_kinematics(model, rd);
+    mj_camlight(model, rd);
+    ren.render_pair(rd, cam_left, cam_right, pair);
+    sim::split_pair(pair, fr.left, fr.right);
+  }
+}
 
 EpisodeRecorder::EpisodeRecorder(const EpisodeOptions& o, const mjModel* m, const sim::RobotContext& ctx,
                                  double control_period, const EpisodeMeta& meta)
     : options_(o) {
-  const auto fail = [&](const std::string& why) { return std::runtime_error("episode " + o.path + ": " + why); };
-  if (!(o.rate > 0) || !std::isfinite(o.rate)) throw fail("the step rate must be positive");
-  const double per = 1.0 / (o.rate * control_period);
-  decimation_ = std::lround(per);
-  if (decimation_ < 1 || std::abs(per - static_cast<double>(decimation_)) > 1e-9 * per) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%g Hz is not the control rate (%g Hz) divided by a whole number", o.rate,
-                  1.0 / control_period);
-    throw fail(buf);
-  }
-  if (o.images && (o.image_width < 16 || o.image_height < 16 || o.image_width > 4096 || o.image_height > 4096)) {
-    throw fail("image size must be 16 to 4096 px a side");
-  }
+  decimation_ = checked_decimation(o, control_period);
   n_ = ctx.info.joints.size();
   n_touch_ = ctx.info.touch_sensors.size();
   nq_ = static_cast<std::size_t>(m->nq);
@@ -228,129 +443,17 @@ EpisodeRecorder::EpisodeRecorder(const EpisodeOptions& o, const mjModel* m, cons
     w.cam_left = mj_name2id(m, mjOBJ_CAMERA, "head_left");
     w.cam_right = mj_name2id(m, mjOBJ_CAMERA, "head_right");
     if (w.cam_left < 0 || w.cam_right < 0) {
-      throw fail("the model has no cameras head_left and head_right (record without images: --episode-images off)");
+      throw episode_error(o.path,
+                          "the model has no cameras head_left and head_right (record without images: --episode-images off)");
     }
   }
+  w.create_file(o, ctx, control_period, meta);
+  start_writer();
+}
 
-  // the file, its attributes and empty datasets, on disk before the first step
-  h5::quiet_errors();
-  w.file = h5::Handle(H5Fcreate(o.path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
-  if (!w.file) throw fail("cannot create the file");
-  try {
-    const hid_t f = w.file.get();
-    std::vector<std::string> joints, touches;
-    for (const auto& j : ctx.info.joints) joints.push_back(j.name);
-    for (const auto& s : ctx.info.touch_sensors) touches.push_back(s);
-    h5::write_attr_bool(f, "sim", meta.sim);
-    h5::write_attr_bool(f, "complete", false);
-    h5::write_attr(f, "format", std::string(L::kFormat));
-    h5::write_attr(f, "rate_hz", o.rate);
-    h5::write_attr(f, "control_period_s", control_period);
-    h5::write_attr(f, "robot_model", ctx.model_path);
-    const std::filesystem::path mp(ctx.model_path);
-    h5::write_attr(f, "robot_model_name", (mp.parent_path().filename() / mp.filename()).string());
-    h5::write_attr(f, "robot_model_sha256", model_hash(m));
-    h5::write_attr(f, "joint_names", joints);
-    h5::write_attr(f, "touch_names", touches);
-    h5::write_attr(f, "side_names", std::vector<std::string>{"right", "left"});
-    h5::write_attr(f, meta.is_session ? "session" : "scenario", meta.source);
-    h5::write_attr(f, "operator_calibration", meta.operator_json);
-    h5::write_attr(f, "control_config", meta.control_json);
-    h5::write_attr(f, "ulna_version", std::string(ULNA_VERSION));
-    h5::write_attr(f, "created", now_iso8601());
-    w.write_counts(0, 0);
-
-    const h5::Handle obs = h5::create_group(f, "/observations");
-    const h5::Handle ul = h5::create_group(f, "/ulna");
-    const h5::Handle ctl = h5::create_group(f, "/ulna/control");
-    const h5::Handle mj = h5::create_group(f, "/observations/mujoco");
-    const hid_t D = H5T_NATIVE_DOUBLE;
-    const hsize_t chunk = 64;  // rows per chunk of the numeric datasets (1.3 s at 50 Hz)
-    const hsize_t n = n_;
-    auto ds = [&](const char* name, hid_t type, std::vector<hsize_t> row, hsize_t rows_per_chunk, int level,
-                  const char* units) {
-      h5::Growing g(f, name, type, std::move(row), rows_per_chunk, level);
-      if (units) h5::write_attr(g.id(), "units", std::string(units));
-      return g;
-    };
-    w.timestamps = ds(L::kTimestamps, D, {}, chunk, 0, "s");
-    w.qpos = ds(L::kQpos, D, {n}, chunk, 0, "rad");
-    w.qvel = ds(L::kQvel, D, {n}, chunk, 0, "rad/s");
-    w.effort = ds(L::kEffort, D, {n}, chunk, 0, "N m");
-    w.action = ds(L::kAction, D, {n}, chunk, 0, "rad");
-    w.target = ds(L::kTarget, D, {n}, chunk, 0, "rad");
-    for (h5::Growing* g : {&w.qpos, &w.qvel, &w.effort, &w.action, &w.target}) h5::write_attr(g->id(), "names", joints);
-    w.tracker = ds(L::kTrackerPose, D, {2, L::kPoseFields}, chunk, 0, "m, quaternion");
-    w.tracker_t = ds(L::kTrackerTime, D, {2}, chunk, 0, "s");
-    w.glove = ds(L::kGlove, D, {2, L::kGloveFields}, chunk, 0, "rad");
-    w.glove_t = ds(L::kGloveTime, D, {2}, chunk, 0, "s");
-    std::vector<std::string> pose_fields{"x", "y", "z", "qw", "qx", "qy", "qz"}, glove_fields{"wrist_pitch", "wrist_yaw"};
-    for (int k = 0; k < kHandJoints; ++k) {
-      glove_fields.push_back(k < 4 ? std::string("thumb_") + kThumbJointNames[static_cast<std::size_t>(k)]
-                                   : std::string(kFingerNames[static_cast<std::size_t>(1 + (k - 4) / 4)]) + "_" +
-                                         kFingerJointNames[static_cast<std::size_t>((k - 4) % 4)]);
-    }
-    h5::write_attr(w.tracker.id(), "fields", pose_fields);
-    h5::write_attr(w.tracker.id(), "frame", std::string("each arm's shoulder frame S (p_ST_S, R_ST as a quaternion)"));
-    h5::write_attr(w.glove.id(), "fields", glove_fields);
-    if (n_touch_ > 0) {  // a robot without touch sensors (H1) has no /observations/touch
-      w.touch = ds(L::kTouch, D, {static_cast<hsize_t>(n_touch_)}, chunk, 0, "N");
-      h5::write_attr(w.touch.id(), "names", touches);
-    }
-    w.feedback = ds(L::kFeedback, D, {2, hand::kFingers}, chunk, 0, "N");
-    h5::write_attr(w.feedback.id(), "fields", std::vector<std::string>(kFingerNames.begin(), kFingerNames.end()));
-    w.min = ds(L::kMinDistance, D, {geometry::kCategories}, chunk, 0, "m");
-    std::vector<std::string> cats;
-    for (int c = 0; c < geometry::kCategories; ++c) cats.emplace_back(geometry::to_string(static_cast<geometry::Category>(c)));
-    h5::write_attr(w.min.id(), "names", cats);
-    w.avoidance = ds(L::kAvoidance, D, {2}, chunk, 0, "1 (1 free, 0 stopped)");
-    w.mode = ds(L::kMode, H5T_NATIVE_INT8, {2}, chunk, 0, nullptr);
-    std::vector<std::string> modes;
-    for (auto md : {control::SideMode::kWaiting, control::SideMode::kTracking, control::SideMode::kHolding,
-                    control::SideMode::kSafeStop}) {
-      modes.emplace_back(control::to_string(md));
-    }
-    h5::write_attr(w.mode.id(), "mode_names", modes);
-    w.mj_qpos = ds(L::kMjQpos, D, {nq_}, chunk, 0, nullptr);
-    w.mj_qvel = ds(L::kMjQvel, D, {nv_}, chunk, 0, nullptr);
-    h5::write_attr(w.mj_qpos.id(), "about", std::string("MuJoCo's whole qpos (robot and free objects), the state to replay from"));
-    const hsize_t cchunk = 1000;  // control rows per chunk (1 s at 1 kHz)
-    w.c_t = ds(L::kControlT, D, {}, cchunk, 0, "s");
-    w.c_q = ds(L::kControlQ, D, {n}, cchunk, 1, "rad");
-    w.c_v = ds(L::kControlV, D, {n}, cchunk, 1, "rad/s");
-    w.c_a = ds(L::kControlA, D, {n}, cchunk, 1, "rad/s^2");
-    w.c_tau = ds(L::kControlTau, D, {n}, cchunk, 1, "N m");
-    for (h5::Growing* g : {&w.c_q, &w.c_v, &w.c_a, &w.c_tau}) h5::write_attr(g->id(), "names", joints);
-    if (o.images) {
-      const h5::Handle img = h5::create_group(f, "/observations/images");
-      const hsize_t H = o.image_height, W = o.image_width;
-      json intrinsics = json::object();
-      for (auto [g, cam, name] : {std::tuple{&w.img_left, w.cam_left, L::kImageLeft},
-                                  std::tuple{&w.img_right, w.cam_right, L::kImageRight}}) {
-        *g = ds(name, H5T_NATIVE_UINT8, {H, W, 3}, 1, o.image_compression, nullptr);
-        const double fovy = m->cam_fovy[cam] * M_PI / 180.0;
-        const double fy = 0.5 * static_cast<double>(H) / std::tan(0.5 * fovy), fx = fy;
-        const double cx = 0.5 * static_cast<double>(W), cy = 0.5 * static_cast<double>(H);
-        const std::string cam_name = mj_id2name(m, mjOBJ_CAMERA, cam);
-        h5::write_attr(g->id(), "camera", cam_name);
-        const std::vector<double> K{fx, 0, cx, 0, fy, cy, 0, 0, 1};
-        h5::write_attr(g->id(), "K", K, {3, 3});
-        h5::write_attr(g->id(), "fovy_deg", static_cast<double>(m->cam_fovy[cam]));
-        intrinsics[cam_name] = {{"width", W}, {"height", H}, {"fx", fx}, {"fy", fy}, {"cx", cx}, {"cy", cy},
-                                {"fovy_deg", m->cam_fovy[cam]}};
-      }
-      h5::write_attr(f, "camera_names", std::vector<std::string>{mj_id2name(m, mjOBJ_CAMERA, w.cam_left),
-                                                                  mj_id2name(m, mjOBJ_CAMERA, w.cam_right)});
-      h5::write_attr(f, "camera_intrinsics", intrinsics.dump());
-    }
-    if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) throw std::runtime_error("cannot flush");
-  } catch (const std::exception& e) {
-    w.close_all();
-    throw fail(e.what());
-  }
-
+void EpisodeRecorder::start_writer() {
   // the writer thread, with its own render context (made there: an EGL context is current in
-  // one thread); the constructor waits to hear whether it could
+  // one thread); this waits to hear whether it could
   auto started = std::make_shared<std::promise<std::string>>();
   auto ready = started->get_future();
   thread_ = std::thread([this, started] {
@@ -373,39 +476,7 @@ EpisodeRecorder::EpisodeRecorder(const EpisodeOptions& o, const mjModel* m, cons
     std::thread hdf5;
     try {
       hdf5 = std::thread([this] { write_loop(); });
-      while (true) {
-        if (const double* r = steps_->peek()) {
-          Frame fr;
-          fr.row.assign(r, r + w.lay.width);
-          steps_->pop();
-          const auto t0 = std::chrono::steady_clock::now();
-          if (ren && !std::isfinite(fr.row[w.lay.mj_qpos])) {  // no scene state with this step: black images
-            for (Image* im : {&fr.left, &fr.right}) {
-              im->width = options_.image_width;
-              im->height = options_.image_height;
-              im->rgb.assign(static_cast<std::size_t>(3) * im->width * im->height, 0);
-            }
-          } else if (ren) {
-            Image pair;
-            std::copy(fr.row.begin() + static_cast<long>(w.lay.mj_qpos), fr.row.begin() + static_cast<long>(w.lay.mj_qpos + w.nq),
-                      rd->qpos);
-            mj_kinematics(w.model, rd.get());
-            mj_camlight(w.model, rd.get());
-            ren->render_pair(rd.get(), w.cam_left, w.cam_right, pair);
-            sim::split_pair(pair, fr.left, fr.right);
-          }
-          w.render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-          std::unique_lock<std::mutex> lock(w.mutex);
-          w.cv.wait(lock, [&] { return w.frames.size() < kFramesInFlight || w.failed; });
-          if (w.failed) break;
-          w.frames.push_back(std::move(fr));
-          w.cv.notify_all();
-        } else if (stop_.load(std::memory_order_acquire) && !steps_->peek()) {
-          break;
-        } else {
-          std::this_thread::sleep_for(std::chrono::milliseconds(2));
-        }
-      }
+      w.render_steps(*steps_, stop_, options_, ren.get(), rd.get());
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(w.mutex);
       w.error = e.what();
@@ -422,7 +493,7 @@ EpisodeRecorder::EpisodeRecorder(const EpisodeOptions& o, const mjModel* m, cons
   if (!why.empty()) {
     thread_.join();
     writer_->close_all();
-    throw fail("cannot render the images: " + why + " (record without images: --episode-images off)");
+    throw episode_error(options_.path, "cannot render the images: " + why + " (record without images: --episode-images off)");
   }
 }
 

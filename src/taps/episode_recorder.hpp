@@ -112,6 +112,8 @@ class EpisodeRecorder {
   struct Writer;
   void fill_step(double* row, const CycleRecord& c) const noexcept;
   void write_loop();  ///< the HDF5 thread
+  /// Starts the writer thread (which makes its render context) and waits to hear whether it could.
+  void start_writer();
   nlohmann::json finish(const nlohmann::json& run_report, bool complete, const std::string& ended = {});
 
   EpisodeOptions options_;

@@ -233,6 +233,82 @@ chart('Control cycle time, worst per 20 ms (log scale)', 'cycle [µs]',
 )JS";
 #endif
 
+/// The page's head: its title (name) and style sheet.
+void html_head(std::ostringstream& s, const std::string& name) {
+  s << "<!doctype html><html><head><meta charset='utf-8'><title>ulna run report: " << esc(name) << "</title><style>"
+    << "body{font:14px sans-serif;margin:24px;color:#222} h1{font-size:20px} table{border-collapse:collapse;margin:12px 0}"
+    << "td{border:1px solid #ddd;padding:3px 8px;font-family:monospace} .plot{display:block;margin:8px 0}"
+    << ".title{font-weight:bold;font-size:14px} .tick{font-size:11px;fill:#555} .frame{fill:none;stroke:#999}"
+    << ".grid{stroke:#eee} .mark{stroke:#c00;stroke-dasharray:4 3} .line{fill:none;stroke-width:1.6}"
+    << ".episode{fill:#ffb347;opacity:0.35} .note{color:#555} h3{font-size:15px;margin:14px 0 2px}"
+#ifdef ULNA_HAVE_UPLOT
+    << ".chart{margin:10px 0}" << assets::kUplotCss
+#endif
+    << "</style></head><body>";
+}
+
+#ifdef ULNA_HAVE_UPLOT
+/// The plots of the report's series (sr), drawn by uPlot from a data block of numbers only (no
+/// string of the report goes into a script).
+void plots(std::ostringstream& s, const json& r, const json& sr, const std::vector<std::pair<double, double>>& episodes) {
+  std::ostringstream d;
+  d << "{\"t\":";
+  json_numbers(d, values(member(sr, "t")));
+  d << ",\"dist\":[";
+  const char* dist_keys[] = {"min_arm_arm", "min_arm_hand", "min_hand_hand", "min_body"};
+  for (int i = 0; i < 4; ++i) {
+    if (i) d << ',';
+    json_numbers(d, values(member(sr, dist_keys[i])));
+  }
+  d << "],\"scale\":[";
+  json_numbers(d, values(member(sr, "scale_right")));
+  d << ',';
+  json_numbers(d, values(member(sr, "scale_left")));
+  d << "],\"err\":";
+  json_numbers(d, values(member(sr, "joint_error_rad")));
+  d << ",\"cycle\":";
+  json_numbers(d, values(member(sr, "cycle_us")));
+  d << ",\"episodes\":[";
+  for (std::size_t i = 0; i < episodes.size(); ++i) {
+    if (i) d << ',';
+    json_numbers(d, {episodes[i].first, episodes[i].second});
+  }
+  d << "],\"d_stop\":";
+  json_number(d, number(member(r, "thresholds"), "d_stop", 0.01));
+  d << ",\"d_slow\":";
+  json_number(d, number(member(r, "thresholds"), "d_slow", 0.05));
+  d << '}';
+  s << "<div id='plots'></div><script type='application/json' id='ulna-data'>" << d.str() << "</script>"
+    << "<script>" << assets::kUplotJs << "</script><script>" << kCharts << "</script>";
+}
+#else
+/// The plots of the report's series (sr), as inline SVG.
+void plots(std::ostringstream& s, const json& r, const json& sr, const std::vector<std::pair<double, double>>& episodes) {
+  const auto t = values(member(sr, "t"));
+  const double d_stop = number(member(r, "thresholds"), "d_stop", 0.01);
+  const double d_slow = number(member(r, "thresholds"), "d_slow", 0.05);
+  std::vector<Line> dist = {{"arm_arm", "#1f77b4", values(member(sr, "min_arm_arm"))},
+                            {"arm_hand", "#2ca02c", values(member(sr, "min_arm_hand"))},
+                            {"hand_hand", "#d62728", values(member(sr, "min_hand_hand"))},
+                            {"body", "#9467bd", values(member(sr, "min_body"))}};
+  s << plot("Minimum distance per category [m]", t, dist, episodes, -0.02, 0.3,
+            {{d_stop, "d_stop"}, {d_slow, "d_slow"}});
+  s << plot("Avoidance scale (1 free, 0 stopped)", t,
+            {{"right arm", "#1f77b4", values(member(sr, "scale_right"))}, {"left arm", "#ff7f0e", values(member(sr, "scale_left"))}},
+            episodes, 0.0, 1.05);
+  auto err = values(member(sr, "joint_error_rad"));
+  double emax = 0.01;
+  for (double e : err) emax = std::isnan(e) ? emax : std::max(emax, e);
+  s << plot("Joint tracking error, RMS over the arm joints [rad]", t, {{"robot - target", "#2ca02c", err}}, episodes, 0.0,
+            emax * 1.1);
+  auto cyc = values(member(sr, "cycle_us"));
+  double cmax = 50;
+  for (double c : cyc) cmax = std::isnan(c) ? cmax : std::max(cmax, c);
+  s << plot("Control cycle time, worst per 20 ms [us]", t, {{"cycle", "#8c564b", cyc}}, episodes, 0.0, cmax * 1.1,
+            {{100.0, "100 us"}});
+}
+#endif
+
 }  // namespace
 
 std::vector<std::pair<double, double>> avoidance_episodes(const json& r) {
@@ -264,79 +340,15 @@ std::string report_html(const json& r) {
   if (const std::string why = run_report_problem(r); !why.empty()) throw std::invalid_argument("not a run report: " + why);
   std::ostringstream s;
   const std::string name = text(r, "scenario", "run");
-  s << "<!doctype html><html><head><meta charset='utf-8'><title>ulna run report: " << esc(name) << "</title><style>"
-    << "body{font:14px sans-serif;margin:24px;color:#222} h1{font-size:20px} table{border-collapse:collapse;margin:12px 0}"
-    << "td{border:1px solid #ddd;padding:3px 8px;font-family:monospace} .plot{display:block;margin:8px 0}"
-    << ".title{font-weight:bold;font-size:14px} .tick{font-size:11px;fill:#555} .frame{fill:none;stroke:#999}"
-    << ".grid{stroke:#eee} .mark{stroke:#c00;stroke-dasharray:4 3} .line{fill:none;stroke-width:1.6}"
-    << ".episode{fill:#ffb347;opacity:0.35} .note{color:#555} h3{font-size:15px;margin:14px 0 2px}"
-#ifdef ULNA_HAVE_UPLOT
-    << ".chart{margin:10px 0}" << assets::kUplotCss
-#endif
-    << "</style></head><body>";
+  html_head(s, name);
   s << "<h1>ulna run report: " << esc(name) << "</h1>";
   const auto episodes = avoidance_episodes(r);
   const json& avoid = member(r, "avoidance_enabled");
   s << "<p class='note'>" << esc(text(r, "mode", "")) << ", gains " << esc(text(r, "gains", "")) << ", avoidance "
     << (!avoid.is_boolean() || avoid.get<bool>() ? "on" : "off") << "; " << episodes.size()
     << " avoidance episodes, shaded orange on every plot.</p>";
-#ifdef ULNA_HAVE_UPLOT
   if (const json& sr = member(r, "series"); sr.is_object()) {
-    // the data for the plots: numbers only (no string of the report goes into a script)
-    std::ostringstream d;
-    d << "{\"t\":";
-    json_numbers(d, values(member(sr, "t")));
-    d << ",\"dist\":[";
-    const char* dist_keys[] = {"min_arm_arm", "min_arm_hand", "min_hand_hand", "min_body"};
-    for (int i = 0; i < 4; ++i) {
-      if (i) d << ',';
-      json_numbers(d, values(member(sr, dist_keys[i])));
-    }
-    d << "],\"scale\":[";
-    json_numbers(d, values(member(sr, "scale_right")));
-    d << ',';
-    json_numbers(d, values(member(sr, "scale_left")));
-    d << "],\"err\":";
-    json_numbers(d, values(member(sr, "joint_error_rad")));
-    d << ",\"cycle\":";
-    json_numbers(d, values(member(sr, "cycle_us")));
-    d << ",\"episodes\":[";
-    for (std::size_t i = 0; i < episodes.size(); ++i) {
-      if (i) d << ',';
-      json_numbers(d, {episodes[i].first, episodes[i].second});
-    }
-    d << "],\"d_stop\":";
-    json_number(d, number(member(r, "thresholds"), "d_stop", 0.01));
-    d << ",\"d_slow\":";
-    json_number(d, number(member(r, "thresholds"), "d_slow", 0.05));
-    d << '}';
-    s << "<div id='plots'></div><script type='application/json' id='ulna-data'>" << d.str() << "</script>"
-      << "<script>" << assets::kUplotJs << "</script><script>" << kCharts << "</script>";
-#else
-  if (const json& sr = member(r, "series"); sr.is_object()) {
-    const auto t = values(member(sr, "t"));
-    const double d_stop = number(member(r, "thresholds"), "d_stop", 0.01);
-    const double d_slow = number(member(r, "thresholds"), "d_slow", 0.05);
-    std::vector<Line> dist = {{"arm_arm", "#1f77b4", values(member(sr, "min_arm_arm"))},
-                              {"arm_hand", "#2ca02c", values(member(sr, "min_arm_hand"))},
-                              {"hand_hand", "#d62728", values(member(sr, "min_hand_hand"))},
-                              {"body", "#9467bd", values(member(sr, "min_body"))}};
-    s << plot("Minimum distance per category [m]", t, dist, episodes, -0.02, 0.3,
-              {{d_stop, "d_stop"}, {d_slow, "d_slow"}});
-    s << plot("Avoidance scale (1 free, 0 stopped)", t,
-              {{"right arm", "#1f77b4", values(member(sr, "scale_right"))}, {"left arm", "#ff7f0e", values(member(sr, "scale_left"))}},
-              episodes, 0.0, 1.05);
-    auto err = values(member(sr, "joint_error_rad"));
-    double emax = 0.01;
-    for (double e : err) emax = std::isnan(e) ? emax : std::max(emax, e);
-    s << plot("Joint tracking error, RMS over the arm joints [rad]", t, {{"robot - target", "#2ca02c", err}}, episodes, 0.0,
-              emax * 1.1);
-    auto cyc = values(member(sr, "cycle_us"));
-    double cmax = 50;
-    for (double c : cyc) cmax = std::isnan(c) ? cmax : std::max(cmax, c);
-    s << plot("Control cycle time, worst per 20 ms [us]", t, {{"cycle", "#8c564b", cyc}}, episodes, 0.0, cmax * 1.1,
-              {{100.0, "100 us"}});
-#endif
+    plots(s, r, sr, episodes);
   } else {
     s << "<p>This report has no time series (it was written by an older ulna).</p>";
   }

@@ -170,6 +170,64 @@ json law_json(const control::Controller& ctl) {
 }
 }  // namespace
 
+namespace {
+/// The operator input's counters: samples taken and rejected, and why.
+json input_json(const control::ControlCounters& c) {
+  return {{"samples", c.tracker.samples},
+          {"rejected", c.tracker.rejected},
+          {"invalid", c.tracker.invalid},
+          {"outside_workspace", c.tracker.outside},
+          {"jumps", c.tracker.jumps},
+          {"reanchors", c.tracker.reanchors},
+          {"frozen", c.tracker.frozen},
+          {"stale_holds", c.stale_holds},
+          {"glove_rejected", c.glove.rejected},
+          {"glove_invalid", c.glove.invalid},
+          {"glove_outside", c.glove.outside},
+          {"glove_jumps", c.glove.jumps},
+          {"glove_frozen", c.glove.frozen},
+          {"glove_dropouts", c.glove.dropouts},
+          {"robot_state_invalid", c.state_invalid}};
+}
+}  // namespace
+
+json RunMetrics::neck_json(const control::Controller& ctl, const control::NeckSetup& neck) const {
+  const auto& c = ctl.counters();
+  json names = json::array(), rows = json::array();
+  for (int k = 0; k < neck.chain.n; ++k) names.push_back(ctl.joint_name(neck.joints[k]));
+  for (const auto& r : neck_rows_) {
+    json target = json::array(), actual = json::array();
+    for (int k = 0; k < neck.chain.n; ++k) {
+      target.push_back(r[1 + k]);
+      actual.push_back(r[1 + control::kMaxNeckJoints + k]);
+    }
+    rows.push_back({r[0], target, actual});
+  }
+  return {{"joints", names},
+          {"head_samples", c.head.samples},
+          {"head_rejected", c.head.rejected},
+          {"head_invalid", c.head.invalid},
+          {"head_outside", c.head.outside},
+          {"head_jumps", c.head.jumps},
+          {"head_frozen", c.head.frozen},
+          {"head_dropouts", c.head.dropouts},
+          {"following_at_end", ctl.neck_following()},
+          {"residual_rad", ctl.neck_residual()},
+          {"rms_rad", neck_rms_.n ? json(neck_rms_.value()) : json(nullptr)},
+          {"t_target_actual", rows}};
+}
+
+json RunMetrics::series_json() const {
+  json series{{"t", series_.t}, {"joint_error_rad", series_.joint_error}, {"cycle_us", series_.cycle},
+              {"scale_right", series_.scale_right}, {"scale_left", series_.scale_left}};
+  for (int c = 0; c < geometry::kCategories; ++c) {
+    json m = json::array();
+    for (double d : series_.min[c]) m.push_back(finite_or_null(d));
+    series["min_" + category_name(c)] = std::move(m);
+  }
+  return series;
+}
+
 json RunMetrics::report(const control::Controller& ctl) const {
   const auto& c = ctl.counters();
   const auto& cfg = ctl.config();
@@ -191,22 +249,7 @@ json RunMetrics::report(const control::Controller& ctl) const {
       {"table_contacts", table_contact_steps_},
       {"min_distance", mins},
       {"avoidance", {{"stops", c.avoidance_stops}, {"slowed_cycles", c.slowed_cycles}, {"stopped_cycles", c.stopped_cycles}}},
-      {"input",
-       {{"samples", c.tracker.samples},
-        {"rejected", c.tracker.rejected},
-        {"invalid", c.tracker.invalid},
-        {"outside_workspace", c.tracker.outside},
-        {"jumps", c.tracker.jumps},
-        {"reanchors", c.tracker.reanchors},
-        {"frozen", c.tracker.frozen},
-        {"stale_holds", c.stale_holds},
-        {"glove_rejected", c.glove.rejected},
-        {"glove_invalid", c.glove.invalid},
-        {"glove_outside", c.glove.outside},
-        {"glove_jumps", c.glove.jumps},
-        {"glove_frozen", c.glove.frozen},
-        {"glove_dropouts", c.glove.dropouts},
-        {"robot_state_invalid", c.state_invalid}}},
+      {"input", input_json(c)},
       {"safe_stops", c.safe_stops},
       {"interlocks", c.interlocks},
       {"max_command_step", {{"rad", c.max_step_rad}, {"nm", c.max_step_nm}}},
@@ -214,38 +257,8 @@ json RunMetrics::report(const control::Controller& ctl) const {
       {"command_faults", c.command_faults},
   };
   report["modes_at_end"] = {{"right", to_string(ctl.mode(0))}, {"left", to_string(ctl.mode(1))}};
-  if (const control::NeckSetup& neck = ctl.neck(); neck.chain.n > 0) {
-    json names = json::array(), rows = json::array();
-    for (int k = 0; k < neck.chain.n; ++k) names.push_back(ctl.joint_name(neck.joints[k]));
-    for (const auto& r : neck_rows_) {
-      json target = json::array(), actual = json::array();
-      for (int k = 0; k < neck.chain.n; ++k) {
-        target.push_back(r[1 + k]);
-        actual.push_back(r[1 + control::kMaxNeckJoints + k]);
-      }
-      rows.push_back({r[0], target, actual});
-    }
-    report["neck"] = {{"joints", names},
-                      {"head_samples", c.head.samples},
-                      {"head_rejected", c.head.rejected},
-                      {"head_invalid", c.head.invalid},
-                      {"head_outside", c.head.outside},
-                      {"head_jumps", c.head.jumps},
-                      {"head_frozen", c.head.frozen},
-                      {"head_dropouts", c.head.dropouts},
-                      {"following_at_end", ctl.neck_following()},
-                      {"residual_rad", ctl.neck_residual()},
-                      {"rms_rad", neck_rms_.n ? json(neck_rms_.value()) : json(nullptr)},
-                      {"t_target_actual", rows}};
-  }
-  json series{{"t", series_.t}, {"joint_error_rad", series_.joint_error}, {"cycle_us", series_.cycle},
-               {"scale_right", series_.scale_right}, {"scale_left", series_.scale_left}};
-  for (int c = 0; c < geometry::kCategories; ++c) {
-    json m = json::array();
-    for (double d : series_.min[c]) m.push_back(finite_or_null(d));
-    series["min_" + category_name(c)] = std::move(m);
-  }
-  report["series"] = std::move(series);
+  if (const control::NeckSetup& neck = ctl.neck(); neck.chain.n > 0) report["neck"] = neck_json(ctl, neck);
+  report["series"] = series_json();
   report["thresholds"] = {{"d_stop", cfg.avoidance.d_stop}, {"d_slow", cfg.avoidance.d_slow}};
   for (int s = 0; s < 2; ++s) {
     json f;

@@ -96,6 +96,11 @@ class RunMetrics {
   std::vector<std::array<double, 1 + 2 * control::kMaxNeckJoints>> neck_rows_;
   Rms neck_rms_;
   long neck_cycle_ = 0;
+
+  /// The report's "neck" block (the head's counters and the target against the measured neck).
+  nlohmann::json neck_json(const control::Controller& ctl, const control::NeckSetup& neck) const;
+  /// The report's "series" block: the windows' times, errors, cycle times, scales and distances.
+  nlohmann::json series_json() const;
 };
 
 /// The interlock's stops, one entry per episode: when it engaged, when the commanded arm

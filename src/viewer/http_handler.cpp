@@ -254,6 +254,162 @@ Response error_response(beast::error_code parse_error) {
   return res;
 }
 
+namespace {
+
+/// A request's target, split: the percent-decoded path and the query as sent.
+struct Target {
+  std::string path;
+  std::string_view query;
+};
+
+/// The target: origin-form only ("/path?query"), a clean path; none (res says why) otherwise.
+std::optional<Target> parse_target(std::string_view target, Response& res) {
+  if (target.empty() || target.front() != '/' || target.find_first_of(std::string_view("\\#\0", 3)) != std::string_view::npos) {
+    fail(res, http::status::bad_request, "bad request target");
+    return std::nullopt;
+  }
+  const auto q = target.find('?');
+  const std::string_view query = q == std::string_view::npos ? std::string_view() : target.substr(q + 1);
+  const auto path = percent_decode(target.substr(0, q), /*plus_is_space=*/false);
+  if (!path || path->find_first_of(std::string_view("\\\0", 2)) != std::string::npos) {
+    fail(res, http::status::bad_request, "bad request target");
+    return std::nullopt;
+  }
+  return Target{*path, query};
+}
+
+/// Who asks: a Host that names us by address (DNS rebinding), at most one Host and Origin.
+/// False (res says why) when refused; else origin_ok says whether the Origin is absent or allowed.
+bool caller_allowed(const HttpPolicy& policy, const Request& req, Response& res, bool& origin_ok) {
+  if (req.count(http::field::host) > 1 || req.count(http::field::origin) > 1) {
+    fail(res, http::status::bad_request, "repeated Host or Origin");
+    return false;
+  }
+  const auto host_it = req.find(http::field::host);
+  if (host_it == req.end() ? req.version() >= 11 : !host_allowed(policy, sv(host_it->value()))) {
+    fail(res, host_it == req.end() ? http::status::bad_request : http::status::forbidden,
+         host_it == req.end() ? "Host missing" : "Host must be an IP address, localhost or an allowed origin");
+    return false;
+  }
+  const std::string_view host = host_it == req.end() ? std::string_view() : sv(host_it->value());
+  const auto origin_it = req.find(http::field::origin);
+  origin_ok = origin_it == req.end() || origin_allowed(policy, sv(origin_it->value()), host);
+  return true;
+}
+
+/// /ws: a WebSocket upgrade, read-only, or a control session with the token.
+void websocket_request(const HttpPolicy& policy, const Request& req, std::string_view query, bool head, bool origin_ok,
+                       HttpOutcome& out) {
+  Response& res = out.response;
+  if (head) {
+    res.set(http::field::allow, "GET");
+    fail(res, http::status::method_not_allowed, "method not allowed");
+  } else if (!boost::beast::websocket::is_upgrade(req)) {
+    res.set(http::field::upgrade, "websocket");
+    res.set(http::field::connection, "upgrade");
+    fail(res, http::status::upgrade_required, "/ws is a WebSocket");
+  } else if (!origin_ok) {
+    fail(res, http::status::forbidden, "cross-origin WebSocket refused");
+  } else if (!query.empty()) {
+    // /ws?token=T: a control session (the headset's input), only with --allow-control and
+    // exactly the token; anything else in the query is refused
+    const auto params = parse_query(query);
+    const auto token = params ? params->find("token") : std::map<std::string, std::string>::const_iterator{};
+    if (!params || params->size() != 1 || token == params->end()) {
+      fail(res, http::status::bad_request, "the only query /ws takes is token=... (a control session)");
+    } else if (!policy.allow_control || policy.token.empty() || !constant_time_equal(token->second, policy.token)) {
+      fail(res, http::status::forbidden, "a control session needs --allow-control and the token printed at start-up");
+    } else {
+      out.upgrade = true;
+      out.ws_control = true;
+    }
+  } else {
+    out.upgrade = true;
+  }
+}
+
+/// /control?token=...&cmd=estop|pause|resume: a command for the server, with the token only.
+void control_request(const HttpPolicy& policy, std::string_view query, bool head, bool origin_ok, HttpOutcome& out) {
+  Response& res = out.response;
+  if (head) {  // control acts; HEAD must not
+    res.set(http::field::allow, "GET");
+    fail_json(res, http::status::method_not_allowed, "method not allowed");
+    return;
+  }
+  if (!origin_ok) {
+    fail_json(res, http::status::forbidden, "cross-origin control refused");
+    return;
+  }
+  const auto params = parse_query(query);
+  if (!params || std::any_of(params->begin(), params->end(), [](const auto& kv) { return kv.first != "token" && kv.first != "cmd"; })) {
+    fail_json(res, http::status::bad_request, "the query is token=...&cmd=estop|pause|resume, each once");
+    return;
+  }
+  const auto token = params->find("token");
+  if (!policy.allow_control || policy.token.empty() || token == params->end() ||
+      !constant_time_equal(token->second, policy.token)) {
+    fail_json(res, http::status::forbidden, "control needs --allow-control and the token printed at start-up");
+    return;
+  }
+  const auto cmd = params->find("cmd");
+  const std::string c = cmd == params->end() ? std::string() : cmd->second;
+  if (c == "estop") {
+    out.control = ControlCommand::kEstop;
+  } else if (c == "pause") {
+    out.control = ControlCommand::kPause;
+  } else if (c == "resume") {
+    out.control = ControlCommand::kResume;
+  } else {
+    fail_json(res, http::status::bad_request, "cmd must be estop, pause or resume");
+    return;
+  }
+  set_body(res, http::status::ok, "{\"ok\": \"" + c + "\"}", "application/json");
+}
+
+/// /model.json, /state, else a file of the web directory.
+void resource_request(const HttpPolicy& policy, const std::string& path, std::string_view model_json,
+                      const std::function<std::string()>& latest_state, Response& res) {
+  if (path == "/model.json") {
+    set_body(res, http::status::ok, std::string(model_json), "application/json");
+  } else if (path == "/state") {
+    set_body(res, http::status::ok, latest_state ? latest_state() : std::string("{}"), "application/json");
+  } else {
+    // "/a/../b", "/%2e%2e/x": no such file (map_target_to_file refuses them too)
+    const auto file = has_dot_segment(path) ? std::nullopt : map_target_to_file(policy.web_dir, path);
+    auto body = file ? read_whole_file(*file) : std::nullopt;
+    if (body) {
+      set_body(res, http::status::ok, std::move(*body), content_type(*file));
+    } else {
+      fail(res, http::status::not_found, "not found");
+    }
+  }
+}
+
+/// The answer to req (into out) before its payload is prepared.
+void respond(const HttpPolicy& policy, const Request& req, std::string_view model_json,
+             const std::function<std::string()>& latest_state, bool head, HttpOutcome& out) {
+  Response& res = out.response;
+  const auto target = parse_target(sv(req.target()), res);
+  if (!target) return;
+  bool origin_ok = false;
+  if (!caller_allowed(policy, req, res, origin_ok)) return;
+  // methods: the viewer is read-only
+  if (req.method() != http::verb::get && !head) {
+    res.set(http::field::allow, target->path == "/ws" || target->path == "/control" ? "GET" : "GET, HEAD");
+    fail(res, http::status::method_not_allowed, "method not allowed");
+    return;
+  }
+  if (target->path == "/ws") {
+    websocket_request(policy, req, target->query, head, origin_ok, out);
+  } else if (target->path == "/control") {
+    control_request(policy, target->query, head, origin_ok, out);
+  } else {
+    resource_request(policy, target->path, model_json, latest_state, res);
+  }
+}
+
+}  // namespace
+
 HttpOutcome handle_request(const HttpPolicy& policy, const Request& req, std::string_view model_json,
                            const std::function<std::string()>& latest_state) {
   HttpOutcome out;
@@ -265,140 +421,9 @@ HttpOutcome handle_request(const HttpPolicy& policy, const Request& req, std::st
   res.set("X-Content-Type-Options", "nosniff");
   res.result(http::status::ok);
   const bool head = req.method() == http::verb::head;
-  auto finish = [&] {
-    res.prepare_payload();
-    if (head) res.body().clear();  // the Content-Length of the GET, no body
-  };
-
-  // --- the target: origin-form only ("/path?query"), a clean path ---
-  const std::string_view target = sv(req.target());
-  if (target.empty() || target.front() != '/' || target.find_first_of(std::string_view("\\#\0", 3)) != std::string_view::npos) {
-    fail(res, http::status::bad_request, "bad request target");
-    finish();
-    return out;
-  }
-  const auto q = target.find('?');
-  const std::string_view query = q == std::string_view::npos ? std::string_view() : target.substr(q + 1);
-  const auto path = percent_decode(target.substr(0, q), /*plus_is_space=*/false);
-  if (!path || path->find_first_of(std::string_view("\\\0", 2)) != std::string::npos) {
-    fail(res, http::status::bad_request, "bad request target");
-    finish();
-    return out;
-  }
-
-  // --- who asks: a Host that names us by address (DNS rebinding), at most one Host and Origin ---
-  if (req.count(http::field::host) > 1 || req.count(http::field::origin) > 1) {
-    fail(res, http::status::bad_request, "repeated Host or Origin");
-    finish();
-    return out;
-  }
-  const auto host_it = req.find(http::field::host);
-  if (host_it == req.end() ? req.version() >= 11 : !host_allowed(policy, sv(host_it->value()))) {
-    fail(res, host_it == req.end() ? http::status::bad_request : http::status::forbidden,
-         host_it == req.end() ? "Host missing" : "Host must be an IP address, localhost or an allowed origin");
-    finish();
-    return out;
-  }
-  const std::string_view host = host_it == req.end() ? std::string_view() : sv(host_it->value());
-  const auto origin_it = req.find(http::field::origin);
-  const bool origin_ok = origin_it == req.end() || origin_allowed(policy, sv(origin_it->value()), host);
-
-  // --- methods: the viewer is read-only ---
-  if (req.method() != http::verb::get && !head) {
-    res.set(http::field::allow, *path == "/ws" || *path == "/control" ? "GET" : "GET, HEAD");
-    fail(res, http::status::method_not_allowed, "method not allowed");
-    finish();
-    return out;
-  }
-
-  if (*path == "/ws") {
-    if (head) {
-      res.set(http::field::allow, "GET");
-      fail(res, http::status::method_not_allowed, "method not allowed");
-    } else if (!boost::beast::websocket::is_upgrade(req)) {
-      res.set(http::field::upgrade, "websocket");
-      res.set(http::field::connection, "upgrade");
-      fail(res, http::status::upgrade_required, "/ws is a WebSocket");
-    } else if (!origin_ok) {
-      fail(res, http::status::forbidden, "cross-origin WebSocket refused");
-    } else if (!query.empty()) {
-      // /ws?token=T: a control session (the headset's input), only with --allow-control and
-      // exactly the token; anything else in the query is refused
-      const auto params = parse_query(query);
-      const auto token = params ? params->find("token") : std::map<std::string, std::string>::const_iterator{};
-      if (!params || params->size() != 1 || token == params->end()) {
-        fail(res, http::status::bad_request, "the only query /ws takes is token=... (a control session)");
-      } else if (!policy.allow_control || policy.token.empty() || !constant_time_equal(token->second, policy.token)) {
-        fail(res, http::status::forbidden, "a control session needs --allow-control and the token printed at start-up");
-      } else {
-        out.upgrade = true;
-        out.ws_control = true;
-      }
-    } else {
-      out.upgrade = true;
-    }
-    finish();
-    return out;
-  }
-
-  if (*path == "/control") {
-    if (head) {  // control acts; HEAD must not
-      res.set(http::field::allow, "GET");
-      fail_json(res, http::status::method_not_allowed, "method not allowed");
-      finish();
-      return out;
-    }
-    if (!origin_ok) {
-      fail_json(res, http::status::forbidden, "cross-origin control refused");
-      finish();
-      return out;
-    }
-    const auto params = parse_query(query);
-    if (!params || std::any_of(params->begin(), params->end(), [](const auto& kv) { return kv.first != "token" && kv.first != "cmd"; })) {
-      fail_json(res, http::status::bad_request, "the query is token=...&cmd=estop|pause|resume, each once");
-      finish();
-      return out;
-    }
-    const auto token = params->find("token");
-    if (!policy.allow_control || policy.token.empty() || token == params->end() ||
-        !constant_time_equal(token->second, policy.token)) {
-      fail_json(res, http::status::forbidden, "control needs --allow-control and the token printed at start-up");
-      finish();
-      return out;
-    }
-    const auto cmd = params->find("cmd");
-    const std::string c = cmd == params->end() ? std::string() : cmd->second;
-    if (c == "estop") {
-      out.control = ControlCommand::kEstop;
-    } else if (c == "pause") {
-      out.control = ControlCommand::kPause;
-    } else if (c == "resume") {
-      out.control = ControlCommand::kResume;
-    } else {
-      fail_json(res, http::status::bad_request, "cmd must be estop, pause or resume");
-      finish();
-      return out;
-    }
-    set_body(res, http::status::ok, "{\"ok\": \"" + c + "\"}", "application/json");
-    finish();
-    return out;
-  }
-
-  if (*path == "/model.json") {
-    set_body(res, http::status::ok, std::string(model_json), "application/json");
-  } else if (*path == "/state") {
-    set_body(res, http::status::ok, latest_state ? latest_state() : std::string("{}"), "application/json");
-  } else {
-    // "/a/../b", "/%2e%2e/x": no such file (map_target_to_file refuses them too)
-    const auto file = has_dot_segment(*path) ? std::nullopt : map_target_to_file(policy.web_dir, *path);
-    auto body = file ? read_whole_file(*file) : std::nullopt;
-    if (body) {
-      set_body(res, http::status::ok, std::move(*body), content_type(*file));
-    } else {
-      fail(res, http::status::not_found, "not found");
-    }
-  }
-  finish();
+  respond(policy, req, model_json, latest_state, head, out);
+  res.prepare_payload();
+  if (head) res.body().clear();  // the Content-Length of the GET, no body
   return out;
 }
 

@@ -345,7 +345,7 @@ endif()
 if(TARGET ulna_sim AND TARGET ulna_teleop)
   add_library(ulna_programs STATIC src/programs/stop_signals.cpp src/programs/run_command.cpp
     src/programs/run_summary.cpp src/programs/unitree_run.cpp src/programs/operator_tools.cpp
-    src/programs/chain_tools.cpp)
+    src/programs/chain_tools.cpp src/programs/geometry_tools.cpp)
   target_include_directories(ulna_programs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(ulna_programs PUBLIC ulna_sim ulna_teleop nlohmann_json::nlohmann_json)
   if(ULNA_HAVE_DDS)

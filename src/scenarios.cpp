@@ -9,6 +9,7 @@
 #include <limits>
 #include <random>
 #include <stdexcept>
+#include <utility>
 
 namespace ulna {
 namespace {
@@ -82,7 +83,7 @@ std::array<double, 7> grasp_posture(const ArmParams& arm, const Eigen::Vector3d&
       limited.limits = JointLimits::human();
       const IkResult r = solve_ik(limited, X, ArmAngles{-0.5, 0.0, 0.0, -1.0, 0.0, 0.0});
       if (r.status != IkStatus::kOk) continue;  // outside a person's joint limits
-      const double out = -r.p_SE_S.y();          // the right elbow, away from the body
+      const double out = -r.p_SE_S.y();         // the right elbow, away from the body
       if (out > best_out) {
         best_out = out;
         best = {r.q[0], r.q[1], r.q[2], r.q[3], r.q[4], q6, q7};
@@ -98,87 +99,149 @@ struct Script {
   double duration;
 };
 
-Script script(std::string_view name, const std::array<ArmParams, 2>& arms, const ScenarioOptions& o) {
+Script script_reach(const std::array<ArmParams, 2>&, const ScenarioOptions&) {
   Script s;
   auto& R = s.tracks[0];
   auto& L = s.tracks[1];
-  if (name == "reach") {
-    // both arms reach down and forward to points on the table, then come back
-    R = {{0.0, kReady, 0}, {1.0, kReady, 0}, {2.5, pose(-0.95, 0.10, 0.10, -0.75, 0.0, 0.35), 0.1},
-         {3.5, pose(-0.80, -0.15, 0.35, -1.05, 0.3, 0.2), 0.1}, {4.8, kReady, 0}, {6.0, kReady, 0}};
-    L = {{0.0, kReady, 0}, {1.2, kReady, 0}, {2.7, pose(-0.85, -0.05, -0.20, -0.90, -0.2, 0.3), 0.1},
-         {3.7, pose(-1.00, 0.15, 0.10, -0.65, 0.0, 0.4), 0.1}, {5.0, kReady, 0}, {6.0, kReady, 0}};
-    s.duration = 6.5;
-  } else if (name == "wave") {
-    R = {{0.0, kReady, 0}, {1.2, pose(-0.30, -1.20, 0.0, -1.55, 0.0, 0.0), 0}};
-    for (int k = 0; k < 6; ++k) {
-      R.push_back({1.7 + 0.5 * k, pose(-0.30, -1.20, 0.0, k % 2 ? -1.95 : -1.15, 0.0, 0.0), 0});
-    }
-    R.push_back({5.5, pose(-0.30, -1.20, 0.0, -1.55, 0.0, 0.0), 0});
-    R.push_back({6.5, kReady, 0});
-    L = {{0.0, kReady, 0}, {6.5, kReady, 0}};
-    s.duration = 7.0;
-  } else if (name == "cross-arms") {
-    // the operator crosses the forearms in front of the chest: the robot's would collide
-    const auto crossed = pose(-0.60, 0.15, 1.40, -1.57);
-    R = {{0.0, kReady, 0}, {1.2, kReady, 0}, {2.8, crossed, 0}, {3.8, crossed, 0}, {5.2, kReady, 0}, {6.2, kReady, 0}};
-    L = R;
-    s.duration = 6.5;
-  } else if (name == "clap") {
-    // the hands meet in front of the body, twice
-    const auto open = pose(-0.90, 0.10, 0.0, -1.40);
-    const auto meet = pose(-0.90, 0.60, 0.0, -1.40);
-    R = {{0.0, kReady, 0}, {1.2, open, 0}, {2.0, meet, 0}, {2.6, open, 0}, {3.4, meet, 0}, {4.0, open, 0}, {5.2, kReady, 0}};
-    L = R;
-    s.duration = 5.5;
-  } else if (name == "fast-reach") {
-    // quick, large motions (0.5 s each) for judging control; the left arm half a move behind
-    const std::array<std::array<double, 7>, 5> seq = {pose(-1.60, 0.10, 0.0, -0.40), pose(-0.30, -1.20, 0.5, -1.00),
-                                                      pose(-0.80, 0.25, -0.4, -1.80), pose(-1.20, -0.50, 0.3, -0.60),
-                                                      kReady};
-    R = {{0.0, kReady, 0}, {1.0, kReady, 0}};
-    L = {{0.0, kReady, 0}, {1.25, kReady, 0}};
-    for (int rep = 0; rep < 2; ++rep) {
-      for (std::size_t k = 0; k < seq.size(); ++k) {
-        const double t = 1.0 + 0.5 * (rep * seq.size() + k + 1);
-        R.push_back({t, seq[k], 0});
-        L.push_back({t + 0.25, seq[k], 0});
-      }
-    }
-    R.push_back({R.back().t + 0.8, kReady, 0});
-    L.push_back({L.back().t + 0.8, kReady, 0});
-    s.duration = L.back().t + 0.5;
-  } else if (name == "grasp") {
-    // The right hand reaches for the cube (default scene: its centre at (0.38, -0.04, -0.375)
-    // in the right shoulder frame), closes, lifts it 12 cm, holds it 2 s, puts it back.
-    // (another robot's hand and scene: the postures given, ScenarioOptions::grasp)
-    const Eigen::Vector3d cube(0.38, -0.04, -0.375);
-    const bool given = o.grasp.size() == 3;
-    const auto above = given ? o.grasp[0] : grasp_posture(arms[0], cube + Eigen::Vector3d(0.0, 0.0, 0.07));
-    const auto at = given ? o.grasp[1] : grasp_posture(arms[0], cube);
-    const auto lift = given ? o.grasp[2] : grasp_posture(arms[0], cube + Eigen::Vector3d(0.0, 0.0, 0.12));
-    R = {{0.0, kReady, 0}, {1.0, kReady, 0}, {2.5, above, 0}, {3.5, at, 0}, {5.0, at, 1.0}, {5.5, at, 1.0},
-         {7.5, lift, 1.0}, {10.0, lift, 1.0}, {11.5, at, 1.0}, {12.3, at, 0}, {13.0, above, 0}, {14.0, kReady, 0}};
-    L = {{0.0, kReady, 0}, {14.0, kReady, 0}};
-    s.duration = 14.5;
-  } else if (name == "glitch") {
-    // a slow reach; the faults are injected by make_scenario
-    R = {{0.0, kReady, 0}, {1.5, kReady, 0}, {3.5, pose(-0.80, 0.05, 0.2, -1.0, 0.2, 0.2), 0.3},
-         {5.5, kReady, 0}, {7.0, kReady, 0}};
-    L = {{0.0, kReady, 0}, {1.5, kReady, 0}, {4.0, pose(-0.70, 0.0, -0.2, -1.1, 0.0, 0.2), 0.3},
-         {5.5, kReady, 0.2}, {7.0, kReady, 0}};
-    s.duration = 7.5;
-  } else {
-    throw std::invalid_argument("unknown scenario \"" + std::string(name) + "\" (reach, wave, cross-arms, clap, "
-                                "fast-reach, grasp, glitch)");
-  }
+  // both arms reach down and forward to points on the table, then come back
+  R = {{0.0, kReady, 0},
+       {1.0, kReady, 0},
+       {2.5, pose(-0.95, 0.10, 0.10, -0.75, 0.0, 0.35), 0.1},
+       {3.5, pose(-0.80, -0.15, 0.35, -1.05, 0.3, 0.2), 0.1},
+       {4.8, kReady, 0},
+       {6.0, kReady, 0}};
+  L = {{0.0, kReady, 0},
+       {1.2, kReady, 0},
+       {2.7, pose(-0.85, -0.05, -0.20, -0.90, -0.2, 0.3), 0.1},
+       {3.7, pose(-1.00, 0.15, 0.10, -0.65, 0.0, 0.4), 0.1},
+       {5.0, kReady, 0},
+       {6.0, kReady, 0}};
+  s.duration = 6.5;
   return s;
+}
+
+Script script_wave(const std::array<ArmParams, 2>&, const ScenarioOptions&) {
+  Script s;
+  auto& R = s.tracks[0];
+  auto& L = s.tracks[1];
+  R = {{0.0, kReady, 0}, {1.2, pose(-0.30, -1.20, 0.0, -1.55, 0.0, 0.0), 0}};
+  for (int k = 0; k < 6; ++k) {
+    R.push_back({1.7 + 0.5 * k, pose(-0.30, -1.20, 0.0, k % 2 ? -1.95 : -1.15, 0.0, 0.0), 0});
+  }
+  R.push_back({5.5, pose(-0.30, -1.20, 0.0, -1.55, 0.0, 0.0), 0});
+  R.push_back({6.5, kReady, 0});
+  L = {{0.0, kReady, 0}, {6.5, kReady, 0}};
+  s.duration = 7.0;
+  return s;
+}
+
+Script script_cross_arms(const std::array<ArmParams, 2>&, const ScenarioOptions&) {
+  Script s;
+  auto& R = s.tracks[0];
+  auto& L = s.tracks[1];
+  // the operator crosses the forearms in front of the chest: the robot's would collide
+  const auto crossed = pose(-0.60, 0.15, 1.40, -1.57);
+  R = {{0.0, kReady, 0}, {1.2, kReady, 0}, {2.8, crossed, 0}, {3.8, crossed, 0}, {5.2, kReady, 0}, {6.2, kReady, 0}};
+  L = R;
+  s.duration = 6.5;
+  return s;
+}
+
+Script script_clap(const std::array<ArmParams, 2>&, const ScenarioOptions&) {
+  Script s;
+  auto& R = s.tracks[0];
+  auto& L = s.tracks[1];
+  // the hands meet in front of the body, twice
+  const auto open = pose(-0.90, 0.10, 0.0, -1.40);
+  const auto meet = pose(-0.90, 0.60, 0.0, -1.40);
+  R = {{0.0, kReady, 0}, {1.2, open, 0}, {2.0, meet, 0}, {2.6, open, 0}, {3.4, meet, 0}, {4.0, open, 0}, {5.2, kReady, 0}};
+  L = R;
+  s.duration = 5.5;
+  return s;
+}
+
+Script script_fast_reach(const std::array<ArmParams, 2>&, const ScenarioOptions&) {
+  Script s;
+  auto& R = s.tracks[0];
+  auto& L = s.tracks[1];
+  // quick, large motions (0.5 s each) for judging control; the left arm half a move behind
+  const std::array<std::array<double, 7>, 5> seq = {pose(-1.60, 0.10, 0.0, -0.40), pose(-0.30, -1.20, 0.5, -1.00),
+                                                    pose(-0.80, 0.25, -0.4, -1.80), pose(-1.20, -0.50, 0.3, -0.60), kReady};
+  R = {{0.0, kReady, 0}, {1.0, kReady, 0}};
+  L = {{0.0, kReady, 0}, {1.25, kReady, 0}};
+  for (int rep = 0; rep < 2; ++rep) {
+    for (std::size_t k = 0; k < seq.size(); ++k) {
+      const double t = 1.0 + 0.5 * (rep * seq.size() + k + 1);
+      R.push_back({t, seq[k], 0});
+      L.push_back({t + 0.25, seq[k], 0});
+    }
+  }
+  R.push_back({R.back().t + 0.8, kReady, 0});
+  L.push_back({L.back().t + 0.8, kReady, 0});
+  s.duration = L.back().t + 0.5;
+  return s;
+}
+
+Script script_grasp(const std::array<ArmParams, 2>& arms, const ScenarioOptions& o) {
+  Script s;
+  auto& R = s.tracks[0];
+  auto& L = s.tracks[1];
+  // The right hand reaches for the cube (default scene: its centre at (0.38, -0.04, -0.375)
+  // in the right shoulder frame), closes, lifts it 12 cm, holds it 2 s, puts it back.
+  // (another robot's hand and scene: the postures given, ScenarioOptions::grasp)
+  const Eigen::Vector3d cube(0.38, -0.04, -0.375);
+  const bool given = o.grasp.size() == 3;
+  const auto above = given ? o.grasp[0] : grasp_posture(arms[0], cube + Eigen::Vector3d(0.0, 0.0, 0.07));
+  const auto at = given ? o.grasp[1] : grasp_posture(arms[0], cube);
+  const auto lift = given ? o.grasp[2] : grasp_posture(arms[0], cube + Eigen::Vector3d(0.0, 0.0, 0.12));
+  R = {{0.0, kReady, 0}, {1.0, kReady, 0},  {2.5, above, 0}, {3.5, at, 0},  {5.0, at, 1.0},   {5.5, at, 1.0},
+       {7.5, lift, 1.0}, {10.0, lift, 1.0}, {11.5, at, 1.0}, {12.3, at, 0}, {13.0, above, 0}, {14.0, kReady, 0}};
+  L = {{0.0, kReady, 0}, {14.0, kReady, 0}};
+  s.duration = 14.5;
+  return s;
+}
+
+Script script_glitch(const std::array<ArmParams, 2>&, const ScenarioOptions&) {
+  Script s;
+  auto& R = s.tracks[0];
+  auto& L = s.tracks[1];
+  // a slow reach; the faults are injected by make_scenario
+  R = {
+      {0.0, kReady, 0}, {1.5, kReady, 0}, {3.5, pose(-0.80, 0.05, 0.2, -1.0, 0.2, 0.2), 0.3}, {5.5, kReady, 0}, {7.0, kReady, 0}};
+  L = {{0.0, kReady, 0},
+       {1.5, kReady, 0},
+       {4.0, pose(-0.70, 0.0, -0.2, -1.1, 0.0, 0.2), 0.3},
+       {5.5, kReady, 0.2},
+       {7.0, kReady, 0}};
+  s.duration = 7.5;
+  return s;
+}
+
+/// Each scenario's script, by name (scenario_names() lists them in this order).
+constexpr std::array<std::pair<std::string_view, Script (*)(const std::array<ArmParams, 2>&, const ScenarioOptions&)>, 7>
+    kScripts = {{{"reach", script_reach},
+                 {"wave", script_wave},
+                 {"cross-arms", script_cross_arms},
+                 {"clap", script_clap},
+                 {"fast-reach", script_fast_reach},
+                 {"grasp", script_grasp},
+                 {"glitch", script_glitch}}};
+
+Script script(std::string_view name, const std::array<ArmParams, 2>& arms, const ScenarioOptions& o) {
+  for (const auto& [n, fn] : kScripts) {
+    if (n == name) return fn(arms, o);
+  }
+  std::string names;
+  for (const auto& [n, fn] : kScripts) names += (names.empty() ? "" : ", ") + std::string(n);
+  throw std::invalid_argument("unknown scenario \"" + std::string(name) + "\" (" + names + ")");
 }
 
 }  // namespace
 
 std::vector<std::string> scenario_names() {
-  return {"reach", "wave", "cross-arms", "clap", "fast-reach", "grasp", "glitch"};
+  std::vector<std::string> names;
+  for (const auto& [n, fn] : kScripts) names.emplace_back(n);
+  return names;
 }
 
 std::string scenario_description(std::string_view name) {
@@ -188,7 +251,8 @@ std::string scenario_description(std::string_view name) {
   if (name == "clap") return "the hands meet in front of the body, twice (the robot's hands would collide)";
   if (name == "fast-reach") return "quick, large motions of both arms (0.5 s each) for judging control";
   if (name == "grasp") return "the right hand reaches for the cube, closes, lifts it 10 cm, holds 2 s, puts it back";
-  if (name == "glitch") return "a slow reach with tracker dropouts, NaN samples, 20 cm jumps, frozen samples and a glove unplugged";
+  if (name == "glitch")
+    return "a slow reach with tracker dropouts, NaN samples, 20 cm jumps, frozen samples and a glove unplugged";
   return {};
 }
 

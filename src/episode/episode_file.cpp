@@ -55,14 +55,14 @@ struct ValueRule {
   Unknown unknown;
   /// Time stamps, row after row: 1 never going back, 2 strictly increasing.
   int increasing = 0;
-  bool control = false;     ///< a control-rate dataset (/ulna/control: its rows are control_rows)
+  bool control = false;  ///< a control-rate dataset (/ulna/control: its rows are control_rows)
 };
 
-constexpr double kTime = 1e10;      // [s]: any robot or epoch time
-constexpr double kPosition = 1e4;   // [rad] or [m]: a joint's or tracker's position
-constexpr double kVelocity = 1e6;   // [rad/s] or [m/s]
-constexpr double kAccel = 1e9;      // [rad/s^2]
-constexpr double kForce = 1e7;      // [N m] or [N]
+constexpr double kTime = 1e10;     // [s]: any robot or epoch time
+constexpr double kPosition = 1e4;  // [rad] or [m]: a joint's or tracker's position
+constexpr double kVelocity = 1e6;  // [rad/s] or [m/s]
+constexpr double kAccel = 1e9;     // [rad/s^2]
+constexpr double kForce = 1e7;     // [N m] or [N]
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 constexpr ValueRule kRules[] = {
@@ -121,11 +121,14 @@ struct ValueScan {
         }
         if (!(x >= rule.lo && x <= rule.hi)) bad(first + r, c, row, num(x) + ", expected " + range());
         if ((rule.increasing == 2 && !(x > last)) || (rule.increasing == 1 && !(x >= last))) {
-          bad(first + r, c, row, num(x) + " after " + num(last) + (rule.increasing == 2 ? ", expected times increasing" : ", expected times never going back"));
+          bad(first + r, c, row,
+              num(x) + " after " + num(last) +
+                  (rule.increasing == 2 ? ", expected times increasing" : ", expected times never going back"));
         }
         last = x;
       }
-      if (rule.unknown == Unknown::kRow && nans != 0 && nans != row) bad(first + r, 0, 1, "some values NaN, expected all or none");
+      if (rule.unknown == Unknown::kRow && nans != 0 && nans != row)
+        bad(first + r, 0, 1, "some values NaN, expected all or none");
       seen_nan = seen_nan || nans > 0;
       seen_known = seen_known || nans < row;
       if (rule.unknown == Unknown::kDataset && seen_nan && seen_known) {
@@ -231,7 +234,8 @@ void EpisodeFile::read_rate() {
   if (!h5::read_attr(file_.get(), "rate_hz", rate)) {
     throw std::runtime_error("no attribute rate_hz (not an episode written by ulna run --record-episode?)");
   }
-  if (!(rate >= 1e-3 && rate <= 1e6)) throw std::runtime_error("attribute rate_hz: " + num(rate) + ", expected a rate in [0.001, 1e6] Hz");
+  if (!(rate >= 1e-3 && rate <= 1e6))
+    throw std::runtime_error("attribute rate_hz: " + num(rate) + ", expected a rate in [0.001, 1e6] Hz");
 }
 
 std::vector<hsize_t> EpisodeFile::shape(const char* name, h5::Kind kind, std::size_t rank) {
@@ -255,36 +259,60 @@ std::vector<hsize_t> EpisodeFile::shape(const char* name, h5::Kind kind, std::si
     throw std::runtime_error(std::string(name) + ": " + why);
   }
   for (std::size_t k2 = 1; k2 < d.size(); ++k2) {
-    if (d[k2] == 0 || d[k2] > kMaxJoints * 16) throw std::runtime_error(std::string(name) + ": axis " + std::to_string(k2) + " of " + std::to_string(d[k2]));
+    if (d[k2] == 0 || d[k2] > kMaxJoints * 16)
+      throw std::runtime_error(std::string(name) + ": axis " + std::to_string(k2) + " of " + std::to_string(d[k2]));
   }
   return d;
 }
 
 void EpisodeFile::check_shapes() {
-  EpisodeInfo& I = info_;
   const hid_t f = file_.get();
   for (const char* name : {L::kTimestamps, L::kAction, L::kQpos, L::kQvel, L::kEffort}) {
     if (!h5::exists(f, name)) throw std::runtime_error(std::string("no dataset ") + name);
   }
+  EpisodeInfo& I = info_;
   I.steps = shape(L::kTimestamps, Kind::kFloat, 1)[0];
-  if (I.steps > kMaxSteps) throw std::runtime_error(std::string(L::kTimestamps) + ": " + std::to_string(I.steps) + " steps, more than the reader's limit");
+  if (I.steps > kMaxSteps)
+    throw std::runtime_error(std::string(L::kTimestamps) + ": " + std::to_string(I.steps) +
+                             " steps, more than the reader's limit");
   const hsize_t n = shape(L::kQpos, Kind::kFloat, 2)[1];
-  if (n > kMaxJoints) throw std::runtime_error(std::string(L::kQpos) + ": " + std::to_string(n) + " columns, at most 4096 expected");
+  if (n > kMaxJoints)
+    throw std::runtime_error(std::string(L::kQpos) + ": " + std::to_string(n) + " columns, at most 4096 expected");
+  check_step_datasets(n);
+  check_images();
+  check_control(n);
+}
+
+void EpisodeFile::check_step_datasets(hsize_t n) {
+  const hid_t f = file_.get();
+  const EpisodeInfo& I = info_;
   // each per-step dataset: its rows (a run killed inside a step leaves one more than
   // /timestamps, which is appended last), its rank and the columns the layout gives it
   const struct {
     const char* name;
     std::vector<hsize_t> row;  ///< 0: any (checked against names below)
-  } rows[] = {{L::kQpos, {n}},        {L::kQvel, {n}},      {L::kEffort, {n}},     {L::kAction, {n}},
-              {L::kTarget, {n}},      {L::kTrackerPose, {2, L::kPoseFields}},  {L::kTrackerTime, {2}},
-              {L::kGlove, {2, L::kGloveFields}}, {L::kGloveTime, {2}}, {L::kTouch, {0}},
-              {L::kFeedback, {2, L::kFingers}}, {L::kMinDistance, {L::kDistanceCategories}}, {L::kAvoidance, {2}},
-              {L::kMode, {2}},        {L::kMjQpos, {0}},    {L::kMjQvel, {0}}};
+  } rows[] = {{L::kQpos, {n}},
+              {L::kQvel, {n}},
+              {L::kEffort, {n}},
+              {L::kAction, {n}},
+              {L::kTarget, {n}},
+              {L::kTrackerPose, {2, L::kPoseFields}},
+              {L::kTrackerTime, {2}},
+              {L::kGlove, {2, L::kGloveFields}},
+              {L::kGloveTime, {2}},
+              {L::kTouch, {0}},
+              {L::kFeedback, {2, L::kFingers}},
+              {L::kMinDistance, {L::kDistanceCategories}},
+              {L::kAvoidance, {2}},
+              {L::kMode, {2}},
+              {L::kMjQpos, {0}},
+              {L::kMjQvel, {0}}};
   for (const auto& r : rows) {
     if (!h5::exists(f, r.name)) continue;
     const auto d = shape(r.name, r.name == std::string(L::kMode) ? Kind::kInteger : Kind::kFloat, 1 + r.row.size());
     if (d[0] < I.steps || d[0] > I.steps + 1) {
-      throw std::runtime_error(std::string(r.name) + ": " + std::to_string(d[0]) + " rows, /timestamps has " + std::to_string(I.steps));
+      throw std::runtime_error(std::string(r.name) + ": " + std::to_string(d[0]) + " rows, /timestamps has " +
+                               std::to_string(I.steps));
     }
     for (std::size_t k = 0; k < r.row.size(); ++k) {
       if (r.row[k] != 0 && d[k + 1] != r.row[k]) {
@@ -293,21 +321,35 @@ void EpisodeFile::check_shapes() {
       }
     }
   }
+}
+
+void EpisodeFile::check_images() {
+  const hid_t f = file_.get();
+  EpisodeInfo& I = info_;
   const bool left = h5::exists(f, L::kImageLeft), right = h5::exists(f, L::kImageRight);
-  if (left != right) throw std::runtime_error(std::string("no dataset ") + (left ? L::kImageRight : L::kImageLeft) + " beside the other camera's");
+  if (left != right)
+    throw std::runtime_error(std::string("no dataset ") + (left ? L::kImageRight : L::kImageLeft) + " beside the other camera's");
   for (const char* name : {L::kImageLeft, L::kImageRight}) {
     if (!left) break;
     const auto d = shape(name, Kind::kInteger, 4);
     const h5::Handle ds = open_dataset(name);
     const h5::Handle t(H5Dget_type(ds.get()));
-    if (H5Tget_size(t.get()) != 1 || H5Tget_sign(t.get()) != H5T_SGN_NONE) throw std::runtime_error(std::string(name) + ": expected uint8");
-    if (d[3] != 3 || d[1] > kMaxImageSide || d[2] > kMaxImageSide) throw std::runtime_error(std::string(name) + ": expected (T, H, W, 3) with H, W <= 8192");
+    if (H5Tget_size(t.get()) != 1 || H5Tget_sign(t.get()) != H5T_SGN_NONE)
+      throw std::runtime_error(std::string(name) + ": expected uint8");
+    if (d[3] != 3 || d[1] > kMaxImageSide || d[2] > kMaxImageSide)
+      throw std::runtime_error(std::string(name) + ": expected (T, H, W, 3) with H, W <= 8192");
     if (d[0] < I.steps || d[0] > I.steps + 1) throw std::runtime_error(std::string(name) + ": not one image per step");
-    if (I.images && (I.image_height != d[1] || I.image_width != d[2])) throw std::runtime_error("the left and right images differ in size");
+    if (I.images && (I.image_height != d[1] || I.image_width != d[2]))
+      throw std::runtime_error("the left and right images differ in size");
     I.image_height = d[1];
     I.image_width = d[2];
     I.images = true;
   }
+}
+
+void EpisodeFile::check_control(hsize_t n) {
+  const hid_t f = file_.get();
+  EpisodeInfo& I = info_;
   if (!h5::exists(f, L::kControlT)) {
     for (const char* name : kControl) {
       if (h5::exists(f, name)) throw std::runtime_error(std::string("no dataset ") + L::kControlT + " beside " + name);
@@ -318,7 +360,9 @@ void EpisodeFile::check_shapes() {
   for (const char* name : kControl) {
     if (!h5::exists(f, name)) throw std::runtime_error(std::string("no dataset ") + name);
     const auto e = shape(name, Kind::kFloat, 2);
-    if (e[1] != n) throw std::runtime_error(std::string(name) + ": " + std::to_string(e[1]) + " columns, /observations/qpos has " + std::to_string(n));
+    if (e[1] != n)
+      throw std::runtime_error(std::string(name) + ": " + std::to_string(e[1]) + " columns, /observations/qpos has " +
+                               std::to_string(n));
     I.control_rows = std::min<std::uint64_t>(I.control_rows, e[0]);
   }
 }
@@ -346,28 +390,33 @@ void EpisodeFile::read_attributes() {
   I.sim = flag("sim", true);
   if (!h5::read_attr(f, "control_period_s", I.control_period_s)) throw std::runtime_error("no attribute control_period_s");
   const double p = I.control_period_s, per = 1.0 / (I.rate_hz * p);
-  if (!(p >= 1e-6 && p <= 1.0)) throw std::runtime_error("attribute control_period_s: " + num(p) + ", expected a period in [1e-6, 1] s");
+  if (!(p >= 1e-6 && p <= 1.0))
+    throw std::runtime_error("attribute control_period_s: " + num(p) + ", expected a period in [1e-6, 1] s");
   if (!(per >= 1.0 - 1e-9) || std::abs(per - std::round(per)) > 1e-6 * per) {
-    throw std::runtime_error("attributes rate_hz and control_period_s: a step rate of " + num(I.rate_hz) + " Hz is not the control rate (" +
-                             num(1.0 / p) + " Hz) divided by a whole number");
+    throw std::runtime_error("attributes rate_hz and control_period_s: a step rate of " + num(I.rate_hz) +
+                             " Hz is not the control rate (" + num(1.0 / p) + " Hz) divided by a whole number");
   }
   auto count = [&](const char* name, long& out) {
     double v = 0;
     if (!h5::read_attr(f, name, v)) return false;
-    if (!(v >= 0 && v <= 1e12) || v != std::floor(v)) throw std::runtime_error(std::string("attribute ") + name + ": " + num(v) + ", expected a count");
+    if (!(v >= 0 && v <= 1e12) || v != std::floor(v))
+      throw std::runtime_error(std::string("attribute ") + name + ": " + num(v) + ", expected a count");
     out = static_cast<long>(v);
     return true;
   };
   long steps = 0;
   count("dropped_steps", I.dropped_steps);
   count("dropped_control_rows", I.dropped_control_rows);
-  if (count("steps", steps) && (I.complete ? static_cast<std::uint64_t>(steps) != I.steps : static_cast<std::uint64_t>(steps) > I.steps)) {
-    throw std::runtime_error("attribute steps: " + std::to_string(steps) + ", /timestamps has " + std::to_string(I.steps) + " rows");
+  if (count("steps", steps) &&
+      (I.complete ? static_cast<std::uint64_t>(steps) != I.steps : static_cast<std::uint64_t>(steps) > I.steps)) {
+    throw std::runtime_error("attribute steps: " + std::to_string(steps) + ", /timestamps has " + std::to_string(I.steps) +
+                             " rows");
   }
   // every step is a control cycle: a complete episode has no more cycles than its steps,
   // written or dropped, span (in one cut short the cycles run ahead of the rendered steps)
-  const double spanned = I.complete ? (static_cast<double>(I.steps) + 1.0 + static_cast<double>(std::max(0L, I.dropped_steps))) * std::round(per)
-                                    : static_cast<double>(kMaxSteps) * 100.0;
+  const double spanned =
+      I.complete ? (static_cast<double>(I.steps) + 1.0 + static_cast<double>(std::max(0L, I.dropped_steps))) * std::round(per)
+                 : static_cast<double>(kMaxSteps) * 100.0;
   if (static_cast<double>(I.control_rows) > spanned) {
     throw std::runtime_error(std::string(L::kControlT) + ": " + std::to_string(I.control_rows) + " rows, more than the " +
                              num(spanned) + " cycles its steps span");
@@ -376,18 +425,23 @@ void EpisodeFile::read_attributes() {
     const char* name;
     std::string* out;
     std::size_t max;
-  } texts[] = {{"format", &I.format, kMaxNameBytes},       {"robot_model", &I.robot_model, kMaxTextBytes},
-               {"robot_model_name", &I.robot_model_name, kMaxTextBytes}, {"robot_model_sha256", &I.robot_model_sha256, 64},
-               {"ulna_version", &I.ulna_version, kMaxNameBytes}, {"created", &I.created, kMaxNameBytes},
+  } texts[] = {{"format", &I.format, kMaxNameBytes},
+               {"robot_model", &I.robot_model, kMaxTextBytes},
+               {"robot_model_name", &I.robot_model_name, kMaxTextBytes},
+               {"robot_model_sha256", &I.robot_model_sha256, 64},
+               {"ulna_version", &I.ulna_version, kMaxNameBytes},
+               {"created", &I.created, kMaxNameBytes},
                {"operator_calibration", &I.operator_calibration, io::kMaxJsonFileBytes},
                {"camera_intrinsics", &I.camera_intrinsics, io::kMaxJsonFileBytes},
-               {"control_config", &I.control_config, io::kMaxJsonFileBytes}, {"ended", &I.ended, kMaxNameBytes}};
+               {"control_config", &I.control_config, io::kMaxJsonFileBytes},
+               {"ended", &I.ended, kMaxNameBytes}};
   for (const auto& t : texts) {
     if (h5::read_attr(f, t.name, *t.out, t.max)) check_utf8(std::string("attribute ") + t.name, *t.out);
   }
   check_ended(I.ended);
-  for (const auto& [name, text] : {std::pair{"operator_calibration", &I.operator_calibration},
-                                   std::pair{"camera_intrinsics", &I.camera_intrinsics}, std::pair{"control_config", &I.control_config}}) {
+  for (const auto& [name, text] :
+       {std::pair{"operator_calibration", &I.operator_calibration}, std::pair{"camera_intrinsics", &I.camera_intrinsics},
+        std::pair{"control_config", &I.control_config}}) {
     std::string why;
     if (!text->empty() && io::parse_json(*text, {io::kMaxJsonFileBytes, io::kMaxJsonFileDepth}, why).is_discarded()) {
       throw std::runtime_error(std::string("attribute ") + name + ": " + why);
@@ -487,9 +541,10 @@ std::vector<double> EpisodeFile::rows(const char* name, std::uint64_t first, std
 std::vector<double> EpisodeFile::all(const char* name) const {
   const h5::Handle ds = open_dataset(name);
   const std::vector<hsize_t> d = h5::dims(ds.get());
-  return rows(name, 0, d.empty() ? 0 : std::min<std::uint64_t>(d[0], std::string(name).rfind("/ulna/control", 0) == 0
-                                                                          ? info_.control_rows
-                                                                          : info_.steps));
+  return rows(name, 0,
+              d.empty() ? 0
+                        : std::min<std::uint64_t>(
+                              d[0], std::string(name).rfind("/ulna/control", 0) == 0 ? info_.control_rows : info_.steps));
 }
 
 void EpisodeFile::image(bool right, std::uint64_t i, std::vector<std::uint8_t>& rgb) const {

@@ -19,8 +19,8 @@ namespace ulna::episode {
 inline constexpr std::uint64_t kMaxSteps = 100'000'000;  ///< 23 days at 50 Hz
 inline constexpr std::uint64_t kMaxJoints = 4096;
 inline constexpr std::uint64_t kMaxImageSide = 8192;
-inline constexpr std::size_t kMaxNameBytes = 256;     ///< a joint, sensor, camera or side name
-inline constexpr std::size_t kMaxTextBytes = 4096;    ///< a path, a scenario's or session's name
+inline constexpr std::size_t kMaxNameBytes = 256;   ///< a joint, sensor, camera or side name
+inline constexpr std::size_t kMaxTextBytes = 4096;  ///< a path, a scenario's or session's name
 
 struct DatasetInfo {
   std::string path;
@@ -30,13 +30,13 @@ struct DatasetInfo {
 
 struct EpisodeInfo {
   std::string path;
-  bool complete = false;          ///< the writer closed it (FALSE: cut short; holds the steps up to its last flush)
-  std::string ended;              ///< how the run ended: input_done, interrupted, fault, error ("": not said, an older file or not closed)
+  bool complete = false;  ///< the writer closed it (FALSE: cut short; holds the steps up to its last flush)
+  std::string ended;  ///< how the run ended: input_done, interrupted, fault, error ("": not said, an older file or not closed)
   bool sim = true;
   double rate_hz = 0.0, control_period_s = 0.0;
-  std::uint64_t steps = 0;        ///< rows of /timestamps (every per-step dataset is checked to have as many)
-  std::uint64_t control_rows = 0; ///< rows of /ulna/control/t
-  double t0 = 0.0, t1 = 0.0;      ///< first and last step's time [s]
+  std::uint64_t steps = 0;         ///< rows of /timestamps (every per-step dataset is checked to have as many)
+  std::uint64_t control_rows = 0;  ///< rows of /ulna/control/t
+  double t0 = 0.0, t1 = 0.0;       ///< first and last step's time [s]
   std::vector<std::string> joint_names, touch_names, camera_names;
   bool images = false;
   std::uint64_t image_width = 0, image_height = 0;
@@ -76,6 +76,11 @@ class EpisodeFile {
   // the checks of the constructor, in this order; each throws std::runtime_error without the path
   void read_rate();
   void check_shapes();
+  /// check_shapes' parts: the per-step datasets' rows and columns (n joints), the two cameras',
+  /// the control-rate datasets'.
+  void check_step_datasets(hsize_t n);
+  void check_images();
+  void check_control(hsize_t n);
   std::vector<hsize_t> shape(const char* name, h5::Kind kind, std::size_t rank);
   void read_attributes();
   void read_names();

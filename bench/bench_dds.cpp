@@ -26,8 +26,7 @@
 namespace ud = ulna::dds;
 
 static std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 static int echo_node(int domain, const ud::CommandKey& key, int samples) {
@@ -94,8 +93,10 @@ int main(int argc, char** argv) {
         break;
       }
     }
-    if (got) one_way_us.push_back(1e-3 * static_cast<double>(now_ns() - c.stamp_ns()) / 2.0);
-    else ++lost;
+    if (got)
+      one_way_us.push_back(1e-3 * static_cast<double>(now_ns() - c.stamp_ns()) / 2.0);
+    else
+      ++lost;
     if (i % 500 == 0) std::fprintf(stderr, "bench dds: %d/%d\n", i, samples);
   }
   ::waitpid(child, nullptr, 0);
@@ -105,8 +106,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   auto q = [&](double f) { return one_way_us[static_cast<std::size_t>(f * (one_way_us.size() - 1))]; };
-  std::printf("{\"bench\": \"dds_tracker_to_command\", \"samples\": %d, \"lost\": %d, "
-              "\"one_way_us\": {\"median\": %.1f, \"p99\": %.1f, \"max\": %.1f}}\n",
-              samples, lost, q(0.5), q(0.99), one_way_us.back());
+  std::printf(
+      "{\"bench\": \"dds_tracker_to_command\", \"samples\": %d, \"lost\": %d, "
+      "\"one_way_us\": {\"median\": %.1f, \"p99\": %.1f, \"max\": %.1f}}\n",
+      samples, lost, q(0.5), q(0.99), one_way_us.back());
   return 0;
 }

@@ -26,8 +26,7 @@ using namespace ulna;
 
 std::vector<Pose> random_poses(const ArmParams& arm, std::size_t n) {
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> full(-std::numbers::pi, std::numbers::pi),
-      roll(-1.5, 1.5), elbow(-3.0, -0.05);
+  std::uniform_real_distribution<double> full(-std::numbers::pi, std::numbers::pi), roll(-1.5, 1.5), elbow(-3.0, -0.05);
   std::vector<Pose> v(n);
   for (auto& X : v) X = tracker_pose(arm, {full(rng), roll(rng), full(rng), elbow(rng), full(rng), 0.0});
   return v;

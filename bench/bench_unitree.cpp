@@ -88,7 +88,8 @@ void BM_GoLowCmdWithCrc(benchmark::State& state) {
   }
   unitree_go::msg::dds_::LowCmd_ c;
   for (auto _ : state) {
-    unitree::fill_low_cmd(unitree::h1_board(), unitree::Channel::kArmSdk, motors, fields, unitree::BodyExtras{{}, 0.0, 0.0, 1.0}, c);
+    unitree::fill_low_cmd(unitree::h1_board(), unitree::Channel::kArmSdk, motors, fields, unitree::BodyExtras{{}, 0.0, 0.0, 1.0},
+                          c);
     benchmark::DoNotOptimize(c.crc());
   }
 }

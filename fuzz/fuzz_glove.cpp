@@ -12,7 +12,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // the first line is the configuration, the rest are samples
   const std::size_t nl = text.find('\n');
   std::string why;
-  const nlohmann::json cj = ulna::io::parse_json(text.substr(0, nl), {ulna::io::kMaxJsonFileBytes, ulna::io::kMaxJsonFileDepth}, why);
+  const nlohmann::json cj =
+      ulna::io::parse_json(text.substr(0, nl), {ulna::io::kMaxJsonFileBytes, ulna::io::kMaxJsonFileDepth}, why);
   ulna::io::GloveConfig c;
   try {
     if (cj.is_discarded()) {

@@ -9,7 +9,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const ulna::RobotInfo info = [] {
     ulna::RobotInfo r;
-    for (const char* n : {"right_shoulder_pitch", "right_elbow", "left_elbow", "left_wrist_yaw"}) r.joints.push_back({n, -2.0, 2.0, 10.0});
+    for (const char* n : {"right_shoulder_pitch", "right_elbow", "left_elbow", "left_wrist_yaw"})
+      r.joints.push_back({n, -2.0, 2.0, 10.0});
     return r;
   }();
   std::istringstream in(ulna::fuzz::text(data, size));

@@ -59,7 +59,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     client.close();  // ... and then nothing: the server reads end of stream after the input
     ++hub.sessions;
     ++hub.websockets;  // admitted, as the HTTP session does before it hands the stream on
-    std::make_shared<WsSession<beast::test::stream>>(std::move(server), hub, Slot(hub.sessions), /*control=*/true)->run(upgrade_request());
+    std::make_shared<WsSession<beast::test::stream>>(std::move(server), hub, Slot(hub.sessions), /*control=*/true)
+        ->run(upgrade_request());
     ioc.poll();
     hub.publish_frame(std::vector<std::uint8_t>(100, 0xd8));  // a frame while reading, if still open
     ioc.run();

@@ -18,7 +18,7 @@ packages=(
   chromium
   libhdf5-dev hdf5-tools python3-h5py python3-numpy
   libavformat-dev libavcodec-dev libswscale-dev libavutil-dev
-  clang-14 libclang-rt-14-dev
+  clang-14 libclang-rt-14-dev clang-format-14
 )
 
 missing=()

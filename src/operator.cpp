@@ -39,10 +39,14 @@ const char* validate(const OperatorModel& m) noexcept {
       std::snprintf(why, sizeof why, "%s: a value is not finite", side);
       return why;
     }
-    if (!(a.upper_arm >= kMinArmLength && a.upper_arm <= kMaxArmLength)) return bad("upper_arm", a.upper_arm, "m is not a human upper arm (0.05 to 1 m)");
-    if (!(a.forearm() >= kMinArmLength && a.forearm() <= kMaxArmLength)) return bad("elbow_in_tracker (length)", a.forearm(), "m is not a human forearm (0.05 to 1 m)");
+    if (!(a.upper_arm >= kMinArmLength && a.upper_arm <= kMaxArmLength))
+      return bad("upper_arm", a.upper_arm, "m is not a human upper arm (0.05 to 1 m)");
+    if (!(a.forearm() >= kMinArmLength && a.forearm() <= kMaxArmLength))
+      return bad("elbow_in_tracker (length)", a.forearm(), "m is not a human forearm (0.05 to 1 m)");
     const double reach = m.torso_reference ? 1.0 : 3.0;
-    if (!(a.p_CS.norm() <= reach)) return bad("shoulder (distance)", a.p_CS.norm(), m.torso_reference ? "m from the chest reference (at most 1 m)" : "m from the origin (at most 3 m)");
+    if (!(a.p_CS.norm() <= reach))
+      return bad("shoulder (distance)", a.p_CS.norm(),
+                 m.torso_reference ? "m from the chest reference (at most 1 m)" : "m from the origin (at most 3 m)");
     if (!(std::abs(a.axis_T.norm() - 1.0) < 1e-6)) return bad("forearm_axis (norm)", a.axis_T.norm(), "is not a unit vector");
     const Eigen::Vector3d x = a.x_T - a.x_T.dot(a.axis_T) * a.axis_T;
     if (!(x.norm() > 1e-3)) return bad("forearm_x (off the axis)", x.norm(), "is zero or along the forearm axis");
@@ -202,12 +206,13 @@ Twists forearm_twists(const std::vector<Pose>& X, const Eigen::Vector3d& c) {
 /// What makes the calibration doubtful: a poor fit, an undetermined one, implausible lengths, no twists.
 void list_problems(ArmCalibration& out, double L, const Eigen::Vector3d& c) {
   if (out.rms_m > 0.005) {
-    out.problems.push_back("the elbow does not stay on a sphere about the shoulder (RMS " +
-                           std::to_string(out.rms_m * 1000) + " mm): the tracker slipped, or the shoulder moved");
+    out.problems.push_back("the elbow does not stay on a sphere about the shoulder (RMS " + std::to_string(out.rms_m * 1000) +
+                           " mm): the tracker slipped, or the shoulder moved");
   }
   if (!(out.conditioning < 1e10)) {
-    out.problems.push_back("the sequence does not determine the shoulder and the elbow: include elbow bends and "
-                           "upper-arm motions forward and sideways");
+    out.problems.push_back(
+        "the sequence does not determine the shoulder and the elbow: include elbow bends and "
+        "upper-arm motions forward and sideways");
   }
   if (L < 0.15 || L > 0.45 || c.norm() < 0.1 || c.norm() > 0.45) {
     out.problems.push_back("implausible lengths: upper arm " + std::to_string(L) + " m, tracker to elbow " +

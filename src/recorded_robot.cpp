@@ -12,8 +12,7 @@ RecordedRobot::RecordedRobot(RobotInfo info, std::vector<RecordedState> states)
   if (states_.empty()) throw std::invalid_argument("a recorded robot needs at least one state");
   for (std::size_t k = 0; k < states_.size(); ++k) {
     const auto& s = states_[k];
-    if (s.q.size() != info_.joints.size() || s.qd.size() != info_.joints.size() ||
-        s.touch.size() != info_.touch_sensors.size()) {
+    if (s.q.size() != info_.joints.size() || s.qd.size() != info_.joints.size() || s.touch.size() != info_.touch_sensors.size()) {
       throw std::invalid_argument("recorded state " + std::to_string(k) + " does not match the robot's " +
                                   std::to_string(info_.joints.size()) + " joints and " +
                                   std::to_string(info_.touch_sensors.size()) + " touch sensors");

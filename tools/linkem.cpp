@@ -66,11 +66,16 @@ int main(int argc, char** argv) {
   unsigned seed = 1;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
-    if (k == "--a") a = v;
-    else if (k == "--b") b = v;
-    else if (k == "--delay-ms") delay_ms = std::atof(v.c_str());
-    else if (k == "--loss") loss_pct = std::atof(v.c_str());
-    else if (k == "--seed") seed = static_cast<unsigned>(std::atoi(v.c_str()));
+    if (k == "--a")
+      a = v;
+    else if (k == "--b")
+      b = v;
+    else if (k == "--delay-ms")
+      delay_ms = std::atof(v.c_str());
+    else if (k == "--loss")
+      loss_pct = std::atof(v.c_str());
+    else if (k == "--seed")
+      seed = static_cast<unsigned>(std::atoi(v.c_str()));
     else {
       std::fprintf(stderr, "ulna_linkem: unknown option %s\n", k.c_str());
       return 2;

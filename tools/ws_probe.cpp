@@ -51,8 +51,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   const double s = elapsed();
-  std::printf("{\"state_messages\": %ld, \"frames\": %ld, \"seconds\": %.3f, \"state_rate_hz\": %.2f, \"frame_rate_hz\": %.2f, "
-              "\"bytes\": %.0f}\n",
-              texts, binaries, s, texts / s, binaries / s, bytes);
+  std::printf(
+      "{\"state_messages\": %ld, \"frames\": %ld, \"seconds\": %.3f, \"state_rate_hz\": %.2f, \"frame_rate_hz\": %.2f, "
+      "\"bytes\": %.0f}\n",
+      texts, binaries, s, texts / s, binaries / s, bytes);
   return 0;
 }

@@ -38,7 +38,9 @@ void register_bench(CLI::App& app) {
       "   \"kdl_lma_success\", \"ratio_lma\", ...}, \"left\": {...}}}\n\n"
       "Examples:\n  ulna bench ik --json\n  ulna bench ik --model models/unitree_g1/scene.xml");
   cmd->add_option("--solves", ik.solves, "ulna solves to time")->check(CLI::Range(1000L, 100000000L))->capture_default_str();
-  cmd->add_option("--kdl-solves", ik.kdl_solves, "solves per KDL solver")->check(CLI::Range(10L, 10000000L))->capture_default_str();
+  cmd->add_option("--kdl-solves", ik.kdl_solves, "solves per KDL solver")
+      ->check(CLI::Range(10L, 10000000L))
+      ->capture_default_str();
   cmd->add_option("--seed", ik.seed, "random seed")->capture_default_str();
   cmd->add_flag("--json", ik.json, "print one JSON object");
   static bench::ChainIkBenchOptions chain;

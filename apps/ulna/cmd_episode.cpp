@@ -17,8 +17,8 @@
 namespace ulna::cli {
 namespace {
 
-using nlohmann::json;
 using io::terminal_safe;  // every string taken from the file printed through it
+using nlohmann::json;
 
 std::string shape_string(const std::vector<std::uint64_t>& d) {
   std::string s = "(";
@@ -50,7 +50,8 @@ void print_inspect(const episode::EpisodeFile& ef) {
                 static_cast<unsigned long long>(I.control_rows), 1.0 / I.control_period_s);
   }
   if (I.images) {
-    std::printf("  images: %s, %s, %llu x %llu px\n", I.camera_names.size() > 0 ? terminal_safe(I.camera_names[0]).c_str() : "left",
+    std::printf("  images: %s, %s, %llu x %llu px\n",
+                I.camera_names.size() > 0 ? terminal_safe(I.camera_names[0]).c_str() : "left",
                 I.camera_names.size() > 1 ? terminal_safe(I.camera_names[1]).c_str() : "right",
                 static_cast<unsigned long long>(I.image_width), static_cast<unsigned long long>(I.image_height));
   } else {
@@ -68,9 +69,9 @@ void print_inspect(const episode::EpisodeFile& ef) {
     std::printf("\n");
   }
   std::printf("  %-34s %-22s %s\n", "dataset", "shape", "dtype");
-  for (const auto& d : I.datasets) std::printf("  %-34s %-22s %s\n", d.path.c_str(), shape_string(d.dims).c_str(), d.type.c_str());
+  for (const auto& d : I.datasets)
+    std::printf("  %-34s %-22s %s\n", d.path.c_str(), shape_string(d.dims).c_str(), d.type.c_str());
 }
-
 
 void write_video(const std::string& in, const std::string& out, long every) {
   const episode::EpisodeFile ef(in);
@@ -95,10 +96,12 @@ void write_video(const std::string& in, const std::string& out, long every) {
       std::copy_n(right.data() + r * row, row, frame.data() + static_cast<std::size_t>(r) * 3 * W + row);
     }
     video.add(frame.data());
-    if (i % 250 == 0) std::fprintf(stderr, "\r  frame %llu / %llu", static_cast<unsigned long long>(i), static_cast<unsigned long long>(I.steps));
+    if (i % 250 == 0)
+      std::fprintf(stderr, "\r  frame %llu / %llu", static_cast<unsigned long long>(i), static_cast<unsigned long long>(I.steps));
   }
   video.finish();
-  std::fprintf(stderr, "\rulna episode video: %ld frames (%d x %d, the left and right camera side by side) at %g fps, %s, to %s\n",
+  std::fprintf(stderr,
+               "\rulna episode video: %ld frames (%d x %d, the left and right camera side by side) at %g fps, %s, to %s\n",
                video.frames(), W, H, I.rate_hz / static_cast<double>(every), video.codec().c_str(), out.c_str());
 }
 
@@ -124,7 +127,8 @@ void replay(const teleop::ReplayOptions& o, bool as_json) {
   // the reader refuses non-finite commands and start states; a replay that still ends in
   // non-finite joints is a failed run, not a deviation to print
   if (!std::isfinite(r["rms_qpos_deviation_rad"].get<double>()) || !std::isfinite(r["max_qpos_deviation_rad"].get<double>())) {
-    throw std::runtime_error(o.path + ": the replayed joints became non-finite (the simulation diverged from the "
+    throw std::runtime_error(o.path +
+                             ": the replayed joints became non-finite (the simulation diverged from the "
                              "recorded commands)");
   }
   if (as_json) {
@@ -133,14 +137,16 @@ void replay(const teleop::ReplayOptions& o, bool as_json) {
   }
   std::printf("ulna episode replay: %s, %s commands, %ld cycles, %ld steps compared\n", terminal_safe(o.path).c_str(),
               o.source.c_str(), r["cycles"].get<long>(), r["steps_compared"].get<long>());
-  std::printf("  largest joint deviation from the recording: %.3g rad (%s at t = %.2f s); RMS %.3g rad\n",
-              r["max_qpos_deviation_rad"].get<double>(),
-              r["max_qpos_deviation_joint"].is_string() ? terminal_safe(r["max_qpos_deviation_joint"].get<std::string>()).c_str() : "-",
-              r["max_qpos_deviation_t"].get<double>(), r["rms_qpos_deviation_rad"].get<double>());
+  std::printf(
+      "  largest joint deviation from the recording: %.3g rad (%s at t = %.2f s); RMS %.3g rad\n",
+      r["max_qpos_deviation_rad"].get<double>(),
+      r["max_qpos_deviation_joint"].is_string() ? terminal_safe(r["max_qpos_deviation_joint"].get<std::string>()).c_str() : "-",
+      r["max_qpos_deviation_t"].get<double>(), r["rms_qpos_deviation_rad"].get<double>());
   if (r.contains("max_tau_deviation_nm")) {
     std::printf("  largest torque difference from the recorded torques: %.3g N m\n", r["max_tau_deviation_nm"].get<double>());
   }
-  const json& recorded = r.contains("recorded_objects") && r["recorded_objects"].is_object() ? r["recorded_objects"] : json::object();
+  const json& recorded =
+      r.contains("recorded_objects") && r["recorded_objects"].is_object() ? r["recorded_objects"] : json::object();
   const json objects = r.value("objects", json::object());
   for (const auto& [name, ob] : objects.items()) {
     const double rec = recorded.contains(name) ? number(recorded[name], "max_lift_m") : NAN;
@@ -154,12 +160,14 @@ void replay(const teleop::ReplayOptions& o, bool as_json) {
 }  // namespace
 
 void register_episode(CLI::App& app) {
-  auto* ep = app.add_subcommand("episode", "demonstration episodes (HDF5, from ulna run --record-episode): inspect, replay, video, view");
+  auto* ep = app.add_subcommand("episode",
+                                "demonstration episodes (HDF5, from ulna run --record-episode): inspect, replay, video, view");
   ep->require_subcommand(1);
-  ep->footer("The layout: docs/episodes.md.\n\nExamples:\n"
-             "  ulna run --headless --scenario grasp --record-episode g.hdf5\n"
-             "  ulna episode inspect g.hdf5\n  ulna episode replay g.hdf5\n  ulna episode video g.hdf5 --out g.mp4\n"
-             "  ulna episode view g.hdf5");
+  ep->footer(
+      "The layout: docs/episodes.md.\n\nExamples:\n"
+      "  ulna run --headless --scenario grasp --record-episode g.hdf5\n"
+      "  ulna episode inspect g.hdf5\n  ulna episode replay g.hdf5\n  ulna episode video g.hdf5 --out g.mp4\n"
+      "  ulna episode view g.hdf5");
 
   static std::string in_file;
   static bool in_json = false;
@@ -196,7 +204,8 @@ void register_episode(CLI::App& app) {
 
 #ifdef ULNA_HAVE_VIEWER
   static teleop::EpisodeViewOptions vw;
-  auto* view = ep->add_subcommand("view", "scrub through an episode in the viewer (a browser): the robot, the cameras, the plots");
+  auto* view =
+      ep->add_subcommand("view", "scrub through an episode in the viewer (a browser): the robot, the cameras, the plots");
   view->add_option("file", vw.path, "the episode (.hdf5)")->required();
   view->add_option("--serve", vw.serve, "ADDR:PORT to serve at")->capture_default_str();
   view->add_option("--model", vw.model, "the robot's description (default: the one the episode names)");

@@ -153,9 +153,14 @@ void register_glove(CLI::App& app) {
   synth->footer("Example:\n  ulna glove synth --layout cyberglove-22 --out calib.jsonl --noise 1.0");
   synth->add_option("--layout", o.layout, "glove layout")->check(glove_layout_name())->capture_default_str();
   synth->add_option("--out", o.out, "session file")->required();
-  synth->add_option("--samples", o.samples, "samples per pose (1 to 100000)")->check(CLI::Range(1, 100000))->capture_default_str();
-  synth->add_option("--noise", o.noise, "raw sensor noise (standard deviation, raw units; default 1, or 0.01 for a layout "
-                    "that reads angles [rad])")->check(kNonNegative);
+  synth->add_option("--samples", o.samples, "samples per pose (1 to 100000)")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  synth
+      ->add_option("--noise", o.noise,
+                   "raw sensor noise (standard deviation, raw units; default 1, or 0.01 for a layout "
+                   "that reads angles [rad])")
+      ->check(kNonNegative);
   synth->add_option("--seed", o.seed, "seed")->capture_default_str();
   synth->callback([] { exit_code() = run_synth(o); });
   auto* cal = glove->add_subcommand("calibrate", "fit gain and offset per sensor from a recorded sequence");
@@ -171,7 +176,9 @@ void register_glove(CLI::App& app) {
   cal->callback([] { exit_code() = run_calibrate(o); });
   auto* map = glove->add_subcommand("map", "raw glove values to human joint angles and robot hand targets");
   map->footer("Reads {\"glove_raw\": [...]} lines on stdin.\n\nExample:\n  ulna glove map --config glove.json < raw.jsonl");
-  map->add_option("--config", o.config, "glove configuration (from `ulna glove calibrate`)")->required()->check(CLI::ExistingFile);
+  map->add_option("--config", o.config, "glove configuration (from `ulna glove calibrate`)")
+      ->required()
+      ->check(CLI::ExistingFile);
   map->callback([] { exit_code() = run_map(o); });
 }
 

@@ -29,9 +29,7 @@ void add_arm_options(CLI::App* cmd, ArmOptions& o) {
   cmd->add_option("--forearm", o.forearm, "forearm length e2, elbow centre to tracker origin [m]")
       ->check(kPositive)
       ->capture_default_str();
-  cmd->add_option("--side", o.side, "which arm: right or left")
-      ->check(CLI::IsMember({"right", "left"}))
-      ->capture_default_str();
+  cmd->add_option("--side", o.side, "which arm: right or left")->check(CLI::IsMember({"right", "left"}))->capture_default_str();
   cmd->add_option("--limits", o.limits,
                   "joint limits: 'branch' (the unique branch of docs/kinematics.md, clamps nothing) or 'human'")
       ->check(CLI::IsMember({"branch", "human"}))
@@ -47,9 +45,7 @@ ArmParams make_arm(const ArmOptions& o) {
   return a;
 }
 
-json error_line(long line, const std::string& why) {
-  return json{{"line", line}, {"status", "error"}, {"error", why}};
-}
+json error_line(long line, const std::string& why) { return json{{"line", line}, {"status", "error"}, {"error", why}}; }
 
 /// One `ulna ik` output line.
 json ik_line(const IkResult& r, const std::optional<double>& t, const std::string& side) {
@@ -119,8 +115,8 @@ int run_ik(const ArmOptions& o, bool summary) {
   std::cout.flush();
   if (summary) {
     const long solved = total - failed;
-    std::cerr << "ulna ik: " << total << " lines, " << solved << " solved, " << failed << " failed ("
-              << o.side << " arm, e1 = " << o.upper_arm << " m, e2 = " << o.forearm << " m)\n";
+    std::cerr << "ulna ik: " << total << " lines, " << solved << " solved, " << failed << " failed (" << o.side
+              << " arm, e1 = " << o.upper_arm << " m, e2 = " << o.forearm << " m)\n";
     for (const auto& [k, v] : counts) std::cerr << "  " << k << ": " << v << "\n";
     std::cerr << "  max |residual|: " << max_abs_residual << " m\n";
     if (solved > 0) std::cerr << "  mean solve time (incl. clock): " << solve_ns / solved << " ns\n";
@@ -198,7 +194,8 @@ void register_kinematics(CLI::App& app) {
       "forearm direction's and, where a joint can roll the forearm, its roll's [rad]).\n\n"
       "Examples:\n"
       "  echo '{\"p\": [0.25, 0, -0.3], \"R\": [[0,0,-1],[0,1,0],[1,0,0]]}' | ulna ik --upper-arm 0.3 --forearm 0.25\n"
-      "  echo '{\"q\": [0.3, -0.2, 0.1, 1.0]}' | ulna fk --model models/unitree_h1/scene.xml | ulna ik --model models/unitree_h1/scene.xml");
+      "  echo '{\"q\": [0.3, -0.2, 0.1, 1.0]}' | ulna fk --model models/unitree_h1/scene.xml | ulna ik --model "
+      "models/unitree_h1/scene.xml");
   add_arm_options(ik, ik_opts);
   add_chain_options(ik, ik_chain);
   ik->add_flag("--summary", summary, "print a summary (counts by status, residuals, time) on stderr");

@@ -42,11 +42,11 @@ void register_node(CLI::App& app) {
       ->check(CLI::IsMember({"ulna", "unitree-hg", "unitree-go"}))
       ->capture_default_str();
   r->add_option("--model", ro.model, "MJCF scene (default: the bundled scene)");
-  r->add_option("--duration", ro.duration, "simulated seconds, paced in real time; 0 = until Ctrl-C")
-      ->check(kNonNegative);
+  r->add_option("--duration", ro.duration, "simulated seconds, paced in real time; 0 = until Ctrl-C")->check(kNonNegative);
   r->add_option("--stale", ro.stale, "hold the measured position after this long without an accepted command [s]")
       ->check(kPositive);
-  r->add_option("--torque-timeout", ro.torque_timeout, "hold the measured position after this long without an accepted torque command [s]")
+  r->add_option("--torque-timeout", ro.torque_timeout,
+                "hold the measured position after this long without an accepted torque command [s]")
       ->check(kPositive);
   r->add_option("--state-rate", ro.state_rate, "robot state messages per second [Hz]")->check(CLI::Range(1.0, 1000.0));
   r->add_option("--start-pose", ro.start_pose, "named pose the robot starts in: zero or ready")->check(pose_name());
@@ -67,7 +67,9 @@ void register_node(CLI::App& app) {
   auto* g = node->add_subcommand("geometry", "the geometric simulator: robot states in, mass properties and interference out");
   g->add_option("--model", go.model, "MJCF scene (default: the bundled scene)");
   g->add_option("--duration", go.duration, "wall seconds; 0 = until Ctrl-C")->check(kNonNegative);
-  g->add_option("--stop-distance", go.stop, "report interference at or below this distance [m] (0: touching; the controller's avoidance keeps 0.01 m on its commands)")
+  g->add_option(
+       "--stop-distance", go.stop,
+       "report interference at or below this distance [m] (0: touching; the controller's avoidance keeps 0.01 m on its commands)")
       ->check(kNonNegative);
   add_domain_option(*g, go.domain);
   g->callback([] { exit_code() = programs::run_geometry_node(go); });

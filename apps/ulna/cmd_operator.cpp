@@ -35,7 +35,9 @@ void register_retarget(CLI::App& app) {
       "Example:\n  ulna retarget --operator operator.json --retarget position < session.jsonl");
   rt->add_option("--model", rt_model, "MJCF scene (default: models/scene.xml)");
   rt->add_option("--operator", rt_operator, "operator calibration (for world-frame samples)")->check(CLI::ExistingFile);
-  rt->add_option("--retarget", rt_mode, "posture or position")->check(CLI::IsMember({"posture", "position"}))->capture_default_str();
+  rt->add_option("--retarget", rt_mode, "posture or position")
+      ->check(CLI::IsMember({"posture", "position"}))
+      ->capture_default_str();
   rt->add_option("--scale", rt_scale, "position mode scale (default: the arm-length ratio)")->check(kNonNegative);
   rt->callback([] { exit_code() = programs::run_retarget(rt_model, rt_operator, rt_mode, rt_scale); });
 }
@@ -59,10 +61,12 @@ void register_import_bvh(CLI::App& app) {
   bvh->add_option("file", bvh_path, "BVH file")->required()->check(CLI::ExistingFile);
   bvh->add_option("--out", bvh_out, "session file to write")->required();
   bvh->add_option("--operator-out", bvh_op, "write the skeleton's operator calibration here");
-  bvh->add_option("--report", bvh_report, "write what was matched, the units, the chest frame and the clamped fractions here (JSON)");
+  bvh->add_option("--report", bvh_report,
+                  "write what was matched, the units, the chest frame and the clamped fractions here (JSON)");
   bvh->add_option("--model", bvh_model, "the robot for --report's clamped fractions (default: the bundled scene)");
   bvh->add_option("--scale", bo.scale, "file units to metres (default: from the skeleton's size)")->check(kPositive);
-  bvh->add_option("--reference-frame", bo.reference_frame, "the frame that defines the anatomical frames (negative: from the end)")
+  bvh->add_option("--reference-frame", bo.reference_frame,
+                  "the frame that defines the anatomical frames (negative: from the end)")
       ->capture_default_str();
   bvh->add_option("--up", bo.up, "the file's up axis: auto (from the spine), y, z, x, -y, -z, -x")
       ->check(CLI::IsMember({"auto", "y", "z", "x", "-y", "-z", "-x", "+y", "+z", "+x"}))

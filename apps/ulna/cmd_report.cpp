@@ -27,8 +27,11 @@ void register_report(CLI::App& app) {
       "--compare: whether RUN reproduces this report within the tolerances of docs/distributed.md;\n"
       "exit code 1 if not.\n\n"
       "Examples:\n  ulna run --headless --scenario cross-arms --report r.json && ulna report r.json --html r.html\n"
-      "  ulna report r.json --compare four.json   # four.json: scripts/netns-run.sh --local --scenario cross-arms --report four.json");
-  rep->add_option("report", rep_in, "a report from ulna run --report (or ulna node control --report)")->required()->check(CLI::ExistingFile);
+      "  ulna report r.json --compare four.json   # four.json: scripts/netns-run.sh --local --scenario cross-arms --report "
+      "four.json");
+  rep->add_option("report", rep_in, "a report from ulna run --report (or ulna node control --report)")
+      ->required()
+      ->check(CLI::ExistingFile);
   rep->add_option("--html", rep_html, "the page to write");
   rep->add_option("--compare", rep_cmp, "another report to check against this one")->check(CLI::ExistingFile);
   rep->add_option("--latency-row", rep_row, "print one table row NAME: a node report's latency (scripts/bench-nodes.sh)");
@@ -37,7 +40,8 @@ void register_report(CLI::App& app) {
     if (rep_html.empty() && rep_cmp.empty() && rep_row.empty()) throw CLI::RequiredError("--html, --compare or --latency-row");
     if (!rep_row.empty()) programs::print_latency_row(r, rep_in, rep_row);
     if (!rep_html.empty()) {  // the page made before the file is opened: a refused report leaves no empty page
-      if (const auto why = teleop::run_report_problem(r); !why.empty()) throw std::runtime_error(rep_in + ": not a run report: " + why);
+      if (const auto why = teleop::run_report_problem(r); !why.empty())
+        throw std::runtime_error(rep_in + ": not a run report: " + why);
       const std::string page = teleop::report_html(r);
       std::ofstream o(rep_html);
       if (!o) throw std::runtime_error("cannot write " + rep_html);
@@ -75,8 +79,6 @@ void register_report_commands(CLI::App& app) {
   bc->add_flag("--json", cb.json, "print one JSON object");
   bc->add_option("--record-episode", cb.episode, "also time the cycle recording an episode to this file (docs/episodes.md)");
   bc->callback([] { exit_code() = bench::run_bench_cycle(cb); });
-
 }
 
 }  // namespace ulna::cli
-

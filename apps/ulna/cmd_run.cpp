@@ -16,17 +16,21 @@ void check_run_options(const RunCli& r) {
   const bool duration = r.o.duration > 0;
   if (r.o.loop && !duration) throw CLI::ValidationError("--loop", "needs --duration (how long to repeat the session)");
   if (r.o.xr && (r.o.serve.empty() || !r.o.allow_control)) {
-    throw CLI::ValidationError("--xr", "the headset as the operator needs --serve and --allow-control (its page sends on a "
+    throw CLI::ValidationError("--xr",
+                               "the headset as the operator needs --serve and --allow-control (its page sends on a "
                                "control session, with the token)");
   }
-  if (!r.o.xr_record_hands.empty() && !r.o.xr) throw CLI::ValidationError("--record-hands", "records a headset's tracked hands: it needs --xr");
+  if (!r.o.xr_record_hands.empty() && !r.o.xr)
+    throw CLI::ValidationError("--record-hands", "records a headset's tracked hands: it needs --xr");
   if (r.release_locomotion && (r.robot == "sim" || r.unitree_channel != "lowcmd")) {
-    throw CLI::ValidationError("--release-locomotion", "releases a Unitree robot's locomotion controller for --unitree-channel "
+    throw CLI::ValidationError("--release-locomotion",
+                               "releases a Unitree robot's locomotion controller for --unitree-channel "
                                "lowcmd only (arm_sdk leaves the robot its own controller)");
   }
   if (r.robot != "sim" && r.headless) throw CLI::ValidationError("--robot", r.robot + " runs in real time: drop --headless");
   if (r.robot != "sim" && (!r.o.serve.empty() || !r.o.episode.path.empty())) {
-    throw CLI::ValidationError("--robot", r.robot + ": --serve and --record-episode need the simulated robot's cameras and scene");
+    throw CLI::ValidationError("--robot",
+                               r.robot + ": --serve and --record-episode need the simulated robot's cameras and scene");
   }
 }
 

@@ -61,9 +61,9 @@ int run_sim(const SimOptions& o) {
   robot.set_joint_positions(q0);
   robot.command_positions(q0);
   const long steps = std::lround(o.duration / robot.info().control_period);
-  std::fprintf(stderr, "ulna sim: %s, %zu joints, holding pose \"%s\" for %.2f s at %.0f Hz%s\n",
-               robot.model_path().c_str(), robot.info().joints.size(), o.joints.empty() ? o.pose.c_str() : "--joints",
-               o.duration, 1.0 / robot.info().control_period, o.realtime ? " (real time)" : "");
+  std::fprintf(stderr, "ulna sim: %s, %zu joints, holding pose \"%s\" for %.2f s at %.0f Hz%s\n", robot.model_path().c_str(),
+               robot.info().joints.size(), o.joints.empty() ? o.pose.c_str() : "--joints", o.duration,
+               1.0 / robot.info().control_period, o.realtime ? " (real time)" : "");
   double max_dev = 0.0;
   std::string worst;
   long self_contact_steps = 0;
@@ -167,7 +167,9 @@ void register_sim(CLI::App& app) {
   auto* bs = b->add_subcommand("sim", "simulation real-time factor at 1 kHz and stereo frames per second");
   bs->footer("Example:\n  ulna bench sim --json");
   bs->add_option("--model", sim_bench.model, "MJCF scene (default: models/scene.xml)");
-  bs->add_option("--duration", sim_bench.duration, "simulated time for the physics run [s]")->capture_default_str()->check(kDuration);
+  bs->add_option("--duration", sim_bench.duration, "simulated time for the physics run [s]")
+      ->capture_default_str()
+      ->check(kDuration);
   bs->add_option("--frames", sim_bench.frames, "stereo frames to render")->check(CLI::Range(1, 1000000))->capture_default_str();
   bs->add_flag("--json", sim_bench.json, "print one JSON object");
   bs->callback([] { exit_code() = bench::run_bench_sim(sim_bench); });

@@ -40,7 +40,8 @@ void register_unitree(CLI::App& app) {
   static CheckCli c;
   auto* u = app.add_subcommand("unitree", "Unitree robots: the preflight before ulna drives one (docs/unitree.md)");
   u->require_subcommand(1);
-  auto* check = u->add_subcommand("check", "read-only preflight: the robot's topics, states, motors, locomotion mode; ready or not");
+  auto* check =
+      u->add_subcommand("check", "read-only preflight: the robot's topics, states, motors, locomotion mode; ready or not");
   check->footer(
       "Joins the DDS domain, lists the Unitree topics discovered, listens to rt/lowstate (family,\n"
       "rate, CRCs, mode_machine, each motor's position, temperature and state bits), asks the\n"
@@ -51,7 +52,9 @@ void register_unitree(CLI::App& app) {
       ->check(one_of({"unitree-hg", "unitree-go"}))
       ->capture_default_str();
   check->add_option("--domain", c.domain, "the robot's DDS domain (default: $ULNA_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
-  check->add_option("--listen", c.listen, "how long to listen to rt/lowstate [s]")->check(finite_number(0.0, true, 60.0))->capture_default_str();
+  check->add_option("--listen", c.listen, "how long to listen to rt/lowstate [s]")
+      ->check(finite_number(0.0, true, 60.0))
+      ->capture_default_str();
   check->add_option("--switcher-timeout", c.switcher_timeout, "how long to wait for the motion switcher's answer [s]")
       ->check(finite_number(0.0, true, 60.0))
       ->capture_default_str();

@@ -36,8 +36,8 @@ int run_chain(const ChainCliOptions& o, bool summary, bool ik);
 inline void parse_image_size(const std::string& s, int& width, int& height) {
   int w = 0, h = 0;
   char x = 0, extra = 0;
-  if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 || h < 16 ||
-      w > 4096 || h > 4096) {
+  if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 || h < 16 || w > 4096 ||
+      h > 4096) {
     throw CLI::ValidationError("--episode-image", "expected WIDTHxHEIGHT, 16 to 4096 px a side (e.g. 640x480), got '" + s + "'");
   }
   width = w;
@@ -77,7 +77,8 @@ inline void check_episode_rate(double rate, double control_period) {
     near += (near.empty() ? "" : " or ") + std::string(b);
   }
   char b[200];
-  std::snprintf(b, sizeof b, "%.6g Hz is not the control rate (%.6g Hz) divided by a whole number (%.6g / 1, 2, 3, ...; the nearest: %s Hz)",
+  std::snprintf(b, sizeof b,
+                "%.6g Hz is not the control rate (%.6g Hz) divided by a whole number (%.6g / 1, 2, 3, ...; the nearest: %s Hz)",
                 rate, control_hz, control_hz, near.c_str());
   throw CLI::ValidationError("--episode-rate", b);
 }
@@ -93,7 +94,8 @@ inline CLI::Validator finite_number(double lower, bool lower_open, double upper 
       [lower, lower_open, upper](std::string& s) -> std::string {
         double v = 0.0;
         if (!CLI::detail::lexical_cast(s, v) || !std::isfinite(v)) return "not a finite number: " + s;
-        if (lower_open ? !(v > lower) : !(v >= lower)) return (lower_open ? "must be > " : "must be >= ") + std::to_string(lower) + ": " + s;
+        if (lower_open ? !(v > lower) : !(v >= lower))
+          return (lower_open ? "must be > " : "must be >= ") + std::to_string(lower) + ": " + s;
         if (v > upper) return "must be at most " + std::to_string(upper) + ": " + s;
         return {};
       },

@@ -41,8 +41,8 @@ void list_commands(const CLI::App& app, const std::string& path) {
   std::cerr << "The commands of '" << path << "':\n";
   for (const CLI::App* s : commands_of(app)) {
     std::string first = s->get_description().substr(0, s->get_description().find('\n'));
-    std::cerr << "  " << s->get_name() << std::string(s->get_name().size() < 12 ? 12 - s->get_name().size() : 1, ' ')
-              << first << "\n";
+    std::cerr << "  " << s->get_name() << std::string(s->get_name().size() < 12 ? 12 - s->get_name().size() : 1, ' ') << first
+              << "\n";
   }
   std::cerr << "'" << path << " COMMAND --help' for a command's options.\n";
 }

@@ -26,7 +26,8 @@ void register_operator_node(CLI::App& node) {
   auto* op = node.add_subcommand("operator", "the operator station: a scenario or session streamed in real time");
   op->add_option("--scenario", oo.run.scenario, "named scenario (ulna run --help lists them)")->check(scenario_name());
   op->add_option("--session", oo.run.session_path, "session file instead of a scenario")->check(CLI::ExistingFile);
-  op->add_option("--operator", oo.run.operator_path, "operator calibration for world-frame tracker samples")->check(CLI::ExistingFile);
+  op->add_option("--operator", oo.run.operator_path, "operator calibration for world-frame tracker samples")
+      ->check(CLI::ExistingFile);
   op->add_option("--retarget", oo.run.retarget, "posture or position")->check(CLI::IsMember({"posture", "position"}));
   op->add_option("--glove-config", oo.run.glove_config, "maps raw glove values in the session")->check(CLI::ExistingFile);
   op->add_option("--model", oo.run.model, "MJCF scene (default: the bundled scene)");
@@ -46,18 +47,19 @@ void register_control_node(CLI::App& node) {
   c->add_option("--report", co.report_path, "write the run report here (default: stdout)");
   c->add_option("--duration", co.duration, "robot seconds after engaging; 0 = until the operator's end event")
       ->check(kNonNegative);
-  c->add_option("--geometry-timeout", co.geometry_timeout, "interlock after this long [s] of control cycles without a newer geometry result (counted in the robot states acted on, so stalls do not count)")
+  c->add_option("--geometry-timeout", co.geometry_timeout,
+                "interlock after this long [s] of control cycles without a newer geometry result (counted in the robot states "
+                "acted on, so stalls do not count)")
       ->check(kPositive)
       ->capture_default_str();
   c->add_option("--stop-within", co.stop_within,
-                 "keep each arm's speed to what the interlock stops within this long of losing the geometry node [s] "
-                 "(its deceleration from the mass properties and effort limits); 0 = no limit")
+                "keep each arm's speed to what the interlock stops within this long of losing the geometry node [s] "
+                "(its deceleration from the mass properties and effort limits); 0 = no limit")
       ->check(kNonNegative)
       ->capture_default_str();
   c->add_option("--robot-timeout", co.robot_timeout, "alarm and stop commanding after this long without robot state [s]")
       ->check(kPositive);
-  c->add_option("--wait", co.wait, "wait this long for the robot and geometry nodes at start-up [s]")
-      ->check(kPositive);
+  c->add_option("--wait", co.wait, "wait this long for the robot and geometry nodes at start-up [s]")->check(kPositive);
   c->add_flag("!--no-geometry", co.require_geometry, "run without a geometry node (no interlock; not safe)");
   c->add_flag("!--no-avoidance", co.control.avoidance.enabled, "disable interference avoidance");
   add_domain_option(*c, co.domain);
@@ -69,8 +71,7 @@ void register_recorder_node(CLI::App& node) {
   auto* r = node.add_subcommand("recorder", "records every topic: operator samples as a session file, the rest as JSON lines");
   r->add_option("session", rc.session_out, "session file to write (replays with ulna run --session)")->required();
   r->add_option("--log", rc.log_out, "also write robot state, commands, geometry, feedback and events here");
-  r->add_option("--duration", rc.duration, "wall seconds; 0 = until the operator's end event or Ctrl-C")
-      ->check(kNonNegative);
+  r->add_option("--duration", rc.duration, "wall seconds; 0 = until the operator's end event or Ctrl-C")->check(kNonNegative);
   add_domain_option(*r, rc.domain);
   r->add_option("--record-episode", rc.episode.path,
                 "also write the loop as a demonstration episode (HDF5, docs/episodes.md): states, commands, operator "

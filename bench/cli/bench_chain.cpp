@@ -18,12 +18,12 @@
 namespace ulna::bench {
 namespace {
 
-using nlohmann::json;
 using cli::Clock;
 using cli::do_not_optimize;
 using cli::ns_between;
 using cli::quantile;
 using cli::timer_overhead_ns;
+using nlohmann::json;
 
 /// The pose that counts as reproduced: the whole tracker pose for chains of 5 or more joints,
 /// the elbow point and the forearm's direction for 4-joint chains [1e-9 m, 1e-9 rad].
@@ -42,7 +42,8 @@ json bench_chain(const ArmChain& c, const ChainIkBenchOptions& o, std::uint64_t 
   for (auto& X : poses) {
     ChainAngles q{};
     for (int i = 0; i < c.size(); ++i) {
-      q[i] = std::uniform_real_distribution<double>(c.joints[static_cast<std::size_t>(i)].lower, c.joints[static_cast<std::size_t>(i)].upper)(rng);
+      q[i] = std::uniform_real_distribution<double>(c.joints[static_cast<std::size_t>(i)].lower,
+                                                    c.joints[static_cast<std::size_t>(i)].upper)(rng);
     }
     X = chain_fk(c, q).X_WT;
   }
@@ -118,19 +119,22 @@ int run_bench_chain_ik(const ChainIkBenchOptions& o) {
   for (const auto& c : o.chains) sim::parse_chain_option(c, specs, false);
   for (const auto& t : o.trackers) sim::parse_chain_option(t, specs, true);
   const double overhead = timer_overhead_ns();
-  json out{{"model", o.model}, {"solves", o.solves}, {"kdl_solves", o.kdl_solves}, {"seed", o.seed}, {"timer_overhead_ns", overhead}};
+  json out{
+      {"model", o.model}, {"solves", o.solves}, {"kdl_solves", o.kdl_solves}, {"seed", o.seed}, {"timer_overhead_ns", overhead}};
   out["chains"] = json::object();
   for (int s = 0; s < 2; ++s) {
     ArmChain c;
     try {
       c = sim::read_arm_chain(m.get(), s == 0 ? Side::kRight : Side::kLeft, specs[static_cast<std::size_t>(s)]);
     } catch (const sim::ChainSpecError&) {
-      throw;  // a given chain that is not one: the caller's (a usage error)
+      throw;                                 // a given chain that is not one: the caller's (a usage error)
     } catch (const std::runtime_error& e) {  // a one-armed robot: time the arm it has
       if (!o.json) std::fprintf(stderr, "ulna bench ik: no %s arm: %s\n", s == 0 ? "right" : "left", e.what());
       continue;
     }
-    if (!o.json) std::fprintf(stderr, "ulna bench ik: timing the %s arm (%s, %d joints)...\n", s == 0 ? "right" : "left", to_string(c.cls).data(), c.size());
+    if (!o.json)
+      std::fprintf(stderr, "ulna bench ik: timing the %s arm (%s, %d joints)...\n", s == 0 ? "right" : "left",
+                   to_string(c.cls).data(), c.size());
     out["chains"][s == 0 ? "right" : "left"] = bench_chain(c, o, o.seed + static_cast<unsigned>(s), overhead);
   }
   if (o.json) {
@@ -138,25 +142,27 @@ int run_bench_chain_ik(const ChainIkBenchOptions& o) {
     return 0;
   }
   std::printf("IK of %s's arms, random reachable poses within the limits, seed %u\n", o.model.c_str(), o.seed);
-  std::printf("  %-6s %-10s %12s %12s %9s %14s %12s %9s %8s\n", "arm", "class", "ulna [ns]", "p99 [ns]", "success", "tracking [ns]",
-              "KDL LMA [ns]", "success", "ratio");
+  std::printf("  %-6s %-10s %12s %12s %9s %14s %12s %9s %8s\n", "arm", "class", "ulna [ns]", "p99 [ns]", "success",
+              "tracking [ns]", "KDL LMA [ns]", "success", "ratio");
   if (out["chains"].empty()) throw std::runtime_error(o.model + ": no arm chain found (see ulna arm --model)");
   for (const char* side : {"right", "left"}) {
     if (!out["chains"].contains(side)) continue;
     const json& c = out["chains"][side];
-    std::printf("  %-6s %-10s %12.1f %12.1f %8.2f%% %14.1f", side, c["class"].get<std::string>().c_str(), c["ulna_ns_median"].get<double>(),
-                c["ulna_ns_p99"].get<double>(), 100 * c["success"].get<double>(), c["ulna_tracking_ns_median"].get<double>());
+    std::printf("  %-6s %-10s %12.1f %12.1f %8.2f%% %14.1f", side, c["class"].get<std::string>().c_str(),
+                c["ulna_ns_median"].get<double>(), c["ulna_ns_p99"].get<double>(), 100 * c["success"].get<double>(),
+                c["ulna_tracking_ns_median"].get<double>());
     if (c.contains("kdl_lma_ns_median")) {
       std::printf(" %12.1f %8.2f%% %7.0fx", c["kdl_lma_ns_median"].get<double>(), 100 * c["kdl_lma_success"].get<double>(),
                   c["ratio_lma"].get<double>());
     }
     std::printf("\n");
   }
-  std::printf("  (medians of single timed solves, clock overhead %.1f ns subtracted; success over the first 4096 poses: the\n"
-              "   pose reproduced by the chain's kinematics (which equal MuJoCo's to 1e-12, tests/kinematics/test_arm_chain.cpp)\n"
-              "   to 1e-9 m and rad for ulna (4-joint arms: the elbow and the forearm's direction), 1e-6 for KDL;\n"
-              "   tracking = a smooth path at 1 kHz, the previous solution near)\n",
-              overhead);
+  std::printf(
+      "  (medians of single timed solves, clock overhead %.1f ns subtracted; success over the first 4096 poses: the\n"
+      "   pose reproduced by the chain's kinematics (which equal MuJoCo's to 1e-12, tests/kinematics/test_arm_chain.cpp)\n"
+      "   to 1e-9 m and rad for ulna (4-joint arms: the elbow and the forearm's direction), 1e-6 for KDL;\n"
+      "   tracking = a smooth path at 1 kHz, the previous solution near)\n",
+      overhead);
   return 0;
 }
 

@@ -42,13 +42,12 @@ int run_bench_cycle(const CycleBenchOptions& b) {
   // IK (warm-started from its previous solution), brute-force FCL over every pair at the
   // commanded configuration, KDL's JntToMass for each arm.
   std::array<std::unique_ptr<peers::KdlArm>, 2> kdl_ik = {std::make_unique<peers::KdlArm>(arms[0]),
-                                                         std::make_unique<peers::KdlArm>(arms[1])};
+                                                          std::make_unique<peers::KdlArm>(arms[1])};
   peers::FclPairs fcl(geo);
   geometry::GeometryData data0 = geometry::make_data(geo);
   geometry::forward_kinematics(geo, data0, ctx.config0);
-  std::array<std::unique_ptr<peers::KdlArmDynamics>, 2> kdl_dyn = {
-      peers::KdlArmDynamics::from_geometry(geo, data0, Side::kRight),
-      peers::KdlArmDynamics::from_geometry(geo, data0, Side::kLeft)};
+  std::array<std::unique_ptr<peers::KdlArmDynamics>, 2> kdl_dyn = {peers::KdlArmDynamics::from_geometry(geo, data0, Side::kRight),
+                                                                   peers::KdlArmDynamics::from_geometry(geo, data0, Side::kLeft)};
   std::array<ArmAngles, 2> warm{};
   std::vector<geometry::DistanceResult> brute;
   double sink = 0;
@@ -71,7 +70,8 @@ int run_bench_cycle(const CycleBenchOptions& b) {
     peer_us.push_back(ns_between(t0, t3) * 1e-3);
   };
 #endif
-  if (!b.json) std::fprintf(stderr, "ulna bench cycle: running \"%s\" headless with the peer cycle alongside...\n", b.scenario.c_str());
+  if (!b.json)
+    std::fprintf(stderr, "ulna bench cycle: running \"%s\" headless with the peer cycle alongside...\n", b.scenario.c_str());
   const nlohmann::json r = teleop::run(o, observer);
   nlohmann::json out{{"scenario", b.scenario},
                      {"cycles", r["cycles"]},
@@ -104,8 +104,10 @@ int run_bench_cycle(const CycleBenchOptions& b) {
   if (b.json) {
     std::cout << out.dump() << std::endl;
   } else {
-    std::printf("Control cycle (both arms and hands: validate, filter, IK, limits, interference prediction,\n"
-                "mass properties, torques), scenario %s, %ld cycles:\n", b.scenario.c_str(), r["cycles"].get<long>());
+    std::printf(
+        "Control cycle (both arms and hands: validate, filter, IK, limits, interference prediction,\n"
+        "mass properties, torques), scenario %s, %ld cycles:\n",
+        b.scenario.c_str(), r["cycles"].get<long>());
     std::printf("  ulna:  median %.1f us, p99 %.1f us, max %.1f us\n", out["cycle_us_median"].get<double>(),
                 out["cycle_us_p99"].get<double>(), out["cycle_us_max"].get<double>());
     if (out.contains("peer_cycle_us_median")) {
@@ -124,6 +126,5 @@ int run_bench_cycle(const CycleBenchOptions& b) {
   }
   return 0;
 }
-
 
 }  // namespace ulna::bench

@@ -24,9 +24,9 @@ namespace {
 using nlohmann::json;
 namespace geo = ulna::geometry;
 using cli::Clock;
+using cli::do_not_optimize;
 using cli::ns_between;
 using cli::quantile;
-using cli::do_not_optimize;
 
 }  // namespace
 
@@ -136,8 +136,8 @@ int run_bench_geometry(const GeometryBenchOptions& o) {
   if (o.json) {
     std::cout << out.dump() << std::endl;
   } else {
-    std::printf("Geometric simulator, %s: %zu geoms, %zu pairs\n", model.bodies.front().name.c_str(),
-                model.geoms.size(), model.pairs.size());
+    std::printf("Geometric simulator, %s: %zu geoms, %zu pairs\n", model.bodies.front().name.c_str(), model.geoms.size(),
+                model.pairs.size());
     std::printf("  full query (pose + interference + mass properties of both arms): median %.2f us, p99 %.2f us\n",
                 out["query_us_median"].get<double>(), out["query_us_p99"].get<double>());
     std::printf("    interference %.2f us (%.1f exact pair distances per query), mass properties %.2f us\n",
@@ -150,12 +150,10 @@ int run_bench_geometry(const GeometryBenchOptions& o) {
     std::printf("  MuJoCo mj_kinematics + mj_comPos + mj_crb (whole model, nv = %d): median %.2f us\n", m->nv,
                 out["mujoco_crb_us_median"].get<double>());
     if (out.contains("kdl_jnttomass_us_median")) {
-      std::printf("  KDL ChainDynParam::JntToMass, one arm: median %.2f us\n",
-                  out["kdl_jnttomass_us_median"].get<double>());
+      std::printf("  KDL ChainDynParam::JntToMass, one arm: median %.2f us\n", out["kdl_jnttomass_us_median"].get<double>());
     }
   }
   return 0;
 }
-
 
 }  // namespace ulna::bench

@@ -16,24 +16,21 @@
 namespace ulna::bench {
 namespace {
 
-using nlohmann::json;
 using cli::Clock;
+using cli::do_not_optimize;
 using cli::ns_between;
 using cli::quantile;
 using cli::timer_overhead_ns;
-using cli::do_not_optimize;
+using nlohmann::json;
 constexpr double kPi = std::numbers::pi;
 
 /// Random angles on the unique branch, away from the singularities by 0.05 rad.
 ArmAngles random_angles(std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> full(-kPi, kPi), roll(-kPi / 2 + 0.05, kPi / 2 - 0.05),
-      elbow(-kPi + 0.05, -0.05);
+  std::uniform_real_distribution<double> full(-kPi, kPi), roll(-kPi / 2 + 0.05, kPi / 2 - 0.05), elbow(-kPi + 0.05, -0.05);
   return {full(rng), roll(rng), full(rng), elbow(rng), full(rng), 0.0};
 }
 
-bool matches(const Pose& a, const Pose& b) {
-  return (a.p - b.p).norm() <= 1e-6 && rotation_distance(a.R, b.R) <= 1e-6;
-}
+bool matches(const Pose& a, const Pose& b) { return (a.p - b.p).norm() <= 1e-6 && rotation_distance(a.R, b.R) <= 1e-6; }
 
 }  // namespace
 
@@ -72,16 +69,19 @@ int run_bench_ik(const IkBenchOptions& o) {
   const double ulna_batch_ns = ns_between(b0, Clock::now()) / static_cast<double>(o.solves);
   const double ulna_med = quantile(ulna_ns, 0.5), ulna_p99 = quantile(ulna_ns, 0.99);
 
-  json out{{"solves", o.solves},           {"seed", o.seed},
-           {"ulna_ns_median", ulna_med},   {"ulna_ns_p99", ulna_p99},
-           {"ulna_ns_mean_batch", ulna_batch_ns}, {"ulna_success", ulna_success},
+  json out{{"solves", o.solves},
+           {"seed", o.seed},
+           {"ulna_ns_median", ulna_med},
+           {"ulna_ns_p99", ulna_p99},
+           {"ulna_ns_mean_batch", ulna_batch_ns},
+           {"ulna_success", ulna_success},
            {"timer_overhead_ns", overhead}};
 
 #ifdef ULNA_HAVE_KDL
   peers::KdlArm kdl(arm);
   const ArmAngles q_init{0.0, 0.0, 0.0, -kPi / 2, 0.0, 0.0};  // a nominal bent-elbow pose
-  for (auto [solver, name] : {std::pair{peers::KdlArm::Solver::kLma, "kdl_lma"},
-                              std::pair{peers::KdlArm::Solver::kNrJl, "kdl_nrjl"}}) {
+  for (auto [solver, name] :
+       {std::pair{peers::KdlArm::Solver::kLma, "kdl_lma"}, std::pair{peers::KdlArm::Solver::kNrJl, "kdl_nrjl"}}) {
     progress(solver == peers::KdlArm::Solver::kLma ? "timing KDL ChainIkSolverPos_LMA..."
                                                    : "timing KDL ChainIkSolverPos_NR_JL...");
     std::vector<double> ns;
@@ -117,20 +117,18 @@ int run_bench_ik(const IkBenchOptions& o) {
 #ifdef ULNA_HAVE_KDL
     for (const char* n : {"kdl_lma", "kdl_nrjl"}) {
       const std::string k(n);
-      std::printf("  %-26s %12.1f %12.1f %9.2f%%\n",
-                  k == "kdl_lma" ? "KDL ChainIkSolverPos_LMA" : "KDL ChainIkSolverPos_NR_JL",
-                  out[k + "_ns_median"].get<double>(), out[k + "_ns_p99"].get<double>(),
-                  100 * out[k + "_success"].get<double>());
+      std::printf("  %-26s %12.1f %12.1f %9.2f%%\n", k == "kdl_lma" ? "KDL ChainIkSolverPos_LMA" : "KDL ChainIkSolverPos_NR_JL",
+                  out[k + "_ns_median"].get<double>(), out[k + "_ns_p99"].get<double>(), 100 * out[k + "_success"].get<double>());
     }
     std::printf("  ratio KDL LMA / ulna (median): %.0fx;  KDL NR_JL / ulna: %.0fx\n", out["ratio_lma"].get<double>(),
                 out["ratio_nrjl"].get<double>());
 #endif
-    std::printf("  (%ld ulna solves, %ld per KDL solver; success = FK within 1e-6 m and 1e-6 rad;\n"
-                "   clock overhead %.1f ns subtracted; ulna batch mean %.1f ns)\n",
-                o.solves, o.kdl_solves, overhead, ulna_batch_ns);
+    std::printf(
+        "  (%ld ulna solves, %ld per KDL solver; success = FK within 1e-6 m and 1e-6 rad;\n"
+        "   clock overhead %.1f ns subtracted; ulna batch mean %.1f ns)\n",
+        o.solves, o.kdl_solves, overhead, ulna_batch_ns);
   }
   return 0;
 }
-
 
 }  // namespace ulna::bench

@@ -13,10 +13,10 @@
 namespace ulna::bench {
 namespace {
 
-using nlohmann::json;
 using cli::Clock;
 using cli::ns_between;
 using cli::quantile;
+using nlohmann::json;
 
 }  // namespace
 
@@ -46,12 +46,9 @@ int run_bench_sim(const SimBenchOptions& o) {
   say("stereo rendering (2 x 640 x 480, EGL)...");
   Image pair;
   std::string err;
-  json out{{"realtime_factor", rtf},
-           {"physics_hz", 1.0 / robot.model()->opt.timestep},
-           {"sim_seconds", robot.time()},
-           {"nv", robot.model()->nv},
-           {"step_us_median", quantile(step_us, 0.5)},
-           {"step_us_p99", quantile(step_us, 0.99)}};
+  json out{
+      {"realtime_factor", rtf},  {"physics_hz", 1.0 / robot.model()->opt.timestep}, {"sim_seconds", robot.time()},
+      {"nv", robot.model()->nv}, {"step_us_median", quantile(step_us, 0.5)},        {"step_us_p99", quantile(step_us, 0.99)}};
   if (robot.render_stereo(pair, &err)) {  // the first frame builds the context
     std::vector<double> frame_ms;
     const auto r0 = Clock::now();
@@ -87,6 +84,5 @@ int run_bench_sim(const SimBenchOptions& o) {
   }
   return 0;
 }
-
 
 }  // namespace ulna::bench

@@ -18,9 +18,9 @@ struct IkBenchOptions {
 int run_bench_ik(const IkBenchOptions& o);
 
 struct ChainIkBenchOptions {
-  std::string model;                 ///< MJCF or URDF
-  std::vector<std::string> chains;   ///< --chain side=J1,J2,... (empty: found by name)
-  std::vector<std::string> trackers; ///< --tracker-body side=BODY
+  std::string model;                  ///< MJCF or URDF
+  std::vector<std::string> chains;    ///< --chain side=J1,J2,... (empty: found by name)
+  std::vector<std::string> trackers;  ///< --tracker-body side=BODY
   long solves = 200000;
   long kdl_solves = 2000;
   bool json = false;

@@ -19,9 +19,12 @@ namespace {
 
 std::shared_ptr<fcl::CollisionGeometryd> make_shape(const geometry::Shape& s) {
   switch (s.type) {
-    case geometry::ShapeType::kSphere: return std::make_shared<fcl::Sphered>(s.size[0]);
-    case geometry::ShapeType::kCapsule: return std::make_shared<fcl::Capsuled>(s.size[0], 2 * s.size[1]);
-    case geometry::ShapeType::kBox: return std::make_shared<fcl::Boxd>(2 * s.size[0], 2 * s.size[1], 2 * s.size[2]);
+    case geometry::ShapeType::kSphere:
+      return std::make_shared<fcl::Sphered>(s.size[0]);
+    case geometry::ShapeType::kCapsule:
+      return std::make_shared<fcl::Capsuled>(s.size[0], 2 * s.size[1]);
+    case geometry::ShapeType::kBox:
+      return std::make_shared<fcl::Boxd>(2 * s.size[0], 2 * s.size[1], 2 * s.size[2]);
   }
   return nullptr;
 }
@@ -45,8 +48,7 @@ FclPairs::FclPairs(const geometry::GeometryModel& model) : impl_(std::make_uniqu
 
 FclPairs::~FclPairs() = default;
 
-geometry::DistanceResult FclPairs::distance(const geometry::Shape& a, const geometry::Shape& b,
-                                            bool signed_distance) const {
+geometry::DistanceResult FclPairs::distance(const geometry::Shape& a, const geometry::Shape& b, bool signed_distance) const {
   auto sa = make_shape(a), sb = make_shape(b);
   fcl::DistanceResultd res;
   fcl::DistanceRequestd request = impl_->request;
@@ -74,8 +76,8 @@ double FclPairs::all_pairs(const geometry::GeometryData& data, std::vector<geome
   for (std::size_t i = 0; i < model_.pairs.size(); ++i) {
     const auto& p = model_.pairs[i];
     fcl::DistanceResultd res;
-    fcl::distance(impl_->shapes[p.a].get(), transform(data.shapes[p.a]), impl_->shapes[p.b].get(),
-                  transform(data.shapes[p.b]), impl_->request, res);
+    fcl::distance(impl_->shapes[p.a].get(), transform(data.shapes[p.a]), impl_->shapes[p.b].get(), transform(data.shapes[p.b]),
+                  impl_->request, res);
     out[i].distance = res.min_distance;
     out[i].p_a = res.nearest_points[0];
     out[i].p_b = res.nearest_points[1];

@@ -17,8 +17,7 @@ class FclPairs {
   /// selects FCL's signed path (libccd GJK/EPA for every shape pair, tolerance about 1e-8);
   /// otherwise FCL's closed forms (sphere, capsule) or GJK at distance_tolerance 1e-12,
   /// which gives 0 for overlapping shapes.
-  geometry::DistanceResult distance(const geometry::Shape& a, const geometry::Shape& b,
-                                    bool signed_distance = true) const;
+  geometry::DistanceResult distance(const geometry::Shape& a, const geometry::Shape& b, bool signed_distance = true) const;
 
   /// FCL's boolean collision test (GJK on the shapes): true when they overlap. FCL's signed
   /// distance (EPA) asserts on some degenerate overlaps, so overlaps are checked with this.

@@ -19,9 +19,9 @@ struct KdlArm::Impl {
 };
 
 KdlArm::KdlArm(const ArmParams& arm) : impl_(std::make_unique<Impl>()) {
+  using KDL::Frame;
   using KDL::Joint;
   using KDL::Segment;
-  using KDL::Frame;
   using KDL::Vector;
   // The left arm's q2, q3, q5 axes point the other way (docs/kinematics.md, "Forward kinematics": the left arm).
   const double m = arm.side == Side::kRight ? 1.0 : -1.0;
@@ -156,8 +156,7 @@ KDL::RigidBodyInertia kdl_inertia(const LinkInertia& l) {
 }
 }  // namespace
 
-KdlArmDynamics::KdlArmDynamics(const ArmParams& arm, const std::array<LinkInertia, 3>& links,
-                               const Eigen::Vector3d& gravity)
+KdlArmDynamics::KdlArmDynamics(const ArmParams& arm, const std::array<LinkInertia, 3>& links, const Eigen::Vector3d& gravity)
     : impl_(std::make_unique<Impl>()) {
   using KDL::Frame;
   using KDL::Joint;

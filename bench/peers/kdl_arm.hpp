@@ -67,8 +67,8 @@ class KdlArmDynamics {
 
   /// The links read from ulna's geometric model, the hand and fingers as posed in `data`
   /// (exact for a wrist yaw of 0, which KDL's 6-joint chain does not have).
-  static std::unique_ptr<KdlArmDynamics> from_geometry(const geometry::GeometryModel& model,
-                                                       const geometry::GeometryData& data, Side side);
+  static std::unique_ptr<KdlArmDynamics> from_geometry(const geometry::GeometryModel& model, const geometry::GeometryData& data,
+                                                       Side side);
 
   Eigen::Matrix<double, 6, 6> mass(const ArmAngles& q);
   Eigen::Matrix<double, 6, 1> gravity(const ArmAngles& q);

@@ -38,16 +38,16 @@ using ChainAngles = std::array<double, kMaxChainJoints>;
 /// One hinge joint of a chain, at the zero configuration.
 struct ChainJoint {
   std::string name;
-  int id = -1;                                      ///< its index in the description it was read from (-1: none)
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< unit axis in W
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< a point on the axis, in W [m]
-  double q0 = 0.0;                                  ///< its value at the zero configuration [rad]
+  int id = -1;                                                   ///< its index in the description it was read from (-1: none)
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();               ///< unit axis in W
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();               ///< a point on the axis, in W [m]
+  double q0 = 0.0;                                               ///< its value at the zero configuration [rad]
   double lower = -3.141592653589793, upper = 3.141592653589793;  ///< limits [rad]
 };
 
 /// How the inverse is solved (ArmChain::classify decides; docs/arm_chains.md).
 enum class ChainClass : std::uint8_t {
-  kSeed,      ///< three shoulder axes through one point, the elbow on the upper-arm axis, a forearm roll through the elbow: closed form
+  kSeed,  ///< three shoulder axes through one point, the elbow on the upper-arm axis, a forearm roll through the elbow: closed form
   kNearSeed,  ///< the seed's five roles, axes that miss: the nearest ideal arm's closed form, then Levenberg-Marquardt
   kNoRoll,    ///< three shoulder joints and an elbow: the elbow exact, then the forearm direction, the roll left free
   kGeneral,   ///< any other joint count: Levenberg-Marquardt from the previous solution and the zero configuration
@@ -65,18 +65,18 @@ struct ArmChain {
   std::string tracker_body;        ///< the body (and site, if any) of the tracker frame
   std::string tracker_site;
   int tracker_body_id = -1, tracker_site_id = -1;  ///< their indices in the description (-1: none)
-  Pose X_WT0;                      ///< the tracker frame at the zero configuration
+  Pose X_WT0;                                      ///< the tracker frame at the zero configuration
 
   // Derived by classify():
   ChainClass cls = ChainClass::kGeneral;
-  Eigen::Vector3d p_TE = Eigen::Vector3d::Zero();  ///< the elbow point in T [m]
-  Eigen::Vector3d f_T = Eigen::Vector3d::UnitX();  ///< the forearm direction (elbow to wrist) in T, unit
-  Eigen::Vector3d p_WC0 = Eigen::Vector3d::Zero(); ///< the shoulder centre (closest to the shoulder axes) [m]
-  double shoulder_miss = 0.0;  ///< the largest distance from the shoulder centre to a shoulder axis [m]
-  double elbow_offset = 0.0;   ///< distance of the elbow point from the last shoulder axis [m]
-  double roll_offset = 0.0;    ///< distance of the elbow point from the roll axis [m]
-  double upper_arm = 0.0;      ///< shoulder centre to elbow point [m]
-  double forearm = 0.0;        ///< elbow point to where the forearm ends (the wrist point) [m]
+  Eigen::Vector3d p_TE = Eigen::Vector3d::Zero();   ///< the elbow point in T [m]
+  Eigen::Vector3d f_T = Eigen::Vector3d::UnitX();   ///< the forearm direction (elbow to wrist) in T, unit
+  Eigen::Vector3d p_WC0 = Eigen::Vector3d::Zero();  ///< the shoulder centre (closest to the shoulder axes) [m]
+  double shoulder_miss = 0.0;                       ///< the largest distance from the shoulder centre to a shoulder axis [m]
+  double elbow_offset = 0.0;                        ///< distance of the elbow point from the last shoulder axis [m]
+  double roll_offset = 0.0;                         ///< distance of the elbow point from the roll axis [m]
+  double upper_arm = 0.0;                           ///< shoulder centre to elbow point [m]
+  double forearm = 0.0;                             ///< elbow point to where the forearm ends (the wrist point) [m]
   /// For the forward kinematics, derived by classify() (modified Denavit-Hartenberg): joint 0's
   /// frame in W (z along its axis); joint i's frame turns q_i - q0_i + dh_phi[i] about its z,
   /// moves dh_a[i] along its x (the common normal to joint i+1's axis), turns about x by the
@@ -111,26 +111,26 @@ ChainPose chain_fk(const ArmChain& c, const ChainAngles& q) noexcept;
 
 /// The outcome of one chain solve.
 struct ChainIkResult {
-  ChainAngles q{};                 ///< the chain's joints [rad]
-  IkStatus status = IkStatus::kOk; ///< ok, clamped, inconsistent (not reachable), not_converged, invalid (nothing solved)
+  ChainAngles q{};                  ///< the chain's joints [rad]
+  IkStatus status = IkStatus::kOk;  ///< ok, clamped, inconsistent (not reachable), not_converged, invalid (nothing solved)
   Eigen::Vector3d p_WE = Eigen::Vector3d::Zero();  ///< the elbow point reached [m]
-  double residual_elbow = 0.0;      ///< |elbow reached - elbow asked| [m]
-  double residual_direction = 0.0;  ///< angle between the forearm directions [rad]
-  double residual_roll = 0.0;       ///< the roll about the forearm left [rad] (free without a roll joint)
-  int iterations = 0;               ///< Levenberg-Marquardt iterations, over every start tried
-  int starts = 0;                   ///< starts tried
-  std::uint32_t clamped_mask = 0;   ///< bit i: joint i at a limit
+  double residual_elbow = 0.0;                     ///< |elbow reached - elbow asked| [m]
+  double residual_direction = 0.0;                 ///< angle between the forearm directions [rad]
+  double residual_roll = 0.0;                      ///< the roll about the forearm left [rad] (free without a roll joint)
+  int iterations = 0;                              ///< Levenberg-Marquardt iterations, over every start tried
+  int starts = 0;                                  ///< starts tried
+  std::uint32_t clamped_mask = 0;                  ///< bit i: joint i at a limit
 };
 
 /// Options of the chain solver.
 struct ChainIkOptions {
-  int max_iterations = 30;          ///< per start
+  int max_iterations = 30;  ///< per start
   /// Levenberg-Marquardt stops below these (the elbow [m]; the forearm's direction and roll
   /// [rad]): ten times inside reach_tolerance, where one more step (quadratic convergence)
   /// would cost a fifth of a solve and buy digits no arm has.
   double tolerance_m = 1e-10;
   double tolerance_rad = 1e-10;
-  double reach_tolerance = 1e-9;    ///< above this residual the pose is not reachable (inconsistent)
+  double reach_tolerance = 1e-9;  ///< above this residual the pose is not reachable (inconsistent)
 };
 
 /// The elbow-first inverse of a chain (docs/arm_chains.md): the elbow point from the tracker
@@ -196,10 +196,10 @@ class ChainIkSolver {
 /// The elbow then lands where the ideal arm's is, relative to the shoulder centre, and the
 /// forearm points the same way with the same roll.
 struct SeedMap {
-  ArmParams params;                                   ///< e1, e2, the side; the seed's branch limits
-  Pose X_WS;                                          ///< the shoulder frame S in W
+  ArmParams params;                                     ///< e1, e2, the side; the seed's branch limits
+  Pose X_WS;                                            ///< the shoulder frame S in W
   Eigen::Matrix3d R_TsT = Eigen::Matrix3d::Identity();  ///< the chain's tracker frame in the ideal arm's
-  std::array<int, kTrackedDof> slot{};                ///< the chain joint of the ideal arm's q1..q5 (-1: none)
+  std::array<int, kTrackedDof> slot{};                  ///< the chain joint of the ideal arm's q1..q5 (-1: none)
 };
 
 /// The map for a chain whose joints take the seed's roles: three joints before the elbow and

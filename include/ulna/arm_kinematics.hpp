@@ -47,8 +47,8 @@ enum ArmJoint : int {
 };
 
 /// Joint name suffixes; the full name is "{right,left}_" + suffix, used everywhere in ulna.
-inline constexpr std::array<std::string_view, kArmDof> kArmJointSuffix = {
-    "shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "forearm_roll", "wrist_pitch"};
+inline constexpr std::array<std::string_view, kArmDof> kArmJointSuffix = {"shoulder_pitch", "shoulder_roll", "shoulder_yaw",
+                                                                          "elbow",          "forearm_roll",  "wrist_pitch"};
 
 /// Arm joint angles q1..q6 [rad] (6).
 using ArmAngles = std::array<double, kArmDof>;
@@ -110,12 +110,12 @@ Eigen::Vector3d elbow_position(const ArmParams& arm, const ArmAngles& q) noexcep
 
 /// Outcome of one solve, most severe last. `flags` holds every condition that applied.
 enum class IkStatus : std::uint8_t {
-  kOk = 0,             ///< exact and unique
-  kSingular = 1,       ///< a singular configuration; the free angle came from the previous solve
-  kClamped = 2,        ///< at least one joint was clamped to its limits (see clamped_mask)
-  kInconsistent = 3,   ///< |elbow| != e1: no arm of lengths e1, e2 takes this pose (see residual)
-  kInvalidInput = 4,   ///< NaN/Inf, a non-orthonormal rotation or a position whose norm overflows: nothing was solved
-  kNotConverged = 5,   ///< (chains, include/ulna/arm_chain.hpp) no start converged within the iteration bound
+  kOk = 0,            ///< exact and unique
+  kSingular = 1,      ///< a singular configuration; the free angle came from the previous solve
+  kClamped = 2,       ///< at least one joint was clamped to its limits (see clamped_mask)
+  kInconsistent = 3,  ///< |elbow| != e1: no arm of lengths e1, e2 takes this pose (see residual)
+  kInvalidInput = 4,  ///< NaN/Inf, a non-orthonormal rotation or a position whose norm overflows: nothing was solved
+  kNotConverged = 5,  ///< (chains, include/ulna/arm_chain.hpp) no start converged within the iteration bound
 };
 
 std::string_view to_string(IkStatus s) noexcept;
@@ -130,11 +130,11 @@ enum IkFlag : std::uint8_t {
 };
 
 struct IkResult {
-  ArmAngles q{};                                   ///< q1..q5 solved; q6 copied from the input [rad]
+  ArmAngles q{};                                     ///< q1..q5 solved; q6 copied from the input [rad]
   Eigen::Vector3d p_SE_S = Eigen::Vector3d::Zero();  ///< elbow used (on the sphere of radius e1) [m]
-  double residual = 0.0;        ///< |measured elbow| - e1 [m]; 0 for a pose the arm can take
-  double sin_elbow = 0.0;       ///< |sin q4| [-]: distance from the straight-elbow singularity
-  double cos_shoulder = 0.0;    ///< cos q2 [-]: distance from the shoulder singularity
+  double residual = 0.0;                             ///< |measured elbow| - e1 [m]; 0 for a pose the arm can take
+  double sin_elbow = 0.0;                            ///< |sin q4| [-]: distance from the straight-elbow singularity
+  double cos_shoulder = 0.0;                         ///< cos q2 [-]: distance from the shoulder singularity
   IkStatus status = IkStatus::kOk;
   std::uint8_t flags = 0;         ///< IkFlag bits
   std::uint8_t clamped_mask = 0;  ///< bit i set: joint i was clamped
@@ -153,8 +153,7 @@ IkResult solve_ik(const ArmParams& arm, const Pose& X_ST, const ArmAngles& previ
 /// Stateful solver: carries the previous solution for continuity through singularities.
 class ArmIkSolver {
  public:
-  explicit ArmIkSolver(const ArmParams& arm, const ArmAngles& initial = {}) noexcept
-      : arm_(arm), previous_(initial) {}
+  explicit ArmIkSolver(const ArmParams& arm, const ArmAngles& initial = {}) noexcept : arm_(arm), previous_(initial) {}
 
   /// Solves for X_ST; on success the result becomes the previous solution.
   IkResult solve(const Pose& X_ST) noexcept {

@@ -19,7 +19,7 @@ namespace ulna::op {
 
 /// One operator arm, as calibrated.
 struct OperatorArm {
-  Eigen::Vector3d p_CS = Eigen::Vector3d::Zero();  ///< shoulder centre in C [m]
+  Eigen::Vector3d p_CS = Eigen::Vector3d::Zero();      ///< shoulder centre in C [m]
   Eigen::Vector3d p_TE = Eigen::Vector3d(0, 0, 0.25);  ///< elbow centre in the tracker frame [m]
   Eigen::Vector3d axis_T = Eigen::Vector3d::UnitZ();   ///< forearm axis (toward the elbow) in T
   /// The forearm frame's x in T: "forward" with the arm hanging, palm facing backward (the
@@ -59,8 +59,8 @@ struct CalibrationSample {
 
 struct ArmCalibration {
   OperatorArm arm;
-  double rms_m = 0.0;           ///< RMS of the elbow's distance from the fitted sphere [m]
-  double conditioning = 0.0;    ///< condition number of the normal equations
+  double rms_m = 0.0;             ///< RMS of the elbow's distance from the fitted sphere [m]
+  double conditioning = 0.0;      ///< condition number of the normal equations
   bool axis_from_twists = false;  ///< the forearm axis came from forearm twists (else: through the tracker)
   int samples = 0;
   std::vector<std::string> problems;  ///< why the sequence is not good enough

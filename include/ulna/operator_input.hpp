@@ -22,8 +22,8 @@ inline constexpr std::array<const char*, 4> kFingerJointNames = {"mcp_abduction"
 
 /// One forearm tracker sample, in the shoulder frame of its arm (docs/kinematics.md) [s, m].
 struct TrackerSample {
-  double t = 0.0;   ///< time stamp of the measurement [s]
-  Pose X_ST;        ///< tracker pose; may hold NaN (a broken sample) — it is validated
+  double t = 0.0;  ///< time stamp of the measurement [s]
+  Pose X_ST;       ///< tracker pose; may hold NaN (a broken sample) — it is validated
 };
 
 /// One glove sample [s, rad]: the wrist bend and the hand's joint angles (already mapped to
@@ -31,9 +31,9 @@ struct TrackerSample {
 /// module's).
 struct GloveSample {
   double t = 0.0;
-  double wrist_pitch = 0.0;                 ///< q6 [rad]
-  double wrist_yaw = 0.0;                   ///< radial (+) / ulnar deviation [rad]
-  std::array<double, kHandJoints> hand{};   ///< kHandJoints order [rad]
+  double wrist_pitch = 0.0;                ///< q6 [rad]
+  double wrist_yaw = 0.0;                  ///< radial (+) / ulnar deviation [rad]
+  std::array<double, kHandJoints> hand{};  ///< kHandJoints order [rad]
 };
 
 /// One head sample [s]: the operator's head orientation in the torso reference C (ulna's axes:
@@ -87,7 +87,7 @@ class LatestValue {
   std::atomic<std::uint8_t> middle_{1};  ///< the middle slot's index, | kFresh when the writer put a newer value there
   std::uint8_t back_ = 0;                ///< the writer's slot
   std::uint8_t front_ = 2;               ///< the reader's slot
-  std::uint64_t written_ = 0;                    ///< writes so far (the writer's)
+  std::uint64_t written_ = 0;            ///< writes so far (the writer's)
 };
 
 /// The operator unit's slots: one tracker and one glove per arm and the head in, force
@@ -95,7 +95,7 @@ class LatestValue {
 struct OperatorSlots {
   std::array<LatestValue<TrackerSample>, 2> tracker;  ///< [0] right, [1] left
   std::array<LatestValue<GloveSample>, 2> glove;
-  LatestValue<HeadSample> head;  ///< for a robot with a neck (none: never read)
+  LatestValue<HeadSample> head;                                ///< for a robot with a neck (none: never read)
   std::array<LatestValue<hand::FeedbackCommand>, 2> feedback;  ///< written by the control cycle
 };
 

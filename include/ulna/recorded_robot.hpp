@@ -15,10 +15,10 @@ namespace ulna {
 
 /// One recorded state (robot order; sizes info.joints.size(), info.touch_sensors.size()).
 struct RecordedState {
-  double t = 0.0;            ///< [s]
-  std::vector<double> q;     ///< [rad]
-  std::vector<double> qd;    ///< [rad/s]
-  std::vector<double> touch; ///< [N]
+  double t = 0.0;                               ///< [s]
+  std::vector<double> q;                        ///< [rad]
+  std::vector<double> qd;                       ///< [rad/s]
+  std::vector<double> touch;                    ///< [N]
   int self_contacts = -1, table_contacts = -1;  ///< as the recording knew them (-1 unknown)
 };
 

@@ -16,10 +16,10 @@ namespace ulna {
 
 /// One actuated joint of the robot.
 struct JointInfo {
-  std::string name;            ///< e.g. "right_elbow", "left_index_pip"
-  double lower = 0.0;          ///< position limit [rad]
-  double upper = 0.0;          ///< position limit [rad]
-  double effort_limit = 0.0;   ///< |torque| limit [N m]
+  std::string name;           ///< e.g. "right_elbow", "left_index_pip"
+  double lower = 0.0;         ///< position limit [rad]
+  double upper = 0.0;         ///< position limit [rad]
+  double effort_limit = 0.0;  ///< |torque| limit [N m]
 };
 
 /// What a robot has: joints in command order, touch sensors, cameras.

@@ -16,7 +16,7 @@ struct OperatorEvent {
   enum class Type : std::uint8_t { kTracker, kGlove, kTorso };
   double t = 0.0;  ///< when it arrives [s]
   Type type = Type::kTracker;
-  int side = 0;    ///< 0 right, 1 left
+  int side = 0;  ///< 0 right, 1 left
   TrackerSample tracker;
   GloveSample glove;
   /// The tracker pose is in the tracker system's world frame W (an operator calibration
@@ -50,10 +50,10 @@ struct Session {
 inline constexpr std::size_t kSessionSkipReasons = 10;
 
 struct ScenarioOptions {
-  double tracker_rate = 100.0;   ///< [Hz]
-  double glove_rate = 100.0;     ///< [Hz]
-  double position_noise = 0.0;   ///< tracker noise, standard deviation per axis [m]
-  double rotation_noise = 0.0;   ///< tracker noise, standard deviation of the angle [rad]
+  double tracker_rate = 100.0;  ///< [Hz]
+  double glove_rate = 100.0;    ///< [Hz]
+  double position_noise = 0.0;  ///< tracker noise, standard deviation per axis [m]
+  double rotation_noise = 0.0;  ///< tracker noise, standard deviation of the angle [rad]
   unsigned seed = 1;
   /// grasp: the operator's right-arm postures (q1..q6 and the wrist yaw [rad], the seed's arm)
   /// above the object, at it and lifting it, solved for the robot's own hand and scene

@@ -34,7 +34,7 @@ inline double quantile(std::vector<double> v, double q) {
 class LogHistogram {
  public:
   static constexpr double kLowest = 1e-3, kHighest = 1e7;  ///< in the caller's unit (e.g. us: 1 ns to 10 s)
-  static constexpr double kRatio = 1.005;                   ///< one bin's upper / lower edge
+  static constexpr double kRatio = 1.005;                  ///< one bin's upper / lower edge
 
   void add(double v) noexcept {
     ++counts_[bin(v)];

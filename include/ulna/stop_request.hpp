@@ -37,11 +37,16 @@ struct StopRequest {
 /// A stop signal's name: "SIGINT", "SIGTERM", "SIGHUP", "SIGQUIT" (nullptr for another).
 inline const char* stop_signal_name(int signal_number) noexcept {
   switch (signal_number) {
-    case SIGINT: return "SIGINT";
-    case SIGTERM: return "SIGTERM";
-    case SIGHUP: return "SIGHUP";
-    case SIGQUIT: return "SIGQUIT";
-    default: return nullptr;
+    case SIGINT:
+      return "SIGINT";
+    case SIGTERM:
+      return "SIGTERM";
+    case SIGHUP:
+      return "SIGHUP";
+    case SIGQUIT:
+      return "SIGQUIT";
+    default:
+      return nullptr;
   }
 }
 

@@ -33,10 +33,15 @@ Eigen::Vector3d separating_direction(const geometry::GeometryData& d, const geom
 }  // namespace
 
 Avoidance::Avoidance(const geometry::GeometryModel& model, int neck_body, const AvoidanceRest& rest_in)
-    : model_(model), next_(geometry::make_data(model)), prev_distance_(model.pairs.size(), kInf),
-      prev_exact_(model.pairs.size(), 0), prev_measured_(model.pairs.size(), kInf), group_(model.bodies.size(), -1),
+    : model_(model),
+      next_(geometry::make_data(model)),
+      prev_distance_(model.pairs.size(), kInf),
+      prev_exact_(model.pairs.size(), 0),
+      prev_measured_(model.pairs.size(), kInf),
+      group_(model.bodies.size(), -1),
       config_to_robot_(static_cast<std::size_t>(model.nq), -1),
-      rows_(static_cast<std::size_t>(kMaxRows) * model.joints.size(), 0.0), delta_(model.joints.size(), 0.0) {
+      rows_(static_cast<std::size_t>(kMaxRows) * model.joints.size(), 0.0),
+      delta_(model.joints.size(), 0.0) {
   predicted_min_.fill(kInf);
   for (std::size_t b = 0; b < model.bodies.size(); ++b) group_[b] = model.bodies[b].side;
   if (neck_body >= 0 && neck_body < static_cast<int>(model.bodies.size())) {
@@ -115,8 +120,8 @@ int Avoidance::add_row(const geometry::GeometryData& d, std::size_t p, double rh
       for (int k = 0; k < body.joint_count; ++k) {
         const auto j = static_cast<std::size_t>(body.first_joint + k);
         // under the interlock every joint of a side follows its braking (docs/distributed.md)
-        const bool movable = group >= 0 && config_to_robot_[static_cast<std::size_t>(G.joints[j].qpos)] >= 0 &&
-                             !(interlock && group < 2);
+        const bool movable =
+            group >= 0 && config_to_robot_[static_cast<std::size_t>(G.joints[j].qpos)] >= 0 && !(interlock && group < 2);
         if (!movable) continue;
         g[j] += sign * n.dot(d.axis_B[j].cross(point - d.anchor_B[j]));
         groups |= 1 << group;
@@ -224,8 +229,9 @@ bool Avoidance::guard_pairs(const AvoidanceConfig& c, const ShapingConfig& shapi
 }
 
 Avoidance::Result Avoidance::apply(const AvoidanceConfig& c, const ShapingConfig& shaping, const std::array<SideJoints, 2>& J,
-                                   const AvoidanceNeck& neck, std::span<const int> robot_to_config, std::vector<double>& config, bool interlock,
-                                   double period, CommandVectors cmd, const geometry::GeometryData* measured) noexcept {
+                                   const AvoidanceNeck& neck, std::span<const int> robot_to_config, std::vector<double>& config,
+                                   bool interlock, double period, CommandVectors cmd,
+                                   const geometry::GeometryData* measured) noexcept {
   const double margin = c.d_slow + 0.01;
   pose(robot_to_config, config, cmd.q, margin);
   std::array<double, kAvoidanceGroups> scale = {1.0, 1.0, 1.0};

@@ -66,14 +66,13 @@ SideJointNames seed_joint_names(Side side) {
   return n;
 }
 
-ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& geometry,
-                        const std::array<ArmParams, 2>& arms, std::span<const double> config0) {
+ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& geometry, const std::array<ArmParams, 2>& arms,
+                        std::span<const double> config0) {
   return make_setup(robot, geometry, arms, config0, {seed_joint_names(Side::kRight), seed_joint_names(Side::kLeft)});
 }
 
-ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& geometry,
-                        const std::array<ArmParams, 2>& arms, std::span<const double> config0,
-                        const std::array<SideJointNames, 2>& names) {
+ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& geometry, const std::array<ArmParams, 2>& arms,
+                        std::span<const double> config0, const std::array<SideJointNames, 2>& names) {
   ControlSetup s;
   s.arms = arms;
   s.joint_info = robot.joints;
@@ -134,8 +133,8 @@ NeckSetup find_neck(const RobotInfo& robot, const geometry::GeometryModel& geome
     const int outer = geometry.joints[static_cast<std::size_t>(found[k].geometry)].body;
     const int inner = geometry.joints[static_cast<std::size_t>(found[k - 1].geometry)].body;
     if (outer < inner || outer >= geometry.bodies[static_cast<std::size_t>(inner)].subtree_end) {
-      neck.problem = "the joints named as a neck's, " + robot.joints[static_cast<std::size_t>(found[k - 1].robot)].name + " and " +
-                     robot.joints[static_cast<std::size_t>(found[k].robot)].name + ", are not one chain";
+      neck.problem = "the joints named as a neck's, " + robot.joints[static_cast<std::size_t>(found[k - 1].robot)].name +
+                     " and " + robot.joints[static_cast<std::size_t>(found[k].robot)].name + ", are not one chain";
       return neck;
     }
   }
@@ -244,7 +243,8 @@ void Controller::cap_motor_gains(const std::array<Vec6, 2>& m_max) noexcept {
       if (!(m > 0.0)) continue;
       const double effort = setup_.joint_info[setup_.joints[s][k]].effort_limit;
       double kp_cap = tc.motor_kp_max;
-      if (std::isfinite(kp_cap) && effort > 0.0 && tc.stiffness_error > 0.0) kp_cap = std::min(kp_cap, effort / tc.stiffness_error);
+      if (std::isfinite(kp_cap) && effort > 0.0 && tc.stiffness_error > 0.0)
+        kp_cap = std::min(kp_cap, effort / tc.stiffness_error);
       kp_ = std::min(kp_, kp_cap / m);
     }
   }
@@ -312,8 +312,7 @@ void Controller::read_tracker(int s, OperatorSlots& slots, double t, bool& good_
   double dt = 0.0;
   const InputVerdict v = counters_.tracker.count(check_tracker(config_.tracker, setup_.arms[s], sd.tracker, ts, dt));
   if (!accepted(v)) return;
-  retarget_arm(config_.filter, sd.arm, ts.X_ST, dt, v == InputVerdict::kReanchored,
-               sd.mode.mode == SideMode::kTracking, t);
+  retarget_arm(config_.filter, sd.arm, ts.X_ST, dt, v == InputVerdict::kReanchored, sd.mode.mode == SideMode::kTracking, t);
   good_now = true;
 }
 
@@ -343,11 +342,11 @@ void Controller::side_commands(int s, double t, OperatorSlots& slots) noexcept {
   counters_.safe_stops += change.safe_stop ? 1 : 0;
   // the targets; the commands shaped (the velocity limit ramps up from 0 at
   // start-up and again after a safe stop); the interlock's brake over them
-  side_targets(config_.shaping, J, setup_.joint_info, SideInputs{sd.mode.mode, sd.arm, sd.glove, interlock_}, t,
-               config_.period, q_cmd_, target_, tvel_);
+  side_targets(config_.shaping, J, setup_.joint_info, SideInputs{sd.mode.mode, sd.arm, sd.glove, interlock_}, t, config_.period,
+               q_cmd_, target_, tvel_);
   const double ramp = velocity_ramp(config_.shaping, t, std::max(t_engage_, sd.mode.t_ramp));
-  const double cap = config_.interlock.stop_within > 0 ? stop_speed(config_.interlock, sd.brake.stop_alpha, config_.period)
-                                                       : kInf;
+  const double cap =
+      config_.interlock.stop_within > 0 ? stop_speed(config_.interlock, sd.brake.stop_alpha, config_.period) : kInf;
   shape_side(config_.shaping, J, target_, tvel_, ramp, cap, config_.period, commands_view());
   if (interlock_) {
     CommandVectors cmd = commands_view();
@@ -376,12 +375,11 @@ void Controller::step(double t_robot, std::span<const double> q_robot, std::span
     write_config(q, config_buf_);
     geometry::forward_kinematics(*setup_.geometry, geo_meas_, config_buf_);
     geometry::check_interference(*setup_.geometry, geo_meas_, geometry::InterferenceOptions{config_.avoidance.d_slow + 0.01});
-    const Avoidance::Result r =
-        avoidance_.apply(config_.avoidance, config_.shaping, setup_.joints,
-                         AvoidanceNeck{std::span<const int>(setup_.neck.joints).first(static_cast<std::size_t>(setup_.neck.chain.n)),
-                                       config_.neck.max_acceleration},
-                         setup_.robot_to_config, config_buf_, interlock_, config_.period, commands_view(),
-                         state_finite ? &geo_meas_ : nullptr);
+    const Avoidance::Result r = avoidance_.apply(
+        config_.avoidance, config_.shaping, setup_.joints,
+        AvoidanceNeck{std::span<const int>(setup_.neck.joints).first(static_cast<std::size_t>(setup_.neck.chain.n)),
+                      config_.neck.max_acceleration},
+        setup_.robot_to_config, config_buf_, interlock_, config_.period, commands_view(), state_finite ? &geo_meas_ : nullptr);
     for (int s = 0; s < kAvoidanceGroups; ++s) {
       counters_.stopped_cycles += r.stopped[s] ? 1 : 0;
       counters_.slowed_cycles += r.slowed[s] ? 1 : 0;
@@ -518,8 +516,7 @@ void Controller::feedback_out(double t, std::span<const double> touch, OperatorS
 double Controller::wrist_yaw_braking_torque(int s, const Vec6& a_arm) const noexcept {
   // the arm's deceleration would otherwise whip the hand round the soft wrist yaw
   if (yaw_joint_[s] < 0) return 0.0;
-  return geometry::subtree_holding_torque(*setup_.geometry, geo_meas_, yaw_joint_[s], s == 0 ? Side::kRight : Side::kLeft,
-                                          a_arm);
+  return geometry::subtree_holding_torque(*setup_.geometry, geo_meas_, yaw_joint_[s], s == 0 ? Side::kRight : Side::kLeft, a_arm);
 }
 
 void Controller::set_interlock(bool engaged) noexcept {
@@ -544,8 +541,8 @@ void Controller::arm_torques(int s, const ArmDynamics& d, std::span<const double
   if (interlock_) {
     const double yaw_hold0 = sd.brake.braking ? 0.0 : wrist_yaw_braking_torque(s, Vec6::Zero());
     CommandVectors cmd = commands_view();
-    t_arm = brake_arm(config_.interlock, sd.brake, d, J, BrakeInputs{q, qd, tau_prev_, brake_limit_[s], kp_brake_, kd_brake_, yaw_hold0},
-                      config_.period, cmd);
+    t_arm = brake_arm(config_.interlock, sd.brake, d, J,
+                      BrakeInputs{q, qd, tau_prev_, brake_limit_[s], kp_brake_, kd_brake_, yaw_hold0}, config_.period, cmd);
   } else {
     ArmErrors x;
     for (int k = 0; k < kArmDof; ++k) {

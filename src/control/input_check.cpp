@@ -6,8 +6,8 @@
 
 namespace ulna::control {
 
-InputVerdict check_tracker(const TrackerCheckConfig& c, const ArmParams& arm, TrackerTrack& track,
-                           const TrackerSample& sample, double& dt) noexcept {
+InputVerdict check_tracker(const TrackerCheckConfig& c, const ArmParams& arm, TrackerTrack& track, const TrackerSample& sample,
+                           double& dt) noexcept {
   if (validate_pose(sample.X_ST) != nullptr || !std::isfinite(sample.t)) return InputVerdict::kInvalid;
   if (track.have_good && sample.t <= track.t_good) return InputVerdict::kFrozen;  // nothing new: a stalled tracker
   const Eigen::Vector3d elbow = sample.X_ST.p + arm.forearm * sample.X_ST.R.col(2);

@@ -43,7 +43,7 @@ double solve_neck(const NeckChain& chain, const Eigen::Matrix3d& R_target, std::
   // reachable, so a handful of iterations from the last cycle's solution
   constexpr int kIterations = 30;
   constexpr double kDamping = 1e-9, kStep = 1e-12, kMaxStep = 0.5;  // [rad]: a step beyond the linearisation's reach is shortened
-  constexpr double kSolved = 1e-13;  // the task's error at which the head is where it should be
+  constexpr double kSolved = 1e-13;                                 // the task's error at which the head is where it should be
   Eigen::Matrix3d R;
   for (int it = 0;; ++it) {
     std::array<Eigen::Vector3d, kMaxNeckJoints> w;  // each joint's axis at theta, in B

@@ -7,8 +7,8 @@ namespace ulna::control {
 namespace {
 
 /// The arm: the IK's targets predicted forward, or at rest where it is commanded.
-void arm_targets(const SideJoints& J, const SideInputs& in, double t, std::span<const double> q_cmd,
-                 std::span<double> target, std::span<double> tvel) noexcept {
+void arm_targets(const SideJoints& J, const SideInputs& in, double t, std::span<const double> q_cmd, std::span<double> target,
+                 std::span<double> tvel) noexcept {
   // the latest sample, predicted forward by its velocity (at most 50 ms)
   const double ahead = std::min(std::max(t - in.arm.t_seen, 0.0), 0.05);
   if (in.mode == SideMode::kTracking) {

@@ -111,10 +111,14 @@ HmacTag sign(const CommandKey& key, const CommandView& cmd) {
 
 const char* to_string(Verdict v) {
   switch (v) {
-    case Verdict::kAccepted: return "accepted";
-    case Verdict::kUnsigned: return "unsigned";
-    case Verdict::kBadSignature: return "bad_signature";
-    case Verdict::kReplayed: return "replayed";
+    case Verdict::kAccepted:
+      return "accepted";
+    case Verdict::kUnsigned:
+      return "unsigned";
+    case Verdict::kBadSignature:
+      return "bad_signature";
+    case Verdict::kReplayed:
+      return "replayed";
   }
   return "?";
 }

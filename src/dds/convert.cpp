@@ -9,8 +9,13 @@ namespace ulna::dds {
 msg::Pose to_msg(const Pose& X) {
   const Eigen::Quaterniond q(X.R);
   msg::Pose m;
-  m.qw(q.w()); m.qx(q.x()); m.qy(q.y()); m.qz(q.z());
-  m.px(X.p.x()); m.py(X.p.y()); m.pz(X.p.z());
+  m.qw(q.w());
+  m.qx(q.x());
+  m.qy(q.y());
+  m.qz(q.z());
+  m.px(X.p.x());
+  m.py(X.p.y());
+  m.pz(X.p.z());
   return m;
 }
 

@@ -37,7 +37,8 @@ Participant::Participant(int domain, const std::string& node_name, fd::DomainPar
   fd::DomainParticipantQos qos = fd::PARTICIPANT_QOS_DEFAULT;
   qos.name("ulna_" + node_name);
   switch (default_transport()) {
-    case Transport::kBuiltin: break;
+    case Transport::kBuiltin:
+      break;
     case Transport::kUdp: {
       network_only_ = true;
       qos.transport().use_builtin_transports = false;
@@ -56,8 +57,7 @@ Participant::Participant(int domain, const std::string& node_name, fd::DomainPar
       break;
   }
   participant_ = fd::DomainParticipantFactory::get_instance()->create_participant(domain, qos, listener);
-  if (participant_ == nullptr)
-    throw std::runtime_error("dds: cannot create participant on domain " + std::to_string(domain));
+  if (participant_ == nullptr) throw std::runtime_error("dds: cannot create participant on domain " + std::to_string(domain));
   publisher_ = participant_->create_publisher(fd::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fd::SUBSCRIBER_QOS_DEFAULT);
   if (publisher_ == nullptr || subscriber_ == nullptr) throw std::runtime_error("dds: cannot create publisher/subscriber");

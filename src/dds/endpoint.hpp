@@ -113,8 +113,7 @@ class Writer {
   /// Reliable writers: blocks until every matched reader acknowledged what was written, or
   /// `timeout_s` passed; true if acknowledged.
   bool wait_acknowledged(double timeout_s) {
-    return writer_->wait_for_acknowledgments(to_duration(timeout_s)) ==
-           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+    return writer_->wait_for_acknowledgments(to_duration(timeout_s)) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
   }
   /// This writer's GUID, as a reader's SampleInfo names it (WriterWatch::ignore).
   WriterWatch::Key key() const { return watch_key(writer_->get_instance_handle()); }
@@ -136,8 +135,7 @@ class Reader {
   using Msg = typename PubSubType::type;
   Reader(Participant& p, const std::string& topic, fd::DataReaderQos qos) : p_(p) {
     if (p.network_only()) qos.data_sharing().off();
-    reader_ = p.subscriber()->create_datareader(p.topic<PubSubType>(topic), qos, &listener_,
-                                                fd::StatusMask::all());
+    reader_ = p.subscriber()->create_datareader(p.topic<PubSubType>(topic), qos, &listener_, fd::StatusMask::all());
     if (reader_ == nullptr) throw std::runtime_error("dds: cannot create reader on " + topic);
   }
   ~Reader() { p_.subscriber()->delete_datareader(reader_); }
@@ -184,9 +182,7 @@ class Reader {
   const WriterWatch& writers() const { return watch_; }
 
  private:
-  static eprosima::fastrtps::types::ReturnCode_t ReturnCode_OK() {
-    return eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
-  }
+  static eprosima::fastrtps::types::ReturnCode_t ReturnCode_OK() { return eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK; }
   struct Listener : fd::DataReaderListener {
     std::atomic<std::uint64_t> deadline_missed{0};
     std::atomic<int> alive{0};

@@ -21,7 +21,7 @@ namespace ulna::dds {
 class WriterWatch {
  public:
   using Key = std::array<std::uint8_t, 16>;  ///< a writer's GUID (prefix 12 + entity 4 bytes)
-  static constexpr int kSlots = 8;            ///< writers remembered; the oldest is forgotten
+  static constexpr int kSlots = 8;           ///< writers remembered; the oldest is forgotten
 
   explicit WriterWatch(double window_s = 0.1) noexcept : window_(window_s) {}
   void set_window(double window_s) noexcept { window_ = window_s; }
@@ -37,8 +37,8 @@ class WriterWatch {
   /// Writers whose last sample is less than the window old at `t_s`.
   int active(double t_s) const noexcept;
 
-  std::uint64_t conflicts() const noexcept { return conflicts_; }  ///< samples taken while another writer was active
-  int writers_seen() const noexcept { return seen_; }             ///< distinct writers (own excluded)
+  std::uint64_t conflicts() const noexcept { return conflicts_; }     ///< samples taken while another writer was active
+  int writers_seen() const noexcept { return seen_; }                 ///< distinct writers (own excluded)
   double first_conflict() const noexcept { return first_conflict_; }  ///< [s]; -1: none
   double window() const noexcept { return window_; }
 

@@ -36,14 +36,29 @@ Handle create_attr(hid_t obj, const std::string& name, hid_t type, hid_t space) 
 void Handle::reset() noexcept {
   if (id_ < 0) return;
   switch (H5Iget_type(id_)) {
-    case H5I_FILE: H5Fclose(id_); break;
-    case H5I_GROUP: H5Gclose(id_); break;
-    case H5I_DATASET: H5Dclose(id_); break;
-    case H5I_DATASPACE: H5Sclose(id_); break;
-    case H5I_DATATYPE: H5Tclose(id_); break;
-    case H5I_ATTR: H5Aclose(id_); break;
-    case H5I_GENPROP_LST: H5Pclose(id_); break;
-    default: break;
+    case H5I_FILE:
+      H5Fclose(id_);
+      break;
+    case H5I_GROUP:
+      H5Gclose(id_);
+      break;
+    case H5I_DATASET:
+      H5Dclose(id_);
+      break;
+    case H5I_DATASPACE:
+      H5Sclose(id_);
+      break;
+    case H5I_DATATYPE:
+      H5Tclose(id_);
+      break;
+    case H5I_ATTR:
+      H5Aclose(id_);
+      break;
+    case H5I_GENPROP_LST:
+      H5Pclose(id_);
+      break;
+    default:
+      break;
   }
   id_ = H5I_INVALID_HID;
 }
@@ -107,8 +122,7 @@ void write_attr(hid_t obj, const std::string& name, const std::vector<std::strin
   check(H5Awrite(a.get(), type.get(), p.data()), "write attribute " + name);
 }
 
-Growing::Growing(hid_t parent, const std::string& name, hid_t mem_type, std::vector<hsize_t> row, hsize_t chunk_rows,
-                 int level)
+Growing::Growing(hid_t parent, const std::string& name, hid_t mem_type, std::vector<hsize_t> row, hsize_t chunk_rows, int level)
     : type_(mem_type), row_(std::move(row)), name_(name) {
   for (hsize_t d : row_) {
     if (d == 0) throw std::runtime_error("HDF5: dataset " + name + " would have rows of no values");
@@ -119,15 +133,15 @@ Growing::Growing(hid_t parent, const std::string& name, hid_t mem_type, std::vec
     maxdims.push_back(d);
     chunk.push_back(d);
   }
-  const Handle space(checked(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()),
-                             "create the dataspace of " + name));
+  const Handle space(
+      checked(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()), "create the dataspace of " + name));
   const Handle props(checked(H5Pcreate(H5P_DATASET_CREATE), "create " + name));
   check(H5Pset_chunk(props.get(), static_cast<int>(chunk.size()), chunk.data()), "chunk " + name);
   if (level > 0) check(H5Pset_deflate(props.get(), static_cast<unsigned>(level)), "compress " + name);
   // the file's type: little-endian IEEE doubles or unsigned bytes, whatever the machine's
-  const hid_t file_type = H5Tequal(mem_type, H5T_NATIVE_UINT8) > 0   ? H5T_STD_U8LE
-                          : H5Tequal(mem_type, H5T_NATIVE_INT8) > 0  ? H5T_STD_I8LE
-                                                                     : H5T_IEEE_F64LE;
+  const hid_t file_type = H5Tequal(mem_type, H5T_NATIVE_UINT8) > 0  ? H5T_STD_U8LE
+                          : H5Tequal(mem_type, H5T_NATIVE_INT8) > 0 ? H5T_STD_I8LE
+                                                                    : H5T_IEEE_F64LE;
   ds_ = Handle(checked(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, props.get(), H5P_DEFAULT),
                        "create dataset " + name));
 }
@@ -177,11 +191,16 @@ std::vector<hsize_t> dims(hid_t dataset) {
 
 Kind kind_of(hid_t type) {
   switch (H5Tget_class(type)) {
-    case H5T_FLOAT: return Kind::kFloat;
-    case H5T_INTEGER: return Kind::kInteger;
-    case H5T_ENUM: return H5Tget_size(type) == 1 && H5Tget_nmembers(type) == 2 ? Kind::kBool : Kind::kOther;
-    case H5T_STRING: return Kind::kString;
-    default: return Kind::kOther;
+    case H5T_FLOAT:
+      return Kind::kFloat;
+    case H5T_INTEGER:
+      return Kind::kInteger;
+    case H5T_ENUM:
+      return H5Tget_size(type) == 1 && H5Tget_nmembers(type) == 2 ? Kind::kBool : Kind::kOther;
+    case H5T_STRING:
+      return Kind::kString;
+    default:
+      return Kind::kOther;
   }
 }
 
@@ -195,11 +214,16 @@ std::string count_text(long double v) {
 
 const char* kind_name(Kind k) {
   switch (k) {
-    case Kind::kFloat: return "floating-point numbers";
-    case Kind::kInteger: return "integers";
-    case Kind::kBool: return "a boolean";
-    case Kind::kString: return "a string";
-    default: return "values of another type";
+    case Kind::kFloat:
+      return "floating-point numbers";
+    case Kind::kInteger:
+      return "integers";
+    case Kind::kBool:
+      return "a boolean";
+    case Kind::kString:
+      return "a string";
+    default:
+      return "values of another type";
   }
 }
 
@@ -232,8 +256,8 @@ Attr open_attr(hid_t obj, const std::string& name) {
 std::string checked_string(const std::string& name, const char* p, std::size_t max_bytes) {
   const std::size_t len = p ? std::strlen(p) : 0;
   if (len > max_bytes) {
-    throw std::runtime_error("attribute " + name + ": " + std::to_string(len) + " bytes, at most " +
-                             std::to_string(max_bytes) + " expected");
+    throw std::runtime_error("attribute " + name + ": " + std::to_string(len) + " bytes, at most " + std::to_string(max_bytes) +
+                             " expected");
   }
   return p ? std::string(p, len) : std::string();
 }
@@ -261,7 +285,8 @@ std::vector<std::string> read_strings(const Attr& at, const std::string& name, s
     return out;
   }
   const std::size_t size = H5Tget_size(at.type.get());
-  if (size == 0 || size > max_bytes + 1) throw fail(std::to_string(size) + " bytes a string, at most " + std::to_string(max_bytes) + " expected");
+  if (size == 0 || size > max_bytes + 1)
+    throw fail(std::to_string(size) + " bytes a string, at most " + std::to_string(max_bytes) + " expected");
   std::vector<char> buf(n * size + 1, '\0');
   if (n > 0 && H5Aread(at.a.get(), at.type.get(), buf.data()) < 0) throw fail("cannot be read");
   for (std::size_t i = 0; i < n; ++i) {
@@ -310,8 +335,7 @@ bool read_attr(hid_t obj, const std::string& name, double& out) {
   return true;
 }
 
-bool read_attr(hid_t obj, const std::string& name, std::vector<std::string>& out, std::size_t max_count,
-               std::size_t max_bytes) {
+bool read_attr(hid_t obj, const std::string& name, std::vector<std::string>& out, std::size_t max_count, std::size_t max_bytes) {
   const Attr at = open_attr(obj, name);
   if (!at.found) return false;
   if (static_cast<std::size_t>(at.count) > max_count) {
@@ -388,8 +412,7 @@ std::string storage_problem(hid_t dataset, std::uint64_t file_bytes) {
     long double bytes = static_cast<long double>(H5Tget_size(type.get()));
     for (hsize_t x : d) bytes *= static_cast<long double>(x);
     if (bytes > static_cast<long double>(file_bytes) || H5Dget_storage_size(dataset) < static_cast<hsize_t>(bytes)) {
-      return "declares " + count_text(bytes) + " bytes, which a file of " +
-             std::to_string(file_bytes) + " bytes does not hold";
+      return "declares " + count_text(bytes) + " bytes, which a file of " + std::to_string(file_bytes) + " bytes does not hold";
     }
     return "";
   }
@@ -405,15 +428,13 @@ std::string storage_problem(hid_t dataset, std::uint64_t file_bytes) {
   }
   // every chunk has an entry in the file's chunk index (more than 8 bytes each)
   if (spanned > static_cast<long double>(file_bytes) / 8) {
-    return "declares " + count_text(spanned) + " chunks, more than a file of " +
-           std::to_string(file_bytes) + " bytes can hold";
+    return "declares " + count_text(spanned) + " chunks, more than a file of " + std::to_string(file_bytes) + " bytes can hold";
   }
   hsize_t written = 0;
   if (H5Dget_num_chunks(dataset, space.get(), &written) < 0) return "its chunks cannot be counted";
   // the writer writes whole rows; a run killed mid-step may leave the last chunk unwritten
   if (static_cast<long double>(written) + 1 < spanned) {
-    return "declares " + count_text(spanned) + " chunks of which " + std::to_string(written) +
-           " were written";
+    return "declares " + count_text(spanned) + " chunks of which " + std::to_string(written) + " were written";
   }
   return "";
 }

@@ -97,8 +97,7 @@ bool read_attr(hid_t obj, const std::string& name, std::string& out, std::size_t
 bool read_attr(hid_t obj, const std::string& name, double& out);
 bool read_attr(hid_t obj, const std::string& name, std::vector<double>& out);
 /// A one-axis array of strings, at most `max_count` of at most `max_bytes` each.
-bool read_attr(hid_t obj, const std::string& name, std::vector<std::string>& out, std::size_t max_count,
-               std::size_t max_bytes);
+bool read_attr(hid_t obj, const std::string& name, std::vector<std::string>& out, std::size_t max_count, std::size_t max_bytes);
 
 /// A scalar string dataset (the run report), refused when it is longer than `max_bytes`:
 /// before HDF5 reads it (the length stored in a contiguous dataset's descriptor), else before

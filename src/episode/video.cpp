@@ -123,8 +123,8 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   I.frame->height = height;
   r = av_frame_get_buffer(I.frame, 0);
   if (r < 0) I.fail("cannot allocate a frame", r);
-  I.sws = sws_getContext(width, height, AV_PIX_FMT_RGB24, width, height, AV_PIX_FMT_YUV420P, SWS_BILINEAR, nullptr, nullptr,
-                         nullptr);
+  I.sws =
+      sws_getContext(width, height, AV_PIX_FMT_RGB24, width, height, AV_PIX_FMT_YUV420P, SWS_BILINEAR, nullptr, nullptr, nullptr);
   if (!I.sws) I.fail("cannot convert RGB to YUV");
 }
 

@@ -257,8 +257,8 @@ DistanceResult box_box(const Shape& A, const Shape& B) noexcept {
   r.distance = std::numeric_limits<double>::infinity();
   const Shape* boxes[2] = {&A, &B};
   for (int which = 0; which < 2; ++which) {
-    const Shape& E = *boxes[which];     // edges of E ...
-    const Shape& F = *boxes[1 - which]; // ... against box F
+    const Shape& E = *boxes[which];      // edges of E ...
+    const Shape& F = *boxes[1 - which];  // ... against box F
     for (int axis = 0; axis < 3; ++axis) {
       const int u = (axis + 1) % 3, v = (axis + 2) % 3;
       for (double su : {-1.0, 1.0}) {
@@ -288,8 +288,8 @@ DistanceResult box_box(const Shape& A, const Shape& B) noexcept {
 
 }  // namespace
 
-double closest_points_segments(const Vector3d& p0, const Vector3d& p1, const Vector3d& q0, const Vector3d& q1,
-                               Vector3d& on_p, Vector3d& on_q) noexcept {
+double closest_points_segments(const Vector3d& p0, const Vector3d& p1, const Vector3d& q0, const Vector3d& q1, Vector3d& on_p,
+                               Vector3d& on_q) noexcept {
   // Ericson, Real-Time Collision Detection, 5.1.9.
   const Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
   const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
@@ -335,9 +335,12 @@ DistanceResult signed_distance(const Shape& a, const Shape& b) noexcept {
 
 double bounding_radius(const Shape& s) noexcept {
   switch (s.type) {
-    case ShapeType::kSphere: return s.size[0];
-    case ShapeType::kCapsule: return s.size[0] + s.size[1];
-    case ShapeType::kBox: return s.size.norm();
+    case ShapeType::kSphere:
+      return s.size[0];
+    case ShapeType::kCapsule:
+      return s.size[0] + s.size[1];
+    case ShapeType::kBox:
+      return s.size.norm();
   }
   return 0.0;
 }

@@ -59,11 +59,11 @@ struct Composite {
 /// (q6); an arm with a body per joint (Unitree's) has one per joint. Absent joints (-1) move
 /// nothing.
 struct ArmBodies {
-  int n = 0;                                    ///< segments
-  std::array<Composite, kArmDof> body;          ///< segment s alone
-  std::array<Composite, kArmDof> beyond;        ///< segment s and every segment after it
-  std::array<int, kArmDof> seg{};               ///< segment of arm joint k (-1: absent)
-  std::array<int, kArmDof> first{}, last{};     ///< the arm joints of segment s: [first, last] (absent ones skipped)
+  int n = 0;                                 ///< segments
+  std::array<Composite, kArmDof> body;       ///< segment s alone
+  std::array<Composite, kArmDof> beyond;     ///< segment s and every segment after it
+  std::array<int, kArmDof> seg{};            ///< segment of arm joint k (-1: absent)
+  std::array<int, kArmDof> first{}, last{};  ///< the arm joints of segment s: [first, last] (absent ones skipped)
 };
 
 ArmBodies arm_bodies(const GeometryModel& model, const GeometryData& data, Side side) noexcept {
@@ -99,8 +99,8 @@ ArmBodies arm_bodies(const GeometryModel& model, const GeometryData& data, Side 
 }
 
 /// Joint k's axis and anchor in B (zero for an absent joint: it moves nothing).
-void arm_axes(const GeometryData& data, const GeometryModel::Arm& arm,
-              std::array<Vector3d, kArmDof>& ax, std::array<Vector3d, kArmDof>& an) noexcept {
+void arm_axes(const GeometryData& data, const GeometryModel::Arm& arm, std::array<Vector3d, kArmDof>& ax,
+              std::array<Vector3d, kArmDof>& an) noexcept {
   for (int k = 0; k < kArmDof; ++k) {
     const int j = arm.joints[k];
     ax[k] = j >= 0 ? data.axis_B[j] : Vector3d::Zero();
@@ -116,10 +116,14 @@ double armature(const GeometryModel& model, const GeometryModel::Arm& arm, int k
 
 std::string_view to_string(Category c) noexcept {
   switch (c) {
-    case Category::kArmArm: return "arm_arm";
-    case Category::kArmHand: return "arm_hand";
-    case Category::kHandHand: return "hand_hand";
-    case Category::kBody: return "body";
+    case Category::kArmArm:
+      return "arm_arm";
+    case Category::kArmHand:
+      return "arm_hand";
+    case Category::kHandHand:
+      return "hand_hand";
+    case Category::kBody:
+      return "body";
   }
   return "unknown";
 }
@@ -169,8 +173,7 @@ void GeometryModel::finalize() {
   for (const auto& g : geoms) {
     if (g.body < 0 || g.body >= nb) throw std::invalid_argument("geom " + g.name + " has no body");
   }
-  std::stable_sort(pairs.begin(), pairs.end(),
-                   [](const Pair& x, const Pair& y) { return x.category < y.category; });
+  std::stable_sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) { return x.category < y.category; });
   for (int c = 0, i = 0; c <= kCategories; ++c) {
     while (i < static_cast<int>(pairs.size()) && static_cast<int>(pairs[i].category) < c) ++i;
     category_begin[c] = i;
@@ -266,8 +269,8 @@ ArmMassProperties arm_mass_properties(const GeometryModel& model, const Geometry
   return out;
 }
 
-Vec6 arm_inverse_dynamics(const GeometryModel& model, const GeometryData& data, Side side, const Vec6& qd,
-                          const Vec6& qdd, bool with_gravity) noexcept {
+Vec6 arm_inverse_dynamics(const GeometryModel& model, const GeometryData& data, Side side, const Vec6& qd, const Vec6& qdd,
+                          bool with_gravity) noexcept {
   const auto& arm = model.arms[side == Side::kRight ? 0 : 1];
   const ArmBodies a = arm_bodies(model, data, side);
   Vec6 tau = Vec6::Zero();
@@ -362,8 +365,8 @@ void check_interference(const GeometryModel& model, GeometryData& data, const In
   }
 }
 
-void exclude_always_touching(GeometryModel& model, std::span<const double> lower, std::span<const double> upper,
-                             int samples, unsigned seed) {
+void exclude_always_touching(GeometryModel& model, std::span<const double> lower, std::span<const double> upper, int samples,
+                             unsigned seed) {
   if (model.pairs.empty() || samples <= 0) return;
   GeometryData data = make_data(model);
   std::mt19937 rng(seed);

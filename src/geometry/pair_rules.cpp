@@ -69,8 +69,10 @@ double refine(const PathPair& pp, std::vector<double>& q, double best, double to
           const double keep = q[k];
           q[k] = std::clamp(keep + dir * step[k], pp.lo[k], pp.hi[k]);
           const double d = pp.distance(q);
-          if (d < best) best = d, improved = true;
-          else q[k] = keep;
+          if (d < best)
+            best = d, improved = true;
+          else
+            q[k] = keep;
         }
       }
     }
@@ -125,20 +127,28 @@ std::pair<double, int> closest_between(const GeometryModel& G, const GeometryMod
 
 std::string_view to_string(PairRule r) noexcept {
   switch (r) {
-    case PairRule::kScaled: return "scaled";
-    case PairRule::kGuarded: return "guarded";
-    case PairRule::kExcluded: return "excluded";
+    case PairRule::kScaled:
+      return "scaled";
+    case PairRule::kGuarded:
+      return "guarded";
+    case PairRule::kExcluded:
+      return "excluded";
   }
   return "unknown";
 }
 
 std::string_view to_string(PairReason r) noexcept {
   switch (r) {
-    case PairReason::kSeedPair: return "the seed's pair: slowed within the band";
-    case PairReason::kCanTouch: return "the robot against itself: held at its limit, retreats inside it";
-    case PairReason::kCannotTouch: return "cannot touch over the joints between its bodies";
-    case PairReason::kTouchingAtRest: return "touching at rest";
-    case PairReason::kNeckGroup: return "a head on a neck: the neck slowed within the band, as an arm";
+    case PairReason::kSeedPair:
+      return "the seed's pair: slowed within the band";
+    case PairReason::kCanTouch:
+      return "the robot against itself: held at its limit, retreats inside it";
+    case PairReason::kCannotTouch:
+      return "cannot touch over the joints between its bodies";
+    case PairReason::kTouchingAtRest:
+      return "touching at rest";
+    case PairReason::kNeckGroup:
+      return "a head on a neck: the neck slowed within the band, as an arm";
   }
   return "unknown";
 }
@@ -148,9 +158,12 @@ bool is_seed_pair(const GeometryModel& G, const GeometryModel::Pair& pair) noexc
   const auto& B = G.bodies[static_cast<std::size_t>(G.geoms[static_cast<std::size_t>(pair.b)].body)];
   switch (pair.category) {
     case Category::kArmArm:
-    case Category::kHandHand: return true;
-    case Category::kArmHand: return A.side != B.side;
-    case Category::kBody: return false;
+    case Category::kHandHand:
+      return true;
+    case Category::kArmHand:
+      return A.side != B.side;
+    case Category::kBody:
+      return false;
   }
   return false;
 }

@@ -6,8 +6,8 @@
 
 namespace ulna::hand {
 
-const FeedbackCommand& ForceFeedback::update(double t, double dt, const std::array<double, kFingers>& touch,
-                                             double palm, const FeedbackConfig& c) noexcept {
+const FeedbackCommand& ForceFeedback::update(double t, double dt, const std::array<double, kFingers>& touch, double palm,
+                                             const FeedbackConfig& c) noexcept {
   out_.t = t;
   if (!(dt > 0)) dt = 1e-3;
   const double a = 1.0 - std::exp(-2.0 * std::numbers::pi * c.cutoff_hz * dt);

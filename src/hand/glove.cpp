@@ -52,18 +52,27 @@ struct Builder {
 void standard_poses(Builder& b) {
   // The calibration sequence (docs/hands.md): each pose's sensor angles [rad].
   b.pose("flat", {});
-  std::map<std::string, double> fist = {{"thumb_rotation", 0.4}, {"thumb_mcp", 0.5}, {"thumb_ip", 0.7},
-                                        {"thumb_abduction", 0.2}, {"palm_arch", 0.3}};
+  std::map<std::string, double> fist = {
+      {"thumb_rotation", 0.4}, {"thumb_mcp", 0.5}, {"thumb_ip", 0.7}, {"thumb_abduction", 0.2}, {"palm_arch", 0.3}};
   for (const char* f : kFingers4) {
     fist[std::string(f) + "_mcp"] = 1.4;
     fist[std::string(f) + "_pip"] = 1.5;
     fist[std::string(f) + "_dip"] = 1.0;
   }
   b.pose("fist", fist);
-  b.pose("spread", {{"thumb_abduction", 0.9}, {"thumb_rotation", 0.1}, {"middle_index_abduction", 0.35},
-                    {"ring_middle_abduction", 0.25}, {"little_ring_abduction", 0.35}});
-  b.pose("opposition", {{"thumb_rotation", 1.2}, {"thumb_abduction", 0.6}, {"thumb_mcp", 0.5}, {"thumb_ip", 0.4},
-                        {"little_mcp", 0.6}, {"little_pip", 0.6}, {"little_dip", 0.3}, {"palm_arch", 0.6}});
+  b.pose("spread", {{"thumb_abduction", 0.9},
+                    {"thumb_rotation", 0.1},
+                    {"middle_index_abduction", 0.35},
+                    {"ring_middle_abduction", 0.25},
+                    {"little_ring_abduction", 0.35}});
+  b.pose("opposition", {{"thumb_rotation", 1.2},
+                        {"thumb_abduction", 0.6},
+                        {"thumb_mcp", 0.5},
+                        {"thumb_ip", 0.4},
+                        {"little_mcp", 0.6},
+                        {"little_pip", 0.6},
+                        {"little_dip", 0.3},
+                        {"palm_arch", 0.6}});
   b.pose("wrist_flexion", {{"wrist_pitch", 0.8}, {"wrist_yaw", 0.0}}, true);
   b.pose("wrist_extension", {{"wrist_pitch", -0.6}, {"wrist_yaw", 0.0}}, true);
   b.pose("wrist_radial", {{"wrist_yaw", 0.3}, {"wrist_pitch", 0.0}}, true);
@@ -284,8 +293,7 @@ CalibrationResult calibrate(const GloveLayout& layout, const std::vector<Calibra
   for (const auto& s : samples) {
     if (!poses.count(s.pose)) r.problems.push_back("unknown pose \"" + s.pose + "\"");
     if (s.raw.size() != n) {
-      r.problems.push_back("a sample has " + std::to_string(s.raw.size()) + " values, the layout " +
-                           std::to_string(n));
+      r.problems.push_back("a sample has " + std::to_string(s.raw.size()) + " values, the layout " + std::to_string(n));
       return r;
     }
   }

@@ -6,17 +6,31 @@
 
 namespace ulna::hand {
 
-const std::array<const char*, kXrHandJoints> kXrHandJointNames = {
-    "wrist",
-    "thumb-metacarpal", "thumb-phalanx-proximal", "thumb-phalanx-distal", "thumb-tip",
-    "index-finger-metacarpal", "index-finger-phalanx-proximal", "index-finger-phalanx-intermediate",
-    "index-finger-phalanx-distal", "index-finger-tip",
-    "middle-finger-metacarpal", "middle-finger-phalanx-proximal", "middle-finger-phalanx-intermediate",
-    "middle-finger-phalanx-distal", "middle-finger-tip",
-    "ring-finger-metacarpal", "ring-finger-phalanx-proximal", "ring-finger-phalanx-intermediate",
-    "ring-finger-phalanx-distal", "ring-finger-tip",
-    "pinky-finger-metacarpal", "pinky-finger-phalanx-proximal", "pinky-finger-phalanx-intermediate",
-    "pinky-finger-phalanx-distal", "pinky-finger-tip"};
+const std::array<const char*, kXrHandJoints> kXrHandJointNames = {"wrist",
+                                                                  "thumb-metacarpal",
+                                                                  "thumb-phalanx-proximal",
+                                                                  "thumb-phalanx-distal",
+                                                                  "thumb-tip",
+                                                                  "index-finger-metacarpal",
+                                                                  "index-finger-phalanx-proximal",
+                                                                  "index-finger-phalanx-intermediate",
+                                                                  "index-finger-phalanx-distal",
+                                                                  "index-finger-tip",
+                                                                  "middle-finger-metacarpal",
+                                                                  "middle-finger-phalanx-proximal",
+                                                                  "middle-finger-phalanx-intermediate",
+                                                                  "middle-finger-phalanx-distal",
+                                                                  "middle-finger-tip",
+                                                                  "ring-finger-metacarpal",
+                                                                  "ring-finger-phalanx-proximal",
+                                                                  "ring-finger-phalanx-intermediate",
+                                                                  "ring-finger-phalanx-distal",
+                                                                  "ring-finger-tip",
+                                                                  "pinky-finger-metacarpal",
+                                                                  "pinky-finger-phalanx-proximal",
+                                                                  "pinky-finger-phalanx-intermediate",
+                                                                  "pinky-finger-phalanx-distal",
+                                                                  "pinky-finger-tip"};
 
 namespace {
 
@@ -58,7 +72,8 @@ constexpr double kBase[5] = {0.025, 0.022, 0.004, -0.012, -0.026};
 
 Eigen::Matrix3d straight_forearm(const Eigen::Matrix3d& R_wrist) noexcept { return R_wrist * R_F_wrist().transpose(); }
 
-void webxr_hand_angles(const XrHandPoses& j, bool left, const Eigen::Matrix3d* R_F, std::span<double, kHumanJoints> out) noexcept {
+void webxr_hand_angles(const XrHandPoses& j, bool left, const Eigen::Matrix3d* R_F,
+                       std::span<double, kHumanJoints> out) noexcept {
   const Eigen::Matrix3d& W = j[0].R;
   // the wrist, in the forearm
   if (R_F) {
@@ -73,11 +88,11 @@ void webxr_hand_angles(const XrHandPoses& j, bool left, const Eigen::Matrix3d* R
   // the thumb: its metacarpal's direction in the wrist's frame, in the palm's plane and out of it
   {
     const Eigen::Vector3d d = -(W.transpose() * j[1].R.col(2));
-    out[2] = std::atan2(thumbward(left) * d.x(), -d.z());     // cmc abduction
-    out[3] = std::asin(std::clamp(-d.y(), -1.0, 1.0));       // cmc flexion
+    out[2] = std::atan2(thumbward(left) * d.x(), -d.z());  // cmc abduction
+    out[3] = std::asin(std::clamp(-d.y(), -1.0, 1.0));     // cmc flexion
     double abd;
-    flex_abd(j[1].R, j[2].R, left, out[4], abd);              // mcp
-    flex_abd(j[2].R, j[3].R, left, out[5], abd);              // ip
+    flex_abd(j[1].R, j[2].R, left, out[4], abd);  // mcp
+    flex_abd(j[2].R, j[3].R, left, out[5], abd);  // ip
   }
   for (int f = 1; f < 5; ++f) {
     const int b = 5 * f;  // the finger's metacarpal

@@ -124,7 +124,8 @@ class BvhTokens {
   long integer(const std::string& tok, const char* what) const {
     long v = 0;
     const auto [end, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), v);
-    if (ec != std::errc() || end != tok.data() + tok.size()) fail(std::string("expected a whole number (") + what + "), got \"" + tok + "\"");
+    if (ec != std::errc() || end != tok.data() + tok.size())
+      fail(std::string("expected a whole number (") + what + "), got \"" + tok + "\"");
     return v;
   }
 
@@ -181,7 +182,8 @@ struct HierarchyReader {
     Eigen::Vector3d o;
     for (int i = 0; i < 3; ++i) {
       o[i] = tk.number(tk.next(), "OFFSET");
-      if (std::abs(o[i]) > kMaxBvhCoordinate) tk.fail("an OFFSET of " + std::to_string(o[i]) + " units is not a body's (at most 1e7)");
+      if (std::abs(o[i]) > kMaxBvhCoordinate)
+        tk.fail("an OFFSET of " + std::to_string(o[i]) + " units is not a body's (at most 1e7)");
     }
     if (end_site) {  // the tip of the chain (a head's top, a fingertip)
       b.joints[stack.back()].has_end_site = true;
@@ -275,7 +277,8 @@ long read_motion_header(BvhTokens& tk, Bvh& b, int channels, std::size_t size_by
 std::vector<char> rotation_channels(const Bvh& b, int channels) {
   std::vector<char> rotation_channel(static_cast<std::size_t>(channels), 0);
   for (const auto& j : b.joints) {
-    for (std::size_t c = 0; c < j.channels.size(); ++c) rotation_channel[static_cast<std::size_t>(j.first_channel) + c] = j.channels[c] >= 3;
+    for (std::size_t c = 0; c < j.channels.size(); ++c)
+      rotation_channel[static_cast<std::size_t>(j.first_channel) + c] = j.channels[c] >= 3;
   }
   return rotation_channel;
 }
@@ -291,8 +294,7 @@ std::vector<double> read_frame_row(const BvhTokens& tk, const std::string& row_t
     if (p == std::string::npos) break;
     const std::size_t e = std::min(row_text.find_first_of(" \t\r", p), row_text.size());
     if (static_cast<int>(row.size()) == channels) {
-      tk.fail("frame " + std::to_string(frame) + " has more than the hierarchy's " + std::to_string(channels) +
-                  " channel values",
+      tk.fail("frame " + std::to_string(frame) + " has more than the hierarchy's " + std::to_string(channels) + " channel values",
               row_line);
     }
     const double v = tk.number(row_text.substr(p, e - p), "a channel value", row_line);
@@ -461,13 +463,13 @@ BoneName classify(const std::string& name) {
   if (has(n, "neck")) return {-1, Role::kNeck, out.helper};
   if (has(n, "head")) return {-1, Role::kHead, out.helper};
   static const std::pair<const char*, Role> kRoles[] = {
-      {"forearm", Role::kForearm},   {"lowerarm", Role::kForearm},  {"lowarm", Role::kForearm},    {"elbow", Role::kForearm},
-      {"hand", Role::kHand},         {"wrist", Role::kHand},        {"upperarm", Role::kUpperArm}, {"uparm", Role::kUpperArm},
-      {"shldr", Role::kUpperArm},    {"humerus", Role::kUpperArm},  {"arm", Role::kUpperArm},      {"shoulder", Role::kShoulder},
-      {"clavicle", Role::kShoulder}, {"collar", Role::kShoulder},   {"upleg", Role::kLeg},         {"thigh", Role::kLeg},
-      {"knee", Role::kLeg},          {"shin", Role::kLeg},          {"calf", Role::kLeg},          {"ankle", Role::kLeg},
-      {"foot", Role::kLeg},          {"toe", Role::kLeg},           {"femur", Role::kLeg},         {"tibia", Role::kLeg},
-      {"buttock", Role::kLeg},       {"leg", Role::kLeg},           {"pelvis", Role::kPelvis},     {"hips", Role::kPelvis},
+      {"forearm", Role::kForearm},   {"lowerarm", Role::kForearm}, {"lowarm", Role::kForearm},    {"elbow", Role::kForearm},
+      {"hand", Role::kHand},         {"wrist", Role::kHand},       {"upperarm", Role::kUpperArm}, {"uparm", Role::kUpperArm},
+      {"shldr", Role::kUpperArm},    {"humerus", Role::kUpperArm}, {"arm", Role::kUpperArm},      {"shoulder", Role::kShoulder},
+      {"clavicle", Role::kShoulder}, {"collar", Role::kShoulder},  {"upleg", Role::kLeg},         {"thigh", Role::kLeg},
+      {"knee", Role::kLeg},          {"shin", Role::kLeg},         {"calf", Role::kLeg},          {"ankle", Role::kLeg},
+      {"foot", Role::kLeg},          {"toe", Role::kLeg},          {"femur", Role::kLeg},         {"tibia", Role::kLeg},
+      {"buttock", Role::kLeg},       {"leg", Role::kLeg},          {"pelvis", Role::kPelvis},     {"hips", Role::kPelvis},
       {"hip", Role::kPelvis}};
   for (const auto& [word, role] : kRoles) {
     const auto at = n.find(word);
@@ -525,7 +527,8 @@ void find_arm(const Bvh& b, int s, BvhBones& out) {
   if (hand < 0) {
     throw std::runtime_error(std::string("the BVH skeleton has no ") + side + " hand: looked for " + side +
                              "-side bones named like Hand or Wrist (RightHand, Hand_R, rHand, mixamorig:RightHand, "
-                             "RightWrist, Bip01_R_Hand); name it with --" + side + "-hand");
+                             "RightWrist, Bip01_R_Hand); name it with --" +
+                             side + "-hand");
   }
   // the forearm: the ancestor nearest the root named like one, not a twist bone (a twist bone
   // between keeps the name), else the hand's parent; the upper arm: upper_arm_above
@@ -622,9 +625,10 @@ int find_pelvis(const Bvh& b, int chest, int upper_arm, int hand, const std::vec
 /// itself, as in Biped, whose clavicles hang from its Neck); else the neck is the chest's one
 /// child that leads to neither arm (to the head, if there is one).
 void find_neck_and_head(const Bvh& b, BvhBones& out) {
-  auto in_arm = [&](int j) { return at_or_under(b, j, out.upper_arm[0]) || at_or_under(b, j, out.upper_arm[1]) ||
-                                    (out.collar[0] >= 0 && at_or_under(b, j, out.collar[0])) ||
-                                    (out.collar[1] >= 0 && at_or_under(b, j, out.collar[1])); };
+  auto in_arm = [&](int j) {
+    return at_or_under(b, j, out.upper_arm[0]) || at_or_under(b, j, out.upper_arm[1]) ||
+           (out.collar[0] >= 0 && at_or_under(b, j, out.collar[0])) || (out.collar[1] >= 0 && at_or_under(b, j, out.collar[1]));
+  };
   for (std::size_t i = 0; i < b.joints.size(); ++i) {
     const int j = static_cast<int>(i);
     const BoneName c = classify(b.joints[i].name);
@@ -636,7 +640,8 @@ void find_neck_and_head(const Bvh& b, BvhBones& out) {
   std::vector<int> others;
   for (std::size_t i = 0; i < b.joints.size(); ++i) {
     const int j = static_cast<int>(i);
-    if (b.joints[i].parent != out.chest || in_arm(j) || descends(b, out.upper_arm[0], j) || descends(b, out.upper_arm[1], j)) continue;
+    if (b.joints[i].parent != out.chest || in_arm(j) || descends(b, out.upper_arm[0], j) || descends(b, out.upper_arm[1], j))
+      continue;
     if (out.head < 0 || at_or_under(b, out.head, j)) others.push_back(j);
   }
   if (others.size() == 1) out.neck = others.front();
@@ -725,7 +730,8 @@ BvhUnits bvh_units(const Bvh& b, const BvhBones& B, std::size_t k) {
     legs = std::max(legs, chain(b, len, B.hips, j) + tip(b, j));
   }
   const double height = legs > 0 && top > 0 ? legs + top : 0.0;
-  static const std::pair<const char*, double> kUnits[] = {{"m", 1.0}, {"cm", 0.01}, {"mm", 0.001}, {"inch", 0.0254}, {"CMU", 0.056444}};
+  static const std::pair<const char*, double> kUnits[] = {
+      {"m", 1.0}, {"cm", 0.01}, {"mm", 0.001}, {"inch", 0.0254}, {"CMU", 0.056444}};
   char buf[160];
   for (const auto& [name, scale] : kUnits) {
     if (height * scale >= 1.4 && height * scale <= 2.1) {
@@ -801,8 +807,8 @@ std::optional<Pose> anatomical_frame(const BvhBones& B, const Eigen::Matrix3d& P
 /// The file's up axis: given, or the one of +-X, +-Y, +-Z nearest the spine's mean direction
 /// over the clip (BVH's is Y; some exporters write Z up).
 BvhUp file_up(const Bvh& b, const BvhBones& B, const std::string& given) {
-  static const std::pair<const char*, Eigen::Vector3d> kAxes[] = {
-      {"+y", {0, 1, 0}}, {"+z", {0, 0, 1}}, {"+x", {1, 0, 0}}, {"-y", {0, -1, 0}}, {"-z", {0, 0, -1}}, {"-x", {-1, 0, 0}}};
+  static const std::pair<const char*, Eigen::Vector3d> kAxes[] = {{"+y", {0, 1, 0}},  {"+z", {0, 0, 1}},  {"+x", {1, 0, 0}},
+                                                                  {"-y", {0, -1, 0}}, {"-z", {0, 0, -1}}, {"-x", {-1, 0, 0}}};
   if (given != "auto") {
     for (const auto& [name, axis] : kAxes) {
       if (given == name || given == name + 1) return {axis, name, "--up"};
@@ -840,7 +846,8 @@ std::size_t reference_frame(const Bvh& b, const BvhImportOptions& o) {
   const long n = static_cast<long>(b.frames.size());
   const long kref = o.reference_frame < 0 ? n + o.reference_frame : o.reference_frame;
   if (kref < 0 || kref >= n) {
-    throw std::runtime_error("reference frame " + std::to_string(o.reference_frame) + ": the clip has " + std::to_string(n) + " frames");
+    throw std::runtime_error("reference frame " + std::to_string(o.reference_frame) + ": the clip has " + std::to_string(n) +
+                             " frames");
   }
   return static_cast<std::size_t>(kref);
 }
@@ -851,8 +858,8 @@ struct ClipSkeleton {
   const Bvh& b;
   const BvhBones& B;
   double scale;
-  std::array<std::array<int, 3>, 2> arm;  // upper arm, forearm, hand joints; right, left
-  Eigen::Matrix3d P;                      // BVH axes to ulna's
+  std::array<std::array<int, 3>, 2> arm;                   // upper arm, forearm, hand joints; right, left
+  Eigen::Matrix3d P;                                       // BVH axes to ulna's
   Eigen::Matrix3d R_bone_C = Eigen::Matrix3d::Identity();  // set by hold_chest_in_bone
   Eigen::Vector3d p_bone_C = Eigen::Vector3d::Zero();
   bool carried = false;  // the chest bone carries the frame in every frame (--chest-frame bone)
@@ -908,8 +915,8 @@ struct ArmPoints {
 
 /// Side s's rigid lengths and the shoulder in the chest frame, from the reference frame (R_ST: the
 /// tracker's orientation; torso: the chest frame), after its bones are checked to be an arm's.
-void calibrate_arm_at_reference(const ClipSkeleton& c, int s, const ArmPoints& q, const Eigen::Matrix3d& R_ST,
-                                const Pose& torso, op::OperatorArm& a) {
+void calibrate_arm_at_reference(const ClipSkeleton& c, int s, const ArmPoints& q, const Eigen::Matrix3d& R_ST, const Pose& torso,
+                                op::OperatorArm& a) {
   const Eigen::Vector3d &shoulder = q.shoulder, &elbow = q.elbow, &wrist = q.wrist;
   const char* names[3] = {"upper arm", "forearm", "hand"};
   for (int bone = 0; bone < 2; ++bone) {
@@ -970,7 +977,9 @@ BvhImport import_bvh(const Bvh& b, const BvhImportOptions& o) {
   out.units = o.scale > 0 ? BvhUnits{o.scale, "given", "--scale"} : bvh_units(b, out.bones, out.reference_frame);
   const BvhBones& B = out.bones;
   out.up = file_up(b, B, o.up);
-  ClipSkeleton c{b, B, out.units.scale,
+  ClipSkeleton c{b,
+                 B,
+                 out.units.scale,
                  {{{B.upper_arm[0], B.forearm[0], B.hand[0]}, {B.upper_arm[1], B.forearm[1], B.hand[1]}}},
                  bvh_to_ulna(b, B.upper_arm[0], B.upper_arm[1], out.reference_frame, out.up.axis)};
   hold_chest_in_bone(c, out);

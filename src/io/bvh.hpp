@@ -19,10 +19,10 @@ namespace ulna::io {
 struct BvhJoint {
   std::string name;
   int parent = -1;
-  Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< in the parent's frame [file units]
-  std::vector<int> channels;  ///< 0..2 X/Y/Z position, 3..5 X/Y/Z rotation, in file order
-  int first_channel = 0;      ///< index of this joint's first value in a motion row
-  bool has_end_site = false;  ///< the joint ends the chain: end_site is its tip
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();    ///< in the parent's frame [file units]
+  std::vector<int> channels;                           ///< 0..2 X/Y/Z position, 3..5 X/Y/Z rotation, in file order
+  int first_channel = 0;                               ///< index of this joint's first value in a motion row
+  bool has_end_site = false;                           ///< the joint ends the chain: end_site is its tip
   Eigen::Vector3d end_site = Eigen::Vector3d::Zero();  ///< the End Site's offset in this joint's frame [file units]
 };
 
@@ -54,11 +54,11 @@ Bvh read_bvh(const std::string& path);
 Bvh read_bvh(std::istream& in, const std::string& name, std::size_t size_bytes);
 
 struct BvhImportOptions {
-  double scale = 0.0;         ///< file units to metres; 0: from the skeleton's size (bvh_units)
+  double scale = 0.0;  ///< file units to metres; 0: from the skeleton's size (bvh_units)
   /// The bones, by name; empty: found in the hierarchy by their names' common schemes (find_bones).
   std::string chest, right_arm, right_forearm, right_hand, left_arm, left_forearm, left_hand;
-  long reference_frame = 0;   ///< the frame whose pose defines the calibration (< 0: from the end)
-  std::string up = "auto";    ///< the file's up axis: auto (from the spine), y, z, x, -y, -z, -x
+  long reference_frame = 0;  ///< the frame whose pose defines the calibration (< 0: from the end)
+  std::string up = "auto";   ///< the file's up axis: auto (from the spine), y, z, x, -y, -z, -x
   /// The torso reference: "joints" (the anatomical frame measured in every frame) or "bone"
   /// (measured at the reference frame, then carried by the chest bone's rotation).
   std::string chest_frame = "joints";
@@ -73,12 +73,12 @@ struct BvhUp {
 
 /// The skeleton's bones that the import uses (joint indices), and how each was found.
 struct BvhBones {
-  int root = 0;                       ///< the file's root (a ground projection above the pelvis in some sets)
-  int hips = -1;                      ///< the pelvis: where the legs and the spine branch (find_bones)
-  std::vector<int> spine;             ///< the pelvis's child down to the chest, on the way to the arms
-  int chest = -1;                     ///< where both arms meet (their lowest common ancestor)
-  int neck = -1;                      ///< toward the head, above the chest or the chest itself (-1: none)
-  int head = -1;                      ///< (-1: none)
+  int root = 0;            ///< the file's root (a ground projection above the pelvis in some sets)
+  int hips = -1;           ///< the pelvis: where the legs and the spine branch (find_bones)
+  std::vector<int> spine;  ///< the pelvis's child down to the chest, on the way to the arms
+  int chest = -1;          ///< where both arms meet (their lowest common ancestor)
+  int neck = -1;           ///< toward the head, above the chest or the chest itself (-1: none)
+  int head = -1;           ///< (-1: none)
   /// [0] right, [1] left; the upper arm is the shoulder joint (the centre the arm turns
   /// about), the collar the arm's own bone between the chest and it (-1: none)
   std::array<int, 2> collar{-1, -1}, upper_arm{-1, -1}, forearm{-1, -1}, hand{-1, -1};
@@ -99,9 +99,10 @@ BvhBones find_bones(const Bvh& bvh, const BvhImportOptions& o);
 
 /// How the import scales the file's units to metres.
 struct BvhUnits {
-  double scale = 0.0;         ///< [m per file unit]
-  std::string unit;           ///< "m", "cm", "mm", "inch", "CMU" (0.056444 m), or "given"
-  std::string from;           ///< what decided it: "bone lengths: height 1.74 m along the bones (...)", "bone lengths: arm 0.55 m ...", "--scale"
+  double scale = 0.0;  ///< [m per file unit]
+  std::string unit;    ///< "m", "cm", "mm", "inch", "CMU" (0.056444 m), or "given"
+  std::string
+      from;  ///< what decided it: "bone lengths: height 1.74 m along the bones (...)", "bone lengths: arm 0.55 m ...", "--scale"
 };
 /// The file's unit: the first of metres, centimetres, millimetres, inches and CMU's units in
 /// which the skeleton is a person — 1.4 to 2.1 m tall along its bones (the pelvis to the
@@ -112,8 +113,8 @@ struct BvhUnits {
 BvhUnits bvh_units(const Bvh& bvh, const BvhBones& bones, std::size_t reference_frame);
 
 struct BvhImport {
-  Session session;            ///< world-frame tracker samples and torso samples (ulna axes)
-  op::OperatorModel op;       ///< the calibration the skeleton implies (torso reference)
+  Session session;       ///< world-frame tracker samples and torso samples (ulna axes)
+  op::OperatorModel op;  ///< the calibration the skeleton implies (torso reference)
   BvhBones bones;
   BvhUnits units;
   std::size_t reference_frame = 0;
@@ -125,8 +126,8 @@ struct BvhImport {
   /// The largest angle over the clip between the anatomical frame and that frame carried by
   /// the chest bone [rad]: how much the spine below the chest and the shoulders moved.
   double chest_drift = 0.0;
-  BvhUp up;                   ///< the file's up axis
-  std::string chest_frame;    ///< "joints" or "bone" (BvhImportOptions::chest_frame)
+  BvhUp up;                 ///< the file's up axis
+  std::string chest_frame;  ///< "joints" or "bone" (BvhImportOptions::chest_frame)
 };
 
 /// BVH axes (Y up, the character facing +Z) to ulna's (X forward, Y left, Z up).

@@ -26,8 +26,7 @@ json to_json(const hand::GloveLayout& g) {
     }
     poses[name] = p;
   }
-  return json{{"name", g.name}, {"sensors", g.sensors}, {"gain", g.gain}, {"offset", g.offset}, {"map", map},
-              {"poses", poses}};
+  return json{{"name", g.name}, {"sensors", g.sensors}, {"gain", g.gain}, {"offset", g.offset}, {"map", map}, {"poses", poses}};
 }
 
 hand::RobotHandMap robot_hand_from_json(const json& r) {
@@ -153,7 +152,8 @@ GloveConfig glove_config_from_json(const json& j) {
     if (!j.contains(k)) continue;
     std::vector<double> v(n);
     const json& jv = j[k];
-    if (!jv.is_array() || jv.size() != n) fail(std::string("\"") + k + "\" must have one value per sensor (" + std::to_string(n) + ")");
+    if (!jv.is_array() || jv.size() != n)
+      fail(std::string("\"") + k + "\" must have one value per sensor (" + std::to_string(n) + ")");
     if (auto err = read_vector(jv, k, v.data(), n); !err.empty()) fail(err);
     (std::string(k) == "gain" ? c.layout.gain : c.layout.offset) = v;
   }

@@ -17,9 +17,10 @@
 
 namespace ulna::io {
 
-inline constexpr std::size_t kMaxJsonLineBytes = 1u << 20;   ///< one JSON Lines line [bytes] (1 MiB)
-inline constexpr int kMaxJsonLineDepth = 16;                 ///< nesting of arrays/objects in one line
-inline constexpr std::size_t kMaxJsonFileBytes = 64u << 20;  ///< one JSON document [bytes] (64 MiB; an hour's run report is about 15 MB)
+inline constexpr std::size_t kMaxJsonLineBytes = 1u << 20;  ///< one JSON Lines line [bytes] (1 MiB)
+inline constexpr int kMaxJsonLineDepth = 16;                ///< nesting of arrays/objects in one line
+inline constexpr std::size_t kMaxJsonFileBytes =
+    64u << 20;  ///< one JSON document [bytes] (64 MiB; an hour's run report is about 15 MB)
 inline constexpr int kMaxJsonFileDepth = 64;
 
 struct JsonLimits {

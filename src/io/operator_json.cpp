@@ -40,9 +40,8 @@ void check_calibration(const json& cal) {
       }
       if (p->size() > 3) problems += "; and " + std::to_string(p->size() - 3) + " more";
     }
-    fail(std::string("calibration.") + side + ".ok",
-         "is false: ulna calibrate found this arm's calibration not good enough" + problems +
-             " (a failed calibration is never used: calibrate again)");
+    fail(std::string("calibration.") + side + ".ok", "is false: ulna calibrate found this arm's calibration not good enough" +
+                                                         problems + " (a failed calibration is never used: calibrate again)");
   }
 }
 }  // namespace
@@ -51,9 +50,12 @@ json to_json(const op::OperatorModel& m) {
   json out{{"torso_reference", m.torso_reference}};
   for (int s = 0; s < 2; ++s) {
     const auto& a = m.arms[s];
-    out[s == 0 ? "right" : "left"] = json{{"shoulder", vec(a.p_CS)},   {"elbow_in_tracker", vec(a.p_TE)},
-                                          {"forearm_axis", vec(a.axis_T)}, {"forearm_x", vec(a.x_T)},
-                                          {"upper_arm", a.upper_arm},      {"forearm", a.forearm()},
+    out[s == 0 ? "right" : "left"] = json{{"shoulder", vec(a.p_CS)},
+                                          {"elbow_in_tracker", vec(a.p_TE)},
+                                          {"forearm_axis", vec(a.axis_T)},
+                                          {"forearm_x", vec(a.x_T)},
+                                          {"upper_arm", a.upper_arm},
+                                          {"forearm", a.forearm()},
                                           {"mounting_offset", a.mounting_offset()}};
   }
   return out;

@@ -25,8 +25,8 @@ std::string write_png(const std::string& path, const Image& img) {
   }
   png_init_io(png, f.get());
   png_set_compression_level(png, 3);
-  png_set_IHDR(png, info, img.width, img.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, img.width, img.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
   for (int r = 0; r < img.height; ++r) {
     png_write_row(png, img.rgb.data() + static_cast<std::size_t>(r) * 3 * img.width);

@@ -11,8 +11,7 @@ using nlohmann::json;
 std::string read_vector(const json& j, const char* name, double* out, std::size_t n) {
   if (!j.is_array()) return std::string("\"") + name + "\" must be an array of " + std::to_string(n) + " numbers";
   if (j.size() != n) {
-    return std::string("\"") + name + "\" must have " + std::to_string(n) + " entries, got " +
-           std::to_string(j.size());
+    return std::string("\"") + name + "\" must have " + std::to_string(n) + " entries, got " + std::to_string(j.size());
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (!j[i].is_number()) return std::string("\"") + name + "\"[" + std::to_string(i) + "] is not a number";

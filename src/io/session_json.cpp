@@ -41,7 +41,6 @@ std::string numbers(const json& j, const char* name, double* out, std::size_t n)
   return {};
 }
 
-
 /// A rotation as 3 rows of 3 numbers (null: NaN).
 std::string rotation_rows(const json& R, const char* name, Eigen::Matrix3d& out) {
   if (!R.is_array() || R.size() != 3) return std::string("\"") + name + "\" must be 3 rows of 3 numbers";
@@ -76,7 +75,8 @@ std::string parse_shoulders(const json& sh, OperatorEvent& e) {
     const char* name = s == 0 ? "torso.shoulders_C.right" : "torso.shoulders_C.left";
     if (auto err = numbers(member(sh, s == 0 ? "right" : "left"), name, v, 3); !err.empty()) return err;
     e.shoulders_C[static_cast<std::size_t>(s)] = Eigen::Vector3d(v[0], v[1], v[2]);
-    if (!(e.shoulders_C[static_cast<std::size_t>(s)].norm() <= 1.0)) return std::string("\"") + name + "\" is over 1 m from the chest reference";
+    if (!(e.shoulders_C[static_cast<std::size_t>(s)].norm() <= 1.0))
+      return std::string("\"") + name + "\" is over 1 m from the chest reference";
   }
   e.has_shoulders = true;
   return {};
@@ -204,8 +204,8 @@ Session read_session(std::istream& in, std::vector<std::string>* errors, const h
       continue;
     }
     if (s.events.size() >= kMaxSessionEvents) {
-      throw std::runtime_error("line " + std::to_string(lines.line()) + ": more than " +
-                               std::to_string(kMaxSessionEvents) + " samples (the limit of one session)");
+      throw std::runtime_error("line " + std::to_string(lines.line()) + ": more than " + std::to_string(kMaxSessionEvents) +
+                               " samples (the limit of one session)");
     }
     s.events.push_back(e);
     stamps.emplace_back(e.t, lines.line());

@@ -27,8 +27,7 @@ inline constexpr std::size_t kMaxSessionErrors = 100;  ///< messages kept; more 
 /// without one).
 Session read_session(const std::string& path, std::vector<std::string>* errors = nullptr,
                      const hand::GloveMapper* glove = nullptr);
-Session read_session(std::istream& in, std::vector<std::string>* errors = nullptr,
-                     const hand::GloveMapper* glove = nullptr);
+Session read_session(std::istream& in, std::vector<std::string>* errors = nullptr, const hand::GloveMapper* glove = nullptr);
 
 /// Writes one event per line; non-finite numbers are written as null.
 void write_session(std::ostream& out, const Session& session);

@@ -36,8 +36,8 @@ std::size_t utf8_at(std::string_view text, std::size_t i, char32_t& cp) noexcept
 /// Code points a terminal acts on beyond C0: C1 controls, bidirectional embeddings,
 /// overrides and isolates, line and paragraph separators.
 bool acts_on_terminal(char32_t cp) noexcept {
-  return (cp >= 0x80 && cp <= 0x9f) || (cp >= 0x202a && cp <= 0x202e) || (cp >= 0x2066 && cp <= 0x2069) ||
-         cp == 0x2028 || cp == 0x2029 || cp == 0x200e || cp == 0x200f || cp == 0x061c;
+  return (cp >= 0x80 && cp <= 0x9f) || (cp >= 0x202a && cp <= 0x202e) || (cp >= 0x2066 && cp <= 0x2069) || cp == 0x2028 ||
+         cp == 0x2029 || cp == 0x200e || cp == 0x200f || cp == 0x061c;
 }
 
 }  // namespace

@@ -69,18 +69,21 @@ bool read_hand(const json& j, const char* what, hand::XrHandPoses& out, std::str
     return false;
   };
   constexpr std::size_t n = 7 * hand::kXrHandJoints;
-  if (!j.is_array() || j.size() != n) return fail("must be 175 numbers: 25 joints' x, y, z, qx, qy, qz, qw in WebXR's joint order");
+  if (!j.is_array() || j.size() != n)
+    return fail("must be 175 numbers: 25 joints' x, y, z, qx, qy, qz, qw in WebXR's joint order");
   for (std::size_t k = 0; k < static_cast<std::size_t>(hand::kXrHandJoints); ++k) {
     double v[7];
     for (std::size_t c = 0; c < 7; ++c) {
-      if (!finite_number(j[7 * k + c], v[c])) return fail(std::string("joint ") + hand::kXrHandJointNames[k] + " has a non-number or non-finite value");
+      if (!finite_number(j[7 * k + c], v[c]))
+        return fail(std::string("joint ") + hand::kXrHandJointNames[k] + " has a non-number or non-finite value");
     }
     for (int c = 0; c < 3; ++c) {
       if (!in_room(v[c])) return fail(std::string("joint ") + hand::kXrHandJointNames[k] + " is more than 100 m from the origin");
     }
     Eigen::Quaterniond q;
     double norm = 0.0;
-    if (!rotation_of(v + 3, q, norm)) return fail(std::string("joint ") + hand::kXrHandJointNames[k] + "'s orientation is not a rotation");
+    if (!rotation_of(v + 3, q, norm))
+      return fail(std::string("joint ") + hand::kXrHandJointNames[k] + "'s orientation is not a rotation");
     out[k].p = Eigen::Vector3d(v[0], v[1], v[2]);
     out[k].R = q.toRotationMatrix();
   }
@@ -96,9 +99,7 @@ Eigen::Matrix3d R_WX() {
   return R;
 }
 
-Eigen::Matrix3d rot_z(double a) {
-  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-}
+Eigen::Matrix3d rot_z(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
 
 /// A lower-case word of at most kXrPoseNameLimit characters (a pose's or a page's name).
 bool is_word(const json& v) {
@@ -276,8 +277,9 @@ std::optional<std::string> XrOperator::check_pose(const XrFrame& f) const {
     }
     const double out = s == 0 ? -d[side].y() : d[side].y();  // toward its own side
     if (out < check_.min_half_width || out > check_.max_half_width) {
-      return what + " is " + fmt(out) + " m " + (out < 0 ? "across the body" : "out to its side") + " (a hanging arm's: " +
-             fmt(check_.min_half_width) + " to " + fmt(check_.max_half_width) + " m; are the controllers swapped?)";
+      return what + " is " + fmt(out) + " m " + (out < 0 ? "across the body" : "out to its side") +
+             " (a hanging arm's: " + fmt(check_.min_half_width) + " to " + fmt(check_.max_half_width) +
+             " m; are the controllers swapped?)";
     }
   }
   const double width = d[1].y() - d[0].y(), uneven = std::abs(d[1].z() - d[0].z());
@@ -295,7 +297,9 @@ std::optional<std::string> XrOperator::check_pose(const XrFrame& f) const {
 bool XrOperator::calibrate(const XrFrame& f, std::string* why) {
   for (int s = 0; s < 2; ++s) {
     if (!f.grip[static_cast<std::size_t>(s)] && !f.hand[static_cast<std::size_t>(s)]) {
-      if (why) *why = std::string("neither the ") + (s == 0 ? "right" : "left") + " controller nor that hand is tracked: both arms are needed to calibrate";
+      if (why)
+        *why = std::string("neither the ") + (s == 0 ? "right" : "left") +
+               " controller nor that hand is tracked: both arms are needed to calibrate";
       return false;
     }
   }
@@ -428,7 +432,8 @@ XrInputs XrOperator::read(const XrFrame& f, double t) const noexcept {
     if (calibrated_ && tracked) {
       in.X_CT[side] = compose(anchor_C_[side], relative(C, T));  // the clutch's anchor, in C
       in.tracker[side].t = t;
-      in.tracker[side].X_ST = op::retarget(controller ? model_ : hands_, s, arms_[side], compose(C, in.X_CT[side]), C, o_.retarget).X_ST;
+      in.tracker[side].X_ST =
+          op::retarget(controller ? model_ : hands_, s, arms_[side], compose(C, in.X_CT[side]), C, o_.retarget).X_ST;
       in.have_tracker[side] = true;
     }
     if (f.hand[side]) {
@@ -441,7 +446,8 @@ XrInputs XrOperator::read(const XrFrame& f, double t) const noexcept {
   return in;
 }
 
-void XrOperator::samples(const XrFrame& f, double t, std::array<TrackerSample, 2>& out, std::array<bool, 2>& have) const noexcept {
+void XrOperator::samples(const XrFrame& f, double t, std::array<TrackerSample, 2>& out,
+                         std::array<bool, 2>& have) const noexcept {
   const XrInputs in = read(f, t);
   have = in.have_tracker;
   for (int s = 0; s < 2; ++s) {

@@ -66,16 +66,16 @@ enum class XrCommand : std::uint8_t {
 };
 
 struct XrFrame {
-  double t_page = 0.0;                        ///< the page's clock when the frame was made [s]
-  XrCommand cmd = XrCommand::kNone;           ///< kNone: a frame (head present); else nothing but "page"
-  std::string page;                           ///< the page's name for itself ("" none; a word of at most 32 characters)
+  double t_page = 0.0;               ///< the page's clock when the frame was made [s]
+  XrCommand cmd = XrCommand::kNone;  ///< kNone: a frame (head present); else nothing but "page"
+  std::string page;                  ///< the page's name for itself ("" none; a word of at most 32 characters)
   XrPose head;
   std::array<std::optional<XrPose>, 2> grip;  ///< [0] right, [1] left
   /// A tracked hand's joints ([0] right, [1] left), in the XR reference space (R from q).
   std::array<std::optional<hand::XrHandPoses>, 2> hand;
   bool calibrate = false;
-  bool clutch = false;  ///< B or Y held (engages and disengages the arms on each press)
-  bool stop = false;    ///< a thumbstick held pressed (a stop; held 2 s, the session's end)
+  bool clutch = false;    ///< B or Y held (engages and disengages the arms on each press)
+  bool stop = false;      ///< a thumbstick held pressed (a stop; held 2 s, the session's end)
   std::string hand_pose;  ///< "" none
 };
 
@@ -95,8 +95,8 @@ enum class HandForearm {
 };
 
 struct XrOperatorOptions {
-  double upper_arm = 0.29;  ///< the operator's shoulder centre to elbow centre [m]
-  double forearm = 0.25;    ///< the controller's grip origin to the elbow centre [m]
+  double upper_arm = 0.29;     ///< the operator's shoulder centre to elbow centre [m]
+  double forearm = 0.25;       ///< the controller's grip origin to the elbow centre [m]
   double hand_forearm = 0.26;  ///< a tracked hand's wrist joint to the elbow centre [m]
   HandForearm hand_estimate = HandForearm::kShoulderConstrained;
   /// The torso reference's origin from the headset, in C's axes [m]: behind and below the eyes,
@@ -113,8 +113,8 @@ struct XrPoseCheck {
   double arm_tolerance = 0.25;      ///< its drop below C within this fraction of the arm's length (upper arm + forearm)
   double min_half_width = 0.05, max_half_width = 0.40;  ///< each side's distance from the body's mid-plane [m]
   double min_shoulders = 0.20, max_shoulders = 0.70;    ///< the two sides apart [m]: one person's shoulders
-  double max_uneven = 0.10;         ///< the two sides' heights apart [m]
-  double min_head = 0.9, max_head = 2.3;  ///< the headset above the floor (local-floor's y = 0) [m]: seated to tall
+  double max_uneven = 0.10;                             ///< the two sides' heights apart [m]
+  double min_head = 0.9, max_head = 2.3;                ///< the headset above the floor (local-floor's y = 0) [m]: seated to tall
 };
 
 /// What a calibration took, for the page to overlay (docs/xr.md): per side ([0] right, [1] left)
@@ -131,7 +131,7 @@ enum class XrArmSource { kNone, kController, kHand };
 /// What one XR frame gives, per side ([0] right, [1] left): XrOperator::read().
 struct XrInputs {
   std::array<XrArmSource, 2> source{XrArmSource::kNone, XrArmSource::kNone};  ///< what drives each arm
-  std::array<TrackerSample, 2> tracker;   ///< in the robot's shoulder frame (have_tracker)
+  std::array<TrackerSample, 2> tracker;                                       ///< in the robot's shoulder frame (have_tracker)
   std::array<bool, 2> have_tracker{false, false};
   /// The tracker pose each sample came from, in the torso reference C, the clutch's anchor
   /// applied (XrOperator::reanchor): what a disengaged arm holds (have_tracker).

@@ -49,9 +49,7 @@ inline double wrap_into(double q, double lo, double hi, double prev) noexcept {
   return best;
 }
 
-inline bool is_periodic(int joint) noexcept {
-  return joint == kShoulderPitch || joint == kShoulderYaw || joint == kForearmRoll;
-}
+inline bool is_periodic(int joint) noexcept { return joint == kShoulderPitch || joint == kShoulderYaw || joint == kForearmRoll; }
 
 }  // namespace
 
@@ -69,12 +67,18 @@ JointLimits JointLimits::human() noexcept {
 
 std::string_view to_string(IkStatus s) noexcept {
   switch (s) {
-    case IkStatus::kOk: return "ok";
-    case IkStatus::kSingular: return "singular";
-    case IkStatus::kClamped: return "clamped";
-    case IkStatus::kInconsistent: return "inconsistent";
-    case IkStatus::kInvalidInput: return "invalid";
-    case IkStatus::kNotConverged: return "not_converged";
+    case IkStatus::kOk:
+      return "ok";
+    case IkStatus::kSingular:
+      return "singular";
+    case IkStatus::kClamped:
+      return "clamped";
+    case IkStatus::kInconsistent:
+      return "inconsistent";
+    case IkStatus::kInvalidInput:
+      return "invalid";
+    case IkStatus::kNotConverged:
+      return "not_converged";
   }
   return "unknown";
 }
@@ -105,9 +109,9 @@ const char* validate_pose(const Pose& X, double orthonormal_tol) noexcept {
   if (!X.R.allFinite()) return "rotation is not finite";
   // R^T R = I entry by entry (upper triangle), then det = c0 . (c1 x c2) > 0.
   const auto c0 = X.R.col(0), c1 = X.R.col(1), c2 = X.R.col(2);
-  const double err = std::max({std::abs(c0.squaredNorm() - 1.0), std::abs(c1.squaredNorm() - 1.0),
-                               std::abs(c2.squaredNorm() - 1.0), std::abs(c0.dot(c1)), std::abs(c0.dot(c2)),
-                               std::abs(c1.dot(c2))});
+  const double err =
+      std::max({std::abs(c0.squaredNorm() - 1.0), std::abs(c1.squaredNorm() - 1.0), std::abs(c2.squaredNorm() - 1.0),
+                std::abs(c0.dot(c1)), std::abs(c0.dot(c2)), std::abs(c1.dot(c2))});
   if (!(err <= orthonormal_tol)) return "rotation is not orthonormal";
   if (!(c0.dot(c1.cross(c2)) > 0.0)) return "rotation is a reflection (det < 0)";
   return nullptr;
@@ -134,8 +138,7 @@ ArmFrames forward_kinematics(const ArmParams& arm, const ArmAngles& q) noexcept 
   f.hand.R = f.forearm.R * rot_y(q[kWristPitch]);
   f.hand.p = f.tracker.p;
   if (arm.side == Side::kLeft) {
-    for (Pose* X : {&f.shoulder_pitch, &f.shoulder_roll, &f.upper_arm, &f.elbow, &f.forearm, &f.tracker,
-                    &f.hand}) {
+    for (Pose* X : {&f.shoulder_pitch, &f.shoulder_roll, &f.upper_arm, &f.elbow, &f.forearm, &f.tracker, &f.hand}) {
       mirror_in_place(*X);
     }
   }
@@ -165,7 +168,7 @@ inline ShoulderAngles shoulder_angles(const Eigen::Vector3d& elbow, double n, do
   ShoulderAngles a;
   const bool have_direction = n > 1e-12;
   const double hxz = std::sqrt(elbow.x() * elbow.x() + elbow.z() * elbow.z());  // |elbow| cos q2
-  const double horiz = have_direction ? hxz / n : 0.0;                             // cos q2
+  const double horiz = have_direction ? hxz / n : 0.0;                          // cos q2
   if (!have_direction || horiz < eps) {
     // Elbow along +-Y (or no direction at all): q1 is free; keep the previous one.
     r.flags |= kFlagSingularShoulder;
@@ -199,8 +202,8 @@ inline ShoulderAngles shoulder_angles(const Eigen::Vector3d& elbow, double n, do
 //    q5 = atan2(b10, b11) is invariant to a common positive scale of (c3, s3), so off the
 //    singularity (c3, s3) = -(r02, r12) = (c3, s3) |sin q4| needs no division.
 // Writes q3, q4, q5 into q.
-inline void upper_arm_and_forearm_angles(const Eigen::Matrix3d& R, const ShoulderAngles& a, double eps,
-                                         const ArmAngles& previous, ArmAngles& q, IkResult& r) noexcept {
+inline void upper_arm_and_forearm_angles(const Eigen::Matrix3d& R, const ShoulderAngles& a, double eps, const ArmAngles& previous,
+                                         ArmAngles& q, IkResult& r) noexcept {
   const double s1 = a.s1, c1 = a.c1, s2 = a.s2, c2 = a.c2;
   const Eigen::Vector3d a0(c1, 0.0, -s1), a1(s1 * s2, c2, c1 * s2), a2(s1 * c2, -s2, c1 * c2);
   const auto R0 = R.col(0), R1 = R.col(1), R2 = R.col(2);

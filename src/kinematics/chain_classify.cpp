@@ -18,10 +18,14 @@ using chain_internal::Vec3;
 
 std::string_view to_string(ChainClass c) noexcept {
   switch (c) {
-    case ChainClass::kSeed: return "seed";
-    case ChainClass::kNearSeed: return "near_seed";
-    case ChainClass::kNoRoll: return "no_roll";
-    case ChainClass::kGeneral: return "general";
+    case ChainClass::kSeed:
+      return "seed";
+    case ChainClass::kNearSeed:
+      return "near_seed";
+    case ChainClass::kNoRoll:
+      return "no_roll";
+    case ChainClass::kGeneral:
+      return "general";
   }
   return "unknown";
 }

@@ -31,8 +31,14 @@ struct Search {
   Frames exact_frames;  ///< the frames of the start that came out exact (whole turns do not move the arm)
 
   Search(const ArmChain& chain, const ChainIkOptions& options, const ChainAngles& prev, const Pose& X_WT, ChainIkResult& result)
-      : c(chain), o(options), previous(prev), X(X_WT), e_target(X_WT.R * chain.p_TE + X_WT.p),
-        has_roll(chain.size() > chain.elbow + 1), r(result), best_q(prev) {}
+      : c(chain),
+        o(options),
+        previous(prev),
+        X(X_WT),
+        e_target(X_WT.R * chain.p_TE + X_WT.p),
+        has_roll(chain.size() > chain.elbow + 1),
+        r(result),
+        best_q(prev) {}
 
   bool reaches(const Errors& e) const noexcept {
     return e.elbow_norm <= o.reach_tolerance && e.direction_norm <= o.reach_tolerance &&

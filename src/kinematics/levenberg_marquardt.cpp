@@ -89,7 +89,7 @@ LmResult levenberg_marquardt_sized(const LmProblem& p, ChainAngles& q, const Fra
   const ArmChain& c = p.chain;
   const int n = c.size();
   const bool has_roll = n > c.elbow + 1;  // a joint after the elbow can roll the forearm
-  Frames buffer[2];  // the current frames and the trial's, swapped on an accepted step
+  Frames buffer[2];                       // the current frames and the trial's, swapped on an accepted step
   int cur = 0;
   if (start) buffer[0] = *start;
   if (!start) frames(c, q, buffer[0]);
@@ -165,9 +165,12 @@ LmResult levenberg_marquardt_sized(const LmProblem& p, ChainAngles& q, const Fra
 
 LmResult levenberg_marquardt(const LmProblem& problem, ChainAngles& q, const Frames* start, Frames* end) noexcept {
   switch (problem.chain.size()) {
-    case 4: return levenberg_marquardt_sized<4>(problem, q, start, end);
-    case 5: return levenberg_marquardt_sized<5>(problem, q, start, end);
-    default: return levenberg_marquardt_sized<Eigen::Dynamic>(problem, q, start, end);
+    case 4:
+      return levenberg_marquardt_sized<4>(problem, q, start, end);
+    case 5:
+      return levenberg_marquardt_sized<5>(problem, q, start, end);
+    default:
+      return levenberg_marquardt_sized<Eigen::Dynamic>(problem, q, start, end);
   }
 }
 

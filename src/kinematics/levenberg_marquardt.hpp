@@ -26,17 +26,17 @@ struct LmProblem {
   const ArmChain& chain;
   const ChainIkOptions& options;  ///< max_iterations, tolerance_m, tolerance_rad
   const Pose& X_WT;
-  Vec3 p_WE;                      ///< the elbow's target [m]; with `ray`, the ray's origin
-  std::uint32_t locked = 0;       ///< bit i: joint i held where it is
+  Vec3 p_WE;                 ///< the elbow's target [m]; with `ray`, the ray's origin
+  std::uint32_t locked = 0;  ///< bit i: joint i held where it is
   Weights weights = kConverge;
-  const Vec3* ray = nullptr;      ///< unit, in W: the elbow anywhere on the ray from p_WE, its distance left free
+  const Vec3* ray = nullptr;  ///< unit, in W: the elbow anywhere on the ray from p_WE, its distance left free
 };
 
 /// Where a run ended.
 struct LmResult {
-  Errors err;              ///< the errors at the final q
-  int iterations = 0;      ///< the iterations taken
-  bool settled = false;    ///< the tolerances were met or no step improves (the nearest the chain comes)
+  Errors err;            ///< the errors at the final q
+  int iterations = 0;    ///< the iterations taken
+  bool settled = false;  ///< the tolerances were met or no step improves (the nearest the chain comes)
 };
 
 /// Levenberg-Marquardt steps from q toward the problem's target; q ends at the best point

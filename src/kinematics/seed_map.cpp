@@ -16,9 +16,11 @@ SeedMap seed_map(const ArmChain& c, const Eigen::Matrix3d& R_WB) {
   const std::string who = std::string(to_string(c.side)) + " arm: ";
   const bool roles = c.elbow == 3 && (c.roll < 0 ? c.size() == 4 : c.roll == 4 && c.size() == 5);
   if (!roles) {
-    throw std::invalid_argument(who + "the controller drives arms of the seed's roles (three shoulder joints, an elbow, at "
-                                "most a forearm roll); this chain has " + std::to_string(c.size()) + " joints, the elbow at " +
-                                std::to_string(c.elbow + 1) + (c.roll >= 0 ? ", a roll at " + std::to_string(c.roll + 1) : ""));
+    throw std::invalid_argument(who +
+                                "the controller drives arms of the seed's roles (three shoulder joints, an elbow, at "
+                                "most a forearm roll); this chain has " +
+                                std::to_string(c.size()) + " joints, the elbow at " + std::to_string(c.elbow + 1) +
+                                (c.roll >= 0 ? ", a roll at " + std::to_string(c.roll + 1) : ""));
   }
   SeedMap m;
   m.params.side = c.side;

@@ -12,7 +12,8 @@ ControlSupervisor::ControlSupervisor(const SupervisorConfig& config)
 }
 
 void ControlSupervisor::event(SupervisorOutput& out, const char* kind, const std::string& text) const {
-  if (out.event_count < static_cast<int>(out.events.size())) out.events[static_cast<std::size_t>(out.event_count++)] = {kind, text};
+  if (out.event_count < static_cast<int>(out.events.size()))
+    out.events[static_cast<std::size_t>(out.event_count++)] = {kind, text};
 }
 
 void ControlSupervisor::take_results(const SupervisorInput& in) {
@@ -53,8 +54,8 @@ void ControlSupervisor::starting(const SupervisorInput& in, SupervisorOutput& ou
     started_ = true;
   } else if (in.now - t0_ >= c_.wait) {
     out.action = SupervisorOutput::Action::kFailed;
-    out.failure = !have_state_ ? "no robot state (is `ulna node robot` running?)"
-                               : "no geometry result (is `ulna node geometry` running?)";
+    out.failure =
+        !have_state_ ? "no robot state (is `ulna node robot` running?)" : "no geometry result (is `ulna node geometry` running?)";
   }
 }
 
@@ -62,9 +63,9 @@ bool ControlSupervisor::watchdog(const SupervisorInput& in, double t, Supervisor
   // the geometry node's verdict on the measured configuration
   unanswered_ = fresh_result_ ? 0 : unanswered_ + 1;
   fresh_result_ = false;
-  const bool lost = c_.require_geometry &&
-                    (unanswered_ >= lag_limit_ ||
-                     static_cast<std::int64_t>(in.state_seq) - static_cast<std::int64_t>(result_seq_) >= 4 * lag_limit_);
+  const bool lost =
+      c_.require_geometry && (unanswered_ >= lag_limit_ ||
+                              static_cast<std::int64_t>(in.state_seq) - static_cast<std::int64_t>(result_seq_) >= 4 * lag_limit_);
   const bool lock = lost || interference_;
   if (lock && !interlock_) {
     t_last_result_ = t - (in.now - last_geometry_);
@@ -92,8 +93,8 @@ SupervisorOutput ControlSupervisor::step(const SupervisorInput& in) {
     if (engaged_ && !robot_alarm_ && in.now - last_state_ > c_.robot_timeout) {
       robot_alarm_ = true;
       ++counts_.robot_lost;
-      event(out, "alarm", "robot lost: no state for " + std::to_string(std::lround(c_.robot_timeout * 1e3)) +
-                              " ms; commands stopped");
+      event(out, "alarm",
+            "robot lost: no state for " + std::to_string(std::lround(c_.robot_timeout * 1e3)) + " ms; commands stopped");
     }
     if (robot_alarm_ && end_seen_) out.action = SupervisorOutput::Action::kDone;  // the session is over and the robot is gone
     return out;

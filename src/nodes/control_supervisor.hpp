@@ -34,23 +34,23 @@ struct SupervisorConfig {
 
 /// What arrived since the last step, and the time now.
 struct SupervisorInput {
-  double now = 0.0;                 ///< the node's monotonic clock [s]
+  double now = 0.0;  ///< the node's monotonic clock [s]
   // the newest robot state, if one arrived
   bool state = false;
-  bool state_sized = true;          ///< its vectors have the robot's joint count
+  bool state_sized = true;  ///< its vectors have the robot's joint count
   std::uint64_t state_seq = 0;
-  double state_t = 0.0;             ///< the robot's own time [s]
+  double state_t = 0.0;                                           ///< the robot's own time [s]
   std::uint64_t self_contact_steps = 0, table_contact_steps = 0;  ///< the robot's cumulative counts
   // geometry results
-  int results = 0;                  ///< how many arrived
-  std::uint64_t result_seq = 0;     ///< the newest one's robot-state sequence number
-  bool interference = false;        ///< the last one's verdict
-  int interference_results = 0;     ///< of them, how many reported interference
+  int results = 0;               ///< how many arrived
+  std::uint64_t result_seq = 0;  ///< the newest one's robot-state sequence number
+  bool interference = false;     ///< the last one's verdict
+  int interference_results = 0;  ///< of them, how many reported interference
   // the operator
-  bool operator_sample = false;     ///< a tracker sample arrived
-  bool operator_end = false;        ///< its end event
-  std::string operator_hello;       ///< a hello event's id ("": none)
-  std::string operator_start;       ///< a start event's scenario ("": none)
+  bool operator_sample = false;           ///< a tracker sample arrived
+  bool operator_end = false;              ///< its end event
+  std::string operator_hello;             ///< a hello event's id ("": none)
+  std::string operator_start;             ///< a start event's scenario ("": none)
   bool operator_writers_matched = false;  ///< its sample writers are matched here
 };
 
@@ -67,12 +67,12 @@ struct SupervisorOutput {
     kFailed,  ///< start-up failed (`failure` says why)
   };
   Action action = Action::kWait;
-  bool engage = false;              ///< reset the controller at the state's position first
-  bool reengage = false;            ///< reengage it (a robot that came back) first
-  double t = 0.0;                   ///< the control clock for this cycle [s]
-  bool interlock = false;           ///< the controller's interlock for this cycle
+  bool engage = false;                                   ///< reset the controller at the state's position first
+  bool reengage = false;                                 ///< reengage it (a robot that came back) first
+  double t = 0.0;                                        ///< the control clock for this cycle [s]
+  bool interlock = false;                                ///< the controller's interlock for this cycle
   long self_contact_steps = 0, table_contact_steps = 0;  ///< steps with contacts since the last cycle
-  double t_last_result = 0.0;       ///< control time of the last geometry result (an interlock's reference) [s]
+  double t_last_result = 0.0;  ///< control time of the last geometry result (an interlock's reference) [s]
   std::array<SupervisorEvent, 4> events{};
   int event_count = 0;
   std::string failure;
@@ -105,18 +105,19 @@ class ControlSupervisor {
 
   SupervisorConfig c_;
   SupervisorCounts counts_;
-  long lag_limit_;                  ///< geometry_timeout in control cycles
+  long lag_limit_;  ///< geometry_timeout in control cycles
   bool started_ = false, have_state_ = false, have_geometry_ = false, t0_set_ = false;
+
  public:
   bool started() const noexcept { return started_; }
 
  private:
-  double t0_ = 0.0;                 ///< when start-up began (the node's clock)
+  double t0_ = 0.0;  ///< when start-up began (the node's clock)
   bool engaged_ = false, robot_alarm_ = false, end_seen_ = false, interference_ = false, interlock_ = false;
   bool fresh_result_ = false, have_sample_time_ = false;
   double last_state_ = 0.0, last_geometry_ = 0.0, last_sample_ = 0.0;  ///< the node's clock [s]
   std::uint64_t result_seq_ = 0, last_state_seq_ = 0, self_prev_ = 0, table_prev_ = 0;
-  long unanswered_ = 0;             ///< cycles since the last newer result
+  long unanswered_ = 0;  ///< cycles since the last newer result
   double t_engage_ = 0.0, t_end_ = std::numeric_limits<double>::infinity(), t_offset_ = 0.0, t_prev_ = 0.0;
   double t_last_result_ = 0.0;
   std::string operator_hello_, scenario_ = "(operator)";

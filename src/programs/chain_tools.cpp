@@ -34,15 +34,20 @@ ArmChain chain_of(const mjModel* m, const std::string& side, const std::vector<s
 }
 
 json joint_json(const ChainJoint& j) {
-  return {{"name", j.name}, {"axis", io::to_json(j.axis)}, {"point", io::to_json(j.point)}, {"q0", j.q0}, {"lower", j.lower}, {"upper", j.upper}};
+  return {{"name", j.name},  {"axis", io::to_json(j.axis)}, {"point", io::to_json(j.point)}, {"q0", j.q0}, {"lower", j.lower},
+          {"upper", j.upper}};
 }
 
 const char* how_solved(ChainClass c) {
   switch (c) {
-    case ChainClass::kSeed: return "closed form (the seed's elbow-first decomposition on these axes)";
-    case ChainClass::kNearSeed: return "the nearest ideal arm's closed form, then Newton on the elbow, the forearm's direction, its roll";
-    case ChainClass::kNoRoll: return "the elbow exact, then the forearm's direction; no joint can roll the forearm";
-    case ChainClass::kGeneral: return "Newton from the previous solution and the zero configuration";
+    case ChainClass::kSeed:
+      return "closed form (the seed's elbow-first decomposition on these axes)";
+    case ChainClass::kNearSeed:
+      return "the nearest ideal arm's closed form, then Newton on the elbow, the forearm's direction, its roll";
+    case ChainClass::kNoRoll:
+      return "the elbow exact, then the forearm's direction; no joint can roll the forearm";
+    case ChainClass::kGeneral:
+      return "Newton from the previous solution and the zero configuration";
   }
   return "";
 }
@@ -146,7 +151,8 @@ int run_chain_fk(const ChainOptions& o) {
       const ChainJoint& cj = c.joints[static_cast<std::size_t>(i)];
       if (q[i] < cj.lower || q[i] > cj.upper) outside.push_back(cj.name);
     }
-    json out{{"tracker", {{"p", io::to_json(X.X_WT.p)}, {"R", io::to_json(X.X_WT.R)}}}, {"elbow", io::to_json(X.p_WE)}, {"q", qs}};
+    json out{
+        {"tracker", {{"p", io::to_json(X.X_WT.p)}, {"R", io::to_json(X.X_WT.R)}}}, {"elbow", io::to_json(X.p_WE)}, {"q", qs}};
     if (!outside.empty()) out["outside_limits"] = outside;
     if (j.is_object() && j.contains("t")) out["t"] = j["t"];
     std::cout << out << '\n';
@@ -228,7 +234,8 @@ int run_chain_ik(const ChainOptions& o, bool summary) {
     std::cerr << "ulna ik: " << total << " lines (" << o.side << " arm of " << o.model << ", " << to_string(c.cls) << ", "
               << c.size() << " joints)\n";
     for (const auto& [k, v] : counts) std::cerr << "  " << k << ": " << v << "\n";
-    if (total > failed) std::cerr << "  mean solve time (incl. clock): " << solve_ns / static_cast<double>(total - failed) << " ns\n";
+    if (total > failed)
+      std::cerr << "  mean solve time (incl. clock): " << solve_ns / static_cast<double>(total - failed) << " ns\n";
   }
   return failed > 0 ? 1 : 0;
 }

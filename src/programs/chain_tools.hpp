@@ -11,7 +11,7 @@ namespace ulna::programs {
 
 /// Any robot's arm chain for `ulna ik|fk --model`.
 struct ChainOptions {
-  std::string model;                  ///< MJCF or URDF
+  std::string model;  ///< MJCF or URDF
   std::string side = "right";
   std::vector<std::string> chains;    ///< --chain side=J1,J2,...
   std::vector<std::string> trackers;  ///< --tracker-body side=BODY

@@ -29,7 +29,10 @@ using Clock = NodeClock;
 class ControlNode {
  public:
   ControlNode(const ControlNodeOptions& o, const sim::RobotContext& ctx, control::Controller& ctl, teleop::RunMetrics& metrics)
-      : key_(dds::load_key(o.key)), ctl_(ctl), metrics_(metrics), domain_(node_domain(o.domain)),
+      : key_(dds::load_key(o.key)),
+        ctl_(ctl),
+        metrics_(metrics),
+        domain_(node_domain(o.domain)),
         p_(domain_, "control"),
         states_(p_, dds::kTopicState, dds::stream_reader_qos(0.1, 1.0)),
         trackers_(p_, dds::kTopicTracker, dds::stream_reader_qos(0.1, 1.0, 8)),
@@ -48,7 +51,8 @@ class ControlNode {
   /// alarm (its words; "" none).
   std::string second_writer() {
     command_watch_.take_each([](const msg::JointCommand&) {});
-    if (command_watch_.writers().conflicts() > 0) return dds::conflict_text(command_watch_.writers(), dds::kTopicCommand, "controllers");
+    if (command_watch_.writers().conflicts() > 0)
+      return dds::conflict_text(command_watch_.writers(), dds::kTopicCommand, "controllers");
     if (states_.writers().conflicts() > 0) return dds::conflict_text(states_.writers(), dds::kTopicState, "robots");
     return "";
   }
@@ -185,11 +189,18 @@ json control_report(const ControlNode& node, const nodes::ControlSupervisor& sup
   report["latency_us"] = percentiles_us(node.latency_us);
   report["transport_latency_us"] = percentiles_us(node.transport_us_);
   report["nodes"] = {{"commands_sent", node.commands_sent()},
-                     {"robot", {{"states_missed", c.states_missed}, {"max_gap_ms", 1e3 * c.state_max_gap_s},
-                                {"malformed", c.state_malformed}, {"lost", c.robot_lost}, {"rejoins", c.robot_rejoins}}},
-                     {"geometry", {{"results", c.geometry_results}, {"interference", c.geometry_interference},
-                                   {"max_gap_ms", 1e3 * c.geometry_max_gap_s}, {"releases", c.interlock_releases},
-                                   {"interlocks", stops.report("after_last_result_ms")}}}};
+                     {"robot",
+                      {{"states_missed", c.states_missed},
+                       {"max_gap_ms", 1e3 * c.state_max_gap_s},
+                       {"malformed", c.state_malformed},
+                       {"lost", c.robot_lost},
+                       {"rejoins", c.robot_rejoins}}},
+                     {"geometry",
+                      {{"results", c.geometry_results},
+                       {"interference", c.geometry_interference},
+                       {"max_gap_ms", 1e3 * c.geometry_max_gap_s},
+                       {"releases", c.interlock_releases},
+                       {"interlocks", stops.report("after_last_result_ms")}}}};
   return report;
 }
 
@@ -197,7 +208,7 @@ json control_report(const ControlNode& node, const nodes::ControlSupervisor& sup
 
 int run_control_node(const ControlNodeOptions& o) {
   const sim::RobotContext ctx = sim::load_robot(o.model);  // vetted and loaded at the priority it was started with
-  const teleop::LoopPriority priority;  // the control loop is real time; DDS's threads inherit it
+  const teleop::LoopPriority priority;                     // the control loop is real time; DDS's threads inherit it
   control::ControlConfig cc = o.control;
   cc.period = ctx.info.control_period;
   cc.interlock.stop_within = o.require_geometry ? o.stop_within : 0.0;
@@ -207,11 +218,13 @@ int run_control_node(const ControlNodeOptions& o) {
   teleop::RunMetrics metrics(ctx.geometry, ctx.config0, setup);
   teleop::StopMeter stops(setup, cc.period);
   ControlNode node(o, ctx, ctl, metrics);
-  nodes::ControlSupervisor sup({cc.period, o.geometry_timeout, o.robot_timeout, o.operator_gone, o.wait, o.duration,
-                                o.require_geometry});
+  nodes::ControlSupervisor sup(
+      {cc.period, o.geometry_timeout, o.robot_timeout, o.operator_gone, o.wait, o.duration, o.require_geometry});
   install_stop_handlers();
-  std::fprintf(stderr, "ulna node control: domain %d, key %s; interlock after %.0f ms without geometry, alarm after %.0f ms "
-               "without the robot\n", node.domain(), o.key.c_str(), o.geometry_timeout * 1e3, o.robot_timeout * 1e3);
+  std::fprintf(stderr,
+               "ulna node control: domain %d, key %s; interlock after %.0f ms without geometry, alarm after %.0f ms "
+               "without the robot\n",
+               node.domain(), o.key.c_str(), o.geometry_timeout * 1e3, o.robot_timeout * 1e3);
   const auto wall0 = Clock::now();
   double t = 0.0;
   std::string alarm;
@@ -236,7 +249,8 @@ int run_control_node(const ControlNodeOptions& o) {
   report["loop_priority"] = priority.got();
   mark_node_end(report, !alarm.empty(), !done);
   write_report(report, o.report_path);
-  std::fprintf(stderr, "ulna node control: %.2f s, %ld cycles; self contacts %ld; safe stops %ld, interlocks %ld; "
+  std::fprintf(stderr,
+               "ulna node control: %.2f s, %ld cycles; self contacts %ld; safe stops %ld, interlocks %ld; "
                "latency tracker->command median %.0f us, p99 %.0f us\n",
                report["duration_s"].get<double>(), ctl.counters().cycles, report["self_contacts"].get<long>(),
                ctl.counters().safe_stops, ctl.counters().interlocks, node.latency_us.quantile(0.5),

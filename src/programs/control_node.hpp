@@ -17,13 +17,13 @@ namespace ulna::programs {
 struct ControlNodeOptions {
   std::string key;
   std::string model;
-  std::string report_path;         // the run report (JSON); empty = stdout
-  double duration = 0.0;           // [s] robot time after engaging; 0 = until the operator's end event
-  double geometry_timeout = 0.005; // [s] of control cycles without a newer geometry result -> interlock
-  double stop_within = 0.02;       // [s] a lost geometry node stops the arms this soon (speed limited to it); 0 = off
-  double robot_timeout = 0.05;     // [s] without a robot state -> alarm, stop commanding
-  double wait = 30.0;              // [s] for the robot and the geometry node at start-up
-  double operator_gone = 10.0;     // [s] without any operator sample (after the first): the run ends
+  std::string report_path;          // the run report (JSON); empty = stdout
+  double duration = 0.0;            // [s] robot time after engaging; 0 = until the operator's end event
+  double geometry_timeout = 0.005;  // [s] of control cycles without a newer geometry result -> interlock
+  double stop_within = 0.02;        // [s] a lost geometry node stops the arms this soon (speed limited to it); 0 = off
+  double robot_timeout = 0.05;      // [s] without a robot state -> alarm, stop commanding
+  double wait = 30.0;               // [s] for the robot and the geometry node at start-up
+  double operator_gone = 10.0;      // [s] without any operator sample (after the first): the run ends
   bool require_geometry = true;
   control::ControlConfig control;
   int domain = -1;

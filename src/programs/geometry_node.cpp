@@ -62,7 +62,8 @@ int run_geometry_node(const GeometryNodeOptions& o) {
     if (!states.wait(0.05) || !states.take_latest(st)) continue;
     const auto t_in = Clock::now();
     if (c.answered > 0) c.max_gap_s = std::max(c.max_gap_s, std::chrono::duration<double>(t_in - t_prev_in).count());
-    if (c.answered > 0 && t_in - t_prev_in > std::chrono::milliseconds(10)) ++c.stalls;  // stalls: over twice the control node's 5-cycle watchdog
+    if (c.answered > 0 && t_in - t_prev_in > std::chrono::milliseconds(10))
+      ++c.stalls;  // stalls: over twice the control node's 5-cycle watchdog
     if (c.answered > 0 && st.seq() > c.prev_seq + 1) c.skipped += st.seq() - c.prev_seq - 1;
     t_prev_in = t_in;
     c.prev_seq = st.seq();
@@ -76,9 +77,14 @@ int run_geometry_node(const GeometryNodeOptions& o) {
     ++c.answered;
     c.max_query_s = std::max(c.max_query_s, std::chrono::duration<double>(Clock::now() - t_in).count());
   }
-  json report{{"node", "geometry"}, {"answered", c.answered}, {"malformed", c.malformed},
-              {"interference", c.interference}, {"states_skipped", c.skipped}, {"gaps_over_10ms", c.stalls},
-              {"max_gap_ms", 1e3 * c.max_gap_s}, {"max_answer_us", 1e6 * c.max_query_s}};
+  json report{{"node", "geometry"},
+              {"answered", c.answered},
+              {"malformed", c.malformed},
+              {"interference", c.interference},
+              {"states_skipped", c.skipped},
+              {"gaps_over_10ms", c.stalls},
+              {"max_gap_ms", 1e3 * c.max_gap_s},
+              {"max_answer_us", 1e6 * c.max_query_s}};
   mark_node_end(report, false, g_node_stop != 0);
   std::cout << report.dump() << std::endl;
   std::fprintf(stderr, "ulna node geometry: answered %llu states (%llu with interference), %llu malformed\n",

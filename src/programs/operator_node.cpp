@@ -124,8 +124,12 @@ int run_operator_node(const OperatorNodeOptions& o) {
   if (!io.events_out.wait_acknowledged(o.linger)) {
     std::fprintf(stderr, "ulna node operator: the end of the session was not acknowledged within %.0f s\n", o.linger);
   }
-  json report{{"node", "operator"}, {"scenario", name}, {"tracker_samples", tracker_seq}, {"glove_samples", glove_seq},
-              {"feedback_received", fb_received}, {"feedback_max_n", fb_max}};
+  json report{{"node", "operator"},
+              {"scenario", name},
+              {"tracker_samples", tracker_seq},
+              {"glove_samples", glove_seq},
+              {"feedback_received", fb_received},
+              {"feedback_max_n", fb_max}};
   mark_node_end(report, false, stopped);
   std::cout << report.dump() << std::endl;
   std::fprintf(stderr, "ulna node operator: sent %llu tracker and %llu glove samples; %ld feedback messages back\n",

@@ -35,19 +35,23 @@ struct CalibrationInput {
 CalibrationInput calibration_input(const std::string& session_path) {
   std::vector<std::string> errors;
   const Session s = io::read_session(session_path, &errors);
-  for (const auto& e : errors) std::fprintf(stderr, "ulna calibrate: %s: %s (skipped)\n", session_path.c_str(), io::terminal_safe(e).c_str());
+  for (const auto& e : errors)
+    std::fprintf(stderr, "ulna calibrate: %s: %s (skipped)\n", session_path.c_str(), io::terminal_safe(e).c_str());
   CalibrationInput in;
   in.lines = s.lines_read;
   in.skipped = s.lines_skipped;
   in.reasons = s.skip_reasons;
   // with a chest tracker, every sample in its frame: the samples before its first are not usable
-  in.any_torso = std::any_of(s.events.begin(), s.events.end(), [](const auto& e) { return e.type == OperatorEvent::Type::kTorso; });
+  in.any_torso =
+      std::any_of(s.events.begin(), s.events.end(), [](const auto& e) { return e.type == OperatorEvent::Type::kTorso; });
   std::optional<Pose> torso;
   for (const auto& e : s.events) {
     if (e.type == OperatorEvent::Type::kTorso) {
       torso = e.torso;
     } else if (e.type == OperatorEvent::Type::kTracker) {
-      if (!e.world) throw std::runtime_error(session_path + ": calibration needs tracker samples in the tracker's world frame (\"frame\": \"world\")");
+      if (!e.world)
+        throw std::runtime_error(session_path +
+                                 ": calibration needs tracker samples in the tracker's world frame (\"frame\": \"world\")");
       if (in.any_torso && !torso) {
         ++in.before_torso;
         continue;
@@ -92,8 +96,12 @@ int run_calibrate(const std::string& session_path, const std::string& out_path) 
     const op::ArmCalibration c = op::calibrate_arm(in.samples[side]);
     model.arms[side] = c.arm;
     ok = ok && c.ok;
-    report[name] = {{"samples", c.samples}, {"rms_m", c.rms_m}, {"conditioning", c.conditioning},
-                    {"axis_from_twists", c.axis_from_twists}, {"ok", c.ok}, {"problems", c.problems}};
+    report[name] = {{"samples", c.samples},
+                    {"rms_m", c.rms_m},
+                    {"conditioning", c.conditioning},
+                    {"axis_from_twists", c.axis_from_twists},
+                    {"ok", c.ok},
+                    {"problems", c.problems}};
     std::fprintf(stderr,
                  "ulna calibrate: %s arm, %d samples: shoulder (%.3f, %.3f, %.3f) m, upper arm %.3f m, tracker to "
                  "elbow %.3f m, tracker %.1f mm off the forearm axis; RMS %.2f mm; %s\n",
@@ -123,7 +131,8 @@ namespace {
 /// (status invalid: its q are no joint targets), said on stderr with the counts.
 int retarget_outcome(long lines, long skipped, long solved, long invalid) {
   if (invalid == 0 && solved > 0) return 0;
-  std::fprintf(stderr, "ulna retarget: %ld of %ld tracker samples could not be solved (status invalid)%s; %ld of %ld lines skipped\n",
+  std::fprintf(stderr,
+               "ulna retarget: %ld of %ld tracker samples could not be solved (status invalid)%s; %ld of %ld lines skipped\n",
                invalid, invalid + solved, solved + invalid == 0 ? ": no tracker samples" : "", skipped, lines);
   return 1;
 }
@@ -190,7 +199,8 @@ std::array<double, 2> clamped_fractions(const io::BvhImport& imp, const std::arr
     ++total[e.side];
     clamped[e.side] += q.clamped_mask != 0 ? 1 : 0;
   }
-  return {total[0] ? static_cast<double>(clamped[0]) / total[0] : 0.0, total[1] ? static_cast<double>(clamped[1]) / total[1] : 0.0};
+  return {total[0] ? static_cast<double>(clamped[0]) / total[0] : 0.0,
+          total[1] ? static_cast<double>(clamped[1]) / total[1] : 0.0};
 }
 
 json import_report(const std::string& path, const io::Bvh& bvh, const io::BvhImport& imp, const std::array<double, 2>& clamped) {
@@ -235,14 +245,17 @@ int run_import_bvh(const std::string& path, const std::string& out, const std::s
   if (!f) throw std::runtime_error("cannot write " + out);
   io::write_session(f, imp.session);
   std::string bones;
-  for (const auto& [role, name] : imp.bones.matched) bones += (bones.empty() ? "" : ", ") + role + " " + io::terminal_safe(name);  // the file's names
-  std::fprintf(stderr, "ulna import-bvh: %zu joints, %zu frames at %.1f Hz -> %zu samples in %s\n  bones: %s\n"
-               "  units: %s (%.6g m per unit, from the %s); up: the file's %s axis (from %s)\n"
-               "  chest frame: %s; at frame %zu %.1f deg from the chest bone's axes, up to %.1f deg from them carried over the clip\n",
-               bvh.joints.size(), bvh.frames.size(), 1.0 / bvh.frame_time, imp.session.events.size(), out.c_str(),
-               bones.c_str(), imp.units.unit.c_str(), imp.units.scale, imp.units.from.c_str(), imp.up.name.c_str(),
-               imp.up.from.c_str(), imp.chest_frame == "bone" ? "carried by the chest bone" : "anatomical, from the joints in every frame",
-               imp.reference_frame, imp.chest_bone_offset * 180.0 / M_PI, imp.chest_drift * 180.0 / M_PI);
+  for (const auto& [role, name] : imp.bones.matched)
+    bones += (bones.empty() ? "" : ", ") + role + " " + io::terminal_safe(name);  // the file's names
+  std::fprintf(
+      stderr,
+      "ulna import-bvh: %zu joints, %zu frames at %.1f Hz -> %zu samples in %s\n  bones: %s\n"
+      "  units: %s (%.6g m per unit, from the %s); up: the file's %s axis (from %s)\n"
+      "  chest frame: %s; at frame %zu %.1f deg from the chest bone's axes, up to %.1f deg from them carried over the clip\n",
+      bvh.joints.size(), bvh.frames.size(), 1.0 / bvh.frame_time, imp.session.events.size(), out.c_str(), bones.c_str(),
+      imp.units.unit.c_str(), imp.units.scale, imp.units.from.c_str(), imp.up.name.c_str(), imp.up.from.c_str(),
+      imp.chest_frame == "bone" ? "carried by the chest bone" : "anatomical, from the joints in every frame", imp.reference_frame,
+      imp.chest_bone_offset * 180.0 / M_PI, imp.chest_drift * 180.0 / M_PI);
   if (!op_out.empty()) {
     std::ofstream g(op_out);
     if (!g) throw std::runtime_error("cannot write " + op_out);
@@ -261,6 +274,5 @@ int run_import_bvh(const std::string& path, const std::string& out, const std::s
   }
   return 0;
 }
-
 
 }  // namespace ulna::programs

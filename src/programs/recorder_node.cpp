@@ -36,7 +36,9 @@ using Clock = NodeClock;
 class Recorder {
  public:
   Recorder(const RecorderNodeOptions& o)
-      : session_(o.session_out), domain_(node_domain(o.domain)), p_(domain_, "recorder"),
+      : session_(o.session_out),
+        domain_(node_domain(o.domain)),
+        p_(domain_, "recorder"),
         // depth 256: a recorder keeps everything that arrives between two wake-ups
         trackers_(p_, dds::kTopicTracker, dds::stream_reader_qos(1.0, 5.0, 256)),
         gloves_(p_, dds::kTopicGlove, dds::stream_reader_qos(1.0, 5.0, 256)),
@@ -80,20 +82,30 @@ class Recorder {
     commands_.take_each([&](const msg::JointCommand& m) {
       seen("command", "command", m.seq());
       if (episode_) episode_cycle(m);
-      line(json{{"topic", "command"}, {"seq", m.seq()}, {"t", m.t_s()}, {"mode", m.mode()}, {"state_seq", m.state_seq()},
-                {"q", m.q()}, {"tau", m.tau()}});
+      line(json{{"topic", "command"},
+                {"seq", m.seq()},
+                {"t", m.t_s()},
+                {"mode", m.mode()},
+                {"state_seq", m.state_seq()},
+                {"q", m.q()},
+                {"tau", m.tau()}});
     });
     results_.take_each([&](const msg::GeometryResult& m) {
       ++counts_["geometry"];
-      line(json{{"topic", "geometry"}, {"seq", m.seq()}, {"t", m.t_s()}, {"mass_kg", m.mass_kg()},
-                {"min_distance_m", m.min_distance_m()}, {"interference", m.interference()}});
+      line(json{{"topic", "geometry"},
+                {"seq", m.seq()},
+                {"t", m.t_s()},
+                {"mass_kg", m.mass_kg()},
+                {"min_distance_m", m.min_distance_m()},
+                {"interference", m.interference()}});
     });
     feedback_.take_each([&](const msg::ForceFeedback& m) {
       ++counts_["feedback"];
       if (m.side() <= 1) {
         for (int f = 0; f < hand::kFingers; ++f) feedback_last_[m.side()][f] = m.finger_force_n()[f];
       }
-      line(json{{"topic", "feedback"}, {"t", m.t_s()}, {"side", m.side() == 0 ? "right" : "left"}, {"force", m.finger_force_n()}});
+      line(
+          json{{"topic", "feedback"}, {"t", m.t_s()}, {"side", m.side() == 0 ? "right" : "left"}, {"force", m.finger_force_n()}});
     });
     bool end = false;
     events_.take_each([&](const msg::Event& m) {
@@ -158,7 +170,8 @@ class Recorder {
   /// One command and the state it was computed from: a cycle of the episode (its action the
   /// command's positions, its effort the previous command's torques, the scene from the state).
   void episode_cycle(const msg::JointCommand& c) {
-    const auto it = std::find_if(recent_.rbegin(), recent_.rend(), [&](const msg::RobotState& s) { return s.seq() == c.state_seq(); });
+    const auto it =
+        std::find_if(recent_.rbegin(), recent_.rend(), [&](const msg::RobotState& s) { return s.seq() == c.state_seq(); });
     const std::size_t n = ctx_->info.joints.size();
     if (it == recent_.rend() || it->q().size() != n || c.q().size() != n || it->qd().size() != n) {
       ++unmatched_;
@@ -166,7 +179,8 @@ class Recorder {
     }
     const msg::RobotState& st = *it;
     const mjModel* m = ctx_->model.get();
-    const bool scene = st.scene_qpos().size() == static_cast<std::size_t>(m->nq) && st.scene_qvel().size() == static_cast<std::size_t>(m->nv);
+    const bool scene =
+        st.scene_qpos().size() == static_cast<std::size_t>(m->nq) && st.scene_qvel().size() == static_cast<std::size_t>(m->nv);
     teleop::CycleRecord r;
     r.t = st.t_s();
     r.q = st.q();
@@ -239,7 +253,8 @@ int run_recorder_node(const RecorderNodeOptions& o) {
   const auto t0 = Clock::now();
   auto end_at = Clock::time_point::max();
   while (!g_node_stop && Clock::now() < end_at && (o.duration <= 0 || seconds_since(t0) < o.duration)) {
-    if (rec.take() && end_at == Clock::time_point::max()) end_at = Clock::now() + std::chrono::milliseconds(500);  // the last messages in flight
+    if (rec.take() && end_at == Clock::time_point::max())
+      end_at = Clock::now() + std::chrono::milliseconds(500);  // the last messages in flight
   }
   std::cout << rec.report(g_node_stop != 0).dump() << std::endl;
   return 0;

@@ -90,7 +90,7 @@ int run_robot_node(const RobotNodeOptions& o) {
   dds::CommandVerifier verifier(dds::load_key(o.key));
   sim::SimRobotOptions ro;
   ro.model_path = o.model;
-  sim::SimRobot robot(ro);  // the model vetted and loaded at the priority it was started with
+  sim::SimRobot robot(ro);              // the model vetted and loaded at the priority it was started with
   const teleop::LoopPriority priority;  // the robot's own loop is real time; DDS's threads inherit it
   const std::size_t n = robot.info().joints.size();
   std::vector<double> target = named_pose(robot.info(), o.start_pose);
@@ -103,9 +103,11 @@ int run_robot_node(const RobotNodeOptions& o) {
   dds::Reader<msg::JointCommandPubSubType> commands(p, dds::kTopicCommand, dds::stream_reader_qos(0.1, 1.0, 16));
   dds::Writer<msg::RobotStatePubSubType> state_out(p, dds::kTopicState, dds::stream_writer_qos(2.0 / o.state_rate, 1.0));
   install_stop_handlers();
-  std::fprintf(stderr, "ulna node robot: domain %d, %zu joints, key %s, state at %.0f Hz, hold after %.0f ms "
-               "without a torque command (%.0f ms position)%s\n", domain, n, o.key.c_str(), o.state_rate,
-               o.torque_timeout * 1e3, o.stale * 1e3, o.duration > 0 ? "" : " (Ctrl-C stops)");
+  std::fprintf(stderr,
+               "ulna node robot: domain %d, %zu joints, key %s, state at %.0f Hz, hold after %.0f ms "
+               "without a torque command (%.0f ms position)%s\n",
+               domain, n, o.key.c_str(), o.state_rate, o.torque_timeout * 1e3, o.stale * 1e3,
+               o.duration > 0 ? "" : " (Ctrl-C stops)");
   nodes::RobotGate gate({n, o.stale, o.torque_timeout});
   nodes::Pacer pacer(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt)), Clock::now());
   msg::RobotState st;
@@ -124,9 +126,9 @@ int run_robot_node(const RobotNodeOptions& o) {
         std::fprintf(stderr, "ulna node robot: t = %.3f s  ALARM: %s\n", robot.time(), alarm.c_str());
       }
       if (!alarm.empty()) return;
-      const auto verdict = gate.on_command(robot.time(), c.mode(), c.q().size(), c.tau().size(), all_finite(c.q()) && all_finite(c.tau()),
-                                           [&] { return dds::verify(verifier, c) == dds::Verdict::kAccepted; },
-                                           c.state_seq() == state_seq);
+      const auto verdict = gate.on_command(
+          robot.time(), c.mode(), c.q().size(), c.tau().size(), all_finite(c.q()) && all_finite(c.tau()),
+          [&] { return dds::verify(verifier, c) == dds::Verdict::kAccepted; }, c.state_seq() == state_seq);
       if (verdict == nodes::GateVerdict::kApplyTorques) robot.command_torques(c.tau());
       if (verdict == nodes::GateVerdict::kApplyPositions) robot.command_positions(c.q());
     });
@@ -142,13 +144,15 @@ int run_robot_node(const RobotNodeOptions& o) {
     std::this_thread::sleep_until(pacer.next(Clock::now()));
   }
   json report = robot_report(robot, verifier, gate, pacer, state_seq, self_steps, first_contact, table_steps);
-  report.update({{"loop_priority", priority.got()}, {"alarm", alarm.empty() ? json(nullptr) : json(alarm)},
+  report.update({{"loop_priority", priority.got()},
+                 {"alarm", alarm.empty() ? json(nullptr) : json(alarm)},
                  {"command_writers", commands.writers().writers_seen()}});
   mark_node_end(report, !alarm.empty(), g_node_stop != 0);
   std::cout << report.dump() << std::endl;
-  std::fprintf(stderr, "ulna node robot: %.2f s; commands accepted %llu (%llu late), rejected unsigned %llu, bad "
-               "signature %llu, replayed %llu, malformed %llu; holds %llu; self-contact steps %llu\n", robot.time(),
-               static_cast<unsigned long long>(verifier.accepted()), static_cast<unsigned long long>(gate.late()),
+  std::fprintf(stderr,
+               "ulna node robot: %.2f s; commands accepted %llu (%llu late), rejected unsigned %llu, bad "
+               "signature %llu, replayed %llu, malformed %llu; holds %llu; self-contact steps %llu\n",
+               robot.time(), static_cast<unsigned long long>(verifier.accepted()), static_cast<unsigned long long>(gate.late()),
                static_cast<unsigned long long>(verifier.unsigned_count()),
                static_cast<unsigned long long>(verifier.bad_signature()), static_cast<unsigned long long>(verifier.replayed()),
                static_cast<unsigned long long>(gate.malformed()), static_cast<unsigned long long>(gate.holds()),

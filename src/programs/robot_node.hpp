@@ -20,7 +20,6 @@ struct RobotNodeOptions {
   bool scene_state = false;       // also publish the whole simulator state (a recorder node's episode)
 };
 
-
 /// ulna's protocol: the robot publishing its state after every step, paced in real time,
 /// until the duration or a stop signal; the report on stdout. Exit code 0, 1 (a second
 /// controller: the arms held).

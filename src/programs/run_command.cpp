@@ -24,8 +24,10 @@ namespace {
 /// With --serve, once the run is done: the page shows it finished; serve on until Ctrl-C (or
 /// SIGTERM: the stop signals run_command installs for the whole run).
 void serve_until_interrupted(const std::string& url) {
-  std::fprintf(stderr, "ulna run: finished; the viewer keeps serving the finished run at %s (Ctrl-C to exit; --exit to "
-               "end with the run)\n", url.c_str());
+  std::fprintf(stderr,
+               "ulna run: finished; the viewer keeps serving the finished run at %s (Ctrl-C to exit; --exit to "
+               "end with the run)\n",
+               url.c_str());
   while (!process_stop().requested()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
 }
 
@@ -35,12 +37,15 @@ void serve_until_interrupted(const std::string& url) {
 int run_exit_code(const nlohmann::json& report) {
   const std::string ended = report.value("ended", std::string());
   if (ended == "error") {
-    std::fprintf(stderr, "ulna run: error: %s (the arms held; the report written)\n", report.value("error", std::string()).c_str());
+    std::fprintf(stderr, "ulna run: error: %s (the arms held; the report written)\n",
+                 report.value("error", std::string()).c_str());
   }
   const auto u = report.find("unitree");  // another robot or controller on the robot's topics: a failed run
   if (u != report.end() && !(*u)["second_writer"].is_null()) {
-    std::fprintf(stderr, "ulna run: ALARM: two writers at once on %s (another robot or controller on DDS domain %d): the arms "
-                 "were damped\n", (*u)["second_writer"].get<std::string>().c_str(), (*u)["domain"].get<int>());
+    std::fprintf(stderr,
+                 "ulna run: ALARM: two writers at once on %s (another robot or controller on DDS domain %d): the arms "
+                 "were damped\n",
+                 (*u)["second_writer"].get<std::string>().c_str(), (*u)["domain"].get<int>());
   }
   if (ended == "fault" || ended == "error") return 1;
   const int signal = process_stop().signal.load();
@@ -55,7 +60,8 @@ int run_exit_code(const nlohmann::json& report) {
 void wire_serve(RunCommand& r, std::string& url, std::function<void(const nlohmann::json&)> deliver) {
   if (r.o.serve.empty()) return;
   if (r.headless && !r.quiet) {
-    std::fprintf(stderr, "ulna run: --headless with --serve: the run goes as fast as it can (the page will mostly show it "
+    std::fprintf(stderr,
+                 "ulna run: --headless with --serve: the run goes as fast as it can (the page will mostly show it "
                  "finished); without --headless it runs in real time\n");
   }
   auto previous = r.o.on_serving;
@@ -78,8 +84,13 @@ int run_command(RunCommand& r) {
   process_stop().reset();
   r.o.stop = &process_stop();
   if (!r.quiet) {
-    std::fprintf(stderr, "ulna run: %s %s\n", r.o.xr ? "operator" : r.o.session_path.empty() ? "scenario" : "session",
-                 r.o.xr ? "the headset (/xr)" : r.o.session_path.empty() ? r.o.scenario.c_str() : r.o.session_path.c_str());
+    std::fprintf(stderr, "ulna run: %s %s\n",
+                 r.o.xr                     ? "operator"
+                 : r.o.session_path.empty() ? "scenario"
+                                            : "session",
+                 r.o.xr                     ? "the headset (/xr)"
+                 : r.o.session_path.empty() ? r.o.scenario.c_str()
+                                            : r.o.session_path.c_str());
   }
   // the report goes to FILE.partial, opened before the run (a report that cannot be written
   // fails now, not after it) and renamed when it is complete (a failed run leaves an earlier

@@ -16,7 +16,7 @@ namespace ulna::programs {
 /// What `ulna run` was asked (the loop's options, and how its ends are handled).
 struct RunCommand {
   teleop::RunOptions o;
-  std::string report;           ///< the JSON report's path; empty: stdout (not at a terminal)
+  std::string report;  ///< the JSON report's path; empty: stdout (not at a terminal)
   bool headless = false;
   bool quiet = false;
   bool exit_when_done = false;  ///< with --serve: end when the run ends instead of serving on
@@ -28,9 +28,9 @@ struct RunCommand {
   std::string command_log;
   double state_timeout_ms = 8.0;
   double weight_ramp = 2.0;
-  double gain_scale = 1.0;               ///< the motor gain caps' scale (> 1: stiffer than Unitree's clients, warned)
-  bool unitree_gains = false;            ///< the simulated robot with the law's gains capped as on Unitree's motors
-  std::string motor_fault_mask;          ///< hex; empty: unitree::kMotorFaultBits
+  double gain_scale = 1.0;       ///< the motor gain caps' scale (> 1: stiffer than Unitree's clients, warned)
+  bool unitree_gains = false;    ///< the simulated robot with the law's gains capped as on Unitree's motors
+  std::string motor_fault_mask;  ///< hex; empty: unitree::kMotorFaultBits
   double dex3_pressure_scale = unitree::Dex3TouchConfig{}.pressure_scale;  ///< [N per unit of Unitree's pressure]
   bool release_locomotion = false;  ///< lowcmd: release the robot's locomotion controller first
   double switcher_timeout = 2.0;    ///< [s] each motion switcher request

@@ -61,9 +61,8 @@ void print_objects_and_neck(const nlohmann::json& r) {
 void print_episode_and_timing(const nlohmann::json& r) {
   if (r.contains("episode") && r["episode"].is_object()) {
     const auto& e = r["episode"];
-    std::fprintf(stderr, "  episode: %s, %ld steps at %g Hz (%ld dropped), %.1f MB%s\n",
-                 e.value("path", std::string()).c_str(), e.value("steps", 0L), e.value("rate_hz", 0.0),
-                 e.value("dropped_steps", 0L), 1e-6 * e.value("bytes", 0.0),
+    std::fprintf(stderr, "  episode: %s, %ld steps at %g Hz (%ld dropped), %.1f MB%s\n", e.value("path", std::string()).c_str(),
+                 e.value("steps", 0L), e.value("rate_hz", 0.0), e.value("dropped_steps", 0L), 1e-6 * e.value("bytes", 0.0),
                  e["images"].is_array() ? ", with the stereo pair" : ", no images");
   }
   if (r.contains("deadline_misses")) {
@@ -92,14 +91,13 @@ void print_summary(const nlohmann::json& r) {
                "  avoidance: %ld stops, %ld slowed cycles; safe stops %ld; NaN commands %ld\n",
                r["scenario"].get<std::string>().c_str(), num(r["duration_s"]), r["mode"].get<std::string>().c_str(),
                r["gains"].get<std::string>().c_str(), r["avoidance_enabled"].get<bool>() ? "on" : "off",
-               num(r["cycle_us"]["median"]), num(r["cycle_us"]["p99"]), num(r["cycle_us"]["max"]),
-               r["cycles"].get<long>(), num(r["tracking"]["joint_rms_rad"]), num(r["tracking"]["joint_rms_free_rad"]),
+               num(r["cycle_us"]["median"]), num(r["cycle_us"]["p99"]), num(r["cycle_us"]["max"]), r["cycles"].get<long>(),
+               num(r["tracking"]["joint_rms_rad"]), num(r["tracking"]["joint_rms_free_rad"]),
                num(r["tracking"]["wrist_pos_rms_m"]),
                r["self_contacts"].is_number() ? (std::to_string(r["self_contacts"].get<long>()) + " steps").c_str()
                                               : "unknown (this robot does not measure them)",
-               num(r["min_distance"]["arm_arm"]),
-               num(r["min_distance"]["arm_hand"]), num(r["min_distance"]["hand_hand"]), num(r["min_distance"]["body"]),
-               r["avoidance"]["stops"].get<long>(), r["avoidance"]["slowed_cycles"].get<long>(),
+               num(r["min_distance"]["arm_arm"]), num(r["min_distance"]["arm_hand"]), num(r["min_distance"]["hand_hand"]),
+               num(r["min_distance"]["body"]), r["avoidance"]["stops"].get<long>(), r["avoidance"]["slowed_cycles"].get<long>(),
                r["safe_stops"].get<long>(), r["nan_commands"].get<long>());
   print_input_summary(r);
   print_objects_and_neck(r);
@@ -109,8 +107,8 @@ void print_summary(const nlohmann::json& r) {
 /// `ulna report --latency-row NAME`: one table row of a node report's latencies.
 void print_latency_row(const nlohmann::json& r, const std::string& path, const std::string& name) {
   double v[4];
-  const char* keys[4][2] = {{"latency_us", "median"}, {"latency_us", "p99"}, {"transport_latency_us", "median"},
-                            {"transport_latency_us", "p99"}};
+  const char* keys[4][2] = {
+      {"latency_us", "median"}, {"latency_us", "p99"}, {"transport_latency_us", "median"}, {"transport_latency_us", "p99"}};
   for (int i = 0; i < 4; ++i) {
     const auto a = r.find(keys[i][0]);
     const std::string why = a == r.end() ? "missing" : io::get_finite(*a, keys[i][1], v[i]);
@@ -129,7 +127,9 @@ int print_comparison(const nlohmann::json& reference, const nlohmann::json& run)
   std::printf("%-36s %14s %14s %12s\n", "key", "reference", "run", "tolerance");
   for (const auto& c : checks) {
     std::printf("%-36s %14.6g %14.6g %12.3g  %s\n", c.key.c_str(), c.reference, c.value, c.tolerance,
-                c.ok ? "ok" : c.note.empty() ? "OUTSIDE" : c.note.c_str());
+                c.ok             ? "ok"
+                : c.note.empty() ? "OUTSIDE"
+                                 : c.note.c_str());
     failed += c.ok ? 0 : 1;
   }
   std::printf("%zu checks, %d outside the tolerances\n", checks.size(), failed);

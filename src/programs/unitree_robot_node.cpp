@@ -90,21 +90,33 @@ json unitree_node_report(const RobotNodeOptions& o, const UnitreeSim& s, const u
                          long overruns, const std::string& alarm, int writers) {
   const auto& c = m.boards().counts();
   const auto& a = m.onboard().counts();
-  return {{"node", "robot"}, {"protocol", o.protocol}, {"duration_s", s.robot->time()}, {"motors_mapped", s.mapped},
+  return {{"node", "robot"},
+          {"protocol", o.protocol},
+          {"duration_s", s.robot->time()},
+          {"motors_mapped", s.mapped},
           {"states", states},
           {"commands", {{"received", c.received}, {"crc_bad", c.crc_bad}, {"non_finite", c.non_finite}, {"applied", c.applied}}},
           {"timeouts", c.timeouts},
-          {"arm_sdk", {{"received", a.received}, {"crc_bad", a.crc_bad}, {"non_finite", a.non_finite}, {"applied", a.applied},
-                       {"leg_fields_ignored", a.leg_fields_ignored}, {"timeouts", a.timeouts}, {"weight_max", a.weight_max},
-                       {"weight_last", a.weight_last}, {"ignored_in_low_level", m.arm_sdk_ignored()}}},
-          {"low_level", m.low_level()}, {"overruns", overruns},
-          {"alarm", alarm.empty() ? json(nullptr) : json(alarm)}, {"command_writers", writers}};
+          {"arm_sdk",
+           {{"received", a.received},
+            {"crc_bad", a.crc_bad},
+            {"non_finite", a.non_finite},
+            {"applied", a.applied},
+            {"leg_fields_ignored", a.leg_fields_ignored},
+            {"timeouts", a.timeouts},
+            {"weight_max", a.weight_max},
+            {"weight_last", a.weight_last},
+            {"ignored_in_low_level", m.arm_sdk_ignored()}}},
+          {"low_level", m.low_level()},
+          {"overruns", overruns},
+          {"alarm", alarm.empty() ? json(nullptr) : json(alarm)},
+          {"command_writers", writers}};
 }
 
 template <class CmdType, class StateType>
 int serve_unitree(const RobotNodeOptions& o, const unitree::Board& board, const char* bundled) {
   UnitreeSim s = load_unitree_sim(o, board, bundled);  // vetted and loaded at the priority it was started with
-  const teleop::LoopPriority priority;  // as the robot's board runs its loop: real time; DDS's threads inherit it
+  const teleop::LoopPriority priority;                 // as the robot's board runs its loop: real time; DDS's threads inherit it
   sim::SimRobot& robot = *s.robot;
   unitree::SimulatedMotors motors(board, s.map, s.limits, s.q0);
   const int domain = node_domain(o.domain);
@@ -113,9 +125,11 @@ int serve_unitree(const RobotNodeOptions& o, const unitree::Board& board, const 
   dds::Writer<StateType> state_out(p, "rt/lowstate", unitree_writer_qos());
   unitree::MotionSwitcherServer switcher(p, "");  // no locomotion controller of its own: released
   install_stop_handlers();
-  std::fprintf(stderr, "ulna node robot: Unitree %s interface on DDS domain %d: rt/arm_sdk and rt/lowcmd in, rt/lowstate "
-               "out at 500 Hz; %ld of %s's %zu motors in %s%s\n", o.protocol.c_str(), domain, s.mapped, board.robot,
-               board.motors.size(), s.model.c_str(), o.duration > 0 ? "" : " (Ctrl-C stops)");
+  std::fprintf(stderr,
+               "ulna node robot: Unitree %s interface on DDS domain %d: rt/arm_sdk and rt/lowcmd in, rt/lowstate "
+               "out at 500 Hz; %ld of %s's %zu motors in %s%s\n",
+               o.protocol.c_str(), domain, s.mapped, board.robot, board.motors.size(), s.model.c_str(),
+               o.duration > 0 ? "" : " (Ctrl-C stops)");
   const double dt = robot.info().control_period;
   nodes::Pacer pacer(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt)), Clock::now());
   const long state_every = std::max(1L, std::lround(0.002 / dt));

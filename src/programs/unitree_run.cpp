@@ -25,14 +25,18 @@ namespace {
 void release_robot(unitree::UnitreeRobot& robot, nlohmann::json& report, const RunCommand& r) {
   const StopRequest& stop = process_stop();
   if (!r.quiet) {
-    std::fprintf(stderr, "ulna run: releasing the arms (the arm_sdk weight ramps out over %.1f s; a second Ctrl-C cuts it "
-                 "short)\n", r.unitree_channel == "lowcmd" ? 0.0 : r.weight_ramp);
+    std::fprintf(stderr,
+                 "ulna run: releasing the arms (the arm_sdk weight ramps out over %.1f s; a second Ctrl-C cuts it "
+                 "short)\n",
+                 r.unitree_channel == "lowcmd" ? 0.0 : r.weight_ramp);
   }
   const bool done = robot.release([&stop] { return stop.cut_short(); });
   report["release"] = done ? "done" : "cut short";
   if (!done) {
-    std::fprintf(stderr, "ulna run: the release was cut short by a second stop signal: the last command sent had the "
-                 "arm_sdk weight %.3f, not 0\n", robot.supervisor().weight(robot.time()));
+    std::fprintf(stderr,
+                 "ulna run: the release was cut short by a second stop signal: the last command sent had the "
+                 "arm_sdk weight %.3f, not 0\n",
+                 robot.supervisor().weight(robot.time()));
   }
   report["unitree"] = robot.report();
   if (report["unitree"]["fault"] != "none" && report["ended"] != "error") {  // damped (latched): a failed run
@@ -49,8 +53,10 @@ void set_unitree_gains(RunCommand& r, unitree::SupervisorConfig& s) {
   r.o.control.torque.motor_kp_max = s.kp_max;
   r.o.control.torque.motor_kd_max = s.kd_max;
   if (r.gain_scale > 1.0) {
-    std::fprintf(stderr, "ulna run: WARNING: --gain-scale %g: arm gains up to kp %g N m/rad, kd %g N m s/rad, stiffer than "
-                 "Unitree's own clients (kp 40-80, kd 1.5-3; docs/unitree.md, \"Gains\")\n", r.gain_scale, s.kp_max, s.kd_max);
+    std::fprintf(stderr,
+                 "ulna run: WARNING: --gain-scale %g: arm gains up to kp %g N m/rad, kd %g N m s/rad, stiffer than "
+                 "Unitree's own clients (kp 40-80, kd 1.5-3; docs/unitree.md, \"Gains\")\n",
+                 r.gain_scale, s.kp_max, s.kd_max);
   }
   if (!r.motor_fault_mask.empty()) s.motor_fault_mask = static_cast<std::uint32_t>(std::stoul(r.motor_fault_mask, nullptr, 16));
 }
@@ -116,17 +122,19 @@ nlohmann::json run_unitree(RunCommand& r) {
   uo.period = 0.002;
   r.o.control.period = uo.period;
   if (!r.quiet) {
-    std::fprintf(stderr, "ulna run: waiting for rt/lowstate on DDS domain %d (%s%s)\n", uo.domain, unitree::topic(uo.supervisor.channel),
-                 r.dry_run ? ", dry run: nothing is published" : "");
+    std::fprintf(stderr, "ulna run: waiting for rt/lowstate on DDS domain %d (%s%s)\n", uo.domain,
+                 unitree::topic(uo.supervisor.channel), r.dry_run ? ", dry run: nothing is published" : "");
   }
   std::string locomotion;
   const auto robot_owner = connect_unitree(r, ctx, uo, locomotion);
   unitree::UnitreeRobot& robot = *robot_owner;
   if (!r.quiet) {
     const auto rep = robot.report();
-    std::fprintf(stderr, "ulna run: the robot answers; %ld body and %ld hand motors of %s; engaging from the measured state "
-                 "(weight ramp %.1f s), damping %g ms after a lost state\n", rep["motors"]["body"].get<long>(),
-                 rep["motors"]["hand"].get<long>(), ctx.model_path.c_str(), uo.supervisor.weight_ramp, r.state_timeout_ms);
+    std::fprintf(stderr,
+                 "ulna run: the robot answers; %ld body and %ld hand motors of %s; engaging from the measured state "
+                 "(weight ramp %.1f s), damping %g ms after a lost state\n",
+                 rep["motors"]["body"].get<long>(), rep["motors"]["hand"].get<long>(), ctx.model_path.c_str(),
+                 uo.supervisor.weight_ramp, r.state_timeout_ms);
   }
   nlohmann::json report;
   try {
@@ -139,11 +147,12 @@ nlohmann::json run_unitree(RunCommand& r) {
   report["unitree"]["locomotion"] = locomotion;
   if (!r.quiet) {
     const auto& u = report["unitree"];
-    std::fprintf(stderr, "  unitree: %s, %ld commands published, %ld states (%ld bad CRC), %ld lost-state alarms, phase %s "
-                 "(fault %s), longest state gap %.1f ms\n", u["channel"].get<std::string>().c_str(),
-                 u["commands_published"].get<long>(), u["states"].get<long>(), u["state_crc_bad"].get<long>(),
-                 u["state_lost_alarms"].get<long>(), u["phase"].get<std::string>().c_str(), u["fault"].get<std::string>().c_str(),
-                 u["max_state_gap_ms"].get<double>());
+    std::fprintf(stderr,
+                 "  unitree: %s, %ld commands published, %ld states (%ld bad CRC), %ld lost-state alarms, phase %s "
+                 "(fault %s), longest state gap %.1f ms\n",
+                 u["channel"].get<std::string>().c_str(), u["commands_published"].get<long>(), u["states"].get<long>(),
+                 u["state_crc_bad"].get<long>(), u["state_lost_alarms"].get<long>(), u["phase"].get<std::string>().c_str(),
+                 u["fault"].get<std::string>().c_str(), u["max_state_gap_ms"].get<double>());
     if (!u["first_motor_fault"].is_null()) {
       const auto& f = u["first_motor_fault"];
       std::fprintf(stderr, "  unitree: motor fault: %s (motor %d, %s) reported %s; %ld faulted states\n",

@@ -38,10 +38,12 @@ std::string replay_model(const ReplayOptions& o, const episode::EpisodeInfo& I) 
 long check_replayable(const ReplayOptions& o, const episode::EpisodeInfo& I, const sim::RobotContext& ctx, double period) {
   const auto fail = [&](const std::string& why) { return replay_error(o.path, why); };
   const std::size_t n = ctx.info.joints.size();
-  if (I.joint_names.size() != n) throw fail("the episode has " + std::to_string(I.joint_names.size()) + " joints, the model " + std::to_string(n));
+  if (I.joint_names.size() != n)
+    throw fail("the episode has " + std::to_string(I.joint_names.size()) + " joints, the model " + std::to_string(n));
   for (std::size_t i = 0; i < n; ++i) {
     if (I.joint_names[i] != ctx.info.joints[i].name) {
-      throw fail("joint " + std::to_string(i) + " is " + I.joint_names[i] + " in the episode, " + ctx.info.joints[i].name + " in the model");
+      throw fail("joint " + std::to_string(i) + " is " + I.joint_names[i] + " in the episode, " + ctx.info.joints[i].name +
+                 " in the model");
     }
   }
   const double per = 1.0 / (I.rate_hz * period);
@@ -51,7 +53,8 @@ long check_replayable(const ReplayOptions& o, const episode::EpisodeInfo& I, con
   }
   if (I.dropped_steps > 0 || I.dropped_control_rows > 0) {
     throw fail("the recording dropped " + std::to_string(I.dropped_steps) + " steps and " +
-               std::to_string(I.dropped_control_rows) + " control rows: its rows are not every cycle's, so it cannot be replayed");
+               std::to_string(I.dropped_control_rows) +
+               " control rows: its rows are not every cycle's, so it cannot be replayed");
   }
   if (o.source == "control" && I.control_rows == 0) throw fail("no control-rate commands (/ulna/control): use --source steps");
   return dec;
@@ -144,8 +147,10 @@ json replay_episode(const ReplayOptions& o) {
   const sim::RobotContext ctx = sim::load_robot(model);
   const bool model_matches = model_hash(ctx.model.get()) == I.robot_model_sha256;
   if (!model_matches) {
-    std::fprintf(stderr, "ulna episode replay: warning: %s is not the model the episode was recorded with (its hash "
-                 "differs); the replay will stray\n", io::terminal_safe(model).c_str());  // the path the file names
+    std::fprintf(stderr,
+                 "ulna episode replay: warning: %s is not the model the episode was recorded with (its hash "
+                 "differs); the replay will stray\n",
+                 io::terminal_safe(model).c_str());  // the path the file names
   }
   const std::size_t n = ctx.info.joints.size();
   const double period = I.control_period_s > 0 ? I.control_period_s : 0.001;

@@ -10,14 +10,14 @@
 namespace ulna::teleop {
 
 struct ReplayOptions {
-  std::string path;              ///< the episode
-  std::string model;             ///< the robot's description; empty: the one the episode names
+  std::string path;   ///< the episode
+  std::string model;  ///< the robot's description; empty: the one the episode names
   /// "control": the commands of every control cycle (/ulna/control: q, v, a), through the
   /// controller's own torque laws (control::Controller::follow) — the run again, to rounding;
   /// "steps": /action alone at the episode's rate, linearly interpolated to the control rate
   /// (what a policy trained on the episode would send) — the deviation says what that costs.
   std::string source = "control";
-  bool progress = false;         ///< progress lines on stderr
+  bool progress = false;  ///< progress lines on stderr
 };
 
 /// Replays; returns {"episode", "source", "steps", "max_qpos_deviation_rad" (over every step

@@ -152,7 +152,8 @@ void view_episode(const EpisodeViewOptions& o) {
   const int elbow = ctx.control_setup().joints[0][kElbow];
 
   Control control;
-  auto server = start_viewer(o.serve, false, m, "ulna episode view", [&control](std::uint64_t, bool, std::string_view t) { on_message(control, t); });
+  auto server = start_viewer(o.serve, false, m, "ulna episode view",
+                             [&control](std::uint64_t, bool, std::string_view t) { on_message(control, t); });
   std::fprintf(stderr, "ulna episode view: %s, %llu steps (%.2f s); open %s — drag the bar to scrub, Ctrl-C to exit\n",
                o.path.c_str(), static_cast<unsigned long long>(I.steps), I.duration_s(), server->url().c_str());
   catch_stop_signals();
@@ -165,7 +166,8 @@ void view_episode(const EpisodeViewOptions& o) {
   const long steps = static_cast<long>(I.steps);
   const auto t_start = std::chrono::steady_clock::now();
   auto next = t_start;
-  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / I.rate_hz));
+  const auto period =
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / I.rate_hz));
   while (!g_stop) {
     if (o.exit_after_s > 0 && std::chrono::steady_clock::now() - t_start > std::chrono::duration<double>(o.exit_after_s)) break;
     ph.take_requests(control, steps);
@@ -177,9 +179,15 @@ void view_episode(const EpisodeViewOptions& o) {
       geometry::forward_kinematics(ctx.geometry, g, config);
       geometry::check_interference(ctx.geometry, g, geometry::InterferenceOptions{0.0});
       json state = viewer_state(m, d.get(), ctx, g, step_view(e, i, n, elbow));
-      state["episode"] = {{"step", ph.step}, {"steps", I.steps}, {"t", e.ts[i]}, {"t0", I.t0}, {"t1", I.t1},
-                          {"playing", ph.playing}, {"path", std::filesystem::path(o.path).filename().string()},
-                          {"complete", I.complete}, {"ended", I.ended}};
+      state["episode"] = {{"step", ph.step},
+                          {"steps", I.steps},
+                          {"t", e.ts[i]},
+                          {"t0", I.t0},
+                          {"t1", I.t1},
+                          {"playing", ph.playing},
+                          {"path", std::filesystem::path(o.path).filename().string()},
+                          {"complete", I.complete},
+                          {"ended", I.ended}};
       server->publish_state(state.dump());
       if (I.images) publish_images(ef, i, *server, left, right, pair);
       ph.shown = ph.step;

@@ -8,10 +8,10 @@
 namespace ulna::teleop {
 
 struct EpisodeViewOptions {
-  std::string path;                     ///< the episode
-  std::string serve = "127.0.0.1:8080"; ///< ADDR:PORT (docs/viewer.md); loopback by default
-  std::string model;                    ///< the robot's description; empty: the one the episode names
-  double exit_after_s = -1.0;           ///< > 0: serve this long, then return (tests); else until SIGINT/SIGTERM
+  std::string path;                      ///< the episode
+  std::string serve = "127.0.0.1:8080";  ///< ADDR:PORT (docs/viewer.md); loopback by default
+  std::string model;                     ///< the robot's description; empty: the one the episode names
+  double exit_after_s = -1.0;            ///< > 0: serve this long, then return (tests); else until SIGINT/SIGTERM
 };
 
 /// Serves the episode until interrupted (or exit_after_s). Throws std::runtime_error naming the

@@ -139,7 +139,8 @@ int find_elbow(const mjModel* m, const mjData* d, int s) {
 int require_joint(const mjModel* m, const std::string& name, const char* side) {
   const int j = mj_name2id(m, mjOBJ_JOINT, name.c_str());
   if (j < 0) throw ChainSpecError(std::string("--chain ") + side + ": the model has no joint \"" + name + "\"");
-  if (m->jnt_type[j] != mjJNT_HINGE) throw ChainSpecError(std::string("--chain ") + side + ": joint \"" + name + "\" is not a hinge");
+  if (m->jnt_type[j] != mjJNT_HINGE)
+    throw ChainSpecError(std::string("--chain ") + side + ": joint \"" + name + "\" is not a hinge");
   return j;
 }
 
@@ -228,7 +229,8 @@ Vec3 forearm_end(const mjModel* m, const mjData* d, int je, const std::vector<in
   const int eb = m->jnt_bodyid[je];
   std::vector<Vec3> ends;
   const int site = mj_name2id(m, mjOBJ_SITE, site_name.c_str());
-  if (site >= 0 && descends_from(m, m->site_bodyid[site], eb)) ends.emplace_back(d->site_xpos[3 * site], d->site_xpos[3 * site + 1], d->site_xpos[3 * site + 2]);
+  if (site >= 0 && descends_from(m, m->site_bodyid[site], eb))
+    ends.emplace_back(d->site_xpos[3 * site], d->site_xpos[3 * site + 1], d->site_xpos[3 * site + 2]);
   for (int j : after) ends.emplace_back(d->xanchor[3 * j], d->xanchor[3 * j + 1], d->xanchor[3 * j + 2]);
   for (int k = eb + 1; k < m->nbody; ++k) {
     if (descends_from(m, k, eb)) ends.push_back(body_pos(d, k));
@@ -291,7 +293,8 @@ std::vector<int> joints_to_elbow(const mjModel* m, const mjData* d, int s, int j
       chain.push_back(j);
     }
   }
-  if (other < 0 && chain.size() > 1) {  // one arm: from its first shoulder joint named for its side, else every joint above the elbow
+  if (other < 0 &&
+      chain.size() > 1) {  // one arm: from its first shoulder joint named for its side, else every joint above the elbow
     std::size_t k = 0;
     while (k + 1 < chain.size() && side_of(joint_name(m, chain[k])) != s) ++k;
     if (k + 1 < chain.size()) chain.erase(chain.begin(), chain.begin() + static_cast<long>(k));
@@ -323,10 +326,11 @@ int tracker_body_of(const mjModel* m, const ChainSpec& spec, const std::vector<i
   int tracker_body = m->jnt_bodyid[chain.back()];
   if (!spec.tracker_body.empty()) {
     tracker_body = mj_name2id(m, mjOBJ_BODY, spec.tracker_body.c_str());
-    if (tracker_body < 0) throw ChainSpecError(std::string("--tracker-body ") + sn + ": the model has no body \"" + spec.tracker_body + "\"");
+    if (tracker_body < 0)
+      throw ChainSpecError(std::string("--tracker-body ") + sn + ": the model has no body \"" + spec.tracker_body + "\"");
     if (!descends_from(m, tracker_body, m->jnt_bodyid[chain.back()])) {
       throw ChainSpecError(std::string("--tracker-body ") + sn + ": \"" + spec.tracker_body + "\" is not below joint \"" +
-                               joint_name(m, chain.back()) + "\"");
+                           joint_name(m, chain.back()) + "\"");
     }
   }
   return tracker_body;
@@ -356,8 +360,8 @@ ArmChain read_arm_chain(const mjModel* m, Side side, const ChainSpec& spec) {
   const std::vector<int>& chain = found.joints;  // joint ids, torso to the tracker body
   const int elbow = found.elbow;
   if (static_cast<int>(chain.size()) > kMaxChainJoints) {
-    throw std::runtime_error(std::string("the ") + sn + " arm has " + std::to_string(chain.size()) + " joints to the forearm; at most " +
-                             std::to_string(kMaxChainJoints));
+    throw std::runtime_error(std::string("the ") + sn + " arm has " + std::to_string(chain.size()) +
+                             " joints to the forearm; at most " + std::to_string(kMaxChainJoints));
   }
   const int tracker_body = tracker_body_of(m, spec, chain, sn);
   ArmChain c;
@@ -371,7 +375,8 @@ ArmChain read_arm_chain(const mjModel* m, Side side, const ChainSpec& spec) {
   const Vec3 wrist = forearm_end(m, d.get(), je, after, site_name);
   // the joint after the elbow is the forearm roll when its axis runs along the forearm; a
   // given chain may name another joint there (then no joint rolls the forearm: class general)
-  if (static_cast<int>(chain.size()) > elbow + 1 && is_forearm_roll(d.get(), je, chain[static_cast<std::size_t>(elbow) + 1], wrist)) {
+  if (static_cast<int>(chain.size()) > elbow + 1 &&
+      is_forearm_roll(d.get(), je, chain[static_cast<std::size_t>(elbow) + 1], wrist)) {
     c.roll = elbow + 1;
   }
   for (int j : joints_after(m, chain.back())) c.wrist.push_back(chain_joint(m, d.get(), j));
@@ -423,12 +428,14 @@ MujocoChainPose mujoco_chain_pose(const mjModel* m, mjData* d, const ArmChain& c
   mju_copy(d->qpos, m->qpos0, m->nq);
   for (int i = 0; i < c.size(); ++i) {
     const int j = c.joints[static_cast<std::size_t>(i)].id;
-    if (j < 0 || j >= m->njnt) throw std::runtime_error("joint " + c.joints[static_cast<std::size_t>(i)].name + " is not this model's");
+    if (j < 0 || j >= m->njnt)
+      throw std::runtime_error("joint " + c.joints[static_cast<std::size_t>(i)].name + " is not this model's");
     d->qpos[m->jnt_qposadr[j]] = q[i];
   }
   mj_kinematics(m, d);
   const int body = c.tracker_body_id, site = c.tracker_site_id;
-  if (body < 0 || body >= m->nbody || site >= m->nsite) throw std::runtime_error("the tracker body " + c.tracker_body + " is not this model's");
+  if (body < 0 || body >= m->nbody || site >= m->nsite)
+    throw std::runtime_error("the tracker body " + c.tracker_body + " is not this model's");
   MujocoChainPose out;
   out.X_WT = frame_of(m, d, body, site);
   out.p_WE = out.X_WT.R * c.p_TE + out.X_WT.p;
@@ -483,8 +490,8 @@ ArmModel chain_arm_model(const mjModel* m, Side side, const ChainSpec& spec) {
 }  // namespace
 
 std::array<ArmModel, 2> robot_arm_models(const mjModel* m, const std::array<ChainSpec, 2>& specs) {
-  const bool given = !specs[0].joints.empty() || !specs[1].joints.empty() || !specs[0].tracker_body.empty() ||
-                     !specs[1].tracker_body.empty();
+  const bool given =
+      !specs[0].joints.empty() || !specs[1].joints.empty() || !specs[0].tracker_body.empty() || !specs[1].tracker_body.empty();
   std::string seed_why;
   if (!given) {
     try {

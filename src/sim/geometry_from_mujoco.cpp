@@ -67,8 +67,9 @@ std::map<int, int> add_bodies(const mjModel* m, int torso, const std::array<ArmM
     body.mass = m->body_mass[b];
     body.com = Eigen::Vector3d(m->body_ipos[3 * b], m->body_ipos[3 * b + 1], m->body_ipos[3 * b + 2]);
     const Eigen::Matrix3d Ri = quat_matrix(m->body_iquat + 4 * b);
-    body.inertia = Ri * Eigen::Vector3d(m->body_inertia[3 * b], m->body_inertia[3 * b + 1], m->body_inertia[3 * b + 2])
-                            .asDiagonal() * Ri.transpose();
+    body.inertia = Ri *
+                   Eigen::Vector3d(m->body_inertia[3 * b], m->body_inertia[3 * b + 1], m->body_inertia[3 * b + 2]).asDiagonal() *
+                   Ri.transpose();
     body.first_joint = static_cast<int>(g.joints.size());
     add_joints(m, b, g);
     body.joint_count = m->body_jntnum[b];
@@ -90,9 +91,15 @@ std::map<int, int> add_geoms(const mjModel* m, const std::map<int, int>& index, 
     geom.name = name ? name : "geom" + std::to_string(gi);
     geom.body = it->second;
     switch (m->geom_type[gi]) {
-      case mjGEOM_SPHERE: geom.shape.type = geometry::ShapeType::kSphere; break;
-      case mjGEOM_CAPSULE: geom.shape.type = geometry::ShapeType::kCapsule; break;
-      case mjGEOM_BOX: geom.shape.type = geometry::ShapeType::kBox; break;
+      case mjGEOM_SPHERE:
+        geom.shape.type = geometry::ShapeType::kSphere;
+        break;
+      case mjGEOM_CAPSULE:
+        geom.shape.type = geometry::ShapeType::kCapsule;
+        break;
+      case mjGEOM_BOX:
+        geom.shape.type = geometry::ShapeType::kBox;
+        break;
       default:
         throw std::runtime_error("robot geom " + geom.name + ": the geometric simulator takes spheres, capsules and boxes");
     }

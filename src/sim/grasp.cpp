@@ -101,7 +101,9 @@ std::vector<std::array<double, 7>> grasp_postures(const RobotContext& ctx, const
   const ArmChain& chain = *arm.chain;
   const mjModel* m = ctx.model.get();
   const int site = mj_name2id(m, mjOBJ_SITE, "right_grasp");
-  if (site < 0) throw std::runtime_error(ctx.model_path + ": grasp needs a site right_grasp on the right hand (where the object's centre sits)");
+  if (site < 0)
+    throw std::runtime_error(ctx.model_path +
+                             ": grasp needs a site right_grasp on the right hand (where the object's centre sits)");
   const int body = mj_name2id(m, mjOBJ_BODY, object.c_str());
   if (body < 0) throw std::runtime_error(ctx.model_path + ": grasp needs a body \"" + object + "\" in the scene");
   const std::vector<int> joints = solved_joints(arm, chain);

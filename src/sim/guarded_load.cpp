@@ -82,10 +82,10 @@ void stderr_error(const char* msg) {
   };
   long long texture_bytes = 0;
   for (int t = 0; t < m->ntex; ++t) texture_bytes += 3ll * m->tex_width[t] * m->tex_height[t];
-  for (const std::string& why : {over("bodies", m->nbody, L.max_bodies), over("geoms", m->ngeom, L.max_geoms),
-                                 over("joints", m->njnt, L.max_joints), over("mesh vertices", m->nmeshvert, L.max_mesh_vertices),
-                                 over("height-field samples", m->nhfielddata, L.max_hfield_data),
-                                 over("texture bytes", texture_bytes, L.max_texture_bytes)}) {
+  for (const std::string& why :
+       {over("bodies", m->nbody, L.max_bodies), over("geoms", m->ngeom, L.max_geoms), over("joints", m->njnt, L.max_joints),
+        over("mesh vertices", m->nmeshvert, L.max_mesh_vertices), over("height-field samples", m->nhfielddata, L.max_hfield_data),
+        over("texture bytes", texture_bytes, L.max_texture_bytes)}) {
     if (!why.empty()) return "too large for ulna: " + why;
   }
   return "";
@@ -151,7 +151,8 @@ struct ChildResult {
 [[maybe_unused]] std::string verdict(const ChildResult& r, const ModelLimits& L) {
   if (r.timed_out || (WIFSIGNALED(r.status) && WTERMSIG(r.status) == SIGXCPU)) {
     char s[160];
-    std::snprintf(s, sizeof s, "MuJoCo did not compile it within %.0f s (a model this large or complex is refused)", L.max_seconds);
+    std::snprintf(s, sizeof s, "MuJoCo did not compile it within %.0f s (a model this large or complex is refused)",
+                  L.max_seconds);
     return s;
   }
   if (WIFSIGNALED(r.status)) {
@@ -220,7 +221,8 @@ void vet_model_file(const std::string& path, const ModelLimits& limits) {
   ::close(fds[1]);
   const ChildResult r = wait_child(pid, fds[0], limits.max_seconds);
   ::close(fds[0]);
-  if (const std::string why = verdict(r, limits); !why.empty()) throw std::runtime_error("cannot load model " + path + ": " + why);
+  if (const std::string why = verdict(r, limits); !why.empty())
+    throw std::runtime_error("cannot load model " + path + ": " + why);
   vetted.insert(key);
 #endif
 }

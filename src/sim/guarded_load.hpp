@@ -22,8 +22,8 @@ struct ModelLimits {
   int max_geoms = 10000;
   int max_joints = 5000;
   long long max_mesh_vertices = 4'000'000;
-  long long max_hfield_data = 16'000'000;      ///< height-field samples (floats)
-  long long max_texture_bytes = 256ll << 20;   ///< every texture's RGB data, together
+  long long max_hfield_data = 16'000'000;     ///< height-field samples (floats)
+  long long max_texture_bytes = 256ll << 20;  ///< every texture's RGB data, together
 };
 
 /// Checks `path` (an existing regular file within max_file_bytes) and compiles it with MuJoCo

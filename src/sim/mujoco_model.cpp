@@ -71,9 +71,13 @@ std::string joint_name(const mjModel* m, int joint) {
 int require_id(const mjModel* m, mjtObj type, const std::string& name) {
   const int id = mj_name2id(m, type, name.c_str());
   if (id < 0) {
-    const char* kind = type == mjOBJ_JOINT ? "joint" : type == mjOBJ_BODY ? "body" : type == mjOBJ_GEOM ? "geom"
-                       : type == mjOBJ_SITE ? "site" : type == mjOBJ_CAMERA ? "camera" : type == mjOBJ_SENSOR ? "sensor"
-                                                                                                                : "object";
+    const char* kind = type == mjOBJ_JOINT    ? "joint"
+                       : type == mjOBJ_BODY   ? "body"
+                       : type == mjOBJ_GEOM   ? "geom"
+                       : type == mjOBJ_SITE   ? "site"
+                       : type == mjOBJ_CAMERA ? "camera"
+                       : type == mjOBJ_SENSOR ? "sensor"
+                                              : "object";
     throw std::runtime_error(std::string("the model has no ") + kind + " named \"" + name + "\"");
   }
   return id;
@@ -151,8 +155,7 @@ ArmModel arm_model(const mjModel* m, Side side) {
   mj_kinematics(m, d);
   const double* xq = d->xquat + 4 * a.upper_arm_body;
   const bool aligned = std::abs(std::abs(xq[0]) - 1.0) < 1e-12;
-  a.p_BS_B = Eigen::Vector3d(d->xpos[3 * a.upper_arm_body], d->xpos[3 * a.upper_arm_body + 1],
-                             d->xpos[3 * a.upper_arm_body + 2]);
+  a.p_BS_B = Eigen::Vector3d(d->xpos[3 * a.upper_arm_body], d->xpos[3 * a.upper_arm_body + 1], d->xpos[3 * a.upper_arm_body + 2]);
   const int root = robot_root_body(m);
   a.p_BS_B -= Eigen::Vector3d(d->xpos[3 * root], d->xpos[3 * root + 1], d->xpos[3 * root + 2]);
   mj_deleteData(d);
@@ -172,8 +175,8 @@ ArmModel arm_model(const mjModel* m, Side side) {
 
   // Joint order, bodies, axes (mirrored on the left: -M a), hinge type, anchors at the body origin.
   const double m_sign = side == Side::kRight ? 1.0 : -1.0;
-  const std::array<std::array<double, 3>, kArmDof> axes = {{{0, 1, 0}, {m_sign, 0, 0}, {0, 0, m_sign},
-                                                            {0, 1, 0}, {0, 0, m_sign}, {0, 1, 0}}};
+  const std::array<std::array<double, 3>, kArmDof> axes = {
+      {{0, 1, 0}, {m_sign, 0, 0}, {0, 0, m_sign}, {0, 1, 0}, {0, 0, m_sign}, {0, 1, 0}}};
   const std::array<int, kArmDof> bodies = {a.upper_arm_body, a.upper_arm_body, a.upper_arm_body,
                                            a.forearm_body,   a.forearm_body,   a.hand_body};
   int previous_qpos = -1;
@@ -208,9 +211,10 @@ RobotJoints robot_joints(const mjModel* m) {
     ji.lower = m->jnt_limited[j] ? m->jnt_range[2 * j] : -1e10;
     ji.upper = m->jnt_limited[j] ? m->jnt_range[2 * j + 1] : 1e10;
     const double gear = m->actuator_gear[6 * a];
-    ji.effort_limit = m->actuator_ctrllimited[a] ? std::max(std::abs(m->actuator_ctrlrange[2 * a]),
-                                                            std::abs(m->actuator_ctrlrange[2 * a + 1])) * std::abs(gear)
-                                                 : 1e10;
+    ji.effort_limit =
+        m->actuator_ctrllimited[a]
+            ? std::max(std::abs(m->actuator_ctrlrange[2 * a]), std::abs(m->actuator_ctrlrange[2 * a + 1])) * std::abs(gear)
+            : 1e10;
     r.info.joints.push_back(ji);
     r.joint_id.push_back(j);
     r.qpos_adr.push_back(m->jnt_qposadr[j]);

@@ -49,10 +49,10 @@ int require_id(const mjModel* m, mjtObj type, const std::string& name);
 /// robot's chain driven through the seed's roles (docs/arm_chains.md).
 struct ArmModel {
   Side side = Side::kRight;
-  ArmParams params;                     ///< e1, e2 and joint limits, from the model
-  Eigen::Vector3d p_BS_B = Eigen::Vector3d::Zero();  ///< shoulder centre in the robot base frame [m]
-  std::array<int, kArmDof> joint_ids{}; ///< MuJoCo joint ids of q1..q6 (-1: the arm has no such joint)
-  int wrist_yaw_id = -1;                ///< the optional wrist yaw joint, or -1
+  ArmParams params;                                            ///< e1, e2 and joint limits, from the model
+  Eigen::Vector3d p_BS_B = Eigen::Vector3d::Zero();            ///< shoulder centre in the robot base frame [m]
+  std::array<int, kArmDof> joint_ids{};                        ///< MuJoCo joint ids of q1..q6 (-1: the arm has no such joint)
+  int wrist_yaw_id = -1;                                       ///< the optional wrist yaw joint, or -1
   int upper_arm_body = -1, forearm_body = -1, hand_body = -1;  ///< the first arm body, the tracker's, the hand's (-1: none)
   /// A robot whose arm is not the seed's: its chain and how the seed's targets map onto it
   /// (the IK is then the chain's); empty for the seed's arm.
@@ -69,10 +69,10 @@ ArmModel arm_model(const mjModel* m, Side side);
 /// The robot in a MuJoCo model: its joints are the actuated hinge joints of robot bodies, in
 /// actuator order (one motor each); its touch sensors and cameras in model order.
 struct RobotJoints {
-  RobotInfo info;                          ///< names, limits, effort limits; touch sensors; cameras
+  RobotInfo info;                                          ///< names, limits, effort limits; touch sensors; cameras
   std::vector<int> joint_id, qpos_adr, dof_adr, actuator;  ///< per robot joint
-  std::vector<int> touch_adr;              ///< per touch sensor: its sensordata address
-  std::vector<int> camera_id;              ///< per camera
+  std::vector<int> touch_adr;                              ///< per touch sensor: its sensordata address
+  std::vector<int> camera_id;                              ///< per camera
 };
 /// Reads the robot's joints, sensors and cameras; throws std::runtime_error if it has no
 /// actuated joint. info.control_period is left as it is (the caller's).

@@ -26,8 +26,7 @@ struct OffscreenRenderer::Egl {
 OffscreenRenderer::OffscreenRenderer(const mjModel* m, int width, int height)
     : egl_(std::make_unique<Egl>()), model_(m), width_(width), height_(height) {
   setenv("EGL_PLATFORM", "surfaceless", /*overwrite=*/0);
-  auto get_platform_display =
-      reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+  auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
   if (get_platform_display) {
     egl_->display = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
   }
@@ -37,9 +36,25 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int width, int height)
   if (!eglInitialize(egl_->display, &major, &minor)) {
     throw std::runtime_error(egl_error("cannot initialise EGL (is Mesa's libegl-mesa0 installed?)"));
   }
-  const EGLint config_attribs[] = {EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8,
-                                   EGL_DEPTH_SIZE, 24, EGL_STENCIL_SIZE, 8, EGL_COLOR_BUFFER_TYPE, EGL_RGB_BUFFER,
-                                   EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
+  const EGLint config_attribs[] = {EGL_RED_SIZE,
+                                   8,
+                                   EGL_GREEN_SIZE,
+                                   8,
+                                   EGL_BLUE_SIZE,
+                                   8,
+                                   EGL_ALPHA_SIZE,
+                                   8,
+                                   EGL_DEPTH_SIZE,
+                                   24,
+                                   EGL_STENCIL_SIZE,
+                                   8,
+                                   EGL_COLOR_BUFFER_TYPE,
+                                   EGL_RGB_BUFFER,
+                                   EGL_SURFACE_TYPE,
+                                   EGL_PBUFFER_BIT,
+                                   EGL_RENDERABLE_TYPE,
+                                   EGL_OPENGL_BIT,
+                                   EGL_NONE};
   EGLConfig config;
   EGLint count = 0;
   if (!eglChooseConfig(egl_->display, config_attribs, &config, 1, &count) || count < 1) {
@@ -58,8 +73,8 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int width, int height)
   if (context_.currentBuffer != mjFB_OFFSCREEN) throw std::runtime_error("MuJoCo's offscreen buffer is not available");
   if (context_.offWidth < 2 * width || context_.offHeight < height) {
     throw std::runtime_error("the model's offscreen buffer (" + std::to_string(context_.offWidth) + " x " +
-                             std::to_string(context_.offHeight) + ") is smaller than 2 x " + std::to_string(width) +
-                             " x " + std::to_string(height) + ": raise <visual><global offwidth offheight>");
+                             std::to_string(context_.offHeight) + ") is smaller than 2 x " + std::to_string(width) + " x " +
+                             std::to_string(height) + ": raise <visual><global offwidth offheight>");
   }
   mjv_defaultOption(&option_);
   mjv_defaultCamera(&camera_);
@@ -126,7 +141,7 @@ std::string OffscreenRenderer::gl_description() const {
   using GetString = const unsigned char* (*)(unsigned int);
   auto get = reinterpret_cast<GetString>(eglGetProcAddress("glGetString"));
   if (!get) return "unknown";
-  const auto* vendor = get(0x1F00), *renderer = get(0x1F01);
+  const auto *vendor = get(0x1F00), *renderer = get(0x1F01);
   return std::string(vendor ? reinterpret_cast<const char*>(vendor) : "?") + " / " +
          (renderer ? reinterpret_cast<const char*>(renderer) : "?");
 }

@@ -34,7 +34,7 @@ RobotContext load_robot(const std::string& model_path) {
   if (std::filesystem::exists(hand)) {
     c.hand_map = io::read_robot_hand(hand.string());
     c.hand_map_path = hand.string();
-    for (const auto& name : c.hand_map->joints) {  // every joint it names is the robot's (on both sides)
+    for (const auto& name : c.hand_map->joints) {                  // every joint it names is the robot's (on both sides)
       if (name == "wrist_pitch" || name == "wrist_yaw") continue;  // the arm's wrist joints
       for (const char* side : {"right_", "left_"}) {
         if (c.info.joint_index(side + name) < 0) {
@@ -81,7 +81,8 @@ std::vector<double> RobotContext::pose(std::string_view name) const {
   // the seed's arm angles of the pose, on an arm of ulna's names
   RobotInfo seed_info;
   for (int s = 0; s < 2; ++s) {
-    for (const auto& n : control::seed_joint_names(s == 0 ? Side::kRight : Side::kLeft)) seed_info.joints.push_back({n, -10, 10, 0});
+    for (const auto& n : control::seed_joint_names(s == 0 ? Side::kRight : Side::kLeft))
+      seed_info.joints.push_back({n, -10, 10, 0});
   }
   const std::vector<double> seed_q = named_pose(seed_info, name);
   for (int s = 0; s < 2; ++s) {

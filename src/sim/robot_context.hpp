@@ -23,14 +23,14 @@
 namespace ulna::sim {
 
 struct RobotContext {
-  std::string model_path;                 ///< the description it was read from
-  ModelPtr model;                         ///< the MuJoCo model (the simulator steps its own copy)
-  RobotInfo info;                         ///< the robot's joints (command order), touch sensors, cameras
-  geometry::GeometryModel geometry;       ///< the geometric simulator's model
-  std::vector<double> config0;            ///< the geometric configuration of everything that is not a robot joint (qpos0)
-  std::vector<int> robot_to_config;       ///< robot joint i -> its index in a geometric configuration
-  std::array<ArmModel, 2> arm_models;     ///< [0] right, [1] left, as the model describes them
-  std::array<ArmParams, 2> arms;          ///< their parameters (the IK's)
+  std::string model_path;              ///< the description it was read from
+  ModelPtr model;                      ///< the MuJoCo model (the simulator steps its own copy)
+  RobotInfo info;                      ///< the robot's joints (command order), touch sensors, cameras
+  geometry::GeometryModel geometry;    ///< the geometric simulator's model
+  std::vector<double> config0;         ///< the geometric configuration of everything that is not a robot joint (qpos0)
+  std::vector<int> robot_to_config;    ///< robot joint i -> its index in a geometric configuration
+  std::array<ArmModel, 2> arm_models;  ///< [0] right, [1] left, as the model describes them
+  std::array<ArmParams, 2> arms;       ///< their parameters (the IK's)
   /// The robot's hand when it is not ulna's (Unitree's Dex3-1): the map from the operator's
   /// hand to its joints, read from hand.json beside the model (docs/hands.md); empty: ulna's
   /// hand, driven one to one.

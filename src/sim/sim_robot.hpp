@@ -13,9 +13,9 @@ namespace ulna::sim {
 class OffscreenRenderer;
 
 struct SimRobotOptions {
-  std::string model_path;        ///< MJCF scene; empty = default_model_path()
-  double control_period = 0.001; ///< one step() [s]; a whole number of model timesteps
-  int image_width = 640;         ///< camera images [px]
+  std::string model_path;         ///< MJCF scene; empty = default_model_path()
+  double control_period = 0.001;  ///< one step() [s]; a whole number of model timesteps
+  int image_width = 640;          ///< camera images [px]
   int image_height = 480;
 };
 

@@ -113,16 +113,16 @@ struct EpisodeRecorder::Writer {
   const mjModel* model;
   int cam_left = -1, cam_right = -1;
   // the datasets
-  h5::Growing timestamps, qpos, qvel, effort, action, target, tracker, tracker_t, glove, glove_t, touch, feedback, min,
-      avoidance, mode, mj_qpos, mj_qvel, img_left, img_right;
+  h5::Growing timestamps, qpos, qvel, effort, action, target, tracker, tracker_t, glove, glove_t, touch, feedback, min, avoidance,
+      mode, mj_qpos, mj_qvel, img_left, img_right;
   h5::Growing c_t, c_q, c_v, c_a, c_tau;
   std::vector<double> c_buf[5];  ///< control rows not yet written (each dataset's values)
   std::vector<std::int8_t> mode_buf;
-  std::string error;             ///< the writer's failure, if any (under mutex)
+  std::string error;  ///< the writer's failure, if any (under mutex)
   std::atomic<bool> failed{false};
-  std::mutex mutex;              ///< guards frames, rendered_all, error
+  std::mutex mutex;  ///< guards frames, rendered_all, error
   std::condition_variable cv;
-  std::deque<Frame> frames;      ///< rendered steps waiting for the HDF5 thread
+  std::deque<Frame> frames;  ///< rendered steps waiting for the HDF5 thread
   bool rendered_all = false;
   long steps = 0, flushes = 0, control_rows = 0;
   double first_t = kNaN, last_t = kNaN, write_s = 0.0, render_s = 0.0;
@@ -184,9 +184,9 @@ struct EpisodeRecorder::Writer {
 
   /// Closes every dataset, then the file (HDF5 keeps a file open while any object in it is).
   void close_all() noexcept {
-    for (h5::Growing* g : {&timestamps, &qpos, &qvel, &effort, &action, &target, &tracker, &tracker_t, &glove, &glove_t, &touch,
-                           &feedback, &min, &avoidance, &mode, &mj_qpos, &mj_qvel, &img_left, &img_right, &c_t, &c_q, &c_v,
-                           &c_a, &c_tau}) {
+    for (h5::Growing* g : {&timestamps, &qpos,     &qvel,      &effort,   &action, &target,    &tracker, &tracker_t,
+                           &glove,      &glove_t,  &touch,     &feedback, &min,    &avoidance, &mode,    &mj_qpos,
+                           &mj_qvel,    &img_left, &img_right, &c_t,      &c_q,    &c_v,       &c_a,     &c_tau}) {
       *g = h5::Growing();
     }
     file.reset();
@@ -339,8 +339,8 @@ void EpisodeRecorder::Writer::create_step_datasets(const std::vector<std::string
   avoidance = dataset(f, L::kAvoidance, D, {2}, chunk, 0, "1 (1 free, 0 stopped)");
   mode = dataset(f, L::kMode, H5T_NATIVE_INT8, {2}, chunk, 0, nullptr);
   std::vector<std::string> modes;
-  for (auto md : {control::SideMode::kWaiting, control::SideMode::kTracking, control::SideMode::kHolding,
-                  control::SideMode::kSafeStop}) {
+  for (auto md :
+       {control::SideMode::kWaiting, control::SideMode::kTracking, control::SideMode::kHolding, control::SideMode::kSafeStop}) {
     modes.emplace_back(control::to_string(md));
   }
   h5::write_attr(mode.id(), "mode_names", modes);
@@ -378,11 +378,11 @@ void EpisodeRecorder::Writer::create_image_datasets(const EpisodeOptions& o) {
     const std::vector<double> K{fx, 0, cx, 0, fy, cy, 0, 0, 1};
     h5::write_attr(g->id(), "K", K, {3, 3});
     h5::write_attr(g->id(), "fovy_deg", static_cast<double>(m->cam_fovy[cam]));
-    intrinsics[cam_name] = {{"width", W}, {"height", H}, {"fx", fx}, {"fy", fy}, {"cx", cx}, {"cy", cy},
-                            {"fovy_deg", m->cam_fovy[cam]}};
+    intrinsics[cam_name] = {
+        {"width", W}, {"height", H}, {"fx", fx}, {"fy", fy}, {"cx", cx}, {"cy", cy}, {"fovy_deg", m->cam_fovy[cam]}};
   }
-  h5::write_attr(f, "camera_names", std::vector<std::string>{mj_id2name(m, mjOBJ_CAMERA, cam_left),
-                                                              mj_id2name(m, mjOBJ_CAMERA, cam_right)});
+  h5::write_attr(f, "camera_names",
+                 std::vector<std::string>{mj_id2name(m, mjOBJ_CAMERA, cam_left), mj_id2name(m, mjOBJ_CAMERA, cam_right)});
   h5::write_attr(f, "camera_intrinsics", intrinsics.dump());
 }
 
@@ -427,8 +427,8 @@ void EpisodeRecorder::Writer::render_images(Frame& fr, const EpisodeOptions& o, 
   }
 }
 
-EpisodeRecorder::EpisodeRecorder(const EpisodeOptions& o, const mjModel* m, const sim::RobotContext& ctx,
-                                 double control_period, const EpisodeMeta& meta)
+EpisodeRecorder::EpisodeRecorder(const EpisodeOptions& o, const mjModel* m, const sim::RobotContext& ctx, double control_period,
+                                 const EpisodeMeta& meta)
     : options_(o) {
   decimation_ = checked_decimation(o, control_period);
   n_ = ctx.info.joints.size();
@@ -546,8 +546,8 @@ EpisodeRecorder::~EpisodeRecorder() {
   }
 }
 
-CycleRecord CycleRecord::of(const Robot& robot, const mjData* d, std::span<const double> effort,
-                            std::span<const double> tau, const control::Controller& ctl) noexcept {
+CycleRecord CycleRecord::of(const Robot& robot, const mjData* d, std::span<const double> effort, std::span<const double> tau,
+                            const control::Controller& ctl) noexcept {
   CycleRecord c;
   c.t = robot.time();
   c.q = robot.joint_positions();
@@ -675,7 +675,8 @@ json EpisodeRecorder::finish(const json& run_report, bool complete, const std::s
       const h5::Handle space(H5Screate(H5S_SCALAR));
       const h5::Handle ds(H5Dcreate2(w.file.get(), L::kReport, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
       const char* p = s.c_str();
-      if (!ds || H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &p) < 0) throw std::runtime_error("cannot write the report");
+      if (!ds || H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &p) < 0)
+        throw std::runtime_error("cannot write the report");
     }
     if (!ended.empty()) h5::write_attr(w.file.get(), "ended", ended);  // how the run ended (docs/episodes.md)
     h5::write_attr_bool(w.file.get(), "complete", complete);

@@ -40,11 +40,11 @@ namespace ulna::teleop {
 
 /// What the episode's root attributes say about the run (docs/episodes.md).
 struct EpisodeMeta {
-  std::string source;              ///< the scenario's name or the session file
+  std::string source;  ///< the scenario's name or the session file
   bool is_session = false;
-  std::string operator_json;       ///< the operator calibration's JSON ("" if none)
-  std::string control_json;        ///< the control configuration, as JSON
-  bool sim = true;                 ///< recorded on the simulated robot
+  std::string operator_json;  ///< the operator calibration's JSON ("" if none)
+  std::string control_json;   ///< the control configuration, as JSON
+  bool sim = true;            ///< recorded on the simulated robot
 };
 
 /// One control cycle, as the recorder takes it (spans valid during the call; robot order).
@@ -52,21 +52,21 @@ struct EpisodeMeta {
 /// positions and torques but not their velocities, the modes or the per-category distances.
 struct CycleRecord {
   static constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
-  double t = 0.0;                          ///< the robot's time at the cycle (before its step) [s]
-  std::span<const double> q, qd;           ///< measured joints [rad], [rad/s]
-  std::span<const double> effort;          ///< the torques acting now (the previous cycle's command) [N m]
-  std::span<const double> tau;             ///< the torques this cycle commands [N m]
-  std::span<const double> touch;           ///< touch sensors [N]
+  double t = 0.0;                               ///< the robot's time at the cycle (before its step) [s]
+  std::span<const double> q, qd;                ///< measured joints [rad], [rad/s]
+  std::span<const double> effort;               ///< the torques acting now (the previous cycle's command) [N m]
+  std::span<const double> tau;                  ///< the torques this cycle commands [N m]
+  std::span<const double> touch;                ///< touch sensors [N]
   std::span<const double> q_cmd, v_cmd, a_cmd;  ///< the shaped command: the action [rad], [rad/s], [rad/s²]
-  std::span<const double> target;          ///< the operator's target before shaping [rad]
-  std::array<std::array<double, hand::kFingers>, 2> feedback{{{kUnknown, kUnknown, kUnknown, kUnknown, kUnknown},
-                                                              {kUnknown, kUnknown, kUnknown, kUnknown, kUnknown}}};
+  std::span<const double> target;               ///< the operator's target before shaping [rad]
+  std::array<std::array<double, hand::kFingers>, 2> feedback{
+      {{kUnknown, kUnknown, kUnknown, kUnknown, kUnknown}, {kUnknown, kUnknown, kUnknown, kUnknown, kUnknown}}};
   std::array<double, 2> avoidance{kUnknown, kUnknown};
-  std::array<int, 2> mode{-1, -1};         ///< control::SideMode, -1 unknown
+  std::array<int, 2> mode{-1, -1};                           ///< control::SideMode, -1 unknown
   std::array<double, geometry::kCategories> min_distance{};  ///< [m]; set all (NaN: unknown)
-  std::array<const TrackerSample*, 2> tracker{};    ///< the latest tracker sample received per side (nullptr: none)
-  std::array<const GloveSample*, 2> glove{};        ///< the latest glove sample received per side
-  const double* mj_qpos = nullptr;         ///< the whole MuJoCo state (robot and objects): nq, nv values (nullptr: unknown)
+  std::array<const TrackerSample*, 2> tracker{};             ///< the latest tracker sample received per side (nullptr: none)
+  std::array<const GloveSample*, 2> glove{};                 ///< the latest glove sample received per side
+  const double* mj_qpos = nullptr;  ///< the whole MuJoCo state (robot and objects): nq, nv values (nullptr: unknown)
   const double* mj_qvel = nullptr;
 
   CycleRecord() { min_distance.fill(kUnknown); }
@@ -85,8 +85,8 @@ class EpisodeRecorder {
   /// Creates the file (datasets empty, attributes written, complete = FALSE), flushes it and
   /// starts the writer thread, which owns its own render context. Throws std::runtime_error
   /// naming the file on any failure (cannot create, no EGL for the images, bad rate).
-  EpisodeRecorder(const EpisodeOptions& options, const mjModel* model, const sim::RobotContext& ctx,
-                  double control_period, const EpisodeMeta& meta);
+  EpisodeRecorder(const EpisodeOptions& options, const mjModel* model, const sim::RobotContext& ctx, double control_period,
+                  const EpisodeMeta& meta);
   /// If not closed: drains and closes the file, leaving it marked incomplete (errors printed).
   ~EpisodeRecorder();
   EpisodeRecorder(const EpisodeRecorder&) = delete;
@@ -117,11 +117,11 @@ class EpisodeRecorder {
   nlohmann::json finish(const nlohmann::json& run_report, bool complete, const std::string& ended = {});
 
   EpisodeOptions options_;
-  long decimation_ = 20;           ///< cycles per step
+  long decimation_ = 20;  ///< cycles per step
   long cycle_ = 0;
-  double t0_ = 0.0;                ///< the first cycle's time [s]
-  long last_step_ = -1;            ///< the index of the last step taken (time since t0_ x rate)
-  long max_backlog_ = 0;           ///< the most steps waiting for the writer (the producer's view)
+  double t0_ = 0.0;       ///< the first cycle's time [s]
+  long last_step_ = -1;   ///< the index of the last step taken (time since t0_ x rate)
+  long max_backlog_ = 0;  ///< the most steps waiting for the writer (the producer's view)
   std::size_t n_ = 0, n_touch_ = 0, nq_ = 0, nv_ = 0;
   std::unique_ptr<RowRing> steps_, rows_;
   std::atomic<long> dropped_steps_{0}, dropped_rows_{0}, waited_{0};

@@ -4,8 +4,8 @@
 
 namespace ulna::teleop {
 
-EpisodeTap::EpisodeTap(const EpisodeOptions& options, const sim::SimRobot& sim, const sim::RobotContext& ctx,
-                       double period, const EpisodeMeta& meta, const StopRequest* stop)
+EpisodeTap::EpisodeTap(const EpisodeOptions& options, const sim::SimRobot& sim, const sim::RobotContext& ctx, double period,
+                       const EpisodeMeta& meta, const StopRequest* stop)
     : path_(options.path),
       sim_(sim),
       stop_(stop),

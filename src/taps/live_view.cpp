@@ -11,11 +11,12 @@ LiveViewTap::LiveViewTap(const RunOptions& o, const sim::RobotContext& ctx, sim:
                          const MetricsTap& metrics, XrSource* xr, const XrLatencyTap* latency)
     : ctx_(ctx), robot_(robot), elbow_(elbow), metrics_(metrics), xr_(xr), latency_(latency), on_finished_(o.on_finished) {
   std::function<void(std::uint64_t, bool, std::string_view)> on_message;
-  if (xr) on_message = [xr](std::uint64_t session, bool control, std::string_view text) { xr->on_message(session, control, text); };
+  if (xr)
+    on_message = [xr](std::uint64_t session, bool control, std::string_view text) { xr->on_message(session, control, text); };
   std::function<void(std::uint64_t)> on_closed;
   if (xr) on_closed = [xr](std::uint64_t session) { xr->on_closed(session); };
-  server_ = start_viewer(o.serve, o.allow_control, robot.model(), "ulna run", std::move(on_message), ServeTls{o.tls, o.tls_cert, o.tls_key},
-                         std::move(on_closed), o.xr);
+  server_ = start_viewer(o.serve, o.allow_control, robot.model(), "ulna run", std::move(on_message),
+                         ServeTls{o.tls, o.tls_cert, o.tls_key}, std::move(on_closed), o.xr);
   if (o.on_serving) o.on_serving(server_->url());
   const int w = o.stream_width > 0 ? o.stream_width : o.xr ? 480 : 640;
   const int h = o.stream_height > 0 ? o.stream_height : o.xr ? 360 : 480;
@@ -54,7 +55,9 @@ void LiveViewTap::publish(const CycleView& cv) {
   }
   last_["resume"] = resume;
   if (xr_) {
-    last_["xr"] = {{"calibrated", xr_->calibrated()}, {"frames", xr_->frames()}, {"rejected", xr_->rejected()},
+    last_["xr"] = {{"calibrated", xr_->calibrated()},
+                   {"frames", xr_->frames()},
+                   {"rejected", xr_->rejected()},
                    {"input_to_command_ms", latency_ ? latency_->last_ms() : -1.0}};
     last_["xr"].update(xr_->status());
     // --record-hands: the glove calibration's poses, for the page to prompt in order

@@ -2,9 +2,9 @@
 
 namespace ulna::teleop {
 
-MetricsTap::MetricsTap(const geometry::GeometryModel& geometry, std::vector<double> config0,
-                       const control::ControlSetup& setup, std::size_t series_points, double period, const Robot& robot,
-                       const control::Controller& ctl, const Session& session)
+MetricsTap::MetricsTap(const geometry::GeometryModel& geometry, std::vector<double> config0, const control::ControlSetup& setup,
+                       std::size_t series_points, double period, const Robot& robot, const control::Controller& ctl,
+                       const Session& session)
     : metrics_(geometry, std::move(config0), setup, series_points),
       stops_(setup, period),
       objects_(robot),
@@ -20,9 +20,9 @@ void MetricsTap::on_cycle(const CycleView& v) {
   // the interlock's stops from the state the cycle commanded from
   stops_.add(v.t_command, v.controller.interlock(), v.t_command, v.controller.commands(), v.qd_command, v.tau);
   const Robot& robot = v.robot;
-  metrics_.add({robot.time(), robot.joint_positions(), robot.self_contacts() > 0 ? 1 : 0, robot.table_contacts() > 0 ? 1 : 0,
-                v.cycle_us},
-               v.controller);
+  metrics_.add(
+      {robot.time(), robot.joint_positions(), robot.self_contacts() > 0 ? 1 : 0, robot.table_contacts() > 0 ? 1 : 0, v.cycle_us},
+      v.controller);
   objects_.add(robot, period_);
 }
 

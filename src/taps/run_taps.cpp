@@ -44,16 +44,18 @@ class ObserverTap final : public Tap {
 /// of the "webxr-hand" layout (a --glove-config of it: calibrated), onto the robot's hand.
 std::unique_ptr<XrSource> make_xr_source(const RunOptions& o, const sim::RobotContext& ctx) {
   if (o.serve.empty() || !o.allow_control) {
-    throw std::invalid_argument("the headset as the operator (--xr) needs --serve and --allow-control (its page "
-                                "sends on a control session, with the token)");
+    throw std::invalid_argument(
+        "the headset as the operator (--xr) needs --serve and --allow-control (its page "
+        "sends on a control session, with the token)");
   }
   hand::GloveLayout layout = hand::builtin_layout("webxr-hand");
   hand::RobotHandMap robot_hand = ctx.hand_map ? *ctx.hand_map : hand::ulna_hand_map();
   if (!o.glove_config.empty()) {
     io::GloveConfig c = io::read_glove_config(o.glove_config);
     if (c.layout.name != "webxr-hand") {
-      throw std::invalid_argument("--glove " + o.glove_config + " is a " + c.layout.name +
-                                  " glove's; the headset's hands need a webxr-hand configuration (ulna glove calibrate --layout webxr-hand)");
+      throw std::invalid_argument(
+          "--glove " + o.glove_config + " is a " + c.layout.name +
+          " glove's; the headset's hands need a webxr-hand configuration (ulna glove calibrate --layout webxr-hand)");
     }
     layout = std::move(c.layout);
     if (c.robot_given) robot_hand = std::move(c.robot);
@@ -84,11 +86,13 @@ EpisodeMeta episode_meta(const RunOptions& o) {
   meta.source = o.session_path.empty() ? o.scenario : o.session_path;
   meta.is_session = !o.session_path.empty();
   if (!o.operator_path.empty()) meta.operator_json = io::read_json_file(o.operator_path, "operator calibration").dump();
-  meta.control_json = json{{"period_s", o.control.period},
-                           {"gains", o.control.torque.gains == control::Gains::kScheduled ? "scheduled" : "fixed"},
-                           {"avoidance", o.control.avoidance.enabled},
-                           {"retarget", o.retarget},
-                           {"start_pose", o.start_pose}}.dump();
+  meta.control_json = json{
+      {"period_s", o.control.period},
+      {"gains", o.control.torque.gains == control::Gains::kScheduled ? "scheduled" : "fixed"},
+      {"avoidance", o.control.avoidance.enabled},
+      {"retarget", o.retarget},
+      {"start_pose",
+       o.start_pose}}.dump();
   return meta;
 }
 
@@ -119,15 +123,17 @@ struct Wiring {
 void wire_xr(Wiring& w, const RunOptions& o, const sim::RobotContext& ctx, const control::ControlSetup& setup,
              sim::SimRobot* sim) {
   if (!o.xr) {
-    if (!o.xr_record_hands.empty()) throw std::invalid_argument("--record-hands records a headset's tracked hands: it needs --xr");
+    if (!o.xr_record_hands.empty())
+      throw std::invalid_argument("--record-hands records a headset's tracked hands: it needs --xr");
     return;
   }
   w.xr = make_xr_source(o, ctx);
   w.latency = std::make_unique<XrLatencyTap>();
   if (sim) w.elbows = std::make_unique<XrElbowsTap>(ctx, *sim);
   if (sim) {
-    w.hands = std::make_unique<XrHandsTap>(*w.xr, setup, o.xr_operator.hand_estimate == io::HandForearm::kShoulderConstrained
-                                                              ? "shoulder-constrained" : "straight-wrist");
+    w.hands = std::make_unique<XrHandsTap>(
+        *w.xr, setup,
+        o.xr_operator.hand_estimate == io::HandForearm::kShoulderConstrained ? "shoulder-constrained" : "straight-wrist");
   }
   w.hand_poses = std::make_unique<XrHandPosesTap>(*w.xr, o.xr_record_hands, o.headless);
   if (!o.xr_record_hands.empty()) w.xr->record_hand_poses(true);
@@ -171,7 +177,8 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
   ctl.reset(robot.joint_positions(), robot.time());  // engaged where the robot is
   Wiring w;
   if (!o.record_path.empty()) w.record = std::make_unique<SessionRecorderTap>(o.record_path, o.headless);
-  w.metrics = std::make_unique<MetricsTap>(ctx.geometry, ctx.config0, setup, o.series_points, o.control.period, robot, ctl, session);
+  w.metrics =
+      std::make_unique<MetricsTap>(ctx.geometry, ctx.config0, setup, o.series_points, o.control.period, robot, ctl, session);
   wire_xr(w, o, ctx, setup, sim);
   wire_sim_taps(w, o, ctx, setup, sim);
   if (observer) w.observer = std::make_unique<ObserverTap>(observer);
@@ -183,7 +190,10 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
   }
   const std::vector<Tap*> taps = w.taps();
   LoopResult r = run_cycles(c, robot, ctl, *w.source, taps);
-  json head{{"scenario", o.xr ? std::string("xr") : o.session_path.empty() ? o.scenario : o.session_path}, {"model", ctx.model_path}};
+  json head{{"scenario", o.xr                     ? std::string("xr")
+                         : o.session_path.empty() ? o.scenario
+                                                  : o.session_path},
+            {"model", ctx.model_path}};
   return finish_report(std::move(head), r, c, *w.source, taps);
 }
 

@@ -12,7 +12,8 @@ void write_line(std::ostream& out, const SessionRecorderTap::Line& l) {
   }
   for (int s = 0; s < 2; ++s) {
     const auto& fb = l.fb[static_cast<std::size_t>(s)];
-    out << nlohmann::json{{"t", l.t}, {"side", s == 0 ? "right" : "left"}, {"feedback", fb.force}, {"vibration", fb.vibration}}.dump()
+    out << nlohmann::json{{"t", l.t}, {"side", s == 0 ? "right" : "left"}, {"feedback", fb.force}, {"vibration", fb.vibration}}
+               .dump()
         << '\n';
   }
 }
@@ -23,7 +24,8 @@ SessionRecorderTap::SessionRecorderTap(const std::string& path, bool block_when_
     : writer_(std::make_unique<Writer>(path, &write_line, block_when_full)) {}
 
 void SessionRecorderTap::on_sample(const SampleView& s) noexcept {
-  if (s.kind == SampleView::kHead || s.kind == SampleView::kHandPose) return;  // a headset's head and hand poses: not session lines
+  if (s.kind == SampleView::kHead || s.kind == SampleView::kHandPose)
+    return;  // a headset's head and hand poses: not session lines
   Line* l = writer_->claim();
   if (!l) return;
   l->feedback = false;

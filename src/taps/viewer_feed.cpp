@@ -10,7 +10,6 @@
 
 #include <unistd.h>
 
-
 #include "sim/mujoco_model.hpp"
 #include "sim/offscreen_renderer.hpp"
 #include "viewer/qr_text.hpp"
@@ -26,13 +25,18 @@ json model_json(const mjModel* m) {
   for (int b = 0; b < m->nbody; ++b) bodies.push_back(mj_id2name(m, mjOBJ_BODY, b) ? mj_id2name(m, mjOBJ_BODY, b) : "world");
   for (int g = 0; g < m->ngeom; ++g) {
     if (m->geom_group[g] > 2) continue;
-    const char* type = m->geom_type[g] == mjGEOM_BOX ? "box" : m->geom_type[g] == mjGEOM_SPHERE ? "sphere"
-                       : m->geom_type[g] == mjGEOM_CAPSULE ? "capsule" : m->geom_type[g] == mjGEOM_CYLINDER ? "cylinder"
-                       : m->geom_type[g] == mjGEOM_PLANE ? "plane" : nullptr;
+    const char* type = m->geom_type[g] == mjGEOM_BOX        ? "box"
+                       : m->geom_type[g] == mjGEOM_SPHERE   ? "sphere"
+                       : m->geom_type[g] == mjGEOM_CAPSULE  ? "capsule"
+                       : m->geom_type[g] == mjGEOM_CYLINDER ? "cylinder"
+                       : m->geom_type[g] == mjGEOM_PLANE    ? "plane"
+                                                            : nullptr;
     if (!type) continue;
     const float* rgba = m->geom_matid[g] >= 0 ? m->mat_rgba + 4 * m->geom_matid[g] : m->geom_rgba + 4 * g;
     const char* name = mj_id2name(m, mjOBJ_GEOM, g);
-    geoms.push_back({{"name", name ? name : ""}, {"body", m->geom_bodyid[g]}, {"type", type},
+    geoms.push_back({{"name", name ? name : ""},
+                     {"body", m->geom_bodyid[g]},
+                     {"type", type},
                      {"size", {m->geom_size[3 * g], m->geom_size[3 * g + 1], m->geom_size[3 * g + 2]}},
                      {"pos", {m->geom_pos[3 * g], m->geom_pos[3 * g + 1], m->geom_pos[3 * g + 2]}},
                      {"quat", {m->geom_quat[4 * g], m->geom_quat[4 * g + 1], m->geom_quat[4 * g + 2], m->geom_quat[4 * g + 3]}},
@@ -77,20 +81,23 @@ std::string web_dir() {
 std::unique_ptr<viewer::ViewerServer> start_viewer(const std::string& serve, bool allow_control, const mjModel* m,
                                                    const char* who,
                                                    std::function<void(std::uint64_t, bool, std::string_view)> on_message,
-                                                   const ServeTls& tls,
-                                                   std::function<void(std::uint64_t)> on_control_closed, bool headset_qr) {
+                                                   const ServeTls& tls, std::function<void(std::uint64_t)> on_control_closed,
+                                                   bool headset_qr) {
   viewer::ViewerServer::Options vo;
   const viewer::ListenAddress listen = viewer::parse_listen_address(serve, 8080);  // throws std::invalid_argument
   viewer::require_secure_address(listen.address, tls.on);
   vo.address = listen.address;
   vo.port = listen.port;
   if (tls.on) {
-    const viewer::CertificateFiles c = viewer::ensure_certificate(viewer::default_certificate_dir(), listen.address, tls.cert, tls.key);
+    const viewer::CertificateFiles c =
+        viewer::ensure_certificate(viewer::default_certificate_dir(), listen.address, tls.cert, tls.key);
     vo.tls = true;
     vo.tls_cert = c.cert;
     vo.tls_key = c.key;
-    std::fprintf(stderr, "%s: TLS certificate %s%s, SHA-256 %s (a self-signed one: the browser warns once; compare this "
-                 "fingerprint with the one it shows)\n", who, c.cert.c_str(), c.created ? " (made now)" : "", c.sha256.c_str());
+    std::fprintf(stderr,
+                 "%s: TLS certificate %s%s, SHA-256 %s (a self-signed one: the browser warns once; compare this "
+                 "fingerprint with the one it shows)\n",
+                 who, c.cert.c_str(), c.created ? " (made now)" : "", c.sha256.c_str());
   }
   vo.web_dir = web_dir();
   vo.allow_control = allow_control;
@@ -139,8 +146,11 @@ json scene_json(const mjModel* m, const mjData* d, const geometry::GeometryModel
   for (std::size_t i = 0; i < geo.pairs.size(); ++i) {
     const auto& pr = g.pairs[i];
     if (!pr.exact || pr.distance > 0.05) continue;
-    pairs.push_back({{"a", geo.geoms[geo.pairs[i].a].name}, {"b", geo.geoms[geo.pairs[i].b].name}, {"distance", pr.distance},
-                     {"p_a", {pr.p_a.x(), pr.p_a.y(), pr.p_a.z()}}, {"p_b", {pr.p_b.x(), pr.p_b.y(), pr.p_b.z()}}});
+    pairs.push_back({{"a", geo.geoms[geo.pairs[i].a].name},
+                     {"b", geo.geoms[geo.pairs[i].b].name},
+                     {"distance", pr.distance},
+                     {"p_a", {pr.p_a.x(), pr.p_a.y(), pr.p_a.z()}},
+                     {"p_b", {pr.p_b.x(), pr.p_b.y(), pr.p_b.z()}}});
   }
   for (int c = 0; c < geometry::kCategories; ++c) {
     const double dv = g.min_distance[c];

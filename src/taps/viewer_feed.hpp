@@ -39,30 +39,27 @@ struct ServeTls {
   bool on = false;
   std::string cert, key;  ///< both, or neither (self-signed)
 };
-std::unique_ptr<viewer::ViewerServer> start_viewer(const std::string& serve, bool allow_control, const mjModel* m,
-                                                   const char* who,
-                                                   std::function<void(std::uint64_t session, bool control, std::string_view text)> on_message = {},
-                                                   const ServeTls& tls = {},
-                                                   std::function<void(std::uint64_t session)> on_control_closed = {},
-                                                   bool headset_qr = false);
+std::unique_ptr<viewer::ViewerServer> start_viewer(
+    const std::string& serve, bool allow_control, const mjModel* m, const char* who,
+    std::function<void(std::uint64_t session, bool control, std::string_view text)> on_message = {}, const ServeTls& tls = {},
+    std::function<void(std::uint64_t session)> on_control_closed = {}, bool headset_qr = false);
 
 /// Body poses of d, witness lines of the pairs closer than 5 cm and the minimum distance per
 /// category of g (the geometric model posed at d's configuration): the state message's
 /// "bodies", "pairs" and "min".
-nlohmann::json scene_json(const mjModel* m, const mjData* d, const geometry::GeometryModel& geo,
-                          const geometry::GeometryData& g);
+nlohmann::json scene_json(const mjModel* m, const mjData* d, const geometry::GeometryModel& geo, const geometry::GeometryData& g);
 
 /// What a state message says beyond the scene: the run's time, the operator's trackers (as
 /// ghosts, with the elbow the IK puts first), the avoidance scales, the modes by name, the
 /// cycle time, one joint's target and measurement (the right elbow), the force feedback.
 struct ViewerState {
-  double t = 0.0;                                              ///< [s]
-  std::array<std::optional<Pose>, 2> trackers;                 ///< each arm's tracker in its shoulder frame
+  double t = 0.0;                               ///< [s]
+  std::array<std::optional<Pose>, 2> trackers;  ///< each arm's tracker in its shoulder frame
   std::array<double, 2> avoidance{1.0, 1.0};
   std::array<std::string, 2> modes{"waiting", "waiting"};
   double cycle_us = 0.0;
-  long deadline_misses = -1, cycles = 0;                       ///< so far (a real-time run; -1: not kept)
-  double joint_target = 0.0, joint_actual = 0.0;               ///< [rad]
+  long deadline_misses = -1, cycles = 0;                         ///< so far (a real-time run; -1: not kept)
+  double joint_target = 0.0, joint_actual = 0.0;                 ///< [rad]
   std::array<std::array<double, hand::kFingers>, 2> feedback{};  ///< [N]
 };
 

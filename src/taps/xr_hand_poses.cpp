@@ -42,8 +42,9 @@ void XrHandPosesTap::on_end(RunEnd& end) {
 }
 
 void XrHandPosesTap::report(json& report) const {
-  report["xr"]["hand_poses"] = !writer_ ? json(nullptr)
-                                        : json{{"path", writer_->path()}, {"samples", written_}, {"unknown_poses", xr_.hand_pose_unknown()}};
+  report["xr"]["hand_poses"] =
+      !writer_ ? json(nullptr)
+               : json{{"path", writer_->path()}, {"samples", written_}, {"unknown_poses", xr_.hand_pose_unknown()}};
 }
 
 }  // namespace ulna::teleop

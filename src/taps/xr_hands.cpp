@@ -54,7 +54,8 @@ void XrHandsTap::report(json& report) const {
       }
       rows.push_back(row);
     }
-    e[s == 0 ? "right" : "left"] = {{"frames", xr_.hand_frames(s)}, {"arm_samples", xr_.hand_arm_samples(s)}, {"t_target_actual", rows}};
+    e[s == 0 ? "right" : "left"] = {
+        {"frames", xr_.hand_frames(s)}, {"arm_samples", xr_.hand_arm_samples(s)}, {"t_target_actual", rows}};
   }
   report["xr"]["hands"] = e;
 }

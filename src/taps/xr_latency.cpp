@@ -7,7 +7,8 @@ namespace {
 using nlohmann::json;
 
 json latency(const LogHistogram& h) {
-  return h.count() == 0 ? json(nullptr) : json{{"median", h.quantile(0.5)}, {"p99", h.quantile(0.99)}, {"max", h.max()}, {"samples", h.count()}};
+  return h.count() == 0 ? json(nullptr)
+                        : json{{"median", h.quantile(0.5)}, {"p99", h.quantile(0.99)}, {"max", h.max()}, {"samples", h.count()}};
 }
 
 }  // namespace

@@ -17,8 +17,10 @@ using Clock = std::chrono::steady_clock;
 /// The run's stop, said on stderr when the loop sees it (the signal handler says nothing).
 void say_stopped(const StopRequest& stop, double t) {
   const char* name = stop_signal_name(stop.signal.load());
-  std::fprintf(stderr, "ulna run: %s at t = %.2f s: the run ends here as at its end; the report (and episode) are "
-               "written\n", name ? name : "a stop request", t);
+  std::fprintf(stderr,
+               "ulna run: %s at t = %.2f s: the run ends here as at its end; the report (and episode) are "
+               "written\n",
+               name ? name : "a stop request", t);
 }
 
 /// Every sample the source delivers, to every tap in order.
@@ -111,8 +113,18 @@ void Core::cycle(long k) {
     robot_.command_torques(tau_);
   }
   robot_.step();
-  const CycleView view{robot_.time(), ctl_, robot_, k, std::chrono::duration<double, std::micro>(c1 - c0).count(),
-                       c_.headless ? -1 : deadline_misses, last_miss_, t, qd_, tau_, c1, epoch};
+  const CycleView view{robot_.time(),
+                       ctl_,
+                       robot_,
+                       k,
+                       std::chrono::duration<double, std::micro>(c1 - c0).count(),
+                       c_.headless ? -1 : deadline_misses,
+                       last_miss_,
+                       t,
+                       qd_,
+                       tau_,
+                       c1,
+                       epoch};
   for (Tap* tap : taps_) tap->on_cycle(view);
   pace(k);
 }
@@ -132,11 +144,16 @@ void Core::pace(long k) {
 
 const char* to_string(RunEnd::How how) noexcept {
   switch (how) {
-    case RunEnd::kInterrupted: return "interrupted";
-    case RunEnd::kFault: return "fault";
-    case RunEnd::kError: return "error";
-    case RunEnd::kOperatorEnded: return "operator_ended";
-    case RunEnd::kInputDone: break;
+    case RunEnd::kInterrupted:
+      return "interrupted";
+    case RunEnd::kFault:
+      return "fault";
+    case RunEnd::kError:
+      return "error";
+    case RunEnd::kOperatorEnded:
+      return "operator_ended";
+    case RunEnd::kInputDone:
+      break;
   }
   return "input_done";
 }

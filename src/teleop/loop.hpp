@@ -73,25 +73,25 @@ struct SampleView {
 
 /// Inside the cycle's timing, after the controller's step, before the robot's (spans robot order).
 struct CommandView {
-  double t;                          ///< the robot's time at the cycle [s]
+  double t;  ///< the robot's time at the cycle [s]
   const control::Controller& controller;
   const Robot& robot;
-  std::span<const double> effort;    ///< the torques acting while the cycle ran (the previous command) [N m]
-  std::span<const double> tau;       ///< the torques this cycle commands [N m]
+  std::span<const double> effort;  ///< the torques acting while the cycle ran (the previous command) [N m]
+  std::span<const double> tau;     ///< the torques this cycle commands [N m]
 };
 
 /// After the cycle: the robot stepped, outside the cycle's timing.
 struct CycleView {
-  double t;                          ///< the robot's time after its step [s]
+  double t;  ///< the robot's time after its step [s]
   const control::Controller& controller;
-  const Robot& robot;  ///< the robot the loop drives (a sim::SimRobot for `run`)
-  long k = 0;                        ///< the cycle's index (0 first)
-  double cycle_us = 0.0;             ///< the cycle's compute time [us]
-  long deadline_misses = -1;         ///< real time: the periods missed so far (-1 headless)
-  long last_miss = -1000000;         ///< the cycle of the last missed deadline
-  double t_command = 0.0;            ///< the robot's time when the cycle commanded [s]
+  const Robot& robot;                  ///< the robot the loop drives (a sim::SimRobot for `run`)
+  long k = 0;                          ///< the cycle's index (0 first)
+  double cycle_us = 0.0;               ///< the cycle's compute time [us]
+  long deadline_misses = -1;           ///< real time: the periods missed so far (-1 headless)
+  long last_miss = -1000000;           ///< the cycle of the last missed deadline
+  double t_command = 0.0;              ///< the robot's time when the cycle commanded [s]
   std::span<const double> qd_command;  ///< the measured velocities it commanded from [rad/s]
-  std::span<const double> tau;       ///< the torques it commanded [N m]
+  std::span<const double> tau;         ///< the torques it commanded [N m]
   /// When the cycle's commands existed, on the steady clock and in seconds since the epoch.
   std::chrono::steady_clock::time_point commanded{};
   double commanded_epoch_s = 0.0;
@@ -151,10 +151,10 @@ class Tap {
 
 /// What the core runs.
 struct LoopConfig {
-  double period = 0.001;       ///< the control period [s]
+  double period = 0.001;  ///< the control period [s]
   long cycles = 0;
-  bool headless = true;        ///< simulated time as fast as possible; else paced in real time
-  bool progress = false;       ///< say on stderr why the loop ended early
+  bool headless = true;   ///< simulated time as fast as possible; else paced in real time
+  bool progress = false;  ///< say on stderr why the loop ended early
   /// The controller's interlock engaged from interlock_at for interlock_for [s] (< 0: never).
   double interlock_at = -1.0, interlock_for = 0.5;
   const StopRequest* stop = nullptr;  ///< polled every cycle (null: none)
@@ -176,7 +176,7 @@ LoopResult run_cycles(const LoopConfig& config, Robot& robot, control::Controlle
 
 /// The report: `head` with mode, wall_s (and deadline_misses, loop_priority in real time),
 /// every tap's part, the source's; then on_report, `ended`, on_finished.
-nlohmann::json finish_report(nlohmann::json head, LoopResult& result, const LoopConfig& config,
-                             const SampleSource& source, std::span<Tap* const> taps);
+nlohmann::json finish_report(nlohmann::json head, LoopResult& result, const LoopConfig& config, const SampleSource& source,
+                             std::span<Tap* const> taps);
 
 }  // namespace ulna::teleop

@@ -41,8 +41,8 @@ std::vector<ReportCheck> compare_reports(const json& reference, const json& run)
     c.ok = std::abs(c.value - c.reference) <= c.tolerance;
     out.push_back(c);
   };
-  for (const char* k : {"self_contacts", "safe_stops", "nan_commands", "input.invalid", "input.outside_workspace",
-                        "input.jumps", "input.frozen", "input.glove_rejected", "input.glove_dropouts"}) {
+  for (const char* k : {"self_contacts", "safe_stops", "nan_commands", "input.invalid", "input.outside_workspace", "input.jumps",
+                        "input.frozen", "input.glove_rejected", "input.glove_dropouts"}) {
     check(k, 0.0, 0.0);
   }
   // counts newer ulna reports have: equal where the reference has them

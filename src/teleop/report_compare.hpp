@@ -11,12 +11,12 @@
 namespace ulna::teleop {
 
 struct ReportCheck {
-  std::string key;        ///< "tracking.joint_rms_rad"
+  std::string key;  ///< "tracking.joint_rms_rad"
   double reference = 0.0;
   double value = 0.0;
-  double tolerance = 0.0; ///< allowed |value - reference|
+  double tolerance = 0.0;  ///< allowed |value - reference|
   bool ok = false;
-  std::string note;       ///< "missing in the run" / "missing in the reference" (then ok is false)
+  std::string note;  ///< "missing in the run" / "missing in the reference" (then ok is false)
 };
 
 /// The rules: safety counts equal (self_contacts, safe_stops, nan_commands, input faults);

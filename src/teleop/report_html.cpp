@@ -26,16 +26,21 @@ using nlohmann::json;
 std::string esc(const std::string& s) {
   std::string o;
   for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else if (c == '\'') o += "&#39;";
-    else if (c == '"') o += "&quot;";
-    else o += c;
+    if (c == '<')
+      o += "&lt;";
+    else if (c == '>')
+      o += "&gt;";
+    else if (c == '&')
+      o += "&amp;";
+    else if (c == '\'')
+      o += "&#39;";
+    else if (c == '"')
+      o += "&quot;";
+    else
+      o += c;
   }
   return o;
 }
-
 
 std::string text(const json& j, const char* key, const char* fallback) {
   const json& v = member(j, key);
@@ -135,8 +140,9 @@ std::string group_of(const std::string& key) {
   static const std::vector<std::pair<std::string, std::vector<std::string>>> groups = {
       {"run", {"scenario", "model", "mode", "gains", "avoidance_enabled", "modes_at_end", "loop_priority"}},
       {"tracking", {"tracking"}},
-      {"safety", {"self_contacts", "table_contacts", "min_distance", "avoidance", "safe_stops", "nan_commands",
-                  "max_command_step", "interlocks", "interlock_stops", "command_faults", "thresholds"}},
+      {"safety",
+       {"self_contacts", "table_contacts", "min_distance", "avoidance", "safe_stops", "nan_commands", "max_command_step",
+        "interlocks", "interlock_stops", "command_faults", "thresholds"}},
       {"input", {"input"}},
       {"timing", {"cycle_us", "cycles", "duration_s", "wall_s", "deadline_misses"}},
       {"hands and objects", {"objects", "feedback"}},
@@ -169,7 +175,8 @@ void summary_tables(std::ostringstream& s, const json& r) {
     for (const auto& [key, v] : all) {
       if (group_of(key) != g) continue;
       const std::string unit = unit_of(key);
-      rows << "<tr><td>" << esc(key) << "</td><td>" << esc(v->is_number_float() ? num(v->get<double>(), 6) : v->dump(-1, ' ', false, json::error_handler_t::replace))
+      rows << "<tr><td>" << esc(key) << "</td><td>"
+           << esc(v->is_number_float() ? num(v->get<double>(), 6) : v->dump(-1, ' ', false, json::error_handler_t::replace))
            << "</td><td>" << esc(unit) << "</td></tr>";
     }
     if (!rows.str().empty()) s << "<h3>" << g << "</h3><table>" << rows.str() << "</table>";
@@ -291,11 +298,11 @@ void plots(std::ostringstream& s, const json& r, const json& sr, const std::vect
                             {"arm_hand", "#2ca02c", values(member(sr, "min_arm_hand"))},
                             {"hand_hand", "#d62728", values(member(sr, "min_hand_hand"))},
                             {"body", "#9467bd", values(member(sr, "min_body"))}};
-  s << plot("Minimum distance per category [m]", t, dist, episodes, -0.02, 0.3,
-            {{d_stop, "d_stop"}, {d_slow, "d_slow"}});
-  s << plot("Avoidance scale (1 free, 0 stopped)", t,
-            {{"right arm", "#1f77b4", values(member(sr, "scale_right"))}, {"left arm", "#ff7f0e", values(member(sr, "scale_left"))}},
-            episodes, 0.0, 1.05);
+  s << plot("Minimum distance per category [m]", t, dist, episodes, -0.02, 0.3, {{d_stop, "d_stop"}, {d_slow, "d_slow"}});
+  s << plot(
+      "Avoidance scale (1 free, 0 stopped)", t,
+      {{"right arm", "#1f77b4", values(member(sr, "scale_right"))}, {"left arm", "#ff7f0e", values(member(sr, "scale_left"))}},
+      episodes, 0.0, 1.05);
   auto err = values(member(sr, "joint_error_rad"));
   double emax = 0.01;
   for (double e : err) emax = std::isnan(e) ? emax : std::max(emax, e);

@@ -12,8 +12,7 @@ namespace ulna::teleop {
 class RowRing {
  public:
   /// `capacity` rows (at least 2) of `width` doubles each.
-  RowRing(std::size_t capacity, std::size_t width)
-      : cap_(capacity < 2 ? 2 : capacity), width_(width), buf_(cap_ * width_, 0.0) {}
+  RowRing(std::size_t capacity, std::size_t width) : cap_(capacity < 2 ? 2 : capacity), width_(width), buf_(cap_ * width_, 0.0) {}
 
   std::size_t width() const noexcept { return width_; }
   std::size_t capacity() const noexcept { return cap_; }
@@ -37,9 +36,7 @@ class RowRing {
   void pop() noexcept { tail_.store(tail_.load(std::memory_order_relaxed) + 1, std::memory_order_release); }
 
   /// Rows waiting (either side; a snapshot).
-  std::size_t size() const noexcept {
-    return head_.load(std::memory_order_acquire) - tail_.load(std::memory_order_acquire);
-  }
+  std::size_t size() const noexcept { return head_.load(std::memory_order_acquire) - tail_.load(std::memory_order_acquire); }
 
  private:
   std::size_t cap_, width_;

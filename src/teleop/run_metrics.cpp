@@ -14,9 +14,7 @@ namespace {
 using nlohmann::json;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string category_name(int c) {
-  return std::string(geometry::to_string(static_cast<geometry::Category>(c)));
-}
+std::string category_name(int c) { return std::string(geometry::to_string(static_cast<geometry::Category>(c))); }
 
 }  // namespace
 
@@ -25,13 +23,14 @@ json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr
 }  // namespace
 
 json percentiles(const std::vector<double>& v) {
-  return {{"median", finite_or_null(quantile(v, 0.5))}, {"p99", finite_or_null(quantile(v, 0.99))},
+  return {{"median", finite_or_null(quantile(v, 0.5))},
+          {"p99", finite_or_null(quantile(v, 0.99))},
           {"max", finite_or_null(quantile(v, 1.0))}};
 }
 
 json percentiles(const LogHistogram& h) {
-  return {{"median", finite_or_null(h.quantile(0.5))}, {"p99", finite_or_null(h.quantile(0.99))},
-          {"max", finite_or_null(h.max())}};
+  return {
+      {"median", finite_or_null(h.quantile(0.5))}, {"p99", finite_or_null(h.quantile(0.99))}, {"max", finite_or_null(h.max())}};
 }
 
 void RunMetrics::Series::halve() {
@@ -53,8 +52,8 @@ void RunMetrics::Series::halve() {
 
 double RunMetrics::Rms::value() const { return n ? std::sqrt(sum / static_cast<double>(n)) : 0.0; }
 
-RunMetrics::RunMetrics(const geometry::GeometryModel& geometry, std::vector<double> config0,
-                       const control::ControlSetup& setup, std::size_t max_series_points)
+RunMetrics::RunMetrics(const geometry::GeometryModel& geometry, std::vector<double> config0, const control::ControlSetup& setup,
+                       std::size_t max_series_points)
     : geo_(geometry),
       arms_(setup.arms),
       chains_(setup.chains),
@@ -218,8 +217,11 @@ json RunMetrics::neck_json(const control::Controller& ctl, const control::NeckSe
 }
 
 json RunMetrics::series_json() const {
-  json series{{"t", series_.t}, {"joint_error_rad", series_.joint_error}, {"cycle_us", series_.cycle},
-              {"scale_right", series_.scale_right}, {"scale_left", series_.scale_left}};
+  json series{{"t", series_.t},
+              {"joint_error_rad", series_.joint_error},
+              {"cycle_us", series_.cycle},
+              {"scale_right", series_.scale_right},
+              {"scale_left", series_.scale_left}};
   for (int c = 0; c < geometry::kCategories; ++c) {
     json m = json::array();
     for (double d : series_.min[c]) m.push_back(finite_or_null(d));
@@ -317,12 +319,12 @@ nlohmann::json StopMeter::report(const char* reference) const {
   nlohmann::json out = nlohmann::json::array();
   for (const Stop& s : stops_) {
     auto ms = [&](double x) { return x < 0 ? nlohmann::json(nullptr) : nlohmann::json(1e3 * (x - s.t_ref)); };
-    out.push_back({{reference,
-                    {{"interlock", ms(s.t_interlock)}, {"commands_stopped", ms(s.t_commands_stopped)},
-                     {"arms_at_rest", ms(s.t_at_rest)}}},
-                   {"arm_speed_at_interlock_rad_s", s.speed},
-                   {"peak_effort_fraction", s.effort},
-                   {"longest_cycle_gap_ms", 1e3 * s.gap}});
+    out.push_back(
+        {{reference,
+          {{"interlock", ms(s.t_interlock)}, {"commands_stopped", ms(s.t_commands_stopped)}, {"arms_at_rest", ms(s.t_at_rest)}}},
+         {"arm_speed_at_interlock_rad_s", s.speed},
+         {"peak_effort_fraction", s.effort},
+         {"longest_cycle_gap_ms", 1e3 * s.gap}});
   }
   return out;
 }

@@ -21,11 +21,11 @@ namespace ulna::teleop {
 
 /// One cycle as the robot saw it.
 struct CycleObservation {
-  double t = 0.0;                 ///< robot time after the cycle's step [s]
-  std::span<const double> q;      ///< measured joint positions, robot order [rad]
-  long self_contact_steps = 0;    ///< steps with a self-contact since the previous observation
-  long table_contact_steps = 0;   ///< steps with the robot touching the table since then
-  double cycle_us = 0.0;          ///< the control cycle's compute time [us]
+  double t = 0.0;                ///< robot time after the cycle's step [s]
+  std::span<const double> q;     ///< measured joint positions, robot order [rad]
+  long self_contact_steps = 0;   ///< steps with a self-contact since the previous observation
+  long table_contact_steps = 0;  ///< steps with the robot touching the table since then
+  double cycle_us = 0.0;         ///< the control cycle's compute time [us]
 };
 
 class RunMetrics {
@@ -60,13 +60,13 @@ class RunMetrics {
   };
   const geometry::GeometryModel& geo_;
   std::array<ArmParams, 2> arms_;
-  std::array<std::optional<ArmChain>, 2> chains_;        ///< arms that are not the seed's
+  std::array<std::optional<ArmChain>, 2> chains_;  ///< arms that are not the seed's
   std::array<SeedMap, 2> seed_maps_;
   std::vector<int> robot_to_config_;
   std::vector<double> config_;
   geometry::GeometryData geo_actual_;
   std::array<std::array<int, kArmDof>, 2> arm_index_{};  ///< robot joint of each arm joint (-1: none)
-  std::array<Eigen::Vector3d, 2> operator_wrist_S_{};  ///< the operator's tracker in each shoulder frame [m]
+  std::array<Eigen::Vector3d, 2> operator_wrist_S_{};    ///< the operator's tracker in each shoulder frame [m]
   std::array<bool, 2> have_wrist_{false, false};
   LogHistogram cycle_us_;  ///< every cycle's compute time [us], in bounded memory
   long self_contact_steps_ = 0, table_contact_steps_ = 0;
@@ -131,7 +131,7 @@ class StopMeter {
   };
   double arm_speed(std::span<const double> qd) const;
   std::vector<int> arm_index_;  ///< both arms' joints, shoulder to wrist yaw (robot order)
-  std::vector<double> limit_;  ///< effort limits, robot order [N m]
+  std::vector<double> limit_;   ///< effort limits, robot order [N m]
   std::vector<double> q_cmd_prev_;
   double period_;
   double t_prev_ = 0.0;    ///< the last cycle's robot time [s]
@@ -143,7 +143,6 @@ class StopMeter {
   bool was_locked_ = false;
   std::vector<Stop> stops_;
 };
-
 
 /// {"median", "p99", "max"} of v (the report's timing and latency blocks).
 nlohmann::json percentiles(const std::vector<double>& v);

@@ -83,7 +83,8 @@ void HeadsetSource::report(nlohmann::json& report) const {
   if (xr_.calibrated()) {
     const op::OperatorModel m = xr_.model();
     cal = nlohmann::json::array();
-    for (const auto& a : m.arms) cal.push_back({{"p_CS", {a.p_CS.x(), a.p_CS.y(), a.p_CS.z()}}, {"upper_arm", a.upper_arm}, {"forearm", a.forearm()}});
+    for (const auto& a : m.arms)
+      cal.push_back({{"p_CS", {a.p_CS.x(), a.p_CS.y(), a.p_CS.z()}}, {"upper_arm", a.upper_arm}, {"forearm", a.forearm()}});
   }
   nlohmann::json& x = report["xr"];
   x["frames"] = xr_.frames();

@@ -22,13 +22,13 @@ using Clock = std::chrono::steady_clock;
 
 long retarget_session(Session& session, const std::string& operator_path, const std::string& mode, double scale,
                       const std::array<ArmParams, 2>& arms) {
-  const bool any_world = std::any_of(session.events.begin(), session.events.end(), [](const OperatorEvent& e) {
-    return e.type == OperatorEvent::Type::kTracker && e.world;
-  });
+  const bool any_world = std::any_of(session.events.begin(), session.events.end(),
+                                     [](const OperatorEvent& e) { return e.type == OperatorEvent::Type::kTracker && e.world; });
   if (!any_world) return 0;
   if (operator_path.empty()) {
-    throw std::invalid_argument("the session's tracker samples are in the tracker's world frame: give the operator "
-                                "calibration (--operator operator.json, from ulna calibrate or ulna import-bvh)");
+    throw std::invalid_argument(
+        "the session's tracker samples are in the tracker's world frame: give the operator "
+        "calibration (--operator operator.json, from ulna calibrate or ulna import-bvh)");
   }
   if (mode != "posture" && mode != "position") throw std::invalid_argument("--retarget must be posture or position");
   const op::OperatorModel model = io::read_operator(operator_path);
@@ -52,7 +52,8 @@ long retarget_session(Session& session, const std::string& operator_path, const 
         continue;
       }
       e.tracker.X_ST = op::retarget(model, e.side, arms[e.side], e.tracker.X_ST, torso, opt,
-                                    measured_shoulder(torso_event ? &*torso_event : nullptr, e.side)).X_ST;
+                                    measured_shoulder(torso_event ? &*torso_event : nullptr, e.side))
+                           .X_ST;
       e.world = false;
     }
     out.push_back(e);

@@ -24,11 +24,11 @@ class SimRobot;
 namespace ulna::teleop {
 
 struct RunOptions {
-  std::string model;                 ///< MJCF scene; empty = the default scene
-  std::string scenario = "reach";    ///< a named scenario, unless session_path is set
-  std::string session_path;          ///< a session file (docs/formats.md)
-  bool headless = true;              ///< simulated time as fast as possible; else paced in real time
-  double duration = -1.0;            ///< [s]; < 0: the session's duration
+  std::string model;               ///< MJCF scene; empty = the default scene
+  std::string scenario = "reach";  ///< a named scenario, unless session_path is set
+  std::string session_path;        ///< a session file (docs/formats.md)
+  bool headless = true;            ///< simulated time as fast as possible; else paced in real time
+  double duration = -1.0;          ///< [s]; < 0: the session's duration
   /// The session starts again when it ends (its time stamps shifted on), until `duration`:
   /// for demos and soak tests. Needs a duration.
   bool loop = false;
@@ -37,17 +37,17 @@ struct RunOptions {
   std::size_t series_points = 30000;
   control::ControlConfig control;
   ScenarioOptions scenario_options;
-  std::string record_path;           ///< write every sample received, as a session file
-  bool progress = false;             ///< progress lines on stderr
-  std::string start_pose = "ready";  ///< the robot's pose before engaging
-  std::string glove_config;          ///< maps raw glove values in the session (ulna glove calibrate)
-  std::string operator_path;         ///< operator calibration: retargets world-frame tracker samples
-  std::string retarget = "posture";  ///< posture or position
-  double retarget_scale = 0.0;       ///< position mode; 0 = the arm-length ratio
-  std::string serve;                 ///< "ADDR:PORT" for the live viewer; empty = none
-  bool allow_control = false;        ///< the viewer may pause and e-stop (with the printed token)
-  bool tls = false;                  ///< the viewer over HTTPS/WSS (needed off the loopback; docs/xr.md)
-  std::string tls_cert, tls_key;     ///< its certificate and key (PEM); empty: a self-signed pair
+  std::string record_path;                                 ///< write every sample received, as a session file
+  bool progress = false;                                   ///< progress lines on stderr
+  std::string start_pose = "ready";                        ///< the robot's pose before engaging
+  std::string glove_config;                                ///< maps raw glove values in the session (ulna glove calibrate)
+  std::string operator_path;                               ///< operator calibration: retargets world-frame tracker samples
+  std::string retarget = "posture";                        ///< posture or position
+  double retarget_scale = 0.0;                             ///< position mode; 0 = the arm-length ratio
+  std::string serve;                                       ///< "ADDR:PORT" for the live viewer; empty = none
+  bool allow_control = false;                              ///< the viewer may pause and e-stop (with the printed token)
+  bool tls = false;                                        ///< the viewer over HTTPS/WSS (needed off the loopback; docs/xr.md)
+  std::string tls_cert, tls_key;                           ///< its certificate and key (PEM); empty: a self-signed pair
   std::function<void(const std::string& url)> on_serving;  ///< called once the viewer listens
   /// With the live viewer: called with the report once the run is done, while the viewer still
   /// serves (its page shows the run finished, with the report's summary); the run returns when

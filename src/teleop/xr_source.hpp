@@ -98,8 +98,8 @@ class XrSource {
     if (session == owner_ && !(f->t_page > last_t_page_)) {
       ++rejected_;
       ++not_advancing_;
-      last_error_ = "\"t\" = " + std::to_string(f->t_page) + " s does not advance (the last frame's: " +
-                    std::to_string(last_t_page_) + " s)";
+      last_error_ = "\"t\" = " + std::to_string(f->t_page) +
+                    " s does not advance (the last frame's: " + std::to_string(last_t_page_) + " s)";
       return;
     }
     if (f->cmd == io::XrCommand::kRelease && session != owner_) return;  // nothing of its own to release
@@ -206,8 +206,10 @@ class XrSource {
     using nlohmann::json;
     std::lock_guard<std::mutex> lock(io_);
     const double now = epoch_now();
-    json cal{{"calibrated", calibrated_.load()}, {"refused", refusal_.empty() ? json(nullptr) : json(refusal_)},
-             {"refusals", calibration_refusals_.load()}, {"confirm", confirm_since_ >= 0 && last_t_page_ - confirm_since_ <= kConfirmWindow},
+    json cal{{"calibrated", calibrated_.load()},
+             {"refused", refusal_.empty() ? json(nullptr) : json(refusal_)},
+             {"refusals", calibration_refusals_.load()},
+             {"confirm", confirm_since_ >= 0 && last_t_page_ - confirm_since_ <= kConfirmWindow},
              {"confirm_within_s", kConfirmWindow}};
     if (calibrated_) {
       const auto& pts = op_.calibration_points();
@@ -224,14 +226,20 @@ class XrSource {
       cal["arms_xr"] = arms;  // in the page's reference space, to overlay
       cal["t_page"] = pts.t_page;
     }
-    json holder = owner_ == 0 ? json(nullptr) : json{{"page", owner_page_}, {"since", owner_since_}, {"held_s", now - owner_since_}};
-    json refused = refused_at_ < 0 ? json(nullptr) : json{{"page", refused_page_}, {"at", refused_at_}, {"ago_s", now - refused_at_}};
+    json holder =
+        owner_ == 0 ? json(nullptr) : json{{"page", owner_page_}, {"since", owner_since_}, {"held_s", now - owner_since_}};
+    json refused =
+        refused_at_ < 0 ? json(nullptr) : json{{"page", refused_page_}, {"at", refused_at_}, {"ago_s", now - refused_at_}};
     return {{"calibration", cal},
-            {"control", {{"holder", holder}, {"refused", refused}, {"refused_messages", other_sessions_.load()},
-                         {"takeover_after_s", takeover_after_}}},
-            {"clutch", {{"engaged", engaged_.load()}, {"stopped", stopped_}, {"end_hold_s", kEndHold},
-                        {"ending", end_requested_.load()}}},
-            {"buttons", {{"calibrate", "A or X"}, {"clutch", "B or Y"}, {"stop", "a thumbstick pressed (held 2 s: end the session)"}}}};
+            {"control",
+             {{"holder", holder},
+              {"refused", refused},
+              {"refused_messages", other_sessions_.load()},
+              {"takeover_after_s", takeover_after_}}},
+            {"clutch",
+             {{"engaged", engaged_.load()}, {"stopped", stopped_}, {"end_hold_s", kEndHold}, {"ending", end_requested_.load()}}},
+            {"buttons",
+             {{"calibrate", "A or X"}, {"clutch", "B or Y"}, {"stop", "a thumbstick pressed (held 2 s: end the session)"}}}};
   }
 
  private:
@@ -277,7 +285,7 @@ class XrSource {
   /// The buttons' presses (each on its press, not while held; io_ held).
   void buttons(const io::XrFrame& f) {
     if (f.calibrate && !calibrating_) calibrate_pressed(f);
-    calibrating_ = f.calibrate;  // one calibration per press
+    calibrating_ = f.calibrate;   // one calibration per press
     if (f.stop && !stop_down_) {  // a stop: no tracker samples (hold, then the safe stop) until engaged again
       ++stops_;
       stopped_ = true;
@@ -330,14 +338,14 @@ class XrSource {
   std::uint64_t owner_ = 0;
   double last_t_page_ = 0.0;  ///< the owner's last frame's "t" [s, the page's clock]
   std::chrono::steady_clock::time_point owner_seen_{};
-  std::string owner_page_, refused_page_;  ///< the pages' names for themselves ("" none)
-  double owner_since_ = 0.0, refused_at_ = -1.0;  ///< when control was taken, last refused [s, epoch]
+  std::string owner_page_, refused_page_;                               ///< the pages' names for themselves ("" none)
+  double owner_since_ = 0.0, refused_at_ = -1.0;                        ///< when control was taken, last refused [s, epoch]
   bool calibrating_ = false, clutch_down_ = false, stop_down_ = false;  ///< the buttons in the last frame
   bool stopped_ = false;
-  double takeover_after_ = kTakeoverAfter;  ///< [s]
+  double takeover_after_ = kTakeoverAfter;           ///< [s]
   double confirm_since_ = -1.0, stop_since_ = -1.0;  ///< a re-calibration's first press, the stop's press [s, the page's clock]
-  std::string refusal_;  ///< why the last calibration press was refused ("" it was not)
-  std::array<Pose, 2> held_X_CT_{};           ///< the last tracker poses delivered, in C (the clutch's anchor)
+  std::string refusal_;                              ///< why the last calibration press was refused ("" it was not)
+  std::array<Pose, 2> held_X_CT_{};                  ///< the last tracker poses delivered, in C (the clutch's anchor)
   std::array<TrackerSample, 2> held_sample_{};
   std::array<GloveSample, 2> held_glove_{};
   std::array<bool, 2> have_held_{false, false}, have_held_glove_{false, false};

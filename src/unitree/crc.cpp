@@ -105,7 +105,7 @@ struct GoLowState {
   std::uint32_t crc;
 };
 static_assert(sizeof(HgLowCmd) == kHgLowCmdBytes && sizeof(HgLowState) == kHgLowStateBytes &&
-              sizeof(GoLowCmd) == kGoLowCmdBytes && sizeof(GoLowState) == kGoLowStateBytes,
+                  sizeof(GoLowCmd) == kGoLowCmdBytes && sizeof(GoLowState) == kGoLowStateBytes,
               "the SDK's layout (docs/unitree.md)");
 
 /// Every byte zero, the padding too, as the SDK's struct is before its fields are set: a

@@ -15,8 +15,8 @@ Dex3TouchSlots dex3_touch_slots(const RobotInfo& info, int hand) {
   return s;
 }
 
-long dex3_touch(std::span<const float> pressure, std::size_t arrays, const Dex3TouchConfig& c,
-                const Dex3TouchSlots& slots, std::span<double> touch) noexcept {
+long dex3_touch(std::span<const float> pressure, std::size_t arrays, const Dex3TouchConfig& c, const Dex3TouchSlots& slots,
+                std::span<double> touch) noexcept {
   std::array<double, kDex3Pads> force{};  // per pad [N]
   long rejected = 0;
   const std::size_t n = std::min({arrays, kDex3MaxArrays, pressure.size() / kDex3Taxels});

@@ -20,9 +20,7 @@ using ResponseType = unitree_api::msg::dds_::Response_PubSubType;
 
 namespace {
 
-double steady_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double steady_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 const char* api_name(std::int64_t api) {
   return api == kCheckModeApi ? "CheckMode" : api == kSelectModeApi ? "SelectMode" : api == kReleaseModeApi ? "ReleaseMode" : "?";
@@ -33,22 +31,32 @@ const char* api_name(std::int64_t api) {
 std::string switcher_code_text(std::int32_t code) {
   // Unitree's motion switcher error codes (its service interface's list)
   switch (code) {
-    case 7001: return "request parameter error";
-    case 7002: return "service busy, try again";
-    case 7004: return "unsupported mode name";
-    case 7005: return "internal command execution error";
-    case 7006: return "check command execution error";
-    case 7007: return "switch command execution error";
-    case 7008: return "release command execution error";
-    case 7009: return "custom configuration error";
-    default: return "unknown code";
+    case 7001:
+      return "request parameter error";
+    case 7002:
+      return "service busy, try again";
+    case 7004:
+      return "unsupported mode name";
+    case 7005:
+      return "internal command execution error";
+    case 7006:
+      return "check command execution error";
+    case 7007:
+      return "switch command execution error";
+    case 7008:
+      return "release command execution error";
+    case 7009:
+      return "custom configuration error";
+    default:
+      return "unknown code";
   }
 }
 
 struct MotionSwitcherClient::Dds {
   dds::Writer<RequestType> request;
   dds::Reader<ResponseType> response;
-  explicit Dds(dds::Participant& p) : request(p, kSwitcherRequestTopic, api_writer_qos()), response(p, kSwitcherResponseTopic, api_reader_qos()) {}
+  explicit Dds(dds::Participant& p)
+      : request(p, kSwitcherRequestTopic, api_writer_qos()), response(p, kSwitcherResponseTopic, api_reader_qos()) {}
 };
 
 MotionSwitcherClient::MotionSwitcherClient(dds::Participant& p, int domain, double timeout)
@@ -65,7 +73,8 @@ std::string MotionSwitcherClient::call(std::int64_t api_id, const char* what) {
     return SwitcherTimeout("the robot's motion switcher did not answer " + std::string(api_name(api_id)) + " within " + t +
                            " s on DDS domain " + std::to_string(domain_) + ": " + why +
                            "; check the network and domain (docs/unitree.md, \"Bringing up a real G1 or H1\"), and that the "
-                           "robot runs Unitree's motion_switcher service (" + kSwitcherRequestTopic + ")");
+                           "robot runs Unitree's motion_switcher service (" +
+                           kSwitcherRequestTopic + ")");
   };
   // a volatile request written before the server's reader matched would be lost
   while (dds_->request.matched() == 0 || dds_->response.matched_writers() == 0) {
@@ -129,7 +138,8 @@ void MotionSwitcherClient::release_mode() { call(kReleaseModeApi, "release the l
 struct MotionSwitcherServer::Dds {
   dds::Reader<RequestType> request;
   dds::Writer<ResponseType> response;
-  explicit Dds(dds::Participant& p) : request(p, kSwitcherRequestTopic, api_reader_qos()), response(p, kSwitcherResponseTopic, api_writer_qos()) {}
+  explicit Dds(dds::Participant& p)
+      : request(p, kSwitcherRequestTopic, api_reader_qos()), response(p, kSwitcherResponseTopic, api_writer_qos()) {}
 };
 
 MotionSwitcherServer::MotionSwitcherServer(dds::Participant& p, std::string mode)
@@ -171,11 +181,13 @@ std::string gate_lowcmd(MotionSwitcherClient& c, const LowCmdGate& g, std::FILE*
     if (!g.dry_run) throw;
     return say(std::string("dry run: a real run on rt/lowcmd would be refused: ") + e.what());
   }
-  if (m.released()) return say("the robot's locomotion controller is released (motion switcher: none): rt/lowcmd may drive every motor");
+  if (m.released())
+    return say("the robot's locomotion controller is released (motion switcher: none): rt/lowcmd may drive every motor");
   const std::string active = "the robot's locomotion controller '" + m.name + "' is active (motion switcher)";
   if (g.dry_run) {
-    return say("dry run: " + active + (g.release ? "; a real run would release it (ReleaseMode), check again and proceed"
-                                                 : "; a real run would be refused without --release-locomotion"));
+    return say("dry run: " + active +
+               (g.release ? "; a real run would release it (ReleaseMode), check again and proceed"
+                          : "; a real run would be refused without --release-locomotion"));
   }
   if (!g.release) {
     throw std::runtime_error("--unitree-channel lowcmd drives every motor, but " + active +

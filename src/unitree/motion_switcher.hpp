@@ -97,9 +97,9 @@ class MotionSwitcherServer {
 
 /// What `ulna run --unitree-channel lowcmd` needs before it drives every motor.
 struct LowCmdGate {
-  bool release = false;      ///< --release-locomotion: release an active controller, check again
-  bool dry_run = false;      ///< say what would be done, change nothing, refuse nothing
-  double settle = 5.0;       ///< after ReleaseMode, check again for this long [s]
+  bool release = false;  ///< --release-locomotion: release an active controller, check again
+  bool dry_run = false;  ///< say what would be done, change nothing, refuse nothing
+  double settle = 5.0;   ///< after ReleaseMode, check again for this long [s]
 };
 
 /// The robot's locomotion controller, for rt/lowcmd: returns (and writes to `log`, if not

@@ -8,21 +8,35 @@
 namespace ulna::unitree {
 
 const std::array<const char*, 29> kG1Motors = {
-    "left_hip_pitch_joint",       "left_hip_roll_joint",       "left_hip_yaw_joint",      "left_knee_joint",
-    "left_ankle_pitch_joint",     "left_ankle_roll_joint",     "right_hip_pitch_joint",   "right_hip_roll_joint",
-    "right_hip_yaw_joint",        "right_knee_joint",          "right_ankle_pitch_joint", "right_ankle_roll_joint",
-    "waist_yaw_joint",            "waist_roll_joint",          "waist_pitch_joint",       "left_shoulder_pitch_joint",
-    "left_shoulder_roll_joint",   "left_shoulder_yaw_joint",   "left_elbow_joint",        "left_wrist_roll_joint",
-    "left_wrist_pitch_joint",     "left_wrist_yaw_joint",      "right_shoulder_pitch_joint", "right_shoulder_roll_joint",
-    "right_shoulder_yaw_joint",   "right_elbow_joint",         "right_wrist_roll_joint",  "right_wrist_pitch_joint",
+    "left_hip_pitch_joint",     "left_hip_roll_joint",     "left_hip_yaw_joint",         "left_knee_joint",
+    "left_ankle_pitch_joint",   "left_ankle_roll_joint",   "right_hip_pitch_joint",      "right_hip_roll_joint",
+    "right_hip_yaw_joint",      "right_knee_joint",        "right_ankle_pitch_joint",    "right_ankle_roll_joint",
+    "waist_yaw_joint",          "waist_roll_joint",        "waist_pitch_joint",          "left_shoulder_pitch_joint",
+    "left_shoulder_roll_joint", "left_shoulder_yaw_joint", "left_elbow_joint",           "left_wrist_roll_joint",
+    "left_wrist_pitch_joint",   "left_wrist_yaw_joint",    "right_shoulder_pitch_joint", "right_shoulder_roll_joint",
+    "right_shoulder_yaw_joint", "right_elbow_joint",       "right_wrist_roll_joint",     "right_wrist_pitch_joint",
     "right_wrist_yaw_joint"};
 
-const std::array<const char*, 20> kH1Motors = {
-    "right_hip_roll_joint",     "right_hip_pitch_joint",     "right_knee_joint",         "left_hip_roll_joint",
-    "left_hip_pitch_joint",     "left_knee_joint",           "torso_joint",              "left_hip_yaw_joint",
-    "right_hip_yaw_joint",      "",                          "left_ankle_joint",         "right_ankle_joint",
-    "right_shoulder_pitch_joint", "right_shoulder_roll_joint", "right_shoulder_yaw_joint", "right_elbow_joint",
-    "left_shoulder_pitch_joint",  "left_shoulder_roll_joint",  "left_shoulder_yaw_joint",  "left_elbow_joint"};
+const std::array<const char*, 20> kH1Motors = {"right_hip_roll_joint",
+                                               "right_hip_pitch_joint",
+                                               "right_knee_joint",
+                                               "left_hip_roll_joint",
+                                               "left_hip_pitch_joint",
+                                               "left_knee_joint",
+                                               "torso_joint",
+                                               "left_hip_yaw_joint",
+                                               "right_hip_yaw_joint",
+                                               "",
+                                               "left_ankle_joint",
+                                               "right_ankle_joint",
+                                               "right_shoulder_pitch_joint",
+                                               "right_shoulder_roll_joint",
+                                               "right_shoulder_yaw_joint",
+                                               "right_elbow_joint",
+                                               "left_shoulder_pitch_joint",
+                                               "left_shoulder_roll_joint",
+                                               "left_shoulder_yaw_joint",
+                                               "left_elbow_joint"};
 
 bool is_motor_joint(std::string_view motor, std::string_view joint) noexcept {
   if (motor.empty()) return false;
@@ -36,7 +50,8 @@ bool is_motor_joint(std::string_view motor, std::string_view joint) noexcept {
 std::vector<int> motor_map(std::span<const char* const> motors, std::span<const std::string> joint_names) {
   std::vector<int> map;
   for (const char* m : motors) {
-    const auto it = std::find_if(joint_names.begin(), joint_names.end(), [&](const std::string& j) { return is_motor_joint(m, j); });
+    const auto it =
+        std::find_if(joint_names.begin(), joint_names.end(), [&](const std::string& j) { return is_motor_joint(m, j); });
     map.push_back(it == joint_names.end() ? -1 : static_cast<int>(it - joint_names.begin()));
   }
   return map;
@@ -138,16 +153,16 @@ void fill_motors(const std::vector<int>& map, const LowCommand* last, std::span<
 
 }  // namespace
 
-void MotorBoards::state(std::uint32_t tick, std::span<const double> q, std::span<const double> dq,
-                        std::span<const double> tau, unitree_hg::msg::dds_::LowState_& out) const noexcept {
+void MotorBoards::state(std::uint32_t tick, std::span<const double> q, std::span<const double> dq, std::span<const double> tau,
+                        unitree_hg::msg::dds_::LowState_& out) const noexcept {
   out = unitree_hg::msg::dds_::LowState_();
   out.tick(tick);
   out.mode_machine(have_ ? last_.mode_machine : 0);
   fill_motors(map_, have_ ? &last_ : nullptr, q, dq, tau, out);
 }
 
-void MotorBoards::state(std::uint32_t tick, std::span<const double> q, std::span<const double> dq,
-                        std::span<const double> tau, unitree_go::msg::dds_::LowState_& out) const noexcept {
+void MotorBoards::state(std::uint32_t tick, std::span<const double> q, std::span<const double> dq, std::span<const double> tau,
+                        unitree_go::msg::dds_::LowState_& out) const noexcept {
   out = unitree_go::msg::dds_::LowState_();
   out.head({0xFE, 0xEF});  // as an H1's: Unitree's head and level_flag (docs/unitree.md)
   out.level_flag(0xFF);

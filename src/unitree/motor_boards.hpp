@@ -62,11 +62,11 @@ struct MotorBoardConfig {
 };
 
 struct MotorBoardCounts {
-  long received = 0;       ///< commands
-  long crc_bad = 0;        ///< dropped for their CRC
+  long received = 0;  ///< commands
+  long crc_bad = 0;   ///< dropped for their CRC
   long applied = 0;
-  long non_finite = 0;     ///< dropped for a NaN or infinite value in an enabled motor
-  long timeouts = 0;       ///< episodes of no valid command for command_timeout
+  long non_finite = 0;  ///< dropped for a NaN or infinite value in an enabled motor
+  long timeouts = 0;    ///< episodes of no valid command for command_timeout
 };
 
 class MotorBoards {

@@ -39,9 +39,9 @@ struct OnBoardConfig {
 };
 
 struct OnBoardCounts {
-  long received = 0;            ///< arm_sdk commands
-  long crc_bad = 0;             ///< dropped for their CRC
-  long non_finite = 0;          ///< dropped for a non-finite weight or arm_sdk motor field
+  long received = 0;    ///< arm_sdk commands
+  long crc_bad = 0;     ///< dropped for their CRC
+  long non_finite = 0;  ///< dropped for a non-finite weight or arm_sdk motor field
   long applied = 0;
   long leg_fields_ignored = 0;  ///< applied commands with a non-zero field in a leg slot (ignored)
   long timeouts = 0;            ///< episodes of no valid arm_sdk command for command_timeout

@@ -27,9 +27,7 @@ using nlohmann::json;
 
 namespace {
 
-double steady_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double steady_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 /// Every remote endpoint on an "rt/" topic discovered: its type and who writes and reads it.
 class Discovery final : public fd::DomainParticipantListener {
@@ -118,7 +116,8 @@ json motors_json(const Board& b, const State& m, const PreflightOptions& o, json
     if (b.motors[i][0] == '\0') continue;
     const auto& s = m.motor_state()[i];
     json e{{"joint", b.motors[i]}, {"motor", i}, {"q", s.q()}};
-    if (!std::isfinite(s.q())) not_ready.push_back(std::string(b.motors[i]) + " (motor " + std::to_string(i) + "): position not finite");
+    if (!std::isfinite(s.q()))
+      not_ready.push_back(std::string(b.motors[i]) + " (motor " + std::to_string(i) + "): position not finite");
     if constexpr (std::is_same_v<State, unitree_hg::msg::dds_::LowState_>) {
       e["temperature_c"] = {s.temperature()[0], s.temperature()[1]};
       e["motorstate"] = s.motorstate();
@@ -151,16 +150,19 @@ json check_lowstate(dds::Participant& p, const PreflightOptions& o, Discovery& d
   const json topics = discovery.topics();  // the listening was also the discovery's time
   const auto t = topics.find("rt/lowstate");
   if (t == topics.end()) {
-    not_ready.push_back("no rt/lowstate on DDS domain " + std::to_string(o.domain) + ": no robot answers (check the network, "
+    not_ready.push_back("no rt/lowstate on DDS domain " + std::to_string(o.domain) +
+                        ": no robot answers (check the network, "
                         "ULNA_DDS_INTERFACE and --domain; docs/unitree.md)");
     return r;
   }
   r["type"] = (*t)["type"];
   r["writers"] = (*t)["writers"];
   if ((*t)["type"] != want) {
-    not_ready.push_back("rt/lowstate is " + (*t)["type"].get<std::string>() + ", not " + want + ": another robot or family (--robot)");
+    not_ready.push_back("rt/lowstate is " + (*t)["type"].get<std::string>() + ", not " + want +
+                        ": another robot or family (--robot)");
   }
-  if ((*t)["writers"].get<int>() > 1) not_ready.push_back("rt/lowstate has " + (*t)["writers"].dump() + " writers: one robot per domain");
+  if ((*t)["writers"].get<int>() > 1)
+    not_ready.push_back("rt/lowstate has " + (*t)["writers"].dump() + " writers: one robot per domain");
   if (s.crc_bad > 0) not_ready.push_back("rt/lowstate: " + std::to_string(s.crc_bad) + " states with a bad CRC");
   if (s.states == 0) {
     not_ready.push_back("rt/lowstate: no valid state in " + std::to_string(o.listen) + " s");
@@ -222,15 +224,18 @@ void topic_notes(const PreflightOptions& o, const json& topics, json& notes) {
     const auto it = topics.find(t);
     return it == topics.end() ? 0 : (*it)["readers"].get<int>();
   };
-  if (readers("rt/arm_sdk") == 0) notes.push_back("no reader of rt/arm_sdk: the default channel would not be heard (lowcmd only)");
+  if (readers("rt/arm_sdk") == 0)
+    notes.push_back("no reader of rt/arm_sdk: the default channel would not be heard (lowcmd only)");
   if (readers("rt/lowcmd") == 0) notes.push_back("no reader of rt/lowcmd");
   for (const char* t : {"rt/arm_sdk", "rt/lowcmd"}) {  // a writer that left during the check counts (it may come back)
     const auto it = topics.find(t);
     if (it != topics.end() && (*it)["writers_seen"].get<int>() > 0) {
-      notes.push_back(std::string("another writer on ") + t + " already (" + (*it)["writers_seen"].dump() + "): one controller per robot");
+      notes.push_back(std::string("another writer on ") + t + " already (" + (*it)["writers_seen"].dump() +
+                      "): one controller per robot");
     }
   }
-  if (o.family == Family::kHg && (topics.find("rt/dex3/left/state") == topics.end() || topics.find("rt/dex3/right/state") == topics.end())) {
+  if (o.family == Family::kHg &&
+      (topics.find("rt/dex3/left/state") == topics.end() || topics.find("rt/dex3/right/state") == topics.end())) {
     notes.push_back("no Dex3 hand state on rt/dex3/left/state or rt/dex3/right/state: the hands would not be driven");
   }
 }
@@ -248,7 +253,8 @@ json preflight(const PreflightOptions& o) {
     r["topics"] = discovery.topics();
   }
   topic_notes(o, r["topics"], notes);
-  if (!r["locomotion"]["answered"].get<bool>()) notes.push_back("the motion switcher did not answer: --unitree-channel lowcmd would be refused");
+  if (!r["locomotion"]["answered"].get<bool>())
+    notes.push_back("the motion switcher did not answer: --unitree-channel lowcmd would be refused");
   r["domain"] = o.domain;
   r["notes"] = notes;
   r["not_ready"] = not_ready;
@@ -259,7 +265,8 @@ json preflight(const PreflightOptions& o) {
 std::string preflight_text(const json& r) {
   std::string s = "ulna unitree check: DDS domain " + r["domain"].dump() + "\n  topics:";
   for (const auto& [name, t] : r["topics"].items()) {
-    s += "\n    " + name + "  " + t["type"].get<std::string>() + "  writers " + t["writers"].dump() + ", readers " + t["readers"].dump();
+    s += "\n    " + name + "  " + t["type"].get<std::string>() + "  writers " + t["writers"].dump() + ", readers " +
+         t["readers"].dump();
   }
   if (r["topics"].empty()) s += " none";
   const auto& l = r["lowstate"];
@@ -275,9 +282,11 @@ std::string preflight_text(const json& r) {
     s += b;
   }
   const auto& loc = r["locomotion"];
-  s += "\n  locomotion (motion switcher): " + (loc["answered"].get<bool>() ? loc["mode"].get<std::string>() : "no answer: " + loc["why"].get<std::string>());
+  s += "\n  locomotion (motion switcher): " +
+       (loc["answered"].get<bool>() ? loc["mode"].get<std::string>() : "no answer: " + loc["why"].get<std::string>());
   const auto& w = r["arm_sdk_weight"];
-  s += "\n  arm_sdk weight: " + (w["readable"].get<bool>() ? w["weight"].dump() : "cannot be read: " + w["why"].get<std::string>());
+  s += "\n  arm_sdk weight: " +
+       (w["readable"].get<bool>() ? w["weight"].dump() : "cannot be read: " + w["why"].get<std::string>());
   for (const auto& n : r["notes"]) s += "\n  note: " + n.get<std::string>();
   if (r["ready"].get<bool>()) return s + "\nready\n";
   s += "\nNOT READY:";

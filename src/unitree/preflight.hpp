@@ -19,9 +19,9 @@ namespace ulna::unitree {
 struct PreflightOptions {
   Family family = Family::kHg;  ///< the messages expected (hg: G1, go: H1)
   int domain = 0;
-  double listen = 2.0;          ///< [s] listening to rt/lowstate (and discovery)
+  double listen = 2.0;            ///< [s] listening to rt/lowstate (and discovery)
   double switcher_timeout = 2.0;  ///< [s] the motion switcher's CheckMode
-  double min_rate = 400.0;      ///< [Hz] fewer states than this is not ready (the robot's is 500)
+  double min_rate = 400.0;        ///< [Hz] fewer states than this is not ready (the robot's is 500)
   std::uint32_t motor_fault_mask = SupervisorConfig{}.motor_fault_mask;  ///< hg motorstate bits that are faults
 };
 

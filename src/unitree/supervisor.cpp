@@ -16,24 +16,36 @@ const char* topic(Channel c) noexcept { return c == Channel::kArmSdk ? "rt/arm_s
 
 const char* to_string(Phase p) noexcept {
   switch (p) {
-    case Phase::kWaiting: return "waiting";
-    case Phase::kEngaging: return "engaging";
-    case Phase::kActive: return "active";
-    case Phase::kReleasing: return "releasing";
-    case Phase::kReleased: return "released";
-    case Phase::kDamping: return "damping";
+    case Phase::kWaiting:
+      return "waiting";
+    case Phase::kEngaging:
+      return "engaging";
+    case Phase::kActive:
+      return "active";
+    case Phase::kReleasing:
+      return "releasing";
+    case Phase::kReleased:
+      return "released";
+    case Phase::kDamping:
+      return "damping";
   }
   return "?";
 }
 
 const char* to_string(Fault f) noexcept {
   switch (f) {
-    case Fault::kNone: return "none";
-    case Fault::kStateLost: return "state_lost";
-    case Fault::kStateNonFinite: return "state_non_finite";
-    case Fault::kCommandNonFinite: return "command_non_finite";
-    case Fault::kMotorFault: return "motor_fault";
-    case Fault::kSecondWriter: return "second_writer";
+    case Fault::kNone:
+      return "none";
+    case Fault::kStateLost:
+      return "state_lost";
+    case Fault::kStateNonFinite:
+      return "state_non_finite";
+    case Fault::kCommandNonFinite:
+      return "command_non_finite";
+    case Fault::kMotorFault:
+      return "motor_fault";
+    case Fault::kSecondWriter:
+      return "second_writer";
   }
   return "?";
 }
@@ -128,11 +140,16 @@ double Supervisor::weight(double t) const noexcept {
   if (config_.channel != Channel::kArmSdk) return 1.0;  // lowcmd: no blending
   const double ramp = std::max(config_.weight_ramp, 1e-9);
   switch (phase_) {
-    case Phase::kWaiting: return 0.0;
-    case Phase::kEngaging: return std::clamp((t - t_engage_) / ramp, 0.0, 1.0);
-    case Phase::kActive: return 1.0;
-    case Phase::kReleasing: return std::clamp(weight_at_release_ - (t - t_release_) / ramp, 0.0, 1.0);
-    case Phase::kReleased: return 0.0;
+    case Phase::kWaiting:
+      return 0.0;
+    case Phase::kEngaging:
+      return std::clamp((t - t_engage_) / ramp, 0.0, 1.0);
+    case Phase::kActive:
+      return 1.0;
+    case Phase::kReleasing:
+      return std::clamp(weight_at_release_ - (t - t_release_) / ramp, 0.0, 1.0);
+    case Phase::kReleased:
+      return 0.0;
     case Phase::kDamping: {
       const double out = std::max(0.0, t - damping_since_ - config_.damping_hold);  // ramping out since
       return std::clamp(weight_frozen_ - out / ramp, 0.0, weight_frozen_);
@@ -160,9 +177,8 @@ double clamp_count(double v, double lo, double hi, long& clamped) noexcept {
 }
 }  // namespace
 
-bool motor_fields(const Supervisor& s, std::span<const JointMotor> motors, const MotorCommands& c,
-                  std::span<const double> q_meas, std::span<const double> qd_meas, std::span<MotorFields> out,
-                  long& clamped) noexcept {
+bool motor_fields(const Supervisor& s, std::span<const JointMotor> motors, const MotorCommands& c, std::span<const double> q_meas,
+                  std::span<const double> qd_meas, std::span<MotorFields> out, long& clamped) noexcept {
   const Phase p = s.phase();
   const SupervisorConfig& cfg = s.config();
   if (p == Phase::kWaiting) {
@@ -219,7 +235,8 @@ std::vector<HeldMotor> held_motors(const Board& board, std::span<const JointMoto
   std::vector<HeldMotor> out;
   for (int i = 0; i < 64; ++i) {
     if (!((board.held_motors >> i) & 1u)) continue;
-    const bool driven = std::any_of(motors.begin(), motors.end(), [&](const JointMotor& m) { return m.hand < 0 && m.motor == i; });
+    const bool driven =
+        std::any_of(motors.begin(), motors.end(), [&](const JointMotor& m) { return m.hand < 0 && m.motor == i; });
     if (!driven) out.push_back(HeldMotor{i, 0.0});
   }
   return out;
@@ -286,7 +303,7 @@ const Board& h1_board() noexcept {
 
 const Board& board_for(Family f) noexcept { return f == Family::kGo ? h1_board() : g1_board(); }
 
-const std::array<const char*, 7> kDex3Motors = {"hand_thumb_0_joint",  "hand_thumb_1_joint", "hand_thumb_2_joint",
+const std::array<const char*, 7> kDex3Motors = {"hand_thumb_0_joint",  "hand_thumb_1_joint",  "hand_thumb_2_joint",
                                                 "hand_middle_0_joint", "hand_middle_1_joint", "hand_index_0_joint",
                                                 "hand_index_1_joint"};
 
@@ -338,12 +355,12 @@ std::vector<JointMotor> joint_motors(const RobotInfo& info, Channel channel, con
   // every arm motor of the board, or the model is another robot's under the same joint names
   // (H1's 4-joint arms are not G1's 7-joint ones; H1-2's arms sit at other indices)
   const int want = std::popcount(board.arm_motors);
-  const long arm = std::count_if(out.begin(), out.end(), [&](const JointMotor& m) {
-    return m.hand < 0 && ((board.arm_motors >> m.motor) & 1u);
-  });
+  const long arm = std::count_if(out.begin(), out.end(),
+                                 [&](const JointMotor& m) { return m.hand < 0 && ((board.arm_motors >> m.motor) & 1u); });
   if (arm != want) {
     throw std::invalid_argument("the model has " + std::to_string(arm) + " of " + board.robot + "'s " + std::to_string(want) +
-                                " arm motors: it is not a " + board.robot + " (ulna has the index maps of G1 over unitree_hg "
+                                " arm motors: it is not a " + board.robot +
+                                " (ulna has the index maps of G1 over unitree_hg "
                                 "and H1 over unitree_go; H1-2's is not built; docs/unitree.md)");
   }
   return out;

@@ -53,18 +53,18 @@ enum class Family : std::uint8_t { kHg, kGo };
 /// waist: a bit per motor index; every other one is a leg and is never commanded), the arm
 /// motors a model must have all of, and the motors that take Unitree's "weak motor" mode.
 struct Board {
-  const char* robot;                   ///< "G1", "H1"
+  const char* robot;  ///< "G1", "H1"
   Family family;
-  std::span<const char* const> motors; ///< by motor index; "" unused
+  std::span<const char* const> motors;  ///< by motor index; "" unused
   int weight_slot;
-  std::uint64_t arm_sdk_motors;        ///< bit i: arm_sdk may command motor i
-  std::uint64_t arm_motors;            ///< bit i: an arm motor (all of them are driven, or none)
-  std::uint64_t weak_motors;           ///< bit i: mode 0x01 (go family; every other one 0x0A)
+  std::uint64_t arm_sdk_motors;  ///< bit i: arm_sdk may command motor i
+  std::uint64_t arm_motors;      ///< bit i: an arm motor (all of them are driven, or none)
+  std::uint64_t weak_motors;     ///< bit i: mode 0x01 (go family; every other one 0x0A)
   /// bit i: a body motor every command holds when ulna's model does not drive it (G1's waist
   /// 12-14, H1's torso 6): arm_sdk at full weight takes these from the robot's own controller
   /// too, and a slot left at kp = kd = 0 there is a limp waist under a standing robot
   std::uint64_t held_motors;
-  bool has_dex3;                       ///< Unitree's Dex3-1 hands on rt/dex3/{left,right}
+  bool has_dex3;  ///< Unitree's Dex3-1 hands on rt/dex3/{left,right}
   bool arm_sdk_may(int motor) const noexcept { return motor >= 0 && motor < 64 && ((arm_sdk_motors >> motor) & 1u); }
 };
 /// G1 (29 DoF) over unitree_hg: legs 0-11, waist 12-14, left arm 15-21, right arm 22-28, weight in 29.
@@ -107,23 +107,23 @@ struct SupervisorConfig {
 };
 
 struct SupervisorCounts {
-  long states = 0;             ///< valid LowStates
-  long state_crc_bad = 0;      ///< dropped for their CRC
-  long state_non_finite = 0;   ///< with a NaN or infinite value in a motor ulna drives (a fault)
-  long state_lost = 0;         ///< alarms: no valid state for state_timeout
-  long commands = 0;           ///< commands built (published unless a dry run)
-  long command_non_finite = 0; ///< commands with a non-finite value (a fault; never sent)
-  long clamped = 0;            ///< values clamped to a joint, effort or gain limit
-  long motor_faults = 0;       ///< states in which a driven motor reported a fault bit
-  long motor_warnings = 0;     ///< states in which a driven motor reported only bits that are not faults
-  double max_state_gap = 0.0;  ///< [s] the longest time between valid states while engaged (the lost state's gap included)
+  long states = 0;              ///< valid LowStates
+  long state_crc_bad = 0;       ///< dropped for their CRC
+  long state_non_finite = 0;    ///< with a NaN or infinite value in a motor ulna drives (a fault)
+  long state_lost = 0;          ///< alarms: no valid state for state_timeout
+  long commands = 0;            ///< commands built (published unless a dry run)
+  long command_non_finite = 0;  ///< commands with a non-finite value (a fault; never sent)
+  long clamped = 0;             ///< values clamped to a joint, effort or gain limit
+  long motor_faults = 0;        ///< states in which a driven motor reported a fault bit
+  long motor_warnings = 0;      ///< states in which a driven motor reported only bits that are not faults
+  double max_state_gap = 0.0;   ///< [s] the longest time between valid states while engaged (the lost state's gap included)
 };
 
 /// A robot joint driven through a motor: a body motor (index in LowCmd_) or a hand's.
 struct JointMotor {
-  int joint = -1;       ///< the robot joint (RobotInfo order)
-  int motor = -1;       ///< body motor index, or the hand motor index (0-6)
-  int hand = -1;        ///< -1 body; 0 left Dex3, 1 right Dex3
+  int joint = -1;                                 ///< the robot joint (RobotInfo order)
+  int motor = -1;                                 ///< body motor index, or the hand motor index (0-6)
+  int hand = -1;                                  ///< -1 body; 0 left Dex3, 1 right Dex3
   double lower = 0.0, upper = 0.0, effort = 0.0;  ///< the model's limits [rad], [N m]
 };
 
@@ -194,9 +194,8 @@ struct MotorFields {
 /// into the feed-forward, so that the torque at the measured state `q_meas`, `qd_meas` (robot
 /// order) stays the controller's, itself within the effort limit. Non-finite input: returns
 /// false (the caller faults), `out` untouched. `clamped` counts the values clamped.
-bool motor_fields(const Supervisor& s, std::span<const JointMotor> motors, const MotorCommands& c,
-                  std::span<const double> q_meas, std::span<const double> qd_meas, std::span<MotorFields> out,
-                  long& clamped) noexcept;
+bool motor_fields(const Supervisor& s, std::span<const JointMotor> motors, const MotorCommands& c, std::span<const double> q_meas,
+                  std::span<const double> qd_meas, std::span<MotorFields> out, long& clamped) noexcept;
 
 /// One motor's fields into its MotorCmd_ (hg or go, body or hand), with its mode byte.
 template <class MotorCmd>

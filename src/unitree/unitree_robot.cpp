@@ -30,9 +30,7 @@ using HandState = unitree_hg::msg::dds_::HandState_;
 
 namespace {
 
-double steady_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double steady_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 /// While it lives, the calling thread at SCHED_FIFO `priority` where the system allows it: the
 /// threads it creates meanwhile inherit it (POSIX's default, PTHREAD_INHERIT_SCHED). Fast DDS
@@ -91,13 +89,15 @@ struct UnitreeRobot::Dds {
     for (auto& w : hand_cmd_watch) {
       if (w) w->take_each([](const HandCmd&) {});
     }
-    if ((hg_state && hg_state->writers().conflicts() > 0) || (go_state && go_state->writers().conflicts() > 0)) return "rt/lowstate";
+    if ((hg_state && hg_state->writers().conflicts() > 0) || (go_state && go_state->writers().conflicts() > 0))
+      return "rt/lowstate";
     if ((hg_cmd_watch && hg_cmd_watch->writers().conflicts() > 0) || (go_cmd_watch && go_cmd_watch->writers().conflicts() > 0)) {
       return command_topic;
     }
     for (int s = 0; s < 2; ++s) {
       if (hand_state[s] && hand_state[s]->writers().conflicts() > 0) return s == 0 ? "rt/dex3/left/state" : "rt/dex3/right/state";
-      if (hand_cmd_watch[s] && hand_cmd_watch[s]->writers().conflicts() > 0) return s == 0 ? "rt/dex3/left/cmd" : "rt/dex3/right/cmd";
+      if (hand_cmd_watch[s] && hand_cmd_watch[s]->writers().conflicts() > 0)
+        return s == 0 ? "rt/dex3/left/cmd" : "rt/dex3/right/cmd";
     }
     return "";
   }
@@ -141,9 +141,11 @@ void UnitreeRobot::create_endpoints() {
     dds_ = std::make_unique<Dds>(o_.domain);
   }
   if (go) {
-    dds_->go_state = std::make_unique<dds::Reader<unitree_go::msg::dds_::LowState_PubSubType>>(dds_->participant, "rt/lowstate", state_qos());
+    dds_->go_state =
+        std::make_unique<dds::Reader<unitree_go::msg::dds_::LowState_PubSubType>>(dds_->participant, "rt/lowstate", state_qos());
   } else {
-    dds_->hg_state = std::make_unique<dds::Reader<unitree_hg::msg::dds_::LowState_PubSubType>>(dds_->participant, "rt/lowstate", state_qos());
+    dds_->hg_state =
+        std::make_unique<dds::Reader<unitree_hg::msg::dds_::LowState_PubSubType>>(dds_->participant, "rt/lowstate", state_qos());
   }
   const char* sides[2] = {"left", "right"};
   for (int s = 0; s < 2; ++s) {
@@ -153,8 +155,10 @@ void UnitreeRobot::create_endpoints() {
     dds_->hand[s].motor_cmd().resize(kDex3Motors.size());
     if (!o_.dry_run) {
       const std::string cmd_topic = std::string("rt/dex3/") + sides[s] + "/cmd";
-      dds_->hand_cmd[s] = std::make_unique<dds::Writer<unitree_hg::msg::dds_::HandCmd_PubSubType>>(dds_->participant, cmd_topic, command_qos());
-      dds_->hand_cmd_watch[s] = std::make_unique<dds::Reader<unitree_hg::msg::dds_::HandCmd_PubSubType>>(dds_->participant, cmd_topic, watch_qos());
+      dds_->hand_cmd[s] =
+          std::make_unique<dds::Writer<unitree_hg::msg::dds_::HandCmd_PubSubType>>(dds_->participant, cmd_topic, command_qos());
+      dds_->hand_cmd_watch[s] =
+          std::make_unique<dds::Reader<unitree_hg::msg::dds_::HandCmd_PubSubType>>(dds_->participant, cmd_topic, watch_qos());
       dds_->hand_cmd_watch[s]->writers().ignore(dds_->hand_cmd[s]->key());
     }
   }
@@ -186,9 +190,8 @@ void UnitreeRobot::await_robot() {
   }
   if (!sup_.have_state()) {
     throw std::runtime_error(std::string("no valid rt/lowstate (") + (go ? "unitree_go" : "unitree_hg") +
-                             ") from the robot within " + std::to_string(o_.first_state_timeout) +
-                             " s on DDS domain " + std::to_string(o_.domain) + " (" +
-                             std::to_string(sup_.counts().state_crc_bad) +
+                             ") from the robot within " + std::to_string(o_.first_state_timeout) + " s on DDS domain " +
+                             std::to_string(o_.domain) + " (" + std::to_string(sup_.counts().state_crc_bad) +
                              " with a bad CRC): is the robot on, on this network interface ($ULNA_DDS_INTERFACE), "
                              "and the domain right? docs/unitree.md");
   }
@@ -288,7 +291,8 @@ void UnitreeRobot::on_hand_state(double now, int s, const HandState& h) noexcept
   std::array<float, kDex3MaxArrays * kDex3Taxels> pressure{};
   const auto& ps = h.press_sensor_state();
   const std::size_t arrays = std::min(ps.size(), kDex3MaxArrays);
-  for (std::size_t a = 0; a < arrays; ++a) std::copy(ps[a].pressure().begin(), ps[a].pressure().end(), pressure.begin() + static_cast<long>(a * kDex3Taxels));
+  for (std::size_t a = 0; a < arrays; ++a)
+    std::copy(ps[a].pressure().begin(), ps[a].pressure().end(), pressure.begin() + static_cast<long>(a * kDex3Taxels));
   pressure_arrays_[s] = static_cast<long>(ps.size());
   pressure_rejected_[s] += dex3_touch(pressure, arrays, o_.dex3, touch_slots_[s], touch_);
 }
@@ -392,11 +396,16 @@ void UnitreeRobot::publish(double now) noexcept {
     nlohmann::json motors = nlohmann::json::array();
     for (std::size_t k = 0; k < motors_.size(); ++k) {
       const auto& f = fields_[k];
-      motors.push_back({info_.joints[static_cast<std::size_t>(motors_[k].joint)].name, motors_[k].hand < 0 ? "body" : motors_[k].hand == 0 ? "left_hand" : "right_hand",
+      motors.push_back({info_.joints[static_cast<std::size_t>(motors_[k].joint)].name,
+                        motors_[k].hand < 0    ? "body"
+                        : motors_[k].hand == 0 ? "left_hand"
+                                               : "right_hand",
                         motors_[k].motor, f.q, f.dq, f.kp, f.kd, f.tau});
     }
-    log_ << nlohmann::json{{"t", now}, {"phase", to_string(sup_.phase())}, {"weight", w}, {"crc", go ? dds_->go_low.crc() : dds_->hg_low.crc()},
-                           {"published", send}, {"motors", motors}}.dump()
+    log_ << nlohmann::json{{"t", now},          {"phase", to_string(sup_.phase())},
+                           {"weight", w},       {"crc", go ? dds_->go_low.crc() : dds_->hg_low.crc()},
+                           {"published", send}, {"motors", motors}}
+                .dump()
          << '\n';
   }
 }
@@ -451,8 +460,12 @@ nlohmann::json UnitreeRobot::motor_fault_json() const {
   const JointMotor& m = motors_[static_cast<std::size_t>(k)];
   char hex[16];
   std::snprintf(hex, sizeof hex, "0x%x", code);
-  return {{"joint", info_.joints[static_cast<std::size_t>(m.joint)].name}, {"motor", m.motor},
-          {"where", m.hand < 0 ? "body" : m.hand == 0 ? "left_hand" : "right_hand"}, {"code", hex}};
+  return {{"joint", info_.joints[static_cast<std::size_t>(m.joint)].name},
+          {"motor", m.motor},
+          {"where", m.hand < 0    ? "body"
+                    : m.hand == 0 ? "left_hand"
+                                  : "right_hand"},
+          {"code", hex}};
 }
 
 nlohmann::json UnitreeRobot::report() const {
@@ -460,7 +473,8 @@ nlohmann::json UnitreeRobot::report() const {
   long body = 0, hands = 0;
   for (const auto& m : motors_) (m.hand < 0 ? body : hands) += 1;
   nlohmann::json held = nlohmann::json::array();
-  for (const auto& h : held_) held.push_back({{"motor", h.motor}, {"joint", board_.motors[static_cast<std::size_t>(h.motor)]}, {"q", h.q}});
+  for (const auto& h : held_)
+    held.push_back({{"motor", h.motor}, {"joint", board_.motors[static_cast<std::size_t>(h.motor)]}, {"q", h.q}});
   nlohmann::json warning = nullptr;
   if (first_warning_motor_ >= 0) {
     char hex[16];
@@ -496,8 +510,13 @@ nlohmann::json UnitreeRobot::report() const {
           {"motor_warnings", c.motor_warnings},
           {"first_motor_warning", warning},
           {"held_motors", held},
-          {"gains", {{"kp_max", o_.supervisor.kp_max}, {"kd_max", o_.supervisor.kd_max}, {"max_kp_sent", max_kp_sent_},
-                     {"max_kd_sent", max_kd_sent_}, {"hold_kp", o_.supervisor.hold_kp}, {"hold_kd", o_.supervisor.hold_kd}}},
+          {"gains",
+           {{"kp_max", o_.supervisor.kp_max},
+            {"kd_max", o_.supervisor.kd_max},
+            {"max_kp_sent", max_kp_sent_},
+            {"max_kd_sent", max_kd_sent_},
+            {"hold_kp", o_.supervisor.hold_kp},
+            {"hold_kd", o_.supervisor.hold_kd}}},
           {"weight_at_end", sup_.weight(t)},
           {"handed_back", sup_.handed_back(t)},
           {"first_motor_fault", motor_fault_json()},

@@ -133,7 +133,7 @@ class UnitreeRobot final : public Robot {
   int first_warning_motor_ = -1;                  ///< the JointMotor index of the first warning bit (-1 none)
   std::uint32_t first_warning_code_ = 0;
   std::ofstream log_;
-  std::string dds_threads_;  ///< the DDS threads' scheduling
+  std::string dds_threads_;         ///< the DDS threads' scheduling
   const char* second_writer_ = "";  ///< the first topic seen with two writers at once ("": none)
   double t0_ = 0.0;
 };

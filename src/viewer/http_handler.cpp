@@ -33,8 +33,8 @@ bool iequals(std::string_view a, std::string_view b) {
 
 /// "host[:port]" or "[v6][:port]" (a Host header, or an origin after its scheme).
 struct HostPort {
-  std::string host;                 ///< lower case; an IPv6 literal keeps its brackets
-  std::optional<unsigned> port;     ///< absent: the scheme's default
+  std::string host;              ///< lower case; an IPv6 literal keeps its brackets
+  std::optional<unsigned> port;  ///< absent: the scheme's default
   bool ip_literal = false;
 };
 
@@ -227,7 +227,9 @@ bool origin_allowed(const HttpPolicy& policy, std::string_view origin, std::stri
 std::optional<fs::path> map_target_to_file(const std::string& web_dir, std::string_view path) {
   if (web_dir.empty() || path.empty() || path.front() != '/') return std::nullopt;
   // "/" the viewer, "/xr" the headset's page (docs/xr.md)
-  const std::string_view name = path == "/" ? std::string_view("index.html") : path == "/xr" ? std::string_view("xr.html") : path.substr(1);
+  const std::string_view name = path == "/"     ? std::string_view("index.html")
+                                : path == "/xr" ? std::string_view("xr.html")
+                                                : path.substr(1);
   if (name.empty() || name.front() == '.') return std::nullopt;  // also no dot files (.git, .env)
   if (name.find_first_of(std::string_view("/\\\0", 3)) != std::string_view::npos) return std::nullopt;
   std::error_code ec;
@@ -341,7 +343,8 @@ void control_request(const HttpPolicy& policy, std::string_view query, bool head
     return;
   }
   const auto params = parse_query(query);
-  if (!params || std::any_of(params->begin(), params->end(), [](const auto& kv) { return kv.first != "token" && kv.first != "cmd"; })) {
+  if (!params ||
+      std::any_of(params->begin(), params->end(), [](const auto& kv) { return kv.first != "token" && kv.first != "cmd"; })) {
     fail_json(res, http::status::bad_request, "the query is token=...&cmd=estop|pause|resume, each once");
     return;
   }

@@ -41,19 +41,19 @@ void configure_parser(RequestParser& parser);
 
 /// What a request may do, from the server's options (copied once at start).
 struct HttpPolicy {
-  std::string web_dir;        ///< files directly inside it are served; nothing else
+  std::string web_dir;  ///< files directly inside it are served; nothing else
   bool allow_control = false;
-  std::string token;          ///< /control needs it (exactly) when allow_control; empty: never
+  std::string token;                         ///< /control needs it (exactly) when allow_control; empty: never
   std::vector<std::string> allowed_origins;  ///< extra origins, e.g. "http://robot.lan:8080"
-  unsigned short port = 0;    ///< the bound port: a same-origin Host names it
-  bool tls = false;           ///< served over TLS: a same origin is https://
+  unsigned short port = 0;                   ///< the bound port: a same-origin Host names it
+  bool tls = false;                          ///< served over TLS: a same origin is https://
 };
 
 enum class ControlCommand { kNone, kEstop, kPause, kResume };
 
 struct HttpOutcome {
-  Response response;          ///< to send, unless upgrade
-  bool upgrade = false;       ///< an accepted WebSocket upgrade to /ws: hand the connection over
+  Response response;     ///< to send, unless upgrade
+  bool upgrade = false;  ///< an accepted WebSocket upgrade to /ws: hand the connection over
   /// ... opened with the control token (/ws?token=..., --allow-control): its client messages
   /// are the operator's input (the headset's); without it a WebSocket is read-only
   bool ws_control = false;

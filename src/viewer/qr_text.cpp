@@ -25,7 +25,8 @@ std::vector<std::vector<bool>> qr_modules(std::string_view text) {
   errno = 0;
   QRcode* code = QRcode_encodeData(static_cast<int>(s.size()), reinterpret_cast<const unsigned char*>(s.data()), 0, QR_ECLEVEL_M);
   if (!code) {
-    if (errno == ERANGE) throw std::invalid_argument("QR code: " + std::to_string(s.size()) + " bytes are too many for a QR code");
+    if (errno == ERANGE)
+      throw std::invalid_argument("QR code: " + std::to_string(s.size()) + " bytes are too many for a QR code");
     throw std::runtime_error("QR code: libqrencode failed (errno " + std::to_string(errno) + ")");
   }
   const int n = code->width;

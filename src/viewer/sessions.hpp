@@ -70,12 +70,12 @@ struct SessionConfig {
   /// From the TCP accept to a whole first request: the TLS handshake (over TLS) and the request's
   /// header; a connection silent that long is closed
   Clock::duration handshake_timeout = std::chrono::seconds(3);
-  Clock::duration http_read_timeout = std::chrono::seconds(5);    ///< a keep-alive connection's next whole request
-  Clock::duration http_write_timeout = std::chrono::seconds(5);   ///< a whole response
-  Clock::duration ws_handshake_timeout = std::chrono::seconds(3); ///< the 101 response; the closing handshake (either side's)
-  Clock::duration ws_idle_timeout = std::chrono::seconds(8);      ///< nothing received: pinged at half, closed at the end
-  Clock::duration ws_write_timeout = std::chrono::seconds(5);     ///< one message to a client that stopped reading
-  std::size_t max_client_message = 64 * 1024;                     ///< a longer client message closes the session (1009)
+  Clock::duration http_read_timeout = std::chrono::seconds(5);     ///< a keep-alive connection's next whole request
+  Clock::duration http_write_timeout = std::chrono::seconds(5);    ///< a whole response
+  Clock::duration ws_handshake_timeout = std::chrono::seconds(3);  ///< the 101 response; the closing handshake (either side's)
+  Clock::duration ws_idle_timeout = std::chrono::seconds(8);       ///< nothing received: pinged at half, closed at the end
+  Clock::duration ws_write_timeout = std::chrono::seconds(5);      ///< one message to a client that stopped reading
+  std::size_t max_client_message = 64 * 1024;                      ///< a longer client message closes the session (1009)
   /// Connections of each kind at once (index(Kind)): pending, requests, viewers, control. A full
   /// kind takes the place of its connection that has waited longest (a pending one, one waiting
   /// for its next request or closing); when none waits, the newcomer is refused (503).
@@ -141,25 +141,25 @@ class Hub {
   /// Text messages from WebSocket sessions: the session's id, whether it was opened with the
   /// control token (/ws?token=...), the text (I/O thread).
   std::function<void(std::uint64_t, bool, std::string_view)> on_client_message;
-  std::function<void(ControlCommand)> on_control;           ///< an authorised /control command
+  std::function<void(ControlCommand)> on_control;  ///< an authorised /control command
   /// A WebSocket session opened with the control token has closed (its id: on_client_message's).
   std::function<void(std::uint64_t)> on_control_closed;
 
-  std::atomic<long> sessions{0};        ///< admitted connections, every kind
+  std::atomic<long> sessions{0};                  ///< admitted connections, every kind
   std::array<std::atomic<long>, kKinds> kinds{};  ///< ... of each kind (index(Kind)), at most config.limits
-  std::atomic<long> clients{0};         ///< open WebSocket sessions
-  std::atomic<long> websockets{0};      ///< WebSocket sessions made (from the upgrade to the session's end)
-  std::atomic<long> sent{0};            ///< WebSocket messages sent
-  std::atomic<long> dropped{0};         ///< messages replaced by a newer one before they were sent
-  std::atomic<long> queued{0};          ///< messages waiting in outboxes (at most 2 per WebSocket session)
-  std::atomic<long> write_timeouts{0};  ///< WebSocket sessions dropped for not reading
-  std::atomic<long> received{0};        ///< client WebSocket messages read
-  std::atomic<long> frame_requests{0};  ///< frame requests (kFramePull) from pacing clients
-  std::atomic<long> pulling{0};         ///< open WebSocket sessions that pace their frames
-  std::atomic<long> tls_failures{0};    ///< TLS handshakes that failed (plain HTTP, a refused certificate, a stall)
-  std::atomic<long> rejected{0};        ///< connections refused (503): every place of their kind busy
-  std::atomic<long> evicted{0};         ///< waiting connections closed to admit a new one of their kind
-  std::atomic<long> lingering{0};       ///< rejected connections still draining their request
+  std::atomic<long> clients{0};                   ///< open WebSocket sessions
+  std::atomic<long> websockets{0};                ///< WebSocket sessions made (from the upgrade to the session's end)
+  std::atomic<long> sent{0};                      ///< WebSocket messages sent
+  std::atomic<long> dropped{0};                   ///< messages replaced by a newer one before they were sent
+  std::atomic<long> queued{0};                    ///< messages waiting in outboxes (at most 2 per WebSocket session)
+  std::atomic<long> write_timeouts{0};            ///< WebSocket sessions dropped for not reading
+  std::atomic<long> received{0};                  ///< client WebSocket messages read
+  std::atomic<long> frame_requests{0};            ///< frame requests (kFramePull) from pacing clients
+  std::atomic<long> pulling{0};                   ///< open WebSocket sessions that pace their frames
+  std::atomic<long> tls_failures{0};              ///< TLS handshakes that failed (plain HTTP, a refused certificate, a stall)
+  std::atomic<long> rejected{0};                  ///< connections refused (503): every place of their kind busy
+  std::atomic<long> evicted{0};                   ///< waiting connections closed to admit a new one of their kind
+  std::atomic<long> lingering{0};                 ///< rejected connections still draining their request
 
   /// Where publish_*() posts its broadcast (the server's io_context).
   void set_executor(asio::any_io_executor ex) { executor_ = std::move(ex); }
@@ -303,8 +303,13 @@ template <class Stream>
 class WsSession final : public SessionBase, public std::enable_shared_from_this<WsSession<Stream>> {
  public:
   WsSession(Stream&& stream, Hub& hub, Slot slot, bool control)
-      : ws_(std::move(stream)), executor_(ws_.get_executor()), hub_(hub), slot_(std::move(slot)), write_timer_(executor_),
-        close_timer_(executor_), control_(control) {}
+      : ws_(std::move(stream)),
+        executor_(ws_.get_executor()),
+        hub_(hub),
+        slot_(std::move(slot)),
+        write_timer_(executor_),
+        close_timer_(executor_),
+        control_(control) {}
 
   ~WsSession() override {
     --hub_.websockets;  // counted by the HTTP session that made this one
@@ -350,9 +355,7 @@ class WsSession final : public SessionBase, public std::enable_shared_from_this<
   }
 
   // --- the read side: every client frame is read (Beast answers Ping and Close itself) ---
-  void do_read() {
-    ws_.async_read(rbuf_, beast::bind_front_handler(&WsSession::on_read, this->shared_from_this()));
-  }
+  void do_read() { ws_.async_read(rbuf_, beast::bind_front_handler(&WsSession::on_read, this->shared_from_this())); }
 
   void on_read(beast::error_code ec, std::size_t) {
     if (ec) {  // closed by the client (answered), too big (closed with 1009), timed out, aborted
@@ -387,12 +390,18 @@ class WsSession final : public SessionBase, public std::enable_shared_from_this<
   void take(const Snapshot& snap) {
     if (!open_ || closed_) return;
     if (snap.state && snap.state_seq > state_seq_) {
-      if (pending_state_) ++hub_.dropped; else ++hub_.queued;
+      if (pending_state_)
+        ++hub_.dropped;
+      else
+        ++hub_.queued;
       pending_state_ = snap.state;
       state_seq_ = snap.state_seq;
     }
     if (snap.frame && snap.frame_seq > frame_seq_) {
-      if (pending_frame_) ++hub_.dropped; else ++hub_.queued;
+      if (pending_frame_)
+        ++hub_.dropped;
+      else
+        ++hub_.queued;
       pending_frame_ = snap.frame;
       frame_seq_ = snap.frame_seq;
     }
@@ -561,8 +570,8 @@ class HttpSession final : public SessionBase, public std::enable_shared_from_thi
 
   // --- over TLS: the first bytes say whether a ClientHello comes; plain HTTP is told so ---
   void read_hello() {
-    beast::get_lowest_layer(stream_).async_read_some(
-        asio::buffer(hello_), beast::bind_front_handler(&HttpSession::on_hello, this->shared_from_this()));
+    beast::get_lowest_layer(stream_).async_read_some(asio::buffer(hello_),
+                                                     beast::bind_front_handler(&HttpSession::on_hello, this->shared_from_this()));
   }
 
   void on_hello(beast::error_code ec, std::size_t n) {
@@ -588,8 +597,10 @@ class HttpSession final : public SessionBase, public std::enable_shared_from_thi
   /// drained for up to 1 s, so that it reads the answer rather than a reset).
   void refuse_plain() {
     static const std::string body = "this port serves HTTPS: open the page with https:// (and the stream with wss://)\n";
-    static const std::string response = "HTTP/1.1 400 Bad Request\r\nServer: ulna\r\nContent-Type: text/plain\r\n"
-                                        "Content-Length: " + std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body;
+    static const std::string response =
+        "HTTP/1.1 400 Bad Request\r\nServer: ulna\r\nContent-Type: text/plain\r\n"
+        "Content-Length: " +
+        std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body;
     auto& tcp = beast::get_lowest_layer(stream_);
     tcp.expires_after(hub_.config.http_write_timeout);
     asio::async_write(tcp, asio::buffer(response), [self = this->shared_from_this()](beast::error_code ec, std::size_t) {
@@ -601,9 +612,10 @@ class HttpSession final : public SessionBase, public std::enable_shared_from_thi
     });
   }
   void drain_plain() {
-    beast::get_lowest_layer(stream_).async_read_some(asio::buffer(discard_), [self = this->shared_from_this()](beast::error_code ec, std::size_t) {
-      if (!ec) self->drain_plain();
-    });
+    beast::get_lowest_layer(stream_).async_read_some(asio::buffer(discard_),
+                                                     [self = this->shared_from_this()](beast::error_code ec, std::size_t) {
+                                                       if (!ec) self->drain_plain();
+                                                     });
   }
 
   // --- requests ---
@@ -672,7 +684,9 @@ class HttpSession final : public SessionBase, public std::enable_shared_from_thi
     busy.set(http::field::server, "ulna");
     busy.set(http::field::content_type, "text/plain");
     busy.set(http::field::retry_after, "5");
-    busy.body() = kind == Kind::kViewer ? "too many viewers\n" : kind == Kind::kControl ? "too many control sessions\n" : "too many requests\n";
+    busy.body() = kind == Kind::kViewer    ? "too many viewers\n"
+                  : kind == Kind::kControl ? "too many control sessions\n"
+                                           : "too many requests\n";
     busy.keep_alive(false);
     busy.prepare_payload();
     return busy;
@@ -722,7 +736,7 @@ class HttpSession final : public SessionBase, public std::enable_shared_from_thi
   beast::flat_buffer buffer_{kReadBufferLimit};
   std::optional<RequestParser> parser_;
   Response res_;
-  Kind kind_ = Kind::kPending;  ///< the place it holds (changed on its strand only, when busy)
+  Kind kind_ = Kind::kPending;                                ///< the place it holds (changed on its strand only, when busy)
   std::atomic<int> state_{encode(Kind::kPending, kWaiting)};  ///< encode(kind_, phase), read by evicting threads
   std::atomic<Clock::rep> since_{Clock::now().time_since_epoch().count()};  ///< the phase's start
   bool upgraded_ = false;

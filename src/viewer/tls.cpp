@@ -28,7 +28,8 @@ bool is_loopback(const std::string& address) {
 
 void require_secure_address(const std::string& address, bool tls) {
   if (tls || is_loopback(address)) return;
-  throw std::invalid_argument("--serve " + address + " is reachable from other machines: add --tls (HTTPS and WSS; a "
+  throw std::invalid_argument("--serve " + address +
+                              " is reachable from other machines: add --tls (HTTPS and WSS; a "
                               "self-signed certificate is made on first use). Over plain HTTP the control token and the "
                               "operator's input would cross the network in clear, and a headset's browser gives WebXR only "
                               "to a secure page (docs/xr.md)");
@@ -122,7 +123,8 @@ std::unique_ptr<X509, Free> self_signed(const std::string& address, EVP_PKEY* pk
   X509_NAME* subject = X509_get_subject_name(x.get());
   const std::string cn = "ulna " + address;
   X509_NAME_add_entry_by_txt(subject, "CN", MBSTRING_UTF8, reinterpret_cast<const unsigned char*>(cn.c_str()), -1, -1, 0);
-  X509_NAME_add_entry_by_txt(subject, "O", MBSTRING_UTF8, reinterpret_cast<const unsigned char*>("ulna (self-signed)"), -1, -1, 0);
+  X509_NAME_add_entry_by_txt(subject, "O", MBSTRING_UTF8, reinterpret_cast<const unsigned char*>("ulna (self-signed)"), -1, -1,
+                             0);
   X509_set_issuer_name(x.get(), subject);
   add_extensions(x.get(), address);
   if (X509_sign(x.get(), pkey, EVP_sha256()) == 0) fail("cannot sign the certificate");

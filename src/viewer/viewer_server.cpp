@@ -30,10 +30,10 @@ struct ViewerServer::Impl {
   explicit Impl(Options opt) : o(std::move(opt)), io(std::max(1, o.io_threads)) {}
 
   Options o;
-  Hub hub;                 ///< declared before io: sessions destroyed with the io_context still use it
+  Hub hub;  ///< declared before io: sessions destroyed with the io_context still use it
   asio::io_context io;
-  std::optional<tcp::acceptor> acceptor;   ///< on its own strand
-  std::optional<asio::ssl::context> tls;   ///< with Options::tls
+  std::optional<tcp::acceptor> acceptor;    ///< on its own strand
+  std::optional<asio::ssl::context> tls;    ///< with Options::tls
   std::optional<asio::steady_timer> retry;  ///< after an accept error (EMFILE): try again shortly
   std::optional<asio::executor_work_guard<asio::io_context::executor_type>> work;
   std::vector<std::thread> threads;
@@ -45,9 +45,8 @@ struct ViewerServer::Impl {
   unsigned short bound_port = 0;
 
   void do_accept() {
-    acceptor->async_accept(asio::make_strand(io), [this](beast::error_code ec, tcp::socket socket) {
-      on_accept(ec, std::move(socket));
-    });
+    acceptor->async_accept(asio::make_strand(io),
+                           [this](beast::error_code ec, tcp::socket socket) { on_accept(ec, std::move(socket)); });
   }
 
   void on_accept(beast::error_code ec, tcp::socket socket) {
@@ -151,7 +150,8 @@ void ViewerServer::start() {
   if (!ec) s.acceptor->set_option(asio::socket_base::reuse_address(true), ec);
   if (!ec) s.acceptor->bind(ep, ec);
   if (!ec) s.acceptor->listen(asio::socket_base::max_listen_connections, ec);
-  if (ec) throw std::runtime_error("--serve: cannot listen on " + s.o.address + ":" + std::to_string(s.o.port) + ": " + ec.message());
+  if (ec)
+    throw std::runtime_error("--serve: cannot listen on " + s.o.address + ":" + std::to_string(s.o.port) + ": " + ec.message());
   s.bound_port = s.acceptor->local_endpoint(ec).port();
   s.hub.policy.port = s.bound_port;
   s.hub.set_executor(s.io.get_executor());

@@ -21,15 +21,15 @@ class ViewerServer {
  public:
   struct Options {
     std::string address = "127.0.0.1";  ///< an IP literal; loopback unless the user says otherwise
-    unsigned short port = 8080;          ///< 0: any free port
-    std::string web_dir;                 ///< index.html, app.js, three.module.js, three.core.js
+    unsigned short port = 8080;         ///< 0: any free port
+    std::string web_dir;                ///< index.html, app.js, three.module.js, three.core.js
     /// HTTPS and WSS (TLS 1.2+): the certificate chain and its private key, PEM files
     /// (ensure_certificate makes a self-signed pair). Off the machine's own loopback the
     /// server refuses to start without it (require_secure_address).
     bool tls = false;
     std::string tls_cert, tls_key;
     bool allow_control = false;
-    std::string token;                   ///< required by /control when allow_control
+    std::string token;  ///< required by /control when allow_control
     /// Origins (besides the same origin by IP address or localhost) that may open /ws and use
     /// /control, e.g. "http://robot.lan:8080"; their hosts are also accepted in Host.
     std::vector<std::string> allowed_origins;
@@ -40,7 +40,7 @@ class ViewerServer {
     std::size_t max_requests = 16;  ///< HTTP connections without the token (pages, /state), kept alive between requests
     std::size_t max_viewers = 16;   ///< read-only WebSocket viewers (/ws); beyond: 503
     std::size_t max_control = 4;    ///< holding the token: control sessions (/ws?token=...) and /control commands
-    int io_threads = 1;                  ///< threads running the server's io_context (1 or 2)
+    int io_threads = 1;             ///< threads running the server's io_context (1 or 2)
     /// From the TCP accept to a whole first request, the TLS handshake included: a connection
     /// that stays silent (no ClientHello, no request) is closed then
     std::chrono::milliseconds handshake_timeout{3000};
@@ -90,8 +90,9 @@ class ViewerServer {
   long evicted_connections() const noexcept;   ///< waiting connections closed to admit a new one of their kind
   long write_timeouts() const noexcept;        ///< WebSocket clients dropped for not reading
   long client_messages() const noexcept;       ///< WebSocket messages received from clients
-  long tls_failures() const noexcept;          ///< TLS handshakes that failed (plain HTTP to a TLS port: answered 400, a refused certificate)
-  long sessions() const noexcept;              ///< admitted connections now, every kind
+  long tls_failures()
+      const noexcept;              ///< TLS handshakes that failed (plain HTTP to a TLS port: answered 400, a refused certificate)
+  long sessions() const noexcept;  ///< admitted connections now, every kind
 
   std::atomic<bool> estop_requested{false};
   std::atomic<bool> pause_requested{false};

@@ -88,7 +88,8 @@ TEST(Cli, InconsistentInputReportsTheResidual) {
 }
 
 TEST(Cli, HumanLimitsClampAndNameTheJoint) {
-  const CliRun fk = run("fk", R"({"q": [-0.5, 0.2, 0.3, -3.0, 0.1]})" "\n");
+  const CliRun fk = run("fk", R"({"q": [-0.5, 0.2, 0.3, -3.0, 0.1]})"
+                              "\n");
   const CliRun ik = run("ik --limits human", fk.lines.at(0).dump() + "\n");
   ASSERT_EQ(ik.lines.size(), 1u);
   EXPECT_EQ(ik.lines[0]["status"], "clamped");
@@ -99,8 +100,8 @@ TEST(Cli, BenchIkJsonHasTheDocumentedKeys) {
   const CliRun r = run("bench ik --json --solves 20000 --kdl-solves 20", "");
   ASSERT_EQ(r.status, 0);
   ASSERT_EQ(r.lines.size(), 1u);
-  for (const char* k : {"ulna_ns_median", "ulna_ns_p99", "kdl_lma_ns_median", "kdl_lma_success",
-                        "kdl_nrjl_ns_median", "kdl_nrjl_success", "ratio_lma"}) {
+  for (const char* k : {"ulna_ns_median", "ulna_ns_p99", "kdl_lma_ns_median", "kdl_lma_success", "kdl_nrjl_ns_median",
+                        "kdl_nrjl_success", "ratio_lma"}) {
     EXPECT_TRUE(r.lines[0].contains(k)) << k;
   }
   EXPECT_EQ(r.lines[0]["ulna_success"].get<double>(), 1.0);
@@ -268,7 +269,8 @@ TEST(CliChain, AnyRobotsArmFkThenIkComesBackAndArmDescribesIt) {
     std::string in;
     for (int k = 0; k < 20; ++k) {  // joints inside both robots' limits
       json q = json::array();
-      for (std::size_t i = 0; i < n; ++i) q.push_back((i == 3 ? 0.6 : 0.0) + 0.04 * ((k * 7 + static_cast<int>(i) * 3) % 10) - 0.2);
+      for (std::size_t i = 0; i < n; ++i)
+        q.push_back((i == 3 ? 0.6 : 0.0) + 0.04 * ((k * 7 + static_cast<int>(i) * 3) % 10) - 0.2);
       in += json{{"q", q}}.dump() + "\n";
     }
     const CliRun fk = run("fk --model " + m, in);
@@ -288,11 +290,13 @@ TEST(CliChain, AnyRobotsArmFkThenIkComesBackAndArmDescribesIt) {
     const CliRun again = run("fk --model " + m, back);
     for (std::size_t i = 0; i < fk.lines.size(); ++i) {
       double d = 0;
-      for (int k = 0; k < 3; ++k) d = std::max(d, std::abs(again.lines[i]["elbow"][k].get<double>() - fk.lines[i]["elbow"][k].get<double>()));
+      for (int k = 0; k < 3; ++k)
+        d = std::max(d, std::abs(again.lines[i]["elbow"][k].get<double>() - fk.lines[i]["elbow"][k].get<double>()));
       EXPECT_LE(d, 1e-9) << model << ": the elbow comes back";
     }
     // a bad line is an error line and exit 1, the others still solved
-    const CliRun bad = run("ik --model " + m, "{\"p\": [0, 0, \"x\"], \"R\": [[1,0,0],[0,1,0],[0,0,1]]}\n" + poses.substr(0, poses.find('\n') + 1));
+    const CliRun bad = run("ik --model " + m,
+                           "{\"p\": [0, 0, \"x\"], \"R\": [[1,0,0],[0,1,0],[0,0,1]]}\n" + poses.substr(0, poses.find('\n') + 1));
     EXPECT_NE(bad.status, 0);
     ASSERT_EQ(bad.lines.size(), 2u);
     EXPECT_EQ(bad.lines[0]["status"], "error");
@@ -300,10 +304,15 @@ TEST(CliChain, AnyRobotsArmFkThenIkComesBackAndArmDescribesIt) {
   }
   // the neck a headset aims: named by `ulna arm` where there is one (Booster T1's, ulna's robot
   // with a neck), null where there is none (G1)
-  for (const auto& [model, first] : std::vector<std::pair<std::string, std::string>>{
-           {"tests/data/booster_t1_arms.xml", "AAHead_yaw"}, {"models/scene_neck.xml", "neck_yaw"}, {"models/unitree_g1/scene.xml", ""}}) {
+  for (const auto& [model, first] :
+       std::vector<std::pair<std::string, std::string>>{{"tests/data/booster_t1_arms.xml", "AAHead_yaw"},
+                                                        {"models/scene_neck.xml", "neck_yaw"},
+                                                        {"models/unitree_g1/scene.xml", ""}}) {
     const std::string out = testing::TempDir() + "ulna_arm_neck.json";
-    ASSERT_EQ(std::system((std::string(ULNA_CLI) + " arm --model " + ULNA_SOURCE_DIR + "/" + model + " > " + out + " 2>/dev/null").c_str()), 0)
+    ASSERT_EQ(
+        std::system(
+            (std::string(ULNA_CLI) + " arm --model " + ULNA_SOURCE_DIR + "/" + model + " > " + out + " 2>/dev/null").c_str()),
+        0)
         << model;
     const json described = json::parse(std::ifstream(out));  // one document, indented
     const json& neck = described["neck"];
@@ -319,9 +328,8 @@ TEST(CliChain, AnyRobotsArmFkThenIkComesBackAndArmDescribesIt) {
 TEST(CliOperator, ImportBvhRetargetAndCalibrate) {
   const std::string dir = testing::TempDir() + "ulna_bvh_" + std::to_string(getpid());
   const std::string session = dir + "_session.jsonl", op = dir + "_operator.json", cal = dir + "_calibrated.json";
-  CliRun r = run("import-bvh " + std::string(ULNA_SOURCE_DIR) + "/data/bvh/test_arms.bvh --out " + session +
-                     " --operator-out " + op,
-                 "");
+  CliRun r = run(
+      "import-bvh " + std::string(ULNA_SOURCE_DIR) + "/data/bvh/test_arms.bvh --out " + session + " --operator-out " + op, "");
   ASSERT_EQ(r.status, 0);
   std::ifstream in(session);
   std::stringstream ss;
@@ -340,7 +348,9 @@ TEST(CliOperator, ImportBvhRetargetAndCalibrate) {
   // the anatomical frame measured in every frame lets a bending spine move them (its torso
   // samples carry them instead)
   const std::string rigid = dir + "_rigid.jsonl";
-  ASSERT_EQ(run("import-bvh " + std::string(ULNA_SOURCE_DIR) + "/data/bvh/test_arms.bvh --chest-frame bone --out " + rigid, "").status, 0);
+  ASSERT_EQ(
+      run("import-bvh " + std::string(ULNA_SOURCE_DIR) + "/data/bvh/test_arms.bvh --chest-frame bone --out " + rigid, "").status,
+      0);
   r = run("calibrate --session " + rigid + " --out " + cal, "");
   EXPECT_NE(r.status, 0);
   std::ifstream c(cal);
@@ -477,8 +487,7 @@ TEST(CliErrors, UnknownCommandsSuggestTheNearestAndListTheCommands) {
                         Case{"raport", "did you mean 'report'?", "  run "},
                         Case{"glove synt", "unknown command 'synt' for 'ulna glove' - did you mean 'synth'?", "  layouts "},
                         Case{"frobnicate", "unknown command 'frobnicate'\n", "  ik "},
-                        Case{"", "'ulna' needs a command.", "  run "},
-                        Case{"bench", "'ulna bench' needs a command.", "  ik "}}) {
+                        Case{"", "'ulna' needs a command.", "  run "}, Case{"bench", "'ulna bench' needs a command.", "  ik "}}) {
     const Outcome o = sh(c.args);
     EXPECT_EQ(o.code, 2) << c.args;
     EXPECT_NE(o.err.find(c.says), std::string::npos) << c.args << ": " << o.err;
@@ -495,8 +504,8 @@ TEST(CliErrors, HostileRunInputsFailBeforeTheRunWithTheirReason) {
   const Outcome no_dir = sh("run --headless --quiet --scenario reach --report /nonexistent/dir/r.json");
   EXPECT_EQ(no_dir.code, 1);
   EXPECT_NE(no_dir.err.find("cannot write the report /nonexistent/dir/r.json"), std::string::npos) << no_dir.err;
-  const std::string negative = temp_file("ulna_negative.jsonl",
-                                         "{\"t\": -1, \"side\": \"right\", \"tracker\": {\"p\": [0.2, 0, -0.3], \"quat\": [1, 0, 0, 0]}}\n");
+  const std::string negative = temp_file(
+      "ulna_negative.jsonl", "{\"t\": -1, \"side\": \"right\", \"tracker\": {\"p\": [0.2, 0, -0.3], \"quat\": [1, 0, 0, 0]}}\n");
   const Outcome neg = sh("run --headless --quiet --session " + negative);
   EXPECT_EQ(neg.code, 1) << "once 0 cycles and exit 0";
   EXPECT_NE(neg.err.find("line 1: \"t\" = -1 s is outside [0, 86400] s"), std::string::npos) << neg.err;
@@ -531,7 +540,8 @@ TEST(CliErrors, BadOptionValuesAreUsageErrorsNamingTheOptionAndTheAcceptedValues
       {"run --headless --scenario reach --serve 127.0.0.1:99999", "--serve", "port"},
       {"run --headless --scenario reach --serve nowhere:8080", "--serve", "IP address"},
       {"glove synth --layout dataglove-5 --out " + dir + "ulna_usage.jsonl", "--layout", "cyberglove-22"},
-      {"glove calibrate --layout dataglove-5 --session " + std::string(ULNA_SOURCE_DIR) + "/README.md --out y", "--layout", "webxr-hand"},
+      {"glove calibrate --layout dataglove-5 --session " + std::string(ULNA_SOURCE_DIR) + "/README.md --out y", "--layout",
+       "webxr-hand"},
       {"glove synth --samples 0 --out " + dir + "ulna_usage.jsonl", "--samples", ""},
       {"sim --pose sitting", "--pose", "ready"},
       {"snapshot --pose sitting --out " + dir, "--pose", "zero"},
@@ -555,17 +565,19 @@ TEST(CliErrors, BadOptionValuesAreUsageErrorsNamingTheOptionAndTheAcceptedValues
   EXPECT_FALSE(std::ifstream(report).good()) << "no run started";
   EXPECT_FALSE(std::ifstream(report + ".partial").good()) << "no run started";
   if (sh("node --help").code == 0) {  // a build with Fast DDS
-    for (const Case& c : std::vector<Case>{{"node operator --scenario grab", "--scenario", "glitch"},
-                                           {"node operator --retarget sideways", "--retarget", "posture"},
-                                           {"node robot --start-pose sitting", "--start-pose", "ready"},
-                                           {"node recorder " + dir + "ulna_usage.jsonl --episode-rate 33", "--episode-rate", "1000"}}) {
+    for (const Case& c :
+         std::vector<Case>{{"node operator --scenario grab", "--scenario", "glitch"},
+                           {"node operator --retarget sideways", "--retarget", "posture"},
+                           {"node robot --start-pose sitting", "--start-pose", "ready"},
+                           {"node recorder " + dir + "ulna_usage.jsonl --episode-rate 33", "--episode-rate", "1000"}}) {
       const Outcome o = sh(c.args);
       EXPECT_EQ(o.code, 2) << c.args << ": " << o.err;
       EXPECT_NE(o.err.find(c.names), std::string::npos) << c.args << ": " << o.err;
       EXPECT_NE(o.err.find(c.accepts), std::string::npos) << c.args << ": " << o.err;
     }
   }
-  EXPECT_EQ(sh("run --headless --quiet --scenario reach --duration 0.05 --episode-rate 50").code, 0) << "a rate that divides 1 kHz";
+  EXPECT_EQ(sh("run --headless --quiet --scenario reach --duration 0.05 --episode-rate 50").code, 0)
+      << "a rate that divides 1 kHz";
 }
 
 // A chain given by joint names that names one twice, or whose joints are not one path down the
@@ -578,13 +590,14 @@ TEST(CliErrors, AChainNamingAJointTwiceOrNotInOrderIsRefused) {
     const char* chain;
     const char* says;
   };
-  for (const Case& c : {Case{"right=right_shoulder_pitch,right_shoulder_pitch,right_shoulder_yaw,right_elbow", "named twice"},
-                        Case{"right=right_shoulder_pitch,right_shoulder_roll,right_shoulder_pitch,right_elbow", "named twice"},
-                        Case{"right=right_elbow,right_shoulder_pitch,right_shoulder_roll,right_shoulder_yaw", "does not come after"},
-                        Case{"right=right_shoulder_pitch,right_shoulder_roll,left_shoulder_yaw,right_elbow", "does not come after"},
-                        Case{"right=right_shoulder_pitch,right_shoulder_roll,right_shoulder_yaw,no_such_joint", "no joint"},
-                        Case{"middle=right_shoulder_pitch", "right or left"},
-                        Case{"right=right_shoulder_pitch --chain right=right_shoulder_roll", "given twice"}}) {
+  for (const Case& c :
+       {Case{"right=right_shoulder_pitch,right_shoulder_pitch,right_shoulder_yaw,right_elbow", "named twice"},
+        Case{"right=right_shoulder_pitch,right_shoulder_roll,right_shoulder_pitch,right_elbow", "named twice"},
+        Case{"right=right_elbow,right_shoulder_pitch,right_shoulder_roll,right_shoulder_yaw", "does not come after"},
+        Case{"right=right_shoulder_pitch,right_shoulder_roll,left_shoulder_yaw,right_elbow", "does not come after"},
+        Case{"right=right_shoulder_pitch,right_shoulder_roll,right_shoulder_yaw,no_such_joint", "no joint"},
+        Case{"middle=right_shoulder_pitch", "right or left"},
+        Case{"right=right_shoulder_pitch --chain right=right_shoulder_roll", "given twice"}}) {
     for (const std::string cmd : {"fk", "ik", "arm", "bench ik --solves 1000 --kdl-solves 10"}) {
       const Outcome o = sh(cmd + " --model " + model + " --chain " + c.chain, cmd == "fk" ? pose : "");
       EXPECT_EQ(o.code, 2) << cmd << " " << c.chain << ": " << o.err;
@@ -592,7 +605,8 @@ TEST(CliErrors, AChainNamingAJointTwiceOrNotInOrderIsRefused) {
       EXPECT_NE(o.err.find(c.says), std::string::npos) << cmd << " " << c.chain << ": " << o.err;
     }
   }
-  const Outcome good = sh("fk --model " + model + " --chain right=right_shoulder_pitch,right_shoulder_roll,right_shoulder_yaw,right_elbow", pose);
+  const Outcome good =
+      sh("fk --model " + model + " --chain right=right_shoulder_pitch,right_shoulder_roll,right_shoulder_yaw,right_elbow", pose);
   EXPECT_EQ(good.code, 0) << good.err;
 }
 
@@ -674,8 +688,8 @@ TEST(CliErrors, FailedCalibrationsAreNeverUsed) {
   // no usable samples: an empty session, a session of bad lines (it once wrote the defaults, exit 0)
   const std::string empty = temp_file("ulna_cal_empty.jsonl", "");
   const std::string bad = temp_file("ulna_cal_bad.jsonl", "not json\n{\"t\": -1, \"side\": \"right\"}\n{\"t\": 0.1}\n");
-  for (const auto& [session, says] : std::vector<std::pair<std::string, std::string>>{
-           {empty, "0 lines read, 0 skipped"}, {bad, "3 lines read, 3 skipped"}}) {
+  for (const auto& [session, says] :
+       std::vector<std::pair<std::string, std::string>>{{empty, "0 lines read, 0 skipped"}, {bad, "3 lines read, 3 skipped"}}) {
     std::remove((dir + ".json").c_str());
     const Outcome o = sh("calibrate --session " + session + " --out " + dir + ".json");
     EXPECT_EQ(o.code, 1) << session;
@@ -689,15 +703,19 @@ TEST(CliErrors, FailedCalibrationsAreNeverUsed) {
       << "the first reasons";
   // an operator calibration marked failed: refused by the run and by retarget, naming the file
   const std::string session = dir + "_session.jsonl", op = dir + "_operator.json";
-  ASSERT_EQ(sh("import-bvh " + std::string(ULNA_SOURCE_DIR) + "/data/bvh/test_arms.bvh --out " + session + " --operator-out " + op).code, 0);
+  ASSERT_EQ(
+      sh("import-bvh " + std::string(ULNA_SOURCE_DIR) + "/data/bvh/test_arms.bvh --out " + session + " --operator-out " + op)
+          .code,
+      0);
   ASSERT_EQ(sh("run --headless --quiet --duration 0.05 --session " + session + " --operator " + op).code, 0);
   json calibration = json::parse(std::ifstream(op));
-  calibration["calibration"] = {{"right", {{"ok", true}}}, {"left", {{"ok", false}, {"problems", {"the lengths are not determined"}}}}};
+  calibration["calibration"] = {{"right", {{"ok", true}}},
+                                {"left", {{"ok", false}, {"problems", {"the lengths are not determined"}}}}};
   std::ofstream(op) << calibration.dump(2);
   std::stringstream samples;
   samples << std::ifstream(session).rdbuf();
-  for (const std::string& cmd : {"run --headless --quiet --duration 0.05 --session " + session + " --operator " + op,
-                                 "retarget --operator " + op}) {
+  for (const std::string& cmd :
+       {"run --headless --quiet --duration 0.05 --session " + session + " --operator " + op, "retarget --operator " + op}) {
     const Outcome o = sh(cmd, samples.str());
     EXPECT_EQ(o.code, 1) << cmd;
     EXPECT_NE(o.err.find(op + ": operator calibration: \"calibration.left.ok\" is false"), std::string::npos) << o.err;
@@ -716,15 +734,17 @@ TEST(CliErrors, FailedCalibrationsAreNeverUsed) {
     for (int i = 0; i < 22; ++i) v += i ? ", 100" : "100";
     return v;
   }() + "]}\n";
-  const std::string raw_session = temp_file("ulna_cal_raw.jsonl", "{\"t\": 0, \"side\": \"right\", \"glove_raw\": " +
-                                                                       json::parse(raw)["glove_raw"].dump() + "}\n");
-  for (const std::string& cmd : {"glove map --config " + glove, "run --headless --quiet --duration 0.05 --session " + raw_session + " --glove " + glove}) {
+  const std::string raw_session = temp_file(
+      "ulna_cal_raw.jsonl", "{\"t\": 0, \"side\": \"right\", \"glove_raw\": " + json::parse(raw)["glove_raw"].dump() + "}\n");
+  for (const std::string& cmd :
+       {"glove map --config " + glove, "run --headless --quiet --duration 0.05 --session " + raw_session + " --glove " + glove}) {
     const Outcome o = sh(cmd, raw);
     EXPECT_EQ(o.code, 1) << cmd;
     EXPECT_NE(o.err.find(glove + ": glove configuration: \"calibration.ok\" is false"), std::string::npos) << o.err;
   }
   // retarget whose every output is invalid: exit 1 (it once wrote zeros, status invalid, exit 0)
-  const std::string nan_tracker = "{\"t\": 0, \"side\": \"right\", \"tracker\": {\"p\": [null, 0, -0.3], \"quat\": [1, 0, 0, 0]}}\n";
+  const std::string nan_tracker =
+      "{\"t\": 0, \"side\": \"right\", \"tracker\": {\"p\": [null, 0, -0.3], \"quat\": [1, 0, 0, 0]}}\n";
   const Outcome rt = sh("retarget", nan_tracker + nan_tracker);
   EXPECT_EQ(rt.code, 1) << rt.out;
   EXPECT_NE(rt.err.find("2 of 2 tracker samples could not be solved"), std::string::npos) << rt.err;
@@ -736,7 +756,8 @@ TEST(CliErrors, FailedCalibrationsAreNeverUsed) {
 TEST(CliErrors, SkippedSessionLinesAndEveryRejectedSampleAreReported) {
   std::stringstream good;
   good << std::ifstream(std::string(ULNA_SOURCE_DIR) + "/data/sessions/reach_noisy.jsonl").rdbuf();
-  const std::string session = temp_file("ulna_skipped.jsonl", "not json\n" + good.str() + "{\"t\": 1e9, \"side\": \"right\"}\n{\"side\": \"up\", \"t\": 1}\n");
+  const std::string session = temp_file(
+      "ulna_skipped.jsonl", "not json\n" + good.str() + "{\"t\": 1e9, \"side\": \"right\"}\n{\"side\": \"up\", \"t\": 1}\n");
   const std::string report = testing::TempDir() + "ulna_skipped_report.json";
   const Outcome o = sh("run --headless --duration 0.5 --session " + session + " --report " + report);
   ASSERT_EQ(o.code, 0) << o.err;
@@ -745,7 +766,8 @@ TEST(CliErrors, SkippedSessionLinesAndEveryRejectedSampleAreReported) {
   EXPECT_EQ(in["session_lines_skipped"], 3) << "the report once said nothing of them";
   EXPECT_EQ(in["session_lines"], 2604 + 3);
   ASSERT_EQ(in["session_skip_reasons"].size(), 3u);
-  EXPECT_EQ(in["session_skip_reasons"][0].get<std::string>().rfind("line 1: malformed JSON", 0), 0u) << in["session_skip_reasons"];
+  EXPECT_EQ(in["session_skip_reasons"][0].get<std::string>().rfind("line 1: malformed JSON", 0), 0u)
+      << in["session_skip_reasons"];
   EXPECT_NE(o.err.find("session: 3 of 2607 lines skipped"), std::string::npos) << o.err;
   EXPECT_NE(o.err.find("    line 2606: "), std::string::npos) << o.err;
   // the glitch scenario unplugs a glove: its rejected samples are in the summary's total, named

@@ -25,9 +25,7 @@ namespace {
 
 using nlohmann::json;
 
-std::string tmp(const std::string& name) {
-  return ::testing::TempDir() + "/signals_" + std::to_string(::getpid()) + "_" + name;
-}
+std::string tmp(const std::string& name) { return ::testing::TempDir() + "/signals_" + std::to_string(::getpid()) + "_" + name; }
 
 std::string slurp(const std::string& path) {
   std::ifstream f(path);
@@ -46,7 +44,8 @@ struct Process {
     pid = ::fork();
     if (pid == 0) {
       for (const int s : ignored) ::signal(s, SIG_IGN);
-      const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644),
+                e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       ::dup2(o, 1);
       ::dup2(e, 2);
       std::vector<char*> args;
@@ -100,12 +99,13 @@ json last_json_line(const std::string& path) {
 /// The episode's root attributes and step count, read by h5py (Debian's python3).
 json h5py_attributes(const std::string& path) {
   const std::string script = tmp("read_episode.py");
-  std::ofstream(script) << "import h5py, json, sys\n"
-                           "f = h5py.File(sys.argv[1], 'r')\n"
-                           "a = lambda k: (f.attrs[k].decode() if isinstance(f.attrs[k], bytes) else f.attrs[k]) if k in f.attrs else None\n"
-                           "print(json.dumps({'complete': bool(a('complete')), 'ended': None if a('ended') is None else str(a('ended')),\n"
-                           "                  'steps': int(f['/timestamps'].shape[0]), 'rate_hz': float(a('rate_hz')),\n"
-                           "                  't0': float(f['/timestamps'][0]), 't1': float(f['/timestamps'][-1])}))\n";
+  std::ofstream(script)
+      << "import h5py, json, sys\n"
+         "f = h5py.File(sys.argv[1], 'r')\n"
+         "a = lambda k: (f.attrs[k].decode() if isinstance(f.attrs[k], bytes) else f.attrs[k]) if k in f.attrs else None\n"
+         "print(json.dumps({'complete': bool(a('complete')), 'ended': None if a('ended') is None else str(a('ended')),\n"
+         "                  'steps': int(f['/timestamps'].shape[0]), 'rate_hz': float(a('rate_hz')),\n"
+         "                  't0': float(f['/timestamps'][0]), 't1': float(f['/timestamps'][-1])}))\n";
   const std::string out = tmp("h5py.json");
   const int rc = std::system(("/usr/bin/python3 " + script + " " + path + " > " + out + " 2>&1").c_str());
   if (rc != 0) return json{{"h5py_failed", slurp(out)}};
@@ -124,8 +124,8 @@ RealTimeRun signal_a_real_time_run(int signal_number, const std::string& name) {
   const std::string report = tmp(name + ".json"), episode = tmp(name + ".hdf5");
   std::filesystem::remove(report);
   std::filesystem::remove(episode);
-  Process run({ULNA_CLI, "run", "--scenario", "reach", "--duration", "20", "--record-episode", episode, "--episode-images",
-               "off", "--report", report},
+  Process run({ULNA_CLI, "run", "--scenario", "reach", "--duration", "20", "--record-episode", episode, "--episode-images", "off",
+               "--report", report},
               name);
   std::this_thread::sleep_for(std::chrono::seconds(3));
   ::kill(run.pid, signal_number);
@@ -208,8 +208,8 @@ TEST(Signals, AFailedWriteIsAnErrorAndTheReportIsWritten) {
   if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full here";
   const std::string report = tmp("full.json");
   std::filesystem::remove(report);
-  Process run({ULNA_CLI, "run", "--headless", "--scenario", "reach", "--duration", "0.5", "--record", "/dev/full",
-               "--report", report, "--quiet"},
+  Process run({ULNA_CLI, "run", "--headless", "--scenario", "reach", "--duration", "0.5", "--record", "/dev/full", "--report",
+               report, "--quiet"},
               "full");
   EXPECT_EQ(run.wait(), 1);
   const json r = read_json(report);

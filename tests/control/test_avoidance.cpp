@@ -118,8 +118,8 @@ std::string write_inward_crossing(const std::string& name, double distance, doub
     const double a = t < 2.5 ? std::clamp((t - 0.5) / sweep, 0.0, 1.0) : std::clamp(1.0 - (t - 2.5) / sweep, 0.0, 1.0);
     for (const char* side : {"right", "left"}) {
       const double y = (std::string(side) == "right" ? distance : -distance) * a;
-      f << "{\"side\":\"" << side << "\",\"t\":" << t << ",\"tracker\":{\"R\":[[1,0,0],[0,1,0],[0,0,1]],\"p\":[" << x << "," << y << ","
-        << z << "]}}\n";
+      f << "{\"side\":\"" << side << "\",\"t\":" << t << ",\"tracker\":{\"R\":[[1,0,0],[0,1,0],[0,0,1]],\"p\":[" << x << "," << y
+        << "," << z << "]}}\n";
       f << "{\"side\":\"" << side << "\",\"t\":" << t
         << ",\"glove\":{\"hand\":[0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0],\"wrist_pitch\":0,\"wrist_yaw\":0}}\n";
     }
@@ -167,8 +167,8 @@ TEST(Avoidance, InwardCrossingsAheadOfTheShoulderOverTheTableNeverTouchTheTorso)
     o.model = kModels + "/scene.xml";
     o.session_path = write_inward_crossing("ulna_inward_ahead.jsonl", d, s, x, z);
     const json r = run(o);
-    const std::string what = std::to_string(d) + " m in " + std::to_string(s) + " s at x " + std::to_string(x) + ", z " +
-                             std::to_string(z);
+    const std::string what =
+        std::to_string(d) + " m in " + std::to_string(s) + " s at x " + std::to_string(x) + ", z " + std::to_string(z);
     EXPECT_EQ(r["self_contacts"], 0) << what;
     EXPECT_GT(r["table_contacts"].get<long>(), 0) << what << ": the table under the forearms";
     EXPECT_EQ(r["nan_commands"], 0) << what;

@@ -101,8 +101,7 @@ TEST(Scenarios, EveryScenarioIsDeterministicAndPhysical) {
     for (std::size_t i = 0; i < a.events.size(); ++i) {
       ASSERT_GE(a.events[i].t, last) << name;
       last = a.events[i].t;
-      ASSERT_EQ(a.events[i].tracker.X_ST.p.x() == b.events[i].tracker.X_ST.p.x() ||
-                    std::isnan(a.events[i].tracker.X_ST.p.x()),
+      ASSERT_EQ(a.events[i].tracker.X_ST.p.x() == b.events[i].tracker.X_ST.p.x() || std::isnan(a.events[i].tracker.X_ST.p.x()),
                 true);
       if (a.events[i].type == OperatorEvent::Type::kTracker) ++trackers;
     }

@@ -96,7 +96,8 @@ struct Rig {
   ArmAngles arm_angles(int side) const {
     ArmAngles a{};
     for (int k = 0; k < kArmDof; ++k) {
-      a[k] = robot.joint_positions()[robot.info().joint_index((side == 0 ? "right_" : "left_") + std::string(kArmJointSuffix[k]))];
+      a[k] =
+          robot.joint_positions()[robot.info().joint_index((side == 0 ? "right_" : "left_") + std::string(kArmJointSuffix[k]))];
     }
     return a;
   }
@@ -174,7 +175,8 @@ TEST(InputFaults, AGloveSpikeIsRejectedAndARealMoveIsFollowed) {
 /// The right arm's measured joints (robot order indices and values).
 std::vector<double> right_arm(const Rig& rig) {
   std::vector<double> a;
-  for (int k = 0; k < kArmDof; ++k) a.push_back(rig.robot.joint_positions()[rig.robot.info().joint_index("right_" + std::string(kArmJointSuffix[k]))]);
+  for (int k = 0; k < kArmDof; ++k)
+    a.push_back(rig.robot.joint_positions()[rig.robot.info().joint_index("right_" + std::string(kArmJointSuffix[k]))]);
   return a;
 }
 
@@ -246,7 +248,8 @@ TEST(InputFaults, UnevenSamplesLeaveASafeStopWithinASecond) {
       next = t + gap(rng);
     }
     rig.cycle();
-    if (rig.ctl.mode(0) == control::SideMode::kTracking && rig.ctl.mode(1) == control::SideMode::kTracking) tracked = rig.robot.time();
+    if (rig.ctl.mode(0) == control::SideMode::kTracking && rig.ctl.mode(1) == control::SideMode::kTracking)
+      tracked = rig.robot.time();
   }
   ASSERT_GE(tracked, 0.0) << "still stopped after 2 s of good input";
   EXPECT_LE(tracked - t0, 1.0);

@@ -117,17 +117,17 @@ TEST(InputGate, TheThreeChannelsJudgeTheSameStoryAlike) {
     Story st;
     // (time [s], offset, NaN), 1 ms apart: the spike and the held jump 1.2 rad away (a forearm
     // turned, a wrist, a head), faster than any operator turns one
-    const std::vector<std::tuple<double, double, bool>> story = {
-        {0.000, 0.0, false}, {0.001, 0.0, true}, {0.002, 0.0, false}, {0.002, 0.0, false}, {0.003, 0.3, false},
-        {0.004, 0.0, false}, {0.005, 0.3, false}, {0.006, 0.3, false}, {0.007, 0.3, false}, {0.008, 0.3, false},
-        {0.009, 0.3, false}, {0.010, 0.3, false}};
+    const std::vector<std::tuple<double, double, bool>> story = {{0.000, 0.0, false}, {0.001, 0.0, true},  {0.002, 0.0, false},
+                                                                 {0.002, 0.0, false}, {0.003, 0.3, false}, {0.004, 0.0, false},
+                                                                 {0.005, 0.3, false}, {0.006, 0.3, false}, {0.007, 0.3, false},
+                                                                 {0.008, 0.3, false}, {0.009, 0.3, false}, {0.010, 0.3, false}};
     for (const auto& [t, dx, nan] : story) st.verdicts.push_back(st.counts.count(check(t, dx, nan)));
     return st;
   };
   const Story a = tell(tracker), b = tell(glove), c = tell(head);
-  const std::vector<InputVerdict> expected = {InputVerdict::kAccepted, InputVerdict::kInvalid, InputVerdict::kAccepted,
-                                              InputVerdict::kFrozen,   InputVerdict::kJump,    InputVerdict::kAccepted,
-                                              InputVerdict::kJump,     InputVerdict::kJump,    InputVerdict::kJump,
+  const std::vector<InputVerdict> expected = {InputVerdict::kAccepted, InputVerdict::kInvalid,    InputVerdict::kAccepted,
+                                              InputVerdict::kFrozen,   InputVerdict::kJump,       InputVerdict::kAccepted,
+                                              InputVerdict::kJump,     InputVerdict::kJump,       InputVerdict::kJump,
                                               InputVerdict::kJump,     InputVerdict::kReanchored, InputVerdict::kAccepted};
   EXPECT_EQ(a.verdicts, expected) << "the tracker";
   EXPECT_EQ(b.verdicts, expected) << "the glove";

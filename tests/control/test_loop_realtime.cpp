@@ -79,7 +79,6 @@ TEST(RealTime, ARunsLoopAllocatesLocksAndWritesNothingBetweenItsCycles) {
   std::remove(record.c_str());
 }
 
-
 // The recorders' writer thread (src/taps/line_writer.hpp): every record in order; full,
 // a real-time run drops and counts, a headless one waits for the writer.
 std::atomic<bool> g_go{false};

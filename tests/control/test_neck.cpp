@@ -57,7 +57,8 @@ TEST(NeckSolver, AYawPitchNeckAimsTheHeadAsTheClosedFormDoes) {
     if (i % 50 == 0) theta = {};  // cold starts too
     const double residual = solve_neck(c, R, theta);
     EXPECT_LT(residual, 1e-9);
-    worst = std::max({worst, std::abs(theta[0] - std::atan2(g.y(), g.x())), std::abs(theta[1] - std::atan2(-g.z(), std::hypot(g.x(), g.y())))});
+    worst = std::max({worst, std::abs(theta[0] - std::atan2(g.y(), g.x())),
+                      std::abs(theta[1] - std::atan2(-g.z(), std::hypot(g.x(), g.y())))});
     EXPECT_EQ(theta[2], 0.0) << "no third joint";
   }
   EXPECT_LT(worst, 1e-9);
@@ -250,10 +251,10 @@ TEST(Neck, WithoutAHeadTheRobotWithANeckRunsAsTheOneWithout) {
 }
 
 TEST(Neck, TheHeadLooksWhereTheOperatorLooksAndHoldsItsWeight) {
-  for (const NeckModel& model : {NeckModel{},
-                                 // Booster T1 (MuJoCo Menagerie's, tests/data): AAHead_yaw, then Head_pitch
-                                 NeckModel{std::string(ULNA_SOURCE_DIR) + "/tests/data/booster_t1_arms.xml", "Trunk", "H2", "AAHead_yaw",
-                                           "Head_pitch"}}) {
+  for (const NeckModel& model :
+       {NeckModel{},
+        // Booster T1 (MuJoCo Menagerie's, tests/data): AAHead_yaw, then Head_pitch
+        NeckModel{std::string(ULNA_SOURCE_DIR) + "/tests/data/booster_t1_arms.xml", "Trunk", "H2", "AAHead_yaw", "Head_pitch"}}) {
     SCOPED_TRACE(model.path);
     NeckRig rig(true, model);
     ASSERT_EQ(rig.ctl.neck().chain.n, 2);
@@ -262,8 +263,8 @@ TEST(Neck, TheHeadLooksWhereTheOperatorLooksAndHoldsItsWeight) {
     EXPECT_LT(std::abs(rig.robot.joint_positions()[rig.pitch]), 0.01);
     std::mt19937 rng(4);
     const NeckChain& chain = rig.ctl.neck().chain;  // looks within this neck's reach
-    std::uniform_real_distribution<double> yaw(-1.2, 1.2), pitch(std::max(-0.5, chain.lower[1] + 0.05), std::min(0.6, chain.upper[1] - 0.05)),
-        roll(-0.3, 0.3);
+    std::uniform_real_distribution<double> yaw(-1.2, 1.2),
+        pitch(std::max(-0.5, chain.lower[1] + 0.05), std::min(0.6, chain.upper[1] - 0.05)), roll(-0.3, 0.3);
     Eigen::Matrix3d last = Eigen::Matrix3d::Identity();
     for (int i = 0; i < 4; ++i) {
       const Eigen::Matrix3d R = rot(Eigen::Vector3d::UnitZ(), yaw(rng)) * rot(Eigen::Vector3d::UnitY(), pitch(rng)) *
@@ -299,7 +300,8 @@ TEST(Neck, TheHeadsJitterIsFiltered) {
   for (int k = 0; k < 3000; ++k) {
     if (k % 11 == 0) {
       const double e = jitter(rng);
-      rig.slots.head.write(head_at(rig.robot.time(), rot(Eigen::Vector3d::UnitZ(), 0.3 + e) * rot(Eigen::Vector3d::UnitY(), jitter(rng))));
+      rig.slots.head.write(
+          head_at(rig.robot.time(), rot(Eigen::Vector3d::UnitZ(), 0.3 + e) * rot(Eigen::Vector3d::UnitY(), jitter(rng))));
       in2 += e * e;
       ++n;
     }
@@ -366,7 +368,8 @@ TEST(Neck, AShortGapFollowsAtOnceALongOneRampsUp) {
     const double t0 = rig.robot.time();
     double fastest = 0.0;
     for (int k = 0; k < 250; ++k) {
-      if (k % 11 == 0) rig.slots.head.write(head_at(rig.robot.time(), rot(Eigen::Vector3d::UnitZ(), from + 2.0 * (rig.robot.time() - t0))));
+      if (k % 11 == 0)
+        rig.slots.head.write(head_at(rig.robot.time(), rot(Eigen::Vector3d::UnitZ(), from + 2.0 * (rig.robot.time() - t0))));
       rig.cycle();
       fastest = std::max(fastest, rig.ctl.command_velocities()[rig.yaw]);
     }
@@ -390,7 +393,8 @@ TEST(Neck, AShortGapFollowsAtOnceALongOneRampsUp) {
 
 TEST(Neck, AMeasuredNaNHoldsTheNeckWithFiniteTorques) {
   NeckRig rig;
-  const Eigen::Matrix3d R = rot(Eigen::Vector3d::UnitZ(), 0.4) * rot(Eigen::Vector3d::UnitY(), 0.4);  // nodding: the head's weight on the pitch
+  const Eigen::Matrix3d R =
+      rot(Eigen::Vector3d::UnitZ(), 0.4) * rot(Eigen::Vector3d::UnitY(), 0.4);  // nodding: the head's weight on the pitch
   rig.run(1.0, &R);
   std::vector<double> q(rig.robot.joint_positions().begin(), rig.robot.joint_positions().end());
   q[static_cast<std::size_t>(rig.pitch)] = kNaN;
@@ -507,8 +511,8 @@ TEST(Neck, AvoidanceStopsTheHeadTurningIntoAnArm) {
   const double free_turn = turn(-toward);
   EXPECT_NEAR(free_turn, 0.3, 1e-9) << "nodding away is never slowed";
   const double blocked_turn = turn(toward);
-  std::printf("  nodding 0.3 rad: away %.4f rad, toward the hand %.4f rad, the head then %.1f mm from it\n", free_turn, blocked_turn,
-              1e3 * end_distance);
+  std::printf("  nodding 0.3 rad: away %.4f rad, toward the hand %.4f rad, the head then %.1f mm from it\n", free_turn,
+              blocked_turn, 1e3 * end_distance);
   EXPECT_LT(blocked_turn, free_turn - 0.01) << "nodding toward the hand is slowed";
   EXPECT_GT(end_distance, 0.0) << "and never reaches it";
 }

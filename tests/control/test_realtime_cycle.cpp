@@ -3,7 +3,6 @@
 // new; locks and writes by interposing pthread_mutex_lock and write in this binary.
 #include <gtest/gtest.h>
 
-
 #include <dlfcn.h>
 #include <pthread.h>
 #include <unistd.h>

@@ -76,8 +76,8 @@ TEST(RunEnd, AnExceptionInTheLoopEndsItWithAnErrorAndTheReport) {
   o.episode.images = false;
   json r;
   ASSERT_NO_THROW(r = run(o, [](const CycleView& v) {
-    if (v.t >= 0.3 - 1e-9) throw std::runtime_error("the observer failed");
-  }));
+                    if (v.t >= 0.3 - 1e-9) throw std::runtime_error("the observer failed");
+                  }));
   EXPECT_EQ(r["ended"], "error");
   EXPECT_EQ(r["error"], "the observer failed");
   EXPECT_LT(r["duration_s"].get<double>(), 0.5);

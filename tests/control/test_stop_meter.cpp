@@ -62,7 +62,8 @@ TEST(StopMeter, CountsACycleGapBeforeOrDuringTheStop) {
     EXPECT_NEAR(r[0]["longest_cycle_gap_ms"].get<double>(), 21.0, 1e-6) << "stalled at " << stall_at;
   }
   Meter m;  // a gap before the loss is not the stop's: its cycles 1 ms apart
-  for (int k = 1; k <= 140; ++k) m.cycle(0.001 * k + (k > 50 ? 0.02 : 0.0), 0.001 * k + (k > 50 ? 0.02 : 0.0) >= 0.12, 0.115, 0.0, 0.0);
+  for (int k = 1; k <= 140; ++k)
+    m.cycle(0.001 * k + (k > 50 ? 0.02 : 0.0), 0.001 * k + (k > 50 ? 0.02 : 0.0) >= 0.12, 0.115, 0.0, 0.0);
   EXPECT_NEAR(m.meter.report("after")[0]["longest_cycle_gap_ms"].get<double>(), 1.0, 1e-6);
 }
 

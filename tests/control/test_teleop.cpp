@@ -37,8 +37,8 @@ TEST(Teleop, EveryScenarioRunsSafely) {
     EXPECT_EQ(r["input"]["rejected"], 0) << name;
     EXPECT_LT(r["tracking"]["joint_rms_rad"].get<double>(), 0.05) << name;
     EXPECT_LT(r["tracking"]["wrist_pos_rms_m"].get<double>(), 0.05) << name;
-    for (const char* k : {"duration_s", "cycles", "cycle_us", "tracking", "self_contacts", "min_distance", "avoidance",
-                          "input", "safe_stops", "max_command_step", "nan_commands"}) {
+    for (const char* k : {"duration_s", "cycles", "cycle_us", "tracking", "self_contacts", "min_distance", "avoidance", "input",
+                          "safe_stops", "max_command_step", "nan_commands"}) {
       EXPECT_TRUE(r.contains(k)) << name << " " << k;
     }
   }
@@ -92,8 +92,12 @@ class Tap final : public Robot {
  private:
   void record() {
     const auto q = inner_.joint_positions(), qd = inner_.joint_velocities(), f = inner_.touch();
-    states.push_back({inner_.time(), {q.begin(), q.end()}, {qd.begin(), qd.end()}, {f.begin(), f.end()},
-                      inner_.self_contacts(), inner_.table_contacts()});
+    states.push_back({inner_.time(),
+                      {q.begin(), q.end()},
+                      {qd.begin(), qd.end()},
+                      {f.begin(), f.end()},
+                      inner_.self_contacts(),
+                      inner_.table_contacts()});
   }
   Robot& inner_;
 };
@@ -242,8 +246,8 @@ TEST(Teleop, ALostGloveHoldsTheObjectAndOpensOnlyAfterASafeStop) {
   arms[1].side = Side::kLeft;
   Session s = make_scenario("grasp", arms);
   std::erase_if(s.events, [](const OperatorEvent& e) {
-    return e.side == 0 && ((e.type == OperatorEvent::Type::kGlove && e.t > 7.5) ||
-                           (e.type == OperatorEvent::Type::kTracker && e.t > 9.0));
+    return e.side == 0 &&
+           ((e.type == OperatorEvent::Type::kGlove && e.t > 7.5) || (e.type == OperatorEvent::Type::kTracker && e.t > 9.0));
   });
   const std::string path = testing::TempDir() + "ulna_glove_lost.jsonl";
   {
@@ -337,7 +341,8 @@ TEST(Teleop, TheInterlockStopsTheArmsAlongTheirPathAsFastAsTheActuatorsAllow) {
             dot += x * qd0[s][k], n += x * x, n0 += qd0[s][k] * qd0[s][k];
             speed = std::max(speed, std::abs(x));
             const auto& ji = robot->info().joints[arm[s][k]];
-            max_effort = std::max(max_effort, std::abs(robot->data()->ctrl[mj_name2id(m, mjOBJ_ACTUATOR, ji.name.c_str())]) / ji.effort_limit);
+            max_effort = std::max(
+                max_effort, std::abs(robot->data()->ctrl[mj_name2id(m, mjOBJ_ACTUATOR, ji.name.c_str())]) / ji.effort_limit);
           }
           // the direction of motion is kept while the arm is still fast
           if (speed > 0.3 * v0[s] && v0[s] > 0.5) min_cos = std::min(min_cos, dot / std::sqrt(n * n0));
@@ -347,7 +352,8 @@ TEST(Teleop, TheInterlockStopsTheArmsAlongTheirPathAsFastAsTheActuatorsAllow) {
     const auto& stop = r["interlock_stops"].at(0);
     const double rest_ms = stop["after_interlock_ms"]["arms_at_rest"].get<double>();
     const double bound_ms = 1e3 * std::max(t_min[0], t_min[1]);
-    std::fprintf(stderr, "%s at %.1f s: %.2f rad/s, at rest after %.0f ms; MuJoCo's shortest path-keeping stop %.1f ms; "
+    std::fprintf(stderr,
+                 "%s at %.1f s: %.2f rad/s, at rest after %.0f ms; MuJoCo's shortest path-keeping stop %.1f ms; "
                  "direction kept to cos %.3f; effort used %.2f\n",
                  c.scenario, c.at, std::max(v0[0], v0[1]), rest_ms, bound_ms, min_cos, max_effort);
     EXPECT_GT(std::max(v0[0], v0[1]), 3.0) << "a fast moment";
@@ -377,8 +383,8 @@ TEST(Teleop, SpeedLimitedByStoppingLetsTheInterlockStopTheArmsInTime) {
     const json r = run(o);
     const auto& stop = r["interlock_stops"].at(0);
     const double rest_ms = stop["after_interlock_ms"]["arms_at_rest"].get<double>();
-    std::fprintf(stderr, "fast-reach, speed limited by stopping, interlock at %.1f s: %.2f rad/s, at rest after %.0f ms\n",
-                 at, stop["arm_speed_at_interlock_rad_s"].get<double>(), rest_ms);
+    std::fprintf(stderr, "fast-reach, speed limited by stopping, interlock at %.1f s: %.2f rad/s, at rest after %.0f ms\n", at,
+                 stop["arm_speed_at_interlock_rad_s"].get<double>(), rest_ms);
     EXPECT_LE(rest_ms, 15.0) << at;
     EXPECT_EQ(r["self_contacts"], 0);
   }

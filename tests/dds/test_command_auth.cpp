@@ -21,7 +21,14 @@ struct Cmd {
   std::uint8_t mode = 1;
   std::uint64_t state_seq = 0;
   ud::CommandView view() const {
-    return {seq, t_s, stamp_ns, mode, state_seq, q.data(), static_cast<std::uint32_t>(q.size()), tau.data(),
+    return {seq,
+            t_s,
+            stamp_ns,
+            mode,
+            state_seq,
+            q.data(),
+            static_cast<std::uint32_t>(q.size()),
+            tau.data(),
             static_cast<std::uint32_t>(tau.size())};
   }
 };
@@ -47,8 +54,7 @@ TEST(CommandAuth, KeyFileRoundTripsAndIsPrivate) {
   EXPECT_EQ(k.bytes.size(), 32u);
   EXPECT_EQ(ud::load_key(f).bytes, k.bytes);
   const auto perms = std::filesystem::status(f).permissions();
-  EXPECT_EQ(perms & (std::filesystem::perms::group_all | std::filesystem::perms::others_all),
-            std::filesystem::perms::none);
+  EXPECT_EQ(perms & (std::filesystem::perms::group_all | std::filesystem::perms::others_all), std::filesystem::perms::none);
   std::filesystem::remove(f);
 }
 
@@ -95,10 +101,17 @@ TEST(CommandAuth, AcceptsSignedRejectsUnsignedForgedAndReplayed) {
         // (rotating over the covered fields: a position, a torque, the mode, the state seq)
         Cmd t = c;
         switch ((i / 6) % 4) {
-          case 0: t.q[rng() % t.q.size()] += 1e-9; break;
-          case 1: t.tau[rng() % t.tau.size()] += 1e-9; break;
-          case 2: t.mode = 0; break;
-          default: t.state_seq += 1;
+          case 0:
+            t.q[rng() % t.q.size()] += 1e-9;
+            break;
+          case 1:
+            t.tau[rng() % t.tau.size()] += 1e-9;
+            break;
+          case 2:
+            t.mode = 0;
+            break;
+          default:
+            t.state_seq += 1;
         }
         EXPECT_EQ(robot.verify(t.view(), tag), ud::Verdict::kBadSignature);
         ++expect_bad;

@@ -86,7 +86,7 @@ TEST(DdsLoopback, ALostWriterIsSeenByLivelinessAndDeadline) {
   ud::Reader<ulna::msg::GeometryResultPubSubType> r(ctl, ud::kTopicGeometry, ud::stream_reader_qos(0.02, 0.2));
   auto geo = std::make_unique<ud::Participant>(test_domain(), "geometry");
   auto w = std::make_unique<ud::Writer<ulna::msg::GeometryResultPubSubType>>(*geo, ud::kTopicGeometry,
-                                                                               ud::stream_writer_qos(0.02, 0.2));
+                                                                             ud::stream_writer_qos(0.02, 0.2));
   ASSERT_TRUE(wait_for([&] { return w->matched() == 1 && r.matched_writers() == 1; }));
   ulna::msg::GeometryResult m;
   m.mass_kg(42.0);

@@ -28,8 +28,8 @@ std::string tmp(const std::string& name) {
 
 /// Runs scripts/netns-run.sh with `args`; returns its exit code (77: skipped).
 int netns_run(const std::string& args, const std::string& domain) {
-  const std::string cmd = "ULNA_DDS_DOMAIN=" + domain + " " ULNA_SOURCE_DIR "/scripts/netns-run.sh --build " ULNA_BUILD_DIR
-                          " " + args;
+  const std::string cmd =
+      "ULNA_DDS_DOMAIN=" + domain + " " ULNA_SOURCE_DIR "/scripts/netns-run.sh --build " ULNA_BUILD_DIR " " + args;
   std::fprintf(stderr, "+ %s\n", cmd.c_str());
   const int rc = std::system(cmd.c_str());
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
@@ -46,8 +46,8 @@ void expect_reproduces(const json& reference, const json& run) {
   const auto checks = ulna::teleop::compare_reports(reference, run);
   EXPECT_GT(checks.size(), 20u);
   for (const auto& c : checks) {
-    EXPECT_TRUE(c.ok) << c.key << ": in-process " << c.reference << ", four nodes " << c.value << " (tolerance "
-                      << c.tolerance << ")";
+    EXPECT_TRUE(c.ok) << c.key << ": in-process " << c.reference << ", four nodes " << c.value << " (tolerance " << c.tolerance
+                      << ")";
   }
 }
 
@@ -87,7 +87,8 @@ void expect_interlock_stop(const json& r) {
   EXPECT_LE(lock["peak_effort_fraction"].get<double>(), 0.9 + 1e-9);
   EXPECT_GE(r["interlocks"].get<long>(), 1);
   EXPECT_EQ(r["self_contacts"], 0);
-  std::fprintf(stderr, "geometry killed at %.2f rad/s: interlock after %.1f ms, commands stopped after %.1f ms, arms "
+  std::fprintf(stderr,
+               "geometry killed at %.2f rad/s: interlock after %.1f ms, commands stopped after %.1f ms, arms "
                "at rest (< 0.05 rad/s) after %s ms (from the last result); longest cycle gap %.1f ms\n",
                lock["arm_speed_at_interlock_rad_s"].get<double>(), ms["interlock"].get<double>(),
                ms["commands_stopped"].get<double>(), ms["arms_at_rest"].dump().c_str(), gap);
@@ -211,7 +212,7 @@ TEST(FourNodes, RestartedNodesRejoin) {
   EXPECT_EQ(r["safe_stops"], 2);
   EXPECT_GT(r["input"]["samples"].get<long>(), 1300);  // the first operator's and all of the second's
   EXPECT_EQ(r["modes_at_end"], (json{{"right", "tracking"}, {"left", "tracking"}}));
-  EXPECT_EQ(r["input"]["frozen"], 0);                   // its clock went on: not taken for a stalled tracker
+  EXPECT_EQ(r["input"]["frozen"], 0);  // its clock went on: not taken for a stalled tracker
   expect_safe(r);
   // robot lost for good: the alarm, no rejoin, and the run still ends with the session
   ASSERT_EQ(netns_run("--local --scenario cross-arms --kill robot@2 --report " + out, "229"), 0);
@@ -230,7 +231,8 @@ TEST(FourNodes, RestartedNodesRejoin) {
 TEST(FourNodes, RestartedOperatorRejoinsAfterTheEventHistoryFilled) {
   const std::string out = tmp("rejoin_operator.json");
   ASSERT_EQ(netns_run("--local --scenario cross-arms --duration 2 --kill operator@1.5 --restart-after 1 "
-                      "--pause geometry@0.1:36 --report " + out,
+                      "--pause geometry@0.1:36 --report " +
+                          out,
                       "225"),
             0);
   const json r = ulna::io::read_json_file(out, "report");

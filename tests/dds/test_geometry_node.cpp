@@ -29,8 +29,8 @@ using ulna::test::wait_for;
 
 TEST(GeometryNode, AnswersRobotStatesLikeTheInProcessSimulator) {
   const int domain = 190 + static_cast<int>(::getpid() % 40);
-  const std::string cmdline = std::string(ULNA_CLI) + " node geometry --duration 6 --domain " + std::to_string(domain) +
-                              " 2>/dev/null";
+  const std::string cmdline =
+      std::string(ULNA_CLI) + " node geometry --duration 6 --domain " + std::to_string(domain) + " 2>/dev/null";
   FILE* node = ::popen(cmdline.c_str(), "r");
   ASSERT_NE(node, nullptr);
 

@@ -32,8 +32,8 @@ TEST(RobotNode, RejectsAndCountsEveryBadCommandAndHoldsWhenCommandsStop) {
   const ud::CommandKey key = ud::generate_key(key_file);
   const ud::CommandKey wrong = ud::generate_key(wrong_file);
 
-  const std::string cmdline = std::string(ULNA_CLI) + " node robot --duration 4 --stale 0.05 --domain " +
-                              std::to_string(domain) + " --key " + key_file.string() + " 2>/dev/null";
+  const std::string cmdline = std::string(ULNA_CLI) + " node robot --duration 4 --stale 0.05 --domain " + std::to_string(domain) +
+                              " --key " + key_file.string() + " 2>/dev/null";
   FILE* node = ::popen(cmdline.c_str(), "r");
   ASSERT_NE(node, nullptr);
 
@@ -49,8 +49,8 @@ TEST(RobotNode, RejectsAndCountsEveryBadCommandAndHoldsWhenCommandsStop) {
     ASSERT_EQ(s0.q().size(), 54u);
     std::this_thread::sleep_for(100ms);  // both sides matched for certain before commanding
 
-    constexpr int kJoint = 3;       // one arm joint, moved by 0.1 rad
-    constexpr double kStep = 0.1;   // [rad]
+    constexpr int kJoint = 3;      // one arm joint, moved by 0.1 rad
+    constexpr double kStep = 0.1;  // [rad]
     ulna::msg::JointCommand c;
     c.q().assign(s0.q().begin(), s0.q().end());
     c.q()[kJoint] += kStep;
@@ -133,8 +133,8 @@ TEST(RobotNode, ASecondControllerIsAnAlarmAndTheArmsHold) {
   const int domain = 130 + static_cast<int>(::getpid() % 30);
   const auto key_file = std::filesystem::temp_directory_path() / ("ulna_robot_node_two_" + std::to_string(::getpid()) + ".key");
   const ud::CommandKey key = ud::generate_key(key_file);
-  const std::string cmdline = std::string(ULNA_CLI) + " node robot --duration 4 --stale 0.05 --domain " +
-                              std::to_string(domain) + " --key " + key_file.string() + " 2>/dev/null";
+  const std::string cmdline = std::string(ULNA_CLI) + " node robot --duration 4 --stale 0.05 --domain " + std::to_string(domain) +
+                              " --key " + key_file.string() + " 2>/dev/null";
   FILE* node = ::popen(cmdline.c_str(), "r");
   ASSERT_NE(node, nullptr);
   std::string report_text;

@@ -100,7 +100,9 @@ struct Rig {
   Session session;
   OperatorSlots slots;
   std::size_t next = 0;
-  explicit Rig(const char* scenario) : session(make_scenario(scenario, ctx.arms)) { robot.set_joint_positions(ctx.pose("ready")); }
+  explicit Rig(const char* scenario) : session(make_scenario(scenario, ctx.arms)) {
+    robot.set_joint_positions(ctx.pose("ready"));
+  }
   /// The cycle as the run loop hands it to the recorder (after ctl's step).
   teleop::CycleRecord record(const control::Controller& ctl, std::span<const double> effort, std::span<const double> tau) {
     return teleop::CycleRecord::of(robot, robot.data(), effort, tau, ctl);
@@ -228,9 +230,7 @@ TEST(EpisodeFile, NamesTheFileAndTheProblem) {
   // HDF5, but not an episode; then an episode whose datasets disagree
   h5::quiet_errors();
   const fs::path bare = scratch("bare.hdf5");
-  {
-    h5::Handle f(H5Fcreate(bare.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
-  }
+  { h5::Handle f(H5Fcreate(bare.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT)); }
   EXPECT_NE(open_error(bare).find("rate_hz"), std::string::npos) << open_error(bare);
   const fs::path odd = scratch("odd.hdf5");
   {
@@ -403,9 +403,11 @@ const std::vector<InvalidCase>& invalid_cases() {
        "/observations/qpos: row 0, column 0 (right_shoulder_pitch): nan, expected a finite value"},
       {"timestamp-nan", [](hid_t f) { change_values(f, L::kTimestamps, [](auto& v, std::size_t) { v[3] = kNaN; }); },
        "/timestamps: row 3: nan, expected a finite value"},
-      {"timestamps-reversed", [](hid_t f) { change_values(f, L::kTimestamps, [](auto& v, std::size_t) { std::reverse(v.begin(), v.end()); }); },
+      {"timestamps-reversed",
+       [](hid_t f) { change_values(f, L::kTimestamps, [](auto& v, std::size_t) { std::reverse(v.begin(), v.end()); }); },
        "/timestamps: row 1: "},
-      {"control-t-backwards", [](hid_t f) { change_values(f, L::kControlT, [](auto& v, std::size_t) { v[500] = v[499] - 1e-3; }); },
+      {"control-t-backwards",
+       [](hid_t f) { change_values(f, L::kControlT, [](auto& v, std::size_t) { v[500] = v[499] - 1e-3; }); },
        "/ulna/control/t: row 500: "},
       {"rows-1e10",
        [](hid_t f) {
@@ -415,9 +417,12 @@ const std::vector<InvalidCase>& invalid_cases() {
        },
        "/ulna/control/t: declares 10000000 chunks, more than a file of"},
       {"rate-1e308", [](hid_t f) { h5::write_attr(f, "rate_hz", 1e308); }, "attribute rate_hz: 1e+308, expected a rate"},
-      {"rate-string", [](hid_t f) { h5::write_attr(f, "rate_hz", std::string("50")); }, "attribute rate_hz: a string, expected numbers"},
-      {"period-zero", [](hid_t f) { h5::write_attr(f, "control_period_s", 0.0); }, "attribute control_period_s: 0, expected a period"},
-      {"period-not-whole", [](hid_t f) { h5::write_attr(f, "control_period_s", 0.0015); }, "attributes rate_hz and control_period_s: a step rate of 50 Hz is not the control rate"},
+      {"rate-string", [](hid_t f) { h5::write_attr(f, "rate_hz", std::string("50")); },
+       "attribute rate_hz: a string, expected numbers"},
+      {"period-zero", [](hid_t f) { h5::write_attr(f, "control_period_s", 0.0); },
+       "attribute control_period_s: 0, expected a period"},
+      {"period-not-whole", [](hid_t f) { h5::write_attr(f, "control_period_s", 0.0015); },
+       "attributes rate_hz and control_period_s: a step rate of 50 Hz is not the control rate"},
       {"joint-names-not-utf8",
        [](hid_t f) {
          std::vector<std::string> names;
@@ -427,7 +432,9 @@ const std::vector<InvalidCase>& invalid_cases() {
        },
        "attribute joint_names: name 2: not valid UTF-8"},
       {"joint-names-too-few",
-       [](hid_t f) { h5::write_attr(f, "joint_names", std::vector<std::string>{"a", "b"}); },
+       [](hid_t f) {
+         h5::write_attr(f, "joint_names", std::vector<std::string>{"a", "b"});
+       },
        "attribute joint_names: 2 names for "},
       {"joint-names-absent", [](hid_t f) { H5Adelete(f, "joint_names"); }, "no attribute joint_names"},
       {"scenario-too-long", [](hid_t f) { h5::write_attr(f, "scenario", std::string(5000, 'a')); },
@@ -437,13 +444,17 @@ const std::vector<InvalidCase>& invalid_cases() {
       {"complete-2", [](hid_t f) { h5::write_attr(f, "complete", 2L); }, "attribute complete: 2, expected a boolean"},
       {"ended-unknown", [](hid_t f) { h5::write_attr(f, "ended", std::string("sideways")); },
        "attribute ended: 'sideways', expected input_done, interrupted, fault or error"},
-      {"steps-declared", [](hid_t f) { h5::write_attr(f, "steps", 10'000'000'000L); }, "attribute steps: 10000000000, /timestamps has 50 rows"},
-      {"dropped-negative", [](hid_t f) { h5::write_attr(f, "dropped_steps", -1.0); }, "attribute dropped_steps: -1, expected a count"},
-      {"action-nan", [](hid_t f) { change_values(f, L::kAction, [](auto& v, std::size_t) { std::fill(v.begin(), v.end(), kNaN); }); },
+      {"steps-declared", [](hid_t f) { h5::write_attr(f, "steps", 10'000'000'000L); },
+       "attribute steps: 10000000000, /timestamps has 50 rows"},
+      {"dropped-negative", [](hid_t f) { h5::write_attr(f, "dropped_steps", -1.0); },
+       "attribute dropped_steps: -1, expected a count"},
+      {"action-nan",
+       [](hid_t f) { change_values(f, L::kAction, [](auto& v, std::size_t) { std::fill(v.begin(), v.end(), kNaN); }); },
        "/action: row 0, column 0 (right_shoulder_pitch): nan"},
       {"action-huge", [](hid_t f) { change_values(f, L::kAction, [](auto& v, std::size_t row) { v[10 * row + 1] = 1e300; }); },
        "/action: row 10, column 1 (right_shoulder_roll): 1.0000000000000001e+300"},
-      {"start-state-1e300", [](hid_t f) { change_values(f, L::kMjQpos, [](auto& v, std::size_t) { std::fill(v.begin(), v.end(), 1e300); }); },
+      {"start-state-1e300",
+       [](hid_t f) { change_values(f, L::kMjQpos, [](auto& v, std::size_t) { std::fill(v.begin(), v.end(), 1e300); }); },
        "/observations/mujoco/qpos: row 0, column 0: 1.0000000000000001e+300"},
       {"start-state-part-nan", [](hid_t f) { change_values(f, L::kMjQpos, [](auto& v, std::size_t) { v[1] = kNaN; }); },
        "/observations/mujoco/qpos: row 0: some values NaN, expected all or none"},
@@ -451,7 +462,8 @@ const std::vector<InvalidCase>& invalid_cases() {
        "/ulna/control/v_cmd: row 0: values both NaN and known"},
       {"tau-inf", [](hid_t f) { change_values(f, L::kControlTau, [](auto& v, std::size_t) { v[5] = INFINITY; }); },
        "/ulna/control/tau: row 0, column 5"},
-      {"mode-7", [](hid_t f) {
+      {"mode-7",
+       [](hid_t f) {
          h5::Handle ds(H5Dopen2(f, L::kMode, H5P_DEFAULT));
          const auto d = h5::dims(ds.get());
          std::vector<std::int8_t> m(d[0] * 2, 7);
@@ -468,7 +480,8 @@ const std::vector<InvalidCase>& invalid_cases() {
          g.append(z.data(), 50);
        },
        "/observations/tracker_pose: axis 2 of 6, expected 7"},
-      {"report-not-a-string", [](hid_t f) {
+      {"report-not-a-string",
+       [](hid_t f) {
          H5Ldelete(f, L::kReport, H5P_DEFAULT);
          h5::Growing g(f, L::kReport, H5T_NATIVE_DOUBLE, {}, 4, 0);
        },
@@ -505,7 +518,8 @@ TEST(EpisodeFile, RefusesAReportThatIsNotOneBoundedObject) {
   } cases[] = {{"report-array", "[]", "/ulna/report: array, expected a run report"},
                {"report-syntax", "{\"a\": ", "/ulna/report: malformed JSON"},
                {"report-deep", std::string(100, '[') + std::string(100, ']'), "/ulna/report: nested deeper than 64"},
-               {"report-65MiB", "{\"a\": \"" + std::string(65u << 20, 'x') + "\"}", "/ulna/report: 68157449 bytes, at most 67108864 expected"}};
+               {"report-65MiB", "{\"a\": \"" + std::string(65u << 20, 'x') + "\"}",
+                "/ulna/report: 68157449 bytes, at most 67108864 expected"}};
   for (const auto& c : cases) {
     const fs::path p = edited(c.name, [&](hid_t f) { write_report(f, c.text); });
     try {

@@ -52,7 +52,10 @@ double reference_core_box(const Shape& core, const Shape& box) {
   double lo = 0, hi = 1;
   for (int i = 0; i < 200; ++i) {
     const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
-    if (point_box(m1) < point_box(m2)) hi = m2; else lo = m1;
+    if (point_box(m1) < point_box(m2))
+      hi = m2;
+    else
+      lo = m1;
   }
   return std::min({point_box(0.5 * (lo + hi)), point_box(0.0), point_box(1.0)}) - core.size[0];
 }

@@ -101,7 +101,8 @@ TEST_F(GeometrySimTest, MassPropertiesEqualMujoco) {
     mj_fullM(mj.get(), dense.data(), d->qM);
     for (Side side : {Side::kRight, Side::kLeft}) {
       const ArmMassProperties mp = arm_mass_properties(model, data, side);
-      const int ua = mj_name2id(mj.get(), mjOBJ_BODY, model.bodies[model.arms[side == Side::kRight ? 0 : 1].upper_arm].name.c_str());
+      const int ua =
+          mj_name2id(mj.get(), mjOBJ_BODY, model.bodies[model.arms[side == Side::kRight ? 0 : 1].upper_arm].name.c_str());
       ASSERT_NEAR(mp.mass, mj->body_subtreemass[ua], 1e-12);
       for (int k = 0; k < 3; ++k) ASSERT_NEAR(mp.com[k], d->subtree_com[3 * ua + k], 1e-12);
       for (int i = 0; i < kArmDof; ++i) {
@@ -310,9 +311,10 @@ TEST_F(GeometrySimTest, AgreesWithMujocoCollisionDetection) {
   std::normal_distribution<double> jitter(0.0, 0.25);
   int mujoco_penetrations = 0, ours = 0;
   for (int n = 0; n < 600; ++n) {
-    std::vector<double> q = n % 3 == 0 ? random_configuration(rng)
-                            : n % 3 == 1 ? named({{"shoulder_pitch", -0.6}, {"shoulder_roll", 0.15}, {"shoulder_yaw", 1.4}, {"elbow", -1.57}})
-                                         : named({{"shoulder_pitch", -0.9}, {"shoulder_roll", 0.6}, {"elbow", -1.4}});
+    std::vector<double> q =
+        n % 3 == 0   ? random_configuration(rng)
+        : n % 3 == 1 ? named({{"shoulder_pitch", -0.6}, {"shoulder_roll", 0.15}, {"shoulder_yaw", 1.4}, {"elbow", -1.57}})
+                     : named({{"shoulder_pitch", -0.9}, {"shoulder_roll", 0.6}, {"elbow", -1.4}});
     if (n % 3 != 0) {
       for (const auto& j : model.joints) {
         const int id = mj_name2id(mj.get(), mjOBJ_JOINT, j.name.c_str());
@@ -343,8 +345,8 @@ TEST_F(GeometrySimTest, AgreesWithMujocoCollisionDetection) {
       }
       if (dist < -1e-6) {
         ++ours;
-        ASSERT_TRUE(mj_hit) << "ulna reports " << model.geoms[p.a].name << " / " << model.geoms[p.b].name << " at "
-                            << dist << "; MuJoCo does not";
+        ASSERT_TRUE(mj_hit) << "ulna reports " << model.geoms[p.a].name << " / " << model.geoms[p.b].name << " at " << dist
+                            << "; MuJoCo does not";
       }
     }
     // and MuJoCo finds no robot-robot contact on a pair ulna does not check
@@ -353,9 +355,8 @@ TEST_F(GeometrySimTest, AgreesWithMujocoCollisionDetection) {
       if (!sim::is_robot_body(mj.get(), b1) || !sim::is_robot_body(mj.get(), b2)) continue;
       const int ia = model.geom_index(mj_id2name(mj.get(), mjOBJ_GEOM, ga));
       const int ib = model.geom_index(mj_id2name(mj.get(), mjOBJ_GEOM, gb));
-      const bool known = std::any_of(model.pairs.begin(), model.pairs.end(), [&](const auto& p) {
-        return (p.a == ia && p.b == ib) || (p.a == ib && p.b == ia);
-      });
+      const bool known = std::any_of(model.pairs.begin(), model.pairs.end(),
+                                     [&](const auto& p) { return (p.a == ia && p.b == ib) || (p.a == ib && p.b == ia); });
       ASSERT_TRUE(known) << mj_id2name(mj.get(), mjOBJ_GEOM, ga) << " / " << mj_id2name(mj.get(), mjOBJ_GEOM, gb);
     }
   }

@@ -108,8 +108,8 @@ TEST(GloveMapping, ClampsToTheRobotsLimitsAndCouplesAnEighteenSensorGlovesDip) {
   std::vector<double> angles(g.sensors.size(), 0.0);
   angles[g.sensor_index("index_pip")] = 1.5;
   const GloveSample s = m.map(0.0, raw_for_sensor_angles(g, angles));
-  EXPECT_NEAR(s.hand[pip - 2], 1.2, 1e-12);               // clamped
-  EXPECT_NEAR(s.hand[dip - 2], 1.5 * 2.0 / 3.0, 1e-12);   // DIP follows the PIP sensor
+  EXPECT_NEAR(s.hand[pip - 2], 1.2, 1e-12);              // clamped
+  EXPECT_NEAR(s.hand[dip - 2], 1.5 * 2.0 / 3.0, 1e-12);  // DIP follows the PIP sensor
 }
 
 TEST(GloveConfig, ADifferentRobotHandIsAConfiguration) {
@@ -131,8 +131,9 @@ TEST(GloveConfig, ADifferentRobotHandIsAConfiguration) {
   EXPECT_NEAR(robot[0], 1.0, 1e-12);
   EXPECT_NEAR(robot[1], 0.6, 1e-12);
   EXPECT_THROW(io::glove_config_from_json(nlohmann::json::parse(R"({"layout": "mitten"})")), std::invalid_argument);
-  EXPECT_THROW(io::glove_config_from_json(nlohmann::json::parse(R"({"sensors": ["a"], "map": [{"human": "nose", "sensor": "a"}]})")),
-               std::runtime_error);
+  EXPECT_THROW(
+      io::glove_config_from_json(nlohmann::json::parse(R"({"sensors": ["a"], "map": [{"human": "nose", "sensor": "a"}]})")),
+      std::runtime_error);
 }
 
 // A robot hand whose joints are not named as ulna's (Unitree's Dex3-1) takes the free hand
@@ -162,9 +163,10 @@ TEST(GloveConfig, AnotherRobotsHandTakesTheFreeSlotsAndEachSideItsOwnWeights) {
   EXPECT_NEAR(left.hand[0], -0.8, 1e-12);
   EXPECT_NEAR(right.hand[1], 0.3, 1e-12);
   EXPECT_NEAR(left.hand[1], 0.3, 1e-12);  // no side: both hands
-  EXPECT_THROW(io::glove_config_from_json(nlohmann::json::parse(
-                   R"({"layout": "joint-angles", "robot_hand": {"joints": ["a"], "map": [{"robot": "a", "human": "index_pip", "side": "up"}]}})")),
-               std::runtime_error);
+  EXPECT_THROW(
+      io::glove_config_from_json(nlohmann::json::parse(
+          R"({"layout": "joint-angles", "robot_hand": {"joints": ["a"], "map": [{"robot": "a", "human": "index_pip", "side": "up"}]}})")),
+      std::runtime_error);
 }
 
 TEST(ForceFeedback, IsZeroWithoutContactAndMonotonicInForce) {

@@ -58,7 +58,8 @@ TEST(SessionReader, AGapOfMoreThanTenMinutesIsABrokenClock) {
     read(line(0.0) + line(1.0) + line(5000.0), errors);
     FAIL() << "no error";
   } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()), "line 3: t = 5000 s is 4999 s after the sample before it (more than 600 s: a broken time stamp?)");
+    EXPECT_EQ(std::string(e.what()),
+              "line 3: t = 5000 s is 4999 s after the sample before it (more than 600 s: a broken time stamp?)");
   }
 }
 
@@ -68,7 +69,8 @@ TEST(SessionReader, TheFirstSampleMayNotStartHoursIntoTheSession) {
     read(line(86000.0) + line(86000.01), errors);
     FAIL() << "no error";
   } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()), "line 1: t = 86000 s is 86000 s after the session's start (more than 600 s: a broken time stamp?)");
+    EXPECT_EQ(std::string(e.what()),
+              "line 1: t = 86000 s is 86000 s after the session's start (more than 600 s: a broken time stamp?)");
   }
 }
 
@@ -94,7 +96,8 @@ TEST(SessionReader, ATorsoWithoutRotationIsAnErrorNotUndefinedBehaviour) {
 TEST(SessionReader, AZeroOrNonUnitQuaternionIsABrokenSampleNeverTheIdentity) {
   std::vector<std::string> errors;
   for (const char* q : {"[0, 0, 0, 0]", "[0.5, 0, 0, 0]", "[null, 0, 0, 1]", "[1e300, 1e300, 0, 0]"}) {
-    const Session s = read(line(0.0, std::string(R"("side": "right", "tracker": {"p": [0.2, 0, -0.3], "quat": )") + q + "}"), errors);
+    const Session s =
+        read(line(0.0, std::string(R"("side": "right", "tracker": {"p": [0.2, 0, -0.3], "quat": )") + q + "}"), errors);
     ASSERT_EQ(s.events.size(), 1u) << q << ": kept, for the controller to reject and count";
     EXPECT_FALSE(s.events[0].tracker.X_ST.R.allFinite()) << q;
     EXPECT_TRUE(errors.empty()) << q;
@@ -150,7 +153,8 @@ TEST(BvhReader, StructureErrorsNameTheirLineInsteadOfCrashing) {
   EXPECT_EQ(bvh_error("HIERARCHY\nROOT Hips\n{\nCHANNELS 1 Wrotation\n}\n"), "x.bvh:4: unknown channel \"Wrotation\"");
   EXPECT_EQ(bvh_error("HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 zero\n}\n"), "x.bvh:4: expected a number (OFFSET), got \"zero\"");
   EXPECT_EQ(bvh_error("HIERARCHY\nROOT Hips\n{\n}\n}\nMOTION\n"), "x.bvh:5: unbalanced }");
-  EXPECT_EQ(bvh_error("HIERARCHY\nROOT Hips\n{\nJOINT A\n{\n}\nMOTION\n"), "x.bvh:7: MOTION before the hierarchy's braces are closed");
+  EXPECT_EQ(bvh_error("HIERARCHY\nROOT Hips\n{\nJOINT A\n{\n}\nMOTION\n"),
+            "x.bvh:7: MOTION before the hierarchy's braces are closed");
   EXPECT_EQ(bvh_error("HIERARCHY\nJOINT A\n{\n}\n"), "x.bvh:2: JOINT outside the ROOT");
   EXPECT_EQ(bvh_error("HIERARCHY\nROOT A\n{\n"), "x.bvh:4: unexpected end of file (no MOTION)");
   EXPECT_EQ(bvh_error("HIERARCHY\nROOT A\n{\n}\nMOTION\nFrames: 1\n"), "x.bvh:5: no joint has CHANNELS: the file has no motion");
@@ -163,17 +167,23 @@ TEST(BvhReader, FrameCountsAreBoundedByTheFileBeforeAnythingIsAllocated) {
                                  " bytes (or exceeds the limit of 10000000 frames)");
   EXPECT_EQ(bvh_error(kHead + "Frames: 0\nFrame Time: 0.1\n"), "x.bvh:8: Frames: 0: a clip needs at least one frame");
   EXPECT_EQ(bvh_error(kHead + "Frames: -5\nFrame Time: 0.1\n"), "x.bvh:8: Frames: -5: a clip needs at least one frame");
-  EXPECT_EQ(bvh_error(kHead + "Frames: 2\nFrame Time: 0.1\n1 2 3\n"), "x.bvh:11: the file ends after 1 of the 2 frames that Frames: says");
+  EXPECT_EQ(bvh_error(kHead + "Frames: 2\nFrame Time: 0.1\n1 2 3\n"),
+            "x.bvh:11: the file ends after 1 of the 2 frames that Frames: says");
   EXPECT_EQ(bvh_error(kHead + "Frames: 1\nFrame Time: 0.1\n1 2 3\n4 5 6\n"), "x.bvh:11: more frame lines than Frames: 1 says");
 }
 
 TEST(BvhReader, EveryFrameLineCarriesExactlyTheHierarchysChannelsAllFinite) {
   // a joint without CHANNELS, or one too many, would shift every value after it
-  EXPECT_EQ(bvh_error(kHead + "Frames: 2\nFrame Time: 0.1\n1 2 3\n1 2\n"), "x.bvh:11: frame 1 has 2 values; the hierarchy has 3 channels");
-  EXPECT_EQ(bvh_error(kHead + "Frames: 1\nFrame Time: 0.1\n1 2 3 4\n"), "x.bvh:10: frame 0 has more than the hierarchy's 3 channel values");
-  EXPECT_EQ(bvh_error(kHead + "Frames: 1\nFrame Time: 0.1\n1 nan 3\n"), "x.bvh:10: not a finite number (a channel value): \"nan\"");
-  EXPECT_EQ(bvh_error(kHead + "Frames: 1\nFrame Time: 0.1\n1 inf 3\n"), "x.bvh:10: not a finite number (a channel value): \"inf\"");
-  EXPECT_EQ(bvh_error(kHead + "Frames: 1\nFrame Time: 0.1\n1 2 3x\n"), "x.bvh:10: expected a number (a channel value), got \"3x\"");
+  EXPECT_EQ(bvh_error(kHead + "Frames: 2\nFrame Time: 0.1\n1 2 3\n1 2\n"),
+            "x.bvh:11: frame 1 has 2 values; the hierarchy has 3 channels");
+  EXPECT_EQ(bvh_error(kHead + "Frames: 1\nFrame Time: 0.1\n1 2 3 4\n"),
+            "x.bvh:10: frame 0 has more than the hierarchy's 3 channel values");
+  EXPECT_EQ(bvh_error(kHead + "Frames: 1\nFrame Time: 0.1\n1 nan 3\n"),
+            "x.bvh:10: not a finite number (a channel value): \"nan\"");
+  EXPECT_EQ(bvh_error(kHead + "Frames: 1\nFrame Time: 0.1\n1 inf 3\n"),
+            "x.bvh:10: not a finite number (a channel value): \"inf\"");
+  EXPECT_EQ(bvh_error(kHead + "Frames: 1\nFrame Time: 0.1\n1 2 3x\n"),
+            "x.bvh:10: expected a number (a channel value), got \"3x\"");
   EXPECT_EQ(bvh_error(kHead + "Frames: 1\nFrame Time: nan\n1 2 3\n"), "x.bvh:9: not a finite number (Frame Time): \"nan\"");
   EXPECT_EQ(bvh_error(kHead + "Frames: 1\nFrame Time: 0\n1 2 3\n"), "x.bvh:9: Frame Time must be in (0, 10] s");
   const Bvh b = bvh(kHead + "Frames: 2\r\nFrame Time: 0.5\r\n\r\n1 2 3\r\n4 5 6\r\n\r\n");
@@ -183,7 +193,9 @@ TEST(BvhReader, EveryFrameLineCarriesExactlyTheHierarchysChannelsAllFinite) {
 
 TEST(BvhReader, ZeroLengthArmBonesAreRefusedByTheImport) {
   // a chest with two arms whose joints all sit at the shoulder: the bones have no length
-  std::string t = "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\nJOINT Spine1\n{\nOFFSET 0 10 0\nCHANNELS 0\n";
+  std::string t =
+      "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\nJOINT Spine1\n{\nOFFSET 0 10 0\nCHANNELS "
+      "0\n";
   for (const char* side : {"Right", "Left"}) {
     t += std::string("JOINT ") + side + "Arm\n{\nOFFSET " + (side[0] == 'R' ? "-3" : "3") + " 0 0\nCHANNELS 0\n";
     t += std::string("JOINT ") + side + "ForeArm\n{\nOFFSET 0 0 0\nCHANNELS 0\n";
@@ -195,8 +207,9 @@ TEST(BvhReader, ZeroLengthArmBonesAreRefusedByTheImport) {
     import_bvh(b, {});
     FAIL() << "no error";
   } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()), "the BVH bone from \"RightArm\" (upper arm) to \"RightForeArm\" (forearm) has no length at "
-                                     "frame 0: not an arm (check the bone names)");
+    EXPECT_EQ(std::string(e.what()),
+              "the BVH bone from \"RightArm\" (upper arm) to \"RightForeArm\" (forearm) has no length at "
+              "frame 0: not an arm (check the bone names)");
   }
   // a flat hierarchy: the hand has no forearm above it
   std::string flat = "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\n";
@@ -224,18 +237,20 @@ TEST(SessionReader, TorsoSamplesCarryMeasuredShouldersThroughAWriteAndARead) {
   std::istringstream in2(event_line(plain) + "\n");
   EXPECT_FALSE(read_session(in2, &errors).events.at(0).has_shoulders);
   // a shoulder 5 m from the chest, or a NaN, is refused with its line
-  std::istringstream bad("{\"t\": 0, \"torso\": {\"p\": [0, 0, 1], \"R\": [[1,0,0],[0,1,0],[0,0,1]], "
-                         "\"shoulders_C\": {\"right\": [0, -5, 0], \"left\": [0, 0.2, 0]}}}\n"
-                         "{\"t\": 0.1, \"torso\": {\"p\": [0, 0, 1], \"R\": [[1,0,0],[0,1,0],[0,0,1]], "
-                         "\"shoulders_C\": {\"right\": [0, -0.2, 0]}}}\n");
+  std::istringstream bad(
+      "{\"t\": 0, \"torso\": {\"p\": [0, 0, 1], \"R\": [[1,0,0],[0,1,0],[0,0,1]], "
+      "\"shoulders_C\": {\"right\": [0, -5, 0], \"left\": [0, 0.2, 0]}}}\n"
+      "{\"t\": 0.1, \"torso\": {\"p\": [0, 0, 1], \"R\": [[1,0,0],[0,1,0],[0,0,1]], "
+      "\"shoulders_C\": {\"right\": [0, -0.2, 0]}}}\n");
   errors.clear();
   EXPECT_TRUE(read_session(bad, &errors).events.empty());
   ASSERT_EQ(errors.size(), 2u);
   EXPECT_NE(errors[0].find("over 1 m"), std::string::npos) << errors[0];
   EXPECT_NE(errors[1].find("left"), std::string::npos) << errors[1];
   // a torso reference that is no rotation is refused, not kept to spoil every later sample
-  std::istringstream skew("{\"t\": 0, \"torso\": {\"p\": [0, 0, 1], \"R\": [[2,0,0],[0,1,0],[0,0,1]]}}\n"
-                          "{\"t\": 0.1, \"torso\": {\"p\": [0, 0, 1], \"quat\": [2, 0, 0, 0]}}\n");
+  std::istringstream skew(
+      "{\"t\": 0, \"torso\": {\"p\": [0, 0, 1], \"R\": [[2,0,0],[0,1,0],[0,0,1]]}}\n"
+      "{\"t\": 0.1, \"torso\": {\"p\": [0, 0, 1], \"quat\": [2, 0, 0, 0]}}\n");
   errors.clear();
   EXPECT_TRUE(read_session(skew, &errors).events.empty());
   EXPECT_EQ(errors.size(), 2u);

@@ -20,18 +20,25 @@ TEST(TerminalText, ShowsControlsEscaped) {
 }
 
 TEST(TerminalText, ShowsC1AndBidiControlsAsCodePoints) {
-  EXPECT_EQ(terminal_safe("\xc2\x9b" "31m"), "\\u{009b}31m");  // U+009B: CSI on 8-bit terminals
-  EXPECT_EQ(terminal_safe("abc\xe2\x80\xae" "fed"), "abc\\u{202e}fed");  // right-to-left override
+  EXPECT_EQ(terminal_safe("\xc2\x9b"
+                          "31m"),
+            "\\u{009b}31m");  // U+009B: CSI on 8-bit terminals
+  EXPECT_EQ(terminal_safe("abc\xe2\x80\xae"
+                          "fed"),
+            "abc\\u{202e}fed");  // right-to-left override
   EXPECT_EQ(terminal_safe("\xe2\x81\xa6x\xe2\x81\xa9"), "\\u{2066}x\\u{2069}");
   EXPECT_EQ(terminal_safe("\xe2\x80\xa8"), "\\u{2028}");
 }
 
 TEST(TerminalText, KeepsUtf8AndShowsOtherBytes) {
-  EXPECT_EQ(terminal_safe("gr\xc3\xa9" "ce \xe6\x89\x8b \xf0\x9f\xa4\x96"), "gr\xc3\xa9" "ce \xe6\x89\x8b \xf0\x9f\xa4\x96");
+  EXPECT_EQ(terminal_safe("gr\xc3\xa9"
+                          "ce \xe6\x89\x8b \xf0\x9f\xa4\x96"),
+            "gr\xc3\xa9"
+            "ce \xe6\x89\x8b \xf0\x9f\xa4\x96");
   EXPECT_EQ(terminal_safe("\xff\xfe"), "\\xff\\xfe");
-  EXPECT_EQ(terminal_safe("\xc0\xaf"), "\\xc0\\xaf");          // an overlong '/'
-  EXPECT_EQ(terminal_safe("\xed\xa0\x80"), "\\xed\\xa0\\x80");  // a surrogate
-  EXPECT_EQ(terminal_safe("\xe6\x89"), "\\xe6\\x89");          // cut short
+  EXPECT_EQ(terminal_safe("\xc0\xaf"), "\\xc0\\xaf");                    // an overlong '/'
+  EXPECT_EQ(terminal_safe("\xed\xa0\x80"), "\\xed\\xa0\\x80");           // a surrogate
+  EXPECT_EQ(terminal_safe("\xe6\x89"), "\\xe6\\x89");                    // cut short
   EXPECT_EQ(terminal_safe("\xf4\x90\x80\x80"), "\\xf4\\x90\\x80\\x80");  // past U+10FFFF
 }
 

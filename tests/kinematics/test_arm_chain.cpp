@@ -51,26 +51,31 @@ std::string near_arm(const char* side, double s, bool roll, const char* names) {
     return out + "_joint";
   };
   char buf[2048];
-  std::snprintf(buf, sizeof buf,
-                "<body name=\"%s_shoulder_pitch_link\" pos=\"0.0 %g 0.25\" quat=\"0.976296 %g 0 0\">"
-                "<joint name=\"%s\" axis=\"0 1 0\" range=\"-2.9 2.9\"/><geom type=\"sphere\" size=\"0.04\" mass=\"1\"/>"
-                "<body name=\"%s_shoulder_roll_link\" pos=\"0 %g -0.02\">"
-                "<joint name=\"%s\" axis=\"1 0 0\" range=\"-1.6 1.6\"/><geom type=\"sphere\" size=\"0.03\" mass=\"0.5\"/>"
-                "<body name=\"%s_shoulder_yaw_link\" pos=\"0.01 0 -0.05\">"
-                "<joint name=\"%s\" axis=\"0 0 1\" range=\"-2.6 2.6\"/><geom type=\"capsule\" fromto=\"0 0 0 0 0 -0.2\" size=\"0.03\" mass=\"1\"/>"
-                "<body name=\"%s_elbow_link\" pos=\"0.019 0 -0.22\">"
-                "<joint name=\"%s\" axis=\"0 1 0\" range=\"-1.2 2.6\"/><geom type=\"capsule\" fromto=\"0 0 0 0.2 0 0\" size=\"0.025\" mass=\"0.6\"/>"
-                "%s"
-                "</body></body></body></body>",
-                side, s * 0.15, s * 0.216440, J("ShoulderPitch").c_str(), side, s * 0.057, J("ShoulderRoll").c_str(), side,
-                J("ShoulderYaw").c_str(), side, J("Elbow").c_str(),
-                roll ? (std::string("<body name=\"") + side + "_wrist_roll_link\" pos=\"0.1 " + std::to_string(s * 0.002) +
-                        " -0.01\"><joint name=\"" + J("WristRoll") + "\" axis=\"1 0 0\" range=\"-2 2\"/>"
-                        "<geom type=\"capsule\" fromto=\"0 0 0 0.1 0 0\" size=\"0.02\" mass=\"0.3\"/>"
-                        "<body name=\"" + side + "_hand\" pos=\"0.1 0 0\"><joint name=\"" + J("WristPitch") +
-                        "\" axis=\"0 1 0\" range=\"-1.6 1.6\"/><geom type=\"box\" size=\"0.04 0.02 0.05\" mass=\"0.3\"/></body></body>")
-                           .c_str()
-                     : "");
+  std::snprintf(
+      buf, sizeof buf,
+      "<body name=\"%s_shoulder_pitch_link\" pos=\"0.0 %g 0.25\" quat=\"0.976296 %g 0 0\">"
+      "<joint name=\"%s\" axis=\"0 1 0\" range=\"-2.9 2.9\"/><geom type=\"sphere\" size=\"0.04\" mass=\"1\"/>"
+      "<body name=\"%s_shoulder_roll_link\" pos=\"0 %g -0.02\">"
+      "<joint name=\"%s\" axis=\"1 0 0\" range=\"-1.6 1.6\"/><geom type=\"sphere\" size=\"0.03\" mass=\"0.5\"/>"
+      "<body name=\"%s_shoulder_yaw_link\" pos=\"0.01 0 -0.05\">"
+      "<joint name=\"%s\" axis=\"0 0 1\" range=\"-2.6 2.6\"/><geom type=\"capsule\" fromto=\"0 0 0 0 0 -0.2\" size=\"0.03\" "
+      "mass=\"1\"/>"
+      "<body name=\"%s_elbow_link\" pos=\"0.019 0 -0.22\">"
+      "<joint name=\"%s\" axis=\"0 1 0\" range=\"-1.2 2.6\"/><geom type=\"capsule\" fromto=\"0 0 0 0.2 0 0\" size=\"0.025\" "
+      "mass=\"0.6\"/>"
+      "%s"
+      "</body></body></body></body>",
+      side, s * 0.15, s * 0.216440, J("ShoulderPitch").c_str(), side, s * 0.057, J("ShoulderRoll").c_str(), side,
+      J("ShoulderYaw").c_str(), side, J("Elbow").c_str(),
+      roll ? (std::string("<body name=\"") + side + "_wrist_roll_link\" pos=\"0.1 " + std::to_string(s * 0.002) +
+              " -0.01\"><joint name=\"" + J("WristRoll") +
+              "\" axis=\"1 0 0\" range=\"-2 2\"/>"
+              "<geom type=\"capsule\" fromto=\"0 0 0 0.1 0 0\" size=\"0.02\" mass=\"0.3\"/>"
+              "<body name=\"" +
+              side + "_hand\" pos=\"0.1 0 0\"><joint name=\"" + J("WristPitch") +
+              "\" axis=\"0 1 0\" range=\"-1.6 1.6\"/><geom type=\"box\" size=\"0.04 0.02 0.05\" mass=\"0.3\"/></body></body>")
+                 .c_str()
+           : "");
   return buf;
 }
 
@@ -140,10 +145,13 @@ void expect_round_trips(const std::string& path, const std::array<ChainClass, 2>
     mj_deleteData(d);
     EXPECT_LE(worst, 1e-12) << path << ": the chain's kinematics against MuJoCo's";
     const RoundTrip r = round_trip(m.get(), c, n, 100 + static_cast<std::uint64_t>(s));
-    EXPECT_GE(r.exact, r.total * 999 / 1000) << path << " " << to_string(c.side) << ": " << r.exact << " of " << r.total << " exact";
+    EXPECT_GE(r.exact, r.total * 999 / 1000)
+        << path << " " << to_string(c.side) << ": " << r.exact << " of " << r.total << " exact";
     EXPECT_EQ(r.wrong_but_ok, 0) << path << ": every pose not reached carries a status";
-    testing::Test::RecordProperty(to_string(c.side).data() + std::string("_exact"), std::to_string(r.exact) + "/" + std::to_string(r.total));
-    testing::Test::RecordProperty(to_string(c.side).data() + std::string("_median_iterations"), std::to_string(r.median_iterations));
+    testing::Test::RecordProperty(to_string(c.side).data() + std::string("_exact"),
+                                  std::to_string(r.exact) + "/" + std::to_string(r.total));
+    testing::Test::RecordProperty(to_string(c.side).data() + std::string("_median_iterations"),
+                                  std::to_string(r.median_iterations));
   }
 }
 
@@ -185,9 +193,11 @@ TEST(ArmChain, UnitreeG1sArmsAreNearTheSeedAndSolvedExactly) {
 
 TEST(ArmChain, ArmsWithTiltedAxesAndOffsetsUnderOtherNamingSchemes) {
   // snake_case with _joint suffixes, 5 joints (a roll that misses the elbow) and 4
-  const std::string snake = write_model("snake", two_arms(near_arm("right", -1, true, "snake"), near_arm("left", 1, true, "snake")));
+  const std::string snake =
+      write_model("snake", two_arms(near_arm("right", -1, true, "snake"), near_arm("left", 1, true, "snake")));
   expect_round_trips(snake, {ChainClass::kNearSeed, ChainClass::kNearSeed});
-  const std::string four = write_model("four", two_arms(near_arm("right", -1, false, "snake"), near_arm("left", 1, false, "snake")));
+  const std::string four =
+      write_model("four", two_arms(near_arm("right", -1, false, "snake"), near_arm("left", 1, false, "snake")));
   expect_round_trips(four, {ChainClass::kNoRoll, ChainClass::kNoRoll});
   // RShoulderPitch / RElbow / RWristRoll (camel case, one-letter sides)
   const std::string camel = write_model("camel", two_arms(near_arm("r", -1, true, "camel"), near_arm("l", 1, true, "camel")));
@@ -200,7 +210,8 @@ TEST(ArmChain, ArmsWithTiltedAxesAndOffsetsUnderOtherNamingSchemes) {
 }
 
 TEST(ArmChain, GivenChainsAndTrackerBodiesOverrideTheNames) {
-  const std::string path = write_model("given", two_arms(near_arm("right", -1, true, "snake"), near_arm("left", 1, true, "snake")));
+  const std::string path =
+      write_model("given", two_arms(near_arm("right", -1, true, "snake"), near_arm("left", 1, true, "snake")));
   const sim::ModelPtr m = sim::load_model(path);
   std::array<sim::ChainSpec, 2> specs;
   sim::parse_chain_option("right=right_shoulder_pitch_joint,right_shoulder_roll_joint,right_shoulder_yaw_joint,right_elbow_joint",
@@ -229,7 +240,8 @@ TEST(ArmChain, GivenChainsAndTrackerBodiesOverrideTheNames) {
 // sets that joint once, the IK moved it twice), or joints out of order, is a ChainSpecError;
 // ArmChain::classify refuses a joint twice from any source.
 TEST(ArmChain, AGivenChainNamesEachJointOnceOnOnePath) {
-  const std::string path = write_model("twice", two_arms(near_arm("right", -1, true, "snake"), near_arm("left", 1, true, "snake")));
+  const std::string path =
+      write_model("twice", two_arms(near_arm("right", -1, true, "snake"), near_arm("left", 1, true, "snake")));
   const sim::ModelPtr m = sim::load_model(path);
   sim::ChainSpec spec;
   for (const auto& joints : std::vector<std::vector<std::string>>{
@@ -238,7 +250,8 @@ TEST(ArmChain, AGivenChainNamesEachJointOnceOnOnePath) {
            {"right_shoulder_pitch_joint", "right_shoulder_roll_joint", "left_shoulder_yaw_joint", "right_elbow_joint"},
            {"right_shoulder_roll_joint", "right_shoulder_pitch_joint", "right_shoulder_yaw_joint", "right_elbow_joint"}}) {
     spec.joints = joints;
-    EXPECT_THROW(sim::read_arm_chain(m.get(), Side::kRight, spec), sim::ChainSpecError) << joints[0] << ", " << joints[1] << ", " << joints[2];
+    EXPECT_THROW(sim::read_arm_chain(m.get(), Side::kRight, spec), sim::ChainSpecError)
+        << joints[0] << ", " << joints[1] << ", " << joints[2];
   }
   std::array<sim::ChainSpec, 2> specs;
   EXPECT_THROW(sim::parse_chain_option("right=a,b,a", specs, false), sim::ChainSpecError);
@@ -278,8 +291,10 @@ TEST(ArmChain, UnnamedJointsOneArmAndARollAtTheElbowAreReadAsTheyAre) {
 }
 
 TEST(ArmChain, AUrdfIsReadThroughMuJoCosLoader) {
-  std::string u = "<robot name=\"arms\"><mujoco><compiler discardvisual=\"true\" fusestatic=\"false\"/></mujoco>"
-                  "<link name=\"torso\"><inertial><mass value=\"10\"/><inertia ixx=\"0.1\" iyy=\"0.1\" izz=\"0.1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>";
+  std::string u =
+      "<robot name=\"arms\"><mujoco><compiler discardvisual=\"true\" fusestatic=\"false\"/></mujoco>"
+      "<link name=\"torso\"><inertial><mass value=\"10\"/><inertia ixx=\"0.1\" iyy=\"0.1\" izz=\"0.1\" ixy=\"0\" ixz=\"0\" "
+      "iyz=\"0\"/></inertial></link>";
   const char* names[] = {"shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "forearm_roll", "wrist_pitch"};
   const char* axes[] = {"0 1 0", "1 0 0", "0 0 1", "0 1 0", "0 0 1", "0 1 0"};
   for (const std::string side : {"right", "left"}) {
@@ -288,10 +303,13 @@ TEST(ArmChain, AUrdfIsReadThroughMuJoCosLoader) {
     std::string parent = "torso";
     for (int i = 0; i < 6; ++i) {
       const std::string link = side + "_link" + std::to_string(i);
-      u += "<link name=\"" + link + "\"><inertial><mass value=\"0.5\"/><origin xyz=\"0 0 -0.05\"/><inertia ixx=\"0.001\" iyy=\"0.001\" "
-           "izz=\"0.001\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial><collision><geometry><sphere radius=\"0.03\"/></geometry></collision></link>";
-      u += "<joint name=\"" + side + "_" + names[i] + "\" type=\"revolute\"><parent link=\"" + parent + "\"/><child link=\"" + link +
-           "\"/><origin xyz=\"" + origins[i] + "\"/><axis xyz=\"" + axes[i] + "\"/><limit lower=\"-2.5\" upper=\"2.5\" effort=\"20\" velocity=\"3\"/></joint>";
+      u += "<link name=\"" + link +
+           "\"><inertial><mass value=\"0.5\"/><origin xyz=\"0 0 -0.05\"/><inertia ixx=\"0.001\" iyy=\"0.001\" "
+           "izz=\"0.001\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial><collision><geometry><sphere "
+           "radius=\"0.03\"/></geometry></collision></link>";
+      u += "<joint name=\"" + side + "_" + names[i] + "\" type=\"revolute\"><parent link=\"" + parent + "\"/><child link=\"" +
+           link + "\"/><origin xyz=\"" + origins[i] + "\"/><axis xyz=\"" + axes[i] +
+           "\"/><limit lower=\"-2.5\" upper=\"2.5\" effort=\"20\" velocity=\"3\"/></joint>";
       parent = link;
     }
   }
@@ -339,7 +357,8 @@ TEST(ArmChain, UnreachablePosesPlaceTheElbowFirstAndSayHowFarTheRestIs) {
 }
 
 TEST(ArmChain, TheHumanoidsAreRobotsToTheSimulatorTheirBaseFoundWithoutATorsoBody) {
-  for (const auto& [file, joints, touch] : {std::tuple{"unitree_h1/scene.xml", 8u, 0u}, std::tuple{"unitree_g1/scene.xml", 28u, 8u}}) {
+  for (const auto& [file, joints, touch] :
+       {std::tuple{"unitree_h1/scene.xml", 8u, 0u}, std::tuple{"unitree_g1/scene.xml", 28u, 8u}}) {
     const sim::ModelPtr m = sim::load_model(kModels + file);
     EXPECT_STREQ(mj_id2name(m.get(), mjOBJ_BODY, sim::robot_root_body(m.get())), "pelvis") << file;
     const sim::RobotJoints r = sim::robot_joints(m.get());
@@ -450,8 +469,8 @@ TEST(ArmChain, ForwardKinematicsEqualsTheProductOfExponentialsOnAnyAxes) {
   // on both sides of where the kinematics turns to the whole transform (1e-2)
   for (double tilt : {1e-10, 1e-8, 1e-6, 1e-4, 1e-3, 9.9e-3, 1.01e-2, 3e-2, 0.1}) {
     const Eigen::Vector3d Yt = (Y + tilt * X).normalized(), Zt = (Z + tilt * Y).normalized();
-    chains.push_back({{Y, {0, 0, 0}}, {Yt, {0.02, 0.01, -0.1}}, {Zt, {0.02, 0.0, -0.3}}, {Z, {0.03, 0.01, -0.3}},
-                      {Yt, {0.0, 0.0, -0.5}}});
+    chains.push_back(
+        {{Y, {0, 0, 0}}, {Yt, {0.02, 0.01, -0.1}}, {Zt, {0.02, 0.0, -0.3}}, {Z, {0.03, 0.01, -0.3}}, {Yt, {0.0, 0.0, -0.5}}});
   }
   for (int k = 0; k < 20; ++k) {
     std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> c;
@@ -564,7 +583,8 @@ TEST(ArmChain, UnitreeG1sHandsCloseWithTheOperatorsThroughTheirMap) {
         const int i = setup.joints[s][kArmDof + 1 + k];
         if (i >= static_cast<int>(ctx.info.joints.size())) continue;
         const int j = mj_name2id(m, mjOBJ_JOINT, ctx.info.joints[i].name.c_str());
-        d->qpos[m->jnt_qposadr[j]] = std::clamp(g.hand[static_cast<std::size_t>(k)], ctx.info.joints[i].lower, ctx.info.joints[i].upper);
+        d->qpos[m->jnt_qposadr[j]] =
+            std::clamp(g.hand[static_cast<std::size_t>(k)], ctx.info.joints[i].lower, ctx.info.joints[i].upper);
       }
       mj_kinematics(m, d.get());
       const double gap = (site(side + "thumb_touch") - site(side + "index_touch")).norm();

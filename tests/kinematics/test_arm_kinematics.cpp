@@ -80,10 +80,8 @@ TEST(Mirror, LeftIsTheMirrorImageOfRight) {
   for (int n = 0; n < 10000; ++n) {
     const ArmAngles q = random_branch_angles(rng, 0.0);
     const ArmFrames fr = forward_kinematics(right, q), fl = forward_kinematics(left, q);
-    const Pose* r[] = {&fr.shoulder_pitch, &fr.shoulder_roll, &fr.upper_arm, &fr.elbow,
-                       &fr.forearm,        &fr.tracker,       &fr.hand};
-    const Pose* l[] = {&fl.shoulder_pitch, &fl.shoulder_roll, &fl.upper_arm, &fl.elbow,
-                       &fl.forearm,        &fl.tracker,       &fl.hand};
+    const Pose* r[] = {&fr.shoulder_pitch, &fr.shoulder_roll, &fr.upper_arm, &fr.elbow, &fr.forearm, &fr.tracker, &fr.hand};
+    const Pose* l[] = {&fl.shoulder_pitch, &fl.shoulder_roll, &fl.upper_arm, &fl.elbow, &fl.forearm, &fl.tracker, &fl.hand};
     for (int i = 0; i < 7; ++i) {
       ASSERT_LE((l[i]->p - M * r[i]->p).norm(), 1e-15);
       ASSERT_LE((l[i]->R - M * r[i]->R * M).cwiseAbs().maxCoeff(), 1e-15);

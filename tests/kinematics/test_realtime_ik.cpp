@@ -23,7 +23,7 @@ TEST(RealTime, IkAndFkAllocateNothing) {
     if (n % 10 == 0) q[kElbow] = 0.0;  // singular branches too
     if (n % 15 == 0) q[kShoulderRoll] = kPi / 2;
     Pose X = tracker_pose(ArmParams{}, q);
-    if (n % 7 == 0) X.p *= 1.1;  // inconsistent
+    if (n % 7 == 0) X.p *= 1.1;                                           // inconsistent
     if (n % 13 == 0) X.p.x() = std::numeric_limits<double>::quiet_NaN();  // invalid
     poses.push_back(X);
   }

@@ -28,7 +28,7 @@ TEST(SeedErrata, Eq7HasTheWrongSignAndEq8ReturnsTheInteriorAngle) {
     const Pose X = tracker_pose(arm, q);
     const double pp = X.p.squaredNorm();
     const double c4 = std::cos(q[kElbow]);
-    EXPECT_NEAR(pp, e1 * e1 + e2 * e2 + 2 * e1 * e2 * c4, 1e-14);  // corrected
+    EXPECT_NEAR(pp, e1 * e1 + e2 * e2 + 2 * e1 * e2 * c4, 1e-14);      // corrected
     const double seed_eq7_rhs = e1 * e1 + e2 * e2 - 2 * e1 * e2 * c4;  // as printed
     EXPECT_NEAR(pp - seed_eq7_rhs, 4 * e1 * e2 * c4, 1e-14);
     const double seed_eq8 = std::acos((e1 * e1 + e2 * e2 - pp) / (2 * e1 * e2));

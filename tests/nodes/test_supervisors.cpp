@@ -28,12 +28,12 @@ std::vector<std::string> kinds(const SupervisorOutput& o) {
 struct Loop {
   SupervisorConfig config;
   ControlSupervisor sup{config};
-  double now = 0.0;                 ///< the node's clock [s]
-  double robot_t = 0.0;             ///< the robot's own clock [s]
-  std::uint64_t seq = 0;            ///< robot states sent
-  std::uint64_t answered = 0;       ///< the newest state the geometry node answered
-  bool geometry = true;             ///< it answers
-  bool interference = false;        ///< ... reporting interference
+  double now = 0.0;            ///< the node's clock [s]
+  double robot_t = 0.0;        ///< the robot's own clock [s]
+  std::uint64_t seq = 0;       ///< robot states sent
+  std::uint64_t answered = 0;  ///< the newest state the geometry node answered
+  bool geometry = true;        ///< it answers
+  bool interference = false;   ///< ... reporting interference
   std::vector<SupervisorOutput> outputs;
 
   explicit Loop(SupervisorConfig c = {}) : config(c), sup(c) {}

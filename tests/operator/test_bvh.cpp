@@ -62,7 +62,8 @@ TEST(Bvh, ImportAgreesWithIndependentForwardKinematics) {
   const Eigen::Matrix3d P = bvh_to_ulna();
   const double scale = imp.units.scale;
   EXPECT_NEAR(scale, 0.056444, 1e-12) << "a CMU skeleton's units are found from its arm length";
-  EXPECT_LE((bvh_to_ulna(b, b.joint_index("RightArm"), b.joint_index("LeftArm"), 0) - P).cwiseAbs().maxCoeff(), 1e-12) << "this skeleton faces +Z";
+  EXPECT_LE((bvh_to_ulna(b, b.joint_index("RightArm"), b.joint_index("LeftArm"), 0) - P).cwiseAbs().maxCoeff(), 1e-12)
+      << "this skeleton faces +Z";
   std::size_t frame = 0;
   int checked = 0;
   for (const auto& e : imp.session.events) {
@@ -117,8 +118,8 @@ TEST(Bvh, PostureModeReproducesTheSkeletonsArmsWithoutJumps) {
     const Eigen::Vector3d sh = P * fk_position(b, frame, side + "Arm"), el = P * fk_position(b, frame, side + "ForeArm");
     const Eigen::Vector3d up_C = R_WC.transpose() * (el - sh).normalized();
     worst_dir = std::max(worst_dir, std::acos(std::clamp(f.elbow.p.normalized().dot(up_C), -1.0, 1.0)));
-    const Eigen::Matrix3d R_forearm_C = R_WC.transpose() * (P * Rg[b.joint_index(side + "ForeArm")] * P.transpose()) *
-                                        imp.op.arms[e.side].R_TF();
+    const Eigen::Matrix3d R_forearm_C =
+        R_WC.transpose() * (P * Rg[b.joint_index(side + "ForeArm")] * P.transpose()) * imp.op.arms[e.side].R_TF();
     worst_rot = std::max(worst_rot, rotation_distance(f.tracker.R, R_forearm_C));
     if (have[e.side]) {
       for (int k = 0; k < kTrackedDof; ++k) worst_jump = std::max(worst_jump, std::abs(q.q[k] - last[e.side][k]));

@@ -34,9 +34,7 @@ struct Convention {
   Eigen::Matrix3d world = Eigen::Matrix3d::Identity();                 ///< the file's world in the original's (Z up: Rx(90))
 };
 
-Eigen::Matrix3d axis(char a, double rad) {
-  return Eigen::AngleAxisd(rad, Eigen::Vector3d::Unit(a - 'X')).toRotationMatrix();
-}
+Eigen::Matrix3d axis(char a, double rad) { return Eigen::AngleAxisd(rad, Eigen::Vector3d::Unit(a - 'X')).toRotationMatrix(); }
 
 /// Euler angles [deg] of R for rotations about `order`'s axes composed in that order.
 Eigen::Vector3d euler(const Eigen::Matrix3d& R, const std::string& order) {
@@ -54,7 +52,9 @@ std::string write(const Bvh& b, const Convention& c) {
     return it == c.rename.end() ? b.joints[j].name : it->second;
   };
   auto q_parent = [&](std::size_t j) { return b.joints[j].parent < 0 ? Eigen::Matrix3d::Identity() : Q[b.joints[j].parent]; };
-  auto offset = [&](std::size_t j) -> Eigen::Vector3d { return c.units_per_cmu * (q_parent(j).transpose() * b.joints[j].offset); };
+  auto offset = [&](std::size_t j) -> Eigen::Vector3d {
+    return c.units_per_cmu * (q_parent(j).transpose() * b.joints[j].offset);
+  };
   std::ostringstream s;
   s.precision(17);
   s << "HIERARCHY\n";
@@ -87,7 +87,8 @@ std::string write(const Bvh& b, const Convention& c) {
         const Eigen::Vector3d t = par < 0 ? Eigen::Vector3d(c.units_per_cmu * (c.world * p[j])) : offset(j);
         s << t.x() << " " << t.y() << " " << t.z() << " ";
       }
-      const Eigen::Matrix3d L = par < 0 ? Eigen::Matrix3d(c.world * R[j] * Q[j]) : Eigen::Matrix3d(Q[par].transpose() * R[par].transpose() * R[j] * Q[j]);
+      const Eigen::Matrix3d L = par < 0 ? Eigen::Matrix3d(c.world * R[j] * Q[j])
+                                        : Eigen::Matrix3d(Q[par].transpose() * R[par].transpose() * R[j] * Q[j]);
       const Eigen::Vector3d e = euler(L, c.order);
       s << e.x() << " " << e.y() << " " << e.z() << (j + 1 < b.joints.size() ? " " : "\n");
     }
@@ -109,7 +110,8 @@ std::vector<ArmAngles> retargeted(const BvhImport& imp) {
       torso = &e;
       continue;
     }
-    const op::RetargetResult r = op::retarget(imp.op, e.side, robot[e.side], e.tracker.X_ST, chest, {}, measured_shoulder(torso, e.side));
+    const op::RetargetResult r =
+        op::retarget(imp.op, e.side, robot[e.side], e.tracker.X_ST, chest, {}, measured_shoulder(torso, e.side));
     out.push_back(ik[e.side].solve(r.X_ST).q);
   }
   return out;
@@ -162,7 +164,8 @@ std::vector<Convention> five_conventions(const Bvh& original) {
        [](const std::string& j) {
          return j == "RightArm" ? axis('Z', 45 * kDeg) : j == "LeftArm" ? axis('Z', -45 * kDeg) : Eigen::Matrix3d::Identity();
        },
-       "ZYX", 1.0, true, [] {
+       "ZYX", 1.0, true,
+       [] {
          auto m = names("chest", "Collar", "Shldr", "ForeArm", "Hand", false);
          for (auto& [k, v] : m) v[0] = static_cast<char>(std::tolower(v[0]));  // rShldr, lForeArm
          return m;
@@ -185,7 +188,8 @@ TEST(BvhConventions, TheSameMotionWrittenFiveWaysImportsToTheSameRobotJoints) {
     ASSERT_EQ(q.size(), reference.size()) << c.name;
     double worst = 0;
     for (std::size_t i = 0; i < q.size(); ++i) {
-      for (int k = 0; k < kTrackedDof; ++k) worst = std::max(worst, std::abs(std::remainder(q[i][k] - reference[i][k], 2 * std::numbers::pi)));
+      for (int k = 0; k < kTrackedDof; ++k)
+        worst = std::max(worst, std::abs(std::remainder(q[i][k] - reference[i][k], 2 * std::numbers::pi)));
     }
     EXPECT_LE(worst, 1e-9) << c.name << ": the robot's joints [rad]";
     EXPECT_NEAR(imp.units.scale * c.units_per_cmu, 0.056444, 1e-9) << c.name << ": the units found (" << imp.units.unit << ")";
@@ -193,9 +197,7 @@ TEST(BvhConventions, TheSameMotionWrittenFiveWaysImportsToTheSameRobotJoints) {
   }
 }
 
-double angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b));
-}
+double angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
 
 /// Measured independently of the importer, from where the original clip's joints are: the
 /// anatomical chest frame (up from the hips to the chest, left from the right to the left
@@ -275,7 +277,8 @@ TEST(BvhConventions, AFileWithZUpImportsStandingAndTheUpAxisCanBeGiven) {
   ASSERT_EQ(q.size(), reference.size());
   double worst = 0;
   for (std::size_t i = 0; i < q.size(); ++i) {
-    for (int k = 0; k < kTrackedDof; ++k) worst = std::max(worst, std::abs(std::remainder(q[i][k] - reference[i][k], 2 * std::numbers::pi)));
+    for (int k = 0; k < kTrackedDof; ++k)
+      worst = std::max(worst, std::abs(std::remainder(q[i][k] - reference[i][k], 2 * std::numbers::pi)));
   }
   EXPECT_LE(worst, 1e-9);
   for (const auto& e : imp.session.events) {
@@ -288,11 +291,12 @@ TEST(BvhConventions, AFileWithZUpImportsStandingAndTheUpAxisCanBeGiven) {
   const BvhImport lying = import_text(write(original, z_up), as_y);
   EXPECT_EQ(lying.up.from, "--up");
   EXPECT_LT(std::abs(lying.session.events.front().torso.R(2, 2)), 0.2);
-  EXPECT_THROW(import_text(write(original, z_up), [] {
-                 BvhImportOptions o;
-                 o.up = "w";
-                 return o;
-               }()),
+  EXPECT_THROW(import_text(write(original, z_up),
+                           [] {
+                             BvhImportOptions o;
+                             o.up = "w";
+                             return o;
+                           }()),
                std::runtime_error);
 }
 
@@ -340,8 +344,9 @@ TEST(BvhConventions, BonesAreFoundByTheirNamesCommonSchemes) {
   auto daz = bones_of(names("chest", "collar", "shldr", "forearm", "hand", false));
   EXPECT_EQ(daz["right_upper_arm"], "Rshldr");
   EXPECT_EQ(daz["left_hand"], "Lhand");
-  std::map<std::string, std::string> sew = {{"RightArm", "right_shoulder"}, {"RightForeArm", "right-elbow"}, {"RightHand", "RIGHT_WRIST"},
-                                            {"LeftArm", "left_shoulder"}, {"LeftForeArm", "left-elbow"}, {"LeftHand", "LEFT_WRIST"},
+  std::map<std::string, std::string> sew = {{"RightArm", "right_shoulder"},    {"RightForeArm", "right-elbow"},
+                                            {"RightHand", "RIGHT_WRIST"},      {"LeftArm", "left_shoulder"},
+                                            {"LeftForeArm", "left-elbow"},     {"LeftHand", "LEFT_WRIST"},
                                             {"RightShoulder", "right_collar"}, {"LeftShoulder", "left_collar"}};
   auto joints = bones_of(sew);
   EXPECT_EQ(joints["right_upper_arm"], "right_shoulder");
@@ -353,8 +358,9 @@ TEST(BvhConventions, BonesAreFoundByTheirNamesCommonSchemes) {
   o.right_forearm = "RightArm";
   o.right_arm = "RightShoulder";
   EXPECT_EQ(find_bones(original, o).hand[0], original.joint_index("RightForeArm"));
-  std::istringstream none("HIERARCHY\nROOT Hips\n{\nCHANNELS 3 Xrotation Yrotation Zrotation\nJOINT Spine\n{\nOFFSET 0 1 0\n}\n}\n"
-                          "MOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n");
+  std::istringstream none(
+      "HIERARCHY\nROOT Hips\n{\nCHANNELS 3 Xrotation Yrotation Zrotation\nJOINT Spine\n{\nOFFSET 0 1 0\n}\n}\n"
+      "MOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n");
   const Bvh no_arms = read_bvh(none, "x.bvh", 200);
   try {
     find_bones(no_arms, {});
@@ -375,14 +381,18 @@ TEST(BvhConventions, TheUnitsComeFromTheSkeletonsHeight) {
       s << x * units_per_m << " " << y * units_per_m << " " << z * units_per_m;
       return s.str();
     };
-    std::string t = "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n";
+    std::string t =
+        "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n";
     t += "JOINT Spine\n{\nOFFSET " + v(0, 0.25, 0) + "\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
     t += "JOINT Neck\n{\nOFFSET " + v(0, 0.30, 0) + "\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
-    t += "JOINT Head\n{\nOFFSET " + v(0, 0.10, 0) + "\nCHANNELS 3 Zrotation Xrotation Yrotation\nEnd Site\n{\nOFFSET " + v(0, 0.20, 0) + "\n}\n}\n}\n";
+    t += "JOINT Head\n{\nOFFSET " + v(0, 0.10, 0) + "\nCHANNELS 3 Zrotation Xrotation Yrotation\nEnd Site\n{\nOFFSET " +
+         v(0, 0.20, 0) + "\n}\n}\n}\n";
     for (const char* side : {"Right", "Left"}) {
       const double x = side[0] == 'R' ? -1 : 1;
-      t += std::string("JOINT ") + side + "Arm\n{\nOFFSET " + v(0.2 * x, 0.25, 0) + "\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
-      t += std::string("JOINT ") + side + "ForeArm\n{\nOFFSET " + v(0.3 * x, 0, 0) + "\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
+      t +=
+          std::string("JOINT ") + side + "Arm\n{\nOFFSET " + v(0.2 * x, 0.25, 0) + "\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
+      t += std::string("JOINT ") + side + "ForeArm\n{\nOFFSET " + v(0.3 * x, 0, 0) +
+           "\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
       t += std::string("JOINT ") + side + "Hand\n{\nOFFSET " + v(0.25 * x, 0, 0) + "\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
       t += "End Site\n{\nOFFSET " + v(0.1 * x, 0, 0) + "\n}\n}\n}\n}\n";
     }
@@ -398,7 +408,8 @@ TEST(BvhConventions, TheUnitsComeFromTheSkeletonsHeight) {
     for (int k = 0; k < 3 + 15 * 3; ++k) t += " 0";  // the hips' rotation, then 15 joints
     return t + "\n";
   };
-  for (const auto& [units_per_m, unit] : std::vector<std::pair<double, std::string>>{{100.0, "cm"}, {1.0, "m"}, {1 / 0.0254, "inch"}}) {
+  for (const auto& [units_per_m, unit] :
+       std::vector<std::pair<double, std::string>>{{100.0, "cm"}, {1.0, "m"}, {1 / 0.0254, "inch"}}) {
     const std::string text = person(units_per_m);
     std::istringstream in(text);
     const Bvh b = read_bvh(in, "person.bvh", text.size());

@@ -35,22 +35,24 @@ struct TJoint {
   bool end = false;
   Eigen::Vector3d end_site = Eigen::Vector3d::Zero();
   bool positions = false;  ///< position channels (the root; a pelvis under a ground root)
-  char kind = 's';         ///< how it moves: g ground root, p pelvis, s spine, n neck, c collar, u upper arm, t twist, f forearm, h hand, l leg, x fixed
+  char kind =
+      's';  ///< how it moves: g ground root, p pelvis, s spine, n neck, c collar, u upper arm, t twist, f forearm, h hand, l leg, x fixed
 };
 
 /// How a set names and arranges its bones.
 struct Style {
   std::string label;
-  std::string ground;                     ///< a ground-projection root's name ("": none)
+  std::string ground;  ///< a ground-projection root's name ("": none)
   std::string pelvis;
-  std::vector<std::string> spine;         ///< pelvis to chest, the last one the chest
+  std::vector<std::string> spine;  ///< pelvis to chest, the last one the chest
   std::string neck, head;
-  std::function<std::string(const std::string& part, int side)> name;  ///< part: collar, upper, upper2, fore, fore2, hand, thigh, shin, foot, toe
-  bool twist = false;                     ///< upper2 and fore2: twist bones half-way down the upper arm and forearm
-  bool collars = true;                    ///< false: the upper arms hang from the chest (Kinect's)
-  int legs_on = -1;                       ///< the thighs hang from this spine bone (Biped's: its Spine), -1: the pelvis
-  bool arms_on_neck = false;              ///< the collars hang from the neck (Biped)
-  bool ik_bones = false;                  ///< IK helper bones under the ground root (Unreal's)
+  std::function<std::string(const std::string& part, int side)>
+      name;                   ///< part: collar, upper, upper2, fore, fore2, hand, thigh, shin, foot, toe
+  bool twist = false;         ///< upper2 and fore2: twist bones half-way down the upper arm and forearm
+  bool collars = true;        ///< false: the upper arms hang from the chest (Kinect's)
+  int legs_on = -1;           ///< the thighs hang from this spine bone (Biped's: its Spine), -1: the pelvis
+  bool arms_on_neck = false;  ///< the collars hang from the neck (Biped)
+  bool ik_bones = false;      ///< IK helper bones under the ground root (Unreal's)
   bool legs = true;
   double units_per_m = 100.0;
   Eigen::Matrix3d rest = Eigen::Matrix3d::Identity();  ///< Q: every bone's frame turned by it (a lying rest pose)
@@ -87,8 +89,13 @@ TSkeleton build(const Style& st) {
   for (int s = 0; s < 2; ++s) {
     const double x = s == 0 ? -1 : 1;
     const int collar = !st.collars ? top
-                                   : k.add({st.name("collar", s), st.arms_on_neck ? neck : top,
-                                            {x * 0.03, st.arms_on_neck ? -0.02 : 0.05, 0}, false, {}, false, 'c'});
+                                   : k.add({st.name("collar", s),
+                                            st.arms_on_neck ? neck : top,
+                                            {x * 0.03, st.arms_on_neck ? -0.02 : 0.05, 0},
+                                            false,
+                                            {},
+                                            false,
+                                            'c'});
     const Eigen::Vector3d to_upper = st.collars ? Eigen::Vector3d(x * 0.14, 0, 0) : Eigen::Vector3d(x * 0.17, 0.05, 0);
     int j = k.add({st.name("upper", s), collar, to_upper, false, {}, false, 'u'});
     double upper = 0.29, fore = 0.24;
@@ -105,7 +112,13 @@ TSkeleton build(const Style& st) {
   }
   for (int s = 0; st.legs && s < 2; ++s) {
     const double x = s == 0 ? -1 : 1;
-    int j = k.add({st.name("thigh", s), st.legs_on < 0 ? pelvis : spine[st.legs_on], {x * 0.09, st.legs_on < 0 ? -0.06 : -0.09, 0}, false, {}, false, 'l'});
+    int j = k.add({st.name("thigh", s),
+                   st.legs_on < 0 ? pelvis : spine[st.legs_on],
+                   {x * 0.09, st.legs_on < 0 ? -0.06 : -0.09, 0},
+                   false,
+                   {},
+                   false,
+                   'l'});
     j = k.add({st.name("shin", s), j, {0, -0.43, 0}, false, {}, false, 'l'});
     j = k.add({st.name("foot", s), j, {0, -0.42, 0}, false, {}, false, 'l'});
     k.add({st.name("toe", s), j, {0, -0.06, 0.12}, true, {0, 0, 0.05}, false, 'l'});
@@ -122,8 +135,8 @@ TSkeleton build(const Style& st) {
 /// pelvis moves up to 1.1 m away from it, bobs and crouches (frame 0 is crouched: no rest
 /// pose), leans and turns a full circle; every other joint turns about all three axes.
 struct TFrame {
-  std::vector<Eigen::Matrix3d> L;   ///< local rotations
-  std::vector<Eigen::Vector3d> t;   ///< translations of the joints with position channels [m]
+  std::vector<Eigen::Matrix3d> L;  ///< local rotations
+  std::vector<Eigen::Vector3d> t;  ///< translations of the joints with position channels [m]
 };
 
 TFrame motion(const TSkeleton& k, int f, int n) {
@@ -144,15 +157,32 @@ TFrame motion(const TSkeleton& k, int f, int n) {
         t = Eigen::Vector3d(1.1 * std::cos(w), 0.65 + 0.3 * (1 - std::cos(w)) / 2, 0.7 * std::sin(w));  // [m]
         L = rot('Y', w) * rot('X', wave(20, 3, 0)) * rot('Z', wave(15, 2, 1));
         break;
-      case 's': L = rot('Z', wave(8, 2, 0)) * rot('X', wave(10, 3, 1)) * rot('Y', wave(12, 1, 2)); break;
-      case 'n': L = rot('Z', wave(10, 2, 0)) * rot('X', wave(15, 3, 1)) * rot('Y', wave(25, 1, 2)); break;
-      case 'c': L = rot('Z', wave(10, 2, 0)) * rot('Y', wave(10, 3, 1)); break;
-      case 'u': L = rot('Z', wave(50, 2, 0) - (J.offset.x() < 0 ? -40 : 40) * kDeg) * rot('X', wave(30, 3, 1)) * rot('Y', wave(40, 1, 2)); break;
-      case 't': L = rot('X', wave(30, 2, 0)); break;
-      case 'f': L = rot('Y', (J.offset.x() < 0 ? 1 : -1) * (50 * kDeg + wave(45, 3, 0))) * rot('X', wave(40, 2, 1)); break;
-      case 'h': L = rot('Z', wave(20, 2, 0)) * rot('Y', wave(20, 3, 1)); break;
-      case 'l': L = rot('X', wave(30, 2, 0) - 20 * kDeg) * rot('Z', wave(8, 3, 1)); break;
-      default: break;
+      case 's':
+        L = rot('Z', wave(8, 2, 0)) * rot('X', wave(10, 3, 1)) * rot('Y', wave(12, 1, 2));
+        break;
+      case 'n':
+        L = rot('Z', wave(10, 2, 0)) * rot('X', wave(15, 3, 1)) * rot('Y', wave(25, 1, 2));
+        break;
+      case 'c':
+        L = rot('Z', wave(10, 2, 0)) * rot('Y', wave(10, 3, 1));
+        break;
+      case 'u':
+        L = rot('Z', wave(50, 2, 0) - (J.offset.x() < 0 ? -40 : 40) * kDeg) * rot('X', wave(30, 3, 1)) * rot('Y', wave(40, 1, 2));
+        break;
+      case 't':
+        L = rot('X', wave(30, 2, 0));
+        break;
+      case 'f':
+        L = rot('Y', (J.offset.x() < 0 ? 1 : -1) * (50 * kDeg + wave(45, 3, 0))) * rot('X', wave(40, 2, 1));
+        break;
+      case 'h':
+        L = rot('Z', wave(20, 2, 0)) * rot('Y', wave(20, 3, 1));
+        break;
+      case 'l':
+        L = rot('X', wave(30, 2, 0) - 20 * kDeg) * rot('Z', wave(8, 3, 1));
+        break;
+      default:
+        break;
     }
     fr.L.push_back(L);
     fr.t.push_back(t);
@@ -194,8 +224,9 @@ std::string write(const TSkeleton& k, const Style& st, int n) {
       s << "}\n";
       open.pop_back();
     }
-    s << (J.parent < 0 ? "ROOT " : "JOINT ") << (J.name == "(root)" ? "" : J.name) << "\n{\n  OFFSET " << (J.parent < 0 ? "0 0 0" : vec(J.offset)) << "\n  CHANNELS "
-      << (J.positions ? "6 Xposition Yposition Zposition " : "3 ") << "Zrotation Xrotation Yrotation\n";
+    s << (J.parent < 0 ? "ROOT " : "JOINT ") << (J.name == "(root)" ? "" : J.name) << "\n{\n  OFFSET "
+      << (J.parent < 0 ? "0 0 0" : vec(J.offset)) << "\n  CHANNELS " << (J.positions ? "6 Xposition Yposition Zposition " : "3 ")
+      << "Zrotation Xrotation Yrotation\n";
     if (J.end) s << "  End Site\n  {\n    OFFSET " << vec(J.end_site) << "\n  }\n";
     open.push_back(static_cast<int>(j));
   }
@@ -206,7 +237,8 @@ std::string write(const TSkeleton& k, const Style& st, int n) {
     for (std::size_t j = 0; j < k.joints.size(); ++j) {
       const TJoint& J = k.joints[j];
       if (J.positions) {
-        const Eigen::Vector3d t = J.parent < 0 ? Eigen::Vector3d(st.units_per_m * fr.t[j]) : Eigen::Vector3d(st.units_per_m * (Q.transpose() * fr.t[j]));
+        const Eigen::Vector3d t = J.parent < 0 ? Eigen::Vector3d(st.units_per_m * fr.t[j])
+                                               : Eigen::Vector3d(st.units_per_m * (Q.transpose() * fr.t[j]));
         s << t.x() << " " << t.y() << " " << t.z() << " ";
       }
       const Eigen::Matrix3d L = J.parent < 0 ? Eigen::Matrix3d(fr.L[j] * Q) : Eigen::Matrix3d(Q.transpose() * fr.L[j] * Q);
@@ -239,7 +271,8 @@ Worst check(const Style& st, const std::string& truth_pelvis, const BvhImportOpt
   std::string matched;
   for (const auto& [role, bone] : imp.bones.matched) matched += role + "=" + bone + " ";
   testing::Test::RecordProperty(st.label + " roles", matched);
-  testing::Test::RecordProperty(st.label + " units", imp.units.unit + ": " + imp.units.from + "; up " + imp.up.name + " from " + imp.up.from);
+  testing::Test::RecordProperty(st.label + " units",
+                                imp.units.unit + ": " + imp.units.from + "; up " + imp.up.name + " from " + imp.up.from);
   EXPECT_NEAR(imp.units.scale * st.units_per_m, 1.0, 1e-12) << st.label << ": " << imp.units.unit << " from " << imp.units.from;
   const double m = imp.units.scale * st.units_per_m;  // file metres to true metres (1 when the units are right)
   Worst w;
@@ -257,7 +290,8 @@ Worst check(const Style& st, const std::string& truth_pelvis, const BvhImportOpt
     C << left.cross(up), left, up;
     if (e.type == OperatorEvent::Type::kTorso) {
       torso = &e;
-      w.spine = std::max(w.spine, std::abs(angle(e.torso.R.col(2), Eigen::Vector3d::UnitZ()) - angle(up, Eigen::Vector3d::UnitY())));
+      w.spine =
+          std::max(w.spine, std::abs(angle(e.torso.R.col(2), Eigen::Vector3d::UnitZ()) - angle(up, Eigen::Vector3d::UnitY())));
       continue;
     }
     const auto& a = imp.op.arms[e.side];
@@ -274,7 +308,8 @@ Worst check(const Style& st, const std::string& truth_pelvis, const BvhImportOpt
 }
 
 void expect_exact(const Worst& w, const std::string& label) {
-  testing::Test::RecordProperty(label, testing::PrintToString(std::vector<double>{w.spine, w.upper_arm, w.forearm, w.upper_len, w.fore_len}));
+  testing::Test::RecordProperty(
+      label, testing::PrintToString(std::vector<double>{w.spine, w.upper_arm, w.forearm, w.upper_len, w.fore_len}));
   EXPECT_LE(w.spine, 1e-9) << label << ": the spine's angle from the vertical [rad]";
   EXPECT_LE(w.upper_arm, 1e-9) << label << ": the upper arm's direction in the chest frame [rad]";
   EXPECT_LE(w.forearm, 1e-9) << label << ": the forearm's direction in the chest frame [rad]";
@@ -283,7 +318,7 @@ void expect_exact(const Worst& w, const std::string& label) {
 }
 
 std::function<std::string(const std::string&, int)> suffixed(std::map<std::string, std::string> parts, const std::string& r,
-                                                              const std::string& l) {
+                                                             const std::string& l) {
   return [parts, r, l](const std::string& part, int side) { return parts.at(part) + (side == 0 ? r : l); };
 }
 
@@ -297,8 +332,14 @@ Style ground_rooted(const std::string& ground) {
   st.spine = {"Spine", "Chest"};
   st.neck = "Neck";
   st.head = "Head";
-  st.name = suffixed({{"collar", "Shoulder"}, {"upper", "UpperArm"}, {"fore", "LowerArm"}, {"hand", "Hand"},
-                      {"thigh", "UpperLeg"}, {"shin", "LowerLeg"}, {"foot", "Foot"}, {"toe", "Toes"}},
+  st.name = suffixed({{"collar", "Shoulder"},
+                      {"upper", "UpperArm"},
+                      {"fore", "LowerArm"},
+                      {"hand", "Hand"},
+                      {"thigh", "UpperLeg"},
+                      {"shin", "LowerLeg"},
+                      {"foot", "Foot"},
+                      {"toe", "Toes"}},
                      "_R", "_L");
   return st;
 }
@@ -335,12 +376,19 @@ TEST(BvhSkeletons, TheUnitsComeFromBoneLengthsWhateverThePose) {
   st.spine = {"spine_01", "spine_02", "spine_03"};
   st.neck = "neck_01";
   st.head = "head";
-  st.name = suffixed({{"collar", "clavicle"}, {"upper", "upperarm"}, {"fore", "lowerarm"}, {"hand", "hand"},
-                      {"thigh", "thigh"}, {"shin", "calf"}, {"foot", "foot"}, {"toe", "ball"}},
+  st.name = suffixed({{"collar", "clavicle"},
+                      {"upper", "upperarm"},
+                      {"fore", "lowerarm"},
+                      {"hand", "hand"},
+                      {"thigh", "thigh"},
+                      {"shin", "calf"},
+                      {"foot", "foot"},
+                      {"toe", "ball"}},
                      "_r", "_l");
   st.ik_bones = true;
   st.rest = rot('X', -90 * kDeg);
-  for (const auto& [units_per_m, unit] : std::vector<std::pair<double, std::string>>{{100.0, "cm"}, {1.0, "m"}, {1 / 0.0254, "inch"}}) {
+  for (const auto& [units_per_m, unit] :
+       std::vector<std::pair<double, std::string>>{{100.0, "cm"}, {1.0, "m"}, {1 / 0.0254, "inch"}}) {
     st.units_per_m = units_per_m;
     st.label = "unreal names, lying rest pose, " + unit;
     BvhImport imp;
@@ -372,9 +420,10 @@ TEST(BvhSkeletons, TheShoulderIsTheUpperArmJointNotTheCollarOrATwistBone) {
   daz.head = "head";
   daz.twist = true;
   daz.name = [](const std::string& part, int side) {
-    static const std::map<std::string, std::string> m = {{"collar", "Collar"}, {"upper", "ShldrBend"}, {"upper2", "ShldrTwist"},
-                                                         {"fore", "ForearmBend"}, {"fore2", "ForearmTwist"}, {"hand", "Hand"},
-                                                         {"thigh", "Thigh"}, {"shin", "Shin"}, {"foot", "Foot"}, {"toe", "Toe"}};
+    static const std::map<std::string, std::string> m = {
+        {"collar", "Collar"},      {"upper", "ShldrBend"}, {"upper2", "ShldrTwist"}, {"fore", "ForearmBend"},
+        {"fore2", "ForearmTwist"}, {"hand", "Hand"},       {"thigh", "Thigh"},       {"shin", "Shin"},
+        {"foot", "Foot"},          {"toe", "Toe"}};
     return (side == 0 ? "r" : "l") + m.at(part);
   };
   BvhImport imp;
@@ -416,7 +465,8 @@ TEST(BvhSkeletons, TheShoulderIsTheUpperArmJointNotTheCollarOrATwistBone) {
 
 TEST(BvhSkeletons, PublicSetsNamingAndShapesAreRecognised) {
   auto prefixed = [](const std::string& prefix, std::map<std::string, std::string> parts) {
-    return [prefix, parts](const std::string& part, int side) { return prefix + (side == 0 ? "Right" : "Left") + parts.at(part); };
+    return
+        [prefix, parts](const std::string& part, int side) { return prefix + (side == 0 ? "Right" : "Left") + parts.at(part); };
   };
   const std::map<std::string, std::string> hik = {{"collar", "Shoulder"}, {"upper", "Arm"},   {"fore", "ForeArm"},
                                                   {"hand", "Hand"},       {"thigh", "UpLeg"}, {"shin", "Leg"},
@@ -434,7 +484,7 @@ TEST(BvhSkeletons, PublicSetsNamingAndShapesAreRecognised) {
   std::vector<Style> sets;
   Style cmu = named("CMU", "", {"LowerBack", "Spine", "Spine1"});  // as converted to BVH: LHipJoint above the thigh, CMU units
   cmu.name = [](const std::string& part, int side) {
-    static const std::map<std::string, std::string> m = {{"collar", "Shoulder"}, {"upper", "Arm"}, {"fore", "ForeArm"},
+    static const std::map<std::string, std::string> m = {{"collar", "Shoulder"}, {"upper", "Arm"},  {"fore", "ForeArm"},
                                                          {"hand", "Hand"},       {"shin", "UpLeg"}, {"foot", "Leg"},
                                                          {"toe", "Foot"}};
     if (part == "thigh") return std::string(side == 0 ? "RHipJoint" : "LHipJoint");
@@ -445,7 +495,8 @@ TEST(BvhSkeletons, PublicSetsNamingAndShapesAreRecognised) {
   Style mixamo = named("Mixamo", "mixamorig:", {"Spine", "Spine1", "Spine2"});  // in cm
   mixamo.name = prefixed("mixamorig:", hik);
   sets.push_back(mixamo);
-  Style lafan = named("LAFAN1", "", {"Spine", "Spine1", "Spine2"});  // the bones' frames along X: the zero pose lies on its side; cm
+  Style lafan =
+      named("LAFAN1", "", {"Spine", "Spine1", "Spine2"});  // the bones' frames along X: the zero pose lies on its side; cm
   auto parts = hik;
   parts["toe"] = "Toe";
   lafan.name = prefixed("", parts);
@@ -459,16 +510,23 @@ TEST(BvhSkeletons, PublicSetsNamingAndShapesAreRecognised) {
   Style xsens = named("Xsens MVN", "", {});  // Pelvis, L5, L3, T12, T8; RightUpperLeg; in cm
   xsens.pelvis = "Pelvis";
   xsens.spine = {"L5", "L3", "T12", "T8"};
-  xsens.name = prefixed("", {{"collar", "Shoulder"}, {"upper", "UpperArm"}, {"fore", "ForeArm"}, {"hand", "Hand"},
-                             {"thigh", "UpperLeg"}, {"shin", "LowerLeg"}, {"foot", "Foot"}, {"toe", "Toe"}});
+  xsens.name = prefixed("", {{"collar", "Shoulder"},
+                             {"upper", "UpperArm"},
+                             {"fore", "ForeArm"},
+                             {"hand", "Hand"},
+                             {"thigh", "UpperLeg"},
+                             {"shin", "LowerLeg"},
+                             {"foot", "Foot"},
+                             {"toe", "Toe"}});
   sets.push_back(xsens);
   Style kinect = named("Kinect", "", {});  // the side last, no collars, the hips as leg joints; in m
   kinect.pelvis = "SpineBase";
   kinect.spine = {"SpineMid", "SpineShoulder"};
   kinect.collars = false;
   kinect.name = [](const std::string& part, int side) {
-    static const std::map<std::string, std::string> m = {{"upper", "Shoulder"}, {"fore", "Elbow"}, {"hand", "Wrist"}, {"thigh", "Hip"},
-                                                         {"shin", "Knee"},      {"foot", "Ankle"}, {"toe", "Foot"}};
+    static const std::map<std::string, std::string> m = {{"upper", "Shoulder"}, {"fore", "Elbow"}, {"hand", "Wrist"},
+                                                         {"thigh", "Hip"},      {"shin", "Knee"},  {"foot", "Ankle"},
+                                                         {"toe", "Foot"}};
     return m.at(part) + (side == 0 ? "Right" : "Left");
   };
   kinect.units_per_m = 1.0;
@@ -476,8 +534,9 @@ TEST(BvhSkeletons, PublicSetsNamingAndShapesAreRecognised) {
   Style motive = named("OptiTrack Motive", "Take001_", {"Ab", "Chest"});  // a numbered take prefix, LUArm, LFArm; in mm
   motive.pelvis = "Take001_Hip";
   motive.name = [](const std::string& part, int side) {
-    static const std::map<std::string, std::string> m = {{"collar", "Shoulder"}, {"upper", "UArm"}, {"fore", "FArm"}, {"hand", "Hand"},
-                                                         {"thigh", "Thigh"},     {"shin", "Shin"},  {"foot", "Foot"}, {"toe", "Toe"}};
+    static const std::map<std::string, std::string> m = {{"collar", "Shoulder"}, {"upper", "UArm"},  {"fore", "FArm"},
+                                                         {"hand", "Hand"},       {"thigh", "Thigh"}, {"shin", "Shin"},
+                                                         {"foot", "Foot"},       {"toe", "Toe"}};
     return std::string("Take001_") + (side == 0 ? "R" : "L") + m.at(part);
   };
   motive.units_per_m = 1000.0;

@@ -17,9 +17,10 @@ constexpr double kPi = std::numbers::pi;
 struct Person {
   Side side = Side::kRight;
   Eigen::Vector3d shoulder_W{0.02, -0.19, 1.42};
-  double upper = 0.29, axial = 0.22;  // shoulder-elbow; elbow to the axis point level with the tracker
+  double upper = 0.29, axial = 0.22;       // shoulder-elbow; elbow to the axis point level with the tracker
   Eigen::Vector3d p_FT{0.03, 0.005, 0.0};  // the tracker origin in F (off the axis)
-  Eigen::Matrix3d R_FT = (Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  Eigen::Matrix3d R_FT =
+      (Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX())).toRotationMatrix();
 
   ArmParams arm() const {
     ArmParams a;
@@ -53,21 +54,21 @@ std::vector<CalibrationSample> sequence(const Person& p, double pos_noise, doubl
     }
   };
   const ArmAngles hang{0, 0, 0, -0.1, 0, 0};
-  segment(hang, {-1.3, 0, 0, -0.1, 0, 0}, 150);        // forward
+  segment(hang, {-1.3, 0, 0, -0.1, 0, 0}, 150);  // forward
   segment({-1.3, 0, 0, -0.1, 0, 0}, hang, 150);
-  segment(hang, {0, -1.2, 0, -0.1, 0, 0}, 150);        // sideways
+  segment(hang, {0, -1.2, 0, -0.1, 0, 0}, 150);  // sideways
   segment({0, -1.2, 0, -0.1, 0, 0}, hang, 150);
-  segment(hang, {-0.4, -0.2, 0.3, -2.0, 0, 0}, 150);   // elbow bend
+  segment(hang, {-0.4, -0.2, 0.3, -2.0, 0, 0}, 150);  // elbow bend
   segment({-0.4, -0.2, 0.3, -2.0, 0, 0}, {-0.4, -0.2, 0.3, -1.2, 0, 0}, 100);
-  segment({-0.4, -0.2, 0.3, -1.2, 0, 0}, {-0.4, -0.2, 0.3, -1.2, 1.2, 0}, 100);   // twists
+  segment({-0.4, -0.2, 0.3, -1.2, 0, 0}, {-0.4, -0.2, 0.3, -1.2, 1.2, 0}, 100);  // twists
   segment({-0.4, -0.2, 0.3, -1.2, 1.2, 0}, {-0.4, -0.2, 0.3, -1.2, -1.2, 0}, 200);
   std::vector<CalibrationSample> out;
   for (const auto& q : qs) {
     CalibrationSample s;
     s.X_WT = p.tracker_W(q);
     s.X_WT.p += pos_noise * Eigen::Vector3d(n(rng), n(rng), n(rng));
-    s.X_WT.R = Eigen::AngleAxisd(rot_noise * n(rng), Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized()).toRotationMatrix() *
-               s.X_WT.R;
+    s.X_WT.R =
+        Eigen::AngleAxisd(rot_noise * n(rng), Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized()).toRotationMatrix() * s.X_WT.R;
     out.push_back(s);
   }
   return out;

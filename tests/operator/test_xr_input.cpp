@@ -105,7 +105,8 @@ TEST(XrInput, WebXrAxesBecomeUlnas) {
   EXPECT_NEAR(w.p.x(), 0.5, 1e-15) << "ahead is +X";
   EXPECT_NEAR(w.p.y(), -0.1, 1e-15) << "right is −Y";
   EXPECT_NEAR(w.p.z(), 1.6, 1e-15) << "up is +Z";
-  EXPECT_NEAR((w.R * Eigen::Vector3d(0, 0, -1) - Eigen::Vector3d::UnitX()).norm(), 0.0, 1e-15) << "a level headset looks along +X";
+  EXPECT_NEAR((w.R * Eigen::Vector3d(0, 0, -1) - Eigen::Vector3d::UnitX()).norm(), 0.0, 1e-15)
+      << "a level headset looks along +X";
 }
 
 // The headset's orientation in the torso reference (what a robot's neck aims its head by): the
@@ -125,7 +126,8 @@ TEST(XrInput, TheHeadIsItsTurnFromAheadInTheTorsoReference) {
     EXPECT_LT(ahead.head.q_CH.angularDistance(Eigen::Quaterniond::Identity()), 1e-9) << "looking ahead: identity";
     for (int k = 0; k < 10; ++k) {
       // turned left (+Z), nodding down (+Y: X toward −Z), tilted (X)
-      const Eigen::Matrix3d R_CH = rot_z(1.2 * u(rng)) * Eigen::AngleAxisd(0.6 * u(rng), Eigen::Vector3d::UnitY()).toRotationMatrix() *
+      const Eigen::Matrix3d R_CH = rot_z(1.2 * u(rng)) *
+                                   Eigen::AngleAxisd(0.6 * u(rng), Eigen::Vector3d::UnitY()).toRotationMatrix() *
                                    Eigen::AngleAxisd(0.4 * u(rng), Eigen::Vector3d::UnitX()).toRotationMatrix();
       const Pose head{rot_z(o.yaw) * R_CH * kA, o.head().p};
       f = *parse_xr_frame(message(o, head, o.hanging(0), o.hanging(1), 1.0 + k, false), nullptr);
@@ -246,7 +248,8 @@ TEST(XrInput, BadMessagesAreRefusedSayingWhy) {
 TEST(XrSource, TwoIoThreadsAndTheLoop) {
   std::mt19937 rng(9);
   const Operator o = random_operator(rng);
-  teleop::XrSource src({}, {ArmParams{}, ArmParams{}}, hand::GloveMapper(hand::builtin_layout("webxr-hand"), hand::ulna_hand_map()));
+  teleop::XrSource src({}, {ArmParams{}, ArmParams{}},
+                       hand::GloveMapper(hand::builtin_layout("webxr-hand"), hand::ulna_hand_map()));
   src.on_message(1, true, message(o, o.head(), o.hanging(0), o.hanging(1), 0.5, true));  // session 1 calibrates: the owner
   ASSERT_TRUE(src.calibrated());
   constexpr int kFrames = 3000;
@@ -315,7 +318,8 @@ TEST(XrSource, TwoIoThreadsAndTheLoop) {
 TEST(XrSource, FramesWhoseTimeDoesNotAdvanceAreRejected) {
   std::mt19937 rng(21);
   const Operator o = random_operator(rng);
-  teleop::XrSource src({}, {ArmParams{}, ArmParams{}}, hand::GloveMapper(hand::builtin_layout("webxr-hand"), hand::ulna_hand_map()));
+  teleop::XrSource src({}, {ArmParams{}, ArmParams{}},
+                       hand::GloveMapper(hand::builtin_layout("webxr-hand"), hand::ulna_hand_map()));
   src.on_message(1, true, message(o, o.head(), o.hanging(0), o.hanging(1), 100.0, true));  // calibrates
   ASSERT_TRUE(src.calibrated());
   const auto frame = [&](double t) {
@@ -330,7 +334,8 @@ TEST(XrSource, FramesWhoseTimeDoesNotAdvanceAreRejected) {
   EXPECT_EQ(src.other_sessions(), 1);
   std::vector<double> t_pages;
   src.due(
-      1.0, [&](int side, const TrackerSample&, std::chrono::steady_clock::time_point, double t_page) {
+      1.0,
+      [&](int side, const TrackerSample&, std::chrono::steady_clock::time_point, double t_page) {
         if (side == 0) t_pages.push_back(t_page);
       },
       [](int, const GloveSample&) {}, [](const HeadSample&) {});
@@ -423,7 +428,8 @@ TEST(WebXrHand, TheHandInputModulesConventions) {
     EXPECT_LT((W * Eigen::Vector3d::UnitY() - X_F.R.col(0)).norm(), 1e-12) << "... +Y the back of the hand, the forearm's x";
     auto bent = flat;
     bent[4 + 4 * 1] = 1.2;  // index pip
-    EXPECT_LT(in_wrist(hand::synth_webxr_hand(bent, left, X_F), 9).y(), in_wrist(j0, 9).y() - 0.02) << "flexion: toward the palm (−Y)";
+    EXPECT_LT(in_wrist(hand::synth_webxr_hand(bent, left, X_F), 9).y(), in_wrist(j0, 9).y() - 0.02)
+        << "flexion: toward the palm (−Y)";
     auto spread = flat;
     spread[2 + 4 * 1] = 0.3;  // index abduction
     const double toward_thumb = (in_wrist(j0, 4) - in_wrist(j0, 24)).normalized().x();
@@ -592,11 +598,12 @@ TEST(XrInput, HandsAloneDriveTheArmsAndHowWell) {
     EXPECT_LT(worst_straight, 1e-6) << "a straight wrist: the elbow exact";
     std::sort(err.begin(), err.end());
     const double median = err[err.size() / 2], p95 = err[err.size() * 95 / 100];
-    std::printf("hands alone, %s: elbow error with the wrist bent (up to 34 deg flexion, 20 deg deviation; the elbow bent "
-                "0.3..2 rad): median %.1f mm, "
-                "p95 %.1f mm, max %.1f mm\n",
-                estimate == HandForearm::kShoulderConstrained ? "shoulder-constrained" : "straight wrist", 1e3 * median,
-                1e3 * p95, 1e3 * err.back());
+    std::printf(
+        "hands alone, %s: elbow error with the wrist bent (up to 34 deg flexion, 20 deg deviation; the elbow bent "
+        "0.3..2 rad): median %.1f mm, "
+        "p95 %.1f mm, max %.1f mm\n",
+        estimate == HandForearm::kShoulderConstrained ? "shoulder-constrained" : "straight wrist", 1e3 * median, 1e3 * p95,
+        1e3 * err.back());
     // a bent wrist turns the straight-wrist forearm by the wrist's angle θ: its elbow is off by at
     // most 2 L sin(θ/2). The constrained estimate moves that elbow onto the arm's circle, within θ
     // of the straight wrist's line as the true one is: at most 2 L sin(θ) off
@@ -616,7 +623,8 @@ TEST(XrInput, TheHandsAloneEstimateIsContinuousAtTheReachAndTheBendLimits) {
   Operator o = random_operator(rng);
   o.upper = opt.upper_arm;
   std::array<std::optional<hand::XrHandPoses>, 2> hanging;
-  for (int s = 0; s < 2; ++s) hanging[s] = operator_hand(o, s, -Eigen::Vector3d::UnitZ(), Eigen::Matrix3d::Identity(), flat_hand(), opt.hand_forearm);
+  for (int s = 0; s < 2; ++s)
+    hanging[s] = operator_hand(o, s, -Eigen::Vector3d::UnitZ(), Eigen::Matrix3d::Identity(), flat_hand(), opt.hand_forearm);
   const auto cal = parse_xr_frame(hands_message(o, hanging, {}, 1.0, true), nullptr);
   ASSERT_TRUE(cal);
   XrOperator xr(opt, {ArmParams{}, ArmParams{}});
@@ -664,7 +672,8 @@ TEST(XrInput, AControllerAfterAHandsOnlyCalibrationIsNotUsed) {
   XrOperatorOptions opt;
   Operator o = random_operator(rng);
   std::array<std::optional<hand::XrHandPoses>, 2> hanging;
-  for (int s = 0; s < 2; ++s) hanging[s] = operator_hand(o, s, -Eigen::Vector3d::UnitZ(), Eigen::Matrix3d::Identity(), flat_hand(), opt.hand_forearm);
+  for (int s = 0; s < 2; ++s)
+    hanging[s] = operator_hand(o, s, -Eigen::Vector3d::UnitZ(), Eigen::Matrix3d::Identity(), flat_hand(), opt.hand_forearm);
   XrOperator xr(opt, {ArmParams{}, ArmParams{}});
   ASSERT_TRUE(xr.calibrate(*parse_xr_frame(hands_message(o, hanging, {}, 1.0, true), nullptr), nullptr));
   EXPECT_FALSE(xr.controller_calibrated(0));
@@ -716,7 +725,8 @@ TEST(XrInput, ControllerAndHandTogether) {
     EXPECT_EQ(xr.arm_source(*f, s), XrArmSource::kController);
     std::array<double, hand::kHumanJoints> got{};
     ASSERT_TRUE(xr.hand_angles(*f, s, got));
-    for (int h = 0; h < hand::kHumanJoints; ++h) EXPECT_NEAR(got[h], a[h], 1e-6) << hand::human_joint_names()[h] << " posture " << k;
+    for (int h = 0; h < hand::kHumanJoints; ++h)
+      EXPECT_NEAR(got[h], a[h], 1e-6) << hand::human_joint_names()[h] << " posture " << k;
   }
 }
 
@@ -755,14 +765,19 @@ TEST(XrInput, BadHandsAreRefusedSayingWhy) {
 TEST(XrSource, HandsBecomeGloveSamples) {
   std::mt19937 rng(12);
   Operator o = random_operator(rng);
-  teleop::XrSource src({}, {ArmParams{}, ArmParams{}}, hand::GloveMapper(hand::builtin_layout("webxr-hand"), hand::ulna_hand_map()));
+  teleop::XrSource src({}, {ArmParams{}, ArmParams{}},
+                       hand::GloveMapper(hand::builtin_layout("webxr-hand"), hand::ulna_hand_map()));
   const auto a = random_hand(rng);
   std::array<std::optional<hand::XrHandPoses>, 2> hands;
   hands[1] = operator_hand(o, 1, Eigen::Vector3d(0.3, 0.2, -1), Eigen::Matrix3d::Identity(), a, 0.26);
   src.on_message(1, true, hands_message(o, hands, {}, 0.2, false));  // before the calibration: nothing moves
-  src.due(0.3, [](int, const TrackerSample&, std::chrono::steady_clock::time_point, double) { ADD_FAILURE() << "an arm sample before calibration"; },
-          [](int, const GloveSample&) { ADD_FAILURE() << "a glove sample before calibration"; },
-          [](const HeadSample&) { ADD_FAILURE() << "a head sample before calibration"; });
+  src.due(
+      0.3,
+      [](int, const TrackerSample&, std::chrono::steady_clock::time_point, double) {
+        ADD_FAILURE() << "an arm sample before calibration";
+      },
+      [](int, const GloveSample&) { ADD_FAILURE() << "a glove sample before calibration"; },
+      [](const HeadSample&) { ADD_FAILURE() << "a head sample before calibration"; });
   src.on_message(1, true, message(o, o.head(), o.hanging(0), o.hanging(1), 0.5, true));
   ASSERT_TRUE(src.calibrated());
   src.on_message(1, true, hands_message(o, hands, {}, 1.0, false));
@@ -819,7 +834,8 @@ TEST(XrSource, LabelledHandPosesCalibrateTheWebXrHand) {
         raw[i] = a / layout.gain[i] + truth_offset[i] + noise(rng);
       }
       std::array<std::optional<hand::XrHandPoses>, 2> hands;
-      for (int s = 0; s < 2; ++s) hands[s] = operator_hand(o, s, -Eigen::Vector3d::UnitZ(), Eigen::Matrix3d::Identity(), raw, 0.26);
+      for (int s = 0; s < 2; ++s)
+        hands[s] = operator_hand(o, s, -Eigen::Vector3d::UnitZ(), Eigen::Matrix3d::Identity(), raw, 0.26);
       // the controllers on the forearms: the wrist measured in the forearm exactly (hands alone, in
       // the forearm's estimate: the wrist's offsets came back 0.015 rad off)
       nlohmann::json j = nlohmann::json::parse(hands_message(o, hands, {o.hanging(0), o.hanging(1)}, t, false));
@@ -843,7 +859,9 @@ TEST(XrSource, LabelledHandPosesCalibrateTheWebXrHand) {
   EXPECT_LT(worst, 0.01) << "two standard deviations of a mean of 40 samples of 5 mrad noise, with margin";
   // a pose the layout does not have: counted, nothing recorded (the hands tracked in that frame)
   std::array<std::optional<hand::XrHandPoses>, 2> hands;
-  for (int s = 0; s < 2; ++s) hands[s] = operator_hand(o, s, -Eigen::Vector3d::UnitZ(), Eigen::Matrix3d::Identity(), std::array<double, hand::kHumanJoints>{}, 0.26);
+  for (int s = 0; s < 2; ++s)
+    hands[s] = operator_hand(o, s, -Eigen::Vector3d::UnitZ(), Eigen::Matrix3d::Identity(),
+                             std::array<double, hand::kHumanJoints>{}, 0.26);
   nlohmann::json j = nlohmann::json::parse(hands_message(o, hands, {o.hanging(0), o.hanging(1)}, t, false));
   j["hand_pose"] = "jazz_hands";
   src.on_message(1, true, j.dump());
@@ -868,14 +886,18 @@ std::string message_with(const std::string& base, const nlohmann::json& extra) {
 const Eigen::Matrix3d kForearmForward = Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
 
 teleop::XrSource make_source() {
-  return teleop::XrSource({}, {ArmParams{}, ArmParams{}}, hand::GloveMapper(hand::builtin_layout("webxr-hand"), hand::ulna_hand_map()));
+  return teleop::XrSource({}, {ArmParams{}, ArmParams{}},
+                          hand::GloveMapper(hand::builtin_layout("webxr-hand"), hand::ulna_hand_map()));
 }
 
 /// Every tracker sample a due() gives, per side.
 std::array<std::vector<TrackerSample>, 2> take(teleop::XrSource& src, double t) {
   std::array<std::vector<TrackerSample>, 2> out;
   src.due(
-      t, [&](int side, const TrackerSample& s, std::chrono::steady_clock::time_point, double) { out[static_cast<std::size_t>(side)].push_back(s); },
+      t,
+      [&](int side, const TrackerSample& s, std::chrono::steady_clock::time_point, double) {
+        out[static_cast<std::size_t>(side)].push_back(s);
+      },
       [](int, const GloveSample&) {}, [](const HeadSample&) {});
   return out;
 }
@@ -889,7 +911,8 @@ TEST(XrInput, ACalibrationIsCheckedBeforeItIsTaken) {
     const Operator o = random_operator(rng);
     XrOperator xr({}, robot);
     std::string why;
-    const Pose fwd0 = o.tracker(0, -Eigen::Vector3d::UnitZ(), kForearmForward), fwd1 = o.tracker(1, -Eigen::Vector3d::UnitZ(), kForearmForward);
+    const Pose fwd0 = o.tracker(0, -Eigen::Vector3d::UnitZ(), kForearmForward),
+               fwd1 = o.tracker(1, -Eigen::Vector3d::UnitZ(), kForearmForward);
     auto f = parse_xr_frame(message(o, o.head(), fwd0, fwd1, 1.0, true), nullptr);
     ASSERT_TRUE(f);
     EXPECT_FALSE(xr.calibrate(*f, &why)) << "forearms forward taken as hanging, trial " << trial;
@@ -898,7 +921,8 @@ TEST(XrInput, ACalibrationIsCheckedBeforeItIsTaken) {
     EXPECT_FALSE(xr.calibrated());
     // one arm hanging, the other raised a little forward (30°): the forearm is not vertical
     const Eigen::Vector3d tilted(std::sin(0.5), 0.0, -std::cos(0.5));
-    const Eigen::Matrix3d R_tilt = Eigen::AngleAxisd(-0.5, Eigen::Vector3d::UnitY()).toRotationMatrix();  // F's z up the forearm line
+    const Eigen::Matrix3d R_tilt =
+        Eigen::AngleAxisd(-0.5, Eigen::Vector3d::UnitY()).toRotationMatrix();  // F's z up the forearm line
     f = parse_xr_frame(message(o, o.head(), o.hanging(0), o.tracker(1, tilted, R_tilt), 1.0, true), nullptr);
     EXPECT_FALSE(xr.calibrate(*f, &why));
     EXPECT_NE(why.find("left arm is "), std::string::npos) << why;
@@ -941,7 +965,8 @@ TEST(XrSource, ARefusedCalibrationSaysWhyInTheStateAndIsCounted) {
   std::mt19937 rng(32);
   const Operator o = random_operator(rng);
   auto src = make_source();
-  const Pose fwd0 = o.tracker(0, -Eigen::Vector3d::UnitZ(), kForearmForward), fwd1 = o.tracker(1, -Eigen::Vector3d::UnitZ(), kForearmForward);
+  const Pose fwd0 = o.tracker(0, -Eigen::Vector3d::UnitZ(), kForearmForward),
+             fwd1 = o.tracker(1, -Eigen::Vector3d::UnitZ(), kForearmForward);
   src.on_message(1, true, message(o, o.head(), fwd0, fwd1, 1.0, true));
   EXPECT_FALSE(src.calibrated());
   EXPECT_EQ(src.calibration_refusals(), 1);
@@ -968,7 +993,9 @@ TEST(XrSource, ReCalibrationNeedsASecondPress) {
   std::mt19937 rng(33);
   const Operator o = random_operator(rng);
   auto src = make_source();
-  auto frame = [&](const Operator& op, double t, bool press) { return message(op, op.head(), op.hanging(0), op.hanging(1), t, press); };
+  auto frame = [&](const Operator& op, double t, bool press) {
+    return message(op, op.head(), op.hanging(0), op.hanging(1), t, press);
+  };
   src.on_message(1, true, frame(o, 1.0, true));
   ASSERT_EQ(src.calibrations(), 1);
   const Eigen::Vector3d shoulder = src.model().arms[0].p_CS;
@@ -1044,7 +1071,8 @@ TEST(XrSource, TheClutchHoldsAndReEngagesWithoutAJump) {
   const Operator o = random_operator(rng);
   auto src = make_source();
   auto at = [&](const Eigen::Vector3d& reach_right, double t, bool clutch) {
-    const Pose t0 = o.tracker(0, reach_right, kForearmForward), t1 = o.tracker(1, Eigen::Vector3d(0.5, 0.1, -0.8), kForearmForward);
+    const Pose t0 = o.tracker(0, reach_right, kForearmForward),
+               t1 = o.tracker(1, Eigen::Vector3d(0.5, 0.1, -0.8), kForearmForward);
     return message_with(message(o, o.head(), t0, t1, t, false), {{"clutch", clutch}});
   };
   src.on_message(1, true, message(o, o.head(), o.hanging(0), o.hanging(1), 1.0, true));

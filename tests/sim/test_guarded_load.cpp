@@ -31,8 +31,8 @@ constexpr bool kSanitized = false;
 class GuardedLoad : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("ulna_guarded_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("ulna_guarded_" + std::to_string(::getpid()) + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -57,7 +57,8 @@ class GuardedLoad : public ::testing::Test {
   fs::path dir_;
 };
 
-const char* kBox = R"(<mujoco><worldbody><body name="b"><freejoint/><geom type="box" size=".1 .1 .1"/></body></worldbody></mujoco>)";
+const char* kBox =
+    R"(<mujoco><worldbody><body name="b"><freejoint/><geom type="box" size=".1 .1 .1"/></body></worldbody></mujoco>)";
 
 TEST_F(GuardedLoad, AValidModelLoadsAndIsVettedOnce) {
   const std::string p = write("box.xml", kBox);

@@ -144,7 +144,7 @@ TEST(UnitreeDex3Touch, NonFiniteOrOutOfRangePressureIsRejectedAndCounted) {
   p[2 * 12 + 0] = std::numeric_limits<float>::quiet_NaN();  // the middle finger's
   p[2 * 12 + 1] = std::numeric_limits<float>::infinity();
   p[2 * 12 + 2] = -1.0f;
-  p[2 * 12 + 3] = 2e7f;  // above pressure_max
+  p[2 * 12 + 3] = 2e7f;       // above pressure_max
   p[2 * 12 + 4] = 300000.0f;  // a valid one beside them still counts
   std::vector<double> touch(8, 0.0);
   EXPECT_EQ(unitree::dex3_touch(p, 9, c, unitree::dex3_touch_slots(info, 0), touch), 4);

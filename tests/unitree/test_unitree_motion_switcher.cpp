@@ -31,7 +31,6 @@
 namespace ulna {
 namespace {
 
-
 using unitree_test::Child;
 using unitree_test::kStderrToOwnFile;
 
@@ -48,9 +47,10 @@ std::vector<std::string> switcher(int domain, const char* mode, const char* how 
 
 /// `ulna run --robot unitree-hg` on `domain` (reach, 2 s, the G1 model), with `extra`.
 std::vector<std::string> ulna_run(int domain, std::vector<std::string> extra) {
-  std::vector<std::string> a{ULNA_CLI, "run", "--robot", "unitree-hg", "--model", ULNA_MODEL_DIR "/unitree_g1/scene.xml",
-                             "--scenario", "reach", "--duration", "2", "--domain", std::to_string(domain), "--state-timeout",
-                             "40", "--weight-ramp", "0.5"};
+  std::vector<std::string> a{
+      ULNA_CLI,          "run",   "--robot",       "unitree-hg", "--model",  ULNA_MODEL_DIR "/unitree_g1/scene.xml",
+      "--scenario",      "reach", "--duration",    "2",          "--domain", std::to_string(domain),
+      "--state-timeout", "40",    "--weight-ramp", "0.5"};
   a.insert(a.end(), extra.begin(), extra.end());
   return a;
 }
@@ -88,7 +88,8 @@ TEST(UnitreeMotionSwitcher, ReleaseLocomotionReleasesOnceThenDrivesLowCmd) {
   Child robot(cyclone_g1(domain, "60"), kStderrToOwnFile);
   ASSERT_TRUE(ms.ready(20.0));
   ASSERT_TRUE(robot.ready(20.0));
-  Child ulna(ulna_run(domain, {"--unitree-channel", "lowcmd", "--release-locomotion", "--switcher-timeout", "10", "--quiet"}), kStderrToOwnFile);
+  Child ulna(ulna_run(domain, {"--unitree-channel", "lowcmd", "--release-locomotion", "--switcher-timeout", "10", "--quiet"}),
+             kStderrToOwnFile);
   ulna.wait(false);
   const nlohmann::json counts = ms.wait(true);
   const nlohmann::json g1 = robot.wait(true);
@@ -106,7 +107,8 @@ TEST(UnitreeMotionSwitcher, AReleaseThatDoesNotTakeIsRefused) {
   const int domain = domain_for(2);
   Child ms(switcher(domain, "ai", "--stuck"), kStderrToOwnFile);
   ASSERT_TRUE(ms.ready(20.0));
-  Child ulna(ulna_run(domain, {"--unitree-channel", "lowcmd", "--release-locomotion", "--switcher-timeout", "10"}), kStderrToOwnFile);
+  Child ulna(ulna_run(domain, {"--unitree-channel", "lowcmd", "--release-locomotion", "--switcher-timeout", "10"}),
+             kStderrToOwnFile);
   ulna.wait(false);
   const nlohmann::json counts = ms.wait(true);
   EXPECT_EQ(ulna.exit_code, 1);
@@ -145,7 +147,8 @@ TEST(UnitreeMotionSwitcher, DryRunSaysWhatItWouldDoAndReleasesNothing) {
   ASSERT_TRUE(ms.ready(20.0));
   ASSERT_TRUE(robot.ready(20.0));
   Child ulna(ulna_run(domain, {"--unitree-channel", "lowcmd", "--release-locomotion", "--dry-run", "--switcher-timeout", "10",
-                               "--quiet"}), kStderrToOwnFile);
+                               "--quiet"}),
+             kStderrToOwnFile);
   ulna.wait(false);
   const nlohmann::json counts = ms.wait(true);
   const nlohmann::json g1 = robot.wait(true);
@@ -185,7 +188,9 @@ TEST(UnitreeMotionSwitcher, ReleaseLocomotionWithArmSdkIsAUsageError) {
 
 /// `ulna unitree check --json` on `domain`: the findings and the exit code.
 nlohmann::json unitree_check(int domain, int& exit_code, std::string& text) {
-  Child c({ULNA_CLI, "unitree", "check", "--domain", std::to_string(domain), "--json", "--listen", "3", "--switcher-timeout", "3"}, kStderrToOwnFile);
+  Child c(
+      {ULNA_CLI, "unitree", "check", "--domain", std::to_string(domain), "--json", "--listen", "3", "--switcher-timeout", "3"},
+      kStderrToOwnFile);
   const nlohmann::json j = c.wait(false);
   exit_code = c.exit_code;
   text = c.err();
@@ -207,7 +212,8 @@ void expect_ready(const nlohmann::json& j, int exit_code) {
 TEST(UnitreeCheck, TheSimulatedG1NodeIsReady) {
   const int domain = domain_for(7);
   Child node({ULNA_CLI, "node", "robot", "--protocol", "unitree-hg", "--model", ULNA_MODEL_DIR "/unitree_g1/scene.xml",
-              "--duration", "30", "--domain", std::to_string(domain)}, kStderrToOwnFile);
+              "--duration", "30", "--domain", std::to_string(domain)},
+             kStderrToOwnFile);
   std::this_thread::sleep_for(std::chrono::seconds(2));  // the model loaded, publishing
   int code = -1;
   std::string text;
@@ -292,8 +298,9 @@ TEST(UnitreeCheck, AnotherFamilysStateIsNotReady) {
   robot.wait(true);
   EXPECT_EQ(code, 1);
   ASSERT_FALSE(j["not_ready"].empty());
-  EXPECT_EQ(j["not_ready"][0], "rt/lowstate is unitree_go::msg::dds_::LowState_, not unitree_hg::msg::dds_::LowState_: another "
-                               "robot or family (--robot)");
+  EXPECT_EQ(j["not_ready"][0],
+            "rt/lowstate is unitree_go::msg::dds_::LowState_, not unitree_hg::msg::dds_::LowState_: another "
+            "robot or family (--robot)");
 }
 
 TEST(UnitreeCheck, NothingOnTheDomainIsNotReady) {

@@ -29,7 +29,6 @@ namespace {
 
 using nlohmann::json;
 
-
 using unitree_test::Child;
 
 std::string tmp(const std::string& name) {
@@ -37,9 +36,9 @@ std::string tmp(const std::string& name) {
 }
 
 struct SignalledRun {
-  json robot;            // the Cyclone G1's own measurements
-  json report;           // ulna run's report
-  std::vector<json> log; // ulna's command log (every 10th command)
+  json robot;             // the Cyclone G1's own measurements
+  json report;            // ulna run's report
+  std::vector<json> log;  // ulna's command log (every 10th command)
   int exit_code = -3;
   std::string stderr_text;
 };
@@ -61,13 +60,15 @@ SignalledRun signal_a_unitree_run(const std::string& ramp, const std::vector<dou
     return out;
   }
   const std::string report = tmp(name + ".json"), log = tmp(name + "_commands.jsonl");
-  Child ulna({ULNA_CLI, "run", "--robot", "unitree-hg", "--model", model, "--scenario", "reach", "--duration", "20",
-              "--domain", std::to_string(domain), "--report", report, "--weight-ramp", ramp, "--state-timeout", "40",
+  Child ulna({ULNA_CLI,        "run",   "--robot",       "unitree-hg", "--model",         model,
+              "--scenario",    "reach", "--duration",    "20",         "--domain",        std::to_string(domain),
+              "--report",      report,  "--weight-ramp", ramp,         "--state-timeout", "40",
               "--command-log", log},
              tmp(name + "_ulna.err"));
   const auto t0 = std::chrono::steady_clock::now();
   for (const double t : signals_at) {
-    std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t)));
+    std::this_thread::sleep_until(
+        t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t)));
     ::kill(ulna.pid, SIGINT);
   }
   ulna.wait(false);

@@ -27,12 +27,11 @@
 namespace ulna {
 namespace {
 
-
 using unitree_test::Child;
 
 std::vector<std::string> node_args(const char* protocol, const char* model, int domain) {
-  return {ULNA_CLI, "node", "robot", "--protocol", protocol, "--model", std::string(ULNA_MODEL_DIR) + model, "--duration", "40",
-          "--domain", std::to_string(domain)};
+  return {ULNA_CLI,     "node", "robot",    "--protocol",          protocol, "--model", std::string(ULNA_MODEL_DIR) + model,
+          "--duration", "40",   "--domain", std::to_string(domain)};
 }
 
 TEST(UnitreeSimArmSdk, ACycloneClientDrivesTheSimulatedG1OverArmSdk) {
@@ -116,8 +115,8 @@ void cross_arms_on_arm_sdk(const SimRobot& s, const char* robot) {
   std::filesystem::remove(report);
   ASSERT_TRUE(j.contains("unitree")) << j.dump().substr(0, 400);
   ASSERT_TRUE(r.contains("arm_sdk")) << r.dump();
-  std::fprintf(stderr, "%s: node %s\n  ulna unitree %s\n  tracking %s\n", s.protocol, r.dump().c_str(), j["unitree"].dump().c_str(),
-               j["tracking"].dump().c_str());
+  std::fprintf(stderr, "%s: node %s\n  ulna unitree %s\n  tracking %s\n", s.protocol, r.dump().c_str(),
+               j["unitree"].dump().c_str(), j["tracking"].dump().c_str());
   EXPECT_EQ(ulna.exit_code, 0);
   EXPECT_EQ(j["unitree"]["channel"], "rt/arm_sdk");
   EXPECT_EQ(j["unitree"]["fault"], "none");

@@ -189,7 +189,6 @@ TEST(UnitreeCrc, KnownAnswerAndCoverage) {
   EXPECT_FALSE(unitree::crc_ok(m));
 }
 
-
 using unitree_test::Child;
 
 TEST(UnitreeWire, FastDdsCommandsTheCycloneRobotWhichChecksEveryCrc) {
@@ -209,7 +208,8 @@ TEST(UnitreeWire, FastDdsCommandsTheCycloneRobotWhichChecksEveryCrc) {
   rq.history().depth = 256;
   dds::Reader<unitree_hg::msg::dds_::LowState_PubSubType> state(p, "rt/lowstate", rq);
   const auto t0 = std::chrono::steady_clock::now();
-  while ((cmd.matched() == 0 || state.matched_writers() == 0) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20)) {
+  while ((cmd.matched() == 0 || state.matched_writers() == 0) &&
+         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   ASSERT_GT(cmd.matched(), 0) << "the Cyclone robot's reader was not discovered";
@@ -299,7 +299,6 @@ TEST(UnitreeWire, ACycloneClientMovesUlnasSimulatedG1) {
   }
 }
 
-
 // ulna's UnitreeRobot (Fast DDS) drives a G1 (unitree_hg) or an H1 (unitree_go) simulated in
 // MuJoCo by a robot written with Cyclone DDS's C API (cyclone_humanoid.c: CRC checked in C on
 // every command, each motor's own PD at 1 kHz, the arm_sdk weight blending ulna's command with
@@ -361,8 +360,9 @@ G1Run drive_cyclone(const Humanoid& h, const std::string& scenario, const std::v
     return out;
   }
   const std::string report = ::testing::TempDir() + "/unitree_" + scenario + "_" + std::to_string(::getpid()) + ".json";
-  std::vector<std::string> u{ULNA_CLI, "run",      "--robot", h.robot, "--model", model, "--scenario", scenario,
-                             "--domain", std::to_string(domain), "--report", report, "--quiet"};
+  std::vector<std::string> u{ULNA_CLI,   "run",        "--robot", h.robot,    "--model",
+                             model,      "--scenario", scenario,  "--domain", std::to_string(domain),
+                             "--report", report,       "--quiet"};
   u.insert(u.end(), ulna_args.begin(), ulna_args.end());
   if (switcher) u.insert(u.end(), {"--switcher-timeout", "10"});
   // beside ulna: commands on rt/lowcmd that would swing every arm motor, each with a flipped
@@ -443,16 +443,18 @@ void expect_tracks_as_in_ulnas_simulation(const G1Run& r, const std::string& sce
                                           double allowance = 1.5) {
   const std::string ref_path = ::testing::TempDir() + "/unitree_ref_" + std::to_string(::getpid()) + ".json";
   // the same law: the scheduled gains capped as on Unitree's motors (docs/unitree.md, "Gains")
-  Child sim({ULNA_CLI, "run", "--headless", "--model", h.model, "--scenario", scenario, "--unitree-gains",
-             "--report", ref_path, "--quiet"});
+  Child sim({ULNA_CLI, "run", "--headless", "--model", h.model, "--scenario", scenario, "--unitree-gains", "--report", ref_path,
+             "--quiet"});
   sim.wait(false);
   const nlohmann::json ref = take_report(ref_path);
   ASSERT_TRUE(ref.contains("tracking")) << "the reference run";
   const double free_ref = ref["tracking"]["joint_rms_free_rad"].get<double>();
   const double free = r.report["tracking"]["joint_rms_free_rad"].get<double>();
-  std::fprintf(stderr, "%s: joint RMS outside avoidance %.4f rad through Unitree's interface, %.4f in ulna's simulation "
-               "(deadline misses %s of %s cycles)\n", scenario.c_str(), free, free_ref,
-               r.report.value("deadline_misses", nlohmann::json(-1)).dump().c_str(), r.report.value("cycles", nlohmann::json(-1)).dump().c_str());
+  std::fprintf(stderr,
+               "%s: joint RMS outside avoidance %.4f rad through Unitree's interface, %.4f in ulna's simulation "
+               "(deadline misses %s of %s cycles)\n",
+               scenario.c_str(), free, free_ref, r.report.value("deadline_misses", nlohmann::json(-1)).dump().c_str(),
+               r.report.value("cycles", nlohmann::json(-1)).dump().c_str());
   // the comparison is of a real-time run with the simulation: a loop that missed more than 1 %
   // of its deadlines (a sanitizer build, 2-3 times slower, missed 6 %) did not run the law the
   // simulation did, and its tracking says nothing about the interface
@@ -524,7 +526,7 @@ TEST(UnitreeWire, UlnaGraspsTheCubeWithTheCycloneG1AndItsDex3Hands) {
 
 TEST(UnitreeWire, ALostLowStateDampsTheArmsWithin20ms) {
   const G1Run r = drive_cyclone(kG1, "reach", {"--weight-ramp", "0.5", "--unitree-channel", "lowcmd", "--duration", "4"},
-                                   {"--silence-at", "2.5"});
+                                {"--silence-at", "2.5"});
   ASSERT_TRUE(r.robot.contains("lowcmd")) << r.robot.dump();
   ASSERT_TRUE(r.report.contains("unitree")) << r.report.dump().substr(0, 2000);
   EXPECT_GT(r.robot["silence_at"].get<double>(), 0.0);
@@ -560,7 +562,8 @@ TEST(UnitreeWire, ALostLowStateOnArmSdkDampsThenHandsTheArmsBack) {
 
 TEST(UnitreeWire, AMotorsErrorCodeDampsTheArms) {
   // from 2.5 s the left elbow (G1's motor 18) reports winding overheating (0x200)
-  const G1Run r = drive_cyclone(kG1, "reach", steady({"--weight-ramp", "0.5", "--duration", "4"}), {"--fault-at", "2.5", "18", "0x200"});
+  const G1Run r =
+      drive_cyclone(kG1, "reach", steady({"--weight-ramp", "0.5", "--duration", "4"}), {"--fault-at", "2.5", "18", "0x200"});
   ASSERT_TRUE(r.robot.contains("arm_sdk")) << r.robot.dump();
   ASSERT_TRUE(r.report.contains("unitree")) << r.report.dump().substr(0, 2000);
   const auto& u = r.report["unitree"];
@@ -577,7 +580,8 @@ TEST(UnitreeWire, AMotorsErrorCodeDampsTheArms) {
 // A bit Unitree documents as a warning (0x20000, calibration mode) is counted, not a fault:
 // the arms go on being driven (docs/unitree.md, "Motor state bits").
 TEST(UnitreeWire, AMotorsWarningBitIsCountedNotDamped) {
-  const G1Run r = drive_cyclone(kG1, "reach", steady({"--weight-ramp", "0.5", "--duration", "4"}), {"--fault-at", "2.5", "18", "0x20000"});
+  const G1Run r =
+      drive_cyclone(kG1, "reach", steady({"--weight-ramp", "0.5", "--duration", "4"}), {"--fault-at", "2.5", "18", "0x20000"});
   ASSERT_TRUE(r.robot.contains("arm_sdk")) << r.robot.dump();
   ASSERT_TRUE(r.report.contains("unitree")) << r.report.dump().substr(0, 2000);
   const auto& u = r.report["unitree"];
@@ -659,11 +663,28 @@ TEST(UnitreeWire, ALostLowStateDampsTheH1Within20ms) {
 
 /// `ulna run` on ulna's simulated G1 over rt/lowcmd on `domain`: cross-arms for `seconds`.
 std::vector<std::string> ulna_on_lowcmd(int domain, const std::string& report, const char* seconds) {
-  return {ULNA_CLI, "run", "--robot", "unitree-hg", "--unitree-channel", "lowcmd", "--model", ULNA_MODEL_DIR "/unitree_g1/scene.xml",
-          "--scenario", "cross-arms", "--duration", seconds, "--domain", std::to_string(domain), "--report", report, "--quiet",
-          "--state-timeout", "40", "--switcher-timeout", "10"};
+  return {ULNA_CLI,
+          "run",
+          "--robot",
+          "unitree-hg",
+          "--unitree-channel",
+          "lowcmd",
+          "--model",
+          ULNA_MODEL_DIR "/unitree_g1/scene.xml",
+          "--scenario",
+          "cross-arms",
+          "--duration",
+          seconds,
+          "--domain",
+          std::to_string(domain),
+          "--report",
+          report,
+          "--quiet",
+          "--state-timeout",
+          "40",
+          "--switcher-timeout",
+          "10"};
 }
-
 
 // One writer per topic on Unitree's topics: two controllers on one domain commanding ulna's
 // simulated G1 over rt/lowcmd. The robot damps its motors at the second's first command and
@@ -688,7 +709,8 @@ TEST(UnitreeWire, TwoControllersOnOneRobotAreAnAlarm) {
   for (const auto* j : {&ja, &jb}) {
     ASSERT_TRUE(j->contains("unitree")) << j->dump().substr(0, 400);
     // the other's first command seen: its body command, or one of its Dex3 hands' first
-    const std::string topic = (*j)["unitree"]["second_writer"].is_string() ? (*j)["unitree"]["second_writer"].get<std::string>() : "";
+    const std::string topic =
+        (*j)["unitree"]["second_writer"].is_string() ? (*j)["unitree"]["second_writer"].get<std::string>() : "";
     EXPECT_TRUE(topic == "rt/lowcmd" || topic == "rt/dex3/left/cmd" || topic == "rt/dex3/right/cmd") << (*j)["unitree"].dump();
     EXPECT_EQ((*j)["unitree"]["phase"], "damping");
     // the fault that damped it first: the other controller, unless a sanitizer build's loop lost
@@ -703,8 +725,9 @@ TEST(UnitreeWire, TwoControllersOnOneRobotAreAnAlarm) {
 // ... and two robots publishing rt/lowstate on one domain: the controller damps, exits 1.
 TEST(UnitreeWire, TwoRobotsOnOneDomainAreAnAlarm) {
   const int domain = 60 + static_cast<int>((::getpid() + 15) % 30);
-  std::vector<std::string> robot{ULNA_CLI, "node", "robot", "--protocol", "unitree-hg", "--model", ULNA_MODEL_DIR "/unitree_g1/scene.xml",
-                                 "--duration", "9", "--domain", std::to_string(domain)};
+  std::vector<std::string> robot{
+      ULNA_CLI,     "node", "robot",    "--protocol",          "unitree-hg", "--model", ULNA_MODEL_DIR "/unitree_g1/scene.xml",
+      "--duration", "9",    "--domain", std::to_string(domain)};
   Child r1(robot), r2(robot);
   const std::string report = ::testing::TempDir() + "/unitree_two_robots_" + std::to_string(::getpid()) + ".json";
   Child ulna(ulna_on_lowcmd(domain, report, "4"));
@@ -738,7 +761,8 @@ TEST(UnitreeWire, TheCycloneG1sDex3StateArrivesFieldForField) {
   dds::Reader<HandStateType> left(p, "rt/dex3/left/state", rq), right(p, "rt/dex3/right/state", rq);
   ASSERT_TRUE(robot.ready(20.0)) << "the Cyclone G1 did not start";
   const auto t0 = std::chrono::steady_clock::now();
-  while ((left.matched_writers() == 0 || right.matched_writers() == 0) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20)) {
+  while ((left.matched_writers() == 0 || right.matched_writers() == 0) &&
+         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   ASSERT_GT(right.matched_writers(), 0) << "the Cyclone G1's rt/dex3/right/state was not discovered";
@@ -746,7 +770,8 @@ TEST(UnitreeWire, TheCycloneG1sDex3StateArrivesFieldForField) {
   const auto check = [&](int s, const unitree_hg::msg::dds_::HandState_& h) {
     ++states[s];
     bool ok = h.motor_state().size() == 7 && h.press_sensor_state().size() == 9 && h.power_v() == 24.0f && h.power_a() == 0.25f &&
-              h.system_v() == 24.5f && h.device_v() == 5.0f && h.error()[0] == 0 && h.error()[1] == 0 && h.imu_state().quaternion()[0] == 1.0f;
+              h.system_v() == 24.5f && h.device_v() == 5.0f && h.error()[0] == 0 && h.error()[1] == 0 &&
+              h.imu_state().quaternion()[0] == 1.0f;
     for (std::size_t a = 0; ok && a < h.press_sensor_state().size(); ++a) {
       const auto& ps = h.press_sensor_state()[a];
       ok = ps.lost() == 0 && ps.reserve() == 0;
@@ -766,8 +791,8 @@ TEST(UnitreeWire, TheCycloneG1sDex3StateArrivesFieldForField) {
     right.take_each([&](const unitree_hg::msg::dds_::HandState_& h) { check(1, h); });
   }
   const nlohmann::json r = robot.wait(true);
-  std::fprintf(stderr, "dex3 states: left %ld (%ld wrong), right %ld (%ld wrong, %ld with the marked taxel)\n", states[0], wrong[0],
-               states[1], wrong[1], pressed[1]);
+  std::fprintf(stderr, "dex3 states: left %ld (%ld wrong), right %ld (%ld wrong, %ld with the marked taxel)\n", states[0],
+               wrong[0], states[1], wrong[1], pressed[1]);
   // 3 s of states at 500 Hz (1012 and 1501 a hand arrived in two runs on the shared 2 cores):
   // every one that arrived is checked, not the rate
   EXPECT_GT(states[0], 100);
@@ -785,8 +810,9 @@ TEST(UnitreeWire, TheCycloneG1sDex3StateArrivesFieldForField) {
 // band, gain 1) gives the glove's index finger 4.95 N; the NaN is rejected, counted, and the
 // middle finger feels nothing.
 TEST(UnitreeWire, ADex3PressureReachesThatFingersFeedback) {
-  const G1Run r = drive_cyclone(kG1, "reach", steady({"--weight-ramp", "0.5", "--duration", "3"}),
-                                {"--no-contact-pressure", "--press-at", "0.5", "1", "4", "5", "500000", "--press-at", "0.5", "1", "2", "0", "nan"});
+  const G1Run r = drive_cyclone(
+      kG1, "reach", steady({"--weight-ramp", "0.5", "--duration", "3"}),
+      {"--no-contact-pressure", "--press-at", "0.5", "1", "4", "5", "500000", "--press-at", "0.5", "1", "2", "0", "nan"});
   ASSERT_TRUE(r.report.contains("unitree")) << r.report.dump().substr(0, 2000);
   ASSERT_TRUE(r.report.contains("feedback")) << r.report.dump().substr(0, 2000);
   const auto& u = r.report["unitree"];

@@ -58,7 +58,6 @@ static inline uint32_t state_crc(const unitree_hg_msg_dds__LowState_* s) {
   return crc32_words(s, sizeof *s);
 }
 
-
 /* ... of a state received (its padding is not ours to trust): copied field by field first */
 static inline uint32_t received_state_crc(const unitree_hg_msg_dds__LowState_* s) {
   unitree_hg_msg_dds__LowState_ raw;

@@ -153,7 +153,8 @@ struct WsClient {
     ws.next_layer().connect(loopback(port), ec);
     if (ec) return ec;
     if (!origin.empty()) {
-      ws.set_option(websocket::stream_base::decorator([origin](websocket::request_type& r) { r.set(http::field::origin, origin); }));
+      ws.set_option(
+          websocket::stream_base::decorator([origin](websocket::request_type& r) { r.set(http::field::origin, origin); }));
     }
     // async: Boost 1.74's synchronous handshake leaves `response` empty when it is declined
     ws.async_handshake(response, host.empty() ? "127.0.0.1:" + std::to_string(port) : host, target,
@@ -239,7 +240,7 @@ TEST(ViewerServer, HalfWrittenRequestThenStopThenDestroyThenClose) {
   std::printf("stop() with a half-written request: %.3f s\n", stop_s);
   EXPECT_LT(stop_s, 1.5);
   EXPECT_EQ(server->sessions(), 0);  // drained, not abandoned to ~io_context
-  server.reset();  // the io_context and everything on it goes now, before the client closes
+  server.reset();                    // the io_context and everything on it goes now, before the client closes
   EXPECT_TRUE(wait_until([&] { return closed_by_peer(client.native_handle()); }, 1s));
   client.close();
 }
@@ -397,9 +398,10 @@ TEST(ViewerServer, AWebSocketClientThatNeverReadsIsDroppedWithoutMemoryGrowth) {
   }
   const double dropped_after_s = std::chrono::duration<double>(Clock::now() - t0).count();
   const long rss1 = status_field_kib("VmRSS:");
-  std::printf("a client that never reads: dropped after %.2f s, %d frames and states published, %ld sent, %ld replaced,"
-              " at most %ld queued, RSS %+ld KiB\n",
-              dropped_after_s, published, server.messages_sent(), server.dropped_messages(), max_queued, rss1 - rss0);
+  std::printf(
+      "a client that never reads: dropped after %.2f s, %d frames and states published, %ld sent, %ld replaced,"
+      " at most %ld queued, RSS %+ld KiB\n",
+      dropped_after_s, published, server.messages_sent(), server.dropped_messages(), max_queued, rss1 - rss0);
   EXPECT_EQ(server.clients(), 0);
   EXPECT_EQ(server.write_timeouts(), 1);
   EXPECT_LE(max_queued, 2);  // the latest state and frame, no more
@@ -469,7 +471,7 @@ TEST(ViewerServer, RefusesForeignOriginsOnWebSocketAndControl) {
   EXPECT_EQ(ws_status("http://evil.example"), 403);
   EXPECT_EQ(ws_status("null"), 403);
   EXPECT_EQ(ws_status("http://127.0.0.1:" + std::to_string(port == 65535 ? 1 : port + 1)), 403);  // another port
-  EXPECT_EQ(ws_status("https://127.0.0.1:" + std::to_string(port)), 403);                          // another scheme
+  EXPECT_EQ(ws_status("https://127.0.0.1:" + std::to_string(port)), 403);                         // another scheme
   // DNS rebinding: evil.example resolves to 127.0.0.1, the page is "same-origin" by name
   EXPECT_EQ(ws_status("http://evil.example:" + std::to_string(port), "evil.example:" + std::to_string(port)), 403);
   EXPECT_EQ(ws_status(self), 101);
@@ -500,13 +502,13 @@ TEST(ViewerServer, ControlQueryIsParsedExactly) {
   ViewerServer server(o, "{}");
   server.start();
   auto status = [&](const std::string& q) { return static_cast<int>(get(server.port(), "/control?" + q).result_int()); };
-  EXPECT_EQ(status("xtoken=abc123&cmd=estop"), 400);                  // not the token; an unknown key
-  EXPECT_EQ(status("token=abc123&xcmd=estop&cmd=resume"), 400);       // xcmd is no cmd
-  EXPECT_EQ(status("token=abc123&token=abc123&cmd=estop"), 400);      // repeated
+  EXPECT_EQ(status("xtoken=abc123&cmd=estop"), 400);              // not the token; an unknown key
+  EXPECT_EQ(status("token=abc123&xcmd=estop&cmd=resume"), 400);   // xcmd is no cmd
+  EXPECT_EQ(status("token=abc123&token=abc123&cmd=estop"), 400);  // repeated
   EXPECT_EQ(status("token=abc123&cmd=estop&cmd=estop"), 400);
-  EXPECT_EQ(status("token=abc123%&cmd=estop"), 400);                  // a broken escape
-  EXPECT_EQ(status("token=abc12&cmd=estop"), 403);                    // a prefix
-  EXPECT_EQ(status("token=abc1234&cmd=estop"), 403);                  // an extension
+  EXPECT_EQ(status("token=abc123%&cmd=estop"), 400);  // a broken escape
+  EXPECT_EQ(status("token=abc12&cmd=estop"), 403);    // a prefix
+  EXPECT_EQ(status("token=abc1234&cmd=estop"), 403);  // an extension
   EXPECT_EQ(status("token=ABC123&cmd=estop"), 403);
   EXPECT_EQ(status("token=&cmd=estop"), 403);
   EXPECT_EQ(status("cmd=estop"), 403);
@@ -554,10 +556,27 @@ TEST(ViewerServer, ServesOnlyFilesDirectlyInsideTheWebDirectory) {
   EXPECT_EQ(js.body(), "let app = 1;");
   EXPECT_EQ(js[http::field::content_type], "text/javascript; charset=utf-8");
   EXPECT_EQ(get(port, "/app.js?v=2").body(), "let app = 1;");
-  for (const char* t : {"secret", "../secret.txt", "x", "/../secret.txt", "/a/../index.html", "/%2e%2e/secret.txt",
-                        "/..%2fsecret.txt", "/%2e%2e%2fsecret.txt", "/sub/../../secret.txt", "/sub/inner.js",
-                        "/sub%2finner.js", "/.hidden", "/link.txt", "/..", "/.", "//etc/passwd", "/%5c..%5csecret.txt",
-                        "/index.html%00", "/%zz", "*", "http://127.0.0.1/index.html"}) {
+  for (const char* t : {"secret",
+                        "../secret.txt",
+                        "x",
+                        "/../secret.txt",
+                        "/a/../index.html",
+                        "/%2e%2e/secret.txt",
+                        "/..%2fsecret.txt",
+                        "/%2e%2e%2fsecret.txt",
+                        "/sub/../../secret.txt",
+                        "/sub/inner.js",
+                        "/sub%2finner.js",
+                        "/.hidden",
+                        "/link.txt",
+                        "/..",
+                        "/.",
+                        "//etc/passwd",
+                        "/%5c..%5csecret.txt",
+                        "/index.html%00",
+                        "/%zz",
+                        "*",
+                        "http://127.0.0.1/index.html"}) {
     const auto res = get(port, t);
     EXPECT_TRUE(res.result() == http::status::bad_request || res.result() == http::status::not_found)
         << t << " -> " << res.result_int();
@@ -615,7 +634,8 @@ TEST(ViewerServer, AnswersMalformedAndOversizedRequests) {
   const unsigned short port = server.port();
   EXPECT_EQ(raw_status(port, "HELLO\r\n\r\n"), 400);
   EXPECT_EQ(raw_status(port, "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Big: " + std::string(10 * 1024, 'a') + "\r\n\r\n"), 431);
-  EXPECT_EQ(raw_status(port, "GET /state HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 4096\r\n\r\n" + std::string(4096, 'b')), 413);
+  EXPECT_EQ(raw_status(port, "GET /state HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 4096\r\n\r\n" + std::string(4096, 'b')),
+            413);
   EXPECT_EQ(raw_status(port, "GET /state HTTP/1.1\r\n\r\n"), 400);  // HTTP/1.1 without Host
   EXPECT_EQ(raw_status(port, "GET /state HTTP/1.1\r\nHost: 127.0.0.1\r\nHost: evil.example\r\n\r\n"), 400);
   EXPECT_EQ(raw_status(port, "GET /state HTTP/1.0\r\n\r\n"), 200);  // HTTP/1.0 needs none
@@ -705,7 +725,12 @@ TEST(ViewerServer, OnlyTheTokenOpensAControlSession) {
   viewer.ws.write(asio::buffer(std::string("from the viewer")));
   operator_.ws.text(true);
   operator_.ws.write(asio::buffer(std::string("from the operator")));
-  ASSERT_TRUE(wait_until([&] { std::lock_guard<std::mutex> lock(m); return got.size() == 2; }, 2s));
+  ASSERT_TRUE(wait_until(
+      [&] {
+        std::lock_guard<std::mutex> lock(m);
+        return got.size() == 2;
+      },
+      2s));
   std::lock_guard<std::mutex> lock(m);
   for (const auto& [control, text] : got) EXPECT_EQ(control, text == "from the operator") << text;
 
@@ -774,9 +799,19 @@ TEST(ViewerServer, AControlSessionClosingIsReportedWithItsId) {
   ASSERT_FALSE(headset.connect(server.port(), "", "", 0, "/ws?token=" + o.token));
   headset.ws.text(true);
   headset.ws.write(asio::buffer(std::string("{\"xr\": 1}")));
-  ASSERT_TRUE(wait_until([&] { std::lock_guard<std::mutex> lock(m); return !sent_by.empty(); }, 5s));
+  ASSERT_TRUE(wait_until(
+      [&] {
+        std::lock_guard<std::mutex> lock(m);
+        return !sent_by.empty();
+      },
+      5s));
   headset.ws.close(websocket::close_code::normal);
-  ASSERT_TRUE(wait_until([&] { std::lock_guard<std::mutex> lock(m); return !closed.empty(); }, 5s));
+  ASSERT_TRUE(wait_until(
+      [&] {
+        std::lock_guard<std::mutex> lock(m);
+        return !closed.empty();
+      },
+      5s));
   std::lock_guard<std::mutex> lock(m);
   EXPECT_EQ(closed, std::vector<std::uint64_t>{sent_by.front()}) << "the control session's id, once; not the viewer's";
 }
@@ -834,7 +869,7 @@ TEST(ViewerServer, APullingClientGetsOneFramePerRequestTheNewest) {
 // headset's /ws?token=...) has places of its own, and so has its /control request
 TEST(ViewerServer, TokenlessViewersNeverLockOutTheControlSession) {
   std::mutex m;
-  std::vector<bool> got;  // the control flag of each client message
+  std::vector<bool> got;    // the control flag of each client message
   auto o = test_options();  // the default limits
   o.allow_control = true;
   o.token = make_token();
@@ -862,7 +897,12 @@ TEST(ViewerServer, TokenlessViewersNeverLockOutTheControlSession) {
       << "the control session refused: " << headset.response.result_int();
   headset.ws.text(true);
   headset.ws.write(asio::buffer(std::string("{\"operator\": 1}")));
-  ASSERT_TRUE(wait_until([&] { std::lock_guard<std::mutex> lock(m); return !got.empty(); }, 5s));
+  ASSERT_TRUE(wait_until(
+      [&] {
+        std::lock_guard<std::mutex> lock(m);
+        return !got.empty();
+      },
+      5s));
   {
     std::lock_guard<std::mutex> lock(m);
     EXPECT_TRUE(got.front()) << "its input is the operator's";
@@ -1106,9 +1146,9 @@ TEST(ViewerServer, ParsesListenAddresses) {
   ok("[::1]:9000", "::1", 9000);
   ok("localhost:80", "127.0.0.1", 80);
   ok("127.0.0.1", "127.0.0.1", 8080);  // no port: the default
-  for (const char* bad : {"127.0.0.1:70000", "127.0.0.1:65536", "127.0.0.1:4294967297", "127.0.0.1:-1",
-                          "127.0.0.1:+80", "127.0.0.1: 80", "127.0.0.1:80x", "127.0.0.1:", ":8080", "", "garbage",
-                          "garbage:80", "host.example:80", "::1:80", "[::1", "[::1]80", "[]:80", "127.0.0.256:80"}) {
+  for (const char* bad : {"127.0.0.1:70000", "127.0.0.1:65536", "127.0.0.1:4294967297", "127.0.0.1:-1", "127.0.0.1:+80",
+                          "127.0.0.1: 80", "127.0.0.1:80x", "127.0.0.1:", ":8080", "", "garbage", "garbage:80", "host.example:80",
+                          "::1:80", "[::1", "[::1]80", "[]:80", "127.0.0.256:80"}) {
     EXPECT_THROW(parse_listen_address(bad), std::invalid_argument) << bad;
   }
   try {

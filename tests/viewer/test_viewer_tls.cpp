@@ -291,7 +291,8 @@ TEST(ViewerTls, FortySilentConnectionsLockOutNeitherControlNorTheHeadset) {
   int served = 0;
   for (int i = 0; i < 16; ++i) {
     hold_forty();
-    const int status = operator_.get(server.port(), std::string("/control?token=silent-token-7&cmd=") + (i % 2 ? "resume" : "pause"));
+    const int status =
+        operator_.get(server.port(), std::string("/control?token=silent-token-7&cmd=") + (i % 2 ? "resume" : "pause"));
     EXPECT_EQ(status, 200) << "control request " << i;
     served += status == 200 ? 1 : 0;
   }

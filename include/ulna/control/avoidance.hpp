@@ -81,8 +81,8 @@ class Avoidance {
     std::array<bool, kAvoidanceGroups> slowed{}, stopped{}, newly_stopped{};
   };
   Result apply(const AvoidanceConfig& c, const ShapingConfig& shaping, const std::array<SideJoints, 2>& J,
-               const AvoidanceNeck& neck, std::span<const int> robot_to_config, std::vector<double>& config, bool interlock, double period,
-               CommandVectors cmd, const geometry::GeometryData* measured = nullptr) noexcept;
+               const AvoidanceNeck& neck, std::span<const int> robot_to_config, std::vector<double>& config, bool interlock,
+               double period, CommandVectors cmd, const geometry::GeometryData* measured = nullptr) noexcept;
 
   double scale(int group) const noexcept { return scale_[group]; }
   const std::array<double, geometry::kCategories>& predicted_min_distance() const noexcept { return predicted_min_; }
@@ -97,9 +97,9 @@ class Avoidance {
   /// the first found in the pairs' order; further pairs wait for a later cycle.
   static constexpr int kMaxRows = 16;
   void scale_pairs(const AvoidanceConfig& c, std::array<double, kAvoidanceGroups>& scale) const noexcept;
-  bool guard_pairs(const AvoidanceConfig& c, const ShapingConfig& shaping, const AvoidanceNeck& neck, std::span<const int> robot_to_config,
-                   bool interlock, double period, CommandVectors cmd, const geometry::GeometryData* measured,
-                   Result& out) noexcept;
+  bool guard_pairs(const AvoidanceConfig& c, const ShapingConfig& shaping, const AvoidanceNeck& neck,
+                   std::span<const int> robot_to_config, bool interlock, double period, CommandVectors cmd,
+                   const geometry::GeometryData* measured, Result& out) noexcept;
   int add_row(const geometry::GeometryData& d, std::size_t p, double rhs, bool stop, int rows, bool interlock, CommandVectors cmd,
               std::span<const double> from) noexcept;
   void project(int rows) noexcept;
@@ -110,10 +110,10 @@ class Avoidance {
   std::vector<geometry::PairDecision> decisions_;
   std::vector<double> prev_distance_;
   std::vector<char> prev_exact_;
-  std::vector<double> prev_measured_;   ///< each pair's measured distance last cycle [m] (inf: not exact)
-  std::vector<double> lower_, upper_;   ///< each configuration entry's range [rad]
-  std::vector<int> group_;              ///< each body's group (kAvoidanceGroups order), -1: none
-  std::vector<int> config_to_robot_;    ///< (nq) the robot joint of each entry, -1: none
+  std::vector<double> prev_measured_;  ///< each pair's measured distance last cycle [m] (inf: not exact)
+  std::vector<double> lower_, upper_;  ///< each configuration entry's range [rad]
+  std::vector<int> group_;             ///< each body's group (kAvoidanceGroups order), -1: none
+  std::vector<int> config_to_robot_;   ///< (nq) the robot joint of each entry, -1: none
   // the projection's workspace: kMaxRows gradients over the geometry joints, their bounds
   std::vector<double> rows_, delta_;
   std::array<double, kMaxRows> rhs_{};

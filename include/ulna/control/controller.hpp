@@ -40,37 +40,37 @@ namespace ulna::control {
 
 /// The cycle's configuration: one block per stage, in the order the cycle runs them.
 struct ControlConfig {
-  double period = 0.001;       ///< control period [s]
-  ModeConfig mode;             ///< Stage::kModeMachine: each side's mode from the freshness of its input
-  TrackerCheckConfig tracker;  ///< Stage::kInputGate: tracker samples validated
-  GloveCheckConfig glove;      ///< ... glove samples validated
-  FilterConfig filter;         ///< Stage::kRetarget: One Euro filter, then the elbow-first IK
-  ShapingConfig shaping;       ///< Stage::kTargets, kShaping: targets within the limits, shaped commands
-  AvoidanceConfig avoidance;   ///< Stage::kAvoidance: interference avoidance on the commanded configuration
-  InterlockConfig interlock;   ///< the interlock brake, and speed limited by stopping
-  TorqueConfig torque;         ///< Stage::kTorqueLaws: the torque laws
-  NeckConfig neck;             ///< Stage::kNeck, a robot with a neck: the head samples' checks, its shaping and servo
+  double period = 0.001;          ///< control period [s]
+  ModeConfig mode;                ///< Stage::kModeMachine: each side's mode from the freshness of its input
+  TrackerCheckConfig tracker;     ///< Stage::kInputGate: tracker samples validated
+  GloveCheckConfig glove;         ///< ... glove samples validated
+  FilterConfig filter;            ///< Stage::kRetarget: One Euro filter, then the elbow-first IK
+  ShapingConfig shaping;          ///< Stage::kTargets, kShaping: targets within the limits, shaped commands
+  AvoidanceConfig avoidance;      ///< Stage::kAvoidance: interference avoidance on the commanded configuration
+  InterlockConfig interlock;      ///< the interlock brake, and speed limited by stopping
+  TorqueConfig torque;            ///< Stage::kTorqueLaws: the torque laws
+  NeckConfig neck;                ///< Stage::kNeck, a robot with a neck: the head samples' checks, its shaping and servo
   hand::FeedbackConfig feedback;  ///< touch -> glove force feedback
 };
 
 /// Counts of everything that happened, since reset().
 struct ControlCounters {
   long cycles = 0;
-  InputCounts tracker;       ///< tracker samples (input_gate.hpp); their staleness is the mode machine's
-  long stale_holds = 0;      ///< episodes of holding for stale input
-  long safe_stops = 0;       ///< episodes of safe stop
-  InputCounts glove;         ///< glove samples; a dropout: stale for mode.stale_stop (the hand opens after a safe stop)
-  InputCounts head;          ///< head samples (a robot with a neck); a dropout: stale for mode.stale_hold (the neck holds)
-  long avoidance_stops = 0;  ///< episodes of avoidance stopping an approaching motion (an arm's or the neck's)
-  long slowed_cycles = 0;    ///< cycles with an approaching motion scaled down
-  long stopped_cycles = 0;   ///< cycles with an approaching motion stopped
-  long nan_commands = 0;     ///< non-finite torques computed (should stay 0); never sent: the side holds instead
-  long command_faults = 0;   ///< episodes of a side's command turning non-finite: it holds, then resumes as after a safe stop
-  long state_invalid = 0;    ///< cycles whose measured state (q, qd, the robot's time) was not finite or time ran back
-  long interlocks = 0;       ///< episodes of the external interlock (set_interlock)
-  long interlock_cycles = 0; ///< cycles under the interlock
-  double max_step_rad = 0;   ///< largest change of a joint command in one cycle [rad]
-  double max_step_nm = 0;    ///< largest change of a joint torque in one cycle [N m]
+  InputCounts tracker;        ///< tracker samples (input_gate.hpp); their staleness is the mode machine's
+  long stale_holds = 0;       ///< episodes of holding for stale input
+  long safe_stops = 0;        ///< episodes of safe stop
+  InputCounts glove;          ///< glove samples; a dropout: stale for mode.stale_stop (the hand opens after a safe stop)
+  InputCounts head;           ///< head samples (a robot with a neck); a dropout: stale for mode.stale_hold (the neck holds)
+  long avoidance_stops = 0;   ///< episodes of avoidance stopping an approaching motion (an arm's or the neck's)
+  long slowed_cycles = 0;     ///< cycles with an approaching motion scaled down
+  long stopped_cycles = 0;    ///< cycles with an approaching motion stopped
+  long nan_commands = 0;      ///< non-finite torques computed (should stay 0); never sent: the side holds instead
+  long command_faults = 0;    ///< episodes of a side's command turning non-finite: it holds, then resumes as after a safe stop
+  long state_invalid = 0;     ///< cycles whose measured state (q, qd, the robot's time) was not finite or time ran back
+  long interlocks = 0;        ///< episodes of the external interlock (set_interlock)
+  long interlock_cycles = 0;  ///< cycles under the interlock
+  double max_step_rad = 0;    ///< largest change of a joint command in one cycle [rad]
+  double max_step_nm = 0;     ///< largest change of a joint torque in one cycle [N m]
 };
 
 /// The robot's neck: its joints' robot indices in chain order, and the chain (chain.n = 0: none).
@@ -88,16 +88,16 @@ struct NeckSetup {
 /// fifth fingers) has the index joint_info.size(): the controller keeps a virtual joint there,
 /// fixed at 0, of unit inertia, that no torque reaches.
 struct ControlSetup {
-  std::array<ArmParams, 2> arms;                         ///< [0] right, [1] left (from the model)
-  std::array<SideJoints, 2> joints;                      ///< robot joint index of each side joint (joint_info.size(): none)
+  std::array<ArmParams, 2> arms;     ///< [0] right, [1] left (from the model)
+  std::array<SideJoints, 2> joints;  ///< robot joint index of each side joint (joint_info.size(): none)
   /// Arms that are not the seed's: each side's chain and how the seed's targets map onto it
   /// (include/ulna/arm_chain.hpp); empty: the seed's arm, solved in closed form.
   std::array<std::optional<ArmChain>, 2> chains;
   std::array<SeedMap, 2> seed_maps;
-  std::vector<JointInfo> joint_info;                     ///< the robot's joints (limits, effort)
-  const geometry::GeometryModel* geometry = nullptr;     ///< outlives the controller
-  std::vector<int> robot_to_config;                      ///< robot joint -> geometry configuration index
-  std::vector<double> config0;                           ///< the configuration of everything else
+  std::vector<JointInfo> joint_info;                  ///< the robot's joints (limits, effort)
+  const geometry::GeometryModel* geometry = nullptr;  ///< outlives the controller
+  std::vector<int> robot_to_config;                   ///< robot joint -> geometry configuration index
+  std::vector<double> config0;                        ///< the configuration of everything else
   /// Robot touch-sensor index per side: thumb, index, middle, ring, little, palm (-1: none).
   std::array<std::array<int, hand::kFingers + 1>, 2> touch{};
   /// The neck, where the robot has one (find_neck): the head samples aim it.
@@ -117,8 +117,8 @@ class Controller {
 
   /// One control cycle at time t: reads the operator slots and the robot's state and touch
   /// sensors [N], writes torques (robot order, [N m]) and the force feedback slots.
-  void step(double t, std::span<const double> q, std::span<const double> qd, std::span<const double> touch,
-            OperatorSlots& slots, std::span<double> tau) noexcept;
+  void step(double t, std::span<const double> q, std::span<const double> qd, std::span<const double> touch, OperatorSlots& slots,
+            std::span<double> tau) noexcept;
 
   /// The torque laws alone (Stage::kTorqueLaws): the torques (robot order, [N m]) that track given shaped commands (robot
   /// order: q_cmd [rad], v_cmd [rad/s], a_cmd [rad/s²]) at the measured state, by the same laws
@@ -148,8 +148,8 @@ class Controller {
   /// commands its own PD keeps the stiffness. A braking or holding side (the interlock, a
   /// command fault) gets kp = kd = 0 and tau_ff = tau. All spans robot order (n); `tau` is what
   /// step() or follow() wrote. Real-time.
-  void motor_commands(std::span<const double> q, std::span<const double> qd, std::span<const double> tau,
-                      std::span<double> kp, std::span<double> kd, std::span<double> tau_ff) const noexcept;
+  void motor_commands(std::span<const double> q, std::span<const double> qd, std::span<const double> tau, std::span<double> kp,
+                      std::span<double> kd, std::span<double> tau_ff) const noexcept;
 
   /// The scheduled law's gains per unit inertia, kp [1/s²] and kd [1/s]: the bandwidth's, or
   /// lower where config.torque caps the motors' gains.
@@ -192,14 +192,14 @@ class Controller {
  private:
   /// One side's state: each stage's own.
   struct SideState {
-    ModeState mode;                       ///< Stage::kModeMachine
+    ModeState mode;                                        ///< Stage::kModeMachine
     std::uint64_t tracker_version = 0, glove_version = 0;  ///< the slots' last versions read
-    TrackerTrack tracker;                 ///< Stage::kInputGate
-    GloveTrack glove;                     ///< Stage::kInputGate, and the glove's targets
-    ArmTarget arm;                        ///< Stage::kRetarget
-    BrakeState brake;                     ///< the interlock brake
-    bool faulted = false;                 ///< in a command-fault episode (ends when the side tracks again)
-    int fault_episodes = 0;               ///< since engaging
+    TrackerTrack tracker;                                  ///< Stage::kInputGate
+    GloveTrack glove;                                      ///< Stage::kInputGate, and the glove's targets
+    ArmTarget arm;                                         ///< Stage::kRetarget
+    BrakeState brake;                                      ///< the interlock brake
+    bool faulted = false;                                  ///< in a command-fault episode (ends when the side tracks again)
+    int fault_episodes = 0;                                ///< since engaging
   };
 
   void read_tracker(int s, OperatorSlots& slots, double t, bool& good_now) noexcept;
@@ -245,17 +245,17 @@ class Controller {
   std::array<std::array<double, kGloveValues>, 2> glove_lower_{}, glove_upper_{};  ///< each glove value's joint range [rad]
   double interlock_since_ = 0.0;
   std::vector<double> target_, tvel_, q_cmd_, v_cmd_, a_cmd_, q_prev_, v_prev_, tau_prev_;
-  std::vector<double> q_safe_;  ///< each joint's last finite command (fault_hold's fallback) [rad]
+  std::vector<double> q_safe_;                  ///< each joint's last finite command (fault_hold's fallback) [rad]
   std::vector<double> q_in_, qd_in_, tau_out_;  ///< the robot's q, qd and the torques, plus the virtual joint (n + 1)
-  std::vector<double> pd_kp_, pd_kd_;  ///< each joint's gains in this cycle's law (motor_commands; n + 1)
-  std::size_t n_ = 0;            ///< the robot's joints
+  std::vector<double> pd_kp_, pd_kd_;           ///< each joint's gains in this cycle's law (motor_commands; n + 1)
+  std::size_t n_ = 0;                           ///< the robot's joints
   std::vector<double> config_buf_;
   geometry::GeometryData geo_meas_;
   Avoidance avoidance_;
   std::array<std::array<double, kArmDof>, 2> fixed_kp_{}, fixed_kd_{};
   double kp_ = 0, kd_ = 0, kp_brake_ = 0, kd_brake_ = 0;
   std::array<hand::ForceFeedback, 2> feedback_;
-  NeckInput neck_;  ///< the head's input stage (neck.hpp)
+  NeckInput neck_;                                         ///< the head's input stage (neck.hpp)
   std::array<int, kMaxNeckJoints> neck_geometry_joint_{};  ///< each neck joint in the geometric model
   bool neck_faulted_ = false;
 };
@@ -268,12 +268,11 @@ SideJointNames seed_joint_names(Side side);
 
 /// The setup for a robot and its geometric model, by joint names. `arms` come from the robot
 /// model. Throws std::invalid_argument naming a joint that is named and missing.
-ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& geometry,
-                        const std::array<ArmParams, 2>& arms, std::span<const double> config0,
-                        const std::array<SideJointNames, 2>& names);
+ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& geometry, const std::array<ArmParams, 2>& arms,
+                        std::span<const double> config0, const std::array<SideJointNames, 2>& names);
 /// ... with ulna's own names (seed_joint_names).
-ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& geometry,
-                        const std::array<ArmParams, 2>& arms, std::span<const double> config0);
+ControlSetup make_setup(const RobotInfo& robot, const geometry::GeometryModel& geometry, const std::array<ArmParams, 2>& arms,
+                        std::span<const double> config0);
 
 /// The robot's neck by name: joints whose names end in {neck,head}_{yaw,pan,pitch,tilt,roll}
 /// (any case and prefix, with or without "_joint": neck_yaw, head_tilt, Booster T1's

@@ -33,8 +33,8 @@ struct TrackerTrack {
 
 /// Checks a sample against the track (updated when it is accepted). `dt` gets the time since
 /// the previously accepted sample (0 for the first).
-InputVerdict check_tracker(const TrackerCheckConfig& c, const ArmParams& arm, TrackerTrack& track,
-                             const TrackerSample& sample, double& dt) noexcept;
+InputVerdict check_tracker(const TrackerCheckConfig& c, const ArmParams& arm, TrackerTrack& track, const TrackerSample& sample,
+                           double& dt) noexcept;
 
 struct GloveCheckConfig {
   double range_margin = 0.5;  ///< a value further than this outside its robot joint's limits is rejected [rad]
@@ -47,9 +47,9 @@ struct GloveCheckConfig {
 /// joints: wrist pitch, wrist yaw, hand), with their rate.
 struct GloveTrack {
   bool have = false, stale = false;
-  bool opening = false;                        ///< the hand opens after a safe stop with the glove lost
-  double t_seen = -1e9;                        ///< controller time the last accepted sample arrived [s]
-  double t_stamp = -1e9;                       ///< its time stamp [s]
+  bool opening = false;                                                ///< the hand opens after a safe stop with the glove lost
+  double t_seen = -1e9;                                                ///< controller time the last accepted sample arrived [s]
+  double t_stamp = -1e9;                                               ///< its time stamp [s]
   std::array<double, kGloveValues> target{}, velocity{}, candidate{};  ///< [rad], [rad/s], a pending jump
   JumpConfirm jump;
 };

@@ -28,12 +28,23 @@ struct InputCounts {
   InputVerdict count(InputVerdict v) noexcept {
     ++samples;
     switch (v) {
-      case InputVerdict::kInvalid: ++invalid, ++rejected; break;
-      case InputVerdict::kOutside: ++outside, ++rejected; break;
-      case InputVerdict::kFrozen: ++frozen; break;
-      case InputVerdict::kJump: ++jumps, ++rejected; break;
-      case InputVerdict::kReanchored: ++jumps, ++rejected, ++reanchors; break;
-      case InputVerdict::kAccepted: break;
+      case InputVerdict::kInvalid:
+        ++invalid, ++rejected;
+        break;
+      case InputVerdict::kOutside:
+        ++outside, ++rejected;
+        break;
+      case InputVerdict::kFrozen:
+        ++frozen;
+        break;
+      case InputVerdict::kJump:
+        ++jumps, ++rejected;
+        break;
+      case InputVerdict::kReanchored:
+        ++jumps, ++rejected, ++reanchors;
+        break;
+      case InputVerdict::kAccepted:
+        break;
     }
     return v;
   }

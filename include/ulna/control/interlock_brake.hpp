@@ -24,28 +24,28 @@ namespace ulna::control {
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 
 struct InterlockConfig {
-  double deceleration = 1000.0;   ///< the largest braking deceleration [rad/s^2]
-  double effort_fraction = 0.9;   ///< arm: the braking torque stays within this fraction of the effort limits
-  double torque_rise = 0.002;     ///< arm: the torque moves to braking over this time (bumpless) [s]
-  double wrist_yaw_damping = 2.0; ///< wrist yaw while braking: its kd times this
-  double bandwidth_hz = 40.0;     ///< arm servo bandwidth following the braking reference [Hz]
+  double deceleration = 1000.0;    ///< the largest braking deceleration [rad/s^2]
+  double effort_fraction = 0.9;    ///< arm: the braking torque stays within this fraction of the effort limits
+  double torque_rise = 0.002;      ///< arm: the torque moves to braking over this time (bumpless) [s]
+  double wrist_yaw_damping = 2.0;  ///< wrist yaw while braking: its kd times this
+  double bandwidth_hz = 40.0;      ///< arm servo bandwidth following the braking reference [Hz]
   /// Speed limited by stopping: > 0, each arm's speed is kept to what the interlock could stop
   /// within stop_within [s] of its cause, stop_detection [s] of which the supervisor needs to
   /// notice it; never below stop_min_speed. 0: off (one process, where the check cannot be lost).
   double stop_within = 0.0;
   double stop_detection = 0.0;
-  double stop_min_speed = 0.2;    ///< [rad/s]
-  double short_duration = 0.25;   ///< released sooner, tracking resumes at once; later, after a new velocity ramp [s]
+  double stop_min_speed = 0.2;   ///< [rad/s]
+  double short_duration = 0.25;  ///< released sooner, tracking resumes at once; later, after a new velocity ramp [s]
 };
 
 /// One arm's braking state.
 struct BrakeState {
-  bool braking = false;       ///< the arm follows its braking reference
-  int cycle = 0;              ///< cycles since braking began
-  double stop_alpha = 1e3;    ///< how hard the arm could brake along its commanded direction [rad/s^2]
-  Vec6 offset = Vec6::Zero(); ///< the torque the arm had when braking began, beyond the braking law's [N m]
-  double yaw_offset = 0.0;    ///< the wrist yaw's torque then, beyond holding the hand [N m]
-  double fade = 0.0;          ///< 1 -> 0 over the torque rise: how much of those offsets is left
+  bool braking = false;         ///< the arm follows its braking reference
+  int cycle = 0;                ///< cycles since braking began
+  double stop_alpha = 1e3;      ///< how hard the arm could brake along its commanded direction [rad/s^2]
+  Vec6 offset = Vec6::Zero();   ///< the torque the arm had when braking began, beyond the braking law's [N m]
+  double yaw_offset = 0.0;      ///< the wrist yaw's torque then, beyond holding the hand [N m]
+  double fade = 0.0;            ///< 1 -> 0 over the torque rise: how much of those offsets is left
   Vec6 a_brake = Vec6::Zero();  ///< the arm's braking acceleration this cycle [rad/s^2]
 };
 

@@ -19,12 +19,12 @@
 namespace ulna::control {
 
 struct ModeConfig {
-  double stale_hold = 0.05;    ///< no good tracker sample for this long: hold [s]
-  double stale_stop = 0.5;     ///< ... for this long: safe stop [s]
-  double resume_after = 0.3;   ///< good input needed to leave a safe stop: the samples' time span [s]
-  double resume_gap = 0.1;     ///< ... with no sample-time gap longer than this [s]
-  int resume_samples = 5;      ///< ... and at least this many consecutive good samples
-  int fault_latch = 3;         ///< after this many command-fault episodes a side stays in its safe stop until re-engaged
+  double stale_hold = 0.05;   ///< no good tracker sample for this long: hold [s]
+  double stale_stop = 0.5;    ///< ... for this long: safe stop [s]
+  double resume_after = 0.3;  ///< good input needed to leave a safe stop: the samples' time span [s]
+  double resume_gap = 0.1;    ///< ... with no sample-time gap longer than this [s]
+  int resume_samples = 5;     ///< ... and at least this many consecutive good samples
+  int fault_latch = 3;        ///< after this many command-fault episodes a side stays in its safe stop until re-engaged
 };
 
 struct ModeState {
@@ -38,8 +38,8 @@ struct ModeState {
 
 /// What a step changed, for the counters.
 struct ModeChange {
-  bool stale_hold = false;     ///< tracking -> holding
-  bool safe_stop = false;      ///< into a safe stop
+  bool stale_hold = false;  ///< tracking -> holding
+  bool safe_stop = false;   ///< into a safe stop
 };
 
 /// The mode at time t, given whether a good sample arrived this cycle, the age of the last

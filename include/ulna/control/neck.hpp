@@ -74,12 +74,12 @@ InputVerdict check_head(const NeckConfig& c, HeadTrack& track, const HeadSample&
 
 /// The neck's input stage, as the arms' input gate and retargeting are theirs: its state.
 struct NeckInput {
-  HeadTrack track;                              ///< the head input, gated (check_head)
-  PoseFilter filter;                            ///< its orientation, One Euro filtered as a tracker's
-  std::uint64_t version = 0;                    ///< the head slot's last version read
-  std::array<double, kMaxNeckJoints> theta{};   ///< the joint angles the head asks for [rad]
-  double residual = 0.0;                        ///< what the last solve left [rad] (solve_neck)
-  double t_ramp = -1e9;                         ///< when the neck last began to follow (its velocity ramp restarts) [s]
+  HeadTrack track;                             ///< the head input, gated (check_head)
+  PoseFilter filter;                           ///< its orientation, One Euro filtered as a tracker's
+  std::uint64_t version = 0;                   ///< the head slot's last version read
+  std::array<double, kMaxNeckJoints> theta{};  ///< the joint angles the head asks for [rad]
+  double residual = 0.0;                       ///< what the last solve left [rad] (solve_neck)
+  double t_ramp = -1e9;                        ///< when the neck last began to follow (its velocity ramp restarts) [s]
   bool following() const noexcept { return track.have && !track.stale; }
 };
 

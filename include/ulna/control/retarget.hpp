@@ -13,18 +13,18 @@
 namespace ulna::control {
 
 struct FilterConfig {
-  bool enabled = true;          ///< One Euro filtering of the tracker
+  bool enabled = true;  ///< One Euro filtering of the tracker
   PoseFilter::Params params;
 };
 
 struct ArmTarget {
-  ArmIkSolver ik{ArmParams{}};                          ///< the seed's arm
-  std::optional<ChainIkSolver> chain;                   ///< any other arm: its chain's solver (then `ik` is unused)
-  SeedMap map;                                          ///< ... and how the seed's targets map onto it
+  ArmIkSolver ik{ArmParams{}};         ///< the seed's arm
+  std::optional<ChainIkSolver> chain;  ///< any other arm: its chain's solver (then `ik` is unused)
+  SeedMap map;                         ///< ... and how the seed's targets map onto it
   PoseFilter filter;
-  Pose filtered;                                        ///< the last accepted sample, filtered
-  double t_seen = -1e9;                                 ///< controller time it arrived [s]
-  std::array<double, kArmDof> q{}, v{};                 ///< the IK's joint targets [rad] and their rate [rad/s]
+  Pose filtered;                         ///< the last accepted sample, filtered
+  double t_seen = -1e9;                  ///< controller time it arrived [s]
+  std::array<double, kArmDof> q{}, v{};  ///< the IK's joint targets [rad] and their rate [rad/s]
 };
 
 /// Restarts the IK's continuity from the arm joints q (q1..q6; a chain's joints from their slots).

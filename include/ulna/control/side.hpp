@@ -26,10 +26,14 @@ enum class SideMode : std::uint8_t { kWaiting, kTracking, kHolding, kSafeStop };
 /// "waiting", "tracking", "holding", "safe_stop".
 constexpr const char* to_string(SideMode m) noexcept {
   switch (m) {
-    case SideMode::kWaiting: return "waiting";
-    case SideMode::kTracking: return "tracking";
-    case SideMode::kHolding: return "holding";
-    case SideMode::kSafeStop: return "safe_stop";
+    case SideMode::kWaiting:
+      return "waiting";
+    case SideMode::kTracking:
+      return "tracking";
+    case SideMode::kHolding:
+      return "holding";
+    case SideMode::kSafeStop:
+      return "safe_stop";
   }
   return "?";
 }

@@ -25,7 +25,7 @@ enum class Stage : std::uint8_t {
 
 inline constexpr int kStages = 8;
 /// Each stage's file name (include/ulna/control/<name>.hpp), in Stage order.
-inline constexpr std::array<std::string_view, kStages> kStageFiles = {
-    "input_gate", "retarget", "mode_machine", "targets", "shaping", "neck", "avoidance", "torque_laws"};
+inline constexpr std::array<std::string_view, kStages> kStageFiles = {"input_gate", "retarget", "mode_machine", "targets",
+                                                                      "shaping",    "neck",     "avoidance",    "torque_laws"};
 
 }  // namespace ulna::control

@@ -19,8 +19,8 @@ namespace ulna::control {
 
 struct SideInputs {
   SideMode mode;
-  ArmTarget& arm;         ///< the IK's targets (its solver re-anchored in a safe stop)
-  GloveTrack& glove;      ///< the glove's targets (walked open when the hand opens)
+  ArmTarget& arm;     ///< the IK's targets (its solver re-anchored in a safe stop)
+  GloveTrack& glove;  ///< the glove's targets (walked open when the hand opens)
   bool interlock;
 };
 

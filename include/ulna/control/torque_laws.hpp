@@ -44,8 +44,8 @@ inline Vec6 scheduled_torque(const TorqueConfig& c, double kp, double kd, const 
 }
 
 /// Fixed-gain PD plus gravity [N m].
-inline Vec6 fixed_torque(const std::array<double, kArmDof>& kp, const std::array<double, kArmDof>& kd,
-                         const ArmDynamics& d, const ArmErrors& x) noexcept {
+inline Vec6 fixed_torque(const std::array<double, kArmDof>& kp, const std::array<double, kArmDof>& kd, const ArmDynamics& d,
+                         const ArmErrors& x) noexcept {
   Vec6 t;
   for (int k = 0; k < kArmDof; ++k) t[k] = kp[k] * x.e[k] + kd[k] * x.ed[k];
   t += d.mp.gravity;

@@ -39,33 +39,33 @@ enum class Part : std::uint8_t { kBody, kArm, kHand };
 struct GeometryModel {
   struct Body {
     std::string name;
-    int parent = -1;              ///< -1 for the root (the torso, fixed in B)
-    Eigen::Vector3d pos;          ///< origin in the parent frame at zero joint angles [m]
-    Eigen::Matrix3d R;            ///< orientation in the parent frame at zero joint angles
-    double mass = 0.0;            ///< [kg]
-    Eigen::Vector3d com;          ///< centre of mass in the body frame [m]
-    Eigen::Matrix3d inertia;      ///< about the centre of mass, in the body frame [kg m^2]
+    int parent = -1;                       ///< -1 for the root (the torso, fixed in B)
+    Eigen::Vector3d pos;                   ///< origin in the parent frame at zero joint angles [m]
+    Eigen::Matrix3d R;                     ///< orientation in the parent frame at zero joint angles
+    double mass = 0.0;                     ///< [kg]
+    Eigen::Vector3d com;                   ///< centre of mass in the body frame [m]
+    Eigen::Matrix3d inertia;               ///< about the centre of mass, in the body frame [kg m^2]
     int first_joint = 0, joint_count = 0;  ///< hinge joints, applied in order
     Part part = Part::kBody;
-    int side = -1;                ///< 0 right, 1 left, -1 neither
-    int subtree_end = 0;          ///< bodies [this, subtree_end) are this body's subtree (set by finalize)
+    int side = -1;        ///< 0 right, 1 left, -1 neither
+    int subtree_end = 0;  ///< bodies [this, subtree_end) are this body's subtree (set by finalize)
   };
   struct Joint {
     std::string name;
     int body = -1;
-    Eigen::Vector3d axis;         ///< unit, in the body frame
-    Eigen::Vector3d anchor;       ///< in the body frame [m]
-    int qpos = -1;                ///< index into the configuration vector
-    double armature = 0.0;        ///< rotor inertia reflected to the joint [kg m^2]
+    Eigen::Vector3d axis;    ///< unit, in the body frame
+    Eigen::Vector3d anchor;  ///< in the body frame [m]
+    int qpos = -1;           ///< index into the configuration vector
+    double armature = 0.0;   ///< rotor inertia reflected to the joint [kg m^2]
   };
   struct Geom {
     std::string name;
     int body = -1;
-    Shape shape;                  ///< in the body frame (R, p relative to the body)
-    double bounding_radius = 0.0; ///< about the geom origin [m]
+    Shape shape;                   ///< in the body frame (R, p relative to the body)
+    double bounding_radius = 0.0;  ///< about the geom origin [m]
   };
   struct Pair {
-    int a = -1, b = -1;           ///< geom indices
+    int a = -1, b = -1;  ///< geom indices
     Category category = Category::kBody;
   };
   /// Per arm: the joints q1..q6 (indices into joints; -1 where the robot's arm has no such
@@ -76,12 +76,12 @@ struct GeometryModel {
     int upper_arm = -1, forearm = -1, hand = -1;
   };
 
-  std::vector<Body> bodies;       ///< parents before children
+  std::vector<Body> bodies;  ///< parents before children
   std::vector<Joint> joints;
   std::vector<Geom> geoms;
   std::vector<Pair> pairs;
-  std::array<Arm, 2> arms;        ///< [0] right, [1] left
-  int nq = 0;                     ///< size of the configuration vector (the model's qpos)
+  std::array<Arm, 2> arms;                                 ///< [0] right, [1] left
+  int nq = 0;                                              ///< size of the configuration vector (the model's qpos)
   Eigen::Vector3d gravity = Eigen::Vector3d(0, 0, -9.81);  ///< [m/s^2]
   std::vector<std::pair<std::string, std::string>> excluded_always_touching;  ///< by name
   std::array<int, kCategories + 1> category_begin{};  ///< pairs of category c: [begin[c], begin[c+1]) (finalize)
@@ -114,10 +114,10 @@ inline void write_robot_joints(std::span<const int> robot_to_config, std::span<c
 
 /// Mass properties of one arm: the subtree from the shoulder (arm plus the hand it carries).
 struct ArmMassProperties {
-  double mass = 0.0;                                          ///< [kg]
-  Eigen::Vector3d com = Eigen::Vector3d::Zero();              ///< in B [m]
-  Eigen::Matrix3d inertia_shoulder = Eigen::Matrix3d::Zero(); ///< about the shoulder centre, axes of B [kg m^2]
-  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();      ///< about the centre of mass, axes of B [kg m^2]
+  double mass = 0.0;                                           ///< [kg]
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();               ///< in B [m]
+  Eigen::Matrix3d inertia_shoulder = Eigen::Matrix3d::Zero();  ///< about the shoulder centre, axes of B [kg m^2]
+  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();       ///< about the centre of mass, axes of B [kg m^2]
   /// Joint-space inertia over q1..q6, rigid bodies plus each joint's armature [kg m^2].
   Eigen::Matrix<double, 6, 6> M = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix<double, 6, 1> gravity = Eigen::Matrix<double, 6, 1>::Zero();  ///< g(q): torques that hold the arm [N m]
@@ -125,27 +125,27 @@ struct ArmMassProperties {
 
 /// The result of one pair's check.
 struct PairDistance {
-  double distance = 0.0;        ///< signed [m] (exact when `exact`; else a lower bound)
+  double distance = 0.0;  ///< signed [m] (exact when `exact`; else a lower bound)
   Eigen::Vector3d p_a = Eigen::Vector3d::Zero(), p_b = Eigen::Vector3d::Zero();  ///< witnesses in B [m]
   bool exact = false;
 };
 
 struct InterferenceOptions {
-  double margin = 0.05;         ///< every pair closer than this is computed exactly [m]
+  double margin = 0.05;  ///< every pair closer than this is computed exactly [m]
 };
 
 /// Everything a query writes; allocated once for a model by make_data().
 struct GeometryData {
-  std::vector<Eigen::Matrix3d> R_B;       ///< (nbody) body orientations in B
-  std::vector<Eigen::Vector3d> p_B;       ///< (nbody) body origins in B [m]
-  std::vector<Eigen::Vector3d> axis_B;    ///< (njoint) joint axes in B
-  std::vector<Eigen::Vector3d> anchor_B;  ///< (njoint) joint anchors in B [m]
-  std::vector<Shape> shapes;              ///< (ngeom) geoms posed in B
-  std::vector<PairDistance> pairs;        ///< (npair) results of the last check
+  std::vector<Eigen::Matrix3d> R_B;                ///< (nbody) body orientations in B
+  std::vector<Eigen::Vector3d> p_B;                ///< (nbody) body origins in B [m]
+  std::vector<Eigen::Vector3d> axis_B;             ///< (njoint) joint axes in B
+  std::vector<Eigen::Vector3d> anchor_B;           ///< (njoint) joint anchors in B [m]
+  std::vector<Shape> shapes;                       ///< (ngeom) geoms posed in B
+  std::vector<PairDistance> pairs;                 ///< (npair) results of the last check
   std::array<double, kCategories> min_distance{};  ///< per category, exact [m]
   std::array<int, kCategories> min_pair{};         ///< the pair that attains it (-1 if none)
-  int exact_evaluations = 0;              ///< narrowphase calls in the last check
-  int colliding_pairs = 0;                ///< pairs with distance < 0 in the last check
+  int exact_evaluations = 0;                       ///< narrowphase calls in the last check
+  int colliding_pairs = 0;                         ///< pairs with distance < 0 in the last check
 };
 
 GeometryData make_data(const GeometryModel& model);
@@ -161,8 +161,8 @@ ArmMassProperties arm_mass_properties(const GeometryModel& model, const Geometry
 /// rigidly with the wrist): tau = M(q) qdd + h(q, qd) [+ g(q) if with_gravity] [N m],
 /// armature included.
 Eigen::Matrix<double, 6, 1> arm_inverse_dynamics(const GeometryModel& model, const GeometryData& data, Side side,
-                                                 const Eigen::Matrix<double, 6, 1>& qd,
-                                                 const Eigen::Matrix<double, 6, 1>& qdd, bool with_gravity) noexcept;
+                                                 const Eigen::Matrix<double, 6, 1>& qd, const Eigen::Matrix<double, 6, 1>& qdd,
+                                                 bool with_gravity) noexcept;
 
 /// The torque at `joint` (a joint beyond the arm's q1..q6, e.g. the wrist yaw) that holds
 /// its subtree, taken as rigid, against gravity while the arm joints accelerate at qdd_arm
@@ -187,7 +187,7 @@ void check_interference(const GeometryModel& model, GeometryData& data, const In
 
 /// Removes the pairs that overlap in every one of `samples` random configurations within
 /// the joint limits (`lower`, `upper` per configuration entry), recording them by name.
-void exclude_always_touching(GeometryModel& model, std::span<const double> lower, std::span<const double> upper,
-                             int samples = 64, unsigned seed = 1);
+void exclude_always_touching(GeometryModel& model, std::span<const double> lower, std::span<const double> upper, int samples = 64,
+                             unsigned seed = 1);
 
 }  // namespace ulna::geometry

@@ -40,14 +40,14 @@ struct PairDecision {
   /// The smallest distance found over the joints between the pair's bodies (one the other's
   /// ancestor; sampled and refined) [m]; +inf where the bodies are on different branches.
   double min_over_joints = 0.0;
-  int joints_between = 0;      ///< how many joints that minimum is taken over
-  double limit = 0.0;          ///< guarded: the distance the command keeps [m]
+  int joints_between = 0;  ///< how many joints that minimum is taken over
+  double limit = 0.0;      ///< guarded: the distance the command keeps [m]
 };
 
 struct PairRuleOptions {
-  double d_stop = 0.01;           ///< a guarded pair's limit: min(d_stop, rest / 2) [m]
-  double touch_distance = 1e-3;   ///< closer than this counts as touching [m]
-  int samples = 4096;             ///< configurations of the joints between, per pair
+  double d_stop = 0.01;          ///< a guarded pair's limit: min(d_stop, rest / 2) [m]
+  double touch_distance = 1e-3;  ///< closer than this counts as touching [m]
+  int samples = 4096;            ///< configurations of the joints between, per pair
 };
 
 /// Whether a pair is one of the seed's (arm-arm, an arm vs the other hand, hand-hand).
@@ -55,8 +55,7 @@ bool is_seed_pair(const GeometryModel& model, const GeometryModel::Pair& pair) n
 
 /// Each pair's decision (model.pairs order). `rest`, `lower`, `upper`: per configuration entry
 /// (model.nq): the rest configuration and the joints' ranges (clamped to one turn).
-std::vector<PairDecision> decide_pairs(const GeometryModel& model, std::span<const double> rest,
-                                       std::span<const double> lower, std::span<const double> upper,
-                                       const PairRuleOptions& options = {});
+std::vector<PairDecision> decide_pairs(const GeometryModel& model, std::span<const double> rest, std::span<const double> lower,
+                                       std::span<const double> upper, const PairRuleOptions& options = {});
 
 }  // namespace ulna::geometry

@@ -11,13 +11,13 @@ namespace ulna::hand {
 inline constexpr int kFingers = 5;  ///< thumb, index, middle, ring, little
 
 struct FeedbackConfig {
-  double cutoff_hz = 30.0;      ///< low-pass of the touch signal [Hz]
-  double threshold = 0.05;      ///< contact below this is noise [N]
-  double gain = 1.0;            ///< glove force per robot fingertip force [N/N]
-  double max_force = 12.0;      ///< the actuator's limit [N]
-  double rate_limit = 400.0;    ///< how fast the command may change [N/s]
-  double baseline_time = 0.1;   ///< the first this long after reset estimates each sensor's zero [s]
-  double vibration_scale = 2.0; ///< touch transient giving full vibration [N]
+  double cutoff_hz = 30.0;       ///< low-pass of the touch signal [Hz]
+  double threshold = 0.05;       ///< contact below this is noise [N]
+  double gain = 1.0;             ///< glove force per robot fingertip force [N/N]
+  double max_force = 12.0;       ///< the actuator's limit [N]
+  double rate_limit = 400.0;     ///< how fast the command may change [N/s]
+  double baseline_time = 0.1;    ///< the first this long after reset estimates each sensor's zero [s]
+  double vibration_scale = 2.0;  ///< touch transient giving full vibration [N]
 };
 
 /// What is sent back to the operator's glove every cycle.

@@ -27,10 +27,10 @@ int human_joint_index(const std::string& name) noexcept;
 
 struct GloveLayout {
   std::string name;
-  std::vector<std::string> sensors;   ///< (n)
-  std::vector<double> gain;           ///< (n) sensor angle per raw unit [rad/unit]
-  std::vector<double> offset;         ///< (n) raw value at zero angle [unit]
-  Eigen::MatrixXd sensor_to_human;    ///< (kHumanJoints x n)
+  std::vector<std::string> sensors;  ///< (n)
+  std::vector<double> gain;          ///< (n) sensor angle per raw unit [rad/unit]
+  std::vector<double> offset;        ///< (n) raw value at zero angle [unit]
+  Eigen::MatrixXd sensor_to_human;   ///< (kHumanJoints x n)
   /// Calibration poses: name -> the sensor angles [rad] that pose produces (n; NaN = free).
   std::vector<std::pair<std::string, std::vector<double>>> poses;
   /// The sensors read angles (a hand tracker's): their gain is known, so a sensor the poses hold
@@ -56,8 +56,8 @@ std::vector<std::string> builtin_layout_names();
 /// Unitree's Dex3-1) take the hand slots left free, in the map's order: the controller drives
 /// the robot joints "{side}_" + name in the same order (docs/hands.md).
 struct RobotHandMap {
-  std::vector<std::string> joints;   ///< (m) e.g. "wrist_pitch", "index_pip"
-  Eigen::MatrixXd human_to_robot;    ///< (m x kHumanJoints), the right hand's
+  std::vector<std::string> joints;  ///< (m) e.g. "wrist_pitch", "index_pip"
+  Eigen::MatrixXd human_to_robot;   ///< (m x kHumanJoints), the right hand's
   /// (m x kHumanJoints) the left hand's where it differs (a mirrored hand whose joints close the
   /// other way); empty: the same as the right's.
   Eigen::MatrixXd human_to_robot_left;
@@ -100,16 +100,16 @@ class GloveMapper {
 
 /// One labelled sample of a calibration sequence.
 struct CalibrationSample {
-  std::string pose;          ///< a pose the layout knows ("flat", "fist", ...)
-  std::vector<double> raw;   ///< (n)
+  std::string pose;         ///< a pose the layout knows ("flat", "fist", ...)
+  std::vector<double> raw;  ///< (n)
 };
 
 struct CalibrationResult {
-  std::vector<double> gain, offset;  ///< (n) fitted (or the layout's, where a sensor could not be fitted)
-  std::vector<double> residual;      ///< (n) RMS of the fitted angle against the pose's [rad]
-  std::vector<int> samples;          ///< (n) samples used per sensor
-  std::vector<std::string> problems; ///< why the sequence is not good enough, per sensor
-  bool ok = false;                   ///< every sensor fitted with residual below 5 degrees
+  std::vector<double> gain, offset;   ///< (n) fitted (or the layout's, where a sensor could not be fitted)
+  std::vector<double> residual;       ///< (n) RMS of the fitted angle against the pose's [rad]
+  std::vector<int> samples;           ///< (n) samples used per sensor
+  std::vector<std::string> problems;  ///< why the sequence is not good enough, per sensor
+  bool ok = false;                    ///< every sensor fitted with residual below 5 degrees
 };
 
 /// Least-squares gain and offset per sensor from labelled poses: angle = gain (raw - offset).

@@ -49,7 +49,8 @@ using XrHandPoses = std::array<Pose, kXrHandJoints>;
 /// the forearm toward the elbow, x out of the back of the hand when the wrist is straight), or
 /// null (the wrist's angles 0). Non-finite poses give non-finite angles (the mapper's clamp and
 /// the controller's validation see them).
-void webxr_hand_angles(const XrHandPoses& joints, bool left, const Eigen::Matrix3d* R_F, std::span<double, kHumanJoints> out) noexcept;
+void webxr_hand_angles(const XrHandPoses& joints, bool left, const Eigen::Matrix3d* R_F,
+                       std::span<double, kHumanJoints> out) noexcept;
 
 /// R_WF of the forearm that a straight wrist at `wrist` (the WebXR wrist joint's frame) implies:
 /// z = the wrist's +Z (toward the elbow), x = its +Y (the back of the hand).

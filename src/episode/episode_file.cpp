@@ -39,63 +39,10 @@ std::string num(double v) {
   return b;
 }
 
-/// Where NaN stands for "not known" in a dataset (docs/episodes.md: the recorder node's
-/// unknowns, a tracker before its first sample); anything else non-finite is refused.
-enum class Unknown {
-  kNever,    ///< every value known
-  kValue,    ///< any value may be NaN
-  kRow,      ///< a row is all NaN (no simulator state) or all known
-  kDataset,  ///< the whole dataset NaN (the recorder node's v_cmd, a_cmd) or all known
-};
+using L::Unknown;
 
-/// What a dataset's values must be: within [lo, hi] (or NaN where `unknown` allows).
-struct ValueRule {
-  const char* name;
-  double lo, hi;
-  Unknown unknown;
-  /// Time stamps, row after row: 1 never going back, 2 strictly increasing.
-  int increasing = 0;
-  bool control = false;  ///< a control-rate dataset (/ulna/control: its rows are control_rows)
-};
-
-constexpr double kTime = 1e10;     // [s]: any robot or epoch time
-constexpr double kPosition = 1e4;  // [rad] or [m]: a joint's or tracker's position
-constexpr double kVelocity = 1e6;  // [rad/s] or [m/s]
-constexpr double kAccel = 1e9;     // [rad/s^2]
-constexpr double kForce = 1e7;     // [N m] or [N]
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-constexpr ValueRule kRules[] = {
-    {L::kTimestamps, -kTime, kTime, Unknown::kNever, 2},
-    {L::kQpos, -kPosition, kPosition, Unknown::kNever},
-    {L::kQvel, -kVelocity, kVelocity, Unknown::kNever},
-    {L::kAction, -kPosition, kPosition, Unknown::kNever},
-    {L::kEffort, -kForce, kForce, Unknown::kValue},
-    {L::kTarget, -kPosition, kPosition, Unknown::kValue},
-    {L::kTrackerPose, -kPosition, kPosition, Unknown::kValue},
-    {L::kTrackerTime, -kTime, kTime, Unknown::kValue},
-    {L::kGlove, -kPosition, kPosition, Unknown::kValue},
-    {L::kGloveTime, -kTime, kTime, Unknown::kValue},
-    {L::kTouch, -kForce, kForce, Unknown::kValue},
-    {L::kFeedback, -kForce, kForce, Unknown::kValue},
-    {L::kMinDistance, -kPosition, kInf, Unknown::kValue},  // +inf: no pair of that category
-    {L::kAvoidance, 0.0, 1.0, Unknown::kValue},
-    {L::kMode, -1.0, 3.0, Unknown::kNever},  // -1 unknown (the recorder node), 0..3 mode_names
-    {L::kMjQpos, -kPosition, kPosition, Unknown::kRow},
-    {L::kMjQvel, -kVelocity, kVelocity, Unknown::kRow},
-    // a recorder node's cycle is a command and the state it was computed from: a control node
-    // cycling again before a new state arrived repeats that state's time
-    {L::kControlT, -kTime, kTime, Unknown::kNever, 1, true},
-    {L::kControlQ, -kPosition, kPosition, Unknown::kNever, 0, true},
-    {L::kControlV, -kVelocity, kVelocity, Unknown::kDataset, 0, true},
-    {L::kControlA, -kAccel, kAccel, Unknown::kDataset, 0, true},
-    {L::kControlTau, -kForce, kForce, Unknown::kValue, 0, true},
-};
-
-constexpr const char* kControl[] = {L::kControlQ, L::kControlV, L::kControlA, L::kControlTau};
-/// The datasets with a column per joint (joint_names).
-constexpr const char* kJointColumns[] = {L::kQpos,     L::kQvel,     L::kEffort,   L::kAction,    L::kTarget,
-                                         L::kControlQ, L::kControlV, L::kControlA, L::kControlTau};
+/// The schema's datasets of numbers (every one but the images and the report), in its order.
+bool numeric(const L::Dataset& d) { return d.type == L::kFloat64 || d.type == L::kInt8; }
 
 /// A string attribute's text must be UTF-8 (what h5py and every JSON reader decode).
 void check_utf8(const std::string& what, const std::string& s) {
@@ -105,10 +52,10 @@ void check_utf8(const std::string& what, const std::string& s) {
 /// Checks a block of values, `row` values a row, the first at row `first`; `seen_nan` and
 /// `seen_known` carry the dataset's state from block to block, `last` its last time.
 struct ValueScan {
-  const ValueRule& rule;
+  const L::Dataset& rule;
   const std::vector<std::string>* columns = nullptr;  ///< names of the columns of (T, n) datasets
   bool seen_nan = false, seen_known = false;
-  double last = -kInf;
+  double last = -L::kInf;
 
   void block(const std::vector<double>& v, std::size_t row, std::uint64_t first) {
     for (std::size_t r = 0; row > 0 && r < v.size() / row; ++r) {
@@ -138,7 +85,7 @@ struct ValueScan {
   }
 
   std::string range() const {
-    if (rule.hi == kInf) return "a value of at least " + num(rule.lo) + " or +inf";
+    if (rule.hi == L::kInf) return "a value of at least " + num(rule.lo) + " or +inf";
     return "a finite value in [" + num(rule.lo) + ", " + num(rule.hi) + "]";
   }
 
@@ -287,37 +234,24 @@ void EpisodeFile::check_step_datasets(hsize_t n) {
   const hid_t f = file_.get();
   const EpisodeInfo& I = info_;
   // each per-step dataset: its rows (a run killed inside a step leaves one more than
-  // /timestamps, which is appended last), its rank and the columns the layout gives it
-  const struct {
-    const char* name;
-    std::vector<hsize_t> row;  ///< 0: any (checked against names below)
-  } rows[] = {{L::kQpos, {n}},
-              {L::kQvel, {n}},
-              {L::kEffort, {n}},
-              {L::kAction, {n}},
-              {L::kTarget, {n}},
-              {L::kTrackerPose, {2, L::kPoseFields}},
-              {L::kTrackerTime, {2}},
-              {L::kGlove, {2, L::kGloveFields}},
-              {L::kGloveTime, {2}},
-              {L::kTouch, {0}},
-              {L::kFeedback, {2, L::kFingers}},
-              {L::kMinDistance, {L::kDistanceCategories}},
-              {L::kAvoidance, {2}},
-              {L::kMode, {2}},
-              {L::kMjQpos, {0}},
-              {L::kMjQvel, {0}}};
-  for (const auto& r : rows) {
-    if (!h5::exists(f, r.name)) continue;
-    const auto d = shape(r.name, r.name == std::string(L::kMode) ? Kind::kInteger : Kind::kFloat, 1 + r.row.size());
+  // /timestamps, which is appended last), its rank and the columns the schema gives it (the
+  // joints': n; the touch sensors' and the simulator's: any)
+  for (const L::Dataset& r : L::kDatasets) {
+    if (r.rate != L::kStep || !numeric(r) || r.name == std::string_view(L::kTimestamps) || !h5::exists(f, r.name)) continue;
+    std::vector<hsize_t> row;
+    for (int k = 0; k < r.rank; ++k) {
+      const int dim = r.row[static_cast<std::size_t>(k)];
+      row.push_back(dim == L::kJoints ? n : dim > 0 ? static_cast<hsize_t>(dim) : 0);  // 0: any
+    }
+    const auto d = shape(r.name, r.type == L::kInt8 ? Kind::kInteger : Kind::kFloat, 1 + row.size());
     if (d[0] < I.steps || d[0] > I.steps + 1) {
       throw std::runtime_error(std::string(r.name) + ": " + std::to_string(d[0]) + " rows, /timestamps has " +
                                std::to_string(I.steps));
     }
-    for (std::size_t k = 0; k < r.row.size(); ++k) {
-      if (r.row[k] != 0 && d[k + 1] != r.row[k]) {
+    for (std::size_t k = 0; k < row.size(); ++k) {
+      if (row[k] != 0 && d[k + 1] != row[k]) {
         throw std::runtime_error(std::string(r.name) + ": axis " + std::to_string(k + 1) + " of " + std::to_string(d[k + 1]) +
-                                 ", expected " + std::to_string(r.row[k]) + " (docs/episodes.md)");
+                                 ", expected " + std::to_string(row[k]) + " (docs/episodes.md)");
       }
     }
   }
@@ -350,14 +284,19 @@ void EpisodeFile::check_images() {
 void EpisodeFile::check_control(hsize_t n) {
   const hid_t f = file_.get();
   EpisodeInfo& I = info_;
+  // the control-rate datasets but their time: all of them beside /ulna/control/t, or none
+  std::vector<const char*> control;
+  for (const L::Dataset& d : L::kDatasets) {
+    if (d.rate == L::kControl && d.name != std::string_view(L::kControlT)) control.push_back(d.name);
+  }
   if (!h5::exists(f, L::kControlT)) {
-    for (const char* name : kControl) {
+    for (const char* name : control) {
       if (h5::exists(f, name)) throw std::runtime_error(std::string("no dataset ") + L::kControlT + " beside " + name);
     }
     return;
   }
   I.control_rows = shape(L::kControlT, Kind::kFloat, 1)[0];
-  for (const char* name : kControl) {
+  for (const char* name : control) {
     if (!h5::exists(f, name)) throw std::runtime_error(std::string("no dataset ") + name);
     const auto e = shape(name, Kind::kFloat, 2);
     if (e[1] != n)
@@ -494,17 +433,15 @@ void EpisodeFile::read_names() {
 
 void EpisodeFile::check_values() const {
   const EpisodeInfo& I = info_;
-  for (const ValueRule& rule : kRules) {
-    if (!h5::exists(file_.get(), rule.name)) continue;
+  for (const L::Dataset& rule : L::kDatasets) {
+    if (!numeric(rule) || !h5::exists(file_.get(), rule.name)) continue;
     const std::vector<hsize_t> d = h5::dims(open_dataset(rule.name).get());
     std::size_t row = 1;
     for (std::size_t k = 1; k < d.size(); ++k) row *= d[k];
-    const std::uint64_t total = rule.control ? I.control_rows : I.steps;
+    const std::uint64_t total = rule.rate == L::kControl ? I.control_rows : I.steps;
     const std::uint64_t block = std::max<std::uint64_t>(1, (std::uint64_t{1} << 20) / row);  // 8 MiB of doubles at a time
     ValueScan scan{rule};
-    const bool per_joint = std::any_of(std::begin(kJointColumns), std::end(kJointColumns),
-                                       [&](const char* j) { return std::string(j) == rule.name; });
-    if (per_joint) scan.columns = &I.joint_names;
+    if (rule.per_joint) scan.columns = &I.joint_names;
     for (std::uint64_t first = 0; first < total; first += block) {
       scan.block(rows(rule.name, first, std::min(block, total - first)), row, first);
     }

@@ -238,10 +238,41 @@ long checked_decimation(const EpisodeOptions& o, double control_period) {
 }
 
 /// An empty growing dataset, with its units attribute (none if units is null).
-h5::Growing dataset(hid_t f, const char* name, hid_t type, std::vector<hsize_t> row, hsize_t rows_per_chunk, int level,
-                    const char* units) {
-  h5::Growing g(f, name, type, std::move(row), rows_per_chunk, level);
-  if (units) h5::write_attr(g.id(), "units", std::string(units));
+static_assert(L::kFingers == hand::kFingers && L::kDistanceCategories == geometry::kCategories &&
+              L::kGloveFields == control::kGloveValues && L::kPoseFields == 7);
+
+/// The episode's own sizes, for the schema's dimensions (layout::Dim).
+struct Sizes {
+  std::size_t joints = 0, touch = 0, nq = 0, nv = 0, height = 0, width = 0;
+  hsize_t operator()(int dim) const {
+    switch (dim) {
+      case L::kJoints:
+        return joints;
+      case L::kTouchSensors:
+        return touch;
+      case L::kSimQpos:
+        return nq;
+      case L::kSimQvel:
+        return nv;
+      case L::kHeight:
+        return height;
+      case L::kWidth:
+        return width;
+      default:
+        return static_cast<hsize_t>(dim);
+    }
+  }
+};
+
+/// One dataset as the schema (layout::kDatasets) has it: its type, row shape, compression
+/// (`level` where the schema leaves it to the episode's option) and units.
+h5::Growing dataset(hid_t f, const char* name, const Sizes& z, hsize_t rows_per_chunk, int level = 0) {
+  const L::Dataset& d = L::dataset(name);
+  std::vector<hsize_t> row;
+  for (int k = 0; k < d.rank; ++k) row.push_back(z(d.row[static_cast<std::size_t>(k)]));
+  const hid_t type = d.type == L::kInt8 ? H5T_NATIVE_INT8 : d.type == L::kUint8 ? H5T_NATIVE_UINT8 : H5T_NATIVE_DOUBLE;
+  h5::Growing g(f, name, type, std::move(row), rows_per_chunk, d.deflate < 0 ? level : d.deflate);
+  if (d.units) h5::write_attr(g.id(), "units", std::string(d.units));
   return g;
 }
 
@@ -309,55 +340,55 @@ void EpisodeRecorder::Writer::write_attributes(const EpisodeOptions& o, const si
 void EpisodeRecorder::Writer::create_step_datasets(const std::vector<std::string>& joints,
                                                    const std::vector<std::string>& touches) {
   const hid_t f = file.get();
-  const hid_t D = H5T_NATIVE_DOUBLE;
+  const Sizes z{n, nt, nq, nv};
   const hsize_t chunk = 64;  // rows per chunk of the numeric datasets (1.3 s at 50 Hz)
-  timestamps = dataset(f, L::kTimestamps, D, {}, chunk, 0, "s");
-  qpos = dataset(f, L::kQpos, D, {n}, chunk, 0, "rad");
-  qvel = dataset(f, L::kQvel, D, {n}, chunk, 0, "rad/s");
-  effort = dataset(f, L::kEffort, D, {n}, chunk, 0, "N m");
-  action = dataset(f, L::kAction, D, {n}, chunk, 0, "rad");
-  target = dataset(f, L::kTarget, D, {n}, chunk, 0, "rad");
+  timestamps = dataset(f, L::kTimestamps, z, chunk);
+  qpos = dataset(f, L::kQpos, z, chunk);
+  qvel = dataset(f, L::kQvel, z, chunk);
+  effort = dataset(f, L::kEffort, z, chunk);
+  action = dataset(f, L::kAction, z, chunk);
+  target = dataset(f, L::kTarget, z, chunk);
   for (h5::Growing* g : {&qpos, &qvel, &effort, &action, &target}) h5::write_attr(g->id(), "names", joints);
-  tracker = dataset(f, L::kTrackerPose, D, {2, L::kPoseFields}, chunk, 0, "m, quaternion");
-  tracker_t = dataset(f, L::kTrackerTime, D, {2}, chunk, 0, "s");
-  glove = dataset(f, L::kGlove, D, {2, L::kGloveFields}, chunk, 0, "rad");
-  glove_t = dataset(f, L::kGloveTime, D, {2}, chunk, 0, "s");
+  tracker = dataset(f, L::kTrackerPose, z, chunk);
+  tracker_t = dataset(f, L::kTrackerTime, z, chunk);
+  glove = dataset(f, L::kGlove, z, chunk);
+  glove_t = dataset(f, L::kGloveTime, z, chunk);
   const std::vector<std::string> pose_fields{"x", "y", "z", "qw", "qx", "qy", "qz"}, glove_fields = glove_field_names();
   h5::write_attr(tracker.id(), "fields", pose_fields);
   h5::write_attr(tracker.id(), "frame", std::string("each arm's shoulder frame S (p_ST_S, R_ST as a quaternion)"));
   h5::write_attr(glove.id(), "fields", glove_fields);
   if (nt > 0) {  // a robot without touch sensors (H1) has no /observations/touch
-    touch = dataset(f, L::kTouch, D, {static_cast<hsize_t>(nt)}, chunk, 0, "N");
+    touch = dataset(f, L::kTouch, z, chunk);
     h5::write_attr(touch.id(), "names", touches);
   }
-  feedback = dataset(f, L::kFeedback, D, {2, hand::kFingers}, chunk, 0, "N");
+  feedback = dataset(f, L::kFeedback, z, chunk);
   h5::write_attr(feedback.id(), "fields", std::vector<std::string>(kFingerNames.begin(), kFingerNames.end()));
-  min = dataset(f, L::kMinDistance, D, {geometry::kCategories}, chunk, 0, "m");
+  min = dataset(f, L::kMinDistance, z, chunk);
   std::vector<std::string> cats;
   for (int c = 0; c < geometry::kCategories; ++c) cats.emplace_back(geometry::to_string(static_cast<geometry::Category>(c)));
   h5::write_attr(min.id(), "names", cats);
-  avoidance = dataset(f, L::kAvoidance, D, {2}, chunk, 0, "1 (1 free, 0 stopped)");
-  mode = dataset(f, L::kMode, H5T_NATIVE_INT8, {2}, chunk, 0, nullptr);
+  avoidance = dataset(f, L::kAvoidance, z, chunk);
+  mode = dataset(f, L::kMode, z, chunk);
   std::vector<std::string> modes;
   for (auto md :
        {control::SideMode::kWaiting, control::SideMode::kTracking, control::SideMode::kHolding, control::SideMode::kSafeStop}) {
     modes.emplace_back(control::to_string(md));
   }
   h5::write_attr(mode.id(), "mode_names", modes);
-  mj_qpos = dataset(f, L::kMjQpos, D, {nq}, chunk, 0, nullptr);
-  mj_qvel = dataset(f, L::kMjQvel, D, {nv}, chunk, 0, nullptr);
+  mj_qpos = dataset(f, L::kMjQpos, z, chunk);
+  mj_qvel = dataset(f, L::kMjQvel, z, chunk);
   h5::write_attr(mj_qpos.id(), "about", std::string("MuJoCo's whole qpos (robot and free objects), the state to replay from"));
 }
 
 void EpisodeRecorder::Writer::create_control_datasets(const std::vector<std::string>& joints) {
   const hid_t f = file.get();
-  const hid_t D = H5T_NATIVE_DOUBLE;
+  const Sizes z{n};
   const hsize_t cchunk = 1000;  // control rows per chunk (1 s at 1 kHz)
-  c_t = dataset(f, L::kControlT, D, {}, cchunk, 0, "s");
-  c_q = dataset(f, L::kControlQ, D, {n}, cchunk, 1, "rad");
-  c_v = dataset(f, L::kControlV, D, {n}, cchunk, 1, "rad/s");
-  c_a = dataset(f, L::kControlA, D, {n}, cchunk, 1, "rad/s^2");
-  c_tau = dataset(f, L::kControlTau, D, {n}, cchunk, 1, "N m");
+  c_t = dataset(f, L::kControlT, z, cchunk);
+  c_q = dataset(f, L::kControlQ, z, cchunk);
+  c_v = dataset(f, L::kControlV, z, cchunk);
+  c_a = dataset(f, L::kControlA, z, cchunk);
+  c_tau = dataset(f, L::kControlTau, z, cchunk);
   for (h5::Growing* g : {&c_q, &c_v, &c_a, &c_tau}) h5::write_attr(g->id(), "names", joints);
 }
 
@@ -369,7 +400,7 @@ void EpisodeRecorder::Writer::create_image_datasets(const EpisodeOptions& o) {
   json intrinsics = json::object();
   for (auto [g, cam, name] :
        {std::tuple{&img_left, cam_left, L::kImageLeft}, std::tuple{&img_right, cam_right, L::kImageRight}}) {
-    *g = dataset(f, name, H5T_NATIVE_UINT8, {H, W, 3}, 1, o.image_compression, nullptr);
+    *g = dataset(f, name, Sizes{.height = H, .width = W}, 1, o.image_compression);
     const double fovy = m->cam_fovy[cam] * M_PI / 180.0;
     const double fy = 0.5 * static_cast<double>(H) / std::tan(0.5 * fovy), fx = fy;
     const double cx = 0.5 * static_cast<double>(W), cy = 0.5 * static_cast<double>(H);

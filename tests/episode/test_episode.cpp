@@ -253,7 +253,8 @@ TEST(EpisodeFile, NamesTheFileAndTheProblem) {
 
 // A damaged file (an episode cut at random lengths, bytes flipped) gives an error or opens;
 // it never crashes the reader or asks for memory it does not bound.
-TEST(EpisodeFile, SurvivesTruncatedAndDamagedFiles) {
+/// A 500-cycle episode without images (the bytes of the file), for damaging.
+std::string whole_episode_bytes() {
   Rig rig("reach");
   teleop::EpisodeOptions eo;
   eo.path = scratch("whole.hdf5").string();
@@ -276,17 +277,20 @@ TEST(EpisodeFile, SurvivesTruncatedAndDamagedFiles) {
     rec.close();
   }
   std::ifstream in(eo.path, std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+/// 100 damaged copies of the file, each made by `damage`: every one opens or is refused with a
+/// message naming the file (once), none crashes the reader.
+template <class Damage>
+void damaged_copies_open_or_are_refused(const char* what, Damage damage) {
+  const std::string bytes = whole_episode_bytes();
   ASSERT_GT(bytes.size(), 4096u);
   std::mt19937 rng(7);
   int opened = 0, refused = 0, crashed = 0;
-  for (int trial = 0; trial < 200; ++trial) {
+  for (int trial = 0; trial < 100; ++trial) {
     std::string b = bytes;
-    if (trial % 2 == 0) {
-      b.resize(std::uniform_int_distribution<std::size_t>(0, bytes.size() - 1)(rng));
-    } else {
-      for (int k = 0; k < 8; ++k) b[std::uniform_int_distribution<std::size_t>(0, b.size() - 1)(rng)] ^= 0x5a;
-    }
+    damage(b, rng);
     const fs::path p = scratch("damaged.hdf5");
     std::ofstream(p, std::ios::binary) << b;
     try {
@@ -300,10 +304,22 @@ TEST(EpisodeFile, SurvivesTruncatedAndDamagedFiles) {
       crashed += std::string(e.what()).find("crashed") != std::string::npos ? 1 : 0;
     }
   }
-  EXPECT_EQ(opened + refused, 200);
+  EXPECT_EQ(opened + refused, 100);
   EXPECT_GT(refused, 0);
-  std::fprintf(stderr, "damaged files: %d opened, %d refused (%d of them by crashing HDF5 in the probe)\n", opened, refused,
+  std::fprintf(stderr, "%s files: %d opened, %d refused (%d of them by crashing HDF5 in the probe)\n", what, opened, refused,
                crashed);
+}
+
+TEST(EpisodeFile, SurvivesTruncatedFiles) {
+  damaged_copies_open_or_are_refused("truncated", [](std::string& b, std::mt19937& rng) {
+    b.resize(std::uniform_int_distribution<std::size_t>(0, b.size() - 1)(rng));
+  });
+}
+
+TEST(EpisodeFile, SurvivesDamagedBytes) {
+  damaged_copies_open_or_are_refused("damaged", [](std::string& b, std::mt19937& rng) {
+    for (int k = 0; k < 8; ++k) b[std::uniform_int_distribution<std::size_t>(0, b.size() - 1)(rng)] ^= 0x5a;
+  });
 }
 
 // Other robots' episodes: H1 (arms of four joints, no hands, no touch sensors) and G1 (its

@@ -5,8 +5,11 @@
 #   scripts/format.sh --check  change nothing; name each line that is not formatted, exit 1 if any (CI)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-fmt=$(command -v clang-format-14 || command -v clang-format || true)
-if [[ -z $fmt ]]; then echo "format: no clang-format (apt-get install clang-format-14)" >&2; exit 2; fi
+fmt=$(command -v clang-format-14 || true)
+if [[ -z $fmt ]] || ! "$fmt" --version | grep -q ' 14\.'; then
+  echo "format: no clang-format 14 (apt-get install clang-format-14; another version formats some lines differently)" >&2
+  exit 2
+fi
 mapfile -t files < <(git ls-files '*.cpp' '*.hpp' '*.h' '*.cc')
 if [[ ${1:-} == "--check" ]]; then
   if ! "$fmt" --dry-run -Werror "${files[@]}"; then

@@ -19,9 +19,9 @@ def functions(path):
     i = 0
     while i < len(lines):
         line = lines[i]
-        # a header may span lines: join up to 4 lines ending in '{'
+        # a header may span lines (a constructor's initialiser list): join up to 16 lines, to the "{"
         joined, j = line, i
-        while not joined.rstrip().endswith('{') and j < i + 4 and j + 1 < len(lines) and not joined.rstrip().endswith(';') \
+        while not joined.rstrip().endswith('{') and j < i + 16 and j + 1 < len(lines) and not joined.rstrip().endswith(';') \
                 and not joined.strip().startswith(('//', '#')) and joined.strip():
             j += 1
             joined += ' ' + lines[j].strip()

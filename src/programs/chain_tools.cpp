@@ -43,11 +43,11 @@ const char* how_solved(ChainClass c) {
     case ChainClass::kSeed:
       return "closed form (the seed's elbow-first decomposition on these axes)";
     case ChainClass::kNearSeed:
-      return "the nearest ideal arm's closed form, then Newton on the elbow, the forearm's direction, its roll";
+      return "the nearest ideal arm's closed form, then Levenberg-Marquardt on the elbow, the forearm's direction, its roll";
     case ChainClass::kNoRoll:
       return "the elbow exact, then the forearm's direction; no joint can roll the forearm";
     case ChainClass::kGeneral:
-      return "Newton from the previous solution and the zero configuration";
+      return "Levenberg-Marquardt from the previous solution, the closed-form starts and the zero configuration";
   }
   return "";
 }

@@ -77,6 +77,24 @@ void wire_serve(RunCommand& r, std::string& url, std::function<void(const nlohma
   }
 }
 
+/// The run's callbacks as the caller gave them, put back when the run is done: those the run
+/// sets capture its own locals (docs/teleoperation.md, "How a run ends").
+class CallbacksRestored {
+ public:
+  explicit CallbacksRestored(teleop::RunOptions& o) : o_(o), on_serving_(o.on_serving), on_finished_(o.on_finished) {}
+  ~CallbacksRestored() {
+    o_.on_serving = std::move(on_serving_);
+    o_.on_finished = std::move(on_finished_);
+  }
+  CallbacksRestored(const CallbacksRestored&) = delete;
+  CallbacksRestored& operator=(const CallbacksRestored&) = delete;
+
+ private:
+  teleop::RunOptions& o_;
+  decltype(teleop::RunOptions::on_serving) on_serving_;
+  decltype(teleop::RunOptions::on_finished) on_finished_;
+};
+
 }  // namespace
 
 int run_command(RunCommand& r) {
@@ -124,6 +142,7 @@ int run_command(RunCommand& r) {
     }
   };
   std::string url;
+  const CallbacksRestored restored(r.o);  // before the locals the callbacks capture go
   wire_serve(r, url, deliver);
   nlohmann::json report;
   try {

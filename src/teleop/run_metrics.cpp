@@ -167,9 +167,7 @@ json law_json(const control::Controller& ctl) {
   return {{"bandwidth_hz", std::sqrt(ctl.scheduled_kp()) / (2.0 * std::numbers::pi)},
           {"damping_ratio", ctl.scheduled_kd() / (2.0 * std::sqrt(ctl.scheduled_kp()))}};
 }
-}  // namespace
 
-namespace {
 /// The operator input's counters: samples taken and rejected, and why.
 json input_json(const control::ControlCounters& c) {
   return {{"samples", c.tracker.samples},

@@ -167,7 +167,8 @@ TEST(InputFaults, AGloveSpikeIsRejectedAndARealMoveIsFollowed) {
     rig.cycle();
   }
   EXPECT_EQ(rig.ctl.counters().glove.jumps - before, c.glove.jump_confirm);
-  EXPECT_EQ(rig.ctl.counters().tracker.reanchors, 0) << "tracker re-anchors are counted apart";
+  EXPECT_EQ(rig.ctl.counters().glove.reanchors, 1) << "the re-anchor, counted on the glove's own channel";
+  EXPECT_EQ(rig.ctl.counters().tracker.reanchors, 0) << "the tracker never jumped";
   EXPECT_NEAR(rig.ctl.commands()[rig.hand_index], 0.2, 0.02);
   EXPECT_EQ(rig.ctl.counters().nan_commands, 0);
 }

@@ -43,7 +43,7 @@ TEST(InputGate, AJumpIsConfirmedByConsecutiveConsistentSamplesOnly) {
   JumpConfirm j;
   EXPECT_FALSE(j.pending());
   EXPECT_FALSE(j.confirmed(false, 3));
-  EXPECT_FALSE(j.confirmed(j.pending() && true, 3));
+  EXPECT_FALSE(j.confirmed(j.pending(), 3));
   EXPECT_FALSE(j.confirmed(false, 3)) << "a sample far from the candidate starts the count again";
   EXPECT_EQ(j.count, 1);
   EXPECT_FALSE(j.confirmed(true, 3));

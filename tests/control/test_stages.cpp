@@ -20,7 +20,7 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// --- stage 1: the mode machine -----------------------------------------------------------
+// --- the mode machine (Stage::kModeMachine) -----------------------------------------------------------
 
 TEST(ModeMachine, TracksHoldsStopsAndResumesOnTheFreshnessOfTheInput) {
   const ModeConfig c;  // hold after 50 ms, stop after 500 ms, resume after 300 ms of good input
@@ -96,7 +96,7 @@ TEST(ModeMachine, UnevenFramesLeaveASafeStopWithinASecondOfGoodInput) {
   }
 }
 
-// --- stage 2: input validation -------------------------------------------------------------
+// --- the input gate (Stage::kInputGate) -------------------------------------------------------------
 
 TrackerSample sample(double t, const ArmAngles& q, const ArmParams& arm = {}) { return {t, tracker_pose(arm, q)}; }
 
@@ -160,7 +160,7 @@ TEST(InputCheck, GloveSamplesAreCheckedForRangeRateAndTime) {
   EXPECT_EQ(track.velocity[2 + 3], 0.0);
 }
 
-// --- stage 3: retargeting ------------------------------------------------------------------
+// --- retargeting (Stage::kRetarget) ------------------------------------------------------------------
 
 TEST(Retarget, TheIkTargetsAndTheirRatePredictTheArm) {
   FilterConfig f;
@@ -180,7 +180,7 @@ TEST(Retarget, TheIkTargetsAndTheirRatePredictTheArm) {
   EXPECT_EQ(a.v[kShoulderPitch], 0.0) << "samples 10 us apart say nothing of the rate";
 }
 
-// --- stages 4 and 5: targets and shaping -----------------------------------------------------
+// --- targets and shaping (Stage::kTargets, kShaping) -----------------------------------------------------
 
 TEST(Shaping, ACommandFollowsItsTargetCriticallyDampedWithinItsLimits) {
   const double w = 2 * std::numbers::pi * 8.0;

@@ -1,6 +1,7 @@
 // The control cycle's stages as docs/architecture.md lists them ("One tracker sample, from the
 // operator to a torque", step 2) are control::Stage's, in its order, and each names a header of
-// include/ulna/control/: the code and the docs cannot drift apart.
+// include/ulna/control/: the docs cannot drift from the enum (Controller::step's order is the
+// enum's by reading, stages.hpp).
 #include <gtest/gtest.h>
 
 #include <filesystem>

@@ -168,7 +168,7 @@ TEST(ArmChain, TheBundledRobotsArmsAreTheSeedsClassAndSolvedInClosedForm) {
   EXPECT_NEAR(c.upper_arm, 0.30, 1e-12);
   EXPECT_NEAR(c.forearm, 0.25, 1e-12);
   EXPECT_LE(c.shoulder_miss, 1e-12);
-  // seed-class poses need no Newton step
+  // seed-class poses need no Levenberg-Marquardt step
   ChainIkSolver ik(c);
   ChainAngles q{};
   q[0] = -0.7, q[1] = -0.3, q[2] = 0.4, q[3] = -1.1, q[4] = 0.5;

@@ -204,7 +204,7 @@ class Controller {
 
   void read_tracker(int s, OperatorSlots& slots, double t, bool& good_now) noexcept;
   void read_glove(int s, OperatorSlots& slots, double t) noexcept;
-  /// Stages 1-5 for one side: its mode, targets and shaped commands.
+  /// The input gate to shaping (Stage::kInputGate .. kShaping) for one side: its mode, targets and shaped commands.
   void side_commands(int s, double t, OperatorSlots& slots) noexcept;
   /// Stage::kTorqueLaws for one side: the arm's law (or its brake), the wrist yaw, the hand.
   void side_torques(int s, std::span<const double> q, std::span<const double> qd, std::span<double> tau) noexcept;

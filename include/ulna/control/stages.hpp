@@ -1,9 +1,10 @@
 // ulna — the control cycle's stages, in the order Controller::step runs them every cycle: for
 // each side its input gate, retargeting, mode, targets and shaping; then the neck's; then
 // avoidance and the torque laws over the whole robot. Each is a file of its own
-// (include/ulna/control/<file>.hpp) with its own config and state; docs/architecture.md ("One
-// tracker sample, from the operator to a torque") lists them in this order, and a test
-// (tests/docs/test_stage_order.cpp) holds the two to it.
+// (include/ulna/control/<file>.hpp) with its own config and state. docs/architecture.md ("One
+// tracker sample, from the operator to a torque") lists them in this order (a test,
+// tests/docs/test_stage_order.cpp, holds the docs to this enum); Controller::step calls them
+// in it, which its comments name and a reader checks: no test sees the calls' order.
 #pragma once
 
 #include <array>
@@ -24,6 +25,7 @@ enum class Stage : std::uint8_t {
 };
 
 inline constexpr int kStages = 8;
+static_assert(kStages == static_cast<int>(Stage::kTorqueLaws) + 1);
 /// Each stage's file name (include/ulna/control/<name>.hpp), in Stage order.
 inline constexpr std::array<std::string_view, kStages> kStageFiles = {"input_gate", "retarget", "mode_machine", "targets",
                                                                       "shaping",    "neck",     "avoidance",    "torque_laws"};

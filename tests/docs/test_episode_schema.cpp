@@ -24,8 +24,9 @@ std::string documented_form(const L::Dataset& d) {
   if (d.rank == 0) s += ",";
   for (int k = 0; k < d.rank; ++k) {
     const int dim = d.row[static_cast<std::size_t>(k)];
-    const std::map<int, std::string> names = {{L::kJoints, "n"},  {L::kTouchSensors, "n_touch"}, {L::kSimQpos, "nq"},
-                                              {L::kSimQvel, "nv"}, {L::kHeight, "H"},            {L::kWidth, "W"}};
+    const std::map<int, std::string> names = {{L::kJoints, "n"},   {L::kTouchSensors, "n_touch"},
+                                              {L::kSimQpos, "nq"}, {L::kSimQvel, "nv"},
+                                              {L::kHeight, "H"},   {L::kWidth, "W"}};
     s += ", " + (dim > 0 ? std::to_string(dim) : names.at(dim));
   }
   s += ")";

@@ -253,7 +253,9 @@ TEST(UnitreeCheck, TheArmSdkWeightIsReadWhileSomeoneWritesIt) {
   const int domain = domain_for(13);
   Child robot(cyclone_g1(domain, "60"), kStderrToOwnFile);
   ASSERT_TRUE(robot.ready(20.0));
-  std::vector<std::string> run = ulna_run(domain, {"--quiet"});
+  // ulna's report: how its run ended, when it did not end well
+  const std::string report = ::testing::TempDir() + "/unitree_check_weight_" + std::to_string(::getpid()) + ".json";
+  std::vector<std::string> run = ulna_run(domain, {"--quiet", "--report", report});
   run[std::find(run.begin(), run.end(), "--duration") - run.begin() + 1] = "12";  // past the check's end (its switcher wait)
   Child ulna(run, kStderrToOwnFile);
   std::this_thread::sleep_for(std::chrono::seconds(3));  // engaged, the weight ramped in (0.5 s); read after 2 s more
@@ -262,7 +264,12 @@ TEST(UnitreeCheck, TheArmSdkWeightIsReadWhileSomeoneWritesIt) {
   const nlohmann::json j = unitree_check(domain, code, text);
   ulna.wait(false);
   robot.wait(true);
-  EXPECT_EQ(ulna.exit_code, 0) << ulna.err();
+  std::ifstream rf(report);
+  const nlohmann::json r = rf ? nlohmann::json::parse(rf, nullptr, false) : nlohmann::json{{"error", "no report"}};
+  std::filesystem::remove(report);
+  const auto field = [&](const char* k) { return r.is_object() ? r.value(k, nlohmann::json()).dump() : std::string("?"); };
+  EXPECT_EQ(ulna.exit_code, 0) << ulna.err() << "\nended " << field("ended") << ", error " << field("error") << ", unitree "
+                               << field("unitree").substr(0, 1500);
   ASSERT_TRUE(j["arm_sdk_weight"]["readable"].get<bool>()) << j["arm_sdk_weight"].dump();
   EXPECT_EQ(j["arm_sdk_weight"]["weight"].get<double>(), 1.0) << "read 5 s into a 12 s run: the weight fully in";
   EXPECT_NE(j["notes"].dump().find("another writer on rt/arm_sdk"), std::string::npos) << j["notes"].dump();

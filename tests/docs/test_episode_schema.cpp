@@ -6,12 +6,12 @@
 
 #include <fstream>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "episode/layout.hpp"
+#include "support/text_scan.hpp"
 
 namespace {
 
@@ -37,23 +37,22 @@ std::string documented_form(const L::Dataset& d) {
 /// several (`/a/b/x`, `y`: /a/b/y) and give each its shape ("(T, nq), (T, nv) float64").
 std::map<std::string, std::string> documented_datasets(const std::string& doc) {
   std::map<std::string, std::string> out;
-  const std::regex row(R"(\n\| (`/[^|]+) \| ([^|]+) \| [^\n]*)");
-  for (auto it = std::sregex_iterator(doc.begin(), doc.end(), row); it != std::sregex_iterator(); ++it) {
+  // a row is "| `/names`... | (shape) type | what it holds |"
+  for (const std::string& line : ulna::test::lines_of(doc)) {
+    if (line.rfind("| `/", 0) != 0) continue;
+    // the cells between the pipes, without their padding: {"`/names`...", "(shape) type", ...}
+    const std::vector<std::string> cells = ulna::test::pieces_between(line, "| ", " |");
+    const std::size_t second = line.find(" | ");
+    const std::size_t third = second == std::string::npos ? second : line.find(" |", second + 3);
+    if (cells.empty() || third == std::string::npos) continue;
     std::vector<std::string> names;
-    const std::string cell = (*it)[1].str();
-    const std::regex quoted("`([^`]+)`");
-    for (auto q = std::sregex_iterator(cell.begin(), cell.end(), quoted); q != std::sregex_iterator(); ++q) {
-      const std::string n = (*q)[1].str();
+    for (const std::string& n : ulna::test::pieces_between(cells[0], "`", "`")) {
       names.push_back(n.front() == '/' ? n : names.front().substr(0, names.front().rfind('/') + 1) + n);
     }
-    std::string form = (*it)[2].str();
-    const std::size_t type_at = form.rfind(' ');
-    const std::string type = form.substr(type_at);  // " float64"
+    const std::string form = line.substr(second + 3, third - second - 3);
+    const std::string type = form.substr(form.rfind(' '));  // " float64"
     std::vector<std::string> shapes;
-    const std::regex paren(R"(\([^)]*\))");
-    for (auto p = std::sregex_iterator(form.begin(), form.end(), paren); p != std::sregex_iterator(); ++p) {
-      shapes.push_back((*p)[0].str());
-    }
+    for (const std::string& p : ulna::test::pieces_between(form, "(", ")")) shapes.push_back("(" + p + ")");
     for (std::size_t k = 0; k < names.size(); ++k) {
       out[names[k]] = form == "scalar string" ? form : (shapes.size() == names.size() ? shapes[k] : shapes.at(0)) + type;
     }

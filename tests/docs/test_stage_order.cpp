@@ -6,11 +6,11 @@
 
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "support/text_scan.hpp"
 #include "ulna/control/stages.hpp"
 
 namespace {
@@ -29,9 +29,14 @@ std::vector<std::string> documented_stages(const std::string& doc) {
   std::vector<std::string> names;
   if (from == std::string::npos || to == std::string::npos) return names;
   const std::string block = doc.substr(from, to - from);
-  const std::regex item(R"(\n {3}(\d+)\. `([a-z_]+)`)");
-  for (auto it = std::sregex_iterator(block.begin(), block.end(), item); it != std::sregex_iterator(); ++it) {
-    names.push_back((*it)[2].str());
+  // an item is "   N. `name` ...": three spaces, a number, ". `", a lower-case name, "`"
+  for (const std::string& line : ulna::test::lines_of(block)) {
+    const std::size_t dot = line.find(". `");
+    if (line.rfind("   ", 0) != 0 || dot == std::string::npos || dot <= 3) continue;
+    if (line.find_first_not_of("0123456789", 3) != dot) continue;
+    const std::size_t end = line.find('`', dot + 3);
+    const std::string name = line.substr(dot + 3, end == std::string::npos ? 0 : end - dot - 3);
+    if (!name.empty() && name.find_first_not_of("abcdefghijklmnopqrstuvwxyz_") == std::string::npos) names.push_back(name);
   }
   return names;
 }

@@ -78,7 +78,12 @@ add_library(ulna
   src/kinematics/chain_closed_form.cpp
   src/kinematics/levenberg_marquardt.cpp
   src/kinematics/chain_solve.cpp
-  src/kinematics/chain_starts.cpp
+  src/kinematics/starts/seed_closed_form.cpp
+  src/kinematics/starts/track.cpp
+  src/kinematics/starts/quick_start.cpp
+  src/kinematics/starts/closed_form_starts.cpp
+  src/kinematics/starts/continuation.cpp
+  src/kinematics/starts/kicks.cpp
   src/kinematics/chain_settle.cpp
   src/kinematics/seed_map.cpp
   src/robot_info.cpp

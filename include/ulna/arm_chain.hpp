@@ -12,8 +12,10 @@
 // axis): it is fixed in the forearm, so the tracker pose gives it first (p_WE = X_WT p_TE);
 // the shoulder joints place it; the joints after the elbow orient the forearm.
 //
-// The types are plain data. Building and classifying a chain allocates; forward kinematics
-// and ChainIkSolver::solve do not (fixed-size, noexcept). The implementation is in
+// The types are plain data: a const ChainModel built once (the classified chain and what its
+// solve precomputes) and a ChainData each solve writes, as Pinocchio's Model and Data. Building
+// and classifying a chain allocates; forward kinematics and solve_chain do not (fixed-size,
+// noexcept). The implementation is in
 // src/kinematics/, a file per part (docs/arm_chains.md, "Where the code is").
 #pragma once
 
@@ -21,6 +23,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -133,6 +136,45 @@ struct ChainIkOptions {
   double reach_tolerance = 1e-9;  ///< above this residual the pose is not reachable (inconsistent)
 };
 
+/// A chain's solve model, as Pinocchio's Model: everything a solve reads and never writes,
+/// built once from a classified chain and shared, const, by every solver of it (ChainIkSolver
+/// holds it by a shared pointer: a copied solver costs its ChainData). Building allocates and
+/// throws std::invalid_argument for a chain that is not classified.
+struct ChainModel {
+  ArmChain chain;          ///< classified (ArmChain::classify)
+  ChainIkOptions options;  ///< the solver's
+  /// For arms near the seed's class: the nearest ideal arm and four arms between it and this
+  /// one, along which a solution is continued when no direct start converges (5 or none).
+  std::vector<ArmChain> homotopy;
+  /// For chains with more than three joints before the elbow (a clavicle): the last three,
+  /// the elbow and the roll as a chain of their own, solved in closed form for the joints
+  /// before them held (at the previous solution's values, at the zero configuration) (1 or none).
+  std::vector<ArmChain> tail;
+
+  explicit ChainModel(const ArmChain& chain, const ChainIkOptions& options = {});
+};
+
+/// What a solve writes, as Pinocchio's Data: the previous solution (the next solve's warm
+/// start and its branch preference) and the chain's pose there. Plain data, fixed size.
+struct ChainData {
+  ChainAngles previous{};
+  ChainPose previous_pose{};  ///< the chain's pose at previous, when valid (a cold solve skips the tracking start without it)
+  bool previous_pose_valid = false;
+
+  explicit ChainData(const ChainModel& model) noexcept : previous(zero_configuration(model.chain)) {}
+  /// The next solve starts from `q` (its pose computed then).
+  void reset(const ChainAngles& q) noexcept {
+    previous = q;
+    previous_pose_valid = false;
+  }
+  /// A solve's answer becomes the previous solution, with the pose it reached.
+  void set_previous(const ChainAngles& q, const Pose& X_WT, const Eigen::Vector3d& p_WE) noexcept {
+    previous = q;
+    previous_pose = {X_WT, p_WE};
+    previous_pose_valid = true;
+  }
+};
+
 /// The elbow-first inverse of a chain (docs/arm_chains.md): the elbow point from the tracker
 /// pose; then, with priority in this order, the elbow placed, the forearm's direction, its
 /// roll. Seed-class chains are solved in closed form; near-class chains by Levenberg-Marquardt
@@ -142,45 +184,40 @@ struct ChainIkOptions {
 /// else the joints are held at the limits and the rest re-solved (status clamped). Where no
 /// start converges (near the shoulder's singularity, where the ideal arm's branches and the
 /// real arm's part), each branch of the ideal arm is continued to the real arm through four
-/// arms between them.
+/// arms between them. The start strategies are tried in order, a file each
+/// (src/kinematics/starts/); on success the result becomes data's previous solution.
+/// noexcept, no allocation.
+ChainIkResult solve_chain(const ChainModel& model, ChainData& data, const Pose& X_WT) noexcept;
+
+/// As solve_chain(), the elbow anywhere on the ray from p_WC along u (unit, in W) instead of at
+/// a point: the forearm's direction and roll from X_WT exactly, the elbow's distance the
+/// chain's own. Levenberg-Marquardt from the previous solution only (drive_chain). noexcept, no
+/// allocation.
+ChainIkResult solve_chain_along(const ChainModel& model, ChainData& data, const Pose& X_WT, const Eigen::Vector3d& p_WC,
+                                const Eigen::Vector3d& u) noexcept;
+
+/// A chain's solver: its shared const ChainModel and its own ChainData.
 class ChainIkSolver {
  public:
-  explicit ChainIkSolver(const ArmChain& chain, const ChainIkOptions& options = {});
+  explicit ChainIkSolver(const ArmChain& chain, const ChainIkOptions& options = {})
+      : model_(std::make_shared<const ChainModel>(chain, options)), data_(*model_) {}
 
-  /// Solves for the tracker pose X_WT; on success the result becomes the previous solution.
-  ChainIkResult solve(const Pose& X_WT) noexcept;
-
-  /// As solve(), the elbow anywhere on the ray from p_WC along u (unit, in W) instead of at a
-  /// point: the forearm's direction and roll from X_WT exactly, the elbow's distance the chain's
-  /// own. Levenberg-Marquardt from the previous solution only (drive_chain). noexcept, no
-  /// allocation.
-  ChainIkResult solve_along(const Pose& X_WT, const Eigen::Vector3d& p_WC, const Eigen::Vector3d& u) noexcept;
-
-  void reset(const ChainAngles& q) noexcept {
-    previous_ = q;
-    previous_pose_valid_ = false;
+  /// Solves for the tracker pose X_WT (solve_chain).
+  ChainIkResult solve(const Pose& X_WT) noexcept { return solve_chain(*model_, data_, X_WT); }
+  /// The elbow on a ray (solve_chain_along).
+  ChainIkResult solve_along(const Pose& X_WT, const Eigen::Vector3d& p_WC, const Eigen::Vector3d& u) noexcept {
+    return solve_chain_along(*model_, data_, X_WT, p_WC, u);
   }
-  const ChainAngles& previous() const noexcept { return previous_; }
-  const ArmChain& chain() const noexcept { return chain_; }
+
+  void reset(const ChainAngles& q) noexcept { data_.reset(q); }
+  const ChainAngles& previous() const noexcept { return data_.previous; }
+  const ArmChain& chain() const noexcept { return model_->chain; }
+  const ChainModel& model() const noexcept { return *model_; }
+  const ChainData& data() const noexcept { return data_; }
 
  private:
-  ArmChain chain_;
-  ChainIkOptions options_;
-  ChainAngles previous_{};
-  ChainPose previous_pose_{};  ///< the chain's pose at previous_, when valid (a cold solve skips the tracking start without it)
-  bool previous_pose_valid_ = false;
-  void set_previous(const ChainAngles& q, const Pose& X_WT, const Eigen::Vector3d& p_WE) noexcept {
-    previous_ = q;
-    previous_pose_ = {X_WT, p_WE};
-    previous_pose_valid_ = true;
-  }
-  /// For arms near the seed's class: the nearest ideal arm and four arms between it and this
-  /// one, along which a solution is continued when no direct start converges.
-  std::vector<ArmChain> homotopy_;
-  /// For chains with more than three joints before the elbow (a clavicle): the last three,
-  /// the elbow and the roll as a chain of their own, solved in closed form for the joints
-  /// before them held (at the previous solution's values, at the zero configuration).
-  std::vector<ArmChain> tail_;
+  std::shared_ptr<const ChainModel> model_;
+  ChainData data_;
 };
 
 // ---------------------------------------------------------------------------------------

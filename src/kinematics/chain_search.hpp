@@ -1,6 +1,6 @@
-// One solve's search (ChainIkSolver::solve, chain_solve.cpp): the best result so far and the
-// strategies that try starts, in the order solve() tries them (chain_starts.cpp), then the
-// settling of what no start reached (chain_settle.cpp).
+// One solve's search (solve_chain, chain_solve.cpp): the best result so far and the strategies
+// that try starts, in the order solve_chain tries them (src/kinematics/starts/, a file each),
+// then the settling of what no start reached (chain_settle.cpp).
 #pragma once
 
 #include <cmath>
@@ -100,8 +100,8 @@ struct Search {
     return pick;
   }
 
-  // The strategies, in the order solve() tries them; each returns (or sets `exact`) when its
-  // start reached the pose within the limits (chain_starts.cpp).
+  // The strategies, in the order solve_chain tries them; each returns (or sets `exact`) when
+  // its start reached the pose within the limits (src/kinematics/starts/, a file each).
   bool seed_closed_form() noexcept;
   bool track(const ChainPose& previous_pose) noexcept;
   bool quick_start(ChainAngles& quick) noexcept;

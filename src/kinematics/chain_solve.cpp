@@ -1,6 +1,6 @@
-// The elbow-first inverse of an arm chain (ChainIkSolver, docs/arm_chains.md): the solver's
-// set-up (the arms between the nearest ideal arm and this one, the clavicle's tail), solve() as
-// its start strategies in order (chain_starts.cpp), and solve_along().
+// The elbow-first inverse of an arm chain (docs/arm_chains.md): the ChainModel's set-up (the
+// arms between the nearest ideal arm and this one, the clavicle's tail), solve_chain() as its
+// start strategies in order (src/kinematics/starts/, a file each), and solve_chain_along().
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -49,24 +49,23 @@ ArmChain between(const ArmChain& real, double s) {
 
 }  // namespace
 
-ChainIkSolver::ChainIkSolver(const ArmChain& chain, const ChainIkOptions& options)
-    : chain_(chain), options_(options), previous_(zero_configuration(chain)) {
-  if (chain_.size() < 1 || chain_.size() > kMaxChainJoints || chain_.elbow < 0) {
-    throw std::invalid_argument("ChainIkSolver: the chain is not classified (ArmChain::classify)");
+ChainModel::ChainModel(const ArmChain& c, const ChainIkOptions& o) : chain(c), options(o) {
+  if (chain.size() < 1 || chain.size() > kMaxChainJoints || chain.elbow < 0) {
+    throw std::invalid_argument("ChainModel: the chain is not classified (ArmChain::classify)");
   }
-  if ((chain_.cls == ChainClass::kNearSeed || chain_.cls == ChainClass::kNoRoll) && chain_.elbow == 3) {
-    for (double s : {0.0, 0.2, 0.4, 0.6, 0.8}) homotopy_.push_back(between(chain_, s));
+  if ((chain.cls == ChainClass::kNearSeed || chain.cls == ChainClass::kNoRoll) && chain.elbow == 3) {
+    for (double s : {0.0, 0.2, 0.4, 0.6, 0.8}) homotopy.push_back(between(chain, s));
   }
-  if (chain_.elbow > 3 && chain_.size() - chain_.elbow <= 2) {
-    ArmChain t = chain_;
-    const int k = chain_.elbow - 3;
+  if (chain.elbow > 3 && chain.size() - chain.elbow <= 2) {
+    ArmChain t = chain;
+    const int k = chain.elbow - 3;
     t.joints.erase(t.joints.begin(), t.joints.begin() + k);
     t.elbow = 3;
-    t.roll = chain_.roll >= 0 ? chain_.roll - k : -1;
-    const Vec3 e = chain_.X_WT0.R * chain_.p_TE + chain_.X_WT0.p;
+    t.roll = chain.roll >= 0 ? chain.roll - k : -1;
+    const Vec3 e = chain.X_WT0.R * chain.p_TE + chain.X_WT0.p;
     try {
-      t.classify(e + chain_.X_WT0.R * chain_.f_T * std::max(chain_.forearm, 1e-3));
-      tail_.push_back(t);
+      t.classify(e + chain.X_WT0.R * chain.f_T * std::max(chain.forearm, 1e-3));
+      tail.push_back(t);
     } catch (const std::invalid_argument&) {  // the last three shoulder joints do not make a shoulder: no such starts
     }
   }
@@ -74,35 +73,36 @@ ChainIkSolver::ChainIkSolver(const ArmChain& chain, const ChainIkOptions& option
 
 // The strategies in the order they are tried; the first whose start reaches the pose within
 // the limits ends the solve, what none reaches is settled (chain_settle.cpp).
-ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
+ChainIkResult solve_chain(const ChainModel& m, ChainData& d, const Pose& X) noexcept {
+  const ArmChain& chain = m.chain;
   ChainIkResult r;
-  r.q = previous_;
+  r.q = d.previous;
   if (validate_pose(X) != nullptr || X.p.norm() > 1e6) {
     r.status = IkStatus::kInvalidInput;
     return r;
   }
-  Search s(chain_, options_, previous_, X, r);
+  Search s(chain, m.options, d.previous, X, r);
   // 1. the seed's class: its closed form
-  if (chain_.cls == ChainClass::kSeed && s.seed_closed_form()) {
-    set_previous(r.q, s.exact_frames.X_WT, s.exact_frames.p_WE);
+  if (chain.cls == ChainClass::kSeed && s.seed_closed_form()) {
+    d.set_previous(r.q, s.exact_frames.X_WT, s.exact_frames.p_WE);
     return r;
   }
   // 2. tracking: a few steps from the previous solution, when it is near
-  if (!previous_pose_valid_) {
-    previous_pose_ = chain_fk(chain_, previous_);
-    previous_pose_valid_ = true;
+  if (!d.previous_pose_valid) {
+    d.previous_pose = chain_fk(chain, d.previous);
+    d.previous_pose_valid = true;
   }
-  if (s.track(previous_pose_)) {
-    set_previous(r.q, s.exact_frames.X_WT, s.exact_frames.p_WE);
+  if (s.track(d.previous_pose)) {
+    d.set_previous(r.q, s.exact_frames.X_WT, s.exact_frames.p_WE);
     return r;
   }
   // 3. the quick start; 4. the closed-form starts, the previous solution, the zero configuration
   ChainAngles quick{};
-  const bool have_quick = (chain_.cls == ChainClass::kNearSeed || chain_.cls == ChainClass::kNoRoll) && s.quick_start(quick);
-  if (!s.exact) s.starts(tail_, have_quick, quick);
+  const bool have_quick = (chain.cls == ChainClass::kNearSeed || chain.cls == ChainClass::kNoRoll) && s.quick_start(quick);
+  if (!s.exact) s.starts(m.tail, have_quick, quick);
   const bool exact_first = s.exact;  // then nothing below changes the best
   // 5. the continuation from the ideal arm; 6. the kicks along the singular families
-  s.continuation(homotopy_);
+  s.continuation(m.homotopy);
   s.kicks();
   if (!std::isfinite(s.best_violation)) {
     r.status = IkStatus::kNotConverged;
@@ -110,21 +110,22 @@ ChainIkResult ChainIkSolver::solve(const Pose& X) noexcept {
   }
   if (!s.exact && s.best_violation == 0.0) s.settle_unreachable();
   s.finish(exact_first);
-  set_previous(r.q, s.exact_frames.X_WT, s.exact_frames.p_WE);
+  d.set_previous(r.q, s.exact_frames.X_WT, s.exact_frames.p_WE);
   return r;
 }
 
-ChainIkResult ChainIkSolver::solve_along(const Pose& X, const Eigen::Vector3d& p_WC, const Eigen::Vector3d& u) noexcept {
+ChainIkResult solve_chain_along(const ChainModel& m, ChainData& d, const Pose& X, const Eigen::Vector3d& p_WC,
+                                const Eigen::Vector3d& u) noexcept {
   ChainIkResult r;
-  const ArmChain& c = chain_;
+  const ArmChain& c = m.chain;
   const bool has_roll = c.size() > c.elbow + 1;
-  ChainAngles q = previous_;
-  const LmProblem free_elbow{.chain = c, .options = options_, .X_WT = X, .p_WE = p_WC, .ray = &u};
+  ChainAngles q = d.previous;
+  const LmProblem free_elbow{.chain = c, .options = m.options, .X_WT = X, .p_WE = p_WC, .ray = &u};
   const LmResult lm = levenberg_marquardt(free_elbow, q);
   r.iterations = lm.iterations;
   r.starts = 1;
   if (!all_finite(c, q)) {
-    r.q = previous_;
+    r.q = d.previous;
     r.status = IkStatus::kNotConverged;
     return r;
   }
@@ -144,10 +145,10 @@ ChainIkResult ChainIkSolver::solve_along(const Pose& X, const Eigen::Vector3d& p
   r.residual_elbow = err.elbow_norm;
   r.residual_direction = err.direction_norm;
   r.residual_roll = std::abs(err.roll);
-  const bool reached = r.residual_elbow <= options_.reach_tolerance && r.residual_direction <= options_.reach_tolerance &&
-                       (!has_roll || r.residual_roll <= options_.reach_tolerance);
+  const bool reached = r.residual_elbow <= m.options.reach_tolerance && r.residual_direction <= m.options.reach_tolerance &&
+                       (!has_roll || r.residual_roll <= m.options.reach_tolerance);
   r.status = r.clamped_mask ? IkStatus::kClamped : reached ? IkStatus::kOk : IkStatus::kInconsistent;
-  set_previous(q, f.X_WT, f.p_WE);
+  d.set_previous(q, f.X_WT, f.p_WE);
   return r;
 }
 

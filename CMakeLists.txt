@@ -136,8 +136,9 @@ if(ULNA_BUILD_APPS OR ULNA_BUILD_TESTS OR ULNA_FUZZ)
   )
   target_include_directories(ulna_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(ulna_io PUBLIC ulna nlohmann_json::nlohmann_json PNG::PNG)
-  # run reports: compared with each other, as HTML (JSON only: no simulator)
-  add_library(ulna_report STATIC src/teleop/report_compare.cpp src/teleop/report_html.cpp)
+  # run reports: the typed report and its serialiser, compared with each other, as HTML (JSON
+  # only: no simulator)
+  add_library(ulna_report STATIC src/teleop/run_report.cpp src/teleop/report_compare.cpp src/teleop/report_html.cpp)
   target_link_libraries(ulna_report PUBLIC ulna_io)
   # the HTML report's plots: uPlot (npm, MIT) inlined into the page, so the report stays one
   # self-contained file; without it the report draws its own SVG

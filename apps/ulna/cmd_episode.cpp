@@ -10,6 +10,7 @@
 #include "episode/video.hpp"
 #include "io/terminal_text.hpp"
 #include "replay/episode_replay.hpp"
+#include "teleop/run_report.hpp"
 #ifdef ULNA_HAVE_VIEWER
 #include "replay/episode_view.hpp"
 #endif
@@ -57,16 +58,19 @@ void print_inspect(const episode::EpisodeFile& ef) {
   } else {
     std::printf("  images: none\n");
   }
-  const json rep = ef.report();
-  if (rep.is_object()) {
-    std::printf("  the run: %.0f self contacts, %.0f safe stops, joint RMS %.4f rad", number(rep, "self_contacts"),
-                number(rep, "safe_stops"), number(rep.contains("tracking") ? rep["tracking"] : json(), "joint_rms_rad"));
-    if (rep.contains("objects") && rep["objects"].is_object()) {
-      for (const auto& [name, ob] : rep["objects"].items()) {
-        std::printf("; %s lifted %.3f m", terminal_safe(name).c_str(), number(ob, "max_lift_m"));
+  if (const json rep = ef.report(); rep.is_object()) {
+    try {  // the run report stored with the episode, read as every report is (teleop/run_report.hpp)
+      const teleop::RunReport r = teleop::run_report_from_json(rep, "the episode's run report");
+      const auto count = [](const std::optional<teleop::Nullable<long>>& v) { return v && *v ? double(**v) : NAN; };
+      std::printf("  the run: %.0f self contacts, %.0f safe stops, joint RMS %.4f rad", count(r.self_contacts),
+                  r.safe_stops ? double(*r.safe_stops) : NAN, r.tracking ? r.tracking->joint_rms_rad.value_or(NAN) : NAN);
+      for (const auto& [name, ob] : r.objects.value_or(std::map<std::string, teleop::ObjectReport>{})) {
+        std::printf("; %s lifted %.3f m", terminal_safe(name).c_str(), ob.max_lift_m.value_or(NAN));
       }
+      std::printf("\n");
+    } catch (const std::invalid_argument& e) {
+      std::printf("  the run: %s\n", terminal_safe(e.what()).c_str());
     }
-    std::printf("\n");
   }
   std::printf("  %-34s %-22s %s\n", "dataset", "shape", "dtype");
   for (const auto& d : I.datasets)

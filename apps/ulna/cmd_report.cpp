@@ -36,7 +36,7 @@ void register_report(CLI::App& app) {
   rep->add_option("--compare", rep_cmp, "another report to check against this one")->check(CLI::ExistingFile);
   rep->add_option("--latency-row", rep_row, "print one table row NAME: a node report's latency (scripts/bench-nodes.sh)");
   rep->callback([] {
-    const nlohmann::json r = io::read_json_file(rep_in, "report");
+    const teleop::RunReport r = teleop::read_run_report(rep_in);
     if (rep_html.empty() && rep_cmp.empty() && rep_row.empty()) throw CLI::RequiredError("--html, --compare or --latency-row");
     if (!rep_row.empty()) programs::print_latency_row(r, rep_in, rep_row);
     if (!rep_html.empty()) {  // the page made before the file is opened: a refused report leaves no empty page
@@ -49,7 +49,7 @@ void register_report(CLI::App& app) {
       std::fprintf(stderr, "ulna report: %zu avoidance episodes; wrote %s\n", teleop::avoidance_episodes(r).size(),
                    rep_html.c_str());
     }
-    if (!rep_cmp.empty() && programs::print_comparison(r, io::read_json_file(rep_cmp, "report")) != 0) exit_code() = 1;
+    if (!rep_cmp.empty() && programs::print_comparison(r, teleop::read_run_report(rep_cmp)) != 0) exit_code() = 1;
   });
 }
 

@@ -181,26 +181,28 @@ class ControlNode {
   std::uint64_t cmd_seq_ = 0, event_seq_ = 0;
 };
 
-json control_report(const ControlNode& node, const nodes::ControlSupervisor& sup, const teleop::RunMetrics& metrics,
-                    const control::Controller& ctl, const teleop::StopMeter& stops, const std::string& model, double wall) {
+teleop::RunReport control_report(const ControlNode& node, const nodes::ControlSupervisor& sup, const teleop::RunMetrics& metrics,
+                                 const control::Controller& ctl, const teleop::StopMeter& stops, const std::string& model,
+                                 double wall) {
   const auto& c = sup.counts();
-  json report{{"scenario", sup.scenario()}, {"model", model}, {"mode", "distributed"}, {"wall_s", wall}};
-  report.update(metrics.report(ctl));
-  report["latency_us"] = percentiles_us(node.latency_us);
-  report["transport_latency_us"] = percentiles_us(node.transport_us_);
-  report["nodes"] = {{"commands_sent", node.commands_sent()},
-                     {"robot",
-                      {{"states_missed", c.states_missed},
-                       {"max_gap_ms", 1e3 * c.state_max_gap_s},
-                       {"malformed", c.state_malformed},
-                       {"lost", c.robot_lost},
-                       {"rejoins", c.robot_rejoins}}},
-                     {"geometry",
-                      {{"results", c.geometry_results},
-                       {"interference", c.geometry_interference},
-                       {"max_gap_ms", 1e3 * c.geometry_max_gap_s},
-                       {"releases", c.interlock_releases},
-                       {"interlocks", stops.report("after_last_result_ms")}}}};
+  teleop::RunReport report;
+  report.scenario = sup.scenario(), report.model = model, report.mode = "distributed", report.wall_s = wall;
+  metrics.report(ctl, report);
+  report.section("latency_us") = percentiles_us(node.latency_us);
+  report.section("transport_latency_us") = percentiles_us(node.transport_us_);
+  report.section("nodes") = {{"commands_sent", node.commands_sent()},
+                             {"robot",
+                              {{"states_missed", c.states_missed},
+                               {"max_gap_ms", 1e3 * c.state_max_gap_s},
+                               {"malformed", c.state_malformed},
+                               {"lost", c.robot_lost},
+                               {"rejoins", c.robot_rejoins}}},
+                             {"geometry",
+                              {{"results", c.geometry_results},
+                               {"interference", c.geometry_interference},
+                               {"max_gap_ms", 1e3 * c.geometry_max_gap_s},
+                               {"releases", c.interlock_releases},
+                               {"interlocks", stops.report("after_last_result_ms")}}}};
   return report;
 }
 
@@ -244,17 +246,16 @@ int run_control_node(const ControlNodeOptions& o) {
     if ((done = out.action == nodes::SupervisorOutput::Action::kDone)) break;
     if (out.action == nodes::SupervisorOutput::Action::kCycle) node.cycle(out, stops);
   }
-  json report = control_report(node, sup, metrics, ctl, stops, ctx.model_path, seconds_since(wall0));
-  report["alarm"] = alarm.empty() ? json(nullptr) : json(alarm);
-  report["loop_priority"] = priority.got();
+  teleop::RunReport report = control_report(node, sup, metrics, ctl, stops, ctx.model_path, seconds_since(wall0));
+  report.section("alarm") = alarm.empty() ? json(nullptr) : json(alarm);
+  report.loop_priority = priority.got();
   mark_node_end(report, !alarm.empty(), !done);
-  write_report(report, o.report_path);
+  write_report(teleop::to_json(report), o.report_path);
   std::fprintf(stderr,
                "ulna node control: %.2f s, %ld cycles; self contacts %ld; safe stops %ld, interlocks %ld; "
                "latency tracker->command median %.0f us, p99 %.0f us\n",
-               report["duration_s"].get<double>(), ctl.counters().cycles, report["self_contacts"].get<long>(),
-               ctl.counters().safe_stops, ctl.counters().interlocks, node.latency_us.quantile(0.5),
-               node.latency_us.quantile(0.99));
+               report.duration_s.value_or(0.0), ctl.counters().cycles, metrics.self_contact_steps(), ctl.counters().safe_stops,
+               ctl.counters().interlocks, node.latency_us.quantile(0.5), node.latency_us.quantile(0.99));
   return node_exit_code(!alarm.empty(), !done);
 }
 

@@ -21,6 +21,11 @@ void mark_node_end(nlohmann::json& report, bool fault, bool interrupted) {
   if (!fault && interrupted) report["signal"] = signal_name(process_stop().signal.load());
 }
 
+void mark_node_end(teleop::RunReport& report, bool fault, bool interrupted) {
+  report.ended = fault ? "fault" : interrupted ? "interrupted" : "input_done";
+  if (!fault && interrupted) report.signal = signal_name(process_stop().signal.load());
+}
+
 int node_exit_code(bool fault, bool interrupted) {
   if (fault) return 1;
   return interrupted ? interrupted_exit_code(process_stop().signal.load()) : 0;
@@ -52,7 +57,7 @@ void write_report(const nlohmann::json& report, const std::string& path) {
 }
 
 nlohmann::json percentiles_us(const LogHistogram& h_us) {
-  nlohmann::json p = teleop::percentiles(h_us);
+  nlohmann::json p = teleop::to_json(teleop::percentiles(h_us));
   p["samples"] = h_us.count();
   return p;
 }

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "teleop/run_report.hpp"
 #include "ulna/stats.hpp"
 #include "ulna_msgs.h"
 
@@ -25,6 +26,7 @@ void install_stop_handlers();
 /// A node's report says how it ended: `ended` "fault" (an alarm), "interrupted" by a stop
 /// signal (the first one's name in `signal`), else "input_done" (its duration or its session's end).
 void mark_node_end(nlohmann::json& report, bool fault, bool interrupted);
+void mark_node_end(teleop::RunReport& report, bool fault, bool interrupted);
 /// The exit code of a node that works to an end of its own (control, operator): 1 after a
 /// fault, 128 + the signal that stopped it (130 SIGINT, 143 SIGTERM), else 0.
 int node_exit_code(bool fault, bool interrupted);

@@ -34,22 +34,22 @@ void serve_until_interrupted(const std::string& url) {
 /// The exit code of a run by how it ended (docs/teleoperation.md, "How a run ends"): 0 its input
 /// done, 1 a fault or an error, 128 + the signal when a stop signal ended it or cut its release
 /// short (130 SIGINT, 143 SIGTERM).
-int run_exit_code(const nlohmann::json& report) {
-  const std::string ended = report.value("ended", std::string());
+int run_exit_code(const teleop::RunReport& report) {
+  const std::string ended = report.ended.value_or("");
   if (ended == "error") {
-    std::fprintf(stderr, "ulna run: error: %s (the arms held; the report written)\n",
-                 report.value("error", std::string()).c_str());
+    std::fprintf(stderr, "ulna run: error: %s (the arms held; the report written)\n", report.error.value_or("").c_str());
   }
-  const auto u = report.find("unitree");  // another robot or controller on the robot's topics: a failed run
-  if (u != report.end() && !(*u)["second_writer"].is_null()) {
+  const nlohmann::json& u = report.section("unitree");  // another robot or controller on the robot's topics: a failed run
+  if (u.is_object() && u.contains("second_writer") && u["second_writer"].is_string()) {
     std::fprintf(stderr,
                  "ulna run: ALARM: two writers at once on %s (another robot or controller on DDS domain %d): the arms "
                  "were damped\n",
-                 (*u)["second_writer"].get<std::string>().c_str(), (*u)["domain"].get<int>());
+                 u["second_writer"].get<std::string>().c_str(), u.value("domain", -1));
   }
   if (ended == "fault" || ended == "error") return 1;
   const int signal = process_stop().signal.load();
-  if (ended == "interrupted" || report.value("release", std::string()) == "cut short") {
+  const nlohmann::json& release = report.section("release");
+  if (ended == "interrupted" || (release.is_string() && release.get<std::string>() == "cut short")) {
     return interrupted_exit_code(signal > 0 ? signal : SIGINT);
   }
   return 0;
@@ -57,7 +57,7 @@ int run_exit_code(const nlohmann::json& report) {
 
 /// With --serve: the viewer's URL kept in `url`; unless --exit, the report delivered once the
 /// run is done and the finished run served until Ctrl-C (not after a stop).
-void wire_serve(RunCommand& r, std::string& url, std::function<void(const nlohmann::json&)> deliver) {
+void wire_serve(RunCommand& r, std::string& url, std::function<void(const teleop::RunReport&)> deliver) {
   if (r.o.serve.empty()) return;
   if (r.headless && !r.quiet) {
     std::fprintf(stderr,
@@ -70,9 +70,9 @@ void wire_serve(RunCommand& r, std::string& url, std::function<void(const nlohma
     if (previous) previous(u);
   };
   if (!r.exit_when_done) {
-    r.o.on_finished = [&url, deliver](const nlohmann::json& report) {
+    r.o.on_finished = [&url, deliver](const teleop::RunReport& report) {
       deliver(report);
-      if (report.value("ended", std::string()) == "input_done") serve_until_interrupted(url);  // not after a stop
+      if (report.ended == "input_done") serve_until_interrupted(url);  // not after a stop
     };
   }
 }
@@ -122,9 +122,10 @@ int run_command(RunCommand& r) {
   // the report written and summarised as soon as the run is done (with --serve, before the
   // viewer serves on)
   bool delivered = false;
-  auto deliver = [&](const nlohmann::json& report) {
+  auto deliver = [&](const teleop::RunReport& typed) {
     if (delivered) return;
     delivered = true;
+    const nlohmann::json report = teleop::to_json(typed);
     if (report_file.is_open()) {
       report_file << report.dump(2) << '\n';
       report_file.close();
@@ -132,7 +133,7 @@ int run_command(RunCommand& r) {
         throw std::runtime_error("could not write the report " + r.report);
       }
     }
-    if (!r.quiet) print_summary(report);
+    if (!r.quiet) print_summary(typed);
     if (r.report.empty()) {
       if (::isatty(STDOUT_FILENO) && !r.quiet) {  // a person at a terminal: not 100 KB of JSON
         std::fprintf(stderr, "  (the full report: --report FILE, or pipe the output: ulna run ... > report.json)\n");
@@ -144,7 +145,7 @@ int run_command(RunCommand& r) {
   std::string url;
   const CallbacksRestored restored(r.o);  // before the locals the callbacks capture go
   wire_serve(r, url, deliver);
-  nlohmann::json report;
+  teleop::RunReport report;
   try {
     if (r.robot == "sim" && r.unitree_gains) simulate_unitree_gains(r);
     report = r.robot == "sim" ? teleop::run(r.o) : run_unitree(r);

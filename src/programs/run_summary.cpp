@@ -9,30 +9,40 @@
 namespace ulna::programs {
 namespace {
 
+using teleop::RunReport;
+
+/// A count or 0 (a report without it).
+long n(const std::optional<long>& v) { return v.value_or(0); }
+/// A number, NaN without one (absent or null).
+template <class T>
+double num(const T& v) {
+  return teleop::value_or_nan(v);
+}
+
 /// The summary's input lines: every kind of rejected sample, named, and the session's skipped
 /// lines with the first reasons.
-void print_input_summary(const nlohmann::json& r) {
-  const nlohmann::json& in = r["input"];
-  const auto n = [&](const nlohmann::json& j, const char* k) { return j.is_object() ? j.value(k, 0L) : 0L; };
-  std::string xr;
-  if (r.contains("xr") && r["xr"].is_object()) xr = ", headset frames " + std::to_string(n(r["xr"], "rejected"));
+void print_input_summary(const RunReport& r) {
+  const teleop::InputReport in = r.input.value_or(teleop::InputReport{});
+  const nlohmann::json& x = r.section("xr");
+  const long xr_rejected =
+      x.is_object() && x.contains("rejected") && x["rejected"].is_number_integer() ? x["rejected"].get<long>() : 0;
+  const std::string xr = x.is_object() ? ", headset frames " + std::to_string(xr_rejected) : "";
   std::fprintf(stderr, "  input: %ld rejected: trackers %ld (%ld jumps), gloves %ld, head %ld%s; %ld stale holds\n",
-               n(in, "rejected_total") + (xr.empty() ? 0 : n(r["xr"], "rejected")), n(in, "rejected"), n(in, "jumps"),
-               n(in, "glove_rejected"), n(in, "head_rejected"), xr.c_str(), n(in, "stale_holds"));
-  if (n(in, "session_lines_skipped") == 0) return;
-  std::fprintf(stderr, "  session: %ld of %ld lines skipped\n", n(in, "session_lines_skipped"), n(in, "session_lines"));
-  for (const auto& why : in.value("session_skip_reasons", nlohmann::json::array())) {
-    if (why.is_string()) std::fprintf(stderr, "    %s\n", why.get<std::string>().c_str());
+               n(in.rejected_total) + xr_rejected, n(in.rejected), n(in.jumps), n(in.glove_rejected), n(in.head_rejected),
+               xr.c_str(), n(in.stale_holds));
+  if (n(in.session_lines_skipped) == 0) return;
+  std::fprintf(stderr, "  session: %ld of %ld lines skipped\n", n(in.session_lines_skipped), n(in.session_lines));
+  for (const std::string& why : in.session_skip_reasons.value_or(std::vector<std::string>{})) {
+    std::fprintf(stderr, "    %s\n", why.c_str());
   }
 }
 
 /// The summary's objects lifted and the neck's following, when the report has them.
-void print_objects_and_neck(const nlohmann::json& r) {
-  auto num = [&](const nlohmann::json& j) { return j.is_number() ? j.get<double>() : std::nan(""); };
-  if (r.contains("objects") && r["objects"].is_object()) {
+void print_objects_and_neck(const RunReport& r) {
+  if (r.objects) {
     std::string line;
-    for (const auto& [name, o] : r["objects"].items()) {
-      const double lift = num(o.value("max_lift_m", nlohmann::json())), held = num(o.value("held_s", nlohmann::json()));
+    for (const auto& [name, o] : *r.objects) {
+      const double lift = num(o.max_lift_m), held = num(o.held_s);
       char buf[160];
       if (held > 0.0) {
         std::snprintf(buf, sizeof buf, "%s lifted %.3f m, held %.2f s", name.c_str(), lift, held);
@@ -43,32 +53,33 @@ void print_objects_and_neck(const nlohmann::json& r) {
     }
     if (!line.empty()) std::fprintf(stderr, "  objects: %s\n", line.c_str());
   }
-  if (r.contains("neck") && r["neck"].is_object()) {
-    const auto& n = r["neck"];
+  if (r.neck) {
+    const teleop::NeckReport& k = *r.neck;
     std::string joints;
-    for (const auto& j : n["joints"]) joints += (joints.empty() ? "" : ", ") + j.get<std::string>();
-    if (n.value("head_samples", 0L) == 0) {
+    for (const std::string& j : k.joints.value_or(std::vector<std::string>{})) joints += (joints.empty() ? "" : ", ") + j;
+    if (n(k.head_samples) == 0) {
       std::fprintf(stderr, "  neck (%s): no head input, held at rest\n", joints.c_str());
     } else {
+      const double rms = num(k.rms_rad);
       std::fprintf(stderr, "  neck (%s): %ld head samples, %ld rejected, %ld dropouts; RMS %.4f rad while following\n",
-                   joints.c_str(), n.value("head_samples", 0L), n.value("head_rejected", 0L), n.value("head_dropouts", 0L),
-                   n["rms_rad"].is_number() ? n["rms_rad"].get<double>() : 0.0);
+                   joints.c_str(), n(k.head_samples), n(k.head_rejected), n(k.head_dropouts), std::isnan(rms) ? 0.0 : rms);
     }
   }
 }
 
-/// The summary's episode and, in real time, the deadlines missed.
-void print_episode_and_timing(const nlohmann::json& r) {
-  if (r.contains("episode") && r["episode"].is_object()) {
-    const auto& e = r["episode"];
-    std::fprintf(stderr, "  episode: %s, %ld steps at %g Hz (%ld dropped), %.1f MB%s\n", e.value("path", std::string()).c_str(),
-                 e.value("steps", 0L), e.value("rate_hz", 0.0), e.value("dropped_steps", 0L), 1e-6 * e.value("bytes", 0.0),
-                 e["images"].is_array() ? ", with the stereo pair" : ", no images");
+/// The summary's episode (its writer's section) and, in real time, the deadlines missed.
+void print_episode_and_timing(const RunReport& r) {
+  if (const nlohmann::json& e = r.section("episode"); e.is_object()) {
+    const auto number = [&](const char* k) { return e.contains(k) && e[k].is_number() ? e[k].get<double>() : 0.0; };
+    std::fprintf(stderr, "  episode: %s, %.0f steps at %g Hz (%.0f dropped), %.1f MB%s\n",
+                 e.contains("path") && e["path"].is_string() ? e["path"].get<std::string>().c_str() : "", number("steps"),
+                 number("rate_hz"), number("dropped_steps"), 1e-6 * number("bytes"),
+                 e.contains("images") && e["images"].is_array() ? ", with the stereo pair" : ", no images");
   }
-  if (r.contains("deadline_misses")) {
-    const long misses = r["deadline_misses"].get<long>(), cycles = r["cycles"].get<long>();
+  if (r.deadline_misses) {
+    const long misses = *r.deadline_misses, cycles = n(r.cycles);
     std::fprintf(stderr, "  real time: %ld deadline misses of %ld cycles (the loop's priority: %s)\n", misses, cycles,
-                 r.value("loop_priority", std::string("unknown")).c_str());
+                 r.loop_priority.value_or("unknown").c_str());
     if (cycles > 0 && 100 * misses > cycles) {  // more than 1 %
       std::fprintf(stderr,
                    "  WARNING: the 1 kHz loop missed %.1f %% of its deadlines: this machine was too busy for it (a\n"
@@ -81,37 +92,37 @@ void print_episode_and_timing(const nlohmann::json& r) {
 
 }  // namespace
 
-void print_summary(const nlohmann::json& r) {
-  auto num = [&](const nlohmann::json& j) { return j.is_number() ? j.get<double>() : std::nan(""); };
+void print_summary(const RunReport& r) {
+  const teleop::Percentiles cycle = r.cycle_us.value_or(teleop::Percentiles{});
+  const teleop::TrackingReport tr = r.tracking.value_or(teleop::TrackingReport{});
+  const teleop::DistanceReport d = r.min_distance.value_or(teleop::DistanceReport{});
+  const teleop::AvoidanceReport av = r.avoidance.value_or(teleop::AvoidanceReport{});
+  const bool contacts = r.self_contacts && *r.self_contacts;
   std::fprintf(stderr,
                "ulna run: %s, %.2f s simulated (%s, gains %s, avoidance %s)\n"
                "  cycle: median %.1f us, p99 %.1f us, max %.1f us over %ld cycles\n"
                "  tracking: joint RMS %.4f rad (outside avoidance %.4f), wrist RMS %.4f m\n"
                "  self contacts: %s; min distance arm_arm %.3f, arm_hand %.3f, hand_hand %.3f, body %.3f m\n"
                "  avoidance: %ld stops, %ld slowed cycles; safe stops %ld; NaN commands %ld\n",
-               r["scenario"].get<std::string>().c_str(), num(r["duration_s"]), r["mode"].get<std::string>().c_str(),
-               r["gains"].get<std::string>().c_str(), r["avoidance_enabled"].get<bool>() ? "on" : "off",
-               num(r["cycle_us"]["median"]), num(r["cycle_us"]["p99"]), num(r["cycle_us"]["max"]), r["cycles"].get<long>(),
-               num(r["tracking"]["joint_rms_rad"]), num(r["tracking"]["joint_rms_free_rad"]),
-               num(r["tracking"]["wrist_pos_rms_m"]),
-               r["self_contacts"].is_number() ? (std::to_string(r["self_contacts"].get<long>()) + " steps").c_str()
-                                              : "unknown (this robot does not measure them)",
-               num(r["min_distance"]["arm_arm"]), num(r["min_distance"]["arm_hand"]), num(r["min_distance"]["hand_hand"]),
-               num(r["min_distance"]["body"]), r["avoidance"]["stops"].get<long>(), r["avoidance"]["slowed_cycles"].get<long>(),
-               r["safe_stops"].get<long>(), r["nan_commands"].get<long>());
+               r.scenario.value_or("").c_str(), num(r.duration_s), r.mode.value_or("").c_str(), r.gains.value_or("").c_str(),
+               r.avoidance_enabled.value_or(false) ? "on" : "off", num(cycle.median), num(cycle.p99), num(cycle.max), n(r.cycles),
+               num(tr.joint_rms_rad), num(tr.joint_rms_free_rad), num(tr.wrist_pos_rms_m),
+               contacts ? (std::to_string(**r.self_contacts) + " steps").c_str() : "unknown (this robot does not measure them)",
+               num(d.arm_arm), num(d.arm_hand), num(d.hand_hand), num(d.body), n(av.stops), n(av.slowed_cycles), n(r.safe_stops),
+               n(r.nan_commands));
   print_input_summary(r);
   print_objects_and_neck(r);
   print_episode_and_timing(r);
 }
 
 /// `ulna report --latency-row NAME`: one table row of a node report's latencies.
-void print_latency_row(const nlohmann::json& r, const std::string& path, const std::string& name) {
+void print_latency_row(const teleop::RunReport& report, const std::string& path, const std::string& name) {
   double v[4];
   const char* keys[4][2] = {
       {"latency_us", "median"}, {"latency_us", "p99"}, {"transport_latency_us", "median"}, {"transport_latency_us", "p99"}};
   for (int i = 0; i < 4; ++i) {
-    const auto a = r.find(keys[i][0]);
-    const std::string why = a == r.end() ? "missing" : io::get_finite(*a, keys[i][1], v[i]);
+    const nlohmann::json& a = report.section(keys[i][0]);
+    const std::string why = a.is_null() ? "missing" : io::get_finite(a, keys[i][1], v[i]);
     if (!why.empty()) {
       throw std::runtime_error(path + ": " + keys[i][0] + "." + keys[i][1] + ": " + why +
                                " (not a report of ulna node control with samples)");
@@ -121,7 +132,7 @@ void print_latency_row(const nlohmann::json& r, const std::string& path, const s
 }
 
 /// `ulna report A --compare B`: the table of checks; exit code 1 when one is outside.
-int print_comparison(const nlohmann::json& reference, const nlohmann::json& run) {
+int print_comparison(const teleop::RunReport& reference, const teleop::RunReport& run) {
   const auto checks = teleop::compare_reports(reference, run);
   int failed = 0;
   std::printf("%-36s %14s %14s %12s\n", "key", "reference", "run", "tolerance");

@@ -22,7 +22,7 @@ namespace {
 /// (docs/unitree.md); a second stop request cuts the ramp short, said on stderr and in the
 /// report's `release` ("done" or "cut short"). Then the report's `unitree`, and `ended: fault`
 /// if the robot was damped.
-void release_robot(unitree::UnitreeRobot& robot, nlohmann::json& report, const RunCommand& r) {
+void release_robot(unitree::UnitreeRobot& robot, teleop::RunReport& report, const RunCommand& r) {
   const StopRequest& stop = process_stop();
   if (!r.quiet) {
     std::fprintf(stderr,
@@ -31,15 +31,15 @@ void release_robot(unitree::UnitreeRobot& robot, nlohmann::json& report, const R
                  r.unitree_channel == "lowcmd" ? 0.0 : r.weight_ramp);
   }
   const bool done = robot.release([&stop] { return stop.cut_short(); });
-  report["release"] = done ? "done" : "cut short";
+  report.section("release") = done ? "done" : "cut short";
   if (!done) {
     std::fprintf(stderr,
                  "ulna run: the release was cut short by a second stop signal: the last command sent had the "
                  "arm_sdk weight %.3f, not 0\n",
                  robot.supervisor().weight(robot.time()));
   }
-  report["unitree"] = robot.report();
-  if (report["unitree"]["fault"] != "none" && report["ended"] != "error") {  // damped (latched): a failed run
+  nlohmann::json& u = report.section("unitree") = robot.report();
+  if (u["fault"] != "none" && report.ended != "error") {  // damped (latched): a failed run
     teleop::write_run_end(report, teleop::RunEnd{teleop::RunEnd::kFault, {}}, r.o.stop);
   }
 }
@@ -99,7 +99,7 @@ std::unique_ptr<unitree::UnitreeRobot> connect_unitree(const RunCommand& r, cons
 /// `ulna run --robot unitree-hg|unitree-go`: the loop on a robot behind Unitree's interface
 /// (hg: G1, go: H1), in real time at its 500 Hz; the arm_sdk weight ramped out at the end
 /// (docs/unitree.md).
-nlohmann::json run_unitree(RunCommand& r) {
+teleop::RunReport run_unitree(RunCommand& r) {
 #ifdef ULNA_HAVE_UNITREE
   const std::string how = "--robot " + r.robot;
   if (r.headless) throw std::invalid_argument(how + " runs in real time: drop --headless");
@@ -136,7 +136,7 @@ nlohmann::json run_unitree(RunCommand& r) {
                  rep["motors"]["body"].get<long>(), rep["motors"]["hand"].get<long>(), ctx.model_path.c_str(),
                  uo.supervisor.weight_ramp, r.state_timeout_ms);
   }
-  nlohmann::json report;
+  teleop::RunReport report;
   try {
     report = teleop::run_on(r.o, ctx, robot);
   } catch (...) {  // the run could not be made (its report neither): the arms released all the same
@@ -144,9 +144,9 @@ nlohmann::json run_unitree(RunCommand& r) {
     throw;
   }
   release_robot(robot, report, r);
-  report["unitree"]["locomotion"] = locomotion;
+  report.section("unitree")["locomotion"] = locomotion;
   if (!r.quiet) {
-    const auto& u = report["unitree"];
+    const auto& u = report.section("unitree");
     std::fprintf(stderr,
                  "  unitree: %s, %ld commands published, %ld states (%ld bad CRC), %ld lost-state alarms, phase %s "
                  "(fault %s), longest state gap %.1f ms\n",

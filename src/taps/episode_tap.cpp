@@ -36,12 +36,12 @@ void EpisodeTap::on_command(const CommandView& c) noexcept {
   recorder_->on_cycle(rec);
 }
 
-void EpisodeTap::on_report(nlohmann::json& report, RunEnd& end) {
+void EpisodeTap::on_report(RunReport& report, RunEnd& end) {
   write_run_end(report, end, stop_);  // the report stored in the episode says it too
   try {
-    report["episode"] = recorder_->close(report, to_string(end.how));
+    report.section("episode") = recorder_->close(to_json(report), to_string(end.how));
   } catch (const std::exception& e) {
-    report["episode"] = {{"path", path_}, {"error", e.what()}};
+    report.section("episode") = {{"path", path_}, {"error", e.what()}};
     end.fail(e.what());
   }
 }

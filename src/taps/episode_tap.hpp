@@ -27,7 +27,7 @@ class EpisodeTap final : public Tap {
   void on_command(const CommandView& c) noexcept override;
   /// The episode closed complete, marked how the run ended, the report stored in it; a
   /// failed write is the run's error and the report's `episode.error` (naming the file).
-  void on_report(nlohmann::json& report, RunEnd& end) override;
+  void on_report(RunReport& report, RunEnd& end) override;
 
  private:
   std::string path_;

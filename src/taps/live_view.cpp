@@ -67,7 +67,8 @@ void LiveViewTap::publish(const CycleView& cv) {
   stereo_->post(robot_.data()->qpos);
 }
 
-void LiveViewTap::on_finished(const json& report) {
+void LiveViewTap::on_finished(const RunReport& finished) {
+  const json report = to_json(finished);
   json state = last_.is_null() ? json::object() : last_;
   json summary = json::object();
   for (const char* k : {"scenario", "duration_s", "self_contacts", "safe_stops", "nan_commands", "deadline_misses", "cycles",
@@ -77,7 +78,7 @@ void LiveViewTap::on_finished(const json& report) {
   state["finished"] = true;
   state["summary"] = summary;
   server_->publish_state(state.dump());
-  if (on_finished_) on_finished_(report);
+  if (on_finished_) on_finished_(finished);
 }
 
 }  // namespace ulna::teleop

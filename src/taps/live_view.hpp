@@ -30,7 +30,7 @@ class LiveViewTap final : public Tap {
   void on_cycle(const CycleView& v) override;
   /// The last state again, marked finished, with the report's headline numbers (every page,
   /// also one opened later, shows them: the server keeps the latest state); then o.on_finished.
-  void on_finished(const nlohmann::json& report) override;
+  void on_finished(const RunReport& report) override;
 
  private:
   void publish(const CycleView& v);
@@ -41,7 +41,7 @@ class LiveViewTap final : public Tap {
   const MetricsTap& metrics_;
   XrSource* xr_;
   const XrLatencyTap* latency_;
-  std::function<void(const nlohmann::json&)> on_finished_;
+  std::function<void(const RunReport&)> on_finished_;
   std::unique_ptr<viewer::ViewerServer> server_;
   std::unique_ptr<StereoFeed> stereo_;
   nlohmann::json last_;  ///< the latest state published

@@ -26,18 +26,21 @@ void MetricsTap::on_cycle(const CycleView& v) {
   objects_.add(robot, period_);
 }
 
-void MetricsTap::report(nlohmann::json& report) const {
-  report.update(metrics_.report(ctl_));
+void MetricsTap::report(RunReport& report) const {
+  metrics_.report(ctl_, report);
   // the input: the session's lines read and skipped (with the first reasons), the head's
   // rejected samples beside the trackers' and the gloves', and their sum
-  nlohmann::json& in = report["input"];
-  in["session_lines"] = session_.lines_read;
-  in["session_lines_skipped"] = session_.lines_skipped;
-  in["session_skip_reasons"] = session_.skip_reasons;
-  const long head = report.contains("neck") && report["neck"].is_object() ? report["neck"].value("head_rejected", 0L) : 0L;
-  in["head_rejected"] = head;
-  in["rejected_total"] = in.value("rejected", 0L) + in.value("glove_rejected", 0L) + head;
-  if (stops_.episodes() > 0) report["interlock_stops"] = stops_.report("after_interlock_ms");
+  InputReport& in = *report.input;
+  in.session_lines = session_.lines_read;
+  in.session_lines_skipped = session_.lines_skipped;
+  in.session_skip_reasons = session_.skip_reasons;
+  const long head = report.neck ? report.neck->head_rejected.value_or(0) : 0;
+  in.head_rejected = head;
+  in.rejected_total = in.rejected.value_or(0) + in.glove_rejected.value_or(0) + head;
+  if (stops_.episodes() > 0) {
+    report.interlock_stops.emplace();
+    teleop::read_report_part(stops_.report("after_interlock_ms"), *report.interlock_stops, "the interlock's stops");
+  }
   objects_.report(report);
 }
 

@@ -18,7 +18,7 @@ class MetricsTap final : public Tap {
              const Session& session);
   void on_sample(const SampleView& s) noexcept override;
   void on_cycle(const CycleView& v) override;
-  void report(nlohmann::json& report) const override;
+  void report(RunReport& report) const override;
 
   /// The measured configuration's geometry of the latest cycle (the viewer draws it).
   const geometry::GeometryData& actual() const noexcept { return metrics_.actual(); }

@@ -161,8 +161,8 @@ void wire_sim_taps(Wiring& w, const RunOptions& o, const sim::RobotContext& ctx,
 
 }  // namespace
 
-json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, const Session& session,
-              const std::function<void(const CycleView&)>& observer, sim::SimRobot* sim) {
+RunReport run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, const Session& session,
+                   const std::function<void(const CycleView&)>& observer, sim::SimRobot* sim) {
   LoopConfig c;
   c.cycles = run_cycle_count(o, session);
   c.period = o.control.period;
@@ -190,10 +190,9 @@ json run_loop(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot, c
   }
   const std::vector<Tap*> taps = w.taps();
   LoopResult r = run_cycles(c, robot, ctl, *w.source, taps);
-  json head{{"scenario", o.xr                     ? std::string("xr")
-                         : o.session_path.empty() ? o.scenario
-                                                  : o.session_path},
-            {"model", ctx.model_path}};
+  RunReport head;
+  head.scenario = o.xr ? std::string("xr") : o.session_path.empty() ? o.scenario : o.session_path;
+  head.model = ctx.model_path;
   return finish_report(std::move(head), r, c, *w.source, taps);
 }
 

@@ -62,8 +62,8 @@ void SessionRecorderTap::on_end(RunEnd& end) {
   if (!writer_->close()) end.fail("could not write " + writer_->path());
 }
 
-void SessionRecorderTap::report(nlohmann::json& report) const {
-  if (writer_->dropped() > 0) report["record"] = {{"path", writer_->path()}, {"dropped", writer_->dropped()}};
+void SessionRecorderTap::report(RunReport& report) const {
+  if (writer_->dropped() > 0) report.section("record") = {{"path", writer_->path()}, {"dropped", writer_->dropped()}};
 }
 
 }  // namespace ulna::teleop

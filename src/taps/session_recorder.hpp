@@ -32,7 +32,7 @@ class SessionRecorderTap final : public Tap {
   void on_cycle(const CycleView& v) override;
   /// The file closed, complete on disk; a failed write is the run's error.
   void on_end(RunEnd& end) override;
-  void report(nlohmann::json& report) const override;
+  void report(RunReport& report) const override;
 
  private:
   std::unique_ptr<Writer> writer_;

@@ -27,7 +27,7 @@ void XrElbowsTap::on_cycle(const CycleView& v) {
   }
 }
 
-void XrElbowsTap::report(json& report) const {
+void XrElbowsTap::report(RunReport& report) const {
   json e = json::object();
   for (int s = 0; s < 2; ++s) {
     json rows = json::array();
@@ -38,7 +38,7 @@ void XrElbowsTap::report(json& report) const {
                                     {"samples", n_[s]},
                                     {"t_target_actual", rows}};
   }
-  report["xr"]["elbows"] = e;
+  report.section("xr")["elbows"] = e;
 }
 
 }  // namespace ulna::teleop

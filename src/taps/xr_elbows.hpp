@@ -21,7 +21,7 @@ class XrElbowsTap final : public Tap {
   /// `ctx` and `sim` (the robot the loop drives) outlive the tap.
   XrElbowsTap(const sim::RobotContext& ctx, const sim::SimRobot& sim);
   void on_cycle(const CycleView& v) override;
-  void report(nlohmann::json& report) const override;
+  void report(RunReport& report) const override;
 
  private:
   const sim::RobotContext& ctx_;

@@ -41,8 +41,8 @@ void XrHandPosesTap::on_end(RunEnd& end) {
   if (writer_ && !writer_->close()) end.fail("could not write " + writer_->path());
 }
 
-void XrHandPosesTap::report(json& report) const {
-  report["xr"]["hand_poses"] =
+void XrHandPosesTap::report(RunReport& report) const {
+  report.section("xr")["hand_poses"] =
       !writer_ ? json(nullptr)
                : json{{"path", writer_->path()}, {"samples", written_}, {"unknown_poses", xr_.hand_pose_unknown()}};
 }

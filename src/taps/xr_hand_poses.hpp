@@ -29,7 +29,7 @@ class XrHandPosesTap final : public Tap {
   XrHandPosesTap(const XrSource& xr, const std::string& path, bool block_when_full);
   void on_sample(const SampleView& s) noexcept override;
   void on_end(RunEnd& end) override;
-  void report(nlohmann::json& report) const override;
+  void report(RunReport& report) const override;
 
  private:
   const XrSource& xr_;

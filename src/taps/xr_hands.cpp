@@ -38,7 +38,7 @@ void XrHandsTap::on_cycle(const CycleView& v) {
   }
 }
 
-void XrHandsTap::report(json& report) const {
+void XrHandsTap::report(RunReport& report) const {
   json e{{"layout", xr_.glove_layout().name}, {"estimate", estimate_}};
   const auto& human = hand::human_joint_names();  // wrist pitch, wrist yaw, then the 20 hand slots
   e["slots"] = std::vector<std::string>(human.begin() + 2, human.end());
@@ -57,7 +57,7 @@ void XrHandsTap::report(json& report) const {
     e[s == 0 ? "right" : "left"] = {
         {"frames", xr_.hand_frames(s)}, {"arm_samples", xr_.hand_arm_samples(s)}, {"t_target_actual", rows}};
   }
-  report["xr"]["hands"] = e;
+  report.section("xr")["hands"] = e;
 }
 
 }  // namespace ulna::teleop

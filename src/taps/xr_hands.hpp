@@ -19,7 +19,7 @@ class XrHandsTap final : public Tap {
   XrHandsTap(const XrSource& xr, const control::ControlSetup& setup, std::string estimate);
   void on_sample(const SampleView& s) noexcept override;
   void on_cycle(const CycleView& v) override;
-  void report(nlohmann::json& report) const override;
+  void report(RunReport& report) const override;
 
  private:
   const XrSource& xr_;

@@ -36,8 +36,8 @@ void XrLatencyTap::on_cycle(const CycleView& v) {
   }
 }
 
-void XrLatencyTap::report(json& report) const {
-  json& x = report["xr"];
+void XrLatencyTap::report(RunReport& report) const {
+  json& x = report.section("xr");
   x["input_to_command_ms"] = latency(input_to_command_);
   x["receipt_to_command_ms"] = latency(receipt_to_command_);
   x["latency_unmeasured"] = unmeasured_;

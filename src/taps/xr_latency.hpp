@@ -18,7 +18,7 @@ class XrLatencyTap final : public Tap {
  public:
   void on_sample(const SampleView& s) noexcept override;
   void on_cycle(const CycleView& v) override;
-  void report(nlohmann::json& report) const override;
+  void report(RunReport& report) const override;
   /// The last sample's input to command [ms] (-1: none yet), for the live viewer.
   double last_ms() const noexcept { return last_ms_; }
 

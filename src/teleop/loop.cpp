@@ -158,15 +158,15 @@ const char* to_string(RunEnd::How how) noexcept {
   return "input_done";
 }
 
-void write_run_end(json& report, const RunEnd& end, const StopRequest* stop) {
-  report["ended"] = to_string(end.how);
-  report.erase("signal");
-  report.erase("error");
+void write_run_end(RunReport& report, const RunEnd& end, const StopRequest* stop) {
+  report.ended = to_string(end.how);
+  report.signal.reset();
+  report.error.reset();
   if (end.how == RunEnd::kInterrupted) {
     const char* name = stop ? stop_signal_name(stop->signal.load()) : nullptr;
-    report["signal"] = name ? json(name) : json(nullptr);
+    report.signal = name ? Nullable<std::string>(name) : Nullable<std::string>();
   }
-  if (end.how == RunEnd::kError) report["error"] = end.error;
+  if (end.how == RunEnd::kError) report.error = end.error;
 }
 
 LoopResult run_cycles(const LoopConfig& c, Robot& robot, control::Controller& ctl, SampleSource& source,
@@ -193,13 +193,14 @@ LoopResult run_cycles(const LoopConfig& c, Robot& robot, control::Controller& ct
   return r;
 }
 
-json finish_report(json head, LoopResult& r, const LoopConfig& c, const SampleSource& source, std::span<Tap* const> taps) {
-  json report = std::move(head);
-  report["mode"] = c.headless ? "headless" : "realtime";
-  report["wall_s"] = r.wall_s;
+RunReport finish_report(RunReport head, LoopResult& r, const LoopConfig& c, const SampleSource& source,
+                        std::span<Tap* const> taps) {
+  RunReport report = std::move(head);
+  report.mode = c.headless ? "headless" : "realtime";
+  report.wall_s = r.wall_s;
   if (!c.headless) {
-    report["deadline_misses"] = r.deadline_misses;
-    report["loop_priority"] = r.priority;
+    report.deadline_misses = r.deadline_misses;
+    report.loop_priority = r.priority;
   }
   for (const Tap* tap : taps) tap->report(report);
   source.report(report);

@@ -20,8 +20,7 @@
 #include <string>
 #include <string_view>
 
-#include <nlohmann/json.hpp>
-
+#include "teleop/run_report.hpp"
 #include "ulna/control/controller.hpp"
 #include "ulna/hand/glove.hpp"
 #include "ulna/operator_input.hpp"
@@ -49,7 +48,7 @@ struct RunEnd {
 const char* to_string(RunEnd::How how) noexcept;
 /// The report's `ended`, and `signal` (interrupted: the stop's signal's name, null if none) or
 /// `error` (kError: what went wrong).
-void write_run_end(nlohmann::json& report, const RunEnd& end, const StopRequest* stop);
+void write_run_end(RunReport& report, const RunEnd& end, const StopRequest* stop);
 
 /// One operator sample, as the source put it into its slot (valid during the call).
 struct SampleView {
@@ -115,7 +114,7 @@ class SampleSource {
   /// The operator ended the session (the run ends as at its end: RunEnd::kOperatorEnded).
   virtual bool end_requested() const noexcept { return false; }
   /// The source's part of the report (after every tap's).
-  virtual void report(nlohmann::json&) const {}
+  virtual void report(RunReport&) const {}
 };
 
 /// The loop as the core saw it start.
@@ -142,11 +141,11 @@ class Tap {
   /// The loop is over: close what the tap wrote; a failed write is the run's error (end.fail).
   virtual void on_end(RunEnd&) {}
   /// The tap's part of the report.
-  virtual void report(nlohmann::json&) const {}
+  virtual void report(RunReport&) const {}
   /// The report is made (not yet `ended`): a tap that stores it (the episode) does so here.
-  virtual void on_report(nlohmann::json&, RunEnd&) {}
+  virtual void on_report(RunReport&, RunEnd&) {}
   /// The report is final.
-  virtual void on_finished(const nlohmann::json&) {}
+  virtual void on_finished(const RunReport&) {}
 };
 
 /// What the core runs.
@@ -176,7 +175,7 @@ LoopResult run_cycles(const LoopConfig& config, Robot& robot, control::Controlle
 
 /// The report: `head` with mode, wall_s (and deadline_misses, loop_priority in real time),
 /// every tap's part, the source's; then on_report, `ended`, on_finished.
-nlohmann::json finish_report(nlohmann::json head, LoopResult& result, const LoopConfig& config, const SampleSource& source,
-                             std::span<Tap* const> taps);
+RunReport finish_report(RunReport head, LoopResult& result, const LoopConfig& config, const SampleSource& source,
+                        std::span<Tap* const> taps);
 
 }  // namespace ulna::teleop

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "teleop/run_report.hpp"
 #include "ulna/robot.hpp"
 
 namespace ulna::teleop {
@@ -26,8 +27,15 @@ class ObjectMeter {
       if (lift > 0.02 && objects[k].touched) lifts_[k].held_s += period;  // off the table, in the hand
     }
   }
+  /// The replay's report (docs/episodes.md): {"objects": {name: {max_lift_m, held_s}}}.
   void report(nlohmann::json& r) const {
     for (const auto& o : lifts_) r["objects"][o.name] = {{"max_lift_m", o.max_lift}, {"held_s", o.held_s}};
+  }
+  /// The run report's objects (none without objects).
+  void report(RunReport& r) const {
+    if (lifts_.empty()) return;
+    r.objects.emplace();
+    for (const auto& o : lifts_) (*r.objects)[o.name] = {o.max_lift, o.held_s};
   }
 
  private:

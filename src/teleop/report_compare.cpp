@@ -3,40 +3,26 @@
 #include <cmath>
 
 namespace ulna::teleop {
-namespace {
-
-using nlohmann::json;
-
-const json* at(const json& j, const std::string& dotted) {
-  const json* p = &j;
-  std::size_t start = 0;
-  while (start <= dotted.size()) {
-    const std::size_t dot = dotted.find('.', start);
-    const std::string part = dotted.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (!p->is_object() || !p->contains(part)) return nullptr;
-    p = &(*p)[part];
-    if (dot == std::string::npos) break;
-    start = dot + 1;
-  }
-  return p->is_number() ? p : nullptr;
-}
-
-}  // namespace
-
-std::vector<ReportCheck> compare_reports(const json& reference, const json& run) {
+std::vector<ReportCheck> compare_reports(const RunReport& reference_report, const RunReport& run_report) {
   std::vector<ReportCheck> out;
+  // field by field: every number of either report by its dotted name (run_report.hpp)
+  const std::map<std::string, double> reference = report_numbers(reference_report), run = report_numbers(run_report);
+  auto at = [](const std::map<std::string, double>& numbers, const std::string& key) -> const double* {
+    const auto it = numbers.find(key);
+    return it == numbers.end() ? nullptr : &it->second;
+  };
   // required: a run report has it; missing in either report is a failed check, never a skip
   auto check = [&](const std::string& key, double rel, double abs, bool required = true) {
-    const json* a = at(reference, key);
-    const json* b = at(run, key);
+    const double* a = at(reference, key);
+    const double* b = at(run, key);
     if (a == nullptr || b == nullptr) {
       if (!required && a == nullptr) return;  // an optional key the reference does not have
-      ReportCheck c{key, a ? a->get<double>() : std::nan(""), b ? b->get<double>() : std::nan(""), 0.0, false, {}};
+      ReportCheck c{key, a ? *a : std::nan(""), b ? *b : std::nan(""), 0.0, false, {}};
       c.note = a == nullptr ? "missing in the reference" : "missing in the run";
       out.push_back(c);
       return;
     }
-    ReportCheck c{key, a->get<double>(), b->get<double>(), 0.0, false, {}};
+    ReportCheck c{key, *a, *b, 0.0, false, {}};
     c.tolerance = rel * std::abs(c.reference) + abs;
     c.ok = std::abs(c.value - c.reference) <= c.tolerance;
     out.push_back(c);
@@ -54,8 +40,9 @@ std::vector<ReportCheck> compare_reports(const json& reference, const json& run)
   for (const char* k : {"tracking.joint_rms_rad", "tracking.joint_rms_free_rad", "tracking.wrist_pos_rms_m"}) {
     check(k, 0.05, 1e-3);
   }
-  if (const auto it = reference.find("min_distance"); it != reference.end() && it->is_object()) {
-    for (const auto& [cat, v] : it->items()) check("min_distance." + cat, 0.0, 0.002, false);
+  if (reference_report.min_distance) {
+    DistanceReport::fields(*reference_report.min_distance,
+                           [&](const char* cat, const auto&) { check(std::string("min_distance.") + cat, 0.0, 0.002, false); });
   }
   check("avoidance.stops", 0.5, 5.0);  // episodes: sensitive to timing at the boundary
   for (const char* side : {"right", "left"}) {
@@ -63,8 +50,8 @@ std::vector<ReportCheck> compare_reports(const json& reference, const json& run)
       check(std::string("feedback.") + side + "." + f, 0.0, 1.0, false);
     }
   }
-  if (const auto it = reference.find("objects"); it != reference.end() && it->is_object() && run.contains("objects")) {
-    for (const auto& [name, v] : it->items()) check("objects." + name + ".max_lift_m", 0.0, 0.01, false);
+  if (reference_report.objects && run_report.objects) {
+    for (const auto& [name, o] : *reference_report.objects) check("objects." + name + ".max_lift_m", 0.0, 0.01, false);
   }
   return out;
 }

@@ -1,12 +1,12 @@
 // ulna — does one run report reproduce another? (`ulna report A --compare B`; the four-node
-// run against the in-process run, docs/distributed.md). Each rule names a key, the reference
-// value, the value and the tolerance.
+// run against the in-process run, docs/distributed.md), field by field of the typed report
+// (run_report.hpp). Each rule names a field, the reference value, the value and the tolerance.
 #pragma once
 
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
+#include "teleop/run_report.hpp"
 
 namespace ulna::teleop {
 
@@ -27,6 +27,6 @@ struct ReportCheck {
 /// tracking RMS, the avoidance stops) missing in either report is a failed check, so a file
 /// that is not a run report never passes; an optional key (distances, feedback, objects) the
 /// reference has must be in the run too.
-std::vector<ReportCheck> compare_reports(const nlohmann::json& reference, const nlohmann::json& run);
+std::vector<ReportCheck> compare_reports(const RunReport& reference, const RunReport& run);
 
 }  // namespace ulna::teleop

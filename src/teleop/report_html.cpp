@@ -42,29 +42,27 @@ std::string esc(const std::string& s) {
   return o;
 }
 
-std::string text(const json& j, const char* key, const char* fallback) {
-  const json& v = member(j, key);
-  return v.is_string() ? v.get<std::string>() : fallback;
-}
-
-double number(const json& j, const char* key, double fallback) {
-  const json& v = member(j, key);
-  return v.is_number() && std::isfinite(v.get<double>()) ? v.get<double>() : fallback;
-}
-
 std::string num(double v, int digits = 4) {
   char b[64];
   std::snprintf(b, sizeof b, "%.*g", digits, v);
   return b;
 }
 
-/// A series: an array of numbers (null or anything else: no value); not an array: empty.
-std::vector<double> values(const json& a) {
+/// A series as numbers (null: NaN); absent: empty.
+std::vector<double> values(const std::optional<std::vector<double>>& a) { return a.value_or(std::vector<double>{}); }
+std::vector<double> values(const std::optional<std::vector<Nullable<double>>>& a) {
   std::vector<double> v;
-  if (!a.is_array()) return v;
-  v.reserve(a.size());
-  for (const auto& x : a) v.push_back(x.is_number() ? x.get<double>() : std::nan(""));
+  if (!a) return v;
+  v.reserve(a->size());
+  for (const auto& x : *a) v.push_back(x.value_or(std::nan("")));
   return v;
+}
+
+/// A threshold of the report's, or its default.
+double threshold(const RunReport& r, std::optional<double> ThresholdsReport::*which, double fallback) {
+  if (!r.thresholds) return fallback;
+  const std::optional<double>& v = (*r.thresholds).*which;
+  return v && std::isfinite(*v) ? *v : fallback;
 }
 
 #ifndef ULNA_HAVE_UPLOT
@@ -257,58 +255,60 @@ void html_head(std::ostringstream& s, const std::string& name) {
 #ifdef ULNA_HAVE_UPLOT
 /// The plots of the report's series (sr), drawn by uPlot from a data block of numbers only (no
 /// string of the report goes into a script).
-void plots(std::ostringstream& s, const json& r, const json& sr, const std::vector<std::pair<double, double>>& episodes) {
+void plots(std::ostringstream& s, const RunReport& r, const SeriesReport& sr,
+           const std::vector<std::pair<double, double>>& episodes) {
   std::ostringstream d;
   d << "{\"t\":";
-  json_numbers(d, values(member(sr, "t")));
+  json_numbers(d, values(sr.t));
   d << ",\"dist\":[";
-  const char* dist_keys[] = {"min_arm_arm", "min_arm_hand", "min_hand_hand", "min_body"};
+  const std::optional<std::vector<Nullable<double>>>* dist[] = {&sr.min_arm_arm, &sr.min_arm_hand, &sr.min_hand_hand,
+                                                                &sr.min_body};
   for (int i = 0; i < 4; ++i) {
     if (i) d << ',';
-    json_numbers(d, values(member(sr, dist_keys[i])));
+    json_numbers(d, values(*dist[i]));
   }
   d << "],\"scale\":[";
-  json_numbers(d, values(member(sr, "scale_right")));
+  json_numbers(d, values(sr.scale_right));
   d << ',';
-  json_numbers(d, values(member(sr, "scale_left")));
+  json_numbers(d, values(sr.scale_left));
   d << "],\"err\":";
-  json_numbers(d, values(member(sr, "joint_error_rad")));
+  json_numbers(d, values(sr.joint_error_rad));
   d << ",\"cycle\":";
-  json_numbers(d, values(member(sr, "cycle_us")));
+  json_numbers(d, values(sr.cycle_us));
   d << ",\"episodes\":[";
   for (std::size_t i = 0; i < episodes.size(); ++i) {
     if (i) d << ',';
     json_numbers(d, {episodes[i].first, episodes[i].second});
   }
   d << "],\"d_stop\":";
-  json_number(d, number(member(r, "thresholds"), "d_stop", 0.01));
+  json_number(d, threshold(r, &ThresholdsReport::d_stop, 0.01));
   d << ",\"d_slow\":";
-  json_number(d, number(member(r, "thresholds"), "d_slow", 0.05));
+  json_number(d, threshold(r, &ThresholdsReport::d_slow, 0.05));
   d << '}';
   s << "<div id='plots'></div><script type='application/json' id='ulna-data'>" << d.str() << "</script>"
     << "<script>" << assets::kUplotJs << "</script><script>" << kCharts << "</script>";
 }
 #else
 /// The plots of the report's series (sr), as inline SVG.
-void plots(std::ostringstream& s, const json& r, const json& sr, const std::vector<std::pair<double, double>>& episodes) {
-  const auto t = values(member(sr, "t"));
-  const double d_stop = number(member(r, "thresholds"), "d_stop", 0.01);
-  const double d_slow = number(member(r, "thresholds"), "d_slow", 0.05);
-  std::vector<Line> dist = {{"arm_arm", "#1f77b4", values(member(sr, "min_arm_arm"))},
-                            {"arm_hand", "#2ca02c", values(member(sr, "min_arm_hand"))},
-                            {"hand_hand", "#d62728", values(member(sr, "min_hand_hand"))},
-                            {"body", "#9467bd", values(member(sr, "min_body"))}};
+void plots(std::ostringstream& s, const RunReport& r, const SeriesReport& sr,
+           const std::vector<std::pair<double, double>>& episodes) {
+  const auto t = values(sr.t);
+  const double d_stop = threshold(r, &ThresholdsReport::d_stop, 0.01);
+  const double d_slow = threshold(r, &ThresholdsReport::d_slow, 0.05);
+  std::vector<Line> dist = {{"arm_arm", "#1f77b4", values(sr.min_arm_arm)},
+                            {"arm_hand", "#2ca02c", values(sr.min_arm_hand)},
+                            {"hand_hand", "#d62728", values(sr.min_hand_hand)},
+                            {"body", "#9467bd", values(sr.min_body)}};
   s << plot("Minimum distance per category [m]", t, dist, episodes, -0.02, 0.3, {{d_stop, "d_stop"}, {d_slow, "d_slow"}});
-  s << plot(
-      "Avoidance scale (1 free, 0 stopped)", t,
-      {{"right arm", "#1f77b4", values(member(sr, "scale_right"))}, {"left arm", "#ff7f0e", values(member(sr, "scale_left"))}},
-      episodes, 0.0, 1.05);
-  auto err = values(member(sr, "joint_error_rad"));
+  s << plot("Avoidance scale (1 free, 0 stopped)", t,
+            {{"right arm", "#1f77b4", values(sr.scale_right)}, {"left arm", "#ff7f0e", values(sr.scale_left)}}, episodes, 0.0,
+            1.05);
+  auto err = values(sr.joint_error_rad);
   double emax = 0.01;
   for (double e : err) emax = std::isnan(e) ? emax : std::max(emax, e);
   s << plot("Joint tracking error, RMS over the arm joints [rad]", t, {{"robot - target", "#2ca02c", err}}, episodes, 0.0,
             emax * 1.1);
-  auto cyc = values(member(sr, "cycle_us"));
+  auto cyc = values(sr.cycle_us);
   double cmax = 50;
   for (double c : cyc) cmax = std::isnan(c) ? cmax : std::max(cmax, c);
   s << plot("Control cycle time, worst per 20 ms [us]", t, {{"cycle", "#8c564b", cyc}}, episodes, 0.0, cmax * 1.1,
@@ -318,10 +318,10 @@ void plots(std::ostringstream& s, const json& r, const json& sr, const std::vect
 
 }  // namespace
 
-std::vector<std::pair<double, double>> avoidance_episodes(const json& r) {
+std::vector<std::pair<double, double>> avoidance_episodes(const RunReport& r) {
   std::vector<std::pair<double, double>> out;
-  const json& sr = member(r, "series");
-  const auto t = values(member(sr, "t")), a = values(member(sr, "scale_right")), b = values(member(sr, "scale_left"));
+  const SeriesReport sr = r.series.value_or(SeriesReport{});
+  const auto t = values(sr.t), a = values(sr.scale_right), b = values(sr.scale_left);
   const std::size_t n = std::min({t.size(), a.size(), b.size()});  // a shorter series ends the episodes there
   bool in = false;
   double start = 0;
@@ -335,32 +335,28 @@ std::vector<std::pair<double, double>> avoidance_episodes(const json& r) {
   return out;
 }
 
-std::string run_report_problem(const json& r) {
-  if (!r.is_object()) return std::string("a JSON ") + r.type_name() + ", expected an object (a run report)";
-  for (const char* key : {"duration_s", "cycles", "tracking", "series"}) {
-    if (r.contains(key)) return "";
-  }
+std::string run_report_problem(const RunReport& r) {
+  if (r.duration_s || r.cycles || r.tracking || r.series) return "";
   return "an object without any of a run report's fields (duration_s, cycles, tracking, series)";
 }
 
-std::string report_html(const json& r) {
+std::string report_html(const RunReport& r) {
   if (const std::string why = run_report_problem(r); !why.empty()) throw std::invalid_argument("not a run report: " + why);
   std::ostringstream s;
-  const std::string name = text(r, "scenario", "run");
+  const std::string name = r.scenario.value_or("run");
   html_head(s, name);
   s << "<h1>ulna run report: " << esc(name) << "</h1>";
   const auto episodes = avoidance_episodes(r);
-  const json& avoid = member(r, "avoidance_enabled");
-  s << "<p class='note'>" << esc(text(r, "mode", "")) << ", gains " << esc(text(r, "gains", "")) << ", avoidance "
-    << (!avoid.is_boolean() || avoid.get<bool>() ? "on" : "off") << "; " << episodes.size()
+  s << "<p class='note'>" << esc(r.mode.value_or("")) << ", gains " << esc(r.gains.value_or("")) << ", avoidance "
+    << (r.avoidance_enabled.value_or(true) ? "on" : "off") << "; " << episodes.size()
     << " avoidance episodes, shaded orange on every plot.</p>";
-  if (const json& sr = member(r, "series"); sr.is_object()) {
-    plots(s, r, sr, episodes);
+  if (r.series) {
+    plots(s, r, *r.series, episodes);
   } else {
     s << "<p>This report has no time series (it was written by an older ulna).</p>";
   }
   s << "<h2>Summary</h2>";
-  summary_tables(s, r);
+  summary_tables(s, to_json(r));
   s << "</body></html>\n";
   return s.str();
 }

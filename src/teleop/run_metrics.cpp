@@ -11,26 +11,17 @@
 namespace ulna::teleop {
 namespace {
 
-using nlohmann::json;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string category_name(int c) { return std::string(geometry::to_string(static_cast<geometry::Category>(c))); }
-
+Nullable<double> finite_or_null(double v) { return std::isfinite(v) ? Nullable<double>(v) : Nullable<double>(); }
 }  // namespace
 
-namespace {
-json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-}  // namespace
-
-json percentiles(const std::vector<double>& v) {
-  return {{"median", finite_or_null(quantile(v, 0.5))},
-          {"p99", finite_or_null(quantile(v, 0.99))},
-          {"max", finite_or_null(quantile(v, 1.0))}};
+Percentiles percentiles(const std::vector<double>& v) {
+  return {finite_or_null(quantile(v, 0.5)), finite_or_null(quantile(v, 0.99)), finite_or_null(quantile(v, 1.0))};
 }
 
-json percentiles(const LogHistogram& h) {
-  return {
-      {"median", finite_or_null(h.quantile(0.5))}, {"p99", finite_or_null(h.quantile(0.99))}, {"max", finite_or_null(h.max())}};
+Percentiles percentiles(const LogHistogram& h) {
+  return {finite_or_null(h.quantile(0.5)), finite_or_null(h.quantile(0.99)), finite_or_null(h.max())};
 }
 
 void RunMetrics::Series::halve() {
@@ -163,109 +154,82 @@ void RunMetrics::add(const CycleObservation& obs, const control::Controller& ctl
 
 namespace {
 /// The scheduled law per unit inertia, as run (lowered where the motors' gains are capped).
-json law_json(const control::Controller& ctl) {
-  return {{"bandwidth_hz", std::sqrt(ctl.scheduled_kp()) / (2.0 * std::numbers::pi)},
-          {"damping_ratio", ctl.scheduled_kd() / (2.0 * std::sqrt(ctl.scheduled_kp()))}};
+LawReport law_report(const control::Controller& ctl) {
+  return {std::sqrt(ctl.scheduled_kp()) / (2.0 * std::numbers::pi), ctl.scheduled_kd() / (2.0 * std::sqrt(ctl.scheduled_kp()))};
 }
 
 /// The operator input's counters: samples taken and rejected, and why.
-json input_json(const control::ControlCounters& c) {
-  return {{"samples", c.tracker.samples},
-          {"rejected", c.tracker.rejected},
-          {"invalid", c.tracker.invalid},
-          {"outside_workspace", c.tracker.outside},
-          {"jumps", c.tracker.jumps},
-          {"reanchors", c.tracker.reanchors},
-          {"frozen", c.tracker.frozen},
-          {"stale_holds", c.stale_holds},
-          {"glove_rejected", c.glove.rejected},
-          {"glove_invalid", c.glove.invalid},
-          {"glove_outside", c.glove.outside},
-          {"glove_jumps", c.glove.jumps},
-          {"glove_frozen", c.glove.frozen},
-          {"glove_dropouts", c.glove.dropouts},
-          {"robot_state_invalid", c.state_invalid}};
+InputReport input_report(const control::ControlCounters& c) {
+  InputReport in;
+  in.samples = c.tracker.samples, in.rejected = c.tracker.rejected, in.invalid = c.tracker.invalid;
+  in.outside_workspace = c.tracker.outside, in.jumps = c.tracker.jumps, in.reanchors = c.tracker.reanchors;
+  in.frozen = c.tracker.frozen, in.stale_holds = c.stale_holds;
+  in.glove_rejected = c.glove.rejected, in.glove_invalid = c.glove.invalid, in.glove_outside = c.glove.outside;
+  in.glove_jumps = c.glove.jumps, in.glove_frozen = c.glove.frozen, in.glove_dropouts = c.glove.dropouts;
+  in.robot_state_invalid = c.state_invalid;
+  return in;
 }
 }  // namespace
 
-json RunMetrics::neck_json(const control::Controller& ctl, const control::NeckSetup& neck) const {
+NeckReport RunMetrics::neck_report(const control::Controller& ctl, const control::NeckSetup& neck) const {
   const auto& c = ctl.counters();
-  json names = json::array(), rows = json::array();
-  for (int k = 0; k < neck.chain.n; ++k) names.push_back(ctl.joint_name(neck.joints[k]));
+  NeckReport n;
+  n.joints.emplace();
+  for (int k = 0; k < neck.chain.n; ++k) n.joints->push_back(ctl.joint_name(neck.joints[k]));
+  n.t_target_actual.emplace();
   for (const auto& r : neck_rows_) {
-    json target = json::array(), actual = json::array();
+    std::vector<double> target, actual;
     for (int k = 0; k < neck.chain.n; ++k) {
       target.push_back(r[1 + k]);
       actual.push_back(r[1 + control::kMaxNeckJoints + k]);
     }
-    rows.push_back({r[0], target, actual});
+    n.t_target_actual->emplace_back(r[0], std::move(target), std::move(actual));
   }
-  return {{"joints", names},
-          {"head_samples", c.head.samples},
-          {"head_rejected", c.head.rejected},
-          {"head_invalid", c.head.invalid},
-          {"head_outside", c.head.outside},
-          {"head_jumps", c.head.jumps},
-          {"head_frozen", c.head.frozen},
-          {"head_dropouts", c.head.dropouts},
-          {"following_at_end", ctl.neck_following()},
-          {"residual_rad", ctl.neck_residual()},
-          {"rms_rad", neck_rms_.n ? json(neck_rms_.value()) : json(nullptr)},
-          {"t_target_actual", rows}};
+  n.head_samples = c.head.samples, n.head_rejected = c.head.rejected, n.head_invalid = c.head.invalid;
+  n.head_outside = c.head.outside, n.head_jumps = c.head.jumps, n.head_frozen = c.head.frozen;
+  n.head_dropouts = c.head.dropouts, n.following_at_end = ctl.neck_following(), n.residual_rad = ctl.neck_residual();
+  n.rms_rad = neck_rms_.n ? Nullable<double>(neck_rms_.value()) : Nullable<double>();
+  return n;
 }
 
-json RunMetrics::series_json() const {
-  json series{{"t", series_.t},
-              {"joint_error_rad", series_.joint_error},
-              {"cycle_us", series_.cycle},
-              {"scale_right", series_.scale_right},
-              {"scale_left", series_.scale_left}};
+SeriesReport RunMetrics::series_report() const {
+  SeriesReport r{series_.t, series_.joint_error, series_.cycle, series_.scale_right, series_.scale_left, {}, {}, {}, {}};
+  std::optional<std::vector<Nullable<double>>>* mins[geometry::kCategories] = {&r.min_arm_arm, &r.min_arm_hand, &r.min_hand_hand,
+                                                                               &r.min_body};
   for (int c = 0; c < geometry::kCategories; ++c) {
-    json m = json::array();
-    for (double d : series_.min[c]) m.push_back(finite_or_null(d));
-    series["min_" + category_name(c)] = std::move(m);
+    mins[c]->emplace();
+    for (double d : series_.min[c]) (*mins[c])->push_back(finite_or_null(d));
   }
-  return series;
+  return r;
 }
 
-json RunMetrics::report(const control::Controller& ctl) const {
+void RunMetrics::report(const control::Controller& ctl, RunReport& r) const {
   const auto& c = ctl.counters();
   const auto& cfg = ctl.config();
-  json mins;
-  for (int k = 0; k < geometry::kCategories; ++k) mins[category_name(k)] = min_dist_[k];
-  json report{
-      {"gains", cfg.torque.gains == control::Gains::kScheduled ? "scheduled" : "fixed"},
-      {"avoidance_enabled", cfg.avoidance.enabled},
-      {"law", law_json(ctl)},
-      {"duration_s", t_},
-      {"cycles", c.cycles},
-      {"cycle_us", percentiles(cycle_us_)},
-      {"tracking",
-       {{"joint_rms_rad", joint_rms_.value()},
-        {"joint_rms_free_rad", joint_rms_free_.value()},
-        {"command_rms_rad", command_rms_.value()},
-        {"wrist_pos_rms_m", wrist_rms_.value()}}},
-      {"self_contacts", self_contact_steps_},
-      {"table_contacts", table_contact_steps_},
-      {"min_distance", mins},
-      {"avoidance", {{"stops", c.avoidance_stops}, {"slowed_cycles", c.slowed_cycles}, {"stopped_cycles", c.stopped_cycles}}},
-      {"input", input_json(c)},
-      {"safe_stops", c.safe_stops},
-      {"interlocks", c.interlocks},
-      {"max_command_step", {{"rad", c.max_step_rad}, {"nm", c.max_step_nm}}},
-      {"nan_commands", c.nan_commands},
-      {"command_faults", c.command_faults},
-  };
-  report["modes_at_end"] = {{"right", to_string(ctl.mode(0))}, {"left", to_string(ctl.mode(1))}};
-  if (const control::NeckSetup& neck = ctl.neck(); neck.chain.n > 0) report["neck"] = neck_json(ctl, neck);
-  report["series"] = series_json();
-  report["thresholds"] = {{"d_stop", cfg.avoidance.d_stop}, {"d_slow", cfg.avoidance.d_slow}};
+  r.gains = cfg.torque.gains == control::Gains::kScheduled ? "scheduled" : "fixed";
+  r.avoidance_enabled = cfg.avoidance.enabled;
+  r.law = law_report(ctl);
+  r.duration_s = t_, r.cycles = c.cycles, r.cycle_us = percentiles(cycle_us_);
+  r.tracking = {joint_rms_.value(), joint_rms_free_.value(), command_rms_.value(), wrist_rms_.value()};
+  r.self_contacts = self_contact_steps_, r.table_contacts = table_contact_steps_;
+  r.min_distance = {finite_or_null(min_dist_[0]), finite_or_null(min_dist_[1]), finite_or_null(min_dist_[2]),
+                    finite_or_null(min_dist_[3])};
+  static_assert(geometry::kCategories == 4, "the report's min_distance: arm_arm, arm_hand, hand_hand, body");
+  r.avoidance = {c.avoidance_stops, c.slowed_cycles, c.stopped_cycles};
+  r.input = input_report(c);
+  r.safe_stops = c.safe_stops, r.interlocks = c.interlocks, r.nan_commands = c.nan_commands;
+  r.command_faults = c.command_faults;
+  r.max_command_step = {c.max_step_rad, c.max_step_nm};
+  r.modes_at_end = {std::string(to_string(ctl.mode(0))), std::string(to_string(ctl.mode(1)))};
+  if (const control::NeckSetup& neck = ctl.neck(); neck.chain.n > 0) r.neck = neck_report(ctl, neck);
+  r.series = series_report();
+  r.thresholds = {cfg.avoidance.d_stop, cfg.avoidance.d_slow};
+  FingersReport f[2];
   for (int s = 0; s < 2; ++s) {
-    json f;
-    for (int k = 0; k < hand::kFingers; ++k) f[kFingerNames[k]] = feedback_max_[s][k];
-    report["feedback"][s == 0 ? "right" : "left"] = f;
+    f[s] = {feedback_max_[s][0], feedback_max_[s][1], feedback_max_[s][2], feedback_max_[s][3], feedback_max_[s][4]};
   }
-  return report;
+  static_assert(hand::kFingers == 5, "the report's feedback: thumb, index, middle, ring, little");
+  r.feedback = {f[0], f[1]};
 }
 
 StopMeter::StopMeter(const control::ControlSetup& setup, double period)

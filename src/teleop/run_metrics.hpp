@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "teleop/run_report.hpp"
 #include "ulna/control/controller.hpp"
 #include "ulna/geometry/geometry_sim.hpp"
 #include "ulna/robot.hpp"
@@ -42,10 +43,11 @@ class RunMetrics {
   /// After each control cycle.
   void add(const CycleObservation& obs, const control::Controller& ctl);
 
-  /// The report's common keys: duration_s, cycles, cycle_us, tracking, self_contacts,
-  /// table_contacts, min_distance, avoidance, input, safe_stops, interlocks,
-  /// max_command_step, nan_commands, series, thresholds, feedback; and neck, for a robot with one.
-  nlohmann::json report(const control::Controller& ctl) const;
+  /// The report's common fields: gains, avoidance_enabled, law, duration_s, cycles, cycle_us,
+  /// tracking, self_contacts, table_contacts, min_distance, avoidance, input, safe_stops,
+  /// interlocks, max_command_step, nan_commands, command_faults, modes_at_end, series,
+  /// thresholds, feedback; and neck, for a robot with one.
+  void report(const control::Controller& ctl, RunReport& r) const;
 
   /// The measured configuration's geometry of the latest cycle (the viewer draws it).
   const geometry::GeometryData& actual() const noexcept { return geo_actual_; }
@@ -97,10 +99,10 @@ class RunMetrics {
   Rms neck_rms_;
   long neck_cycle_ = 0;
 
-  /// The report's "neck" block (the head's counters and the target against the measured neck).
-  nlohmann::json neck_json(const control::Controller& ctl, const control::NeckSetup& neck) const;
-  /// The report's "series" block: the windows' times, errors, cycle times, scales and distances.
-  nlohmann::json series_json() const;
+  /// The report's neck (the head's counters and the target against the measured neck).
+  NeckReport neck_report(const control::Controller& ctl, const control::NeckSetup& neck) const;
+  /// The report's series: the windows' times, errors, cycle times, scales and distances.
+  SeriesReport series_report() const;
 };
 
 /// The interlock's stops, one entry per episode: when it engaged, when the commanded arm
@@ -145,7 +147,7 @@ class StopMeter {
 };
 
 /// {"median", "p99", "max"} of v (the report's timing and latency blocks).
-nlohmann::json percentiles(const std::vector<double>& v);
-nlohmann::json percentiles(const LogHistogram& h);
+Percentiles percentiles(const std::vector<double>& v);
+Percentiles percentiles(const LogHistogram& h);
 
 }  // namespace ulna::teleop

@@ -78,7 +78,7 @@ void HeadsetSource::due(double t, OperatorSlots& slots, SampleSink& sink) noexce
       });
 }
 
-void HeadsetSource::report(nlohmann::json& report) const {
+void HeadsetSource::report(RunReport& report) const {
   nlohmann::json cal = nullptr;
   if (xr_.calibrated()) {
     const op::OperatorModel m = xr_.model();
@@ -86,7 +86,7 @@ void HeadsetSource::report(nlohmann::json& report) const {
     for (const auto& a : m.arms)
       cal.push_back({{"p_CS", {a.p_CS.x(), a.p_CS.y(), a.p_CS.z()}}, {"upper_arm", a.upper_arm}, {"forearm", a.forearm()}});
   }
-  nlohmann::json& x = report["xr"];
+  nlohmann::json& x = report.section("xr");
   x["frames"] = xr_.frames();
   x["head_frames"] = xr_.head_frames();
   x["rejected"] = xr_.rejected();

@@ -35,7 +35,7 @@ class HeadsetSource final : public SampleSource {
   explicit HeadsetSource(XrSource& xr) : xr_(xr) {}
   void due(double t, OperatorSlots& slots, SampleSink& sink) noexcept override;
   bool end_requested() const noexcept override { return xr_.end_requested(); }
-  void report(nlohmann::json& report) const override;
+  void report(RunReport& report) const override;
 
  private:
   XrSource& xr_;

@@ -129,18 +129,18 @@ Session robot_session(const RunOptions& o, const sim::RobotContext& ctx) {
 }
 }  // namespace
 
-json run_on(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot) {
+RunReport run_on(const RunOptions& o, const sim::RobotContext& ctx, Robot& robot) {
   const Session session = robot_session(o, ctx);
   const bool measures_contacts = robot.self_contacts() >= 0;
-  json report = run_loop(o, ctx, robot, session);
+  RunReport report = run_loop(o, ctx, robot, session);
   if (!measures_contacts) {
-    report["self_contacts"] = nullptr;  // unknown here, not 0: the robot does not measure its contacts
-    report["table_contacts"] = nullptr;
+    report.self_contacts = Nullable<long>();  // unknown here, not 0: the robot does not measure its contacts
+    report.table_contacts = Nullable<long>();
   }
   return report;
 }
 
-json run(const RunOptions& o, const std::function<void(const CycleView&)>& observer) {
+RunReport run(const RunOptions& o, const std::function<void(const CycleView&)>& observer) {
   const sim::RobotContext ctx = sim::load_robot(o.model);
   sim::SimRobotOptions ro;
   ro.model_path = ctx.model_path;

@@ -5,14 +5,13 @@
 #include <functional>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
 #include "ulna/control/controller.hpp"
 #include "ulna/hand/glove.hpp"
 #include "ulna/robot.hpp"
 #include "ulna/scenarios.hpp"
 #include "ulna/stop_request.hpp"
 #include "io/xr_input.hpp"
+#include "teleop/run_report.hpp"
 #include "teleop/episode_options.hpp"
 #include "teleop/loop.hpp"
 
@@ -52,7 +51,7 @@ struct RunOptions {
   /// With the live viewer: called with the report once the run is done, while the viewer still
   /// serves (its page shows the run finished, with the report's summary); the run returns when
   /// this returns (`ulna run --serve` waits for Ctrl-C here). Without the viewer: not called.
-  std::function<void(const nlohmann::json& report)> on_finished;
+  std::function<void(const RunReport& report)> on_finished;
   /// Engage the controller's interlock at this time for interlock_for [s], as the control node
   /// does when it loses the geometry node (< 0: never); the report's interlock_stops measure it.
   double interlock_at = -1.0;
@@ -80,7 +79,7 @@ struct RunOptions {
 /// Runs one session on the simulated robot (the model's MuJoCo simulation), from the start
 /// pose; returns the run report (keys in docs/teleoperation.md). Throws std::runtime_error /
 /// std::invalid_argument on set-up errors (model, scenario, file).
-nlohmann::json run(const RunOptions& options, const std::function<void(const CycleView&)>& observer = {});
+RunReport run(const RunOptions& options, const std::function<void(const CycleView&)>& observer = {});
 
 /// The teleoperation loop on any robot: engages from the robot's measured position, then each
 /// control period delivers the operator samples due, runs the controller and commands the
@@ -89,14 +88,14 @@ nlohmann::json run(const RunOptions& options, const std::function<void(const Cyc
 /// src/taps/run_taps.cpp; `observer` sees every cycle after the robot's step.
 /// The live viewer (options.serve) needs `sim`, the simulated robot (the same object as
 /// `robot`), for the scene and the stereo camera.
-nlohmann::json run_loop(const RunOptions& options, const sim::RobotContext& ctx, Robot& robot, const Session& session,
-                        const std::function<void(const CycleView&)>& observer = {}, sim::SimRobot* sim = nullptr);
+RunReport run_loop(const RunOptions& options, const sim::RobotContext& ctx, Robot& robot, const Session& session,
+                   const std::function<void(const CycleView&)>& observer = {}, sim::SimRobot* sim = nullptr);
 
 /// A run on a robot that is not simulated here (a real one, e.g. unitree::UnitreeRobot): the
 /// session from the options (the grasp scenario fitted to the robot's hand), then run_loop,
 /// engaged wherever the robot is. The report's self_contacts is null when the robot does not
 /// measure them.
-nlohmann::json run_on(const RunOptions& options, const sim::RobotContext& ctx, Robot& robot);
+RunReport run_on(const RunOptions& options, const sim::RobotContext& ctx, Robot& robot);
 
 /// The session a run would use (scenario or file), for `ulna record`; tracker samples in the
 /// tracker's world frame are retargeted onto the robot arms with the operator calibration.

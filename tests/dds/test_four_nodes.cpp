@@ -43,7 +43,8 @@ json in_process(const std::string& scenario) {
 }
 
 void expect_reproduces(const json& reference, const json& run) {
-  const auto checks = ulna::teleop::compare_reports(reference, run);
+  const auto checks =
+      ulna::teleop::compare_reports(ulna::teleop::run_report_from_json(reference), ulna::teleop::run_report_from_json(run));
   EXPECT_GT(checks.size(), 20u);
   for (const auto& c : checks) {
     EXPECT_TRUE(c.ok) << c.key << ": in-process " << c.reference << ", four nodes " << c.value << " (tolerance " << c.tolerance

@@ -332,8 +332,8 @@ TEST(EpisodeReplay, ReproducesOtherRobotsRuns) {
     o.duration = 3.0;
     o.episode.path = scratch(std::string(model) + ".hdf5").string();
     o.episode.images = false;
-    const auto report = teleop::run(o);
-    EXPECT_EQ(report["episode"]["steps"].get<long>(), 150) << model;
+    const teleop::RunReport report = teleop::run(o);
+    EXPECT_EQ(report.section("episode")["steps"].get<long>(), 150) << model;
     teleop::ReplayOptions ro;
     ro.path = o.episode.path;
     const auto r = teleop::replay_episode(ro);
@@ -590,12 +590,15 @@ TEST(VideoWriter, LeavesNoFileUnlessFinished) {
 }
 
 TEST(RunReport, AnythingButARunReportIsRefused) {
-  for (const char* text : {"[]", "{}", "3", "\"run\"", "{\"x\": 1}"}) {
-    const auto j = nlohmann::json::parse(text);
-    EXPECT_NE(teleop::run_report_problem(j), "") << text;
-    EXPECT_THROW((void)teleop::report_html(j), std::invalid_argument) << text;
+  for (const char* text : {"[]", "3", "\"run\""}) {  // not an object: refused as it is read
+    EXPECT_THROW((void)teleop::run_report_from_json(nlohmann::json::parse(text)), std::invalid_argument) << text;
   }
-  EXPECT_EQ(teleop::run_report_problem(nlohmann::json{{"duration_s", 1.0}}), "");
+  for (const char* text : {"{}", "{\"x\": 1}"}) {  // an object without a run report's fields
+    const teleop::RunReport r = teleop::run_report_from_json(nlohmann::json::parse(text));
+    EXPECT_NE(teleop::run_report_problem(r), "") << text;
+    EXPECT_THROW((void)teleop::report_html(r), std::invalid_argument) << text;
+  }
+  EXPECT_EQ(teleop::run_report_problem(teleop::run_report_from_json(nlohmann::json{{"duration_s", 1.0}})), "");
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include "io/session_json.hpp"
 #include "teleop/report_compare.hpp"
 #include "teleop/report_html.hpp"
+#include "teleop/run_report.hpp"
 
 namespace ulna::io {
 namespace {
@@ -336,8 +337,11 @@ json small_report() {
     "series": {"t": [0, 1, 2, 3], "scale_right": [1, 0.5, 1, 1], "scale_left": [1, 1, 1, 1]}})");
 }
 
+/// The report as `ulna report` reads it (run_report.hpp).
+teleop::RunReport typed(const json& j) { return teleop::run_report_from_json(j); }
+
 TEST(ReportReader, AComparisonWithSomethingThatIsNotARunReportFails) {
-  using teleop::compare_reports;
+  const auto compare_reports = [](const json& a, const json& b) { return teleop::compare_reports(typed(a), typed(b)); };
   const json r = small_report();
   auto failed = [](const std::vector<teleop::ReportCheck>& checks) {
     long n = 0;
@@ -357,15 +361,18 @@ TEST(ReportReader, AComparisonWithSomethingThatIsNotARunReportFails) {
 TEST(ReportReader, SeriesOfDifferentLengthsAreNeverReadPastTheirEnd) {
   json r = small_report();
   r["series"]["scale_right"] = {1, 0.5};  // shorter than t
-  const auto episodes = teleop::avoidance_episodes(r);
+  const auto episodes = teleop::avoidance_episodes(typed(r));
   ASSERT_EQ(episodes.size(), 1u);
   EXPECT_EQ(episodes[0], std::make_pair(0.0, 1.0)) << "the episode ends where the shorter series does";
+  EXPECT_NO_THROW(teleop::report_html(typed(r)));
+  r["series"].erase("t");
+  EXPECT_TRUE(teleop::avoidance_episodes(typed(r)).empty());
+  EXPECT_NO_THROW(teleop::report_html(typed(r)));
   r["series"]["t"] = "not an array";
-  EXPECT_TRUE(teleop::avoidance_episodes(r).empty());
-  EXPECT_NO_THROW(teleop::report_html(r));
+  EXPECT_THROW(typed(r), std::invalid_argument) << "a field of the wrong type is refused as it is read";
   // not run reports: an error, never a page of nothing
-  EXPECT_THROW(teleop::report_html(json::object()), std::invalid_argument);
-  EXPECT_THROW(teleop::report_html(json::array({1, 2})), std::invalid_argument);
+  EXPECT_THROW(teleop::report_html(typed(json::object())), std::invalid_argument);
+  EXPECT_THROW(typed(json::array({1, 2})), std::invalid_argument);
 }
 
 TEST(ReportReader, EveryStringIsEscapedInTheHtml) {
@@ -373,8 +380,8 @@ TEST(ReportReader, EveryStringIsEscapedInTheHtml) {
   r["mode"] = "<script>alert(1)</script>";
   r["gains"] = "<img src=x onerror=alert(2)>";
   r["scenario"] = "a'b\"c";
-  r["input"]["<b>key</b>"] = "</td><script>";
-  const std::string html = teleop::report_html(r);
+  r["xr"]["<b>key</b>"] = "</td><script>";  // a section: shown as it is
+  const std::string html = teleop::report_html(typed(r));
   // the only scripts are the report's own (the plots' numbers, uPlot, the plots), none of the report's strings
   std::size_t scripts = 0;
   for (auto at = html.find("<script"); at != std::string::npos; at = html.find("<script", at + 1)) ++scripts;

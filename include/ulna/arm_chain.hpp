@@ -186,7 +186,7 @@ struct ChainData {
 /// real arm's part), each branch of the ideal arm is continued to the real arm through four
 /// arms between them. The start strategies are tried in order, a file each
 /// (src/kinematics/starts/); on success the result becomes data's previous solution.
-/// noexcept, no allocation.
+/// `data` is `model`'s (ChainData(model)). noexcept, no allocation.
 ChainIkResult solve_chain(const ChainModel& model, ChainData& data, const Pose& X_WT) noexcept;
 
 /// As solve_chain(), the elbow anywhere on the ray from p_WC along u (unit, in W) instead of at
@@ -201,6 +201,10 @@ class ChainIkSolver {
  public:
   explicit ChainIkSolver(const ArmChain& chain, const ChainIkOptions& options = {})
       : model_(std::make_shared<const ChainModel>(chain, options)), data_(*model_) {}
+  /// A copy shares the model and copies the data. There is no move, so a solver that was
+  /// "moved from" still holds its model.
+  ChainIkSolver(const ChainIkSolver&) = default;
+  ChainIkSolver& operator=(const ChainIkSolver&) = default;
 
   /// Solves for the tracker pose X_WT (solve_chain).
   ChainIkResult solve(const Pose& X_WT) noexcept { return solve_chain(*model_, data_, X_WT); }

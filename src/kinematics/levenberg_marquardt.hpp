@@ -1,7 +1,7 @@
 // The arm chain's Levenberg-Marquardt solver: damped Gauss-Newton steps on the weighted errors
 // of a pose (the elbow point, the forearm's direction, its roll; docs/arm_chains.md), with
 // fixed-size matrices for the common chains of 4 and 5 joints. Every start of
-// ChainIkSolver::solve and solve_along runs it. noexcept, no allocation.
+// solve_chain and solve_chain_along runs it. noexcept, no allocation.
 #pragma once
 
 #include <cstdint>

@@ -188,21 +188,21 @@ teleop::RunReport control_report(const ControlNode& node, const nodes::ControlSu
   teleop::RunReport report;
   report.scenario = sup.scenario(), report.model = model, report.mode = "distributed", report.wall_s = wall;
   metrics.report(ctl, report);
-  report.section("latency_us") = percentiles_us(node.latency_us);
-  report.section("transport_latency_us") = percentiles_us(node.transport_us_);
-  report.section("nodes") = {{"commands_sent", node.commands_sent()},
-                             {"robot",
-                              {{"states_missed", c.states_missed},
-                               {"max_gap_ms", 1e3 * c.state_max_gap_s},
-                               {"malformed", c.state_malformed},
-                               {"lost", c.robot_lost},
-                               {"rejoins", c.robot_rejoins}}},
-                             {"geometry",
-                              {{"results", c.geometry_results},
-                               {"interference", c.geometry_interference},
-                               {"max_gap_ms", 1e3 * c.geometry_max_gap_s},
-                               {"releases", c.interlock_releases},
-                               {"interlocks", stops.report("after_last_result_ms")}}}};
+  report.add_section("latency_us") = percentiles_us(node.latency_us);
+  report.add_section("transport_latency_us") = percentiles_us(node.transport_us_);
+  report.add_section("nodes") = {{"commands_sent", node.commands_sent()},
+                                 {"robot",
+                                  {{"states_missed", c.states_missed},
+                                   {"max_gap_ms", 1e3 * c.state_max_gap_s},
+                                   {"malformed", c.state_malformed},
+                                   {"lost", c.robot_lost},
+                                   {"rejoins", c.robot_rejoins}}},
+                                 {"geometry",
+                                  {{"results", c.geometry_results},
+                                   {"interference", c.geometry_interference},
+                                   {"max_gap_ms", 1e3 * c.geometry_max_gap_s},
+                                   {"releases", c.interlock_releases},
+                                   {"interlocks", stops.report("after_last_result_ms")}}}};
   return report;
 }
 
@@ -247,7 +247,7 @@ int run_control_node(const ControlNodeOptions& o) {
     if (out.action == nodes::SupervisorOutput::Action::kCycle) node.cycle(out, stops);
   }
   teleop::RunReport report = control_report(node, sup, metrics, ctl, stops, ctx.model_path, seconds_since(wall0));
-  report.section("alarm") = alarm.empty() ? json(nullptr) : json(alarm);
+  report.add_section("alarm") = alarm.empty() ? json(nullptr) : json(alarm);
   report.loop_priority = priority.got();
   mark_node_end(report, !alarm.empty(), !done);
   write_report(teleop::to_json(report), o.report_path);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "io/pose_json.hpp"
 #include "teleop/report_compare.hpp"
@@ -17,6 +18,10 @@ long n(const std::optional<long>& v) { return v.value_or(0); }
 template <class T>
 double num(const T& v) {
   return teleop::value_or_nan(v);
+}
+/// A smallest distance: +inf where no pair came within range (null in the file), NaN absent.
+double distance(const std::optional<teleop::Nullable<double>>& v) {
+  return !v ? std::nan("") : *v ? **v : std::numeric_limits<double>::infinity();
 }
 
 /// The summary's input lines: every kind of rejected sample, named, and the session's skipped
@@ -71,6 +76,7 @@ void print_objects_and_neck(const RunReport& r) {
 void print_episode_and_timing(const RunReport& r) {
   if (const nlohmann::json& e = r.section("episode"); e.is_object()) {
     const auto number = [&](const char* k) { return e.contains(k) && e[k].is_number() ? e[k].get<double>() : 0.0; };
+    // (the episode's section, its writer's: read as numbers, printed as the counts they are)
     std::fprintf(stderr, "  episode: %s, %.0f steps at %g Hz (%.0f dropped), %.1f MB%s\n",
                  e.contains("path") && e["path"].is_string() ? e["path"].get<std::string>().c_str() : "", number("steps"),
                  number("rate_hz"), number("dropped_steps"), 1e-6 * number("bytes"),
@@ -108,8 +114,8 @@ void print_summary(const RunReport& r) {
                r.avoidance_enabled.value_or(false) ? "on" : "off", num(cycle.median), num(cycle.p99), num(cycle.max), n(r.cycles),
                num(tr.joint_rms_rad), num(tr.joint_rms_free_rad), num(tr.wrist_pos_rms_m),
                contacts ? (std::to_string(**r.self_contacts) + " steps").c_str() : "unknown (this robot does not measure them)",
-               num(d.arm_arm), num(d.arm_hand), num(d.hand_hand), num(d.body), n(av.stops), n(av.slowed_cycles), n(r.safe_stops),
-               n(r.nan_commands));
+               distance(d.arm_arm), distance(d.arm_hand), distance(d.hand_hand), distance(d.body), n(av.stops),
+               n(av.slowed_cycles), n(r.safe_stops), n(r.nan_commands));
   print_input_summary(r);
   print_objects_and_neck(r);
   print_episode_and_timing(r);

@@ -31,14 +31,14 @@ void release_robot(unitree::UnitreeRobot& robot, teleop::RunReport& report, cons
                  r.unitree_channel == "lowcmd" ? 0.0 : r.weight_ramp);
   }
   const bool done = robot.release([&stop] { return stop.cut_short(); });
-  report.section("release") = done ? "done" : "cut short";
+  report.add_section("release") = done ? "done" : "cut short";
   if (!done) {
     std::fprintf(stderr,
                  "ulna run: the release was cut short by a second stop signal: the last command sent had the "
                  "arm_sdk weight %.3f, not 0\n",
                  robot.supervisor().weight(robot.time()));
   }
-  nlohmann::json& u = report.section("unitree") = robot.report();
+  nlohmann::json& u = report.add_section("unitree") = robot.report();
   if (u["fault"] != "none" && report.ended != "error") {  // damped (latched): a failed run
     teleop::write_run_end(report, teleop::RunEnd{teleop::RunEnd::kFault, {}}, r.o.stop);
   }
@@ -144,7 +144,7 @@ teleop::RunReport run_unitree(RunCommand& r) {
     throw;
   }
   release_robot(robot, report, r);
-  report.section("unitree")["locomotion"] = locomotion;
+  report.add_section("unitree")["locomotion"] = locomotion;
   if (!r.quiet) {
     const auto& u = report.section("unitree");
     std::fprintf(stderr,

@@ -39,9 +39,9 @@ void EpisodeTap::on_command(const CommandView& c) noexcept {
 void EpisodeTap::on_report(RunReport& report, RunEnd& end) {
   write_run_end(report, end, stop_);  // the report stored in the episode says it too
   try {
-    report.section("episode") = recorder_->close(to_json(report), to_string(end.how));
+    report.add_section("episode") = recorder_->close(to_json(report), to_string(end.how));
   } catch (const std::exception& e) {
-    report.section("episode") = {{"path", path_}, {"error", e.what()}};
+    report.add_section("episode") = {{"path", path_}, {"error", e.what()}};
     end.fail(e.what());
   }
 }

@@ -63,7 +63,7 @@ void SessionRecorderTap::on_end(RunEnd& end) {
 }
 
 void SessionRecorderTap::report(RunReport& report) const {
-  if (writer_->dropped() > 0) report.section("record") = {{"path", writer_->path()}, {"dropped", writer_->dropped()}};
+  if (writer_->dropped() > 0) report.add_section("record") = {{"path", writer_->path()}, {"dropped", writer_->dropped()}};
 }
 
 }  // namespace ulna::teleop

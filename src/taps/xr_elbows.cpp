@@ -38,7 +38,7 @@ void XrElbowsTap::report(RunReport& report) const {
                                     {"samples", n_[s]},
                                     {"t_target_actual", rows}};
   }
-  report.section("xr")["elbows"] = e;
+  report.add_section("xr")["elbows"] = e;
 }
 
 }  // namespace ulna::teleop

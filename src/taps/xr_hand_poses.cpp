@@ -42,7 +42,7 @@ void XrHandPosesTap::on_end(RunEnd& end) {
 }
 
 void XrHandPosesTap::report(RunReport& report) const {
-  report.section("xr")["hand_poses"] =
+  report.add_section("xr")["hand_poses"] =
       !writer_ ? json(nullptr)
                : json{{"path", writer_->path()}, {"samples", written_}, {"unknown_poses", xr_.hand_pose_unknown()}};
 }

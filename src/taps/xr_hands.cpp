@@ -57,7 +57,7 @@ void XrHandsTap::report(RunReport& report) const {
     e[s == 0 ? "right" : "left"] = {
         {"frames", xr_.hand_frames(s)}, {"arm_samples", xr_.hand_arm_samples(s)}, {"t_target_actual", rows}};
   }
-  report.section("xr")["hands"] = e;
+  report.add_section("xr")["hands"] = e;
 }
 
 }  // namespace ulna::teleop

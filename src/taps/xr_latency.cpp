@@ -37,7 +37,7 @@ void XrLatencyTap::on_cycle(const CycleView& v) {
 }
 
 void XrLatencyTap::report(RunReport& report) const {
-  json& x = report.section("xr");
+  json& x = report.add_section("xr");
   x["input_to_command_ms"] = latency(input_to_command_);
   x["receipt_to_command_ms"] = latency(receipt_to_command_);
   x["latency_unmeasured"] = unmeasured_;

@@ -1,5 +1,6 @@
 #include "teleop/report_compare.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace ulna::teleop {
@@ -40,9 +41,11 @@ std::vector<ReportCheck> compare_reports(const RunReport& reference_report, cons
   for (const char* k : {"tracking.joint_rms_rad", "tracking.joint_rms_free_rad", "tracking.wrist_pos_rms_m"}) {
     check(k, 0.05, 1e-3);
   }
-  if (reference_report.min_distance) {
-    DistanceReport::fields(*reference_report.min_distance,
-                           [&](const char* cat, const auto&) { check(std::string("min_distance.") + cat, 0.0, 0.002, false); });
+  if (reference_report.min_distance) {  // the categories in the file's order (sorted by name)
+    std::vector<std::string> categories;
+    DistanceReport::fields(*reference_report.min_distance, [&](const char* cat, const auto&) { categories.emplace_back(cat); });
+    std::sort(categories.begin(), categories.end());
+    for (const std::string& cat : categories) check("min_distance." + cat, 0.0, 0.002, false);
   }
   check("avoidance.stops", 0.5, 5.0);  // episodes: sensitive to timing at the boundary
   for (const char* side : {"right", "left"}) {

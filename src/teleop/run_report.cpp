@@ -36,7 +36,9 @@ struct NoField {
   void operator()(const char*, M&) const {}
 };
 template <class T>
-concept Fielded = requires(T& t) { T::fields(t, NoField{}); };
+concept Fielded = requires(T& t) {
+  T::fields(t, NoField{});
+};
 
 template <class T>
 json write(const T& v) {
@@ -60,6 +62,8 @@ json write(const T& v) {
     json a = json::array();
     std::apply([&](const auto&... e) { (a.push_back(write(e)), ...); }, v);
     return a;
+  } else if constexpr (std::is_floating_point_v<T>) {
+    return std::isfinite(v) ? json(v) : json(nullptr);  // as nlohmann's dump writes it, so the round trip holds in memory
   } else {
     return json(v);
   }
@@ -78,6 +82,7 @@ void read(const json& j, T& out, const std::string& what, const std::string& pat
 /// A count: an integer (or a number with an integer's value, as an older writer may have made it).
 template <class T>
 void read_integer(const json& j, T& out, const std::string& what, const std::string& path) {
+  static_assert(sizeof(T) == sizeof(std::int64_t) && std::is_signed_v<T>, "the report's counts are 64-bit signed");
   if (j.is_number_integer() && !j.is_number_unsigned()) {
     out = static_cast<T>(j.get<std::int64_t>());
     return;
@@ -134,6 +139,10 @@ void read(const json& j, T& out, const std::string& what, const std::string& pat
   } else if constexpr (std::is_integral_v<T>) {
     read_integer(j, out, what, path);
   } else if constexpr (std::is_floating_point_v<T>) {
+    if (j.is_null()) {  // a measurement that came out NaN or infinite (a law with no stiffness): written as null
+      out = std::numeric_limits<T>::quiet_NaN();
+      return;
+    }
     if (!j.is_number()) wrong(what, path, "a number", j);
     out = j.get<T>();
   } else {
@@ -155,7 +164,7 @@ void numbers(const T& v, const std::string& path, std::map<std::string, double>&
   } else if constexpr (IsMap<T>::value) {
     for (const auto& [k, e] : v) numbers(e, join(path, k), out);
   } else if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
-    out[path] = static_cast<double>(v);
+    if (!std::isnan(static_cast<double>(v))) out[path] = static_cast<double>(v);  // a null is no number
   }
 }
 
@@ -179,7 +188,9 @@ void read_report_part(const json& j, std::vector<InterlockStopReport>& out, cons
 
 json to_json(const RunReport& r) {
   json j = write(r);
-  for (const auto& [name, part] : r.sections) j[name] = part;
+  for (const auto& [name, part] : r.sections) {
+    if (!j.contains(name)) j[name] = part;  // a section named as a field (none is: the reader keeps them apart) never hides it
+  }
   return j;
 }
 
@@ -195,8 +206,6 @@ RunReport run_report_from_json(const json& j, const std::string& what) {
   return r;
 }
 
-RunReport read_run_report(const std::string& path) {
-  return run_report_from_json(io::read_json_file(path, "report"), path);
-}
+RunReport read_run_report(const std::string& path) { return run_report_from_json(io::read_json_file(path, "report"), path); }
 
 }  // namespace ulna::teleop

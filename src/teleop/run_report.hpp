@@ -30,7 +30,8 @@ namespace ulna::teleop {
 template <class T>
 using Nullable = std::optional<T>;
 
-/// A number of the report's, NaN where it has none (absent, or null).
+/// A number of the report's, NaN where it has none (absent, or null: the file's null of a plain
+/// number reads as NaN, and a non-finite number is written as null).
 inline double value_or_nan(const std::optional<double>& v) noexcept { return v ? *v : std::numeric_limits<double>::quiet_NaN(); }
 inline double value_or_nan(const std::optional<Nullable<double>>& v) noexcept {
   return v && *v ? **v : std::numeric_limits<double>::quiet_NaN();
@@ -165,7 +166,7 @@ struct NeckReport {
 
 /// The plots' time series, one point per window of cycles (RunMetrics).
 struct SeriesReport {
-  std::optional<std::vector<double>> t, joint_error_rad, cycle_us, scale_right, scale_left;  ///< [s], [rad], [us], [0, 1]
+  std::optional<std::vector<double>> t, joint_error_rad, cycle_us, scale_right, scale_left;         ///< [s], [rad], [us], [0, 1]
   std::optional<std::vector<Nullable<double>>> min_arm_arm, min_arm_hand, min_hand_hand, min_body;  ///< [m]; null: none in range
   template <class S, class V>
   static void fields(S& s, V&& v) {
@@ -208,13 +209,13 @@ struct RunReport {
   std::optional<std::string> scenario;  ///< the scenario's name, the session's path or "xr"
   std::optional<std::string> model;     ///< the robot's description
   // how the loop went (finish_report)
-  std::optional<std::string> mode;            ///< "headless" or "realtime"
-  std::optional<double> wall_s;               ///< [s]
-  std::optional<long> deadline_misses;        ///< real time: periods the cycle overran
-  std::optional<std::string> loop_priority;   ///< real time: the loop thread's priority
-  std::optional<std::string> ended;           ///< how the run ended (RunEnd)
+  std::optional<std::string> mode;              ///< "headless" or "realtime"
+  std::optional<double> wall_s;                 ///< [s]
+  std::optional<long> deadline_misses;          ///< real time: periods the cycle overran
+  std::optional<std::string> loop_priority;     ///< real time: the loop thread's priority
+  std::optional<std::string> ended;             ///< how the run ended (RunEnd)
   std::optional<Nullable<std::string>> signal;  ///< interrupted: the signal's name (null: none)
-  std::optional<std::string> error;           ///< ended "error": what went wrong
+  std::optional<std::string> error;             ///< ended "error": what went wrong
   // the controller as run
   std::optional<std::string> gains;  ///< "scheduled" or "fixed"
   std::optional<bool> avoidance_enabled;
@@ -255,9 +256,9 @@ struct RunReport {
     v("neck", s.neck), v("series", s.series), v("interlock_stops", s.interlock_stops), v("objects", s.objects);
   }
 
-  /// A section by name, made (null until written) if it is not there yet.
-  nlohmann::json& section(const std::string& name) { return sections[name]; }
-  /// A section by name, or null.
+  /// A section to write, by name: made (null until written) if it is not there yet.
+  nlohmann::json& add_section(const std::string& name) { return sections[name]; }
+  /// A section to read, by name, or null (never made).
   const nlohmann::json& section(const std::string& name) const;
 };
 

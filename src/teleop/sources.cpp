@@ -86,7 +86,7 @@ void HeadsetSource::report(RunReport& report) const {
     for (const auto& a : m.arms)
       cal.push_back({{"p_CS", {a.p_CS.x(), a.p_CS.y(), a.p_CS.z()}}, {"upper_arm", a.upper_arm}, {"forearm", a.forearm()}});
   }
-  nlohmann::json& x = report.section("xr");
+  nlohmann::json& x = report.add_section("xr");
   x["frames"] = xr_.frames();
   x["head_frames"] = xr_.head_frames();
   x["rejected"] = xr_.rejected();

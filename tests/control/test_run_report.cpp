@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <string>
+#include <limits>
 #include <utility>
 
 #include "teleop/report_compare.hpp"
@@ -72,8 +73,10 @@ TEST(RunReport, WhatAReportLacksStaysEmpty) {
 TEST(RunReport, NullIsPresentAndEmpty) {
   // a robot that does not measure its contacts, a category with no pair in range, an interrupt
   // with no signal's name: null in the file, an empty Nullable in the struct, null again
-  const json j{{"self_contacts", nullptr}, {"min_distance", {{"arm_arm", nullptr}, {"body", 0.25}}},
-               {"signal", nullptr}, {"ended", "interrupted"}};
+  const json j{{"self_contacts", nullptr},
+               {"min_distance", {{"arm_arm", nullptr}, {"body", 0.25}}},
+               {"signal", nullptr},
+               {"ended", "interrupted"}};
   const RunReport r = run_report_from_json(j);
   ASSERT_TRUE(r.self_contacts.has_value());
   EXPECT_FALSE(r.self_contacts->has_value());
@@ -112,9 +115,27 @@ TEST(RunReport, WhatTheStructDoesNotNameIsKeptAsASection) {
   EXPECT_EQ(r.sections.size(), 2u);
   EXPECT_EQ(r.section("xr")["frames"], 12);
   EXPECT_EQ(r.section("release"), "done");
-  EXPECT_TRUE(std::as_const(r).section("episode").is_null()) << "a section it does not have";
+  EXPECT_TRUE(r.section("episode").is_null()) << "a section it does not have";
   EXPECT_EQ(r.sections.size(), 2u) << "reading one makes none";
+  r.add_section("episode")["path"] = "e.hdf5";
+  EXPECT_EQ(r.sections.size(), 3u) << "writing one makes it";
+  r.sections.erase("episode");
   EXPECT_EQ(to_json(r), j);
+}
+
+TEST(RunReport, ANonFiniteNumberIsNullAndReadsBackAsNaN) {
+  // a law with no stiffness has no damping ratio (0/0): null in the file, NaN when read, null again
+  RunReport r;
+  r.law = LawReport{0.0, std::nan("")};
+  r.thresholds = ThresholdsReport{std::numeric_limits<double>::infinity(), 0.05};
+  const json j = to_json(r);
+  EXPECT_TRUE(j["law"]["damping_ratio"].is_null());
+  EXPECT_TRUE(j["thresholds"]["d_stop"].is_null());
+  const RunReport back = run_report_from_json(json::parse(j.dump()));
+  EXPECT_TRUE(std::isnan(*back.law->damping_ratio));
+  EXPECT_EQ(to_json(back), j);
+  EXPECT_EQ(report_numbers(back), (std::map<std::string, double>{{"law.bandwidth_hz", 0.0}, {"thresholds.d_slow", 0.05}}))
+      << "a null is no number to compare";
 }
 
 TEST(RunReport, TheDistancesAreTheGeometrysCategoriesInItsOrder) {

@@ -48,8 +48,12 @@ endif()
 if(TARGET ulna_cli)
   ulna_test(test_cli SOURCES cli/test_cli.cpp LIBS nlohmann_json::nlohmann_json LABEL cli)
   target_compile_definitions(test_cli PRIVATE ULNA_CLI="$<TARGET_FILE:ulna_cli>"
+                                              ULNA_BENCH_CLI="$<TARGET_FILE:ulna_bench_cli>"
                                               ULNA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  add_dependencies(test_cli ulna_cli)
+  add_dependencies(test_cli ulna_cli ulna_bench_cli)
+  if(TARGET ulna_peers)
+    target_compile_definitions(test_cli PRIVATE ULNA_HAVE_KDL=1)
+  endif()
   if(TARGET ulna_sim)
     target_compile_definitions(test_cli PRIVATE ULNA_HAVE_SIM=1)
   endif()

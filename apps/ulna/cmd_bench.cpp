@@ -1,17 +1,9 @@
-// `ulna bench ik`: ulna's closed-form IK against KDL's iterative solvers, in one run.
-#include <cstdio>
-#include <iostream>
-#include <numbers>
-#include <random>
-
-#include <nlohmann/json.hpp>
+// `ulna bench` (the program ulna-bench, which `ulna bench` runs: the peers it measures against,
+// KDL and FCL, are linked here and not into ulna): ik, sim, geometry, cycle.
+#include <stdexcept>
 
 #include "cli_bench.hpp"
 #include "commands.hpp"
-#include "ulna/arm_kinematics.hpp"
-#ifdef ULNA_HAVE_KDL
-#include "peers/kdl_arm.hpp"
-#endif
 #ifdef ULNA_HAVE_SIM
 #include "sim/arm_chain_mujoco.hpp"
 #endif
@@ -19,16 +11,10 @@
 namespace ulna::cli {
 namespace {
 
-using nlohmann::json;
-constexpr double kPi = std::numbers::pi;
-
-}  // namespace
-
-void register_bench(CLI::App& app) {
-  auto* bench = app.add_subcommand("bench", "benchmarks against peer libraries, measured in one run");
-  bench->require_subcommand(1);
+/// `ulna bench ik`: ulna's IK against KDL's, the seed's arm or a robot's chains.
+void register_bench_ik(CLI::App& bench) {
   static bench::IkBenchOptions ik;
-  auto* cmd = bench->add_subcommand("ik", "closed-form IK vs KDL LMA and NR_JL on the same arm");
+  auto* cmd = bench.add_subcommand("ik", "closed-form IK vs KDL LMA and NR_JL on the same arm");
   cmd->footer(
       "Times ulna's elbow-first IK on random reachable poses (each solve timed, median and p99)\n"
       "and KDL's ChainIkSolverPos_LMA and ChainIkSolverPos_NR_JL on the same arm built as a KDL\n"
@@ -67,6 +53,47 @@ void register_bench(CLI::App& app) {
     throw std::runtime_error("--model needs MuJoCo (this ulna was built without it)");
 #endif
   });
+}
+
+#ifdef ULNA_HAVE_SIM
+/// `ulna bench sim`, `geometry`, `cycle`: the simulator, the geometric simulator, the cycle.
+void register_bench_sim(CLI::App& bench) {
+  static bench::SimBenchOptions sim_bench;
+  auto* bs = bench.add_subcommand("sim", "simulation real-time factor at 1 kHz and stereo frames per second");
+  bs->footer("Example:\n  ulna bench sim --json");
+  bs->add_option("--model", sim_bench.model, "MJCF scene (default: models/scene.xml)");
+  bs->add_option("--duration", sim_bench.duration, "simulated time for the physics run [s]")
+      ->capture_default_str()
+      ->check(kDuration);
+  bs->add_option("--frames", sim_bench.frames, "stereo frames to render")->check(CLI::Range(1, 1000000))->capture_default_str();
+  bs->add_flag("--json", sim_bench.json, "print one JSON object");
+  bs->callback([] { exit_code() = bench::run_bench_sim(sim_bench); });
+
+  static bench::GeometryBenchOptions geo_bench;
+  auto* b = bench.add_subcommand("geometry", "geometric simulator query vs brute-force FCL, KDL JntToMass and MuJoCo mj_crb");
+  b->footer("Example:\n  ulna bench geometry --json");
+  b->add_option("--model", geo_bench.model, "MJCF scene (default: models/scene.xml)");
+  b->add_option("--queries", geo_bench.queries, "queries to time")->check(CLI::Range(1, 100000000))->capture_default_str();
+  b->add_flag("--json", geo_bench.json, "print one JSON object");
+  b->callback([] { exit_code() = bench::run_bench_geometry(geo_bench); });
+  static bench::CycleBenchOptions cb;
+  auto* bc = bench.add_subcommand("cycle", "the full control cycle vs the same cycle built from peers");
+  bc->footer("Examples:\n  ulna bench cycle --json\n  ulna bench cycle --record-episode /tmp/bench.hdf5");
+  bc->add_option("--model", cb.model, "MJCF scene (default: models/scene.xml)");
+  bc->add_option("--scenario", cb.scenario, "scenario to run")->check(scenario_name())->capture_default_str();
+  bc->add_flag("--json", cb.json, "print one JSON object");
+  bc->add_option("--record-episode", cb.episode, "also time the cycle recording an episode to this file (docs/episodes.md)");
+  bc->callback([] { exit_code() = bench::run_bench_cycle(cb); });
+}
+#endif
+
+}  // namespace
+
+void register_bench(CLI::App& bench) {
+  register_bench_ik(bench);
+#ifdef ULNA_HAVE_SIM
+  register_bench_sim(bench);
+#endif
 }
 
 }  // namespace ulna::cli

@@ -1,8 +1,8 @@
-// `ulna mass`, `ulna check`, `ulna geometry pairs`, `ulna bench geometry`: the geometric
-// simulator (the seed's 31); the programs are in src/programs/geometry_tools.cpp, this parses.
+// `ulna mass`, `ulna check`, `ulna geometry pairs`: the geometric simulator (the seed's model
+// of the robot for mass properties and interference); the programs are in
+// src/programs/geometry_tools.cpp, this parses. (`ulna bench geometry`: cmd_bench.cpp.)
 #include <string>
 
-#include "cli_bench.hpp"
 #include "commands.hpp"
 #include "programs/geometry_tools.hpp"
 
@@ -50,15 +50,6 @@ void register_geometry(CLI::App& app) {
       "Example:\n  ulna geometry pairs --model models/unitree_g1/scene.xml");
   pairs->add_option("--model", pairs_model, "MJCF scene (default: models/scene.xml)");
   pairs->callback([] { exit_code() = programs::run_pairs(pairs_model); });
-
-  static bench::GeometryBenchOptions geo_bench;
-  auto* b = app.get_subcommand("bench")->add_subcommand(
-      "geometry", "geometric simulator query vs brute-force FCL, KDL JntToMass and MuJoCo mj_crb");
-  b->footer("Example:\n  ulna bench geometry --json");
-  b->add_option("--model", geo_bench.model, "MJCF scene (default: models/scene.xml)");
-  b->add_option("--queries", geo_bench.queries, "queries to time")->check(CLI::Range(1, 100000000))->capture_default_str();
-  b->add_flag("--json", geo_bench.json, "print one JSON object");
-  b->callback([] { exit_code() = bench::run_bench_geometry(geo_bench); });
 }
 
 }  // namespace ulna::cli

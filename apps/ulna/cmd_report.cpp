@@ -1,10 +1,9 @@
-// `ulna report` (a run report as a page, or compared with another), `ulna record` (session
-// files) and `ulna bench cycle` (docs/teleoperation.md).
+// `ulna report` (a run report as a page, or compared with another) and `ulna record` (session
+// files); docs/teleoperation.md. (`ulna bench cycle`: cmd_bench.cpp.)
 #include <cstdio>
 #include <fstream>
 #include <string>
 
-#include "cli_bench.hpp"
 #include "commands.hpp"
 #include "io/pose_json.hpp"
 #include "programs/run_command.hpp"
@@ -71,14 +70,6 @@ void register_record(CLI::App& app) {
 void register_report_commands(CLI::App& app) {
   register_report(app);
   register_record(app);
-  static bench::CycleBenchOptions cb;
-  auto* bc = app.get_subcommand("bench")->add_subcommand("cycle", "the full control cycle vs the same cycle built from peers");
-  bc->footer("Examples:\n  ulna bench cycle --json\n  ulna bench cycle --record-episode /tmp/bench.hdf5");
-  bc->add_option("--model", cb.model, "MJCF scene (default: models/scene.xml)");
-  bc->add_option("--scenario", cb.scenario, "scenario to run")->check(scenario_name())->capture_default_str();
-  bc->add_flag("--json", cb.json, "print one JSON object");
-  bc->add_option("--record-episode", cb.episode, "also time the cycle recording an episode to this file (docs/episodes.md)");
-  bc->callback([] { exit_code() = bench::run_bench_cycle(cb); });
 }
 
 }  // namespace ulna::cli

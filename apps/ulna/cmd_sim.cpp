@@ -1,4 +1,5 @@
-// `ulna sim`, `ulna snapshot`, `ulna bench sim`: the robot simulated in MuJoCo.
+// `ulna sim`, `ulna snapshot`: the robot simulated in MuJoCo.
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -7,8 +8,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bench_util.hpp"
-#include "cli_bench.hpp"
 #include "commands.hpp"
 #include "io/joint_json.hpp"
 #include "io/json_input.hpp"
@@ -67,7 +66,7 @@ int run_sim(const SimOptions& o) {
   double max_dev = 0.0;
   std::string worst;
   long self_contact_steps = 0;
-  const auto t0 = Clock::now();
+  const auto t0 = std::chrono::steady_clock::now();
   for (long k = 0; k < steps; ++k) {
     robot.step();
     if (robot.self_contact_count() > 0) ++self_contact_steps;
@@ -85,7 +84,7 @@ int run_sim(const SimOptions& o) {
       std::fprintf(stderr, "  %3ld%%  t = %.2f s\n", 100 * (k + 1) / steps, robot.time());
     }
   }
-  const double wall = ns_between(t0, Clock::now()) * 1e-9;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();  // [s]
   json out{{"model", robot.model_path()},
            {"duration_s", robot.time()},
            {"wall_s", wall},
@@ -161,18 +160,6 @@ void register_sim(CLI::App& app) {
   s->add_option("--width", snap.width, "image width [px], 16 to 4096")->check(CLI::Range(16, 4096))->capture_default_str();
   s->add_option("--height", snap.height, "image height [px], 16 to 4096")->check(CLI::Range(16, 4096))->capture_default_str();
   s->callback([] { exit_code() = run_snapshot(snap); });
-
-  static bench::SimBenchOptions sim_bench;
-  CLI::App* b = app.get_subcommand("bench");
-  auto* bs = b->add_subcommand("sim", "simulation real-time factor at 1 kHz and stereo frames per second");
-  bs->footer("Example:\n  ulna bench sim --json");
-  bs->add_option("--model", sim_bench.model, "MJCF scene (default: models/scene.xml)");
-  bs->add_option("--duration", sim_bench.duration, "simulated time for the physics run [s]")
-      ->capture_default_str()
-      ->check(kDuration);
-  bs->add_option("--frames", sim_bench.frames, "stereo frames to render")->check(CLI::Range(1, 1000000))->capture_default_str();
-  bs->add_flag("--json", sim_bench.json, "print one JSON object");
-  bs->callback([] { exit_code() = bench::run_bench_sim(sim_bench); });
 }
 
 }  // namespace ulna::cli

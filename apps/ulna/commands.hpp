@@ -15,17 +15,18 @@
 
 namespace ulna::cli {
 
-void register_kinematics(CLI::App& app);  // ik, fk
-void register_bench(CLI::App& app);       // bench ik
-void register_glove(CLI::App& app);       // glove layouts|synth|calibrate|map
-void register_sim(CLI::App& app);         // sim, snapshot, bench sim (needs MuJoCo)
-void register_geometry(CLI::App& app);    // mass, check, bench geometry (needs MuJoCo)
-void register_run(CLI::App& app);         // run, record (needs MuJoCo)
-void register_operator(CLI::App& app);    // calibrate, retarget, import-bvh (needs MuJoCo)
-void register_node(CLI::App& app);        // node keygen|robot (needs Fast DDS and MuJoCo)
-void register_episode(CLI::App& app);     // episode inspect|replay|video|view (needs MuJoCo)
-void register_chain(CLI::App& app);       // arm (needs MuJoCo)
-void register_unitree(CLI::App& app);     // unitree check (needs Fast DDS)
+void register_kinematics(CLI::App& app);     // ik, fk
+void register_bench_program(CLI::App& app);  // bench: runs ulna-bench (cmd_bench_program.cpp)
+void register_bench(CLI::App& bench);        // ulna-bench's ik, sim, geometry, cycle (cmd_bench.cpp)
+void register_glove(CLI::App& app);          // glove layouts|synth|calibrate|map
+void register_sim(CLI::App& app);            // sim, snapshot (needs MuJoCo)
+void register_geometry(CLI::App& app);       // mass, check, geometry pairs (needs MuJoCo)
+void register_run(CLI::App& app);            // run, record (needs MuJoCo)
+void register_operator(CLI::App& app);       // calibrate, retarget, import-bvh (needs MuJoCo)
+void register_node(CLI::App& app);           // node keygen|robot (needs Fast DDS and MuJoCo)
+void register_episode(CLI::App& app);        // episode inspect|replay|video|view (needs MuJoCo)
+void register_chain(CLI::App& app);          // arm (needs MuJoCo)
+void register_unitree(CLI::App& app);        // unitree check (needs Fast DDS)
 
 /// Any robot's arm chain for `ulna ik|fk --model` (src/programs/chain_tools.hpp, needs MuJoCo).
 using ChainCliOptions = programs::ChainOptions;

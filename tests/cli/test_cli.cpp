@@ -107,6 +107,36 @@ TEST(Cli, BenchIkJsonHasTheDocumentedKeys) {
   EXPECT_EQ(r.lines[0]["ulna_success"].get<double>(), 1.0);
 }
 
+/// What the dynamic linker loads for `program` (ldd's lines).
+std::string linked_libraries(const std::string& program) {
+  FILE* p = popen(("ldd " + program + " 2>&1").c_str(), "r");
+  std::string text;
+  char buf[4096];
+  while (p && fgets(buf, sizeof buf, p)) text += buf;
+  if (p) pclose(p);
+  return text;
+}
+
+TEST(Cli, UlnaLinksNoBenchmarkPeerAndItsBenchmarksAreOneProgram) {
+  // `ulna bench` runs ulna-bench beside it; ulna itself loads neither KDL nor FCL nor Google
+  // Benchmark (the peers the benchmarks measure against)
+  const std::string ulna = linked_libraries(ULNA_CLI);
+  ASSERT_NE(ulna.find("libc.so"), std::string::npos) << "ldd read the program: " << ulna;
+  for (const char* peer : {"liborocos-kdl", "libfcl", "libbenchmark"}) {
+    EXPECT_EQ(ulna.find(peer), std::string::npos) << "ulna loads " << peer;
+  }
+#ifdef ULNA_HAVE_KDL
+  EXPECT_NE(linked_libraries(ULNA_BENCH_CLI).find("liborocos-kdl"), std::string::npos) << "ulna-bench measures against KDL";
+#endif
+  // the same program, the same answer, either way it is started
+  const std::string direct = std::string(ULNA_BENCH_CLI) + " ik --json --solves 1000 --kdl-solves 10 > /dev/null 2>&1";
+  EXPECT_EQ(std::system(direct.c_str()), 0);
+  const CliRun via_ulna = run("bench ik --json --solves 1000 --kdl-solves 10", "");
+  EXPECT_EQ(via_ulna.status, 0);
+  ASSERT_EQ(via_ulna.lines.size(), 1u);
+  EXPECT_TRUE(via_ulna.lines[0].contains("ulna_ns_median"));
+}
+
 TEST(Cli, BundledSamplePosesSolve) {
   std::ifstream f(std::string(ULNA_SOURCE_DIR) + "/data/samples/reach_right.jsonl");
   ASSERT_TRUE(f.good());

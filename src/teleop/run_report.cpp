@@ -70,8 +70,10 @@ json write(const T& v) {
 }
 
 [[noreturn]] void wrong(const std::string& what, const std::string& path, const char* expected, const json& j) {
-  const std::string where = path.empty() ? what : what + ": the field " + path;
-  throw std::invalid_argument(where + ": " + expected + " expected, got " + j.type_name());
+  if (path.empty()) {  // the document itself
+    throw std::invalid_argument(what + ": not a run report: a JSON " + j.type_name() + ", expected an object");
+  }
+  throw std::invalid_argument(what + ": the field " + path + ": " + expected + " expected, got " + j.type_name());
 }
 
 std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }

@@ -104,7 +104,7 @@ TEST(RunReport, AFieldOfTheWrongTypeIsAnErrorNamingIt) {
   EXPECT_EQ(message(json{{"series", {{"t", {0.0, "x"}}}}}), "r.json: the field series.t[1]: a number expected, got string");
   EXPECT_EQ(message(json{{"neck", {{"t_target_actual", {{0.1, {1.0}}}}}}}),
             "r.json: the field neck.t_target_actual[0]: an array of its parts expected, got array");
-  EXPECT_EQ(message(json::array({1, 2})), "r.json: an object expected, got array");
+  EXPECT_EQ(message(json::array({1, 2})), "r.json: not a run report: a JSON array, expected an object");
   EXPECT_EQ(message(json{{"cycles", 18446744073709551615u}}), "r.json: the field cycles: an integer expected, got number");
   EXPECT_EQ(message(json{{"cycles", 7.0}}), "accepted") << "a count an older writer wrote as 7.0";
 }

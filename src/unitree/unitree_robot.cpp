@@ -125,6 +125,7 @@ UnitreeRobot::UnitreeRobot(RobotInfo info, UnitreeRobotOptions options)
   }
   create_endpoints();
   await_robot();
+  preroll();
   // until the first command: hold where the robot is
   std::copy(q_.begin(), q_.end(), cmd_q_.begin());
 }
@@ -208,6 +209,27 @@ void UnitreeRobot::await_robot() {
   for (int s = 0; s < 2; ++s) {
     if (dds_->hand_state[s]) dds_->hand_state[s]->wait(0.5);
   }
+  take_states(time());
+}
+
+/// arm_sdk, for discovery_grace: the weight-0 command at the robot's rate (the motors' fields
+/// zero, as while waiting; no hand command), the states taken as they come.
+void UnitreeRobot::preroll() {
+  if (!dds_->writes() || o_.supervisor.channel != Channel::kArmSdk || o_.discovery_grace <= 0.0) return;
+  const auto period = std::chrono::duration<double>(o_.period);
+  auto next = std::chrono::steady_clock::now();
+  const double until = time() + o_.discovery_grace;
+  preroll_ = true;
+  while (time() < until) {
+    take_states(time());
+    publish(time());
+    next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+    std::this_thread::sleep_until(next);
+  }
+  preroll_ = false;
+  // the robot's time starts where the loop can start: a session's first samples are due at its
+  // first cycle, not the grace's length later (the supervisor's last state stays the newest)
+  t0_ = steady_s();
   take_states(time());
 }
 
@@ -365,7 +387,7 @@ void UnitreeRobot::publish(double now) noexcept {
     fill_low_cmd(o_.supervisor.channel, motors_, fields_, extras, mode_machine_, dds_->hg_low);
   }
   ++sup_.counts().commands;
-  const bool send = !o_.dry_run && engaged;
+  const bool send = !o_.dry_run && (engaged || preroll_);  // (the grace's commands: weight 0, the fields zero)
   for (std::size_t k = 0; k < motors_.size() && engaged; ++k) {
     if (motors_[k].hand >= 0) continue;
     max_kp_sent_ = std::max(max_kp_sent_, fields_[k].kp);
@@ -378,9 +400,10 @@ void UnitreeRobot::publish(double now) noexcept {
       dds_->hg_cmd->write(dds_->hg_low);
     }
     ++published_;
+    preroll_published_ += preroll_ ? 1 : 0;
   }
   for (int s = 0; s < 2; ++s) {
-    if (!hand_present_[s]) continue;
+    if (!hand_present_[s] || !engaged) continue;  // a hand has no weight: nothing before engagement
     auto& hc = dds_->hand[s].motor_cmd();
     for (std::size_t k = 0; k < motors_.size(); ++k) {
       const JointMotor& m = motors_[k];
@@ -504,6 +527,7 @@ nlohmann::json UnitreeRobot::report() const {
           {"dex3_pressure_scale", o_.dex3.pressure_scale},
           {"commands_built", c.commands},
           {"commands_published", published_},
+          {"preroll_commands", preroll_published_},
           {"hand_commands_published", hand_commands_},
           {"command_non_finite", c.command_non_finite},
           {"motor_faults", c.motor_faults},

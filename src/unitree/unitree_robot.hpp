@@ -45,7 +45,12 @@ struct UnitreeRobotOptions {
   int log_every = 10;                ///< 50 Hz at 500 Hz
   bool hands = true;                 ///< the Dex3 hands' topics, when the model has their joints
   double release_hold = 0.1;         ///< [s] the released command repeated after the ramp out
-  Dex3TouchConfig dex3;              ///< the Dex3's pressure arrays as the model's touch sensors
+  /// [s] arm_sdk: weight-0 commands (the robot keeps its own controller) from when ulna's writer
+  /// has matched the robot's reader until the weight starts to ramp. Discovery is not
+  /// symmetric: the robot's (best-effort) reader may learn of ulna's writer later, and drops
+  /// what comes before; what it loses then is these, never the start of the ramp.
+  double discovery_grace = 1.5;
+  Dex3TouchConfig dex3;  ///< the Dex3's pressure arrays as the model's touch sensors
 };
 
 class UnitreeRobot final : public Robot {
@@ -101,6 +106,7 @@ class UnitreeRobot final : public Robot {
   struct Dds;
   void create_endpoints();
   void await_robot();
+  void preroll();
   void take_states(double now) noexcept;
   void on_hand_state(double now, int hand, const unitree_hg::msg::dds_::HandState_& h) noexcept;
   template <class State>
@@ -129,6 +135,8 @@ class UnitreeRobot final : public Robot {
   std::array<long, 2> pressure_rejected_{0, 0};  ///< taxels rejected (non-finite, out of range)
   std::array<long, 2> pressure_arrays_{0, 0};    ///< arrays in the last accepted hand state
   long hand_commands_ = 0, published_ = 0, steps_ = 0;
+  long preroll_published_ = 0;                    ///< weight-0 commands of the discovery grace (in published_)
+  bool preroll_ = false;                          ///< in the discovery grace: publish() sends the body's weight-0 command
   double max_kp_sent_ = 0.0, max_kd_sent_ = 0.0;  ///< the body's driven motors [N m/rad], [N m s/rad]
   int first_warning_motor_ = -1;                  ///< the JointMotor index of the first warning bit (-1 none)
   std::uint32_t first_warning_code_ = 0;

@@ -1,7 +1,7 @@
 // A stop signal on a robot behind Unitree's interface (docs/unitree.md, "ulna driving a robot";
 // docs/teleoperation.md, "How a run ends"): `ulna run --robot unitree-hg` driving the G1 of
 // tests/unitree/cyclone_humanoid.c (Cyclone DDS, MuJoCo; it records the arm_sdk weight of every
-// command it receives) is sent SIGINT 3 s into a 20 s run. The run ends there, the weight ramps
+// command it receives) is sent SIGINT 4.5 s into a 20 s run (its start-up and 1.5 s discovery grace before it). The run ends there, the weight ramps
 // out to 0 before ulna exits (the last command the robot received has weight 0), the report
 // says so, exit 130. A second SIGINT during the ramp cuts it short, and says so.
 #include <gtest/gtest.h>
@@ -85,7 +85,7 @@ SignalledRun signal_a_unitree_run(const std::string& ramp, const std::vector<dou
 }
 
 TEST(UnitreeSignals, SigintRampsTheArmSdkWeightOutBeforeUlnaExits) {
-  const SignalledRun r = signal_a_unitree_run("1.0", {3.0}, "sigint");
+  const SignalledRun r = signal_a_unitree_run("1.0", {4.5}, "sigint");
   ASSERT_TRUE(r.robot.contains("arm_sdk")) << r.robot.dump();
   ASSERT_TRUE(r.report.contains("ended")) << r.report.dump().substr(0, 400) << "\n" << r.stderr_text;
   EXPECT_EQ(r.exit_code, 130) << r.stderr_text;
@@ -113,9 +113,10 @@ TEST(UnitreeSignals, SigintRampsTheArmSdkWeightOutBeforeUlnaExits) {
 }
 
 TEST(UnitreeSignals, ASecondSigintCutsTheReleaseShortAndSaysSo) {
-  // the first signal once the weight is in (engaged within the first 3 s, ramped in over 2 s),
-  // the second half a second into its 2 s ramp out: the weight then still about 0.75
-  const SignalledRun r = signal_a_unitree_run("2.0", {5.0, 5.5}, "second");
+  // the first signal once the weight is in (engaged within the first 4.5 s, the 1.5 s discovery
+  // grace included, ramped in over 2 s), the second half a second into its 2 s ramp out: the
+  // weight then still about 0.75
+  const SignalledRun r = signal_a_unitree_run("2.0", {7.0, 7.5}, "second");
   ASSERT_TRUE(r.robot.contains("arm_sdk")) << r.robot.dump();
   ASSERT_TRUE(r.report.contains("ended")) << r.report.dump().substr(0, 400) << "\n" << r.stderr_text;
   EXPECT_EQ(r.exit_code, 130) << r.stderr_text;

@@ -415,9 +415,16 @@ void expect_every_command_checked(const G1Run& r, const char* channel) {
   EXPECT_EQ(c["crc_bad"].get<long>(), 0) << "ulna's CRC, verified by the Cyclone side on every command";
   EXPECT_EQ(c["crc_ok"].get<long>(), c["received"].get<long>());
   // reliable writer, best-effort reader (as Unitree's): what arrives is every command, or
-  // nearly (loopback drops none in practice; a few lost would not be a wire error)
-  EXPECT_LE(c["received"].get<long>(), u["commands_published"].get<long>());
-  EXPECT_GE(c["received"].get<long>(), u["commands_published"].get<long>() * 99 / 100);
+  // nearly (loopback drops none in practice; a few lost would not be a wire error), but for
+  // the weight-0 ones of the discovery grace, which a reader that matched late drops
+  const long published = u["commands_published"].get<long>(), preroll = u["preroll_commands"].get<long>();
+  EXPECT_LE(c["received"].get<long>(), published);
+  EXPECT_GE(c["received"].get<long>(), (published - preroll) * 99 / 100) << preroll << " of the grace";
+  if (std::string(channel) == "arm_sdk") {
+    EXPECT_GT(preroll, 0) << "arm_sdk: the weight-0 commands of the discovery grace";
+    EXPECT_GE(r.robot["weight_full_t"].get<double>() - r.robot["weight_first_t"].get<double>(), 0.5 - 0.01)
+        << "the robot saw the weight rise from its first command on, never jump (no part of the ramp lost to discovery)";
+  }
   EXPECT_EQ(u["state_crc_bad"].get<long>(), 0) << "the Cyclone robot's CRC, verified by ulna on every state";
   EXPECT_GT(u["states"].get<long>(), 1000);
 }
@@ -544,7 +551,9 @@ TEST(UnitreeWire, ALostLowStateDampsTheArmsWithin20ms) {
 // On arm_sdk a lost state is damped, then handed back: the weight ramps to 0 and the robot's
 // own controller has the arms when ulna exits (measured by the robot, which still listens).
 TEST(UnitreeWire, ALostLowStateOnArmSdkDampsThenHandsTheArmsBack) {
-  const G1Run r = drive_cyclone(kG1, "reach", {"--weight-ramp", "0.5", "--duration", "4"}, {"--silence-at", "2.5"});
+  // (the robot's clock starts before ulna's start-up and its 1.5 s discovery grace: 4 s is about
+  // 1.5 s into ulna's run)
+  const G1Run r = drive_cyclone(kG1, "reach", {"--weight-ramp", "0.5", "--duration", "4"}, {"--silence-at", "4.0"});
   ASSERT_TRUE(r.robot.contains("arm_sdk")) << r.robot.dump();
   ASSERT_TRUE(r.report.contains("unitree")) << r.report.dump().substr(0, 2000);
   const double after = r.robot["damping_after_ms"].get<double>();
@@ -561,9 +570,9 @@ TEST(UnitreeWire, ALostLowStateOnArmSdkDampsThenHandsTheArmsBack) {
 }
 
 TEST(UnitreeWire, AMotorsErrorCodeDampsTheArms) {
-  // from 2.5 s the left elbow (G1's motor 18) reports winding overheating (0x200)
+  // from 4 s (robot time) the left elbow (G1's motor 18) reports winding overheating (0x200)
   const G1Run r =
-      drive_cyclone(kG1, "reach", steady({"--weight-ramp", "0.5", "--duration", "4"}), {"--fault-at", "2.5", "18", "0x200"});
+      drive_cyclone(kG1, "reach", steady({"--weight-ramp", "0.5", "--duration", "4"}), {"--fault-at", "4.0", "18", "0x200"});
   ASSERT_TRUE(r.robot.contains("arm_sdk")) << r.robot.dump();
   ASSERT_TRUE(r.report.contains("unitree")) << r.report.dump().substr(0, 2000);
   const auto& u = r.report["unitree"];
@@ -594,7 +603,7 @@ TEST(UnitreeWire, AMotorsErrorCodeDampsTheArms) {
 // the arms go on being driven (docs/unitree.md, "Motor state bits").
 TEST(UnitreeWire, AMotorsWarningBitIsCountedNotDamped) {
   const G1Run r =
-      drive_cyclone(kG1, "reach", steady({"--weight-ramp", "0.5", "--duration", "4"}), {"--fault-at", "2.5", "18", "0x20000"});
+      drive_cyclone(kG1, "reach", steady({"--weight-ramp", "0.5", "--duration", "4"}), {"--fault-at", "4.0", "18", "0x20000"});
   ASSERT_TRUE(r.robot.contains("arm_sdk")) << r.robot.dump();
   ASSERT_TRUE(r.report.contains("unitree")) << r.report.dump().substr(0, 2000);
   const auto& u = r.report["unitree"];

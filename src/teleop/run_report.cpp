@@ -200,10 +200,11 @@ RunReport run_report_from_json(const json& j, const std::string& what) {
   RunReport r;
   read_fields(j, r, what, "");
   bool known = false;
-  for (const auto& [key, value] : j.items()) {
+  for (auto it = j.begin(); it != j.end(); ++it) {  // (not a structured binding: clang 14 cannot capture one)
+    const std::string& key = it.key();
     known = false;
     RunReport::fields(r, [&](const char* name, auto&) { known = known || key == name; });
-    if (!known) r.sections[key] = value;
+    if (!known) r.sections[key] = *it;
   }
   return r;
 }

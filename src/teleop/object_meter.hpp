@@ -29,7 +29,9 @@ class ObjectMeter {
   }
   /// The replay's report (docs/episodes.md): {"objects": {name: {max_lift_m, held_s}}}.
   void report(nlohmann::json& r) const {
-    for (const auto& o : lifts_) r["objects"][o.name] = {{"max_lift_m", o.max_lift}, {"held_s", o.held_s}};
+    RunReport typed;  // one writer of the objects' part: the run report's
+    report(typed);
+    if (typed.objects) r["objects"] = to_json(typed)["objects"];
   }
   /// The run report's objects (none without objects).
   void report(RunReport& r) const {
